@@ -1,0 +1,83 @@
+// Problem files: the crane parameter file and the generic mpQP file (JSON).
+// Parsing validates every field; a bad file throws InputError naming the field path
+// (e.g. "mpc.c") and the offending value. Nothing here touches the model maths.
+#pragma once
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+// Physical parameters of eq. (1)/(2).
+struct CraneParams {
+    double mC = 0;  // cart mass [kg]
+    double mp = 0;  // payload mass [kg]
+    double l = 0;   // rope length [m]
+    double Cc = 0;  // cart viscous friction [N s/m]
+    double Cp = 0;  // rope viscous friction [N m s/rad]
+    double g = 0;   // gravity [m/s^2]
+};
+
+// Hardware limits of (11), (20).
+struct Limits {
+    double u_min = 0, u_max = 0;        // cart force [N]
+    double xdot_min = 0, xdot_max = 0;  // cart velocity [m/s]
+};
+
+// What the input does after the control horizon c (steps c..p-1 of the prediction).
+enum class Tail { Zero, Hold };
+
+struct MpcSettings {
+    double Ts = 0;          // sampling time [s]
+    int p = 0;              // prediction horizon [steps]
+    int c = 0;              // control horizon [steps]
+    double lambda2 = 0;     // weight of sway rate, (11)
+    double lambda_u = 0;    // weight of force, (11)
+    std::vector<int> blocks;  // move blocking: block lengths summing to c (default: c blocks of 1)
+    Tail tail = Tail::Zero;
+    std::vector<int> velocity_steps;  // 1-based prediction steps carrying the cart-velocity limit
+};
+
+// Axis-aligned box of the parameter theta.
+struct ParamBox {
+    Eigen::VectorXd lo, hi;
+    std::vector<std::string> names;  // one per coordinate
+};
+
+// theta = (cart velocity, sway angle, sway rate, w1).
+struct CraneProblem {
+    std::string source;  // file name, for messages
+    CraneParams crane;
+    Limits limits;
+    MpcSettings mpc;
+    double dx_max = 0;  // allowed stopping overshoot (17), [m]
+    ParamBox domain;
+};
+
+// Generic mpQP: min 1/2 U'HU + (f + F theta)'U  s.t.  A U <= b + S theta, theta in box.
+struct MpQP {
+    Eigen::MatrixXd H;
+    Eigen::VectorXd f;
+    Eigen::MatrixXd F;
+    Eigen::MatrixXd A;
+    Eigen::VectorXd b;
+    Eigen::MatrixXd S;
+    ParamBox theta_box;
+    std::vector<std::string> row_names;  // one per row of A, for reports
+    int n_vars() const { return static_cast<int>(H.rows()); }
+    int n_rows() const { return static_cast<int>(A.rows()); }
+    int n_params() const { return static_cast<int>(F.cols()); }
+};
+
+enum class ProblemKind { Crane, MpQP };
+
+// Looks at the top-level keys: "crane" -> crane file, "H" -> generic mpQP file.
+ProblemKind detect_problem_kind(const std::string& path);
+
+CraneProblem load_crane_problem(const std::string& path);
+CraneProblem parse_crane_problem(const std::string& json_text, const std::string& source);
+
+MpQP load_mpqp(const std::string& path);
+MpQP parse_mpqp(const std::string& json_text, const std::string& source);
+
+}  // namespace empcc

@@ -1,0 +1,22 @@
+// Error types shared by every pipeline stage.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace empcc {
+
+// Bad user input (a parameter file, a command-line value). The message names the
+// offending field and value; the CLI turns it into exit code 2.
+class InputError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// A numerical stage failed (solver did not converge, problem infeasible, ...).
+// The CLI turns it into exit code 3.
+class NumericalError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+}  // namespace empcc

@@ -1,0 +1,14 @@
+include(Catch)
+
+add_executable(empcc_tests
+  test_main.cpp
+  test_config.cpp
+  test_model.cpp
+  test_predict.cpp
+  test_qp.cpp
+)
+target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_definitions(empcc_tests PRIVATE
+  EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMPCC_BINARY="$<TARGET_FILE:empcc>")
+catch_discover_tests(empcc_tests)
