@@ -6,6 +6,7 @@ add_library(empcc_core STATIC
   src/predict.cpp
   src/qp.cpp
   src/reference_qp.cpp
+  src/dual_qp.cpp
 )
 target_include_directories(empcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(empcc_core PRIVATE -Wall -Wextra -Wpedantic)

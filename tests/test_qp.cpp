@@ -95,6 +95,18 @@ TEST_CASE("reference QP: KKT to 1e-8 and all constraints hold, at random theta")
     }
 }
 
+TEST_CASE("reference QP is optimal where CGAL's default filtered pricing was not") {
+    // At this theta (c = 50) CGAL's default pricing stopped at a point whose objective is
+    // 2e-5 above the optimum, with stationarity residual 6e-6; exact Dantzig pricing fixes it.
+    const CraneProblem pb = test::paper_crane(50);
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    const Eigen::Vector4d theta(-0.82397018579019699, -0.059433363452289889, -0.74041910643708853,
+                                -0.93885887513815369);
+    const QPSolution s = solve_reference_qp(qp, theta);
+    CHECK(s.kkt_residual() < 1e-12);
+    CHECK(s.objective < -9.540085);  // the suboptimal point had -9.54007
+}
+
 TEST_CASE("reference QP: optimum is not improved by feasible perturbations") {
     const CraneProblem pb = test::paper_crane(5);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);

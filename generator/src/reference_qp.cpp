@@ -7,6 +7,7 @@
 #include <CGAL/QP_models.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -14,10 +15,19 @@ namespace empcc {
 
 namespace {
 using ET = CGAL::Gmpzf;
+constexpr double kkt_self_check_tol = 1e-9;
 using Program = CGAL::Quadratic_program<double>;
 using Solution = CGAL::Quadratic_program_solution<ET>;
 
 double inf_norm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+// num/den as a double. Numerator and denominator of CGAL's solution can both exceed the
+// double range (c = 50 gives ~1e400), so divide mantissas and add exponents.
+double ratio(const ET& num, const ET& den) {
+    const auto [mn, en] = num.to_double_exp();
+    const auto [md, ed] = den.to_double_exp();
+    return std::ldexp(mn / md, static_cast<int>(en - ed));
+}
 
 // Rows of the form +-U_j <= rhs are handed to CGAL as variable bounds: its solver treats
 // bounds implicitly, which is 30x faster than general rows on the crane QP (c = 50), and
@@ -84,7 +94,12 @@ QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     // CGAL requires l <= u of its bounds; crossed bounds are infeasibility it never sees.
     for (int j = 0; j < n; ++j)
         if (br.upper[j] >= 0 && br.lower[j] >= 0 && -rhs(br.lower[j]) > rhs(br.upper[j])) throw infeasible();
-    const Solution s = CGAL::solve_quadratic_program(prog, ET());
+    // Exact Dantzig pricing: CGAL's default (filtered partial pricing) was seen to stop at
+    // non-optimal points on the c = 50 crane QP, whose H has entries near 1e-6 (see the
+    // README); exact pricing costs about 1.5x and is what a reference must be.
+    CGAL::Quadratic_program_options options;
+    options.set_pricing_strategy(CGAL::QP_DANTZIG);
+    const Solution s = CGAL::solve_quadratic_program(prog, ET(), options);
     if (s.is_infeasible()) throw infeasible();
     if (!s.is_optimal()) throw NumericalError("the reference QP solver reached no optimum (unbounded?)");
 
@@ -93,7 +108,7 @@ QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     const ET den = s.variables_common_denominator();
     QPSolution sol;
     sol.U.resize(n);
-    for (int j = 0; j < n; ++j) sol.U(j) = CGAL::to_double(CGAL::Quotient<ET>(num[j], den));
+    for (int j = 0; j < n; ++j) sol.U(j) = ratio(num[j], den);
     for (int r = 0; r < m; ++r) {
         ET slack = ET(rhs(r)) * den;
         for (int k = 0; k < n; ++k)
@@ -106,7 +121,7 @@ QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     sol.lambda = Eigen::VectorXd::Zero(m);
     {
         auto it = s.optimality_certificate_begin();
-        for (size_t g = 0; g < general.size(); ++g, ++it) sol.lambda(general[g]) = CGAL::to_double(*it);
+        for (size_t g = 0; g < general.size(); ++g, ++it) sol.lambda(general[g]) = ratio(it->numerator(), it->denominator());
     }
     const Eigen::VectorXd HU = qp.H * sol.U;
     const Eigen::VectorXd grad = HU + q + qp.A.transpose() * sol.lambda;
@@ -124,6 +139,10 @@ QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     sol.primal = m ? std::max(0.0, -slack.minCoeff()) / (1 + inf_norm(rhs)) : 0.0;
     sol.complementarity =
         m ? inf_norm(sol.lambda.cwiseProduct(slack)) / (1 + inf_norm(q) * inf_norm(sol.U)) : 0.0;
+    // The reference checks itself: the exact solution, rounded once, satisfies KKT to ~1e-15.
+    if (sol.kkt_residual() > kkt_self_check_tol || (sol.lambda.array() < 0).any())
+        throw NumericalError("the reference QP solution fails its KKT check (residual " +
+                             std::to_string(sol.kkt_residual()) + ")");
     return sol;
 }
 
