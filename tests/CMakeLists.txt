@@ -13,3 +13,7 @@ target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_jso
 target_compile_definitions(empcc_tests PRIVATE
   EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMPCC_BINARY="$<TARGET_FILE:empcc>")
 catch_discover_tests(empcc_tests)
+
+# The command-line contract (exit codes, messages), run on the built binary.
+add_test(NAME cli_contract
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# CLI contract: exit codes, messages naming the field, and what `check` / `qp` print.
+# usage: run_cli_tests.sh EMPCC_BINARY SOURCE_DIR
+set -u
+empcc=$1; src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+
+# expect CODE PATTERN -- command...: exit code and a regex on stdout+stderr.
+expect() {
+  local code=$1 pattern=$2; shift 3
+  local out rc
+  out=$("$@" 2>&1); rc=$?
+  if [ "$rc" -eq "$code" ] && grep -qE -- "$pattern" <<<"$out"; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1)); echo "FAIL: $* -> exit $rc (want $code), pattern '$pattern'"; echo "$out" | head -5
+  fi
+}
+
+# Bad files: copies of the paper crane with one field broken (sed on its one-line fields).
+crane=$src/examples/paper_crane.json
+sed 's/"c": 50/"c": 120/' "$crane" > "$tmp/bad_c.json"
+sed 's/"mC": 38/"mC": -38/' "$crane" > "$tmp/bad_mass.json"
+sed 's/"Cc": 20/"Cc": 20, "Cx": 1/' "$crane" > "$tmp/unknown.json"
+sed 's/"dx_max": 0.5/"dx_max": "half"/' "$crane" > "$tmp/type.json"
+printf '{ "crane": ' > "$tmp/truncated.json"
+
+expect 0 "pendulum +natural period" -- "$empcc" check "$crane"
+expect 0 "mpQP +50 variables, 300 constraint rows, 4 parameters" -- "$empcc" check "$crane"
+expect 0 "mpQP +2 variables, 4 constraint rows, 2 parameters" -- "$empcc" check "$src/examples/double_integrator_mpqp.json"
+expect 0 "crane +mC = 45 kg" -- "$empcc" check "$src/examples/paper_crane_errors.json"
+expect 2 "mpc.c = 120" -- "$empcc" check "$tmp/bad_c.json"
+expect 2 "crane.mC = -38: must be > 0" -- "$empcc" check "$tmp/bad_mass.json"
+expect 2 "crane.Cx: unknown field" -- "$empcc" check "$tmp/unknown.json"
+expect 2 "dx_max = \"half\": number expected" -- "$empcc" qp "$tmp/type.json" --theta 0,0,0,0
+expect 2 "truncated.json: invalid JSON" -- "$empcc" check "$tmp/truncated.json"
+expect 2 "nonexistent.json: cannot open file" -- "$empcc" check "$tmp/nonexistent.json"
+expect 2 "--theta.*expected 4" -- "$empcc" qp "$crane" --theta 1,2
+expect 2 "--theta: 'abc' is not a finite number" -- "$empcc" qp "$crane" --theta 0,abc,0,0
+expect 2 "--theta: 'nan' is not a finite number" -- "$empcc" qp "$crane" --theta 0,nan,0,0
+expect 1 "" -- "$empcc" frobnicate
+expect 0 "^u0 +150$" -- "$empcc" qp "$crane" --theta 0.3,0.05,-0.1,0.985
+expect 0 "KKT residual" -- "$empcc" qp "$crane" --theta 0.3,0.05,-0.1,0.985
+expect 0 "^u0 +-1$" -- "$empcc" qp "$src/examples/double_integrator_mpqp.json" --theta 1,2
+# c = 5 with a zero tail cannot keep the cart velocity in limits from this state: exit 3.
+sed 's/"c": 50/"c": 5/' "$crane" > "$tmp/c5.json"
+expect 3 "infeasible" -- "$empcc" qp "$tmp/c5.json" --theta 1.1263386658981156,0.11976186959993179,0.98217960539375415,-0.032043919168433188
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
