@@ -7,12 +7,15 @@ add_library(empcc_core STATIC
   src/qp.cpp
   src/reference_qp.cpp
   src/dual_qp.cpp
+  src/mpqp.cpp
+  src/lp_glpk.cpp
+  src/lp_cgal.cpp
 )
 target_include_directories(empcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(empcc_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_core
   PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL PkgConfig::IPOPT Threads::Threads)
+  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL PkgConfig::IPOPT Threads::Threads glpk)
 
 add_executable(empcc cli/main.cpp)
 target_compile_options(empcc PRIVATE -Wall -Wextra -Wpedantic)

@@ -7,6 +7,7 @@ add_executable(empcc_tests
   test_predict.cpp
   test_qp.cpp
   test_dual_qp.cpp
+  test_mpqp.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_json::nlohmann_json)

@@ -1,0 +1,41 @@
+# Benchmarks: built on request only (`cmake --build build --target bench_lp`), never by
+# ctest. The LP libraries are optional: each one found is compiled in, the others skipped.
+#   Debian: libglpk-dev coinor-libclp-dev libcdd-dev (CGAL comes with the project)
+find_library(EMPCC_GLPK_LIB glpk)
+find_path(EMPCC_GLPK_INC glpk.h)
+pkg_check_modules(EMPCC_CLP IMPORTED_TARGET clp)
+find_library(EMPCC_CDDGMP_LIB cddgmp)
+find_path(EMPCC_CDD_INC cddlib/cdd.h)
+find_library(EMPCC_GMPXX_LIB gmpxx)
+find_library(EMPCC_GMP_LIB gmp)
+
+add_executable(bench_lp EXCLUDE_FROM_ALL
+  bench_lp.cpp regions.cpp redundancy.cpp lp.cpp lp_glpk.cpp lp_clp.cpp lp_cdd.cpp lp_cgal.cpp lp_dense.cpp)
+target_compile_options(bench_lp PRIVATE -Wall -Wextra -Wpedantic)
+target_include_directories(bench_lp PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(bench_lp PRIVATE EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_lp PRIVATE empcc_core CGAL::CGAL ${EMPCC_GMPXX_LIB} ${EMPCC_GMP_LIB})
+set_target_properties(bench_lp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(EMPCC_GLPK_LIB AND EMPCC_GLPK_INC)
+  target_compile_definitions(bench_lp PRIVATE EMPCC_BENCH_HAVE_GLPK)
+  target_include_directories(bench_lp PRIVATE ${EMPCC_GLPK_INC})
+  target_link_libraries(bench_lp PRIVATE ${EMPCC_GLPK_LIB})
+else()
+  message(STATUS "bench_lp: GLPK not found (libglpk-dev), skipped")
+endif()
+if(EMPCC_CLP_FOUND)
+  target_compile_definitions(bench_lp PRIVATE EMPCC_BENCH_HAVE_CLP)
+  target_link_libraries(bench_lp PRIVATE PkgConfig::EMPCC_CLP)
+else()
+  message(STATUS "bench_lp: Clp not found (coinor-libclp-dev), skipped")
+endif()
+# libcddgmp alone carries both arithmetics (dd_* in GMP, ddf_* in double); cddlib.pc also
+# lists libcdd, whose double dd_* symbols would clash, so it is not used.
+if(EMPCC_CDDGMP_LIB AND EMPCC_CDD_INC)
+  target_compile_definitions(bench_lp PRIVATE EMPCC_BENCH_HAVE_CDD)
+  target_include_directories(bench_lp PRIVATE ${EMPCC_CDD_INC})
+  target_link_libraries(bench_lp PRIVATE ${EMPCC_CDDGMP_LIB})
+else()
+  message(STATUS "bench_lp: cddlib not found (libcdd-dev), skipped")
+endif()

@@ -1,0 +1,55 @@
+// Exact LPs through CGAL (Gmpzf arithmetic on the double data), for the engine's close
+// calls: thin regions (radius 1e-8..1e-11) with near-parallel rows, where floating-point
+// simplex codes stall or disagree in the 7th digit. About 30x slower than GLPK.
+#include "lp.hpp"
+
+#include <CGAL/Gmpzf.h>
+#include <CGAL/QP_functions.h>
+#include <CGAL/QP_models.h>
+
+#include <cmath>
+
+namespace empcc::lp {
+
+namespace {
+using ET = CGAL::Gmpzf;
+
+double ratio(const ET& num, const ET& den) {
+    const auto [mn, en] = num.to_double_exp();
+    const auto [md, ed] = den.to_double_exp();
+    return std::ldexp(mn / md, static_cast<int>(en - ed));
+}
+}  // namespace
+
+Result maximize_exact(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                      const Eigen::VectorXd& c) {
+    const int d = static_cast<int>(G.cols());
+    CGAL::Quadratic_program<double> prog(CGAL::SMALLER, false, 0, false, 0);  // free variables
+    for (int j = 0; j < d; ++j) prog.set_c(j, -c(j));                        // CGAL minimises
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const int i = static_cast<int>(r);
+        prog.set_b(i, w(rows[r]));
+        for (int j = 0; j < d; ++j)
+            if (G(rows[r], j) != 0.0) prog.set_a(j, i, G(rows[r], j));
+    }
+    CGAL::Quadratic_program_options options;
+    options.set_pricing_strategy(CGAL::QP_DANTZIG);
+    const auto s = CGAL::solve_linear_program(prog, ET(), options);
+    Result res;
+    if (s.is_infeasible()) {
+        res.status = Status::Infeasible;
+    } else if (s.is_unbounded()) {
+        res.status = Status::Unbounded;
+    } else if (s.is_optimal()) {
+        res.status = Status::Optimal;
+        res.x.resize(d);
+        const ET den = s.variables_common_denominator();
+        int j = 0;
+        for (auto it = s.variable_numerators_begin(); it != s.variable_numerators_end(); ++it, ++j)
+            res.x(j) = ratio(*it, den);
+        res.value = c.dot(res.x);
+    }
+    return res;
+}
+
+}  // namespace empcc::lp

@@ -1,0 +1,527 @@
+#include "empcc/mpqp.hpp"
+
+#include "empcc/dual_qp.hpp"
+#include "empcc/error.hpp"
+#include "lp.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace empcc {
+
+namespace {
+
+using ActiveSet = std::vector<std::uint16_t>;
+
+struct ActiveSetHash {
+    std::size_t operator()(const ActiveSet& a) const {
+        std::uint64_t h = 1469598103934665603ull;  // FNV-1a
+        for (auto r : a) h = (h ^ r) * 1099511628211ull;
+        return static_cast<std::size_t>(h);
+    }
+};
+
+constexpr double same_hyperplane_tol = 1e-9;  // unit normals and offsets closer than this coincide
+constexpr double rank_tol = 1e-10;            // relative pivot below which active rows are dependent
+// LP answers within close_call of a decision threshold are re-solved exactly: GLPK decides
+// to ~1e-7, while true facet margins down to 7e-8 and regions of radius 1e-9 occur here.
+constexpr double close_call = 1e-6;
+constexpr double facet_tol = 1e-12;           // a row sticking out less than this is redundant
+
+// Products of H^{-1} needed by every KKT solve, computed once for the mpQP.
+struct KktData {
+    const MpQP& qp;
+    Eigen::MatrixXd HinvAt;  // H^{-1} A'          n x m
+    Eigen::MatrixXd AHinvAt; // A H^{-1} A'        m x m
+    Eigen::MatrixXd HinvF;   // H^{-1} F           n x d
+    Eigen::VectorXd Hinvf;   // H^{-1} f
+    Eigen::MatrixXd AHinvF;  // A H^{-1} F         m x d
+    Eigen::VectorXd AHinvf;  // A H^{-1} f
+
+    explicit KktData(const MpQP& q) : qp(q) {
+        const Eigen::LLT<Eigen::MatrixXd> llt(q.H);
+        if (llt.info() != Eigen::Success) throw NumericalError("mpQP: H is not positive definite");
+        HinvAt = llt.solve(q.A.transpose());
+        AHinvAt = q.A * HinvAt;
+        HinvF = llt.solve(q.F);
+        Hinvf = llt.solve(q.f);
+        AHinvF = q.A * HinvF;
+        AHinvf = q.A * Hinvf;
+    }
+};
+
+// KKT of active set W: lambda = L theta + l with L = -S_W^{-1}(A_W H^-1 F + S_W),
+// l = -S_W^{-1}(A_W H^-1 f + b_W), S_W = A_W H^-1 A_W'; U = -H^-1(f + F theta + A_W' lambda).
+// Returns false if the rows of W are (numerically) dependent.
+bool kkt_law(const KktData& kd, const ActiveSet& W, AffineLaw& law) {
+    const MpQP& qp = kd.qp;
+    const Eigen::Index k = static_cast<Eigen::Index>(W.size()), d = qp.n_params();
+    Eigen::MatrixXd SW(k, k), rhsL(k, d);
+    Eigen::VectorXd rhsl(k);
+    for (Eigen::Index i = 0; i < k; ++i) {
+        for (Eigen::Index j = 0; j < k; ++j) SW(i, j) = kd.AHinvAt(W[i], W[j]);
+        rhsL.row(i) = kd.AHinvF.row(W[i]) + qp.S.row(W[i]);
+        rhsl(i) = kd.AHinvf(W[i]) + qp.b(W[i]);
+    }
+    if (k > 0) {
+        const Eigen::LLT<Eigen::MatrixXd> llt(SW);
+        if (llt.info() != Eigen::Success) return false;
+        const Eigen::VectorXd piv = Eigen::MatrixXd(llt.matrixL()).diagonal();
+        if (piv.minCoeff() < std::sqrt(rank_tol) * piv.maxCoeff()) return false;
+        law.L = -llt.solve(rhsL);
+        law.l = -llt.solve(rhsl);
+    } else {
+        law.L.resize(0, d);
+        law.l.resize(0);
+    }
+    Eigen::MatrixXd HinvAtW(qp.n_vars(), k);
+    for (Eigen::Index i = 0; i < k; ++i) HinvAtW.col(i) = kd.HinvAt.col(W[i]);
+    law.K = -(kd.HinvF + HinvAtW * law.L);
+    law.k = -(kd.Hinvf + HinvAtW * law.l);
+    return true;
+}
+
+// Candidate H-representation of the critical region of W (unit rows), before redundancy
+// removal: inactive rows stay feasible, multipliers stay >= 0, theta stays in the box.
+struct Candidate {
+    Eigen::MatrixXd G;
+    Eigen::VectorXd w;
+    std::vector<FacetSource> source;
+    bool empty = false;  // a row with zero normal and negative offset
+};
+
+Candidate candidate_rows(const KktData& kd, const ActiveSet& W, const AffineLaw& law) {
+    const MpQP& qp = kd.qp;
+    const Eigen::Index m = qp.n_rows(), d = qp.n_params(), k = static_cast<Eigen::Index>(W.size());
+    Eigen::MatrixXd AHinvAtW(m, k);
+    for (Eigen::Index i = 0; i < k; ++i) AHinvAtW.col(i) = kd.AHinvAt.col(W[i]);
+    // A K - S and b - A k for every row of A.
+    const Eigen::MatrixXd P = -(kd.AHinvF + AHinvAtW * law.L) - qp.S;
+    const Eigen::VectorXd p = qp.b + kd.AHinvf + AHinvAtW * law.l;
+
+    Candidate c;
+    c.G.resize(m - k + k + 2 * d, d);
+    c.w.resize(c.G.rows());
+    Eigen::Index n = 0;
+    auto add = [&](const Eigen::RowVectorXd& g, double w, FacetSource s) {
+        const double norm = g.norm();
+        if (norm < 1e-14 * (1 + std::abs(w))) {  // 0 theta <= w: always or never true
+            if (w < -1e-12) c.empty = true;
+            return;
+        }
+        c.G.row(n) = g / norm;
+        c.w(n) = w / norm;
+        c.source.push_back(s);
+        ++n;
+    };
+    std::size_t next_active = 0;
+    for (Eigen::Index r = 0; r < m; ++r) {
+        if (next_active < W.size() && W[next_active] == r) {
+            ++next_active;
+            continue;
+        }
+        add(P.row(r), p(r), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+    }
+    for (Eigen::Index j = 0; j < k; ++j) add(-law.L.row(j), law.l(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});
+    for (Eigen::Index i = 0; i < d; ++i) {
+        Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(d);
+        e(i) = 1;
+        add(e, qp.theta_box.hi(i), {FacetSource::Box, static_cast<std::uint16_t>(2 * i + 1)});
+        add(-e, -qp.theta_box.lo(i), {FacetSource::Box, static_cast<std::uint16_t>(2 * i)});
+    }
+    c.G.conservativeResize(n, d);
+    c.w.conservativeResize(n);
+    return c;
+}
+
+// Largest ball in {G x <= w} (unit rows): max r s.t. G x + r <= w, r <= 1.
+bool chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, Eigen::VectorXd& center, double& radius) {
+    const Eigen::Index m = G.rows(), d = G.cols();
+    Eigen::MatrixXd Gr(m + 1, d + 1);
+    Eigen::VectorXd wr(m + 1);
+    Gr << G, Eigen::VectorXd::Ones(m), Eigen::RowVectorXd::Zero(d + 1);
+    Gr(m, d) = 1;
+    wr << w, 1.0;
+    std::vector<int> rows(static_cast<std::size_t>(m + 1));
+    for (int i = 0; i <= m; ++i) rows[i] = i;
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(d + 1);
+    c(d) = 1;
+    lp::Result r = lp::maximize(Gr, wr, rows, c);
+    if (r.status == lp::Status::Optimal && r.x(d) < close_call) r = lp::maximize_exact(Gr, wr, rows, c);
+    if (r.status != lp::Status::Optimal) return false;
+    center = r.x.head(d);
+    radius = r.x(d);
+    return true;
+}
+
+// Clarkson's redundancy removal: an LP only over the facets found so far plus the row under
+// test; a non-redundant row gives a point outside, and the ray from the interior point x0 to
+// it crosses a facet first. Returns the facet rows, ascending.
+std::vector<int> facets_clarkson(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::VectorXd& x0) {
+    const int m = static_cast<int>(G.rows());
+    const Eigen::VectorXd slack0 = w - G * x0;  // > 0: x0 is interior
+    std::vector<int> facets;
+    std::vector<char> is_facet(static_cast<std::size_t>(m), 0);
+    Eigen::VectorXd w_relaxed = w;
+    for (int j = 0; j < m; ++j) {
+        while (!is_facet[j]) {
+            std::vector<int> rows = facets;
+            rows.push_back(j);
+            w_relaxed(j) = w(j) + 1;  // bound the LP in direction G_j
+            lp::Result r = lp::maximize(G, w_relaxed, rows, G.row(j).transpose());
+            if (r.status == lp::Status::Optimal && std::abs(r.value - w(j)) < close_call)
+                r = lp::maximize_exact(G, w_relaxed, rows, G.row(j).transpose());
+            w_relaxed(j) = w(j);
+            if (r.status != lp::Status::Optimal || r.value <= w(j) + facet_tol * (1 + std::abs(w(j)))) break;  // redundant
+            // First row crossed by the ray x0 + t (x* - x0), t in (0, 1].
+            const Eigen::VectorXd dir = r.x - x0;
+            int hit = j;
+            double t_hit = std::numeric_limits<double>::infinity();
+            for (int i = 0; i < m; ++i) {
+                const double rate = G.row(i).dot(dir);
+                if (rate <= 0) continue;
+                const double t = slack0(i) / rate;
+                if (t < t_hit) {
+                    t_hit = t;
+                    hit = i;
+                }
+            }
+            if (is_facet[hit]) break;  // numerically a tie with a known facet: j is redundant
+            is_facet[hit] = 1;
+            facets.insert(std::lower_bound(facets.begin(), facets.end(), hit), hit);
+        }
+    }
+    return facets;
+}
+
+// Law, candidate rows, Chebyshev ball and facets of W; false if W gives no full-dimensional
+// region (dependent rows, empty, or thinner than min_radius).
+bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, CriticalRegion& reg, AffineLaw& law) {
+    if (static_cast<int>(W.size()) > kd.qp.n_vars()) return false;
+    if (!kkt_law(kd, W, law)) return false;
+    const Candidate c = candidate_rows(kd, W, law);
+    if (c.empty) return false;
+    if (!chebyshev(c.G, c.w, reg.center, reg.radius) || reg.radius <= min_radius) return false;
+    const std::vector<int> facets = facets_clarkson(c.G, c.w, reg.center);
+    reg.active = W;
+    reg.G.resize(static_cast<Eigen::Index>(facets.size()), c.G.cols());
+    reg.w.resize(reg.G.rows());
+    reg.source.clear();
+    for (std::size_t i = 0; i < facets.size(); ++i) {
+        reg.G.row(static_cast<Eigen::Index>(i)) = c.G.row(facets[i]);
+        reg.w(static_cast<Eigen::Index>(i)) = c.w(facets[i]);
+        reg.source.push_back(c.source[facets[i]]);
+    }
+    reg.K0 = law.K.row(0);
+    reg.k0 = law.k(0);
+    return true;
+}
+
+}  // namespace
+
+AffineLaw affine_law(const MpQP& qp, const std::vector<std::uint16_t>& active) {
+    const KktData kd(qp);
+    AffineLaw law;
+    if (!kkt_law(kd, active, law)) throw NumericalError("affine_law: the active rows are linearly dependent");
+    return law;
+}
+
+// ---- exploration ----
+
+namespace {
+
+// A working set to examine, and the facet of the region it was reached from (if any): the
+// new region must lie across that facet, or the QP across it is solved instead.
+struct Task {
+    ActiveSet W;
+    bool has_parent = false;
+    Eigen::MatrixXd parent_G;  // parent region's facets
+    Eigen::VectorXd parent_w;
+    int parent_facet = -1;
+    int attempt = 0;           // fallback step size index
+};
+
+constexpr double fallback_steps[] = {1e-6, 1e-8, 1e-10};  // theta units, across the facet
+
+class Explorer {
+public:
+    Explorer(const MpQP& qp, const MpqpOptions& opt) : qp_(qp), opt_(opt), kd_(qp), dual_(qp.H, qp.A) {}
+
+    Partition run() {
+        const auto t0 = std::chrono::steady_clock::now();
+        seed();
+        std::vector<std::thread> pool;
+        for (int i = 0; i < std::max(1, opt_.threads); ++i) pool.emplace_back([this] { work(); });
+        for (auto& t : pool) t.join();
+        if (error_) std::rethrow_exception(error_);
+        std::sort(out_.regions.begin(), out_.regions.end(),
+                  [](const CriticalRegion& a, const CriticalRegion& b) { return a.active < b.active; });
+        out_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return std::move(out_);
+    }
+
+private:
+    // Starting points: the box centre and a fixed pseudo-random sample.
+    void seed() {
+        const Eigen::VectorXd lo = qp_.theta_box.lo, hi = qp_.theta_box.hi;
+        std::mt19937_64 rng(opt_.seed);
+        std::uniform_real_distribution<double> u(0, 1);
+        for (int s = 0; s <= opt_.seeds; ++s) {
+            Eigen::VectorXd th = (lo + hi) / 2;
+            if (s > 0)
+                for (Eigen::Index i = 0; i < th.size(); ++i) th(i) = lo(i) + u(rng) * (hi(i) - lo(i));
+            const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
+            if (!r.feasible) continue;
+            Task t;
+            t.W.assign(r.working.begin(), r.working.end());
+            push(std::move(t));
+        }
+    }
+
+    // Queues a task unless its working set was seen before.
+    void push(Task t) {
+        std::lock_guard<std::mutex> lk(mu_);
+        if (!seen_.insert(t.W).second) return;
+        queue_.push_back(std::move(t));
+        cv_.notify_one();
+    }
+
+    void work() {
+        while (true) {
+            Task t;
+            {
+                std::unique_lock<std::mutex> lk(mu_);
+                cv_.wait(lk, [&] { return !queue_.empty() || busy_ == 0 || error_; });
+                if (error_ || (queue_.empty() && busy_ == 0)) {
+                    cv_.notify_all();
+                    return;
+                }
+                t = std::move(queue_.front());
+                queue_.pop_front();
+                ++busy_;
+            }
+            try {
+                process(t);
+            } catch (...) {
+                std::lock_guard<std::mutex> lk(mu_);
+                if (!error_) error_ = std::current_exception();
+            }
+            std::lock_guard<std::mutex> lk(mu_);
+            --busy_;
+            report_progress();
+            cv_.notify_all();
+        }
+    }
+
+    void report_progress() {  // with mu_ held
+        if (!opt_.progress) return;
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_report_ < std::chrono::milliseconds(500)) return;
+        last_report_ = now;
+        opt_.progress(out_.regions.size(), queue_.size(),
+                      std::chrono::duration<double>(now - start_).count());
+    }
+
+    void process(const Task& t) {
+        CriticalRegion reg;
+        AffineLaw law;
+        if (!build_region(t.W, reg, law)) {
+            if (t.has_parent) fallback(t);
+            std::lock_guard<std::mutex> lk(mu_);
+            ++out_.rejected_candidates;
+            return;
+        }
+        if (t.has_parent && !lies_across(reg, t)) fallback(t);
+        if (!store_unless_duplicate(CriticalRegion(reg))) return;
+        for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, f);
+    }
+
+    bool build_region(const ActiveSet& W, CriticalRegion& reg, AffineLaw& law) const {
+        return region_of(kd_, W, opt_.min_radius, reg, law);
+    }
+
+    // Under LICQ failure several independent subsets of one degenerate active set describe
+    // the same region with the same law. The optimiser is unique, so two full-dimensional
+    // regions that overlap are such copies: a region whose centre lies inside an earlier one
+    // with the same first-move law (hashed after rounding to law_quantum_) is dropped.
+    // Otherwise the region is stored; returns false for a duplicate.
+    bool store_unless_duplicate(CriticalRegion&& reg) {
+        const std::uint64_t key = law_key(reg);
+        std::lock_guard<std::mutex> lk(mu_);
+        auto [lo, hi] = by_law_.equal_range(key);
+        for (auto it = lo; it != hi; ++it) {
+            const CriticalRegion& other = out_.regions[it->second];
+            if (((other.G * reg.center - other.w).array() <= 1e-9).all()) {
+                ++out_.duplicate_regions;
+                return false;
+            }
+        }
+        if (out_.regions.size() >= opt_.max_regions)
+            throw NumericalError("mpQP: more than " + std::to_string(opt_.max_regions) + " regions");
+        by_law_.emplace(key, out_.regions.size());
+        out_.regions.push_back(std::move(reg));
+        return true;
+    }
+
+    std::uint64_t law_key(const CriticalRegion& reg) const {
+        std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the rounded law
+        auto mix = [&](double v) { h = (h ^ static_cast<std::uint64_t>(std::llround(v / law_quantum_))) * 1099511628211ull; };
+        for (Eigen::Index i = 0; i < reg.K0.size(); ++i) mix(reg.K0(i));
+        mix(reg.k0);
+        return h;
+    }
+
+    // The region must have a facet on the parent's facet hyperplane, facing the other way.
+    static bool lies_across(const CriticalRegion& reg, const Task& t) {
+        const Eigen::RowVectorXd g = t.parent_G.row(t.parent_facet);
+        const double w = t.parent_w(t.parent_facet);
+        for (Eigen::Index i = 0; i < reg.G.rows(); ++i)
+            if ((reg.G.row(i) + g).cwiseAbs().maxCoeff() < same_hyperplane_tol &&
+                std::abs(reg.w(i) + w) < same_hyperplane_tol)
+                return true;
+        return false;
+    }
+
+    // Neighbour across facet f by the adjacency rule (add the primal row, drop the
+    // multiplier), or by a QP solve across the facet where the rule does not apply.
+    void explore_facet(const CriticalRegion& reg, int f) {
+        const FacetSource s = reg.source[f];
+        if (s.kind == FacetSource::Box) return;
+        Task t;
+        t.has_parent = true;
+        t.parent_G = reg.G;
+        t.parent_w = reg.w;
+        t.parent_facet = f;
+        const bool unique = !shares_hyperplane(reg, f);
+        if (s.kind == FacetSource::Dual && unique) {
+            t.W = reg.active;
+            t.W.erase(t.W.begin() + s.index);
+            push(std::move(t));
+        } else if (s.kind == FacetSource::Primal && unique && static_cast<int>(reg.active.size()) < qp_.n_vars()) {
+            t.W = reg.active;
+            t.W.insert(std::lower_bound(t.W.begin(), t.W.end(), s.index), s.index);
+            push(std::move(t));
+        } else {
+            fallback(t);
+        }
+    }
+
+    // Another facet of the region on the same hyperplane makes the rule ambiguous.
+    static bool shares_hyperplane(const CriticalRegion& reg, int f) {
+        for (Eigen::Index i = 0; i < reg.G.rows(); ++i)
+            if (i != f && (reg.G.row(i) - reg.G.row(f)).cwiseAbs().maxCoeff() < same_hyperplane_tol &&
+                std::abs(reg.w(i) - reg.w(f)) < same_hyperplane_tol)
+                return true;
+        return false;
+    }
+
+    // Solve the QP a small step across the centre of the parent's facet.
+    void fallback(const Task& t) {
+        if (t.attempt >= static_cast<int>(std::size(fallback_steps))) {
+            std::lock_guard<std::mutex> lk(mu_);
+            ++out_.unresolved_facets;
+            return;
+        }
+        Eigen::VectorXd point;
+        if (!facet_point(t.parent_G, t.parent_w, t.parent_facet, point)) return;  // lower-dimensional facet
+        const Eigen::VectorXd th = point + fallback_steps[t.attempt] * t.parent_G.row(t.parent_facet).transpose();
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            ++out_.fallback_solves;
+        }
+        const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
+        if (!r.feasible) {
+            std::lock_guard<std::mutex> lk(mu_);
+            ++out_.infeasible_facets;
+            return;
+        }
+        Task next = t;
+        next.W.assign(r.working.begin(), r.working.end());
+        next.attempt = t.attempt + 1;
+        bool known;
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            known = seen_.count(next.W) > 0;
+        }
+        if (!known) push(std::move(next));
+    }
+
+    // Chebyshev centre of facet f within the other facets (its relative interior point).
+    bool facet_point(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, Eigen::VectorXd& point) const {
+        const Eigen::Index m = G.rows(), d = G.cols();
+        const Eigen::RowVectorXd g = G.row(f);
+        Eigen::MatrixXd Gr(m + 2, d + 1);
+        Eigen::VectorXd wr(m + 2);
+        std::vector<int> rows;
+        for (Eigen::Index i = 0; i < m; ++i) {
+            if (i == f) continue;
+            const double proj = (G.row(i) - G.row(i).dot(g) * g).norm();  // normal within the hyperplane
+            Gr.row(i) << G.row(i), proj;
+            wr(i) = w(i);
+            rows.push_back(static_cast<int>(i));
+        }
+        Gr.row(m) << g, 0;  // g theta = w_f as two inequalities
+        wr(m) = w(f);
+        Gr.row(m + 1) << -g, 0;
+        wr(m + 1) = -w(f);
+        Gr.row(f) = Eigen::RowVectorXd::Zero(d + 1);
+        Gr(f, d) = 1;  // radius <= 1
+        wr(f) = 1;
+        rows.push_back(static_cast<int>(f));
+        rows.push_back(static_cast<int>(m));
+        rows.push_back(static_cast<int>(m + 1));
+        Eigen::VectorXd c = Eigen::VectorXd::Zero(d + 1);
+        c(d) = 1;
+        const lp::Result r = lp::maximize(Gr, wr, rows, c);
+        if (r.status != lp::Status::Optimal || r.x(d) <= opt_.min_radius) return false;
+        point = r.x.head(d);
+        return true;
+    }
+
+    const MpQP& qp_;
+    const MpqpOptions& opt_;
+    const KktData kd_;
+    const DualQP dual_;
+
+    std::mutex mu_;
+    std::condition_variable cv_;
+    std::deque<Task> queue_;
+    std::unordered_set<ActiveSet, ActiveSetHash> seen_;
+    std::unordered_multimap<std::uint64_t, std::size_t> by_law_;  // first-move law -> regions
+    const double law_quantum_ = 1e-6;
+    int busy_ = 0;
+    std::exception_ptr error_;
+    Partition out_;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_report_ = start_;
+};
+
+}  // namespace
+
+Partition solve_mpqp(const MpQP& qp, const MpqpOptions& options) { return Explorer(qp, options).run(); }
+
+std::optional<CriticalRegion> critical_region(const MpQP& qp, const std::vector<std::uint16_t>& active,
+                                              double min_radius) {
+    CriticalRegion reg;
+    AffineLaw law;
+    if (!region_of(KktData(qp), active, min_radius, reg, law)) return std::nullopt;
+    return reg;
+}
+
+int locate(const Partition& partition, const Eigen::VectorXd& theta, double tol) {
+    for (std::size_t i = 0; i < partition.regions.size(); ++i) {
+        const CriticalRegion& r = partition.regions[i];
+        if (((r.G * theta - r.w).array() <= tol).all()) return static_cast<int>(i);
+    }
+    return -1;
+}
+
+}  // namespace empcc

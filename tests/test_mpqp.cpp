@@ -1,0 +1,130 @@
+// The explicit solution on problems with known partitions, and on degenerate ones.
+#include "empcc/error.hpp"
+#include "empcc/mpqp.hpp"
+#include "empcc/qp.hpp"
+#include "empcc/reference_qp.hpp"
+#include "support/problems.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+#include <set>
+
+using namespace empcc;
+
+namespace {
+
+MpQP make_qp(Eigen::MatrixXd H, Eigen::MatrixXd F, Eigen::MatrixXd A, Eigen::VectorXd b, Eigen::MatrixXd S,
+             Eigen::VectorXd lo, Eigen::VectorXd hi) {
+    MpQP qp;
+    qp.f = Eigen::VectorXd::Zero(H.rows());
+    qp.H = std::move(H);
+    qp.F = std::move(F);
+    qp.A = std::move(A);
+    qp.b = std::move(b);
+    qp.S = std::move(S);
+    qp.theta_box.lo = std::move(lo);
+    qp.theta_box.hi = std::move(hi);
+    for (Eigen::Index i = 0; i < qp.theta_box.lo.size(); ++i) qp.theta_box.names.push_back("t" + std::to_string(i));
+    for (int r = 0; r < qp.n_rows(); ++r) qp.row_names.push_back("r" + std::to_string(r));
+    return qp;
+}
+
+// Every sample of the box lies in a region whose law gives the reference optimiser.
+void check_sampled(const MpQP& qp, const Partition& part, int samples, double tol) {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0, 1);
+    int checked = 0;
+    for (int s = 0; s < samples; ++s) {
+        Eigen::VectorXd th(qp.n_params());
+        for (Eigen::Index i = 0; i < th.size(); ++i)
+            th(i) = qp.theta_box.lo(i) + u(rng) * (qp.theta_box.hi(i) - qp.theta_box.lo(i));
+        QPSolution ref;
+        try {
+            ref = solve_reference_qp(qp, th);
+        } catch (const NumericalError&) {
+            CHECK(locate(part, th, -1e-9) < 0);  // infeasible: strictly inside no region
+            continue;
+        }
+        const int i = locate(part, th);
+        INFO("theta = " << th.transpose());
+        REQUIRE(i >= 0);
+        const AffineLaw law = affine_law(qp, part.regions[i].active);
+        CHECK((law.K * th + law.k - ref.U).cwiseAbs().maxCoeff() < tol);
+        CHECK(std::abs(part.regions[i].K0.dot(th) + part.regions[i].k0 - ref.U(0)) < tol);
+        ++checked;
+    }
+    CHECK(checked > samples / 2);
+}
+
+std::set<std::vector<std::uint16_t>> active_sets(const Partition& p) {
+    std::set<std::vector<std::uint16_t>> s;
+    for (const auto& r : p.regions) s.insert(r.active);
+    return s;
+}
+
+// All subsets of rows whose critical region is full-dimensional (small m only).
+std::set<std::vector<std::uint16_t>> brute_force(const MpQP& qp) {
+    std::set<std::vector<std::uint16_t>> s;
+    for (unsigned mask = 0; mask < (1u << qp.n_rows()); ++mask) {
+        std::vector<std::uint16_t> W;
+        for (int r = 0; r < qp.n_rows(); ++r)
+            if (mask & (1u << r)) W.push_back(static_cast<std::uint16_t>(r));
+        if (critical_region(qp, W)) s.insert(W);
+    }
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("1-D parameter: u* = clamp(theta, -1, 1) has three regions with breakpoints at +-1") {
+    // min 1/2 u^2 - theta u  s.t.  -1 <= u <= 1, theta in [-3, 3].
+    const MpQP qp = make_qp(Eigen::MatrixXd::Identity(1, 1), -Eigen::MatrixXd::Identity(1, 1),
+                            (Eigen::MatrixXd(2, 1) << 1, -1).finished(), Eigen::Vector2d(1, 1),
+                            Eigen::MatrixXd::Zero(2, 1), Eigen::VectorXd::Constant(1, -3),
+                            Eigen::VectorXd::Constant(1, 3));
+    const Partition p = solve_mpqp(qp);
+    REQUIRE(p.regions.size() == 3);
+    CHECK(active_sets(p) == std::set<std::vector<std::uint16_t>>{{}, {0}, {1}});
+    for (const auto& r : p.regions) {
+        if (r.active.empty()) {  // u = theta on [-1, 1]
+            CHECK(r.K0(0) == Approx(1));
+            CHECK(r.radius == Approx(1));
+        } else {  // saturated on [1, 3] or [-3, -1]
+            CHECK(r.K0(0) == 0);
+            CHECK(std::abs(r.k0) == Approx(1));
+            CHECK(std::abs(r.center(0)) == Approx(2));
+        }
+    }
+    check_sampled(qp, p, 500, 1e-12);
+}
+
+TEST_CASE("double integrator (2 parameters): partition equals brute-force active-set enumeration") {
+    const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
+    const Partition p = solve_mpqp(qp);
+    CHECK(active_sets(p) == brute_force(qp));
+    CHECK(p.regions.size() == 9);
+    check_sampled(qp, p, 2000, 1e-9);
+}
+
+TEST_CASE("degenerate problem: duplicated and parallel rows, LICQ violated on a set of positive measure") {
+    // min 1/2 |U|^2 - theta'U  s.t.  U0 <= 1 (twice), 2 U0 <= 2, U1 <= 1, U0 + U1 <= 2.
+    // For theta > (1, 1) the optimum (1, 1) has five active rows with two variables.
+    Eigen::MatrixXd A(5, 2);
+    A << 1, 0, 1, 0, 2, 0, 0, 1, 1, 1;
+    const MpQP qp = make_qp(Eigen::Matrix2d::Identity(), -Eigen::Matrix2d::Identity(), A,
+                            (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished(), Eigen::MatrixXd::Zero(5, 2),
+                            Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3));
+    const Partition p = solve_mpqp(qp);
+    // Four regions: free, U0 saturated, U1 saturated, both (once, whichever LI subset).
+    CHECK(p.regions.size() == 4);
+    check_sampled(qp, p, 2000, 1e-12);
+}
+
+TEST_CASE("crane c = 3: sampled equivalence with the reference QP") {
+    const CraneProblem pb = test::paper_crane(3);
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    const Partition p = solve_mpqp(qp);
+    CHECK(p.unresolved_facets == 0);
+    check_sampled(qp, p, 300, 1e-6 * 150);
+}
