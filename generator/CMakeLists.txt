@@ -10,6 +10,8 @@ add_library(empcc_core STATIC
   src/mpqp.cpp
   src/lp_glpk.cpp
   src/lp_cgal.cpp
+  src/alpha.cpp
+  src/sim.cpp
 )
 target_include_directories(empcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(empcc_core PRIVATE -Wall -Wextra -Wpedantic)

@@ -8,6 +8,8 @@ add_executable(empcc_tests
   test_qp.cpp
   test_dual_qp.cpp
   test_mpqp.cpp
+  test_alpha.cpp
+  test_sim.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_json::nlohmann_json)

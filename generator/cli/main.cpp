@@ -1,5 +1,6 @@
 // empcc command-line tool: a thin layer over the library. Exit codes: 0 success,
 // 1 usage error, 2 bad input file or value, 3 numerical failure.
+#include "empcc/alpha.hpp"
 #include "empcc/config.hpp"
 #include "empcc/error.hpp"
 #include "empcc/model.hpp"
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 using namespace empcc;
@@ -136,6 +138,90 @@ int cmd_qp(const std::string& file, const std::string& theta_text) {
     return 0;
 }
 
+// Row names as ranges: u_min@U0 u_min@U1 u_min@U2 -> u_min@U0..2.
+std::string compress_rows(const std::vector<std::string>& names) {
+    auto split = [](const std::string& n) {
+        const size_t d = n.find_last_not_of("0123456789") + 1;
+        return std::pair{n.substr(0, d), d < n.size() ? std::stol(n.substr(d)) : -1L};
+    };
+    std::string out;
+    for (size_t i = 0; i < names.size();) {
+        const auto [stem, first] = split(names[i]);
+        size_t j = i + 1;
+        while (first >= 0 && j < names.size() && split(names[j]) == std::pair{stem, first + long(j - i)}) ++j;
+        out += " " + names[i] + (j - i > 1 ? ".." + std::to_string(first + long(j - i) - 1) : "");
+        i = j;
+    }
+    return out;
+}
+
+struct AlphaOptions {
+    std::optional<double> dx_max;  // default: the file's
+    bool table = false, study = false, closed_loop = false;
+    int points = 30;
+};
+
+void print_alpha_table(const ReleaseProblem& rp, int points) {
+    std::printf("\ndx_max -> alpha (monotone; above the last row alpha = xdot_max)\n%-12s %s\n", "dx_max [m]",
+                "alpha [m/s]");
+    for (const AlphaTableEntry& e : alpha_table(rp, points)) std::printf("%-12.9g %.9g\n", e.dx_max, e.alpha);
+}
+
+void print_study(const CraneProblem& pb, double dx_max) {
+    const std::vector<ModellingChoice> rows = modelling_choice_study(pb, dx_max);
+    std::printf("\nmodelling choices at dx_max = %g m (one change at a time)\n", dx_max);
+    for (const ModellingChoice& r : rows)
+        std::printf("  %-11.9g %+.2e  %s\n", r.alpha, r.alpha - rows.front().alpha, r.name.c_str());
+}
+
+void print_closed_loop(const CraneProblem& pb, const ReleaseProblem& rp, double alpha) {
+    std::fflush(stdout);  // the runs take minutes at c = 50: show the rest first
+    const JogScenario jog{alpha};
+    const ClosedLoopCheck c = closed_loop_check(pb, rp, jog);
+    std::printf("\nclosed loop     jog w1 = %.9g m/s on [%g, %g) s, run to %g s; online MPC every %g s, RK4 1 ms\n",
+                alpha, jog.t_press, jog.t_release, jog.t_end, pb.mpc.Ts);
+    std::printf("                overshoot after release: predicted (18) %.6f m\n", c.predicted);
+    for (const auto& [name, o] : {std::pair{"linear", c.linear}, std::pair{"nonlinear", c.nonlinear}})
+        std::printf("  %-13s max %.6f m, final %.6f m; release state xdot = %.6f m/s, theta = %.3g rad, "
+                    "thetadot = %.3g rad/s\n",
+                    name, o.max, o.final, o.x_release(1), o.x_release(2), o.x_release(3));
+}
+
+int cmd_alpha(const std::string& file, const AlphaOptions& opt) {
+    if (detect_problem_kind(file) != ProblemKind::Crane)
+        throw InputError(file + ": alpha needs a crane file (the release state is a crane state)");
+    if (opt.points < 2) throw InputError("--points = " + std::to_string(opt.points) + ": must be >= 2");
+    const CraneProblem pb = load_crane_problem(file);
+    const double dx_max = opt.dx_max.value_or(pb.dx_max);
+    const ReleaseProblem rp = release_problem(pb);
+    const AlphaResult r = solve_alpha(rp, dx_max);
+    std::printf("crane file      %s\n", pb.source.c_str());
+    std::printf("dx_max          %.9g m%s\n", dx_max, opt.dx_max ? " (--dx-max)" : "");
+    std::printf("alpha           %.9g m/s\n", r.alpha);
+    std::printf("overshoot       %.9g m predicted at alpha (18), peak at step %d of %d\n", r.at_alpha.max,
+                r.at_alpha.peak_step, pb.mpc.p);
+    if (r.at_alpha.peak_step == pb.mpc.p)
+        std::printf("warning         the peak is the last step: p may be too short to see the whole overshoot\n");
+    if (r.limit_active)
+        std::printf("limit           active (alpha = xdot_max = %g m/s would overshoot %.9g m)\n", rp.xdot_max,
+                    r.reachable);
+    else
+        std::printf("limit           inactive: alpha = xdot_max overshoots only %.9g m\n", r.reachable);
+    std::printf("active rows     %zu at the release state:%s\n", r.active_rows.size(),
+                compress_rows(r.active_rows).c_str());
+    std::printf("bracketing      alpha = %.12g m/s, f = %.3g m, %d reference QP solves\n", r.bracketing.alpha,
+                r.bracketing.f, r.bracketing.evaluations);
+    std::printf("Ipopt           alpha = %.12g m/s, %s, %d iterations, complementarity %.3g (eps %.0e), "
+                "overshoot %.12g m\n",
+                r.ipopt.alpha, r.ipopt.status.c_str(), r.ipopt.iterations, r.ipopt.complementarity, r.ipopt.eps,
+                r.ipopt.overshoot);
+    std::printf("agreement       |Ipopt - bracketing| = %.2g m/s\n", std::abs(r.ipopt.alpha - r.bracketing.alpha));
+    if (opt.table) print_alpha_table(rp, opt.points);
+    if (opt.study) print_study(pb, dx_max);
+    if (opt.closed_loop) print_closed_loop(pb, rp, r.alpha);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -150,6 +236,15 @@ int main(int argc, char** argv) {
     qp->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
     qp->add_option("--theta", theta, "parameter, comma-separated (crane: cart velocity, sway angle, sway rate, w1)")
         ->required();
+    AlphaOptions alpha_opt;
+    auto* alpha = app.add_subcommand("alpha", "velocity step alpha from the allowed overshoot dx_max (section IV)");
+    alpha->add_option("FILE", file, "crane parameter file (JSON)")->required();
+    alpha->add_option("--dx-max", alpha_opt.dx_max, "allowed stopping overshoot [m] (default: the file's dx_max)");
+    alpha->add_flag("--table", alpha_opt.table, "print the map dx_max -> alpha for the run-time selection");
+    alpha->add_option("--points", alpha_opt.points, "rows of --table (default 30)");
+    alpha->add_flag("--study", alpha_opt.study, "how the modelling choices move alpha");
+    alpha->add_flag("--closed-loop", alpha_opt.closed_loop,
+                    "simulate the paper's jog at alpha on the linear and nonlinear crane (slow at c = 50)");
 
     try {
         app.parse(argc, argv);
@@ -159,6 +254,7 @@ int main(int argc, char** argv) {
     try {
         if (*check) return cmd_check(file);
         if (*qp) return cmd_qp(file, theta);
+        if (*alpha) return cmd_alpha(file, alpha_opt);
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;

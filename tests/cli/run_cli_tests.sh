@@ -47,5 +47,11 @@ expect 0 "^u0 +-1$" -- "$empcc" qp "$src/examples/double_integrator_mpqp.json" -
 sed 's/"c": 50/"c": 5/' "$crane" > "$tmp/c5.json"
 expect 3 "infeasible" -- "$empcc" qp "$tmp/c5.json" --theta 1.1263386658981156,0.11976186959993179,0.98217960539375415,-0.032043919168433188
 
+# alpha (paper section IV): both methods, and the reachable range on a bad dx_max.
+expect 0 "^alpha +0.985095325 m/s" -- "$empcc" alpha "$crane"
+expect 0 "agreement +\|Ipopt - bracketing\|" -- "$empcc" alpha "$crane"
+expect 2 "\(0, 0.638471991\] m" -- "$empcc" alpha "$crane" --dx-max 0
+expect 2 "alpha needs a crane file" -- "$empcc" alpha "$src/examples/double_integrator_mpqp.json"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
