@@ -10,6 +10,8 @@ add_library(empcc_core STATIC
   src/mpqp.cpp
   src/lp_glpk.cpp
   src/lp_cgal.cpp
+  src/partition_io.cpp
+  src/certify.cpp
   src/alpha.cpp
   src/sim.cpp
 )

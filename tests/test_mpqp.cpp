@@ -1,5 +1,7 @@
 // The explicit solution on problems with known partitions, and on degenerate ones.
+#include "empcc/certify.hpp"
 #include "empcc/error.hpp"
+#include "empcc/partition_io.hpp"
 #include "empcc/mpqp.hpp"
 #include "empcc/qp.hpp"
 #include "empcc/reference_qp.hpp"
@@ -7,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -127,4 +130,48 @@ TEST_CASE("crane c = 3: sampled equivalence with the reference QP") {
     const Partition p = solve_mpqp(qp);
     CHECK(p.unresolved_facets == 0);
     check_sampled(qp, p, 300, 1e-6 * 150);
+}
+
+TEST_CASE("crane c = 5: complete by sampling, and the partition file round-trips") {
+    const CraneProblem pb = test::paper_crane(5);
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    const Partition p = solve_mpqp(qp);
+    CHECK(p.unresolved_facets == 0);
+    CHECK(p.regions.size() > 10000);  // 12,150 measured; sampling alone sees < 2,000 active sets
+    // 1e-6 of u_max, as the issue asks; the laws agree with the exact reference to ~1e-11.
+    const SampleCheck s = sample_check(qp, p, 3000, 1e-6 * pb.limits.u_max);
+    CHECK(s.not_located == 0);
+    CHECK(s.mismatched == 0);
+    CHECK(s.infeasible > 0);  // zero tail at c = 5: box corners the cart velocity limit cannot hold
+    for (const char* ext : {".bin", ".json"}) {
+        const std::string path = std::string("partition_c5") + ext;
+        write_partition(path, qp, p);
+        const PartitionFile back = read_partition(path);
+        REQUIRE(back.partition.regions.size() == p.regions.size());
+        CHECK((back.qp.H - qp.H).cwiseAbs().maxCoeff() == 0.0);  // doubles round-trip exactly
+        for (std::size_t i = 0; i < p.regions.size(); i += 97) {
+            const CriticalRegion &a = p.regions[i], &b = back.partition.regions[i];
+            CHECK(a.active == b.active);
+            CHECK(a.G == b.G);
+            CHECK(a.w == b.w);
+            CHECK(a.k0 == b.k0);
+        }
+        std::remove(path.c_str());
+    }
+}
+
+TEST_CASE("coverage certificate on the textbook and degenerate problems") {
+    const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
+    const Partition p = solve_mpqp(qp);
+    const CoverageCertificate c = coverage_certificate(qp, p);
+    CHECK(c.passed());
+    CHECK(c.covered == c.facets);
+    // Remove one region: its neighbours' facets towards it are now uncovered.
+    Partition holed = p;
+    holed.regions.erase(holed.regions.begin() + 4);
+    const CoverageCertificate h = coverage_certificate(qp, holed);
+    CHECK_FALSE(h.passed());
+    REQUIRE(h.first_hole.size() == 2);
+    const CriticalRegion& removed = p.regions[4];  // the hole point lies on the removed region
+    CHECK(((removed.G * h.first_hole - removed.w).array() <= 1e-9).all());
 }

@@ -1,9 +1,12 @@
 // empcc command-line tool: a thin layer over the library. Exit codes: 0 success,
 // 1 usage error, 2 bad input file or value, 3 numerical failure.
 #include "empcc/alpha.hpp"
+#include "empcc/certify.hpp"
 #include "empcc/config.hpp"
 #include "empcc/error.hpp"
 #include "empcc/model.hpp"
+#include "empcc/mpqp.hpp"
+#include "empcc/partition_io.hpp"
 #include "empcc/qp.hpp"
 #include "empcc/reference_qp.hpp"
 
@@ -14,6 +17,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <unistd.h>
 
 using namespace empcc;
 
@@ -222,6 +226,69 @@ int cmd_alpha(const std::string& file, const AlphaOptions& opt) {
     return 0;
 }
 
+struct SolveOptions {
+    std::string output;
+    int threads = 2;
+    bool quiet = false;
+    std::size_t samples = 100000;
+    bool certificate = false;
+};
+
+int cmd_solve(const std::string& file, const SolveOptions& opt) {
+    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
+    if (!opt.output.empty()) check_partition_path(opt.output);
+    const LoadedProblem lp = load_problem(file);
+    const MpQP& qp = lp.mpqp;
+    MpqpOptions mo;
+    mo.threads = opt.threads;
+    if (!opt.quiet && isatty(STDERR_FILENO))
+        mo.progress = [](std::size_t regions, std::size_t frontier, double t) {
+            std::fprintf(stderr, "\r  %zu regions, frontier %zu, %.0f regions/s, %.1f s   ", regions, frontier,
+                         t > 0 ? static_cast<double>(regions) / t : 0.0, t);
+        };
+    const Partition part = solve_mpqp(qp, mo);
+    if (mo.progress) std::fprintf(stderr, "\n");
+    const PartitionSummary s = summarize(part);
+    std::printf("problem         %s: %d variables, %d rows, %d parameters\n", file.c_str(), qp.n_vars(), qp.n_rows(),
+                qp.n_params());
+    std::printf("regions         %zu (full-dimensional, Chebyshev radius > %g)\n", s.regions, mo.min_radius);
+    std::printf("first-move laws %zu distinct; %zu regions with a constant (saturated) first move\n",
+                s.first_move_laws, s.constant_first_move);
+    std::printf("facets          max %zu per region, mean %.1f\n", s.max_facets, s.mean_facets);
+    std::printf("radii           min %.3g, median %.3g\n", s.min_radius, s.median_radius);
+    std::printf("exploration     %zu QPs across facets, %zu candidates not full-dimensional, %zu duplicate active sets,"
+                " %zu facets on the infeasible boundary, %zu unresolved\n",
+                part.fallback_solves, part.rejected_candidates, part.duplicate_regions, part.infeasible_facets,
+                part.unresolved_facets);
+    std::printf("time            %.2f s (%.0f regions/s, %d threads)\n", part.seconds,
+                static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), opt.threads);
+    bool ok = part.unresolved_facets == 0;
+    if (opt.certificate) {
+        const CoverageCertificate c = coverage_certificate(qp, part, 1e-10, opt.threads);
+        std::printf("certificate     %zu facets: %zu covered across (%zu not facet-to-facet), %zu on the feasibility "
+                    "boundary, %zu uncovered\n",
+                    c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered);
+        ok = ok && c.passed();
+    }
+    if (opt.samples > 0) {
+        const double tol = 1e-6 * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
+        const SampleCheck c = sample_check(qp, part, opt.samples, tol, 2, opt.threads);
+        std::printf("sampled check   %zu samples vs the reference QP: %zu infeasible, %zu not located, %zu laws off by "
+                    "more than %.3g; max |U - U_ref| = %.3g\n",
+                    c.samples, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);
+        ok = ok && c.passed();
+    }
+    if (!ok) {
+        std::printf("result          FAILED: the partition is not proven complete; nothing written\n");
+        return exit_numerical;
+    }
+    if (!opt.output.empty()) {
+        write_partition(opt.output, qp, part);
+        std::printf("written         %s\n", opt.output.c_str());
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -246,6 +313,17 @@ int main(int argc, char** argv) {
     alpha->add_flag("--closed-loop", alpha_opt.closed_loop,
                     "simulate the paper's jog at alpha on the linear and nonlinear crane (slow at c = 50)");
 
+    SolveOptions solve_opt;
+    auto* solve = app.add_subcommand("solve", "explicit solution: every critical region over the parameter box");
+    solve->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
+    solve->add_option("-o,--output", solve_opt.output, "write the partition (.json or .bin)");
+    solve->add_option("--threads", solve_opt.threads, "worker threads (default 2)");
+    solve->add_option("--samples", solve_opt.samples,
+                      "random parameters checked against the reference QP (default 100000; 0 skips)");
+    solve->add_flag("--certificate", solve_opt.certificate,
+                    "facet-coverage certificate (slow: minutes for a few thousand regions)");
+    solve->add_flag("-q,--quiet", solve_opt.quiet, "no progress on stderr");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -255,6 +333,7 @@ int main(int argc, char** argv) {
         if (*check) return cmd_check(file);
         if (*qp) return cmd_qp(file, theta);
         if (*alpha) return cmd_alpha(file, alpha_opt);
+        if (*solve) return cmd_solve(file, solve_opt);
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;

@@ -228,12 +228,20 @@ bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, Critica
 
 }  // namespace
 
-AffineLaw affine_law(const MpQP& qp, const std::vector<std::uint16_t>& active) {
-    const KktData kd(qp);
+struct LawSolver::Data {
+    KktData kd;
+};
+
+LawSolver::LawSolver(const MpQP& qp) : data_(std::make_unique<Data>(Data{KktData(qp)})) {}
+LawSolver::~LawSolver() = default;
+
+AffineLaw LawSolver::operator()(const std::vector<std::uint16_t>& active) const {
     AffineLaw law;
-    if (!kkt_law(kd, active, law)) throw NumericalError("affine_law: the active rows are linearly dependent");
+    if (!kkt_law(data_->kd, active, law)) throw NumericalError("affine law: the active rows are linearly dependent");
     return law;
 }
+
+AffineLaw affine_law(const MpQP& qp, const std::vector<std::uint16_t>& active) { return LawSolver(qp)(active); }
 
 // ---- exploration ----
 

@@ -43,6 +43,7 @@ CraneQP build_crane_qp(const CraneProblem& problem, const DiscreteModel& model) 
     // (13): the cost (11) is U'MU + 2N'U + const, whose minimiser is that of (12).
     qp.M = G1.transpose() * G1 + mpc.lambda2 * G2.transpose() * G2 +
            mpc.lambda_u * Tc.transpose() * Tc;
+    qp.M = (0.5 * (qp.M + qp.M.transpose())).eval();  // exactly symmetric, as files store it
 
     // (14): Y1 - w1 = F1 X_theta theta - 1 w1 + G1 U.
     Eigen::MatrixXd Phi1 = F[PayloadVelocity] * qp.X_theta;

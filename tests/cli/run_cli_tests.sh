@@ -53,5 +53,15 @@ expect 0 "agreement +\|Ipopt - bracketing\|" -- "$empcc" alpha "$crane"
 expect 2 "\(0, 0.638471991\] m" -- "$empcc" alpha "$crane" --dx-max 0
 expect 2 "alpha needs a crane file" -- "$empcc" alpha "$src/examples/double_integrator_mpqp.json"
 
+# solve: summary, checks, the output file only on success and with a known extension.
+di=$src/examples/double_integrator_mpqp.json
+expect 0 "^regions +9 " -- "$empcc" solve "$di" --samples 500 --certificate -o "$tmp/di.json"
+expect 0 "uncovered" -- "$empcc" solve "$di" --samples 0 --certificate
+expect 0 "0 not located, 0 laws off" -- "$empcc" solve "$di" --samples 500
+[ -s "$tmp/di.json" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: no partition file"; }
+expect 2 "must end in .json or .bin" -- "$empcc" solve "$di" -o "$tmp/di.txt"
+[ ! -e "$tmp/di.txt" ] && [ ! -e "$tmp/di.txt.tmp" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad -o left a file"; }
+expect 2 "--threads = 0" -- "$empcc" solve "$di" --threads 0
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,6 +68,19 @@ Partition solve_mpqp(const MpQP& qp, const MpqpOptions& options = {});
 
 // KKT solution for an active set; throws NumericalError if its rows are dependent.
 AffineLaw affine_law(const MpQP& qp, const std::vector<std::uint16_t>& active);
+
+// The same for many active sets of one problem: the products of H^{-1} are formed once.
+// qp must outlive the solver.
+class LawSolver {
+public:
+    explicit LawSolver(const MpQP& qp);
+    ~LawSolver();
+    AffineLaw operator()(const std::vector<std::uint16_t>& active) const;
+
+private:
+    struct Data;
+    std::unique_ptr<Data> data_;
+};
 
 // The critical region of one active set, if it is full-dimensional (Chebyshev radius above
 // min_radius) and its rows are independent; facets only.

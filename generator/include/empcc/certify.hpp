@@ -1,0 +1,52 @@
+// Checks of a computed partition against the problem it solves.
+#pragma once
+#include "empcc/mpqp.hpp"
+
+#include <cstdint>
+
+namespace empcc {
+
+// N uniform samples of the box, each solved by the online reference QP (reference_qp, not the
+// engine) and located in the partition: a feasible sample must lie in a region (all facet rows
+// within locate_tol) whose law U = K theta + k matches the reference to tol. Location uses a
+// hash of the engine's active set at theta as a first guess, confirmed geometrically, and a
+// full scan where the guess fails.
+struct SampleCheck {
+    std::size_t samples = 0, infeasible = 0, not_located = 0, mismatched = 0, scanned = 0;
+    double max_error = 0;          // max |U - U_ref|_inf over located samples
+    Eigen::VectorXd worst_theta;   // where it occurs (or the first not-located sample)
+    bool passed() const { return not_located == 0 && mismatched == 0; }
+};
+
+// Figures of a partition for reports.
+struct PartitionSummary {
+    std::size_t regions = 0;
+    std::size_t first_move_laws = 0;     // distinct (K0, k0) on a grid of 1e-9 (relative to the largest entry)
+    std::size_t constant_first_move = 0; // regions where u0 does not depend on theta (K0 = 0)
+    std::size_t max_facets = 0;
+    double mean_facets = 0;
+    double min_radius = 0, median_radius = 0;
+};
+PartitionSummary summarize(const Partition& partition);
+
+// Completeness certificate: every facet of every region is covered by the facets of regions
+// across it (pieces of in-facet inradius below cover_tol are not resolved: that is the stated
+// size of a hole it can miss), or lies on the boundary of the box or of the feasible set
+// (an LP over (U, theta) shows nothing feasible lies beyond it).
+struct CoverageCertificate {
+    std::size_t facets = 0;            // non-box facets examined
+    std::size_t covered = 0;           // covered by neighbours across
+    std::size_t feasibility_boundary = 0;
+    std::size_t uncovered = 0;
+    std::size_t facet_to_facet_failures = 0;  // covered, but by more than one neighbour facet
+    Eigen::VectorXd first_hole;        // a point of the first uncovered piece
+    bool passed() const { return uncovered == 0; }
+};
+
+CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& partition, double cover_tol = 1e-10,
+                                         int threads = 2);
+
+SampleCheck sample_check(const MpQP& qp, const Partition& partition, std::size_t samples, double tol,
+                         std::uint64_t seed = 2, int threads = 2, double locate_tol = 1e-9);
+
+}  // namespace empcc
