@@ -34,3 +34,5 @@ echo "== empcc check examples/paper_crane.json"
 build/empcc check examples/paper_crane.json
 echo "== empcc qp examples/paper_crane.json --theta 0.3,0.05,-0.1,0.985"
 build/empcc qp examples/paper_crane.json --theta 0.3,0.05,-0.1,0.985
+echo "== empcc alpha examples/paper_crane.json --study"
+build/empcc alpha examples/paper_crane.json --study
