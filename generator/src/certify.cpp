@@ -3,6 +3,7 @@
 #include "empcc/dual_qp.hpp"
 #include "empcc/error.hpp"
 #include "empcc/reference_qp.hpp"
+#include "fnv_hash.hpp"
 #include "lp.hpp"
 
 #include <algorithm>
@@ -21,10 +22,11 @@ bool contains(const CriticalRegion& r, const Eigen::VectorXd& th, double tol) {
     return ((r.G * th - r.w).array() <= tol).all();
 }
 
-std::uint64_t key_of(const std::vector<int>& W) {
-    std::uint64_t h = 1469598103934665603ull;
-    for (int r : W) h = (h ^ static_cast<std::uint64_t>(r)) * 1099511628211ull;
-    return h;
+template <class Rows>
+std::uint64_t key_of(const Rows& W) {
+    Fnv1a f;
+    for (auto r : W) f.add(static_cast<std::uint64_t>(r));
+    return f.h;
 }
 }  // namespace
 
@@ -62,7 +64,7 @@ SampleCheck sample_check(const MpQP& qp, const Partition& part, std::size_t samp
     std::unordered_multimap<std::uint64_t, std::size_t> by_active;
     for (std::size_t i = 0; i < part.regions.size(); ++i) {
         const auto& a = part.regions[i].active;
-        by_active.emplace(key_of(std::vector<int>(a.begin(), a.end())), i);
+        by_active.emplace(key_of(a), i);
     }
     const DualQP dual(qp.H, qp.A);
     const LawSolver laws(qp);

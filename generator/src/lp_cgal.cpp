@@ -2,6 +2,7 @@
 // calls: thin regions (radius 1e-8..1e-11) with near-parallel rows, where floating-point
 // simplex codes stall or disagree in the 7th digit. About 30x slower than GLPK.
 #include "lp.hpp"
+#include "gmpzf_ratio.hpp"
 
 #include <CGAL/Gmpzf.h>
 #include <CGAL/QP_functions.h>
@@ -11,15 +12,7 @@
 
 namespace empcc::lp {
 
-namespace {
 using ET = CGAL::Gmpzf;
-
-double ratio(const ET& num, const ET& den) {
-    const auto [mn, en] = num.to_double_exp();
-    const auto [md, ed] = den.to_double_exp();
-    return std::ldexp(mn / md, static_cast<int>(en - ed));
-}
-}  // namespace
 
 Result maximize_exact(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                       const Eigen::VectorXd& c) {
@@ -46,7 +39,7 @@ Result maximize_exact(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const 
         const ET den = s.variables_common_denominator();
         int j = 0;
         for (auto it = s.variable_numerators_begin(); it != s.variable_numerators_end(); ++it, ++j)
-            res.x(j) = ratio(*it, den);
+            res.x(j) = gmpzf_ratio(*it, den);
         res.value = c.dot(res.x);
     }
     return res;

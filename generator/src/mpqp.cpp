@@ -2,6 +2,7 @@
 
 #include "empcc/dual_qp.hpp"
 #include "empcc/error.hpp"
+#include "fnv_hash.hpp"
 #include "lp.hpp"
 
 #include <algorithm>
@@ -24,9 +25,9 @@ using ActiveSet = std::vector<std::uint16_t>;
 
 struct ActiveSetHash {
     std::size_t operator()(const ActiveSet& a) const {
-        std::uint64_t h = 1469598103934665603ull;  // FNV-1a
-        for (auto r : a) h = (h ^ r) * 1099511628211ull;
-        return static_cast<std::size_t>(h);
+        Fnv1a f;
+        for (auto r : a) f.add(r);
+        return static_cast<std::size_t>(f.h);
     }
 };
 
@@ -381,11 +382,10 @@ private:
     }
 
     std::uint64_t law_key(const CriticalRegion& reg) const {
-        std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the rounded law
-        auto mix = [&](double v) { h = (h ^ static_cast<std::uint64_t>(std::llround(v / law_quantum_))) * 1099511628211ull; };
-        for (Eigen::Index i = 0; i < reg.K0.size(); ++i) mix(reg.K0(i));
-        mix(reg.k0);
-        return h;
+        Fnv1a f;  // over the rounded law
+        for (Eigen::Index i = 0; i < reg.K0.size(); ++i) f.add(static_cast<std::uint64_t>(std::llround(reg.K0(i) / law_quantum_)));
+        f.add(static_cast<std::uint64_t>(std::llround(reg.k0 / law_quantum_)));
+        return f.h;
     }
 
     // The region must have a facet on the parent's facet hyperplane, facing the other way.

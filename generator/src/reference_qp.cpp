@@ -1,6 +1,7 @@
 #include "empcc/reference_qp.hpp"
 
 #include "empcc/error.hpp"
+#include "gmpzf_ratio.hpp"
 
 #include <CGAL/Gmpzf.h>
 #include <CGAL/QP_functions.h>
@@ -21,13 +22,6 @@ using Solution = CGAL::Quadratic_program_solution<ET>;
 
 double inf_norm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 
-// num/den as a double. Numerator and denominator of CGAL's solution can both exceed the
-// double range (c = 50 gives ~1e400), so divide mantissas and add exponents.
-double ratio(const ET& num, const ET& den) {
-    const auto [mn, en] = num.to_double_exp();
-    const auto [md, ed] = den.to_double_exp();
-    return std::ldexp(mn / md, static_cast<int>(en - ed));
-}
 
 // Rows of the form +-U_j <= rhs are handed to CGAL as variable bounds: its solver treats
 // bounds implicitly, which is 30x faster than general rows on the crane QP (c = 50), and
@@ -108,7 +102,7 @@ QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     const ET den = s.variables_common_denominator();
     QPSolution sol;
     sol.U.resize(n);
-    for (int j = 0; j < n; ++j) sol.U(j) = ratio(num[j], den);
+    for (int j = 0; j < n; ++j) sol.U(j) = gmpzf_ratio(num[j], den);
     for (int r = 0; r < m; ++r) {
         ET slack = ET(rhs(r)) * den;
         for (int k = 0; k < n; ++k)
@@ -121,7 +115,7 @@ QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     sol.lambda = Eigen::VectorXd::Zero(m);
     {
         auto it = s.optimality_certificate_begin();
-        for (size_t g = 0; g < general.size(); ++g, ++it) sol.lambda(general[g]) = ratio(it->numerator(), it->denominator());
+        for (size_t g = 0; g < general.size(); ++g, ++it) sol.lambda(general[g]) = gmpzf_ratio(it->numerator(), it->denominator());
     }
     const Eigen::VectorXd HU = qp.H * sol.U;
     const Eigen::VectorXd grad = HU + q + qp.A.transpose() * sol.lambda;
