@@ -175,3 +175,17 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     const CriticalRegion& removed = p.regions[4];  // the hole point lies on the removed region
     CHECK(((removed.G * h.first_hole - removed.w).array() <= 1e-9).all());
 }
+
+TEST_CASE("same input, same partition: independent of the thread count and timing") {
+    const CraneProblem pb = test::paper_crane(3);
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    MpqpOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    const Partition a = solve_mpqp(qp, one), b = solve_mpqp(qp, two);
+    REQUIRE(a.regions.size() == b.regions.size());
+    for (std::size_t i = 0; i < a.regions.size(); ++i) {
+        CHECK(a.regions[i].active == b.regions[i].active);
+        CHECK(a.regions[i].G == b.regions[i].G);
+    }
+}

@@ -256,10 +256,12 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
                 s.first_move_laws, s.constant_first_move);
     std::printf("facets          max %zu per region, mean %.1f\n", s.max_facets, s.mean_facets);
     std::printf("radii           min %.3g, median %.3g\n", s.min_radius, s.median_radius);
-    std::printf("exploration     %zu QPs across facets, %zu candidates not full-dimensional, %zu duplicate active sets,"
-                " %zu facets on the infeasible boundary, %zu unresolved\n",
-                part.fallback_solves, part.rejected_candidates, part.duplicate_regions, part.infeasible_facets,
-                part.unresolved_facets);
+    std::printf("exploration     %zu QPs across facets, %zu candidates not full-dimensional, %zu facets on the"
+                " infeasible boundary, %zu unresolved\n",
+                part.fallback_solves, part.rejected_candidates, part.infeasible_facets, part.unresolved_facets);
+    std::printf("degeneracy      %zu regions dropped as copies of another active set's region, %zu same-law"
+                " partial overlaps kept\n",
+                part.duplicate_regions, part.overlapping_regions);
     std::printf("time            %.2f s (%.0f regions/s, %d threads)\n", part.seconds,
                 static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), opt.threads);
     bool ok = part.unresolved_facets == 0;

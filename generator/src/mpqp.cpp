@@ -274,6 +274,7 @@ public:
         if (error_) std::rethrow_exception(error_);
         std::sort(out_.regions.begin(), out_.regions.end(),
                   [](const CriticalRegion& a, const CriticalRegion& b) { return a.active < b.active; });
+        drop_duplicates();
         out_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return std::move(out_);
     }
@@ -350,41 +351,75 @@ private:
             return;
         }
         if (t.has_parent && !lies_across(reg, t)) fallback(t);
-        if (!store_unless_duplicate(CriticalRegion(reg))) return;
         for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, f);
+        store(std::move(reg));
     }
 
     bool build_region(const ActiveSet& W, CriticalRegion& reg, AffineLaw& law) const {
         return region_of(kd_, W, opt_.min_radius, reg, law);
     }
 
-    // Under LICQ failure several independent subsets of one degenerate active set describe
-    // the same region with the same law. The optimiser is unique, so two full-dimensional
-    // regions that overlap are such copies: a region whose centre lies inside an earlier one
-    // with the same first-move law (hashed after rounding to law_quantum_) is dropped.
-    // Otherwise the region is stored; returns false for a duplicate.
-    bool store_unless_duplicate(CriticalRegion&& reg) {
-        const std::uint64_t key = law_key(reg);
+    void store(CriticalRegion&& reg) {
         std::lock_guard<std::mutex> lk(mu_);
-        auto [lo, hi] = by_law_.equal_range(key);
-        for (auto it = lo; it != hi; ++it) {
-            const CriticalRegion& other = out_.regions[it->second];
-            if (((other.G * reg.center - other.w).array() <= 1e-9).all()) {
-                ++out_.duplicate_regions;
-                return false;
-            }
-        }
         if (out_.regions.size() >= opt_.max_regions)
             throw NumericalError("mpQP: more than " + std::to_string(opt_.max_regions) + " regions");
-        by_law_.emplace(key, out_.regions.size());
         out_.regions.push_back(std::move(reg));
+    }
+
+    // Under LICQ failure several independent subsets of one degenerate active set describe
+    // regions with the same law, which may coincide or overlap. The optimiser is unique, so
+    // full-dimensional regions can only overlap when their full laws are equal: regions are
+    // grouped by the rounded law (law_quantum_), and in active-set order (independent of the
+    // threads' timing) a region contained in an earlier one of its group is dropped; a partial
+    // overlap is kept (both parts are needed) and counted.
+    void drop_duplicates() {
+        const LawSolver laws(qp_);
+        std::unordered_multimap<std::uint64_t, std::size_t> by_law;
+        std::vector<CriticalRegion> kept;
+        for (CriticalRegion& reg : out_.regions) {
+            const std::uint64_t key = law_key(laws(reg.active));
+            auto [lo, hi] = by_law.equal_range(key);
+            bool contained = false;
+            for (auto it = lo; it != hi && !contained; ++it) {
+                const CriticalRegion& other = kept[it->second];
+                contained = is_subset(reg, other);
+                if (!contained && overlap(reg, other)) ++out_.overlapping_regions;
+            }
+            if (contained) {
+                ++out_.duplicate_regions;
+                continue;
+            }
+            by_law.emplace(key, kept.size());
+            kept.push_back(std::move(reg));
+        }
+        out_.regions = std::move(kept);
+    }
+
+    // a within b: no facet of b is exceeded over a.
+    static bool is_subset(const CriticalRegion& a, const CriticalRegion& b) {
+        std::vector<int> rows(static_cast<std::size_t>(a.G.rows()));
+        for (int i = 0; i < a.G.rows(); ++i) rows[i] = i;
+        for (Eigen::Index k = 0; k < b.G.rows(); ++k) {
+            const lp::Result r = lp::maximize(a.G, a.w, rows, b.G.row(k).transpose());
+            if (r.status != lp::Status::Optimal || r.value > b.w(k) + 1e-9) return false;
+        }
         return true;
     }
 
-    std::uint64_t law_key(const CriticalRegion& reg) const {
+    bool overlap(const CriticalRegion& a, const CriticalRegion& b) const {
+        Eigen::MatrixXd G(a.G.rows() + b.G.rows(), a.G.cols());
+        Eigen::VectorXd w(G.rows()), c;
+        G << a.G, b.G;
+        w << a.w, b.w;
+        double r = 0;
+        return chebyshev(G, w, c, r) && r > opt_.min_radius;
+    }
+
+    std::uint64_t law_key(const AffineLaw& law) const {
         Fnv1a f;  // over the rounded law
-        for (Eigen::Index i = 0; i < reg.K0.size(); ++i) f.add(static_cast<std::uint64_t>(std::llround(reg.K0(i) / law_quantum_)));
-        f.add(static_cast<std::uint64_t>(std::llround(reg.k0 / law_quantum_)));
+        for (Eigen::Index i = 0; i < law.K.size(); ++i)
+            f.add(static_cast<std::uint64_t>(std::llround(law.K.data()[i] / law_quantum_)));
+        for (Eigen::Index i = 0; i < law.k.size(); ++i) f.add(static_cast<std::uint64_t>(std::llround(law.k(i) / law_quantum_)));
         return f.h;
     }
 
@@ -504,7 +539,6 @@ private:
     std::condition_variable cv_;
     std::deque<Task> queue_;
     std::unordered_set<ActiveSet, ActiveSetHash> seen_;
-    std::unordered_multimap<std::uint64_t, std::size_t> by_law_;  // first-move law -> regions
     const double law_quantum_ = 1e-6;
     int busy_ = 0;
     std::exception_ptr error_;

@@ -59,7 +59,8 @@ struct Partition {
     std::size_t fallback_solves = 0;      // QPs solved across ambiguous facets
     std::size_t rejected_candidates = 0;  // adjacency-rule candidates that were not full-dimensional
     std::size_t infeasible_facets = 0;    // facets on the boundary of the feasible set
-    std::size_t duplicate_regions = 0;    // same region and law as another active set (LICQ failure)
+    std::size_t duplicate_regions = 0;    // contained in a region of another active set, same law (LICQ failure)
+    std::size_t overlapping_regions = 0;  // pairs of same-law regions that overlap partially (both kept)
     std::size_t unresolved_facets = 0;    // facets whose neighbour no step size settled
     double seconds = 0;
 };
