@@ -206,8 +206,9 @@ std::vector<int> facets_clarkson(const Eigen::MatrixXd& G, const Eigen::VectorXd
 
 // Law, candidate rows, Chebyshev ball and facets of W; false if W gives no full-dimensional
 // region (dependent rows, empty, or thinner than min_radius).
-bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, CriticalRegion& reg, AffineLaw& law) {
+bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, CriticalRegion& reg) {
     if (static_cast<int>(W.size()) > kd.qp.n_vars()) return false;
+    AffineLaw law;
     if (!kkt_law(kd, W, law)) return false;
     const Candidate c = candidate_rows(kd, W, law);
     if (c.empty) return false;
@@ -343,8 +344,7 @@ private:
 
     void process(const Task& t) {
         CriticalRegion reg;
-        AffineLaw law;
-        if (!build_region(t.W, reg, law)) {
+        if (!build_region(t.W, reg)) {
             if (t.has_parent) fallback(t);
             std::lock_guard<std::mutex> lk(mu_);
             ++out_.rejected_candidates;
@@ -355,9 +355,7 @@ private:
         store(std::move(reg));
     }
 
-    bool build_region(const ActiveSet& W, CriticalRegion& reg, AffineLaw& law) const {
-        return region_of(kd_, W, opt_.min_radius, reg, law);
-    }
+    bool build_region(const ActiveSet& W, CriticalRegion& reg) const { return region_of(kd_, W, opt_.min_radius, reg); }
 
     void store(CriticalRegion&& reg) {
         std::lock_guard<std::mutex> lk(mu_);
@@ -490,12 +488,7 @@ private:
         Task next = t;
         next.W.assign(r.working.begin(), r.working.end());
         next.attempt = t.attempt + 1;
-        bool known;
-        {
-            std::lock_guard<std::mutex> lk(mu_);
-            known = seen_.count(next.W) > 0;
-        }
-        if (!known) push(std::move(next));
+        push(std::move(next));
     }
 
     // Chebyshev centre of facet f within the other facets (its relative interior point).
@@ -553,8 +546,7 @@ Partition solve_mpqp(const MpQP& qp, const MpqpOptions& options) { return Explor
 std::optional<CriticalRegion> critical_region(const MpQP& qp, const std::vector<std::uint16_t>& active,
                                               double min_radius) {
     CriticalRegion reg;
-    AffineLaw law;
-    if (!region_of(KktData(qp), active, min_radius, reg, law)) return std::nullopt;
+    if (!region_of(KktData(qp), active, min_radius, reg)) return std::nullopt;
     return reg;
 }
 
