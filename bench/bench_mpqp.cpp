@@ -1,0 +1,70 @@
+// Explicit-solution benchmark (issue 4): for the paper crane (p = 100, default box) with
+// several control horizons, move blocking and reduced cart-velocity rows, prints regions,
+// distinct first-move laws, wall time, regions/s and peak memory.
+//   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N]
+#include "empcc/certify.hpp"
+#include "empcc/mpqp.hpp"
+#include "empcc/qp.hpp"
+
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+using namespace empcc;
+
+namespace {
+
+struct Config {
+    std::string name;
+    int c;
+    std::vector<int> blocks;  // empty: c blocks of 1
+    int velocity_steps;       // first k steps carry the cart-velocity rows
+};
+
+double peak_rss_mb() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return static_cast<double>(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string only;
+    int threads = 2;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!std::strcmp(argv[i], "--only")) only = argv[i + 1];
+        if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+    }
+    const std::vector<Config> configs = {
+        {"c=3", 3, {}, 100},
+        {"c=5", 5, {}, 100},
+        {"c=10", 10, {}, 100},
+        {"c=20", 20, {}, 100},
+        {"c=50", 50, {}, 100},
+        {"c=50/5blocks", 50, std::vector<int>(5, 10), 100},
+        {"c=50/10blocks", 50, std::vector<int>(10, 5), 100},
+        {"c=5/vel10", 5, {}, 10},
+    };
+    std::printf("%-14s %10s %10s %10s %10s %12s %10s\n", "config", "regions", "u0 laws", "time [s]", "regions/s",
+                "peak RSS MB", "min radius");
+    for (const Config& cfg : configs) {
+        if (!only.empty() && cfg.name != only) continue;
+        CraneProblem pb = load_crane_problem(EMPCC_SOURCE_DIR "/examples/paper_crane.json");
+        pb.mpc.c = cfg.c;
+        pb.mpc.blocks = cfg.blocks.empty() ? std::vector<int>(static_cast<std::size_t>(cfg.c), 1) : cfg.blocks;
+        pb.mpc.velocity_steps.clear();
+        for (int k = 1; k <= cfg.velocity_steps; ++k) pb.mpc.velocity_steps.push_back(k);
+        const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+        MpqpOptions opt;
+        opt.threads = threads;
+        const Partition part = solve_mpqp(qp, opt);
+        const PartitionSummary s = summarize(part);
+        std::printf("%-14s %10zu %10zu %10.1f %10.0f %12.0f %10.2g\n", cfg.name.c_str(), s.regions, s.first_move_laws,
+                    part.seconds, static_cast<double>(s.regions) / part.seconds, peak_rss_mb(), s.min_radius);
+        std::fflush(stdout);
+    }
+}
