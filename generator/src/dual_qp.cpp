@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace empcc {
 
@@ -80,6 +81,9 @@ DualQP::Result DualQP::solve(const Eigen::VectorXd& q, const Eigen::VectorXd& r,
             lam.erase(lam.begin() + block);
         }
     }
+    // Cycling is not expected (every full step raises the dual objective); say so loudly
+    // rather than pass an unfinished solve off as infeasibility.
+    if (!res.feasible) throw NumericalError("DualQP: no convergence in " + std::to_string(max_iter) + " steps");
     // Report the working set in ascending row order.
     std::vector<int> order(W.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
