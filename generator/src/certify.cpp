@@ -293,29 +293,42 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
     out.facets = refs.size();
     std::mutex mu;
     std::atomic<std::size_t> next{0};
+    // Point-driven subtraction: take an open piece, find the twin containing its centre and
+    // subtract that twin only. Twins that miss the piece are never touched, so a facet
+    // covered facet-to-facet costs one subtraction, and pieces do not multiply.
     auto examine = [&](const FacetRef& ref) {
         const CriticalRegion& R = part.regions[ref.region];
         const Eigen::RowVectorXd h = R.G.row(ref.facet);
         const double hw = R.w(ref.facet);
-        std::vector<Piece> open{without_row(R, ref.facet)};
-        int neighbours = 0;
-        // Twin facets: same canonical hyperplane, region on the other side.
+        std::vector<Piece> twins;  // same canonical hyperplane, region on the other side
         auto lo = std::lower_bound(refs.begin(), refs.end(), ref.w - match_tol,
                                    [](const FacetRef& a, double v) { return a.w < v; });
-        for (auto it = lo; it != refs.end() && it->w <= ref.w + match_tol && !open.empty(); ++it) {
-            if (it->flipped == ref.flipped || (it->g - ref.g).cwiseAbs().maxCoeff() > match_tol) continue;
-            const Piece Q = without_row(part.regions[it->region], it->facet);
-            std::vector<Piece> rest;
-            for (const Piece& X : open)
-                for (Piece& p : subtract(X, Q, h, hw, cover_tol)) rest.push_back(std::move(p));
-            ++neighbours;
-            open = std::move(rest);
-        }
-        const bool boundary = !open.empty() && on_feasibility_boundary(qp, h, hw);
+        for (auto it = lo; it != refs.end() && it->w <= ref.w + match_tol; ++it)
+            if (it->flipped != ref.flipped && (it->g - ref.g).cwiseAbs().maxCoeff() <= match_tol)
+                twins.push_back(without_row(part.regions[it->region], it->facet));
+        std::vector<Piece> open{without_row(R, ref.facet)};
+        std::vector<char> used(twins.size(), 0);
         Eigen::VectorXd hole;
-        if (!open.empty() && !boundary) inradius_in(open.front(), h, hw, &hole);
+        bool uncovered = false;
+        while (!open.empty() && !uncovered) {
+            const Piece X = std::move(open.back());
+            open.pop_back();
+            Eigen::VectorXd centre;
+            if (inradius_in(X, h, hw, &centre) <= cover_tol) continue;  // thinner than stated
+            std::size_t t = 0;
+            while (t < twins.size() && !((twins[t].G * centre - twins[t].w).array() <= match_tol).all()) ++t;
+            if (t == twins.size()) {
+                uncovered = true;
+                hole = centre;
+                break;
+            }
+            used[t] = 1;
+            for (Piece& p : subtract(X, twins[t], h, hw, cover_tol)) open.push_back(std::move(p));
+        }
+        const bool boundary = uncovered && on_feasibility_boundary(qp, h, hw);
+        const auto neighbours = std::count(used.begin(), used.end(), 1);
         std::lock_guard<std::mutex> lk(mu);
-        if (open.empty()) {
+        if (!uncovered) {
             ++out.covered;
             if (neighbours > 1) ++out.facet_to_facet_failures;
         } else if (boundary) {
