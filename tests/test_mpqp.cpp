@@ -173,7 +173,7 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     CHECK_FALSE(h.passed());
     REQUIRE(h.first_hole.size() == 2);
     const CriticalRegion& removed = p.regions[4];  // the hole point lies on the removed region
-    CHECK(((removed.G * h.first_hole - removed.w).array() <= 1e-9).all());
+    CHECK(contains(removed, h.first_hole, 1e-9));
 }
 
 TEST_CASE("same input, same partition: independent of the thread count and timing") {

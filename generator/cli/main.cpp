@@ -72,7 +72,7 @@ Eigen::VectorXd parse_theta(const std::string& text, const ParamBox& box) {
     return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
-void print_crane_summary(const CraneProblem& pb, const MpQP& qp) {
+void print_crane_summary(const CraneProblem& pb) {
     const LinearModel lin = linearise(pb.crane);
     const DiscreteModel d = discretise_zoh(lin, pb.mpc.Ts);
     const auto& c = pb.crane;
@@ -98,7 +98,6 @@ void print_crane_summary(const CraneProblem& pb, const MpQP& qp) {
     std::printf("\n                (|z| = ");
     for (int i = 0; i < 4; ++i) std::printf("%s%.9g", i ? ", " : "", std::abs(es.eigenvalues()(i)));
     std::printf(")\n");
-    (void)qp;
 }
 
 void print_dimensions(const MpQP& qp) {
@@ -116,7 +115,7 @@ void print_dimensions(const MpQP& qp) {
 
 int cmd_check(const std::string& file) {
     const LoadedProblem lp = load_problem(file);
-    if (lp.kind == ProblemKind::Crane) print_crane_summary(lp.crane, lp.mpqp);
+    if (lp.kind == ProblemKind::Crane) print_crane_summary(lp.crane);
     else std::printf("mpQP file       %s\n", file.c_str());
     print_dimensions(lp.mpqp);
     std::printf("ok\n");

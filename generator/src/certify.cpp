@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <atomic>
 #include <limits>
-
 #include <mutex>
 #include <random>
 #include <thread>
@@ -18,10 +17,6 @@
 namespace empcc {
 
 namespace {
-bool contains(const CriticalRegion& r, const Eigen::VectorXd& th, double tol) {
-    return ((r.G * th - r.w).array() <= tol).all();
-}
-
 template <class Rows>
 std::uint64_t key_of(const Rows& W) {
     Fnv1a f;

@@ -110,7 +110,7 @@ Candidate candidate_rows(const KktData& kd, const ActiveSet& W, const AffineLaw&
     const Eigen::VectorXd p = qp.b + kd.AHinvf + AHinvAtW * law.l;
 
     Candidate c;
-    c.G.resize(m - k + k + 2 * d, d);
+    c.G.resize(m + 2 * d, d);  // inactive rows + multipliers = m, plus the box
     c.w.resize(c.G.rows());
     Eigen::Index n = 0;
     auto add = [&](const Eigen::RowVectorXd& g, double w, FacetSource s) {
@@ -550,10 +550,14 @@ std::optional<CriticalRegion> critical_region(const MpQP& qp, const std::vector<
     return reg;
 }
 
+bool contains(const CriticalRegion& region, const Eigen::VectorXd& theta, double tol) {
+    return ((region.G * theta - region.w).array() <= tol).all();
+}
+
 int locate(const Partition& partition, const Eigen::VectorXd& theta, double tol) {
     for (std::size_t i = 0; i < partition.regions.size(); ++i) {
         const CriticalRegion& r = partition.regions[i];
-        if (((r.G * theta - r.w).array() <= tol).all()) return static_cast<int>(i);
+        if (contains(r, theta, tol)) return static_cast<int>(i);
     }
     return -1;
 }

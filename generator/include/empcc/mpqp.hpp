@@ -88,6 +88,9 @@ private:
 std::optional<CriticalRegion> critical_region(const MpQP& qp, const std::vector<std::uint16_t>& active,
                                               double min_radius = MpqpOptions{}.min_radius);
 
+// theta satisfies every facet row of the region to within tol.
+bool contains(const CriticalRegion& region, const Eigen::VectorXd& theta, double tol);
+
 // Index of a region containing theta (all rows within tol), or -1. Linear scan: for tests.
 int locate(const Partition& partition, const Eigen::VectorXd& theta, double tol = 1e-9);
 
