@@ -5,6 +5,7 @@
 #include "empcc/reference_qp.hpp"
 #include "fnv_hash.hpp"
 #include "lp.hpp"
+#include "polytope.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -152,40 +153,9 @@ struct Piece {
     Eigen::VectorXd w;
 };
 
-double inradius_in(const Piece& p, const Eigen::RowVectorXd& h, double hw, Eigen::VectorXd* point) {
-    const Eigen::Index m = p.G.rows(), d = p.G.cols();
-    Eigen::MatrixXd G(m + 3, d + 1);
-    Eigen::VectorXd w(m + 3);
-    for (Eigen::Index i = 0; i < m; ++i) {
-        G.row(i) << p.G.row(i), (p.G.row(i) - p.G.row(i).dot(h) * h).norm();
-        w(i) = p.w(i);
-    }
-    G.row(m) << h, 0;
-    w(m) = hw;
-    G.row(m + 1) << -h, 0;
-    w(m + 1) = -hw;
-    G.row(m + 2).setZero();
-    G(m + 2, d) = 1;
-    w(m + 2) = 1;
-    std::vector<int> rows(static_cast<std::size_t>(m + 3));
-    for (int i = 0; i < m + 3; ++i) rows[i] = i;
-    Eigen::VectorXd c = Eigen::VectorXd::Zero(d + 1);
-    c(d) = 1;
-    const lp::Result r = lp::maximize(G, w, rows, c);
-    if (r.status != lp::Status::Optimal) return -1;
-    if (point) *point = r.x.head(d);
-    return r.x(d);
-}
-
 Piece without_row(const CriticalRegion& r, int skip) {
     Piece p;
-    p.G.resize(r.G.rows() - 1, r.G.cols());
-    p.w.resize(r.G.rows() - 1);
-    for (Eigen::Index i = 0, k = 0; i < r.G.rows(); ++i)
-        if (i != skip) {
-            p.G.row(k) = r.G.row(i);
-            p.w(k++) = r.w(i);
-        }
+    poly::drop_row(r.G, r.w, skip, p.G, p.w);
     return p;
 }
 
@@ -199,35 +169,35 @@ Piece with_rows(const Piece& p, const Eigen::MatrixXd& G, const Eigen::VectorXd&
 }
 
 // max g x over the piece within h (d-dimensional LP; x is free within the rows).
-double max_in(const Piece& p, const Eigen::RowVectorXd& h, double hw, const Eigen::RowVectorXd& g) {
+double max_in(const Piece& p, const Eigen::RowVectorXd& h, double hw, const Eigen::RowVectorXd& g,
+              const lp::Bounds& box) {
     const Eigen::Index m = p.G.rows();
     Eigen::MatrixXd G(m + 2, p.G.cols());
     Eigen::VectorXd w(m + 2);
     G << p.G, h, -h;
     w << p.w, hw, -hw;
-    std::vector<int> rows(static_cast<std::size_t>(m + 2));
-    for (int i = 0; i < m + 2; ++i) rows[i] = i;
-    const lp::Result r = lp::maximize(G, w, rows, g.transpose());
+    const lp::Result r = lp::maximize(G, w, poly::all_rows(m + 2), g.transpose(), box);
     return r.status == lp::Status::Optimal ? r.value : std::numeric_limits<double>::infinity();
 }
 
 // X minus Q (both in h). Only the rows of Q that cut X matter (the others hold on all of X);
 // with V those rows in order, X \ Q is the union over k in V of X ∩ {q_k >= c_k} ∩ {q_j <= c_j,
 // j in V before k}: disjoint pieces, kept when their in-facet inradius exceeds tol.
-std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw, double tol) {
+std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw, double tol,
+                            const lp::Bounds& box) {
     // Bounding box of X (2d LPs) screens out most rows of Q without an LP of their own.
     const Eigen::Index d = X.G.cols();
     Eigen::VectorXd lo(d), hi(d);
     for (Eigen::Index i = 0; i < d; ++i) {
         const Eigen::RowVectorXd e = Eigen::RowVectorXd::Unit(d, i);
-        hi(i) = max_in(X, h, hw, e);
-        lo(i) = -max_in(X, h, hw, -e);
+        hi(i) = max_in(X, h, hw, e, box);
+        lo(i) = -max_in(X, h, hw, -e, box);
     }
     std::vector<Eigen::Index> V;
     for (Eigen::Index k = 0; k < Q.G.rows(); ++k) {
         const Eigen::RowVectorXd q = Q.G.row(k);
         const double bound = (q.array().max(0) * hi.transpose().array() + q.array().min(0) * lo.transpose().array()).sum();
-        if (bound > Q.w(k) + tol && max_in(X, h, hw, q) > Q.w(k) + tol) V.push_back(k);
+        if (bound > Q.w(k) + tol && max_in(X, h, hw, q, box) > Q.w(k) + tol) V.push_back(k);
     }
     std::vector<Piece> out;
     for (std::size_t i = 0; i < V.size(); ++i) {
@@ -240,7 +210,7 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
         G.row(static_cast<Eigen::Index>(i)) = -Q.G.row(V[i]);
         w(static_cast<Eigen::Index>(i)) = -Q.w(V[i]);
         Piece piece = with_rows(X, G, w);
-        if (inradius_in(piece, h, hw, nullptr) > tol) out.push_back(std::move(piece));
+        if (poly::centre_in_hyperplane(piece.G, piece.w, h, hw, box, nullptr) > tol) out.push_back(std::move(piece));
     }
     return out;
 }
@@ -248,28 +218,23 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
 // Nothing feasible beyond g theta = w: max g theta over {A U - S theta <= b, theta in box} <= w.
 bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double w) {
     const Eigen::Index n = qp.n_vars(), d = qp.n_params(), m = qp.n_rows();
-    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(m + 2 * d, n + d);
-    Eigen::VectorXd rhs(m + 2 * d);
-    G.topLeftCorner(m, n) = qp.A;
-    G.topRightCorner(m, d) = -qp.S;
-    rhs.head(m) = qp.b;
-    for (Eigen::Index i = 0; i < d; ++i) {
-        G(m + 2 * i, n + i) = 1;
-        rhs(m + 2 * i) = qp.theta_box.hi(i);
-        G(m + 2 * i + 1, n + i) = -1;
-        rhs(m + 2 * i + 1) = -qp.theta_box.lo(i);
-    }
-    std::vector<int> rows(static_cast<std::size_t>(G.rows()));
-    for (int i = 0; i < G.rows(); ++i) rows[i] = i;
+    Eigen::MatrixXd G(m, n + d);
+    G << qp.A, -qp.S;
+    lp::Bounds bounds;  // U free, theta in the box
+    bounds.lo.resize(n + d);
+    bounds.hi.resize(n + d);
+    bounds.lo << Eigen::VectorXd::Constant(n, -std::numeric_limits<double>::infinity()), qp.theta_box.lo;
+    bounds.hi << Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity()), qp.theta_box.hi;
     Eigen::VectorXd c = Eigen::VectorXd::Zero(n + d);
     c.tail(d) = g.transpose();
-    const lp::Result r = lp::maximize_exact(G, rhs, rows, c);
+    const lp::Result r = lp::maximize_exact(G, qp.b, poly::all_rows(m), c, bounds);
     return r.status == lp::Status::Optimal && r.value <= w + match_tol;
 }
 
 }  // namespace
 
 CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, double cover_tol, int threads) {
+    const lp::Bounds box{qp.theta_box.lo, qp.theta_box.hi};
     std::vector<FacetRef> refs;
     for (std::size_t i = 0; i < part.regions.size(); ++i) {
         const CriticalRegion& r = part.regions[i];
@@ -309,7 +274,7 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
             const Piece X = std::move(open.back());
             open.pop_back();
             Eigen::VectorXd centre;
-            if (inradius_in(X, h, hw, &centre) <= cover_tol) continue;  // thinner than stated
+            if (poly::centre_in_hyperplane(X.G, X.w, h, hw, box, &centre) <= cover_tol) continue;  // thinner than stated
             std::size_t t = 0;
             while (t < twins.size() && !((twins[t].G * centre - twins[t].w).array() <= match_tol).all()) ++t;
             if (t == twins.size()) {
@@ -318,7 +283,7 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
                 break;
             }
             used[t] = 1;
-            for (Piece& p : subtract(X, twins[t], h, hw, cover_tol)) open.push_back(std::move(p));
+            for (Piece& p : subtract(X, twins[t], h, hw, cover_tol, box)) open.push_back(std::move(p));
         }
         const bool boundary = uncovered && on_feasibility_boundary(qp, h, hw);
         const auto neighbours = std::count(used.begin(), used.end(), 1);

@@ -10,18 +10,35 @@ enum class Status { Optimal, Infeasible, Unbounded, Failed };
 
 struct Result {
     Status status = Status::Failed;
-    double value = 0;
+    double value = 0;  // c'x, within value_tol of the true optimum (exact when solved exactly)
     Eigen::VectorXd x;
 };
 
-// max c'x  s.t.  G_i x <= w_i for i in rows, x free. One call, no state: safe across threads.
-// GLPK's dual simplex (presolver off, default tolerances: bench/bench_lp.cpp measured these
-// as the fast and reliable choice); any status other than optimal is re-solved exactly.
+// Bounds lo <= x <= hi (entries may be infinite). Every engine LP lives in the parameter box
+// (plus a radius in [-1, 1]); finite bounds are what make an inexact dual solution a rigorous
+// upper bound, so an LP with an infinite bound is validated only if its dual residual
+// vanishes there.
+struct Bounds {
+    Eigen::VectorXd lo, hi;
+};
+
+// Accuracy of an accepted floating-point answer, relative to 1 + |value|.
+constexpr double value_tol = 1e-9;
+
+// max c'x  s.t.  G_i x <= w_i for i in rows, lo <= x <= hi. One call, no state: safe across
+// threads. GLPK's dual simplex (presolver off; bench/bench_lp.cpp measured it as the fast
+// choice) whose answer is then checked: its primal point must be feasible and the duality gap
+// of its (clamped) dual, with the dual residual bounded over the box, below value_tol. GLPK
+// does report wrong optima as optimal on ill-conditioned regions (by 1e-3 on near-parallel
+// rows); those, and every status other than optimal, are re-solved exactly.
 Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
-                const Eigen::VectorXd& c);
+                const Eigen::VectorXd& c, const Bounds& bounds);
 
 // The same LP solved exactly (CGAL, Gmpzf) on the double data: for close calls.
 Result maximize_exact(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
-                      const Eigen::VectorXd& c);
+                      const Eigen::VectorXd& c, const Bounds& bounds);
+
+// The bounds with one more variable in [lo, hi] appended (a Chebyshev radius).
+Bounds append(const Bounds& b, double lo, double hi);
 
 }  // namespace empcc::lp

@@ -15,10 +15,14 @@ namespace empcc::lp {
 using ET = CGAL::Gmpzf;
 
 Result maximize_exact(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
-                      const Eigen::VectorXd& c) {
+                      const Eigen::VectorXd& c, const Bounds& bounds) {
     const int d = static_cast<int>(G.cols());
-    CGAL::Quadratic_program<double> prog(CGAL::SMALLER, false, 0, false, 0);  // free variables
-    for (int j = 0; j < d; ++j) prog.set_c(j, -c(j));                        // CGAL minimises
+    CGAL::Quadratic_program<double> prog(CGAL::SMALLER, true, 0, true, 0);
+    for (int j = 0; j < d; ++j) {
+        prog.set_c(j, -c(j));  // CGAL minimises
+        prog.set_l(j, std::isfinite(bounds.lo(j)), std::isfinite(bounds.lo(j)) ? bounds.lo(j) : 0);
+        prog.set_u(j, std::isfinite(bounds.hi(j)), std::isfinite(bounds.hi(j)) ? bounds.hi(j) : 0);
+    }
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const int i = static_cast<int>(r);
         prog.set_b(i, w(rows[r]));

@@ -1,19 +1,58 @@
-// The engine's LPs through GLPK's dual simplex; failures go to the exact solver.
+// The engine's LPs through GLPK's dual simplex, answers validated by duality; failures go to
+// the exact solver.
 #include "lp.hpp"
 
 #include <glpk.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace empcc::lp {
 
+Bounds append(const Bounds& b, double lo, double hi) {
+    Bounds out;
+    out.lo.resize(b.lo.size() + 1);
+    out.hi.resize(b.hi.size() + 1);
+    out.lo << b.lo, lo;
+    out.hi << b.hi, hi;
+    return out;
+}
+
+namespace {
+
+// Weak duality with an approximate dual y >= 0: for every feasible x,
+// c'x = y'G x + rho'x <= y'w + max over the box of rho'x, with rho = c - G'y.
+bool validated(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+               const Eigen::VectorXd& c, const Bounds& bounds, const Eigen::VectorXd& y, const Eigen::VectorXd& x,
+               double value) {
+    const double tol = value_tol * (1 + std::abs(value));
+    Eigen::VectorXd rho = c;
+    double upper = 0, scale = 0;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const double slack = w(rows[r]) - G.row(rows[r]).dot(x);
+        if (slack < -tol) return false;  // the point is not feasible  // the point is not feasible
+        rho -= y(static_cast<Eigen::Index>(r)) * G.row(rows[r]).transpose();
+        upper += y(static_cast<Eigen::Index>(r)) * w(rows[r]);
+        scale += std::abs(y(static_cast<Eigen::Index>(r)) * w(rows[r]));
+    }
+    for (Eigen::Index j = 0; j < x.size(); ++j)
+        if (rho(j) != 0) upper += std::max(rho(j) * bounds.lo(j), rho(j) * bounds.hi(j));  // inf if unbounded
+    return upper - value <= tol - 1e-14 * scale;  // rounding of the sums is charged to the gap
+}
+
+}  // namespace
+
 Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
-                const Eigen::VectorXd& c) {
+                const Eigen::VectorXd& c, const Bounds& bounds) {
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     glp_term_out(GLP_OFF);
     glp_prob* p = glp_create_prob();
     glp_set_obj_dir(p, GLP_MAX);
     glp_add_cols(p, d);
     for (int j = 0; j < d; ++j) {
-        glp_set_col_bnds(p, j + 1, GLP_FR, 0, 0);
+        const bool has_lo = std::isfinite(bounds.lo(j)), has_hi = std::isfinite(bounds.hi(j));
+        const int type = has_lo && has_hi ? GLP_DB : has_lo ? GLP_LO : has_hi ? GLP_UP : GLP_FR;
+        glp_set_col_bnds(p, j + 1, type, has_lo ? bounds.lo(j) : 0, has_hi ? bounds.hi(j) : 0);
         glp_set_obj_coef(p, j + 1, c(j));
     }
     if (m > 0) glp_add_rows(p, m);
@@ -35,23 +74,19 @@ Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::v
     parm.meth = GLP_DUALP;   // primal simplex stalled for minutes on thin slabs
     parm.presolve = GLP_OFF; // the presolver reported feasible LPs infeasible
     parm.it_lim = 1000;      // these LPs take tens of iterations; more means cycling
-    parm.tm_lim = 1000;
+    parm.tol_bnd = 1e-10;    // GLPK's default 1e-7 fails validation at value_tol on 3% of LPs
+    parm.tol_dj = 1e-10;
     Result res;
-    if (glp_simplex(p, &parm) == 0) {
-        switch (glp_get_status(p)) {
-            case GLP_OPT:
-                res.status = Status::Optimal;
-                res.value = glp_get_obj_val(p);
-                res.x.resize(d);
-                for (int j = 0; j < d; ++j) res.x(j) = glp_get_col_prim(p, j + 1);
-                break;
-            case GLP_NOFEAS: res.status = Status::Infeasible; break;
-            case GLP_UNBND: res.status = Status::Unbounded; break;
-            default: break;
-        }
+    if (glp_simplex(p, &parm) == 0 && glp_get_status(p) == GLP_OPT) {
+        res.x.resize(d);
+        for (int j = 0; j < d; ++j) res.x(j) = glp_get_col_prim(p, j + 1);
+        Eigen::VectorXd y(m);
+        for (int r = 0; r < m; ++r) y(r) = std::max(0.0, glp_get_row_dual(p, r + 1));
+        res.value = c.dot(res.x);
+        if (validated(G, w, rows, c, bounds, y, res.x, res.value)) res.status = Status::Optimal;
     }
     glp_delete_prob(p);
-    return res.status == Status::Optimal ? res : maximize_exact(G, w, rows, c);
+    return res.status == Status::Optimal ? res : maximize_exact(G, w, rows, c, bounds);
 }
 
 }  // namespace empcc::lp

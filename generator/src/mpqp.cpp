@@ -4,6 +4,7 @@
 #include "empcc/error.hpp"
 #include "fnv_hash.hpp"
 #include "lp.hpp"
+#include "polytope.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -33,10 +34,6 @@ struct ActiveSetHash {
 
 constexpr double same_hyperplane_tol = 1e-9;  // unit normals and offsets closer than this coincide
 constexpr double rank_tol = 1e-10;            // relative pivot below which active rows are dependent
-// LP answers within close_call of a decision threshold are re-solved exactly: GLPK decides
-// to ~1e-7, while true facet margins down to 7e-8 and regions of radius 1e-9 occur here.
-constexpr double close_call = 1e-6;
-constexpr double facet_tol = 1e-12;           // a row sticking out less than this is redundant
 
 // Products of H^{-1} needed by every KKT solve, computed once for the mpQP.
 struct KktData {
@@ -144,66 +141,6 @@ Candidate candidate_rows(const KktData& kd, const ActiveSet& W, const AffineLaw&
     return c;
 }
 
-// Largest ball in {G x <= w} (unit rows): max r s.t. G x + r <= w, r <= 1.
-bool chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, Eigen::VectorXd& center, double& radius) {
-    const Eigen::Index m = G.rows(), d = G.cols();
-    Eigen::MatrixXd Gr(m + 1, d + 1);
-    Eigen::VectorXd wr(m + 1);
-    Gr << G, Eigen::VectorXd::Ones(m), Eigen::RowVectorXd::Zero(d + 1);
-    Gr(m, d) = 1;
-    wr << w, 1.0;
-    std::vector<int> rows(static_cast<std::size_t>(m + 1));
-    for (int i = 0; i <= m; ++i) rows[i] = i;
-    Eigen::VectorXd c = Eigen::VectorXd::Zero(d + 1);
-    c(d) = 1;
-    lp::Result r = lp::maximize(Gr, wr, rows, c);
-    if (r.status == lp::Status::Optimal && r.x(d) < close_call) r = lp::maximize_exact(Gr, wr, rows, c);
-    if (r.status != lp::Status::Optimal) return false;
-    center = r.x.head(d);
-    radius = r.x(d);
-    return true;
-}
-
-// Clarkson's redundancy removal: an LP only over the facets found so far plus the row under
-// test; a non-redundant row gives a point outside, and the ray from the interior point x0 to
-// it crosses a facet first. Returns the facet rows, ascending.
-std::vector<int> facets_clarkson(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::VectorXd& x0) {
-    const int m = static_cast<int>(G.rows());
-    const Eigen::VectorXd slack0 = w - G * x0;  // > 0: x0 is interior
-    std::vector<int> facets;
-    std::vector<char> is_facet(static_cast<std::size_t>(m), 0);
-    Eigen::VectorXd w_relaxed = w;
-    for (int j = 0; j < m; ++j) {
-        while (!is_facet[j]) {
-            std::vector<int> rows = facets;
-            rows.push_back(j);
-            w_relaxed(j) = w(j) + 1;  // bound the LP in direction G_j
-            lp::Result r = lp::maximize(G, w_relaxed, rows, G.row(j).transpose());
-            if (r.status == lp::Status::Optimal && std::abs(r.value - w(j)) < close_call)
-                r = lp::maximize_exact(G, w_relaxed, rows, G.row(j).transpose());
-            w_relaxed(j) = w(j);
-            if (r.status != lp::Status::Optimal || r.value <= w(j) + facet_tol * (1 + std::abs(w(j)))) break;  // redundant
-            // First row crossed by the ray x0 + t (x* - x0), t in (0, 1].
-            const Eigen::VectorXd dir = r.x - x0;
-            int hit = j;
-            double t_hit = std::numeric_limits<double>::infinity();
-            for (int i = 0; i < m; ++i) {
-                const double rate = G.row(i).dot(dir);
-                if (rate <= 0) continue;
-                const double t = slack0(i) / rate;
-                if (t < t_hit) {
-                    t_hit = t;
-                    hit = i;
-                }
-            }
-            if (is_facet[hit]) break;  // numerically a tie with a known facet: j is redundant
-            is_facet[hit] = 1;
-            facets.insert(std::lower_bound(facets.begin(), facets.end(), hit), hit);
-        }
-    }
-    return facets;
-}
-
 // Law, candidate rows, Chebyshev ball and facets of W; false if W gives no full-dimensional
 // region (dependent rows, empty, or thinner than min_radius).
 bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, CriticalRegion& reg) {
@@ -212,8 +149,10 @@ bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, Critica
     if (!kkt_law(kd, W, law)) return false;
     const Candidate c = candidate_rows(kd, W, law);
     if (c.empty) return false;
-    if (!chebyshev(c.G, c.w, reg.center, reg.radius) || reg.radius <= min_radius) return false;
-    const std::vector<int> facets = facets_clarkson(c.G, c.w, reg.center);
+    const lp::Bounds box{kd.qp.theta_box.lo, kd.qp.theta_box.hi};
+    reg.radius = poly::chebyshev(c.G, c.w, box, reg.center);
+    if (reg.radius <= min_radius) return false;
+    const std::vector<int> facets = poly::facets(c.G, c.w, box, reg.center);
     reg.active = W;
     reg.G.resize(static_cast<Eigen::Index>(facets.size()), c.G.cols());
     reg.w.resize(reg.G.rows());
@@ -394,11 +333,10 @@ private:
     }
 
     // a within b: no facet of b is exceeded over a.
-    static bool is_subset(const CriticalRegion& a, const CriticalRegion& b) {
-        std::vector<int> rows(static_cast<std::size_t>(a.G.rows()));
-        for (int i = 0; i < a.G.rows(); ++i) rows[i] = i;
+    bool is_subset(const CriticalRegion& a, const CriticalRegion& b) const {
+        const std::vector<int> rows = poly::all_rows(a.G.rows());
         for (Eigen::Index k = 0; k < b.G.rows(); ++k) {
-            const lp::Result r = lp::maximize(a.G, a.w, rows, b.G.row(k).transpose());
+            const lp::Result r = lp::maximize(a.G, a.w, rows, b.G.row(k).transpose(), box_);
             if (r.status != lp::Status::Optimal || r.value > b.w(k) + 1e-9) return false;
         }
         return true;
@@ -409,8 +347,7 @@ private:
         Eigen::VectorXd w(G.rows()), c;
         G << a.G, b.G;
         w << a.w, b.w;
-        double r = 0;
-        return chebyshev(G, w, c, r) && r > opt_.min_radius;
+        return poly::chebyshev(G, w, box_, c) > opt_.min_radius;
     }
 
     std::uint64_t law_key(const AffineLaw& law) const {
@@ -473,7 +410,7 @@ private:
             return;
         }
         Eigen::VectorXd point;
-        if (!facet_point(t.parent_G, t.parent_w, t.parent_facet, point)) return;  // lower-dimensional facet
+        if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, box_, point) <= opt_.min_radius) return;  // lower-dimensional
         const Eigen::VectorXd th = point + fallback_steps[t.attempt] * t.parent_G.row(t.parent_facet).transpose();
         {
             std::lock_guard<std::mutex> lk(mu_);
@@ -491,42 +428,11 @@ private:
         push(std::move(next));
     }
 
-    // Chebyshev centre of facet f within the other facets (its relative interior point).
-    bool facet_point(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, Eigen::VectorXd& point) const {
-        const Eigen::Index m = G.rows(), d = G.cols();
-        const Eigen::RowVectorXd g = G.row(f);
-        Eigen::MatrixXd Gr(m + 2, d + 1);
-        Eigen::VectorXd wr(m + 2);
-        std::vector<int> rows;
-        for (Eigen::Index i = 0; i < m; ++i) {
-            if (i == f) continue;
-            const double proj = (G.row(i) - G.row(i).dot(g) * g).norm();  // normal within the hyperplane
-            Gr.row(i) << G.row(i), proj;
-            wr(i) = w(i);
-            rows.push_back(static_cast<int>(i));
-        }
-        Gr.row(m) << g, 0;  // g theta = w_f as two inequalities
-        wr(m) = w(f);
-        Gr.row(m + 1) << -g, 0;
-        wr(m + 1) = -w(f);
-        Gr.row(f) = Eigen::RowVectorXd::Zero(d + 1);
-        Gr(f, d) = 1;  // radius <= 1
-        wr(f) = 1;
-        rows.push_back(static_cast<int>(f));
-        rows.push_back(static_cast<int>(m));
-        rows.push_back(static_cast<int>(m + 1));
-        Eigen::VectorXd c = Eigen::VectorXd::Zero(d + 1);
-        c(d) = 1;
-        const lp::Result r = lp::maximize(Gr, wr, rows, c);
-        if (r.status != lp::Status::Optimal || r.x(d) <= opt_.min_radius) return false;
-        point = r.x.head(d);
-        return true;
-    }
-
     const MpQP& qp_;
     const MpqpOptions& opt_;
     const KktData kd_;
     const DualQP dual_;
+    const lp::Bounds box_{qp_.theta_box.lo, qp_.theta_box.hi};
 
     std::mutex mu_;
     std::condition_variable cv_;

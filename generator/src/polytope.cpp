@@ -1,0 +1,153 @@
+// H-polytope geometry for the engine and the certificate (see polytope.hpp).
+#include "polytope.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace empcc::poly {
+
+std::vector<int> all_rows(Eigen::Index m) {
+    std::vector<int> rows(static_cast<std::size_t>(m));
+    for (int i = 0; i < m; ++i) rows[i] = i;
+    return rows;
+}
+
+namespace {
+
+// max r over (x, r) s.t. Gr (x, r) <= wr, x in the box, -1 <= r <= 1: the radius column of
+// Gr holds each row's norm (within the subspace the ball lives in). Exact on close calls.
+double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp::Bounds& box,
+                  Eigen::VectorXd* centre) {
+    const Eigen::Index d = Gr.cols() - 1;
+    const std::vector<int> rows = all_rows(Gr.rows());
+    const lp::Bounds bounds = lp::append(box, -1, 1);
+    const Eigen::VectorXd c = Eigen::VectorXd::Unit(d + 1, d);
+    lp::Result r = lp::maximize(Gr, wr, rows, c, bounds);
+    if (r.status == lp::Status::Optimal && std::abs(r.x(d)) < close_call) r = lp::maximize_exact(Gr, wr, rows, c, bounds);
+    if (r.status != lp::Status::Optimal) return -1;
+    if (centre) *centre = r.x.head(d);
+    return r.x(d);
+}
+
+}  // namespace
+
+double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre) {
+    Eigen::MatrixXd Gr(G.rows(), G.cols() + 1);
+    Gr << G, Eigen::VectorXd::Ones(G.rows());  // unit rows
+    return max_radius(Gr, w, box, &centre);
+}
+
+double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
+                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre) {
+    const Eigen::Index m = G.rows(), d = G.cols();
+    Eigen::MatrixXd Gr(m + 2, d + 1);
+    Eigen::VectorXd wr(m + 2);
+    for (Eigen::Index i = 0; i < m; ++i) {
+        Gr.row(i) << G.row(i), (G.row(i) - G.row(i).dot(h) * h).norm();
+        wr(i) = w(i);
+    }
+    Gr.row(m) << h, 0;  // h x = hw as two inequalities
+    wr(m) = hw;
+    Gr.row(m + 1) << -h, 0;
+    wr(m + 1) = -hw;
+    return max_radius(Gr, wr, box, centre);
+}
+
+void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,
+              Eigen::VectorXd& wout) {
+    Gout.resize(G.rows() - 1, G.cols());
+    wout.resize(G.rows() - 1);
+    for (Eigen::Index i = 0, k = 0; i < G.rows(); ++i)
+        if (i != skip) {
+            Gout.row(k) = G.row(i);
+            wout(k++) = w(i);
+        }
+}
+
+double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, const lp::Bounds& box,
+                    Eigen::VectorXd& centre) {
+    Eigen::MatrixXd Gf;
+    Eigen::VectorXd wf;
+    drop_row(G, w, f, Gf, wf);
+    return centre_in_hyperplane(Gf, wf, G.row(f), w(f), box, &centre);
+}
+
+namespace {
+
+// Bounding box of {G x <= w} from 2d LPs over all rows, widened by close_call: a row whose
+// maximum over the box is below its offset is redundant without an LP of its own, and in
+// these regions that is most rows.
+struct BoundingBox {
+    bool valid = true;
+    Eigen::VectorXd lo, hi;
+    double max_of(const Eigen::RowVectorXd& g) const {
+        return (g.array().max(0) * hi.transpose().array() + g.array().min(0) * lo.transpose().array()).sum();
+    }
+};
+
+BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds) {
+    const Eigen::Index d = G.cols();
+    BoundingBox box;
+    box.lo.resize(d);
+    box.hi.resize(d);
+    const std::vector<int> rows = all_rows(G.rows());
+    for (Eigen::Index i = 0; i < d && box.valid; ++i)
+        for (const double sign : {1.0, -1.0}) {
+            const lp::Result r = lp::maximize(G, w, rows, sign * Eigen::VectorXd::Unit(d, i), bounds);
+            if (r.status != lp::Status::Optimal) {
+                box.valid = false;
+                break;
+            }
+            const double bound = sign * r.value + sign * close_call * (1 + std::abs(r.value));
+            (sign > 0 ? box.hi(i) : box.lo(i)) = bound;
+        }
+    return box;
+}
+
+}  // namespace
+
+// Clarkson's redundancy removal: an LP only over the facets found so far plus the row under
+// test; a non-redundant row gives a point outside, and the ray from the interior point x0 to
+// it crosses a facet first. Returns the facet rows, ascending.
+std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds,
+                        const Eigen::VectorXd& x0) {
+    const int m = static_cast<int>(G.rows());
+    const Eigen::VectorXd slack0 = w - G * x0;  // > 0: x0 is interior
+    std::vector<int> found;
+    std::vector<char> is_facet(static_cast<std::size_t>(m), 0);
+    Eigen::VectorXd w_relaxed = w;
+    const BoundingBox box = bounding_box(G, w, bounds);
+    for (int j = 0; j < m; ++j) {
+        if (box.valid && box.max_of(G.row(j)) < w(j)) continue;  // out of reach: redundant
+        while (!is_facet[j]) {
+            std::vector<int> rows = found;
+            rows.push_back(j);
+            w_relaxed(j) = w(j) + 1;  // bound the LP in direction G_j
+            lp::Result r = lp::maximize(G, w_relaxed, rows, G.row(j).transpose(), bounds);
+            if (r.status == lp::Status::Optimal && std::abs(r.value - w(j)) < close_call)
+                r = lp::maximize_exact(G, w_relaxed, rows, G.row(j).transpose(), bounds);
+            w_relaxed(j) = w(j);
+            if (r.status != lp::Status::Optimal || r.value <= w(j) + facet_tol * (1 + std::abs(w(j)))) break;  // redundant
+            // First row crossed by the ray x0 + t (x* - x0), t in (0, 1].
+            const Eigen::VectorXd dir = r.x - x0;
+            int hit = j;
+            double t_hit = std::numeric_limits<double>::infinity();
+            for (int i = 0; i < m; ++i) {
+                const double rate = G.row(i).dot(dir);
+                if (rate <= 0) continue;
+                const double t = slack0(i) / rate;
+                if (t < t_hit) {
+                    t_hit = t;
+                    hit = i;
+                }
+            }
+            if (is_facet[hit]) break;  // numerically a tie with a known facet: j is redundant
+            is_facet[hit] = 1;
+            found.insert(std::lower_bound(found.begin(), found.end(), hit), hit);
+        }
+    }
+    return found;
+}
+
+}  // namespace empcc::poly

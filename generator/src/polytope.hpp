@@ -1,0 +1,42 @@
+// Internal: H-polytope geometry on top of the validated LPs (lp.hpp): Chebyshev balls,
+// bounding boxes and redundancy removal, for the mpQP engine and the certificate. Rows are
+// unit normals; every LP is solved within the parameter box.
+#pragma once
+#include "lp.hpp"
+
+#include <Eigen/Dense>
+
+#include <vector>
+
+namespace empcc::poly {
+
+// LP answers within close_call of a decision threshold are re-solved exactly: validated
+// GLPK answers are accurate to lp::value_tol, while true facet margins down to 7e-8 and
+// regions of radius 1e-9 occur in the crane mpQP.
+constexpr double close_call = 10 * lp::value_tol;
+constexpr double facet_tol = 1e-12;  // a row sticking out less than this is redundant
+
+std::vector<int> all_rows(Eigen::Index m);
+
+// Radius of the largest ball in {G x <= w} within the box, its centre in centre; negative
+// if the set is empty (-1 also when the LP fails).
+double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre);
+
+// Chebyshev radius of {G x <= w} within the hyperplane h x = hw (row norms projected onto
+// it), and its centre in *centre if given; below zero (or -1 on failure) if empty.
+double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
+                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre);
+
+// The same for facet f of {G x <= w}: the relative-interior centre of that facet.
+double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, const lp::Bounds& box,
+                    Eigen::VectorXd& centre);
+
+// The rows that are facets of {G x <= w} (x0 strictly inside), ascending.
+std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box,
+                        const Eigen::VectorXd& x0);
+
+// G and w without row skip.
+void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,
+              Eigen::VectorXd& wout);
+
+}  // namespace empcc::poly
