@@ -7,11 +7,11 @@ add_library(empcc_core STATIC
   src/qp.cpp
   src/reference_qp.cpp
   src/dual_qp.cpp
-  src/mpqp.cpp
+  src/mpqp.cpp src/kkt_precise.cpp
   src/lp_glpk.cpp src/polytope.cpp
   src/lp_cgal.cpp
   src/partition_io.cpp
-  src/certify.cpp
+  src/certify.cpp src/certificate.cpp
   src/alpha.cpp
   src/sim.cpp
 )

@@ -265,10 +265,12 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
                 static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), opt.threads);
     bool ok = part.unresolved_facets == 0;
     if (opt.certificate) {
-        const CoverageCertificate c = coverage_certificate(qp, part, 1e-10, opt.threads);
-        std::printf("certificate     %zu facets: %zu covered across (%zu not facet-to-facet), %zu on the feasibility "
-                    "boundary, %zu uncovered\n",
-                    c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered);
+        const CoverageCertificate c = coverage_certificate(qp, part, 1e-8, opt.threads);
+        std::printf("certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "
+                    "feasibility boundary, %zu uncovered; %zu overlapping facet pairs; %zu region(s) at the probe "
+                    "point (%.2f s)\n",
+                    c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered,
+                    c.overlapping_facets, c.multiplicity, c.seconds);
         ok = ok && c.passed();
     }
     if (opt.samples > 0) {

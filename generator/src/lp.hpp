@@ -14,8 +14,8 @@ struct Result {
     Eigen::VectorXd x;
 };
 
-// Bounds lo <= x <= hi (entries may be infinite). Every engine LP lives in the parameter box
-// (plus a radius in [-1, 1]); finite bounds are what make an inexact dual solution a rigorous
+// Bounds lo <= x <= hi (entries may be infinite). Every engine LP lives in a box around the
+// parameter box (plus a radius in [-1, 1]); finite bounds are what make an inexact dual solution a rigorous
 // upper bound, so an LP with an infinite bound is validated only if its dual residual
 // vanishes there.
 struct Bounds {

@@ -3,6 +3,7 @@
 #include "empcc/dual_qp.hpp"
 #include "empcc/error.hpp"
 #include "fnv_hash.hpp"
+#include "kkt.hpp"
 #include "lp.hpp"
 #include "polytope.hpp"
 
@@ -22,7 +23,7 @@ namespace empcc {
 
 namespace {
 
-using ActiveSet = std::vector<std::uint16_t>;
+using kkt::ActiveSet;
 
 struct ActiveSetHash {
     std::size_t operator()(const ActiveSet& a) const {
@@ -33,123 +34,38 @@ struct ActiveSetHash {
 };
 
 constexpr double same_hyperplane_tol = 1e-9;  // unit normals and offsets closer than this coincide
-constexpr double rank_tol = 1e-10;            // relative pivot below which active rows are dependent
 
-// Products of H^{-1} needed by every KKT solve, computed once for the mpQP.
+// Double precision is trusted while the Cholesky pivots of S_W stay above this fraction of
+// the largest (condition number 1e6, so laws to ~1e-10); below, the 50-digit solve decides.
+constexpr double double_min_pivot = 1e-3;
+
+// The KKT products in double, and in 50 digits for the poorly conditioned active sets.
 struct KktData {
     const MpQP& qp;
-    Eigen::MatrixXd HinvAt;  // H^{-1} A'          n x m
-    Eigen::MatrixXd AHinvAt; // A H^{-1} A'        m x m
-    Eigen::MatrixXd HinvF;   // H^{-1} F           n x d
-    Eigen::VectorXd Hinvf;   // H^{-1} f
-    Eigen::MatrixXd AHinvF;  // A H^{-1} F         m x d
-    Eigen::VectorXd AHinvf;  // A H^{-1} f
+    kkt::Products<double> products;
+    kkt::PreciseKkt precise;
+    explicit KktData(const MpQP& q) : qp(q), products(q), precise(q) {}
 
-    explicit KktData(const MpQP& q) : qp(q) {
-        const Eigen::LLT<Eigen::MatrixXd> llt(q.H);
-        if (llt.info() != Eigen::Success) throw NumericalError("mpQP: H is not positive definite");
-        HinvAt = llt.solve(q.A.transpose());
-        AHinvAt = q.A * HinvAt;
-        HinvF = llt.solve(q.F);
-        Hinvf = llt.solve(q.f);
-        AHinvF = q.A * HinvF;
-        AHinvf = q.A * Hinvf;
+    // Law of W, and the candidate rows of its region if rows is given; false if W's rows are
+    // dependent.
+    bool solve(const ActiveSet& W, AffineLaw& law, kkt::Candidate* rows) const {
+        kkt::Law<double> l;
+        if (kkt::solve_law(products, W, double_min_pivot, l) == kkt::Conditioning::Poor)
+            return precise.solve(W, law, rows);
+        law = kkt::to_double(l);
+        if (rows) *rows = kkt::candidate_rows(products, W, l);
+        return true;
     }
 };
-
-// KKT of active set W: lambda = L theta + l with L = -S_W^{-1}(A_W H^-1 F + S_W),
-// l = -S_W^{-1}(A_W H^-1 f + b_W), S_W = A_W H^-1 A_W'; U = -H^-1(f + F theta + A_W' lambda).
-// Returns false if the rows of W are (numerically) dependent.
-bool kkt_law(const KktData& kd, const ActiveSet& W, AffineLaw& law) {
-    const MpQP& qp = kd.qp;
-    const Eigen::Index k = static_cast<Eigen::Index>(W.size()), d = qp.n_params();
-    Eigen::MatrixXd SW(k, k), rhsL(k, d);
-    Eigen::VectorXd rhsl(k);
-    for (Eigen::Index i = 0; i < k; ++i) {
-        for (Eigen::Index j = 0; j < k; ++j) SW(i, j) = kd.AHinvAt(W[i], W[j]);
-        rhsL.row(i) = kd.AHinvF.row(W[i]) + qp.S.row(W[i]);
-        rhsl(i) = kd.AHinvf(W[i]) + qp.b(W[i]);
-    }
-    if (k > 0) {
-        const Eigen::LLT<Eigen::MatrixXd> llt(SW);
-        if (llt.info() != Eigen::Success) return false;
-        const Eigen::VectorXd piv = Eigen::MatrixXd(llt.matrixL()).diagonal();
-        if (piv.minCoeff() < std::sqrt(rank_tol) * piv.maxCoeff()) return false;
-        law.L = -llt.solve(rhsL);
-        law.l = -llt.solve(rhsl);
-    } else {
-        law.L.resize(0, d);
-        law.l.resize(0);
-    }
-    Eigen::MatrixXd HinvAtW(qp.n_vars(), k);
-    for (Eigen::Index i = 0; i < k; ++i) HinvAtW.col(i) = kd.HinvAt.col(W[i]);
-    law.K = -(kd.HinvF + HinvAtW * law.L);
-    law.k = -(kd.Hinvf + HinvAtW * law.l);
-    return true;
-}
-
-// Candidate H-representation of the critical region of W (unit rows), before redundancy
-// removal: inactive rows stay feasible, multipliers stay >= 0, theta stays in the box.
-struct Candidate {
-    Eigen::MatrixXd G;
-    Eigen::VectorXd w;
-    std::vector<FacetSource> source;
-    bool empty = false;  // a row with zero normal and negative offset
-};
-
-Candidate candidate_rows(const KktData& kd, const ActiveSet& W, const AffineLaw& law) {
-    const MpQP& qp = kd.qp;
-    const Eigen::Index m = qp.n_rows(), d = qp.n_params(), k = static_cast<Eigen::Index>(W.size());
-    Eigen::MatrixXd AHinvAtW(m, k);
-    for (Eigen::Index i = 0; i < k; ++i) AHinvAtW.col(i) = kd.AHinvAt.col(W[i]);
-    // A K - S and b - A k for every row of A.
-    const Eigen::MatrixXd P = -(kd.AHinvF + AHinvAtW * law.L) - qp.S;
-    const Eigen::VectorXd p = qp.b + kd.AHinvf + AHinvAtW * law.l;
-
-    Candidate c;
-    c.G.resize(m + 2 * d, d);  // inactive rows + multipliers = m, plus the box
-    c.w.resize(c.G.rows());
-    Eigen::Index n = 0;
-    auto add = [&](const Eigen::RowVectorXd& g, double w, FacetSource s) {
-        const double norm = g.norm();
-        if (norm < 1e-14 * (1 + std::abs(w))) {  // 0 theta <= w: always or never true
-            if (w < -1e-12) c.empty = true;
-            return;
-        }
-        c.G.row(n) = g / norm;
-        c.w(n) = w / norm;
-        c.source.push_back(s);
-        ++n;
-    };
-    std::size_t next_active = 0;
-    for (Eigen::Index r = 0; r < m; ++r) {
-        if (next_active < W.size() && W[next_active] == r) {
-            ++next_active;
-            continue;
-        }
-        add(P.row(r), p(r), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
-    }
-    for (Eigen::Index j = 0; j < k; ++j) add(-law.L.row(j), law.l(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});
-    for (Eigen::Index i = 0; i < d; ++i) {
-        Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(d);
-        e(i) = 1;
-        add(e, qp.theta_box.hi(i), {FacetSource::Box, static_cast<std::uint16_t>(2 * i + 1)});
-        add(-e, -qp.theta_box.lo(i), {FacetSource::Box, static_cast<std::uint16_t>(2 * i)});
-    }
-    c.G.conservativeResize(n, d);
-    c.w.conservativeResize(n);
-    return c;
-}
 
 // Law, candidate rows, Chebyshev ball and facets of W; false if W gives no full-dimensional
 // region (dependent rows, empty, or thinner than min_radius).
 bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, CriticalRegion& reg) {
     if (static_cast<int>(W.size()) > kd.qp.n_vars()) return false;
     AffineLaw law;
-    if (!kkt_law(kd, W, law)) return false;
-    const Candidate c = candidate_rows(kd, W, law);
-    if (c.empty) return false;
-    const lp::Bounds box{kd.qp.theta_box.lo, kd.qp.theta_box.hi};
+    kkt::Candidate c;
+    if (!kd.solve(W, law, &c) || c.empty) return false;
+    const lp::Bounds box = poly::lp_bounds(kd.qp.theta_box.lo, kd.qp.theta_box.hi);
     reg.radius = poly::chebyshev(c.G, c.w, box, reg.center);
     if (reg.radius <= min_radius) return false;
     const std::vector<int> facets = poly::facets(c.G, c.w, box, reg.center);
@@ -171,14 +87,15 @@ bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, Critica
 
 struct LawSolver::Data {
     KktData kd;
+    explicit Data(const MpQP& q) : kd(q) {}
 };
 
-LawSolver::LawSolver(const MpQP& qp) : data_(std::make_unique<Data>(Data{KktData(qp)})) {}
+LawSolver::LawSolver(const MpQP& qp) : data_(std::make_unique<Data>(qp)) {}
 LawSolver::~LawSolver() = default;
 
 AffineLaw LawSolver::operator()(const std::vector<std::uint16_t>& active) const {
     AffineLaw law;
-    if (!kkt_law(data_->kd, active, law)) throw NumericalError("affine law: the active rows are linearly dependent");
+    if (!data_->kd.solve(active, law, nullptr)) throw NumericalError("affine law: the active rows are linearly dependent");
     return law;
 }
 
@@ -197,6 +114,7 @@ struct Task {
     Eigen::VectorXd parent_w;
     int parent_facet = -1;
     int attempt = 0;           // fallback step size index
+    bool verify = false;       // W was reached before: only check that its region lies across
 };
 
 constexpr double fallback_steps[] = {1e-6, 1e-8, 1e-10};  // theta units, across the facet
@@ -237,10 +155,13 @@ private:
         }
     }
 
-    // Queues a task unless its working set was seen before.
+    // Queues a task; a working set seen before is not built again, but when it was reached
+    // across a facet its region must still be checked to lie across (else a thin region in
+    // between would be lost: the QP across a facet lands on a known region).
     void push(Task t) {
         std::lock_guard<std::mutex> lk(mu_);
-        if (!seen_.insert(t.W).second) return;
+        t.verify = !state_.emplace(t.W, pending).second;
+        if (t.verify && !t.has_parent) return;
         queue_.push_back(std::move(t));
         cv_.notify_one();
     }
@@ -282,16 +203,36 @@ private:
     }
 
     void process(const Task& t) {
+        if (t.verify) return verify(t);
         CriticalRegion reg;
         if (!build_region(t.W, reg)) {
+            {
+                std::lock_guard<std::mutex> lk(mu_);
+                state_[t.W] = rejected;
+                ++out_.rejected_candidates;
+            }
             if (t.has_parent) fallback(t);
-            std::lock_guard<std::mutex> lk(mu_);
-            ++out_.rejected_candidates;
             return;
         }
         if (t.has_parent && !lies_across(reg, t)) fallback(t);
         for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, f);
         store(std::move(reg));
+    }
+
+    void verify(const Task& t) {
+        int state = pending;
+        bool across = false;
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            state = state_.at(t.W);
+            if (state == pending) {  // still being built: check again later
+                queue_.push_back(t);
+                cv_.notify_one();
+                return;
+            }
+            across = state >= 0 && lies_across(out_.regions[static_cast<std::size_t>(state)], t);
+        }
+        if (!across) fallback(t);
     }
 
     bool build_region(const ActiveSet& W, CriticalRegion& reg) const { return region_of(kd_, W, opt_.min_radius, reg); }
@@ -300,6 +241,7 @@ private:
         std::lock_guard<std::mutex> lk(mu_);
         if (out_.regions.size() >= opt_.max_regions)
             throw NumericalError("mpQP: more than " + std::to_string(opt_.max_regions) + " regions");
+        state_[reg.active] = static_cast<int>(out_.regions.size());
         out_.regions.push_back(std::move(reg));
     }
 
@@ -432,12 +374,14 @@ private:
     const MpqpOptions& opt_;
     const KktData kd_;
     const DualQP dual_;
-    const lp::Bounds box_{qp_.theta_box.lo, qp_.theta_box.hi};
+    const lp::Bounds box_ = poly::lp_bounds(qp_.theta_box.lo, qp_.theta_box.hi);
 
     std::mutex mu_;
     std::condition_variable cv_;
     std::deque<Task> queue_;
-    std::unordered_set<ActiveSet, ActiveSetHash> seen_;
+    // Working set -> index of its region in out_.regions, or pending / rejected.
+    static constexpr int pending = -2, rejected = -1;
+    std::unordered_map<ActiveSet, int, ActiveSetHash> state_;
     const double law_quantum_ = 1e-6;
     int busy_ = 0;
     std::exception_ptr error_;

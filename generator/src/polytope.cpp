@@ -13,18 +13,25 @@ std::vector<int> all_rows(Eigen::Index m) {
     return rows;
 }
 
+lp::Bounds lp_bounds(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+    const Eigen::VectorXd width = hi - lo;
+    return {lo - width, hi + width};
+}
+
 namespace {
 
 // max r over (x, r) s.t. Gr (x, r) <= wr, x in the box, -1 <= r <= 1: the radius column of
-// Gr holds each row's norm (within the subspace the ball lives in). Exact on close calls.
+// Gr holds each row's norm (within the subspace the ball lives in). Exact when r is within
+// close_call of decide_at, the threshold the caller compares it with.
 double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp::Bounds& box,
-                  Eigen::VectorXd* centre) {
+                  Eigen::VectorXd* centre, double decide_at) {
     const Eigen::Index d = Gr.cols() - 1;
     const std::vector<int> rows = all_rows(Gr.rows());
     const lp::Bounds bounds = lp::append(box, -1, 1);
     const Eigen::VectorXd c = Eigen::VectorXd::Unit(d + 1, d);
     lp::Result r = lp::maximize(Gr, wr, rows, c, bounds);
-    if (r.status == lp::Status::Optimal && std::abs(r.x(d)) < close_call) r = lp::maximize_exact(Gr, wr, rows, c, bounds);
+    if (r.status == lp::Status::Optimal && std::abs(r.x(d) - decide_at) < close_call)
+        r = lp::maximize_exact(Gr, wr, rows, c, bounds);
     if (r.status != lp::Status::Optimal) return -1;
     if (centre) *centre = r.x.head(d);
     return r.x(d);
@@ -35,11 +42,11 @@ double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp
 double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre) {
     Eigen::MatrixXd Gr(G.rows(), G.cols() + 1);
     Gr << G, Eigen::VectorXd::Ones(G.rows());  // unit rows
-    return max_radius(Gr, w, box, &centre);
+    return max_radius(Gr, w, box, &centre, 0);
 }
 
 double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
-                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre) {
+                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre, double decide_at) {
     const Eigen::Index m = G.rows(), d = G.cols();
     Eigen::MatrixXd Gr(m + 2, d + 1);
     Eigen::VectorXd wr(m + 2);
@@ -51,7 +58,7 @@ double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, 
     wr(m) = hw;
     Gr.row(m + 1) << -h, 0;
     wr(m + 1) = -hw;
-    return max_radius(Gr, wr, box, centre);
+    return max_radius(Gr, wr, box, centre, decide_at);
 }
 
 void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,
@@ -70,7 +77,7 @@ double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, c
     Eigen::MatrixXd Gf;
     Eigen::VectorXd wf;
     drop_row(G, w, f, Gf, wf);
-    return centre_in_hyperplane(Gf, wf, G.row(f), w(f), box, &centre);
+    return centre_in_hyperplane(Gf, wf, G.row(f), w(f), box, &centre, 0);
 }
 
 namespace {
@@ -148,6 +155,56 @@ std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, cons
         }
     }
     return found;
+}
+
+namespace {
+
+std::size_t binomial(std::size_t m, std::size_t k, std::size_t cap) {
+    if (k > m) return 0;
+    std::size_t c = 1;
+    for (std::size_t i = 1; i <= k; ++i) {
+        c = c * (m - k + i) / i;  // exact: c stays a binomial coefficient
+        if (c > cap) return cap + 1;
+    }
+    return c;
+}
+
+}  // namespace
+
+bool vertices(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, double tol, std::size_t max_subsets,
+              Eigen::MatrixXd& V) {
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;  // no heap
+    using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
+    const Eigen::Index m = G.rows(), d = G.cols();
+    if (d > 8 || binomial(static_cast<std::size_t>(m), static_cast<std::size_t>(d), max_subsets) > max_subsets)
+        return false;
+    std::vector<Eigen::VectorXd> found;
+    std::vector<Eigen::Index> pick(static_cast<std::size_t>(d));
+    for (Eigen::Index i = 0; i < d; ++i) pick[i] = i;
+    Small A(d, d);
+    SmallVec b(d);
+    while (d > 0 && m >= d) {
+        for (Eigen::Index i = 0; i < d; ++i) {
+            A.row(i) = G.row(pick[i]);
+            b(i) = w(pick[i]);
+        }
+        const Eigen::PartialPivLU<Small> lu(A);
+        if (lu.rcond() > 1e-10) {  // otherwise the rows do not meet in one point (numerically)
+            const SmallVec x = lu.solve(b);
+            Eigen::Index r = 0;
+            while (r < m && G.row(r).dot(x) - w(r) <= tol) ++r;
+            const auto same = [&](const Eigen::VectorXd& y) { return (y - x).cwiseAbs().maxCoeff() <= tol; };
+            if (r == m && std::none_of(found.begin(), found.end(), same)) found.emplace_back(x);
+        }
+        Eigen::Index i = d - 1;  // next subset in lexicographic order
+        while (i >= 0 && pick[i] == m - d + i) --i;
+        if (i < 0) break;
+        ++pick[i];
+        for (Eigen::Index j = i + 1; j < d; ++j) pick[j] = pick[j - 1] + 1;
+    }
+    V.resize(d, static_cast<Eigen::Index>(found.size()));
+    for (std::size_t k = 0; k < found.size(); ++k) V.col(static_cast<Eigen::Index>(k)) = found[k];
+    return true;
 }
 
 }  // namespace empcc::poly

@@ -1,6 +1,6 @@
 // Internal: H-polytope geometry on top of the validated LPs (lp.hpp): Chebyshev balls,
 // bounding boxes and redundancy removal, for the mpQP engine and the certificate. Rows are
-// unit normals; every LP is solved within the parameter box.
+// unit normals; every LP is solved within lp_bounds of the parameter box.
 #pragma once
 #include "lp.hpp"
 
@@ -18,14 +18,20 @@ constexpr double facet_tol = 1e-12;  // a row sticking out less than this is red
 
 std::vector<int> all_rows(Eigen::Index m);
 
+// Variable bounds for the LPs of regions in the box [lo, hi]: the box widened by its own size
+// on each side. Not the box itself: its rows are ordinary constraints of a region that must
+// be able to come out as facets, and the bounds only make the LPs bounded and validatable.
+lp::Bounds lp_bounds(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
+
 // Radius of the largest ball in {G x <= w} within the box, its centre in centre; negative
-// if the set is empty (-1 also when the LP fails).
+// if the set is empty (-1 also when the LP fails). Exact near 0.
 double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre);
 
 // Chebyshev radius of {G x <= w} within the hyperplane h x = hw (row norms projected onto
-// it), and its centre in *centre if given; below zero (or -1 on failure) if empty.
+// it), and its centre in *centre if given; below zero (or -1 on failure) if empty. Exact
+// where it matters for a comparison with decide_at (radii near 0 are common: touching pieces).
 double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
-                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre);
+                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre, double decide_at);
 
 // The same for facet f of {G x <= w}: the relative-interior centre of that facet.
 double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, const lp::Bounds& box,
@@ -38,5 +44,15 @@ std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, cons
 // G and w without row skip.
 void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,
               Eigen::VectorXd& wout);
+
+}  // namespace empcc::poly
+
+namespace empcc::poly {
+
+// Vertices of the bounded polytope {G x <= w} as columns, deduplicated: the solutions of the
+// well-conditioned d-row subsystems that satisfy every row within tol. False (V untouched)
+// when there are more than max_subsets subsystems or d > 8: the caller then uses LPs.
+bool vertices(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, double tol, std::size_t max_subsets,
+              Eigen::MatrixXd& V);
 
 }  // namespace empcc::poly

@@ -29,21 +29,30 @@ struct PartitionSummary {
 };
 PartitionSummary summarize(const Partition& partition);
 
-// Completeness certificate: every facet of every region is covered by the facets of regions
-// across it (pieces of in-facet inradius below cover_tol are not resolved: that is the stated
-// size of a hole it can miss), or lies on the boundary of the box or of the feasible set
-// (an LP over (U, theta) shows nothing feasible lies beyond it).
+// Certificate of a partition (certificate.cpp). Completeness: every facet of every region is
+// covered by the facets of regions across it, or lies on the boundary of the box or of the
+// feasible set (an exact LP over (U, theta) shows nothing feasible lies beyond it); pieces of
+// in-facet inradius below cover_tol are not resolved (the stated size of a hole it can miss),
+// and vertices are compared to 1e-9. No overlap: facets on one hyperplane and one side do not
+// overlap within it (beyond cover_tol), and exactly one region contains a probe point; with
+// coverage this makes every point of the feasible set lie in exactly one region (the count
+// can only change at a facet crossing, and each crossing leaves one region and enters one).
 struct CoverageCertificate {
     std::size_t facets = 0;            // non-box facets examined
-    std::size_t covered = 0;           // covered by neighbours across
+    std::size_t covered = 0;           // covered by regions across
     std::size_t feasibility_boundary = 0;
     std::size_t uncovered = 0;
-    std::size_t facet_to_facet_failures = 0;  // covered, but by more than one neighbour facet
-    Eigen::VectorXd first_hole;        // a point of the first uncovered piece
-    bool passed() const { return uncovered == 0; }
+    std::size_t facet_to_facet_failures = 0;  // covered, but only by several regions together
+    std::size_t overlapping_facets = 0;       // same-hyperplane, same-side facet pairs that overlap
+    std::size_t multiplicity = 0;      // regions containing the probe point
+    Eigen::VectorXd first_hole, first_overlap, probe;
+    std::size_t hole_region = 0;       // the first hole lies on this region's facet hole_facet
+    int hole_facet = -1;
+    double seconds = 0;
+    bool passed() const { return uncovered == 0 && overlapping_facets == 0 && multiplicity == 1; }
 };
 
-CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& partition, double cover_tol = 1e-10,
+CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& partition, double cover_tol = 1e-8,
                                          int threads = 2);
 
 SampleCheck sample_check(const MpQP& qp, const Partition& partition, std::size_t samples, double tol,

@@ -1,0 +1,368 @@
+// Completeness and non-overlap certificate of a partition (see certify.hpp).
+//
+// Every non-box facet F of a region R is matched to the facets of other regions on the same
+// hyperplane ("twins"). F is covered when one twin region contains all of F's vertices (the
+// facet-to-facet case, no LP), else by subtracting twin facets from F piece by piece (LPs);
+// what stays uncovered must lie on the boundary of the feasible set (exact LP, cached per
+// hyperplane). Overlaps: facets on the same hyperplane and the same side must not overlap
+// within it. Together with coverage this makes the number of regions containing a point
+// constant along any generic path (each facet crossing leaves one region and enters one), so
+// counting it at one interior point proves it is 1 everywhere in the (convex) feasible set.
+#include "empcc/certify.hpp"
+
+#include "fnv_hash.hpp"
+#include "lp.hpp"
+#include "polytope.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+
+namespace empcc {
+
+namespace {
+
+constexpr double match_tol = 1e-9;    // twin facets agree to ~1e-13; this is the matching window
+constexpr double vertex_tol = 1e-9;   // a vertex lies on / inside a row within this
+constexpr double key_step = 1e-7;     // grid of the hyperplane hash (>> match_tol)
+constexpr std::size_t max_vertex_subsets = 50000;  // C(34, 4): beyond, facets are checked by LPs
+
+// A polytope inside the hyperplane h: rows G x <= w plus h itself; its in-hyperplane
+// Chebyshev radius (projected row norms) decides whether it has positive (d-1)-measure.
+struct Piece {
+    Eigen::MatrixXd G;
+    Eigen::VectorXd w;
+};
+
+Piece without_row(const CriticalRegion& r, int skip) {
+    Piece p;
+    poly::drop_row(r.G, r.w, skip, p.G, p.w);
+    return p;
+}
+
+Piece with_rows(const Piece& p, const Eigen::MatrixXd& G, const Eigen::VectorXd& w) {
+    Piece q;
+    q.G.resize(p.G.rows() + G.rows(), p.G.cols());
+    q.G << p.G, G;
+    q.w.resize(q.G.rows());
+    q.w << p.w, w;
+    return q;
+}
+
+// max g x over the piece within h (d-dimensional LP; x is free within the rows).
+double max_in(const Piece& p, const Eigen::RowVectorXd& h, double hw, const Eigen::RowVectorXd& g,
+              const lp::Bounds& box) {
+    const Eigen::Index m = p.G.rows();
+    Eigen::MatrixXd G(m + 2, p.G.cols());
+    Eigen::VectorXd w(m + 2);
+    G << p.G, h, -h;
+    w << p.w, hw, -hw;
+    const lp::Result r = lp::maximize(G, w, poly::all_rows(m + 2), g.transpose(), box);
+    return r.status == lp::Status::Optimal ? r.value : std::numeric_limits<double>::infinity();
+}
+
+// X minus Q (both in h). Only the rows of Q that cut X matter (the others hold on all of X);
+// with V those rows in order, X \ Q is the union over k in V of X ∩ {q_k >= c_k} ∩ {q_j <= c_j,
+// j in V before k}: disjoint pieces, kept when their in-facet inradius exceeds tol.
+std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw, double tol,
+                            const lp::Bounds& box) {
+    // Bounding box of X (2d LPs) screens out most rows of Q without an LP of their own.
+    const Eigen::Index d = X.G.cols();
+    Eigen::VectorXd lo(d), hi(d);
+    for (Eigen::Index i = 0; i < d; ++i) {
+        const Eigen::RowVectorXd e = Eigen::RowVectorXd::Unit(d, i);
+        hi(i) = max_in(X, h, hw, e, box);
+        lo(i) = -max_in(X, h, hw, -e, box);
+    }
+    std::vector<Eigen::Index> V;
+    for (Eigen::Index k = 0; k < Q.G.rows(); ++k) {
+        const Eigen::RowVectorXd q = Q.G.row(k);
+        const double bound = (q.array().max(0) * hi.transpose().array() + q.array().min(0) * lo.transpose().array()).sum();
+        if (bound > Q.w(k) + tol && max_in(X, h, hw, q, box) > Q.w(k) + tol) V.push_back(k);
+    }
+    std::vector<Piece> out;
+    for (std::size_t i = 0; i < V.size(); ++i) {
+        Eigen::MatrixXd G(static_cast<Eigen::Index>(i + 1), Q.G.cols());
+        Eigen::VectorXd w(G.rows());
+        for (std::size_t j = 0; j < i; ++j) {
+            G.row(static_cast<Eigen::Index>(j)) = Q.G.row(V[j]);
+            w(static_cast<Eigen::Index>(j)) = Q.w(V[j]);
+        }
+        G.row(static_cast<Eigen::Index>(i)) = -Q.G.row(V[i]);
+        w(static_cast<Eigen::Index>(i)) = -Q.w(V[i]);
+        Piece piece = with_rows(X, G, w);
+        if (poly::centre_in_hyperplane(piece.G, piece.w, h, hw, box, nullptr, tol) > tol) out.push_back(std::move(piece));
+    }
+    return out;
+}
+
+// Nothing feasible beyond g theta = w: max g theta over {A U - S theta <= b, theta in box} <= w.
+bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double w) {
+    const Eigen::Index n = qp.n_vars(), d = qp.n_params(), m = qp.n_rows();
+    Eigen::MatrixXd G(m, n + d);
+    G << qp.A, -qp.S;
+    lp::Bounds bounds;  // U free, theta in the box
+    bounds.lo.resize(n + d);
+    bounds.hi.resize(n + d);
+    bounds.lo << Eigen::VectorXd::Constant(n, -std::numeric_limits<double>::infinity()), qp.theta_box.lo;
+    bounds.hi << Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity()), qp.theta_box.hi;
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(n + d);
+    c.tail(d) = g.transpose();
+    const lp::Result r = lp::maximize_exact(G, qp.b, poly::all_rows(m), c, bounds);
+    return r.status == lp::Status::Optimal && r.value <= w + match_tol;
+}
+
+
+// A facet's hyperplane in canonical orientation (largest normal entry positive), hashed on
+// a grid; side says which way the region lies.
+struct FacetRef {
+    std::size_t region;
+    int facet;
+    bool flipped;  // region lies on g theta >= w of the canonical (g, w)
+};
+
+Eigen::VectorXd canonical(const CriticalRegion& r, int f, bool& flipped) {
+    Eigen::VectorXd gw(r.G.cols() + 1);
+    gw << r.G.row(f).transpose(), r.w(f);
+    Eigen::Index lead = 0;
+    gw.head(r.G.cols()).cwiseAbs().maxCoeff(&lead);
+    flipped = gw(lead) < 0;
+    return flipped ? Eigen::VectorXd(-gw) : gw;
+}
+
+std::uint64_t grid_key(const std::vector<long long>& cell) {
+    Fnv1a h;
+    for (long long c : cell) h.add(static_cast<std::uint64_t>(c));
+    return h.h;
+}
+
+class HyperplaneIndex {
+public:
+    explicit HyperplaneIndex(const Partition& part) : part_(part) {
+        for (std::size_t i = 0; i < part.regions.size(); ++i)
+            for (int f = 0; f < part.regions[i].G.rows(); ++f) {
+                if (part.regions[i].source[f].kind == FacetSource::Box) continue;
+                bool flipped = false;
+                const Eigen::VectorXd gw = canonical(part.regions[i], f, flipped);
+                std::vector<long long> cell(static_cast<std::size_t>(gw.size()));
+                for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / key_step);
+                map_[grid_key(cell)].push_back({i, f, flipped});
+                facets_.push_back({i, f, flipped});
+            }
+    }
+    const std::vector<FacetRef>& facets() const { return facets_; }
+
+    // Every facet on the hyperplane of ref (within match_tol), ref excluded. Cells next to a
+    // rounding boundary are probed on both sides.
+    std::vector<FacetRef> on_same_hyperplane(const FacetRef& ref) const {
+        bool flipped = false;
+        const Eigen::VectorXd gw = canonical(part_.regions[ref.region], ref.facet, flipped);
+        std::vector<std::vector<long long>> cells{{}};
+        for (Eigen::Index k = 0; k < gw.size(); ++k) {
+            const double a = gw(k) / key_step;
+            const long long r = std::llround(a);
+            const bool near_edge = std::abs(a - static_cast<double>(r)) > 0.4;
+            const std::size_t n = cells.size();
+            for (std::size_t c = 0; c < n; ++c) {
+                if (near_edge) {
+                    cells.push_back(cells[c]);
+                    cells.back().push_back(a > static_cast<double>(r) ? r + 1 : r - 1);
+                }
+                cells[c].push_back(r);
+            }
+        }
+        std::vector<FacetRef> out;
+        for (const auto& cell : cells) {
+            const auto it = map_.find(grid_key(cell));
+            if (it == map_.end()) continue;
+            for (const FacetRef& o : it->second) {
+                if (o.region == ref.region && o.facet == ref.facet) continue;
+                bool of = false;
+                if ((canonical(part_.regions[o.region], o.facet, of) - gw).cwiseAbs().maxCoeff() <= match_tol)
+                    out.push_back(o);
+            }
+        }
+        return out;
+    }
+
+private:
+    const Partition& part_;
+    std::unordered_map<std::uint64_t, std::vector<FacetRef>> map_;
+    std::vector<FacetRef> facets_;
+};
+
+// Columns of V on row f of the region (the facet's vertices).
+Eigen::MatrixXd facet_vertices(const CriticalRegion& r, int f, const Eigen::MatrixXd& V) {
+    std::vector<Eigen::Index> on;
+    for (Eigen::Index k = 0; k < V.cols(); ++k)
+        if (std::abs(r.G.row(f).dot(V.col(k)) - r.w(f)) <= vertex_tol) on.push_back(k);
+    Eigen::MatrixXd out(V.rows(), static_cast<Eigen::Index>(on.size()));
+    for (std::size_t i = 0; i < on.size(); ++i) out.col(static_cast<Eigen::Index>(i)) = V.col(on[i]);
+    return out;
+}
+
+bool all_inside(const CriticalRegion& r, const Eigen::MatrixXd& P) {
+    return ((r.G * P).colwise() - r.w).maxCoeff() <= vertex_tol;
+}
+
+// Some row of r has all points P on its far side (or on it): the interiors are disjoint.
+bool separated(const CriticalRegion& r, const Eigen::MatrixXd& P) {
+    return (((r.G * P).colwise() - r.w).rowwise().minCoeff().array() >= -vertex_tol).any();
+}
+
+}  // namespace
+
+CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, double cover_tol, int threads) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const lp::Bounds box = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
+    const std::size_t nreg = part.regions.size();
+    const int nthreads = std::max(1, threads);
+    auto parallel = [nthreads](std::size_t n, const auto& fn) {
+        std::atomic<std::size_t> next{0};
+        std::vector<std::thread> pool;
+        for (int t = 0; t < nthreads; ++t)
+            pool.emplace_back([&] {
+                for (std::size_t i; (i = next++) < n;) fn(i);
+            });
+        for (auto& t : pool) t.join();
+    };
+
+    std::vector<Eigen::MatrixXd> V(nreg);
+    std::vector<char> has_vertices(nreg, 0);
+    parallel(nreg, [&](std::size_t i) {
+        has_vertices[i] = poly::vertices(part.regions[i].G, part.regions[i].w, vertex_tol, max_vertex_subsets, V[i]);
+    });
+    const HyperplaneIndex index(part);
+
+    CoverageCertificate out;
+    out.facets = index.facets().size();
+    std::mutex mu;
+    std::unordered_map<std::uint64_t, bool> boundary_cache;  // canonical hyperplane cell -> on the boundary
+    auto boundary = [&](const FacetRef& ref) {
+        bool flipped = false;
+        const Eigen::VectorXd gw = canonical(part.regions[ref.region], ref.facet, flipped);
+        std::vector<long long> cell(static_cast<std::size_t>(gw.size()) + 1);
+        for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / key_step);
+        cell.back() = flipped;
+        const std::uint64_t key = grid_key(cell);
+        {
+            std::lock_guard<std::mutex> lk(mu);
+            if (auto it = boundary_cache.find(key); it != boundary_cache.end()) return it->second;
+        }
+        const CriticalRegion& R = part.regions[ref.region];
+        const bool on = on_feasibility_boundary(qp, R.G.row(ref.facet), R.w(ref.facet));
+        std::lock_guard<std::mutex> lk(mu);
+        boundary_cache.emplace(key, on);
+        return on;
+    };
+
+    auto examine = [&](std::size_t k) {
+        const FacetRef& ref = index.facets()[k];
+        const CriticalRegion& R = part.regions[ref.region];
+        const std::vector<FacetRef> same = index.on_same_hyperplane(ref);
+        const Eigen::MatrixXd FV = has_vertices[ref.region] ? facet_vertices(R, ref.facet, V[ref.region])
+                                                              : Eigen::MatrixXd(R.G.cols(), 0);
+        const bool have_fv = FV.cols() >= R.G.cols();  // a (d-1)-polytope has at least d vertices
+        // Same side: the facets must not overlap within the hyperplane (each pair once).
+        std::size_t overlaps = 0;
+        Eigen::VectorXd overlap_point;
+        for (const FacetRef& o : same) {
+            if (o.flipped != ref.flipped || o.region <= ref.region) continue;
+            const CriticalRegion& O = part.regions[o.region];
+            if (have_fv && separated(O, FV)) continue;
+            if (has_vertices[o.region]) {
+                const Eigen::MatrixXd OV = facet_vertices(O, o.facet, V[o.region]);
+                if (OV.cols() >= O.G.cols() && separated(R, OV)) continue;
+            }
+            Eigen::MatrixXd G(R.G.rows() + O.G.rows(), R.G.cols());
+            Eigen::VectorXd w(G.rows()), c;
+            G << R.G, O.G;
+            w << R.w, O.w;
+            Eigen::MatrixXd Gp;
+            Eigen::VectorXd wp;
+            poly::drop_row(G, w, ref.facet, Gp, wp);  // the shared hyperplane becomes the equality
+            if (poly::centre_in_hyperplane(Gp, wp, R.G.row(ref.facet), R.w(ref.facet), box, &c, cover_tol) > cover_tol &&
+                overlaps++ == 0)
+                overlap_point = c;
+        }
+        // Other side: coverage.
+        std::vector<FacetRef> twins;
+        for (const FacetRef& o : same)
+            if (o.flipped != ref.flipped) twins.push_back(o);
+        // F inside a twin region: by F's vertices where known, else by an LP per row of the twin.
+        const Piece F = without_row(R, ref.facet);
+        const auto inside = [&](const CriticalRegion& N) {
+            if (have_fv) return all_inside(N, FV);
+            for (Eigen::Index k = 0; k < N.G.rows(); ++k)
+                if (max_in(F, R.G.row(ref.facet), R.w(ref.facet), N.G.row(k), box) > N.w(k) + vertex_tol) return false;
+            return true;
+        };
+        bool single = false;
+        for (const FacetRef& t : twins)
+            if (inside(part.regions[t.region])) {
+                single = true;
+                break;
+            }
+        bool uncovered = false;
+        Eigen::VectorXd hole;
+        std::size_t used_twins = single ? 1 : 0;
+        if (!single) {
+            const Eigen::RowVectorXd h = R.G.row(ref.facet);
+            const double hw = R.w(ref.facet);
+            std::vector<Piece> pieces;
+            for (const FacetRef& t : twins) pieces.push_back(without_row(part.regions[t.region], t.facet));
+            std::vector<Piece> open{F};
+            std::vector<char> used(pieces.size(), 0);
+            // Point-driven subtraction: the twin containing an open piece's centre is
+            // subtracted from it; twins that miss the piece are never touched.
+            while (!open.empty() && !uncovered) {
+                const Piece X = std::move(open.back());
+                open.pop_back();
+                Eigen::VectorXd centre;
+                if (poly::centre_in_hyperplane(X.G, X.w, h, hw, box, &centre, cover_tol) <= cover_tol) continue;
+                std::size_t t = 0;
+                while (t < pieces.size() && !((pieces[t].G * centre - pieces[t].w).array() <= match_tol).all()) ++t;
+                if (t == pieces.size()) {
+                    uncovered = true;
+                    hole = centre;
+                    break;
+                }
+                used[t] = 1;
+                for (Piece& p : subtract(X, pieces[t], h, hw, cover_tol, box)) open.push_back(std::move(p));
+            }
+            used_twins = static_cast<std::size_t>(std::count(used.begin(), used.end(), 1));
+        }
+        const bool on_boundary = uncovered && boundary(ref);
+        std::lock_guard<std::mutex> lk(mu);
+        if (overlaps > 0 && out.overlapping_facets++ == 0) out.first_overlap = overlap_point;
+        if (!uncovered) {
+            ++out.covered;
+            if (used_twins > 1) ++out.facet_to_facet_failures;
+        } else if (on_boundary) {
+            ++out.feasibility_boundary;
+        } else if (out.uncovered++ == 0) {
+            out.first_hole = hole;
+            out.hole_region = ref.region;
+            out.hole_facet = ref.facet;
+        }
+    };
+    parallel(index.facets().size(), examine);
+
+    // Multiplicity at the centre of the roundest region.
+    if (nreg > 0) {
+        std::size_t best = 0;
+        for (std::size_t i = 1; i < nreg; ++i)
+            if (part.regions[i].radius > part.regions[best].radius) best = i;
+        out.probe = part.regions[best].center;
+        for (const CriticalRegion& r : part.regions) out.multiplicity += contains(r, out.probe, vertex_tol);
+    }
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+}  // namespace empcc
