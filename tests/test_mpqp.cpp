@@ -196,6 +196,23 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     REQUIRE(h.first_hole.size() == 2);
     const CriticalRegion& removed = p.regions[4];  // the hole point lies on the removed region
     CHECK(contains(removed, h.first_hole, 1e-9));
+    // A region stored twice: its facets overlap their copies on the same side.
+    Partition twice = p;
+    twice.regions.push_back(p.regions[4]);
+    const CoverageCertificate t = coverage_certificate(qp, twice);
+    CHECK_FALSE(t.passed());
+    CHECK(t.overlapping_facets > 0);
+    CHECK(t.uncovered == 0);
+    // The degenerate problem (duplicated and parallel rows, LICQ failing on a set of positive
+    // measure) is certified complete, its corner region once.
+    Eigen::MatrixXd A(5, 2);
+    A << 1, 0, 1, 0, 2, 0, 0, 1, 1, 1;
+    const MpQP dq = make_qp(Eigen::Matrix2d::Identity(), -Eigen::Matrix2d::Identity(), A,
+                            (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished(), Eigen::MatrixXd::Zero(5, 2),
+                            Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3));
+    const CoverageCertificate dc = coverage_certificate(dq, solve_mpqp(dq));
+    CHECK(dc.passed());
+    CHECK(dc.multiplicity == 1);
 }
 
 TEST_CASE("same input, same partition: independent of the thread count and timing") {

@@ -113,6 +113,13 @@ bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double
     bounds.hi << Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity()), qp.theta_box.hi;
     Eigen::VectorXd c = Eigen::VectorXd::Zero(n + d);
     c.tail(d) = g.transpose();
+    // A feasible (U, theta) found beyond it in floating point and checked here settles "no"
+    // without the exact LP (uncovered pieces next to missing regions are common).
+    Eigen::VectorXd x;
+    if (lp::maximizer_guess(G, qp.b, poly::all_rows(m), c, bounds, x) && g.dot(x.tail(d)) > w + match_tol &&
+        ((G * x - qp.b).array() <= 0).all() && (x.tail(d).array() >= qp.theta_box.lo.array()).all() &&
+        (x.tail(d).array() <= qp.theta_box.hi.array()).all())
+        return false;
     const lp::Result r = lp::maximize_exact(G, qp.b, poly::all_rows(m), c, bounds);
     return r.status == lp::Status::Optimal && r.value <= w + match_tol;
 }
@@ -210,9 +217,13 @@ bool all_inside(const CriticalRegion& r, const Eigen::MatrixXd& P) {
     return ((r.G * P).colwise() - r.w).maxCoeff() <= vertex_tol;
 }
 
-// Some row of r has all points P on its far side (or on it): the interiors are disjoint.
-bool separated(const CriticalRegion& r, const Eigen::MatrixXd& P) {
-    return (((r.G * P).colwise() - r.w).rowwise().minCoeff().array() >= -vertex_tol).any();
+// Some row of r other than its facet f (on which all of P lies) has all points P on its far
+// side or on it: within the hyperplane, the interiors are disjoint.
+bool separated(const CriticalRegion& r, int f, const Eigen::MatrixXd& P) {
+    const Eigen::VectorXd low = ((r.G * P).colwise() - r.w).rowwise().minCoeff();
+    for (Eigen::Index i = 0; i < r.G.rows(); ++i)
+        if (i != f && std::abs(r.G.row(i).dot(r.G.row(f))) < 1 - match_tol && low(i) >= -vertex_tol) return true;
+    return false;
 }
 
 }  // namespace
@@ -274,10 +285,10 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
         for (const FacetRef& o : same) {
             if (o.flipped != ref.flipped || o.region <= ref.region) continue;
             const CriticalRegion& O = part.regions[o.region];
-            if (have_fv && separated(O, FV)) continue;
+            if (have_fv && separated(O, o.facet, FV)) continue;
             if (has_vertices[o.region]) {
                 const Eigen::MatrixXd OV = facet_vertices(O, o.facet, V[o.region]);
-                if (OV.cols() >= O.G.cols() && separated(R, OV)) continue;
+                if (OV.cols() >= O.G.cols() && separated(R, ref.facet, OV)) continue;
             }
             Eigen::MatrixXd G(R.G.rows() + O.G.rows(), R.G.cols());
             Eigen::VectorXd w(G.rows()), c;

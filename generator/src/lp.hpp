@@ -34,6 +34,11 @@ constexpr double value_tol = 1e-9;
 Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                 const Eigen::VectorXd& c, const Bounds& bounds);
 
+// GLPK's maximiser of the same LP, unchecked (false if GLPK does not report optimal): a
+// candidate point that the caller must verify itself.
+bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                     const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x);
+
 // The same LP solved exactly (CGAL, Gmpzf) on the double data: for close calls.
 Result maximize_exact(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                       const Eigen::VectorXd& c, const Bounds& bounds);

@@ -42,8 +42,11 @@ bool validated(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::ve
 
 }  // namespace
 
-Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
-                const Eigen::VectorXd& c, const Bounds& bounds) {
+namespace {
+
+// GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal.
+bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                  const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y) {
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     glp_term_out(GLP_OFF);
     glp_prob* p = glp_create_prob();
@@ -76,17 +79,34 @@ Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::v
     parm.it_lim = 1000;      // these LPs take tens of iterations; more means cycling
     parm.tol_bnd = 1e-10;    // GLPK's default 1e-7 fails validation at value_tol on 3% of LPs
     parm.tol_dj = 1e-10;
-    Result res;
-    if (glp_simplex(p, &parm) == 0 && glp_get_status(p) == GLP_OPT) {
-        res.x.resize(d);
-        for (int j = 0; j < d; ++j) res.x(j) = glp_get_col_prim(p, j + 1);
-        Eigen::VectorXd y(m);
+    const bool optimal = glp_simplex(p, &parm) == 0 && glp_get_status(p) == GLP_OPT;
+    if (optimal) {
+        x.resize(d);
+        for (int j = 0; j < d; ++j) x(j) = glp_get_col_prim(p, j + 1);
+        y.resize(m);
         for (int r = 0; r < m; ++r) y(r) = std::max(0.0, glp_get_row_dual(p, r + 1));
+    }
+    glp_delete_prob(p);
+    return optimal;
+}
+
+}  // namespace
+
+Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                const Eigen::VectorXd& c, const Bounds& bounds) {
+    Result res;
+    Eigen::VectorXd y;
+    if (glpk_optimum(G, w, rows, c, bounds, res.x, y)) {
         res.value = c.dot(res.x);
         if (validated(G, w, rows, c, bounds, y, res.x, res.value)) res.status = Status::Optimal;
     }
-    glp_delete_prob(p);
     return res.status == Status::Optimal ? res : maximize_exact(G, w, rows, c, bounds);
+}
+
+bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                     const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x) {
+    Eigen::VectorXd y;
+    return glpk_optimum(G, w, rows, c, bounds, x, y);
 }
 
 }  // namespace empcc::lp
