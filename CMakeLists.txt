@@ -17,6 +17,7 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(CGAL REQUIRED)
+find_package(Boost 1.71 REQUIRED)  # header-only: Boost.Multiprecision (kkt_precise.cpp)
 find_package(Threads REQUIRED)
 
 add_subdirectory(generator)

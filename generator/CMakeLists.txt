@@ -1,4 +1,4 @@
-# The host library: one translation unit per pipeline stage. CGAL and Ipopt headers
+# The host library: one translation unit per pipeline stage. CGAL, Ipopt and Boost headers
 # stay inside the few .cpp files that need them (they are slow to compile).
 add_library(empcc_core STATIC
   src/config.cpp
@@ -19,7 +19,7 @@ target_include_directories(empcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_compile_options(empcc_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_core
   PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL PkgConfig::IPOPT Threads::Threads glpk)
+  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL Boost::boost PkgConfig::IPOPT Threads::Threads glpk)
 
 add_executable(empcc cli/main.cpp)
 target_compile_options(empcc PRIVATE -Wall -Wextra -Wpedantic)
