@@ -73,17 +73,18 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
                             const lp::Bounds& box) {
     // Bounding box of X (2d LPs) screens out most rows of Q without an LP of their own.
     const Eigen::Index d = X.G.cols();
-    Eigen::VectorXd lo(d), hi(d);
+    poly::BoundingBox bb;
+    bb.lo.resize(d);
+    bb.hi.resize(d);
     for (Eigen::Index i = 0; i < d; ++i) {
         const Eigen::RowVectorXd e = Eigen::RowVectorXd::Unit(d, i);
-        hi(i) = max_in(X, h, hw, e, box);
-        lo(i) = -max_in(X, h, hw, -e, box);
+        bb.hi(i) = max_in(X, h, hw, e, box);
+        bb.lo(i) = -max_in(X, h, hw, -e, box);
     }
     std::vector<Eigen::Index> V;
     for (Eigen::Index k = 0; k < Q.G.rows(); ++k) {
         const Eigen::RowVectorXd q = Q.G.row(k);
-        const double bound = (q.array().max(0) * hi.transpose().array() + q.array().min(0) * lo.transpose().array()).sum();
-        if (bound > Q.w(k) + tol && max_in(X, h, hw, q, box) > Q.w(k) + tol) V.push_back(k);
+        if (bb.max_of(q) > Q.w(k) + tol && max_in(X, h, hw, q, box) > Q.w(k) + tol) V.push_back(k);
     }
     std::vector<Piece> out;
     for (std::size_t i = 0; i < V.size(); ++i) {
@@ -124,7 +125,6 @@ bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double
     return r.status == lp::Status::Optimal && r.value <= w + match_tol;
 }
 
-
 // A facet's hyperplane in canonical orientation (largest normal entry positive), hashed on
 // a grid; side says which way the region lies.
 struct FacetRef {
@@ -148,6 +148,12 @@ std::uint64_t grid_key(const std::vector<long long>& cell) {
     return h.h;
 }
 
+std::vector<long long> grid_cell(const Eigen::VectorXd& gw) {
+    std::vector<long long> cell(static_cast<std::size_t>(gw.size()));
+    for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / key_step);
+    return cell;
+}
+
 class HyperplaneIndex {
 public:
     explicit HyperplaneIndex(const Partition& part) : part_(part) {
@@ -155,10 +161,7 @@ public:
             for (int f = 0; f < part.regions[i].G.rows(); ++f) {
                 if (part.regions[i].source[f].kind == FacetSource::Box) continue;
                 bool flipped = false;
-                const Eigen::VectorXd gw = canonical(part.regions[i], f, flipped);
-                std::vector<long long> cell(static_cast<std::size_t>(gw.size()));
-                for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / key_step);
-                map_[grid_key(cell)].push_back({i, f, flipped});
+                map_[grid_key(grid_cell(canonical(part.regions[i], f, flipped)))].push_back({i, f, flipped});
                 facets_.push_back({i, f, flipped});
             }
     }
@@ -256,10 +259,8 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
     std::unordered_map<std::uint64_t, bool> boundary_cache;  // canonical hyperplane cell -> on the boundary
     auto boundary = [&](const FacetRef& ref) {
         bool flipped = false;
-        const Eigen::VectorXd gw = canonical(part.regions[ref.region], ref.facet, flipped);
-        std::vector<long long> cell(static_cast<std::size_t>(gw.size()) + 1);
-        for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / key_step);
-        cell.back() = flipped;
+        std::vector<long long> cell = grid_cell(canonical(part.regions[ref.region], ref.facet, flipped));
+        cell.push_back(flipped);
         const std::uint64_t key = grid_key(cell);
         {
             std::lock_guard<std::mutex> lk(mu);

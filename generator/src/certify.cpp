@@ -4,12 +4,8 @@
 #include "empcc/error.hpp"
 #include "empcc/reference_qp.hpp"
 #include "fnv_hash.hpp"
-#include "lp.hpp"
-#include "polytope.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <limits>
 #include <mutex>
 #include <random>
 #include <thread>

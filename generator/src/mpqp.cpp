@@ -12,12 +12,10 @@
 #include <condition_variable>
 #include <cmath>
 #include <deque>
-#include <limits>
 #include <mutex>
 #include <random>
 #include <thread>
 #include <unordered_map>
-#include <unordered_set>
 
 namespace empcc {
 
@@ -44,7 +42,9 @@ struct KktData {
     const MpQP& qp;
     kkt::Products<double> products;
     kkt::PreciseKkt precise;
-    explicit KktData(const MpQP& q) : qp(q), products(q), precise(q) {}
+    lp::Bounds box;  // variable bounds of the region LPs
+    explicit KktData(const MpQP& q)
+        : qp(q), products(q), precise(q), box(poly::lp_bounds(q.theta_box.lo, q.theta_box.hi)) {}
 
     // Law of W, and the candidate rows of its region if rows is given; false if W's rows are
     // dependent.
@@ -65,10 +65,9 @@ bool region_of(const KktData& kd, const ActiveSet& W, double min_radius, Critica
     AffineLaw law;
     kkt::Candidate c;
     if (!kd.solve(W, law, &c) || c.empty) return false;
-    const lp::Bounds box = poly::lp_bounds(kd.qp.theta_box.lo, kd.qp.theta_box.hi);
-    reg.radius = poly::chebyshev(c.G, c.w, box, reg.center);
+    reg.radius = poly::chebyshev(c.G, c.w, kd.box, reg.center);
     if (reg.radius <= min_radius) return false;
-    const std::vector<int> facets = poly::facets(c.G, c.w, box, reg.center);
+    const std::vector<int> facets = poly::facets(c.G, c.w, kd.box, reg.center);
     reg.active = W;
     reg.G.resize(static_cast<Eigen::Index>(facets.size()), c.G.cols());
     reg.w.resize(reg.G.rows());
@@ -278,7 +277,7 @@ private:
     bool is_subset(const CriticalRegion& a, const CriticalRegion& b) const {
         const std::vector<int> rows = poly::all_rows(a.G.rows());
         for (Eigen::Index k = 0; k < b.G.rows(); ++k) {
-            const lp::Result r = lp::maximize(a.G, a.w, rows, b.G.row(k).transpose(), box_);
+            const lp::Result r = lp::maximize(a.G, a.w, rows, b.G.row(k).transpose(), kd_.box);
             if (r.status != lp::Status::Optimal || r.value > b.w(k) + 1e-9) return false;
         }
         return true;
@@ -289,7 +288,7 @@ private:
         Eigen::VectorXd w(G.rows()), c;
         G << a.G, b.G;
         w << a.w, b.w;
-        return poly::chebyshev(G, w, box_, c) > opt_.min_radius;
+        return poly::chebyshev(G, w, kd_.box, c) > opt_.min_radius;
     }
 
     std::uint64_t law_key(const AffineLaw& law) const {
@@ -352,7 +351,7 @@ private:
             return;
         }
         Eigen::VectorXd point;
-        if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, box_, point) <= opt_.min_radius) return;  // lower-dimensional
+        if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, kd_.box, point) <= opt_.min_radius) return;  // lower-dimensional
         const Eigen::VectorXd th = point + fallback_steps[t.attempt] * t.parent_G.row(t.parent_facet).transpose();
         {
             std::lock_guard<std::mutex> lk(mu_);
@@ -374,7 +373,6 @@ private:
     const MpqpOptions& opt_;
     const KktData kd_;
     const DualQP dual_;
-    const lp::Bounds box_ = poly::lp_bounds(qp_.theta_box.lo, qp_.theta_box.hi);
 
     std::mutex mu_;
     std::condition_variable cv_;

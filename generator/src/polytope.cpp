@@ -82,16 +82,8 @@ double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, c
 
 namespace {
 
-// Bounding box of {G x <= w} from 2d LPs over all rows, widened by close_call: a row whose
-// maximum over the box is below its offset is redundant without an LP of its own, and in
-// these regions that is most rows.
-struct BoundingBox {
-    bool valid = true;
-    Eigen::VectorXd lo, hi;
-    double max_of(const Eigen::RowVectorXd& g) const {
-        return (g.array().max(0) * hi.transpose().array() + g.array().min(0) * lo.transpose().array()).sum();
-    }
-};
+// Bounding box of {G x <= w} from 2d LPs over all rows, widened by close_call: in these
+// regions most rows are out of its reach.
 
 BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds) {
     const Eigen::Index d = G.cols();

@@ -37,6 +37,16 @@ double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, 
 double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, const lp::Bounds& box,
                     Eigen::VectorXd& centre);
 
+// An axis box around a set: a row whose maximum over the box is below its offset misses the
+// set, without an LP of its own.
+struct BoundingBox {
+    bool valid = true;
+    Eigen::VectorXd lo, hi;
+    double max_of(const Eigen::RowVectorXd& g) const {
+        return (g.array().max(0) * hi.transpose().array() + g.array().min(0) * lo.transpose().array()).sum();
+    }
+};
+
 // The rows that are facets of {G x <= w} (x0 strictly inside), ascending.
 std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box,
                         const Eigen::VectorXd& x0);
@@ -44,10 +54,6 @@ std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, cons
 // G and w without row skip.
 void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,
               Eigen::VectorXd& wout);
-
-}  // namespace empcc::poly
-
-namespace empcc::poly {
 
 // Vertices of the bounded polytope {G x <= w} as columns, deduplicated: the solutions of the
 // well-conditioned d-row subsystems that satisfy every row within tol. False (V untouched)
