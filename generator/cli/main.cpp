@@ -257,13 +257,13 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     std::printf("radii           min %.3g, median %.3g\n", s.min_radius, s.median_radius);
     std::printf("exploration     %zu QPs across facets, %zu candidates not full-dimensional, %zu facets on the"
                 " infeasible boundary, %zu unresolved\n",
-                part.fallback_solves, part.rejected_candidates, part.infeasible_facets, part.unresolved_facets);
+                part.fallback_solves, part.rejected_candidates, part.infeasible_facets, part.unresolved.size());
     std::printf("degeneracy      %zu regions dropped as copies of another active set's region, %zu same-law"
                 " partial overlaps kept\n",
                 part.duplicate_regions, part.overlapping_regions);
     std::printf("time            %.2f s (%.0f regions/s, %d threads)\n", part.seconds,
                 static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), opt.threads);
-    bool ok = part.unresolved_facets == 0;
+    bool ok = part.unresolved.size() == 0;
     if (opt.certificate) {
         const CoverageCertificate c = coverage_certificate(qp, part, 1e-8, opt.threads);
         std::printf("certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "

@@ -13,7 +13,7 @@ using Precise = boost::multiprecision::cpp_bin_float_50;
 
 // The double data fix S_W to ~1e-16 of its norm, so its Cholesky pivots to ~1e-8 of the
 // largest: rows with a smaller pivot are dependent as far as the data can tell.
-constexpr double precise_min_pivot = 1e-8;
+constexpr double precise_min_pivot = 1e-20;
 
 struct PreciseKkt::Impl {
     const MpQP& qp;

@@ -2,6 +2,7 @@
 
 #include "empcc/dual_qp.hpp"
 #include "empcc/error.hpp"
+#include "empcc/reference_qp.hpp"
 #include "fnv_hash.hpp"
 #include "kkt.hpp"
 #include "lp.hpp"
@@ -35,7 +36,7 @@ constexpr double same_hyperplane_tol = 1e-9;  // unit normals and offsets closer
 
 // Double precision is trusted while the Cholesky pivots of S_W stay above this fraction of
 // the largest (condition number 1e6, so laws to ~1e-10); below, the 50-digit solve decides.
-constexpr double double_min_pivot = 1e-3;
+constexpr double double_min_pivot = 1e-2;
 
 // The KKT products in double, and in 50 digits for the poorly conditioned active sets.
 struct KktData {
@@ -111,12 +112,14 @@ struct Task {
     bool has_parent = false;
     Eigen::MatrixXd parent_G;  // parent region's facets
     Eigen::VectorXd parent_w;
+    ActiveSet parent_active;
     int parent_facet = -1;
     int attempt = 0;           // fallback step size index
+    Eigen::VectorXd probe;     // the point across the facet W is optimal at (fallback tasks)
     bool verify = false;       // W was reached before: only check that its region lies across
 };
 
-constexpr double fallback_steps[] = {1e-6, 1e-8, 1e-10};  // theta units, across the facet
+constexpr double fallback_steps[] = {1e-6, 1e-8, 1e-9, 1e-10};  // theta units, across the facet
 
 class Explorer {
 public:
@@ -213,7 +216,7 @@ private:
             if (t.has_parent) fallback(t);
             return;
         }
-        if (t.has_parent && !lies_across(reg, t)) fallback(t);
+        if (t.has_parent && !borders(reg, t)) fallback(t);
         for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, f);
         store(std::move(reg));
     }
@@ -229,7 +232,7 @@ private:
                 cv_.notify_one();
                 return;
             }
-            across = state >= 0 && lies_across(out_.regions[static_cast<std::size_t>(state)], t);
+            across = state >= 0 && borders(out_.regions[static_cast<std::size_t>(state)], t);
         }
         if (!across) fallback(t);
     }
@@ -300,7 +303,15 @@ private:
     }
 
     // The region must have a facet on the parent's facet hyperplane, facing the other way.
-    static bool lies_across(const CriticalRegion& reg, const Task& t) {
+    // After the last (exact) step it is enough that the region contains the point the QP was
+    // solved at, or that this point is still optimal for the parent's own active set (its
+    // computed facet falls short of the true one by more than the step: double-precision
+    // rows are accurate to ~1e-10): anything missed between is thinner than the previous
+    // step at the facet centre.
+    static bool borders(const CriticalRegion& reg, const Task& t) {
+        if (t.attempt == static_cast<int>(std::size(fallback_steps)) &&
+            (t.W == t.parent_active || contains(reg, t.probe, 1e-12)))
+            return true;
         const Eigen::RowVectorXd g = t.parent_G.row(t.parent_facet);
         const double w = t.parent_w(t.parent_facet);
         for (Eigen::Index i = 0; i < reg.G.rows(); ++i)
@@ -319,6 +330,7 @@ private:
         t.has_parent = true;
         t.parent_G = reg.G;
         t.parent_w = reg.w;
+        t.parent_active = reg.active;
         t.parent_facet = f;
         const bool unique = !shares_hyperplane(reg, f);
         if (s.kind == FacetSource::Dual && unique) {
@@ -345,28 +357,49 @@ private:
 
     // Solve the QP a small step across the centre of the parent's facet.
     void fallback(const Task& t) {
-        if (t.attempt >= static_cast<int>(std::size(fallback_steps))) {
-            std::lock_guard<std::mutex> lk(mu_);
-            ++out_.unresolved_facets;
-            return;
-        }
         Eigen::VectorXd point;
         if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, kd_.box, point) <= opt_.min_radius) return;  // lower-dimensional
+        if (t.attempt >= static_cast<int>(std::size(fallback_steps))) {
+            std::lock_guard<std::mutex> lk(mu_);
+            out_.unresolved.push_back({t.parent_active, point, t.parent_G.row(t.parent_facet).transpose()});
+            return;
+        }
         const Eigen::VectorXd th = point + fallback_steps[t.attempt] * t.parent_G.row(t.parent_facet).transpose();
         {
             std::lock_guard<std::mutex> lk(mu_);
             ++out_.fallback_solves;
         }
-        const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
-        if (!r.feasible) {
+        Task next = t;
+        next.attempt = t.attempt + 1;
+        next.probe = th;
+        if (!optimal_active_set(th, t.attempt > 0, next.W)) {
             std::lock_guard<std::mutex> lk(mu_);
             ++out_.infeasible_facets;
             return;
         }
-        Task next = t;
-        next.W.assign(r.working.begin(), r.working.end());
-        next.attempt = t.attempt + 1;
         push(std::move(next));
+    }
+
+    // The optimal active set at theta, false if the QP is infeasible there. Within 1e-8 of a
+    // facet the double-precision QP misidentifies it (the thin slabs' rows are nearly
+    // parallel: their multipliers grow by 1e9 per theta unit), so small steps are settled by
+    // the exact QP (reference_qp): the rows with positive exact multipliers.
+    bool optimal_active_set(const Eigen::VectorXd& th, bool exact, ActiveSet& W) const {
+        W.clear();
+        if (!exact) {
+            const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
+            W.assign(r.working.begin(), r.working.end());
+            return r.feasible;
+        }
+        QPSolution s;
+        try {
+            s = solve_reference_qp(qp_, th);
+        } catch (const NumericalError&) {
+            return false;
+        }
+        for (int a : s.active)
+            if (s.lambda(a) > 0) W.push_back(static_cast<std::uint16_t>(a));
+        return true;
     }
 
     const MpQP& qp_;

@@ -54,6 +54,13 @@ struct MpqpOptions {
     std::function<void(std::size_t, std::size_t, double)> progress;
 };
 
+// A facet across which no step size found a region bordering it: where the parent region
+// meets it (centre of the facet) and the outward unit normal.
+struct UnresolvedFacet {
+    std::vector<std::uint16_t> parent;  // active set of the region the facet belongs to
+    Eigen::VectorXd point, normal;
+};
+
 struct Partition {
     std::vector<CriticalRegion> regions;  // in a deterministic order (sorted by active set)
     std::size_t fallback_solves = 0;      // QPs solved across ambiguous facets
@@ -61,7 +68,7 @@ struct Partition {
     std::size_t infeasible_facets = 0;    // facets on the boundary of the feasible set
     std::size_t duplicate_regions = 0;    // contained in a region of another active set, same law (LICQ failure)
     std::size_t overlapping_regions = 0;  // pairs of same-law regions that overlap partially (both kept)
-    std::size_t unresolved_facets = 0;    // facets whose neighbour no step size settled
+    std::vector<UnresolvedFacet> unresolved;  // facets whose neighbour no step size settled
     double seconds = 0;
 };
 
