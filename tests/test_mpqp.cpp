@@ -193,9 +193,10 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     holed.regions.erase(holed.regions.begin() + 4);
     const CoverageCertificate h = coverage_certificate(qp, holed);
     CHECK_FALSE(h.passed());
-    REQUIRE(h.first_hole.size() == 2);
+    REQUIRE(h.holes.size() >= 1);
+    REQUIRE(h.holes[0].point.size() == 2);
     const CriticalRegion& removed = p.regions[4];  // the hole point lies on the removed region
-    CHECK(contains(removed, h.first_hole, 1e-9));
+    CHECK(contains(removed, h.holes[0].point, 1e-9));
     // A region stored twice: its facets overlap their copies on the same side.
     Partition twice = p;
     twice.regions.push_back(p.regions[4]);

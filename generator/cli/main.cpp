@@ -142,6 +142,16 @@ int cmd_qp(const std::string& file, const std::string& theta_text) {
 }
 
 // Row names as ranges: u_min@U0 u_min@U1 u_min@U2 -> u_min@U0..2.
+std::string join(const Eigen::VectorXd& v) {
+    std::string out;
+    char buf[32];
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+        std::snprintf(buf, sizeof buf, "%s%.9g", i ? ", " : "", v(i));
+        out += buf;
+    }
+    return out;
+}
+
 std::string compress_rows(const std::vector<std::string>& names) {
     auto split = [](const std::string& n) {
         const size_t d = n.find_last_not_of("0123456789") + 1;
@@ -230,12 +240,14 @@ struct SolveOptions {
     int threads = 2;
     bool quiet = false;
     std::size_t samples = 100000;
-    bool certificate = false;
+    bool certificate = true;
 };
 
 int cmd_solve(const std::string& file, const SolveOptions& opt) {
     if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
     if (!opt.output.empty()) check_partition_path(opt.output);
+    if (!opt.output.empty() && !opt.certificate)
+        throw InputError("-o " + opt.output + ": only a certified partition is written; drop --no-certificate");
     const LoadedProblem lp = load_problem(file);
     const MpQP& qp = lp.mpqp;
     MpqpOptions mo;
@@ -245,7 +257,12 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
             std::fprintf(stderr, "\r  %zu regions, frontier %zu, %.0f regions/s, %.1f s   ", regions, frontier,
                          t > 0 ? static_cast<double>(regions) / t : 0.0, t);
         };
-    const Partition part = solve_mpqp(qp, mo);
+    CertifiedPartition cp;
+    if (opt.certificate)
+        cp = solve_certified(qp, mo);
+    else
+        cp.partition = solve_mpqp(qp, mo);
+    const Partition& part = cp.partition;
     if (mo.progress) std::fprintf(stderr, "\n");
     const PartitionSummary s = summarize(part);
     std::printf("problem         %s: %d variables, %d rows, %d parameters\n", file.c_str(), qp.n_vars(), qp.n_rows(),
@@ -263,14 +280,21 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
                 part.duplicate_regions, part.overlapping_regions);
     std::printf("time            %.2f s (%.0f regions/s, %d threads)\n", part.seconds,
                 static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), opt.threads);
-    bool ok = part.unresolved.size() == 0;
+    bool ok = part.unresolved.empty();
     if (opt.certificate) {
-        const CoverageCertificate c = coverage_certificate(qp, part, 1e-8, opt.threads);
+        const CoverageCertificate& c = cp.certificate;
+        if (cp.repairs > 0)
+            std::printf("repair          %d exploration round(s) from the regions the certificate found missing: "
+                        "%zu regions added\n",
+                        cp.repairs, cp.repaired_regions);
         std::printf("certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "
-                    "feasibility boundary, %zu uncovered; %zu overlapping facet pairs; %zu region(s) at the probe "
-                    "point (%.2f s)\n",
-                    c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered,
-                    c.overlapping_facets, c.multiplicity, c.seconds);
+                    "feasibility boundary, %zu uncovered (%zu of them with a region missing across), %zu "
+                    "undecided; %zu overlapping facet pairs; %zu region(s) at the probe point (%.2f s)\n",
+                    c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered, c.missing,
+                    c.undecided, c.overlapping_facets, c.multiplicity, c.seconds);
+        if (!c.holes.empty())
+            std::printf("                first hole at theta = (%s), on facet %d of region %zu\n",
+                        join(c.holes[0].point).c_str(), c.holes[0].facet, c.holes[0].region);
         ok = ok && c.passed();
     }
     if (opt.samples > 0) {
@@ -323,8 +347,9 @@ int main(int argc, char** argv) {
     solve->add_option("--threads", solve_opt.threads, "worker threads (default 2)");
     solve->add_option("--samples", solve_opt.samples,
                       "random parameters checked against the reference QP (default 100000; 0 skips)");
-    solve->add_flag("--certificate", solve_opt.certificate,
-                    "facet-coverage certificate (slow: minutes for a few thousand regions)");
+    bool no_certificate = false;
+    solve->add_flag("--no-certificate", no_certificate,
+                    "skip the facet-coverage certificate and its repair rounds (then nothing is written)");
     solve->add_flag("-q,--quiet", solve_opt.quiet, "no progress on stderr");
 
     try {
@@ -334,6 +359,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (*check) return cmd_check(file);
+        solve_opt.certificate = !no_certificate;
         if (*qp) return cmd_qp(file, theta);
         if (*alpha) return cmd_alpha(file, alpha_opt);
         if (*solve) return cmd_solve(file, solve_opt);

@@ -10,6 +10,8 @@
 // counting it at one interior point proves it is 1 everywhere in the (convex) feasible set.
 #include "empcc/certify.hpp"
 
+#include "empcc/error.hpp"
+#include "empcc/reference_qp.hpp"
 #include "fnv_hash.hpp"
 #include "lp.hpp"
 #include "polytope.hpp"
@@ -21,6 +23,7 @@
 #include <limits>
 #include <mutex>
 #include <thread>
+#include <tuple>
 #include <unordered_map>
 
 namespace empcc {
@@ -30,6 +33,9 @@ namespace {
 constexpr double match_tol = 1e-9;    // twin facets agree to ~1e-13; this is the matching window
 constexpr double vertex_tol = 1e-9;   // a vertex lies on / inside a row within this
 constexpr double key_step = 1e-7;     // grid of the hyperplane hash (>> match_tol)
+constexpr double law_tol = 1e-6;      // probe laws vs the exact optimiser, relative to max |b|, as the sampled check
+constexpr double hole_probe_steps[] = {1e-8, 1e-10};  // across a hole's centre, theta units
+constexpr double parallel_tol = 1e-7;  // a row's normal within this of h is constant on h
 constexpr std::size_t max_vertex_subsets = 50000;  // C(34, 4): beyond, facets are checked by LPs
 
 // A polytope inside the hyperplane h: rows G x <= w plus h itself; its in-hyperplane
@@ -52,6 +58,29 @@ Piece with_rows(const Piece& p, const Eigen::MatrixXd& G, const Eigen::VectorXd&
     q.w.resize(q.G.rows());
     q.w << p.w, w;
     return q;
+}
+
+// The rows of p restricted to h x = hw: each row's normal projected onto h and rescaled to
+// unit length, so distances within h are what the LPs measure. A row whose normal is
+// (nearly) parallel to h is constant on h: dropped if it holds there, and if it fails the
+// piece is empty (false). Twin facets carry such rows (the far side of a slab 1e-10 away):
+// unprojected, subtracting them cut nothing measurable and the subtraction never ended.
+bool in_plane(Piece& p, const Eigen::RowVectorXd& h, double hw) {
+    Eigen::Index n = 0;
+    for (Eigen::Index i = 0; i < p.G.rows(); ++i) {
+        const double along = p.G.row(i).dot(h);
+        const Eigen::RowVectorXd g = p.G.row(i) - along * h;
+        const double norm = g.norm(), w = p.w(i) - along * hw;
+        if (norm < parallel_tol) {
+            if (w < -vertex_tol) return false;
+            continue;
+        }
+        p.G.row(n) = g / norm;
+        p.w(n++) = w / norm;
+    }
+    p.G.conservativeResize(n, Eigen::NoChange);
+    p.w.conservativeResize(n);
+    return true;
 }
 
 // max g x over the piece within h (d-dimensional LP; x is free within the rows).
@@ -97,7 +126,7 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
         G.row(static_cast<Eigen::Index>(i)) = -Q.G.row(V[i]);
         w(static_cast<Eigen::Index>(i)) = -Q.w(V[i]);
         Piece piece = with_rows(X, G, w);
-        if (poly::centre_in_hyperplane(piece.G, piece.w, h, hw, box, nullptr, tol) > tol) out.push_back(std::move(piece));
+        if (poly::centre_in_hyperplane(piece.G, piece.w, h, hw, box, nullptr, std::nullopt) > tol) out.push_back(std::move(piece));
     }
     return out;
 }
@@ -229,6 +258,58 @@ bool separated(const CriticalRegion& r, int f, const Eigen::MatrixXd& P) {
     return false;
 }
 
+// Each hole is probed just across its centre by the exact QP (see certify.hpp): the probe
+// must lie in a stored region whose law gives the exact optimiser. A region located by the
+// exact optimal active set is tried first; under LICQ failure the exact solver may name
+// another independent subset than the engine did, so then every region is scanned.
+void probe_holes(const MpQP& qp, const Partition& part, CoverageCertificate& out, int threads) {
+    std::unordered_map<std::vector<std::uint16_t>, std::size_t, ActiveSetHash> stored;
+    for (std::size_t i = 0; i < part.regions.size(); ++i) stored.emplace(part.regions[i].active, i);
+    const LawSolver laws(qp);
+    const double tol = law_tol * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
+    const auto explains = [&](std::size_t r, const Eigen::VectorXd& theta, const Eigen::VectorXd& U) {
+        if (!contains(part.regions[r], theta, vertex_tol)) return false;
+        const AffineLaw law = laws(part.regions[r].active);
+        return (law.K * theta + law.k - U).cwiseAbs().maxCoeff() <= tol;
+    };
+    std::mutex mu;
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int k = 0; k < threads; ++k)
+        pool.emplace_back([&] {
+            for (std::size_t i; (i = next++) < out.holes.size();) {
+                const CoverageCertificate::Hole& hole = out.holes[i];
+                const Eigen::VectorXd n = part.regions[hole.region].G.row(hole.facet).transpose();
+                for (const double step : hole_probe_steps) {
+                    const Eigen::VectorXd theta = hole.point + step * n;
+                    // Outside the box there is nothing to cover: such holes hug the box
+                    // (centre within the step of it, at the certificate's resolution).
+                    if ((theta.array() < qp.theta_box.lo.array()).any() || (theta.array() > qp.theta_box.hi.array()).any())
+                        continue;
+                    QPSolution s;
+                    try {
+                        s = solve_reference_qp(qp, theta);
+                    } catch (const NumericalError&) {
+                        continue;  // infeasible there: the hole lies on the feasibility boundary
+                    }
+                    std::vector<std::uint16_t> W;
+                    for (int a : s.active)
+                        if (s.lambda(a) > 0) W.push_back(static_cast<std::uint16_t>(a));
+                    const auto it = stored.find(W);
+                    bool found = it != stored.end() && explains(it->second, theta, s.U);
+                    for (std::size_t r = 0; r < part.regions.size() && !found; ++r) found = explains(r, theta, s.U);
+                    if (found) continue;
+                    std::lock_guard<std::mutex> lk(mu);
+                    ++out.missing;
+                    out.missing_active_sets.push_back(std::move(W));
+                    break;
+                }
+            }
+        });
+    for (auto& t : pool) t.join();
+    std::sort(out.missing_active_sets.begin(), out.missing_active_sets.end());
+}
+
 }  // namespace
 
 CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, double cover_tol, int threads) {
@@ -298,7 +379,7 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
             Eigen::MatrixXd Gp;
             Eigen::VectorXd wp;
             poly::drop_row(G, w, ref.facet, Gp, wp);  // the shared hyperplane becomes the equality
-            if (poly::centre_in_hyperplane(Gp, wp, R.G.row(ref.facet), R.w(ref.facet), box, &c, cover_tol) > cover_tol &&
+            if (poly::centre_in_hyperplane(Gp, wp, R.G.row(ref.facet), R.w(ref.facet), box, &c, std::nullopt) > cover_tol &&
                 overlaps++ == 0)
                 overlap_point = c;
         }
@@ -320,23 +401,35 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
                 single = true;
                 break;
             }
-        bool uncovered = false;
+        bool uncovered = false, undecided = false;
         Eigen::VectorXd hole;
         std::size_t used_twins = single ? 1 : 0;
         if (!single) {
             const Eigen::RowVectorXd h = R.G.row(ref.facet);
             const double hw = R.w(ref.facet);
             std::vector<Piece> pieces;
-            for (const FacetRef& t : twins) pieces.push_back(without_row(part.regions[t.region], t.facet));
-            std::vector<Piece> open{F};
+            for (const FacetRef& t : twins) {
+                Piece p = without_row(part.regions[t.region], t.facet);
+                if (in_plane(p, h, hw)) pieces.push_back(std::move(p));
+            }
+            Piece X0 = F;
+            in_plane(X0, h, hw);  // F is a facet: not empty on h
+            std::vector<Piece> open{std::move(X0)};
             std::vector<char> used(pieces.size(), 0);
             // Point-driven subtraction: the twin containing an open piece's centre is
-            // subtracted from it; twins that miss the piece are never touched.
+            // subtracted from it; twins that miss the piece are never touched. Each step
+            // removes a twin's interior from a piece, so it ends; the cap is a safeguard.
+            const std::size_t max_steps = 20 * (pieces.size() + 1);
+            std::size_t steps = 0;
             while (!open.empty() && !uncovered) {
+                if (++steps > max_steps) {
+                    undecided = true;
+                    break;
+                }
                 const Piece X = std::move(open.back());
                 open.pop_back();
                 Eigen::VectorXd centre;
-                if (poly::centre_in_hyperplane(X.G, X.w, h, hw, box, &centre, cover_tol) <= cover_tol) continue;
+                if (poly::centre_in_hyperplane(X.G, X.w, h, hw, box, &centre, std::nullopt) <= cover_tol) continue;
                 std::size_t t = 0;
                 while (t < pieces.size() && !((pieces[t].G * centre - pieces[t].w).array() <= match_tol).all()) ++t;
                 if (t == pieces.size()) {
@@ -352,18 +445,24 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
         const bool on_boundary = uncovered && boundary(ref);
         std::lock_guard<std::mutex> lk(mu);
         if (overlaps > 0 && out.overlapping_facets++ == 0) out.first_overlap = overlap_point;
-        if (!uncovered) {
+        if (undecided) {
+            ++out.undecided;
+        } else if (!uncovered) {
             ++out.covered;
             if (used_twins > 1) ++out.facet_to_facet_failures;
         } else if (on_boundary) {
             ++out.feasibility_boundary;
-        } else if (out.uncovered++ == 0) {
-            out.first_hole = hole;
-            out.hole_region = ref.region;
-            out.hole_facet = ref.facet;
+        } else {
+            ++out.uncovered;
+            out.holes.push_back({hole, ref.region, ref.facet});
         }
     };
     parallel(index.facets().size(), examine);
+    std::sort(out.holes.begin(), out.holes.end(), [](const CoverageCertificate::Hole& a, const CoverageCertificate::Hole& b) {
+        return std::tie(a.region, a.facet) < std::tie(b.region, b.facet);
+    });
+
+    probe_holes(qp, part, out, nthreads);
 
     // Multiplicity at the centre of the roundest region.
     if (nreg > 0) {
@@ -374,6 +473,22 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
         for (const CriticalRegion& r : part.regions) out.multiplicity += contains(r, out.probe, vertex_tol);
     }
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+CertifiedPartition solve_certified(const MpQP& qp, const MpqpOptions& options, int max_rounds, double cover_tol) {
+    CertifiedPartition out;
+    out.partition = solve_mpqp(qp, options);
+    const std::size_t first = out.partition.regions.size();
+    out.certificate = coverage_certificate(qp, out.partition, cover_tol, options.threads);
+    while (out.certificate.missing > 0 && out.repairs < max_rounds) {
+        const std::size_t before = out.partition.regions.size();
+        out.partition = extend_mpqp(qp, std::move(out.partition), out.certificate.missing_active_sets, options);
+        ++out.repairs;
+        out.certificate = coverage_certificate(qp, out.partition, cover_tol, options.threads);
+        if (out.partition.regions.size() == before) break;  // nothing new: the certificate's verdict stands
+    }
+    out.repaired_regions = out.partition.regions.size() - first;
     return out;
 }
 

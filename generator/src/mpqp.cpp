@@ -24,19 +24,11 @@ namespace {
 
 using kkt::ActiveSet;
 
-struct ActiveSetHash {
-    std::size_t operator()(const ActiveSet& a) const {
-        Fnv1a f;
-        for (auto r : a) f.add(r);
-        return static_cast<std::size_t>(f.h);
-    }
-};
-
 constexpr double same_hyperplane_tol = 1e-9;  // unit normals and offsets closer than this coincide
 
 // Double precision is trusted while the Cholesky pivots of S_W stay above this fraction of
 // the largest (condition number 1e6, so laws to ~1e-10); below, the 50-digit solve decides.
-constexpr double double_min_pivot = 1e-2;
+constexpr double double_min_pivot = 1.0;
 
 // The KKT products in double, and in 50 digits for the poorly conditioned active sets.
 struct KktData {
@@ -125,9 +117,30 @@ class Explorer {
 public:
     Explorer(const MpQP& qp, const MpqpOptions& opt) : qp_(qp), opt_(opt), kd_(qp), dual_(qp.H, qp.A) {}
 
-    Partition run() {
+    // Exploration from the box centre and random points.
+    Partition run() { return run_from([this] { seed(); }); }
+
+    // Exploration continued from a partition, starting at the given active sets.
+    Partition resume(Partition base, const std::vector<ActiveSet>& seeds) {
+        const double before = base.seconds;
+        out_ = std::move(base);
+        for (std::size_t i = 0; i < out_.regions.size(); ++i) state_.emplace(out_.regions[i].active, static_cast<int>(i));
+        Partition p = run_from([&] {
+            for (const ActiveSet& W : seeds) {
+                Task t;
+                t.W = W;
+                push(std::move(t));
+            }
+        });
+        p.seconds += before;
+        return p;
+    }
+
+private:
+    template <class Seed>
+    Partition run_from(const Seed& seed_tasks) {
         const auto t0 = std::chrono::steady_clock::now();
-        seed();
+        seed_tasks();
         std::vector<std::thread> pool;
         for (int i = 0; i < std::max(1, opt_.threads); ++i) pool.emplace_back([this] { work(); });
         for (auto& t : pool) t.join();
@@ -136,10 +149,14 @@ public:
                   [](const CriticalRegion& a, const CriticalRegion& b) { return a.active < b.active; });
         drop_duplicates();
         out_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::sort(out_.unresolved.begin(), out_.unresolved.end(),
+                  [](const UnresolvedFacet& a, const UnresolvedFacet& b) {
+                      return std::lexicographical_compare(a.point.data(), a.point.data() + a.point.size(), b.point.data(),
+                                                          b.point.data() + b.point.size());
+                  });
         return std::move(out_);
     }
 
-private:
     // Starting points: the box centre and a fixed pseudo-random sample.
     void seed() {
         const Eigen::VectorXd lo = qp_.theta_box.lo, hi = qp_.theta_box.hi;
@@ -423,6 +440,11 @@ private:
 }  // namespace
 
 Partition solve_mpqp(const MpQP& qp, const MpqpOptions& options) { return Explorer(qp, options).run(); }
+
+Partition extend_mpqp(const MpQP& qp, Partition base, const std::vector<std::vector<std::uint16_t>>& seeds,
+                      const MpqpOptions& options) {
+    return Explorer(qp, options).resume(std::move(base), seeds);
+}
 
 std::optional<CriticalRegion> critical_region(const MpQP& qp, const std::vector<std::uint16_t>& active,
                                               double min_radius) {

@@ -22,15 +22,15 @@ namespace {
 
 // max r over (x, r) s.t. Gr (x, r) <= wr, x in the box, -1 <= r <= 1: the radius column of
 // Gr holds each row's norm (within the subspace the ball lives in). Exact when r is within
-// close_call of decide_at, the threshold the caller compares it with.
+// close_call of *decide_at, the threshold the caller compares it with.
 double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp::Bounds& box,
-                  Eigen::VectorXd* centre, double decide_at) {
+                  Eigen::VectorXd* centre, std::optional<double> decide_at) {
     const Eigen::Index d = Gr.cols() - 1;
     const std::vector<int> rows = all_rows(Gr.rows());
     const lp::Bounds bounds = lp::append(box, -1, 1);
     const Eigen::VectorXd c = Eigen::VectorXd::Unit(d + 1, d);
     lp::Result r = lp::maximize(Gr, wr, rows, c, bounds);
-    if (r.status == lp::Status::Optimal && std::abs(r.x(d) - decide_at) < close_call)
+    if (r.status == lp::Status::Optimal && decide_at && std::abs(r.x(d) - *decide_at) < close_call)
         r = lp::maximize_exact(Gr, wr, rows, c, bounds);
     if (r.status != lp::Status::Optimal) return -1;
     if (centre) *centre = r.x.head(d);
@@ -46,7 +46,8 @@ double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::B
 }
 
 double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
-                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre, double decide_at) {
+                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre,
+                            std::optional<double> decide_at) {
     const Eigen::Index m = G.rows(), d = G.cols();
     Eigen::MatrixXd Gr(m + 2, d + 1);
     Eigen::VectorXd wr(m + 2);

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include <optional>
 #include <vector>
 
 namespace empcc::poly {
@@ -29,9 +30,11 @@ double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::B
 
 // Chebyshev radius of {G x <= w} within the hyperplane h x = hw (row norms projected onto
 // it), and its centre in *centre if given; below zero (or -1 on failure) if empty. Exact
-// where it matters for a comparison with decide_at (radii near 0 are common: touching pieces).
+// where it matters for a comparison with *decide_at (radii near 0 are common: touching
+// pieces); without decide_at, the validated floating-point answer (within lp::value_tol).
 double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
-                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre, double decide_at);
+                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre,
+                            std::optional<double> decide_at);
 
 // The same for facet f of {G x <= w}: the relative-interior centre of that facet.
 double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, const lp::Bounds& box,

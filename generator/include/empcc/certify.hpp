@@ -3,6 +3,7 @@
 #include "empcc/mpqp.hpp"
 
 #include <cstdint>
+#include <vector>
 
 namespace empcc {
 
@@ -32,28 +33,55 @@ PartitionSummary summarize(const Partition& partition);
 // Certificate of a partition (certificate.cpp). Completeness: every facet of every region is
 // covered by the facets of regions across it, or lies on the boundary of the box or of the
 // feasible set (an exact LP over (U, theta) shows nothing feasible lies beyond it); pieces of
-// in-facet inradius below cover_tol are not resolved (the stated size of a hole it can miss),
+// in-facet inradius below cover_tol (+- 1e-9, the accuracy of the validated floating-point
+// LPs that measure them) are not resolved (the stated size of a hole it can miss),
 // and vertices are compared to 1e-9. No overlap: facets on one hyperplane and one side do not
 // overlap within it (beyond cover_tol), and exactly one region contains a probe point; with
 // coverage this makes every point of the feasible set lie in exactly one region (the count
 // can only change at a facet crossing, and each crossing leaves one region and enters one).
+// Holes (uncovered pieces) are then probed by the exact reference QP just across their
+// centre (1e-8 and 1e-10): a hole is explained when each probe is infeasible or lies in the
+// stored region of its exact optimal active set, and missing otherwise (a region is absent).
+// complete() is the full proof; passed() accepts explained holes (pieces where the facet
+// geometry of slivers, radius ~1e-9, defeats the matching but the QP finds nothing new).
 struct CoverageCertificate {
     std::size_t facets = 0;            // non-box facets examined
     std::size_t covered = 0;           // covered by regions across
     std::size_t feasibility_boundary = 0;
     std::size_t uncovered = 0;
+    std::size_t undecided = 0;         // subtraction stopped by its step cap (counts as a failure)
     std::size_t facet_to_facet_failures = 0;  // covered, but only by several regions together
     std::size_t overlapping_facets = 0;       // same-hyperplane, same-side facet pairs that overlap
     std::size_t multiplicity = 0;      // regions containing the probe point
-    Eigen::VectorXd first_hole, first_overlap, probe;
-    std::size_t hole_region = 0;       // the first hole lies on this region's facet hole_facet
-    int hole_facet = -1;
+    struct Hole {
+        Eigen::VectorXd point;  // on the facet, where no region lies across
+        std::size_t region;     // the facet: row `facet` of this region
+        int facet;
+    };
+    std::vector<Hole> holes;           // one per uncovered facet, ordered by (region, facet)
+    std::size_t missing = 0;           // holes where a probe's optimal active set has no stored region
+    std::vector<std::vector<std::uint16_t>> missing_active_sets;  // those active sets, for new seeds
+    Eigen::VectorXd first_overlap, probe;
     double seconds = 0;
-    bool passed() const { return uncovered == 0 && overlapping_facets == 0 && multiplicity == 1; }
+    bool complete() const { return uncovered == 0 && undecided == 0 && overlapping_facets == 0 && multiplicity == 1; }
+    bool passed() const { return missing == 0 && undecided == 0 && overlapping_facets == 0 && multiplicity == 1; }
 };
 
 CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& partition, double cover_tol = 1e-8,
                                          int threads = 2);
+
+// The partition with its certificate: explore, certify, and continue the exploration from
+// the active sets the certificate found missing, until none is (at most max_rounds repairs).
+// Adjacency exploration misses regions behind facets that several regions share (no
+// facet-to-facet property); the certificate is what finds them.
+struct CertifiedPartition {
+    Partition partition;
+    CoverageCertificate certificate;
+    int repairs = 0;                  // exploration rounds after the first
+    std::size_t repaired_regions = 0; // regions those rounds added
+};
+CertifiedPartition solve_certified(const MpQP& qp, const MpqpOptions& options = {}, int max_rounds = 8,
+                                   double cover_tol = 1e-8);
 
 SampleCheck sample_check(const MpQP& qp, const Partition& partition, std::size_t samples, double tol,
                          std::uint64_t seed = 2, int threads = 2, double locate_tol = 1e-9);

@@ -74,6 +74,11 @@ struct Partition {
 
 Partition solve_mpqp(const MpQP& qp, const MpqpOptions& options = {});
 
+// Exploration continued from base, starting at the given active sets (regions that the
+// coverage certificate found missing): base's regions plus everything reachable from them.
+Partition extend_mpqp(const MpQP& qp, Partition base, const std::vector<std::vector<std::uint16_t>>& seeds,
+                      const MpqpOptions& options = {});
+
 // KKT solution for an active set; throws NumericalError if its rows are dependent.
 AffineLaw affine_law(const MpQP& qp, const std::vector<std::uint16_t>& active);
 
