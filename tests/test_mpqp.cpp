@@ -125,10 +125,20 @@ TEST_CASE("degenerate problem: duplicated and parallel rows, LICQ violated on a 
     check_sampled(qp, p, 2000, 1e-12);
 }
 
-TEST_CASE("crane c = 3: sampled equivalence with the reference QP") {
+TEST_CASE("crane c = 3: certified complete, and sampled equivalence with the reference QP") {
     const CraneProblem pb = test::paper_crane(3);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    const Partition p = solve_mpqp(qp);
+    const CertifiedPartition cp = solve_certified(qp);
+    const Partition& p = cp.partition;
+    CHECK(p.unresolved.empty());
+    const CoverageCertificate& c = cp.certificate;
+    CHECK(c.passed());
+    CHECK(c.missing == 0);
+    CHECK(c.overlapping_facets == 0);
+    // Measured: 35,773 facets, 38 uncovered pieces (all next to the box or to slivers of
+    // radius ~1e-9, each probed by the exact QP): the certificate covers all but 0.2%.
+    CHECK(c.covered + c.feasibility_boundary + c.uncovered == c.facets);
+    CHECK(c.uncovered * 100 < c.facets);
     check_sampled(qp, p, 300, 1e-6 * 150);
 }
 
@@ -155,11 +165,16 @@ TEST_CASE("crane c = 3: a thin region between consecutive velocity rows needs th
     CHECK((law.K * reg->center + law.k - ref.U).cwiseAbs().maxCoeff() < 1e-6 * pb.limits.u_max);
 }
 
-TEST_CASE("crane c = 5: sampled equivalence, and the partition file round-trips") {
+TEST_CASE("crane c = 5: certified complete, sampled equivalence, and the partition file round-trips") {
     const CraneProblem pb = test::paper_crane(5);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    const Partition p = solve_mpqp(qp);
-    CHECK(p.regions.size() > 20000);  // 20,575 measured; sampling alone sees < 2,000 active sets
+    const CertifiedPartition cp = solve_certified(qp);
+    const Partition& p = cp.partition;
+    CHECK(p.unresolved.empty());
+    CHECK(cp.certificate.passed());
+    CHECK(cp.certificate.overlapping_facets == 0);
+    CHECK(cp.certificate.uncovered * 1000 < cp.certificate.facets);  // measured 45 of 161,031
+    CHECK(p.regions.size() > 22000);  // 22,525 measured; sampling alone sees < 2,000 active sets
     // 1e-6 of u_max, as the issue asks; the laws agree with the exact reference to ~1e-11.
     const SampleCheck s = sample_check(qp, p, 3000, 1e-6 * pb.limits.u_max);
     CHECK(s.not_located == 0);
@@ -197,6 +212,14 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     REQUIRE(h.holes[0].point.size() == 2);
     const CriticalRegion& removed = p.regions[4];  // the hole point lies on the removed region
     CHECK(contains(removed, h.holes[0].point, 1e-9));
+    // The exact QP across the hole names the missing active set; exploring from it repairs
+    // the partition.
+    CHECK(h.missing > 0);
+    REQUIRE_FALSE(h.missing_active_sets.empty());
+    CHECK(h.missing_active_sets[0] == removed.active);
+    const Partition repaired = extend_mpqp(qp, holed, h.missing_active_sets);
+    CHECK(repaired.regions.size() == p.regions.size());
+    CHECK(coverage_certificate(qp, repaired).complete());
     // A region stored twice: its facets overlap their copies on the same side.
     Partition twice = p;
     twice.regions.push_back(p.regions[4]);

@@ -35,6 +35,7 @@ constexpr double vertex_tol = 1e-9;   // a vertex lies on / inside a row within 
 constexpr double key_step = 1e-7;     // grid of the hyperplane hash (>> match_tol)
 constexpr double law_tol = 1e-6;      // probe laws vs the exact optimiser, relative to max |b|, as the sampled check
 constexpr double hole_probe_steps[] = {1e-8, 1e-10};  // across a hole's centre, theta units
+constexpr double thin_overlap = 1e-10;  // regions overlapping less thickly than this do not count
 constexpr double parallel_tol = 1e-7;  // a row's normal within this of h is constant on h
 constexpr std::size_t max_vertex_subsets = 50000;  // C(34, 4): beyond, facets are checked by LPs
 
@@ -362,7 +363,7 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
                                                               : Eigen::MatrixXd(R.G.cols(), 0);
         const bool have_fv = FV.cols() >= R.G.cols();  // a (d-1)-polytope has at least d vertices
         // Same side: the facets must not overlap within the hyperplane (each pair once).
-        std::size_t overlaps = 0;
+        std::size_t overlaps = 0, thin = 0;
         Eigen::VectorXd overlap_point;
         for (const FacetRef& o : same) {
             if (o.flipped != ref.flipped || o.region <= ref.region) continue;
@@ -379,9 +380,17 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
             Eigen::MatrixXd Gp;
             Eigen::VectorXd wp;
             poly::drop_row(G, w, ref.facet, Gp, wp);  // the shared hyperplane becomes the equality
-            if (poly::centre_in_hyperplane(Gp, wp, R.G.row(ref.facet), R.w(ref.facet), box, &c, std::nullopt) > cover_tol &&
-                overlaps++ == 0)
-                overlap_point = c;
+            if (poly::centre_in_hyperplane(Gp, wp, R.G.row(ref.facet), R.w(ref.facet), box, &c, std::nullopt) <= cover_tol)
+                continue;
+            // The facets overlap within the hyperplane, so the regions overlap next to it;
+            // how thick that common part is decides (slivers of radius ~1e-12 next to a
+            // neighbour's facet are at the resolution of the rows).
+            Eigen::VectorXd c4;
+            if (poly::chebyshev(G, w, box, c4) <= thin_overlap) {
+                ++thin;
+                continue;
+            }
+            if (overlaps++ == 0) overlap_point = c;
         }
         // Other side: coverage.
         std::vector<FacetRef> twins;
@@ -445,6 +454,7 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
         const bool on_boundary = uncovered && boundary(ref);
         std::lock_guard<std::mutex> lk(mu);
         if (overlaps > 0 && out.overlapping_facets++ == 0) out.first_overlap = overlap_point;
+        out.thin_overlaps += thin;
         if (undecided) {
             ++out.undecided;
         } else if (!uncovered) {

@@ -27,7 +27,10 @@ using kkt::ActiveSet;
 constexpr double same_hyperplane_tol = 1e-9;  // unit normals and offsets closer than this coincide
 
 // Double precision is trusted while the Cholesky pivots of S_W stay above this fraction of
-// the largest (condition number 1e6, so laws to ~1e-10); below, the 50-digit solve decides.
+// the largest; below, the 50-digit solve decides. At 1 every active set is solved in 50
+// digits: measured on the crane (c = 3, 5), double rows are off by up to ~1e-9 even at pivot
+// ratios of 1e-2, enough for twin facets of neighbours to disagree and for the QP across a
+// facet to land on the wrong side of it, while the 50-digit solve cost no more than 20%.
 constexpr double double_min_pivot = 1.0;
 
 // The KKT products in double, and in 50 digits for the poorly conditioned active sets.

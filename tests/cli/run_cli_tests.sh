@@ -55,8 +55,9 @@ expect 2 "alpha needs a crane file" -- "$empcc" alpha "$src/examples/double_inte
 
 # solve: summary, checks, the output file only on success and with a known extension.
 di=$src/examples/double_integrator_mpqp.json
-expect 0 "^regions +9 " -- "$empcc" solve "$di" --samples 500 --certificate -o "$tmp/di.json"
-expect 0 "uncovered" -- "$empcc" solve "$di" --samples 0 --certificate
+expect 0 "^regions +9 " -- "$empcc" solve "$di" --samples 500 -o "$tmp/di.json"
+expect 0 "uncovered" -- "$empcc" solve "$di" --samples 0
+expect 2 "only a certified partition" -- "$empcc" solve "$di" --no-certificate -o "$tmp/x.json"
 expect 0 "0 not located, 0 laws off" -- "$empcc" solve "$di" --samples 500
 [ -s "$tmp/di.json" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: no partition file"; }
 expect 2 "must end in .json or .bin" -- "$empcc" solve "$di" -o "$tmp/di.txt"

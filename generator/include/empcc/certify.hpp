@@ -36,7 +36,8 @@ PartitionSummary summarize(const Partition& partition);
 // in-facet inradius below cover_tol (+- 1e-9, the accuracy of the validated floating-point
 // LPs that measure them) are not resolved (the stated size of a hole it can miss),
 // and vertices are compared to 1e-9. No overlap: facets on one hyperplane and one side do not
-// overlap within it (beyond cover_tol), and exactly one region contains a probe point; with
+// overlap within it (beyond cover_tol, and with the regions' common part thicker than an
+// inradius of 1e-10), and exactly one region contains a probe point; with
 // coverage this makes every point of the feasible set lie in exactly one region (the count
 // can only change at a facet crossing, and each crossing leaves one region and enters one).
 // Holes (uncovered pieces) are then probed by the exact reference QP just across their
@@ -52,6 +53,7 @@ struct CoverageCertificate {
     std::size_t undecided = 0;         // subtraction stopped by its step cap (counts as a failure)
     std::size_t facet_to_facet_failures = 0;  // covered, but only by several regions together
     std::size_t overlapping_facets = 0;       // same-hyperplane, same-side facet pairs that overlap
+    std::size_t thin_overlaps = 0;     // such pairs whose regions' common part has inradius <= 1e-10
     std::size_t multiplicity = 0;      // regions containing the probe point
     struct Hole {
         Eigen::VectorXd point;  // on the facet, where no region lies across
