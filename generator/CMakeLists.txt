@@ -8,7 +8,9 @@ add_library(empcc_core STATIC
   src/reference_qp.cpp
   src/dual_qp.cpp
   src/mpqp.cpp src/kkt_precise.cpp
-  src/lp_glpk.cpp src/polytope.cpp
+  src/lp_glpk.cpp
+  src/lp_vertex.cpp
+  src/polytope.cpp
   src/lp_cgal.cpp
   src/partition_io.cpp
   src/certify.cpp src/certificate.cpp

@@ -30,7 +30,8 @@ constexpr double value_tol = 1e-9;
 // choice) whose answer is then checked: its primal point must be feasible and the duality gap
 // of its (clamped) dual, with the dual residual bounded over the box, below value_tol. GLPK
 // does report wrong optima as optimal on ill-conditioned regions (by 1e-3 on near-parallel
-// rows); those, and every status other than optimal, are re-solved exactly.
+// rows); those, and every status other than optimal, go through verify_vertex and then, if
+// its check fails, the exact solver.
 Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                 const Eigen::VectorXd& c, const Bounds& bounds);
 
@@ -38,6 +39,24 @@ Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::v
 // candidate point that the caller must verify itself.
 bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                      const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x);
+
+// The same LP decided where its value is within close of threshold: GLPK's answer, checked
+// as in maximize; near the threshold (or if GLPK fails) GLPK's optimal basis verified in 50
+// digits (verify_vertex), and only where that fails the exact solver.
+Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                     const Eigen::VectorXd& c, const Bounds& bounds, double threshold, double close);
+
+// GLPK's final basis: the nonbasic constraints, which hold with equality at its vertex.
+struct Basis {
+    std::vector<int> rows;      // positions in `rows` of the LP at their bound w
+    std::vector<int> at_lower;  // variables at their lower bound
+    std::vector<int> at_upper;  // variables at their upper bound
+};
+
+// The vertex of basis, its duals and both feasibilities in 50 digits (lp_vertex.cpp); false
+// if the basis is singular or not optimal, res untouched.
+bool verify_vertex(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                   const Eigen::VectorXd& c, const Bounds& bounds, const Basis& basis, Result& res);
 
 // The same LP solved exactly (CGAL, Gmpzf) on the double data: for close calls.
 Result maximize_exact(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,

@@ -46,7 +46,8 @@ namespace {
 
 // GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal.
 bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
-                  const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y) {
+                  const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y,
+                  Basis* basis = nullptr) {
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     glp_term_out(GLP_OFF);
     glp_prob* p = glp_create_prob();
@@ -85,6 +86,15 @@ bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std:
         for (int j = 0; j < d; ++j) x(j) = glp_get_col_prim(p, j + 1);
         y.resize(m);
         for (int r = 0; r < m; ++r) y(r) = std::max(0.0, glp_get_row_dual(p, r + 1));
+        if (basis) {
+            for (int r = 0; r < m; ++r)
+                if (glp_get_row_stat(p, r + 1) == GLP_NU) basis->rows.push_back(r);
+            for (int j = 0; j < d; ++j) {
+                const int st = glp_get_col_stat(p, j + 1);
+                if (st == GLP_NL) basis->at_lower.push_back(j);
+                if (st == GLP_NU) basis->at_upper.push_back(j);
+            }
+        }
     }
     glp_delete_prob(p);
     return optimal;
@@ -94,13 +104,24 @@ bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std:
 
 Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                 const Eigen::VectorXd& c, const Bounds& bounds) {
+    return maximize_near(G, w, rows, c, bounds, 0, 0);  // no threshold: any validated answer
+}
+
+Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                     const Eigen::VectorXd& c, const Bounds& bounds, double threshold, double close) {
     Result res;
     Eigen::VectorXd y;
-    if (glpk_optimum(G, w, rows, c, bounds, res.x, y)) {
+    Basis basis;
+    if (glpk_optimum(G, w, rows, c, bounds, res.x, y, &basis)) {
         res.value = c.dot(res.x);
-        if (validated(G, w, rows, c, bounds, y, res.x, res.value)) res.status = Status::Optimal;
+        if (validated(G, w, rows, c, bounds, y, res.x, res.value) && std::abs(res.value - threshold) >= close) {
+            res.status = Status::Optimal;
+            return res;
+        }
+        Result v;
+        if (verify_vertex(G, w, rows, c, bounds, basis, v)) return v;
     }
-    return res.status == Status::Optimal ? res : maximize_exact(G, w, rows, c, bounds);
+    return maximize_exact(G, w, rows, c, bounds);
 }
 
 bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,

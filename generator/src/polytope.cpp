@@ -29,9 +29,8 @@ double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp
     const std::vector<int> rows = all_rows(Gr.rows());
     const lp::Bounds bounds = lp::append(box, -1, 1);
     const Eigen::VectorXd c = Eigen::VectorXd::Unit(d + 1, d);
-    lp::Result r = lp::maximize(Gr, wr, rows, c, bounds);
-    if (r.status == lp::Status::Optimal && decide_at && std::abs(r.x(d) - *decide_at) < close_call)
-        r = lp::maximize_exact(Gr, wr, rows, c, bounds);
+    const lp::Result r = decide_at ? lp::maximize_near(Gr, wr, rows, c, bounds, *decide_at, close_call)
+                                   : lp::maximize(Gr, wr, rows, c, bounds);
     if (r.status != lp::Status::Optimal) return -1;
     if (centre) *centre = r.x.head(d);
     return r.x(d);
@@ -124,9 +123,7 @@ std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, cons
             std::vector<int> rows = found;
             rows.push_back(j);
             w_relaxed(j) = w(j) + 1;  // bound the LP in direction G_j
-            lp::Result r = lp::maximize(G, w_relaxed, rows, G.row(j).transpose(), bounds);
-            if (r.status == lp::Status::Optimal && std::abs(r.value - w(j)) < close_call)
-                r = lp::maximize_exact(G, w_relaxed, rows, G.row(j).transpose(), bounds);
+            const lp::Result r = lp::maximize_near(G, w_relaxed, rows, G.row(j).transpose(), bounds, w(j), close_call);
             w_relaxed(j) = w(j);
             if (r.status != lp::Status::Optimal || r.value <= w(j) + facet_tol * (1 + std::abs(w(j)))) break;  // redundant
             // First row crossed by the ray x0 + t (x* - x0), t in (0, 1].
