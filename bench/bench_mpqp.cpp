@@ -1,13 +1,14 @@
 // Explicit-solution benchmark (issue 4): for the paper crane (p = 100, default box) with
 // several control horizons, move blocking and reduced cart-velocity rows, prints regions,
-// distinct first-move laws, wall time, regions/s and peak memory.
-//   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N]
+// distinct first-move laws, wall time, regions/s, peak memory and the certificate.
+//   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S]
 #include "empcc/certify.hpp"
 #include "empcc/mpqp.hpp"
 #include "empcc/qp.hpp"
 
 #include <sys/resource.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -35,7 +36,9 @@ double peak_rss_mb() {
 int main(int argc, char** argv) {
     std::string only;
     int threads = 2;
+    double time_limit = 1800;  // the issue's budget for the paper configuration
     for (int i = 1; i + 1 < argc; i += 2) {
+        if (!std::strcmp(argv[i], "--time-limit")) time_limit = std::atof(argv[i + 1]);
         if (!std::strcmp(argv[i], "--only")) only = argv[i + 1];
         if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     }
@@ -49,8 +52,8 @@ int main(int argc, char** argv) {
         {"c=50/10blocks", 50, std::vector<int>(10, 5), 100},
         {"c=5/vel10", 5, {}, 10},
     };
-    std::printf("%-14s %10s %10s %10s %10s %12s %10s\n", "config", "regions", "u0 laws", "time [s]", "regions/s",
-                "peak RSS MB", "min radius");
+    std::printf("%-14s %9s %8s %9s %9s %8s %9s %9s  %s\n", "config", "regions", "u0 laws", "explore s", "regions/s",
+                "RSS MB", "min rad", "cert s", "certificate");
     for (const Config& cfg : configs) {
         if (!only.empty() && cfg.name != only) continue;
         CraneProblem pb = load_crane_problem(EMPCC_SOURCE_DIR "/examples/paper_crane.json");
@@ -61,10 +64,23 @@ int main(int argc, char** argv) {
         const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
         MpqpOptions opt;
         opt.threads = threads;
-        const Partition part = solve_mpqp(qp, opt);
+        opt.time_limit = time_limit;
+        const auto t0 = std::chrono::steady_clock::now();
+        const CertifiedPartition cp = solve_certified(qp, opt);
+        const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const Partition& part = cp.partition;
         const PartitionSummary s = summarize(part);
-        std::printf("%-14s %10zu %10zu %10.1f %10.0f %12.0f %10.2g\n", cfg.name.c_str(), s.regions, s.first_move_laws,
-                    part.seconds, static_cast<double>(s.regions) / part.seconds, peak_rss_mb(), s.min_radius);
+        const CoverageCertificate& c = cp.certificate;
+        char verdict[160];
+        if (part.frontier > 0)
+            std::snprintf(verdict, sizeof verdict, "STOPPED at the time limit, %zu tasks left", part.frontier);
+        else
+            std::snprintf(verdict, sizeof verdict, "%s: %zu facets, %zu uncovered (%zu missing), %zu overlaps, %d repairs",
+                          c.passed() ? "passed" : "FAILED", c.facets, c.uncovered, c.missing, c.overlapping_facets,
+                          cp.repairs);
+        std::printf("%-14s %9zu %8zu %9.1f %9.0f %8.0f %9.2g %9.1f  %s\n", cfg.name.c_str(), s.regions,
+                    s.first_move_laws, part.seconds, static_cast<double>(s.regions) / part.seconds, peak_rss_mb(),
+                    s.min_radius, total - part.seconds, verdict);
         std::fflush(stdout);
     }
 }

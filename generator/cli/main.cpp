@@ -241,10 +241,13 @@ struct SolveOptions {
     bool quiet = false;
     std::size_t samples = 100000;
     bool certificate = true;
+    double time_limit = 0;
 };
 
 int cmd_solve(const std::string& file, const SolveOptions& opt) {
     if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
+    if (!(opt.time_limit >= 0) || !std::isfinite(opt.time_limit))
+        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number >= 0");
     if (!opt.output.empty()) check_partition_path(opt.output);
     if (!opt.output.empty() && !opt.certificate)
         throw InputError("-o " + opt.output + ": only a certified partition is written; drop --no-certificate");
@@ -252,6 +255,7 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     const MpQP& qp = lp.mpqp;
     MpqpOptions mo;
     mo.threads = opt.threads;
+    mo.time_limit = opt.time_limit;
     if (!opt.quiet && isatty(STDERR_FILENO))
         mo.progress = [](std::size_t regions, std::size_t frontier, double t) {
             std::fprintf(stderr, "\r  %zu regions, frontier %zu, %.0f regions/s, %.1f s   ", regions, frontier,
@@ -281,7 +285,12 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     std::printf("time            %.2f s (%.0f regions/s, %d threads)\n", part.seconds,
                 static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), opt.threads);
     bool ok = part.unresolved.empty();
-    if (opt.certificate) {
+    if (part.frontier > 0) {
+        std::printf("stopped         --time-limit %g s reached with %zu tasks left: incomplete\n", opt.time_limit,
+                    part.frontier);
+        ok = false;
+    }
+    if (opt.certificate && part.frontier == 0) {
         const CoverageCertificate& c = cp.certificate;
         if (cp.repairs > 0)
             std::printf("repair          %d exploration round(s) from the regions the certificate found missing: "
@@ -298,7 +307,7 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
                         join(c.holes[0].point).c_str(), c.holes[0].facet, c.holes[0].region);
         ok = ok && c.passed();
     }
-    if (opt.samples > 0) {
+    if (opt.samples > 0 && part.frontier == 0) {
         const double tol = 1e-6 * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
         const SampleCheck c = sample_check(qp, part, opt.samples, tol, 2, opt.threads);
         std::printf("sampled check   %zu samples vs the reference QP: %zu infeasible, %zu not located, %zu laws off by "
@@ -346,6 +355,7 @@ int main(int argc, char** argv) {
     solve->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
     solve->add_option("-o,--output", solve_opt.output, "write the partition (.json or .bin)");
     solve->add_option("--threads", solve_opt.threads, "worker threads (default 2)");
+    solve->add_option("--time-limit", solve_opt.time_limit, "stop exploring after this many seconds (incomplete)");
     solve->add_option("--samples", solve_opt.samples,
                       "random parameters checked against the reference QP (default 100000; 0 skips)");
     bool no_certificate = false;

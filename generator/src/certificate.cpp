@@ -490,6 +490,7 @@ CertifiedPartition solve_certified(const MpQP& qp, const MpqpOptions& options, i
     CertifiedPartition out;
     out.partition = solve_mpqp(qp, options);
     const std::size_t first = out.partition.regions.size();
+    if (out.partition.frontier > 0) return out;  // stopped by the time limit: nothing to certify
     out.certificate = coverage_certificate(qp, out.partition, cover_tol, options.threads);
     while (out.certificate.missing > 0 && out.repairs < max_rounds) {
         const std::size_t before = out.partition.regions.size();

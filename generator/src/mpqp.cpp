@@ -127,6 +127,7 @@ public:
     Partition resume(Partition base, const std::vector<ActiveSet>& seeds) {
         const double before = base.seconds;
         out_ = std::move(base);
+        out_.frontier = 0;
         for (std::size_t i = 0; i < out_.regions.size(); ++i) state_.emplace(out_.regions[i].active, static_cast<int>(i));
         Partition p = run_from([&] {
             for (const ActiveSet& W : seeds) {
@@ -193,8 +194,11 @@ private:
             Task t;
             {
                 std::unique_lock<std::mutex> lk(mu_);
-                cv_.wait(lk, [&] { return !queue_.empty() || busy_ == 0 || error_; });
-                if (error_ || (queue_.empty() && busy_ == 0)) {
+                cv_.wait(lk, [&] { return !queue_.empty() || busy_ == 0 || error_ || out_.frontier > 0; });
+                if (!out_.frontier && opt_.time_limit > 0 && !queue_.empty() &&
+                    std::chrono::steady_clock::now() - start_ > std::chrono::duration<double>(opt_.time_limit))
+                    out_.frontier = queue_.size();
+                if (error_ || out_.frontier > 0 || (queue_.empty() && busy_ == 0)) {
                     cv_.notify_all();
                     return;
                 }
@@ -232,6 +236,7 @@ private:
                 std::lock_guard<std::mutex> lk(mu_);
                 state_[t.W] = rejected;
                 ++out_.rejected_candidates;
+                release_waiting(t.W);
             }
             if (t.has_parent) fallback(t);
             return;
@@ -247,9 +252,8 @@ private:
         {
             std::lock_guard<std::mutex> lk(mu_);
             state = state_.at(t.W);
-            if (state == pending) {  // still being built: check again later
-                queue_.push_back(t);
-                cv_.notify_one();
+            if (state == pending) {  // still being built: checked when it is done
+                waiting_[t.W].push_back(t);
                 return;
             }
             across = state >= 0 && borders(out_.regions[static_cast<std::size_t>(state)], t);
@@ -264,7 +268,18 @@ private:
         if (out_.regions.size() >= opt_.max_regions)
             throw NumericalError("mpQP: more than " + std::to_string(opt_.max_regions) + " regions");
         state_[reg.active] = static_cast<int>(out_.regions.size());
+        const ActiveSet W = reg.active;
         out_.regions.push_back(std::move(reg));
+        release_waiting(W);
+    }
+
+    // Tasks that waited for W to be built go back to the queue (with mu_ held).
+    void release_waiting(const ActiveSet& W) {
+        const auto it = waiting_.find(W);
+        if (it == waiting_.end()) return;
+        for (Task& t : it->second) queue_.push_back(std::move(t));
+        waiting_.erase(it);
+        cv_.notify_all();
     }
 
     // Under LICQ failure several independent subsets of one degenerate active set describe
@@ -433,6 +448,7 @@ private:
     // Working set -> index of its region in out_.regions, or pending / rejected.
     static constexpr int pending = -2, rejected = -1;
     std::unordered_map<ActiveSet, int, ActiveSetHash> state_;
+    std::unordered_map<ActiveSet, std::vector<Task>, ActiveSetHash> waiting_;  // verify tasks of pending sets
     const double law_quantum_ = 1e-6;
     int busy_ = 0;
     std::exception_ptr error_;

@@ -75,7 +75,8 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& partit
 // The partition with its certificate: explore, certify, and continue the exploration from
 // the active sets the certificate found missing, until none is (at most max_rounds repairs).
 // Adjacency exploration misses regions behind facets that several regions share (no
-// facet-to-facet property); the certificate is what finds them.
+// facet-to-facet property); the certificate is what finds them. An exploration stopped by
+// options.time_limit is returned uncertified (certificate.passed() is false).
 struct CertifiedPartition {
     Partition partition;
     CoverageCertificate certificate;

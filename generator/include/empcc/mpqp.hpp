@@ -48,6 +48,7 @@ struct MpqpOptions {
     // laws are accurate to ~1e-13 in these units, so 1e-12 keeps every real sliver.
     double min_radius = 1e-12;
     std::size_t max_regions = 20'000'000;
+    double time_limit = 0;    // seconds of exploration before it stops incomplete; 0: none
     int seeds = 32;           // random starting points besides the box centre
     std::uint64_t seed = 1;   // for the starting points: same input, same partition
     // Called from time to time with (regions, frontier, elapsed seconds); may be empty.
@@ -69,6 +70,7 @@ struct Partition {
     std::size_t duplicate_regions = 0;    // contained in a region of another active set, same law (LICQ failure)
     std::size_t overlapping_regions = 0;  // pairs of same-law regions that overlap partially (both kept)
     std::vector<UnresolvedFacet> unresolved;  // facets whose neighbour no step size settled
+    std::size_t frontier = 0;             // tasks left when the time limit stopped exploration (0: finished)
     double seconds = 0;
 };
 
