@@ -63,6 +63,7 @@ expect 0 "0 not located, 0 laws off" -- "$empcc" solve "$di" --samples 500
 expect 2 "must end in .json or .bin" -- "$empcc" solve "$di" -o "$tmp/di.txt"
 [ ! -e "$tmp/di.txt" ] && [ ! -e "$tmp/di.txt.tmp" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad -o left a file"; }
 expect 2 "--threads = 0" -- "$empcc" solve "$di" --threads 0
+expect 2 "--time-limit = -1" -- "$empcc" solve "$di" --time-limit -1
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
