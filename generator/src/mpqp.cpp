@@ -261,6 +261,14 @@ private:
         if (!across) fallback(t);
     }
 
+    // theta lies in the critical region of W: every candidate row holds (no LP needed).
+    bool optimal_at(const ActiveSet& W, const Eigen::VectorXd& th) const {
+        if (static_cast<int>(W.size()) > qp_.n_vars()) return false;
+        AffineLaw law;
+        kkt::Candidate c;
+        return kd_.solve(W, law, &c) && !c.empty && ((c.G * th - c.w).array() <= 0).all();
+    }
+
     bool build_region(const ActiveSet& W, CriticalRegion& reg) const { return region_of(kd_, W, opt_.min_radius, reg); }
 
     void store(CriticalRegion&& reg) {
@@ -417,15 +425,17 @@ private:
 
     // The optimal active set at theta, false if the QP is infeasible there. Within 1e-8 of a
     // facet the double-precision QP misidentifies it (the thin slabs' rows are nearly
-    // parallel: their multipliers grow by 1e9 per theta unit), so small steps are settled by
-    // the exact QP (reference_qp): the rows with positive exact multipliers.
+    // parallel: their multipliers grow by 1e9 per theta unit), so at small steps its answer
+    // is accepted only if theta satisfies every row of that set's critical region (KKT in 50
+    // digits: then the set is optimal there), else the exact QP (reference_qp) decides: the
+    // rows with positive exact multipliers.
     bool optimal_active_set(const Eigen::VectorXd& th, bool exact, ActiveSet& W) const {
         W.clear();
-        if (!exact) {
-            const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
-            W.assign(r.working.begin(), r.working.end());
-            return r.feasible;
-        }
+        const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
+        W.assign(r.working.begin(), r.working.end());
+        if (!exact) return r.feasible;
+        if (r.feasible && optimal_at(W, th)) return true;
+        W.clear();
         QPSolution s;
         try {
             s = solve_reference_qp(qp_, th);
