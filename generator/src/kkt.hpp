@@ -1,8 +1,8 @@
 // Internal: the KKT solution of one active set of the mpQP, and the candidate rows of its
-// critical region, written once for a scalar type T: double for the common case, a 50-digit
-// float (kkt_precise.cpp) where the active rows are nearly dependent. The thin regions
-// between consecutive cart-velocity rows have S_W with condition numbers of 1e10 and more;
-// in double their laws and facets are wrong, and exploring from them runs away.
+// critical region, written once for a scalar type T; the engine instantiates it with a
+// 50-digit float (kkt_precise.cpp). The thin regions between consecutive cart-velocity rows
+// have S_W with condition numbers of 1e10 and more; in double their laws and facets are
+// wrong, and even well-conditioned sets gave facet rows off by ~1e-9.
 #pragma once
 #include "empcc/error.hpp"
 #include "empcc/mpqp.hpp"
@@ -152,8 +152,8 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
     return c;
 }
 
-// The same in 50 significant digits (kkt_precise.cpp), for active sets that are Poor in
-// double. The products are formed on first use. False if W is dependent even there.
+// The KKT solve and candidate rows in 50 significant digits (kkt_precise.cpp). The products
+// are formed on first use. False if W is dependent (pivot ratio below 1e-20).
 class PreciseKkt {
 public:
     explicit PreciseKkt(const MpQP& qp);

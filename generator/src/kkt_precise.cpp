@@ -1,5 +1,5 @@
 // The KKT solve of kkt.hpp in 50-digit binary floating point (Boost.Multiprecision), for
-// nearly dependent active rows. Kept in its own translation unit: the templates are heavy.
+// every active set of the engine. Kept in its own translation unit: the templates are heavy.
 #include "kkt.hpp"
 
 #include <boost/multiprecision/cpp_bin_float.hpp>
@@ -11,8 +11,10 @@ namespace empcc::kkt {
 
 using Precise = boost::multiprecision::cpp_bin_float_50;
 
-// The double data fix S_W to ~1e-16 of its norm, so its Cholesky pivots to ~1e-8 of the
-// largest: rows with a smaller pivot are dependent as far as the data can tell.
+// The double data are taken as exact (as by the reference QP): rows are dependent when S_W
+// is singular up to the 50-digit rounding, whose Cholesky pivots then fall to ~1e-25 of the
+// largest. A cut-off at 1e-8 (what rounding the data would blur) rejected a real slab 5e-9
+// thick on the crane (c = 3: {xdot_min@k+63, xdot_min@k+64, u_max@U0}).
 constexpr double precise_min_pivot = 1e-20;
 
 struct PreciseKkt::Impl {

@@ -26,32 +26,19 @@ using kkt::ActiveSet;
 
 constexpr double same_hyperplane_tol = 1e-9;  // unit normals and offsets closer than this coincide
 
-// Double precision is trusted while the Cholesky pivots of S_W stay above this fraction of
-// the largest; below, the 50-digit solve decides. At 1 every active set is solved in 50
-// digits: measured on the crane (c = 3, 5), double rows are off by up to ~1e-9 even at pivot
-// ratios of 1e-2, enough for twin facets of neighbours to disagree and for the QP across a
-// facet to land on the wrong side of it, while the 50-digit solve cost no more than 20%.
-constexpr double double_min_pivot = 1.0;
-
-// The KKT products in double, and in 50 digits for the poorly conditioned active sets.
+// The KKT solves, all in 50 digits (kkt_precise.cpp). Measured on the crane (c = 3, 5): with
+// double trusted down to Cholesky pivot ratios of 1e-3, then 1e-2, facet rows were off by up
+// to ~1e-9, enough for neighbours' twin facets to disagree and for the QP across a facet to
+// land on the wrong side of it; in 50 digits the exploration took no longer at c = 5.
 struct KktData {
     const MpQP& qp;
-    kkt::Products<double> products;
     kkt::PreciseKkt precise;
     lp::Bounds box;  // variable bounds of the region LPs
-    explicit KktData(const MpQP& q)
-        : qp(q), products(q), precise(q), box(poly::lp_bounds(q.theta_box.lo, q.theta_box.hi)) {}
+    explicit KktData(const MpQP& q) : qp(q), precise(q), box(poly::lp_bounds(q.theta_box.lo, q.theta_box.hi)) {}
 
     // Law of W, and the candidate rows of its region if rows is given; false if W's rows are
     // dependent.
-    bool solve(const ActiveSet& W, AffineLaw& law, kkt::Candidate* rows) const {
-        kkt::Law<double> l;
-        if (kkt::solve_law(products, W, double_min_pivot, l) == kkt::Conditioning::Poor)
-            return precise.solve(W, law, rows);
-        law = kkt::to_double(l);
-        if (rows) *rows = kkt::candidate_rows(products, W, l);
-        return true;
-    }
+    bool solve(const ActiveSet& W, AffineLaw& law, kkt::Candidate* rows) const { return precise.solve(W, law, rows); }
 };
 
 // Law, candidate rows, Chebyshev ball and facets of W; false if W gives no full-dimensional
