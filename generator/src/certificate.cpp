@@ -259,6 +259,18 @@ bool separated(const CriticalRegion& r, int f, const Eigen::MatrixXd& P) {
     return false;
 }
 
+// fn(i) for i in [0, n) on `threads` threads, indices handed out one at a time.
+template <class Fn>
+void parallel(int threads, std::size_t n, const Fn& fn) {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&] {
+            for (std::size_t i; (i = next++) < n;) fn(i);
+        });
+    for (auto& t : pool) t.join();
+}
+
 // Each hole is probed just across its centre by the exact QP (see certify.hpp): the probe
 // must lie in a stored region whose law gives the exact optimiser. A region located by the
 // exact optimal active set is tried first; under LICQ failure the exact solver may name
@@ -274,40 +286,32 @@ void probe_holes(const MpQP& qp, const Partition& part, CoverageCertificate& out
         return (law.K * theta + law.k - U).cwiseAbs().maxCoeff() <= tol;
     };
     std::mutex mu;
-    std::atomic<std::size_t> next{0};
-    std::vector<std::thread> pool;
-    for (int k = 0; k < threads; ++k)
-        pool.emplace_back([&] {
-            for (std::size_t i; (i = next++) < out.holes.size();) {
-                const CoverageCertificate::Hole& hole = out.holes[i];
-                const Eigen::VectorXd n = part.regions[hole.region].G.row(hole.facet).transpose();
-                for (const double step : hole_probe_steps) {
-                    const Eigen::VectorXd theta = hole.point + step * n;
-                    // Outside the box there is nothing to cover: such holes hug the box
-                    // (centre within the step of it, at the certificate's resolution).
-                    if ((theta.array() < qp.theta_box.lo.array()).any() || (theta.array() > qp.theta_box.hi.array()).any())
-                        continue;
-                    QPSolution s;
-                    try {
-                        s = solve_reference_qp(qp, theta);
-                    } catch (const NumericalError&) {
-                        continue;  // infeasible there: the hole lies on the feasibility boundary
-                    }
-                    std::vector<std::uint16_t> W;
-                    for (int a : s.active)
-                        if (s.lambda(a) > 0) W.push_back(static_cast<std::uint16_t>(a));
-                    const auto it = stored.find(W);
-                    bool found = it != stored.end() && explains(it->second, theta, s.U);
-                    for (std::size_t r = 0; r < part.regions.size() && !found; ++r) found = explains(r, theta, s.U);
-                    if (found) continue;
-                    std::lock_guard<std::mutex> lk(mu);
-                    ++out.missing;
-                    out.missing_active_sets.push_back(std::move(W));
-                    break;
-                }
+    parallel(threads, out.holes.size(), [&](std::size_t i) {
+        const CoverageCertificate::Hole& hole = out.holes[i];
+        const Eigen::VectorXd n = part.regions[hole.region].G.row(hole.facet).transpose();
+        for (const double step : hole_probe_steps) {
+            const Eigen::VectorXd theta = hole.point + step * n;
+            // Outside the box there is nothing to cover: such holes hug the box
+            // (centre within the step of it, at the certificate's resolution).
+            if ((theta.array() < qp.theta_box.lo.array()).any() || (theta.array() > qp.theta_box.hi.array()).any())
+                continue;
+            QPSolution s;
+            try {
+                s = solve_reference_qp(qp, theta);
+            } catch (const NumericalError&) {
+                continue;  // infeasible there: the hole lies on the feasibility boundary
             }
-        });
-    for (auto& t : pool) t.join();
+            std::vector<std::uint16_t> W = s.optimal_active_set();
+            const auto it = stored.find(W);
+            bool found = it != stored.end() && explains(it->second, theta, s.U);
+            for (std::size_t r = 0; r < part.regions.size() && !found; ++r) found = explains(r, theta, s.U);
+            if (found) continue;
+            std::lock_guard<std::mutex> lk(mu);
+            ++out.missing;
+            out.missing_active_sets.push_back(std::move(W));
+            break;
+        }
+    });
     std::sort(out.missing_active_sets.begin(), out.missing_active_sets.end());
 }
 
@@ -318,19 +322,10 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
     const lp::Bounds box = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
     const std::size_t nreg = part.regions.size();
     const int nthreads = std::max(1, threads);
-    auto parallel = [nthreads](std::size_t n, const auto& fn) {
-        std::atomic<std::size_t> next{0};
-        std::vector<std::thread> pool;
-        for (int t = 0; t < nthreads; ++t)
-            pool.emplace_back([&] {
-                for (std::size_t i; (i = next++) < n;) fn(i);
-            });
-        for (auto& t : pool) t.join();
-    };
 
     std::vector<Eigen::MatrixXd> V(nreg);
     std::vector<char> has_vertices(nreg, 0);
-    parallel(nreg, [&](std::size_t i) {
+    parallel(nthreads, nreg, [&](std::size_t i) {
         has_vertices[i] = poly::vertices(part.regions[i].G, part.regions[i].w, vertex_tol, max_vertex_subsets, V[i]);
     });
     const HyperplaneIndex index(part);
@@ -467,7 +462,7 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
             out.holes.push_back({hole, ref.region, ref.facet});
         }
     };
-    parallel(index.facets().size(), examine);
+    parallel(nthreads, index.facets().size(), examine);
     std::sort(out.holes.begin(), out.holes.end(), [](const CoverageCertificate::Hole& a, const CoverageCertificate::Hole& b) {
         return std::tie(a.region, a.facet) < std::tie(b.region, b.facet);
     });

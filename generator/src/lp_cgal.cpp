@@ -1,6 +1,7 @@
-// Exact LPs through CGAL (Gmpzf arithmetic on the double data), for the engine's close
-// calls: thin regions (radius 1e-8..1e-11) with near-parallel rows, where floating-point
-// simplex codes stall or disagree in the 7th digit. About 30x slower than GLPK.
+// Exact LPs through CGAL (Gmpzf arithmetic on the double data), the last resort of the
+// engine's close calls (after lp_vertex.cpp): thin regions (radius 1e-8..1e-11) with
+// near-parallel rows, where floating-point simplex codes stall or disagree in the 7th digit.
+// About 30x slower than GLPK.
 #include "lp.hpp"
 #include "gmpzf_ratio.hpp"
 

@@ -429,8 +429,7 @@ private:
         } catch (const NumericalError&) {
             return false;
         }
-        for (int a : s.active)
-            if (s.lambda(a) > 0) W.push_back(static_cast<std::uint16_t>(a));
+        W = s.optimal_active_set();
         return true;
     }
 

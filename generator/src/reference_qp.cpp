@@ -55,6 +55,13 @@ BoundRows find_bound_rows(const MpQP& qp, const Eigen::VectorXd& rhs) {
 
 double QPSolution::kkt_residual() const { return std::max({stationarity, primal, complementarity}); }
 
+std::vector<std::uint16_t> QPSolution::optimal_active_set() const {
+    std::vector<std::uint16_t> W;
+    for (int a : active)
+        if (lambda(a) > 0) W.push_back(static_cast<std::uint16_t>(a));
+    return W;
+}
+
 QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     const int n = qp.n_vars(), m = qp.n_rows();
     const Eigen::VectorXd q = qp.f + qp.F * theta;

@@ -4,6 +4,7 @@
 #pragma once
 #include "empcc/config.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace empcc {
@@ -18,6 +19,8 @@ struct QPSolution {
     double primal = 0;         // max(0, AU - b - S theta)_inf / (1 + |b + S theta|_inf)
     double complementarity = 0;// max |lambda_i * slack_i| / (1 + |q|_inf * |U|_inf)
     double kkt_residual() const;
+    // The rows with positive exact multipliers: the optimal active set of a critical region.
+    std::vector<std::uint16_t> optimal_active_set() const;
 };
 
 // Throws NumericalError if the QP is infeasible at theta (or unbounded).
