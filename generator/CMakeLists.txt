@@ -14,6 +14,7 @@ add_library(empcc_core STATIC
   src/lp_cgal.cpp
   src/partition_io.cpp
   src/certify.cpp src/certificate.cpp
+  src/merge.cpp src/tree.cpp
   src/alpha.cpp
   src/sim.cpp
 )

@@ -8,6 +8,7 @@ add_executable(empcc_tests
   test_qp.cpp
   test_dual_qp.cpp
   test_mpqp.cpp
+  test_merge_tree.cpp
   test_alpha.cpp
   test_sim.cpp
 )

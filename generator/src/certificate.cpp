@@ -13,6 +13,7 @@
 #include "empcc/error.hpp"
 #include "empcc/reference_qp.hpp"
 #include "fnv_hash.hpp"
+#include "parallel.hpp"
 #include "lp.hpp"
 #include "polytope.hpp"
 
@@ -257,18 +258,6 @@ bool separated(const CriticalRegion& r, int f, const Eigen::MatrixXd& P) {
     for (Eigen::Index i = 0; i < r.G.rows(); ++i)
         if (i != f && std::abs(r.G.row(i).dot(r.G.row(f))) < 1 - match_tol && low(i) >= -vertex_tol) return true;
     return false;
-}
-
-// fn(i) for i in [0, n) on `threads` threads, indices handed out one at a time.
-template <class Fn>
-void parallel(int threads, std::size_t n, const Fn& fn) {
-    std::atomic<std::size_t> next{0};
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-        pool.emplace_back([&] {
-            for (std::size_t i; (i = next++) < n;) fn(i);
-        });
-    for (auto& t : pool) t.join();
 }
 
 // Each hole is probed just across its centre by the exact QP (see certify.hpp): the probe

@@ -1,0 +1,67 @@
+// Point location for the first-move law: a binary search tree over hyperplanes (Tondel,
+// Johansen and Bemporad 2003). Each node tests a theta <= b; a leaf names a first-move law,
+// or that no region lies there (outside the feasible set). The tree only has to tell laws
+// apart, not regions: a cell whose regions all share one law is a leaf, whatever their number.
+#pragma once
+#include "empcc/merge.hpp"
+
+#include <limits>
+#include <vector>
+
+namespace empcc {
+
+struct Hyperplane {
+    Eigen::RowVectorXd a;  // unit normal
+    double b = 0;
+};
+
+struct TreeNode {
+    int plane = 0;           // index into PointLocationTree::planes
+    int child[2] = {0, 0};   // [0]: a theta <= b, [1]: a theta > b; >= 0 a node, < 0 a leaf code
+};
+
+struct PointLocationTree {
+    std::vector<Hyperplane> planes;  // shared between nodes
+    std::vector<TreeNode> nodes;     // nodes[0] is the root (if root >= 0)
+    int root = 0;                    // a node index, or a leaf code if the tree is a single leaf
+    int laws = 0;                    // leaf codes: law index, or `laws` for "no region"
+    int depth = 0;                   // most plane tests on any path
+    std::size_t forced_leaves = 0;   // cells whose regions no plane separated (see TreeStats)
+
+    static int leaf_code(int leaf) { return -1 - leaf; }
+    static int leaf_of(int code) { return -1 - code; }
+    // Law index at theta (-1: no region), and the number of plane tests taken in *tests.
+    int locate(const Eigen::VectorXd& theta, int* tests = nullptr) const;
+};
+
+struct TreeOptions {
+    // A region stays in a child cell when its part there has an inscribed ball above this.
+    // The validated LPs measure radii to 1e-9, so regions that only touch the plane would be
+    // kept on both sides below ~1e-8 (duplicating them down the tree); thinner parts are
+    // served by the neighbouring law, which the continuity of u0 in theta makes differ from
+    // the exact one by at most |K0| * 2e-8.
+    double keep_radius = 1e-8;
+    int candidate_regions = 24;  // regions whose facets are tried as split planes at each node
+    // The clamp the runtime applies to u0: a cell of saturated regions and one unsaturated law
+    // is a leaf of that law when it reaches the bound over them (infinite: no clamp).
+    double u_min = -std::numeric_limits<double>::infinity();
+    double u_max = std::numeric_limits<double>::infinity();
+};
+
+struct TreeStats {
+    std::size_t nodes = 0, leaves = 0, planes = 0, empty_leaves = 0;
+    // Leaves where the regions of different laws left in the cell could not be split (their
+    // parts outside each other thinner than keep_radius): served by the thickest one.
+    std::size_t forced_leaves = 0;
+    int depth = 0;
+    double mean_depth = 0;  // over the box volume (uniform samples)
+    double seconds = 0;
+};
+
+// The tree over a first-move partition (merged or not). Split planes are region facets,
+// chosen to minimise the larger child (regions counted by their bounding boxes); regions
+// that straddle the chosen plane are assigned by LP. Deterministic.
+PointLocationTree build_tree(const FirstMovePartition& partition, const TreeOptions& options = {},
+                             TreeStats* stats = nullptr);
+
+}  // namespace empcc

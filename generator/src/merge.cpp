@@ -1,0 +1,206 @@
+#include "empcc/merge.hpp"
+
+#include "fnv_hash.hpp"
+#include "lp.hpp"
+#include "parallel.hpp"
+#include "polytope.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <unordered_map>
+
+namespace empcc {
+
+namespace {
+
+// (K0, k0) on a grid of law_tol: equal keys, one law.
+std::vector<long long> law_key(const CriticalRegion& r, double tol) {
+    std::vector<long long> key;
+    for (Eigen::Index i = 0; i < r.K0.size(); ++i) key.push_back(std::llround(r.K0(i) / tol));
+    key.push_back(std::llround(r.k0 / tol));
+    return key;
+}
+
+}  // namespace
+
+FirstMovePartition first_move_partition(const Partition& part, const ParamBox& box) {
+    FirstMovePartition out;
+    out.box = box;
+    double scale = 1;
+    for (const CriticalRegion& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
+    out.law_tol = 1e-9 * scale;
+    std::map<std::vector<long long>, int> ids;
+    for (const CriticalRegion& r : part.regions) {
+        const auto [it, fresh] = ids.emplace(law_key(r, out.law_tol), static_cast<int>(out.laws.size()));
+        if (fresh) out.laws.push_back({r.K0, r.k0});
+        out.regions.push_back({r.G, r.w, r.center, r.radius, it->second});
+    }
+    return out;
+}
+
+namespace {
+
+constexpr double hyperplane_quantum = 1e-7;  // facet keys: neighbours' shared rows agree to ~1e-10
+
+// Pairs of regions of one law with facets on one hyperplane facing each other.
+std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group) {
+    std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> by_plane;  // -> (region, side)
+    for (std::size_t r = 0; r < group.size(); ++r) {
+        const LawRegion& reg = *group[r];
+        for (Eigen::Index i = 0; i < reg.G.rows(); ++i) {
+            Eigen::Index lead = 0;  // the sign that makes the largest entry positive names the side
+            reg.G.row(i).cwiseAbs().maxCoeff(&lead);
+            const int side = reg.G(i, lead) > 0 ? 1 : -1;
+            Fnv1a f;
+            for (Eigen::Index j = 0; j < reg.G.cols(); ++j)
+                f.add(static_cast<std::uint64_t>(std::llround(side * reg.G(i, j) / hyperplane_quantum)));
+            f.add(static_cast<std::uint64_t>(std::llround(side * reg.w(i) / hyperplane_quantum)));
+            by_plane[f.h].emplace_back(static_cast<int>(r), side);
+        }
+    }
+    std::vector<std::set<int>> adj(group.size());
+    for (const auto& [key, list] : by_plane)
+        for (const auto& [a, sa] : list)
+            for (const auto& [b, sb] : list)
+                if (sa > 0 && sb < 0 && a != b) {
+                    adj[static_cast<std::size_t>(a)].insert(b);
+                    adj[static_cast<std::size_t>(b)].insert(a);
+                }
+    return adj;
+}
+
+class Merger {
+public:
+    Merger(const ParamBox& box, double tol) : bounds_(poly::lp_bounds(box.lo, box.hi)), tol_(tol) {}
+
+    // env(P, Q) if it equals P u Q (then true and E is it, facets only).
+    bool convex_union(const LawRegion& P, const LawRegion& Q, LawRegion& E) const {
+        std::vector<int> P_out, Q_out;
+        Eigen::MatrixXd G(P.G.rows() + Q.G.rows(), P.G.cols());
+        Eigen::VectorXd w(G.rows());
+        Eigen::Index n = 0;
+        auto envelope_rows = [&](const LawRegion& A, const LawRegion& B, std::vector<int>& out) {
+            for (Eigen::Index i = 0; i < A.G.rows(); ++i)
+                if (holds_over(B.G, B.w, A.G.row(i), A.w(i))) {
+                    G.row(n) = A.G.row(i);
+                    w(n++) = A.w(i);
+                } else {
+                    out.push_back(static_cast<int>(i));
+                }
+        };
+        envelope_rows(P, Q, P_out);
+        envelope_rows(Q, P, Q_out);
+        G.conservativeResize(n, Eigen::NoChange);
+        w.conservativeResize(n);
+        // env \ P is covered by the pieces env n {a x >= b} for the rows of P that env lacks;
+        // each must lie in Q.
+        Eigen::MatrixXd Gc(n + 1, G.cols());
+        Eigen::VectorXd wc(n + 1);
+        Gc.topRows(n) = G;
+        wc.head(n) = w;
+        for (int i : P_out) {
+            Gc.row(n) = -P.G.row(i);
+            wc(n) = -P.w(i);
+            for (Eigen::Index j = 0; j < Q.G.rows(); ++j)
+                if (!holds_over(Gc, wc, Q.G.row(j), Q.w(j))) return false;
+        }
+        E.law = P.law;
+        E.radius = poly::chebyshev(G, w, bounds_, E.center);
+        const std::vector<int> f = poly::facets(G, w, bounds_, E.center);
+        E.G.resize(static_cast<Eigen::Index>(f.size()), G.cols());
+        E.w.resize(E.G.rows());
+        for (std::size_t i = 0; i < f.size(); ++i) {
+            E.G.row(static_cast<Eigen::Index>(i)) = G.row(f[i]);
+            E.w(static_cast<Eigen::Index>(i)) = w(f[i]);
+        }
+        return true;
+    }
+
+private:
+    // g x <= h + tol on all of {G x <= w} (also when that set is empty).
+    bool holds_over(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& g, double h) const {
+        const lp::Result r = lp::maximize_near(G, w, poly::all_rows(G.rows()), g.transpose(), bounds_, h + tol_,
+                                               poly::close_call);
+        if (r.status == lp::Status::Infeasible) return true;
+        return r.status == lp::Status::Optimal && r.value <= h + tol_;
+    }
+
+    lp::Bounds bounds_;
+    double tol_;
+};
+
+struct GroupResult {
+    std::vector<LawRegion> regions;
+    std::size_t pairs = 0, merges = 0;
+};
+
+GroupResult merge_group(const Merger& merger, const std::vector<const LawRegion*>& group) {
+    std::vector<LawRegion> cur;
+    for (const LawRegion* r : group) cur.push_back(*r);
+    std::vector<std::set<int>> adj = neighbours(group);
+    std::vector<char> alive(cur.size(), 1);
+    GroupResult res;
+    for (std::size_t i = 0; i < cur.size(); ++i) {
+        for (bool merged = alive[i]; merged;) {
+            merged = false;
+            for (int j : adj[i]) {
+                if (!alive[static_cast<std::size_t>(j)]) continue;
+                ++res.pairs;
+                LawRegion E;
+                if (!merger.convex_union(cur[i], cur[static_cast<std::size_t>(j)], E)) continue;
+                ++res.merges;
+                cur[i] = std::move(E);
+                alive[static_cast<std::size_t>(j)] = 0;
+                std::set<int> moved = std::move(adj[static_cast<std::size_t>(j)]);
+                for (int k : moved) {
+                    adj[static_cast<std::size_t>(k)].erase(j);
+                    if (k != static_cast<int>(i)) {
+                        adj[static_cast<std::size_t>(k)].insert(static_cast<int>(i));
+                        adj[i].insert(k);
+                    }
+                }
+                adj[i].erase(j);
+                merged = true;
+                break;
+            }
+        }
+    }
+    for (std::size_t i = 0; i < cur.size(); ++i)
+        if (alive[i]) res.regions.push_back(std::move(cur[i]));
+    return res;
+}
+
+}  // namespace
+
+FirstMovePartition merge_regions(const FirstMovePartition& in, const MergeOptions& opt, MergeStats* stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::vector<const LawRegion*>> groups(in.laws.size());
+    for (const LawRegion& r : in.regions) groups[static_cast<std::size_t>(r.law)].push_back(&r);
+    std::vector<std::size_t> order(groups.size());  // largest groups first: the threads finish together
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return groups[a].size() > groups[b].size(); });
+    const Merger merger(in.box, opt.tol);
+    std::vector<GroupResult> results(groups.size());
+    parallel(opt.threads, order.size(), [&](std::size_t i) { results[order[i]] = merge_group(merger, groups[order[i]]); });
+
+    FirstMovePartition out;
+    out.box = in.box;
+    out.laws = in.laws;
+    out.law_tol = in.law_tol;
+    MergeStats s;
+    s.before = in.regions.size();
+    for (GroupResult& g : results) {
+        s.pairs_tested += g.pairs;
+        s.merges += g.merges;
+        for (LawRegion& r : g.regions) out.regions.push_back(std::move(r));
+    }
+    s.after = out.regions.size();
+    s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (stats) *stats = s;
+    return out;
+}
+
+}  // namespace empcc

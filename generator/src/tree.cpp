@@ -1,0 +1,346 @@
+#include "empcc/tree.hpp"
+
+#include "empcc/error.hpp"
+#include "lp.hpp"
+#include "parallel.hpp"
+#include "polytope.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <random>
+
+namespace empcc {
+
+int PointLocationTree::locate(const Eigen::VectorXd& theta, int* tests) const {
+    int code = root, n = 0;
+    while (code >= 0) {
+        const TreeNode& node = nodes[static_cast<std::size_t>(code)];
+        const Hyperplane& h = planes[static_cast<std::size_t>(node.plane)];
+        code = node.child[h.a.dot(theta) <= h.b ? 0 : 1];
+        ++n;
+    }
+    if (tests) *tests = n;
+    const int leaf = leaf_of(code);
+    return leaf == laws ? -1 : leaf;
+}
+
+namespace {
+
+constexpr double side_tol = 1e-9;       // a bounding box within this of a plane is on one side
+constexpr double plane_quantum = 1e-10; // planes closer than this are shared
+constexpr double vertex_tol = 1e-9;     // a vertex satisfies every row within this
+constexpr std::size_t max_vertex_subsets = 50'000;
+
+class Builder {
+public:
+    Builder(const FirstMovePartition& p, const TreeOptions& opt)
+        : p_(p), opt_(opt), bounds_(poly::lp_bounds(p.box.lo, p.box.hi)), hulls_(p.regions.size()) {
+        parallel(2, p.regions.size(), [&](std::size_t i) { hulls_[i] = hull_points(p.regions[i]); });
+        tree_.laws = static_cast<int>(p.laws.size());
+    }
+
+    PointLocationTree run() {
+        std::vector<Member> all;
+        for (std::size_t i = 0; i < p_.regions.size(); ++i) all.push_back({static_cast<int>(i), p_.regions[i].center});
+        std::vector<Hyperplane> path;
+        tree_.root = build(path, all);
+        return std::move(tree_);
+    }
+
+private:
+    // A region meeting the current cell, with a point inside its part there.
+    struct Member {
+        int region;
+        Eigen::VectorXd inside;
+    };
+    using Members = std::vector<Member>;
+
+    struct Split {
+        Hyperplane h;
+        std::size_t worst = 0, straddling = 0;
+        Members left, right, both;  // by hull points
+    };
+
+    // Points whose convex hull contains the region: its vertices, or where there are too many
+    // subsystems to enumerate them, the corners of its bounding box.
+    Eigen::MatrixXd hull_points(const LawRegion& r) const {
+        Eigen::MatrixXd V;
+        if (poly::vertices(r.G, r.w, vertex_tol, max_vertex_subsets, V) && V.cols() > 0) return V;
+        const Eigen::Index d = r.G.cols();
+        Eigen::VectorXd lo(d), hi(d);
+        const std::vector<int> rows = poly::all_rows(r.G.rows());
+        for (Eigen::Index i = 0; i < d; ++i) {
+            const lp::Result up = lp::maximize(r.G, r.w, rows, Eigen::VectorXd::Unit(d, i), bounds_);
+            const lp::Result down = lp::maximize(r.G, r.w, rows, -Eigen::VectorXd::Unit(d, i), bounds_);
+            if (up.status != lp::Status::Optimal || down.status != lp::Status::Optimal)
+                throw NumericalError("tree: no bounding box for a region (LP failed)");
+            hi(i) = up.value + lp::value_tol * (1 + std::abs(up.value));
+            lo(i) = -down.value - lp::value_tol * (1 + std::abs(down.value));
+        }
+        V.resize(d, Eigen::Index(1) << d);
+        for (Eigen::Index c = 0; c < V.cols(); ++c)
+            for (Eigen::Index i = 0; i < d; ++i) V(i, c) = (c >> i) & 1 ? hi(i) : lo(i);
+        return V;
+    }
+
+    int law_of(const Member& m) const { return p_.regions[static_cast<std::size_t>(m.region)].law; }
+
+    // The child code of the cell {path} n box holding the regions R.
+    int build(std::vector<Hyperplane>& path, const Members& R) {
+        tree_.depth = std::max(tree_.depth, static_cast<int>(path.size()));
+        if (R.empty()) return PointLocationTree::leaf_code(tree_.laws);
+        const int law = law_of(R[0]);
+        if (std::all_of(R.begin(), R.end(), [&](const Member& m) { return law_of(m) == law; }))
+            return PointLocationTree::leaf_code(law);
+        if (const int clipped = clipped_law(path, R); clipped >= 0) return PointLocationTree::leaf_code(clipped);
+        Split s;
+        if (!choose(path, R, s)) return forced_leaf(path, R);
+        const int node = static_cast<int>(tree_.nodes.size());
+        tree_.nodes.emplace_back();
+        tree_.nodes[static_cast<std::size_t>(node)].plane = plane_index(s.h);
+        path.push_back(s.h);
+        const int left = build(path, s.left);
+        path.back() = {-s.h.a, -s.h.b};
+        const int right = build(path, s.right);
+        path.pop_back();
+        tree_.nodes[static_cast<std::size_t>(node)].child[0] = left;
+        tree_.nodes[static_cast<std::size_t>(node)].child[1] = right;
+        return node;
+    }
+
+    // +1 / -1 if law l is u0 = u_max / u_min (K0 = 0), else 0.
+    int saturation(int l) const {
+        const FirstMoveLaw& law = p_.laws[static_cast<std::size_t>(l)];
+        if (law.K0.cwiseAbs().maxCoeff() > p_.law_tol) return 0;
+        if (std::abs(law.k0 - opt_.u_max) <= p_.law_tol) return 1;
+        if (std::abs(law.k0 - opt_.u_min) <= p_.law_tol) return -1;
+        return 0;
+    }
+
+    // The runtime clamps u0 to [u_min, u_max], so one unsaturated law l serves a cell whose
+    // other regions are saturated if l, clamped, gives their value on their part of the cell:
+    // l >= u_max (or <= u_min) there, within the law tolerance (one LP per saturated region;
+    // Kvasnica and Fikar's clipping). Returns l, or -1.
+    int clipped_law(const std::vector<Hyperplane>& path, const Members& R) const {
+        int free_law = -1;
+        for (const Member& m : R) {
+            const int l = law_of(m);
+            if (saturation(l) != 0) continue;
+            if (free_law >= 0 && l != free_law) return -1;
+            free_law = l;
+        }
+        if (free_law < 0) return -1;
+        const FirstMoveLaw& law = p_.laws[static_cast<std::size_t>(free_law)];
+        for (const Member& m : R) {
+            const int sat = saturation(law_of(m));
+            if (sat == 0) continue;
+            const double bound = sat > 0 ? opt_.u_max : opt_.u_min;
+            const LawRegion& r = p_.regions[static_cast<std::size_t>(m.region)];
+            // The worst of sat * (l - bound) over the region's part in the cell.
+            const Eigen::Index k = static_cast<Eigen::Index>(path.size());
+            Eigen::MatrixXd G(r.G.rows() + k, r.G.cols());
+            Eigen::VectorXd w(G.rows());
+            G.topRows(r.G.rows()) = r.G;
+            w.head(r.G.rows()) = r.w;
+            for (Eigen::Index i = 0; i < k; ++i) {
+                G.row(r.G.rows() + i) = path[static_cast<std::size_t>(i)].a;
+                w(r.G.rows() + i) = path[static_cast<std::size_t>(i)].b;
+            }
+            const lp::Result res = lp::maximize(G, w, poly::all_rows(G.rows()), -sat * law.K0.transpose(), bounds_);
+            if (res.status == lp::Status::Infeasible) continue;
+            if (res.status != lp::Status::Optimal || -res.value + sat * (law.k0 - bound) < -p_.law_tol) return -1;
+        }
+        return free_law;
+    }
+
+    // No plane leaves regions on both sides: the regions' parts outside each other are
+    // thinner than keep_radius here (overlaps at the rounding scale of shared facets). The law
+    // of the region with the thickest part in the cell serves it; counted in the stats.
+    int forced_leaf(const std::vector<Hyperplane>& path, const Members& R) {
+        ++tree_.forced_leaves;
+        int best = law_of(R[0]);
+        double radius = -1;
+        for (const Member& m : R) {
+            Eigen::VectorXd c;
+            const double r = thickness(p_.regions[static_cast<std::size_t>(m.region)], path, std::nullopt, c);
+            if (r > radius) {
+                radius = r;
+                best = law_of(m);
+            }
+        }
+        return PointLocationTree::leaf_code(best);
+    }
+
+    // The plane with the smallest larger child (hull-point counts) that, with straddlers
+    // assigned by LP, leaves regions on both sides and fewer than all on at least one: facets
+    // of a sample of R first, then of all of R (one of them always separates two laws: a
+    // point of one region outside another violates one of the other's facets). Only planes
+    // with the inside points of R on both sides are tried: they surely cut the cell.
+    bool choose(const std::vector<Hyperplane>& path, const Members& R, Split& best) {
+        const std::size_t sample = static_cast<std::size_t>(opt_.candidate_regions);
+        for (const bool everything : {false, true}) {
+            if (everything && R.size() <= sample) break;
+            std::vector<Split> cands = candidates(path, R, everything ? R.size() : sample);
+            std::stable_sort(cands.begin(), cands.end(), [](const Split& a, const Split& b) {
+                return a.worst != b.worst ? a.worst < b.worst : a.straddling < b.straddling;
+            });
+            for (Split& s : cands)
+                if (assign(path, R, s)) {
+                    best = std::move(s);
+                    return true;
+                }
+        }
+        return false;
+    }
+
+    std::vector<Split> candidates(const std::vector<Hyperplane>& path, const Members& R, std::size_t count) const {
+        std::map<std::vector<long long>, bool> seen;
+        for (const Hyperplane& h : path) seen[key(h)] = true;
+        std::vector<Split> out;
+        const std::size_t n = std::min(count, R.size());
+        for (std::size_t k = 0; k < n; ++k) {
+            const LawRegion& r = p_.regions[static_cast<std::size_t>(R[k * R.size() / n].region)];
+            for (Eigen::Index i = 0; i < r.G.rows(); ++i) {
+                Split s;
+                s.h = {r.G.row(i), r.w(i)};
+                if (!seen.emplace(key(s.h), true).second || !seen.emplace(key({-s.h.a, -s.h.b}), true).second) continue;
+                bool below = false, above = false;
+                for (const Member& m : R) {
+                    const double v = s.h.a.dot(m.inside) - s.h.b;
+                    below |= v < -opt_.keep_radius;
+                    above |= v > opt_.keep_radius;
+                }
+                if (!below || !above) continue;
+                classify(R, s);
+                out.push_back(std::move(s));
+            }
+        }
+        return out;
+    }
+
+    void classify(const Members& R, Split& s) const {
+        for (const Member& m : R) {
+            const Eigen::RowVectorXd v = s.h.a * hulls_[static_cast<std::size_t>(m.region)];
+            if (v.maxCoeff() <= s.h.b + side_tol) s.left.push_back(m);
+            else if (v.minCoeff() >= s.h.b - side_tol) s.right.push_back(m);
+            else s.both.push_back(m);
+        }
+        // The tree has to tell laws apart, not regions: count distinct laws on each side.
+        const auto laws = [&](const Members& a, const Members& b) {
+            std::vector<int> l;
+            for (const Members* part : {&a, &b})
+                for (const Member& m : *part) l.push_back(law_of(m));
+            std::sort(l.begin(), l.end());
+            return static_cast<std::size_t>(std::unique(l.begin(), l.end()) - l.begin());
+        };
+        s.worst = std::max(laws(s.left, s.both), laws(s.right, s.both));
+        s.straddling = s.both.size();
+    }
+
+    // Straddlers go to each side where their part in the child cell is thicker than
+    // keep_radius; false if a side ends up empty or both keep every region.
+    bool assign(const std::vector<Hyperplane>& path, const Members& R, Split& s) const {
+        Members left = s.left, right = s.right;
+        const Hyperplane flipped{-s.h.a, -s.h.b};
+        for (const Member& m : s.both) {
+            const LawRegion& r = p_.regions[static_cast<std::size_t>(m.region)];
+            Eigen::VectorXd c;
+            if (thickness(r, path, s.h, c) > opt_.keep_radius) left.push_back({m.region, c});
+            if (thickness(r, path, flipped, c) > opt_.keep_radius) right.push_back({m.region, c});
+        }
+        if (left.empty() || right.empty() || (left.size() == R.size() && right.size() == R.size())) return false;
+        const auto by_region = [](const Member& a, const Member& b) { return a.region < b.region; };
+        std::sort(left.begin(), left.end(), by_region);
+        std::sort(right.begin(), right.end(), by_region);
+        s.left = std::move(left);
+        s.right = std::move(right);
+        return true;
+    }
+
+    // Inradius of r n {path} (n {h} if given) and its centre; -1 if empty.
+    double thickness(const LawRegion& r, const std::vector<Hyperplane>& path, const std::optional<Hyperplane>& h,
+                     Eigen::VectorXd& centre) const {
+        const Eigen::Index m = r.G.rows(), k = static_cast<Eigen::Index>(path.size()), e = h ? 1 : 0;
+        Eigen::MatrixXd G(m + k + e, r.G.cols());
+        Eigen::VectorXd w(G.rows());
+        G.topRows(m) = r.G;
+        w.head(m) = r.w;
+        for (Eigen::Index i = 0; i < k; ++i) {
+            G.row(m + i) = path[static_cast<std::size_t>(i)].a;
+            w(m + i) = path[static_cast<std::size_t>(i)].b;
+        }
+        if (h) {
+            G.row(m + k) = h->a;
+            w(m + k) = h->b;
+        }
+        Eigen::MatrixXd Gr(G.rows(), G.cols() + 1);
+        Gr << G, Eigen::VectorXd::Ones(G.rows());
+        const lp::Result res = lp::maximize(Gr, w, poly::all_rows(Gr.rows()), Eigen::VectorXd::Unit(G.cols() + 1, G.cols()),
+                                            lp::append(bounds_, -1, 1));
+        if (res.status != lp::Status::Optimal) return -1;
+        centre = res.x.head(G.cols());
+        return res.value;
+    }
+
+    static std::vector<long long> key(const Hyperplane& h) {
+        std::vector<long long> k;
+        for (Eigen::Index i = 0; i < h.a.size(); ++i) k.push_back(std::llround(h.a(i) / plane_quantum));
+        k.push_back(std::llround(h.b / plane_quantum));
+        return k;
+    }
+
+    int plane_index(const Hyperplane& h) {
+        const auto [it, fresh] = plane_ids_.emplace(key(h), static_cast<int>(tree_.planes.size()));
+        if (fresh) tree_.planes.push_back(h);
+        return it->second;
+    }
+
+    const FirstMovePartition& p_;
+    const TreeOptions& opt_;
+    lp::Bounds bounds_;
+    std::vector<Eigen::MatrixXd> hulls_;  // per region, see hull_points
+    std::map<std::vector<long long>, int> plane_ids_;
+    PointLocationTree tree_;
+};
+
+}  // namespace
+
+PointLocationTree build_tree(const FirstMovePartition& partition, const TreeOptions& options, TreeStats* stats) {
+    const auto t0 = std::chrono::steady_clock::now();
+    PointLocationTree tree = Builder(partition, options).run();
+    if (stats) {
+        TreeStats s;
+        s.nodes = tree.nodes.size();
+        s.planes = tree.planes.size();
+        s.forced_leaves = tree.forced_leaves;
+        for (const TreeNode& n : tree.nodes)
+            for (int c : n.child)
+                if (c < 0) {
+                    ++s.leaves;
+                    if (PointLocationTree::leaf_of(c) == tree.laws) ++s.empty_leaves;
+                }
+        if (tree.root < 0) s.leaves = 1;
+        s.depth = tree.depth;
+        std::mt19937_64 rng(3);
+        std::uniform_real_distribution<double> u(0, 1);
+        const int samples = 20000;
+        long total = 0;
+        Eigen::VectorXd th(partition.box.lo.size());
+        for (int k = 0; k < samples; ++k) {
+            for (Eigen::Index i = 0; i < th.size(); ++i)
+                th(i) = partition.box.lo(i) + u(rng) * (partition.box.hi(i) - partition.box.lo(i));
+            int tests = 0;
+            tree.locate(th, &tests);
+            total += tests;
+        }
+        s.mean_depth = static_cast<double>(total) / samples;
+        s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        *stats = s;
+    }
+    return tree;
+}
+
+}  // namespace empcc

@@ -1,0 +1,140 @@
+// Merging same-law regions and the point-location tree, on hand-made partitions and on
+// computed ones (double integrator; crane c = 5 with the velocity limit on 10 steps).
+#include "empcc/merge.hpp"
+#include "empcc/mpqp.hpp"
+#include "empcc/qp.hpp"
+#include "empcc/tree.hpp"
+#include "support/problems.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <random>
+
+using namespace empcc;
+
+namespace {
+
+// The axis box [lo, hi] as a region of law `law`.
+LawRegion box_region(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, int law) {
+    LawRegion r;
+    r.G.resize(4, 2);
+    r.G << 1, 0, -1, 0, 0, 1, 0, -1;
+    r.w.resize(4);
+    r.w << hi(0), -lo(0), hi(1), -lo(1);
+    r.center = (lo + hi) / 2;
+    r.radius = (hi - lo).minCoeff() / 2;
+    r.law = law;
+    return r;
+}
+
+FirstMovePartition squares(const std::vector<std::pair<Eigen::Vector2d, int>>& corners_laws, int laws) {
+    FirstMovePartition p;
+    p.box.lo = Eigen::Vector2d(-2, -2);
+    p.box.hi = Eigen::Vector2d(2, 2);
+    p.law_tol = 1e-9;
+    for (int l = 0; l < laws; ++l) p.laws.push_back({Eigen::RowVector2d(l, 0), 0});
+    for (const auto& [lo, law] : corners_laws) p.regions.push_back(box_region(lo, lo + Eigen::Vector2d(1, 1), law));
+    return p;
+}
+
+double clamp(double u, const TreeOptions& o) { return std::min(o.u_max, std::max(o.u_min, u)); }
+
+// Every feasible sample, and every region centre, gets the partition's (clamped) first move
+// from the tree. Exact where the sample is more than keep_radius from a facet; random samples
+// are (probability ~1e-7), and centres of regions thicker than 1e-7 are.
+void check_tree(const Partition& part, const FirstMovePartition& fm, const PointLocationTree& tree,
+                const TreeOptions& opt, const ParamBox& box, double tol) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<Eigen::VectorXd> points;
+    for (int s = 0; s < 20000; ++s) {
+        Eigen::VectorXd th(box.lo.size());
+        for (Eigen::Index i = 0; i < th.size(); ++i) th(i) = box.lo(i) + u(rng) * (box.hi(i) - box.lo(i));
+        points.push_back(th);
+    }
+    for (const CriticalRegion& r : part.regions)
+        if (r.radius > 1e-7) points.push_back(r.center);
+    int located = 0;
+    for (const Eigen::VectorXd& th : points) {
+        const int i = locate(part, th, 1e-9);
+        if (i < 0) continue;  // outside the feasible set
+        ++located;
+        const CriticalRegion& r = part.regions[static_cast<std::size_t>(i)];
+        const int law = tree.locate(th);
+        INFO("theta = " << th.transpose());
+        REQUIRE(law >= 0);
+        CHECK(std::abs(clamp(fm.laws[static_cast<std::size_t>(law)].at(th), opt) - clamp(r.K0.dot(th) + r.k0, opt)) <= tol);
+    }
+    CHECK(located > 10000);
+}
+
+}  // namespace
+
+TEST_CASE("merge: four quadrants of one law become the square; an L of three squares stays two") {
+    using V = Eigen::Vector2d;
+    MergeStats st;
+    const FirstMovePartition four = merge_regions(squares({{V(-1, -1), 0}, {V(0, -1), 0}, {V(-1, 0), 0}, {V(0, 0), 0}}, 1), {}, &st);
+    REQUIRE(four.regions.size() == 1);
+    CHECK(st.before == 4);
+    CHECK(st.merges == 3);
+    CHECK(four.regions[0].G.rows() == 4);  // the redundant inner rows are gone
+    CHECK(four.regions[0].radius == Approx(1));
+
+    const FirstMovePartition ell = merge_regions(squares({{V(0, 0), 0}, {V(1, 0), 0}, {V(0, 1), 0}}, 1));
+    CHECK(ell.regions.size() == 2);
+
+    // Two laws: the halves of each law merge, never across laws.
+    const FirstMovePartition two = merge_regions(squares({{V(-1, -1), 0}, {V(0, -1), 1}, {V(-1, 0), 0}, {V(0, 0), 1}}, 2));
+    REQUIRE(two.regions.size() == 2);
+    CHECK(two.regions[0].law != two.regions[1].law);
+    for (const LawRegion& r : two.regions) CHECK(r.radius == Approx(0.5));
+}
+
+TEST_CASE("tree: a leaf per law on hand-made squares, planes shared") {
+    using V = Eigen::Vector2d;
+    const FirstMovePartition p = squares({{V(-1, -1), 0}, {V(0, -1), 1}, {V(-1, 0), 0}, {V(0, 0), 1}}, 2);
+    TreeStats st;
+    const PointLocationTree t = build_tree(p, {}, &st);
+    CHECK(t.nodes.size() == 1);  // x <= 0 tells the two laws apart
+    CHECK(st.depth == 1);
+    CHECK(t.locate(V(-0.5, 0.7)) == 0);
+    CHECK(t.locate(V(0.5, -0.7)) == 1);
+}
+
+TEST_CASE("tree: first move of the double integrator's partition at samples and region centres") {
+    const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
+    const Partition part = solve_mpqp(qp);
+    const FirstMovePartition fm = first_move_partition(part, qp.theta_box);
+    const TreeOptions opt;
+    TreeStats st;
+    const PointLocationTree tree = build_tree(fm, opt, &st);
+    CHECK(st.leaves == st.nodes + 1);
+    CHECK(st.forced_leaves == 0);
+    check_tree(part, fm, tree, opt, qp.theta_box, 1e-9);
+}
+
+TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees give the exact first move") {
+    CraneProblem pb = test::paper_crane(5);
+    pb.mpc.velocity_steps.clear();
+    for (int k = 1; k <= 10; ++k) pb.mpc.velocity_steps.push_back(k);
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    const Partition part = solve_mpqp(qp);
+    const FirstMovePartition fm = first_move_partition(part, qp.theta_box);
+    MergeStats ms;
+    const FirstMovePartition merged = merge_regions(fm, {}, &ms);
+    CHECK(ms.after < ms.before);
+    CHECK(ms.after + ms.merges == ms.before);
+    TreeOptions opt;
+    opt.u_min = pb.limits.u_min;
+    opt.u_max = pb.limits.u_max;
+    // 1e-9 of u_max: the laws' own rounding (50-digit KKT rounded to double) is ~1e-13 of it.
+    const double tol = 1e-9 * pb.limits.u_max;
+    for (const FirstMovePartition* p : {&fm, &merged}) {
+        TreeStats st;
+        const PointLocationTree tree = build_tree(*p, opt, &st);
+        CHECK(st.leaves == st.nodes + 1);
+        CHECK(st.depth < 100);
+        check_tree(part, *p, tree, opt, qp.theta_box, tol);
+    }
+}
