@@ -1,5 +1,22 @@
 # The host library: one translation unit per pipeline stage. CGAL, Ipopt and Boost headers
 # stay inside the few .cpp files that need them (they are slow to compile).
+# templates/ and runtime_c/ as string literals in the library (see src/embedded_files.hpp).
+set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.in templates/example_main.c.in
+    templates/CMakeLists.txt.in runtime_c/empcc_pwa.h)
+set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"embedded_files.hpp\"\n")
+string(APPEND embedded "#include \"empcc/error.hpp\"\n#include <map>\nnamespace empcc {\n")
+string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")
+string(APPEND embedded "    static const std::map<std::string, std::string> files = {\n")
+foreach(f IN LISTS EMPCC_EMBEDDED)
+  file(READ ${PROJECT_SOURCE_DIR}/${f} text)
+  string(APPEND embedded "        {\"${f}\", R\"empcc_embedded(${text})empcc_embedded\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${f})
+endforeach()
+string(APPEND embedded "    };\n    const auto it = files.find(path);\n")
+string(APPEND embedded "    if (it == files.end()) throw NumericalError(\"not embedded: \" + path);\n    return it->second;\n}\n}  // namespace empcc\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new "${embedded}")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp COPYONLY)
+
 add_library(empcc_core STATIC
   src/config.cpp
   src/model.cpp
@@ -15,10 +32,13 @@ add_library(empcc_core STATIC
   src/partition_io.cpp
   src/certify.cpp src/certificate.cpp
   src/merge.cpp src/tree.cpp
+  src/emit.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  src/plot.cpp
   src/alpha.cpp
   src/sim.cpp
 )
-target_include_directories(empcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(empcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(empcc_core PRIVATE EMPCC_VERSION="${PROJECT_VERSION}")
 target_compile_options(empcc_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_core
   PUBLIC Eigen3::Eigen

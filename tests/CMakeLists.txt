@@ -9,6 +9,7 @@ add_executable(empcc_tests
   test_dual_qp.cpp
   test_mpqp.cpp
   test_merge_tree.cpp
+  test_generated_c.cpp
   test_alpha.cpp
   test_sim.cpp
 )
@@ -21,3 +22,26 @@ catch_discover_tests(empcc_tests)
 # The command-line contract (exit codes, messages), run on the built binary.
 add_test(NAME cli_contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR})
+
+# The generated controller of a small crane (c = 5, velocity limit on steps 1-10), in float
+# (prefix tf) and double (prefix td), compiled with the strict flags a firmware build uses
+# and linked into the tests, as a user links it.
+set(EMPCC_GEN_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10.json)
+foreach(variant IN ITEMS tf:float td:double)
+  string(REPLACE ":" ";" parts ${variant})
+  list(GET parts 0 prefix)
+  list(GET parts 1 real)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/generated_${prefix})
+  add_custom_command(
+    OUTPUT ${dir}/${prefix}_mpc.c ${dir}/${prefix}_mpc.h ${dir}/${prefix}_mpc_config.h ${dir}/empcc_pwa.h
+    COMMAND $<TARGET_FILE:empcc> generate ${EMPCC_GEN_CONFIG} -o ${dir} --prefix ${prefix} --real ${real} -q > ${dir}.txt
+    DEPENDS empcc ${EMPCC_GEN_CONFIG}
+    COMMENT "empcc generate ${prefix} (${real})")
+  list(APPEND EMPCC_GENERATED_C ${dir}/${prefix}_mpc.c)
+  list(APPEND EMPCC_GENERATED_DIRS ${dir})
+endforeach()
+add_library(generated_controllers STATIC ${EMPCC_GENERATED_C})
+target_include_directories(generated_controllers PUBLIC ${EMPCC_GENERATED_DIRS})
+target_compile_options(generated_controllers PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow)
+target_link_libraries(empcc_tests PRIVATE generated_controllers)
+target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CONFIG}")

@@ -33,7 +33,7 @@ FirstMovePartition squares(const std::vector<std::pair<Eigen::Vector2d, int>>& c
     p.box.lo = Eigen::Vector2d(-2, -2);
     p.box.hi = Eigen::Vector2d(2, 2);
     p.law_tol = 1e-9;
-    for (int l = 0; l < laws; ++l) p.laws.push_back({Eigen::RowVector2d(l, 0), 0});
+    for (int l = 0; l < laws; ++l) p.laws.push_back({Eigen::RowVector2d(l, 0), 0, Eigen::Vector2d::Zero()});
     for (const auto& [lo, law] : corners_laws) p.regions.push_back(box_region(lo, lo + Eigen::Vector2d(1, 1), law));
     return p;
 }

@@ -3,16 +3,22 @@
 #include "empcc/alpha.hpp"
 #include "empcc/certify.hpp"
 #include "empcc/config.hpp"
+#include "empcc/emit.hpp"
 #include "empcc/error.hpp"
+#include "empcc/merge.hpp"
 #include "empcc/model.hpp"
 #include "empcc/mpqp.hpp"
 #include "empcc/partition_io.hpp"
+#include "empcc/plot.hpp"
 #include "empcc/qp.hpp"
 #include "empcc/reference_qp.hpp"
+#include "empcc/tree.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -326,6 +332,151 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     return 0;
 }
 
+struct GenerateOptions {
+    std::string output, prefix = "crane", real = "float", partition;
+    int threads = 2;
+    bool quiet = false;
+};
+
+// The partition behind `generate`: read from --partition (it must solve this very problem),
+// or computed and certified here.
+Partition generate_partition(const std::string& file, const MpQP& qp, const GenerateOptions& opt) {
+    if (!opt.partition.empty()) {
+        PartitionFile pf = read_partition(opt.partition);
+        const MpQP& o = pf.qp;
+        const bool same = o.H == qp.H && o.F == qp.F && o.f == qp.f && o.A == qp.A && o.b == qp.b && o.S == qp.S &&
+                          o.theta_box.lo == qp.theta_box.lo && o.theta_box.hi == qp.theta_box.hi;
+        if (!same) throw InputError("--partition " + opt.partition + ": computed for another problem than " + file);
+        return std::move(pf.partition);
+    }
+    MpqpOptions mo;
+    mo.threads = opt.threads;
+    if (!opt.quiet && isatty(STDERR_FILENO))
+        mo.progress = [](std::size_t regions, std::size_t frontier, double t) {
+            std::fprintf(stderr, "\r  solve: %zu regions, frontier %zu, %.1f s   ", regions, frontier, t);
+        };
+    CertifiedPartition cp = solve_certified(qp, mo);
+    if (mo.progress) std::fprintf(stderr, "\n");
+    if (!cp.certificate.passed())
+        throw NumericalError("solve: the partition of " + file + " did not pass its certificate (run empcc solve for details)");
+    return std::move(cp.partition);
+}
+
+int cmd_generate(const std::string& file, const GenerateOptions& opt) {
+    check_prefix(opt.prefix);
+    if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
+    const LoadedProblem lp = load_problem(file);
+    const MpQP& qp = lp.mpqp;
+    ControllerInfo info;
+    info.box = qp.theta_box;
+    info.input_name = std::filesystem::path(file).filename().string();
+    info.input_hash = file_hash(file);
+    if (lp.kind == ProblemKind::Crane) {
+        const CraneProblem& pb = lp.crane;
+        info.parameters = {"cart velocity [m/s]", "sway angle [rad]", "sway rate [rad/s]",
+                           "w1, payload velocity reference [m/s]"};
+        info.Ts = pb.mpc.Ts;
+        info.u_min = pb.limits.u_min;
+        info.u_max = pb.limits.u_max;
+        info.dx_max = pb.dx_max;
+        info.jog = true;
+        const ReleaseProblem rp = release_problem(pb);
+        info.alpha = solve_alpha(rp, pb.dx_max).alpha;
+        for (const AlphaTableEntry& e : alpha_table(rp, 10)) info.alpha_table.emplace_back(e.dx_max, e.alpha);
+    } else {
+        info.parameters = qp.theta_box.names;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const Partition part = generate_partition(file, qp, opt);
+    const double t_solve = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const FirstMovePartition fm = first_move_partition(part, qp.theta_box);
+    if (lp.kind != ProblemKind::Crane) {  // no force limits: clamp at the range the laws reach over the box
+        double bound = 0;
+        for (const FirstMoveLaw& l : fm.laws)
+            bound = std::max(bound, std::abs(l.k0) + (l.K0.cwiseAbs().array() *
+                                                     qp.theta_box.lo.cwiseAbs().cwiseMax(qp.theta_box.hi.cwiseAbs()).transpose().array()).sum());
+        info.u_min = -bound;
+        info.u_max = bound;
+    }
+    info.u_safe = std::min(info.u_max, std::max(info.u_min, 0.0));
+    MergeOptions mo;
+    mo.threads = opt.threads;
+    MergeStats ms;
+    const FirstMovePartition merged = merge_regions(fm, mo, &ms);
+    TreeOptions to;
+    to.u_min = info.u_min;
+    to.u_max = info.u_max;
+    TreeStats ts;
+    const PointLocationTree tree = build_tree(merged, to, &ts);
+    info.regions = part.regions.size();
+    info.merged_regions = merged.regions.size();
+    EmitOptions eo;
+    eo.prefix = opt.prefix;
+    eo.real_double = opt.real == "double";
+    TableBytes bytes;
+    const std::vector<GeneratedFile> files = emit_controller(tree, merged, info, eo, &bytes);
+    write_files(opt.output, files);
+
+    std::printf("problem         %s (%s)\n", file.c_str(), info.input_hash.c_str());
+    if (lp.kind == ProblemKind::Crane)
+        std::printf("alpha           %.9g m/s for dx_max = %g m\n", info.alpha, info.dx_max);
+    std::printf("regions         %zu critical regions, %zu first-move laws (%s %.1f s)\n", part.regions.size(),
+                fm.laws.size(), opt.partition.empty() ? "solved and certified in" : "read from --partition,", t_solve);
+    std::printf("merged          %zu regions after %zu merges (%zu neighbour pairs tested, %.1f s)\n", ms.after, ms.merges,
+                ms.pairs_tested, ms.seconds);
+    std::printf("tree            %zu nodes, %zu leaves (%zu without a region, %zu forced), %zu planes; depth %d worst, "
+                "%.2f mean over the box (%.1f s)\n",
+                ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.planes, ts.depth, ts.mean_depth, ts.seconds);
+    std::printf("flash           %zu bytes: planes %zu, nodes %zu, laws %zu, box %zu (%s, %s indices)\n", bytes.total(),
+                bytes.planes, bytes.nodes, bytes.laws, bytes.other, opt.real.c_str(),
+                tree.nodes.size() + fm.laws.size() > 0xFFFF ? "32-bit" : "16-bit");
+    std::printf("written        ");
+    for (const GeneratedFile& f : files) std::printf(" %s", f.name.c_str());
+    std::printf(" in %s\n", opt.output.c_str());
+    return 0;
+}
+
+struct PlotOptions {
+    std::string output, partition, slice = "0,1", at;
+    int pixels = 400;
+};
+
+int cmd_plot(const std::string& file, const PlotOptions& opt) {
+    if (opt.output.empty()) throw InputError("-o: an output PNG is required");
+    const LoadedProblem lp = load_problem(file);
+    const MpQP& qp = lp.mpqp;
+    SliceOptions so;
+    so.pixels = opt.pixels;
+    char rest = 0;
+    if (std::sscanf(opt.slice.c_str(), "%d,%d%c", &so.x, &so.y, &rest) != 2)
+        throw InputError("--slice " + opt.slice + ": two comma-separated parameter indices expected, e.g. 0,1");
+    so.at = (qp.theta_box.lo + qp.theta_box.hi) / 2;
+    if (lp.kind == ProblemKind::Crane) {
+        so.at(3) = solve_alpha(release_problem(lp.crane), lp.crane.dx_max).alpha;
+        so.u_min = lp.crane.limits.u_min;
+        so.u_max = lp.crane.limits.u_max;
+    }
+    if (!opt.at.empty()) so.at = parse_theta(opt.at, qp.theta_box);
+    GenerateOptions go;
+    go.partition = opt.partition;
+    go.quiet = true;
+    const Partition part = generate_partition(file, qp, go);
+    std::ostringstream title;
+    title << std::filesystem::path(file).filename().string() << ": u0 on " << qp.theta_box.names[static_cast<std::size_t>(so.x)]
+          << " x " << qp.theta_box.names[static_cast<std::size_t>(so.y)] << (qp.n_params() > 2 ? " at" : "");
+    for (Eigen::Index i = 0; i < so.at.size(); ++i)
+        if (i != so.x && i != so.y) title << " " << qp.theta_box.names[static_cast<std::size_t>(i)] << " = " << so.at(i);
+    so.title = title.str();
+    const SliceStats st = plot_slice(part, qp.theta_box, so, opt.output);
+    std::printf("slice           %s\n", so.title.c_str());
+    std::printf("regions         %zu of %zu cross the slice, %zu first-move laws; %zu of %d pixels in no region\n",
+                st.regions, part.regions.size(), st.laws, st.infeasible, opt.pixels * opt.pixels);
+    std::printf("written         %s\n", opt.output.c_str());
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -334,10 +485,13 @@ int main(int argc, char** argv) {
     app.footer("Exit codes: 0 ok, 1 usage error, 2 bad input file or value, 3 numerical failure.");
 
     std::string file, theta;
+    const auto add_problem_file = [&](CLI::App* sub) {
+        sub->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
+    };
     auto* check = app.add_subcommand("check", "validate a crane or mpQP file and print a summary");
-    check->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
+    add_problem_file(check);
     auto* qp = app.add_subcommand("qp", "solve the QP online at one parameter value (reference solver)");
-    qp->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
+    add_problem_file(qp);
     qp->add_option("--theta", theta, "parameter, comma-separated (crane: cart velocity, sway angle, sway rate, w1)")
         ->required();
     AlphaOptions alpha_opt;
@@ -352,7 +506,7 @@ int main(int argc, char** argv) {
 
     SolveOptions solve_opt;
     auto* solve = app.add_subcommand("solve", "explicit solution: every critical region over the parameter box");
-    solve->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
+    add_problem_file(solve);
     solve->add_option("-o,--output", solve_opt.output, "write the partition (.json or .bin)");
     solve->add_option("--threads", solve_opt.threads, "worker threads (default 2)");
     solve->add_option("--time-limit", solve_opt.time_limit, "stop exploring after this many seconds (incomplete)");
@@ -362,6 +516,26 @@ int main(int argc, char** argv) {
     solve->add_flag("--no-certificate", no_certificate,
                     "skip the facet-coverage certificate and its repair rounds (then nothing is written)");
     solve->add_flag("-q,--quiet", solve_opt.quiet, "no progress on stderr");
+
+    GenerateOptions gen_opt;
+    auto* generate = app.add_subcommand("generate", "the whole pipeline: alpha, solve, merge, tree, emit the C controller");
+    add_problem_file(generate);
+    generate->add_option("-o,--output", gen_opt.output, "output directory for the C files")->required();
+    generate->add_option("--prefix", gen_opt.prefix, "C prefix of every symbol and file (default crane)");
+    generate->add_option("--real", gen_opt.real, "float (default) or double");
+    generate->add_option("--partition", gen_opt.partition, "use this partition file (empcc solve -o) instead of solving");
+    generate->add_option("--threads", gen_opt.threads, "worker threads (default 2)");
+    generate->add_flag("-q,--quiet", gen_opt.quiet, "no progress on stderr");
+
+    PlotOptions plot_opt;
+    auto* plot = app.add_subcommand("plot", "draw a 2-D slice of the partition, coloured by u0, to a PNG (gnuplot)");
+    add_problem_file(plot);
+    plot->add_option("-o,--output", plot_opt.output, "PNG file")->required();
+    plot->add_option("--partition", plot_opt.partition, "use this partition file instead of solving");
+    plot->add_option("--slice", plot_opt.slice, "the two parameters on the axes, e.g. 0,1 (default)");
+    plot->add_option("--at", plot_opt.at, "all parameters, comma-separated; the axes' entries are ignored "
+                                          "(crane default: 0, 0, 0, alpha)");
+    plot->add_option("--pixels", plot_opt.pixels, "per axis (default 400)");
 
     try {
         app.parse(argc, argv);
@@ -374,6 +548,8 @@ int main(int argc, char** argv) {
         if (*qp) return cmd_qp(file, theta);
         if (*alpha) return cmd_alpha(file, alpha_opt);
         if (*solve) return cmd_solve(file, solve_opt);
+        if (*generate) return cmd_generate(file, gen_opt);
+        if (*plot) return cmd_plot(file, plot_opt);
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;

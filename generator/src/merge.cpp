@@ -33,9 +33,16 @@ FirstMovePartition first_move_partition(const Partition& part, const ParamBox& b
     for (const CriticalRegion& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
     out.law_tol = 1e-9 * scale;
     std::map<std::vector<long long>, int> ids;
+    std::vector<double> radius;  // of the region each law's centre comes from
     for (const CriticalRegion& r : part.regions) {
         const auto [it, fresh] = ids.emplace(law_key(r, out.law_tol), static_cast<int>(out.laws.size()));
-        if (fresh) out.laws.push_back({r.K0, r.k0});
+        if (fresh) {
+            out.laws.push_back({r.K0, r.k0, r.center});
+            radius.push_back(r.radius);
+        } else if (r.radius > radius[static_cast<std::size_t>(it->second)]) {
+            out.laws[static_cast<std::size_t>(it->second)].center = r.center;
+            radius[static_cast<std::size_t>(it->second)] = r.radius;
+        }
         out.regions.push_back({r.G, r.w, r.center, r.radius, it->second});
     }
     return out;

@@ -65,5 +65,38 @@ expect 2 "must end in .json or .bin" -- "$empcc" solve "$di" -o "$tmp/di.txt"
 expect 2 "--threads = 0" -- "$empcc" solve "$di" --threads 0
 expect 2 "--time-limit = -1" -- "$empcc" solve "$di" --time-limit -1
 
+# generate: the C controller of a small crane; same input, byte-identical files; strict
+# compilers; bad options refused before anything is written.
+small=$src/tests/data/crane_c5_vel10.json
+expect 0 "^flash +[0-9]+ bytes" -- "$empcc" generate "$small" -o "$tmp/gen1" -q
+expect 0 "^tree +[0-9]+ nodes" -- "$empcc" generate "$small" -o "$tmp/gen2" -q
+diff -r "$tmp/gen1" "$tmp/gen2" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: generate is not deterministic"; }
+expect 0 "written" -- "$empcc" generate "$small" -o "$tmp/gend" --real double --prefix ctl -q
+for dir in "$tmp/gen1" "$tmp/gend"; do
+  for cc in "gcc -std=c99" "clang -std=c99" "g++ -x c++ -std=c++17" "clang++ -x c++ -std=c++17"; do
+    if $cc -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow -c "$dir"/*_mpc.c -o "$tmp/obj.o" 2> "$tmp/cc.txt"; then
+      pass=$((pass + 1))
+    else
+      fail=$((fail + 1)); echo "FAIL: $cc on $dir"; head -5 "$tmp/cc.txt"
+    fi
+  done
+  gcc -std=c99 -Wall -Wextra -Werror -pedantic "$dir"/example_main.c "$dir"/*_mpc.c -o "$tmp/example" && "$tmp/example" \
+    && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: example_main in $dir"; }
+done
+# Only <stdint.h> and <stddef.h> from the C library, and every table static const with the prefix.
+grep -h '#include <' "$tmp/gend"/*.c "$tmp/gend"/*.h | grep -vE '<(stdint|stddef)\.h>' && { fail=$((fail + 1)); echo "FAIL: libc include"; } || pass=$((pass + 1))
+grep -E '^static const [a-z0-9_]+ ' "$tmp/gend/ctl_mpc.c" | grep -vE '^static const (ctl_real_t|uint16_t|uint32_t|struct empcc_pwa) ctl_' && { fail=$((fail + 1)); echo "FAIL: table without prefix"; } || pass=$((pass + 1))
+expect 2 "--prefix = '9x'" -- "$empcc" generate "$small" -o "$tmp/genbad" --prefix 9x
+expect 2 "--real = half" -- "$empcc" generate "$small" -o "$tmp/genbad" --real half
+[ ! -e "$tmp/genbad" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad generate options left output"; }
+expect 2 "computed for another problem" -- "$empcc" generate "$small" -o "$tmp/genbad" --partition "$tmp/di.json"
+
+# plot: a PNG of a slice; bad slices refused.
+expect 0 "regions +9 of 9 cross the slice" -- "$empcc" plot "$di" -o "$tmp/di.png"
+[ -s "$tmp/di.png" ] && [ "$(head -c 4 "$tmp/di.png" | tail -c 3)" = "PNG" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: no PNG"; }
+expect 2 "--slice 0,0: two different parameter indices" -- "$empcc" plot "$di" -o "$tmp/bad.png" --slice 0,0
+expect 2 "--slice x: two comma-separated" -- "$empcc" plot "$di" -o "$tmp/bad.png" --slice x
+[ ! -e "$tmp/bad.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad plot left a file"; }
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

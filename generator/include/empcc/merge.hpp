@@ -9,10 +9,13 @@
 
 namespace empcc {
 
-// u0 = K0 theta + k0.
+// u0 = K0 theta + k0, and a point of the law's largest region: the controller evaluates it
+// as K0 (theta - center) + u0(center), because slivers have |K0| ~ 1e5..1e6 with k0 ~ -1e5,
+// whose terms cancel to ~100 N (in float, to +-0.03 N, around the origin).
 struct FirstMoveLaw {
     Eigen::RowVectorXd K0;
     double k0 = 0;
+    Eigen::VectorXd center;
     double at(const Eigen::VectorXd& theta) const { return K0.dot(theta) + k0; }
 };
 

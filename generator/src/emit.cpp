@@ -1,0 +1,237 @@
+#include "empcc/emit.hpp"
+
+#include "embedded_files.hpp"
+#include "empcc/error.hpp"
+#include "fnv_hash.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <regex>
+#include <sstream>
+
+namespace empcc {
+
+const char* const generator_version = EMPCC_VERSION;
+
+namespace {
+
+// A C literal that reads back as exactly the stored value: the float nearest v (%.9g, 'f')
+// or v itself (%.17g). NaN, Inf and floats out of range are generation errors.
+std::string real_literal(double v, bool dbl, const std::string& what) {
+    if (!std::isfinite(v)) throw NumericalError("generate: " + what + " is " + std::to_string(v) + " (not finite)");
+    char buf[40];
+    if (dbl) {
+        std::snprintf(buf, sizeof buf, "%.17g", v);
+    } else {
+        const float f = static_cast<float>(v);
+        if (!std::isfinite(f)) throw NumericalError("generate: " + what + " = " + std::to_string(v) + " overflows float");
+        std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(f));
+    }
+    std::string s = buf;
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";
+    return dbl ? s : s + "f";
+}
+
+// Rows of `per_line` entries, indented, comma-separated.
+template <class Format>
+std::string write_array(std::size_t n, std::size_t per_line, const Format& entry) {
+    std::string out;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (i % per_line == 0) out += i ? ",\n    " : "    ";
+        else out += ", ";
+        out += entry(i);
+    }
+    return out;
+}
+
+// Fills @KEY@ placeholders; a placeholder without a value is a template error.
+std::string render(const std::string& name, const std::map<std::string, std::string>& values) {
+    const std::string& text = embedded_file(name);
+    std::string out;
+    std::size_t pos = 0;
+    static const std::regex placeholder("@([A-Z_]+)@");
+    for (std::sregex_iterator it(text.begin(), text.end(), placeholder), end; it != end; ++it) {
+        const auto& m = *it;
+        const auto v = values.find(m[1].str());
+        if (v == values.end()) throw NumericalError("generate: " + name + ": no value for @" + m[1].str() + "@");
+        out.append(text, pos, static_cast<std::size_t>(m.position(0)) - pos);
+        out += v->second;
+        pos = static_cast<std::size_t>(m.position(0) + m.length(0));
+    }
+    out.append(text, pos, std::string::npos);
+    return out;
+}
+
+}  // namespace
+
+void check_prefix(const std::string& p) {
+    const bool ok = !p.empty() && (std::isalpha(static_cast<unsigned char>(p[0])) || p[0] == '_') &&
+                    std::all_of(p.begin(), p.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+    if (!ok) throw InputError("--prefix = '" + p + "': must be a C identifier ([A-Za-z_][A-Za-z0-9_]*)");
+    if (p.size() > 24) throw InputError("--prefix = '" + p + "': at most 24 characters");
+}
+
+namespace {
+
+std::string upper(std::string s) {
+    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return s;
+}
+
+std::string fmt(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+}  // namespace
+
+std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
+                                           const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes) {
+    check_prefix(opt.prefix);
+    const bool dbl = opt.real_double;
+    const std::size_t d = static_cast<std::size_t>(info.box.lo.size());
+    const std::size_t n_nodes = tree.nodes.size(), n_laws = fm.laws.size(), n_planes = tree.planes.size();
+    const std::uint64_t max_code = n_nodes + n_laws;  // the "no region" leaf
+    const bool wide = max_code > 0xFFFF || n_planes > 0xFFFF;
+    if (max_code > 0xFFFFFFFFull) throw NumericalError("generate: tree too large for 32-bit indices");
+    const std::string index_t = wide ? "uint32_t" : "uint16_t";
+    const auto code = [&](int child) {
+        return child >= 0 ? static_cast<std::uint64_t>(child) : n_nodes + static_cast<std::uint64_t>(PointLocationTree::leaf_of(child));
+    };
+    const auto real = [&](double v, const std::string& what) { return real_literal(v, dbl, what); };
+
+    std::map<std::string, std::string> v;
+    v["PREFIX"] = opt.prefix;
+    v["PREFIX_UPPER"] = v["GUARD"] = upper(opt.prefix);
+    v["VERSION"] = generator_version;
+    v["INPUT_NAME"] = info.input_name;
+    v["INPUT_HASH"] = info.input_hash;
+    v["REAL"] = dbl ? "double" : "float";
+    v["INDEX_T"] = index_t;
+    v["N_THETA"] = std::to_string(d);
+    v["TS"] = real(info.Ts, "Ts");
+    v["U_MIN"] = real(info.u_min, "u_min");
+    v["U_MAX"] = real(info.u_max, "u_max");
+    v["U_SAFE"] = real(info.u_safe, "u_safe");
+    v["ALPHA"] = real(info.alpha, "alpha");
+    v["DEPTH"] = std::to_string(tree.depth);
+    v["REGIONS"] = std::to_string(info.regions);
+    v["MERGED"] = std::to_string(info.merged_regions);
+    v["LAWS"] = std::to_string(n_laws);
+    v["NODES"] = std::to_string(n_nodes);
+    v["PLANES"] = std::to_string(n_planes);
+    v["ROOT"] = std::to_string(code(tree.root));
+
+    std::string params;
+    for (std::size_t i = 0; i < d; ++i)
+        params += (i ? "\n" : "") + std::string(" *   theta[") + std::to_string(i) + "] " + info.parameters.at(i) + ", in [" +
+                  fmt(info.box.lo(static_cast<Eigen::Index>(i))) + ", " + fmt(info.box.hi(static_cast<Eigen::Index>(i))) + "]";
+    v["PARAMETERS"] = params;
+    std::string table;
+    for (const auto& [dx, a] : info.alpha_table) table += (table.empty() ? "" : "\n") + std::string(" *   dx_max ") + fmt(dx) + " m -> alpha " + fmt(a);
+    const std::string P = upper(opt.prefix);
+    if (info.jog) {
+        v["REFERENCE_DOC"] = " * Jog reference: w1 = " + P + "_MPC_ALPHA while the button is pressed, 0 when released\n"
+                             " * (negated for the other direction). alpha = " + fmt(info.alpha) +
+                             " m/s keeps the predicted stopping overshoot\n * at dx_max = " + fmt(info.dx_max) +
+                             " m. For another dx_max, interpolate this map:\n" + table;
+        v["EXAMPLE_REFERENCE"] = "        theta[" + std::to_string(d - 1) + "] = button ? " + P + "_MPC_ALPHA : 0;  /* w1 */";
+    } else {
+        v["REFERENCE_DOC"] = " * theta as in the problem file (a generic mpQP; " + P + "_MPC_ALPHA is 0).";
+        v["EXAMPLE_REFERENCE"] = "        (void)button;";
+    }
+
+    v["BOX_LO"] = write_array(d, d, [&](std::size_t i) { return real(info.box.lo(static_cast<Eigen::Index>(i)), "box_lo[" + std::to_string(i) + "]"); });
+    v["BOX_HI"] = write_array(d, d, [&](std::size_t i) { return real(info.box.hi(static_cast<Eigen::Index>(i)), "box_hi[" + std::to_string(i) + "]"); });
+    // C has no empty arrays: a tree that is one leaf keeps one unused plane and node.
+    const std::size_t planes_rows = std::max<std::size_t>(n_planes, 1), node_rows = std::max<std::size_t>(n_nodes, 1);
+    v["PLANES_LEN"] = std::to_string(planes_rows * (d + 1));
+    v["PLANES_DATA"] = write_array(planes_rows * (d + 1), d + 1, [&](std::size_t k) {
+        if (n_planes == 0) return real(0, "planes");
+        const Hyperplane& h = tree.planes[k / (d + 1)];
+        const std::size_t j = k % (d + 1);
+        return real(j < d ? h.a(static_cast<Eigen::Index>(j)) : h.b, "planes[" + std::to_string(k) + "]");
+    });
+    v["NODES_LEN"] = std::to_string(node_rows);
+    v["NODE_PLANE_DATA"] = write_array(node_rows, 16, [&](std::size_t k) {
+        return std::to_string(n_nodes == 0 ? 0 : tree.nodes[k].plane) + "u";
+    });
+    v["CHILD_LEN"] = std::to_string(2 * node_rows);
+    v["NODE_CHILD_DATA"] = write_array(2 * node_rows, 16, [&](std::size_t k) {
+        return std::to_string(n_nodes == 0 ? 0 : code(tree.nodes[k / 2].child[k % 2])) + "u";
+    });
+    const std::size_t law_rows = std::max<std::size_t>(n_laws, 1);
+    const std::size_t law_len = 2 * d + 1;  // K0, u0(c), c
+    v["LAWS_LEN"] = std::to_string(law_rows * law_len);
+    v["LAWS_DATA"] = write_array(law_rows * law_len, law_len, [&](std::size_t k) {
+        if (n_laws == 0) return real(0, "laws");
+        const FirstMoveLaw& l = fm.laws[k / law_len];
+        const std::size_t j = k % law_len;
+        const double x = j < d ? l.K0(static_cast<Eigen::Index>(j)) : j == d ? l.at(l.center) : l.center(static_cast<Eigen::Index>(j - d - 1));
+        return real(x, "laws[" + std::to_string(k) + "]");
+    });
+
+    if (bytes) {
+        const std::size_t r = dbl ? 8 : 4, ix = wide ? 4 : 2;
+        bytes->planes = planes_rows * (d + 1) * r;
+        bytes->nodes = node_rows * 3 * ix;
+        bytes->laws = law_rows * law_len * r;
+        bytes->other = 2 * d * r;
+    }
+    const std::string p = opt.prefix;
+    return {{p + "_mpc_config.h", render("templates/mpc_config.h.in", v)},
+            {p + "_mpc.h", render("templates/mpc.h.in", v)},
+            {p + "_mpc.c", render("templates/mpc.c.in", v)},
+            {"empcc_pwa.h", embedded_file("runtime_c/empcc_pwa.h")},
+            {"example_main.c", render("templates/example_main.c.in", v)},
+            {"CMakeLists.txt", render("templates/CMakeLists.txt.in", v)}};
+}
+
+void write_files(const std::string& dir, const std::vector<GeneratedFile>& files) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw InputError("-o " + dir + ": cannot create the directory (" + ec.message() + ")");
+    std::vector<fs::path> temps;
+    const auto cleanup = [&] {
+        for (const fs::path& t : temps) fs::remove(t, ec);
+    };
+    for (const GeneratedFile& f : files) {
+        const fs::path tmp = fs::path(dir) / (f.name + ".empcc-tmp");
+        temps.push_back(tmp);
+        std::ofstream out(tmp, std::ios::binary);
+        out << f.text;
+        out.close();
+        if (!out) {
+            cleanup();
+            throw InputError("-o " + dir + ": cannot write " + f.name);
+        }
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        fs::rename(temps[i], fs::path(dir) / files[i].name, ec);
+        if (ec) {
+            cleanup();
+            throw InputError("-o " + dir + ": cannot rename " + files[i].name + " into place (" + ec.message() + ")");
+        }
+    }
+}
+
+std::string file_hash(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot read");
+    Fnv1a f;
+    for (char c; in.get(c);) f.add(static_cast<unsigned char>(c));
+    char buf[20];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(f.h));
+    return buf;
+}
+
+}  // namespace empcc

@@ -1,0 +1,110 @@
+/*
+ * empcc runtime: evaluates an explicit MPC first-move law stored as a point-location tree
+ * (hand-written C99; the generated controller supplies the tables).
+ *
+ * Included by a generated <prefix>_mpc.c after it defines
+ *   EMPCC_REAL     its real type (float or double),
+ *   EMPCC_INDEX    an unsigned integer type wide enough for every node and leaf code,
+ *   EMPCC_N_THETA  the number of parameters.
+ * Everything here is static, so several controllers can share one program. No malloc, no
+ * libc, no recursion; the tree walk is bounded by the stored depth.
+ */
+#ifndef EMPCC_PWA_H
+#define EMPCC_PWA_H
+
+#include <stddef.h>
+
+/* Status bits returned by the evaluation. */
+#define EMPCC_STATUS_OK 0          /* theta inside the box, u0 from the law of its region */
+#define EMPCC_STATUS_CLAMPED 1     /* theta was outside the box and clamped into it */
+#define EMPCC_STATUS_NO_REGION 2   /* theta outside the feasible set: u0 = u_safe */
+#define EMPCC_STATUS_NONFINITE 4   /* NaN or Inf in theta: u0 = u_safe */
+#define EMPCC_STATUS_BAD_TABLE 8   /* the walk did not end in a leaf (corrupted tables): u0 = u_safe */
+
+struct empcc_pwa {
+    const EMPCC_REAL *box_lo;      /* EMPCC_N_THETA lower bounds of theta */
+    const EMPCC_REAL *box_hi;      /* EMPCC_N_THETA upper bounds */
+    const EMPCC_REAL *planes;      /* per plane EMPCC_N_THETA + 1 entries a, b: the test a theta <= b */
+    const EMPCC_INDEX *node_plane; /* per node: its plane */
+    const EMPCC_INDEX *node_child; /* per node: children for a theta <= b and > b; a code below
+                                      n_nodes is a node, n_nodes + l is the leaf of law l, and
+                                      l = n_laws the leaf "no region" */
+    const EMPCC_REAL *laws;        /* per law 2 EMPCC_N_THETA + 1 entries K0, u_c, c:
+                                      u0 = u_c + K0 (theta - c), c a point of the law's region
+                                      (no cancellation of large terms in float) */
+    EMPCC_INDEX n_nodes;
+    EMPCC_INDEX n_laws;
+    EMPCC_INDEX root;              /* a node, or a leaf code when the tree is one leaf */
+    unsigned depth;                /* most plane tests on any path */
+    EMPCC_REAL u_min, u_max;       /* every returned u0 lies in [u_min, u_max] */
+    EMPCC_REAL u_safe;             /* returned where no law applies */
+};
+
+/* x is neither NaN nor infinite (x - x is NaN for both). */
+static int empcc_finite(EMPCC_REAL x) { return x == x && x - x == x - x; }
+
+static EMPCC_REAL empcc_dot(const EMPCC_REAL *a, const EMPCC_REAL *theta)
+{
+    EMPCC_REAL s = a[0] * theta[0];
+    unsigned i;
+    for (i = 1; i < EMPCC_N_THETA; ++i) s += a[i] * theta[i];
+    return s;
+}
+
+/* u_c + K0 (theta - c) of one law row (K0, u_c, c). */
+static EMPCC_REAL empcc_law(const EMPCC_REAL *law, const EMPCC_REAL *theta)
+{
+    const EMPCC_REAL *c = law + EMPCC_N_THETA + 1;
+    EMPCC_REAL s = law[EMPCC_N_THETA];
+    unsigned i;
+    for (i = 0; i < EMPCC_N_THETA; ++i) s += law[i] * (theta[i] - c[i]);
+    return s;
+}
+
+static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[], EMPCC_REAL *u0)
+{
+    EMPCC_REAL theta[EMPCC_N_THETA];
+    EMPCC_INDEX code = t->root;
+    const EMPCC_REAL *law;
+    EMPCC_REAL u;
+    unsigned i, step;
+    int status = EMPCC_STATUS_OK;
+
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        EMPCC_REAL x = theta_in[i];
+        if (!empcc_finite(x)) {
+            *u0 = t->u_safe;
+            return EMPCC_STATUS_NONFINITE;
+        }
+        if (x < t->box_lo[i]) {
+            x = t->box_lo[i];
+            status |= EMPCC_STATUS_CLAMPED;
+        } else if (x > t->box_hi[i]) {
+            x = t->box_hi[i];
+            status |= EMPCC_STATUS_CLAMPED;
+        }
+        theta[i] = x;
+    }
+    for (step = 0; step < t->depth && code < t->n_nodes; ++step) {
+        const EMPCC_REAL *h = t->planes + (size_t)t->node_plane[code] * (EMPCC_N_THETA + 1);
+        code = t->node_child[2 * (size_t)code + (empcc_dot(h, theta) <= h[EMPCC_N_THETA] ? 0 : 1)];
+    }
+    if (code < t->n_nodes || code - t->n_nodes > t->n_laws) {
+        *u0 = t->u_safe;
+        return status | EMPCC_STATUS_BAD_TABLE;
+    }
+    code = (EMPCC_INDEX)(code - t->n_nodes);
+    if (code == t->n_laws) {
+        *u0 = t->u_safe;
+        return status | EMPCC_STATUS_NO_REGION;
+    }
+    law = t->laws + (size_t)code * (2 * EMPCC_N_THETA + 1);
+    u = empcc_law(law, theta);
+    if (u != u) u = t->u_safe; /* inf - inf in the sum: cannot happen with finite tables */
+    else if (u < t->u_min) u = t->u_min;
+    else if (u > t->u_max) u = t->u_max;
+    *u0 = u;
+    return status;
+}
+
+#endif /* EMPCC_PWA_H */

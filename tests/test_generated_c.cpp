@@ -1,0 +1,131 @@
+// The generated C controller (tests/data/crane_c5_vel10.json, generated at build time in
+// float as tf_mpc and in double as td_mpc) against the partition it was generated from.
+#include "empcc/certify.hpp"
+#include "empcc/config.hpp"
+#include "empcc/mpqp.hpp"
+#include "empcc/qp.hpp"
+
+#include "td_mpc.h"
+#include "tf_mpc.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+using namespace empcc;
+
+namespace {
+
+struct Fixture {
+    CraneProblem pb = load_crane_problem(EMPCC_GEN_CONFIG);
+    MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    Partition part = solve_certified(qp).partition;  // what `empcc generate` used
+
+    double u_ref(const Eigen::VectorXd& th, int region) const {
+        const CriticalRegion& r = part.regions[static_cast<std::size_t>(region)];
+        return std::min(pb.limits.u_max, std::max(pb.limits.u_min, r.K0.dot(th) + r.k0));
+    }
+};
+
+const Fixture& fixture() {
+    static const Fixture f;
+    return f;
+}
+
+// Random samples of the box, and points 1e-7 inside each facet of every region (from its
+// Chebyshev centre along the facet normal, where that stays inside the region).
+std::vector<std::pair<Eigen::VectorXd, int>> test_points(const Fixture& f) {
+    std::vector<std::pair<Eigen::VectorXd, int>> pts;
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> u(0, 1);
+    const ParamBox& box = f.qp.theta_box;
+    for (int s = 0; s < 100000; ++s) {
+        Eigen::VectorXd th(4);
+        for (int i = 0; i < 4; ++i) th(i) = box.lo(i) + u(rng) * (box.hi(i) - box.lo(i));
+        const int r = locate(f.part, th);
+        if (r >= 0) pts.emplace_back(th, r);
+    }
+    for (std::size_t r = 0; r < f.part.regions.size(); ++r) {
+        const CriticalRegion& reg = f.part.regions[r];
+        for (Eigen::Index i = 0; i < reg.G.rows(); ++i) {
+            const double gap = reg.w(i) - reg.G.row(i).dot(reg.center);
+            const Eigen::VectorXd p = reg.center + (gap - 1e-7) * reg.G.row(i).transpose();
+            if (gap > 2e-7 && contains(reg, p, -1e-9)) pts.emplace_back(p, static_cast<int>(r));
+        }
+    }
+    return pts;
+}
+
+}  // namespace
+
+TEST_CASE("generated C (double) gives the partition's first move to 1e-9 of u_max, float to 1e-4") {
+    const Fixture& f = fixture();
+    const auto pts = test_points(f);
+    REQUIRE(pts.size() > 60000);
+    const double u_max = f.pb.limits.u_max;
+    double err_d = 0, err_f = 0, err_f_random = 0;
+    std::size_t k = 0, worst_f = 0;
+    for (const auto& [th, region] : pts) {
+        ++k;
+        const double ref = f.u_ref(th, region);
+        const double td_theta[4] = {th(0), th(1), th(2), th(3)};
+        double ud = 0;
+        INFO("theta = " << th.transpose() << ", region " << region);
+        REQUIRE(td_mpc_eval(td_theta, &ud) == TD_MPC_OK);
+        err_d = std::max(err_d, std::abs(ud - ref));
+        const float tf_theta[4] = {static_cast<float>(th(0)), static_cast<float>(th(1)), static_cast<float>(th(2)),
+                                   static_cast<float>(th(3))};
+        float uf = 0;
+        const int sf = tf_mpc_eval(tf_theta, &uf);
+        CHECK((sf == TF_MPC_OK || sf == TF_MPC_CLAMPED));  // float rounding may step out of the box by an ulp
+        const double ef = std::abs(static_cast<double>(uf) - ref);
+        if (ef > err_f) worst_f = k - 1;
+        err_f = std::max(err_f, ef);
+        if (k <= 100000) err_f_random = std::max(err_f_random, ef);
+    }
+    // double: the tables hold the laws to the last bit; a point served by a neighbour's law
+    // (parts thinner than the tree's keep_radius) would differ by far more. float: theta and
+    // the tables rounded to 24 bits, |K0| up to ~1e4 N per unit: ~1e-3 N at worst.
+    CHECK(err_d <= 1e-9 * u_max);
+    CHECK(err_f <= 1e-4 * u_max);
+    WARN("max |u0 - u0_partition|: double " << err_d << " N, float " << err_f << " N (random samples " << err_f_random
+         << " N) over " << pts.size() << " points; float worst at " << pts[worst_f].first.transpose() << " region " << pts[worst_f].second);
+}
+
+TEST_CASE("generated C: out-of-box, NaN and Inf give the documented status and a bounded u0") {
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    const double u_min = TD_MPC_U_MIN, u_max = TD_MPC_U_MAX;
+    double u = 1234;
+    const double far[4] = {5, -2, 9, 3};
+    CHECK((td_mpc_eval(far, &u) & TD_MPC_CLAMPED) != 0);
+    CHECK((u >= u_min && u <= u_max));
+    // Clamped input equals the evaluation at the clamped point.
+    const double at_corner[4] = {1.2, -0.3, 1, 1.2};
+    double u_corner = 0;
+    const int s_corner = td_mpc_eval(at_corner, &u_corner);
+    CHECK((s_corner & TD_MPC_CLAMPED) == 0);
+    if ((s_corner & TD_MPC_NO_REGION) == 0) CHECK(u == u_corner);
+    for (const double bad : {nan, inf, -inf}) {
+        const double th[4] = {0.1, bad, 0, 0.5};
+        u = 1234;
+        CHECK(td_mpc_eval(th, &u) == TD_MPC_NONFINITE);
+        CHECK(u == TD_MPC_U_SAFE);
+        const float thf[4] = {0.1f, static_cast<float>(bad), 0, 0.5f};
+        float uf = 1234;
+        CHECK(tf_mpc_eval(thf, &uf) == TF_MPC_NONFINITE);
+        CHECK(uf == TF_MPC_U_SAFE);
+    }
+    CHECK((TD_MPC_U_SAFE >= u_min && TD_MPC_U_SAFE <= u_max));
+    // A sweep over and beyond the box: u0 always within the force limits, status defined.
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> g(-3, 3);
+    for (int s = 0; s < 20000; ++s) {
+        const double th[4] = {g(rng), g(rng), g(rng), g(rng)};
+        u = nan;
+        const int st = td_mpc_eval(th, &u);
+        CHECK((st & ~(TD_MPC_CLAMPED | TD_MPC_NO_REGION)) == 0);
+        CHECK((u >= u_min && u <= u_max));
+    }
+}
