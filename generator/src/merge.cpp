@@ -58,14 +58,9 @@ std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group
     for (std::size_t r = 0; r < group.size(); ++r) {
         const LawRegion& reg = *group[r];
         for (Eigen::Index i = 0; i < reg.G.rows(); ++i) {
-            Eigen::Index lead = 0;  // the sign that makes the largest entry positive names the side
-            reg.G.row(i).cwiseAbs().maxCoeff(&lead);
-            const int side = reg.G(i, lead) > 0 ? 1 : -1;
-            Fnv1a f;
-            for (Eigen::Index j = 0; j < reg.G.cols(); ++j)
-                f.add(static_cast<std::uint64_t>(std::llround(side * reg.G(i, j) / hyperplane_quantum)));
-            f.add(static_cast<std::uint64_t>(std::llround(side * reg.w(i) / hyperplane_quantum)));
-            by_plane[f.h].emplace_back(static_cast<int>(r), side);
+            int side = 0;
+            const std::uint64_t key = poly::hyperplane_key(reg.G.row(i), reg.w(i), hyperplane_quantum, side);
+            by_plane[key].emplace_back(static_cast<int>(r), side);
         }
     }
     std::vector<std::set<int>> adj(group.size());

@@ -1,6 +1,8 @@
 // H-polytope geometry for the engine and the certificate (see polytope.hpp).
 #include "polytope.hpp"
 
+#include "fnv_hash.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -59,6 +61,16 @@ double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, 
     Gr.row(m + 1) << -h, 0;
     wr(m + 1) = -hw;
     return max_radius(Gr, wr, box, centre, decide_at);
+}
+
+std::uint64_t hyperplane_key(const Eigen::RowVectorXd& g, double w, double quantum, int& side) {
+    Eigen::Index lead = 0;
+    g.cwiseAbs().maxCoeff(&lead);
+    side = g(lead) > 0 ? 1 : -1;
+    Fnv1a f;
+    for (Eigen::Index j = 0; j < g.size(); ++j) f.add(static_cast<std::uint64_t>(std::llround(side * g(j) / quantum)));
+    f.add(static_cast<std::uint64_t>(std::llround(side * w / quantum)));
+    return f.h;
 }
 
 void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,

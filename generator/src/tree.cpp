@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <unordered_map>
 
 namespace empcc {
 
@@ -31,6 +32,7 @@ namespace {
 
 constexpr double side_tol = 1e-9;       // a bounding box within this of a plane is on one side
 constexpr double plane_quantum = 1e-10; // planes closer than this are shared
+constexpr double plane_key_quantum = 1e-7;  // neighbours' shared facets agree to ~1e-10
 constexpr double vertex_tol = 1e-9;     // a vertex satisfies every row within this
 constexpr std::size_t max_vertex_subsets = 50'000;
 
@@ -40,6 +42,7 @@ public:
         : p_(p), opt_(opt), bounds_(poly::lp_bounds(p.box.lo, p.box.hi)), hulls_(p.regions.size()) {
         parallel(2, p.regions.size(), [&](std::size_t i) { hulls_[i] = hull_points(p.regions[i]); });
         tree_.laws = static_cast<int>(p.laws.size());
+        mark_law_boundaries();
     }
 
     PointLocationTree run() {
@@ -84,6 +87,33 @@ private:
         for (Eigen::Index c = 0; c < V.cols(); ++c)
             for (Eigen::Index i = 0; i < d; ++i) V(i, c) = (c >> i) & 1 ? hi(i) : lo(i);
         return V;
+    }
+
+    // A facet whose regions across all have the region's own law separates nothing the tree
+    // must tell apart: as a split plane it would only cut through same-law (mostly
+    // saturated) areas. Such facets are tried only when nothing else splits a cell.
+    void mark_law_boundaries() {
+        std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> by_plane;  // key -> (region, side)
+        std::vector<std::vector<std::uint64_t>> keys(p_.regions.size());
+        std::vector<std::vector<int>> sides(p_.regions.size());
+        for (std::size_t r = 0; r < p_.regions.size(); ++r)
+            for (Eigen::Index i = 0; i < p_.regions[r].G.rows(); ++i) {
+                int side = 0;
+                keys[r].push_back(poly::hyperplane_key(p_.regions[r].G.row(i), p_.regions[r].w(i), plane_key_quantum, side));
+                sides[r].push_back(side);
+                by_plane[keys[r].back()].emplace_back(static_cast<int>(r), side);
+            }
+        law_boundary_.resize(p_.regions.size());
+        for (std::size_t r = 0; r < p_.regions.size(); ++r)
+            for (std::size_t i = 0; i < keys[r].size(); ++i) {
+                bool across = false, other_law = false;
+                for (const auto& [q, side] : by_plane[keys[r][i]])
+                    if (side != sides[r][i]) {
+                        across = true;
+                        other_law |= p_.regions[static_cast<std::size_t>(q)].law != p_.regions[r].law;
+                    }
+                law_boundary_[r].push_back(!across || other_law);
+            }
     }
 
     int law_of(const Member& m) const { return p_.regions[static_cast<std::size_t>(m.region)].law; }
@@ -183,7 +213,7 @@ private:
         const std::size_t sample = static_cast<std::size_t>(opt_.candidate_regions);
         for (const bool everything : {false, true}) {
             if (everything && R.size() <= sample) break;
-            std::vector<Split> cands = candidates(path, R, everything ? R.size() : sample);
+            std::vector<Split> cands = candidates(path, R, everything ? R.size() : sample, !everything);
             std::stable_sort(cands.begin(), cands.end(), [](const Split& a, const Split& b) {
                 return a.worst != b.worst ? a.worst < b.worst : a.straddling < b.straddling;
             });
@@ -196,14 +226,17 @@ private:
         return false;
     }
 
-    std::vector<Split> candidates(const std::vector<Hyperplane>& path, const Members& R, std::size_t count) const {
+    std::vector<Split> candidates(const std::vector<Hyperplane>& path, const Members& R, std::size_t count,
+                                  bool law_boundaries_only) const {
         std::map<std::vector<long long>, bool> seen;
         for (const Hyperplane& h : path) seen[key(h)] = true;
         std::vector<Split> out;
         const std::size_t n = std::min(count, R.size());
         for (std::size_t k = 0; k < n; ++k) {
             const LawRegion& r = p_.regions[static_cast<std::size_t>(R[k * R.size() / n].region)];
+            const std::vector<char>& boundary = law_boundary_[static_cast<std::size_t>(R[k * R.size() / n].region)];
             for (Eigen::Index i = 0; i < r.G.rows(); ++i) {
+                if (law_boundaries_only && !boundary[static_cast<std::size_t>(i)]) continue;
                 Split s;
                 s.h = {r.G.row(i), r.w(i)};
                 if (!seen.emplace(key(s.h), true).second || !seen.emplace(key({-s.h.a, -s.h.b}), true).second) continue;
@@ -302,6 +335,7 @@ private:
     const TreeOptions& opt_;
     lp::Bounds bounds_;
     std::vector<Eigen::MatrixXd> hulls_;  // per region, see hull_points
+    std::vector<std::vector<char>> law_boundary_;  // per region and facet, see mark_law_boundaries
     std::map<std::vector<long long>, int> plane_ids_;
     PointLocationTree tree_;
 };
