@@ -72,6 +72,10 @@ expect 0 "^flash +[0-9]+ bytes" -- "$empcc" generate "$small" -o "$tmp/gen1" -q
 expect 0 "^tree +[0-9]+ nodes" -- "$empcc" generate "$small" -o "$tmp/gen2" -q
 diff -r "$tmp/gen1" "$tmp/gen2" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: generate is not deterministic"; }
 expect 0 "written" -- "$empcc" generate "$small" -o "$tmp/gend" --real double --prefix ctl -q
+# From a partition file: the same controller as solving in place.
+expect 0 "written" -- "$empcc" solve "$small" --samples 200 -q -o "$tmp/small.bin"
+expect 0 "read from --partition" -- "$empcc" generate "$small" -o "$tmp/gen3" -q --partition "$tmp/small.bin"
+diff -r "$tmp/gen1" "$tmp/gen3" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --partition gives another controller"; }
 for dir in "$tmp/gen1" "$tmp/gend"; do
   for cc in "gcc -std=c99" "clang -std=c99" "g++ -x c++ -std=c++17" "clang++ -x c++ -std=c++17"; do
     if $cc -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow -c "$dir"/*_mpc.c -o "$tmp/obj.o" 2> "$tmp/cc.txt"; then
