@@ -217,11 +217,20 @@ private:
             std::stable_sort(cands.begin(), cands.end(), [](const Split& a, const Split& b) {
                 return a.worst != b.worst ? a.worst < b.worst : a.straddling < b.straddling;
             });
-            for (Split& s : cands)
-                if (assign(path, R, s)) {
+            // The first exact_candidates planes that split (in estimated order) are scored again
+            // after the LP assignment; the best of them is taken.
+            int assigned = 0;
+            std::size_t best_score = 0;
+            for (Split& s : cands) {
+                if (assigned == opt_.exact_candidates) break;
+                if (!assign(path, R, s)) continue;
+                const std::size_t exact = score(distinct_laws(s.left), distinct_laws(s.right));
+                if (assigned++ == 0 || exact < best_score) {
+                    best_score = exact;
                     best = std::move(s);
-                    return true;
                 }
+            }
+            if (assigned > 0) return true;
         }
         return false;
     }
@@ -262,15 +271,23 @@ private:
             else s.both.push_back(m);
         }
         // The tree has to tell laws apart, not regions: count distinct laws on each side.
-        const auto laws = [&](const Members& a, const Members& b) {
-            std::vector<int> l;
-            for (const Members* part : {&a, &b})
-                for (const Member& m : *part) l.push_back(law_of(m));
-            std::sort(l.begin(), l.end());
-            return static_cast<std::size_t>(std::unique(l.begin(), l.end()) - l.begin());
-        };
-        s.worst = std::max(laws(s.left, s.both), laws(s.right, s.both));
+        s.worst = score(distinct_laws(s.left, &s.both), distinct_laws(s.right, &s.both));
         s.straddling = s.both.size();
+    }
+
+    // Distinct laws left and right: the larger (worst-case depth), plus the total weighted by
+    // split_weight (laws on both sides are duplicated further down).
+    std::size_t score(std::size_t left, std::size_t right) const {
+        return std::max(left, right) + static_cast<std::size_t>(opt_.split_weight * static_cast<double>(left + right));
+    }
+
+    std::size_t distinct_laws(const Members& side, const Members* more = nullptr) const {
+        std::vector<int> l;
+        for (const Member& m : side) l.push_back(law_of(m));
+        if (more)
+            for (const Member& m : *more) l.push_back(law_of(m));
+        std::sort(l.begin(), l.end());
+        return static_cast<std::size_t>(std::unique(l.begin(), l.end()) - l.begin());
     }
 
     // Straddlers go to each side where their part in the child cell is thicker than

@@ -42,6 +42,12 @@ struct TreeOptions {
     // the exact one by at most |K0| * 2e-8.
     double keep_radius = 1e-8;
     int candidate_regions = 24;  // regions whose facets are tried as split planes at each node
+    // Planes are ranked by max(laws left, laws right) + split_weight (laws left + laws right),
+    // first with regions counted by their vertices, then exactly (after the LP assignment) for
+    // the best exact_candidates. Crane c = 5 / velocity rows on 10 steps: (1, 0) gave 18,390
+    // nodes and depth 33; (4, 0) 15,664 and 21; (4, 0.2) 14,137 and 28, in twice the time.
+    int exact_candidates = 4;
+    double split_weight = 0.2;
     // The clamp the runtime applies to u0: a cell of saturated regions and one unsaturated law
     // is a leaf of that law when it reaches the bound over them (infinite: no clamp).
     double u_min = -std::numeric_limits<double>::infinity();
