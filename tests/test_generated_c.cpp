@@ -36,7 +36,7 @@ const Fixture& fixture() {
 
 // Random samples of the box, and points 1e-7 inside each facet of every region (from its
 // Chebyshev centre along the facet normal, where that stays inside the region).
-std::vector<std::pair<Eigen::VectorXd, int>> test_points(const Fixture& f) {
+std::vector<std::pair<Eigen::VectorXd, int>> test_points(const Fixture& f, std::size_t& random) {
     std::vector<std::pair<Eigen::VectorXd, int>> pts;
     std::mt19937_64 rng(17);
     std::uniform_real_distribution<double> u(0, 1);
@@ -47,6 +47,7 @@ std::vector<std::pair<Eigen::VectorXd, int>> test_points(const Fixture& f) {
         const int r = locate(f.part, th);
         if (r >= 0) pts.emplace_back(th, r);
     }
+    random = pts.size();
     for (std::size_t r = 0; r < f.part.regions.size(); ++r) {
         const CriticalRegion& reg = f.part.regions[r];
         for (Eigen::Index i = 0; i < reg.G.rows(); ++i) {
@@ -62,7 +63,8 @@ std::vector<std::pair<Eigen::VectorXd, int>> test_points(const Fixture& f) {
 
 TEST_CASE("generated C (double) gives the partition's first move to 1e-9 of u_max, float to 1e-4") {
     const Fixture& f = fixture();
-    const auto pts = test_points(f);
+    std::size_t random = 0;
+    const auto pts = test_points(f, random);
     REQUIRE(pts.size() > 60000);
     const double u_max = f.pb.limits.u_max;
     double err_d = 0, err_f = 0, err_f_random = 0;
@@ -83,7 +85,7 @@ TEST_CASE("generated C (double) gives the partition's first move to 1e-9 of u_ma
         const double ef = std::abs(static_cast<double>(uf) - ref);
         if (ef > err_f) worst_f = k - 1;
         err_f = std::max(err_f, ef);
-        if (k <= 100000) err_f_random = std::max(err_f_random, ef);
+        if (k <= random) err_f_random = std::max(err_f_random, ef);
     }
     // double: the tables hold the laws to the last bit; a point served by a neighbour's law
     // (parts thinner than the tree's keep_radius) would differ by far more. float: theta and
