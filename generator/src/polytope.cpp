@@ -40,10 +40,11 @@ double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp
 
 }  // namespace
 
-double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre) {
+double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre,
+                 std::optional<double> decide_at) {
     Eigen::MatrixXd Gr(G.rows(), G.cols() + 1);
     Gr << G, Eigen::VectorXd::Ones(G.rows());  // unit rows
-    return max_radius(Gr, w, box, &centre, 0);
+    return max_radius(Gr, w, box, &centre, decide_at);
 }
 
 double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
@@ -92,10 +93,7 @@ double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, c
     return centre_in_hyperplane(Gf, wf, G.row(f), w(f), box, &centre, 0);
 }
 
-namespace {
-
-// Bounding box of {G x <= w} from 2d LPs over all rows, widened by close_call: in these
-// regions most rows are out of its reach.
+// In these regions most rows are out of the bounding box's reach (facets' screen).
 
 BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds) {
     const Eigen::Index d = G.cols();
@@ -115,8 +113,6 @@ BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, con
         }
     return box;
 }
-
-}  // namespace
 
 // Clarkson's redundancy removal: an LP only over the facets found so far plus the row under
 // test; a non-redundant row gives a point outside, and the ray from the interior point x0 to

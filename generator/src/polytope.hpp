@@ -26,8 +26,10 @@ std::vector<int> all_rows(Eigen::Index m);
 lp::Bounds lp_bounds(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
 
 // Radius of the largest ball in {G x <= w} within the box, its centre in centre; negative
-// if the set is empty (-1 also when the LP fails). Exact near 0.
-double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre);
+// if the set is empty (-1 also when the LP fails). Exact near *decide_at (default 0); with
+// nullopt the validated floating-point answer (within lp::value_tol).
+double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box, Eigen::VectorXd& centre,
+                 std::optional<double> decide_at = 0.0);
 
 // Chebyshev radius of {G x <= w} within the hyperplane h x = hw (row norms projected onto
 // it), and its centre in *centre if given; below zero (or -1 on failure) if empty. Exact
@@ -50,6 +52,9 @@ struct BoundingBox {
         return (g.array().max(0) * hi.transpose().array() + g.array().min(0) * lo.transpose().array()).sum();
     }
 };
+
+// Bounding box of {G x <= w} from 2d LPs, widened by close_call; valid = false if an LP fails.
+BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds);
 
 // The rows that are facets of {G x <= w} (x0 strictly inside), ascending.
 std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box,

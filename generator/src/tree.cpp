@@ -72,20 +72,12 @@ private:
     Eigen::MatrixXd hull_points(const LawRegion& r) const {
         Eigen::MatrixXd V;
         if (poly::vertices(r.G, r.w, vertex_tol, max_vertex_subsets, V) && V.cols() > 0) return V;
+        const poly::BoundingBox box = poly::bounding_box(r.G, r.w, bounds_);
+        if (!box.valid) throw NumericalError("tree: no bounding box for a region (LP failed)");
         const Eigen::Index d = r.G.cols();
-        Eigen::VectorXd lo(d), hi(d);
-        const std::vector<int> rows = poly::all_rows(r.G.rows());
-        for (Eigen::Index i = 0; i < d; ++i) {
-            const lp::Result up = lp::maximize(r.G, r.w, rows, Eigen::VectorXd::Unit(d, i), bounds_);
-            const lp::Result down = lp::maximize(r.G, r.w, rows, -Eigen::VectorXd::Unit(d, i), bounds_);
-            if (up.status != lp::Status::Optimal || down.status != lp::Status::Optimal)
-                throw NumericalError("tree: no bounding box for a region (LP failed)");
-            hi(i) = up.value + lp::value_tol * (1 + std::abs(up.value));
-            lo(i) = -down.value - lp::value_tol * (1 + std::abs(down.value));
-        }
         V.resize(d, Eigen::Index(1) << d);
         for (Eigen::Index c = 0; c < V.cols(); ++c)
-            for (Eigen::Index i = 0; i < d; ++i) V(i, c) = (c >> i) & 1 ? hi(i) : lo(i);
+            for (Eigen::Index i = 0; i < d; ++i) V(i, c) = (c >> i) & 1 ? box.hi(i) : box.lo(i);
         return V;
     }
 
@@ -326,13 +318,7 @@ private:
             G.row(m + k) = h->a;
             w(m + k) = h->b;
         }
-        Eigen::MatrixXd Gr(G.rows(), G.cols() + 1);
-        Gr << G, Eigen::VectorXd::Ones(G.rows());
-        const lp::Result res = lp::maximize(Gr, w, poly::all_rows(Gr.rows()), Eigen::VectorXd::Unit(G.cols() + 1, G.cols()),
-                                            lp::append(bounds_, -1, 1));
-        if (res.status != lp::Status::Optimal) return -1;
-        centre = res.x.head(G.cols());
-        return res.value;
+        return poly::chebyshev(G, w, bounds_, centre, std::nullopt);  // validated: keep_radius is above its 1e-9
     }
 
     static std::vector<long long> key(const Hyperplane& h) {
