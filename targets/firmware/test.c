@@ -1,0 +1,230 @@
+/* test.c: runs fw_mpc_eval on the host-made vectors of fw_vectors.h, reports every mismatch and
+ * the instructions per call, and exits with 0 only if all vectors match.
+ *
+ * Instructions are counted with SysTick under QEMU -icount shift=0, where every instruction
+ * advances the virtual clock by 1 ns: a tick is then a fixed number P of instructions, calibrated
+ * below. QEMU models no cycles, so these are instructions, not cycles. */
+#include "board.h"
+#include "fw_mpc.h"
+#include "fw_vectors.h"
+
+/* u0 must equal the host's exactly (+0 = -0): the host and both targets run the same IEEE
+ * single operations in the same order, without fused multiply-add (-ffp-contract=off) and
+ * without flush-to-zero (the reset state of the FPSCR), and the host's SSE, the FPv4-SP as QEMU
+ * emulates it and libgcc's soft-float all round correctly to nearest. */
+#define U0_TOL 0.0f
+
+static char line[128];
+static unsigned len;
+
+static void put_s(const char *s)
+{
+    while (*s && len + 2 < sizeof line) line[len++] = *s++;
+}
+
+static void put_u(uint32_t v)
+{
+    char d[10];
+    unsigned n = 0;
+    do d[n++] = (char)('0' + v % 10); while (v /= 10);
+    while (n && len + 2 < sizeof line) line[len++] = d[--n];
+}
+
+static void put_x(uint32_t v)
+{
+    int shift;
+    put_s("0x");
+    for (shift = 28; shift >= 0 && len + 2 < sizeof line; shift -= 4)
+        line[len++] = "0123456789abcdef"[(v >> shift) & 0xFu];
+}
+
+static void end_line(void)
+{
+    line[len++] = '\n';
+    line[len] = 0;
+    sh_write0(line);
+    len = 0;
+}
+
+static float from_bits(uint32_t u)
+{
+    union {
+        uint32_t u;
+        float f;
+    } x;
+    x.u = u;
+    return x.f;
+}
+
+static uint32_t to_bits(float f)
+{
+    union {
+        uint32_t u;
+        float f;
+    } x;
+    x.f = f;
+    return x.u;
+}
+
+/* The function measured: fw_mpc_eval or the empty function, through the same code. */
+static int (*volatile callee)(const fw_real_t *theta, fw_real_t *u0);
+
+static int empty_eval(const fw_real_t *theta, fw_real_t *u0)
+{
+    (void)theta;
+    (void)u0;
+    return 0;
+}
+
+/* SysTick ticks of reps calls (it counts down, modulo 2^24). */
+static uint32_t ticks_of_calls(const fw_real_t *theta, uint32_t reps)
+{
+    fw_real_t u0;
+    uint32_t t0 = SYST_CVR, k;
+    for (k = 0; k < reps; ++k) callee(theta, &u0);
+    return (t0 - SYST_CVR) & 0xFFFFFFu;
+}
+
+/* SysTick ticks of a loop of n iterations of 2 instructions each. (GCC passes ARMv6-M inline
+ * assembly in divided syntax, where subs does not exist.) */
+static uint32_t ticks_of_loop(uint32_t n)
+{
+    uint32_t t0 = SYST_CVR;
+    __asm__ volatile(".syntax unified\n1:\tsubs %0, %0, #1\n\tbne 1b" : "+l"(n) : : "cc");
+    return (t0 - SYST_CVR) & 0xFFFFFFu;
+}
+
+static uint32_t cost[FW_VEC_N], sorted[FW_VEC_N], got_u0[FW_VEC_N];
+static uint8_t got_status[FW_VEC_N];
+
+int main(void)
+{
+    const uint32_t cal = 65536;
+    uint32_t p, dt, reps, reps_empty, t_empty, i, k, n_mismatch = 0, n_identical = 0, worst = 0, stack;
+    uint32_t *sp, *w;
+    fw_real_t theta[FW_MPC_N_THETA], u0;
+
+    put_s("firmware test: ");
+    put_u(FW_VEC_N);
+    put_s(" vectors of fw_mpc_eval (tree depth ");
+    put_u(FW_VEC_TREE_DEPTH);
+    put_s("), u0 tolerance 0");
+    end_line();
+
+    /* Instructions per tick P, from two loop lengths (their difference cancels the reads). Each
+     * count is within one tick, so P * dt is within 2 P of the 2 cal instructions when SysTick
+     * counts instructions; otherwise (no -icount) no whole P is, and the test stops. */
+    SYST_CSR = 4; /* the processor clock (the reference clock may be absent), stopped */
+    SYST_RVR = 0xFFFFFFu;
+    SYST_CVR = 0;
+    SYST_CSR = 5; /* running, no interrupt */
+    dt = ticks_of_loop(1024 + cal) - ticks_of_loop(1024);
+    p = dt ? (2 * cal + dt / 2) / dt : 0;
+    if (p == 0 || p * dt + 2 * p < 2 * cal || p * dt > 2 * cal + 2 * p) {
+        put_s("SysTick is not an instruction counter: run QEMU with -icount shift=0");
+        end_line();
+        return 2;
+    }
+    /* Each tick count is within one tick of the truth, so ticks * P / reps is within P / reps of
+     * the instructions per call, plus F / reps for the F < 8 instructions around the loop. With
+     * reps = 4 (P + 8), and the empty function measured 16 times as often, the error is under
+     * 1/4 + 1/64 instruction: rounding gives the exact count. */
+    reps = 4 * (p + 8);
+    reps_empty = 16 * reps;
+    put_s("SysTick: ");
+    put_u(p);
+    put_s(" instructions per tick; ");
+    put_u(reps);
+    put_s(" calls per vector measured");
+    end_line();
+
+    callee = empty_eval;
+    for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = 0;
+    t_empty = ticks_of_calls(theta, reps_empty);
+
+    /* Stack: paint 1 KB below this frame, then find the deepest word the calls overwrote (the
+     * results are checked after, so that the reporting's stack is not counted). */
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    for (w = sp - 256; w < sp; ++w) *w = 0xdeadbeefu;
+    for (i = 0; i < FW_VEC_N; ++i) {
+        for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = from_bits(fw_vectors[i].theta[k]);
+        got_status[i] = (uint8_t)fw_mpc_eval(theta, &u0);
+        got_u0[i] = to_bits(u0);
+    }
+    for (w = sp - 256; w < sp && *w == 0xdeadbeefu; ++w) {}
+    stack = (uint32_t)(sp - w) * 4;
+
+    for (i = 0; i < FW_VEC_N; ++i) {
+        const struct fw_vector *v = &fw_vectors[i];
+        const float got = from_bits(got_u0[i]), want = from_bits(v->u0);
+        const float du = got > want ? got - want : want - got;
+        n_identical += got_u0[i] == v->u0;
+        if (got_status[i] != v->status || !(du <= U0_TOL)) {
+            ++n_mismatch;
+            put_s("MISMATCH vector ");
+            put_u(i);
+            put_s(" (");
+            put_s(fw_vec_kind_name[v->kind]);
+            put_s("): status ");
+            put_u(got_status[i]);
+            put_s(" expected ");
+            put_u(v->status);
+            put_s(", u0 ");
+            put_x(got_u0[i]);
+            put_s(" expected ");
+            put_x(v->u0);
+            end_line();
+        }
+    }
+
+    callee = fw_mpc_eval;
+    for (i = 0; i < FW_VEC_N; ++i) {
+        for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = from_bits(fw_vectors[i].theta[k]);
+        /* ticks * P / reps - t_empty * P / reps_empty, rounded */
+        cost[i] = (uint32_t)((16ull * ticks_of_calls(theta, reps) * p - (uint64_t)t_empty * p + 8 * reps) /
+                             (16ull * reps));
+        if (cost[i] > cost[worst]) worst = i;
+    }
+
+    put_s("instructions per call beyond an empty function's, by kind: n, median, max");
+    end_line();
+    for (k = 0; k < sizeof fw_vec_kind_name / sizeof fw_vec_kind_name[0]; ++k) {
+        uint32_t n = 0, j;
+        for (i = 0; i < FW_VEC_N; ++i) {
+            if (fw_vectors[i].kind != k) continue;
+            for (j = n++; j > 0 && sorted[j - 1] > cost[i]; --j) sorted[j] = sorted[j - 1];
+            sorted[j] = cost[i];
+        }
+        if (!n) continue;
+        put_s("  ");
+        put_s(fw_vec_kind_name[k]);
+        put_s(": ");
+        put_u(n);
+        put_s(", median ");
+        put_u(sorted[(n - 1) / 2]);
+        put_s(", max ");
+        put_u(sorted[n - 1]);
+        end_line();
+    }
+    put_s("worst case: ");
+    put_u(cost[worst]);
+    put_s(" instructions, vector ");
+    put_u(worst);
+    put_s(" (");
+    put_s(fw_vec_kind_name[fw_vectors[worst].kind]);
+    put_s(", depth ");
+    put_u(fw_vectors[worst].depth);
+    put_s(")");
+    end_line();
+    put_s("stack: ");
+    put_u(stack);
+    put_s(" bytes per call (most over all vectors)");
+    end_line();
+    put_u(n_mismatch);
+    put_s(" mismatches in ");
+    put_u(FW_VEC_N);
+    put_s(" vectors; u0 bit-identical to the host's in ");
+    put_u(n_identical);
+    end_line();
+    return n_mismatch != 0;
+}
