@@ -12,6 +12,7 @@ add_executable(empcc_tests
   test_generated_c.cpp
   test_alpha.cpp
   test_sim.cpp
+  test_zv_scenario.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_json::nlohmann_json)
@@ -23,19 +24,22 @@ catch_discover_tests(empcc_tests)
 add_test(NAME cli_contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR})
 
-# The generated controller of a small crane (c = 5, velocity limit on steps 1-10), in float
-# (prefix tf) and double (prefix td), compiled with the strict flags a firmware build uses
-# and linked into the tests, as a user links it.
+# Generated controllers, compiled with the strict flags a firmware build uses and linked into
+# the tests as a user links them: a small crane (c = 5, velocity limit on steps 1-10) in float
+# (prefix tf) and double (td), and the blocked crane of the simulation tests (sb, float).
 set(EMPCC_GEN_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10.json)
-foreach(variant IN ITEMS tf:float td:double)
+set(EMPCC_SIM_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_b5_vel10.json)
+foreach(variant IN ITEMS tf:float:GEN td:double:GEN sb:float:SIM)
   string(REPLACE ":" ";" parts ${variant})
   list(GET parts 0 prefix)
   list(GET parts 1 real)
+  list(GET parts 2 config)
+  set(config ${EMPCC_${config}_CONFIG})
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/generated_${prefix})
   add_custom_command(
     OUTPUT ${dir}/${prefix}_mpc.c ${dir}/${prefix}_mpc.h ${dir}/${prefix}_mpc_config.h ${dir}/empcc_pwa.h
-    COMMAND $<TARGET_FILE:empcc> generate ${EMPCC_GEN_CONFIG} -o ${dir} --prefix ${prefix} --real ${real} -q > ${dir}.txt
-    DEPENDS empcc ${EMPCC_GEN_CONFIG}
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${dir} --prefix ${prefix} --real ${real} -q > ${dir}.txt
+    DEPENDS empcc ${config}
     COMMENT "empcc generate ${prefix} (${real})")
   list(APPEND EMPCC_GENERATED_C ${dir}/${prefix}_mpc.c)
   list(APPEND EMPCC_GENERATED_DIRS ${dir})
@@ -44,4 +48,5 @@ add_library(generated_controllers STATIC ${EMPCC_GENERATED_C})
 target_include_directories(generated_controllers PUBLIC ${EMPCC_GENERATED_DIRS})
 target_compile_options(generated_controllers PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow)
 target_link_libraries(empcc_tests PRIVATE generated_controllers)
-target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CONFIG}")
+target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CONFIG}" EMPCC_SIM_CONFIG="${EMPCC_SIM_CONFIG}"
+  EMPCC_SIM_CONTROLLER_DIR="${CMAKE_CURRENT_BINARY_DIR}/generated_sb")

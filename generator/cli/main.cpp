@@ -8,20 +8,27 @@
 #include "empcc/merge.hpp"
 #include "empcc/model.hpp"
 #include "empcc/mpqp.hpp"
+#include "empcc/native.hpp"
 #include "empcc/partition_io.hpp"
 #include "empcc/plot.hpp"
 #include "empcc/qp.hpp"
 #include "empcc/reference_qp.hpp"
+#include "empcc/scenario.hpp"
+#include "empcc/sim.hpp"
 #include "empcc/tree.hpp"
+#include "empcc/zv.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <unistd.h>
 
@@ -477,6 +484,113 @@ int cmd_plot(const std::string& file, const PlotOptions& opt) {
     return 0;
 }
 
+struct SimulateOptions {
+    std::string output, plant, events, explicit_dir, controllers = "all";
+    int threads = 2;
+};
+
+// --controller: a comma-separated subset of mpc, explicit, zv (or all), in that order.
+std::vector<std::string> parse_controllers(const std::string& text) {
+    std::set<std::string> wanted;
+    std::stringstream ss(text);
+    for (std::string item; std::getline(ss, item, ',');) {
+        if (item == "all") wanted.insert({"mpc", "explicit", "zv"});
+        else if (item == "mpc" || item == "explicit" || item == "zv") wanted.insert(item);
+        else throw InputError("--controller " + text + ": '" + item + "' is not one of mpc, explicit, zv, all");
+    }
+    std::vector<std::string> out;
+    for (const char* c : {"mpc", "explicit", "zv"})
+        if (wanted.count(c)) out.push_back(c);
+    if (out.empty()) throw InputError("--controller: empty");
+    return out;
+}
+
+CraneProblem load_crane(const std::string& path, const char* what) {
+    if (detect_problem_kind(path) != ProblemKind::Crane) throw InputError(path + ": " + what + " must be a crane file");
+    return load_crane_problem(path);
+}
+
+int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
+    const std::vector<std::string> names = parse_controllers(opt.controllers);
+    const CraneProblem pb = load_crane(file, "FILE");
+    const CraneProblem plant_pb = opt.plant.empty() ? pb : load_crane(opt.plant, "--plant");
+    const OperatorScript script = opt.events.empty() ? paper_jog_script() : read_operator_script(opt.events);
+    const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+
+    std::optional<NativeController> native;
+    auto flagged = std::make_shared<std::atomic<long>>(0);
+    auto calls = std::make_shared<std::atomic<long>>(0);
+    if (std::count(names.begin(), names.end(), "explicit")) {
+        std::string dir = opt.explicit_dir;
+        if (dir.empty()) {  // generate it here, next to the results
+            dir = (std::filesystem::path(opt.output) / "controller").string();
+            GenerateOptions go;
+            go.output = dir;
+            go.threads = opt.threads;
+            go.quiet = true;
+            std::printf("== empcc generate %s -o %s\n", file.c_str(), dir.c_str());
+            cmd_generate(file, go);
+            std::printf("== simulate\n");
+        }
+        native = NativeController::load(dir);
+        const std::string hash = file_hash(file);
+        if (native->input_hash() != hash)
+            throw InputError("--explicit " + dir + ": the controller was generated from another file (input hash " +
+                             native->input_hash() + ", " + file + " has " + hash + ")");
+    }
+    std::vector<ControllerSpec> specs;
+    for (const std::string& n : names) {
+        if (n == "mpc") specs.push_back({n, [&qp] { return online_mpc(qp); }});
+        if (n == "zv") specs.push_back({n, [&pb] { return zv_controller(pb, pb.mpc.Ts); }});
+        if (n == "explicit")
+            specs.push_back({n, [&native, flagged, calls] {
+                                 return Controller([c = *native, flagged, calls](const Eigen::Vector4d& theta) {
+                                     double u0 = 0;
+                                     if (c.eval(theta, u0) != 0) ++*flagged;
+                                     ++*calls;
+                                     return u0;
+                                 });
+                             }});
+    }
+    const Plant plant = nonlinear_plant(plant_pb.crane);
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<ScenarioRun> runs = run_scenario(specs, plant, script, alpha, pb.mpc.Ts, pb.limits, opt.threads);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    std::filesystem::create_directories(opt.output);
+    for (const ScenarioRun& r : runs)
+        write_csv(r, plant, script, (std::filesystem::path(opt.output) / (r.controller + ".csv")).string());
+    FigureSettings fig;
+    fig.title = opt.plant.empty() ? "exact parameters" : "plant " + std::filesystem::path(opt.plant).filename().string();
+    fig.limits = pb.limits;
+    fig.dx_max = pb.dx_max;
+    const std::vector<std::string> figures = write_figures(runs, fig, opt.output);
+    const std::string table = metrics_markdown(runs, pb.dx_max);
+    write_files(opt.output, {{"metrics.md", table}, {"metrics.json", metrics_json(runs, alpha, pb.dx_max)}});
+
+    std::printf("controller      %s, alpha = %.9g m/s (dx_max = %g m), Ts = %g s\n", file.c_str(), alpha, pb.dx_max,
+                pb.mpc.Ts);
+    std::printf("plant           nonlinear eq. (1), %s, RK4 at 1 ms, force held over each period\n",
+                opt.plant.empty() ? "the controller's parameters" : opt.plant.c_str());
+    std::printf("script         ");
+    for (const ButtonEvent& e : script.events)
+        std::printf(" %g s %s;", e.t, e.direction > 0 ? "forward" : e.direction < 0 ? "backward" : "release");
+    std::printf(" end %g s (%.1f s to simulate)\n", script.t_end, seconds);
+    if (native)
+        std::printf("explicit        %s_mpc from %s (%s): %ld of %ld calls returned a non-zero status\n",
+                    native->prefix().c_str(), opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
+                    native->real_double() ? "double" : "float", flagged->load(), calls->load());
+    std::printf("\n%s\n", table.c_str());
+    std::printf("written        ");
+    for (const ScenarioRun& r : runs) std::printf(" %s.csv", r.controller.c_str());
+    for (const std::string& f : figures) std::printf(" %s", f.c_str());
+    std::printf(" metrics.md metrics.json in %s\n", opt.output.c_str());
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -537,6 +651,17 @@ int main(int argc, char** argv) {
                                           "(crane default: 0, 0, 0, alpha)");
     plot->add_option("--pixels", plot_opt.pixels, "per axis (default 400)");
 
+    SimulateOptions sim_opt;
+    auto* simulate = app.add_subcommand("simulate", "the paper's jog on the nonlinear crane: MPC, explicit C, ZV shaping");
+    simulate->add_option("FILE", file, "crane parameter file of the controller (JSON)")->required();
+    simulate->add_option("-o,--output", sim_opt.output, "output directory: CSV, PNG figures, metrics")->required();
+    simulate->add_option("--plant", sim_opt.plant, "crane file of the simulated plant (default FILE)");
+    simulate->add_option("--controller", sim_opt.controllers, "mpc, explicit, zv or all, comma-separated (default all)");
+    simulate->add_option("--events", sim_opt.events, "operator script (JSON; default: press 1 s, release 7 s, end 15 s)");
+    simulate->add_option("--explicit", sim_opt.explicit_dir,
+                         "generated controller directory (default: generated into OUTPUT/controller)");
+    simulate->add_option("--threads", sim_opt.threads, "runs in parallel (default 2)");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -550,6 +675,7 @@ int main(int argc, char** argv) {
         if (*solve) return cmd_solve(file, solve_opt);
         if (*generate) return cmd_generate(file, gen_opt);
         if (*plot) return cmd_plot(file, plot_opt);
+        if (*simulate) return cmd_simulate(file, sim_opt);
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;

@@ -1,6 +1,7 @@
 #include "empcc/emit.hpp"
 
 #include "embedded_files.hpp"
+#include "render.hpp"
 #include "empcc/error.hpp"
 #include "fnv_hash.hpp"
 
@@ -13,7 +14,6 @@
 #include <fstream>
 #include <limits>
 #include <map>
-#include <regex>
 #include <sstream>
 
 namespace empcc {
@@ -48,24 +48,6 @@ std::string write_array(std::size_t n, std::size_t per_line, const Format& entry
         else out += ", ";
         out += entry(i);
     }
-    return out;
-}
-
-// Fills @KEY@ placeholders; a placeholder without a value is a template error.
-std::string render(const std::string& name, const std::map<std::string, std::string>& values) {
-    const std::string& text = embedded_file(name);
-    std::string out;
-    std::size_t pos = 0;
-    static const std::regex placeholder("@([A-Z_]+)@");
-    for (std::sregex_iterator it(text.begin(), text.end(), placeholder), end; it != end; ++it) {
-        const auto& m = *it;
-        const auto v = values.find(m[1].str());
-        if (v == values.end()) throw NumericalError("generate: " + name + ": no value for @" + m[1].str() + "@");
-        out.append(text, pos, static_cast<std::size_t>(m.position(0)) - pos);
-        out += v->second;
-        pos = static_cast<std::size_t>(m.position(0) + m.length(0));
-    }
-    out.append(text, pos, std::string::npos);
     return out;
 }
 
@@ -187,12 +169,12 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         bytes->other = 2 * d * r;
     }
     const std::string p = opt.prefix;
-    return {{p + "_mpc_config.h", render("templates/mpc_config.h.in", v)},
-            {p + "_mpc.h", render("templates/mpc.h.in", v)},
-            {p + "_mpc.c", render("templates/mpc.c.in", v)},
+    return {{p + "_mpc_config.h", render_template("templates/mpc_config.h.in", v)},
+            {p + "_mpc.h", render_template("templates/mpc.h.in", v)},
+            {p + "_mpc.c", render_template("templates/mpc.c.in", v)},
             {"empcc_pwa.h", embedded_file("runtime_c/empcc_pwa.h")},
-            {"example_main.c", render("templates/example_main.c.in", v)},
-            {"CMakeLists.txt", render("templates/CMakeLists.txt.in", v)}};
+            {"example_main.c", render_template("templates/example_main.c.in", v)},
+            {"CMakeLists.txt", render_template("templates/CMakeLists.txt.in", v)}};
 }
 
 void write_files(const std::string& dir, const std::vector<GeneratedFile>& files) {

@@ -1,12 +1,12 @@
 #include "empcc/plot.hpp"
 
 #include "empcc/error.hpp"
+#include "gnuplot.hpp"
 
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 namespace empcc {
 
@@ -54,9 +54,7 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
     st.regions = regions.size();
     st.laws = laws.size();
 
-    const std::filesystem::path out(png);
-    const std::filesystem::path data = out.string() + ".dat.tmp", script = out.string() + ".gp.tmp",
-                                tmp_png = out.string() + ".tmp";
+    const std::string data = png + ".dat.tmp";
     {
         std::ofstream f(data);
         for (int j = 0; j < n; ++j) {
@@ -92,32 +90,19 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
             }
         if (!(hi > lo)) hi = lo + 1;
     }
-    {
-        std::ofstream f(script);
-        f << "set terminal pngcairo size 900,760\nset output '" << tmp_png.string() << "'\n"
-          << "set title \"" << opt.title << "\" noenhanced\n"
-          << "set xlabel \"" << box.names[static_cast<std::size_t>(opt.x)] << "\" noenhanced\n"
-          << "set ylabel \"" << box.names[static_cast<std::size_t>(opt.y)] << "\" noenhanced\n"
-          << "set cblabel 'u0 (grey: no feasible MPC problem; black: region boundaries)'\n"
-          << "set object 1 rectangle from graph 0,0 to graph 1,1 behind fillcolor rgb '#909090' fillstyle solid noborder\n"
-          << "set xrange [" << box.lo(opt.x) << ":" << box.hi(opt.x) << "]\nset yrange [" << box.lo(opt.y) << ":"
-          << box.hi(opt.y) << "]\n"
-          << "set cbrange [" << lo << ":" << hi << "]\n"
-          << "set palette defined (0 '#2040c0', 0.5 '#f0f0f0', 1 '#c02020')\n"
-          << "plot '" << data.string() << "' index 0 using 1:2:3 with image notitle, '' index 1 using 1:2 with dots lc "
-             "rgb 'black' notitle\n";
-    }
-    const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
-    const int rc = std::system(cmd.c_str());
-    std::error_code ec;
-    std::filesystem::remove(data, ec);
-    std::filesystem::remove(script, ec);
-    if (rc != 0) {
-        std::filesystem::remove(tmp_png, ec);
-        throw InputError("plot: gnuplot failed or is missing (Debian: gnuplot-nox), exit status " + std::to_string(rc));
-    }
-    std::filesystem::rename(tmp_png, out, ec);
-    if (ec) throw InputError(png + ": cannot write (" + ec.message() + ")");
+    std::ostringstream f;
+    f << "set title \"" << opt.title << "\" noenhanced\n"
+      << "set xlabel \"" << box.names[static_cast<std::size_t>(opt.x)] << "\" noenhanced\n"
+      << "set ylabel \"" << box.names[static_cast<std::size_t>(opt.y)] << "\" noenhanced\n"
+      << "set cblabel 'u0 (grey: no feasible MPC problem; black: region boundaries)'\n"
+      << "set object 1 rectangle from graph 0,0 to graph 1,1 behind fillcolor rgb '#909090' fillstyle solid noborder\n"
+      << "set xrange [" << box.lo(opt.x) << ":" << box.hi(opt.x) << "]\nset yrange [" << box.lo(opt.y) << ":"
+      << box.hi(opt.y) << "]\n"
+      << "set cbrange [" << lo << ":" << hi << "]\n"
+      << "set palette defined (0 '#2040c0', 0.5 '#f0f0f0', 1 '#c02020')\n"
+      << "plot " << gnuplot_quote(data) << " index 0 using 1:2:3 with image notitle, '' index 1 using 1:2 with dots lc "
+         "rgb 'black' notitle\n";
+    run_gnuplot(f.str(), png, 900, 760, {data});
     return st;
 }
 
