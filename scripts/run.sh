@@ -37,9 +37,15 @@ echo "== empcc qp examples/paper_crane.json --theta 0.3,0.05,-0.1,0.985"
 build/empcc qp examples/paper_crane.json --theta 0.3,0.05,-0.1,0.985
 echo "== empcc alpha examples/paper_crane.json --study"
 build/empcc alpha examples/paper_crane.json --study
-# The paper's configuration (c = 50) is not yet solvable in the time budget (README, issue 4):
-# the whole generate pipeline runs on the reduced crane of the generated-C tests.
-echo "== empcc generate tests/data/crane_c5_vel10.json -o build/controller_c5_vel10"
-build/empcc generate tests/data/crane_c5_vel10.json -o build/controller_c5_vel10 -q
-echo "== empcc plot tests/data/crane_c5_vel10.json -o build/slice_c5_vel10.png"
-build/empcc plot tests/data/crane_c5_vel10.json -o build/slice_c5_vel10.png
+# The paper's configuration (c = 50, ~1e6 critical regions) is not solvable in the time budget
+# (README, issue 4): the controller is generated for the same crane with the 50 moves in 5
+# blocks and the velocity limit on steps 1-10 (examples/paper_crane_blocked.json, 493 regions).
+blocked=examples/paper_crane_blocked.json
+echo "== empcc generate $blocked -o build/paper_crane_blocked"
+build/empcc generate $blocked -o build/paper_crane_blocked -q
+echo "== empcc simulate $blocked --explicit build/paper_crane_blocked -o build/sim_exact"
+build/empcc simulate $blocked --explicit build/paper_crane_blocked -o build/sim_exact
+echo "== empcc simulate $blocked --plant examples/paper_crane_errors.json --explicit build/paper_crane_blocked -o build/sim_errors"
+build/empcc simulate $blocked --plant examples/paper_crane_errors.json --explicit build/paper_crane_blocked -o build/sim_errors
+echo "== empcc plot $blocked -o build/slice_paper_crane_blocked.png"
+build/empcc plot $blocked -o build/slice_paper_crane_blocked.png

@@ -195,13 +195,12 @@ std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, con
         {"payload_position.png", "Payload position", "y0 [m]", 8, {}},
         {"overshoot.png", "Position overshoot after release", "travel after release [m]", 10, {{fig.dx_max, "dx_max"}}},
     };
-    std::vector<std::string> written;
-    for (const Figure& f : figures) {
+    const std::string common =
+        "set termoption noenhanced\nset autoscale xfix\nset datafile separator ','\nset grid\nset xlabel 't [s]'\n"
+        "set offsets 0, 0, graph 0.05, graph 0.05\n";
+    const auto plot = [&](const Figure& f, const std::string& title) {
         std::ostringstream g;
-        g << "set termoption noenhanced\nset autoscale xfix\nset datafile separator ','\nset grid\nset key top right\nset xlabel 't [s]'\n"
-          << "set title " << gnuplot_quote(std::string(f.what) + " (" + fig.title + ")") << " noenhanced\n"
-          << "set ylabel " << gnuplot_quote(f.unit) << " noenhanced\n"
-          << "set offsets 0, 0, graph 0.05, graph 0.05\nplot ";
+        g << "set title " << gnuplot_quote(title) << "\nset ylabel " << gnuplot_quote(f.unit) << "\nplot ";
         const char* sep = "";
         for (const ScenarioRun& r : runs) {
             g << sep << gnuplot_quote((std::filesystem::path(dir) / (r.controller + ".csv")).string()) << " every ::1 using 1:"
@@ -211,13 +210,21 @@ std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, con
         if (f.reference && !runs.empty())
             g << sep << gnuplot_quote((std::filesystem::path(dir) / (runs.front().controller + ".csv")).string())
               << " every ::1 using 1:7 with lines lc rgb '#d02020' lw 1.5 dt 2 title 'reference w1'";
-        for (const auto& [value, title] : f.lines)
-            g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 " << (title.empty() ? "notitle" : "title " + gnuplot_quote(title));
-        g << "\n";
-        const std::string png = (std::filesystem::path(dir) / f.file).string();
-        run_gnuplot(g.str(), png, 900, 520);
+        for (const auto& [value, t] : f.lines)
+            g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 " << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));
+        return g.str() + "\n";
+    };
+    std::vector<std::string> written;
+    std::string panels = common + "set key top right font ',8'\nset multiplot layout 3,2 title " +
+                         gnuplot_quote("Jog on the nonlinear crane (" + fig.title + ")") + "\n";
+    for (const Figure& f : figures) {
+        run_gnuplot(common + "set key top right\n" + plot(f, std::string(f.what) + " (" + fig.title + ")"),
+                    (std::filesystem::path(dir) / f.file).string(), 900, 520);
         written.push_back(f.file);
+        panels += plot(f, f.what);
     }
+    run_gnuplot(panels + "unset multiplot\n", (std::filesystem::path(dir) / "overview.png").string(), 1400, 1300);
+    written.push_back("overview.png");
     return written;
 }
 

@@ -84,8 +84,8 @@ struct FigureSettings {
 
 // The paper's figures (2-7, or 8-13 for another plant) as dir/force.png, cart_velocity.png,
 // payload_velocity.png, sway_angle.png, payload_position.png, overshoot.png; MPC blue solid,
-// explicit controller green dashed, ZV grey dash-dot, limits and reference red dashed.
-// Returns the file names.
+// explicit controller green dashed, ZV grey dash-dot, limits and reference red dashed; and
+// all six as panels of overview.png. Returns the file names.
 std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
                                        const std::string& dir);
 
