@@ -26,8 +26,8 @@ ZVShaper zv_shaper(const SwayMode& mode);
 // clamped to [xdot_min, xdot_max]. The feed-forward Cc v_ref holds the cruise without an
 // integrator (with a wrong Cc the cruise is off by (Cc' - Cc) / (Cc' + m / tau), 1% for the
 // paper's errors). m = mC + mp and tau = 0.1 s: a loop ~4x faster than the sway that
-// saturates the force only briefly on the paper's crane; ZV's cancellation needs linearity,
-// and tau = 0.05 s left twice the residual sway.
+// saturates the force only briefly on the paper's crane; ZV's cancellation needs linearity:
+// after the paper's jog tau = 0.05 s left 0.0027 rad of sway, tau = 0.1 s 0.0018 rad.
 struct VelocityLoop {
     double Cc = 0, mass = 0, tau = 0.1;
     Limits limits;
@@ -39,9 +39,9 @@ VelocityLoop velocity_loop(const CraneProblem& model);
 // closed loop x+ = (Ad - Bd k e2') x of the controller's ZOH model (k = mass / tau), mapped
 // to continuous time by s = ln(z) / Ts. The loop is stiff, not rigid: the cart still gives
 // way to the rope force, which damps the sway. On the paper's crane (tau = 0.1 s): wn =
-// 2.5577 rad/s, zeta = 0.0062, where the pendulum alone has sqrt(g / l) = 2.5573 rad/s and
-// zeta = 0.0009 from Cp; a shaper designed for the pendulum alone left 0.0098 rad of sway
-// after the paper's jog on the nonlinear crane, this one 0.0005 rad.
+// 2.5690 rad/s, zeta = 0.0257, where the pendulum alone has sqrt(g / l) = 2.5573 rad/s and
+// zeta = 0.0009 from Cp; after the paper's jog on the nonlinear crane a shaper designed for
+// the pendulum alone left 0.0140 rad of sway, this one 0.0018 rad.
 // NumericalError unless there is exactly one such pair.
 SwayMode closed_loop_sway_mode(const CraneProblem& model, const VelocityLoop& loop, double Ts);
 
