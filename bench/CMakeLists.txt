@@ -1,5 +1,7 @@
-# Benchmarks: built on request only (`cmake --build build --target bench_lp`), never by
-# ctest. The LP libraries are optional: each one found is compiled in, the others skipped.
+# Benchmarks, never run by ctest. bench_lp and bench_mpqp are built on request only
+# (`cmake --build build --target bench_lp`); bench_online_vs_explicit is one small file and is
+# built with everything (bench/callgrind_online_vs_explicit.sh drives it). The LP libraries of
+# bench_lp are optional: each one found is compiled in, the others skipped.
 #   Debian: libglpk-dev coinor-libclp-dev libcdd-dev (CGAL comes with the project)
 find_library(EMPCC_GLPK_LIB glpk)
 find_path(EMPCC_GLPK_INC glpk.h)
@@ -45,3 +47,8 @@ target_compile_options(bench_mpqp PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bench_mpqp PRIVATE EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_mpqp PRIVATE empcc_core)
 set_target_properties(bench_mpqp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(bench_online_vs_explicit bench_online_vs_explicit.cpp)
+target_compile_options(bench_online_vs_explicit PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(bench_online_vs_explicit PRIVATE empcc_core)
+set_target_properties(bench_online_vs_explicit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

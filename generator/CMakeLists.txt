@@ -36,7 +36,7 @@ add_library(empcc_core STATIC
   src/gnuplot.cpp src/plot.cpp
   src/alpha.cpp
   src/sim.cpp src/zv.cpp src/scenario.cpp
-  src/native.cpp
+  src/native.cpp src/verify.cpp
 )
 target_include_directories(empcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(empcc_core PRIVATE EMPCC_VERSION="${PROJECT_VERSION}")

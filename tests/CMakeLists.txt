@@ -13,6 +13,7 @@ add_executable(empcc_tests
   test_alpha.cpp
   test_sim.cpp
   test_zv_scenario.cpp
+  test_verify.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_json::nlohmann_json)
@@ -49,4 +50,9 @@ target_include_directories(generated_controllers PUBLIC ${EMPCC_GENERATED_DIRS})
 target_compile_options(generated_controllers PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow)
 target_link_libraries(empcc_tests PRIVATE generated_controllers)
 target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CONFIG}" EMPCC_SIM_CONFIG="${EMPCC_SIM_CONFIG}"
-  EMPCC_SIM_CONTROLLER_DIR="${CMAKE_CURRENT_BINARY_DIR}/generated_sb")
+  EMPCC_SIM_CONTROLLER_DIR="${CMAKE_CURRENT_BINARY_DIR}/generated_sb" EMPCC_GENERATED_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+# empcc verify on the float controllers above against the online QP (20,000 random samples
+# instead of the default 100,000 to keep ctest short).
+add_test(NAME verify_c5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_tf --samples 20000 -q)
+add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)

@@ -16,6 +16,7 @@
 #include "empcc/scenario.hpp"
 #include "empcc/sim.hpp"
 #include "empcc/tree.hpp"
+#include "empcc/verify.hpp"
 #include "empcc/zv.hpp"
 
 #include <CLI/CLI.hpp>
@@ -510,6 +511,16 @@ CraneProblem load_crane(const std::string& path, const char* what) {
     return load_crane_problem(path);
 }
 
+// The controller in dir, refused unless it was generated from file (what names dir in messages).
+NativeController load_controller_of(const std::string& file, const std::string& dir, const std::string& what) {
+    NativeController c = NativeController::load(dir);
+    const std::string hash = file_hash(file);
+    if (c.input_hash() != hash)
+        throw InputError(what + ": the controller was generated from another file (input hash " + c.input_hash() +
+                         ", " + file + " has " + hash + ")");
+    return c;
+}
+
 int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     if (opt.output.empty()) throw InputError("-o: an output directory is required");
     if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
@@ -535,11 +546,7 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
             cmd_generate(file, go);
             std::printf("== simulate\n");
         }
-        native = NativeController::load(dir);
-        const std::string hash = file_hash(file);
-        if (native->input_hash() != hash)
-            throw InputError("--explicit " + dir + ": the controller was generated from another file (input hash " +
-                             native->input_hash() + ", " + file + " has " + hash + ")");
+        native = load_controller_of(file, dir, "--explicit " + dir);
     }
     std::vector<ControllerSpec> specs;
     for (const std::string& n : names) {
@@ -588,6 +595,65 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     for (const ScenarioRun& r : runs) std::printf(" %s.csv", r.controller.c_str());
     for (const std::string& f : figures) std::printf(" %s", f.c_str());
     std::printf(" metrics.md metrics.json in %s\n", opt.output.c_str());
+    return 0;
+}
+
+struct VerifyCliOptions {
+    std::string partition;
+    long long samples = 100000;
+    std::optional<double> tol;
+    int threads = 2;
+    bool quiet = false;
+};
+
+int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt) {
+    if (opt.samples < 1) throw InputError("--samples = " + std::to_string(opt.samples) + ": must be >= 1");
+    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
+    if (opt.tol && !(*opt.tol > 0 && std::isfinite(*opt.tol)))
+        throw InputError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
+    const LoadedProblem lp = load_problem(file);
+    const NativeController ctl = load_controller_of(file, dir, dir);
+    GenerateOptions go;
+    go.partition = opt.partition;
+    go.threads = opt.threads;
+    go.quiet = opt.quiet;
+    const Partition part = generate_partition(file, lp.mpqp, go);
+    VerifyOptions vo;
+    vo.samples = static_cast<std::size_t>(opt.samples);
+    vo.threads = opt.threads;
+    vo.tol = opt.tol;
+    if (!opt.quiet && isatty(STDERR_FILENO))
+        vo.progress = [](const std::string& set, std::size_t n) { std::fprintf(stderr, "  verify: %s, %zu points\n", set.c_str(), n); };
+    const VerifyReport rep =
+        verify_controller(lp.mpqp, lp.kind == ProblemKind::Crane ? &lp.crane : nullptr, &part, ctl, vo);
+
+    std::printf("controller      %s: %s_mpc (%s), u0 in [%g, %g]; generated from %s (%s)\n", dir.c_str(),
+                ctl.prefix().c_str(), ctl.real_double() ? "double" : "float", ctl.u_min(), ctl.u_max(), file.c_str(),
+                ctl.input_hash().c_str());
+    std::printf("reference       the exact online QP (CGAL) at every point; facet points from %zu regions (%s)\n",
+                part.regions.size(), opt.partition.empty() ? "solved here" : opt.partition.c_str());
+    std::printf("tolerance       %.3g (%s)\n", rep.tol,
+                opt.tol ? "--tol" : ctl.real_double() ? "1e-6 u_max, double" : "1e-3 u_max, float");
+    std::printf("\n%-13s %8s %8s %10s %7s %8s %11s %11s  %s\n", "set", "points", "compared", "infeasible", "clamped",
+                "failures", "max |du0|", "99.9% |du0|", "worst theta");
+    const auto row = [&rep](const VerifySet& s) {
+        std::printf("%-13s %8zu %8zu %10zu %7zu %8zu %11.3g %11.3g  %s%s\n", s.name.c_str(), s.points, s.compared,
+                    s.infeasible, s.clamped, s.failures, s.max_error, s.p999_error, join(s.worst_theta).c_str(),
+                    s.passed(rep.tol) ? "" : "  FAILED");
+    };
+    for (const VerifySet& s : rep.sets) row(s);
+    row(rep.overall);
+    std::printf("\ntime            %.1f s (%d threads)\n", rep.seconds, opt.threads);
+    if (!rep.overall.failure.empty())
+        std::printf("first failure   %s at theta = (%s)\n", rep.overall.failure.c_str(),
+                    join(rep.overall.failure_theta).c_str());
+    if (!rep.passed()) {
+        char what[160];
+        std::snprintf(what, sizeof what, " (max |du0| = %.3g, tolerance %.3g; %zu failures)", rep.overall.max_error,
+                      rep.tol, rep.overall.failures);
+        throw NumericalError("verify: " + dir + " does not match the online QP of " + file + what);
+    }
+    std::printf("result          passed\n");
     return 0;
 }
 
@@ -662,6 +728,17 @@ int main(int argc, char** argv) {
                          "generated controller directory (default: generated into OUTPUT/controller)");
     simulate->add_option("--threads", sim_opt.threads, "runs in parallel (default 2)");
 
+    VerifyCliOptions verify_opt;
+    std::string verify_dir;
+    auto* verify = app.add_subcommand("verify", "compare a generated controller with the online QP (random, facets, jog)");
+    add_problem_file(verify);
+    verify->add_option("DIR", verify_dir, "directory of the generated controller (empcc generate -o)")->required();
+    verify->add_option("--samples", verify_opt.samples, "random parameters in the box (default 100000)");
+    verify->add_option("--partition", verify_opt.partition, "partition file for the facet points instead of solving");
+    verify->add_option("--tol", verify_opt.tol, "largest |du0| accepted (default 1e-3 u_max float, 1e-6 u_max double)");
+    verify->add_option("--threads", verify_opt.threads, "worker threads (default 2)");
+    verify->add_flag("-q,--quiet", verify_opt.quiet, "no progress on stderr");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -676,6 +753,7 @@ int main(int argc, char** argv) {
         if (*generate) return cmd_generate(file, gen_opt);
         if (*plot) return cmd_plot(file, plot_opt);
         if (*simulate) return cmd_simulate(file, sim_opt);
+        if (*verify) return cmd_verify(file, verify_dir, verify_opt);
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;

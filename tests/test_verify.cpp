@@ -1,0 +1,177 @@
+// empcc verify's library side: the generated controllers of tests/CMakeLists.txt (loaded as
+// `empcc verify` loads them) against the online reference QP, and corrupted copies of them,
+// which it must reject.
+#include "empcc/certify.hpp"
+#include "empcc/native.hpp"
+#include "empcc/qp.hpp"
+#include "empcc/verify.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <regex>
+#include <sstream>
+
+#include "support/problems.hpp"
+
+using namespace empcc;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string generated(const std::string& prefix) { return std::string(EMPCC_GENERATED_DIR) + "/generated_" + prefix; }
+
+struct Problem {
+    CraneProblem pb;
+    MpQP qp;
+    Partition part;
+    explicit Problem(const std::string& file)
+        : pb(load_crane_problem(file)), qp(to_mpqp(build_crane_qp(pb), pb.domain)), part(solve_certified(qp).partition) {}
+};
+
+const Problem& gen_problem() {
+    static const Problem p(EMPCC_GEN_CONFIG);
+    return p;
+}
+
+const VerifySet& set_named(const VerifyReport& r, const std::string& name) {
+    const auto it = std::find_if(r.sets.begin(), r.sets.end(), [&](const VerifySet& s) { return s.name == name; });
+    REQUIRE(it != r.sets.end());
+    return *it;
+}
+
+std::string read_text(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+// A copy of generated controller `prefix` in a fresh directory, with every entry of the C
+// array `table` passed through edit(index, entry).
+std::string corrupted_copy(const std::string& prefix, const std::string& name, const std::string& table,
+                           const std::function<std::string(std::size_t, const std::string&)>& edit) {
+    const fs::path dir = fs::temp_directory_path() / ("empcc_test_verify_" + name);
+    fs::remove_all(dir);
+    fs::copy(generated(prefix), dir);
+    const fs::path c_file = dir / (prefix + "_mpc.c");
+    std::string text = read_text(c_file);
+    const std::size_t open = text.find('{', text.find(prefix + "_" + table + "["));
+    const std::size_t close = text.find('}', open);
+    REQUIRE(close != std::string::npos);
+    std::string body;
+    std::size_t index = 0;
+    std::stringstream entries(text.substr(open + 1, close - open - 1));
+    for (std::string e; std::getline(entries, e, ',');) {
+        const std::size_t first = e.find_first_not_of(" \n");
+        body += (index ? "," : "") + e.substr(0, first) + edit(index, e.substr(first));
+        ++index;
+    }
+    text.replace(open + 1, close - open - 1, body);
+    std::ofstream(c_file) << text;
+    return dir.string();
+}
+
+// Leaf codes of the tree tables: node_child entries >= nodes are leaves, nodes + laws "no region".
+void tree_sizes(const std::string& prefix, long& nodes, long& laws) {
+    std::smatch m;
+    const std::string text = read_text(fs::path(generated(prefix)) / (prefix + "_mpc.c"));
+    REQUIRE(std::regex_search(text, m, std::regex(R"(below (\d+) a node, \d+ \+ l the leaf of law l \(l = (\d+): no region)")));
+    nodes = std::stol(m[1]);
+    laws = std::stol(m[2]);
+}
+
+}  // namespace
+
+TEST_CASE("verify: the generated float controllers match the online QP at every point", "[verify]") {
+    const Problem sim(EMPCC_SIM_CONFIG);
+    for (const auto& [problem, prefix] : {std::pair{&gen_problem(), "tf"}, std::pair{&sim, "sb"}}) {
+        const NativeController c = NativeController::load(generated(prefix));
+        VerifyOptions opt;
+        opt.samples = 5000;
+        const VerifyReport r = verify_controller(problem->qp, &problem->pb, &problem->part, c, opt);
+        INFO(prefix << ": max |du0| " << r.overall.max_error << " N (99.9% " << r.overall.p999_error << "), "
+                    << r.overall.failures << " failures: " << r.overall.failure);
+        CHECK(r.tol == Approx(1e-3 * 150));
+        CHECK(r.passed());
+        REQUIRE(r.sets.size() == 5);
+        CHECK(set_named(r, "random").points == 5000);
+        CHECK(set_named(r, "near facets").compared > problem->part.regions.size());
+        CHECK(set_named(r, "jog forward").compared == 1500);  // 15 s at Ts = 10 ms, inside the box
+        CHECK(set_named(r, "jog backward").compared == 1500);
+        CHECK(r.overall.points == r.overall.compared);  // no infeasible theta in these boxes
+        WARN(prefix << ": max |du0| " << r.overall.max_error << " N, 99.9% " << r.overall.p999_error << " N over "
+                    << r.overall.compared << " points");
+    }
+}
+
+TEST_CASE("verify: the double controller matches to 1e-6 u_max except in slivers", "[verify]") {
+    const Problem& p = gen_problem();
+    const NativeController c = NativeController::load(generated("td"));
+    VerifyOptions opt;
+    opt.samples = 5000;
+    const VerifyReport r = verify_controller(p.qp, &p.pb, &p.part, c, opt);
+    CHECK(r.tol == Approx(1e-6 * 150));
+    for (const VerifySet& s : r.sets) {
+        INFO(s.name << ": max |du0| " << s.max_error << " N");
+        CHECK(s.failures == 0);
+        if (s.name != "thin regions") CHECK(s.passed(r.tol));
+    }
+    // In slivers thinner than the tree's keep_radius the tree serves a neighbour's law, which
+    // its documentation bounds by |K0| 2e-8 (seen: 4.8e-4 N, 3.2e-6 u_max, in regions of radius
+    // 1e-11 with |K0| ~ 1e7).
+    double k0 = 0;
+    for (const CriticalRegion& reg : p.part.regions) k0 = std::max(k0, reg.K0.norm());
+    const VerifySet& thin = set_named(r, "thin regions");
+    CHECK(thin.max_error <= k0 * 2e-8);
+    WARN("double: thin regions max |du0| " << thin.max_error << " N (bound " << k0 * 2e-8 << " N), elsewhere "
+         << set_named(r, "near facets").max_error << " N near facets");
+}
+
+TEST_CASE("verify: a controller with one law coefficient changed by 1 N fails", "[verify]") {
+    const Problem& p = gen_problem();
+    // Law 0's u_c (entry 4: K0 has 4 entries) moved by 1 N, well above the 0.15 N tolerance.
+    const std::string dir = corrupted_copy("tf", "law", "laws", [](std::size_t i, const std::string& e) {
+        return i == 4 ? std::to_string(std::stod(e) + 1.0) + "f" : e;
+    });
+    const NativeController c = NativeController::load(dir);
+    VerifyOptions opt;
+    opt.samples = 2000;
+    const VerifyReport r = verify_controller(p.qp, &p.pb, &p.part, c, opt);
+    CHECK_FALSE(r.passed());
+    CHECK(r.overall.max_error == Approx(1.0).epsilon(0.02));
+    CHECK(r.overall.failures == 0);  // wrong values, not wrong statuses
+    fs::remove_all(dir);
+}
+
+TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMPED skipped", "[verify]") {
+    const NativeController good = NativeController::load(generated("tf"));
+    long nodes = 0, laws = 0;
+    tree_sizes("tf", nodes, laws);
+    // Every leaf sent to "no region": NO_REGION everywhere in the box.
+    const std::string dir = corrupted_copy("tf", "leaves", "node_child", [&](std::size_t, const std::string& e) {
+        return std::stol(e) >= nodes ? std::to_string(nodes + laws) + "u" : e;
+    });
+    const NativeController none = NativeController::load(dir);
+    // The paper crane at c = 5 with the velocity limit on all 100 steps: the state of the CLI
+    // test is infeasible there (tests/cli/run_cli_tests.sh), the origin is not.
+    const MpQP c5 = to_mpqp(build_crane_qp(test::paper_crane(5)), test::paper_crane(5).domain);
+    const Eigen::Vector4d infeasible(1.1263386658981156, 0.11976186959993179, 0.98217960539375415, -0.032043919168433188);
+    const std::vector<Eigen::VectorXd> points = {infeasible, Eigen::Vector4d::Zero(), Eigen::Vector4d(5, 0, 0, 0)};
+
+    const VerifySet s = compare_with_reference(c5, none, "no region", points);
+    CHECK(s.infeasible == 1);  // agreement at the infeasible state
+    CHECK(s.clamped == 1);     // (5, 0, 0, 0) is outside the box: not compared
+    CHECK(s.failures == 1);    // the origin: a feasible QP without a region
+    CHECK_THAT(s.failure, Catch::Contains("the QP is feasible"));
+    CHECK_FALSE(s.passed(1.0));
+
+    const VerifySet g = compare_with_reference(c5, good, "good", points);
+    CHECK(g.failures == 1);  // the infeasible state, where this controller (of another QP) has a law
+    CHECK_THAT(g.failure, Catch::Contains("the QP is infeasible, the controller returned status 0"));
+    CHECK(g.compared == 1);
+    fs::remove_all(dir);
+}
