@@ -220,12 +220,15 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     const Partition repaired = extend_mpqp(qp, holed, h.missing_active_sets);
     CHECK(repaired.regions.size() == p.regions.size());
     CHECK(coverage_certificate(qp, repaired).complete());
-    // A region stored twice: its facets overlap their copies on the same side.
+    // A region stored again with another region's law: its facets overlap their copies on
+    // the same side, with optimisers that disagree there.
     Partition twice = p;
     twice.regions.push_back(p.regions[4]);
+    twice.regions.back().active = p.regions[3].active;
     const CoverageCertificate t = coverage_certificate(qp, twice);
     CHECK_FALSE(t.passed());
     CHECK(t.overlapping_facets > 0);
+    CHECK(t.same_optimiser_overlaps == 0);
     CHECK(t.uncovered == 0);
     // The degenerate problem (duplicated and parallel rows, LICQ failing on a set of positive
     // measure) is certified complete, its corner region once.
@@ -234,9 +237,28 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     const MpQP dq = make_qp(Eigen::Matrix2d::Identity(), -Eigen::Matrix2d::Identity(), A,
                             (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished(), Eigen::MatrixXd::Zero(5, 2),
                             Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3));
-    const CoverageCertificate dc = coverage_certificate(dq, solve_mpqp(dq));
+    const Partition dp = solve_mpqp(dq);
+    const CoverageCertificate dc = coverage_certificate(dq, dp);
     CHECK(dc.passed());
     CHECK(dc.multiplicity == 1);
+    CHECK(dc.same_optimiser_overlaps == 0);
+    // The corner region described by another independent subset of its degenerate active
+    // set (U0 <= 1 has a duplicate row): the same optimiser over the same polytope, which the
+    // certificate accepts as one law twice.
+    const auto corner = std::find_if(dp.regions.begin(), dp.regions.end(),
+                                     [](const CriticalRegion& r) { return r.active.size() == 2; });
+    REQUIRE(corner != dp.regions.end());
+    CriticalRegion copy = *corner;
+    for (std::uint16_t& row : copy.active)
+        if (row <= 1) row = static_cast<std::uint16_t>(1 - row);  // rows 0 and 1 are the same
+    REQUIRE(copy.active != corner->active);
+    Partition described_twice = dp;
+    described_twice.regions.push_back(copy);
+    const CoverageCertificate d2 = coverage_certificate(dq, described_twice);
+    CHECK(d2.passed());
+    CHECK(d2.overlapping_facets == 0);
+    CHECK(d2.same_optimiser_overlaps > 0);
+    CHECK(d2.same_optimiser_gap < 1e-12);
 }
 
 TEST_CASE("same input, same partition: independent of the thread count and timing") {

@@ -312,10 +312,11 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
                         cp.repairs, cp.repaired_regions);
         std::printf("certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "
                     "feasibility boundary, %zu uncovered (%zu of them with a region missing across), %zu "
-                    "undecided; %zu overlapping facet pairs (%zu more thinner than 1e-10); %zu region(s) at the probe "
-                    "point (%.2f s)\n",
+                    "undecided; %zu overlapping facet pairs (%zu more thinner than 1e-10, %zu more with the same "
+                    "optimiser, within %.1e); %zu region(s) at the probe point (%.2f s)\n",
                     c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered, c.missing,
-                    c.undecided, c.overlapping_facets, c.thin_overlaps, c.multiplicity, c.seconds);
+                    c.undecided, c.overlapping_facets, c.thin_overlaps, c.same_optimiser_overlaps, c.same_optimiser_gap,
+                    c.multiplicity, c.seconds);
         if (!c.holes.empty())
             std::printf("                first hole at theta = (%s), on facet %d of region %zu\n",
                         join(c.holes[0].point).c_str(), c.holes[0].facet, c.holes[0].region);

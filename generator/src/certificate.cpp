@@ -37,6 +37,10 @@ constexpr double key_step = 1e-7;     // grid of the hyperplane hash (>> match_t
 constexpr double law_tol = 1e-6;      // probe laws vs the exact optimiser, relative to max |b|, as the sampled check
 constexpr double hole_probe_steps[] = {1e-8, 1e-10};  // across a hole's centre, theta units
 constexpr double thin_overlap = 1e-10;  // regions overlapping less thickly than this do not count
+// Overlapping regions whose optimisers differ by at most this (relative to 1 + |U|) over
+// their common part describe one law twice; seen on the crane (c = 40 in 4 blocks): at most
+// 1.05e-7 for |U| ~ 150, i.e. 7e-10.
+constexpr double same_optimiser_tol = 1e-8;
 constexpr double parallel_tol = 1e-7;  // a row's normal within this of h is constant on h
 constexpr std::size_t max_vertex_subsets = 50000;  // C(34, 4): beyond, facets are checked by LPs
 
@@ -134,6 +138,23 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
 }
 
 // Nothing feasible beyond g theta = w: max g theta over {A U - S theta <= b, theta in box} <= w.
+// max |U_a - U_b| over {G theta <= w} (the common part of regions a and b), relative to
+// 1 + |U_a| at its centre c: 2n LPs.
+double optimiser_gap(const LawSolver& laws, const CriticalRegion& a, const CriticalRegion& b, const Eigen::MatrixXd& G,
+                     const Eigen::VectorXd& w, const Eigen::VectorXd& c, const lp::Bounds& box) {
+    const AffineLaw la = laws(a.active), lb = laws(b.active);
+    const Eigen::MatrixXd dK = la.K - lb.K;
+    const Eigen::VectorXd dk = la.k - lb.k;
+    double gap = 0;
+    for (Eigen::Index i = 0; i < dK.rows(); ++i)
+        for (const double sign : {1.0, -1.0}) {
+            const lp::Result r = lp::maximize(G, w, poly::all_rows(G.rows()), sign * dK.row(i).transpose(), box);
+            if (r.status != lp::Status::Optimal) return std::numeric_limits<double>::infinity();
+            gap = std::max(gap, r.value + sign * dk(i));
+        }
+    return gap / (1 + (la.K * c + la.k).cwiseAbs().maxCoeff());
+}
+
 bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double w) {
     const Eigen::Index n = qp.n_vars(), d = qp.n_params(), m = qp.n_rows();
     Eigen::MatrixXd G(m, n + d);
@@ -318,6 +339,7 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
         has_vertices[i] = poly::vertices(part.regions[i].G, part.regions[i].w, vertex_tol, max_vertex_subsets, V[i]);
     });
     const HyperplaneIndex index(part);
+    const LawSolver laws(qp);
 
     CoverageCertificate out;
     out.facets = index.facets().size();
@@ -347,7 +369,8 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
                                                               : Eigen::MatrixXd(R.G.cols(), 0);
         const bool have_fv = FV.cols() >= R.G.cols();  // a (d-1)-polytope has at least d vertices
         // Same side: the facets must not overlap within the hyperplane (each pair once).
-        std::size_t overlaps = 0, thin = 0;
+        std::size_t overlaps = 0, thin = 0, same_optimiser = 0;
+        double gap_seen = 0;
         Eigen::VectorXd overlap_point;
         for (const FacetRef& o : same) {
             if (o.flipped != ref.flipped || o.region <= ref.region) continue;
@@ -372,6 +395,13 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
             Eigen::VectorXd c4;
             if (poly::chebyshev(G, w, box, c4) <= thin_overlap) {
                 ++thin;
+                continue;
+            }
+            // Under LICQ failure several bases of one degenerate active set describe the one
+            // optimiser (U* is unique): such an overlap is the same law twice, not a conflict.
+            if (const double gap = optimiser_gap(laws, R, O, G, w, c4, box); gap <= same_optimiser_tol) {
+                ++same_optimiser;
+                gap_seen = std::max(gap_seen, gap);
                 continue;
             }
             if (overlaps++ == 0) overlap_point = c;
@@ -439,6 +469,8 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const Partition& part, 
         std::lock_guard<std::mutex> lk(mu);
         if (overlaps > 0 && out.overlapping_facets++ == 0) out.first_overlap = overlap_point;
         out.thin_overlaps += thin;
+        out.same_optimiser_overlaps += same_optimiser;
+        out.same_optimiser_gap = std::max(out.same_optimiser_gap, gap_seen);
         if (undecided) {
             ++out.undecided;
         } else if (!uncovered) {

@@ -35,11 +35,13 @@ PartitionSummary summarize(const Partition& partition);
 // feasible set (an exact LP over (U, theta) shows nothing feasible lies beyond it); pieces of
 // in-facet inradius below cover_tol (+- 1e-9, the accuracy of the validated floating-point
 // LPs that measure them) are not resolved (the stated size of a hole it can miss),
-// and vertices are compared to 1e-9. No overlap: facets on one hyperplane and one side do not
-// overlap within it (beyond cover_tol, and with the regions' common part thicker than an
-// inradius of 1e-10), and exactly one region contains a probe point; with
-// coverage this makes every point of the feasible set lie in exactly one region (the count
-// can only change at a facet crossing, and each crossing leaves one region and enters one).
+// and vertices are compared to 1e-9. No conflicting overlap: facets on one hyperplane and one
+// side do not overlap within it (beyond cover_tol, and with the regions' common part thicker
+// than an inradius of 1e-10) unless the two regions' optimisers agree over their common part
+// (to 1e-8 relative to 1 + |U|, by LP: under LICQ failure several bases of one degenerate
+// active set describe the same law), and exactly one region contains a probe point; with
+// coverage this makes every point of the feasible set lie in one region or in several with
+// the same optimiser (the count can only change at a facet crossing).
 // Holes (uncovered pieces) are then probed by the exact reference QP just across their
 // centre (1e-8 and 1e-10): a hole is explained when each probe is infeasible or lies in the
 // stored region of its exact optimal active set, and missing otherwise (a region is absent).
@@ -54,6 +56,8 @@ struct CoverageCertificate {
     std::size_t facet_to_facet_failures = 0;  // covered, but only by several regions together
     std::size_t overlapping_facets = 0;       // same-hyperplane, same-side facet pairs that overlap
     std::size_t thin_overlaps = 0;     // such pairs whose regions' common part has inradius <= 1e-10
+    std::size_t same_optimiser_overlaps = 0;  // such pairs whose optimisers agree there (allowed)
+    double same_optimiser_gap = 0;     // the largest relative disagreement among those
     std::size_t multiplicity = 0;      // regions containing the probe point
     struct Hole {
         Eigen::VectorXd point;  // on the facet, where no region lies across
