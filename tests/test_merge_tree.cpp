@@ -1,8 +1,10 @@
 // Merging same-law regions and the point-location tree, on hand-made partitions and on
 // computed ones (double integrator; crane c = 5 with the velocity limit on 10 steps).
+#include "empcc/error.hpp"
 #include "empcc/merge.hpp"
 #include "empcc/mpqp.hpp"
 #include "empcc/qp.hpp"
+#include "empcc/reference_qp.hpp"
 #include "empcc/tree.hpp"
 #include "support/problems.hpp"
 
@@ -43,8 +45,9 @@ double clamp(double u, const TreeOptions& o) { return std::min(o.u_max, std::max
 // Every feasible sample, and every region centre, gets the partition's (clamped) first move
 // from the tree. Exact where the sample is more than keep_radius from a facet; random samples
 // are (probability ~1e-7), and centres of regions thicker than 1e-7 are.
-void check_tree(const Partition& part, const FirstMovePartition& fm, const PointLocationTree& tree,
-                const TreeOptions& opt, const ParamBox& box, double tol) {
+void check_tree(const MpQP& qp, const Partition& part, const FirstMovePartition& fm, const PointLocationTree& tree,
+                const TreeOptions& opt, double tol) {
+    const ParamBox& box = qp.theta_box;
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(0, 1);
     std::vector<Eigen::VectorXd> points;
@@ -58,7 +61,17 @@ void check_tree(const Partition& part, const FirstMovePartition& fm, const Point
     int located = 0;
     for (const Eigen::VectorXd& th : points) {
         const int i = locate(part, th, 1e-9);
-        if (i < 0) continue;  // outside the feasible set
+        if (i < 0) {  // in no region: where the QP is infeasible the tree must say so too
+            bool feasible = true;
+            try {
+                solve_reference_qp(qp, th);
+            } catch (const NumericalError&) {
+                feasible = false;
+            }
+            INFO("theta = " << th.transpose() << " in no region");
+            if (!feasible) CHECK(tree.locate(th) == -1);
+            continue;
+        }
         ++located;
         const CriticalRegion& r = part.regions[static_cast<std::size_t>(i)];
         const int law = tree.locate(th);
@@ -105,13 +118,42 @@ TEST_CASE("tree: a leaf per law on hand-made squares, planes shared") {
 TEST_CASE("tree: first move of the double integrator's partition at samples and region centres") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
     const Partition part = solve_mpqp(qp);
-    const FirstMovePartition fm = first_move_partition(part, qp.theta_box);
+    const FirstMovePartition fm = first_move_partition(part, qp);
     const TreeOptions opt;
     TreeStats st;
     const PointLocationTree tree = build_tree(fm, opt, &st);
     CHECK(st.leaves == st.nodes + 1);
     CHECK(st.forced_leaves == 0);
-    check_tree(part, fm, tree, opt, qp.theta_box, 1e-9);
+    check_tree(qp, part, fm, tree, opt, 1e-9);
+}
+
+TEST_CASE("tree: where the QP is infeasible the tree has a leaf without a law") {
+    // min 1/2 U^2 + theta U  s.t.  -1 <= U <= 1, U <= -theta: infeasible for theta > 1 (a
+    // third of the box), where the neighbouring region's law would otherwise reach.
+    MpQP qp;
+    qp.H = Eigen::MatrixXd::Identity(1, 1);
+    qp.f = Eigen::VectorXd::Zero(1);
+    qp.F = Eigen::MatrixXd::Identity(1, 1);
+    qp.A = (Eigen::MatrixXd(3, 1) << 1, -1, 1).finished();
+    qp.b = (Eigen::VectorXd(3) << 1, 1, 0).finished();
+    qp.S = (Eigen::MatrixXd(3, 1) << 0, 0, -1).finished();
+    qp.theta_box.lo = Eigen::VectorXd::Constant(1, -2);
+    qp.theta_box.hi = Eigen::VectorXd::Constant(1, 2);
+    qp.theta_box.names = {"theta"};
+    const Partition part = solve_mpqp(qp);
+    const FirstMovePartition fm = first_move_partition(part, qp);
+    REQUIRE(fm.regions.size() == part.regions.size() + 1);  // one piece: theta >= 1
+    CHECK(fm.regions.back().law == fm.no_law());
+    const FirstMovePartition merged = merge_regions(fm, {});
+    const TreeOptions opt;
+    for (const FirstMovePartition* p : {&fm, &merged}) {
+        TreeStats st;
+        const PointLocationTree tree = build_tree(*p, opt, &st);
+        CHECK(st.empty_leaves == 1);
+        CHECK(tree.locate(Eigen::VectorXd::Constant(1, 1.5)) == -1);
+        CHECK(tree.locate(Eigen::VectorXd::Constant(1, 0.999)) >= 0);
+        check_tree(qp, part, *p, tree, opt, 1e-9);
+    }
 }
 
 TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees give the exact first move") {
@@ -120,7 +162,7 @@ TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees 
     for (int k = 1; k <= 10; ++k) pb.mpc.velocity_steps.push_back(k);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
     const Partition part = solve_mpqp(qp);
-    const FirstMovePartition fm = first_move_partition(part, qp.theta_box);
+    const FirstMovePartition fm = first_move_partition(part, qp);
     MergeStats ms;
     const FirstMovePartition merged = merge_regions(fm, {}, &ms);
     CHECK(ms.after < ms.before);
@@ -135,6 +177,6 @@ TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees 
         const PointLocationTree tree = build_tree(*p, opt, &st);
         CHECK(st.leaves == st.nodes + 1);
         CHECK(st.depth < 100);
-        check_tree(part, *p, tree, opt, qp.theta_box, tol);
+        check_tree(qp, part, *p, tree, opt, tol);
     }
 }

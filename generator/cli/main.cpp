@@ -400,7 +400,7 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
     const auto t0 = std::chrono::steady_clock::now();
     const Partition part = generate_partition(file, qp, opt);
     const double t_solve = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const FirstMovePartition fm = first_move_partition(part, qp.theta_box);
+    const FirstMovePartition fm = first_move_partition(part, qp);
     if (lp.kind != ProblemKind::Crane) {  // no force limits: clamp at the range the laws reach over the box
         double bound = 0;
         for (const FirstMoveLaw& l : fm.laws)
@@ -420,7 +420,9 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
     TreeStats ts;
     const PointLocationTree tree = build_tree(merged, to, &ts);
     info.regions = part.regions.size();
-    info.merged_regions = merged.regions.size();
+    const auto infeasible_pieces = static_cast<std::size_t>(std::count_if(
+        merged.regions.begin(), merged.regions.end(), [&](const LawRegion& r) { return r.law == merged.no_law(); }));
+    info.merged_regions = merged.regions.size() - infeasible_pieces;
     EmitOptions eo;
     eo.prefix = opt.prefix;
     eo.real_double = opt.real == "double";
@@ -433,8 +435,10 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
         std::printf("alpha           %.9g m/s for dx_max = %g m\n", info.alpha, info.dx_max);
     std::printf("regions         %zu critical regions, %zu first-move laws (%s %.1f s)\n", part.regions.size(),
                 fm.laws.size(), opt.partition.empty() ? "solved and certified in" : "read from --partition,", t_solve);
-    std::printf("merged          %zu regions after %zu merges (%zu neighbour pairs tested, %.1f s)\n", ms.after, ms.merges,
-                ms.pairs_tested, ms.seconds);
+    std::printf("merged          %zu regions after %zu merges (%zu neighbour pairs tested, %.1f s)", info.merged_regions,
+                ms.merges, ms.pairs_tested, ms.seconds);
+    if (infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", infeasible_pieces);
+    std::printf("\n");
     std::printf("tree            %zu nodes, %zu leaves (%zu without a region, %zu forced), %zu planes; depth %d worst, "
                 "%.2f mean over the box (%.1f s)\n",
                 ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.planes, ts.depth, ts.mean_depth, ts.seconds);

@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <tuple>
@@ -517,6 +518,42 @@ CertifiedPartition solve_certified(const MpQP& qp, const MpqpOptions& options, i
     }
     out.repaired_regions = out.partition.regions.size() - first;
     return out;
+}
+
+Halfspaces feasible_set_facets(const MpQP& qp, const Partition& part) {
+    // Hyperplane key -> the sides regions have facets on (a facet with a region across has
+    // both), and one representative row.
+    struct Plane {
+        int sides = 0;  // bit 0: side +1 seen, bit 1: side -1 seen
+        Eigen::RowVectorXd g;
+        double w = 0;
+    };
+    std::map<std::uint64_t, Plane> planes;  // ordered: the same input gives the same rows
+    for (const CriticalRegion& r : part.regions)
+        for (Eigen::Index i = 0; i < r.G.rows(); ++i) {
+            if (r.source[static_cast<std::size_t>(i)].kind == FacetSource::Box) continue;
+            int side = 0;
+            Plane& p = planes[poly::hyperplane_key(r.G.row(i), r.w(i), key_step, side)];
+            if (p.sides == 0) {
+                p.g = r.G.row(i);
+                p.w = r.w(i);
+            }
+            p.sides |= side > 0 ? 1 : 2;
+        }
+    std::vector<const Plane*> lone;
+    for (const auto& [key, p] : planes)
+        if (p.sides != 3) lone.push_back(&p);
+    std::vector<char> on(lone.size(), 0);
+    parallel(2, lone.size(), [&](std::size_t i) { on[i] = on_feasibility_boundary(qp, lone[i]->g, lone[i]->w); });
+    Halfspaces K;
+    K.G.resize(std::count(on.begin(), on.end(), 1), qp.n_params());
+    K.w.resize(K.G.rows());
+    for (std::size_t i = 0, k = 0; i < lone.size(); ++i)
+        if (on[i]) {
+            K.G.row(static_cast<Eigen::Index>(k)) = lone[i]->g;
+            K.w(static_cast<Eigen::Index>(k++)) = lone[i]->w;
+        }
+    return K;
 }
 
 }  // namespace empcc

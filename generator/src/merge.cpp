@@ -26,9 +26,9 @@ std::vector<long long> law_key(const CriticalRegion& r, double tol) {
 
 }  // namespace
 
-FirstMovePartition first_move_partition(const Partition& part, const ParamBox& box) {
+FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
     FirstMovePartition out;
-    out.box = box;
+    out.box = qp.theta_box;
     double scale = 1;
     for (const CriticalRegion& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
     out.law_tol = 1e-9 * scale;
@@ -44,6 +44,27 @@ FirstMovePartition first_move_partition(const Partition& part, const ParamBox& b
             radius[static_cast<std::size_t>(it->second)] = r.radius;
         }
         out.regions.push_back({r.G, r.w, r.center, r.radius, it->second});
+    }
+    const Halfspaces K = feasible_set_facets(qp, part);
+    const lp::Bounds bounds = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
+    const Eigen::Index d = K.G.cols();
+    for (Eigen::Index j = 0; j < K.G.rows(); ++j) {
+        Eigen::MatrixXd G(j + 1 + 2 * d, d);  // rows i < j of K, row j reversed, the box
+        Eigen::VectorXd w(G.rows());
+        G << K.G.topRows(j), -K.G.row(j), Eigen::MatrixXd::Identity(d, d), -Eigen::MatrixXd::Identity(d, d);
+        w << K.w.head(j), -K.w(j), qp.theta_box.hi, -qp.theta_box.lo;
+        LawRegion piece;
+        piece.radius = poly::chebyshev(G, w, bounds, piece.center);
+        if (piece.radius <= 1e-12) continue;  // the earlier pieces cover this one (MpqpOptions::min_radius)
+        const std::vector<int> f = poly::facets(G, w, bounds, piece.center);
+        piece.G.resize(static_cast<Eigen::Index>(f.size()), d);
+        piece.w.resize(piece.G.rows());
+        for (std::size_t i = 0; i < f.size(); ++i) {
+            piece.G.row(static_cast<Eigen::Index>(i)) = G.row(f[i]);
+            piece.w(static_cast<Eigen::Index>(i)) = w(f[i]);
+        }
+        piece.law = out.no_law();
+        out.regions.push_back(std::move(piece));
     }
     return out;
 }
@@ -179,7 +200,7 @@ GroupResult merge_group(const Merger& merger, const std::vector<const LawRegion*
 
 FirstMovePartition merge_regions(const FirstMovePartition& in, const MergeOptions& opt, MergeStats* stats) {
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::vector<const LawRegion*>> groups(in.laws.size());
+    std::vector<std::vector<const LawRegion*>> groups(in.laws.size() + 1);  // + the pieces without a law
     for (const LawRegion& r : in.regions) groups[static_cast<std::size_t>(r.law)].push_back(&r);
     std::vector<std::size_t> order(groups.size());  // largest groups first: the threads finish together
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;

@@ -153,6 +153,7 @@ private:
         int free_law = -1;
         for (const Member& m : R) {
             const int l = law_of(m);
+            if (l == tree_.laws) return -1;  // no law serves where the QP is infeasible
             if (saturation(l) != 0) continue;
             if (free_law >= 0 && l != free_law) return -1;
             free_law = l;

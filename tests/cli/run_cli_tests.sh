@@ -114,6 +114,11 @@ expect 2 "--threads = 0" -- "$empcc" verify "$di" "$tmp/gendi" --threads 0
 expect 2 "nonexistent: cannot read the controller directory" -- "$empcc" verify "$di" "$tmp/nonexistent"
 expect 2 "computed for another problem" -- "$empcc" verify "$small" "$tmp/gen1" --partition "$tmp/di.json"
 expect 1 "DIR is required" -- "$empcc" verify "$di"
+# A box only partly feasible: the controller must say NO_REGION exactly where the QP is
+# infeasible (a third of this 1-D box), not extend a neighbour's law there.
+partly=$src/tests/data/partly_infeasible_mpqp.json
+expect 0 "1 pieces of the box where the QP is infeasible" -- "$empcc" generate "$partly" -o "$tmp/genpartly" -q
+expect 0 "^random +2000 +1[0-9]{3} +[0-9]{3} +0 +0 " -- "$empcc" verify "$partly" "$tmp/genpartly" --samples 2000 -q
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

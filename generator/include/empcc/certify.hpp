@@ -90,6 +90,16 @@ struct CertifiedPartition {
 CertifiedPartition solve_certified(const MpQP& qp, const MpqpOptions& options = {}, int max_rounds = 8,
                                    double cover_tol = 1e-8);
 
+// The feasible parameter set K = {theta in box : A U <= b + S theta for some U} as
+// G theta <= w (unit rows, one per hyperplane, box rows left out): the non-box facets of the
+// regions that no region lies across, each confirmed on K's boundary by the exact LP of the
+// certificate (a hole's facet is not). Empty when the whole box is feasible.
+struct Halfspaces {
+    Eigen::MatrixXd G;
+    Eigen::VectorXd w;
+};
+Halfspaces feasible_set_facets(const MpQP& qp, const Partition& partition);
+
 SampleCheck sample_check(const MpQP& qp, const Partition& partition, std::size_t samples, double tol,
                          std::uint64_t seed = 2, int threads = 2, double locate_tol = 1e-9);
 

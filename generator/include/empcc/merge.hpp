@@ -4,6 +4,7 @@
 // Bemporad, Fukuda and Torrisi 2001: P u Q is convex iff env(P, Q) = P u Q).
 #pragma once
 #include "empcc/mpqp.hpp"
+#include "empcc/certify.hpp"
 
 #include <vector>
 
@@ -19,7 +20,9 @@ struct FirstMoveLaw {
     double at(const Eigen::VectorXd& theta) const { return K0.dot(theta) + k0; }
 };
 
-// A convex polytope G theta <= w (unit rows, facets only) on which law `law` holds.
+// A convex polytope G theta <= w (unit rows, facets only) on which law `law` holds; law ==
+// laws.size() (FirstMovePartition::no_law()) marks a piece of the box where the QP is
+// infeasible.
 struct LawRegion {
     Eigen::MatrixXd G;
     Eigen::VectorXd w;
@@ -36,10 +39,14 @@ struct FirstMovePartition {
     // (for the crane |k0| <= u_max): far above the laws' rounding (~1e-13 relative, 50-digit
     // KKT rounded to double), far below anything the controller could tell apart.
     double law_tol = 0;
+    int no_law() const { return static_cast<int>(laws.size()); }
 };
 
-// The partition's regions with their first-move laws identified (no merging).
-FirstMovePartition first_move_partition(const Partition& partition, const ParamBox& box);
+// The partition's regions with their first-move laws identified (no merging), plus the part
+// of the box where the QP is infeasible (outside the feasible set K of feasible_set_facets)
+// as pieces without a law: box n {g_j theta >= w_j} n {g_i theta <= w_i, i < j}, so that the
+// tree tells "no feasible MPC problem" apart instead of extending a neighbour's law there.
+FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp);
 
 struct MergeOptions {
     int threads = 2;
