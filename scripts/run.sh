@@ -43,6 +43,8 @@ build/empcc alpha examples/paper_crane.json --study
 blocked=examples/paper_crane_blocked.json
 echo "== empcc generate $blocked -o build/paper_crane_blocked"
 build/empcc generate $blocked -o build/paper_crane_blocked -q
+echo "== empcc verify $blocked build/paper_crane_blocked"
+build/empcc verify $blocked build/paper_crane_blocked -q
 echo "== empcc simulate $blocked --explicit build/paper_crane_blocked -o build/sim_exact"
 build/empcc simulate $blocked --explicit build/paper_crane_blocked -o build/sim_exact
 echo "== empcc simulate $blocked --plant examples/paper_crane_errors.json --explicit build/paper_crane_blocked -o build/sim_errors"

@@ -120,5 +120,24 @@ partly=$src/tests/data/partly_infeasible_mpqp.json
 expect 0 "1 pieces of the box where the QP is infeasible" -- "$empcc" generate "$partly" -o "$tmp/genpartly" -q
 expect 0 "^random +2000 +1[0-9]{3} +[0-9]{3} +0 +0 " -- "$empcc" verify "$partly" "$tmp/genpartly" --samples 2000 -q
 
+# simulate: the jog under the explicit controller (loaded from gen1) and ZV; bad options refused.
+expect 0 "explicit +[a-z_]+_mpc from .*gen1 \(float\): 0 of 1500 calls returned a non-zero status" -- \
+  "$empcc" simulate "$small" --controller explicit,zv --explicit "$tmp/gen1" -o "$tmp/sim"
+for f in explicit.csv zv.csv force.png overview.png metrics.md metrics.json; do
+  [ -s "$tmp/sim/$f" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: simulate did not write $f"; }
+done
+[ "$(head -1 "$tmp/sim/zv.csv")" = "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot" ] &&
+  [ "$(wc -l < "$tmp/sim/zv.csv")" -eq 15002 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: zv.csv"; }
+printf '{"t_end": 5, "events": [{"t": 1, "button": "up"}]}' > "$tmp/bad_events.json"
+expect 2 "bad_events.json: events\[0\].button must be forward, backward or release" -- \
+  "$empcc" simulate "$small" --controller zv --events "$tmp/bad_events.json" -o "$tmp/simbad"
+expect 2 "--controller mpc,foo: 'foo' is not one of mpc, explicit, zv, all" -- \
+  "$empcc" simulate "$small" --controller mpc,foo -o "$tmp/simbad"
+expect 2 "gendi: the controller was generated from another file" -- \
+  "$empcc" simulate "$small" --controller explicit --explicit "$tmp/gendi" -o "$tmp/simbad"
+expect 2 "double_integrator_mpqp.json: --plant must be a crane file" -- \
+  "$empcc" simulate "$small" --controller zv --plant "$di" -o "$tmp/simbad"
+[ ! -e "$tmp/simbad" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad simulate left output"; }
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
