@@ -559,11 +559,9 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
         if (n == "zv") specs.push_back({n, [&pb] { return zv_controller(pb, pb.mpc.Ts); }});
         if (n == "explicit")
             specs.push_back({n, [&native, flagged, calls] {
-                                 return Controller([c = *native, flagged, calls](const Eigen::Vector4d& theta) {
-                                     double u0 = 0;
-                                     if (c.eval(theta, u0) != 0) ++*flagged;
+                                 return in_the_loop(*native, [flagged, calls](int status) {
+                                     if (status != 0) ++*flagged;
                                      ++*calls;
-                                     return u0;
                                  });
                              }});
     }

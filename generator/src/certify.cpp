@@ -51,6 +51,15 @@ PartitionSummary summarize(const Partition& part) {
     return s;
 }
 
+std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<Eigen::VectorXd> points(n, Eigen::VectorXd(box.lo.size()));
+    for (Eigen::VectorXd& th : points)
+        for (Eigen::Index i = 0; i < th.size(); ++i) th(i) = box.lo(i) + u(rng) * (box.hi(i) - box.lo(i));
+    return points;
+}
+
 SampleCheck sample_check(const MpQP& qp, const Partition& part, std::size_t samples, double tol,
                          std::uint64_t seed, int threads, double locate_tol) {
     std::unordered_multimap<std::uint64_t, std::size_t> by_active;
@@ -61,12 +70,7 @@ SampleCheck sample_check(const MpQP& qp, const Partition& part, std::size_t samp
     const DualQP dual(qp.H, qp.A);
     const LawSolver laws(qp);
     // The samples are drawn up front, so the result does not depend on the thread count.
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0, 1);
-    std::vector<Eigen::VectorXd> thetas(samples, Eigen::VectorXd(qp.n_params()));
-    for (auto& th : thetas)
-        for (Eigen::Index i = 0; i < th.size(); ++i)
-            th(i) = qp.theta_box.lo(i) + u(rng) * (qp.theta_box.hi(i) - qp.theta_box.lo(i));
+    const std::vector<Eigen::VectorXd> thetas = random_points(qp.theta_box, samples, seed);
 
     SampleCheck out;
     out.samples = samples;

@@ -123,4 +123,13 @@ int NativeController::eval(const Eigen::VectorXd& theta, double& u0) const {
     return eval_(theta.data(), &u0);
 }
 
+Controller in_the_loop(const NativeController& c, std::function<void(int)> on_status) {
+    return [c, on_status](const Eigen::Vector4d& theta) {
+        double u0 = 0;
+        const int status = c.eval(theta, u0);
+        if (on_status) on_status(status);
+        return u0;
+    };
+}
+
 }  // namespace empcc

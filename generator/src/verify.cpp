@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <random>
 #include <sstream>
 
 namespace empcc {
@@ -117,15 +116,6 @@ double default_verify_tolerance(const NativeController& c) {
     return (c.real_double() ? 1e-6 : 1e-3) * std::max(std::abs(c.u_min()), std::abs(c.u_max()));
 }
 
-std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0, 1);
-    std::vector<Eigen::VectorXd> points(n, Eigen::VectorXd(box.lo.size()));
-    for (Eigen::VectorXd& th : points)
-        for (Eigen::Index i = 0; i < th.size(); ++i) th(i) = box.lo(i) + u(rng) * (box.hi(i) - box.lo(i));
-    return points;
-}
-
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
                                  const std::vector<Eigen::VectorXd>& points, int threads) {
     return compare(qp, c, name, points, threads).set;
@@ -188,11 +178,7 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
         run("thin regions", points.thin);
     }
     if (pb) {
-        const Controller in_loop = [&c](const Eigen::Vector4d& theta) {
-            double u0 = 0;
-            c.eval(theta, u0);  // the status does not change what the drive applies
-            return u0;
-        };
+        const Controller in_loop = in_the_loop(c);
         std::vector<Eigen::VectorXd> jog[2];  // w1 = the alpha the controller's header gives the drive
         parallel(opt.threads, 2, [&](std::size_t k) { jog[k] = closed_loop_points(*pb, in_loop, c.alpha(), k == 0 ? 1 : -1); });
         run("jog forward", jog[0]);

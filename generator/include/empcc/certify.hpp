@@ -100,6 +100,10 @@ struct Halfspaces {
 };
 Halfspaces feasible_set_facets(const MpQP& qp, const Partition& partition);
 
+// n points uniform in the box, from a fixed seed (drawn in order: the same n, box and seed
+// give the same points).
+std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed);
+
 SampleCheck sample_check(const MpQP& qp, const Partition& partition, std::size_t samples, double tol,
                          std::uint64_t seed = 2, int threads = 2, double locate_tol = 1e-9);
 

@@ -2,8 +2,11 @@
 // so that the simulation and the equivalence checks run the code that ships (tables,
 // runtime_c, float rounding), not the partition it came from.
 #pragma once
+#include "empcc/sim.hpp"
+
 #include <Eigen/Dense>
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -38,5 +41,10 @@ private:
     int n_theta_ = 0, real_bytes_ = 0;
     double ts_ = 0, alpha_ = 0, u_min_ = 0, u_max_ = 0;
 };
+
+// The controller in a closed loop: u0 is applied whatever the status (the runtime already
+// made it safe: clamped box, U_SAFE, force range); on_status, if given, sees every status.
+// Copies c (they share the loaded object).
+Controller in_the_loop(const NativeController& c, std::function<void(int status)> on_status = {});
 
 }  // namespace empcc

@@ -3,6 +3,7 @@
 // partition the controller came from), at random parameters, just inside every facet of the
 // partition, and along the closed loop of the paper's jog on the nonlinear crane.
 #pragma once
+#include "empcc/certify.hpp"
 #include "empcc/config.hpp"
 #include "empcc/mpqp.hpp"
 #include "empcc/native.hpp"
@@ -57,9 +58,6 @@ struct VerifyReport {
 
 // The default tolerance of VerifyOptions::tol for this controller.
 double default_verify_tolerance(const NativeController& controller);
-
-// n points uniform in the box, from a fixed seed.
-std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed);
 
 // Compares the controller with solve_reference_qp(qp, theta).U(0) at each point.
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& controller, const std::string& name,
