@@ -115,6 +115,43 @@ TEST_CASE("tree: a leaf per law on hand-made squares, planes shared") {
     CHECK(t.locate(V(0.5, -0.7)) == 1);
 }
 
+TEST_CASE("tree: overlapping regions whose laws agree there make one leaf; laws that differ stay forced") {
+    // B = [0, 1] x [-1, 1] (u = 2 x + y) holds C = [0, 1] x [0, 1], whose law has another
+    // coefficient (by delta) as a second basis of a degenerate active set would: no plane
+    // separates C from B. A = [-1, 0] x [-1, 1] (u = x + y) needs a plane.
+    using V = Eigen::Vector2d;
+    for (const double delta : {1e-9, 1e-3}) {
+        FirstMovePartition p;
+        p.box.lo = V(-2, -2);
+        p.box.hi = V(2, 2);
+        p.law_tol = 1e-12;
+        p.laws = {{Eigen::RowVector2d(1, 1), 0, V(-0.5, 0)}, {Eigen::RowVector2d(2, 1), 0, V(0.5, 0)},
+                  {Eigen::RowVector2d(2 + delta, 1), 0, V(0.5, 0.5)}};
+        p.regions = {box_region(V(-1, -1), V(0, 1), 0), box_region(V(0, -1), V(1, 1), 1), box_region(V(0, 0), V(1, 1), 2)};
+        TreeOptions opt;
+        TreeStats off, on;
+        build_tree(p, opt, &off);
+        CHECK(off.forced_leaves >= 1);
+        CHECK(off.agreed_leaves == 0);
+        opt.agree_tol = 1e-8;
+        const PointLocationTree t = build_tree(p, opt, &on);
+        INFO("delta = " << delta);
+        if (delta < opt.agree_tol) {
+            CHECK(on.forced_leaves == 0);
+            CHECK(on.agreed_leaves >= 1);
+            CHECK(on.agree_gap == Approx(delta).epsilon(1e-3));  // the largest difference: at x = 1
+            for (const V& th : {V(0.5, 0.5), V(0.99, 0.99), V(0.3, -0.5), V(-0.5, 0.2)}) {
+                const int law = t.locate(th);
+                REQUIRE(law >= 0);
+                CHECK(std::abs(p.laws[static_cast<std::size_t>(law)].at(th) - (th(0) < 0 ? th.sum() : 2 * th(0) + th(1))) <= 1e-8);
+            }
+        } else {
+            CHECK(on.forced_leaves >= 1);
+            CHECK(on.agreed_leaves == 0);
+        }
+    }
+}
+
 TEST_CASE("tree: first move of the double integrator's partition at samples and region centres") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
     const Partition part = solve_mpqp(qp);

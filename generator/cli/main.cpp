@@ -417,6 +417,8 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
     TreeOptions to;
     to.u_min = info.u_min;
     to.u_max = info.u_max;
+    // 1e-8 u_max: below the float rounding of u0 and 100 times below verify's double tolerance.
+    to.agree_tol = 1e-8 * std::max(std::abs(info.u_min), std::abs(info.u_max));
     TreeStats ts;
     const PointLocationTree tree = build_tree(merged, to, &ts);
     info.regions = part.regions.size();
@@ -439,9 +441,10 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
                 ms.merges, ms.pairs_tested, ms.seconds);
     if (infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", infeasible_pieces);
     std::printf("\n");
-    std::printf("tree            %zu nodes, %zu leaves (%zu without a region, %zu forced), %zu planes; depth %d worst, "
-                "%.2f mean over the box (%.1f s)\n",
-                ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.planes, ts.depth, ts.mean_depth, ts.seconds);
+    std::printf("tree            %zu nodes, %zu leaves (%zu without a region, %zu forced, %zu of agreeing laws: "
+                "gap %.2g <= %.2g), %zu planes; depth %d worst, %.2f mean over the box (%.1f s)\n",
+                ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap, to.agree_tol,
+                ts.planes, ts.depth, ts.mean_depth, ts.seconds);
     std::printf("flash           %zu bytes: planes %zu, nodes %zu, laws %zu, box %zu (%s, %s indices)\n", bytes.total(),
                 bytes.planes, bytes.nodes, bytes.laws, bytes.other, opt.real.c_str(),
                 tree.nodes.size() + fm.laws.size() > 0xFFFF ? "32-bit" : "16-bit");

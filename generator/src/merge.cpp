@@ -72,6 +72,13 @@ FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
 namespace {
 
 constexpr double hyperplane_quantum = 1e-7;  // facet keys: neighbours' shared rows agree to ~1e-10
+// Vertices for the cheap refusal of a merge (Merger::clearly_not_convex): points of their
+// region within vertex_tol; a midpoint outside both regions by reject_margin (1000 times
+// MergeOptions::tol) is outside the union whatever the LPs' tolerance.
+constexpr double vertex_tol = 1e-9;
+constexpr std::size_t max_vertex_subsets = 20'000;
+constexpr double reject_margin = 1e-6;
+constexpr Eigen::Index max_vertex_pairs = 4096;
 
 // Pairs of regions of one law with facets on one hyperplane facing each other.
 std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group) {
@@ -99,8 +106,17 @@ class Merger {
 public:
     Merger(const ParamBox& box, double tol) : bounds_(poly::lp_bounds(box.lo, box.hi)), tol_(tol) {}
 
-    // env(P, Q) if it equals P u Q (then true and E is it, facets only).
-    bool convex_union(const LawRegion& P, const LawRegion& Q, LawRegion& E) const {
+    // Vertices of r (0 columns where there are too many subsystems to enumerate).
+    static Eigen::MatrixXd vertices(const LawRegion& r) {
+        Eigen::MatrixXd V;
+        if (!poly::vertices(r.G, r.w, vertex_tol, max_vertex_subsets, V)) V.resize(r.G.cols(), 0);
+        return V;
+    }
+
+    // env(P, Q) if it equals P u Q (then true and E is it, facets only). VP, VQ: the vertices.
+    bool convex_union(const LawRegion& P, const Eigen::MatrixXd& VP, const LawRegion& Q, const Eigen::MatrixXd& VQ,
+                      LawRegion& E) const {
+        if (clearly_not_convex(P, VP, Q, VQ)) return false;
         std::vector<int> P_out, Q_out;
         Eigen::MatrixXd G(P.G.rows() + Q.G.rows(), P.G.cols());
         Eigen::VectorXd w(G.rows());
@@ -143,6 +159,28 @@ public:
     }
 
 private:
+    // A midpoint of a vertex of P and a vertex of Q (or of a centre and a vertex, where there
+    // are many) clearly outside both: P u Q is not convex. Most neighbour pairs fail this way;
+    // deciding them without the envelope's LPs (one per row of P and Q) is what makes merging
+    // fast. Only refuses: a merge is still decided by the LPs.
+    bool clearly_not_convex(const LawRegion& P, const Eigen::MatrixXd& VP, const LawRegion& Q,
+                            const Eigen::MatrixXd& VQ) const {
+        const auto outside_both = [&](const Eigen::VectorXd& x) {
+            return (P.G * x - P.w).maxCoeff() > reject_margin && (Q.G * x - Q.w).maxCoeff() > reject_margin;
+        };
+        if (VP.cols() * VQ.cols() <= max_vertex_pairs) {
+            for (Eigen::Index i = 0; i < VP.cols(); ++i)
+                for (Eigen::Index j = 0; j < VQ.cols(); ++j)
+                    if (outside_both((VP.col(i) + VQ.col(j)) / 2)) return true;
+            return false;
+        }
+        for (Eigen::Index j = 0; j < VQ.cols(); ++j)
+            if (outside_both((P.center + VQ.col(j)) / 2)) return true;
+        for (Eigen::Index i = 0; i < VP.cols(); ++i)
+            if (outside_both((VP.col(i) + Q.center) / 2)) return true;
+        return false;
+    }
+
     // g x <= h + tol on all of {G x <= w} (also when that set is empty).
     bool holds_over(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& g, double h) const {
         const lp::Result r = lp::maximize_near(G, w, poly::all_rows(G.rows()), g.transpose(), bounds_, h + tol_,
@@ -164,6 +202,13 @@ GroupResult merge_group(const Merger& merger, const std::vector<const LawRegion*
     std::vector<LawRegion> cur;
     for (const LawRegion* r : group) cur.push_back(*r);
     std::vector<std::set<int>> adj = neighbours(group);
+    std::vector<Eigen::MatrixXd> V(cur.size());  // vertices, computed when first needed
+    std::vector<char> have_V(cur.size(), 0);
+    const auto vertices_of = [&](std::size_t i) -> const Eigen::MatrixXd& {
+        if (!have_V[i]) V[i] = Merger::vertices(cur[i]);
+        have_V[i] = 1;
+        return V[i];
+    };
     std::vector<char> alive(cur.size(), 1);
     GroupResult res;
     for (std::size_t i = 0; i < cur.size(); ++i) {
@@ -173,9 +218,12 @@ GroupResult merge_group(const Merger& merger, const std::vector<const LawRegion*
                 if (!alive[static_cast<std::size_t>(j)]) continue;
                 ++res.pairs;
                 LawRegion E;
-                if (!merger.convex_union(cur[i], cur[static_cast<std::size_t>(j)], E)) continue;
+                if (!merger.convex_union(cur[i], vertices_of(i), cur[static_cast<std::size_t>(j)],
+                                         vertices_of(static_cast<std::size_t>(j)), E))
+                    continue;
                 ++res.merges;
                 cur[i] = std::move(E);
+                have_V[i] = 0;
                 alive[static_cast<std::size_t>(j)] = 0;
                 std::set<int> moved = std::move(adj[static_cast<std::size_t>(j)]);
                 for (int k : moved) {

@@ -36,6 +36,7 @@ constexpr double plane_key_quantum = 1e-7;  // neighbours' shared facets agree t
 constexpr double vertex_tol = 1e-9;     // a vertex satisfies every row within this
 constexpr std::size_t max_vertex_subsets = 50'000;
 constexpr double cap_min_radius = 1e-7;  // see Builder::cap_ball
+constexpr std::size_t agree_max_members = 32;  // see Builder::agreeing_law
 
 class Builder {
 public:
@@ -121,6 +122,10 @@ private:
         if (std::all_of(R.begin(), R.end(), [&](const Member& m) { return law_of(m) == law; }))
             return PointLocationTree::leaf_code(law);
         if (const int clipped = clipped_law(path, R); clipped >= 0) return PointLocationTree::leaf_code(clipped);
+        if (const int agreed = agreeing_law(path, R); agreed >= 0) {
+            ++tree_.agreed_leaves;
+            return PointLocationTree::leaf_code(agreed);
+        }
         Split s;
         if (!choose(path, R, s)) return forced_leaf(path, R);
         const int node = static_cast<int>(tree_.nodes.size());
@@ -169,22 +174,96 @@ private:
             const Eigen::RowVectorXd at_hull =
                 (law.K0 * hulls_[static_cast<std::size_t>(m.region)]).array() + (law.k0 - bound);
             if ((sat * at_hull.array()).minCoeff() >= -p_.law_tol) continue;
-            const LawRegion& r = p_.regions[static_cast<std::size_t>(m.region)];
             // The worst of sat * (l - bound) over the region's part in the cell.
-            const Eigen::Index k = static_cast<Eigen::Index>(path.size());
-            Eigen::MatrixXd G(r.G.rows() + k, r.G.cols());
-            Eigen::VectorXd w(G.rows());
-            G.topRows(r.G.rows()) = r.G;
-            w.head(r.G.rows()) = r.w;
-            for (Eigen::Index i = 0; i < k; ++i) {
-                G.row(r.G.rows() + i) = path[static_cast<std::size_t>(i)].a;
-                w(r.G.rows() + i) = path[static_cast<std::size_t>(i)].b;
-            }
-            const lp::Result res = lp::maximize(G, w, poly::all_rows(G.rows()), -sat * law.K0.transpose(), bounds_);
+            const lp::Result res = maximize_in_cell(m, path, -sat * law.K0.transpose());
             if (res.status == lp::Status::Infeasible) continue;
             if (res.status != lp::Status::Optimal || -res.value + sat * (law.k0 - bound) < -p_.law_tol) return -1;
         }
         return free_law;
+    }
+
+    // Degenerate partitions describe one optimiser by several overlapping regions (bases of
+    // one degenerate active set: the certificate's same-optimiser overlaps) whose first-move
+    // laws differ in their coefficients by more than law_tol yet agree in value where they
+    // overlap; no plane tells them apart (they were forced leaves, 679,380 of them at c = 50
+    // in 5 blocks). A cell is a leaf of law l when every other law in it is within agree_tol
+    // of l over its region's part in the cell: at the ball centres first (a necessary
+    // condition, no LP), then over the hull points (sufficient), else two LPs. The laws of
+    // the two thickest members are tried. Returns l, or -1.
+    int agreeing_law(const std::vector<Hyperplane>& path, const Members& R) {
+        if (opt_.agree_tol <= 0 || R.size() > agree_max_members) return -1;
+        std::vector<std::pair<double, int>> thickest;  // (radius, law), one per law
+        for (const Member& m : R) {
+            if (law_of(m) == tree_.laws) return -1;
+            auto it = std::find_if(thickest.begin(), thickest.end(), [&](const auto& t) { return t.second == law_of(m); });
+            if (it == thickest.end()) thickest.emplace_back(m.radius, law_of(m));
+            else it->first = std::max(it->first, m.radius);
+        }
+        std::stable_sort(thickest.begin(), thickest.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+        for (std::size_t c = 0; c < std::min<std::size_t>(2, thickest.size()); ++c) {
+            double gap = 0;
+            if (serves_all(thickest[c].second, path, R, gap)) {
+                tree_.agree_gap = std::max(tree_.agree_gap, gap);
+                return thickest[c].second;
+            }
+        }
+        return -1;
+    }
+
+    // |law l - law of m| <= agree_tol over m's part in the cell for every m of R; the largest
+    // difference certified in *gap (by hull points or LP; 0 for members of law l).
+    bool serves_all(int l, const std::vector<Hyperplane>& path, const Members& R, double& gap) const {
+        const FirstMoveLaw& L = p_.laws[static_cast<std::size_t>(l)];
+        for (const Member& m : R)
+            if (law_of(m) != l && std::abs(difference(L, m).at(m.inside)) > opt_.agree_tol) return false;
+        for (const Member& m : R) {
+            if (law_of(m) == l) continue;
+            const FirstMoveLaw d = difference(L, m);
+            const Eigen::RowVectorXd at_hull = (d.K0 * hulls_[static_cast<std::size_t>(m.region)]).array() + d.k0;
+            double worst = at_hull.cwiseAbs().maxCoeff();
+            if (worst > opt_.agree_tol) {
+                const lp::Result hi = maximize_in_cell(m, path, d.K0.transpose());
+                const lp::Result lo = maximize_in_cell(m, path, -d.K0.transpose());
+                if (hi.status == lp::Status::Infeasible || lo.status == lp::Status::Infeasible) continue;
+                if (hi.status != lp::Status::Optimal || lo.status != lp::Status::Optimal) return false;
+                worst = std::max(std::abs(hi.value + d.k0), std::abs(-lo.value + d.k0));
+                if (worst > opt_.agree_tol) return false;
+            }
+            gap = std::max(gap, worst);
+        }
+        return true;
+    }
+
+    // law l minus the law of m, as an affine function.
+    FirstMoveLaw difference(const FirstMoveLaw& l, const Member& m) const {
+        const FirstMoveLaw& o = p_.laws[static_cast<std::size_t>(law_of(m))];
+        return {l.K0 - o.K0, l.k0 - o.k0, Eigen::VectorXd()};
+    }
+
+    // max c theta over m's region n {path}.
+    lp::Result maximize_in_cell(const Member& m, const std::vector<Hyperplane>& path, const Eigen::VectorXd& c) const {
+        Eigen::MatrixXd G;
+        Eigen::VectorXd w;
+        in_cell(p_.regions[static_cast<std::size_t>(m.region)], path, std::nullopt, G, w);
+        return lp::maximize(G, w, poly::all_rows(G.rows()), c, bounds_);
+    }
+
+    // G theta <= w: r's rows, the path's, then h's if given (r n {path} n {h}).
+    static void in_cell(const LawRegion& r, const std::vector<Hyperplane>& path, const std::optional<Hyperplane>& h,
+                        Eigen::MatrixXd& G, Eigen::VectorXd& w) {
+        const Eigen::Index m = r.G.rows(), k = static_cast<Eigen::Index>(path.size()), e = h ? 1 : 0;
+        G.resize(m + k + e, r.G.cols());
+        w.resize(G.rows());
+        G.topRows(m) = r.G;
+        w.head(m) = r.w;
+        for (Eigen::Index i = 0; i < k; ++i) {
+            G.row(m + i) = path[static_cast<std::size_t>(i)].a;
+            w(m + i) = path[static_cast<std::size_t>(i)].b;
+        }
+        if (h) {
+            G.row(m + k) = h->a;
+            w(m + k) = h->b;
+        }
     }
 
     // No plane leaves regions on both sides: the regions' parts outside each other are
@@ -332,19 +411,9 @@ private:
     // Inradius of r n {path} (n {h} if given) and its centre; -1 if empty.
     double thickness(const LawRegion& r, const std::vector<Hyperplane>& path, const std::optional<Hyperplane>& h,
                      Eigen::VectorXd& centre) const {
-        const Eigen::Index m = r.G.rows(), k = static_cast<Eigen::Index>(path.size()), e = h ? 1 : 0;
-        Eigen::MatrixXd G(m + k + e, r.G.cols());
-        Eigen::VectorXd w(G.rows());
-        G.topRows(m) = r.G;
-        w.head(m) = r.w;
-        for (Eigen::Index i = 0; i < k; ++i) {
-            G.row(m + i) = path[static_cast<std::size_t>(i)].a;
-            w(m + i) = path[static_cast<std::size_t>(i)].b;
-        }
-        if (h) {
-            G.row(m + k) = h->a;
-            w(m + k) = h->b;
-        }
+        Eigen::MatrixXd G;
+        Eigen::VectorXd w;
+        in_cell(r, path, h, G, w);
         return poly::chebyshev(G, w, bounds_, centre, std::nullopt);  // validated: keep_radius is above its 1e-9
     }
 
@@ -380,6 +449,8 @@ PointLocationTree build_tree(const FirstMovePartition& partition, const TreeOpti
         s.nodes = tree.nodes.size();
         s.planes = tree.planes.size();
         s.forced_leaves = tree.forced_leaves;
+        s.agreed_leaves = tree.agreed_leaves;
+        s.agree_gap = tree.agree_gap;
         for (const TreeNode& n : tree.nodes)
             for (int c : n.child)
                 if (c < 0) {

@@ -27,6 +27,8 @@ struct PointLocationTree {
     int laws = 0;                    // leaf codes: law index, or `laws` for "no region"
     int depth = 0;                   // most plane tests on any path
     std::size_t forced_leaves = 0;   // cells whose regions no plane separated (see TreeStats)
+    std::size_t agreed_leaves = 0;   // cells whose laws agree within agree_tol (see TreeOptions)
+    double agree_gap = 0;            // the largest difference certified in those cells
 
     static int leaf_code(int leaf) { return -1 - leaf; }
     static int leaf_of(int code) { return -1 - code; }
@@ -48,6 +50,10 @@ struct TreeOptions {
     // nodes and depth 33; (4, 0) 15,664 and 21; (4, 0.2) 14,137 and 28, in twice the time.
     int exact_candidates = 4;
     double split_weight = 0.2;
+    // A cell whose regions' laws all agree within this (u0 units) with one of them, over
+    // their parts in the cell, is a leaf of that law: the overlapping regions that describe
+    // one optimiser under several bases of a degenerate active set (0: off).
+    double agree_tol = 0;
     // The clamp the runtime applies to u0: a cell of saturated regions and one unsaturated law
     // is a leaf of that law when it reaches the bound over them (infinite: no clamp).
     double u_min = -std::numeric_limits<double>::infinity();
@@ -59,6 +65,8 @@ struct TreeStats {
     // Leaves where the regions of different laws left in the cell could not be split (their
     // parts outside each other thinner than keep_radius): served by the thickest one.
     std::size_t forced_leaves = 0;
+    std::size_t agreed_leaves = 0;  // see TreeOptions::agree_tol
+    double agree_gap = 0;           // the largest law difference certified in them
     int depth = 0;
     double mean_depth = 0;  // over the box volume (uniform samples)
     double seconds = 0;
