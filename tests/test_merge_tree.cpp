@@ -217,3 +217,29 @@ TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees 
         check_tree(qp, part, *p, tree, opt, tol);
     }
 }
+
+TEST_CASE("tree: the same tree on one thread and on two (subtrees below depth 6 built in parallel)") {
+    const CraneProblem pb = load_crane_problem(test::example("paper_crane_blocked.json"));
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    const FirstMovePartition fm = merge_regions(first_move_partition(solve_mpqp(qp), qp));
+    TreeOptions opt;
+    opt.u_min = pb.limits.u_min;
+    opt.u_max = pb.limits.u_max;
+    opt.threads = 1;
+    const PointLocationTree one = build_tree(fm, opt);
+    opt.threads = 2;
+    const PointLocationTree two = build_tree(fm, opt);
+    CHECK(one.depth > 6);  // deep enough to have been split into subtrees
+    CHECK(one.root == two.root);
+    REQUIRE(one.nodes.size() == two.nodes.size());
+    for (std::size_t i = 0; i < one.nodes.size(); ++i) {
+        CHECK(one.nodes[i].plane == two.nodes[i].plane);
+        CHECK(one.nodes[i].child[0] == two.nodes[i].child[0]);
+        CHECK(one.nodes[i].child[1] == two.nodes[i].child[1]);
+    }
+    REQUIRE(one.planes.size() == two.planes.size());
+    for (std::size_t i = 0; i < one.planes.size(); ++i) {
+        CHECK(one.planes[i].a == two.planes[i].a);
+        CHECK(one.planes[i].b == two.planes[i].b);
+    }
+}

@@ -419,6 +419,7 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
     to.u_max = info.u_max;
     // 1e-8 u_max: below the float rounding of u0 and 100 times below verify's double tolerance.
     to.agree_tol = 1e-8 * std::max(std::abs(info.u_min), std::abs(info.u_max));
+    to.threads = opt.threads;
     TreeStats ts;
     const PointLocationTree tree = build_tree(merged, to, &ts);
     info.regions = part.regions.size();

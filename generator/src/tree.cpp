@@ -37,23 +37,49 @@ constexpr double vertex_tol = 1e-9;     // a vertex satisfies every row within t
 constexpr std::size_t max_vertex_subsets = 50'000;
 constexpr double cap_min_radius = 1e-7;  // see Builder::cap_ball
 constexpr std::size_t agree_max_members = 32;  // see Builder::agreeing_law
+// Cells at this depth are built as independent subtrees, in parallel (see Builder::run): 2^6
+// of them at most, enough to keep a few threads busy, fixed so the tree does not depend on
+// the number of threads.
+constexpr std::size_t parallel_depth = 6;
 
 class Builder {
 public:
     Builder(const FirstMovePartition& p, const TreeOptions& opt)
         : p_(p), opt_(opt), bounds_(poly::lp_bounds(p.box.lo, p.box.hi)), hulls_(p.regions.size()) {
-        parallel(2, p.regions.size(), [&](std::size_t i) { hulls_[i] = hull_points(p.regions[i]); });
-        tree_.laws = static_cast<int>(p.laws.size());
+        parallel(opt.threads, p.regions.size(), [&](std::size_t i) { hulls_[i] = hull_points(p.regions[i]); });
+        laws_ = static_cast<int>(p.laws.size());
         mark_law_boundaries();
     }
 
+    // The cells at parallel_depth are left pending by the first pass, built as subtrees of
+    // their own on TreeOptions::threads threads, then everything is numbered in pre-order (nodes and
+    // planes in order of first use): the tree a single depth-first pass would build.
     PointLocationTree run() {
-        std::vector<Member> all;
+        Members all;
         for (std::size_t i = 0; i < p_.regions.size(); ++i)
             all.push_back({static_cast<int>(i), p_.regions[i].center, p_.regions[i].radius});
+        Fragment top;
         std::vector<Hyperplane> path;
-        tree_.root = build(path, all);
-        return std::move(tree_);
+        top.root = build(top, path, all, true);
+        std::vector<Fragment> sub(top.pending.size());
+        parallel(opt_.threads, sub.size(), [&](std::size_t i) {
+            Cell& cell = top.pending[i];
+            sub[i].root = build(sub[i], cell.path, cell.members, false);
+            cell = Cell();  // its members are no longer needed
+        });
+        PointLocationTree tree;
+        tree.laws = laws_;
+        std::map<std::vector<long long>, int> plane_ids;
+        tree.root = renumber(top, sub, top, top.root, tree, plane_ids);
+        const auto count = [&](const Fragment& f) {
+            tree.depth = std::max(tree.depth, f.depth);
+            tree.forced_leaves += f.forced_leaves;
+            tree.agreed_leaves += f.agreed_leaves;
+            tree.agree_gap = std::max(tree.agree_gap, f.agree_gap);
+        };
+        count(top);
+        for (const Fragment& f : sub) count(f);
+        return tree;
     }
 
 private:
@@ -64,6 +90,25 @@ private:
         double radius = 0;
     };
     using Members = std::vector<Member>;
+
+    struct Cell {
+        std::vector<Hyperplane> path;
+        Members members;
+    };
+
+    // A subtree under construction, numbered on its own: nodes (child codes >= 0 are its
+    // nodes, < 0 leaf codes, <= pending_code(0) its pending cells) and its planes.
+    struct Fragment {
+        int root = 0;
+        std::vector<TreeNode> nodes;
+        std::vector<Hyperplane> planes;
+        std::map<std::vector<long long>, int> plane_ids;
+        std::vector<Cell> pending;
+        int depth = 0;
+        std::size_t forced_leaves = 0, agreed_leaves = 0;
+        double agree_gap = 0;
+    };
+    int pending_code(std::size_t i) const { return PointLocationTree::leaf_code(laws_ + 1) - static_cast<int>(i); }
 
     struct Split {
         Hyperplane h;
@@ -114,30 +159,59 @@ private:
 
     int law_of(const Member& m) const { return p_.regions[static_cast<std::size_t>(m.region)].law; }
 
-    // The child code of the cell {path} n box holding the regions R.
-    int build(std::vector<Hyperplane>& path, const Members& R) {
-        tree_.depth = std::max(tree_.depth, static_cast<int>(path.size()));
-        if (R.empty()) return PointLocationTree::leaf_code(tree_.laws);
+    // The child code of the cell {path} n box holding the regions R, built into f (or left
+    // pending in f at parallel_depth if defer).
+    int build(Fragment& f, std::vector<Hyperplane>& path, const Members& R, bool defer) {
+        f.depth = std::max(f.depth, static_cast<int>(path.size()));
+        if (R.empty()) return PointLocationTree::leaf_code(laws_);
         const int law = law_of(R[0]);
         if (std::all_of(R.begin(), R.end(), [&](const Member& m) { return law_of(m) == law; }))
             return PointLocationTree::leaf_code(law);
         if (const int clipped = clipped_law(path, R); clipped >= 0) return PointLocationTree::leaf_code(clipped);
-        if (const int agreed = agreeing_law(path, R); agreed >= 0) {
-            ++tree_.agreed_leaves;
+        if (const int agreed = agreeing_law(f, path, R); agreed >= 0) {
+            ++f.agreed_leaves;
             return PointLocationTree::leaf_code(agreed);
         }
+        if (defer && path.size() == parallel_depth) {
+            f.pending.push_back({path, R});
+            return pending_code(f.pending.size() - 1);
+        }
         Split s;
-        if (!choose(path, R, s)) return forced_leaf(path, R);
-        const int node = static_cast<int>(tree_.nodes.size());
-        tree_.nodes.emplace_back();
-        tree_.nodes[static_cast<std::size_t>(node)].plane = plane_index(s.h);
+        if (!choose(path, R, s)) {
+            ++f.forced_leaves;
+            return forced_leaf(path, R);
+        }
+        const int node = static_cast<int>(f.nodes.size());
+        f.nodes.emplace_back();
+        f.nodes[static_cast<std::size_t>(node)].plane = plane_index(f.planes, f.plane_ids, s.h);
         path.push_back(s.h);
-        const int left = build(path, s.left);
+        const int left = build(f, path, s.left, defer);
         path.back() = {-s.h.a, -s.h.b};
-        const int right = build(path, s.right);
+        const int right = build(f, path, s.right, defer);
         path.pop_back();
-        tree_.nodes[static_cast<std::size_t>(node)].child[0] = left;
-        tree_.nodes[static_cast<std::size_t>(node)].child[1] = right;
+        f.nodes[static_cast<std::size_t>(node)].child[0] = left;
+        f.nodes[static_cast<std::size_t>(node)].child[1] = right;
+        return node;
+    }
+
+    // The code `code` of fragment f (top: the first pass, sub: its pending cells' subtrees)
+    // copied into tree in pre-order.
+    int renumber(const Fragment& top, const std::vector<Fragment>& sub, const Fragment& f, int code,
+                 PointLocationTree& tree, std::map<std::vector<long long>, int>& plane_ids) const {
+        if (&f == &top && code <= pending_code(0)) {
+            const Fragment& s = sub[static_cast<std::size_t>(pending_code(0) - code)];
+            return renumber(top, sub, s, s.root, tree, plane_ids);
+        }
+        if (code < 0) return code;
+        const TreeNode& n = f.nodes[static_cast<std::size_t>(code)];
+        const int node = static_cast<int>(tree.nodes.size());
+        tree.nodes.emplace_back();
+        tree.nodes[static_cast<std::size_t>(node)].plane =
+            plane_index(tree.planes, plane_ids, f.planes[static_cast<std::size_t>(n.plane)]);
+        for (int c = 0; c < 2; ++c) {
+            const int child = renumber(top, sub, f, n.child[c], tree, plane_ids);
+            tree.nodes[static_cast<std::size_t>(node)].child[c] = child;
+        }
         return node;
     }
 
@@ -158,7 +232,7 @@ private:
         int free_law = -1;
         for (const Member& m : R) {
             const int l = law_of(m);
-            if (l == tree_.laws) return -1;  // no law serves where the QP is infeasible
+            if (l == laws_) return -1;  // no law serves where the QP is infeasible
             if (saturation(l) != 0) continue;
             if (free_law >= 0 && l != free_law) return -1;
             free_law = l;
@@ -190,11 +264,11 @@ private:
     // of l over its region's part in the cell: at the ball centres first (a necessary
     // condition, no LP), then over the hull points (sufficient), else two LPs. The laws of
     // the two thickest members are tried. Returns l, or -1.
-    int agreeing_law(const std::vector<Hyperplane>& path, const Members& R) {
+    int agreeing_law(Fragment& f, const std::vector<Hyperplane>& path, const Members& R) const {
         if (opt_.agree_tol <= 0 || R.size() > agree_max_members) return -1;
         std::vector<std::pair<double, int>> thickest;  // (radius, law), one per law
         for (const Member& m : R) {
-            if (law_of(m) == tree_.laws) return -1;
+            if (law_of(m) == laws_) return -1;
             auto it = std::find_if(thickest.begin(), thickest.end(), [&](const auto& t) { return t.second == law_of(m); });
             if (it == thickest.end()) thickest.emplace_back(m.radius, law_of(m));
             else it->first = std::max(it->first, m.radius);
@@ -203,7 +277,7 @@ private:
         for (std::size_t c = 0; c < std::min<std::size_t>(2, thickest.size()); ++c) {
             double gap = 0;
             if (serves_all(thickest[c].second, path, R, gap)) {
-                tree_.agree_gap = std::max(tree_.agree_gap, gap);
+                f.agree_gap = std::max(f.agree_gap, gap);
                 return thickest[c].second;
             }
         }
@@ -269,8 +343,7 @@ private:
     // No plane leaves regions on both sides: the regions' parts outside each other are
     // thinner than keep_radius here (overlaps at the rounding scale of shared facets). The law
     // of the region with the thickest part in the cell serves it; counted in the stats.
-    int forced_leaf(const std::vector<Hyperplane>& path, const Members& R) {
-        ++tree_.forced_leaves;
+    int forced_leaf(const std::vector<Hyperplane>& path, const Members& R) const {
         int best = law_of(R[0]);
         double radius = -1;
         for (const Member& m : R) {
@@ -424,9 +497,10 @@ private:
         return k;
     }
 
-    int plane_index(const Hyperplane& h) {
-        const auto [it, fresh] = plane_ids_.emplace(key(h), static_cast<int>(tree_.planes.size()));
-        if (fresh) tree_.planes.push_back(h);
+    static int plane_index(std::vector<Hyperplane>& planes, std::map<std::vector<long long>, int>& ids,
+                           const Hyperplane& h) {
+        const auto [it, fresh] = ids.emplace(key(h), static_cast<int>(planes.size()));
+        if (fresh) planes.push_back(h);
         return it->second;
     }
 
@@ -435,8 +509,7 @@ private:
     lp::Bounds bounds_;
     std::vector<Eigen::MatrixXd> hulls_;  // per region, see hull_points
     std::vector<std::vector<char>> law_boundary_;  // per region and facet, see mark_law_boundaries
-    std::map<std::vector<long long>, int> plane_ids_;
-    PointLocationTree tree_;
+    int laws_ = 0;
 };
 
 }  // namespace

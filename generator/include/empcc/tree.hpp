@@ -54,6 +54,7 @@ struct TreeOptions {
     // their parts in the cell, is a leaf of that law: the overlapping regions that describe
     // one optimiser under several bases of a degenerate active set (0: off).
     double agree_tol = 0;
+    int threads = 2;  // the tree is the same for any number
     // The clamp the runtime applies to u0: a cell of saturated regions and one unsaturated law
     // is a leaf of that law when it reaches the bound over them (infinite: no clamp).
     double u_min = -std::numeric_limits<double>::infinity();
