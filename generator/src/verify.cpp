@@ -77,8 +77,20 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
     return r;
 }
 
+// theta as the controller receives it: a float controller takes float parameters, and the
+// exact law's gain reaches ~5e6 N per unit in slivers (c = 5), so rounding theta alone would
+// move the exact u0 by ~0.3 N there. Both sides are compared at the rounded theta.
+std::vector<Eigen::VectorXd> as_received(const NativeController& c, const std::vector<Eigen::VectorXd>& points) {
+    if (c.real_double()) return points;
+    std::vector<Eigen::VectorXd> out;
+    out.reserve(points.size());
+    for (const Eigen::VectorXd& p : points) out.push_back(p.cast<float>().cast<double>());
+    return out;
+}
+
 Outcome compare(const MpQP& qp, const NativeController& c, const std::string& name,
-                const std::vector<Eigen::VectorXd>& points, int threads) {
+                const std::vector<Eigen::VectorXd>& given, int threads) {
+    const std::vector<Eigen::VectorXd> points = as_received(c, given);
     std::vector<PointResult> results(points.size());
     parallel(threads, points.size(), [&](std::size_t i) { results[i] = compare_point(qp, c, points[i]); });
     Outcome o;

@@ -59,7 +59,8 @@ struct VerifyReport {
 // The default tolerance of VerifyOptions::tol for this controller.
 double default_verify_tolerance(const NativeController& controller);
 
-// Compares the controller with solve_reference_qp(qp, theta).U(0) at each point.
+// Compares the controller with solve_reference_qp(qp, theta).U(0) at each point, theta first
+// rounded to the controller's real type (what it receives; the sets report rounded thetas).
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& controller, const std::string& name,
                                  const std::vector<Eigen::VectorXd>& points, int threads = 2);
 
