@@ -103,6 +103,8 @@ TEST_CASE("verify: the generated float controllers match the online QP at every 
         CHECK(set_named(r, "jog forward").compared == 1500);  // 15 s at Ts = 10 ms, inside the box
         CHECK(set_named(r, "jog backward").compared == 1500);
         CHECK(r.overall.points == r.overall.compared);  // no infeasible theta in these boxes
+        // Compared at what the float controller receives: theta rounded to float.
+        for (const VerifySet& s : r.sets) CHECK(s.worst_theta == s.worst_theta.cast<float>().cast<double>());
         WARN(prefix << ": max |du0| " << r.overall.max_error << " N, 99.9% " << r.overall.p999_error << " N over "
                     << r.overall.compared << " points");
     }
