@@ -48,6 +48,7 @@ public:
         : p_(p), opt_(opt), bounds_(poly::lp_bounds(p.box.lo, p.box.hi)), hulls_(p.regions.size()) {
         parallel(opt.threads, p.regions.size(), [&](std::size_t i) { hulls_[i] = hull_points(p.regions[i]); });
         laws_ = static_cast<int>(p.laws.size());
+        zero_ = Eigen::VectorXd::Zero(p.box.lo.size());
         mark_law_boundaries();
     }
 
@@ -249,7 +250,7 @@ private:
                 (law.K0 * hulls_[static_cast<std::size_t>(m.region)]).array() + (law.k0 - bound);
             if ((sat * at_hull.array()).minCoeff() >= -p_.law_tol) continue;
             // The worst of sat * (l - bound) over the region's part in the cell.
-            const lp::Result res = maximize_in_cell(m, path, -sat * law.K0.transpose());
+            const lp::Result res = maximize_in_cell(m, path, -sat * law.K0.transpose(), zero_);
             if (res.status == lp::Status::Infeasible) continue;
             if (res.status != lp::Status::Optimal || -res.value + sat * (law.k0 - bound) < -p_.law_tol) return -1;
         }
@@ -296,11 +297,15 @@ private:
             const Eigen::RowVectorXd at_hull = (d.K0 * hulls_[static_cast<std::size_t>(m.region)]).array() + d.k0;
             double worst = at_hull.cwiseAbs().maxCoeff();
             if (worst > opt_.agree_tol) {
-                const lp::Result hi = maximize_in_cell(m, path, d.K0.transpose());
-                const lp::Result lo = maximize_in_cell(m, path, -d.K0.transpose());
+                // In y = theta - m.inside the LPs' values are d's variation over the part, small
+                // where the laws agree: their accuracy (relative to the value) is then absolute,
+                // where K0 theta itself may be ~1e5 in slivers.
+                const lp::Result hi = maximize_in_cell(m, path, d.K0.transpose(), m.inside);
+                const lp::Result lo = maximize_in_cell(m, path, -d.K0.transpose(), m.inside);
                 if (hi.status == lp::Status::Infeasible || lo.status == lp::Status::Infeasible) continue;
                 if (hi.status != lp::Status::Optimal || lo.status != lp::Status::Optimal) return false;
-                worst = std::max(std::abs(hi.value + d.k0), std::abs(-lo.value + d.k0));
+                const double at = d.at(m.inside);
+                worst = std::max(std::abs(at + hi.value), std::abs(at - lo.value));
                 if (worst > opt_.agree_tol) return false;
             }
             gap = std::max(gap, worst);
@@ -314,12 +319,14 @@ private:
         return {l.K0 - o.K0, l.k0 - o.k0, Eigen::VectorXd()};
     }
 
-    // max c theta over m's region n {path}.
-    lp::Result maximize_in_cell(const Member& m, const std::vector<Hyperplane>& path, const Eigen::VectorXd& c) const {
+    // max c (theta - origin) over m's region n {path}.
+    lp::Result maximize_in_cell(const Member& m, const std::vector<Hyperplane>& path, const Eigen::VectorXd& c,
+                                const Eigen::VectorXd& origin) const {
         Eigen::MatrixXd G;
         Eigen::VectorXd w;
         in_cell(p_.regions[static_cast<std::size_t>(m.region)], path, std::nullopt, G, w);
-        return lp::maximize(G, w, poly::all_rows(G.rows()), c, bounds_);
+        w -= G * origin;
+        return lp::maximize(G, w, poly::all_rows(G.rows()), c, {bounds_.lo - origin, bounds_.hi - origin});
     }
 
     // G theta <= w: r's rows, the path's, then h's if given (r n {path} n {h}).
@@ -510,6 +517,7 @@ private:
     std::vector<Eigen::MatrixXd> hulls_;  // per region, see hull_points
     std::vector<std::vector<char>> law_boundary_;  // per region and facet, see mark_law_boundaries
     int laws_ = 0;
+    Eigen::VectorXd zero_;  // the origin of theta
 };
 
 }  // namespace
