@@ -204,6 +204,18 @@ TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees 
     const FirstMovePartition merged = merge_regions(fm, {}, &ms);
     CHECK(ms.after < ms.before);
     CHECK(ms.after + ms.merges == ms.before);
+    // The quick refusal by vertex midpoints changes nothing: the LPs alone merge the same.
+    MergeOptions lps_only;
+    lps_only.quick_refusal = false;
+    MergeStats ls;
+    const FirstMovePartition by_lps = merge_regions(fm, lps_only, &ls);
+    CHECK(ls.pairs_tested == ms.pairs_tested);
+    REQUIRE(by_lps.regions.size() == merged.regions.size());
+    for (std::size_t i = 0; i < merged.regions.size(); ++i) {
+        CHECK(by_lps.regions[i].law == merged.regions[i].law);
+        CHECK(by_lps.regions[i].G == merged.regions[i].G);
+        CHECK(by_lps.regions[i].w == merged.regions[i].w);
+    }
     TreeOptions opt;
     opt.u_min = pb.limits.u_min;
     opt.u_max = pb.limits.u_max;

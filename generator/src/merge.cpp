@@ -72,9 +72,9 @@ FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
 namespace {
 
 constexpr double hyperplane_quantum = 1e-7;  // facet keys: neighbours' shared rows agree to ~1e-10
-// Vertices for the cheap refusal of a merge (Merger::clearly_not_convex): points of their
-// region within vertex_tol; a midpoint outside both regions by reject_margin (1000 times
-// MergeOptions::tol) is outside the union whatever the LPs' tolerance.
+// Vertices for the cheap refusal of a merge (Merger::clearly_not_convex), pulled into their
+// region (see Merger::points_inside); a midpoint outside both regions by reject_margin (1000
+// times MergeOptions::tol) is outside the union whatever the LPs' tolerance.
 constexpr double vertex_tol = 1e-9;
 constexpr std::size_t max_vertex_subsets = 20'000;
 constexpr double reject_margin = 1e-6;
@@ -104,19 +104,45 @@ std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group
 
 class Merger {
 public:
-    Merger(const ParamBox& box, double tol) : bounds_(poly::lp_bounds(box.lo, box.hi)), tol_(tol) {}
+    Merger(const ParamBox& box, const MergeOptions& opt)
+        : bounds_(poly::lp_bounds(box.lo, box.hi)), tol_(opt.tol), quick_refusal_(opt.quick_refusal) {}
 
-    // Vertices of r (0 columns where there are too many subsystems to enumerate).
-    static Eigen::MatrixXd vertices(const LawRegion& r) {
+    // Points of r near its vertices (0 columns where there are too many subsystems to
+    // enumerate). A computed vertex meets r's rows within vertex_tol, which in a sliver (radius
+    // 1e-12) can be 1e-4 away from r: each is moved towards the centre until every row holds
+    // (c = 5: 24 of 196,135 neighbour pairs were refused with the raw vertices that the LPs
+    // merge, none with these).
+    static Eigen::MatrixXd points_inside(const LawRegion& r) {
         Eigen::MatrixXd V;
         if (!poly::vertices(r.G, r.w, vertex_tol, max_vertex_subsets, V)) V.resize(r.G.cols(), 0);
+        const Eigen::VectorXd at_centre = r.G * r.center - r.w;
+        Eigen::Index kept = 0;
+        for (Eigen::Index c = 0; c < V.cols(); ++c) {
+            const Eigen::VectorXd at_v = r.G * V.col(c) - r.w;
+            double t = 0;  // the residuals are affine along the segment to the centre
+            bool reachable = true;
+            for (Eigen::Index i = 0; i < at_v.size() && reachable; ++i)
+                if (at_v(i) > 0) {
+                    reachable = at_centre(i) < 0;
+                    if (reachable) t = std::max(t, at_v(i) / (at_v(i) - at_centre(i)));
+                }
+            if (!reachable) continue;
+            for (const double s : {t, std::min(1.0, 2 * t)}) {  // 2 t: if rounding left a row above 0
+                const Eigen::VectorXd p = V.col(c) + s * (r.center - V.col(c));
+                if ((r.G * p - r.w).maxCoeff() <= 0) {
+                    V.col(kept++) = p;
+                    break;
+                }
+            }
+        }
+        V.conservativeResize(Eigen::NoChange, kept);
         return V;
     }
 
-    // env(P, Q) if it equals P u Q (then true and E is it, facets only). VP, VQ: the vertices.
+    // env(P, Q) if it equals P u Q (then true and E is it, facets only). VP, VQ: points_inside.
     bool convex_union(const LawRegion& P, const Eigen::MatrixXd& VP, const LawRegion& Q, const Eigen::MatrixXd& VQ,
                       LawRegion& E) const {
-        if (clearly_not_convex(P, VP, Q, VQ)) return false;
+        if (quick_refusal_ && clearly_not_convex(P, VP, Q, VQ)) return false;
         std::vector<int> P_out, Q_out;
         Eigen::MatrixXd G(P.G.rows() + Q.G.rows(), P.G.cols());
         Eigen::VectorXd w(G.rows());
@@ -159,8 +185,8 @@ public:
     }
 
 private:
-    // A midpoint of a vertex of P and a vertex of Q (or of a centre and a vertex, where there
-    // are many) clearly outside both: P u Q is not convex. Most neighbour pairs fail this way;
+    // A midpoint of a point of P and a point of Q (near vertices; or a centre and such a
+    // point, where there are many) clearly outside both: P u Q is not convex. Most neighbour pairs fail this way;
     // deciding them without the envelope's LPs (one per row of P and Q) is what makes merging
     // fast. Only refuses: a merge is still decided by the LPs.
     bool clearly_not_convex(const LawRegion& P, const Eigen::MatrixXd& VP, const LawRegion& Q,
@@ -191,6 +217,7 @@ private:
 
     lp::Bounds bounds_;
     double tol_;
+    bool quick_refusal_;
 };
 
 struct GroupResult {
@@ -202,10 +229,10 @@ GroupResult merge_group(const Merger& merger, const std::vector<const LawRegion*
     std::vector<LawRegion> cur;
     for (const LawRegion* r : group) cur.push_back(*r);
     std::vector<std::set<int>> adj = neighbours(group);
-    std::vector<Eigen::MatrixXd> V(cur.size());  // vertices, computed when first needed
+    std::vector<Eigen::MatrixXd> V(cur.size());  // Merger::points_inside, computed when first needed
     std::vector<char> have_V(cur.size(), 0);
     const auto vertices_of = [&](std::size_t i) -> const Eigen::MatrixXd& {
-        if (!have_V[i]) V[i] = Merger::vertices(cur[i]);
+        if (!have_V[i]) V[i] = Merger::points_inside(cur[i]);
         have_V[i] = 1;
         return V[i];
     };
@@ -253,7 +280,7 @@ FirstMovePartition merge_regions(const FirstMovePartition& in, const MergeOption
     std::vector<std::size_t> order(groups.size());  // largest groups first: the threads finish together
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return groups[a].size() > groups[b].size(); });
-    const Merger merger(in.box, opt.tol);
+    const Merger merger(in.box, opt);
     std::vector<GroupResult> results(groups.size());
     parallel(opt.threads, order.size(), [&](std::size_t i) { results[order[i]] = merge_group(merger, groups[order[i]]); });
 

@@ -56,6 +56,9 @@ struct MergeOptions {
     // region may exceed the union by this much; u0 is continuous in theta, so the error
     // there is below |K0| * tol.
     double tol = 1e-9;
+    // Refuse pairs whose vertex midpoints lie clearly outside both before the envelope's LPs
+    // (same merges, much faster); false only to check that claim.
+    bool quick_refusal = true;
 };
 
 struct MergeStats {
