@@ -152,6 +152,34 @@ TEST_CASE("tree: overlapping regions whose laws agree there make one leaf; laws 
     }
 }
 
+TEST_CASE("tree: cells end at the box (the runtime clamps theta into it): regions meeting only outside are no members") {
+    // A = {x <= 0} and B = {x >= 0} tell two laws apart with one plane inside [-1, 1]^2. C =
+    // {y >= 1.5} (a third law) overlaps both, but only outside the box.
+    using V = Eigen::Vector2d;
+    FirstMovePartition p;
+    p.box.lo = V(-1, -1);
+    p.box.hi = V(1, 1);
+    p.law_tol = 1e-12;
+    for (int l = 0; l < 3; ++l) p.laws.push_back({Eigen::RowVector2d(l, 0), 0, V::Zero()});
+    const auto halfplane = [](const V& a, double b, const V& centre, int law) {
+        LawRegion r;
+        r.G = a.transpose();
+        r.w = Eigen::VectorXd::Constant(1, b);
+        r.center = centre;
+        r.radius = 0.5;
+        r.law = law;
+        return r;
+    };
+    p.regions = {halfplane(V(1, 0), 0, V(-0.5, 0), 0), halfplane(V(-1, 0), 0, V(0.5, 0), 1),
+                 halfplane(V(0, -1), -1.5, V(0, 2), 2)};
+    TreeStats st;
+    const PointLocationTree t = build_tree(p, {}, &st);
+    CHECK(st.nodes == 1);
+    CHECK(st.forced_leaves == 0);
+    CHECK(t.locate(V(-0.5, 0.9)) == 0);
+    CHECK(t.locate(V(0.5, -0.9)) == 1);
+}
+
 TEST_CASE("tree: first move of the double integrator's partition at samples and region centres") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
     const Partition part = solve_mpqp(qp);

@@ -45,7 +45,7 @@ constexpr std::size_t parallel_depth = 6;
 class Builder {
 public:
     Builder(const FirstMovePartition& p, const TreeOptions& opt)
-        : p_(p), opt_(opt), bounds_(poly::lp_bounds(p.box.lo, p.box.hi)), hulls_(p.regions.size()) {
+        : p_(p), opt_(opt), bounds_{p.box.lo, p.box.hi}, hulls_(p.regions.size()) {
         parallel(opt.threads, p.regions.size(), [&](std::size_t i) { hulls_[i] = hull_points(p.regions[i]); });
         laws_ = static_cast<int>(p.laws.size());
         zero_ = Eigen::VectorXd::Zero(p.box.lo.size());
@@ -58,7 +58,7 @@ public:
     PointLocationTree run() {
         Members all;
         for (std::size_t i = 0; i < p_.regions.size(); ++i)
-            all.push_back({static_cast<int>(i), p_.regions[i].center, p_.regions[i].radius});
+            if (hulls_[i].cols() > 0) all.push_back({static_cast<int>(i), p_.regions[i].center, p_.regions[i].radius});
         Fragment top;
         std::vector<Hyperplane> path;
         top.root = build(top, path, all, true);
@@ -118,12 +118,23 @@ private:
     };
 
     // Points whose convex hull contains the region: its vertices, or where there are too many
-    // subsystems to enumerate them, the corners of its bounding box.
+    // subsystems to enumerate them, the corners of its bounding box in the parameter box; none
+    // if no part of it lies in the box.
     Eigen::MatrixXd hull_points(const LawRegion& r) const {
         Eigen::MatrixXd V;
-        if (poly::vertices(r.G, r.w, vertex_tol, max_vertex_subsets, V) && V.cols() > 0) return V;
+        if (poly::vertices(r.G, r.w, vertex_tol, max_vertex_subsets, V) && V.cols() > 0) {
+            const bool inside = (V.rowwise().minCoeff() - p_.box.lo).minCoeff() >= 0 &&
+                                (p_.box.hi - V.rowwise().maxCoeff()).minCoeff() >= 0;
+            Eigen::VectorXd centre;
+            if (!inside && poly::chebyshev(r.G, r.w, bounds_, centre) < 0) V.resize(r.G.cols(), 0);
+            return V;
+        }
         const poly::BoundingBox box = poly::bounding_box(r.G, r.w, bounds_);
-        if (!box.valid) throw NumericalError("tree: no bounding box for a region (LP failed)");
+        if (!box.valid) {
+            Eigen::VectorXd centre;
+            if (poly::chebyshev(r.G, r.w, bounds_, centre) < 0) return V;  // none of it in the box
+            throw NumericalError("tree: no bounding box for a region (LP failed)");
+        }
         const Eigen::Index d = r.G.cols();
         V.resize(d, Eigen::Index(1) << d);
         for (Eigen::Index c = 0; c < V.cols(); ++c)
@@ -513,7 +524,7 @@ private:
 
     const FirstMovePartition& p_;
     const TreeOptions& opt_;
-    lp::Bounds bounds_;
+    lp::Bounds bounds_;  // the parameter box: the runtime clamps theta into it, so cells end there
     std::vector<Eigen::MatrixXd> hulls_;  // per region, see hull_points
     std::vector<std::vector<char>> law_boundary_;  // per region and facet, see mark_law_boundaries
     int laws_ = 0;
