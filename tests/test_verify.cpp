@@ -122,14 +122,13 @@ TEST_CASE("verify: the double controller matches to 1e-6 u_max except in slivers
         CHECK(s.failures == 0);
         if (s.name != "thin regions") CHECK(s.passed(r.tol));
     }
-    // In slivers thinner than the tree's keep_radius the tree serves a neighbour's law, which
-    // its documentation bounds by |K0| 2e-8 (seen: 4.8e-4 N, 3.2e-6 u_max, in regions of radius
-    // 1e-11 with |K0| ~ 1e7).
-    double k0 = 0;
-    for (const CriticalRegion& reg : p.part.regions) k0 = std::max(k0, reg.K0.norm());
+    // In slivers thinner than the tree's keep_radius the tree serves another law of the cell
+    // (TreeOptions::keep_radius): no bound follows; on this configuration the error stays
+    // under the float tolerance (seen: 3.2e-4 N in regions of radius 1e-11, |K0| ~ 1e7; at
+    // full c = 5 it reaches 12.3 N, README).
     const VerifySet& thin = set_named(r, "thin regions");
-    CHECK(thin.max_error <= k0 * 2e-8);
-    WARN("double: thin regions max |du0| " << thin.max_error << " N (bound " << k0 * 2e-8 << " N), elsewhere "
+    CHECK(thin.max_error <= 1e-3 * 150);
+    WARN("double: thin regions max |du0| " << thin.max_error << " N, elsewhere "
          << set_named(r, "near facets").max_error << " N near facets");
 }
 

@@ -39,9 +39,10 @@ struct PointLocationTree {
 struct TreeOptions {
     // A region stays in a child cell when its part there has an inscribed ball above this.
     // The validated LPs measure radii to 1e-9, so regions that only touch the plane would be
-    // kept on both sides below ~1e-8 (duplicating them down the tree); thinner parts are
-    // served by the neighbouring law, which the continuity of u0 in theta makes differ from
-    // the exact one by at most |K0| * 2e-8.
+    // kept on both sides below ~1e-8 (duplicating them down the tree). Thinner parts are
+    // served by another law of the cell. That law is not always a neighbour's: in the sliver
+    // clusters of c = 5 (gains up to 1e7 N per unit) a part 1e-9 thick was served by a
+    // saturated law whose region is 4e-6 away, 12.3 N off (empcc verify, "thin regions").
     double keep_radius = 1e-8;
     int candidate_regions = 24;  // regions whose facets are tried as split planes at each node
     // Planes are ranked by max(laws left, laws right) + split_weight (laws left + laws right),
