@@ -271,8 +271,9 @@ private:
     // Degenerate partitions describe one optimiser by several overlapping regions (bases of
     // one degenerate active set: the certificate's same-optimiser overlaps) whose first-move
     // laws differ in their coefficients by more than law_tol yet agree in value where they
-    // overlap; no plane tells them apart (they were forced leaves, 679,380 of them at c = 50
-    // in 5 blocks). A cell is a leaf of law l when every other law in it is within agree_tol
+    // overlap; no plane tells them apart (a forced leaf otherwise; c = 5: 6 such cells, the
+    // forced leaves of c = 50 in 5 blocks are not these). A cell is a leaf of law l when every
+    // other law in it is within agree_tol
     // of l over its region's part in the cell: at the ball centres first (a necessary
     // condition, no LP), then over the hull points (sufficient), else two LPs. The laws of
     // the two thickest members are tried. Returns l, or -1.
