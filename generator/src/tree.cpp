@@ -273,10 +273,10 @@ private:
     // laws differ in their coefficients by more than law_tol yet agree in value where they
     // overlap; no plane tells them apart (a forced leaf otherwise; c = 5: 6 such cells, the
     // forced leaves of c = 50 in 5 blocks are not these). A cell is a leaf of law l when every
-    // other law in it is within agree_tol
-    // of l over its region's part in the cell: at the ball centres first (a necessary
-    // condition, no LP), then over the hull points (sufficient), else two LPs. The laws of
-    // the two thickest members are tried. Returns l, or -1.
+    // other law in it is within agree_tol of l over its region's part in the cell: at the
+    // ball centres first (a necessary condition, no LP), then over the hull points
+    // (sufficient), else two LPs. The laws of the two thickest members are tried. Returns l,
+    // or -1.
     int agreeing_law(Fragment& f, const std::vector<Hyperplane>& path, const Members& R) const {
         if (opt_.agree_tol <= 0 || R.size() > agree_max_members) return -1;
         std::vector<std::pair<double, int>> thickest;  // (radius, law), one per law
