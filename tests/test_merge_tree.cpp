@@ -180,6 +180,50 @@ TEST_CASE("tree: cells end at the box (the runtime clamps theta into it): region
     CHECK(t.locate(V(0.5, -0.9)) == 1);
 }
 
+TEST_CASE("first-move partition: a region whose rows miss the box faces is clipped to the box") {
+    // Slivers of c = 50 in 5 blocks reach up to 2.4 outside the box; here a region of the double
+    // integrator loses its box rows, as such a sliver's list lacks them.
+    const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
+    Partition part = solve_mpqp(qp);
+    const auto on_box = [&](const CriticalRegion& r, Eigen::Index i) {
+        const Eigen::RowVectorXd g = r.G.row(i);
+        Eigen::Index j = 0;
+        if (std::abs(std::abs(g.cwiseAbs().maxCoeff(&j)) - 1) > 1e-12 || g.cwiseAbs().sum() > 1 + 1e-12) return false;
+        return std::abs(r.w(i) - (g(j) > 0 ? qp.theta_box.hi(j) : -qp.theta_box.lo(j))) < 1e-12;
+    };
+    std::size_t k = 0;
+    Eigen::Index removed = 0;
+    for (; k < part.regions.size(); ++k) {
+        CriticalRegion& r = part.regions[k];
+        std::vector<Eigen::Index> keep;
+        for (Eigen::Index i = 0; i < r.G.rows(); ++i)
+            if (!on_box(r, i)) keep.push_back(i);
+        removed = r.G.rows() - static_cast<Eigen::Index>(keep.size());
+        if (removed == 0 || keep.size() < 2) continue;
+        const Eigen::MatrixXd G = r.G(keep, Eigen::all);
+        const Eigen::VectorXd w = r.w(keep);
+        r.G = G;
+        r.w = w;
+        break;
+    }
+    REQUIRE(k < part.regions.size());
+    const FirstMovePartition fm = first_move_partition(part, qp);
+    REQUIRE(fm.regions.size() >= part.regions.size());
+    const LawRegion& r = fm.regions[k];
+    CHECK(r.G.rows() >= part.regions[k].G.rows() + 1);  // the box rows that bound it are back
+    // Every vertex of the clipped region lies in the box.
+    for (Eigen::Index i = 0; i < r.G.rows(); ++i)
+        for (Eigen::Index j = i + 1; j < r.G.rows(); ++j) {
+            Eigen::Matrix2d A;
+            A << r.G.row(i), r.G.row(j);
+            if (std::abs(A.determinant()) < 1e-9) continue;
+            const Eigen::Vector2d v = A.partialPivLu().solve(Eigen::Vector2d(r.w(i), r.w(j)));
+            if ((r.G * v - r.w).maxCoeff() > 1e-9) continue;
+            CHECK((v - qp.theta_box.lo).minCoeff() >= -1e-9);
+            CHECK((qp.theta_box.hi - v).minCoeff() >= -1e-9);
+        }
+}
+
 TEST_CASE("tree: first move of the double integrator's partition at samples and region centres") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
     const Partition part = solve_mpqp(qp);

@@ -24,6 +24,33 @@ std::vector<long long> law_key(const CriticalRegion& r, double tol) {
     return key;
 }
 
+// r n box, facets only. A sliver's rows may miss the box faces (at c = 50 in 5 blocks 16 of
+// 35,814 regions reach up to 2.4 outside the box), and envelopes merged from them would reach
+// further: at c = 50 in 5 blocks merged u_min and u_max regions came to overlap inside the
+// box. Regions whose bounding box (by LP, within the widened LP bounds) lies in the box are
+// kept as they are (vertices would not do: such a region may be unbounded); false if nothing
+// of r with an interior lies in the box.
+bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds) {
+    const poly::BoundingBox bb = poly::bounding_box(r.G, r.w, bounds);
+    const double slack = 1e-9 + poly::close_call;  // bounding_box widens by close_call
+    if (bb.valid && (bb.lo - box.lo).minCoeff() >= -slack && (box.hi - bb.hi).minCoeff() >= -slack) return true;
+    const Eigen::Index m = r.G.rows(), d = r.G.cols();
+    Eigen::MatrixXd G(m + 2 * d, d);
+    Eigen::VectorXd w(G.rows());
+    G << r.G, Eigen::MatrixXd::Identity(d, d), -Eigen::MatrixXd::Identity(d, d);
+    w << r.w, box.hi, -box.lo;
+    r.radius = poly::chebyshev(G, w, bounds, r.center);
+    if (r.radius <= 1e-12) return false;  // MpqpOptions::min_radius
+    const std::vector<int> f = poly::facets(G, w, bounds, r.center);
+    r.G.resize(static_cast<Eigen::Index>(f.size()), d);
+    r.w.resize(r.G.rows());
+    for (std::size_t i = 0; i < f.size(); ++i) {
+        r.G.row(static_cast<Eigen::Index>(i)) = G.row(f[i]);
+        r.w(static_cast<Eigen::Index>(i)) = w(f[i]);
+    }
+    return true;
+}
+
 }  // namespace
 
 FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
@@ -32,6 +59,7 @@ FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
     double scale = 1;
     for (const CriticalRegion& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
     out.law_tol = 1e-9 * scale;
+    const lp::Bounds bounds = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
     std::map<std::vector<long long>, int> ids;
     std::vector<double> radius;  // of the region each law's centre comes from
     for (const CriticalRegion& r : part.regions) {
@@ -43,10 +71,10 @@ FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
             out.laws[static_cast<std::size_t>(it->second)].center = r.center;
             radius[static_cast<std::size_t>(it->second)] = r.radius;
         }
-        out.regions.push_back({r.G, r.w, r.center, r.radius, it->second});
+        LawRegion region{r.G, r.w, r.center, r.radius, it->second};
+        if (clip_to_box(region, qp.theta_box, bounds)) out.regions.push_back(std::move(region));
     }
     const Halfspaces K = feasible_set_facets(qp, part);
-    const lp::Bounds bounds = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
     const Eigen::Index d = K.G.cols();
     for (Eigen::Index j = 0; j < K.G.rows(); ++j) {
         Eigen::MatrixXd G(j + 1 + 2 * d, d);  // rows i < j of K, row j reversed, the box
