@@ -24,12 +24,26 @@ std::vector<long long> law_key(const CriticalRegion& r, double tol) {
     return key;
 }
 
+// {G x <= w} as r's polytope: its Chebyshev centre and radius, and the rows that are facets.
+// False (r's rows untouched) if it is thinner than MpqpOptions::min_radius.
+bool set_polytope(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds, LawRegion& r) {
+    r.radius = poly::chebyshev(G, w, bounds, r.center);
+    if (r.radius <= 1e-12) return false;
+    const std::vector<int> f = poly::facets(G, w, bounds, r.center);
+    r.G.resize(static_cast<Eigen::Index>(f.size()), G.cols());
+    r.w.resize(r.G.rows());
+    for (std::size_t i = 0; i < f.size(); ++i) {
+        r.G.row(static_cast<Eigen::Index>(i)) = G.row(f[i]);
+        r.w(static_cast<Eigen::Index>(i)) = w(f[i]);
+    }
+    return true;
+}
+
 // r n box, facets only. A sliver's rows may miss the box faces (at c = 50 in 5 blocks 16 of
-// 35,814 regions reach up to 2.4 outside the box), and envelopes merged from them would reach
-// further: at c = 50 in 5 blocks merged u_min and u_max regions came to overlap inside the
-// box. Regions whose bounding box (by LP, within the widened LP bounds) lies in the box are
-// kept as they are (vertices would not do: such a region may be unbounded); false if nothing
-// of r with an interior lies in the box.
+// 35,814 regions reach up to 2.4 outside the box), and envelopes merged from them reach
+// further. Regions whose bounding box (by LP, within the widened LP bounds) lies in the box
+// are kept as they are (vertices would not do: such a region may be unbounded); false if
+// nothing of r with an interior lies in the box.
 bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds) {
     const poly::BoundingBox bb = poly::bounding_box(r.G, r.w, bounds);
     const double slack = 1e-9 + poly::close_call;  // bounding_box widens by close_call
@@ -39,16 +53,7 @@ bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds) {
     Eigen::VectorXd w(G.rows());
     G << r.G, Eigen::MatrixXd::Identity(d, d), -Eigen::MatrixXd::Identity(d, d);
     w << r.w, box.hi, -box.lo;
-    r.radius = poly::chebyshev(G, w, bounds, r.center);
-    if (r.radius <= 1e-12) return false;  // MpqpOptions::min_radius
-    const std::vector<int> f = poly::facets(G, w, bounds, r.center);
-    r.G.resize(static_cast<Eigen::Index>(f.size()), d);
-    r.w.resize(r.G.rows());
-    for (std::size_t i = 0; i < f.size(); ++i) {
-        r.G.row(static_cast<Eigen::Index>(i)) = G.row(f[i]);
-        r.w(static_cast<Eigen::Index>(i)) = w(f[i]);
-    }
-    return true;
+    return set_polytope(G, w, bounds, r);
 }
 
 }  // namespace
@@ -82,15 +87,7 @@ FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
         G << K.G.topRows(j), -K.G.row(j), Eigen::MatrixXd::Identity(d, d), -Eigen::MatrixXd::Identity(d, d);
         w << K.w.head(j), -K.w(j), qp.theta_box.hi, -qp.theta_box.lo;
         LawRegion piece;
-        piece.radius = poly::chebyshev(G, w, bounds, piece.center);
-        if (piece.radius <= 1e-12) continue;  // the earlier pieces cover this one (MpqpOptions::min_radius)
-        const std::vector<int> f = poly::facets(G, w, bounds, piece.center);
-        piece.G.resize(static_cast<Eigen::Index>(f.size()), d);
-        piece.w.resize(piece.G.rows());
-        for (std::size_t i = 0; i < f.size(); ++i) {
-            piece.G.row(static_cast<Eigen::Index>(i)) = G.row(f[i]);
-            piece.w(static_cast<Eigen::Index>(i)) = w(f[i]);
-        }
+        if (!set_polytope(G, w, bounds, piece)) continue;  // the earlier pieces cover this one
         piece.law = out.no_law();
         out.regions.push_back(std::move(piece));
     }
@@ -201,15 +198,7 @@ public:
                 if (!holds_over(Gc, wc, Q.G.row(j), Q.w(j))) return false;
         }
         E.law = P.law;
-        E.radius = poly::chebyshev(G, w, bounds_, E.center);
-        const std::vector<int> f = poly::facets(G, w, bounds_, E.center);
-        E.G.resize(static_cast<Eigen::Index>(f.size()), G.cols());
-        E.w.resize(E.G.rows());
-        for (std::size_t i = 0; i < f.size(); ++i) {
-            E.G.row(static_cast<Eigen::Index>(i)) = G.row(f[i]);
-            E.w(static_cast<Eigen::Index>(i)) = w(f[i]);
-        }
-        return true;
+        return set_polytope(G, w, bounds_, E);  // P u Q holds both balls: thicker than min_radius
     }
 
 private:
