@@ -25,6 +25,9 @@ struct empcc_pwa {
     const EMPCC_REAL *box_lo;      /* EMPCC_N_THETA lower bounds of theta */
     const EMPCC_REAL *box_hi;      /* EMPCC_N_THETA upper bounds */
     const EMPCC_REAL *planes;      /* per plane EMPCC_N_THETA + 1 entries a, b: the test a theta <= b */
+    const EMPCC_REAL *plane_residues; /* float tables: per plane the rounding residues of a and b
+                                         (the generator's double plane is planes + residues);
+                                         NULL for double tables */
     const EMPCC_INDEX *node_plane; /* per node: its plane */
     const EMPCC_INDEX *node_child; /* per node: children for a theta <= b and > b; a code below
                                       n_nodes is a node, n_nodes + l is the leaf of law l, and
@@ -38,6 +41,7 @@ struct empcc_pwa {
     unsigned depth;                /* most plane tests on any path */
     EMPCC_REAL u_min, u_max;       /* every returned u0 lies in [u_min, u_max] */
     EMPCC_REAL u_safe;             /* returned where no law applies */
+    EMPCC_REAL plane_tol;          /* bound on the float error of a theta - b over the box */
 };
 
 /* x is neither NaN nor infinite (x - x is NaN for both). */
@@ -49,6 +53,24 @@ static EMPCC_REAL empcc_dot(const EMPCC_REAL *a, const EMPCC_REAL *theta)
     unsigned i;
     for (i = 1; i < EMPCC_N_THETA; ++i) s += a[i] * theta[i];
     return s;
+}
+
+/* a theta <= b for plane p. A float test can put theta within its rounding error of a plane
+ * (~1e-7) on the wrong side, where neighbouring laws may differ by 1e6 N per unit of theta;
+ * so a float result within plane_tol of b is redone in double on the generator's plane: the
+ * products of floats are exact there, and theta takes the side the tree was built for. */
+static int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_REAL *theta)
+{
+    const EMPCC_REAL *h = t->planes + p * (EMPCC_N_THETA + 1);
+    const EMPCC_REAL s = empcc_dot(h, theta) - h[EMPCC_N_THETA];
+    if (t->plane_residues != NULL && s <= t->plane_tol && s >= -t->plane_tol) {
+        const EMPCC_REAL *r = t->plane_residues + p * (EMPCC_N_THETA + 1);
+        double d = 0;
+        unsigned i;
+        for (i = 0; i < EMPCC_N_THETA; ++i) d += ((double)h[i] + (double)r[i]) * (double)theta[i];
+        return d <= (double)h[EMPCC_N_THETA] + (double)r[EMPCC_N_THETA];
+    }
+    return s <= 0;
 }
 
 /* u_c + K0 (theta - c) of one law row (K0, u_c, c). */
@@ -85,10 +107,8 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
         }
         theta[i] = x;
     }
-    for (step = 0; step < t->depth && code < t->n_nodes; ++step) {
-        const EMPCC_REAL *h = t->planes + (size_t)t->node_plane[code] * (EMPCC_N_THETA + 1);
-        code = t->node_child[2 * (size_t)code + (empcc_dot(h, theta) <= h[EMPCC_N_THETA] ? 0 : 1)];
-    }
+    for (step = 0; step < t->depth && code < t->n_nodes; ++step)
+        code = t->node_child[2 * (size_t)code + (empcc_below(t, t->node_plane[code], theta) ? 0 : 1)];
     if (code < t->n_nodes || code - t->n_nodes > t->n_laws) {
         *u0 = t->u_safe;
         return status | EMPCC_STATUS_BAD_TABLE;

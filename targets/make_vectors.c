@@ -61,7 +61,7 @@ static void random_in_box(float theta[N])
 }
 
 /* Plane tests fw_mpc_eval makes at theta (0 when non-finite): the runtime's clamp and walk, with
- * the same float arithmetic. *last and *side: the last node tested and the branch taken there. */
+ * its plane test. *last and *side: the last node tested and the branch taken there. */
 static unsigned walk(const float theta_in[N], long *last, int *side)
 {
     float theta[N];
@@ -75,8 +75,7 @@ static unsigned walk(const float theta_in[N], long *last, int *side)
         theta[i] = x < T->box_lo[i] ? T->box_lo[i] : x > T->box_hi[i] ? T->box_hi[i] : x;
     }
     for (step = 0; step < T->depth && code < T->n_nodes; ++step) {
-        const float *h = T->planes + (size_t)T->node_plane[code] * (N + 1);
-        *side = empcc_dot(h, theta) <= h[N] ? 0 : 1;
+        *side = empcc_below(T, T->node_plane[code], theta) ? 0 : 1;
         *last = (long)code;
         code = T->node_child[2 * (size_t)code + (size_t)*side];
     }

@@ -14,11 +14,13 @@ add_executable(empcc_tests
   test_sim.cpp
   test_zv_scenario.cpp
   test_verify.cpp
+  test_runtime.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(empcc_tests PRIVATE
   EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMPCC_BINARY="$<TARGET_FILE:empcc>")
+target_include_directories(empcc_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime_c)
 catch_discover_tests(empcc_tests)
 
 # The command-line contract (exit codes, messages), run on the built binary.

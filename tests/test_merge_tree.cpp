@@ -40,6 +40,34 @@ FirstMovePartition squares(const std::vector<std::pair<Eigen::Vector2d, int>>& c
     return p;
 }
 
+// A partition of [-1, 1]^2 with these laws, regions to be added.
+FirstMovePartition unit_square(std::vector<FirstMoveLaw> laws) {
+    FirstMovePartition p;
+    p.box.lo = Eigen::Vector2d(-1, -1);
+    p.box.hi = Eigen::Vector2d(1, 1);
+    p.law_tol = 1e-12;
+    p.laws = std::move(laws);
+    return p;
+}
+
+// The region {a theta <= b for each row (a, b)} (rows scaled to unit normals) with a ball
+// inside it (a lower bound of the radius does) and its law.
+LawRegion polygon(const std::vector<std::pair<Eigen::Vector2d, double>>& rows, const Eigen::Vector2d& centre,
+                  double radius, int law) {
+    LawRegion r;
+    r.G.resize(static_cast<Eigen::Index>(rows.size()), 2);
+    r.w.resize(r.G.rows());
+    for (Eigen::Index i = 0; i < r.G.rows(); ++i) {
+        const auto& [a, b] = rows[static_cast<std::size_t>(i)];
+        r.G.row(i) = a.transpose() / a.norm();
+        r.w(i) = b / a.norm();
+    }
+    r.center = centre;
+    r.radius = radius;
+    r.law = law;
+    return r;
+}
+
 double clamp(double u, const TreeOptions& o) { return std::min(o.u_max, std::max(o.u_min, u)); }
 
 // Every feasible sample, and every region centre, gets the partition's (clamped) first move
@@ -156,28 +184,51 @@ TEST_CASE("tree: cells end at the box (the runtime clamps theta into it): region
     // A = {x <= 0} and B = {x >= 0} tell two laws apart with one plane inside [-1, 1]^2. C =
     // {y >= 1.5} (a third law) overlaps both, but only outside the box.
     using V = Eigen::Vector2d;
-    FirstMovePartition p;
-    p.box.lo = V(-1, -1);
-    p.box.hi = V(1, 1);
-    p.law_tol = 1e-12;
-    for (int l = 0; l < 3; ++l) p.laws.push_back({Eigen::RowVector2d(l, 0), 0, V::Zero()});
-    const auto halfplane = [](const V& a, double b, const V& centre, int law) {
-        LawRegion r;
-        r.G = a.transpose();
-        r.w = Eigen::VectorXd::Constant(1, b);
-        r.center = centre;
-        r.radius = 0.5;
-        r.law = law;
-        return r;
-    };
-    p.regions = {halfplane(V(1, 0), 0, V(-0.5, 0), 0), halfplane(V(-1, 0), 0, V(0.5, 0), 1),
-                 halfplane(V(0, -1), -1.5, V(0, 2), 2)};
+    FirstMovePartition p = unit_square({{Eigen::RowVector2d(0, 0), 0, V::Zero()}, {Eigen::RowVector2d(1, 0), 0, V::Zero()},
+                                        {Eigen::RowVector2d(2, 0), 0, V::Zero()}});
+    p.regions = {polygon({{V(1, 0), 0}}, V(-0.5, 0), 0.5, 0), polygon({{V(-1, 0), 0}}, V(0.5, 0), 0.5, 1),
+                 polygon({{V(0, -1), -1.5}}, V(0, 2), 0.5, 2)};
     TreeStats st;
     const PointLocationTree t = build_tree(p, {}, &st);
     CHECK(st.nodes == 1);
     CHECK(st.forced_leaves == 0);
     CHECK(t.locate(V(-0.5, 0.9)) == 0);
     CHECK(t.locate(V(0.5, -0.9)) == 1);
+}
+
+TEST_CASE("tree: a thin part of a region that no neighbour of its law serves is split out, not dropped") {
+    // In [-1, 1]^2: the wedge S = {0 <= y <= 1e-3 x} (law +1) between B = {y <= 0} and
+    // U = {y >= max(0, 1e-3 x)}, both cut at x = 1e-5 into a left half (law -1) and a right one
+    // (law -0.9). x <= 1e-5 is the best first plane (two laws each side); S's tip left of it is
+    // 1e-8 wide (ball 5e-9, below keep_radius), and the left cell's only other law is -1: 2 off.
+    using V = Eigen::Vector2d;
+    FirstMovePartition p = unit_square({{Eigen::RowVector2d::Zero(), -1, V::Zero()}, {Eigen::RowVector2d::Zero(), -0.9, V::Zero()},
+                                        {Eigen::RowVector2d::Zero(), 1, V::Zero()}});
+    const auto region = [](std::vector<std::pair<V, double>> rows, const V& centre, double radius, int law) {
+        rows.insert(rows.end(), {{V(1, 0), 1}, {V(-1, 0), 1}, {V(0, 1), 1}, {V(0, -1), 1}});  // the box
+        return polygon(rows, centre, radius, law);
+    };
+    const double cut = 1e-5, slope = 1e-3;
+    p.regions = {region({{V(0, 1), 0}, {V(1, 0), cut}}, V(-0.5, -0.5), 0.49, 0),                 // B left
+                 region({{V(0, 1), 0}, {V(-1, 0), -cut}}, V(0.5, -0.5), 0.49, 1),                // B right
+                 region({{V(0, -1), 0}, {V(slope, -1), 0}, {V(1, 0), cut}}, V(-0.5, 0.5), 0.49, 0),  // U left
+                 region({{V(slope, -1), 0}, {V(-1, 0), -cut}}, V(0.5, 0.5), 0.49, 1),            // U right
+                 region({{V(0, -1), 0}, {V(-slope, 1), 0}}, V(0.9995, 4.99e-4), 4.9e-4, 2)};     // S
+    const V tip(cut / 2, slope * cut / 4), above(cut / 2, slope * cut), below(cut / 2, -1e-8);
+    TreeOptions opt;
+    TreeStats dropped, split;
+    const PointLocationTree old = build_tree(p, opt, &dropped);
+    CHECK(dropped.thin_splits == 0);
+    CHECK(old.locate(tip) == 0);  // the flaw thin_tol removes: S's tip served by -1
+    opt.thin_tol = 1e-3;
+    const PointLocationTree t = build_tree(p, opt, &split);
+    CHECK(split.thin_splits >= 1);
+    CHECK(split.forced_leaves == 0);
+    CHECK(t.locate(tip) == 2);
+    CHECK(t.locate(above) == 0);
+    CHECK(t.locate(below) == 0);
+    CHECK(t.locate(V(0.5, slope * 0.25)) == 2);
+    CHECK(t.locate(V(0.5, 0.1)) == 1);
 }
 
 TEST_CASE("first-move partition: a region whose rows miss the box faces is clipped to the box") {

@@ -122,10 +122,10 @@ TEST_CASE("verify: the double controller matches to 1e-6 u_max except in slivers
         CHECK(s.failures == 0);
         if (s.name != "thin regions") CHECK(s.passed(r.tol));
     }
-    // In slivers thinner than the tree's keep_radius the tree serves another law of the cell
-    // (TreeOptions::keep_radius): no bound follows; on this configuration the error stays
-    // under the float tolerance (seen: 3.2e-4 N in regions of radius 1e-11, |K0| ~ 1e7; at
-    // full c = 5 it reaches 12.3 N, README).
+    // Thin parts of regions are served by another law of their cell only within thin_tol
+    // (generate: 1e-7 u_max for double), except below the 1e-9 accuracy of the tree's LP
+    // radii, where no split can be trusted: seen 3.2e-4 N in a region of radius 1e-10 (gain
+    // ~3e6 N per unit). Bounded here by the float tolerance.
     const VerifySet& thin = set_named(r, "thin regions");
     CHECK(thin.max_error <= 1e-3 * 150);
     WARN("double: thin regions max |du0| " << thin.max_error << " N, elsewhere "

@@ -419,6 +419,8 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
     to.u_max = info.u_max;
     // 1e-8 u_max: below the float rounding of u0 and 100 times below verify's double tolerance.
     to.agree_tol = 1e-8 * std::max(std::abs(info.u_min), std::abs(info.u_max));
+    // A tenth of verify's default tolerance (1e-3 u_max float, 1e-6 u_max double).
+    to.thin_tol = (opt.real == "double" ? 1e-7 : 1e-4) * std::max(std::abs(info.u_min), std::abs(info.u_max));
     to.threads = opt.threads;
     TreeStats ts;
     const PointLocationTree tree = build_tree(merged, to, &ts);
@@ -443,9 +445,10 @@ int cmd_generate(const std::string& file, const GenerateOptions& opt) {
     if (infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", infeasible_pieces);
     std::printf("\n");
     std::printf("tree            %zu nodes, %zu leaves (%zu without a region, %zu forced, %zu of agreeing laws: "
-                "gap %.2g <= %.2g), %zu planes; depth %d worst, %.2f mean over the box (%.1f s)\n",
+                "gap %.2g <= %.2g), %zu planes; %zu thin parts split out (> %.2g off the leaf's law); depth %d "
+                "worst, %.2f mean over the box (%.1f s)\n",
                 ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap, to.agree_tol,
-                ts.planes, ts.depth, ts.mean_depth, ts.seconds);
+                ts.planes, ts.thin_splits, to.thin_tol, ts.depth, ts.mean_depth, ts.seconds);
     std::printf("flash           %zu bytes: planes %zu, nodes %zu, laws %zu, box %zu (%s, %s indices)\n", bytes.total(),
                 bytes.planes, bytes.nodes, bytes.laws, bytes.other, opt.real.c_str(),
                 tree.nodes.size() + fm.laws.size() > 0xFFFF ? "32-bit" : "16-bit");

@@ -75,6 +75,17 @@ std::string fmt(double v) {
 
 }  // namespace
 
+// Rounding a and b to float costs up to u (|a| |theta| + |b|), the dot product and the
+// subtraction (N + 1) u (|a| |theta| + |b|) (u = 2^-24); twice their sum covers the terms of
+// second order and the bound's own rounding.
+double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBox& box) {
+    const Eigen::ArrayXd theta_max = box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).array();
+    double m = 0;
+    for (const Hyperplane& h : planes) m = std::max(m, (h.a.transpose().array().abs() * theta_max).sum() + std::abs(h.b));
+    const double u = std::ldexp(1.0, -24), tol = 2 * (static_cast<double>(box.lo.size()) + 2) * u * m;
+    return std::nextafter(static_cast<float>(tol), std::numeric_limits<float>::infinity());
+}
+
 std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
                                            const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes) {
     check_prefix(opt.prefix);
@@ -142,6 +153,27 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         const std::size_t j = k % (d + 1);
         return real(j < d ? h.a(static_cast<Eigen::Index>(j)) : h.b, "planes[" + std::to_string(k) + "]");
     });
+    // Float tables carry the planes' rounding residues and the float test's error bound, for
+    // the runtime to redo tests that are too close to call in double (empcc_below).
+    v["PLANE_RESIDUES"] = "";
+    v["PLANE_RESIDUES_NAME"] = "NULL";
+    v["PLANE_TOL"] = real(0, "plane_tol");
+    if (!dbl) {
+        const auto residue = [&](std::size_t k) {
+            if (n_planes == 0) return 0.0;
+            const Hyperplane& h = tree.planes[k / (d + 1)];
+            const std::size_t j = k % (d + 1);
+            const double x = j < d ? h.a(static_cast<Eigen::Index>(j)) : h.b;
+            return x - static_cast<double>(static_cast<float>(x));
+        };
+        v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b: planes + residues is the generator's plane */\n"
+                              "static const float " + opt.prefix + "_plane_residues[" + v["PLANES_LEN"] + "] = {\n" +
+                              write_array(planes_rows * (d + 1), d + 1, [&](std::size_t k) {
+                                  return real(residue(k), "plane_residues[" + std::to_string(k) + "]");
+                              }) + "\n};\n\n";
+        v["PLANE_RESIDUES_NAME"] = opt.prefix + "_plane_residues";
+        v["PLANE_TOL"] = real(float_test_tolerance(tree.planes, info.box), "plane_tol");
+    }
     v["NODES_LEN"] = std::to_string(node_rows);
     v["NODE_PLANE_DATA"] = write_array(node_rows, 16, [&](std::size_t k) {
         return std::to_string(n_nodes == 0 ? 0 : tree.nodes[k].plane) + "u";
@@ -163,7 +195,7 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
 
     if (bytes) {
         const std::size_t r = dbl ? 8 : 4, ix = wide ? 4 : 2;
-        bytes->planes = planes_rows * (d + 1) * r;
+        bytes->planes = planes_rows * (d + 1) * r * (dbl ? 1 : 2);
         bytes->nodes = node_rows * 3 * ix;
         bytes->laws = law_rows * law_len * r;
         bytes->other = 2 * d * r;

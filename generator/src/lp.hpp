@@ -35,6 +35,12 @@ constexpr double value_tol = 1e-9;
 Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                 const Eigen::VectorXd& c, const Bounds& bounds);
 
+// As maximize, but GLPK's verdict that the rows are infeasible is taken without the exact
+// solver: for callers who lose nothing when a set that GLPK's 1e-10 feasibility tolerance
+// cannot meet is called empty.
+Result maximize_or_empty(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                         const Eigen::VectorXd& c, const Bounds& bounds);
+
 // GLPK's maximiser of the same LP, unchecked (false if GLPK does not report optimal): a
 // candidate point that the caller must verify itself.
 bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,

@@ -44,10 +44,11 @@ bool validated(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::ve
 
 namespace {
 
-// GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal.
+// GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal;
+// *empty then tells whether GLPK found the rows infeasible.
 bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                   const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y,
-                  Basis* basis = nullptr) {
+                  Basis* basis = nullptr, bool* empty = nullptr) {
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     glp_term_out(GLP_OFF);
     glp_prob* p = glp_create_prob();
@@ -80,7 +81,9 @@ bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std:
     parm.it_lim = 1000;      // these LPs take tens of iterations; more means cycling
     parm.tol_bnd = 1e-10;    // GLPK's default 1e-7 fails validation at value_tol on 3% of LPs
     parm.tol_dj = 1e-10;
-    const bool optimal = glp_simplex(p, &parm) == 0 && glp_get_status(p) == GLP_OPT;
+    const bool solved = glp_simplex(p, &parm) == 0;
+    const bool optimal = solved && glp_get_status(p) == GLP_OPT;
+    if (empty) *empty = solved && glp_get_status(p) == GLP_NOFEAS;
     if (optimal) {
         x.resize(d);
         for (int j = 0; j < d; ++j) x(j) = glp_get_col_prim(p, j + 1);
@@ -107,12 +110,15 @@ Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::v
     return maximize_near(G, w, rows, c, bounds, 0, 0);  // no threshold: any validated answer
 }
 
-Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
-                     const Eigen::VectorXd& c, const Bounds& bounds, double threshold, double close) {
+namespace {
+
+Result solve(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows, const Eigen::VectorXd& c,
+             const Bounds& bounds, double threshold, double close, bool trust_empty) {
     Result res;
     Eigen::VectorXd y;
     Basis basis;
-    if (glpk_optimum(G, w, rows, c, bounds, res.x, y, &basis)) {
+    bool empty = false;
+    if (glpk_optimum(G, w, rows, c, bounds, res.x, y, &basis, &empty)) {
         res.value = c.dot(res.x);
         if (validated(G, w, rows, c, bounds, y, res.x, res.value) && std::abs(res.value - threshold) >= close) {
             res.status = Status::Optimal;
@@ -120,8 +126,23 @@ Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const s
         }
         Result v;
         if (verify_vertex(G, w, rows, c, bounds, basis, v)) return v;
+    } else if (empty && trust_empty) {
+        res.status = Status::Infeasible;
+        return res;
     }
     return maximize_exact(G, w, rows, c, bounds);
+}
+
+}  // namespace
+
+Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                     const Eigen::VectorXd& c, const Bounds& bounds, double threshold, double close) {
+    return solve(G, w, rows, c, bounds, threshold, close, false);
+}
+
+Result maximize_or_empty(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                         const Eigen::VectorXd& c, const Bounds& bounds) {
+    return solve(G, w, rows, c, bounds, 0, 0, true);
 }
 
 bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,

@@ -36,6 +36,7 @@ constexpr double plane_key_quantum = 1e-7;  // neighbours' shared facets agree t
 constexpr double vertex_tol = 1e-9;     // a vertex satisfies every row within this
 constexpr std::size_t max_vertex_subsets = 50'000;
 constexpr double cap_min_radius = 1e-7;  // see Builder::cap_ball
+constexpr double radius_accuracy = 1e-9;  // of the validated Chebyshev LPs (poly::chebyshev)
 constexpr std::size_t agree_max_members = 32;  // see Builder::agreeing_law
 // Cells at this depth are built as independent subtrees, in parallel (see Builder::run): 2^6
 // of them at most, enough to keep a few threads busy, fixed so the tree does not depend on
@@ -61,11 +62,11 @@ public:
             if (hulls_[i].cols() > 0) all.push_back({static_cast<int>(i), p_.regions[i].center, p_.regions[i].radius});
         Fragment top;
         std::vector<Hyperplane> path;
-        top.root = build(top, path, all, true);
+        top.root = build(top, path, all, {}, true);
         std::vector<Fragment> sub(top.pending.size());
         parallel(opt_.threads, sub.size(), [&](std::size_t i) {
             Cell& cell = top.pending[i];
-            sub[i].root = build(sub[i], cell.path, cell.members, false);
+            sub[i].root = build(sub[i], cell.path, cell.members, cell.thin, false);
             cell = Cell();  // its members are no longer needed
         });
         PointLocationTree tree;
@@ -77,6 +78,7 @@ public:
             tree.forced_leaves += f.forced_leaves;
             tree.agreed_leaves += f.agreed_leaves;
             tree.agree_gap = std::max(tree.agree_gap, f.agree_gap);
+            tree.thin_splits += f.thin_splits;
         };
         count(top);
         for (const Fragment& f : sub) count(f);
@@ -89,12 +91,17 @@ private:
         int region;
         Eigen::VectorXd inside;  // centre
         double radius = 0;
+        bool thin = false;  // a part thinner than keep_radius, split out (see unserved)
     };
     using Members = std::vector<Member>;
+    // Regions whose part in the cell is thinner than keep_radius (no ball: their parts only
+    // matter where the law serving a leaf is not theirs, see unserved). Sorted.
+    using Thin = std::vector<int>;
 
     struct Cell {
         std::vector<Hyperplane> path;
         Members members;
+        Thin thin;
     };
 
     // A subtree under construction, numbered on its own: nodes (child codes >= 0 are its
@@ -106,7 +113,7 @@ private:
         std::map<std::vector<long long>, int> plane_ids;
         std::vector<Cell> pending;
         int depth = 0;
-        std::size_t forced_leaves = 0, agreed_leaves = 0;
+        std::size_t forced_leaves = 0, agreed_leaves = 0, thin_splits = 0;
         double agree_gap = 0;
     };
     int pending_code(std::size_t i) const { return PointLocationTree::leaf_code(laws_ + 1) - static_cast<int>(i); }
@@ -115,6 +122,7 @@ private:
         Hyperplane h;
         std::size_t worst = 0, straddling = 0;
         Members left, right, both;  // by hull points
+        Thin thin_left, thin_right;  // straddlers' parts thinner than keep_radius (see assign)
     };
 
     // Points whose convex hull contains the region: its vertices, or where there are too many
@@ -171,21 +179,41 @@ private:
 
     int law_of(const Member& m) const { return p_.regions[static_cast<std::size_t>(m.region)].law; }
 
-    // The child code of the cell {path} n box holding the regions R, built into f (or left
-    // pending in f at parallel_depth if defer).
-    int build(Fragment& f, std::vector<Hyperplane>& path, const Members& R, bool defer) {
-        f.depth = std::max(f.depth, static_cast<int>(path.size()));
-        if (R.empty()) return PointLocationTree::leaf_code(laws_);
+    // The law a leaf would serve the cell with (-1: the cell must be split). kind: 0 one law
+    // or none, 1 clipped, 2 agreeing laws (gap: their largest difference).
+    int leaf_law(const std::vector<Hyperplane>& path, const Members& R, int& kind, double& gap) const {
+        kind = 0;
+        if (R.empty()) return laws_;
         const int law = law_of(R[0]);
-        if (std::all_of(R.begin(), R.end(), [&](const Member& m) { return law_of(m) == law; }))
-            return PointLocationTree::leaf_code(law);
-        if (const int clipped = clipped_law(path, R); clipped >= 0) return PointLocationTree::leaf_code(clipped);
-        if (const int agreed = agreeing_law(f, path, R); agreed >= 0) {
-            ++f.agreed_leaves;
-            return PointLocationTree::leaf_code(agreed);
+        if (std::all_of(R.begin(), R.end(), [&](const Member& m) { return law_of(m) == law; })) return law;
+        kind = 1;
+        if (const int clipped = clipped_law(path, R); clipped >= 0) return clipped;
+        kind = 2;
+        return agreeing_law(path, R, gap);
+    }
+
+    // The child code of the cell {path} n box holding the regions R and the thin parts T,
+    // built into f (or left pending in f at parallel_depth if defer).
+    int build(Fragment& f, std::vector<Hyperplane>& path, Members R, Thin T, bool defer) {
+        f.depth = std::max(f.depth, static_cast<int>(path.size()));
+        int kind = 0;
+        double gap = 0;
+        if (const int law = leaf_law(path, R, kind, gap); law >= 0) {
+            Members promoted = unserved(law, path, T);
+            if (promoted.empty()) {
+                f.agreed_leaves += kind == 2;
+                if (kind == 2) f.agree_gap = std::max(f.agree_gap, gap);
+                return PointLocationTree::leaf_code(law);
+            }
+            // The thin parts the law does not serve become members: the cell is split until a
+            // law that serves them does (T shrinks, so this ends).
+            f.thin_splits += promoted.size();
+            R.insert(R.end(), promoted.begin(), promoted.end());
+            std::sort(R.begin(), R.end(), [](const Member& a, const Member& b) { return a.region < b.region; });
+            return build(f, path, std::move(R), std::move(T), defer);
         }
         if (defer && path.size() == parallel_depth) {
-            f.pending.push_back({path, R});
+            f.pending.push_back({path, std::move(R), std::move(T)});
             return pending_code(f.pending.size() - 1);
         }
         Split s;
@@ -193,17 +221,90 @@ private:
             ++f.forced_leaves;
             return forced_leaf(path, R);
         }
+        split_thin(T, s);
         const int node = static_cast<int>(f.nodes.size());
         f.nodes.emplace_back();
         f.nodes[static_cast<std::size_t>(node)].plane = plane_index(f.planes, f.plane_ids, s.h);
         path.push_back(s.h);
-        const int left = build(f, path, s.left, defer);
+        const int left = build(f, path, std::move(s.left), std::move(s.thin_left), defer);
         path.back() = {-s.h.a, -s.h.b};
-        const int right = build(f, path, s.right, defer);
+        const int right = build(f, path, std::move(s.right), std::move(s.thin_right), defer);
         path.pop_back();
         f.nodes[static_cast<std::size_t>(node)].child[0] = left;
         f.nodes[static_cast<std::size_t>(node)].child[1] = right;
         return node;
+    }
+
+    // The thin parts of the cell on each side of s's plane, by hull points (a region across
+    // the plane goes to both sides: its part there is no thicker), with the straddlers' new
+    // thin parts (already in s).
+    void split_thin(const Thin& T, Split& s) const {
+        for (const int t : T) {
+            const Eigen::RowVectorXd v = s.h.a * hulls_[static_cast<std::size_t>(t)];
+            if (v.minCoeff() < s.h.b + side_tol) s.thin_left.push_back(t);
+            if (v.maxCoeff() > s.h.b - side_tol) s.thin_right.push_back(t);
+        }
+        std::sort(s.thin_left.begin(), s.thin_left.end());
+        std::sort(s.thin_right.begin(), s.thin_right.end());
+    }
+
+    // The thin parts of T (other laws than l) that law l, clamped, does not serve within
+    // thin_tol, as members (their ball in the cell); those thinner than the radii's accuracy
+    // are left out (nothing finer can be split), and removed from T with the returned ones.
+    // Nothing with thin_tol = 0.
+    Members unserved(int l, const std::vector<Hyperplane>& path, Thin& T) const {
+        Members out;
+        if (opt_.thin_tol <= 0) return out;
+        Thin keep;
+        for (const int t : T) {
+            if (p_.regions[static_cast<std::size_t>(t)].law == l || serves_part(l, t, path)) {
+                keep.push_back(t);
+                continue;
+            }
+            Member m{t, Eigen::VectorXd(), 0, true};
+            m.radius = thickness(p_.regions[static_cast<std::size_t>(t)], path, std::nullopt, m.inside);
+            if (m.radius > radius_accuracy) out.push_back(std::move(m));
+        }
+        T = std::move(keep);
+        return out;
+    }
+
+    // |clamp(law l) - clamp(law of region t)| <= thin_tol over t's part in the cell (one law
+    // of infeasibility, l = laws_, serves no part): by t's hull points first (sufficient for
+    // the affine difference, and for both laws beyond one bound), then by LP.
+    bool serves_part(int l, int t, const std::vector<Hyperplane>& path) const {
+        if (l == laws_) return false;
+        const FirstMoveLaw& A = p_.laws[static_cast<std::size_t>(l)];
+        const FirstMoveLaw& B = p_.laws[static_cast<std::size_t>(p_.regions[static_cast<std::size_t>(t)].law)];
+        const FirstMoveLaw d{A.K0 - B.K0, A.k0 - B.k0, Eigen::VectorXd()};
+        const Eigen::MatrixXd& hull = hulls_[static_cast<std::size_t>(t)];
+        if (((d.K0 * hull).array() + d.k0).abs().maxCoeff() <= opt_.thin_tol) return true;
+        const auto beyond_at_hull = [&](const FirstMoveLaw& L, int sat, double bound) {
+            return (sat * ((L.K0 * hull).array() + (L.k0 - bound))).minCoeff() >= -p_.law_tol;
+        };
+        for (const int sat : {1, -1}) {
+            const double bound = sat > 0 ? opt_.u_max : opt_.u_min;
+            if (std::isfinite(bound) && beyond_at_hull(A, sat, bound) && beyond_at_hull(B, sat, bound)) return true;
+        }
+        // In y = theta - (t's centre), as in serves_all. Thin parts are often gone from the
+        // cell (split_thin keeps them on both sides of planes across their regions): GLPK's
+        // word for that is enough, a part it cannot find is at most 1e-10 thick.
+        const Eigen::VectorXd& c = p_.regions[static_cast<std::size_t>(t)].center;
+        const lp::Result hi = maximize_in_cell(t, path, d.K0.transpose(), c, true);
+        if (hi.status == lp::Status::Infeasible) return true;  // no part here
+        const lp::Result lo = maximize_in_cell(t, path, -d.K0.transpose(), c);
+        if (hi.status != lp::Status::Optimal || lo.status != lp::Status::Optimal) return false;
+        if (std::max(std::abs(d.at(c) + hi.value), std::abs(d.at(c) - lo.value)) <= opt_.thin_tol) return true;
+        // Both laws beyond one bound over the part: min sat (L - bound) >= 0 for each.
+        const auto beyond = [&](const FirstMoveLaw& L, int sat, double bound) {
+            const lp::Result r = maximize_in_cell(t, path, -sat * L.K0.transpose(), c);
+            return r.status == lp::Status::Optimal && -r.value + sat * (L.at(c) - bound) >= -p_.law_tol;
+        };
+        for (const int sat : {1, -1}) {
+            const double bound = sat > 0 ? opt_.u_max : opt_.u_min;
+            if (std::isfinite(bound) && beyond(A, sat, bound) && beyond(B, sat, bound)) return true;
+        }
+        return false;
     }
 
     // The code `code` of fragment f (top: the first pass, sub: its pending cells' subtrees)
@@ -261,7 +362,7 @@ private:
                 (law.K0 * hulls_[static_cast<std::size_t>(m.region)]).array() + (law.k0 - bound);
             if ((sat * at_hull.array()).minCoeff() >= -p_.law_tol) continue;
             // The worst of sat * (l - bound) over the region's part in the cell.
-            const lp::Result res = maximize_in_cell(m, path, -sat * law.K0.transpose(), zero_);
+            const lp::Result res = maximize_in_cell(m.region, path, -sat * law.K0.transpose(), zero_);
             if (res.status == lp::Status::Infeasible) continue;
             if (res.status != lp::Status::Optimal || -res.value + sat * (law.k0 - bound) < -p_.law_tol) return -1;
         }
@@ -277,7 +378,7 @@ private:
     // ball centres first (a necessary condition, no LP), then over the hull points
     // (sufficient), else two LPs. The laws of the two thickest members are tried. Returns l,
     // or -1.
-    int agreeing_law(Fragment& f, const std::vector<Hyperplane>& path, const Members& R) const {
+    int agreeing_law(const std::vector<Hyperplane>& path, const Members& R, double& gap) const {
         if (opt_.agree_tol <= 0 || R.size() > agree_max_members) return -1;
         std::vector<std::pair<double, int>> thickest;  // (radius, law), one per law
         for (const Member& m : R) {
@@ -288,11 +389,8 @@ private:
         }
         std::stable_sort(thickest.begin(), thickest.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
         for (std::size_t c = 0; c < std::min<std::size_t>(2, thickest.size()); ++c) {
-            double gap = 0;
-            if (serves_all(thickest[c].second, path, R, gap)) {
-                f.agree_gap = std::max(f.agree_gap, gap);
-                return thickest[c].second;
-            }
+            gap = 0;
+            if (serves_all(thickest[c].second, path, R, gap)) return thickest[c].second;
         }
         return -1;
     }
@@ -312,8 +410,8 @@ private:
                 // In y = theta - m.inside the LPs' values are d's variation over the part, small
                 // where the laws agree: their accuracy (relative to the value) is then absolute,
                 // where K0 theta itself may be ~1e5 in slivers.
-                const lp::Result hi = maximize_in_cell(m, path, d.K0.transpose(), m.inside);
-                const lp::Result lo = maximize_in_cell(m, path, -d.K0.transpose(), m.inside);
+                const lp::Result hi = maximize_in_cell(m.region, path, d.K0.transpose(), m.inside);
+                const lp::Result lo = maximize_in_cell(m.region, path, -d.K0.transpose(), m.inside);
                 if (hi.status == lp::Status::Infeasible || lo.status == lp::Status::Infeasible) continue;
                 if (hi.status != lp::Status::Optimal || lo.status != lp::Status::Optimal) return false;
                 const double at = d.at(m.inside);
@@ -331,14 +429,16 @@ private:
         return {l.K0 - o.K0, l.k0 - o.k0, Eigen::VectorXd()};
     }
 
-    // max c (theta - origin) over m's region n {path}.
-    lp::Result maximize_in_cell(const Member& m, const std::vector<Hyperplane>& path, const Eigen::VectorXd& c,
-                                const Eigen::VectorXd& origin) const {
+    // max c (theta - origin) over region r n {path} (GLPK's "empty" trusted if trust_empty).
+    lp::Result maximize_in_cell(int r, const std::vector<Hyperplane>& path, const Eigen::VectorXd& c,
+                                const Eigen::VectorXd& origin, bool trust_empty = false) const {
         Eigen::MatrixXd G;
         Eigen::VectorXd w;
-        in_cell(p_.regions[static_cast<std::size_t>(m.region)], path, std::nullopt, G, w);
+        in_cell(p_.regions[static_cast<std::size_t>(r)], path, std::nullopt, G, w);
         w -= G * origin;
-        return lp::maximize(G, w, poly::all_rows(G.rows()), c, {bounds_.lo - origin, bounds_.hi - origin});
+        const lp::Bounds b{bounds_.lo - origin, bounds_.hi - origin};
+        return trust_empty ? lp::maximize_or_empty(G, w, poly::all_rows(G.rows()), c, b)
+                           : lp::maximize(G, w, poly::all_rows(G.rows()), c, b);
     }
 
     // G theta <= w: r's rows, the path's, then h's if given (r n {path} n {h}).
@@ -423,9 +523,9 @@ private:
                 if (!seen.emplace(key(s.h), true).second || !seen.emplace(key({-s.h.a, -s.h.b}), true).second) continue;
                 bool below = false, above = false;
                 for (const Member& m : R) {
-                    const double v = s.h.a.dot(m.inside) - s.h.b;
-                    below |= v < -opt_.keep_radius;
-                    above |= v > opt_.keep_radius;
+                    const double v = s.h.a.dot(m.inside) - s.h.b, margin = keep_above(m);
+                    below |= v < -margin;
+                    above |= v > margin;
                 }
                 if (!below || !above) continue;
                 classify(R, s);
@@ -462,21 +562,33 @@ private:
         return static_cast<std::size_t>(std::unique(l.begin(), l.end()) - l.begin());
     }
 
+    // A member's part in a child cell is kept when thicker than this: keep_radius, or for a
+    // thin part split out (see unserved) half its thickness in the cell, at least the radii's
+    // accuracy.
+    double keep_above(const Member& m) const {
+        return m.thin ? std::max(radius_accuracy, std::min(opt_.keep_radius, m.radius / 2)) : opt_.keep_radius;
+    }
+
     // Straddlers go to each side where their part in the child cell is thicker than
-    // keep_radius; false if a side ends up empty or both keep every region.
+    // keep_above; false if a side ends up empty or both keep every region.
     bool assign(const std::vector<Hyperplane>& path, const Members& R, Split& s) const {
         Members left = s.left, right = s.right;
         const Hyperplane flipped{-s.h.a, -s.h.b};
         for (const Member& m : s.both) {
             const Hyperplane* const sides[] = {&s.h, &flipped};
             for (const Hyperplane* h : sides) {
-                Member part{m.region, Eigen::VectorXd(), 0};
+                Member part{m.region, Eigen::VectorXd(), 0, m.thin};
                 if (!cap_ball(m, *h, part))  // the member's ball says too little: one LP
                     part.radius = thickness(p_.regions[static_cast<std::size_t>(m.region)], path, *h, part.inside);
-                if (part.radius > opt_.keep_radius) (h == &s.h ? left : right).push_back(std::move(part));
+                if (part.radius > keep_above(m)) (h == &s.h ? left : right).push_back(std::move(part));
+                else if (part.radius > 0 && law_of(m) != laws_) (h == &s.h ? s.thin_left : s.thin_right).push_back(m.region);
             }
         }
-        if (left.empty() || right.empty() || (left.size() == R.size() && right.size() == R.size())) return false;
+        if (left.empty() || right.empty() || (left.size() == R.size() && right.size() == R.size())) {
+            s.thin_left.clear();
+            s.thin_right.clear();
+            return false;
+        }
         const auto by_region = [](const Member& a, const Member& b) { return a.region < b.region; };
         std::sort(left.begin(), left.end(), by_region);
         std::sort(right.begin(), right.end(), by_region);
@@ -544,6 +656,7 @@ PointLocationTree build_tree(const FirstMovePartition& partition, const TreeOpti
         s.forced_leaves = tree.forced_leaves;
         s.agreed_leaves = tree.agreed_leaves;
         s.agree_gap = tree.agree_gap;
+        s.thin_splits = tree.thin_splits;
         for (const TreeNode& n : tree.nodes)
             for (int c : n.child)
                 if (c < 0) {

@@ -46,6 +46,11 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
                                            const ControllerInfo& info, const EmitOptions& options,
                                            TableBytes* bytes = nullptr);
 
+// A bound on |fl(a theta - b) - (a theta - b)| over the box (the runtime clamps theta into
+// it) for every plane, evaluated in float with a and b rounded to float, rounded up to a
+// float: the float tables' plane_tol (float tests closer than it are redone in double).
+double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBox& box);
+
 // InputError unless prefix is a C identifier of at most 24 characters.
 void check_prefix(const std::string& prefix);
 

@@ -29,6 +29,7 @@ struct PointLocationTree {
     std::size_t forced_leaves = 0;   // cells whose regions no plane separated (see TreeStats)
     std::size_t agreed_leaves = 0;   // cells whose laws agree within agree_tol (see TreeOptions)
     double agree_gap = 0;            // the largest difference certified in those cells
+    std::size_t thin_splits = 0;     // thin parts split out (see TreeOptions::thin_tol)
 
     static int leaf_code(int leaf) { return -1 - leaf; }
     static int leaf_of(int code) { return -1 - code; }
@@ -40,10 +41,14 @@ struct TreeOptions {
     // A region stays in a child cell when its part there has an inscribed ball above this.
     // The validated LPs measure radii to 1e-9, so regions that only touch the plane would be
     // kept on both sides below ~1e-8 (duplicating them down the tree). Thinner parts are
-    // served by another law of the cell. That law is not always a neighbour's: in the sliver
-    // clusters of c = 5 (gains up to 1e7 N per unit) a part 1e-9 thick was served by a
-    // saturated law whose region is 4e-6 away, 12.3 N off (empcc verify, "thin regions").
+    // served by another law of the cell, mostly a neighbour's (the MPC law is continuous).
     double keep_radius = 1e-8;
+    // Not always a neighbour's: in the sliver clusters of c = 5 (gains up to 1e7 N per unit)
+    // a part 1e-9 thick was served by a saturated law whose region is 4e-6 away, 12.3 N off
+    // (empcc verify, "thin regions"). So the thin parts are carried down the tree, and a leaf
+    // whose law, clamped, differs from a thin part's by more than this over it (hull points,
+    // then LPs) is split further with that part as a member (0: thin parts are not checked).
+    double thin_tol = 0;
     int candidate_regions = 24;  // regions whose facets are tried as split planes at each node
     // Planes are ranked by max(laws left, laws right) + split_weight (laws left + laws right),
     // first with regions counted by their vertices, then exactly (after the LP assignment) for
@@ -69,6 +74,7 @@ struct TreeStats {
     std::size_t forced_leaves = 0;
     std::size_t agreed_leaves = 0;  // see TreeOptions::agree_tol
     double agree_gap = 0;           // the largest law difference certified in them
+    std::size_t thin_splits = 0;    // see TreeOptions::thin_tol
     int depth = 0;
     double mean_depth = 0;  // over the box volume (uniform samples)
     double seconds = 0;
