@@ -59,18 +59,18 @@ static EMPCC_REAL empcc_dot(const EMPCC_REAL *a, const EMPCC_REAL *theta)
  * (~1e-7) on the wrong side, where neighbouring laws may differ by 1e6 N per unit of theta;
  * so a float result within plane_tol of b is redone in double on the generator's plane: the
  * products of floats are exact there, and theta takes the side the tree was built for. */
-static int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_REAL *theta)
+static inline int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_REAL *theta)
 {
     const EMPCC_REAL *h = t->planes + p * (EMPCC_N_THETA + 1);
     const EMPCC_REAL s = empcc_dot(h, theta) - h[EMPCC_N_THETA];
-    if (t->plane_residues != NULL && s <= t->plane_tol && s >= -t->plane_tol) {
-        const EMPCC_REAL *r = t->plane_residues + p * (EMPCC_N_THETA + 1);
-        double d = 0;
-        unsigned i;
-        for (i = 0; i < EMPCC_N_THETA; ++i) d += ((double)h[i] + (double)r[i]) * (double)theta[i];
-        return d <= (double)h[EMPCC_N_THETA] + (double)r[EMPCC_N_THETA];
-    }
-    return s <= 0;
+    const EMPCC_REAL *r;
+    double d = 0;
+    unsigned i;
+    if (s > t->plane_tol) return 0;
+    if (s < -t->plane_tol || t->plane_residues == NULL) return s <= 0;
+    r = t->plane_residues + p * (EMPCC_N_THETA + 1);
+    for (i = 0; i < EMPCC_N_THETA; ++i) d += ((double)h[i] + (double)r[i]) * (double)theta[i];
+    return d <= (double)h[EMPCC_N_THETA] + (double)r[EMPCC_N_THETA];
 }
 
 /* u_c + K0 (theta - c) of one law row (K0, u_c, c). */

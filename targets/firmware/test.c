@@ -85,6 +85,13 @@ static uint32_t ticks_of_calls(const fw_real_t *theta, uint32_t reps)
     return (t0 - SYST_CVR) & 0xFFFFFFu;
 }
 
+/* Instructions per call of callee at theta beyond the empty function's (t_empty ticks of 16 reps
+ * calls): ticks * P / reps - t_empty * P / (16 reps), rounded. */
+static uint32_t instructions_per_call(const fw_real_t *theta, uint32_t reps, uint32_t t_empty, uint32_t p)
+{
+    return (uint32_t)((16ull * ticks_of_calls(theta, reps) * p - (uint64_t)t_empty * p + 8 * reps) / (16ull * reps));
+}
+
 /* SysTick ticks of a loop of n iterations of 2 instructions each. (GCC passes ARMv6-M inline
  * assembly in divided syntax, where subs does not exist.) */
 static uint32_t ticks_of_loop(uint32_t n)
@@ -94,13 +101,74 @@ static uint32_t ticks_of_loop(uint32_t n)
     return (t0 - SYST_CVR) & 0xFFFFFFu;
 }
 
+/* The worst case no vector reaches: every plane test on a path of the tree's depth falls back to
+ * double. A chain of FW_VEC_TREE_DEPTH nodes through the same runtime, each plane holding theta
+ * to its float rounding (b = a theta in double, split into b and its residue), so every float
+ * test lands within plane_tol. Generic operands, as libgcc's soft double takes data-dependent
+ * paths (zeros and exact results are faster). */
+#define EMPCC_REAL fw_real_t
+#define EMPCC_INDEX uint16_t
+#define EMPCC_N_THETA FW_MPC_N_THETA
+#include "empcc_pwa.h"
+
+#define ROW (FW_MPC_N_THETA + 1)
+static fw_real_t chain_planes[FW_VEC_TREE_DEPTH * ROW], chain_residues[FW_VEC_TREE_DEPTH * ROW];
+static fw_real_t chain_lo[FW_MPC_N_THETA], chain_hi[FW_MPC_N_THETA], chain_law[2 * FW_MPC_N_THETA + 1];
+static uint16_t chain_node_plane[FW_VEC_TREE_DEPTH], chain_node_child[2 * FW_VEC_TREE_DEPTH];
+static struct empcc_pwa chain;
+static fw_real_t chain_theta[FW_MPC_N_THETA];
+
+static void make_chain(void)
+{
+    unsigned i, j;
+    for (j = 0; j < FW_MPC_N_THETA; ++j) {
+        chain_theta[j] = (j % 2 ? -0.37f : 0.61f) * (fw_real_t)(j + 1) / (fw_real_t)FW_MPC_N_THETA;
+        chain_lo[j] = -2;
+        chain_hi[j] = 2;
+        chain_law[j] = 0.3f * (fw_real_t)(j + 1);
+        chain_law[FW_MPC_N_THETA + 1 + j] = 0.1f;
+    }
+    chain_law[FW_MPC_N_THETA] = 1.7f;
+    for (i = 0; i < FW_VEC_TREE_DEPTH; ++i) {
+        fw_real_t *a = chain_planes + i * ROW;
+        double b = 0;
+        for (j = 0; j < FW_MPC_N_THETA; ++j) {
+            a[j] = (fw_real_t)(1 + (i * 7 + j * 3) % 11) / 11.0f - 0.45f;
+            b += (double)a[j] * (double)chain_theta[j];
+        }
+        a[FW_MPC_N_THETA] = (fw_real_t)b;
+        chain_residues[i * ROW + FW_MPC_N_THETA] = (fw_real_t)(b - (double)a[FW_MPC_N_THETA]);
+        chain_node_plane[i] = (uint16_t)i;
+        /* both sides lead on: the double test decides within 1e-16 of the plane */
+        chain_node_child[2 * i] = chain_node_child[2 * i + 1] = (uint16_t)(i + 1);
+    }
+    chain.box_lo = chain_lo;
+    chain.box_hi = chain_hi;
+    chain.planes = chain_planes;
+    chain.plane_residues = chain_residues;
+    chain.node_plane = chain_node_plane;
+    chain.node_child = chain_node_child;
+    chain.laws = chain_law;
+    chain.n_nodes = FW_VEC_TREE_DEPTH; /* the last node's children are code n_nodes: law 0 */
+    chain.n_laws = 1;
+    chain.depth = FW_VEC_TREE_DEPTH;
+    chain.u_min = -1000;
+    chain.u_max = 1000;
+    chain.plane_tol = 1e-3f;
+}
+
+static int chain_eval(const fw_real_t *theta, fw_real_t *u0)
+{
+    return empcc_pwa_eval(&chain, theta, u0);
+}
+
 static uint32_t cost[FW_VEC_N], sorted[FW_VEC_N], got_u0[FW_VEC_N];
 static uint8_t got_status[FW_VEC_N];
 
 int main(void)
 {
     const uint32_t cal = 65536;
-    uint32_t p, dt, reps, reps_empty, t_empty, i, k, n_mismatch = 0, n_identical = 0, worst = 0, stack;
+    uint32_t p, dt, reps, reps_empty, t_empty, i, k, n_mismatch = 0, n_identical = 0, worst = 0, stack, all_double;
     uint32_t *sp, *w;
     fw_real_t theta[FW_MPC_N_THETA], u0;
 
@@ -180,10 +248,16 @@ int main(void)
     callee = fw_mpc_eval;
     for (i = 0; i < FW_VEC_N; ++i) {
         for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = from_bits(fw_vectors[i].theta[k]);
-        /* ticks * P / reps - t_empty * P / reps_empty, rounded */
-        cost[i] = (uint32_t)((16ull * ticks_of_calls(theta, reps) * p - (uint64_t)t_empty * p + 8 * reps) /
-                             (16ull * reps));
+        cost[i] = instructions_per_call(theta, reps, t_empty, p);
         if (cost[i] > cost[worst]) worst = i;
+    }
+    make_chain();
+    callee = chain_eval;
+    all_double = instructions_per_call(chain_theta, reps, t_empty, p);
+    if (chain_eval(chain_theta, &u0) != EMPCC_STATUS_OK) {
+        put_s("the all-double chain did not end in its leaf");
+        end_line();
+        return 2;
     }
 
     put_s("instructions per call beyond an empty function's, by kind: n, median, max");
@@ -215,6 +289,12 @@ int main(void)
     put_s(", depth ");
     put_u(fw_vectors[worst].depth);
     put_s(")");
+    end_line();
+    put_s("every test in double (a chain of depth ");
+    put_u(FW_VEC_TREE_DEPTH);
+    put_s("): ");
+    put_u(all_double);
+    put_s(" instructions");
     end_line();
     put_s("stack: ");
     put_u(stack);
