@@ -1,6 +1,8 @@
-// runtime_c/empcc_pwa.h on its own: the plane test of float tables, against the generator's
-// double planes, where float rounding alone would put theta on the wrong side.
+// runtime_c/empcc_pwa.h on its own, and what the float tables must hold for it: the plane test
+// against the generator's double planes (float rounding alone puts theta on the wrong side),
+// and the laws' u_c at their float-rounded centres.
 #include "empcc/emit.hpp"
+#include "empcc/merge.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -90,4 +92,47 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
     CHECK(compared > 50000);
     CHECK(wrong == 0);
     CHECK(float_only_wrong > 1000);  // what the residues are for
+}
+
+TEST_CASE("emit: a float law's u_c is the law at its centre as stored (rounded to float)") {
+    // |K0| = 7e6 as in the slivers of c = 5; c = (1.1, 0.3) is 2.4e-8 from its float in the
+    // first entry, which the law turns into 0.17 N.
+    FirstMovePartition fm;
+    fm.box.lo = Eigen::Vector2d(-2, -2);
+    fm.box.hi = Eigen::Vector2d(2, 2);
+    const Eigen::Vector2d c(1.1, 0.3);
+    fm.laws.push_back({Eigen::RowVector2d(7e6, 0), 100 - 7e6 * 1.1, c});
+    PointLocationTree tree;
+    tree.laws = 1;
+    tree.root = PointLocationTree::leaf_code(0);
+    ControllerInfo info;
+    info.parameters = {"x", "y"};
+    info.box = fm.box;
+    info.Ts = 0.01;
+    info.u_min = -150;
+    info.u_max = 150;
+    info.input_name = "test";
+    info.input_hash = "0";
+    EmitOptions eo;
+    eo.prefix = "t";
+    std::string text;
+    for (const GeneratedFile& f : emit_controller(tree, fm, info, eo))
+        if (f.name == "t_mpc.c") text = f.text;
+    const std::size_t at = text.find("t_laws[");
+    REQUIRE(at != std::string::npos);
+    const std::size_t open = text.find('{', at), close = text.find('}', open);
+    std::vector<double> row;  // K0 (2), u_c, c (2)
+    std::string entries = text.substr(open + 1, close - open - 1);
+    for (std::size_t p = 0; p < entries.size();) {
+        std::size_t used = 0;
+        row.push_back(static_cast<double>(std::stof(entries.substr(p), &used)));  // float literals
+        p = entries.find(',', p + used);
+        if (p == std::string::npos) break;
+        ++p;
+    }
+    REQUIRE(row.size() == 5);
+    const Eigen::Vector2d stored_c(row[3], row[4]);
+    CHECK(stored_c == c.cast<float>().cast<double>());
+    CHECK(std::abs(fm.laws[0].at(stored_c) - row[2]) <= 1e-5);  // u_c ~ 100 rounded to float: 4e-6
+    CHECK(std::abs(fm.laws[0].at(c) - row[2]) > 0.1);               // what the unrounded centre gives
 }

@@ -189,7 +189,10 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         if (n_laws == 0) return real(0, "laws");
         const FirstMoveLaw& l = fm.laws[k / law_len];
         const std::size_t j = k % law_len;
-        const double x = j < d ? l.K0(static_cast<Eigen::Index>(j)) : j == d ? l.at(l.center) : l.center(static_cast<Eigen::Index>(j - d - 1));
+        // u_c is the law at c as stored: c rounded to float moves by ~1e-7, which sliver laws
+        // (|K0| ~ 7e6 at c = 5) turn into 0.7 N if u_c is taken at the unrounded c.
+        const Eigen::VectorXd c = dbl ? l.center : Eigen::VectorXd(l.center.cast<float>().cast<double>());
+        const double x = j < d ? l.K0(static_cast<Eigen::Index>(j)) : j == d ? l.at(c) : c(static_cast<Eigen::Index>(j - d - 1));
         return real(x, "laws[" + std::to_string(k) + "]");
     });
 
