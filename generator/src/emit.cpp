@@ -147,11 +147,14 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
     // C has no empty arrays: a tree that is one leaf keeps one unused plane and node.
     const std::size_t planes_rows = std::max<std::size_t>(n_planes, 1), node_rows = std::max<std::size_t>(n_nodes, 1);
     v["PLANES_LEN"] = std::to_string(planes_rows * (d + 1));
-    v["PLANES_DATA"] = write_array(planes_rows * (d + 1), d + 1, [&](std::size_t k) {
-        if (n_planes == 0) return real(0, "planes");
+    const auto plane_entry = [&](std::size_t k) {  // entry k of the planes table: a, b per plane
+        if (n_planes == 0) return 0.0;
         const Hyperplane& h = tree.planes[k / (d + 1)];
         const std::size_t j = k % (d + 1);
-        return real(j < d ? h.a(static_cast<Eigen::Index>(j)) : h.b, "planes[" + std::to_string(k) + "]");
+        return j < d ? h.a(static_cast<Eigen::Index>(j)) : h.b;
+    };
+    v["PLANES_DATA"] = write_array(planes_rows * (d + 1), d + 1, [&](std::size_t k) {
+        return real(plane_entry(k), "planes[" + std::to_string(k) + "]");
     });
     // Float tables carry the planes' rounding residues and the float test's error bound, for
     // the runtime to redo tests that are too close to call in double (empcc_below).
@@ -160,10 +163,7 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
     v["PLANE_TOL"] = real(0, "plane_tol");
     if (!dbl) {
         const auto residue = [&](std::size_t k) {
-            if (n_planes == 0) return 0.0;
-            const Hyperplane& h = tree.planes[k / (d + 1)];
-            const std::size_t j = k % (d + 1);
-            const double x = j < d ? h.a(static_cast<Eigen::Index>(j)) : h.b;
+            const double x = plane_entry(k);
             return x - static_cast<double>(static_cast<float>(x));
         };
         v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b: planes + residues is the generator's plane */\n"

@@ -179,16 +179,18 @@ private:
 
     int law_of(const Member& m) const { return p_.regions[static_cast<std::size_t>(m.region)].law; }
 
-    // The law a leaf would serve the cell with (-1: the cell must be split). kind: 0 one law
-    // or none, 1 clipped, 2 agreeing laws (gap: their largest difference).
-    int leaf_law(const std::vector<Hyperplane>& path, const Members& R, int& kind, double& gap) const {
-        kind = 0;
+    enum class Leaf { one_law, clipped, agreeing };
+
+    // The law a leaf would serve the cell with (-1: the cell must be split), and why (for
+    // agreeing laws, gap: their largest difference).
+    int leaf_law(const std::vector<Hyperplane>& path, const Members& R, Leaf& kind, double& gap) const {
+        kind = Leaf::one_law;
         if (R.empty()) return laws_;
         const int law = law_of(R[0]);
         if (std::all_of(R.begin(), R.end(), [&](const Member& m) { return law_of(m) == law; })) return law;
-        kind = 1;
+        kind = Leaf::clipped;
         if (const int clipped = clipped_law(path, R); clipped >= 0) return clipped;
-        kind = 2;
+        kind = Leaf::agreeing;
         return agreeing_law(path, R, gap);
     }
 
@@ -196,13 +198,15 @@ private:
     // built into f (or left pending in f at parallel_depth if defer).
     int build(Fragment& f, std::vector<Hyperplane>& path, Members R, Thin T, bool defer) {
         f.depth = std::max(f.depth, static_cast<int>(path.size()));
-        int kind = 0;
+        Leaf kind = Leaf::one_law;
         double gap = 0;
         if (const int law = leaf_law(path, R, kind, gap); law >= 0) {
             Members promoted = unserved(law, path, T);
             if (promoted.empty()) {
-                f.agreed_leaves += kind == 2;
-                if (kind == 2) f.agree_gap = std::max(f.agree_gap, gap);
+                if (kind == Leaf::agreeing) {
+                    ++f.agreed_leaves;
+                    f.agree_gap = std::max(f.agree_gap, gap);
+                }
                 return PointLocationTree::leaf_code(law);
             }
             // The thin parts the law does not serve become members: the cell is split until a
@@ -276,16 +280,10 @@ private:
         if (l == laws_) return false;
         const FirstMoveLaw& A = p_.laws[static_cast<std::size_t>(l)];
         const FirstMoveLaw& B = p_.laws[static_cast<std::size_t>(p_.regions[static_cast<std::size_t>(t)].law)];
-        const FirstMoveLaw d{A.K0 - B.K0, A.k0 - B.k0, Eigen::VectorXd()};
-        const Eigen::MatrixXd& hull = hulls_[static_cast<std::size_t>(t)];
-        if (((d.K0 * hull).array() + d.k0).abs().maxCoeff() <= opt_.thin_tol) return true;
-        const auto beyond_at_hull = [&](const FirstMoveLaw& L, int sat, double bound) {
-            return (sat * ((L.K0 * hull).array() + (L.k0 - bound))).minCoeff() >= -p_.law_tol;
-        };
-        for (const int sat : {1, -1}) {
-            const double bound = sat > 0 ? opt_.u_max : opt_.u_min;
-            if (std::isfinite(bound) && beyond_at_hull(A, sat, bound) && beyond_at_hull(B, sat, bound)) return true;
-        }
+        const FirstMoveLaw d = difference(A, t);
+        if (((d.K0 * hulls_[static_cast<std::size_t>(t)]).array() + d.k0).abs().maxCoeff() <= opt_.thin_tol) return true;
+        for (const int sat : {1, -1})
+            if (std::isfinite(bound_of(sat)) && beyond_at_hull(A, t, sat) && beyond_at_hull(B, t, sat)) return true;
         // In y = theta - (t's centre), as in serves_all. Thin parts are often gone from the
         // cell (split_thin keeps them on both sides of planes across their regions): GLPK's
         // word for that is enough, a part it cannot find is at most 1e-10 thick.
@@ -296,14 +294,12 @@ private:
         if (hi.status != lp::Status::Optimal || lo.status != lp::Status::Optimal) return false;
         if (std::max(std::abs(d.at(c) + hi.value), std::abs(d.at(c) - lo.value)) <= opt_.thin_tol) return true;
         // Both laws beyond one bound over the part: min sat (L - bound) >= 0 for each.
-        const auto beyond = [&](const FirstMoveLaw& L, int sat, double bound) {
+        const auto beyond = [&](const FirstMoveLaw& L, int sat) {
             const lp::Result r = maximize_in_cell(t, path, -sat * L.K0.transpose(), c);
-            return r.status == lp::Status::Optimal && -r.value + sat * (L.at(c) - bound) >= -p_.law_tol;
+            return r.status == lp::Status::Optimal && -r.value + sat * (L.at(c) - bound_of(sat)) >= -p_.law_tol;
         };
-        for (const int sat : {1, -1}) {
-            const double bound = sat > 0 ? opt_.u_max : opt_.u_min;
-            if (std::isfinite(bound) && beyond(A, sat, bound) && beyond(B, sat, bound)) return true;
-        }
+        for (const int sat : {1, -1})
+            if (std::isfinite(bound_of(sat)) && beyond(A, sat) && beyond(B, sat)) return true;
         return false;
     }
 
@@ -326,6 +322,15 @@ private:
             tree.nodes[static_cast<std::size_t>(node)].child[c] = child;
         }
         return node;
+    }
+
+    double bound_of(int sat) const { return sat > 0 ? opt_.u_max : opt_.u_min; }
+
+    // sat (L - bound_of(sat)) >= 0 on the points whose hull holds region r (L is affine: then
+    // on its part in any cell too), within the law tolerance; no LP.
+    bool beyond_at_hull(const FirstMoveLaw& L, int r, int sat) const {
+        const Eigen::RowVectorXd at_hull = (L.K0 * hulls_[static_cast<std::size_t>(r)]).array() + (L.k0 - bound_of(sat));
+        return (sat * at_hull.array()).minCoeff() >= -p_.law_tol;
     }
 
     // +1 / -1 if law l is u0 = u_max / u_min (K0 = 0), else 0.
@@ -355,12 +360,8 @@ private:
         for (const Member& m : R) {
             const int sat = saturation(law_of(m));
             if (sat == 0) continue;
-            const double bound = sat > 0 ? opt_.u_max : opt_.u_min;
-            // The law is affine: at least the bound on the points whose hull holds the whole
-            // region means at least the bound on its part in the cell, without an LP.
-            const Eigen::RowVectorXd at_hull =
-                (law.K0 * hulls_[static_cast<std::size_t>(m.region)]).array() + (law.k0 - bound);
-            if ((sat * at_hull.array()).minCoeff() >= -p_.law_tol) continue;
+            const double bound = bound_of(sat);
+            if (beyond_at_hull(law, m.region, sat)) continue;
             // The worst of sat * (l - bound) over the region's part in the cell.
             const lp::Result res = maximize_in_cell(m.region, path, -sat * law.K0.transpose(), zero_);
             if (res.status == lp::Status::Infeasible) continue;
@@ -400,10 +401,10 @@ private:
     bool serves_all(int l, const std::vector<Hyperplane>& path, const Members& R, double& gap) const {
         const FirstMoveLaw& L = p_.laws[static_cast<std::size_t>(l)];
         for (const Member& m : R)
-            if (law_of(m) != l && std::abs(difference(L, m).at(m.inside)) > opt_.agree_tol) return false;
+            if (law_of(m) != l && std::abs(difference(L, m.region).at(m.inside)) > opt_.agree_tol) return false;
         for (const Member& m : R) {
             if (law_of(m) == l) continue;
-            const FirstMoveLaw d = difference(L, m);
+            const FirstMoveLaw d = difference(L, m.region);
             const Eigen::RowVectorXd at_hull = (d.K0 * hulls_[static_cast<std::size_t>(m.region)]).array() + d.k0;
             double worst = at_hull.cwiseAbs().maxCoeff();
             if (worst > opt_.agree_tol) {
@@ -424,8 +425,8 @@ private:
     }
 
     // law l minus the law of m, as an affine function.
-    FirstMoveLaw difference(const FirstMoveLaw& l, const Member& m) const {
-        const FirstMoveLaw& o = p_.laws[static_cast<std::size_t>(law_of(m))];
+    FirstMoveLaw difference(const FirstMoveLaw& l, int r) const {
+        const FirstMoveLaw& o = p_.laws[static_cast<std::size_t>(p_.regions[static_cast<std::size_t>(r)].law)];
         return {l.K0 - o.K0, l.k0 - o.k0, Eigen::VectorXd()};
     }
 
