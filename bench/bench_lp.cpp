@@ -14,8 +14,8 @@
 #include "redundancy.hpp"
 #include "regions.hpp"
 
-#include "empcc/config.hpp"
-#include "empcc/qp.hpp"
+#include "core/problem.hpp"
+#include "crane/qp.hpp"
 #include "support/problems.hpp"
 
 #include <algorithm>

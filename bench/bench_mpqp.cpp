@@ -2,9 +2,10 @@
 // several control horizons, move blocking and reduced cart-velocity rows, prints regions,
 // distinct first-move laws, wall time, regions/s, peak memory and the certificate.
 //   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S]
-#include "empcc/certify.hpp"
-#include "empcc/mpqp.hpp"
-#include "empcc/qp.hpp"
+#include "engine/certify.hpp"
+#include "reference/reference_qp.hpp"
+#include "engine/mpqp.hpp"
+#include "crane/qp.hpp"
 
 #include <sys/resource.h>
 
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
         opt.threads = threads;
         opt.time_limit = time_limit;
         const auto t0 = std::chrono::steady_clock::now();
-        const CertifiedPartition cp = solve_certified(qp, opt);
+        const CertifiedPartition cp = solve_certified(qp, reference_oracle(), opt);
         const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const Partition& part = cp.partition;
         const PartitionSummary s = summarize(part);

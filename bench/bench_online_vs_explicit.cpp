@@ -9,14 +9,14 @@
 //   bench_online_vs_explicit FILE [--explicit DIR] --load-points P --mode explicit|dual|reference --calls N
 // The last form makes only N calls of one kind, inside bench_calls(), for
 // valgrind --tool=callgrind --toggle-collect='*bench_calls*' (callgrind_online_vs_explicit.sh).
-#include "empcc/alpha.hpp"
-#include "empcc/config.hpp"
-#include "empcc/dual_qp.hpp"
-#include "empcc/error.hpp"
-#include "empcc/native.hpp"
-#include "empcc/qp.hpp"
-#include "empcc/reference_qp.hpp"
-#include "empcc/verify.hpp"
+#include "crane/alpha.hpp"
+#include "core/problem.hpp"
+#include "numerics/dual_qp.hpp"
+#include "core/error.hpp"
+#include "tools/native.hpp"
+#include "crane/qp.hpp"
+#include "reference/reference_qp.hpp"
+#include "tools/verify.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -2,8 +2,8 @@
 
 #include "redundancy.hpp"
 
-#include "empcc/error.hpp"
-#include "empcc/reference_qp.hpp"
+#include "core/error.hpp"
+#include "reference/reference_qp.hpp"
 
 #include <algorithm>
 #include <deque>

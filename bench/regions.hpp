@@ -2,7 +2,7 @@
 // enumerator builds them (optimal active set at a point -> affine laws from the KKT
 // system -> H-representation in theta of "primal feasible and dual feasible").
 #pragma once
-#include "empcc/config.hpp"
+#include "core/problem.hpp"
 
 #include <Eigen/Dense>
 #include <string>

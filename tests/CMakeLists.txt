@@ -17,7 +17,7 @@ add_executable(empcc_tests
   test_runtime.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(empcc_tests PRIVATE empcc_core Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(empcc_tests PRIVATE empcc_tools Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(empcc_tests PRIVATE
   EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMPCC_BINARY="$<TARGET_FILE:empcc>")
 target_include_directories(empcc_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime_c)
@@ -58,3 +58,6 @@ target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CON
 # instead of the default 100,000 to keep ctest short).
 add_test(NAME verify_c5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_tf --samples 20000 -q)
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
+
+# The layers of generator/ include only the layers below them.
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,7 @@
 // Velocity step alpha, problem (19): Ipopt against the bracketing search, the paper value,
 // the dx_max -> alpha table and the reachable range.
-#include "empcc/alpha.hpp"
-#include "empcc/error.hpp"
+#include "crane/alpha.hpp"
+#include "core/error.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>

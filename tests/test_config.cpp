@@ -1,8 +1,8 @@
 // Problem-file parsing: the shipped examples, and one check per validation rule that
 // the message names the field path and the offending value.
-#include "empcc/config.hpp"
+#include "core/problem.hpp"
 
-#include "empcc/error.hpp"
+#include "core/error.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>

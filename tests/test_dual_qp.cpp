@@ -1,8 +1,8 @@
 // The engine's Goldfarb-Idnani solver against the exact reference.
-#include "empcc/dual_qp.hpp"
-#include "empcc/error.hpp"
-#include "empcc/qp.hpp"
-#include "empcc/reference_qp.hpp"
+#include "numerics/dual_qp.hpp"
+#include "core/error.hpp"
+#include "crane/qp.hpp"
+#include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>

@@ -1,9 +1,10 @@
 // The generated C controller (tests/data/crane_c5_vel10.json, generated at build time in
 // float as tf_mpc and in double as td_mpc) against the partition it was generated from.
-#include "empcc/certify.hpp"
-#include "empcc/config.hpp"
-#include "empcc/mpqp.hpp"
-#include "empcc/qp.hpp"
+#include "engine/certify.hpp"
+#include "reference/reference_qp.hpp"
+#include "core/problem.hpp"
+#include "engine/mpqp.hpp"
+#include "crane/qp.hpp"
 
 #include "td_mpc.h"
 #include "tf_mpc.h"
@@ -21,7 +22,7 @@ namespace {
 struct Fixture {
     CraneProblem pb = load_crane_problem(EMPCC_GEN_CONFIG);
     MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    Partition part = solve_certified(qp).partition;  // what `empcc generate` used
+    Partition part = solve_certified(qp, reference_oracle()).partition;  // what `empcc generate` used
 
     double u_ref(const Eigen::VectorXd& th, int region) const {
         const CriticalRegion& r = part.regions[static_cast<std::size_t>(region)];

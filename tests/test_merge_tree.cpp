@@ -1,11 +1,11 @@
 // Merging same-law regions and the point-location tree, on hand-made partitions and on
 // computed ones (double integrator; crane c = 5 with the velocity limit on 10 steps).
-#include "empcc/error.hpp"
-#include "empcc/merge.hpp"
-#include "empcc/mpqp.hpp"
-#include "empcc/qp.hpp"
-#include "empcc/reference_qp.hpp"
-#include "empcc/tree.hpp"
+#include "core/error.hpp"
+#include "lookup/merge.hpp"
+#include "engine/mpqp.hpp"
+#include "crane/qp.hpp"
+#include "reference/reference_qp.hpp"
+#include "lookup/tree.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>
@@ -235,7 +235,7 @@ TEST_CASE("first-move partition: a region whose rows miss the box faces is clipp
     // Slivers of c = 50 in 5 blocks reach up to 2.4 outside the box; here a region of the double
     // integrator loses its box rows, as such a sliver's list lacks them.
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
-    Partition part = solve_mpqp(qp);
+    Partition part = solve_mpqp(qp, reference_oracle());
     const auto on_box = [&](const CriticalRegion& r, Eigen::Index i) {
         const Eigen::RowVectorXd g = r.G.row(i);
         Eigen::Index j = 0;
@@ -277,7 +277,7 @@ TEST_CASE("first-move partition: a region whose rows miss the box faces is clipp
 
 TEST_CASE("tree: first move of the double integrator's partition at samples and region centres") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
-    const Partition part = solve_mpqp(qp);
+    const Partition part = solve_mpqp(qp, reference_oracle());
     const FirstMovePartition fm = first_move_partition(part, qp);
     const TreeOptions opt;
     TreeStats st;
@@ -300,7 +300,7 @@ TEST_CASE("tree: where the QP is infeasible the tree has a leaf without a law") 
     qp.theta_box.lo = Eigen::VectorXd::Constant(1, -2);
     qp.theta_box.hi = Eigen::VectorXd::Constant(1, 2);
     qp.theta_box.names = {"theta"};
-    const Partition part = solve_mpqp(qp);
+    const Partition part = solve_mpqp(qp, reference_oracle());
     const FirstMovePartition fm = first_move_partition(part, qp);
     REQUIRE(fm.regions.size() == part.regions.size() + 1);  // one piece: theta >= 1
     CHECK(fm.regions.back().law == fm.no_law());
@@ -321,7 +321,7 @@ TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees 
     pb.mpc.velocity_steps.clear();
     for (int k = 1; k <= 10; ++k) pb.mpc.velocity_steps.push_back(k);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    const Partition part = solve_mpqp(qp);
+    const Partition part = solve_mpqp(qp, reference_oracle());
     const FirstMovePartition fm = first_move_partition(part, qp);
     MergeStats ms;
     const FirstMovePartition merged = merge_regions(fm, {}, &ms);
@@ -356,7 +356,7 @@ TEST_CASE("crane c = 5 (velocity rows on steps 1-10): merged and unmerged trees 
 TEST_CASE("tree: the same tree on one thread and on two (subtrees below depth 6 built in parallel)") {
     const CraneProblem pb = load_crane_problem(test::example("paper_crane_blocked.json"));
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    const FirstMovePartition fm = merge_regions(first_move_partition(solve_mpqp(qp), qp));
+    const FirstMovePartition fm = merge_regions(first_move_partition(solve_mpqp(qp, reference_oracle()), qp));
     TreeOptions opt;
     opt.u_min = pb.limits.u_min;
     opt.u_max = pb.limits.u_max;

@@ -1,5 +1,5 @@
 // Model (eqs. 1-6) and its discretisation.
-#include "empcc/model.hpp"
+#include "crane/model.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>

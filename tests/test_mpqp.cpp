@@ -1,10 +1,10 @@
 // The explicit solution on problems with known partitions, and on degenerate ones.
-#include "empcc/certify.hpp"
-#include "empcc/error.hpp"
-#include "empcc/partition_io.hpp"
-#include "empcc/mpqp.hpp"
-#include "empcc/qp.hpp"
-#include "empcc/reference_qp.hpp"
+#include "engine/certify.hpp"
+#include "core/error.hpp"
+#include "engine/partition_io.hpp"
+#include "engine/mpqp.hpp"
+#include "crane/qp.hpp"
+#include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>
@@ -87,7 +87,7 @@ TEST_CASE("1-D parameter: u* = clamp(theta, -1, 1) has three regions with breakp
                             (Eigen::MatrixXd(2, 1) << 1, -1).finished(), Eigen::Vector2d(1, 1),
                             Eigen::MatrixXd::Zero(2, 1), Eigen::VectorXd::Constant(1, -3),
                             Eigen::VectorXd::Constant(1, 3));
-    const Partition p = solve_mpqp(qp);
+    const Partition p = solve_mpqp(qp, reference_oracle());
     REQUIRE(p.regions.size() == 3);
     CHECK(active_sets(p) == std::set<std::vector<std::uint16_t>>{{}, {0}, {1}});
     for (const auto& r : p.regions) {
@@ -105,7 +105,7 @@ TEST_CASE("1-D parameter: u* = clamp(theta, -1, 1) has three regions with breakp
 
 TEST_CASE("double integrator (2 parameters): partition equals brute-force active-set enumeration") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
-    const Partition p = solve_mpqp(qp);
+    const Partition p = solve_mpqp(qp, reference_oracle());
     CHECK(active_sets(p) == brute_force(qp));
     CHECK(p.regions.size() == 9);
     check_sampled(qp, p, 2000, 1e-9);
@@ -119,7 +119,7 @@ TEST_CASE("degenerate problem: duplicated and parallel rows, LICQ violated on a 
     const MpQP qp = make_qp(Eigen::Matrix2d::Identity(), -Eigen::Matrix2d::Identity(), A,
                             (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished(), Eigen::MatrixXd::Zero(5, 2),
                             Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3));
-    const Partition p = solve_mpqp(qp);
+    const Partition p = solve_mpqp(qp, reference_oracle());
     // Four regions: free, U0 saturated, U1 saturated, both (once, whichever LI subset).
     CHECK(p.regions.size() == 4);
     check_sampled(qp, p, 2000, 1e-12);
@@ -128,7 +128,7 @@ TEST_CASE("degenerate problem: duplicated and parallel rows, LICQ violated on a 
 TEST_CASE("crane c = 3: certified complete, and sampled equivalence with the reference QP") {
     const CraneProblem pb = test::paper_crane(3);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    const CertifiedPartition cp = solve_certified(qp);
+    const CertifiedPartition cp = solve_certified(qp, reference_oracle());
     const Partition& p = cp.partition;
     CHECK(p.unresolved.empty());
     const CoverageCertificate& c = cp.certificate;
@@ -168,7 +168,7 @@ TEST_CASE("crane c = 3: a thin region between consecutive velocity rows needs th
 TEST_CASE("crane c = 5: certified complete, sampled equivalence, and the partition file round-trips") {
     const CraneProblem pb = test::paper_crane(5);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    const CertifiedPartition cp = solve_certified(qp);
+    const CertifiedPartition cp = solve_certified(qp, reference_oracle());
     const Partition& p = cp.partition;
     CHECK(p.unresolved.empty());
     CHECK(cp.certificate.passed());
@@ -176,7 +176,7 @@ TEST_CASE("crane c = 5: certified complete, sampled equivalence, and the partiti
     CHECK(cp.certificate.uncovered * 1000 < cp.certificate.facets);  // measured 45 of 161,031
     CHECK(p.regions.size() > 22000);  // 22,525 measured; sampling alone sees < 2,000 active sets
     // 1e-6 of u_max, as the issue asks; the laws agree with the exact reference to ~1e-11.
-    const SampleCheck s = sample_check(qp, p, 3000, 1e-6 * pb.limits.u_max);
+    const SampleCheck s = sample_check(qp, reference_oracle(), p, 3000, 1e-6 * pb.limits.u_max);
     CHECK(s.not_located == 0);
     CHECK(s.mismatched == 0);
     CHECK(s.infeasible > 0);  // zero tail at c = 5: box corners the cart velocity limit cannot hold
@@ -199,14 +199,14 @@ TEST_CASE("crane c = 5: certified complete, sampled equivalence, and the partiti
 
 TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
-    const Partition p = solve_mpqp(qp);
-    const CoverageCertificate c = coverage_certificate(qp, p);
+    const Partition p = solve_mpqp(qp, reference_oracle());
+    const CoverageCertificate c = coverage_certificate(qp, reference_oracle(), p);
     CHECK(c.passed());
     CHECK(c.covered == c.facets);
     // Remove one region: its neighbours' facets towards it are now uncovered.
     Partition holed = p;
     holed.regions.erase(holed.regions.begin() + 4);
-    const CoverageCertificate h = coverage_certificate(qp, holed);
+    const CoverageCertificate h = coverage_certificate(qp, reference_oracle(), holed);
     CHECK_FALSE(h.passed());
     REQUIRE(h.holes.size() >= 1);
     REQUIRE(h.holes[0].point.size() == 2);
@@ -217,15 +217,15 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     CHECK(h.missing > 0);
     REQUIRE_FALSE(h.missing_active_sets.empty());
     CHECK(h.missing_active_sets[0] == removed.active);
-    const Partition repaired = extend_mpqp(qp, holed, h.missing_active_sets);
+    const Partition repaired = extend_mpqp(qp, reference_oracle(), holed, h.missing_active_sets);
     CHECK(repaired.regions.size() == p.regions.size());
-    CHECK(coverage_certificate(qp, repaired).complete());
+    CHECK(coverage_certificate(qp, reference_oracle(), repaired).complete());
     // A region stored again with another region's law: its facets overlap their copies on
     // the same side, with optimisers that disagree there.
     Partition twice = p;
     twice.regions.push_back(p.regions[4]);
     twice.regions.back().active = p.regions[3].active;
-    const CoverageCertificate t = coverage_certificate(qp, twice);
+    const CoverageCertificate t = coverage_certificate(qp, reference_oracle(), twice);
     CHECK_FALSE(t.passed());
     CHECK(t.overlapping_facets > 0);
     CHECK(t.same_optimiser_overlaps == 0);
@@ -237,8 +237,8 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     const MpQP dq = make_qp(Eigen::Matrix2d::Identity(), -Eigen::Matrix2d::Identity(), A,
                             (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished(), Eigen::MatrixXd::Zero(5, 2),
                             Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3));
-    const Partition dp = solve_mpqp(dq);
-    const CoverageCertificate dc = coverage_certificate(dq, dp);
+    const Partition dp = solve_mpqp(dq, reference_oracle());
+    const CoverageCertificate dc = coverage_certificate(dq, reference_oracle(), dp);
     CHECK(dc.passed());
     CHECK(dc.multiplicity == 1);
     CHECK(dc.same_optimiser_overlaps == 0);
@@ -254,7 +254,7 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     REQUIRE(copy.active != corner->active);
     Partition described_twice = dp;
     described_twice.regions.push_back(copy);
-    const CoverageCertificate d2 = coverage_certificate(dq, described_twice);
+    const CoverageCertificate d2 = coverage_certificate(dq, reference_oracle(), described_twice);
     CHECK(d2.passed());
     CHECK(d2.overlapping_facets == 0);
     CHECK(d2.same_optimiser_overlaps > 0);
@@ -267,7 +267,7 @@ TEST_CASE("same input, same partition: independent of the thread count and timin
     MpqpOptions one, two;
     one.threads = 1;
     two.threads = 2;
-    const Partition a = solve_mpqp(qp, one), b = solve_mpqp(qp, two);
+    const Partition a = solve_mpqp(qp, reference_oracle(), one), b = solve_mpqp(qp, reference_oracle(), two);
     REQUIRE(a.regions.size() == b.regions.size());
     for (std::size_t i = 0; i < a.regions.size(); ++i) {
         CHECK(a.regions[i].active == b.regions[i].active);

@@ -1,6 +1,6 @@
 // Prediction matrices (8)-(10), (18) against a step-by-step simulation.
-#include "empcc/predict.hpp"
-#include "empcc/qp.hpp"
+#include "crane/predict.hpp"
+#include "crane/qp.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>

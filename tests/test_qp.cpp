@@ -1,6 +1,6 @@
 // Condensed QP (12)-(16) and the online reference solver.
-#include "empcc/qp.hpp"
-#include "empcc/reference_qp.hpp"
+#include "crane/qp.hpp"
+#include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>

@@ -1,8 +1,8 @@
 // runtime_c/empcc_pwa.h on its own, and what the float tables must hold for it: the plane test
 // against the generator's double planes (float rounding alone puts theta on the wrong side),
 // and the laws' u_c at their float-rounded centres.
-#include "empcc/emit.hpp"
-#include "empcc/merge.hpp"
+#include "emit/emit.hpp"
+#include "lookup/merge.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -1,7 +1,7 @@
 // Closed-loop simulation: RK4 plant, ZOH on the sampled force, the jog scenario.
-#include "empcc/alpha.hpp"
-#include "empcc/error.hpp"
-#include "empcc/sim.hpp"
+#include "crane/alpha.hpp"
+#include "core/error.hpp"
+#include "crane/sim.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>

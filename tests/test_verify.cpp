@@ -1,10 +1,11 @@
 // empcc verify's library side: the generated controllers of tests/CMakeLists.txt (loaded as
 // `empcc verify` loads them) against the online reference QP, and corrupted copies of them,
 // which it must reject.
-#include "empcc/certify.hpp"
-#include "empcc/native.hpp"
-#include "empcc/qp.hpp"
-#include "empcc/verify.hpp"
+#include "engine/certify.hpp"
+#include "reference/reference_qp.hpp"
+#include "tools/native.hpp"
+#include "crane/qp.hpp"
+#include "tools/verify.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -29,7 +30,7 @@ struct Problem {
     MpQP qp;
     Partition part;
     explicit Problem(const std::string& file)
-        : pb(load_crane_problem(file)), qp(to_mpqp(build_crane_qp(pb), pb.domain)), part(solve_certified(qp).partition) {}
+        : pb(load_crane_problem(file)), qp(to_mpqp(build_crane_qp(pb), pb.domain)), part(solve_certified(qp, reference_oracle()).partition) {}
 };
 
 const Problem& gen_problem() {

@@ -1,12 +1,12 @@
 // Section V: energy of the nonlinear crane, the ZV baseline, the scenario metrics, and the
 // paper's jog with the generated explicit controller (linked, and loaded as `simulate` does).
-#include "empcc/alpha.hpp"
-#include "empcc/error.hpp"
-#include "empcc/native.hpp"
-#include "empcc/qp.hpp"
-#include "empcc/scenario.hpp"
-#include "empcc/sim.hpp"
-#include "empcc/zv.hpp"
+#include "crane/alpha.hpp"
+#include "core/error.hpp"
+#include "tools/native.hpp"
+#include "crane/qp.hpp"
+#include "crane/scenario.hpp"
+#include "crane/sim.hpp"
+#include "crane/zv.hpp"
 
 #include "sb_mpc.h"
 

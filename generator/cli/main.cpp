@@ -1,23 +1,17 @@
-// empcc command-line tool: a thin layer over the library. Exit codes: 0 success,
-// 1 usage error, 2 bad input file or value, 3 numerical failure.
-#include "empcc/alpha.hpp"
-#include "empcc/certify.hpp"
-#include "empcc/config.hpp"
-#include "empcc/emit.hpp"
-#include "empcc/error.hpp"
-#include "empcc/merge.hpp"
-#include "empcc/model.hpp"
-#include "empcc/mpqp.hpp"
-#include "empcc/native.hpp"
-#include "empcc/partition_io.hpp"
-#include "empcc/plot.hpp"
-#include "empcc/qp.hpp"
-#include "empcc/reference_qp.hpp"
-#include "empcc/scenario.hpp"
-#include "empcc/sim.hpp"
-#include "empcc/tree.hpp"
-#include "empcc/verify.hpp"
-#include "empcc/zv.hpp"
+// empcc command-line tool: parses, calls the library (pipeline/, tools/), prints. Exit codes:
+// 0 success, 1 usage error, 2 bad input file or value, 3 numerical failure.
+#include "core/error.hpp"
+#include "crane/alpha.hpp"
+#include "crane/scenario.hpp"
+#include "crane/sim.hpp"
+#include "crane/zv.hpp"
+#include "engine/certify.hpp"
+#include "engine/partition_io.hpp"
+#include "pipeline/pipeline.hpp"
+#include "reference/reference_qp.hpp"
+#include "tools/native.hpp"
+#include "tools/plot.hpp"
+#include "tools/verify.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -25,9 +19,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <cstdio>
-#include <iostream>
+#include <filesystem>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -39,25 +33,11 @@ namespace {
 
 constexpr int exit_input = 2, exit_numerical = 3;
 
-// The problem behind FILE, in mpQP form, with a human summary of where it came from.
-struct LoadedProblem {
-    ProblemKind kind;
-    CraneProblem crane;
-    MpQP mpqp;
-};
+// Progress goes to stderr only when it is a terminal and not --quiet.
+bool show_progress(bool quiet) { return !quiet && isatty(STDERR_FILENO); }
 
-LoadedProblem load_problem(const std::string& path) {
-    LoadedProblem lp;
-    lp.kind = detect_problem_kind(path);
-    if (lp.kind == ProblemKind::Crane) {
-        lp.crane = load_crane_problem(path);
-        lp.mpqp = to_mpqp(build_crane_qp(lp.crane), lp.crane.domain);
-    } else {
-        lp.mpqp = load_mpqp(path);
-        if (Eigen::LLT<Eigen::MatrixXd>(lp.mpqp.H).info() != Eigen::Success)
-            throw InputError(path + ": H: must be positive definite");
-    }
-    return lp;
+void require_threads(int threads) {
+    if (threads < 1) throw InputError("--threads = " + std::to_string(threads) + ": must be >= 1");
 }
 
 Eigen::VectorXd parse_theta(const std::string& text, const ParamBox& box) {
@@ -129,7 +109,7 @@ void print_dimensions(const MpQP& qp) {
 
 int cmd_check(const std::string& file) {
     const LoadedProblem lp = load_problem(file);
-    if (lp.kind == ProblemKind::Crane) print_crane_summary(lp.crane);
+    if (lp.is_crane()) print_crane_summary(lp.crane);
     else std::printf("mpQP file       %s\n", file.c_str());
     print_dimensions(lp.mpqp);
     std::printf("ok\n");
@@ -214,16 +194,10 @@ void print_closed_loop(const CraneProblem& pb, const ReleaseProblem& rp, double 
                     name, o.max, o.final, o.x_release(1), o.x_release(2), o.x_release(3));
 }
 
-int cmd_alpha(const std::string& file, const AlphaOptions& opt) {
-    if (detect_problem_kind(file) != ProblemKind::Crane)
-        throw InputError(file + ": alpha needs a crane file (the release state is a crane state)");
-    if (opt.points < 2) throw InputError("--points = " + std::to_string(opt.points) + ": must be >= 2");
-    const CraneProblem pb = load_crane_problem(file);
-    const double dx_max = opt.dx_max.value_or(pb.dx_max);
-    const ReleaseProblem rp = release_problem(pb);
-    const AlphaResult r = solve_alpha(rp, dx_max);
+void print_alpha_result(const CraneProblem& pb, const ReleaseProblem& rp, const AlphaResult& r, double dx_max,
+                        bool from_option) {
     std::printf("crane file      %s\n", pb.source.c_str());
-    std::printf("dx_max          %.9g m%s\n", dx_max, opt.dx_max ? " (--dx-max)" : "");
+    std::printf("dx_max          %.9g m%s\n", dx_max, from_option ? " (--dx-max)" : "");
     std::printf("alpha           %.9g m/s\n", r.alpha);
     std::printf("overshoot       %.9g m predicted at alpha (18), peak at step %d of %d\n", r.at_alpha.max,
                 r.at_alpha.peak_step, pb.mpc.p);
@@ -243,6 +217,17 @@ int cmd_alpha(const std::string& file, const AlphaOptions& opt) {
                 r.ipopt.alpha, r.ipopt.status.c_str(), r.ipopt.iterations, r.ipopt.complementarity, r.ipopt.eps,
                 r.ipopt.overshoot);
     std::printf("agreement       |Ipopt - bracketing| = %.2g m/s\n", std::abs(r.ipopt.alpha - r.bracketing.alpha));
+}
+
+int cmd_alpha(const std::string& file, const AlphaOptions& opt) {
+    if (detect_problem_kind(file) != ProblemKind::Crane)
+        throw InputError(file + ": alpha needs a crane file (the release state is a crane state)");
+    if (opt.points < 2) throw InputError("--points = " + std::to_string(opt.points) + ": must be >= 2");
+    const CraneProblem pb = load_crane_problem(file);
+    const double dx_max = opt.dx_max.value_or(pb.dx_max);
+    const ReleaseProblem rp = release_problem(pb);
+    const AlphaResult r = solve_alpha(rp, dx_max);
+    print_alpha_result(pb, rp, r, dx_max, opt.dx_max.has_value());
     if (opt.table) print_alpha_table(rp, opt.points);
     if (opt.study) print_study(pb, dx_max);
     if (opt.closed_loop) print_closed_loop(pb, rp, r.alpha);
@@ -258,34 +243,21 @@ struct SolveOptions {
     double time_limit = 0;
 };
 
-int cmd_solve(const std::string& file, const SolveOptions& opt) {
-    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
+void check_solve_options(const SolveOptions& opt) {
+    require_threads(opt.threads);
     if (!(opt.time_limit >= 0) || !std::isfinite(opt.time_limit))
         throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number >= 0");
     if (!opt.output.empty()) check_partition_path(opt.output);
     if (!opt.output.empty() && !opt.certificate)
         throw InputError("-o " + opt.output + ": only a certified partition is written; drop --no-certificate");
-    const LoadedProblem lp = load_problem(file);
-    const MpQP& qp = lp.mpqp;
-    MpqpOptions mo;
-    mo.threads = opt.threads;
-    mo.time_limit = opt.time_limit;
-    if (!opt.quiet && isatty(STDERR_FILENO))
-        mo.progress = [](std::size_t regions, std::size_t frontier, double t) {
-            std::fprintf(stderr, "\r  %zu regions, frontier %zu, %.0f regions/s, %.1f s   ", regions, frontier,
-                         t > 0 ? static_cast<double>(regions) / t : 0.0, t);
-        };
-    CertifiedPartition cp;
-    if (opt.certificate)
-        cp = solve_certified(qp, mo);
-    else
-        cp.partition = solve_mpqp(qp, mo);
-    const Partition& part = cp.partition;
-    if (mo.progress) std::fprintf(stderr, "\n");
+}
+
+void print_partition_summary(const std::string& file, const MpQP& qp, const Partition& part, double min_radius,
+                             int threads) {
     const PartitionSummary s = summarize(part);
     std::printf("problem         %s: %d variables, %d rows, %d parameters\n", file.c_str(), qp.n_vars(), qp.n_rows(),
                 qp.n_params());
-    std::printf("regions         %zu (full-dimensional, Chebyshev radius > %g)\n", s.regions, mo.min_radius);
+    std::printf("regions         %zu (full-dimensional, Chebyshev radius > %g)\n", s.regions, min_radius);
     std::printf("first-move laws %zu distinct; %zu regions with a constant (saturated) first move\n",
                 s.first_move_laws, s.constant_first_move);
     std::printf("facets          max %zu per region, mean %.1f\n", s.max_facets, s.mean_facets);
@@ -297,7 +269,54 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
                 " partial overlaps kept\n",
                 part.duplicate_regions, part.overlapping_regions);
     std::printf("time            %.2f s (%.0f regions/s, %d threads)\n", part.seconds,
-                static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), opt.threads);
+                static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), threads);
+}
+
+void print_certificate(const CertifiedPartition& cp) {
+    const CoverageCertificate& c = cp.certificate;
+    if (cp.repairs > 0)
+        std::printf("repair          %d exploration round(s) from the regions the certificate found missing: "
+                    "%zu regions added\n",
+                    cp.repairs, cp.repaired_regions);
+    std::printf("certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "
+                "feasibility boundary, %zu uncovered (%zu of them with a region missing across), %zu "
+                "undecided; %zu overlapping facet pairs (%zu more thinner than 1e-10, %zu more with the same "
+                "optimiser, within %.1e); %zu region(s) at the probe point (%.2f s)\n",
+                c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered, c.missing,
+                c.undecided, c.overlapping_facets, c.thin_overlaps, c.same_optimiser_overlaps, c.same_optimiser_gap,
+                c.multiplicity, c.seconds);
+    if (!c.holes.empty())
+        std::printf("                first hole at theta = (%s), on facet %d of region %zu\n",
+                    join(c.holes[0].point).c_str(), c.holes[0].facet, c.holes[0].region);
+}
+
+bool run_sample_check(const MpQP& qp, const Partition& part, const SolveOptions& opt) {
+    const double tol = 1e-6 * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
+    const SampleCheck c = sample_check(qp, reference_oracle(), part, opt.samples, tol, 2, opt.threads);
+    std::printf("sampled check   %zu samples vs the reference QP: %zu infeasible, %zu not located, %zu laws off by "
+                "more than %.3g; max |U - U_ref| = %.3g\n",
+                c.samples, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);
+    return c.passed();
+}
+
+int cmd_solve(const std::string& file, const SolveOptions& opt) {
+    check_solve_options(opt);
+    const LoadedProblem lp = load_problem(file);
+    const MpQP& qp = lp.mpqp;
+    MpqpOptions mo;
+    mo.threads = opt.threads;
+    mo.time_limit = opt.time_limit;
+    if (show_progress(opt.quiet))
+        mo.progress = [](std::size_t regions, std::size_t frontier, double t) {
+            std::fprintf(stderr, "\r  %zu regions, frontier %zu, %.0f regions/s, %.1f s   ", regions, frontier,
+                         t > 0 ? static_cast<double>(regions) / t : 0.0, t);
+        };
+    CertifiedPartition cp;
+    if (opt.certificate) cp = solve_certified(qp, reference_oracle(), mo);
+    else cp.partition = solve_mpqp(qp, reference_oracle(), mo);
+    const Partition& part = cp.partition;
+    if (mo.progress) std::fprintf(stderr, "\n");
+    print_partition_summary(file, qp, part, mo.min_radius, opt.threads);
     bool ok = part.unresolved.empty();
     if (part.frontier > 0) {
         std::printf("stopped         --time-limit %g s reached with %zu tasks left: incomplete\n", opt.time_limit,
@@ -305,31 +324,10 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
         ok = false;
     }
     if (opt.certificate && part.frontier == 0) {
-        const CoverageCertificate& c = cp.certificate;
-        if (cp.repairs > 0)
-            std::printf("repair          %d exploration round(s) from the regions the certificate found missing: "
-                        "%zu regions added\n",
-                        cp.repairs, cp.repaired_regions);
-        std::printf("certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "
-                    "feasibility boundary, %zu uncovered (%zu of them with a region missing across), %zu "
-                    "undecided; %zu overlapping facet pairs (%zu more thinner than 1e-10, %zu more with the same "
-                    "optimiser, within %.1e); %zu region(s) at the probe point (%.2f s)\n",
-                    c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered, c.missing,
-                    c.undecided, c.overlapping_facets, c.thin_overlaps, c.same_optimiser_overlaps, c.same_optimiser_gap,
-                    c.multiplicity, c.seconds);
-        if (!c.holes.empty())
-            std::printf("                first hole at theta = (%s), on facet %d of region %zu\n",
-                        join(c.holes[0].point).c_str(), c.holes[0].facet, c.holes[0].region);
-        ok = ok && c.passed();
+        print_certificate(cp);
+        ok = ok && cp.certificate.passed();
     }
-    if (opt.samples > 0 && part.frontier == 0) {
-        const double tol = 1e-6 * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
-        const SampleCheck c = sample_check(qp, part, opt.samples, tol, 2, opt.threads);
-        std::printf("sampled check   %zu samples vs the reference QP: %zu infeasible, %zu not located, %zu laws off by "
-                    "more than %.3g; max |U - U_ref| = %.3g\n",
-                    c.samples, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);
-        ok = ok && c.passed();
-    }
+    if (opt.samples > 0 && part.frontier == 0) ok = run_sample_check(qp, part, opt) && ok;
     if (!ok) {
         std::printf("result          FAILED: the partition is not proven complete; nothing written\n");
         return exit_numerical;
@@ -341,129 +339,89 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     return 0;
 }
 
-struct GenerateOptions {
+// The partition options of generate, verify and plot: --partition, --threads, progress.
+PartitionOptions partition_options(const std::string& file, int threads, bool quiet) {
+    PartitionOptions po;
+    po.file = file;
+    po.threads = threads;
+    if (show_progress(quiet))
+        po.progress = [](std::size_t regions, std::size_t frontier, double t) {
+            std::fprintf(stderr, "\r  solve: %zu regions, frontier %zu, %.1f s   ", regions, frontier, t);
+        };
+    return po;
+}
+
+// partition_of with the progress line closed when it was shown.
+Partition cli_partition(const LoadedProblem& lp, const PartitionOptions& po) {
+    Partition part = partition_of(lp, po);
+    if (po.progress && po.file.empty()) std::fprintf(stderr, "\n");
+    return part;
+}
+
+struct GenerateCliOptions {
     std::string output, prefix = "crane", real = "float", partition;
     int threads = 2;
     bool quiet = false;
 };
 
-// The partition behind `generate`: read from --partition (it must solve this very problem),
-// or computed and certified here.
-Partition generate_partition(const std::string& file, const MpQP& qp, const GenerateOptions& opt) {
-    if (!opt.partition.empty()) {
-        PartitionFile pf = read_partition(opt.partition);
-        const MpQP& o = pf.qp;
-        const bool same = o.H == qp.H && o.F == qp.F && o.f == qp.f && o.A == qp.A && o.b == qp.b && o.S == qp.S &&
-                          o.theta_box.lo == qp.theta_box.lo && o.theta_box.hi == qp.theta_box.hi;
-        if (!same) throw InputError("--partition " + opt.partition + ": computed for another problem than " + file);
-        return std::move(pf.partition);
-    }
-    MpqpOptions mo;
-    mo.threads = opt.threads;
-    if (!opt.quiet && isatty(STDERR_FILENO))
-        mo.progress = [](std::size_t regions, std::size_t frontier, double t) {
-            std::fprintf(stderr, "\r  solve: %zu regions, frontier %zu, %.1f s   ", regions, frontier, t);
-        };
-    CertifiedPartition cp = solve_certified(qp, mo);
-    if (mo.progress) std::fprintf(stderr, "\n");
-    if (!cp.certificate.passed())
-        throw NumericalError("solve: the partition of " + file + " did not pass its certificate (run empcc solve for details)");
-    return std::move(cp.partition);
-}
-
-int cmd_generate(const std::string& file, const GenerateOptions& opt) {
-    check_prefix(opt.prefix);
-    if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
-    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
-    const LoadedProblem lp = load_problem(file);
-    const MpQP& qp = lp.mpqp;
-    ControllerInfo info;
-    info.box = qp.theta_box;
-    info.input_name = std::filesystem::path(file).filename().string();
-    info.input_hash = file_hash(file);
-    if (lp.kind == ProblemKind::Crane) {
-        const CraneProblem& pb = lp.crane;
-        info.parameters = {"cart velocity [m/s]", "sway angle [rad]", "sway rate [rad/s]",
-                           "w1, payload velocity reference [m/s]"};
-        info.Ts = pb.mpc.Ts;
-        info.u_min = pb.limits.u_min;
-        info.u_max = pb.limits.u_max;
-        info.dx_max = pb.dx_max;
-        info.jog = true;
-        const ReleaseProblem rp = release_problem(pb);
-        info.alpha = solve_alpha(rp, pb.dx_max).alpha;
-        for (const AlphaTableEntry& e : alpha_table(rp, 10)) info.alpha_table.emplace_back(e.dx_max, e.alpha);
-    } else {
-        info.parameters = qp.theta_box.names;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    const Partition part = generate_partition(file, qp, opt);
-    const double t_solve = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const FirstMovePartition fm = first_move_partition(part, qp);
-    if (lp.kind != ProblemKind::Crane) {  // no force limits: clamp at the range the laws reach over the box
-        double bound = 0;
-        for (const FirstMoveLaw& l : fm.laws)
-            bound = std::max(bound, std::abs(l.k0) + (l.K0.cwiseAbs().array() *
-                                                     qp.theta_box.lo.cwiseAbs().cwiseMax(qp.theta_box.hi.cwiseAbs()).transpose().array()).sum());
-        info.u_min = -bound;
-        info.u_max = bound;
-    }
-    info.u_safe = std::min(info.u_max, std::max(info.u_min, 0.0));
-    MergeOptions mo;
-    mo.threads = opt.threads;
-    MergeStats ms;
-    const FirstMovePartition merged = merge_regions(fm, mo, &ms);
-    TreeOptions to;
-    to.u_min = info.u_min;
-    to.u_max = info.u_max;
-    // 1e-8 u_max: below the float rounding of u0 and 100 times below verify's double tolerance.
-    to.agree_tol = 1e-8 * std::max(std::abs(info.u_min), std::abs(info.u_max));
-    // A tenth of verify's default tolerance (1e-3 u_max float, 1e-6 u_max double).
-    to.thin_tol = (opt.real == "double" ? 1e-7 : 1e-4) * std::max(std::abs(info.u_min), std::abs(info.u_max));
-    to.threads = opt.threads;
-    TreeStats ts;
-    const PointLocationTree tree = build_tree(merged, to, &ts);
-    info.regions = part.regions.size();
-    const auto infeasible_pieces = static_cast<std::size_t>(std::count_if(
-        merged.regions.begin(), merged.regions.end(), [&](const LawRegion& r) { return r.law == merged.no_law(); }));
-    info.merged_regions = merged.regions.size() - infeasible_pieces;
-    EmitOptions eo;
-    eo.prefix = opt.prefix;
-    eo.real_double = opt.real == "double";
-    TableBytes bytes;
-    const std::vector<GeneratedFile> files = emit_controller(tree, merged, info, eo, &bytes);
-    write_files(opt.output, files);
-
+void print_generate_result(const std::string& file, const GenerateResult& r, const GenerateCliOptions& opt) {
+    const ControllerInfo& info = r.info;
+    const TreeStats& ts = r.tree_stats;
     std::printf("problem         %s (%s)\n", file.c_str(), info.input_hash.c_str());
-    if (lp.kind == ProblemKind::Crane)
-        std::printf("alpha           %.9g m/s for dx_max = %g m\n", info.alpha, info.dx_max);
-    std::printf("regions         %zu critical regions, %zu first-move laws (%s %.1f s)\n", part.regions.size(),
-                fm.laws.size(), opt.partition.empty() ? "solved and certified in" : "read from --partition,", t_solve);
+    if (info.jog) std::printf("alpha           %.9g m/s for dx_max = %g m\n", info.alpha, info.dx_max);
+    std::printf("regions         %zu critical regions, %zu first-move laws (%s %.1f s)\n", r.partition.regions.size(),
+                r.first_move.laws.size(), opt.partition.empty() ? "solved and certified in" : "read from --partition,",
+                r.solve_seconds);
     std::printf("merged          %zu regions after %zu merges (%zu neighbour pairs tested, %.1f s)", info.merged_regions,
-                ms.merges, ms.pairs_tested, ms.seconds);
-    if (infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", infeasible_pieces);
+                r.merge.merges, r.merge.pairs_tested, r.merge.seconds);
+    if (r.infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", r.infeasible_pieces);
     std::printf("\n");
     std::printf("tree            %zu nodes, %zu leaves (%zu without a region, %zu forced, %zu of agreeing laws: "
                 "gap %.2g <= %.2g), %zu planes; %zu thin parts split out (> %.2g off the leaf's law); depth %d "
                 "worst, %.2f mean over the box (%.1f s)\n",
-                ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap, to.agree_tol,
-                ts.planes, ts.thin_splits, to.thin_tol, ts.depth, ts.mean_depth, ts.seconds);
-    std::printf("flash           %zu bytes: planes %zu, nodes %zu, laws %zu, box %zu (%s, %s indices)\n", bytes.total(),
-                bytes.planes, bytes.nodes, bytes.laws, bytes.other, opt.real.c_str(),
-                tree.nodes.size() + fm.laws.size() > 0xFFFF ? "32-bit" : "16-bit");
+                ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap,
+                r.tree_options.agree_tol, ts.planes, ts.thin_splits, r.tree_options.thin_tol, ts.depth, ts.mean_depth,
+                ts.seconds);
+    std::printf("flash           %zu bytes: planes %zu, nodes %zu, laws %zu, box %zu (%s, %s indices)\n",
+                r.bytes.total(), r.bytes.planes, r.bytes.nodes, r.bytes.laws, r.bytes.other, opt.real.c_str(),
+                r.tree.nodes.size() + r.first_move.laws.size() > 0xFFFF ? "32-bit" : "16-bit");
     std::printf("written        ");
-    for (const GeneratedFile& f : files) std::printf(" %s", f.name.c_str());
+    for (const GeneratedFile& f : r.files) std::printf(" %s", f.name.c_str());
     std::printf(" in %s\n", opt.output.c_str());
+}
+
+int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
+    check_prefix(opt.prefix);
+    if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    require_threads(opt.threads);
+    const LoadedProblem lp = load_problem(file);
+    GenerateOptions go;
+    go.partition = partition_options(opt.partition, opt.threads, opt.quiet);
+    go.prefix = opt.prefix;
+    go.real_double = opt.real == "double";
+    const GenerateResult r = generate_controller(lp, go);
+    if (go.partition.progress && opt.partition.empty()) std::fprintf(stderr, "\n");
+    write_files(opt.output, r.files);
+    print_generate_result(file, r, opt);
     return 0;
 }
 
-struct PlotOptions {
+struct PlotCliOptions {
     std::string output, partition, slice = "0,1", at;
     int pixels = 400;
 };
 
-int cmd_plot(const std::string& file, const PlotOptions& opt) {
+std::string slice_title(const std::string& file, const ParamBox& box, const SliceOptions& so) {
+    std::ostringstream title;
+    title << std::filesystem::path(file).filename().string() << ": u0 on " << box.names[static_cast<std::size_t>(so.x)]
+          << " x " << box.names[static_cast<std::size_t>(so.y)] << (box.lo.size() > 2 ? " at" : "");
+    for (Eigen::Index i = 0; i < so.at.size(); ++i)
+        if (i != so.x && i != so.y) title << " " << box.names[static_cast<std::size_t>(i)] << " = " << so.at(i);
+    return title.str();
+}
+
+int cmd_plot(const std::string& file, const PlotCliOptions& opt) {
     if (opt.output.empty()) throw InputError("-o: an output PNG is required");
     const LoadedProblem lp = load_problem(file);
     const MpQP& qp = lp.mpqp;
@@ -473,22 +431,14 @@ int cmd_plot(const std::string& file, const PlotOptions& opt) {
     if (std::sscanf(opt.slice.c_str(), "%d,%d%c", &so.x, &so.y, &rest) != 2)
         throw InputError("--slice " + opt.slice + ": two comma-separated parameter indices expected, e.g. 0,1");
     so.at = (qp.theta_box.lo + qp.theta_box.hi) / 2;
-    if (lp.kind == ProblemKind::Crane) {
+    if (lp.is_crane()) {
         so.at(3) = solve_alpha(release_problem(lp.crane), lp.crane.dx_max).alpha;
         so.u_min = lp.crane.limits.u_min;
         so.u_max = lp.crane.limits.u_max;
     }
     if (!opt.at.empty()) so.at = parse_theta(opt.at, qp.theta_box);
-    GenerateOptions go;
-    go.partition = opt.partition;
-    go.quiet = true;
-    const Partition part = generate_partition(file, qp, go);
-    std::ostringstream title;
-    title << std::filesystem::path(file).filename().string() << ": u0 on " << qp.theta_box.names[static_cast<std::size_t>(so.x)]
-          << " x " << qp.theta_box.names[static_cast<std::size_t>(so.y)] << (qp.n_params() > 2 ? " at" : "");
-    for (Eigen::Index i = 0; i < so.at.size(); ++i)
-        if (i != so.x && i != so.y) title << " " << qp.theta_box.names[static_cast<std::size_t>(i)] << " = " << so.at(i);
-    so.title = title.str();
+    const Partition part = cli_partition(lp, partition_options(opt.partition, 2, true));
+    so.title = slice_title(file, qp.theta_box, so);
     const SliceStats st = plot_slice(part, qp.theta_box, so, opt.output);
     std::printf("slice           %s\n", so.title.c_str());
     std::printf("regions         %zu of %zu cross the slice, %zu first-move laws; %zu of %d pixels in no region\n",
@@ -533,50 +483,50 @@ NativeController load_controller_of(const std::string& file, const std::string& 
     return c;
 }
 
-int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
-    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
-    const std::vector<std::string> names = parse_controllers(opt.controllers);
-    const CraneProblem pb = load_crane(file, "FILE");
-    const CraneProblem plant_pb = opt.plant.empty() ? pb : load_crane(opt.plant, "--plant");
-    const OperatorScript script = opt.events.empty() ? paper_jog_script() : read_operator_script(opt.events);
-    const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
-    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-
-    std::optional<NativeController> native;
-    auto flagged = std::make_shared<std::atomic<long>>(0);
-    auto calls = std::make_shared<std::atomic<long>>(0);
-    if (std::count(names.begin(), names.end(), "explicit")) {
-        std::string dir = opt.explicit_dir;
-        if (dir.empty()) {  // generate it here, next to the results
-            dir = (std::filesystem::path(opt.output) / "controller").string();
-            GenerateOptions go;
-            go.output = dir;
-            go.threads = opt.threads;
-            go.quiet = true;
-            std::printf("== empcc generate %s -o %s\n", file.c_str(), dir.c_str());
-            cmd_generate(file, go);
-            std::printf("== simulate\n");
-        }
-        native = load_controller_of(file, dir, "--explicit " + dir);
+// The explicit controller of simulate: --explicit DIR, or generated into OUTPUT/controller.
+NativeController simulate_controller(const std::string& file, const SimulateOptions& opt) {
+    std::string dir = opt.explicit_dir;
+    if (dir.empty()) {
+        dir = (std::filesystem::path(opt.output) / "controller").string();
+        GenerateCliOptions go;
+        go.output = dir;
+        go.threads = opt.threads;
+        go.quiet = true;
+        std::printf("== empcc generate %s -o %s\n", file.c_str(), dir.c_str());
+        cmd_generate(file, go);
+        std::printf("== simulate\n");
     }
+    return load_controller_of(file, dir, "--explicit " + dir);
+}
+
+// Counts of the explicit controller's calls and non-zero statuses, shared with its runs.
+struct CallCounts {
+    std::shared_ptr<std::atomic<long>> flagged = std::make_shared<std::atomic<long>>(0);
+    std::shared_ptr<std::atomic<long>> calls = std::make_shared<std::atomic<long>>(0);
+};
+
+std::vector<ControllerSpec> controller_specs(const std::vector<std::string>& names, const MpQP& qp,
+                                             const CraneProblem& pb, const std::optional<NativeController>& native,
+                                             const CallCounts& counts) {
     std::vector<ControllerSpec> specs;
     for (const std::string& n : names) {
         if (n == "mpc") specs.push_back({n, [&qp] { return online_mpc(qp); }});
         if (n == "zv") specs.push_back({n, [&pb] { return zv_controller(pb, pb.mpc.Ts); }});
         if (n == "explicit")
-            specs.push_back({n, [&native, flagged, calls] {
-                                 return in_the_loop(*native, [flagged, calls](int status) {
-                                     if (status != 0) ++*flagged;
-                                     ++*calls;
+            specs.push_back({n, [&native, counts] {
+                                 return in_the_loop(*native, [counts](int status) {
+                                     if (status != 0) ++*counts.flagged;
+                                     ++*counts.calls;
                                  });
                              }});
     }
-    const Plant plant = nonlinear_plant(plant_pb.crane);
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<ScenarioRun> runs = run_scenario(specs, plant, script, alpha, pb.mpc.Ts, pb.limits, opt.threads);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return specs;
+}
 
+// CSVs, figures and metrics of the runs into opt.output; the figure files' names.
+std::vector<std::string> write_simulation(const std::vector<ScenarioRun>& runs, const Plant& plant,
+                                          const OperatorScript& script, const CraneProblem& pb, double alpha,
+                                          const SimulateOptions& opt, std::string& table) {
     std::filesystem::create_directories(opt.output);
     for (const ScenarioRun& r : runs)
         write_csv(r, plant, script, (std::filesystem::path(opt.output) / (r.controller + ".csv")).string());
@@ -585,9 +535,13 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     fig.limits = pb.limits;
     fig.dx_max = pb.dx_max;
     const std::vector<std::string> figures = write_figures(runs, fig, opt.output);
-    const std::string table = metrics_markdown(runs, pb.dx_max);
+    table = metrics_markdown(runs, pb.dx_max);
     write_files(opt.output, {{"metrics.md", table}, {"metrics.json", metrics_json(runs, alpha, pb.dx_max)}});
+    return figures;
+}
 
+void print_simulation(const std::string& file, const CraneProblem& pb, double alpha, const OperatorScript& script,
+                      double seconds, const SimulateOptions& opt) {
     std::printf("controller      %s, alpha = %.9g m/s (dx_max = %g m), Ts = %g s\n", file.c_str(), alpha, pb.dx_max,
                 pb.mpc.Ts);
     std::printf("plant           nonlinear eq. (1), %s, RK4 at 1 ms, force held over each period\n",
@@ -596,10 +550,32 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     for (const ButtonEvent& e : script.events)
         std::printf(" %g s %s;", e.t, e.direction > 0 ? "forward" : e.direction < 0 ? "backward" : "release");
     std::printf(" end %g s (%.1f s to simulate)\n", script.t_end, seconds);
+}
+
+int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    require_threads(opt.threads);
+    const std::vector<std::string> names = parse_controllers(opt.controllers);
+    const CraneProblem pb = load_crane(file, "FILE");
+    const CraneProblem plant_pb = opt.plant.empty() ? pb : load_crane(opt.plant, "--plant");
+    const OperatorScript script = opt.events.empty() ? paper_jog_script() : read_operator_script(opt.events);
+    const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
+    const MpQP qp = load_problem(file).mpqp;
+    std::optional<NativeController> native;
+    if (std::count(names.begin(), names.end(), "explicit")) native = simulate_controller(file, opt);
+    const CallCounts counts;
+    const std::vector<ControllerSpec> specs = controller_specs(names, qp, pb, native, counts);
+    const Plant plant = nonlinear_plant(plant_pb.crane);
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<ScenarioRun> runs = run_scenario(specs, plant, script, alpha, pb.mpc.Ts, pb.limits, opt.threads);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::string table;
+    const std::vector<std::string> figures = write_simulation(runs, plant, script, pb, alpha, opt, table);
+    print_simulation(file, pb, alpha, script, seconds, opt);
     if (native)
         std::printf("explicit        %s_mpc from %s (%s): %ld of %ld calls returned a non-zero status\n",
                     native->prefix().c_str(), opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
-                    native->real_double() ? "double" : "float", flagged->load(), calls->load());
+                    native->real_double() ? "double" : "float", counts.flagged->load(), counts.calls->load());
     std::printf("\n%s\n", table.c_str());
     std::printf("written        ");
     for (const ScenarioRun& r : runs) std::printf(" %s.csv", r.controller.c_str());
@@ -616,27 +592,8 @@ struct VerifyCliOptions {
     bool quiet = false;
 };
 
-int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt) {
-    if (opt.samples < 1) throw InputError("--samples = " + std::to_string(opt.samples) + ": must be >= 1");
-    if (opt.threads < 1) throw InputError("--threads = " + std::to_string(opt.threads) + ": must be >= 1");
-    if (opt.tol && !(*opt.tol > 0 && std::isfinite(*opt.tol)))
-        throw InputError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
-    const LoadedProblem lp = load_problem(file);
-    const NativeController ctl = load_controller_of(file, dir, dir);
-    GenerateOptions go;
-    go.partition = opt.partition;
-    go.threads = opt.threads;
-    go.quiet = opt.quiet;
-    const Partition part = generate_partition(file, lp.mpqp, go);
-    VerifyOptions vo;
-    vo.samples = static_cast<std::size_t>(opt.samples);
-    vo.threads = opt.threads;
-    vo.tol = opt.tol;
-    if (!opt.quiet && isatty(STDERR_FILENO))
-        vo.progress = [](const std::string& set, std::size_t n) { std::fprintf(stderr, "  verify: %s, %zu points\n", set.c_str(), n); };
-    const VerifyReport rep =
-        verify_controller(lp.mpqp, lp.kind == ProblemKind::Crane ? &lp.crane : nullptr, &part, ctl, vo);
-
+void print_verify_report(const std::string& file, const std::string& dir, const NativeController& ctl,
+                         const Partition& part, const VerifyReport& rep, const VerifyCliOptions& opt) {
     std::printf("controller      %s: %s_mpc (%s), u0 in [%g, %g]; generated from %s (%s)\n", dir.c_str(),
                 ctl.prefix().c_str(), ctl.real_double() ? "double" : "float", ctl.u_min(), ctl.u_max(), file.c_str(),
                 ctl.input_hash().c_str());
@@ -657,6 +614,26 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     if (!rep.overall.failure.empty())
         std::printf("first failure   %s at theta = (%s)\n", rep.overall.failure.c_str(),
                     join(rep.overall.failure_theta).c_str());
+}
+
+int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt) {
+    if (opt.samples < 1) throw InputError("--samples = " + std::to_string(opt.samples) + ": must be >= 1");
+    require_threads(opt.threads);
+    if (opt.tol && !(*opt.tol > 0 && std::isfinite(*opt.tol)))
+        throw InputError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
+    const LoadedProblem lp = load_problem(file);
+    const NativeController ctl = load_controller_of(file, dir, dir);
+    const Partition part = cli_partition(lp, partition_options(opt.partition, opt.threads, opt.quiet));
+    VerifyOptions vo;
+    vo.samples = static_cast<std::size_t>(opt.samples);
+    vo.threads = opt.threads;
+    vo.tol = opt.tol;
+    if (show_progress(opt.quiet))
+        vo.progress = [](const std::string& set, std::size_t n) {
+            std::fprintf(stderr, "  verify: %s, %zu points\n", set.c_str(), n);
+        };
+    const VerifyReport rep = verify_controller(lp.mpqp, lp.is_crane() ? &lp.crane : nullptr, &part, ctl, vo);
+    print_verify_report(file, dir, ctl, part, rep, opt);
     if (!rep.passed()) {
         char what[160];
         std::snprintf(what, sizeof what, " (max |du0| = %.3g, tolerance %.3g; %zu failures)", rep.overall.max_error,
@@ -667,103 +644,150 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     return 0;
 }
 
+// Command-line registration: one function per subcommand, all writing into Args.
+struct Args {
+    std::string file, theta, verify_dir;
+    AlphaOptions alpha;
+    SolveOptions solve;
+    bool no_certificate = false;
+    GenerateCliOptions generate;
+    PlotCliOptions plot;
+    SimulateOptions simulate;
+    VerifyCliOptions verify;
+};
+
+void add_problem_file(CLI::App* sub, Args& a) {
+    sub->add_option("FILE", a.file, "crane parameter file or generic mpQP file (JSON)")->required();
+}
+
+CLI::App* add_check(CLI::App& app, Args& a) {
+    auto* check = app.add_subcommand("check", "validate a crane or mpQP file and print a summary");
+    add_problem_file(check, a);
+    return check;
+}
+
+CLI::App* add_qp(CLI::App& app, Args& a) {
+    auto* qp = app.add_subcommand("qp", "solve the QP online at one parameter value (reference solver)");
+    add_problem_file(qp, a);
+    qp->add_option("--theta", a.theta, "parameter, comma-separated (crane: cart velocity, sway angle, sway rate, w1)")
+        ->required();
+    return qp;
+}
+
+CLI::App* add_alpha(CLI::App& app, Args& a) {
+    auto* alpha = app.add_subcommand("alpha", "velocity step alpha from the allowed overshoot dx_max (section IV)");
+    alpha->add_option("FILE", a.file, "crane parameter file (JSON)")->required();
+    alpha->add_option("--dx-max", a.alpha.dx_max, "allowed stopping overshoot [m] (default: the file's dx_max)");
+    alpha->add_flag("--table", a.alpha.table, "print the map dx_max -> alpha for the run-time selection");
+    alpha->add_option("--points", a.alpha.points, "rows of --table (default 30)");
+    alpha->add_flag("--study", a.alpha.study, "how the modelling choices move alpha");
+    alpha->add_flag("--closed-loop", a.alpha.closed_loop,
+                    "simulate the paper's jog at alpha on the linear and nonlinear crane (slow at c = 50)");
+    return alpha;
+}
+
+CLI::App* add_solve(CLI::App& app, Args& a) {
+    auto* solve = app.add_subcommand("solve", "explicit solution: every critical region over the parameter box");
+    add_problem_file(solve, a);
+    solve->add_option("-o,--output", a.solve.output, "write the partition (.json or .bin)");
+    solve->add_option("--threads", a.solve.threads, "worker threads (default 2)");
+    solve->add_option("--time-limit", a.solve.time_limit, "stop exploring after this many seconds (incomplete)");
+    solve->add_option("--samples", a.solve.samples,
+                      "random parameters checked against the reference QP (default 100000; 0 skips)");
+    solve->add_flag("--no-certificate", a.no_certificate,
+                    "skip the facet-coverage certificate and its repair rounds (then nothing is written)");
+    solve->add_flag("-q,--quiet", a.solve.quiet, "no progress on stderr");
+    return solve;
+}
+
+CLI::App* add_generate(CLI::App& app, Args& a) {
+    auto* generate = app.add_subcommand("generate", "the whole pipeline: alpha, solve, merge, tree, emit the C controller");
+    add_problem_file(generate, a);
+    GenerateCliOptions& o = a.generate;
+    generate->add_option("-o,--output", o.output, "output directory for the C files")->required();
+    generate->add_option("--prefix", o.prefix, "C prefix of every symbol and file (default crane)");
+    generate->add_option("--real", o.real, "float (default) or double");
+    generate->add_option("--partition", o.partition, "use this partition file (empcc solve -o) instead of solving");
+    generate->add_option("--threads", o.threads, "worker threads (default 2)");
+    generate->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
+    return generate;
+}
+
+CLI::App* add_plot(CLI::App& app, Args& a) {
+    auto* plot = app.add_subcommand("plot", "draw a 2-D slice of the partition, coloured by u0, to a PNG (gnuplot)");
+    add_problem_file(plot, a);
+    plot->add_option("-o,--output", a.plot.output, "PNG file")->required();
+    plot->add_option("--partition", a.plot.partition, "use this partition file instead of solving");
+    plot->add_option("--slice", a.plot.slice, "the two parameters on the axes, e.g. 0,1 (default)");
+    plot->add_option("--at", a.plot.at, "all parameters, comma-separated; the axes' entries are ignored "
+                                        "(crane default: 0, 0, 0, alpha)");
+    plot->add_option("--pixels", a.plot.pixels, "per axis (default 400)");
+    return plot;
+}
+
+CLI::App* add_simulate(CLI::App& app, Args& a) {
+    auto* sim = app.add_subcommand("simulate", "the paper's jog on the nonlinear crane: MPC, explicit C, ZV shaping");
+    SimulateOptions& o = a.simulate;
+    sim->add_option("FILE", a.file, "crane parameter file of the controller (JSON)")->required();
+    sim->add_option("-o,--output", o.output, "output directory: CSV, PNG figures, metrics")->required();
+    sim->add_option("--plant", o.plant, "crane file of the simulated plant (default FILE)");
+    sim->add_option("--controller", o.controllers, "mpc, explicit, zv or all, comma-separated (default all)");
+    sim->add_option("--events", o.events, "operator script (JSON; default: press 1 s, release 7 s, end 15 s)");
+    sim->add_option("--explicit", o.explicit_dir, "generated controller directory (default: generated into OUTPUT/controller)");
+    sim->add_option("--threads", o.threads, "runs in parallel (default 2)");
+    return sim;
+}
+
+CLI::App* add_verify(CLI::App& app, Args& a) {
+    auto* verify = app.add_subcommand("verify", "compare a generated controller with the online QP (random, facets, jog)");
+    VerifyCliOptions& o = a.verify;
+    add_problem_file(verify, a);
+    verify->add_option("DIR", a.verify_dir, "directory of the generated controller (empcc generate -o)")->required();
+    verify->add_option("--samples", o.samples, "random parameters in the box (default 100000)");
+    verify->add_option("--partition", o.partition, "partition file for the facet points instead of solving");
+    verify->add_option("--tol", o.tol, "largest |du0| accepted (default 1e-3 u_max float, 1e-6 u_max double)");
+    verify->add_option("--threads", o.threads, "worker threads (default 2)");
+    verify->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
+    return verify;
+}
+
+// The subcommand parsed into a, run. Library errors propagate to main.
+int run(const std::vector<std::pair<CLI::App*, std::string>>& subs, Args& a) {
+    a.solve.certificate = !a.no_certificate;
+    const auto parsed = [&](const char* name) {
+        for (const auto& [sub, n] : subs)
+            if (n == name) return bool(*sub);
+        return false;
+    };
+    if (parsed("check")) return cmd_check(a.file);
+    if (parsed("qp")) return cmd_qp(a.file, a.theta);
+    if (parsed("alpha")) return cmd_alpha(a.file, a.alpha);
+    if (parsed("solve")) return cmd_solve(a.file, a.solve);
+    if (parsed("generate")) return cmd_generate(a.file, a.generate);
+    if (parsed("plot")) return cmd_plot(a.file, a.plot);
+    if (parsed("simulate")) return cmd_simulate(a.file, a.simulate);
+    if (parsed("verify")) return cmd_verify(a.file, a.verify_dir, a.verify);
+    return 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"empcc: explicit-MPC compiler for overhead cranes (parametric QP -> C99 controller)"};
     app.require_subcommand(1);
     app.footer("Exit codes: 0 ok, 1 usage error, 2 bad input file or value, 3 numerical failure.");
-
-    std::string file, theta;
-    const auto add_problem_file = [&](CLI::App* sub) {
-        sub->add_option("FILE", file, "crane parameter file or generic mpQP file (JSON)")->required();
-    };
-    auto* check = app.add_subcommand("check", "validate a crane or mpQP file and print a summary");
-    add_problem_file(check);
-    auto* qp = app.add_subcommand("qp", "solve the QP online at one parameter value (reference solver)");
-    add_problem_file(qp);
-    qp->add_option("--theta", theta, "parameter, comma-separated (crane: cart velocity, sway angle, sway rate, w1)")
-        ->required();
-    AlphaOptions alpha_opt;
-    auto* alpha = app.add_subcommand("alpha", "velocity step alpha from the allowed overshoot dx_max (section IV)");
-    alpha->add_option("FILE", file, "crane parameter file (JSON)")->required();
-    alpha->add_option("--dx-max", alpha_opt.dx_max, "allowed stopping overshoot [m] (default: the file's dx_max)");
-    alpha->add_flag("--table", alpha_opt.table, "print the map dx_max -> alpha for the run-time selection");
-    alpha->add_option("--points", alpha_opt.points, "rows of --table (default 30)");
-    alpha->add_flag("--study", alpha_opt.study, "how the modelling choices move alpha");
-    alpha->add_flag("--closed-loop", alpha_opt.closed_loop,
-                    "simulate the paper's jog at alpha on the linear and nonlinear crane (slow at c = 50)");
-
-    SolveOptions solve_opt;
-    auto* solve = app.add_subcommand("solve", "explicit solution: every critical region over the parameter box");
-    add_problem_file(solve);
-    solve->add_option("-o,--output", solve_opt.output, "write the partition (.json or .bin)");
-    solve->add_option("--threads", solve_opt.threads, "worker threads (default 2)");
-    solve->add_option("--time-limit", solve_opt.time_limit, "stop exploring after this many seconds (incomplete)");
-    solve->add_option("--samples", solve_opt.samples,
-                      "random parameters checked against the reference QP (default 100000; 0 skips)");
-    bool no_certificate = false;
-    solve->add_flag("--no-certificate", no_certificate,
-                    "skip the facet-coverage certificate and its repair rounds (then nothing is written)");
-    solve->add_flag("-q,--quiet", solve_opt.quiet, "no progress on stderr");
-
-    GenerateOptions gen_opt;
-    auto* generate = app.add_subcommand("generate", "the whole pipeline: alpha, solve, merge, tree, emit the C controller");
-    add_problem_file(generate);
-    generate->add_option("-o,--output", gen_opt.output, "output directory for the C files")->required();
-    generate->add_option("--prefix", gen_opt.prefix, "C prefix of every symbol and file (default crane)");
-    generate->add_option("--real", gen_opt.real, "float (default) or double");
-    generate->add_option("--partition", gen_opt.partition, "use this partition file (empcc solve -o) instead of solving");
-    generate->add_option("--threads", gen_opt.threads, "worker threads (default 2)");
-    generate->add_flag("-q,--quiet", gen_opt.quiet, "no progress on stderr");
-
-    PlotOptions plot_opt;
-    auto* plot = app.add_subcommand("plot", "draw a 2-D slice of the partition, coloured by u0, to a PNG (gnuplot)");
-    add_problem_file(plot);
-    plot->add_option("-o,--output", plot_opt.output, "PNG file")->required();
-    plot->add_option("--partition", plot_opt.partition, "use this partition file instead of solving");
-    plot->add_option("--slice", plot_opt.slice, "the two parameters on the axes, e.g. 0,1 (default)");
-    plot->add_option("--at", plot_opt.at, "all parameters, comma-separated; the axes' entries are ignored "
-                                          "(crane default: 0, 0, 0, alpha)");
-    plot->add_option("--pixels", plot_opt.pixels, "per axis (default 400)");
-
-    SimulateOptions sim_opt;
-    auto* simulate = app.add_subcommand("simulate", "the paper's jog on the nonlinear crane: MPC, explicit C, ZV shaping");
-    simulate->add_option("FILE", file, "crane parameter file of the controller (JSON)")->required();
-    simulate->add_option("-o,--output", sim_opt.output, "output directory: CSV, PNG figures, metrics")->required();
-    simulate->add_option("--plant", sim_opt.plant, "crane file of the simulated plant (default FILE)");
-    simulate->add_option("--controller", sim_opt.controllers, "mpc, explicit, zv or all, comma-separated (default all)");
-    simulate->add_option("--events", sim_opt.events, "operator script (JSON; default: press 1 s, release 7 s, end 15 s)");
-    simulate->add_option("--explicit", sim_opt.explicit_dir,
-                         "generated controller directory (default: generated into OUTPUT/controller)");
-    simulate->add_option("--threads", sim_opt.threads, "runs in parallel (default 2)");
-
-    VerifyCliOptions verify_opt;
-    std::string verify_dir;
-    auto* verify = app.add_subcommand("verify", "compare a generated controller with the online QP (random, facets, jog)");
-    add_problem_file(verify);
-    verify->add_option("DIR", verify_dir, "directory of the generated controller (empcc generate -o)")->required();
-    verify->add_option("--samples", verify_opt.samples, "random parameters in the box (default 100000)");
-    verify->add_option("--partition", verify_opt.partition, "partition file for the facet points instead of solving");
-    verify->add_option("--tol", verify_opt.tol, "largest |du0| accepted (default 1e-3 u_max float, 1e-6 u_max double)");
-    verify->add_option("--threads", verify_opt.threads, "worker threads (default 2)");
-    verify->add_flag("-q,--quiet", verify_opt.quiet, "no progress on stderr");
-
+    Args a;
+    const std::vector<std::pair<CLI::App*, std::string>> subs = {
+        {add_check(app, a), "check"},       {add_qp(app, a), "qp"},     {add_alpha(app, a), "alpha"},
+        {add_solve(app, a), "solve"},       {add_generate(app, a), "generate"}, {add_plot(app, a), "plot"},
+        {add_simulate(app, a), "simulate"}, {add_verify(app, a), "verify"}};
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return app.exit(e) == 0 ? 0 : 1;
     }
     try {
-        if (*check) return cmd_check(file);
-        solve_opt.certificate = !no_certificate;
-        if (*qp) return cmd_qp(file, theta);
-        if (*alpha) return cmd_alpha(file, alpha_opt);
-        if (*solve) return cmd_solve(file, solve_opt);
-        if (*generate) return cmd_generate(file, gen_opt);
-        if (*plot) return cmd_plot(file, plot_opt);
-        if (*simulate) return cmd_simulate(file, sim_opt);
-        if (*verify) return cmd_verify(file, verify_dir, verify_opt);
+        return run(subs, a);
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;
@@ -771,5 +795,4 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "empcc: numerical failure: %s\n", e.what());
         return exit_numerical;
     }
-    return 1;
 }

@@ -1,6 +1,6 @@
 // Shared test fixtures: the paper crane with a chosen horizon.
 #pragma once
-#include "empcc/config.hpp"
+#include "core/problem.hpp"
 
 #include <string>
 

@@ -1,0 +1,393 @@
+// Problem files -> validated structs. Every check reports
+// "<source>: <field.path> = <value>: <what is wrong>", so a user can fix the file
+// without reading this code.
+#include "core/problem.hpp"
+
+#include "core/error.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <tuple>
+#include <utility>
+
+namespace empcc {
+namespace {
+
+using nlohmann::json;
+
+constexpr int max_prediction_horizon = 5000;
+constexpr double symmetry_tolerance = 1e-12;  // relative to max |H_ij|
+
+// nlohmann prints doubles in shortest round-trip form; long arrays are cut so that a
+// message stays one readable line.
+std::string show(const json& v) {
+    constexpr std::size_t max_len = 80;
+    const std::string s = v.dump();
+    return s.size() <= max_len ? s : s.substr(0, max_len - 3) + "...";
+}
+
+std::string show(double v) { return show(json(v)); }
+
+// A JSON value plus its position in the file, for error messages.
+struct Node {
+    const json& value;
+    std::string path;  // "" for the top level
+    const std::string& source;
+
+    std::string where() const { return source + ": " + (path.empty() ? "(top level)" : path); }
+    [[noreturn]] void fail(const std::string& what) const {
+        throw InputError(where() + " = " + show(value) + ": " + what);
+    }
+    std::string child_path(const std::string& key) const { return path.empty() ? key : path + "." + key; }
+};
+
+// Rejects anything that is not an object or has a key outside `known`.
+void check_object(const Node& n, const std::vector<std::string>& known) {
+    if (!n.value.is_object()) n.fail("object expected");
+    for (const auto& item : n.value.items())
+        if (std::find(known.begin(), known.end(), item.key()) == known.end())
+            throw InputError(n.source + ": " + n.child_path(item.key()) + ": unknown field");
+}
+
+std::optional<Node> find(const Node& obj, const std::string& key) {
+    const auto it = obj.value.find(key);
+    if (it == obj.value.end()) return std::nullopt;
+    return Node{*it, obj.child_path(key), obj.source};
+}
+
+Node required(const Node& obj, const std::string& key) {
+    if (auto n = find(obj, key)) return *n;
+    throw InputError(obj.source + ": " + obj.child_path(key) + ": missing required field");
+}
+
+std::size_t array_size(const Node& n) {
+    if (!n.value.is_array()) n.fail("array expected");
+    return n.value.size();
+}
+
+Node element(const Node& arr, std::size_t i) {
+    return Node{arr.value[i], arr.path + "[" + std::to_string(i) + "]", arr.source};
+}
+
+// Non-finite values never get here: nlohmann refuses to parse 1e999 (out_of_range.406).
+double number(const Node& n) {
+    if (!n.value.is_number()) n.fail("number expected");
+    return n.value.get<double>();
+}
+
+int integer(const Node& n) {
+    if (!n.value.is_number_integer()) n.fail("integer expected");
+    // nlohmann stores non-negative integers as uint64 and negative ones as int64.
+    const bool fits = n.value.is_number_unsigned()
+                          ? n.value.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT_MAX)
+                          : n.value.get<std::int64_t>() >= INT_MIN && n.value.get<std::int64_t>() <= INT_MAX;
+    if (!fits) n.fail("integer out of range");
+    return n.value.get<int>();
+}
+
+std::string text(const Node& n) {
+    if (!n.value.is_string()) n.fail("string expected");
+    return n.value.get<std::string>();
+}
+
+enum class Sign { Any, Positive, NonNegative };
+
+// The one reader behind every scalar field of the crane file.
+double required_number(const Node& obj, const std::string& key, Sign sign = Sign::Any) {
+    const Node n = required(obj, key);
+    const double v = number(n);
+    if (sign == Sign::Positive && !(v > 0)) n.fail("must be > 0");
+    if (sign == Sign::NonNegative && !(v >= 0)) n.fail("must be >= 0");
+    return v;
+}
+
+int required_int_in(const Node& obj, const std::string& key, int lo, int hi, const std::string& rule) {
+    const Node n = required(obj, key);
+    const int v = integer(n);
+    if (v < lo || v > hi) n.fail("must satisfy " + rule);
+    return v;
+}
+
+// Checks obj.lo_key < obj.hi_key, both already read.
+void check_less(const Node& obj, const std::string& lo_key, double lo, const std::string& hi_key, double hi) {
+    if (lo < hi) return;
+    const Node hi_node = required(obj, hi_key);
+    required(obj, lo_key).fail("must be < " + hi_node.path + " (= " + show(hi_node.value) + ")");
+}
+
+std::vector<int> nonempty_int_array(const Node& n) {
+    const std::size_t size = array_size(n);
+    if (size == 0) n.fail("must not be empty");
+    std::vector<int> v;
+    for (std::size_t i = 0; i < size; ++i) v.push_back(integer(element(n, i)));
+    return v;
+}
+
+json parse_json(const std::string& json_text, const std::string& source) {
+    try {
+        return json::parse(json_text);
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
+        throw InputError(source + ": invalid JSON: " + e.what());
+    }
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot open file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// ---- crane file ----
+
+CraneParams parse_crane(const Node& n) {
+    check_object(n, {"mC", "mp", "l", "Cc", "Cp", "g"});
+    CraneParams c;
+    c.mC = required_number(n, "mC", Sign::Positive);
+    c.mp = required_number(n, "mp", Sign::Positive);
+    c.l = required_number(n, "l", Sign::Positive);
+    c.Cc = required_number(n, "Cc", Sign::NonNegative);
+    c.Cp = required_number(n, "Cp", Sign::NonNegative);
+    c.g = required_number(n, "g", Sign::Positive);
+    return c;
+}
+
+Limits parse_limits(const Node& n) {
+    check_object(n, {"u_min", "u_max", "xdot_min", "xdot_max"});
+    Limits l;
+    l.u_min = required_number(n, "u_min");
+    l.u_max = required_number(n, "u_max");
+    l.xdot_min = required_number(n, "xdot_min");
+    l.xdot_max = required_number(n, "xdot_max");
+    check_less(n, "u_min", l.u_min, "u_max", l.u_max);
+    check_less(n, "xdot_min", l.xdot_min, "xdot_max", l.xdot_max);
+    return l;
+}
+
+std::vector<int> parse_blocks(const std::optional<Node>& n, int c) {
+    if (!n) return std::vector<int>(static_cast<std::size_t>(c), 1);
+    const std::vector<int> blocks = nonempty_int_array(*n);
+    long long sum = 0;  // many large blocks could overflow int
+    for (std::size_t i = 0; i < blocks.size(); ++i) {
+        if (blocks[i] < 1) element(*n, i).fail("must be >= 1");
+        sum += blocks[i];
+    }
+    if (sum != c)
+        n->fail("block lengths sum to " + std::to_string(sum) + ", but must sum to c = " + std::to_string(c));
+    return blocks;
+}
+
+std::vector<int> parse_velocity_steps(const std::optional<Node>& n, int p) {
+    std::vector<int> steps;
+    if (!n) {
+        for (int k = 1; k <= p; ++k) steps.push_back(k);
+        return steps;
+    }
+    steps = nonempty_int_array(*n);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        if (steps[i] < 1 || steps[i] > p)
+            element(*n, i).fail("must satisfy 1 <= step <= p (p = " + std::to_string(p) + ")");
+        if (i > 0 && steps[i] <= steps[i - 1])
+            element(*n, i).fail("must be > the previous entry (" + std::to_string(steps[i - 1]) + ")");
+    }
+    return steps;
+}
+
+Tail parse_tail(const std::optional<Node>& n) {
+    if (!n) return Tail::Zero;
+    const std::string t = text(*n);
+    if (t == "zero") return Tail::Zero;
+    if (t == "hold") return Tail::Hold;
+    n->fail("must be \"zero\" or \"hold\"");
+}
+
+MpcSettings parse_mpc(const Node& n) {
+    check_object(n, {"Ts", "p", "c", "lambda2", "lambda_u", "blocks", "tail", "velocity_steps"});
+    MpcSettings m;
+    m.Ts = required_number(n, "Ts", Sign::Positive);
+    m.p = required_int_in(n, "p", 1, max_prediction_horizon,
+                          "1 <= p <= " + std::to_string(max_prediction_horizon));
+    m.c = required_int_in(n, "c", 1, m.p, "1 <= c <= p (p = " + std::to_string(m.p) + ")");
+    m.lambda2 = required_number(n, "lambda2", Sign::NonNegative);
+    m.lambda_u = required_number(n, "lambda_u", Sign::NonNegative);
+    m.blocks = parse_blocks(find(n, "blocks"), m.c);
+    m.tail = parse_tail(find(n, "tail"));
+    m.velocity_steps = parse_velocity_steps(find(n, "velocity_steps"), m.p);
+    return m;
+}
+
+std::pair<double, double> parse_interval(const Node& n) {
+    if (array_size(n) != 2) n.fail("must be a 2-element array [lo, hi]");
+    const double lo = number(element(n, 0)), hi = number(element(n, 1));
+    if (!(lo < hi)) n.fail("must satisfy lo < hi");
+    return {lo, hi};
+}
+
+ParamBox parse_domain(const std::optional<Node>& n, const Limits& lim) {
+    struct Coordinate {
+        const char* name;
+        double lo, hi;  // default
+    };
+    const Coordinate coords[] = {{"cart_velocity", lim.xdot_min, lim.xdot_max},
+                                 {"sway_angle", -0.3, 0.3},
+                                 {"sway_rate", -1.0, 1.0},
+                                 {"w1", lim.xdot_min, lim.xdot_max}};
+    ParamBox box;
+    for (const auto& c : coords) box.names.push_back(c.name);
+    if (n) check_object(*n, box.names);
+    box.lo.resize(4);
+    box.hi.resize(4);
+    for (int i = 0; i < 4; ++i) {
+        const auto interval = n ? find(*n, coords[i].name) : std::nullopt;
+        std::tie(box.lo[i], box.hi[i]) =
+            interval ? parse_interval(*interval) : std::make_pair(coords[i].lo, coords[i].hi);
+    }
+    return box;
+}
+
+// ---- generic mpQP file ----
+
+// A rectangular array of number rows; [] gives a 0 x 0 matrix.
+Eigen::MatrixXd parse_matrix(const Node& n) {
+    const std::size_t rows = array_size(n);
+    const std::size_t cols = rows == 0 ? 0 : array_size(element(n, 0));
+    Eigen::MatrixXd m(rows, cols);
+    for (std::size_t i = 0; i < rows; ++i) {
+        const Node row = element(n, i);
+        if (array_size(row) != cols)
+            row.fail("row has " + std::to_string(row.value.size()) + " entries, but " + n.path + "[0] has " +
+                     std::to_string(cols));
+        for (std::size_t j = 0; j < cols; ++j) m(i, j) = number(element(row, j));
+    }
+    return m;
+}
+
+Eigen::VectorXd parse_vector(const Node& n) {
+    Eigen::VectorXd v(array_size(n));
+    for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = number(element(n, i));
+    return v;
+}
+
+// `unit` is e.g. "rows"; `meaning` says where the expected size comes from.
+void expect_size(const Node& n, Eigen::Index got, Eigen::Index want, const std::string& unit,
+                 const std::string& meaning) {
+    if (got != want)
+        n.fail("has " + std::to_string(got) + " " + unit + ", expected " + meaning + " = " + std::to_string(want));
+}
+
+std::vector<std::string> parse_names(const std::optional<Node>& n, Eigen::Index count, const std::string& prefix,
+                                     const std::string& meaning) {
+    std::vector<std::string> names;
+    if (!n) {
+        for (Eigen::Index i = 0; i < count; ++i) names.push_back(prefix + std::to_string(i));
+        return names;
+    }
+    expect_size(*n, static_cast<Eigen::Index>(array_size(*n)), count, "entries", meaning);
+    for (std::size_t i = 0; i < n->value.size(); ++i) names.push_back(text(element(*n, i)));
+    return names;
+}
+
+Eigen::MatrixXd parse_hessian(const Node& n) {
+    Eigen::MatrixXd H = parse_matrix(n);
+    if (H.rows() == 0) n.fail("must not be empty (n >= 1)");
+    if (H.rows() != H.cols())
+        n.fail("must be square, is " + std::to_string(H.rows()) + " x " + std::to_string(H.cols()));
+    const double asym = (H - H.transpose()).cwiseAbs().maxCoeff();
+    if (asym > symmetry_tolerance * H.cwiseAbs().maxCoeff())
+        n.fail("must be symmetric, max |H - H'| = " + show(asym));
+    // Exact symmetry spares every later stage from caring about rounding-level asymmetry.
+    return 0.5 * (H + H.transpose());
+}
+
+// theta_min/theta_max of length d with theta_min < theta_max everywhere.
+ParamBox parse_theta_box(const Node& top, Eigen::Index d) {
+    const std::string meaning = "d (columns of F)";
+    const Node lo_node = required(top, "theta_min"), hi_node = required(top, "theta_max");
+    ParamBox box;
+    box.lo = parse_vector(lo_node);
+    box.hi = parse_vector(hi_node);
+    expect_size(lo_node, box.lo.size(), d, "entries", meaning);
+    expect_size(hi_node, box.hi.size(), d, "entries", meaning);
+    for (Eigen::Index i = 0; i < d; ++i)
+        if (!(box.lo[i] < box.hi[i]))
+            element(hi_node, static_cast<std::size_t>(i))
+                .fail("must be > theta_min[" + std::to_string(i) + "] = " + show(lo_node.value[i]));
+    box.names = parse_names(find(top, "theta_names"), d, "theta", meaning);
+    return box;
+}
+
+}  // namespace
+
+CraneProblem parse_crane_problem(const std::string& json_text, const std::string& source) {
+    const json root = parse_json(json_text, source);
+    const Node top{root, "", source};
+    check_object(top, {"description", "crane", "limits", "mpc", "dx_max", "domain"});
+    if (auto d = find(top, "description")) text(*d);
+    CraneProblem p;
+    p.source = source;
+    p.crane = parse_crane(required(top, "crane"));
+    p.limits = parse_limits(required(top, "limits"));
+    p.mpc = parse_mpc(required(top, "mpc"));
+    p.dx_max = required_number(top, "dx_max", Sign::Positive);
+    p.domain = parse_domain(find(top, "domain"), p.limits);
+    return p;
+}
+
+MpQP parse_mpqp(const std::string& json_text, const std::string& source) {
+    const json root = parse_json(json_text, source);
+    const Node top{root, "", source};
+    check_object(top, {"description", "H", "f", "F", "A", "b", "S", "theta_min", "theta_max", "theta_names",
+                       "row_names"});
+    if (auto d = find(top, "description")) text(*d);
+    MpQP q;
+    q.H = parse_hessian(required(top, "H"));
+    const Eigen::Index n = q.H.rows();
+    const std::string n_meaning = "n (size of H)";
+
+    const auto f = find(top, "f");
+    q.f = f ? parse_vector(*f) : Eigen::VectorXd::Zero(n);
+    if (f) expect_size(*f, q.f.size(), n, "entries", n_meaning);
+
+    const Node F = required(top, "F");
+    q.F = parse_matrix(F);
+    expect_size(F, q.F.rows(), n, "rows", n_meaning);
+    const Eigen::Index d = q.F.cols();
+    if (d == 0) F.fail("must have at least one column (d >= 1)");
+
+    const Node A = required(top, "A"), b = required(top, "b"), S = required(top, "S");
+    q.A = parse_matrix(A);
+    const Eigen::Index m = q.A.rows();
+    const std::string m_meaning = "m (rows of A)";
+    if (m == 0) q.A.resize(0, n);  // [] carries no column count
+    expect_size(A, q.A.cols(), n, "columns", n_meaning);
+    q.b = parse_vector(b);
+    expect_size(b, q.b.size(), m, "entries", m_meaning);
+    q.S = parse_matrix(S);
+    expect_size(S, q.S.rows(), m, "rows", m_meaning);
+    if (m == 0) q.S.resize(0, d);
+    expect_size(S, q.S.cols(), d, "columns", "d (columns of F)");
+
+    q.theta_box = parse_theta_box(top, d);
+    q.row_names = parse_names(find(top, "row_names"), m, "row", m_meaning);
+    return q;
+}
+
+CraneProblem load_crane_problem(const std::string& path) { return parse_crane_problem(read_file(path), path); }
+
+MpQP load_mpqp(const std::string& path) { return parse_mpqp(read_file(path), path); }
+
+ProblemKind detect_problem_kind(const std::string& path) {
+    const json root = parse_json(read_file(path), path);
+    if (root.is_object() && root.contains("crane")) return ProblemKind::Crane;
+    if (root.is_object() && root.contains("H")) return ProblemKind::MpQP;
+    throw InputError(path + ": neither a crane file (no \"crane\") nor an mpQP file (no \"H\")");
+}
+
+}  // namespace empcc

@@ -1,0 +1,280 @@
+#include "crane/scenario.hpp"
+
+#include "core/error.hpp"
+#include "core/gnuplot.hpp"
+#include "core/parallel.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace empcc {
+
+double OperatorScript::w1(double t, double alpha) const {
+    int d = 0;
+    for (const ButtonEvent& e : events) {
+        if (e.t > t) break;
+        d = e.direction;
+    }
+    return d * alpha;
+}
+
+OperatorScript paper_jog_script() { return {{{1.0, 1}, {7.0, 0}}, 15.0}; }
+
+OperatorScript read_operator_script(const std::string& path) {
+    std::ifstream f(path);
+    if (!f) throw InputError(path + ": cannot open the operator script");
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(f);
+    } catch (const nlohmann::json::parse_error& e) {
+        throw InputError(path + ": not valid JSON (" + e.what() + ")");
+    }
+    const auto number = [&path](const nlohmann::json& v, const std::string& field) {
+        if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(path + ": " + field + " must be a finite number");
+        return v.get<double>();
+    };
+    if (!j.is_object() || !j.contains("t_end") || !j.contains("events") || !j["events"].is_array())
+        throw InputError(path + ": expected {\"t_end\": ..., \"events\": [{\"t\": ..., \"button\": ...}, ...]}");
+    OperatorScript s;
+    s.t_end = number(j["t_end"], "t_end");
+    if (!(s.t_end > 0) || s.t_end > 3600) throw InputError(path + ": t_end = " + std::to_string(s.t_end) + " s must be in (0, 3600]");
+    for (std::size_t i = 0; i < j["events"].size(); ++i) {
+        const nlohmann::json& e = j["events"][i];
+        const std::string at = "events[" + std::to_string(i) + "]";
+        if (!e.is_object() || !e.contains("t") || !e.contains("button")) throw InputError(path + ": " + at + " needs t and button");
+        ButtonEvent ev;
+        ev.t = number(e["t"], at + ".t");
+        const std::string b = e["button"].is_string() ? e["button"].get<std::string>() : "";
+        if (b == "forward") ev.direction = 1;
+        else if (b == "backward") ev.direction = -1;
+        else if (b == "release") ev.direction = 0;
+        else throw InputError(path + ": " + at + ".button must be forward, backward or release");
+        if (ev.t < 0 || ev.t >= s.t_end) throw InputError(path + ": " + at + ".t = " + std::to_string(ev.t) + " s is outside [0, t_end)");
+        if (!s.events.empty() && !(ev.t > s.events.back().t)) throw InputError(path + ": " + at + ".t must be after the previous event");
+        s.events.push_back(ev);
+    }
+    return s;
+}
+
+namespace {
+
+// Travel since the last release before sample i, in the direction of the motion released
+// (0 before the first release); per release, the samples it covers.
+struct Overshoot {
+    std::vector<double> travel;
+    std::vector<ReleaseMetrics> releases;
+};
+
+Overshoot overshoot(const Trajectory& tr, const Plant& plant, const OperatorScript& script) {
+    Overshoot o;
+    o.travel.assign(tr.t.size(), 0.0);
+    int moving = 0;
+    for (std::size_t e = 0; e < script.events.size(); ++e) {
+        const ButtonEvent& ev = script.events[e];
+        if (ev.direction != 0 || moving == 0) {
+            moving = ev.direction;
+            continue;
+        }
+        const double until = e + 1 < script.events.size() ? script.events[e + 1].t : std::numeric_limits<double>::infinity();
+        ReleaseMetrics r{ev.t, moving, -std::numeric_limits<double>::infinity(), 0};
+        double y_release = 0;
+        bool started = false;
+        for (std::size_t i = 0; i < tr.t.size(); ++i) {
+            if (tr.t[i] < ev.t - 1e-12 || tr.t[i] >= until - 1e-12) continue;
+            const double y = plant.outputs(tr.x[i])(PayloadPosition);
+            if (!started) y_release = y, started = true;
+            o.travel[i] = moving * (y - y_release);
+            r.max = std::max(r.max, o.travel[i]);
+            r.final = o.travel[i];
+        }
+        if (started) o.releases.push_back(r);
+        moving = 0;
+    }
+    return o;
+}
+
+}  // namespace
+
+RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const Plant& plant,
+                       const OperatorScript& script, double alpha, const Limits& lim) {
+    RunMetrics m;
+    m.controller = controller;
+    m.t95 = std::numeric_limits<double>::quiet_NaN();
+    const auto first_press = std::find_if(script.events.begin(), script.events.end(),
+                                          [](const ButtonEvent& e) { return e.direction != 0; });
+    const double t_window = tr.t.back() - 5.0;
+    for (std::size_t i = 0; i < tr.t.size(); ++i) {
+        const double u = tr.u[i], xd = tr.x[i](1);
+        m.max_abs_u = std::max(m.max_abs_u, std::abs(u));
+        m.max_abs_xdot = std::max(m.max_abs_xdot, std::abs(xd));
+        m.force_excess = std::max({m.force_excess, u - lim.u_max, lim.u_min - u});
+        m.velocity_excess = std::max({m.velocity_excess, xd - lim.xdot_max, lim.xdot_min - xd});
+        if (tr.t[i] >= t_window - 1e-12) m.residual_sway = std::max(m.residual_sway, std::abs(tr.x[i](2)));
+        if (first_press != script.events.end() && std::isnan(m.t95) && tr.t[i] >= first_press->t - 1e-12 &&
+            first_press->direction * plant.outputs(tr.x[i])(PayloadVelocity) >= 0.95 * alpha)
+            m.t95 = tr.t[i] - first_press->t;
+    }
+    m.releases = overshoot(tr, plant, script).releases;
+    return m;
+}
+
+std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& controllers, const Plant& plant,
+                                      const OperatorScript& script, double alpha, double Ts, const Limits& limits,
+                                      int threads) {
+    std::vector<ScenarioRun> runs(controllers.size());
+    const Reference w1 = [&script, alpha](double t) { return script.w1(t, alpha); };
+    parallel(threads, controllers.size(), [&](std::size_t i) {
+        runs[i].controller = controllers[i].name;
+        runs[i].trajectory = simulate(plant, controllers[i].make(), w1, Vec4::Zero(), {Ts, script.t_end, 1e-3});
+        runs[i].metrics = run_metrics(controllers[i].name, runs[i].trajectory, plant, script, alpha, limits);
+    });
+    return runs;
+}
+
+void write_csv(const ScenarioRun& run, const Plant& plant, const OperatorScript& script, const std::string& path) {
+    const Trajectory& tr = run.trajectory;
+    const std::vector<double> travel = overshoot(tr, plant, script).travel;
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream f(tmp);
+        f << "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot\n";
+        char line[512];
+        for (std::size_t i = 0; i < tr.t.size(); ++i) {
+            const Vec4 y = plant.outputs(tr.x[i]);
+            std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", tr.t[i], tr.x[i](0),
+                          tr.x[i](1), tr.x[i](2), tr.x[i](3), tr.u[i], tr.w1[i], y(PayloadPosition), y(PayloadVelocity),
+                          travel[i]);
+            f << line;
+        }
+        if (!f) throw InputError(path + ": cannot write");
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) throw InputError(path + ": cannot write (" + ec.message() + ")");
+}
+
+namespace {
+
+std::string style(const std::string& controller) {
+    if (controller == "mpc") return "lc rgb '#1f4fd0' lw 2 dt 1";
+    if (controller == "explicit") return "lc rgb '#20a020' lw 2 dt 2";
+    return "lc rgb '#707070' lw 2 dt 4";  // zv
+}
+
+std::string label(const std::string& controller) {
+    if (controller == "mpc") return "MPC (online QP)";
+    if (controller == "explicit") return "explicit MPC (generated C)";
+    return "ZV input shaping";
+}
+
+}  // namespace
+
+std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
+                                       const std::string& dir) {
+    struct Figure {
+        const char* file;
+        const char* what;
+        const char* unit;
+        int column;
+        std::vector<std::pair<double, std::string>> lines;  // constant lines: value, title
+        bool reference = false;  // the operator's w1 (column 7) as a red dashed line
+    };
+    const Limits& L = fig.limits;
+    const std::vector<Figure> figures = {
+        {"force.png", "Force on the cart", "u [N]", 6, {{L.u_max, "force limits"}, {L.u_min, ""}}},
+        {"cart_velocity.png", "Cart velocity", "xdot [m/s]", 3, {{L.xdot_max, "velocity limits"}, {L.xdot_min, ""}}},
+        {"payload_velocity.png", "Payload velocity", "y1 [m/s]", 9, {}, true},
+        {"sway_angle.png", "Sway angle", "theta [rad]", 4, {}},
+        {"payload_position.png", "Payload position", "y0 [m]", 8, {}},
+        {"overshoot.png", "Position overshoot after release", "travel after release [m]", 10, {{fig.dx_max, "dx_max"}}},
+    };
+    const std::string common =
+        "set termoption noenhanced\nset autoscale xfix\nset datafile separator ','\nset grid\nset xlabel 't [s]'\n"
+        "set offsets 0, 0, graph 0.05, graph 0.05\n";
+    const auto plot = [&](const Figure& f, const std::string& title) {
+        std::ostringstream g;
+        g << "set title " << gnuplot_quote(title) << "\nset ylabel " << gnuplot_quote(f.unit) << "\nplot ";
+        const char* sep = "";
+        for (const ScenarioRun& r : runs) {
+            g << sep << gnuplot_quote((std::filesystem::path(dir) / (r.controller + ".csv")).string()) << " every ::1 using 1:"
+              << f.column << " with lines " << style(r.controller) << " title " << gnuplot_quote(label(r.controller));
+            sep = ", \\\n     ";
+        }
+        if (f.reference && !runs.empty())
+            g << sep << gnuplot_quote((std::filesystem::path(dir) / (runs.front().controller + ".csv")).string())
+              << " every ::1 using 1:7 with lines lc rgb '#d02020' lw 1.5 dt 2 title 'reference w1'";
+        for (const auto& [value, t] : f.lines)
+            g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 " << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));
+        return g.str() + "\n";
+    };
+    std::vector<std::string> written;
+    std::string panels = common + "set key top right font ',8'\nset multiplot layout 3,2 title " +
+                         gnuplot_quote("Jog on the nonlinear crane (" + fig.title + ")") + "\n";
+    for (const Figure& f : figures) {
+        run_gnuplot(common + "set key top right\n" + plot(f, std::string(f.what) + " (" + fig.title + ")"),
+                    (std::filesystem::path(dir) / f.file).string(), 900, 520);
+        written.push_back(f.file);
+        panels += plot(f, f.what);
+    }
+    run_gnuplot(panels + "unset multiplot\n", (std::filesystem::path(dir) / "overview.png").string(), 1400, 1300);
+    written.push_back("overview.png");
+    return written;
+}
+
+namespace {
+
+std::string fixed(double v, int digits) {
+    if (std::isnan(v)) return "never";
+    char b[64];
+    std::snprintf(b, sizeof b, "%.*f", digits, v);
+    return b;
+}
+
+}  // namespace
+
+std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max) {
+    std::ostringstream m;
+    m << "| controller | max abs u [N] | max abs cart velocity [m/s] | force / velocity limit exceeded by | "
+         "t to 95% of alpha [s] | overshoot after release max / final [m] (dx_max " << fixed(dx_max, 2) << ") | "
+         "residual sway, last 5 s [rad] |\n|---|---|---|---|---|---|---|\n";
+    for (const ScenarioRun& r : runs) {
+        const RunMetrics& x = r.metrics;
+        std::string releases;
+        for (const ReleaseMetrics& rel : x.releases)
+            releases += (releases.empty() ? "" : "; ") + fixed(rel.max, 3) + " / " + fixed(rel.final, 3);
+        m << "| " << label(r.controller) << " | " << fixed(x.max_abs_u, 2) << " | " << fixed(x.max_abs_xdot, 4) << " | "
+          << fixed(x.force_excess, 3) << " N / " << fixed(x.velocity_excess, 4) << " m/s | " << fixed(x.t95, 2) << " | "
+          << (releases.empty() ? "-" : releases) << " | " << fixed(x.residual_sway, 5) << " |\n";
+    }
+    return m.str();
+}
+
+std::string metrics_json(const std::vector<ScenarioRun>& runs, double alpha, double dx_max) {
+    nlohmann::json j;
+    j["alpha"] = alpha;
+    j["dx_max"] = dx_max;
+    for (const ScenarioRun& r : runs) {
+        const RunMetrics& x = r.metrics;
+        nlohmann::json c = {{"max_abs_u", x.max_abs_u},
+                            {"max_abs_cart_velocity", x.max_abs_xdot},
+                            {"force_limit_excess", x.force_excess},
+                            {"velocity_limit_excess", x.velocity_excess},
+                            {"t95", std::isnan(x.t95) ? nlohmann::json(nullptr) : nlohmann::json(x.t95)},
+                            {"residual_sway_last_5s", x.residual_sway},
+                            {"releases", nlohmann::json::array()}};
+        for (const ReleaseMetrics& rel : x.releases)
+            c["releases"].push_back({{"t", rel.t}, {"direction", rel.direction}, {"overshoot_max", rel.max},
+                                     {"overshoot_final", rel.final}});
+        j["controllers"][r.controller] = c;
+    }
+    return j.dump(2) + "\n";
+}
+
+}  // namespace empcc

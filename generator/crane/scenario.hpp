@@ -1,0 +1,95 @@
+// Operator scenarios of section V: button scripts, closed-loop runs of several controllers on
+// one plant, the metrics the paper discusses, CSV time series and the figures 2-13.
+#pragma once
+#include "core/problem.hpp"
+#include "crane/sim.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+// The jog button: +1 forward, -1 backward, 0 released, from time t on.
+struct ButtonEvent {
+    double t = 0;
+    int direction = 0;
+};
+
+struct OperatorScript {
+    std::vector<ButtonEvent> events;  // strictly increasing times
+    double t_end = 0;
+    // Eq. (7): w1 = direction * alpha of the last event at or before t (0 before the first).
+    double w1(double t, double alpha) const;
+};
+
+// Section V: pressed forward at 1 s, released at 7 s, run to 15 s.
+OperatorScript paper_jog_script();
+
+// {"t_end": 15, "events": [{"t": 1, "button": "forward"}, {"t": 7, "button": "release"}]},
+// button one of forward, backward, release. InputError naming the file and field.
+OperatorScript read_operator_script(const std::string& path);
+
+// Payload travel after a release, in the direction it was moving (the paper's overshoot:
+// the integral of the payload velocity from the release on), until the next event.
+struct ReleaseMetrics {
+    double t = 0;
+    int direction = 0;        // of the motion before the release
+    double max = 0, final = 0;  // largest and last travel [m]
+};
+
+struct RunMetrics {
+    std::string controller;
+    double max_abs_u = 0;       // [N]
+    double max_abs_xdot = 0;    // cart velocity [m/s]
+    double force_excess = 0;    // max(u - u_max, u_min - u, 0) [N]
+    double velocity_excess = 0; // max(xdot - xdot_max, xdot_min - xdot, 0) [m/s]
+    double t95 = 0;             // from the first press until the payload velocity first reaches
+                                // 95% of alpha [s]; NaN if it never does
+    double residual_sway = 0;   // max |sway angle| over the last 5 s of the run [rad]
+    std::vector<ReleaseMetrics> releases;
+};
+
+RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const Plant& plant,
+                       const OperatorScript& script, double alpha, const Limits& limits);
+
+struct ScenarioRun {
+    std::string controller;  // mpc, explicit, zv
+    Trajectory trajectory;
+    RunMetrics metrics;
+};
+
+// A controller to put in the loop: `make` builds a fresh instance (ZV keeps state) per run.
+struct ControllerSpec {
+    std::string name;  // mpc, explicit or zv: also the CSV name and the figure style
+    std::function<Controller()> make;
+};
+
+// Runs every controller on the plant from rest under the script (w1 = direction * alpha),
+// one run per thread, and computes their metrics against the controller model's limits.
+std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& controllers, const Plant& plant,
+                                      const OperatorScript& script, double alpha, double Ts, const Limits& limits,
+                                      int threads = 2);
+
+// Every sub-step: t, cart position/velocity, sway angle/rate, u, w1, payload position and
+// velocity (exact trigonometry), overshoot (travel since the last release, 0 before).
+void write_csv(const ScenarioRun& run, const Plant& plant, const OperatorScript& script, const std::string& path);
+
+// What the figures need besides the CSV files of the runs (dir/<controller>.csv).
+struct FigureSettings {
+    std::string title;  // e.g. "exact parameters"
+    Limits limits;
+    double dx_max = 0;
+};
+
+// The paper's figures (2-7, or 8-13 for another plant) as dir/force.png, cart_velocity.png,
+// payload_velocity.png, sway_angle.png, payload_position.png, overshoot.png; MPC blue solid,
+// explicit controller green dashed, ZV grey dash-dot, limits and reference red dashed; and
+// all six as panels of overview.png. Returns the file names.
+std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
+                                       const std::string& dir);
+
+std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max);
+std::string metrics_json(const std::vector<ScenarioRun>& runs, double alpha, double dx_max);
+
+}  // namespace empcc

@@ -1,0 +1,81 @@
+#include "crane/sim.hpp"
+
+#include "core/error.hpp"
+#include "reference/reference_qp.hpp"
+
+#include <cmath>
+
+namespace empcc {
+
+Plant linear_plant(const LinearModel& m) {
+    return {[m](const Vec4& x, double u) -> Vec4 { return m.A * x + m.B * u; },
+            [m](const Vec4& x) -> Vec4 { return m.C * x; }};
+}
+
+Plant nonlinear_plant(const CraneParams& p) {
+    return {[p](const Vec4& x, double u) { return nonlinear_rhs(p, x, u); },
+            [p](const Vec4& x) { return nonlinear_outputs(p, x); }};
+}
+
+Controller online_mpc(const MpQP& qp) {
+    return [qp](const Eigen::Vector4d& theta) { return solve_reference_qp(qp, theta).U(0); };
+}
+
+Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h) {
+    const Vec4 k1 = plant.rhs(x, u);
+    const Vec4 k2 = plant.rhs(x + h / 2 * k1, u);
+    const Vec4 k3 = plant.rhs(x + h / 2 * k2, u);
+    const Vec4 k4 = plant.rhs(x + h * k3, u);
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+}
+
+Trajectory simulate(const Plant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
+                    const SimSettings& s) {
+    const double ratio = s.Ts / s.dt;
+    const long substeps = std::lround(ratio);
+    if (!(s.dt > 0) || substeps < 1 || std::abs(ratio - static_cast<double>(substeps)) > 1e-9 * ratio)
+        throw InputError("simulation: Ts = " + std::to_string(s.Ts) + " s must be a multiple of the sub-step dt = " +
+                         std::to_string(s.dt) + " s");
+    if (!(s.t_end > 0)) throw InputError("simulation: t_end = " + std::to_string(s.t_end) + " s must be > 0");
+    const long n = std::lround(s.t_end / s.dt);
+
+    Trajectory tr;
+    tr.substeps = static_cast<int>(substeps);
+    Vec4 x = x0;
+    double u = 0, w = 0;
+    for (long i = 0; i <= n; ++i) {
+        const double t = static_cast<double>(i) * s.dt;
+        if (i % substeps == 0 && i < n) {  // sample, then hold u (ZOH) for one period
+            w = w1(t);
+            u = controller(Eigen::Vector4d(x(1), x(2), x(3), w));
+        }
+        tr.t.push_back(t);
+        tr.x.push_back(x);
+        tr.u.push_back(u);
+        tr.w1.push_back(w);
+        if (i < n) x = rk4_step(plant, x, u, s.dt);
+    }
+    return tr;
+}
+
+ReleaseOvershoot release_overshoot(const Trajectory& tr, const Plant& plant, double t_release) {
+    size_t r = 0;
+    while (r < tr.t.size() && tr.t[r] < t_release - 1e-12) ++r;
+    if (r == tr.t.size()) throw InputError("release at t = " + std::to_string(t_release) + " s is after the run");
+    const double y0_release = plant.outputs(tr.x[r])(PayloadPosition);
+    ReleaseOvershoot o;
+    o.x_release = tr.x[r];
+    o.max = 0;
+    for (size_t i = r; i < tr.t.size(); ++i) o.max = std::max(o.max, plant.outputs(tr.x[i])(PayloadPosition) - y0_release);
+    o.final = plant.outputs(tr.x.back())(PayloadPosition) - y0_release;
+    return o;
+}
+
+ReleaseOvershoot jog_overshoot(const Plant& plant, const Controller& controller, const JogScenario& jog,
+                               double Ts) {
+    const Trajectory tr = simulate(plant, controller, [&jog](double t) { return jog.w1(t); }, Vec4::Zero(),
+                                   {Ts, jog.t_end, 1e-3});
+    return release_overshoot(tr, plant, jog.t_release);
+}
+
+}  // namespace empcc

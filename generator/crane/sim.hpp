@@ -1,0 +1,75 @@
+// Closed-loop simulation of the crane: a continuous plant integrated with RK4 on fine
+// sub-steps, a sampled controller whose force is held (ZOH) over each sampling period.
+#pragma once
+#include "core/problem.hpp"
+#include "crane/model.hpp"
+
+#include <functional>
+#include <vector>
+
+namespace empcc {
+
+// A continuous-time plant x' = rhs(x, u) with outputs y = (y0..y3) of section II.
+struct Plant {
+    std::function<Vec4(const Vec4& x, double u)> rhs;
+    std::function<Vec4(const Vec4& x)> outputs;
+};
+
+Plant linear_plant(const LinearModel& m);      // x' = A x + B u, y = C x (eqs. 3-6)
+Plant nonlinear_plant(const CraneParams& p);   // eq. (1), exact output trigonometry
+
+// theta = (cart velocity, sway angle, sway rate, w1) -> force u0 to apply for one period.
+using Controller = std::function<double(const Eigen::Vector4d& theta)>;
+
+// Receding-horizon MPC with the online reference QP: u0 = first move of U.
+Controller online_mpc(const MpQP& qp);
+
+// The operator's velocity reference w1(t), eq. (7).
+using Reference = std::function<double(double t)>;
+
+struct SimSettings {
+    double Ts = 0.01;    // controller sampling time [s]
+    double t_end = 0;    // [s]
+    double dt = 1e-3;    // RK4 sub-step [s]; Ts must be an integer multiple of it
+};
+
+// Every sub-step from t = 0 to t_end: t[i] = i dt, x[i] the state at t[i], u[i] and w1[i]
+// the force and reference held on [t[i], t[i+1]) (the last entries repeat the final sample).
+struct Trajectory {
+    std::vector<double> t;
+    std::vector<Vec4> x;
+    std::vector<double> u;
+    std::vector<double> w1;
+    int substeps = 0;  // sub-steps per sampling period: x[k * substeps] is sample k
+};
+
+// One classic RK4 step of length h with u held.
+Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h);
+
+// Samples theta = (x1, x2, x3, w1(t_k)) every Ts, applies controller(theta) until the next
+// sample. Throws InputError on bad settings (Ts not a multiple of dt, t_end <= 0).
+Trajectory simulate(const Plant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
+                    const SimSettings& settings);
+
+// The paper's jog (section V): at rest, button pressed (w1 = alpha) on [t_press, t_release),
+// released afterwards.
+struct JogScenario {
+    double alpha = 0;
+    double t_press = 1.0, t_release = 7.0, t_end = 15.0;
+    double w1(double t) const { return t >= t_press && t < t_release ? alpha : 0.0; }
+};
+
+// Overshoot after release (section V): integral of the payload velocity from t_release on,
+// i.e. the payload position y0 relative to its value at release.
+struct ReleaseOvershoot {
+    double max = 0;    // over t >= t_release
+    double final = 0;  // at the end of the run
+    Vec4 x_release;    // state at release, to compare with x0 = (0, alpha, 0, 0) of (19)
+};
+ReleaseOvershoot release_overshoot(const Trajectory& traj, const Plant& plant, double t_release);
+
+// Runs the jog on the plant under the given controller.
+ReleaseOvershoot jog_overshoot(const Plant& plant, const Controller& controller, const JogScenario& jog,
+                               double Ts);
+
+}  // namespace empcc

@@ -1,0 +1,72 @@
+#include "crane/zv.hpp"
+
+#include "core/error.hpp"
+#include "crane/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <deque>
+#include <memory>
+#include <vector>
+
+namespace empcc {
+
+double SwayMode::wd() const { return wn * std::sqrt(1 - zeta * zeta); }
+
+ZVShaper zv_shaper(const SwayMode& mode) {
+    const double K = std::exp(-mode.zeta * M_PI / std::sqrt(1 - mode.zeta * mode.zeta));
+    return {1 / (1 + K), K / (1 + K), M_PI / mode.wd()};
+}
+
+double VelocityLoop::force(double v_ref, double xdot) const {
+    const double v = std::clamp(v_ref, limits.xdot_min, limits.xdot_max);
+    return std::clamp(Cc * v + mass / tau * (v - xdot), limits.u_min, limits.u_max);
+}
+
+VelocityLoop velocity_loop(const CraneProblem& model) {
+    VelocityLoop loop;
+    loop.Cc = model.crane.Cc;
+    loop.mass = model.crane.mC + model.crane.mp;
+    loop.limits = model.limits;
+    return loop;
+}
+
+SwayMode closed_loop_sway_mode(const CraneProblem& model, const VelocityLoop& loop, double Ts) {
+    const DiscreteModel d = discretise_zoh(linearise(model.crane), Ts);
+    Mat4 Acl = d.Ad;
+    Acl.col(1) -= d.Bd * (loop.mass / loop.tau);
+    const Eigen::Vector4cd z = Acl.eigenvalues();
+    std::vector<std::complex<double>> pairs;
+    for (int i = 0; i < 4; ++i)
+        if (z(i).imag() > 1e-12) pairs.push_back(std::log(z(i)) / Ts);
+    if (pairs.size() != 1)
+        throw NumericalError("ZV shaper: the cart under its velocity loop has " + std::to_string(pairs.size()) +
+                             " oscillatory modes, expected one (the sway)");
+    SwayMode m;
+    m.wn = std::abs(pairs[0]);
+    m.zeta = -pairs[0].real() / m.wn;
+    if (!(m.zeta > -1 && m.zeta < 1)) throw NumericalError("ZV shaper: sway damping ratio " + std::to_string(m.zeta) + " out of (-1, 1)");
+    return m;
+}
+
+Controller shaped_velocity_controller(const VelocityLoop& loop, const ZVShaper& shaper, double Ts) {
+    const double delay = shaper.T2 / Ts;
+    const auto n = static_cast<std::size_t>(std::floor(delay));
+    const double f = delay - static_cast<double>(n);
+    // past[j] = w1 j samples ago (j = 0 .. n + 1), zero before the run.
+    auto past = std::make_shared<std::deque<double>>(n + 2, 0.0);
+    return [loop, shaper, n, f, past](const Eigen::Vector4d& theta) {
+        past->pop_back();
+        past->push_front(theta(3));
+        const double shaped = shaper.A1 * (*past)[0] + shaper.A2 * ((1 - f) * (*past)[n] + f * (*past)[n + 1]);
+        return loop.force(shaped, theta(0));
+    };
+}
+
+Controller zv_controller(const CraneProblem& model, double Ts) {
+    const VelocityLoop loop = velocity_loop(model);
+    return shaped_velocity_controller(loop, zv_shaper(closed_loop_sway_mode(model, loop, Ts)), Ts);
+}
+
+}  // namespace empcc

@@ -1,0 +1,22 @@
+# templates/ and runtime_c/ become string literals in the library (embedded_files.hpp): the
+# generator binary carries the one copy of them.
+set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.in templates/example_main.c.in
+    templates/CMakeLists.txt.in templates/host_shim.c.in runtime_c/empcc_pwa.h)
+set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
+string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
+string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")
+string(APPEND embedded "    static const std::map<std::string, std::string> files = {\n")
+foreach(f IN LISTS EMPCC_EMBEDDED)
+  file(READ ${PROJECT_SOURCE_DIR}/${f} text)
+  string(APPEND embedded "        {\"${f}\", R\"empcc_embedded(${text})empcc_embedded\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${f})
+endforeach()
+string(APPEND embedded "    };\n    const auto it = files.find(path);\n")
+string(APPEND embedded "    if (it == files.end()) throw NumericalError(\"not embedded: \" + path);\n    return it->second;\n}\n}  // namespace empcc\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new "${embedded}")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp COPYONLY)
+
+empcc_layer(emit
+  SOURCES emit.cpp render.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  DEPS empcc_lookup)
+target_compile_definitions(empcc_emit PRIVATE EMPCC_VERSION="${PROJECT_VERSION}")

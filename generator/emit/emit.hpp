@@ -1,0 +1,67 @@
+// The generated C controller: templates/ filled with the tree's tables, plus the hand-written
+// runtime_c/ evaluator it includes. Numbers are written so they read back exactly (%.9g for
+// float, %.17g for double); NaN or Inf in a table is a generation error. Same input, same
+// bytes: no timestamps, tables in the tree's (deterministic) order.
+#pragma once
+#include "lookup/tree.hpp"
+
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+// What the header documents and the runtime needs besides the tables.
+struct ControllerInfo {
+    std::vector<std::string> parameters;  // one line per theta entry: name, unit
+    ParamBox box;
+    double Ts = 0, u_min = 0, u_max = 0;
+    double u_safe = 0;                    // returned for NaN/Inf theta and outside the feasible set
+    bool jog = false;                     // theta's last entry is the jog reference w1 (crane)
+    double alpha = 0, dx_max = 0;
+    std::vector<std::pair<double, double>> alpha_table;  // (dx_max, alpha)
+    std::size_t regions = 0, merged_regions = 0;
+    std::string input_name, input_hash;  // file name and FNV-1a 64 of its bytes (hex)
+};
+
+struct EmitOptions {
+    std::string prefix = "crane";  // a C identifier: every symbol and file name starts with it
+    bool real_double = false;      // tables and API in double instead of float
+};
+
+struct GeneratedFile {
+    std::string name;  // relative to the output directory
+    std::string text;
+};
+
+// Flash of the tables (the sizes the emitted arrays have).
+struct TableBytes {
+    std::size_t planes = 0, nodes = 0, laws = 0, other = 0;
+    std::size_t total() const { return planes + nodes + laws + other; }
+};
+
+// The files of the controller: <prefix>_mpc.h, <prefix>_mpc.c, <prefix>_mpc_config.h,
+// empcc_pwa.h (runtime_c), example_main.c, CMakeLists.txt. InputError for a bad prefix,
+// NumericalError naming the table and entry for a non-finite number.
+std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& laws,
+                                           const ControllerInfo& info, const EmitOptions& options,
+                                           TableBytes* bytes = nullptr);
+
+// A bound on |fl(a theta - b) - (a theta - b)| over the box (the runtime clamps theta into
+// it) for every plane, evaluated in float with a and b rounded to float, rounded up to a
+// float: the float tables' plane_tol (float tests closer than it are redone in double).
+double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBox& box);
+
+// InputError unless prefix is a C identifier of at most 24 characters.
+void check_prefix(const std::string& prefix);
+
+// Writes the files into dir (created if missing): each to a temporary name first, then all
+// renamed, so a failure leaves none of them half-written.
+void write_files(const std::string& dir, const std::vector<GeneratedFile>& files);
+
+// FNV-1a 64 of a file's bytes, as 16 hex digits.
+std::string file_hash(const std::string& path);
+
+// Version string written into generated files.
+extern const char* const generator_version;
+
+}  // namespace empcc

@@ -1,0 +1,4 @@
+empcc_layer(engine
+  SOURCES mpqp.cpp kkt_precise.cpp certificate.cpp certify.cpp partition_io.cpp
+  DEPS empcc_numerics
+  PRIVATE_DEPS Boost::boost nlohmann_json::nlohmann_json)

@@ -1,0 +1,168 @@
+// Internal: the KKT solution of one active set of the mpQP, and the candidate rows of its
+// critical region, written once for a scalar type T; the engine instantiates it with a
+// 50-digit float (kkt_precise.cpp). The thin regions between consecutive cart-velocity rows
+// have S_W with condition numbers of 1e10 and more; in double their laws and facets are
+// wrong, and even well-conditioned sets gave facet rows off by ~1e-9.
+#pragma once
+#include "core/error.hpp"
+#include "engine/mpqp.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace empcc::kkt {
+
+using ActiveSet = std::vector<std::uint16_t>;
+
+// Products of H^{-1} needed by every KKT solve, computed once for the mpQP.
+template <class T>
+struct Products {
+    using Mat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+    using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+    Mat HinvAt;   // H^{-1} A'          n x m
+    Mat AHinvAt;  // A H^{-1} A'        m x m
+    Mat HinvF;    // H^{-1} F           n x d
+    Vec Hinvf;    // H^{-1} f
+    Mat AHinvF;   // A H^{-1} F         m x d
+    Vec AHinvf;   // A H^{-1} f
+    Mat S;
+    Vec b;
+    Eigen::VectorXd box_lo, box_hi;
+
+    explicit Products(const MpQP& q) : S(q.S.cast<T>()), b(q.b.cast<T>()), box_lo(q.theta_box.lo), box_hi(q.theta_box.hi) {
+        const Mat A = q.A.cast<T>();
+        const Eigen::LLT<Mat> llt(q.H.cast<T>());
+        if (llt.info() != Eigen::Success) throw NumericalError("mpQP: H is not positive definite");
+        HinvAt = llt.solve(A.transpose());
+        AHinvAt = A * HinvAt;
+        HinvF = llt.solve(q.F.cast<T>());
+        Hinvf = llt.solve(q.f.cast<T>());
+        AHinvF = A * HinvF;
+        AHinvf = A * Hinvf;
+    }
+    Eigen::Index n_rows() const { return AHinvAt.rows(); }
+};
+
+template <class T>
+struct Law {
+    typename Products<T>::Mat K, L;  // U = K theta + k, lambda_W = L theta + l
+    typename Products<T>::Vec k, l;
+};
+
+enum class Conditioning { Good, Poor };
+
+// KKT of active set W: lambda = L theta + l with L = -S_W^{-1}(A_W H^-1 F + S_W),
+// l = -S_W^{-1}(A_W H^-1 f + b_W), S_W = A_W H^-1 A_W'; U = -H^-1(f + F theta + A_W' lambda).
+// Poor when a Cholesky pivot of S_W is below min_pivot times the largest (or it fails).
+template <class T>
+Conditioning solve_law(const Products<T>& P, const ActiveSet& W, double min_pivot, Law<T>& law) {
+    using Mat = typename Products<T>::Mat;
+    using Vec = typename Products<T>::Vec;
+    const Eigen::Index k = static_cast<Eigen::Index>(W.size()), d = P.HinvF.cols();
+    Mat SW(k, k), rhsL(k, d);
+    Vec rhsl(k);
+    for (Eigen::Index i = 0; i < k; ++i) {
+        for (Eigen::Index j = 0; j < k; ++j) SW(i, j) = P.AHinvAt(W[i], W[j]);
+        rhsL.row(i) = P.AHinvF.row(W[i]) + P.S.row(W[i]);
+        rhsl(i) = P.AHinvf(W[i]) + P.b(W[i]);
+    }
+    if (k > 0) {
+        const Eigen::LLT<Mat> llt(SW);
+        if (llt.info() != Eigen::Success) return Conditioning::Poor;
+        const Vec piv = Mat(llt.matrixL()).diagonal();
+        if (piv.minCoeff() < T(min_pivot) * piv.maxCoeff()) return Conditioning::Poor;
+        law.L = -llt.solve(rhsL);
+        law.l = -llt.solve(rhsl);
+    } else {
+        law.L.resize(0, d);
+        law.l.resize(0);
+    }
+    Mat HinvAtW(P.HinvAt.rows(), k);
+    for (Eigen::Index i = 0; i < k; ++i) HinvAtW.col(i) = P.HinvAt.col(W[i]);
+    law.K = -(P.HinvF + HinvAtW * law.L);
+    law.k = -(P.Hinvf + HinvAtW * law.l);
+    return Conditioning::Good;
+}
+
+template <class T>
+AffineLaw to_double(const Law<T>& law) {
+    return {law.K.template cast<double>(), law.k.template cast<double>(), law.L.template cast<double>(),
+            law.l.template cast<double>()};
+}
+
+// Candidate H-representation of the critical region of W (unit rows), before redundancy
+// removal: inactive rows stay feasible, multipliers stay >= 0, theta stays in the box.
+struct Candidate {
+    Eigen::MatrixXd G;
+    Eigen::VectorXd w;
+    std::vector<FacetSource> source;
+    bool empty = false;  // a row with zero normal and negative offset
+};
+
+template <class T>
+Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>& law) {
+    using Mat = typename Products<T>::Mat;
+    using Vec = typename Products<T>::Vec;
+    const Eigen::Index m = P.n_rows(), d = P.HinvF.cols(), k = static_cast<Eigen::Index>(W.size());
+    Mat AHinvAtW(m, k);
+    for (Eigen::Index i = 0; i < k; ++i) AHinvAtW.col(i) = P.AHinvAt.col(W[i]);
+    // A K - S and b - A k for every row of A.
+    const Mat Prow = -(P.AHinvF + AHinvAtW * law.L) - P.S;
+    const Vec p = P.b + P.AHinvf + AHinvAtW * law.l;
+
+    Candidate c;
+    c.G.resize(m + 2 * d, d);  // inactive rows + multipliers = m, plus the box
+    c.w.resize(c.G.rows());
+    Eigen::Index n = 0;
+    auto add = [&](const auto& g, const T& w, FacetSource s) {  // normalised in T, then rounded
+        using std::abs;
+        using std::sqrt;
+        const T norm = sqrt(g.squaredNorm());
+        if (norm < T(1e-14) * (1 + abs(w))) {  // 0 theta <= w: always or never true
+            if (w < T(-1e-12)) c.empty = true;
+            return;
+        }
+        c.G.row(n) = (g / norm).template cast<double>();
+        c.w(n) = static_cast<double>(w / norm);
+        c.source.push_back(s);
+        ++n;
+    };
+    std::size_t next_active = 0;
+    for (Eigen::Index r = 0; r < m; ++r) {
+        if (next_active < W.size() && W[next_active] == r) {
+            ++next_active;
+            continue;
+        }
+        add(Prow.row(r), p(r), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+    }
+    for (Eigen::Index j = 0; j < k; ++j)
+        add(Eigen::Matrix<T, 1, Eigen::Dynamic>(-law.L.row(j)), law.l(j),
+            {FacetSource::Dual, static_cast<std::uint16_t>(j)});
+    for (Eigen::Index i = 0; i < d; ++i) {
+        const Eigen::Matrix<T, 1, Eigen::Dynamic> e = Eigen::Matrix<T, 1, Eigen::Dynamic>::Unit(d, i);
+        add(e, T(P.box_hi(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i + 1)});
+        add(Eigen::Matrix<T, 1, Eigen::Dynamic>(-e), T(-P.box_lo(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i)});
+    }
+    c.G.conservativeResize(n, d);
+    c.w.conservativeResize(n);
+    return c;
+}
+
+// The KKT solve and candidate rows in 50 significant digits (kkt_precise.cpp). The products
+// are formed on first use. False if W is dependent (pivot ratio below 1e-20).
+class PreciseKkt {
+public:
+    explicit PreciseKkt(const MpQP& qp);
+    ~PreciseKkt();
+    bool solve(const ActiveSet& W, AffineLaw& law, Candidate* rows) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace empcc::kkt

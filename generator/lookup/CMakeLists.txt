@@ -1,0 +1,3 @@
+empcc_layer(lookup
+  SOURCES merge.cpp tree.cpp
+  DEPS empcc_engine)

@@ -1,0 +1,77 @@
+// The first-move view of a partition, and the merging of regions that share a first-move law.
+// The controller applies only u0 = K0 theta + k0, so regions with equal (K0, k0) need not be
+// told apart; adjacent ones whose union is convex become one polytope (envelope test of
+// Bemporad, Fukuda and Torrisi 2001: P u Q is convex iff env(P, Q) = P u Q).
+#pragma once
+#include "engine/mpqp.hpp"
+#include "engine/certify.hpp"
+
+#include <vector>
+
+namespace empcc {
+
+// u0 = K0 theta + k0, and a point of the law's largest region: the controller evaluates it
+// as K0 (theta - center) + u0(center), because slivers have |K0| ~ 1e5..1e6 with k0 ~ -1e5,
+// whose terms cancel to ~100 N (in float, to +-0.03 N, around the origin).
+struct FirstMoveLaw {
+    Eigen::RowVectorXd K0;
+    double k0 = 0;
+    Eigen::VectorXd center;
+    double at(const Eigen::VectorXd& theta) const { return K0.dot(theta) + k0; }
+};
+
+// A convex polytope G theta <= w (unit rows, facets only) on which law `law` holds; law ==
+// laws.size() (FirstMovePartition::no_law()) marks a piece of the box where the QP is
+// infeasible.
+struct LawRegion {
+    Eigen::MatrixXd G;
+    Eigen::VectorXd w;
+    Eigen::VectorXd center;  // Chebyshev centre and radius
+    double radius = 0;
+    int law = 0;
+};
+
+struct FirstMovePartition {
+    ParamBox box;
+    std::vector<FirstMoveLaw> laws;  // distinct, in order of first appearance over the regions
+    std::vector<LawRegion> regions;
+    // Laws closer than this in every entry of (K0, k0) are one law: 1e-9 of the largest entry
+    // (for the crane |k0| <= u_max): far above the laws' rounding (~1e-13 relative, 50-digit
+    // KKT rounded to double), far below anything the controller could tell apart.
+    double law_tol = 0;
+    int no_law() const { return static_cast<int>(laws.size()); }
+};
+
+// The partition's regions with their first-move laws identified (no merging), plus the part
+// of the box where the QP is infeasible (outside the feasible set K of feasible_set_facets)
+// as pieces without a law: box n {g_j theta >= w_j} n {g_i theta <= w_i, i < j}, so that the
+// tree tells "no feasible MPC problem" apart instead of extending a neighbour's law there.
+FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp);
+
+struct MergeOptions {
+    int threads = 2;
+    // Two rows count as valid over a region, and the envelope as inside the union, within
+    // this (theta units, unit rows): neighbours' shared facets agree to ~1e-10 (each is
+    // computed from its own active set), so an exact test would refuse every merge. A merged
+    // region may exceed the union by this much; u0 is continuous in theta, so the error
+    // there is below |K0| * tol.
+    double tol = 1e-9;
+    // Refuse pairs whose vertex midpoints lie clearly outside both before the envelope's LPs
+    // (same merges, much faster); false only to check that claim.
+    bool quick_refusal = true;
+};
+
+struct MergeStats {
+    std::size_t before = 0, after = 0;
+    std::size_t pairs_tested = 0, merges = 0;
+    double seconds = 0;
+};
+
+// Greedy merging within each law: a region absorbs a neighbour (regions with facets on one
+// hyperplane, facing each other) whenever their envelope lies in their union; repeated until
+// no neighbour merges. Deterministic: regions and neighbours are visited in index order, laws
+// are independent (one thread each at a time).
+FirstMovePartition merge_regions(const FirstMovePartition& in, const MergeOptions& options = {},
+                                 MergeStats* stats = nullptr);
+
+}  // namespace empcc

@@ -1,0 +1,154 @@
+// The engine's LPs through GLPK's dual simplex, answers validated by duality; failures go to
+// the exact solver.
+#include "numerics/lp.hpp"
+
+#include <glpk.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace empcc::lp {
+
+Bounds append(const Bounds& b, double lo, double hi) {
+    Bounds out;
+    out.lo.resize(b.lo.size() + 1);
+    out.hi.resize(b.hi.size() + 1);
+    out.lo << b.lo, lo;
+    out.hi << b.hi, hi;
+    return out;
+}
+
+namespace {
+
+// Weak duality with an approximate dual y >= 0: for every feasible x,
+// c'x = y'G x + rho'x <= y'w + max over the box of rho'x, with rho = c - G'y.
+bool validated(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+               const Eigen::VectorXd& c, const Bounds& bounds, const Eigen::VectorXd& y, const Eigen::VectorXd& x,
+               double value) {
+    const double tol = value_tol * (1 + std::abs(value));
+    Eigen::VectorXd rho = c;
+    double upper = 0, scale = 0;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const double slack = w(rows[r]) - G.row(rows[r]).dot(x);
+        if (slack < -tol) return false;  // the point is not feasible  // the point is not feasible
+        rho -= y(static_cast<Eigen::Index>(r)) * G.row(rows[r]).transpose();
+        upper += y(static_cast<Eigen::Index>(r)) * w(rows[r]);
+        scale += std::abs(y(static_cast<Eigen::Index>(r)) * w(rows[r]));
+    }
+    for (Eigen::Index j = 0; j < x.size(); ++j)
+        if (rho(j) != 0) upper += std::max(rho(j) * bounds.lo(j), rho(j) * bounds.hi(j));  // inf if unbounded
+    return upper - value <= tol - 1e-14 * scale;  // rounding of the sums is charged to the gap
+}
+
+}  // namespace
+
+namespace {
+
+// GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal;
+// *empty then tells whether GLPK found the rows infeasible.
+bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                  const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y,
+                  Basis* basis = nullptr, bool* empty = nullptr) {
+    const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
+    glp_term_out(GLP_OFF);
+    glp_prob* p = glp_create_prob();
+    glp_set_obj_dir(p, GLP_MAX);
+    glp_add_cols(p, d);
+    for (int j = 0; j < d; ++j) {
+        const bool has_lo = std::isfinite(bounds.lo(j)), has_hi = std::isfinite(bounds.hi(j));
+        const int type = has_lo && has_hi ? GLP_DB : has_lo ? GLP_LO : has_hi ? GLP_UP : GLP_FR;
+        glp_set_col_bnds(p, j + 1, type, has_lo ? bounds.lo(j) : 0, has_hi ? bounds.hi(j) : 0);
+        glp_set_obj_coef(p, j + 1, c(j));
+    }
+    if (m > 0) glp_add_rows(p, m);
+    std::vector<int> ia(1), ja(1);
+    std::vector<double> ar(1);
+    for (int r = 0; r < m; ++r) {
+        glp_set_row_bnds(p, r + 1, GLP_UP, 0, w(rows[r]));
+        for (int j = 0; j < d; ++j)
+            if (G(rows[r], j) != 0.0) {
+                ia.push_back(r + 1);
+                ja.push_back(j + 1);
+                ar.push_back(G(rows[r], j));
+            }
+    }
+    glp_load_matrix(p, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
+    glp_smcp parm;
+    glp_init_smcp(&parm);
+    parm.msg_lev = GLP_MSG_OFF;
+    parm.meth = GLP_DUALP;   // primal simplex stalled for minutes on thin slabs
+    parm.presolve = GLP_OFF; // the presolver reported feasible LPs infeasible
+    parm.it_lim = 1000;      // these LPs take tens of iterations; more means cycling
+    parm.tol_bnd = 1e-10;    // GLPK's default 1e-7 fails validation at value_tol on 3% of LPs
+    parm.tol_dj = 1e-10;
+    const bool solved = glp_simplex(p, &parm) == 0;
+    const bool optimal = solved && glp_get_status(p) == GLP_OPT;
+    if (empty) *empty = solved && glp_get_status(p) == GLP_NOFEAS;
+    if (optimal) {
+        x.resize(d);
+        for (int j = 0; j < d; ++j) x(j) = glp_get_col_prim(p, j + 1);
+        y.resize(m);
+        for (int r = 0; r < m; ++r) y(r) = std::max(0.0, glp_get_row_dual(p, r + 1));
+        if (basis) {
+            for (int r = 0; r < m; ++r)
+                if (glp_get_row_stat(p, r + 1) == GLP_NU) basis->rows.push_back(r);
+            for (int j = 0; j < d; ++j) {
+                const int st = glp_get_col_stat(p, j + 1);
+                if (st == GLP_NL) basis->at_lower.push_back(j);
+                if (st == GLP_NU) basis->at_upper.push_back(j);
+            }
+        }
+    }
+    glp_delete_prob(p);
+    return optimal;
+}
+
+}  // namespace
+
+Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                const Eigen::VectorXd& c, const Bounds& bounds) {
+    return maximize_near(G, w, rows, c, bounds, 0, 0);  // no threshold: any validated answer
+}
+
+namespace {
+
+Result solve(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows, const Eigen::VectorXd& c,
+             const Bounds& bounds, double threshold, double close, bool trust_empty) {
+    Result res;
+    Eigen::VectorXd y;
+    Basis basis;
+    bool empty = false;
+    if (glpk_optimum(G, w, rows, c, bounds, res.x, y, &basis, &empty)) {
+        res.value = c.dot(res.x);
+        if (validated(G, w, rows, c, bounds, y, res.x, res.value) && std::abs(res.value - threshold) >= close) {
+            res.status = Status::Optimal;
+            return res;
+        }
+        Result v;
+        if (verify_vertex(G, w, rows, c, bounds, basis, v)) return v;
+    } else if (empty && trust_empty) {
+        res.status = Status::Infeasible;
+        return res;
+    }
+    return maximize_exact(G, w, rows, c, bounds);
+}
+
+}  // namespace
+
+Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                     const Eigen::VectorXd& c, const Bounds& bounds, double threshold, double close) {
+    return solve(G, w, rows, c, bounds, threshold, close, false);
+}
+
+Result maximize_or_empty(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                         const Eigen::VectorXd& c, const Bounds& bounds) {
+    return solve(G, w, rows, c, bounds, 0, 0, true);
+}
+
+bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                     const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x) {
+    Eigen::VectorXd y;
+    return glpk_optimum(G, w, rows, c, bounds, x, y);
+}
+
+}  // namespace empcc::lp

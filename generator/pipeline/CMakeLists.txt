@@ -1,0 +1,3 @@
+empcc_layer(pipeline
+  SOURCES pipeline.cpp
+  DEPS empcc_crane empcc_emit empcc_engine empcc_reference)

@@ -1,0 +1,138 @@
+#include "pipeline/pipeline.hpp"
+
+#include "core/error.hpp"
+#include "crane/alpha.hpp"
+#include "crane/qp.hpp"
+#include "engine/certify.hpp"
+#include "engine/partition_io.hpp"
+#include "reference/reference_qp.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+namespace empcc {
+
+LoadedProblem load_problem(const std::string& path) {
+    LoadedProblem lp;
+    lp.path = path;
+    lp.kind = detect_problem_kind(path);
+    if (lp.kind == ProblemKind::Crane) {
+        lp.crane = load_crane_problem(path);
+        lp.mpqp = to_mpqp(build_crane_qp(lp.crane), lp.crane.domain);
+    } else {
+        lp.mpqp = load_mpqp(path);
+        if (Eigen::LLT<Eigen::MatrixXd>(lp.mpqp.H).info() != Eigen::Success)
+            throw InputError(path + ": H: must be positive definite");
+    }
+    return lp;
+}
+
+namespace {
+
+bool same_problem(const MpQP& a, const MpQP& b) {
+    return a.H == b.H && a.F == b.F && a.f == b.f && a.A == b.A && a.b == b.b && a.S == b.S &&
+           a.theta_box.lo == b.theta_box.lo && a.theta_box.hi == b.theta_box.hi;
+}
+
+// What the header documents and the runtime needs besides the tables: for a crane, its
+// limits, Ts and alpha with the dx_max -> alpha map of (19).
+ControllerInfo controller_info(const LoadedProblem& problem) {
+    ControllerInfo info;
+    info.box = problem.mpqp.theta_box;
+    info.input_name = std::filesystem::path(problem.path).filename().string();
+    info.input_hash = file_hash(problem.path);
+    if (!problem.is_crane()) {
+        info.parameters = problem.mpqp.theta_box.names;
+        return info;
+    }
+    const CraneProblem& pb = problem.crane;
+    info.parameters = {"cart velocity [m/s]", "sway angle [rad]", "sway rate [rad/s]",
+                       "w1, payload velocity reference [m/s]"};
+    info.Ts = pb.mpc.Ts;
+    info.u_min = pb.limits.u_min;
+    info.u_max = pb.limits.u_max;
+    info.dx_max = pb.dx_max;
+    info.jog = true;
+    const ReleaseProblem rp = release_problem(pb);
+    info.alpha = solve_alpha(rp, pb.dx_max).alpha;
+    for (const AlphaTableEntry& e : alpha_table(rp, 10)) info.alpha_table.emplace_back(e.dx_max, e.alpha);
+    return info;
+}
+
+// A generic mpQP has no force limits: the controller clamps at the range its laws reach
+// over the box.
+void law_range(const FirstMovePartition& fm, const ParamBox& box, ControllerInfo& info) {
+    double bound = 0;
+    for (const FirstMoveLaw& l : fm.laws)
+        bound = std::max(bound, std::abs(l.k0) + (l.K0.cwiseAbs().array() *
+                                                 box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).transpose().array()).sum());
+    info.u_min = -bound;
+    info.u_max = bound;
+}
+
+TreeOptions tree_options(const ControllerInfo& info, bool real_double, int threads) {
+    TreeOptions to;
+    to.u_min = info.u_min;
+    to.u_max = info.u_max;
+    const double u_scale = std::max(std::abs(info.u_min), std::abs(info.u_max));
+    // 1e-8 u_max: below the float rounding of u0 and 100 times below verify's double tolerance.
+    to.agree_tol = 1e-8 * u_scale;
+    // A tenth of verify's default tolerance (1e-3 u_max float, 1e-6 u_max double).
+    to.thin_tol = (real_double ? 1e-7 : 1e-4) * u_scale;
+    to.threads = threads;
+    return to;
+}
+
+}  // namespace
+
+Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt) {
+    if (!opt.file.empty()) {
+        PartitionFile pf = read_partition(opt.file);
+        if (!same_problem(pf.qp, problem.mpqp))
+            throw InputError("--partition " + opt.file + ": computed for another problem than " + problem.path);
+        return std::move(pf.partition);
+    }
+    MpqpOptions mo;
+    mo.threads = opt.threads;
+    mo.progress = opt.progress;
+    CertifiedPartition cp = solve_certified(problem.mpqp, reference_oracle(), mo);
+    if (!cp.certificate.passed())
+        throw NumericalError("solve: the partition of " + problem.path +
+                             " did not pass its certificate (run empcc solve for details)");
+    return std::move(cp.partition);
+}
+
+GenerateResult generate_controller(const LoadedProblem& problem, const GenerateOptions& opt) {
+    check_prefix(opt.prefix);
+    if (opt.partition.threads < 1)
+        throw InputError("--threads = " + std::to_string(opt.partition.threads) + ": must be >= 1");
+    GenerateResult r;
+    r.info = controller_info(problem);
+    const auto t0 = std::chrono::steady_clock::now();
+    r.partition = partition_of(problem, opt.partition);
+    r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.first_move = first_move_partition(r.partition, problem.mpqp);
+    if (!problem.is_crane()) law_range(r.first_move, problem.mpqp.theta_box, r.info);
+    r.info.u_safe = std::min(r.info.u_max, std::max(r.info.u_min, 0.0));
+
+    MergeOptions mo;
+    mo.threads = opt.partition.threads;
+    r.merged = merge_regions(r.first_move, mo, &r.merge);
+    r.tree_options = tree_options(r.info, opt.real_double, opt.partition.threads);
+    r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
+
+    r.info.regions = r.partition.regions.size();
+    r.infeasible_pieces = static_cast<std::size_t>(std::count_if(
+        r.merged.regions.begin(), r.merged.regions.end(),
+        [&](const LawRegion& reg) { return reg.law == r.merged.no_law(); }));
+    r.info.merged_regions = r.merged.regions.size() - r.infeasible_pieces;
+    EmitOptions eo;
+    eo.prefix = opt.prefix;
+    eo.real_double = opt.real_double;
+    r.files = emit_controller(r.tree, r.merged, r.info, eo, &r.bytes);
+    return r;
+}
+
+}  // namespace empcc

@@ -1,0 +1,71 @@
+// The pipeline as one library call: a problem file in, the files of its C controller out.
+//
+//   load_problem        crane or generic mpQP file -> the mpQP of (12)-(16) in standard form
+//   partition_of        the certified explicit solution (engine), or a partition file for it
+//   generate_controller alpha (crane), partition, first-move laws, merge, tree, emit
+//
+// The CLI's generate, simulate, verify and plot are thin layers over these; nothing here
+// prints or writes files (GenerateResult::files is written by the caller).
+#pragma once
+#include "core/problem.hpp"
+#include "emit/emit.hpp"
+#include "engine/mpqp.hpp"
+#include "lookup/merge.hpp"
+#include "lookup/tree.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+// The problem behind a file, in mpQP form; crane is filled for crane files only.
+struct LoadedProblem {
+    std::string path;
+    ProblemKind kind = ProblemKind::MpQP;
+    CraneProblem crane;
+    MpQP mpqp;
+    bool is_crane() const { return kind == ProblemKind::Crane; }
+};
+
+// InputError naming the field for a bad file, or "H: must be positive definite".
+LoadedProblem load_problem(const std::string& path);
+
+// Called from time to time during a solve with (regions, frontier, elapsed seconds).
+using SolveProgress = std::function<void(std::size_t, std::size_t, double)>;
+
+struct PartitionOptions {
+    std::string file;  // a partition file (empcc solve -o) to read instead of solving; "" solves
+    int threads = 2;
+    SolveProgress progress;
+};
+
+// The certified partition of problem (NumericalError if the certificate fails), or the one
+// in options.file (InputError unless it was computed for this very problem).
+Partition partition_of(const LoadedProblem& problem, const PartitionOptions& options);
+
+struct GenerateOptions {
+    PartitionOptions partition;
+    std::string prefix = "crane";
+    bool real_double = false;
+};
+
+struct GenerateResult {
+    ControllerInfo info;
+    Partition partition;
+    double solve_seconds = 0;          // solving (or reading) the partition
+    FirstMovePartition first_move;     // regions with their first-move laws, unmerged
+    FirstMovePartition merged;
+    MergeStats merge;
+    std::size_t infeasible_pieces = 0; // pieces of the box without a law (infeasible QP)
+    TreeOptions tree_options;          // as used (the tolerance policy's agree_tol, thin_tol)
+    PointLocationTree tree;
+    TreeStats tree_stats;
+    TableBytes bytes;
+    std::vector<GeneratedFile> files;  // to be written with write_files
+};
+
+// The whole pipeline. InputError for a bad option, NumericalError from a failing stage.
+GenerateResult generate_controller(const LoadedProblem& problem, const GenerateOptions& options);
+
+}  // namespace empcc

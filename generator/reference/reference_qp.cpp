@@ -1,0 +1,152 @@
+#include "reference/reference_qp.hpp"
+
+#include "core/error.hpp"
+#include "numerics/gmpzf_ratio.hpp"
+
+#include <CGAL/Gmpzf.h>
+#include <CGAL/QP_functions.h>
+#include <CGAL/QP_models.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace empcc {
+
+namespace {
+using ET = CGAL::Gmpzf;
+constexpr double kkt_self_check_tol = 1e-9;
+using Program = CGAL::Quadratic_program<double>;
+using Solution = CGAL::Quadratic_program_solution<ET>;
+
+double inf_norm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+
+// Rows of the form +-U_j <= rhs are handed to CGAL as variable bounds: its solver treats
+// bounds implicitly, which is 30x faster than general rows on the crane QP (c = 50), and
+// exact because a coefficient of +-1 needs no division.
+struct BoundRows {
+    std::vector<int> upper, lower;  // per variable: the row that is its tightest bound, or -1
+    std::vector<char> is_bound;     // per row
+};
+
+BoundRows find_bound_rows(const MpQP& qp, const Eigen::VectorXd& rhs) {
+    const int n = qp.n_vars(), m = qp.n_rows();
+    BoundRows br{std::vector<int>(n, -1), std::vector<int>(n, -1), std::vector<char>(m, 0)};
+    for (int r = 0; r < m; ++r) {
+        int j = -1, nnz = 0;
+        for (int k = 0; k < n; ++k)
+            if (qp.A(r, k) != 0.0) { j = k; ++nnz; }
+        if (nnz != 1 || std::abs(qp.A(r, j)) != 1.0) continue;
+        // +U_j <= rhs is an upper bound rhs; -U_j <= rhs a lower bound -rhs.
+        const bool up = qp.A(r, j) > 0;
+        int& slot = up ? br.upper[j] : br.lower[j];
+        const bool tighter = slot < 0 || rhs(r) < rhs(slot);  // the smaller rhs binds either way
+        if (tighter) slot = r;
+    }
+    for (int j = 0; j < n; ++j) {
+        if (br.upper[j] >= 0) br.is_bound[br.upper[j]] = 1;
+        if (br.lower[j] >= 0) br.is_bound[br.lower[j]] = 1;
+    }
+    return br;
+}
+}  // namespace
+
+QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const {
+    const int n = qp.n_vars(), m = qp.n_rows();
+    const Eigen::VectorXd q = qp.f + qp.F * theta;
+    const Eigen::VectorXd rhs = qp.b + qp.S * theta;
+    const BoundRows br = find_bound_rows(qp, rhs);
+
+    // CGAL minimises x'Dx + c'x and set_d takes entries of 2D, so 2D = H gives 1/2 x'Hx.
+    Program prog(CGAL::SMALLER, false, 0, false, 0);  // "<=" rows, free variables
+    for (int j = 0; j < n; ++j) {
+        prog.set_c(j, q(j));
+        for (int i = j; i < n; ++i)
+            if (qp.H(i, j) != 0.0) prog.set_d(i, j, qp.H(i, j));
+        if (br.upper[j] >= 0) prog.set_u(j, true, rhs(br.upper[j]));
+        if (br.lower[j] >= 0) prog.set_l(j, true, -rhs(br.lower[j]));
+    }
+    std::vector<int> general;  // rows passed as constraints, in CGAL's order
+    for (int r = 0; r < m; ++r) {
+        if (br.is_bound[r]) continue;
+        const int g = static_cast<int>(general.size());
+        general.push_back(r);
+        prog.set_b(g, rhs(r));
+        for (int j = 0; j < n; ++j)
+            if (qp.A(r, j) != 0.0) prog.set_a(j, g, qp.A(r, j));
+    }
+    const auto infeasible = [&] {
+        std::ostringstream msg;
+        msg.precision(17);
+        msg << "the QP is infeasible at theta = (" << theta.transpose() << ")";
+        return QpOutcome{QpStatus::Infeasible, {}, msg.str()};
+    };
+    // CGAL requires l <= u of its bounds; crossed bounds are infeasibility it never sees.
+    for (int j = 0; j < n; ++j)
+        if (br.upper[j] >= 0 && br.lower[j] >= 0 && -rhs(br.lower[j]) > rhs(br.upper[j])) return infeasible();
+    // Exact Dantzig pricing: CGAL's default (filtered partial pricing) was seen to stop at
+    // non-optimal points on the c = 50 crane QP, whose H has entries near 1e-6 (see the
+    // README); exact pricing costs about 1.5x and is what a reference must be.
+    CGAL::Quadratic_program_options options;
+    options.set_pricing_strategy(CGAL::QP_DANTZIG);
+    const Solution s = CGAL::solve_quadratic_program(prog, ET(), options);
+    if (s.is_infeasible()) return infeasible();
+    if (!s.is_optimal()) return {QpStatus::Failed, {}, "the reference QP solver reached no optimum (unbounded?)"};
+
+    // Exact optimiser U = num / den; a row is active iff its exact slack is zero.
+    const std::vector<ET> num(s.variable_numerators_begin(), s.variable_numerators_end());
+    const ET den = s.variables_common_denominator();
+    QPSolution sol;
+    sol.U.resize(n);
+    for (int j = 0; j < n; ++j) sol.U(j) = gmpzf_ratio(num[j], den);
+    for (int r = 0; r < m; ++r) {
+        ET slack = ET(rhs(r)) * den;
+        for (int k = 0; k < n; ++k)
+            if (qp.A(r, k) != 0.0) slack = slack - ET(qp.A(r, k)) * num[k];
+        if (CGAL::is_zero(slack)) sol.active.push_back(r);
+    }
+
+    // CGAL's certificate gives the general rows' multipliers (HU + q + A'lambda = 0);
+    // an active bound's multiplier is what remains of the gradient in its coordinate.
+    sol.lambda = Eigen::VectorXd::Zero(m);
+    {
+        auto it = s.optimality_certificate_begin();
+        for (size_t g = 0; g < general.size(); ++g, ++it) sol.lambda(general[g]) = gmpzf_ratio(it->numerator(), it->denominator());
+    }
+    const Eigen::VectorXd HU = qp.H * sol.U;
+    const Eigen::VectorXd grad = HU + q + qp.A.transpose() * sol.lambda;
+    for (int j = 0; j < n; ++j) {
+        const bool at_up = br.upper[j] >= 0 && CGAL::is_zero(ET(rhs(br.upper[j])) * den - num[j]);
+        const bool at_lo = br.lower[j] >= 0 && CGAL::is_zero(ET(-rhs(br.lower[j])) * den - num[j]);
+        if (at_up && grad(j) < 0) sol.lambda(br.upper[j]) = -grad(j);
+        else if (at_lo && grad(j) > 0) sol.lambda(br.lower[j]) = grad(j);
+    }
+
+    const Eigen::VectorXd Atl = qp.A.transpose() * sol.lambda;
+    const Eigen::VectorXd slack = rhs - qp.A * sol.U;
+    sol.objective = 0.5 * sol.U.dot(HU) + q.dot(sol.U);
+    sol.stationarity = inf_norm(HU + q + Atl) / (1 + inf_norm(HU) + inf_norm(q) + inf_norm(Atl));
+    sol.primal = m ? std::max(0.0, -slack.minCoeff()) / (1 + inf_norm(rhs)) : 0.0;
+    sol.complementarity =
+        m ? inf_norm(sol.lambda.cwiseProduct(slack)) / (1 + inf_norm(q) * inf_norm(sol.U)) : 0.0;
+    // The reference checks itself: the exact solution, rounded once, satisfies KKT to ~1e-15.
+    if (sol.kkt_residual() > kkt_self_check_tol || (sol.lambda.array() < 0).any())
+        return {QpStatus::Failed, {}, "the reference QP solution fails its KKT check (residual " +
+                                          std::to_string(sol.kkt_residual()) + ")"};
+    return {QpStatus::Optimal, std::move(sol), {}};
+}
+
+const QpOracle& reference_oracle() {
+    static const ReferenceQp oracle;
+    return oracle;
+}
+
+QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
+    QpOutcome o = ReferenceQp().solve(qp, theta);
+    if (!o.optimal()) throw NumericalError(o.message);
+    return std::move(o.solution);
+}
+
+}  // namespace empcc

@@ -1,0 +1,50 @@
+// A generated C controller, compiled with the host C compiler and loaded into this process,
+// so that the simulation and the equivalence checks run the code that ships (tables,
+// runtime_c, float rounding), not the partition it came from.
+#pragma once
+#include "crane/sim.hpp"
+
+#include <Eigen/Dense>
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace empcc {
+
+class NativeController {
+public:
+    // Compiles DIR/<prefix>_mpc.c (the only *_mpc_config.h in DIR names the prefix) with a
+    // host adapter into a shared object and loads it. The compiler is $CC, else cc; flags
+    // -std=c99 -O2 (what a firmware build would use, minus the target). InputError naming
+    // DIR when it holds no (or several) controllers, or when compiling or loading fails
+    // (the compiler's output is in the message).
+    static NativeController load(const std::string& dir);
+
+    // u0 for theta (converted to the controller's real type); returns the status bits of
+    // <prefix>_mpc_eval. InputError if theta has the wrong size.
+    int eval(const Eigen::VectorXd& theta, double& u0) const;
+
+    const std::string& prefix() const { return prefix_; }
+    const std::string& input_hash() const { return input_hash_; }  // FNV-1a 64 in the header
+    bool real_double() const { return real_bytes_ == 8; }
+    int n_theta() const { return n_theta_; }
+    double Ts() const { return ts_; }
+    double alpha() const { return alpha_; }
+    double u_min() const { return u_min_; }
+    double u_max() const { return u_max_; }
+
+private:
+    std::shared_ptr<void> handle_;  // dlclose on the last copy
+    int (*eval_)(const double*, double*) = nullptr;
+    std::string prefix_, input_hash_;
+    int n_theta_ = 0, real_bytes_ = 0;
+    double ts_ = 0, alpha_ = 0, u_min_ = 0, u_max_ = 0;
+};
+
+// The controller in a closed loop: u0 is applied whatever the status (the runtime already
+// made it safe: clamped box, U_SAFE, force range); on_status, if given, sees every status.
+// Copies c (they share the loaded object).
+Controller in_the_loop(const NativeController& c, std::function<void(int status)> on_status = {});
+
+}  // namespace empcc

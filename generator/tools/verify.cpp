@@ -1,0 +1,223 @@
+#include "tools/verify.hpp"
+
+#include "core/error.hpp"
+#include "reference/reference_qp.hpp"
+#include "crane/scenario.hpp"
+#include "core/parallel.hpp"
+#include "numerics/polytope.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace empcc {
+
+namespace {
+
+// Status bits of <prefix>_mpc_eval (templates/mpc.h.in, runtime_c/empcc_pwa.h).
+constexpr int status_clamped = 1, status_no_region = 2;
+
+enum class Kind { Compared, Infeasible, Clamped, Failure };
+
+struct PointResult {
+    Kind kind = Kind::Failure;
+    double error = 0;
+    std::string failure;
+};
+
+// The errors of the compared points, kept so that sets can be pooled for the percentile.
+struct Outcome {
+    VerifySet set;
+    std::vector<double> errors;
+};
+
+double p999(std::vector<double> e) {
+    if (e.empty()) return 0;
+    const std::size_t rank = static_cast<std::size_t>(std::ceil(0.999 * static_cast<double>(e.size())));
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(rank - 1), e.end());
+    return e[rank - 1];
+}
+
+PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen::VectorXd& theta) {
+    PointResult r;
+    double u0 = 0;
+    const int status = c.eval(theta, u0);
+    if (status & status_clamped) {
+        r.kind = Kind::Clamped;
+        return r;
+    }
+    std::ostringstream msg;
+    msg.precision(9);
+    const QpOutcome o = reference_oracle().solve(qp, theta);
+    if (o.status == QpStatus::Failed) {
+        r.failure = "reference QP failed: " + o.message;
+        return r;
+    }
+    if (o.status == QpStatus::Infeasible) {
+        if (status == status_no_region) {
+            r.kind = Kind::Infeasible;
+            return r;
+        }
+        msg << "the QP is infeasible, the controller returned status " << status << " and u0 = " << u0;
+        r.failure = msg.str();
+        return r;
+    }
+    const double ref = o.solution.U(0);
+    if (status != 0) {
+        msg << "the QP is feasible (u0_ref = " << ref << "), the controller returned status " << status;
+        r.failure = msg.str();
+        return r;
+    }
+    r.kind = Kind::Compared;
+    r.error = std::abs(u0 - ref);
+    return r;
+}
+
+// theta as the controller receives it: a float controller takes float parameters, and the
+// exact law's gain reaches ~5e6 N per unit in slivers (c = 5), so rounding theta alone would
+// move the exact u0 by ~0.3 N there. Both sides are compared at the rounded theta.
+std::vector<Eigen::VectorXd> as_received(const NativeController& c, const std::vector<Eigen::VectorXd>& points) {
+    if (c.real_double()) return points;
+    std::vector<Eigen::VectorXd> out;
+    out.reserve(points.size());
+    for (const Eigen::VectorXd& p : points) out.push_back(p.cast<float>().cast<double>());
+    return out;
+}
+
+Outcome compare(const MpQP& qp, const NativeController& c, const std::string& name,
+                const std::vector<Eigen::VectorXd>& given, int threads) {
+    const std::vector<Eigen::VectorXd> points = as_received(c, given);
+    std::vector<PointResult> results(points.size());
+    parallel(threads, points.size(), [&](std::size_t i) { results[i] = compare_point(qp, c, points[i]); });
+    Outcome o;
+    VerifySet& s = o.set;
+    s.name = name;
+    s.points = points.size();
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const PointResult& r = results[i];
+        switch (r.kind) {
+        case Kind::Compared:
+            ++s.compared;
+            o.errors.push_back(r.error);
+            if (s.worst_theta.size() == 0 || r.error > s.max_error) {
+                s.max_error = r.error;
+                s.worst_theta = points[i];
+            }
+            break;
+        case Kind::Infeasible: ++s.infeasible; break;
+        case Kind::Clamped: ++s.clamped; break;
+        case Kind::Failure:
+            if (s.failures++ == 0) {
+                s.failure_theta = points[i];
+                s.failure = r.failure;
+            }
+            break;
+        }
+    }
+    s.p999_error = p999(o.errors);
+    return o;
+}
+
+}  // namespace
+
+double default_verify_tolerance(const NativeController& c) {
+    return (c.real_double() ? 1e-6 : 1e-3) * std::max(std::abs(c.u_min()), std::abs(c.u_max()));
+}
+
+VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
+                                 const std::vector<Eigen::VectorXd>& points, int threads) {
+    return compare(qp, c, name, points, threads).set;
+}
+
+FacetPoints near_facet_points(const Partition& part, const ParamBox& box, double depth, int threads) {
+    const lp::Bounds bounds = poly::lp_bounds(box.lo, box.hi);
+    std::vector<FacetPoints> per_region(part.regions.size());
+    parallel(threads, part.regions.size(), [&](std::size_t r) {
+        const CriticalRegion& reg = part.regions[r];
+        for (Eigen::Index f = 0; f < reg.G.rows(); ++f) {
+            Eigen::VectorXd on_facet;
+            if (!(poly::facet_centre(reg.G, reg.w, static_cast<int>(f), bounds, on_facet) > 0)) continue;
+            const double gap = reg.w(f) - reg.G.row(f).dot(reg.center);  // >= the region's radius
+            const Eigen::VectorXd p = on_facet + std::min(0.5, depth / gap) * (reg.center - on_facet);
+            // An elongated sliver has far-away facets too, but every point in it is close to
+            // its long sides.
+            const bool thin = (reg.w - reg.G * p).minCoeff() < 0.5 * depth;
+            (thin ? per_region[r].thin : per_region[r].inside).push_back(p);
+        }
+    });
+    FacetPoints out;
+    for (FacetPoints& p : per_region) {
+        out.inside.insert(out.inside.end(), p.inside.begin(), p.inside.end());
+        out.thin.insert(out.thin.end(), p.thin.begin(), p.thin.end());
+    }
+    return out;
+}
+
+std::vector<Eigen::VectorXd> closed_loop_points(const CraneProblem& pb, const Controller& controller, double alpha,
+                                                int direction) {
+    OperatorScript script = paper_jog_script();
+    script.events.front().direction = direction;
+    const Trajectory tr = simulate(nonlinear_plant(pb.crane), controller, [&](double t) { return script.w1(t, alpha); },
+                                   Vec4::Zero(), {pb.mpc.Ts, script.t_end, 1e-3});
+    std::vector<Eigen::VectorXd> out;
+    for (std::size_t i = 0; i + 1 < tr.t.size(); i += static_cast<std::size_t>(tr.substeps))
+        out.push_back(Eigen::Vector4d(tr.x[i](1), tr.x[i](2), tr.x[i](3), tr.w1[i]));
+    return out;
+}
+
+VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Partition* partition,
+                               const NativeController& c, const VerifyOptions& opt) {
+    if (c.n_theta() != qp.n_params())
+        throw InputError("controller " + c.prefix() + " has " + std::to_string(c.n_theta()) +
+                         " parameters, the problem " + std::to_string(qp.n_params()));
+    const auto t0 = std::chrono::steady_clock::now();
+    VerifyReport rep;
+    rep.tol = opt.tol.value_or(default_verify_tolerance(c));
+    std::vector<Outcome> outcomes;
+    const auto run = [&](const std::string& name, const std::vector<Eigen::VectorXd>& points) {
+        if (opt.progress) opt.progress(name, points.size());
+        outcomes.push_back(compare(qp, c, name, points, opt.threads));
+    };
+    if (opt.samples > 0) run("random", random_points(qp.theta_box, opt.samples, opt.seed));
+    if (partition) {
+        const double depth = opt.facet_depth * (qp.theta_box.hi - qp.theta_box.lo).maxCoeff();
+        const FacetPoints points = near_facet_points(*partition, qp.theta_box, depth, opt.threads);
+        run("near facets", points.inside);
+        run("thin regions", points.thin);
+    }
+    if (pb) {
+        const Controller in_loop = in_the_loop(c);
+        std::vector<Eigen::VectorXd> jog[2];  // w1 = the alpha the controller's header gives the drive
+        parallel(opt.threads, 2, [&](std::size_t k) { jog[k] = closed_loop_points(*pb, in_loop, c.alpha(), k == 0 ? 1 : -1); });
+        run("jog forward", jog[0]);
+        run("jog backward", jog[1]);
+    }
+
+    VerifySet& all = rep.overall;
+    all.name = "all";
+    std::vector<double> errors;
+    for (Outcome& o : outcomes) {
+        const VerifySet& s = o.set;
+        all.points += s.points;
+        all.compared += s.compared;
+        all.infeasible += s.infeasible;
+        all.clamped += s.clamped;
+        if (s.failures > 0 && all.failures == 0) {
+            all.failure_theta = s.failure_theta;
+            all.failure = s.name + ": " + s.failure;
+        }
+        all.failures += s.failures;
+        if (s.compared > 0 && (all.worst_theta.size() == 0 || s.max_error > all.max_error)) {
+            all.max_error = s.max_error;
+            all.worst_theta = s.worst_theta;
+        }
+        errors.insert(errors.end(), o.errors.begin(), o.errors.end());
+        rep.sets.push_back(std::move(o.set));
+    }
+    all.p999_error = p999(std::move(errors));
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return rep;
+}
+
+}  // namespace empcc

@@ -1,0 +1,90 @@
+// Equivalence of a generated controller with the online MPC it replaces: the compiled C
+// (tables, runtime, float rounding) against the exact reference QP (reference_qp.hpp, not the
+// partition the controller came from), at random parameters, just inside every facet of the
+// partition, and along the closed loop of the paper's jog on the nonlinear crane.
+#pragma once
+#include "engine/certify.hpp"
+#include "core/problem.hpp"
+#include "engine/mpqp.hpp"
+#include "tools/native.hpp"
+#include "crane/sim.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+struct VerifyOptions {
+    std::size_t samples = 100000;  // random theta, uniform in the box
+    std::uint64_t seed = 1;
+    int threads = 2;
+    // Facet points lie this far inside each facet, in units of the box's largest width: far
+    // enough that rounding theta to float (1.2e-7 at |theta| = 1.2) keeps them in the region.
+    double facet_depth = 1e-6;
+    // Largest |u0 - u0_ref| accepted; default 1e-3 u_max for a float controller, 1e-6 u_max
+    // for double.
+    std::optional<double> tol;
+    // Called with the name and size of each set before it is compared (may be empty).
+    std::function<void(const std::string&, std::size_t)> progress;
+};
+
+// One set of points, compared point by point. A point counts as
+//   compared   the reference QP is feasible and the controller returned status OK;
+//   infeasible the reference QP is infeasible and the controller returned NO_REGION (agreement);
+//   clamped    the controller reported CLAMPED (theta outside its box): not compared;
+//   failure    any other combination: a feasible QP without a region or the reverse, another
+//              status bit, or a reference solver failure.
+struct VerifySet {
+    std::string name;
+    std::size_t points = 0, compared = 0, infeasible = 0, clamped = 0, failures = 0;
+    double max_error = 0;     // max |u0 - u0_ref| over the compared points
+    double p999_error = 0;    // its 99.9th percentile (nearest rank)
+    Eigen::VectorXd worst_theta;    // where max_error occurs (empty if nothing was compared)
+    Eigen::VectorXd failure_theta;  // the first failure (empty if none)
+    std::string failure;            // what happened there
+    bool passed(double tol) const { return failures == 0 && max_error <= tol; }
+};
+
+struct VerifyReport {
+    std::vector<VerifySet> sets;
+    VerifySet overall;  // all sets together
+    double tol = 0;
+    double seconds = 0;
+    bool passed() const { return overall.passed(tol); }
+};
+
+// The default tolerance of VerifyOptions::tol for this controller.
+double default_verify_tolerance(const NativeController& controller);
+
+// Compares the controller with solve_reference_qp(qp, theta).U(0) at each point, theta first
+// rounded to the controller's real type (what it receives; the sets report rounded thetas).
+VerifySet compare_with_reference(const MpQP& qp, const NativeController& controller, const std::string& name,
+                                 const std::vector<Eigen::VectorXd>& points, int threads = 2);
+
+// For each facet of each region, a point on the segment from the facet's relative-interior
+// centre to the region's Chebyshev centre (inside the region by convexity), `depth` (theta
+// units) inside the facet, or half-way where the centre is closer than 2 depth. `inside`: the
+// point is at least depth / 2 inside every facet of its region; `thin`: it is not (slivers:
+// radius 1e-12..1e-8 on the crane, parts the tree serves with a neighbour's law below its
+// keep_radius). Facets whose centre LP fails or that are lower-dimensional are skipped.
+struct FacetPoints {
+    std::vector<Eigen::VectorXd> inside, thin;
+};
+FacetPoints near_facet_points(const Partition& partition, const ParamBox& box, double depth, int threads = 2);
+
+// theta = (cart velocity, sway angle, sway rate, w1) at every sample of the paper's jog
+// (press at 1 s with w1 = direction * alpha, release at 7 s, run to 15 s) on the nonlinear
+// crane of pb, with the controller in the loop (RK4 on 1 ms sub-steps, force held over Ts).
+std::vector<Eigen::VectorXd> closed_loop_points(const CraneProblem& pb, const Controller& controller, double alpha,
+                                                int direction);
+
+// All sets: random, near facets and thin regions (when partition is given), and for a crane
+// problem (pb given) the forward jog and its mirror. InputError if the controller's parameter count is
+// not the problem's, or for a bad option.
+VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Partition* partition,
+                               const NativeController& controller, const VerifyOptions& options = {});
+
+}  // namespace empcc

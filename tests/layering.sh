@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The layers of generator/ include only the layers below them (generator/CMakeLists.txt has
+# the picture; the link lists enforce it for functions, this check for headers too).
+# usage: layering.sh SOURCE_DIR
+set -u
+cd "$1/generator"
+declare -A allowed=(
+  [core]=""
+  [numerics]="core"
+  [reference]="core numerics"
+  [engine]="core numerics"
+  [lookup]="core numerics engine"
+  [emit]="core numerics engine lookup"
+  [crane]="core numerics reference"
+  [pipeline]="core numerics reference engine lookup emit crane"
+  [tools]="core numerics reference engine lookup emit crane pipeline"
+  [cli]="core numerics reference engine lookup emit crane pipeline tools"
+)
+pass=0; fail=0
+for layer in "${!allowed[@]}"; do
+  for f in "$layer"/*.cpp "$layer"/*.hpp; do
+    [ -e "$f" ] || continue
+    while read -r inc; do
+      dep=${inc%%/*}
+      if [ "$dep" = "$layer" ] || [[ " ${allowed[$layer]} " == *" $dep "* ]]; then
+        pass=$((pass + 1))
+      else
+        fail=$((fail + 1)); echo "FAIL: $f includes $inc ($layer may not use $dep)"
+      fi
+    done < <(sed -n 's/^#include "\([a-z]*\/[^"]*\)".*/\1/p' "$f")
+  done
+done
+# Every folder is a layer of the table above.
+for d in */; do
+  d=${d%/}
+  [ -n "${allowed[$d]+x}" ] || { fail=$((fail + 1)); echo "FAIL: generator/$d is not a known layer"; }
+done
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
