@@ -316,7 +316,7 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     else cp.partition = solve_mpqp(qp, reference_oracle(), mo);
     const Partition& part = cp.partition;
     if (mo.progress) std::fprintf(stderr, "\n");
-    print_partition_summary(file, qp, part, mo.min_radius, opt.threads);
+    print_partition_summary(file, qp, part, mo.tol.min_radius, opt.threads);
     bool ok = part.unresolved.empty();
     if (part.frontier > 0) {
         std::printf("stopped         --time-limit %g s reached with %zu tasks left: incomplete\n", opt.time_limit,
@@ -599,8 +599,10 @@ void print_verify_report(const std::string& file, const std::string& dir, const 
                 ctl.input_hash().c_str());
     std::printf("reference       the exact online QP (CGAL) at every point; facet points from %zu regions (%s)\n",
                 part.regions.size(), opt.partition.empty() ? "solved here" : opt.partition.c_str());
-    std::printf("tolerance       %.3g (%s)\n", rep.tol,
-                opt.tol ? "--tol" : ctl.real_double() ? "1e-6 u_max, double" : "1e-3 u_max, float");
+    if (opt.tol) std::printf("tolerance       %.3g (--tol)\n", rep.tol);
+    else
+        std::printf("tolerance       %.3g (%g u_max, %s)\n", rep.tol, Tolerances{}.verify(ctl.real_double()),
+                    ctl.real_double() ? "double" : "float");
     std::printf("\n%-13s %8s %8s %10s %7s %8s %11s %11s  %s\n", "set", "points", "compared", "infeasible", "clamped",
                 "failures", "max |du0|", "99.9% |du0|", "worst theta");
     const auto row = [&rep](const VerifySet& s) {

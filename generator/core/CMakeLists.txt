@@ -1,4 +1,4 @@
 empcc_layer(core
-  SOURCES problem.cpp oracle.cpp gnuplot.cpp
+  SOURCES problem.cpp oracle.cpp tolerances.cpp gnuplot.cpp
   DEPS Eigen3::Eigen Threads::Threads
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 #include "core/problem.hpp"
 
 #include "core/error.hpp"
+#include "core/tolerances.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -22,7 +23,6 @@ namespace {
 using nlohmann::json;
 
 constexpr int max_prediction_horizon = 5000;
-constexpr double symmetry_tolerance = 1e-12;  // relative to max |H_ij|
 
 // nlohmann prints doubles in shortest round-trip form; long arrays are cut so that a
 // message stays one readable line.
@@ -300,7 +300,7 @@ Eigen::MatrixXd parse_hessian(const Node& n) {
     if (H.rows() != H.cols())
         n.fail("must be square, is " + std::to_string(H.rows()) + " x " + std::to_string(H.cols()));
     const double asym = (H - H.transpose()).cwiseAbs().maxCoeff();
-    if (asym > symmetry_tolerance * H.cwiseAbs().maxCoeff())
+    if (asym > Tolerances::symmetry * H.cwiseAbs().maxCoeff())
         n.fail("must be symmetric, max |H - H'| = " + show(asym));
     // Exact symmetry spares every later stage from caring about rounding-level asymmetry.
     return 0.5 * (H + H.transpose());

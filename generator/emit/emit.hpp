@@ -21,6 +21,7 @@ struct ControllerInfo {
     std::vector<std::pair<double, double>> alpha_table;  // (dx_max, alpha)
     std::size_t regions = 0, merged_regions = 0;
     std::string input_name, input_hash;  // file name and FNV-1a 64 of its bytes (hex)
+    std::string tolerances;              // the policy it was built with, describe() lines
 };
 
 struct EmitOptions {

@@ -140,6 +140,7 @@ private:
                   [](const CriticalRegion& a, const CriticalRegion& b) { return a.active < b.active; });
         drop_duplicates();
         out_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        out_.tolerances = opt_.tol;
         std::sort(out_.unresolved.begin(), out_.unresolved.end(),
                   [](const UnresolvedFacet& a, const UnresolvedFacet& b) {
                       return std::lexicographical_compare(a.point.data(), a.point.data() + a.point.size(), b.point.data(),
@@ -256,7 +257,7 @@ private:
         return kd_.solve(W, law, &c) && !c.empty && ((c.G * th - c.w).array() <= 0).all();
     }
 
-    bool build_region(const ActiveSet& W, CriticalRegion& reg) const { return region_of(kd_, W, opt_.min_radius, reg); }
+    bool build_region(const ActiveSet& W, CriticalRegion& reg) const { return region_of(kd_, W, opt_.tol.min_radius, reg); }
 
     void store(CriticalRegion&& reg) {
         std::lock_guard<std::mutex> lk(mu_);
@@ -321,7 +322,7 @@ private:
         Eigen::VectorXd w(G.rows()), c;
         G << a.G, b.G;
         w << a.w, b.w;
-        return poly::chebyshev(G, w, kd_.box, c) > opt_.min_radius;
+        return poly::chebyshev(G, w, kd_.box, c) > opt_.tol.min_radius;
     }
 
     std::uint64_t law_key(const AffineLaw& law) const {
@@ -388,7 +389,7 @@ private:
     // Solve the QP a small step across the centre of the parent's facet.
     void fallback(const Task& t) {
         Eigen::VectorXd point;
-        if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, kd_.box, point) <= opt_.min_radius) return;  // lower-dimensional
+        if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, kd_.box, point) <= opt_.tol.min_radius) return;  // lower-dimensional
         if (t.attempt >= static_cast<int>(std::size(fallback_steps))) {
             std::lock_guard<std::mutex> lk(mu_);
             out_.unresolved.push_back({t.parent_active, point, t.parent_G.row(t.parent_facet).transpose()});

@@ -7,6 +7,7 @@
 #pragma once
 #include "core/oracle.hpp"
 #include "core/problem.hpp"
+#include "core/tolerances.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -44,10 +45,7 @@ struct AffineLaw {
 
 struct MpqpOptions {
     int threads = 2;
-    // A region counts as full-dimensional when its Chebyshev radius (in theta units) exceeds
-    // this. Slivers of radius 1e-8..3e-11 are real on the crane QP; the double-precision
-    // laws are accurate to ~1e-13 in these units, so 1e-12 keeps every real sliver.
-    double min_radius = 1e-12;
+    Tolerances tol;  // the policy (core/tolerances.hpp); the partition records it
     std::size_t max_regions = 20'000'000;
     double time_limit = 0;    // seconds of exploration before it stops incomplete; 0: none
     int seeds = 32;           // random starting points besides the box centre
@@ -72,6 +70,7 @@ struct Partition {
     std::size_t overlapping_regions = 0;  // pairs of same-law regions that overlap partially (both kept)
     std::vector<UnresolvedFacet> unresolved;  // facets whose neighbour no step size settled
     std::size_t frontier = 0;             // tasks left when the time limit stopped exploration (0: finished)
+    Tolerances tolerances;                // the policy it was computed with
     double seconds = 0;
 };
 
@@ -102,7 +101,7 @@ private:
 // The critical region of one active set, if it is full-dimensional (Chebyshev radius above
 // min_radius) and its rows are independent; facets only.
 std::optional<CriticalRegion> critical_region(const MpQP& qp, const std::vector<std::uint16_t>& active,
-                                              double min_radius = MpqpOptions{}.min_radius);
+                                              double min_radius = Tolerances{}.min_radius);
 
 // theta satisfies every facet row of the region to within tol.
 bool contains(const CriticalRegion& region, const Eigen::VectorXd& theta, double tol);

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -13,7 +14,9 @@ namespace empcc {
 namespace {
 
 using nlohmann::json;
-constexpr char bin_magic[8] = {'E', 'M', 'P', 'C', 'C', 'P', 'T', '1'};
+// Format 2 records the tolerance policy the partition was computed with.
+constexpr char bin_magic[8] = {'E', 'M', 'P', 'C', 'C', 'P', 'T', '2'};
+constexpr const char* json_format = "empcc-partition/2";
 
 json matrix_json(const Eigen::MatrixXd& M) {
     json rows = json::array();
@@ -34,6 +37,30 @@ json problem_json(const MpQP& qp) {
             {"b", vector_json(qp.b)},       {"S", matrix_json(qp.S)},
             {"theta_min", vector_json(qp.theta_box.lo)}, {"theta_max", vector_json(qp.theta_box.hi)},
             {"theta_names", qp.theta_box.names},         {"row_names", qp.row_names}};
+}
+
+json tolerances_json(const Tolerances& tol) {
+    json j = json::object();
+    for (const auto& [name, value] : tolerance_entries(tol)) j[name] = value;
+    return j;
+}
+
+// The choices are read back; the fixed accuracies must be the ones this build has.
+Tolerances tolerances_of(const json& j, const std::string& path) {
+    Tolerances tol;
+    const auto fixed = tolerance_entries(tol);
+    for (const auto& [name, value] : fixed)
+        if (!j.contains(name)) throw InputError(path + ": tolerances." + name + ": missing");
+    for (const auto& item : j.items()) {
+        const double v = item.value().get<double>();
+        if (set_tolerance(tol, item.key(), v)) continue;
+        const auto it = std::find_if(fixed.begin(), fixed.end(), [&](const auto& e) { return e.first == item.key(); });
+        if (it == fixed.end()) throw InputError(path + ": tolerances." + item.key() + ": unknown");
+        if (it->second != v)
+            throw InputError(path + ": tolerances." + item.key() + " = " + std::to_string(v) +
+                             ": this empcc has " + std::to_string(it->second));
+    }
+    return tol;
 }
 
 Eigen::MatrixXd matrix_of(const json& j, Eigen::Index cols) {
@@ -95,7 +122,8 @@ bool ends_with(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Binary layout: magic, u64 length + problem JSON text, u64 region count, then per region
+// Binary layout: magic, u64 length + problem JSON text, u64 length + tolerances JSON text,
+// u64 region count, then per region
 // u32 |active|, u16 active[], u32 facets, then doubles G (row-major), w, center, radius,
 // K0, k0 and the facet sources as (u8 kind, u16 index). Laws K, k are recomputed on reading.
 void write_bin(std::ostream& out, const MpQP& qp, const Partition& part) {
@@ -103,6 +131,9 @@ void write_bin(std::ostream& out, const MpQP& qp, const Partition& part) {
     const std::string problem = problem_json(qp).dump();
     put<std::uint64_t>(out, problem.size());
     out.write(problem.data(), static_cast<std::streamsize>(problem.size()));
+    const std::string tolerances = tolerances_json(part.tolerances).dump();
+    put<std::uint64_t>(out, tolerances.size());
+    out.write(tolerances.data(), static_cast<std::streamsize>(tolerances.size()));
     put<std::uint64_t>(out, part.regions.size());
     for (const CriticalRegion& r : part.regions) {
         put<std::uint32_t>(out, static_cast<std::uint32_t>(r.active.size()));
@@ -130,6 +161,13 @@ PartitionFile read_bin(std::istream& in, const std::string& path) {
     std::string problem(get<std::uint64_t>(in), '\0');
     in.read(problem.data(), static_cast<std::streamsize>(problem.size()));
     pf.qp = parse_mpqp(problem, path);
+    std::string tolerances(get<std::uint64_t>(in), '\0');
+    in.read(tolerances.data(), static_cast<std::streamsize>(tolerances.size()));
+    try {
+        pf.partition.tolerances = tolerances_of(json::parse(tolerances), path);
+    } catch (const json::exception& e) {
+        throw InputError(path + ": bad tolerances record: " + e.what());
+    }
     const Eigen::Index d = pf.qp.n_params();
     const auto count = get<std::uint64_t>(in);
     pf.partition.regions.resize(count);
@@ -176,7 +214,11 @@ void write_partition(const std::string& path, const MpQP& qp, const Partition& p
             const LawSolver laws(qp);
             json regions = json::array();
             for (const CriticalRegion& r : part.regions) regions.push_back(region_json(r, laws(r.active)));
-            out << json{{"format", "empcc-partition/1"}, {"problem", problem_json(qp)}, {"regions", regions}}.dump(1)
+            out << json{{"format", json_format},
+                        {"problem", problem_json(qp)},
+                        {"tolerances", tolerances_json(part.tolerances)},
+                        {"regions", regions}}
+                       .dump(1)
                 << '\n';
         }
         if (!out.flush()) {
@@ -197,8 +239,10 @@ PartitionFile read_partition(const std::string& path) {
     PartitionFile pf;
     try {
         const json j = json::parse(in);
-        if (j.value("format", "") != "empcc-partition/1") throw InputError(path + ": not an empcc partition file");
+        if (j.value("format", "") != json_format)
+            throw InputError(path + ": not an empcc partition file of format " + json_format + " (solve it again)");
         pf.qp = parse_mpqp(j.at("problem").dump(), path);
+        pf.partition.tolerances = tolerances_of(j.at("tolerances"), path);
         for (const json& r : j.at("regions")) pf.partition.regions.push_back(region_of_json(r, pf.qp.n_params()));
     } catch (const json::exception& e) {
         throw InputError(path + ": bad partition file: " + e.what());

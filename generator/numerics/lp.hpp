@@ -1,5 +1,7 @@
 // Internal: the small LPs of the mpQP engine, in few variables (theta and a radius).
 #pragma once
+#include "core/tolerances.hpp"
+
 #include <Eigen/Dense>
 
 #include <vector>
@@ -23,7 +25,7 @@ struct Bounds {
 };
 
 // Accuracy of an accepted floating-point answer, relative to 1 + |value|.
-constexpr double value_tol = 1e-9;
+constexpr double value_tol = Tolerances::lp_accuracy;
 
 // max c'x  s.t.  G_i x <= w_i for i in rows, lo <= x <= hi. One call, no state: safe across
 // threads. GLPK's dual simplex (presolver off; bench/bench_lp.cpp measured it as the fast

@@ -15,8 +15,8 @@ namespace empcc::poly {
 // LP answers within close_call of a decision threshold are re-solved exactly: validated
 // GLPK answers are accurate to lp::value_tol, while true facet margins down to 7e-8 and
 // regions of radius 1e-9 occur in the crane mpQP.
-constexpr double close_call = 10 * lp::value_tol;
-constexpr double facet_tol = 1e-12;  // a row sticking out less than this is redundant
+constexpr double close_call = Tolerances::lp_close_call;
+constexpr double facet_tol = Tolerances::redundant_row;
 
 std::vector<int> all_rows(Eigen::Index m);
 

@@ -72,15 +72,14 @@ void law_range(const FirstMovePartition& fm, const ParamBox& box, ControllerInfo
     info.u_max = bound;
 }
 
-TreeOptions tree_options(const ControllerInfo& info, bool real_double, int threads) {
+// The tree's tolerances in u0 units: the policy's, relative to the force range.
+TreeOptions tree_options(const ControllerInfo& info, const Tolerances& tol, bool real_double, int threads) {
     TreeOptions to;
     to.u_min = info.u_min;
     to.u_max = info.u_max;
     const double u_scale = std::max(std::abs(info.u_min), std::abs(info.u_max));
-    // 1e-8 u_max: below the float rounding of u0 and 100 times below verify's double tolerance.
-    to.agree_tol = 1e-8 * u_scale;
-    // A tenth of verify's default tolerance (1e-3 u_max float, 1e-6 u_max double).
-    to.thin_tol = (real_double ? 1e-7 : 1e-4) * u_scale;
+    to.agree_tol = tol.agree * u_scale;
+    to.thin_tol = tol.thin(real_double) * u_scale;
     to.threads = threads;
     return to;
 }
@@ -92,11 +91,15 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
         PartitionFile pf = read_partition(opt.file);
         if (!same_problem(pf.qp, problem.mpqp))
             throw InputError("--partition " + opt.file + ": computed for another problem than " + problem.path);
+        if (!same_engine_tolerances(pf.partition.tolerances, opt.tol))
+            throw InputError("--partition " + opt.file + ": computed with other tolerances than this run's:\n" +
+                             describe(pf.partition.tolerances, "  "));
         return std::move(pf.partition);
     }
     MpqpOptions mo;
     mo.threads = opt.threads;
     mo.progress = opt.progress;
+    mo.tol = opt.tol;
     CertifiedPartition cp = solve_certified(problem.mpqp, reference_oracle(), mo);
     if (!cp.certificate.passed())
         throw NumericalError("solve: the partition of " + problem.path +
@@ -110,6 +113,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
         throw InputError("--threads = " + std::to_string(opt.partition.threads) + ": must be >= 1");
     GenerateResult r;
     r.info = controller_info(problem);
+    r.info.tolerances = describe(opt.partition.tol, " *   ");
     const auto t0 = std::chrono::steady_clock::now();
     r.partition = partition_of(problem, opt.partition);
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -120,7 +124,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     MergeOptions mo;
     mo.threads = opt.partition.threads;
     r.merged = merge_regions(r.first_move, mo, &r.merge);
-    r.tree_options = tree_options(r.info, opt.real_double, opt.partition.threads);
+    r.tree_options = tree_options(r.info, opt.partition.tol, opt.real_double, opt.partition.threads);
     r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
 
     r.info.regions = r.partition.regions.size();

@@ -8,6 +8,7 @@
 // prints or writes files (GenerateResult::files is written by the caller).
 #pragma once
 #include "core/problem.hpp"
+#include "core/tolerances.hpp"
 #include "emit/emit.hpp"
 #include "engine/mpqp.hpp"
 #include "lookup/merge.hpp"
@@ -38,6 +39,7 @@ struct PartitionOptions {
     std::string file;  // a partition file (empcc solve -o) to read instead of solving; "" solves
     int threads = 2;
     SolveProgress progress;
+    Tolerances tol;  // the policy; a partition file must have been computed with the same engine values
 };
 
 // The certified partition of problem (NumericalError if the certificate fails), or the one
@@ -45,7 +47,7 @@ struct PartitionOptions {
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& options);
 
 struct GenerateOptions {
-    PartitionOptions partition;
+    PartitionOptions partition;  // its tol is the policy of every stage
     std::string prefix = "crane";
     bool real_double = false;
 };

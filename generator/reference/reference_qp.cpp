@@ -1,6 +1,7 @@
 #include "reference/reference_qp.hpp"
 
 #include "core/error.hpp"
+#include "core/tolerances.hpp"
 #include "numerics/gmpzf_ratio.hpp"
 
 #include <CGAL/Gmpzf.h>
@@ -16,7 +17,6 @@ namespace empcc {
 
 namespace {
 using ET = CGAL::Gmpzf;
-constexpr double kkt_self_check_tol = 1e-9;
 using Program = CGAL::Quadratic_program<double>;
 using Solution = CGAL::Quadratic_program_solution<ET>;
 
@@ -132,7 +132,7 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
     sol.complementarity =
         m ? inf_norm(sol.lambda.cwiseProduct(slack)) / (1 + inf_norm(q) * inf_norm(sol.U)) : 0.0;
     // The reference checks itself: the exact solution, rounded once, satisfies KKT to ~1e-15.
-    if (sol.kkt_residual() > kkt_self_check_tol || (sol.lambda.array() < 0).any())
+    if (sol.kkt_residual() > Tolerances::reference_kkt || (sol.lambda.array() < 0).any())
         return {QpStatus::Failed, {}, "the reference QP solution fails its KKT check (residual " +
                                           std::to_string(sol.kkt_residual()) + ")"};
     return {QpStatus::Optimal, std::move(sol), {}};

@@ -1,6 +1,7 @@
 #include "tools/verify.hpp"
 
 #include "core/error.hpp"
+#include "core/tolerances.hpp"
 #include "reference/reference_qp.hpp"
 #include "crane/scenario.hpp"
 #include "core/parallel.hpp"
@@ -122,7 +123,7 @@ Outcome compare(const MpQP& qp, const NativeController& c, const std::string& na
 }  // namespace
 
 double default_verify_tolerance(const NativeController& c) {
-    return (c.real_double() ? 1e-6 : 1e-3) * std::max(std::abs(c.u_min()), std::abs(c.u_max()));
+    return Tolerances{}.verify(c.real_double()) * std::max(std::abs(c.u_min()), std::abs(c.u_max()));
 }
 
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
