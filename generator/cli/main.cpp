@@ -33,8 +33,35 @@ namespace {
 
 constexpr int exit_input = 2, exit_numerical = 3;
 
-// Progress goes to stderr only when it is a terminal and not --quiet.
-bool show_progress(bool quiet) { return !quiet && isatty(STDERR_FILENO); }
+// The solve's progress on stderr (unless --quiet): rewritten in place on a terminal; in a log
+// (stderr not a terminal) one line at the first report, then every 10 s, and one at the end.
+class SolveProgressLine {
+public:
+    explicit SolveProgressLine(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO)) {}
+    void report(std::size_t regions, std::size_t frontier, double t) {
+        if (!tty_ && shown_ && t < last_ + 10) return;
+        std::fprintf(stderr, "%s  %s%zu regions, frontier %zu, %.0f regions/s, %.1f s%s", tty_ ? "\r" : "",
+                     label_.c_str(), regions, frontier, t > 0 ? static_cast<double>(regions) / t : 0.0, t,
+                     tty_ ? "   " : "\n");
+        shown_ = true;
+        last_ = t;
+    }
+    void close(std::size_t regions, double seconds) {
+        if (tty_ && shown_) std::fprintf(stderr, "\n");
+        if (!tty_) std::fprintf(stderr, "  %s%zu regions, done in %.1f s\n", label_.c_str(), regions, seconds);
+    }
+
+private:
+    std::string label_;
+    bool tty_, shown_ = false;
+    double last_ = 0;
+};
+
+// A progress callback of the engine drawing on line (empty when quiet).
+SolveProgress solve_progress(bool quiet, const std::shared_ptr<SolveProgressLine>& line) {
+    if (quiet) return {};
+    return [line](std::size_t regions, std::size_t frontier, double t) { line->report(regions, frontier, t); };
+}
 
 void require_threads(int threads) {
     if (threads < 1) throw InputError("--threads = " + std::to_string(threads) + ": must be >= 1");
@@ -306,16 +333,13 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     MpqpOptions mo;
     mo.threads = opt.threads;
     mo.time_limit = opt.time_limit;
-    if (show_progress(opt.quiet))
-        mo.progress = [](std::size_t regions, std::size_t frontier, double t) {
-            std::fprintf(stderr, "\r  %zu regions, frontier %zu, %.0f regions/s, %.1f s   ", regions, frontier,
-                         t > 0 ? static_cast<double>(regions) / t : 0.0, t);
-        };
+    const auto line = std::make_shared<SolveProgressLine>("");
+    mo.progress = solve_progress(opt.quiet, line);
     CertifiedPartition cp;
     if (opt.certificate) cp = solve_certified(qp, reference_oracle(), mo);
     else cp.partition = solve_mpqp(qp, reference_oracle(), mo);
     const Partition& part = cp.partition;
-    if (mo.progress) std::fprintf(stderr, "\n");
+    if (mo.progress) line->close(part.regions.size(), part.seconds);
     print_partition_summary(file, qp, part, mo.tol.min_radius, opt.threads);
     bool ok = part.unresolved.empty();
     if (part.frontier > 0) {
@@ -339,22 +363,22 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     return 0;
 }
 
-// The partition options of generate, verify and plot: --partition, --threads, progress.
-PartitionOptions partition_options(const std::string& file, int threads, bool quiet) {
+// The partition options of generate, verify and plot: --partition, --threads, progress on line.
+PartitionOptions partition_options(const std::string& file, int threads, bool quiet,
+                                   const std::shared_ptr<SolveProgressLine>& line) {
     PartitionOptions po;
     po.file = file;
     po.threads = threads;
-    if (show_progress(quiet))
-        po.progress = [](std::size_t regions, std::size_t frontier, double t) {
-            std::fprintf(stderr, "\r  solve: %zu regions, frontier %zu, %.1f s   ", regions, frontier, t);
-        };
+    if (file.empty()) po.progress = solve_progress(quiet, line);
     return po;
 }
 
-// partition_of with the progress line closed when it was shown.
-Partition cli_partition(const LoadedProblem& lp, const PartitionOptions& po) {
+// partition_of with its progress line (closed when it was drawn).
+Partition cli_partition(const LoadedProblem& lp, const std::string& file, int threads, bool quiet) {
+    const auto line = std::make_shared<SolveProgressLine>("solve: ");
+    const PartitionOptions po = partition_options(file, threads, quiet, line);
     Partition part = partition_of(lp, po);
-    if (po.progress && po.file.empty()) std::fprintf(stderr, "\n");
+    if (po.progress) line->close(part.regions.size(), part.seconds);
     return part;
 }
 
@@ -397,11 +421,12 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
     GenerateOptions go;
-    go.partition = partition_options(opt.partition, opt.threads, opt.quiet);
+    const auto line = std::make_shared<SolveProgressLine>("solve: ");
+    go.partition = partition_options(opt.partition, opt.threads, opt.quiet, line);
     go.prefix = opt.prefix;
     go.real_double = opt.real == "double";
     const GenerateResult r = generate_controller(lp, go);
-    if (go.partition.progress && opt.partition.empty()) std::fprintf(stderr, "\n");
+    if (go.partition.progress) line->close(r.partition.regions.size(), r.solve_seconds);
     write_files(opt.output, r.files);
     print_generate_result(file, r, opt);
     return 0;
@@ -437,7 +462,7 @@ int cmd_plot(const std::string& file, const PlotCliOptions& opt) {
         so.u_max = lp.crane.limits.u_max;
     }
     if (!opt.at.empty()) so.at = parse_theta(opt.at, qp.theta_box);
-    const Partition part = cli_partition(lp, partition_options(opt.partition, 2, true));
+    const Partition part = cli_partition(lp, opt.partition, 2, true);
     so.title = slice_title(file, qp.theta_box, so);
     const SliceStats st = plot_slice(part, qp.theta_box, so, opt.output);
     std::printf("slice           %s\n", so.title.c_str());
@@ -625,12 +650,12 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
         throw InputError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
     const LoadedProblem lp = load_problem(file);
     const NativeController ctl = load_controller_of(file, dir, dir);
-    const Partition part = cli_partition(lp, partition_options(opt.partition, opt.threads, opt.quiet));
+    const Partition part = cli_partition(lp, opt.partition, opt.threads, opt.quiet);
     VerifyOptions vo;
     vo.samples = static_cast<std::size_t>(opt.samples);
     vo.threads = opt.threads;
     vo.tol = opt.tol;
-    if (show_progress(opt.quiet))
+    if (!opt.quiet)
         vo.progress = [](const std::string& set, std::size_t n) {
             std::fprintf(stderr, "  verify: %s, %zu points\n", set.c_str(), n);
         };

@@ -16,7 +16,7 @@ namespace empcc {
 
 namespace {
 
-constexpr double agreement_tol = 1e-6;  // m/s, Ipopt vs bracketing (issue 3)
+constexpr double agreement_tol = 1e-6;  // m/s, Ipopt vs bracketing: two independent solvers must agree
 constexpr double root_tol = 1e-12;      // m on f, m/s on the bracket width
 
 std::string fmt(double v) {

@@ -86,9 +86,9 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
     // CGAL requires l <= u of its bounds; crossed bounds are infeasibility it never sees.
     for (int j = 0; j < n; ++j)
         if (br.upper[j] >= 0 && br.lower[j] >= 0 && -rhs(br.lower[j]) > rhs(br.upper[j])) return infeasible();
-    // Exact Dantzig pricing: CGAL's default (filtered partial pricing) was seen to stop at
-    // non-optimal points on the c = 50 crane QP, whose H has entries near 1e-6 (see the
-    // README); exact pricing costs about 1.5x and is what a reference must be.
+    // Exact Dantzig pricing: CGAL's default (filtered partial pricing) stops at non-optimal
+    // points on the c = 50 crane QP, whose H has entries near 1e-6 (a test pins one); exact
+    // pricing costs about 1.5x and is what a reference must be.
     CGAL::Quadratic_program_options options;
     options.set_pricing_strategy(CGAL::QP_DANTZIG);
     const Solution s = CGAL::solve_quadratic_program(prog, ET(), options);

@@ -57,6 +57,11 @@ expect 2 "alpha needs a crane file" -- "$empcc" alpha "$src/examples/double_inte
 di=$src/examples/double_integrator_mpqp.json
 expect 0 "^regions +9 " -- "$empcc" solve "$di" --samples 500 -o "$tmp/di.json"
 expect 0 "uncovered" -- "$empcc" solve "$di" --samples 0
+# Progress reaches stderr also when it is not a terminal (a log), and not with -q.
+"$empcc" solve "$di" --samples 0 >/dev/null 2>"$tmp/progress.txt"
+expect 0 "^  9 regions, done in" -- cat "$tmp/progress.txt"
+"$empcc" solve "$di" --samples 0 -q >/dev/null 2>"$tmp/quiet.txt"
+expect 0 "^0 " -- wc -c "$tmp/quiet.txt"
 expect 2 "only a certified partition" -- "$empcc" solve "$di" --no-certificate -o "$tmp/x.json"
 expect 0 "0 not located, 0 laws off" -- "$empcc" solve "$di" --samples 500
 [ -s "$tmp/di.json" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: no partition file"; }
