@@ -687,6 +687,12 @@ void add_problem_file(CLI::App* sub, Args& a) {
     sub->add_option("FILE", a.file, "crane parameter file or generic mpQP file (JSON)")->required();
 }
 
+// --threads and -q, as solve, generate and verify take them.
+void add_threads_quiet(CLI::App* sub, int& threads, bool& quiet) {
+    sub->add_option("--threads", threads, "worker threads (default 2)");
+    sub->add_flag("-q,--quiet", quiet, "no progress on stderr");
+}
+
 CLI::App* add_check(CLI::App& app, Args& a) {
     auto* check = app.add_subcommand("check", "validate a crane or mpQP file and print a summary");
     add_problem_file(check, a);
@@ -717,13 +723,12 @@ CLI::App* add_solve(CLI::App& app, Args& a) {
     auto* solve = app.add_subcommand("solve", "explicit solution: every critical region over the parameter box");
     add_problem_file(solve, a);
     solve->add_option("-o,--output", a.solve.output, "write the partition (.json or .bin)");
-    solve->add_option("--threads", a.solve.threads, "worker threads (default 2)");
     solve->add_option("--time-limit", a.solve.time_limit, "stop exploring after this many seconds (incomplete)");
     solve->add_option("--samples", a.solve.samples,
                       "random parameters checked against the reference QP (default 100000; 0 skips)");
     solve->add_flag("--no-certificate", a.no_certificate,
                     "skip the facet-coverage certificate and its repair rounds (then nothing is written)");
-    solve->add_flag("-q,--quiet", a.solve.quiet, "no progress on stderr");
+    add_threads_quiet(solve, a.solve.threads, a.solve.quiet);
     return solve;
 }
 
@@ -735,8 +740,7 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
     generate->add_option("--prefix", o.prefix, "C prefix of every symbol and file (default crane)");
     generate->add_option("--real", o.real, "float (default) or double");
     generate->add_option("--partition", o.partition, "use this partition file (empcc solve -o) instead of solving");
-    generate->add_option("--threads", o.threads, "worker threads (default 2)");
-    generate->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
+    add_threads_quiet(generate, o.threads, o.quiet);
     return generate;
 }
 
@@ -773,8 +777,7 @@ CLI::App* add_verify(CLI::App& app, Args& a) {
     verify->add_option("--samples", o.samples, "random parameters in the box (default 100000)");
     verify->add_option("--partition", o.partition, "partition file for the facet points instead of solving");
     verify->add_option("--tol", o.tol, "largest |du0| accepted (default 1e-3 u_max float, 1e-6 u_max double)");
-    verify->add_option("--threads", o.threads, "worker threads (default 2)");
-    verify->add_flag("-q,--quiet", o.quiet, "no progress on stderr");
+    add_threads_quiet(verify, o.threads, o.quiet);
     return verify;
 }
 
