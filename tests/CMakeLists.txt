@@ -15,6 +15,7 @@ add_executable(empcc_tests
   test_zv_scenario.cpp
   test_verify.cpp
   test_runtime.cpp
+  test_tolerances.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_tools Catch2::Catch2 nlohmann_json::nlohmann_json)
