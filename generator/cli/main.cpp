@@ -318,7 +318,7 @@ void print_certificate(const CertifiedPartition& cp) {
 }
 
 bool run_sample_check(const MpQP& qp, const Partition& part, const SolveOptions& opt) {
-    const double tol = 1e-6 * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
+    const double tol = part.tolerances.law_match * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
     const SampleCheck c = sample_check(qp, reference_oracle(), part, opt.samples, tol, 2, opt.threads);
     std::printf("sampled check   %zu samples vs the reference QP: %zu infeasible, %zu not located, %zu laws off by "
                 "more than %.3g; max |U - U_ref| = %.3g\n",
