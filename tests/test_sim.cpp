@@ -1,12 +1,15 @@
 // Closed-loop simulation: RK4 plant, ZOH on the sampled force, the jog scenario.
 #include "crane/alpha.hpp"
 #include "core/error.hpp"
+#include "crane/qp.hpp"
 #include "crane/sim.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <memory>
+#include <random>
 
 using namespace empcc;
 
@@ -96,4 +99,33 @@ TEST_CASE("sim: jog under the online MPC (c = 5, shortened) tracks w1 and stops"
     const ReleaseOvershoot alone = jog_overshoot(linear_plant(linearise(pb.crane)), online_mpc(rp.qp), jog, pb.mpc.Ts);
     CHECK(alone.max == c.linear.max);
     CHECK(alone.final == c.linear.final);
+}
+
+TEST_CASE("sim: the fast online MPC gives the reference QP's first move") {
+    // c = 10 on the paper crane: degenerate active sets (velocity rows) and saturation, where
+    // the dual QP's KKT check must either pass with the exact answer or hand over to CGAL.
+    const CraneProblem pb = test::paper_crane(10);
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    const Controller fast = online_mpc_fast(qp), exact = online_mpc(qp);
+    std::mt19937_64 rng(3);
+    double worst = 0;
+    int compared = 0;
+    for (int i = 0; i < 300; ++i) {
+        Eigen::Vector4d theta;
+        for (int j = 0; j < 4; ++j)
+            theta(j) = std::uniform_real_distribution<double>(qp.theta_box.lo(j), qp.theta_box.hi(j))(rng);
+        double u_exact = 0;
+        try {
+            u_exact = exact(theta);
+        } catch (const NumericalError&) {  // infeasible there: the fast one must say so too
+            CHECK_THROWS_AS(fast(theta), NumericalError);
+            continue;
+        }
+        worst = std::max(worst, std::abs(fast(theta) - u_exact));
+        ++compared;
+    }
+    CHECK(compared > 100);
+    // 1e-7 u_max: the KKT check accepts 1e-9 relative residuals, and u0 moves with them by
+    // at most the conditioning of the active rows (well below this on the crane).
+    CHECK(worst <= 1e-7 * pb.limits.u_max);
 }

@@ -1,9 +1,11 @@
 #include "crane/sim.hpp"
 
 #include "core/error.hpp"
+#include "numerics/dual_qp.hpp"
 #include "reference/reference_qp.hpp"
 
 #include <cmath>
+#include <memory>
 
 namespace empcc {
 
@@ -19,6 +21,32 @@ Plant nonlinear_plant(const CraneParams& p) {
 
 Controller online_mpc(const MpQP& qp) {
     return [qp](const Eigen::Vector4d& theta) { return solve_reference_qp(qp, theta).U(0); };
+}
+
+namespace {
+
+// The dual QP's answer satisfies the KKT conditions of the QP at (q, r) to tol relative.
+bool kkt_holds(const MpQP& qp, const DualQP::Result& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r,
+               double tol) {
+    if (!s.feasible || (s.lambda.array() < 0).any()) return false;
+    const Eigen::VectorXd slack = r - qp.A * s.U;
+    if (slack.size() > 0 && -slack.minCoeff() > tol * (1 + r.cwiseAbs().maxCoeff())) return false;
+    Eigen::VectorXd grad = qp.H * s.U + q;
+    for (std::size_t i = 0; i < s.working.size(); ++i)
+        grad += s.lambda(static_cast<Eigen::Index>(i)) * qp.A.row(s.working[i]).transpose();
+    return grad.cwiseAbs().maxCoeff() <= tol * (1 + q.cwiseAbs().maxCoeff() + (qp.H * s.U).cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+
+Controller online_mpc_fast(const MpQP& qp) {
+    const auto dual = std::make_shared<const DualQP>(qp.H, qp.A);
+    return [qp, dual](const Eigen::Vector4d& theta) {
+        const Eigen::VectorXd q = qp.f + qp.F * theta, r = qp.b + qp.S * theta;
+        const DualQP::Result s = dual->solve(q, r);
+        if (kkt_holds(qp, s, q, r, 1e-9)) return s.U(0);
+        return solve_reference_qp(qp, theta).U(0);
+    };
 }
 
 Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h) {

@@ -24,6 +24,12 @@ using Controller = std::function<double(const Eigen::Vector4d& theta)>;
 // Receding-horizon MPC with the online reference QP: u0 = first move of U.
 Controller online_mpc(const MpQP& qp);
 
+// The same MPC, solved by the double dual QP (Goldfarb-Idnani) where its answer passes a KKT
+// check (primal rows and stationarity to 1e-9 relative, multipliers >= 0), by the reference
+// QP elsewhere: the first move agrees with online_mpc to ~1e-9 u_max at a fraction of the
+// cost (CGAL takes 60-80 ms per solve at c = 50).
+Controller online_mpc_fast(const MpQP& qp);
+
 // The operator's velocity reference w1(t), eq. (7).
 using Reference = std::function<double(double t)>;
 
