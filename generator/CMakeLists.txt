@@ -10,7 +10,8 @@
 #   crane      model, predictions, condensed QP, alpha, simulation, ZV     -> reference
 #   pipeline   generate_controller: problem -> partition -> tree -> files  -> crane, emit
 #   tools      native loading of a controller, verify, plot                -> pipeline
-#   cli        the empcc command, argument parsing and printing            -> tools
+#   explore    candidate formulations: size, cost and fidelity to the MPC  -> pipeline
+#   cli        the empcc command, argument parsing and printing            -> tools, explore
 #
 # Includes are written from this folder ("engine/mpqp.hpp"); CGAL, Ipopt and Boost headers
 # stay inside the few .cpp files that need them (they are slow to compile).
@@ -31,4 +32,5 @@ add_subdirectory(emit)
 add_subdirectory(crane)
 add_subdirectory(pipeline)
 add_subdirectory(tools)
+add_subdirectory(explore)
 add_subdirectory(cli)

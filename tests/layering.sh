@@ -14,7 +14,8 @@ declare -A allowed=(
   [crane]="core numerics reference"
   [pipeline]="core numerics reference engine lookup emit crane"
   [tools]="core numerics reference engine lookup emit crane pipeline"
-  [cli]="core numerics reference engine lookup emit crane pipeline tools"
+  [explore]="core numerics reference engine lookup emit crane pipeline"
+  [cli]="core numerics reference engine lookup emit crane pipeline tools explore"
 )
 pass=0; fail=0
 for layer in "${!allowed[@]}"; do

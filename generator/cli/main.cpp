@@ -7,6 +7,7 @@
 #include "crane/zv.hpp"
 #include "engine/certify.hpp"
 #include "engine/partition_io.hpp"
+#include "explore/explore.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
 #include "tools/native.hpp"
@@ -671,6 +672,64 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     return 0;
 }
 
+struct ExploreCliOptions {
+    std::string output;
+    long long flash_budget = 32 * 1024;
+    double time_limit = 120;
+    int threads = 2;
+    bool quiet = false;
+};
+
+void check_explore_options(const ExploreCliOptions& opt) {
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
+    if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
+        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
+    require_threads(opt.threads);
+}
+
+// The table, the plot and the chosen crane file into opt.output; their names.
+std::vector<std::string> write_exploration(const LoadedProblem& lp, const ExploreResult& res,
+                                           const ExploreCliOptions& opt) {
+    std::vector<GeneratedFile> files = {{"explore.md", explore_markdown(res)},
+                                        {"explore.csv", explore_csv(res)},
+                                        {"explore.json", explore_json(res)}};
+    if (res.chosen >= 0) {
+        std::string description;
+        const CraneProblem chosen = chosen_problem(lp, res, description);
+        files.push_back({"chosen.json", crane_file_text(chosen, description)});
+    }
+    write_files(opt.output, files);
+    explore_plot(res, (std::filesystem::path(opt.output) / "explore.png").string());
+    std::vector<std::string> names;
+    for (const GeneratedFile& f : files) names.push_back(f.name);
+    names.push_back("explore.png");
+    return names;
+}
+
+int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
+    check_explore_options(opt);
+    const LoadedProblem lp = load_problem(file);
+    ExploreOptions eo;
+    eo.threads = opt.threads;
+    eo.flash_budget = static_cast<std::size_t>(opt.flash_budget);
+    eo.solve_time_limit = opt.time_limit;
+    eo.cache_dir = (std::filesystem::path(opt.output) / "cache").string();
+    if (!opt.quiet) eo.progress = [](const std::string& line) { std::fprintf(stderr, "  explore: %s\n", line.c_str()); };
+    const ExploreResult res = explore(lp, eo);
+    const std::vector<std::string> names = write_exploration(lp, res, opt);
+    std::printf("%s\n", explore_markdown(res).c_str());
+    if (res.chosen >= 0)
+        std::printf("chosen          %s: %s\n", res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name.c_str(),
+                    res.candidates[static_cast<std::size_t>(res.chosen)].description.c_str());
+    else
+        std::printf("chosen          none: no candidate fits %lld bytes with zero limit excess\n", opt.flash_budget);
+    std::printf("written        ");
+    for (const std::string& n : names) std::printf(" %s", n.c_str());
+    std::printf(" in %s\n", opt.output.c_str());
+    return res.chosen >= 0 ? 0 : exit_numerical;
+}
+
 // Command-line registration: one function per subcommand, all writing into Args.
 struct Args {
     std::string file, theta, verify_dir;
@@ -681,6 +740,7 @@ struct Args {
     PlotCliOptions plot;
     SimulateOptions simulate;
     VerifyCliOptions verify;
+    ExploreCliOptions explore;
 };
 
 void add_problem_file(CLI::App* sub, Args& a) {
@@ -781,6 +841,17 @@ CLI::App* add_verify(CLI::App& app, Args& a) {
     return verify;
 }
 
+CLI::App* add_explore(CLI::App& app, Args& a) {
+    auto* ex = app.add_subcommand("explore", "reduced formulations of a crane: size, flash and fidelity to the full MPC");
+    ExploreCliOptions& o = a.explore;
+    ex->add_option("FILE", a.file, "crane parameter file (JSON)")->required();
+    ex->add_option("-o,--output", o.output, "output directory: table (md, csv, json), plot, chosen.json, cache/")->required();
+    ex->add_option("--flash-budget", o.flash_budget, "bytes of float tables the chosen controller may take (default 32768)");
+    ex->add_option("--time-limit", o.time_limit, "seconds of solving per candidate before it counts as too large (default 120)");
+    add_threads_quiet(ex, o.threads, o.quiet);
+    return ex;
+}
+
 // The subcommand parsed into a, run. Library errors propagate to main.
 int run(const std::vector<std::pair<CLI::App*, std::string>>& subs, Args& a) {
     a.solve.certificate = !a.no_certificate;
@@ -797,6 +868,7 @@ int run(const std::vector<std::pair<CLI::App*, std::string>>& subs, Args& a) {
     if (parsed("plot")) return cmd_plot(a.file, a.plot);
     if (parsed("simulate")) return cmd_simulate(a.file, a.simulate);
     if (parsed("verify")) return cmd_verify(a.file, a.verify_dir, a.verify);
+    if (parsed("explore")) return cmd_explore(a.file, a.explore);
     return 1;
 }
 
@@ -810,7 +882,7 @@ int main(int argc, char** argv) {
     const std::vector<std::pair<CLI::App*, std::string>> subs = {
         {add_check(app, a), "check"},       {add_qp(app, a), "qp"},     {add_alpha(app, a), "alpha"},
         {add_solve(app, a), "solve"},       {add_generate(app, a), "generate"}, {add_plot(app, a), "plot"},
-        {add_simulate(app, a), "simulate"}, {add_verify(app, a), "verify"}};
+        {add_simulate(app, a), "simulate"}, {add_verify(app, a), "verify"},   {add_explore(app, a), "explore"}};
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

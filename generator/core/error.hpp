@@ -19,4 +19,11 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A stage stopped at a limit the caller set (a solve's time limit): the result is not wrong,
+// it is too large for the limit. A NumericalError to the CLI.
+class LimitReached : public NumericalError {
+public:
+    using NumericalError::NumericalError;
+};
+
 }  // namespace empcc

@@ -40,10 +40,12 @@ struct PartitionOptions {
     int threads = 2;
     SolveProgress progress;
     Tolerances tol;  // the policy; a partition file must have been computed with the same engine values
+    double time_limit = 0;  // seconds of exploration before the solve stops (LimitReached); 0: none
 };
 
-// The certified partition of problem (NumericalError if the certificate fails), or the one
-// in options.file (InputError unless it was computed for this very problem).
+// The certified partition of problem (NumericalError if the certificate fails, LimitReached
+// at the time limit), or the one in options.file (InputError unless it was computed for this
+// very problem with the same engine tolerances).
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& options);
 
 struct GenerateOptions {

@@ -1,0 +1,110 @@
+#include "explore/candidates.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <numeric>
+
+namespace empcc {
+
+namespace {
+
+std::vector<int> uniform_blocks(int c, int n) {
+    std::vector<int> b(static_cast<std::size_t>(n), c / n);
+    for (int i = 0; i < c % n; ++i) ++b[static_cast<std::size_t>(i)];  // the longer blocks first
+    return b;
+}
+
+// Lengths growing 1 : 2 : ... : n, rounded to sum c, each at least 1.
+std::vector<int> front_loaded_blocks(int c, int n) {
+    const double unit = 2.0 * c / (n * (n + 1.0));
+    std::vector<int> b;
+    int used = 0;
+    for (int i = 1; i <= n; ++i) {
+        const int target = static_cast<int>(std::lround(unit * i * (i + 1) / 2.0));
+        b.push_back(std::max(1, std::min(target, c - (n - i)) - used));
+        used += b.back();
+    }
+    b.back() += c - used;
+    return b;
+}
+
+std::string blocks_name(const std::vector<int>& b, bool front) {
+    return "b" + std::to_string(b.size()) + (front ? "f" : "");
+}
+
+}  // namespace
+
+std::vector<Candidate> candidate_set(const CraneProblem& pb) {
+    const int c = pb.mpc.c, p = pb.mpc.p;
+    std::vector<std::pair<std::vector<int>, std::string>> blockings;
+    for (int n : {1, 2, 3, 5, 10})
+        if (n < c && n < static_cast<int>(pb.mpc.blocks.size())) blockings.push_back({uniform_blocks(c, n), blocks_name(uniform_blocks(c, n), false)});
+    for (int n : {3, 5})
+        if (2 * n <= c && n < static_cast<int>(pb.mpc.blocks.size())) blockings.push_back({front_loaded_blocks(c, n), blocks_name(front_loaded_blocks(c, n), true)});
+    std::vector<int> firsts;
+    for (int k : {5, 10, 15, 20, 30})
+        if (k < static_cast<int>(pb.mpc.velocity_steps.size()) && k < p) firsts.push_back(k);
+    std::vector<Candidate> out{{"as-written", {}, 0, false}};
+    for (bool env : {false, true})
+        for (const auto& [blocks, bname] : blockings)
+            for (int k : firsts)
+                out.push_back({bname + "-v" + std::to_string(k) + (env ? "-env" : ""), blocks, k, env});
+    std::stable_sort(out.begin() + 1, out.end(), [](const Candidate& a, const Candidate& b) {
+        return a.blocks.size() * static_cast<std::size_t>(a.velocity_first) <
+               b.blocks.size() * static_cast<std::size_t>(b.velocity_first);
+    });
+    return out;
+}
+
+CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& cand, const ParamBox& envelope) {
+    CraneProblem r = pb;
+    if (!cand.blocks.empty()) r.mpc.blocks = cand.blocks;
+    if (cand.velocity_first > 0) {
+        r.mpc.velocity_steps.resize(static_cast<std::size_t>(cand.velocity_first));
+        std::iota(r.mpc.velocity_steps.begin(), r.mpc.velocity_steps.end(), 1);
+    }
+    if (cand.envelope_box) r.domain = envelope;
+    return r;
+}
+
+std::string describe_candidate(const CraneProblem& pb, const Candidate& cand) {
+    if (cand.as_written()) return "the formulation as written";
+    std::string s;
+    if (!cand.blocks.empty()) {
+        s += "the " + std::to_string(pb.mpc.c) + " moves in " + std::to_string(cand.blocks.size()) + " blocks (";
+        for (std::size_t i = 0; i < cand.blocks.size(); ++i) s += (i ? ", " : "") + std::to_string(cand.blocks[i]);
+        s += ")";
+    }
+    if (cand.velocity_first > 0)
+        s += std::string(s.empty() ? "" : "; ") + "cart-velocity limit on prediction steps 1-" +
+             std::to_string(cand.velocity_first) + " of " + std::to_string(pb.mpc.p);
+    if (cand.envelope_box) s += std::string(s.empty() ? "" : "; ") + "parameter box: the envelope the operator scripts visit, plus a margin";
+    return s;
+}
+
+bool dominates_in_size(const Candidate& b, const Candidate& a, const CraneProblem& pb) {
+    if (a.as_written() || b.envelope_box != a.envelope_box) return false;
+    const std::size_t nb = b.blocks.empty() ? pb.mpc.blocks.size() : b.blocks.size();
+    const std::size_t na = a.blocks.empty() ? pb.mpc.blocks.size() : a.blocks.size();
+    const bool same_shape = b.blocks == a.blocks || b.blocks.empty();
+    const int kb = b.velocity_first ? b.velocity_first : pb.mpc.p, ka = a.velocity_first ? a.velocity_first : pb.mpc.p;
+    return (same_shape && kb >= ka) || (kb == ka && nb >= na && b.blocks.size() != a.blocks.size());
+}
+
+std::string crane_file_text(const CraneProblem& pb, const std::string& description) {
+    using nlohmann::json;
+    const auto interval = [&](int i) { return json::array({pb.domain.lo(i), pb.domain.hi(i)}); };
+    json j = {
+        {"description", description},
+        {"crane", {{"mC", pb.crane.mC}, {"mp", pb.crane.mp}, {"l", pb.crane.l}, {"Cc", pb.crane.Cc}, {"Cp", pb.crane.Cp}, {"g", pb.crane.g}}},
+        {"limits", {{"u_min", pb.limits.u_min}, {"u_max", pb.limits.u_max}, {"xdot_min", pb.limits.xdot_min}, {"xdot_max", pb.limits.xdot_max}}},
+        {"mpc", {{"Ts", pb.mpc.Ts}, {"p", pb.mpc.p}, {"c", pb.mpc.c}, {"lambda2", pb.mpc.lambda2}, {"lambda_u", pb.mpc.lambda_u},
+                 {"blocks", pb.mpc.blocks}, {"tail", pb.mpc.tail == Tail::Zero ? "zero" : "hold"}, {"velocity_steps", pb.mpc.velocity_steps}}},
+        {"dx_max", pb.dx_max},
+        {"domain", {{"cart_velocity", interval(0)}, {"sway_angle", interval(1)}, {"sway_rate", interval(2)}, {"w1", interval(3)}}},
+    };
+    return j.dump(2) + "\n";
+}
+
+}  // namespace empcc

@@ -1,0 +1,356 @@
+#include "explore/explore.hpp"
+
+#include "core/error.hpp"
+#include "core/gnuplot.hpp"
+#include "core/hash.hpp"
+#include "crane/qp.hpp"
+#include "engine/certify.hpp"
+#include "numerics/dual_qp.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace empcc {
+
+namespace {
+
+using nlohmann::json;
+
+void say(const ExploreOptions& opt, const std::string& line) {
+    if (opt.progress) opt.progress(line);
+}
+
+// Distinct optimal active sets of the dual QP over random parameters of the box: a lower
+// bound on the regions, and how fast new ones still appear.
+std::size_t distinct_active_sets(const MpQP& qp, std::size_t samples) {
+    const DualQP dual(qp.H, qp.A);
+    std::set<std::vector<int>> seen;
+    for (const Eigen::VectorXd& th : random_points(qp.theta_box, samples, 5)) {
+        const DualQP::Result r = dual.solve(qp.f + qp.F * th, qp.b + qp.S * th);
+        if (r.feasible) seen.insert(r.working);
+    }
+    return seen.size();
+}
+
+// The box the scripts visit under the full MPC, 20 % wider, inside the default box; w1 only
+// takes 0 and +-alpha, so its interval is +-1.05 alpha.
+ParamBox envelope_box(const RunSet& ref, const CraneProblem& pb) {
+    ParamBox box = pb.domain;
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const ScenarioRun& r : ref.runs)
+        for (const Vec4& x : r.trajectory.x) m = m.cwiseMax(x.tail<3>().cwiseAbs());
+    for (int i = 0; i < 3; ++i) {
+        box.lo(i) = std::max(pb.domain.lo(i), -1.2 * m(i));
+        box.hi(i) = std::min(pb.domain.hi(i), 1.2 * m(i));
+    }
+    box.lo(3) = std::max(pb.domain.lo(3), -1.05 * ref.alpha);
+    box.hi(3) = std::min(pb.domain.hi(3), 1.05 * ref.alpha);
+    return box;
+}
+
+LoadedProblem loaded(const LoadedProblem& base, const CraneProblem& pb) {
+    LoadedProblem lp = base;
+    lp.crane = pb;
+    lp.mpqp = to_mpqp(build_crane_qp(pb), pb.domain);
+    return lp;
+}
+
+void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, CandidateResult& r) {
+    GenerateOptions go;
+    go.prefix = "explore";
+    go.partition.threads = opt.threads;
+    go.partition.time_limit = opt.solve_time_limit;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        const GenerateResult g = generate_controller(lp, go);
+        r.status = CandidateStatus::Generated;
+        r.regions = g.partition.regions.size();
+        r.merged = g.info.merged_regions;
+        r.laws = g.first_move.laws.size();
+        r.nodes = g.tree.nodes.size();
+        r.depth = static_cast<std::size_t>(g.tree.depth);
+        r.flash = g.bytes.total();
+    } catch (const LimitReached& e) {
+        r.status = CandidateStatus::TooLarge;
+        r.note = e.what();
+    } catch (const NumericalError& e) {
+        r.status = CandidateStatus::Failed;
+        r.note = e.what();
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+json fidelity_json(const Fidelity& f) {
+    return {{"overshoot_gap", f.overshoot_gap}, {"overshoot", f.overshoot}, {"du_max", f.du_max}, {"du_rms", f.du_rms},
+            {"steady_shortfall", f.steady_shortfall}, {"sway_jog", f.sway_jog}, {"residual_sway", f.residual_sway},
+            {"t95", std::isnan(f.t95) ? json(nullptr) : json(f.t95)}, {"force_excess", f.force_excess},
+            {"velocity_excess", f.velocity_excess}};
+}
+
+Fidelity fidelity_of(const json& j) {
+    Fidelity f;
+    f.overshoot_gap = j.at("overshoot_gap");
+    f.overshoot = j.at("overshoot");
+    f.du_max = j.at("du_max");
+    f.du_rms = j.at("du_rms");
+    f.steady_shortfall = j.at("steady_shortfall");
+    f.sway_jog = j.at("sway_jog");
+    f.residual_sway = j.at("residual_sway");
+    f.t95 = j.at("t95").is_null() ? std::nan("") : j.at("t95").get<double>();
+    f.force_excess = j.at("force_excess");
+    f.velocity_excess = j.at("velocity_excess");
+    return f;
+}
+
+const char* status_name(CandidateStatus s) {
+    switch (s) {
+        case CandidateStatus::Generated: return "generated";
+        case CandidateStatus::TooLarge: return "too large";
+        case CandidateStatus::Pruned: return "pruned";
+        case CandidateStatus::Failed: return "failed";
+    }
+    return "?";
+}
+
+CandidateStatus status_of(const std::string& s) {
+    for (CandidateStatus c : {CandidateStatus::Generated, CandidateStatus::TooLarge, CandidateStatus::Pruned})
+        if (s == status_name(c)) return c;
+    return CandidateStatus::Failed;
+}
+
+json result_json(const CandidateResult& r) {
+    json j = {{"name", r.candidate.name}, {"description", r.description}, {"status", status_name(r.status)},
+              {"note", r.note}, {"estimate", r.estimate}, {"regions", r.regions}, {"merged", r.merged},
+              {"laws", r.laws}, {"nodes", r.nodes}, {"depth", r.depth}, {"flash", r.flash}, {"seconds", r.seconds}};
+    if (r.has_fidelity) j["fidelity"] = fidelity_json(r.fidelity);
+    return j;
+}
+
+void read_result(const json& j, CandidateResult& r) {
+    r.status = status_of(j.at("status"));
+    r.note = j.at("note");
+    r.estimate = j.at("estimate");
+    r.regions = j.at("regions");
+    r.merged = j.at("merged");
+    r.laws = j.at("laws");
+    r.nodes = j.at("nodes");
+    r.depth = j.at("depth");
+    r.flash = j.at("flash");
+    r.seconds = j.at("seconds");
+    r.has_fidelity = j.contains("fidelity");
+    if (r.has_fidelity) r.fidelity = fidelity_of(j.at("fidelity"));
+}
+
+// The cache file of a candidate: the input file's hash and the limits are part of its name,
+// so a changed file or limit starts afresh.
+std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
+    char limits[64];
+    std::snprintf(limits, sizeof limits, "-t%g-s%zu", opt.solve_time_limit, opt.estimate_samples);
+    return (std::filesystem::path(opt.cache_dir) / (hash + limits + "-" + name + ".json")).string();
+}
+
+bool load_cached(const std::string& path, CandidateResult& r) {
+    std::ifstream in(path);
+    if (!in) return false;
+    try {
+        read_result(json::parse(in), r);
+        return true;
+    } catch (const json::exception&) {
+        return false;  // a damaged cache entry is recomputed
+    }
+}
+
+void store_cached(const std::string& path, const CandidateResult& r) {
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    const std::string tmp = path + ".tmp";
+    std::ofstream(tmp) << result_json(r).dump(1) << "\n";
+    std::filesystem::rename(tmp, path);
+}
+
+bool fits(const CandidateResult& r, std::size_t budget) {
+    return r.status == CandidateStatus::Generated && r.has_fidelity && r.flash <= budget &&
+           r.fidelity.force_excess <= 1e-9 && r.fidelity.velocity_excess <= 1e-9;
+}
+
+// The best fitting candidate: smallest overshoot gap, then force difference, then flash.
+int choose(const std::vector<CandidateResult>& rs, std::size_t budget) {
+    int best = -1;
+    const auto key = [&](const CandidateResult& r) {
+        return std::make_tuple(std::round(r.fidelity.overshoot_gap * 1e4), r.fidelity.du_rms, r.flash);
+    };
+    for (std::size_t i = 0; i < rs.size(); ++i)
+        if (fits(rs[i], budget) && (best < 0 || key(rs[i]) < key(rs[static_cast<std::size_t>(best)])))
+            best = static_cast<int>(i);
+    return best;
+}
+
+// Estimate, then (unless pruned or too large) the controller and the closed loop.
+void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& ref, const ExploreOptions& opt,
+              CandidateResult& r) {
+    const LoadedProblem lp = loaded(base, cpb);
+    r.estimate = distinct_active_sets(lp.mpqp, opt.estimate_samples);
+    if (r.estimate > opt.too_large_fraction * static_cast<double>(opt.estimate_samples)) {
+        r.status = CandidateStatus::TooLarge;
+        r.note = "estimate: " + std::to_string(r.estimate) + " distinct active sets in " +
+                 std::to_string(opt.estimate_samples) + " samples (regions >> samples)";
+    } else {
+        generate_cost(lp, opt, r);
+    }
+    if (r.status == CandidateStatus::Generated) {
+        r.fidelity = compare_runs(run_online_mpc(cpb, ref.scripts, ref.plants, opt.threads), ref);
+        r.has_fidelity = true;
+    }
+}
+
+}  // namespace
+
+ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
+    if (!problem.is_crane()) throw InputError(problem.path + ": explore needs a crane file");
+    const CraneProblem& pb = problem.crane;
+    ExploreResult out;
+    out.source = problem.path;
+    out.flash_budget = opt.flash_budget;
+    say(opt, "reference: the full formulation's online MPC on every script and plant");
+    const RunSet ref = run_online_mpc(pb, builtin_scripts(pb), fidelity_plants(pb), opt.threads);
+    out.reference = figures_of(ref);
+    out.envelope = envelope_box(ref, pb);
+    const std::string hash = file_hash(problem.path);
+    for (const Candidate& c : candidate_set(pb)) {
+        CandidateResult r;
+        r.candidate = c;
+        r.description = describe_candidate(pb, c);
+        const std::string cache = opt.cache_dir.empty() ? "" : cache_path(opt, hash, c.name);
+        const bool cached = !cache.empty() && load_cached(cache, r);
+        for (const CandidateResult& prev : out.candidates)
+            if (!cached && prev.status == CandidateStatus::TooLarge && dominates_in_size(c, prev.candidate, pb)) {
+                r.status = CandidateStatus::Pruned;
+                r.note = "at least as large as " + prev.candidate.name + ", which is too large";
+                break;
+            }
+        if (!cached && r.status != CandidateStatus::Pruned) {
+            evaluate(problem, apply_candidate(pb, c, out.envelope), ref, opt, r);
+            if (!cache.empty()) store_cached(cache, r);
+        }
+        say(opt, c.name + ": " + status_name(r.status) + (r.status == CandidateStatus::Generated
+                                                              ? ", " + std::to_string(r.flash) + " bytes"
+                                                              : "") + (cached ? " (cached)" : ""));
+        out.candidates.push_back(std::move(r));
+    }
+    out.chosen = choose(out.candidates, opt.flash_budget);
+    return out;
+}
+
+CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& res, std::string& description) {
+    if (res.chosen < 0) throw NumericalError("explore: no candidate fits " + std::to_string(res.flash_budget) + " bytes");
+    const CandidateResult& r = res.candidates[static_cast<std::size_t>(res.chosen)];
+    description = "Generated by empcc explore from " + std::filesystem::path(problem.path).filename().string() +
+                  " (candidate " + r.candidate.name + "): " + r.description + ".";
+    return apply_candidate(problem.crane, r.candidate, res.envelope);
+}
+
+namespace {
+
+std::string num(double v, const char* fmt = "%.3g") {
+    if (std::isnan(v)) return "never";
+    char b[32];
+    std::snprintf(b, sizeof b, fmt, v);
+    return b;
+}
+
+}  // namespace
+
+std::string explore_markdown(const ExploreResult& res) {
+    std::ostringstream o;
+    const Fidelity& f = res.reference;
+    o << "Reference: the full formulation of " << res.source << ", online MPC: overshoot " << num(f.overshoot)
+      << " m, steady-state shortfall " << num(100 * f.steady_shortfall) << " % of alpha, residual sway "
+      << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95) << " s.\n\n";
+    o << "| candidate | status | estimate | regions | laws | nodes | depth | flash [B] | overshoot gap [m] | "
+         "max / rms du [N] | residual sway [rad] | limit excess | time [s] | note |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < res.candidates.size(); ++i) {
+        const CandidateResult& r = res.candidates[i];
+        const bool g = r.status == CandidateStatus::Generated;
+        o << "| " << r.candidate.name << (static_cast<int>(i) == res.chosen ? " **(chosen)**" : "") << " | "
+          << status_name(r.status) << " | " << r.estimate << " | " << (g ? std::to_string(r.regions) : "") << " | "
+          << (g ? std::to_string(r.laws) : "") << " | " << (g ? std::to_string(r.nodes) : "") << " | "
+          << (g ? std::to_string(r.depth) : "") << " | " << (g ? std::to_string(r.flash) : "") << " | "
+          << (r.has_fidelity ? num(r.fidelity.overshoot_gap) : "") << " | "
+          << (r.has_fidelity ? num(r.fidelity.du_max) + " / " + num(r.fidelity.du_rms) : "") << " | "
+          << (r.has_fidelity ? num(r.fidelity.residual_sway) : "") << " | "
+          << (r.has_fidelity ? num(std::max(r.fidelity.force_excess, r.fidelity.velocity_excess)) : "") << " | "
+          << num(r.seconds, "%.1f") << " | " << r.note << " |\n";
+    }
+    return o.str();
+}
+
+std::string explore_csv(const ExploreResult& res) {
+    std::ostringstream o;
+    o << "candidate,status,estimate,regions,merged,laws,nodes,depth,flash,overshoot_gap,du_max,du_rms,residual_sway,"
+         "force_excess,velocity_excess,seconds,chosen\n";
+    for (std::size_t i = 0; i < res.candidates.size(); ++i) {
+        const CandidateResult& r = res.candidates[i];
+        const Fidelity& f = r.fidelity;
+        o << r.candidate.name << "," << status_name(r.status) << "," << r.estimate << "," << r.regions << ","
+          << r.merged << "," << r.laws << "," << r.nodes << "," << r.depth << "," << r.flash << ","
+          << (r.has_fidelity ? num(f.overshoot_gap, "%.6g") : "") << "," << (r.has_fidelity ? num(f.du_max, "%.6g") : "")
+          << "," << (r.has_fidelity ? num(f.du_rms, "%.6g") : "") << ","
+          << (r.has_fidelity ? num(f.residual_sway, "%.6g") : "") << ","
+          << (r.has_fidelity ? num(f.force_excess, "%.6g") : "") << ","
+          << (r.has_fidelity ? num(f.velocity_excess, "%.6g") : "") << "," << num(r.seconds, "%.2f") << ","
+          << (static_cast<int>(i) == res.chosen ? 1 : 0) << "\n";
+    }
+    return o.str();
+}
+
+std::string explore_json(const ExploreResult& res) {
+    json cands = json::array();
+    for (const CandidateResult& r : res.candidates) cands.push_back(result_json(r));
+    return json{{"source", res.source},
+                {"flash_budget", res.flash_budget},
+                {"reference", fidelity_json(res.reference)},
+                {"chosen", res.chosen < 0 ? json(nullptr) : json(res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name)},
+                {"candidates", cands}}
+               .dump(1) + "\n";
+}
+
+void explore_plot(const ExploreResult& res, const std::string& png) {
+    const std::string data = png + ".dat", front = png + ".front.dat";
+    std::vector<std::pair<double, double>> pts;
+    {
+        std::ofstream d(data);
+        for (const CandidateResult& r : res.candidates)
+            if (r.status == CandidateStatus::Generated && r.has_fidelity) {
+                d << r.flash << " " << r.fidelity.overshoot_gap << " " << r.candidate.name << "\n";
+                pts.emplace_back(static_cast<double>(r.flash), r.fidelity.overshoot_gap);
+            }
+    }
+    std::sort(pts.begin(), pts.end());
+    {
+        std::ofstream f(front);
+        double best = 1e300;
+        for (const auto& [flash, gap] : pts)
+            if (gap < best) {
+                f << flash << " " << gap << "\n";
+                best = gap;
+            }
+    }
+    const std::string cmd = "set logscale x\nset xlabel 'flash of the float tables [bytes]'\n"
+                            "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key top right\n"
+                            "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
+                            std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"
+                            "plot " + gnuplot_quote(data) + " using 1:2 with points pt 7 title 'candidates', " +
+                            gnuplot_quote(data) + " using 1:2:3 with labels offset 0,1 font ',8' notitle, " +
+                            gnuplot_quote(front) + " using 1:2 with steps lw 2 title 'Pareto front'\n";
+    run_gnuplot(cmd, png, 900, 600, {data, front});
+}
+
+}  // namespace empcc

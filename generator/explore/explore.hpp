@@ -1,0 +1,65 @@
+// The explorer: for a crane file, the formulations that behave like its MPC and what their
+// controllers cost. Each candidate (candidates.hpp) gets a size estimate, its closed loop
+// against the full MPC's (fidelity.hpp) and, when the estimate allows, the real controller
+// through the pipeline with a time cap; the best one within a flash budget is chosen.
+#pragma once
+#include "explore/candidates.hpp"
+#include "explore/fidelity.hpp"
+#include "pipeline/pipeline.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+struct ExploreOptions {
+    int threads = 2;
+    std::size_t flash_budget = 32 * 1024;  // bytes of float tables
+    double solve_time_limit = 120;         // per candidate's solve [s]; beyond: too large
+    // Distinct optimal active sets among this many random parameters estimate a partition's
+    // size before any solve; candidates whose sample is mostly new sets are too large to try.
+    std::size_t estimate_samples = 2000;
+    double too_large_fraction = 0.5;
+    std::string cache_dir;                 // finished candidates are kept here ("" : none)
+    std::function<void(const std::string&)> progress;  // one line per step (may be empty)
+};
+
+enum class CandidateStatus { Generated, TooLarge, Pruned, Failed };
+
+struct CandidateResult {
+    Candidate candidate;
+    std::string description;
+    CandidateStatus status = CandidateStatus::Failed;
+    std::string note;                       // why it is too large, pruned or failed
+    std::size_t estimate = 0;               // distinct active sets in the sample
+    std::size_t regions = 0, merged = 0, laws = 0, nodes = 0, depth = 0, flash = 0;
+    double seconds = 0;                     // generation (solve, merge, tree, emit)
+    bool has_fidelity = false;
+    Fidelity fidelity;
+};
+
+struct ExploreResult {
+    std::string source;
+    Fidelity reference;              // the full formulation's own figures
+    ParamBox envelope;               // the box of the -env candidates
+    std::vector<CandidateResult> candidates;
+    int chosen = -1;                 // index into candidates, -1: nothing fits the budget
+    std::size_t flash_budget = 0;
+};
+
+// InputError unless problem is a crane.
+ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& options);
+
+// The candidate's crane problem (what `generate` then builds), description included.
+CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& result, std::string& description);
+
+// The table as markdown, CSV and JSON.
+std::string explore_markdown(const ExploreResult& result);
+std::string explore_csv(const ExploreResult& result);
+std::string explore_json(const ExploreResult& result);
+
+// Flash against the overshoot gap, the Pareto front marked, as a PNG (gnuplot).
+void explore_plot(const ExploreResult& result, const std::string& png);
+
+}  // namespace empcc

@@ -1,0 +1,98 @@
+#include "explore/fidelity.hpp"
+
+#include "core/parallel.hpp"
+#include "crane/alpha.hpp"
+#include "crane/qp.hpp"
+#include "crane/sim.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace empcc {
+
+RunSet run_online_mpc(const CraneProblem& pb, const std::vector<NamedScript>& scripts,
+                      const std::vector<NamedPlant>& plants, int threads) {
+    RunSet rs{scripts, plants, std::vector<ScenarioRun>(scripts.size() * plants.size()), 0};
+    rs.alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    parallel(threads, rs.runs.size(), [&](std::size_t i) {
+        const OperatorScript& script = scripts[i % scripts.size()].script;
+        const Plant plant = nonlinear_plant(plants[i / scripts.size()].crane);
+        const double alpha = rs.alpha;
+        ScenarioRun& run = rs.runs[i];
+        run.controller = "mpc";
+        run.trajectory = simulate(plant, online_mpc_fast(qp), [&](double t) { return script.w1(t, alpha); },
+                                  Vec4::Zero(), {pb.mpc.Ts, script.t_end, 1e-3});
+        run.metrics = run_metrics(run.controller, run.trajectory, plant, script, alpha, pb.limits);
+    });
+    return rs;
+}
+
+namespace {
+
+// Max |sway angle| over the samples where the button is pressed.
+double sway_while_pressed(const ScenarioRun& run, const OperatorScript& script) {
+    double m = 0;
+    const Trajectory& tr = run.trajectory;
+    for (std::size_t i = 0; i < tr.t.size(); ++i)
+        if (script.w1(tr.t[i], 1.0) != 0) m = std::max(m, std::abs(tr.x[i](2)));
+    return m;
+}
+
+// 1 - mean payload velocity / alpha over the two seconds before the long run's release.
+double steady_shortfall(const ScenarioRun& run, const NamedScript& s, const Plant& plant, double alpha) {
+    const double t_rel = s.script.events.back().t;
+    double sum = 0;
+    int n = 0;
+    const Trajectory& tr = run.trajectory;
+    for (std::size_t i = 0; i < tr.t.size(); ++i)
+        if (tr.t[i] >= t_rel - 2 && tr.t[i] < t_rel) {
+            sum += plant.outputs(tr.x[i])(PayloadVelocity);
+            ++n;
+        }
+    return n > 0 ? 1 - sum / n / alpha : 0.0;
+}
+
+}  // namespace
+
+Fidelity figures_of(const RunSet& rs) {
+    Fidelity f;
+    f.t95 = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = 0; i < rs.runs.size(); ++i) {
+        const ScenarioRun& run = rs.runs[i];
+        const NamedScript& s = rs.scripts[i % rs.scripts.size()];
+        const bool nominal = i < rs.scripts.size();
+        for (const ReleaseMetrics& r : run.metrics.releases) f.overshoot = std::max(f.overshoot, r.max);
+        f.sway_jog = std::max(f.sway_jog, sway_while_pressed(run, s.script));
+        f.residual_sway = std::max(f.residual_sway, run.metrics.residual_sway);
+        f.force_excess = std::max(f.force_excess, run.metrics.force_excess);
+        f.velocity_excess = std::max(f.velocity_excess, run.metrics.velocity_excess);
+        if (nominal && s.name == "jog") f.t95 = run.metrics.t95;
+        if (nominal && s.name == "long")
+            f.steady_shortfall = steady_shortfall(run, s, nonlinear_plant(rs.plants[0].crane), rs.alpha);
+    }
+    return f;
+}
+
+Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
+    Fidelity f = figures_of(cand);
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < cand.runs.size(); ++i) {
+        const RunMetrics &a = cand.runs[i].metrics, &b = ref.runs[i].metrics;
+        for (std::size_t r = 0; r < std::min(a.releases.size(), b.releases.size()); ++r)
+            f.overshoot_gap = std::max(f.overshoot_gap, std::abs(a.releases[r].max - b.releases[r].max));
+        const std::vector<double>&ua = cand.runs[i].trajectory.u, &ub = ref.runs[i].trajectory.u;
+        for (std::size_t k = 0; k < std::min(ua.size(), ub.size()); ++k) {
+            const double d = std::abs(ua[k] - ub[k]);
+            f.du_max = std::max(f.du_max, d);
+            sum += d * d;
+            ++n;
+        }
+    }
+    f.du_rms = n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+    return f;
+}
+
+}  // namespace empcc

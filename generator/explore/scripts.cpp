@@ -1,0 +1,33 @@
+#include "explore/scripts.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace empcc {
+
+double pendulum_period(const CraneParams& c) { return 2 * M_PI / std::sqrt(c.g * (c.mC + c.mp) / (c.l * c.mC)); }
+
+std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
+    const double hold = std::max(15.0, 4 * pendulum_period(pb.crane));
+    return {
+        {"jog", paper_jog_script()},
+        {"jog_back", {{{1.0, -1}, {7.0, 0}}, 15.0}},
+        {"tap_0.3s", {{{1.0, 1}, {1.3, 0}}, 8.0}},
+        {"tap_1s", {{{1.0, 1}, {2.0, 0}}, 9.0}},
+        {"reversal", {{{1.0, 1}, {5.0, -1}, {9.0, 0}}, 17.0}},
+        {"taps", {{{1.0, 1}, {1.5, 0}, {2.5, 1}, {3.0, 0}, {4.0, 1}, {4.5, 0}}, 11.0}},
+        {"long", {{{1.0, 1}, {1.0 + hold, 0}}, 9.0 + hold}},
+    };
+}
+
+std::vector<NamedPlant> fidelity_plants(const CraneProblem& pb) {
+    CraneParams e = pb.crane;
+    e.mC *= 45.0 / 38.0;
+    e.mp *= 1.2;
+    e.l *= 1.3 / 1.5;
+    e.Cc *= 1.25;
+    e.Cp = pb.crane.Cp > 0 ? 2 * pb.crane.Cp : 0.1 * pb.crane.l / 1.5;
+    return {{"nominal", pb.crane}, {"errors", e}};
+}
+
+}  // namespace empcc

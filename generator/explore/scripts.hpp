@@ -1,0 +1,34 @@
+// What every candidate controller is measured on: the operator's button scripts and the
+// plants they run on (the nominal crane and one with parameter errors).
+#pragma once
+#include "crane/scenario.hpp"
+
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+struct NamedScript {
+    std::string name;
+    OperatorScript script;
+};
+
+// The built-in scripts: the paper's jog and its mirror, taps of 0.3 s and 1 s, a reversal
+// without a stop, repeated taps, and a long run that reaches steady state (held for four
+// pendulum periods, at least 15 s).
+std::vector<NamedScript> builtin_scripts(const CraneProblem& pb);
+
+struct NamedPlant {
+    std::string name;  // "nominal", "errors"
+    CraneParams crane;
+};
+
+// The nominal crane and the crane with the paper's Table I errors as relative factors
+// (mC x 45/38, mp x 1.2, l x 1.3/1.5, Cc x 1.25, Cp x 2; g unchanged; a frictionless Cp gets
+// 0.1 N m s/rad x (l / 1.5)).
+std::vector<NamedPlant> fidelity_plants(const CraneProblem& pb);
+
+// The undamped pendulum period of the linear model [s].
+double pendulum_period(const CraneParams& c);
+
+}  // namespace empcc
