@@ -1,8 +1,8 @@
 #include "lookup/merge.hpp"
 
 #include "core/hash.hpp"
-#include "numerics/lp.hpp"
 #include "core/parallel.hpp"
+#include "numerics/lp.hpp"
 #include "numerics/polytope.hpp"
 
 #include <algorithm>
@@ -25,10 +25,11 @@ std::vector<long long> law_key(const CriticalRegion& r, double tol) {
 }
 
 // {G x <= w} as r's polytope: its Chebyshev centre and radius, and the rows that are facets.
-// False (r's rows untouched) if it is thinner than MpqpOptions::min_radius.
-bool set_polytope(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds, LawRegion& r) {
+// False (r's rows untouched) if it is not thicker than min_radius.
+bool set_polytope(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds, double min_radius,
+                  LawRegion& r) {
     r.radius = poly::chebyshev(G, w, bounds, r.center);
-    if (r.radius <= 1e-12) return false;
+    if (r.radius <= min_radius) return false;
     const std::vector<int> f = poly::facets(G, w, bounds, r.center);
     r.G.resize(static_cast<Eigen::Index>(f.size()), G.cols());
     r.w.resize(r.G.rows());
@@ -39,46 +40,47 @@ bool set_polytope(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::
     return true;
 }
 
-// r n box, facets only. A sliver's rows may miss the box faces (at c = 50 in 5 blocks 16 of
-// 35,814 regions reach up to 2.4 outside the box), and envelopes merged from them reach
-// further. Regions whose bounding box (by LP, within the widened LP bounds) lies in the box
-// are kept as they are (vertices would not do: such a region may be unbounded); false if
-// nothing of r with an interior lies in the box.
-bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds) {
+// r n box, facets only. A sliver's rows may miss the box faces by whole theta units, and
+// envelopes merged from them reach further. Regions whose bounding box (by LP, within the
+// widened LP bounds) lies in the box are kept as they are (vertices would not do: such a
+// region may be unbounded); false if nothing of r with an interior lies in the box.
+bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds, const Tolerances& tol) {
     const poly::BoundingBox bb = poly::bounding_box(r.G, r.w, bounds);
-    const double slack = 1e-9 + poly::close_call;  // bounding_box widens by close_call
+    const double slack = tol.merge + Tolerances::lp_close_call;  // bounding_box widens by close_call
     if (bb.valid && (bb.lo - box.lo).minCoeff() >= -slack && (box.hi - bb.hi).minCoeff() >= -slack) return true;
     const Eigen::Index m = r.G.rows(), d = r.G.cols();
     Eigen::MatrixXd G(m + 2 * d, d);
     Eigen::VectorXd w(G.rows());
     G << r.G, Eigen::MatrixXd::Identity(d, d), -Eigen::MatrixXd::Identity(d, d);
     w << r.w, box.hi, -box.lo;
-    return set_polytope(G, w, bounds, r);
+    return set_polytope(G, w, bounds, tol.min_radius, r);
 }
 
-}  // namespace
-
-FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
-    FirstMovePartition out;
-    out.box = qp.theta_box;
-    double scale = 1;
-    for (const CriticalRegion& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
-    out.law_tol = 1e-9 * scale;
-    const lp::Bounds bounds = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
+// The distinct laws of the regions in order of first appearance, each centred in its largest
+// region, and every region (clipped to the box) with its law.
+void identify_laws(const Partition& part, const MpQP& qp, const lp::Bounds& bounds, const Tolerances& tol,
+                   FirstMovePartition& out) {
     std::map<std::vector<long long>, int> ids;
     std::vector<double> radius;  // of the region each law's centre comes from
     for (const CriticalRegion& r : part.regions) {
         const auto [it, fresh] = ids.emplace(law_key(r, out.law_tol), static_cast<int>(out.laws.size()));
+        const std::size_t law = static_cast<std::size_t>(it->second);
         if (fresh) {
             out.laws.push_back({r.K0, r.k0, r.center});
             radius.push_back(r.radius);
-        } else if (r.radius > radius[static_cast<std::size_t>(it->second)]) {
-            out.laws[static_cast<std::size_t>(it->second)].center = r.center;
-            radius[static_cast<std::size_t>(it->second)] = r.radius;
+        } else if (r.radius > radius[law]) {
+            out.laws[law].center = r.center;
+            radius[law] = r.radius;
         }
         LawRegion region{r.G, r.w, r.center, r.radius, it->second};
-        if (clip_to_box(region, qp.theta_box, bounds)) out.regions.push_back(std::move(region));
+        if (clip_to_box(region, qp.theta_box, bounds, tol)) out.regions.push_back(std::move(region));
     }
+}
+
+// The box outside the feasible set K as pieces without a law: box n {g_j theta >= w_j} n
+// {g_i theta <= w_i, i < j}.
+void add_infeasible_pieces(const Partition& part, const MpQP& qp, const lp::Bounds& bounds, double min_radius,
+                           FirstMovePartition& out) {
     const Halfspaces K = feasible_set_facets(qp, part);
     const Eigen::Index d = K.G.cols();
     for (Eigen::Index j = 0; j < K.G.rows(); ++j) {
@@ -87,32 +89,40 @@ FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp) {
         G << K.G.topRows(j), -K.G.row(j), Eigen::MatrixXd::Identity(d, d), -Eigen::MatrixXd::Identity(d, d);
         w << K.w.head(j), -K.w(j), qp.theta_box.hi, -qp.theta_box.lo;
         LawRegion piece;
-        if (!set_polytope(G, w, bounds, piece)) continue;  // the earlier pieces cover this one
+        if (!set_polytope(G, w, bounds, min_radius, piece)) continue;  // the earlier pieces cover this one
         piece.law = out.no_law();
         out.regions.push_back(std::move(piece));
     }
+}
+
+}  // namespace
+
+FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp, const Tolerances& tol) {
+    FirstMovePartition out;
+    out.box = qp.theta_box;
+    double scale = 1;
+    for (const CriticalRegion& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
+    out.law_tol = tol.law_identity * scale;
+    const lp::Bounds bounds = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
+    identify_laws(part, qp, bounds, tol, out);
+    add_infeasible_pieces(part, qp, bounds, tol.min_radius, out);
     return out;
 }
 
 namespace {
 
-constexpr double hyperplane_quantum = 1e-7;  // facet keys: neighbours' shared rows agree to ~1e-10
-// Vertices for the cheap refusal of a merge (Merger::clearly_not_convex), pulled into their
-// region (see Merger::points_inside); a midpoint outside both regions by reject_margin (1000
-// times MergeOptions::tol) is outside the union whatever the LPs' tolerance.
-constexpr double vertex_tol = 1e-9;
-constexpr std::size_t max_vertex_subsets = 20'000;
-constexpr double reject_margin = 1e-6;
+// Above this many vertex pairs the quick refusal tests only centre-vertex midpoints (a cost
+// bound, not a tolerance).
 constexpr Eigen::Index max_vertex_pairs = 4096;
 
 // Pairs of regions of one law with facets on one hyperplane facing each other.
-std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group) {
+std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group, double plane_key) {
     std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> by_plane;  // -> (region, side)
     for (std::size_t r = 0; r < group.size(); ++r) {
         const LawRegion& reg = *group[r];
         for (Eigen::Index i = 0; i < reg.G.rows(); ++i) {
             int side = 0;
-            const std::uint64_t key = poly::hyperplane_key(reg.G.row(i), reg.w(i), hyperplane_quantum, side);
+            const std::uint64_t key = poly::hyperplane_key(reg.G.row(i), reg.w(i), plane_key, side);
             by_plane[key].emplace_back(static_cast<int>(r), side);
         }
     }
@@ -127,39 +137,41 @@ std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group
     return adj;
 }
 
+// The point of the segment from v to r's centre nearest v where every row of r holds (the
+// residuals are affine along it), or twice that far if rounding left a row above 0; false if
+// none of the two holds (or a violated row is not slack at the centre).
+bool pull_inside(const LawRegion& r, const Eigen::VectorXd& at_centre, const Eigen::VectorXd& v, Eigen::VectorXd& p) {
+    const Eigen::VectorXd at_v = r.G * v - r.w;
+    double t = 0;
+    for (Eigen::Index i = 0; i < at_v.size(); ++i)
+        if (at_v(i) > 0) {
+            if (at_centre(i) >= 0) return false;
+            t = std::max(t, at_v(i) / (at_v(i) - at_centre(i)));
+        }
+    for (const double s : {t, std::min(1.0, 2 * t)}) {
+        p = v + s * (r.center - v);
+        if ((r.G * p - r.w).maxCoeff() <= 0) return true;
+    }
+    return false;
+}
+
 class Merger {
 public:
     Merger(const ParamBox& box, const MergeOptions& opt)
         : bounds_(poly::lp_bounds(box.lo, box.hi)), tol_(opt.tol), quick_refusal_(opt.quick_refusal) {}
 
     // Points of r near its vertices (0 columns where there are too many subsystems to
-    // enumerate). A computed vertex meets r's rows within vertex_tol, which in a sliver (radius
-    // 1e-12) can be 1e-4 away from r: each is moved towards the centre until every row holds
-    // (c = 5: 24 of 196,135 neighbour pairs were refused with the raw vertices that the LPs
-    // merge, none with these).
-    static Eigen::MatrixXd points_inside(const LawRegion& r) {
+    // enumerate). A computed vertex meets r's rows within tol.vertex, which in a sliver (radius
+    // 1e-12) can be 1e-4 away from r: each is pulled towards the centre until every row holds,
+    // so that the quick refusal never refuses a pair the LPs would merge.
+    Eigen::MatrixXd points_inside(const LawRegion& r) const {
         Eigen::MatrixXd V;
-        if (!poly::vertices(r.G, r.w, vertex_tol, max_vertex_subsets, V)) V.resize(r.G.cols(), 0);
+        if (!poly::vertices(r.G, r.w, tol_.vertex, tol_.max_vertex_subsets, V)) V.resize(r.G.cols(), 0);
         const Eigen::VectorXd at_centre = r.G * r.center - r.w;
         Eigen::Index kept = 0;
-        for (Eigen::Index c = 0; c < V.cols(); ++c) {
-            const Eigen::VectorXd at_v = r.G * V.col(c) - r.w;
-            double t = 0;  // the residuals are affine along the segment to the centre
-            bool reachable = true;
-            for (Eigen::Index i = 0; i < at_v.size() && reachable; ++i)
-                if (at_v(i) > 0) {
-                    reachable = at_centre(i) < 0;
-                    if (reachable) t = std::max(t, at_v(i) / (at_v(i) - at_centre(i)));
-                }
-            if (!reachable) continue;
-            for (const double s : {t, std::min(1.0, 2 * t)}) {  // 2 t: if rounding left a row above 0
-                const Eigen::VectorXd p = V.col(c) + s * (r.center - V.col(c));
-                if ((r.G * p - r.w).maxCoeff() <= 0) {
-                    V.col(kept++) = p;
-                    break;
-                }
-            }
-        }
+        Eigen::VectorXd p;
+        for (Eigen::Index c = 0; c < V.cols(); ++c)
+            if (pull_inside(r, at_centre, V.col(c), p)) V.col(kept++) = p;
         V.conservativeResize(Eigen::NoChange, kept);
         return V;
     }
@@ -168,25 +180,37 @@ public:
     bool convex_union(const LawRegion& P, const Eigen::MatrixXd& VP, const LawRegion& Q, const Eigen::MatrixXd& VQ,
                       LawRegion& E) const {
         if (quick_refusal_ && clearly_not_convex(P, VP, Q, VQ)) return false;
-        std::vector<int> P_out, Q_out;
         Eigen::MatrixXd G(P.G.rows() + Q.G.rows(), P.G.cols());
         Eigen::VectorXd w(G.rows());
         Eigen::Index n = 0;
-        auto envelope_rows = [&](const LawRegion& A, const LawRegion& B, std::vector<int>& out) {
-            for (Eigen::Index i = 0; i < A.G.rows(); ++i)
-                if (holds_over(B.G, B.w, A.G.row(i), A.w(i))) {
-                    G.row(n) = A.G.row(i);
-                    w(n++) = A.w(i);
-                } else {
-                    out.push_back(static_cast<int>(i));
-                }
-        };
-        envelope_rows(P, Q, P_out);
-        envelope_rows(Q, P, Q_out);
+        std::vector<int> P_out, Q_out;
+        envelope_rows(P, Q, G, w, n, P_out);
+        envelope_rows(Q, P, G, w, n, Q_out);
         G.conservativeResize(n, Eigen::NoChange);
         w.conservativeResize(n);
-        // env \ P is covered by the pieces env n {a x >= b} for the rows of P that env lacks;
-        // each must lie in Q.
+        if (!rest_in(G, w, P, P_out, Q)) return false;
+        E.law = P.law;
+        return set_polytope(G, w, bounds_, tol_.min_radius, E);  // P u Q holds both balls: thick enough
+    }
+
+private:
+    // The rows of A valid over B appended to (G, w) at n; the others' indices in out.
+    void envelope_rows(const LawRegion& A, const LawRegion& B, Eigen::MatrixXd& G, Eigen::VectorXd& w, Eigen::Index& n,
+                       std::vector<int>& out) const {
+        for (Eigen::Index i = 0; i < A.G.rows(); ++i)
+            if (holds_over(B.G, B.w, A.G.row(i), A.w(i))) {
+                G.row(n) = A.G.row(i);
+                w(n++) = A.w(i);
+            } else {
+                out.push_back(static_cast<int>(i));
+            }
+    }
+
+    // env \ P is covered by the pieces env n {a x >= b} for the rows P_out of P that env
+    // (G, w) lacks: true if each lies in Q.
+    bool rest_in(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const LawRegion& P, const std::vector<int>& P_out,
+                 const LawRegion& Q) const {
+        const Eigen::Index n = G.rows();
         Eigen::MatrixXd Gc(n + 1, G.cols());
         Eigen::VectorXd wc(n + 1);
         Gc.topRows(n) = G;
@@ -197,19 +221,19 @@ public:
             for (Eigen::Index j = 0; j < Q.G.rows(); ++j)
                 if (!holds_over(Gc, wc, Q.G.row(j), Q.w(j))) return false;
         }
-        E.law = P.law;
-        return set_polytope(G, w, bounds_, E);  // P u Q holds both balls: thicker than min_radius
+        return true;
     }
 
-private:
     // A midpoint of a point of P and a point of Q (near vertices; or a centre and such a
-    // point, where there are many) clearly outside both: P u Q is not convex. Most neighbour pairs fail this way;
-    // deciding them without the envelope's LPs (one per row of P and Q) is what makes merging
-    // fast. Only refuses: a merge is still decided by the LPs.
+    // point, where there are many) outside both by tol.merge_refusal (far above the LPs'
+    // tol.merge): P u Q is not convex. Most neighbour pairs fail this way; deciding them
+    // without the envelope's LPs (one per row of P and Q) is what makes merging fast. Only
+    // refuses: a merge is still decided by the LPs.
     bool clearly_not_convex(const LawRegion& P, const Eigen::MatrixXd& VP, const LawRegion& Q,
                             const Eigen::MatrixXd& VQ) const {
+        const double margin = tol_.merge_refusal;
         const auto outside_both = [&](const Eigen::VectorXd& x) {
-            return (P.G * x - P.w).maxCoeff() > reject_margin && (Q.G * x - Q.w).maxCoeff() > reject_margin;
+            return (P.G * x - P.w).maxCoeff() > margin && (Q.G * x - Q.w).maxCoeff() > margin;
         };
         if (VP.cols() * VQ.cols() <= max_vertex_pairs) {
             for (Eigen::Index i = 0; i < VP.cols(); ++i)
@@ -224,16 +248,16 @@ private:
         return false;
     }
 
-    // g x <= h + tol on all of {G x <= w} (also when that set is empty).
+    // g x <= h + tol.merge on all of {G x <= w} (also when that set is empty).
     bool holds_over(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& g, double h) const {
-        const lp::Result r = lp::maximize_near(G, w, poly::all_rows(G.rows()), g.transpose(), bounds_, h + tol_,
+        const lp::Result r = lp::maximize_near(G, w, poly::all_rows(G.rows()), g.transpose(), bounds_, h + tol_.merge,
                                                poly::close_call);
         if (r.status == lp::Status::Infeasible) return true;
-        return r.status == lp::Status::Optimal && r.value <= h + tol_;
+        return r.status == lp::Status::Optimal && r.value <= h + tol_.merge;
     }
 
     lp::Bounds bounds_;
-    double tol_;
+    Tolerances tol_;
     bool quick_refusal_;
 };
 
@@ -242,64 +266,97 @@ struct GroupResult {
     std::size_t pairs = 0, merges = 0;
 };
 
-GroupResult merge_group(const Merger& merger, const std::vector<const LawRegion*>& group) {
-    std::vector<LawRegion> cur;
-    for (const LawRegion* r : group) cur.push_back(*r);
-    std::vector<std::set<int>> adj = neighbours(group);
-    std::vector<Eigen::MatrixXd> V(cur.size());  // Merger::points_inside, computed when first needed
-    std::vector<char> have_V(cur.size(), 0);
-    const auto vertices_of = [&](std::size_t i) -> const Eigen::MatrixXd& {
-        if (!have_V[i]) V[i] = Merger::points_inside(cur[i]);
-        have_V[i] = 1;
-        return V[i];
-    };
-    std::vector<char> alive(cur.size(), 1);
-    GroupResult res;
-    for (std::size_t i = 0; i < cur.size(); ++i) {
-        for (bool merged = alive[i]; merged;) {
-            merged = false;
-            for (int j : adj[i]) {
-                if (!alive[static_cast<std::size_t>(j)]) continue;
-                ++res.pairs;
-                LawRegion E;
-                if (!merger.convex_union(cur[i], vertices_of(i), cur[static_cast<std::size_t>(j)],
-                                         vertices_of(static_cast<std::size_t>(j)), E))
-                    continue;
-                ++res.merges;
-                cur[i] = std::move(E);
-                have_V[i] = 0;
-                alive[static_cast<std::size_t>(j)] = 0;
-                std::set<int> moved = std::move(adj[static_cast<std::size_t>(j)]);
-                for (int k : moved) {
-                    adj[static_cast<std::size_t>(k)].erase(j);
-                    if (k != static_cast<int>(i)) {
-                        adj[static_cast<std::size_t>(k)].insert(static_cast<int>(i));
-                        adj[i].insert(k);
-                    }
+// The regions of one law while they merge: a region absorbs neighbours one at a time.
+class GroupMerge {
+public:
+    GroupMerge(const Merger& merger, const std::vector<const LawRegion*>& group, double plane_key)
+        : merger_(merger), adj_(neighbours(group, plane_key)), V_(group.size()), have_V_(group.size(), 0),
+          alive_(group.size(), 1) {
+        for (const LawRegion* r : group) cur_.push_back(*r);
+    }
+
+    // Every region in index order absorbs neighbours until none merges.
+    GroupResult run() {
+        for (std::size_t i = 0; i < cur_.size(); ++i)
+            if (alive_[i])
+                while (absorb_a_neighbour(i)) {
                 }
-                adj[i].erase(j);
-                merged = true;
-                break;
+        for (std::size_t i = 0; i < cur_.size(); ++i)
+            if (alive_[i]) res_.regions.push_back(std::move(cur_[i]));
+        return std::move(res_);
+    }
+
+private:
+    // Region i absorbs its first live neighbour (by index) whose union with it is convex;
+    // false if there is none.
+    bool absorb_a_neighbour(std::size_t i) {
+        for (int j : adj_[i]) {
+            const std::size_t uj = static_cast<std::size_t>(j);
+            if (!alive_[uj]) continue;
+            ++res_.pairs;
+            LawRegion E;
+            if (!merger_.convex_union(cur_[i], points_of(i), cur_[uj], points_of(uj), E)) continue;
+            ++res_.merges;
+            cur_[i] = std::move(E);
+            have_V_[i] = 0;
+            alive_[uj] = 0;
+            take_neighbours(i, j);
+            return true;
+        }
+        return false;
+    }
+
+    // j's neighbours become i's (j merged into i).
+    void take_neighbours(std::size_t i, int j) {
+        std::set<int> moved = std::move(adj_[static_cast<std::size_t>(j)]);
+        for (int k : moved) {
+            adj_[static_cast<std::size_t>(k)].erase(j);
+            if (k != static_cast<int>(i)) {
+                adj_[static_cast<std::size_t>(k)].insert(static_cast<int>(i));
+                adj_[i].insert(k);
             }
         }
+        adj_[i].erase(j);
     }
-    for (std::size_t i = 0; i < cur.size(); ++i)
-        if (alive[i]) res.regions.push_back(std::move(cur[i]));
-    return res;
+
+    // Merger::points_inside of region i, computed when first needed.
+    const Eigen::MatrixXd& points_of(std::size_t i) {
+        if (!have_V_[i]) V_[i] = merger_.points_inside(cur_[i]);
+        have_V_[i] = 1;
+        return V_[i];
+    }
+
+    const Merger& merger_;
+    std::vector<LawRegion> cur_;
+    std::vector<std::set<int>> adj_;
+    std::vector<Eigen::MatrixXd> V_;
+    std::vector<char> have_V_, alive_;
+    GroupResult res_;
+};
+
+// The regions by law (the pieces without a law last), and the order to merge them in:
+// largest groups first, so that the threads finish together.
+std::vector<std::vector<const LawRegion*>> law_groups(const FirstMovePartition& in, std::vector<std::size_t>& order) {
+    std::vector<std::vector<const LawRegion*>> groups(in.laws.size() + 1);
+    for (const LawRegion& r : in.regions) groups[static_cast<std::size_t>(r.law)].push_back(&r);
+    order.resize(groups.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return groups[a].size() > groups[b].size(); });
+    return groups;
 }
 
 }  // namespace
 
 FirstMovePartition merge_regions(const FirstMovePartition& in, const MergeOptions& opt, MergeStats* stats) {
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::vector<const LawRegion*>> groups(in.laws.size() + 1);  // + the pieces without a law
-    for (const LawRegion& r : in.regions) groups[static_cast<std::size_t>(r.law)].push_back(&r);
-    std::vector<std::size_t> order(groups.size());  // largest groups first: the threads finish together
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return groups[a].size() > groups[b].size(); });
+    std::vector<std::size_t> order;
+    const std::vector<std::vector<const LawRegion*>> groups = law_groups(in, order);
     const Merger merger(in.box, opt);
     std::vector<GroupResult> results(groups.size());
-    parallel(opt.threads, order.size(), [&](std::size_t i) { results[order[i]] = merge_group(merger, groups[order[i]]); });
+    parallel(opt.threads, order.size(), [&](std::size_t i) {
+        results[order[i]] = GroupMerge(merger, groups[order[i]], opt.tol.plane_key).run();
+    });
 
     FirstMovePartition out;
     out.box = in.box;

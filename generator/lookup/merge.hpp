@@ -3,8 +3,9 @@
 // told apart; adjacent ones whose union is convex become one polytope (envelope test of
 // Bemporad, Fukuda and Torrisi 2001: P u Q is convex iff env(P, Q) = P u Q).
 #pragma once
-#include "engine/mpqp.hpp"
+#include "core/tolerances.hpp"
 #include "engine/certify.hpp"
+#include "engine/mpqp.hpp"
 
 #include <vector>
 
@@ -35,9 +36,8 @@ struct FirstMovePartition {
     ParamBox box;
     std::vector<FirstMoveLaw> laws;  // distinct, in order of first appearance over the regions
     std::vector<LawRegion> regions;
-    // Laws closer than this in every entry of (K0, k0) are one law: 1e-9 of the largest entry
-    // (for the crane |k0| <= u_max): far above the laws' rounding (~1e-13 relative, 50-digit
-    // KKT rounded to double), far below anything the controller could tell apart.
+    // Laws closer than this in every entry of (K0, k0) are one law: Tolerances::law_identity of
+    // the largest entry (for the crane |k0| <= u_max).
     double law_tol = 0;
     int no_law() const { return static_cast<int>(laws.size()); }
 };
@@ -46,16 +46,17 @@ struct FirstMovePartition {
 // of the box where the QP is infeasible (outside the feasible set K of feasible_set_facets)
 // as pieces without a law: box n {g_j theta >= w_j} n {g_i theta <= w_i, i < j}, so that the
 // tree tells "no feasible MPC problem" apart instead of extending a neighbour's law there.
-FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp);
+// Uses tol.law_identity, tol.min_radius and tol.merge (the box clipping's slack).
+FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp, const Tolerances& tol = {});
 
 struct MergeOptions {
     int threads = 2;
-    // Two rows count as valid over a region, and the envelope as inside the union, within
-    // this (theta units, unit rows): neighbours' shared facets agree to ~1e-10 (each is
-    // computed from its own active set), so an exact test would refuse every merge. A merged
-    // region may exceed the union by this much; u0 is continuous in theta, so the error
-    // there is below |K0| * tol.
-    double tol = 1e-9;
+    // tol.merge: a row counts as valid over a region, and the envelope as inside the union,
+    // within it (a merged region may exceed the union by that much; u0 is continuous in theta,
+    // so the error there is below |K0| tol.merge). tol.merge_refusal, tol.vertex and
+    // tol.max_vertex_subsets: the quick refusal; tol.plane_key: the facet hash pairing
+    // neighbours; tol.min_radius: the envelope's thickness test.
+    Tolerances tol;
     // Refuse pairs whose vertex midpoints lie clearly outside both before the envelope's LPs
     // (same merges, much faster); false only to check that claim.
     bool quick_refusal = true;

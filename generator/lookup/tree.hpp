@@ -3,6 +3,7 @@
 // or that no region lies there (outside the feasible set). The tree only has to tell laws
 // apart, not regions: a cell whose regions all share one law is a leaf, whatever their number.
 #pragma once
+#include "core/tolerances.hpp"
 #include "lookup/merge.hpp"
 
 #include <limits>
@@ -38,22 +39,24 @@ struct PointLocationTree {
 };
 
 struct TreeOptions {
-    // A region stays in a child cell when its part there has an inscribed ball above this.
-    // The validated LPs measure radii to 1e-9, so regions that only touch the plane would be
-    // kept on both sides below ~1e-8 (duplicating them down the tree). Thinner parts are
-    // served by another law of the cell, mostly a neighbour's (the MPC law is continuous).
-    double keep_radius = 1e-8;
-    // Not always a neighbour's: in the sliver clusters of c = 5 (gains up to 1e7 N per unit)
-    // a part 1e-9 thick was served by a saturated law whose region is 4e-6 away, 12.3 N off
-    // (empcc verify, "thin regions"). So the thin parts are carried down the tree, and a leaf
-    // whose law, clamped, differs from a thin part's by more than this over it (hull points,
-    // then LPs) is split further with that part as a member (0: thin parts are not checked).
+    // tol.keep_radius: a region stays in a child cell when its part there is thicker (thinner
+    // parts are served by another law of the cell, mostly a neighbour's: the MPC law is
+    // continuous; see thin_tol for when not). tol.cap_min_radius: the ball-cap shortcut for
+    // the straddlers' LPs. tol.plane_share: tree planes stored once. tol.plane_key: the facet
+    // hash that finds law boundaries. tol.vertex, tol.max_vertex_subsets: hull points, and a
+    // region within tol.vertex of a plane lies on one side.
+    Tolerances tol;
+    // A thin part is not always served by a neighbour's law: in sliver clusters (gains up to
+    // 1e7 per theta unit) a saturated law from a region micrometres away may serve it far
+    // off. So the thin parts are carried down the tree, and a leaf whose law, clamped, differs
+    // from a thin part's by more than this (u0 units) over it (hull points, then LPs) is split
+    // further with that part as a member (0: thin parts are not checked).
     double thin_tol = 0;
     int candidate_regions = 24;  // regions whose facets are tried as split planes at each node
     // Planes are ranked by max(laws left, laws right) + split_weight (laws left + laws right),
-    // first with regions counted by their vertices, then exactly (after the LP assignment) for
-    // the best exact_candidates. Crane c = 5 / velocity rows on 10 steps: (1, 0) gave 18,390
-    // nodes and depth 33; (4, 0) 15,664 and 21; (4, 0.2) 14,137 and 28, in twice the time.
+    // first with regions counted by their hull points, then exactly (after the LP assignment)
+    // for the best exact_candidates. Ranking several exactly gives shallower and smaller
+    // trees; the weight of the total trades a little depth for fewer nodes.
     int exact_candidates = 4;
     double split_weight = 0.2;
     // A cell whose regions' laws all agree within this (u0 units) with one of them, over
@@ -70,7 +73,7 @@ struct TreeOptions {
 struct TreeStats {
     std::size_t nodes = 0, leaves = 0, planes = 0, empty_leaves = 0;
     // Leaves where the regions of different laws left in the cell could not be split (their
-    // parts outside each other thinner than keep_radius): served by the thickest one.
+    // parts outside each other thinner than tol.keep_radius): served by the thickest one.
     std::size_t forced_leaves = 0;
     std::size_t agreed_leaves = 0;  // see TreeOptions::agree_tol
     double agree_gap = 0;           // the largest law difference certified in them
@@ -81,7 +84,7 @@ struct TreeStats {
 };
 
 // The tree over a first-move partition (merged or not). Split planes are region facets,
-// chosen to minimise the larger child (regions counted by their bounding boxes); regions
+// chosen to minimise the larger child (regions counted by their hull points); regions
 // that straddle the chosen plane are assigned by LP. Deterministic.
 PointLocationTree build_tree(const FirstMovePartition& partition, const TreeOptions& options = {},
                              TreeStats* stats = nullptr);

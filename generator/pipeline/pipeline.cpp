@@ -75,6 +75,7 @@ void law_range(const FirstMovePartition& fm, const ParamBox& box, ControllerInfo
 // The tree's tolerances in u0 units: the policy's, relative to the force range.
 TreeOptions tree_options(const ControllerInfo& info, const Tolerances& tol, bool real_double, int threads) {
     TreeOptions to;
+    to.tol = tol;
     to.u_min = info.u_min;
     to.u_max = info.u_max;
     const double u_scale = std::max(std::abs(info.u_min), std::abs(info.u_max));
@@ -117,12 +118,13 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     const auto t0 = std::chrono::steady_clock::now();
     r.partition = partition_of(problem, opt.partition);
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.first_move = first_move_partition(r.partition, problem.mpqp);
+    r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
     if (!problem.is_crane()) law_range(r.first_move, problem.mpqp.theta_box, r.info);
     r.info.u_safe = std::min(r.info.u_max, std::max(r.info.u_min, 0.0));
 
     MergeOptions mo;
     mo.threads = opt.partition.threads;
+    mo.tol = opt.partition.tol;
     r.merged = merge_regions(r.first_move, mo, &r.merge);
     r.tree_options = tree_options(r.info, opt.partition.tol, opt.real_double, opt.partition.threads);
     r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
