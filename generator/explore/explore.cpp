@@ -210,6 +210,22 @@ void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& 
     }
 }
 
+// r is pruned when it is at least as large as a candidate that was too large, or whose tables
+// already took more than four times the budget (tables grow with blocks and velocity steps).
+void prune(const std::vector<CandidateResult>& done, const CraneProblem& pb, const ExploreOptions& opt,
+           CandidateResult& r) {
+    for (const CandidateResult& prev : done) {
+        const bool too_large = prev.status == CandidateStatus::TooLarge;
+        const bool over_budget = prev.status == CandidateStatus::Generated && prev.flash > 4 * opt.flash_budget;
+        if ((too_large || over_budget) && dominates_in_size(r.candidate, prev.candidate, pb)) {
+            r.status = CandidateStatus::Pruned;
+            r.note = "at least as large as " + prev.candidate.name +
+                     (too_large ? ", which is too large" : ", whose tables exceed 4x the budget");
+            return;
+        }
+    }
+}
+
 }  // namespace
 
 ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
@@ -221,6 +237,10 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     say(opt, "reference: the full formulation's online MPC on every script and plant");
     const RunSet ref = run_online_mpc(pb, builtin_scripts(pb), fidelity_plants(pb), opt.threads);
     out.reference = figures_of(ref);
+    for (std::size_t i = 0; i < ref.runs.size(); ++i) {
+        out.reference_runs.push_back(ref.runs[i].metrics);
+        out.run_names.push_back(ref.plants[i / ref.scripts.size()].name + "/" + ref.scripts[i % ref.scripts.size()].name);
+    }
     out.envelope = envelope_box(ref, pb);
     const std::string hash = file_hash(problem.path);
     for (const Candidate& c : candidate_set(pb)) {
@@ -229,12 +249,7 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
         r.description = describe_candidate(pb, c);
         const std::string cache = opt.cache_dir.empty() ? "" : cache_path(opt, hash, c.name);
         const bool cached = !cache.empty() && load_cached(cache, r);
-        for (const CandidateResult& prev : out.candidates)
-            if (!cached && prev.status == CandidateStatus::TooLarge && dominates_in_size(c, prev.candidate, pb)) {
-                r.status = CandidateStatus::Pruned;
-                r.note = "at least as large as " + prev.candidate.name + ", which is too large";
-                break;
-            }
+        if (!cached) prune(out.candidates, pb, opt, r);
         if (!cached && r.status != CandidateStatus::Pruned) {
             evaluate(problem, apply_candidate(pb, c, out.envelope), ref, opt, r);
             if (!cache.empty()) store_cached(cache, r);
@@ -273,6 +288,16 @@ std::string explore_markdown(const ExploreResult& res) {
     o << "Reference: the full formulation of " << res.source << ", online MPC: overshoot " << num(f.overshoot)
       << " m, steady-state shortfall " << num(100 * f.steady_shortfall) << " % of alpha, residual sway "
       << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95) << " s.\n\n";
+    o << "| reference run | max overshoot [m] | residual sway [rad] | max abs u [N] | max abs cart velocity [m/s] |\n"
+      << "|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < res.reference_runs.size(); ++i) {
+        const RunMetrics& m = res.reference_runs[i];
+        double over = 0;
+        for (const ReleaseMetrics& r : m.releases) over = std::max(over, r.max);
+        o << "| " << res.run_names[i] << " | " << num(over) << " | " << num(m.residual_sway) << " | "
+          << num(m.max_abs_u) << " | " << num(m.max_abs_xdot) << " |\n";
+    }
+    o << "\n";
     o << "| candidate | status | estimate | regions | laws | nodes | depth | flash [B] | overshoot gap [m] | "
          "max / rms du [N] | residual sway [rad] | limit excess | time [s] | note |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";

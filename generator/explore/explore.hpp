@@ -42,6 +42,8 @@ struct CandidateResult {
 struct ExploreResult {
     std::string source;
     Fidelity reference;              // the full formulation's own figures
+    std::vector<RunMetrics> reference_runs;  // per plant and script (RunSet order)
+    std::vector<std::string> run_names;      // "nominal/jog", ...
     ParamBox envelope;               // the box of the -env candidates
     std::vector<CandidateResult> candidates;
     int chosen = -1;                 // index into candidates, -1: nothing fits the budget
