@@ -45,6 +45,11 @@ struct Tolerances {
     // Grid of the hyperplane hash that pairs facets (far above same_plane, so twins share a
     // cell unless rounding splits them, which the lookup handles by neighbouring cells).
     double plane_key = 1e-7;
+    // A row is constant on a hyperplane h when its normal's part within h is shorter than
+    // this (the normal is parallel to h's): the certificate drops it there, or finds the
+    // piece empty, instead of rescaling rounding noise to a unit row (twin facets carry such
+    // rows: the far side of a slab 1e-10 thick).
+    double parallel = 1e-7;
     // Vertex enumeration tries at most this many row subsets (C(34, 4)); beyond, LPs decide.
     std::size_t max_vertex_subsets = 50000;
     // Resolution of the coverage certificate: pieces of a facet with in-facet inradius below
@@ -58,6 +63,13 @@ struct Tolerances {
     // A law matches the exact optimiser within this relative to max(1, |b|) (sampled check,
     // hole probes): 1e4 above the laws' rounding, far below any real difference of laws.
     double law_match = 1e-6;
+    // Grid of the law hash that groups regions before duplicates are dropped (regions of one
+    // law agree to ~1e-13, far inside a cell; only regions of one cell are compared).
+    double law_key = 1e-6;
+    // After the last step across a facet, the exact QP's point there counts as inside the
+    // region of its optimal active set within this: the rounding of the region's 50-digit
+    // rows, far below that step (1e-10).
+    double probe_inside = 1e-12;
 
     // ---- lookup: first-move laws, merging, tree ----
     // Laws closer than this relative to their largest entry are one law (50-digit KKT laws

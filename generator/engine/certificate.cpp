@@ -17,13 +17,11 @@
 #include "numerics/polytope.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <mutex>
-#include <thread>
 #include <tuple>
 #include <unordered_map>
 
@@ -31,18 +29,12 @@ namespace empcc {
 
 namespace {
 
-constexpr double match_tol = 1e-9;    // twin facets agree to ~1e-13; this is the matching window
-constexpr double vertex_tol = 1e-9;   // a vertex lies on / inside a row within this
-constexpr double key_step = 1e-7;     // grid of the hyperplane hash (>> match_tol)
-constexpr double law_tol = 1e-6;      // probe laws vs the exact optimiser, relative to max |b|, as the sampled check
-constexpr double hole_probe_steps[] = {1e-8, 1e-10};  // across a hole's centre, theta units
-constexpr double thin_overlap = 1e-10;  // regions overlapping less thickly than this do not count
-// Overlapping regions whose optimisers differ by at most this (relative to 1 + |U|) over
-// their common part describe one law twice; seen on the crane (c = 40 in 4 blocks): at most
-// 1.05e-7 for |U| ~ 150, i.e. 7e-10.
-constexpr double same_optimiser_tol = 1e-8;
-constexpr double parallel_tol = 1e-7;  // a row's normal within this of h is constant on h
-constexpr std::size_t max_vertex_subsets = 50000;  // C(34, 4): beyond, facets are checked by LPs
+// Steps of the hole probes across a hole's centre (theta units): the certificate's resolution
+// first, then one at the rows' accuracy for regions thinner than that (slivers of radius
+// ~1e-9 sit next to facets the matching could not resolve).
+constexpr double hole_probe_steps[] = {1e-8, 1e-10};
+
+// ---- pieces of a facet's hyperplane ----
 
 // A polytope inside the hyperplane h: rows G x <= w plus h itself; its in-hyperplane
 // Chebyshev radius (projected row norms) decides whether it has positive (d-1)-measure.
@@ -68,17 +60,17 @@ Piece with_rows(const Piece& p, const Eigen::MatrixXd& G, const Eigen::VectorXd&
 
 // The rows of p restricted to h x = hw: each row's normal projected onto h and rescaled to
 // unit length, so distances within h are what the LPs measure. A row whose normal is
-// (nearly) parallel to h is constant on h: dropped if it holds there, and if it fails the
-// piece is empty (false). Twin facets carry such rows (the far side of a slab 1e-10 away):
-// unprojected, subtracting them cut nothing measurable and the subtraction never ended.
-bool in_plane(Piece& p, const Eigen::RowVectorXd& h, double hw) {
+// parallel to h's (tol.parallel) is constant on h: dropped if it holds there, and if it fails
+// the piece is empty (false). Twin facets carry such rows (the far side of a slab 1e-10
+// away): unprojected, subtracting them cuts nothing measurable and never ends.
+bool in_plane(Piece& p, const Eigen::RowVectorXd& h, double hw, const Tolerances& tol) {
     Eigen::Index n = 0;
     for (Eigen::Index i = 0; i < p.G.rows(); ++i) {
         const double along = p.G.row(i).dot(h);
         const Eigen::RowVectorXd g = p.G.row(i) - along * h;
         const double norm = g.norm(), w = p.w(i) - along * hw;
-        if (norm < parallel_tol) {
-            if (w < -vertex_tol) return false;
+        if (norm < tol.parallel) {
+            if (w < -tol.vertex) return false;
             continue;
         }
         p.G.row(n) = g / norm;
@@ -101,12 +93,9 @@ double max_in(const Piece& p, const Eigen::RowVectorXd& h, double hw, const Eige
     return r.status == lp::Status::Optimal ? r.value : std::numeric_limits<double>::infinity();
 }
 
-// X minus Q (both in h). Only the rows of Q that cut X matter (the others hold on all of X);
-// with V those rows in order, X \ Q is the union over k in V of X ∩ {q_k >= c_k} ∩ {q_j <= c_j,
-// j in V before k}: disjoint pieces, kept when their in-facet inradius exceeds tol.
-std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw, double tol,
-                            const lp::Bounds& box) {
-    // Bounding box of X (2d LPs) screens out most rows of Q without an LP of their own.
+// Bounding box of X within h (2d LPs): it screens out most rows of a subtrahend without an
+// LP of their own.
+poly::BoundingBox bounding_box_in(const Piece& X, const Eigen::RowVectorXd& h, double hw, const lp::Bounds& box) {
     const Eigen::Index d = X.G.cols();
     poly::BoundingBox bb;
     bb.lo.resize(d);
@@ -116,11 +105,27 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
         bb.hi(i) = max_in(X, h, hw, e, box);
         bb.lo(i) = -max_in(X, h, hw, -e, box);
     }
+    return bb;
+}
+
+// The rows of Q that cut X by more than tol (the others hold on all of X), in order.
+std::vector<Eigen::Index> cutting_rows(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw, double tol,
+                                       const lp::Bounds& box) {
+    const poly::BoundingBox bb = bounding_box_in(X, h, hw, box);
     std::vector<Eigen::Index> V;
     for (Eigen::Index k = 0; k < Q.G.rows(); ++k) {
         const Eigen::RowVectorXd q = Q.G.row(k);
         if (bb.max_of(q) > Q.w(k) + tol && max_in(X, h, hw, q, box) > Q.w(k) + tol) V.push_back(k);
     }
+    return V;
+}
+
+// X minus Q (both in h). With V the rows of Q that cut X, X \ Q is the union over k in V of
+// X ∩ {q_k >= c_k} ∩ {q_j <= c_j, j in V before k}: disjoint pieces, kept when their
+// in-facet inradius exceeds tol.
+std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw, double tol,
+                            const lp::Bounds& box) {
+    const std::vector<Eigen::Index> V = cutting_rows(X, Q, h, hw, tol, box);
     std::vector<Piece> out;
     for (std::size_t i = 0; i < V.size(); ++i) {
         Eigen::MatrixXd G(static_cast<Eigen::Index>(i + 1), Q.G.cols());
@@ -137,7 +142,8 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
     return out;
 }
 
-// Nothing feasible beyond g theta = w: max g theta over {A U - S theta <= b, theta in box} <= w.
+// ---- laws and the feasible set ----
+
 // max |U_a - U_b| over {G theta <= w} (the common part of regions a and b), relative to
 // 1 + |U_a| at its centre c: 2n LPs.
 double optimiser_gap(const LawSolver& laws, const CriticalRegion& a, const CriticalRegion& b, const Eigen::MatrixXd& G,
@@ -155,30 +161,51 @@ double optimiser_gap(const LawSolver& laws, const CriticalRegion& a, const Criti
     return gap / (1 + (la.K * c + la.k).cwiseAbs().maxCoeff());
 }
 
-bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double w) {
-    const Eigen::Index n = qp.n_vars(), d = qp.n_params(), m = qp.n_rows();
-    Eigen::MatrixXd G(m, n + d);
-    G << qp.A, -qp.S;
-    lp::Bounds bounds;  // U free, theta in the box
-    bounds.lo.resize(n + d);
-    bounds.hi.resize(n + d);
-    bounds.lo << Eigen::VectorXd::Constant(n, -std::numeric_limits<double>::infinity()), qp.theta_box.lo;
-    bounds.hi << Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity()), qp.theta_box.hi;
-    Eigen::VectorXd c = Eigen::VectorXd::Zero(n + d);
-    c.tail(d) = g.transpose();
-    // A feasible (U, theta) found beyond it in floating point and checked here settles "no"
-    // without the exact LP (uncovered pieces next to missing regions are common).
-    Eigen::VectorXd x;
-    if (lp::maximizer_guess(G, qp.b, poly::all_rows(m), c, bounds, x) && g.dot(x.tail(d)) > w + match_tol &&
-        ((G * x - qp.b).array() <= 0).all() && (x.tail(d).array() >= qp.theta_box.lo.array()).all() &&
-        (x.tail(d).array() <= qp.theta_box.hi.array()).all())
-        return false;
-    const lp::Result r = lp::maximize_exact(G, qp.b, poly::all_rows(m), c, bounds);
-    return r.status == lp::Status::Optimal && r.value <= w + match_tol;
+// The feasible pairs (U, theta): A U - S theta <= b, U free, theta in the box.
+struct FeasibilityLp {
+    Eigen::MatrixXd G;
+    lp::Bounds bounds;
+};
+
+FeasibilityLp feasibility_lp(const MpQP& qp) {
+    const Eigen::Index n = qp.n_vars(), d = qp.n_params();
+    FeasibilityLp f;
+    f.G.resize(qp.n_rows(), n + d);
+    f.G << qp.A, -qp.S;
+    f.bounds.lo.resize(n + d);
+    f.bounds.hi.resize(n + d);
+    f.bounds.lo << Eigen::VectorXd::Constant(n, -std::numeric_limits<double>::infinity()), qp.theta_box.lo;
+    f.bounds.hi << Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity()), qp.theta_box.hi;
+    return f;
 }
 
+// A feasible (U, theta) with g theta > limit, found in floating point and checked exactly
+// here: it settles "not on the boundary" without the exact LP (uncovered pieces next to
+// missing regions are common).
+bool feasible_beyond(const MpQP& qp, const FeasibilityLp& f, const Eigen::VectorXd& c, const Eigen::RowVectorXd& g,
+                     double limit) {
+    const Eigen::Index d = qp.n_params();
+    Eigen::VectorXd x;
+    return lp::maximizer_guess(f.G, qp.b, poly::all_rows(qp.n_rows()), c, f.bounds, x) && g.dot(x.tail(d)) > limit &&
+           ((f.G * x - qp.b).array() <= 0).all() && (x.tail(d).array() >= qp.theta_box.lo.array()).all() &&
+           (x.tail(d).array() <= qp.theta_box.hi.array()).all();
+}
+
+// Nothing feasible beyond g theta = w (within `within`): max g theta over the feasible pairs
+// (U, theta) <= w, by the exact LP.
+bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double w, double within) {
+    const FeasibilityLp f = feasibility_lp(qp);
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(qp.n_vars() + qp.n_params());
+    c.tail(qp.n_params()) = g.transpose();
+    if (feasible_beyond(qp, f, c, g, w + within)) return false;
+    const lp::Result r = lp::maximize_exact(f.G, qp.b, poly::all_rows(qp.n_rows()), c, f.bounds);
+    return r.status == lp::Status::Optimal && r.value <= w + within;
+}
+
+// ---- the facet index ----
+
 // A facet's hyperplane in canonical orientation (largest normal entry positive), hashed on
-// a grid; side says which way the region lies.
+// a grid; flipped says which way the region lies.
 struct FacetRef {
     std::size_t region;
     int facet;
@@ -200,66 +227,91 @@ std::uint64_t grid_key(const std::vector<long long>& cell) {
     return h.h;
 }
 
-std::vector<long long> grid_cell(const Eigen::VectorXd& gw) {
+std::vector<long long> grid_cell(const Eigen::VectorXd& gw, double step) {
     std::vector<long long> cell(static_cast<std::size_t>(gw.size()));
-    for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / key_step);
+    for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / step);
     return cell;
+}
+
+// The grid cells a hyperplane near gw may have been hashed to: its own, and for every entry
+// close to a rounding boundary the cell across it as well.
+std::vector<std::vector<long long>> cells_near(const Eigen::VectorXd& gw, double step) {
+    std::vector<std::vector<long long>> cells{{}};
+    for (Eigen::Index k = 0; k < gw.size(); ++k) {
+        const double a = gw(k) / step;
+        const long long r = std::llround(a);
+        const bool near_edge = std::abs(a - static_cast<double>(r)) > 0.4;
+        const std::size_t n = cells.size();
+        for (std::size_t c = 0; c < n; ++c) {
+            if (near_edge) {
+                cells.push_back(cells[c]);
+                cells.back().push_back(a > static_cast<double>(r) ? r + 1 : r - 1);
+            }
+            cells[c].push_back(r);
+        }
+    }
+    return cells;
 }
 
 class HyperplaneIndex {
 public:
-    explicit HyperplaneIndex(const Partition& part) : part_(part) {
+    HyperplaneIndex(const Partition& part, const Tolerances& tol) : part_(part), tol_(tol) {
         for (std::size_t i = 0; i < part.regions.size(); ++i)
             for (int f = 0; f < part.regions[i].G.rows(); ++f) {
                 if (part.regions[i].source[f].kind == FacetSource::Box) continue;
                 bool flipped = false;
-                map_[grid_key(grid_cell(canonical(part.regions[i], f, flipped)))].push_back({i, f, flipped});
+                map_[grid_key(grid_cell(canonical(part.regions[i], f, flipped), tol.plane_key))].push_back({i, f, flipped});
                 facets_.push_back({i, f, flipped});
             }
     }
     const std::vector<FacetRef>& facets() const { return facets_; }
 
-    // Every facet on the hyperplane of ref (within match_tol), ref excluded. Cells next to a
-    // rounding boundary are probed on both sides.
+    // Every facet on the hyperplane of ref (within tol.same_plane), ref excluded.
     std::vector<FacetRef> on_same_hyperplane(const FacetRef& ref) const {
         bool flipped = false;
         const Eigen::VectorXd gw = canonical(part_.regions[ref.region], ref.facet, flipped);
-        std::vector<std::vector<long long>> cells{{}};
-        for (Eigen::Index k = 0; k < gw.size(); ++k) {
-            const double a = gw(k) / key_step;
-            const long long r = std::llround(a);
-            const bool near_edge = std::abs(a - static_cast<double>(r)) > 0.4;
-            const std::size_t n = cells.size();
-            for (std::size_t c = 0; c < n; ++c) {
-                if (near_edge) {
-                    cells.push_back(cells[c]);
-                    cells.back().push_back(a > static_cast<double>(r) ? r + 1 : r - 1);
-                }
-                cells[c].push_back(r);
-            }
-        }
         std::vector<FacetRef> out;
-        for (const auto& cell : cells) {
+        for (const auto& cell : cells_near(gw, tol_.plane_key)) {
             const auto it = map_.find(grid_key(cell));
             if (it == map_.end()) continue;
-            for (const FacetRef& o : it->second) {
-                if (o.region == ref.region && o.facet == ref.facet) continue;
-                bool of = false;
-                if ((canonical(part_.regions[o.region], o.facet, of) - gw).cwiseAbs().maxCoeff() <= match_tol)
-                    out.push_back(o);
-            }
+            for (const FacetRef& o : it->second)
+                if (!(o.region == ref.region && o.facet == ref.facet) && same_plane(o, gw)) out.push_back(o);
         }
         return out;
     }
 
 private:
+    bool same_plane(const FacetRef& o, const Eigen::VectorXd& gw) const {
+        bool flipped = false;
+        return (canonical(part_.regions[o.region], o.facet, flipped) - gw).cwiseAbs().maxCoeff() <= tol_.same_plane;
+    }
+
     const Partition& part_;
+    const Tolerances& tol_;
     std::unordered_map<std::uint64_t, std::vector<FacetRef>> map_;
     std::vector<FacetRef> facets_;
 };
 
+// ---- vertices ----
+
+// The vertices of every region (columns), where enumeration within tol.max_vertex_subsets
+// succeeded (known).
+struct RegionVertices {
+    std::vector<Eigen::MatrixXd> V;
+    std::vector<char> known;
+};
+
+RegionVertices region_vertices(const Partition& part, const Tolerances& tol, int threads) {
+    const std::size_t n = part.regions.size();
+    RegionVertices rv{std::vector<Eigen::MatrixXd>(n), std::vector<char>(n, 0)};
+    parallel(threads, n, [&](std::size_t i) {
+        rv.known[i] = poly::vertices(part.regions[i].G, part.regions[i].w, tol.vertex, tol.max_vertex_subsets, rv.V[i]);
+    });
+    return rv;
+}
+
 // Columns of V on row f of the region (the facet's vertices).
-Eigen::MatrixXd facet_vertices(const CriticalRegion& r, int f, const Eigen::MatrixXd& V) {
+Eigen::MatrixXd facet_vertices(const CriticalRegion& r, int f, const Eigen::MatrixXd& V, double vertex_tol) {
     std::vector<Eigen::Index> on;
     for (Eigen::Index k = 0; k < V.cols(); ++k)
         if (std::abs(r.G.row(f).dot(V.col(k)) - r.w(f)) <= vertex_tol) on.push_back(k);
@@ -268,256 +320,411 @@ Eigen::MatrixXd facet_vertices(const CriticalRegion& r, int f, const Eigen::Matr
     return out;
 }
 
-bool all_inside(const CriticalRegion& r, const Eigen::MatrixXd& P) {
+bool all_inside(const CriticalRegion& r, const Eigen::MatrixXd& P, double vertex_tol) {
     return ((r.G * P).colwise() - r.w).maxCoeff() <= vertex_tol;
 }
 
 // Some row of r other than its facet f (on which all of P lies) has all points P on its far
 // side or on it: within the hyperplane, the interiors are disjoint.
-bool separated(const CriticalRegion& r, int f, const Eigen::MatrixXd& P) {
+bool separated(const CriticalRegion& r, int f, const Eigen::MatrixXd& P, const Tolerances& tol) {
     const Eigen::VectorXd low = ((r.G * P).colwise() - r.w).rowwise().minCoeff();
     for (Eigen::Index i = 0; i < r.G.rows(); ++i)
-        if (i != f && std::abs(r.G.row(i).dot(r.G.row(f))) < 1 - match_tol && low(i) >= -vertex_tol) return true;
+        if (i != f && std::abs(r.G.row(i).dot(r.G.row(f))) < 1 - tol.same_plane && low(i) >= -tol.vertex) return true;
     return false;
 }
+
+// ---- per-facet classification ----
+
+// One non-box facet under examination: row ref.facet of region R, on the hyperplane
+// h x = hw, with the facets of other regions on that hyperplane and its vertices (known when
+// there are at least d: a (d-1)-polytope has that many).
+struct Facet {
+    FacetRef ref;
+    const CriticalRegion& R;
+    Eigen::RowVectorXd h;
+    double hw;
+    std::vector<FacetRef> same;
+    Eigen::MatrixXd vertices;
+    bool have_vertices;
+};
+
+// The facet's same-side overlaps with other regions, each pair once.
+struct Overlaps {
+    std::size_t conflicts = 0, thin = 0, same_optimiser = 0;
+    double gap = 0;         // the largest same-optimiser gap
+    Eigen::VectorXd point;  // in the first conflict, on the hyperplane
+};
+enum class Overlap { None, Thin, SameOptimiser, Conflict };
+
+// Whether the region across the facet is there: all of it covered, on the boundary of the
+// feasible set, a hole (at point `hole`), or undecided (the subtraction's step cap).
+struct Coverage {
+    enum Kind { Covered, Boundary, Hole, Undecided } kind = Covered;
+    std::size_t used_twins = 0;  // twins a covered facet needed
+    Eigen::VectorXd hole;
+};
+
+class FacetExaminer {
+public:
+    FacetExaminer(const MpQP& qp, const Partition& part, const Tolerances& tol, int threads, CoverageCertificate& out)
+        : qp_(qp), part_(part), tol_(tol), box_(poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi)),
+          vertices_(region_vertices(part, tol, threads)), index_(part, tol), laws_(qp), out_(out) {}
+
+    const std::vector<FacetRef>& facets() const { return index_.facets(); }
+
+    void examine(std::size_t k) {
+        const Facet F = facet(index_.facets()[k]);
+        const Overlaps ov = overlaps(F);
+        record(F, ov, coverage(F));
+    }
+
+private:
+    Eigen::MatrixXd vertices_on(const FacetRef& ref) const {
+        const CriticalRegion& R = part_.regions[ref.region];
+        return vertices_.known[ref.region] ? facet_vertices(R, ref.facet, vertices_.V[ref.region], tol_.vertex)
+                                           : Eigen::MatrixXd(R.G.cols(), 0);
+    }
+
+    Facet facet(const FacetRef& ref) const {
+        const CriticalRegion& R = part_.regions[ref.region];
+        Facet F{ref, R, R.G.row(ref.facet), R.w(ref.facet), index_.on_same_hyperplane(ref), vertices_on(ref), false};
+        F.have_vertices = F.vertices.cols() >= R.G.cols();
+        return F;
+    }
+
+    // ---- overlaps: facets on the same side must not overlap within the hyperplane ----
+
+    Overlaps overlaps(const Facet& F) const {
+        Overlaps ov;
+        for (const FacetRef& o : F.same) {
+            if (o.flipped != F.ref.flipped || o.region <= F.ref.region) continue;
+            double gap = 0;
+            Eigen::VectorXd point;
+            switch (classify_overlap(F, o, gap, point)) {
+            case Overlap::None: break;
+            case Overlap::Thin: ++ov.thin; break;
+            case Overlap::SameOptimiser:
+                ++ov.same_optimiser;
+                ov.gap = std::max(ov.gap, gap);
+                break;
+            case Overlap::Conflict:
+                if (ov.conflicts++ == 0) ov.point = point;
+                break;
+            }
+        }
+        return ov;
+    }
+
+    // Some row of either facet has all of the other's vertices on its far side.
+    bool apart_by_vertices(const Facet& F, const FacetRef& o) const {
+        const CriticalRegion& O = part_.regions[o.region];
+        if (F.have_vertices && separated(O, o.facet, F.vertices, tol_)) return true;
+        const Eigen::MatrixXd OV = vertices_on(o);
+        return OV.cols() >= O.G.cols() && separated(F.R, F.ref.facet, OV, tol_);
+    }
+
+    Overlap classify_overlap(const Facet& F, const FacetRef& o, double& gap, Eigen::VectorXd& point) const {
+        if (apart_by_vertices(F, o)) return Overlap::None;
+        const CriticalRegion& O = part_.regions[o.region];
+        Eigen::MatrixXd G(F.R.G.rows() + O.G.rows(), F.R.G.cols());
+        Eigen::VectorXd w(G.rows());
+        G << F.R.G, O.G;
+        w << F.R.w, O.w;
+        Eigen::MatrixXd Gp;
+        Eigen::VectorXd wp;
+        poly::drop_row(G, w, F.ref.facet, Gp, wp);  // the shared hyperplane becomes the equality
+        if (poly::centre_in_hyperplane(Gp, wp, F.h, F.hw, box_, &point, std::nullopt) <= tol_.cover) return Overlap::None;
+        // The facets overlap within the hyperplane, so the regions overlap next to it; how
+        // thick that common part is decides (slivers of radius ~1e-12 next to a neighbour's
+        // facet are at the resolution of the rows).
+        Eigen::VectorXd centre;
+        if (poly::chebyshev(G, w, box_, centre) <= tol_.thin_overlap) return Overlap::Thin;
+        // Under LICQ failure several bases of one degenerate active set describe the one
+        // optimiser (U* is unique): such an overlap is the same law twice, not a conflict.
+        gap = optimiser_gap(laws_, F.R, O, G, w, centre, box_);
+        return gap <= tol_.same_optimiser ? Overlap::SameOptimiser : Overlap::Conflict;
+    }
+
+    // ---- coverage: the regions across must cover the facet ----
+
+    Coverage coverage(const Facet& F) {
+        std::vector<FacetRef> twins;
+        for (const FacetRef& o : F.same)
+            if (o.flipped != F.ref.flipped) twins.push_back(o);
+        const Piece P = without_row(F.R, F.ref.facet);
+        Coverage c;
+        for (const FacetRef& t : twins)
+            if (inside(F, P, part_.regions[t.region])) {
+                c.used_twins = 1;
+                return c;
+            }
+        c = subtract_twins(F, P, twins);
+        if (c.kind == Coverage::Hole && on_boundary(F.ref)) c.kind = Coverage::Boundary;
+        return c;
+    }
+
+    // F (P: its region's other rows) inside the region N: by F's vertices where known, else
+    // by an LP per row of N.
+    bool inside(const Facet& F, const Piece& P, const CriticalRegion& N) const {
+        if (F.have_vertices) return all_inside(N, F.vertices, tol_.vertex);
+        for (Eigen::Index k = 0; k < N.G.rows(); ++k)
+            if (max_in(P, F.h, F.hw, N.G.row(k), box_) > N.w(k) + tol_.vertex) return false;
+        return true;
+    }
+
+    std::vector<Piece> twin_pieces(const Facet& F, const std::vector<FacetRef>& twins) const {
+        std::vector<Piece> pieces;
+        for (const FacetRef& t : twins) {
+            Piece p = without_row(part_.regions[t.region], t.facet);
+            if (in_plane(p, F.h, F.hw, tol_)) pieces.push_back(std::move(p));
+        }
+        return pieces;
+    }
+
+    // The first piece containing the point (pieces.size() if none does).
+    std::size_t piece_containing(const std::vector<Piece>& pieces, const Eigen::VectorXd& x) const {
+        std::size_t t = 0;
+        while (t < pieces.size() && !((pieces[t].G * x - pieces[t].w).array() <= tol_.same_plane).all()) ++t;
+        return t;
+    }
+
+    // Point-driven subtraction: the twin containing an open piece's centre is subtracted from
+    // it; twins that miss the piece are never touched. Each step removes a twin's interior
+    // from a piece, so it ends; the cap is a safeguard.
+    Coverage subtract_twins(const Facet& F, const Piece& P, const std::vector<FacetRef>& twins) const {
+        const std::vector<Piece> pieces = twin_pieces(F, twins);
+        Piece X0 = P;
+        in_plane(X0, F.h, F.hw, tol_);  // F is a facet: not empty on h
+        std::vector<Piece> open{std::move(X0)};
+        std::vector<char> used(pieces.size(), 0);
+        const std::size_t max_steps = 20 * (pieces.size() + 1);
+        Coverage c;
+        for (std::size_t steps = 1; !open.empty(); ++steps) {
+            if (steps > max_steps) {
+                c.kind = Coverage::Undecided;
+                break;
+            }
+            const Piece X = std::move(open.back());
+            open.pop_back();
+            Eigen::VectorXd centre;
+            if (poly::centre_in_hyperplane(X.G, X.w, F.h, F.hw, box_, &centre, std::nullopt) <= tol_.cover) continue;
+            const std::size_t t = piece_containing(pieces, centre);
+            if (t == pieces.size()) {
+                c.kind = Coverage::Hole;
+                c.hole = centre;
+                break;
+            }
+            used[t] = 1;
+            for (Piece& p : subtract(X, pieces[t], F.h, F.hw, tol_.cover, box_)) open.push_back(std::move(p));
+        }
+        c.used_twins = static_cast<std::size_t>(std::count(used.begin(), used.end(), 1));
+        return c;
+    }
+
+    // The facet's hyperplane on the boundary of the feasible set, cached per canonical
+    // hyperplane cell and side.
+    bool on_boundary(const FacetRef& ref) {
+        bool flipped = false;
+        std::vector<long long> cell = grid_cell(canonical(part_.regions[ref.region], ref.facet, flipped), tol_.plane_key);
+        cell.push_back(flipped);
+        const std::uint64_t key = grid_key(cell);
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            if (auto it = boundary_cache_.find(key); it != boundary_cache_.end()) return it->second;
+        }
+        const CriticalRegion& R = part_.regions[ref.region];
+        const bool on = on_feasibility_boundary(qp_, R.G.row(ref.facet), R.w(ref.facet), tol_.same_plane);
+        std::lock_guard<std::mutex> lk(mu_);
+        boundary_cache_.emplace(key, on);
+        return on;
+    }
+
+    void record(const Facet& F, const Overlaps& ov, const Coverage& c) {
+        std::lock_guard<std::mutex> lk(mu_);
+        if (ov.conflicts > 0 && out_.overlapping_facets++ == 0) out_.first_overlap = ov.point;
+        out_.thin_overlaps += ov.thin;
+        out_.same_optimiser_overlaps += ov.same_optimiser;
+        out_.same_optimiser_gap = std::max(out_.same_optimiser_gap, ov.gap);
+        switch (c.kind) {
+        case Coverage::Undecided: ++out_.undecided; break;
+        case Coverage::Covered:
+            ++out_.covered;
+            if (c.used_twins > 1) ++out_.facet_to_facet_failures;
+            break;
+        case Coverage::Boundary: ++out_.feasibility_boundary; break;
+        case Coverage::Hole:
+            ++out_.uncovered;
+            out_.holes.push_back({c.hole, F.ref.region, F.ref.facet});
+            break;
+        }
+    }
+
+    const MpQP& qp_;
+    const Partition& part_;
+    const Tolerances& tol_;
+    const lp::Bounds box_;
+    const RegionVertices vertices_;
+    const HyperplaneIndex index_;
+    const LawSolver laws_;
+    CoverageCertificate& out_;
+    std::mutex mu_;  // guards out_ and the cache
+    std::unordered_map<std::uint64_t, bool> boundary_cache_;  // canonical hyperplane cell -> on the boundary
+};
+
+// Every facet examined in parallel; the holes in (region, facet) order, whatever the threads'
+// timing.
+void examine_facets(const MpQP& qp, const Partition& part, const Tolerances& tol, int threads, CoverageCertificate& out) {
+    FacetExaminer examiner(qp, part, tol, threads, out);
+    out.facets = examiner.facets().size();
+    parallel(threads, out.facets, [&](std::size_t k) { examiner.examine(k); });
+    std::sort(out.holes.begin(), out.holes.end(), [](const CoverageCertificate::Hole& a, const CoverageCertificate::Hole& b) {
+        return std::tie(a.region, a.facet) < std::tie(b.region, b.facet);
+    });
+}
+
+// ---- the hole probes ----
 
 // Each hole is probed just across its centre by the exact QP (see certify.hpp): the probe
 // must lie in a stored region whose law gives the exact optimiser. A region located by the
 // exact optimal active set is tried first; under LICQ failure the exact solver may name
 // another independent subset than the engine did, so then every region is scanned.
-void probe_holes(const MpQP& qp, const QpOracle& oracle, const Partition& part, CoverageCertificate& out,
-                 int threads) {
-    std::unordered_map<std::vector<std::uint16_t>, std::size_t, ActiveSetHash> stored;
-    for (std::size_t i = 0; i < part.regions.size(); ++i) stored.emplace(part.regions[i].active, i);
-    const LawSolver laws(qp);
-    const double tol = law_tol * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
-    const auto explains = [&](std::size_t r, const Eigen::VectorXd& theta, const Eigen::VectorXd& U) {
-        if (!contains(part.regions[r], theta, vertex_tol)) return false;
-        const AffineLaw law = laws(part.regions[r].active);
-        return (law.K * theta + law.k - U).cwiseAbs().maxCoeff() <= tol;
-    };
-    std::mutex mu;
-    parallel(threads, out.holes.size(), [&](std::size_t i) {
-        const CoverageCertificate::Hole& hole = out.holes[i];
-        const Eigen::VectorXd n = part.regions[hole.region].G.row(hole.facet).transpose();
+class HoleProbe {
+public:
+    enum class Verdict { Explained, Missing, Failed };
+
+    HoleProbe(const MpQP& qp, const QpOracle& oracle, const Partition& part, const Tolerances& tol)
+        : qp_(qp), oracle_(oracle), part_(part), tol_(tol), laws_(qp),
+          law_tol_(tol.law_match * std::max(1.0, qp.b.cwiseAbs().maxCoeff())) {
+        for (std::size_t i = 0; i < part.regions.size(); ++i) stored_.emplace(part.regions[i].active, i);
+    }
+
+    // The first probe that fails or finds a region missing decides (W: the optimal active set
+    // there); outside the box there is nothing to cover (such holes hug the box: centre within
+    // the step of it, at the certificate's resolution), and an infeasible probe lies on the
+    // feasibility boundary.
+    Verdict probe(const CoverageCertificate::Hole& hole, std::vector<std::uint16_t>& W) const {
+        const Eigen::VectorXd n = part_.regions[hole.region].G.row(hole.facet).transpose();
         for (const double step : hole_probe_steps) {
             const Eigen::VectorXd theta = hole.point + step * n;
-            // Outside the box there is nothing to cover: such holes hug the box
-            // (centre within the step of it, at the certificate's resolution).
-            if ((theta.array() < qp.theta_box.lo.array()).any() || (theta.array() > qp.theta_box.hi.array()).any())
-                continue;
-            const QpOutcome o = oracle.solve(qp, theta);
-            if (o.status == QpStatus::Infeasible) continue;  // the hole lies on the feasibility boundary
-            if (!o.optimal()) {  // nothing is known there: the hole stays unexplained
-                std::lock_guard<std::mutex> lk(mu);
-                ++out.probe_failures;
-                break;
-            }
-            const QPSolution& s = o.solution;
-            std::vector<std::uint16_t> W = s.optimal_active_set();
-            const auto it = stored.find(W);
-            bool found = it != stored.end() && explains(it->second, theta, s.U);
-            for (std::size_t r = 0; r < part.regions.size() && !found; ++r) found = explains(r, theta, s.U);
-            if (found) continue;
-            std::lock_guard<std::mutex> lk(mu);
-            ++out.missing;
-            out.missing_active_sets.push_back(std::move(W));
-            break;
+            if (!in_box(theta)) continue;
+            const QpOutcome o = oracle_.solve(qp_, theta);
+            if (o.status == QpStatus::Infeasible) continue;
+            if (!o.optimal()) return Verdict::Failed;  // nothing is known there
+            W = o.solution.optimal_active_set();
+            if (!explained(W, theta, o.solution.U)) return Verdict::Missing;
         }
+        return Verdict::Explained;
+    }
+
+private:
+    bool in_box(const Eigen::VectorXd& theta) const {
+        return !((theta.array() < qp_.theta_box.lo.array()).any() || (theta.array() > qp_.theta_box.hi.array()).any());
+    }
+
+    bool explained(const std::vector<std::uint16_t>& W, const Eigen::VectorXd& theta, const Eigen::VectorXd& U) const {
+        const auto it = stored_.find(W);
+        if (it != stored_.end() && explains(it->second, theta, U)) return true;
+        for (std::size_t r = 0; r < part_.regions.size(); ++r)
+            if (explains(r, theta, U)) return true;
+        return false;
+    }
+
+    bool explains(std::size_t r, const Eigen::VectorXd& theta, const Eigen::VectorXd& U) const {
+        if (!contains(part_.regions[r], theta, tol_.vertex)) return false;
+        const AffineLaw law = laws_(part_.regions[r].active);
+        return (law.K * theta + law.k - U).cwiseAbs().maxCoeff() <= law_tol_;
+    }
+
+    const MpQP& qp_;
+    const QpOracle& oracle_;
+    const Partition& part_;
+    const Tolerances& tol_;
+    const LawSolver laws_;
+    const double law_tol_;  // tol.law_match relative to max(1, |b|), as the sampled check
+    std::unordered_map<std::vector<std::uint16_t>, std::size_t, ActiveSetHash> stored_;
+};
+
+void probe_holes(const MpQP& qp, const QpOracle& oracle, const Partition& part, const Tolerances& tol, int threads,
+                 CoverageCertificate& out) {
+    const HoleProbe prober(qp, oracle, part, tol);
+    std::mutex mu;
+    parallel(threads, out.holes.size(), [&](std::size_t i) {
+        std::vector<std::uint16_t> W;
+        const HoleProbe::Verdict v = prober.probe(out.holes[i], W);
+        if (v == HoleProbe::Verdict::Explained) return;
+        std::lock_guard<std::mutex> lk(mu);
+        if (v == HoleProbe::Verdict::Failed) {
+            ++out.probe_failures;
+            return;
+        }
+        ++out.missing;
+        out.missing_active_sets.push_back(std::move(W));
     });
     std::sort(out.missing_active_sets.begin(), out.missing_active_sets.end());
 }
 
+// The multiplicity: regions containing the centre of the roundest region.
+void count_at_probe(const Partition& part, const Tolerances& tol, CoverageCertificate& out) {
+    if (part.regions.empty()) return;
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < part.regions.size(); ++i)
+        if (part.regions[i].radius > part.regions[best].radius) best = i;
+    out.probe = part.regions[best].center;
+    for (const CriticalRegion& r : part.regions) out.multiplicity += contains(r, out.probe, tol.vertex);
+}
+
+// ---- the feasible set ----
+
+// A hyperplane of the partition's facets: the sides regions have facets on (a facet with a
+// region across has both), and one representative row.
+struct Plane {
+    int sides = 0;  // bit 0: side +1 seen, bit 1: side -1 seen
+    Eigen::RowVectorXd g;
+    double w = 0;
+};
+
+// Hyperplane key -> plane, ordered: the same input gives the same rows.
+std::map<std::uint64_t, Plane> facet_planes(const Partition& part) {
+    std::map<std::uint64_t, Plane> planes;
+    for (const CriticalRegion& r : part.regions)
+        for (Eigen::Index i = 0; i < r.G.rows(); ++i) {
+            if (r.source[static_cast<std::size_t>(i)].kind == FacetSource::Box) continue;
+            int side = 0;
+            Plane& p = planes[poly::hyperplane_key(r.G.row(i), r.w(i), part.tolerances.plane_key, side)];
+            if (p.sides == 0) {
+                p.g = r.G.row(i);
+                p.w = r.w(i);
+            }
+            p.sides |= side > 0 ? 1 : 2;
+        }
+    return planes;
+}
+
 }  // namespace
 
-CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle, const Partition& part, double cover_tol,
+CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle, const Partition& part, const Tolerances& tol,
                                          int threads) {
     const auto t0 = std::chrono::steady_clock::now();
-    const lp::Bounds box = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
-    const std::size_t nreg = part.regions.size();
     const int nthreads = std::max(1, threads);
-
-    std::vector<Eigen::MatrixXd> V(nreg);
-    std::vector<char> has_vertices(nreg, 0);
-    parallel(nthreads, nreg, [&](std::size_t i) {
-        has_vertices[i] = poly::vertices(part.regions[i].G, part.regions[i].w, vertex_tol, max_vertex_subsets, V[i]);
-    });
-    const HyperplaneIndex index(part);
-    const LawSolver laws(qp);
-
     CoverageCertificate out;
-    out.facets = index.facets().size();
-    std::mutex mu;
-    std::unordered_map<std::uint64_t, bool> boundary_cache;  // canonical hyperplane cell -> on the boundary
-    auto boundary = [&](const FacetRef& ref) {
-        bool flipped = false;
-        std::vector<long long> cell = grid_cell(canonical(part.regions[ref.region], ref.facet, flipped));
-        cell.push_back(flipped);
-        const std::uint64_t key = grid_key(cell);
-        {
-            std::lock_guard<std::mutex> lk(mu);
-            if (auto it = boundary_cache.find(key); it != boundary_cache.end()) return it->second;
-        }
-        const CriticalRegion& R = part.regions[ref.region];
-        const bool on = on_feasibility_boundary(qp, R.G.row(ref.facet), R.w(ref.facet));
-        std::lock_guard<std::mutex> lk(mu);
-        boundary_cache.emplace(key, on);
-        return on;
-    };
-
-    auto examine = [&](std::size_t k) {
-        const FacetRef& ref = index.facets()[k];
-        const CriticalRegion& R = part.regions[ref.region];
-        const std::vector<FacetRef> same = index.on_same_hyperplane(ref);
-        const Eigen::MatrixXd FV = has_vertices[ref.region] ? facet_vertices(R, ref.facet, V[ref.region])
-                                                              : Eigen::MatrixXd(R.G.cols(), 0);
-        const bool have_fv = FV.cols() >= R.G.cols();  // a (d-1)-polytope has at least d vertices
-        // Same side: the facets must not overlap within the hyperplane (each pair once).
-        std::size_t overlaps = 0, thin = 0, same_optimiser = 0;
-        double gap_seen = 0;
-        Eigen::VectorXd overlap_point;
-        for (const FacetRef& o : same) {
-            if (o.flipped != ref.flipped || o.region <= ref.region) continue;
-            const CriticalRegion& O = part.regions[o.region];
-            if (have_fv && separated(O, o.facet, FV)) continue;
-            if (has_vertices[o.region]) {
-                const Eigen::MatrixXd OV = facet_vertices(O, o.facet, V[o.region]);
-                if (OV.cols() >= O.G.cols() && separated(R, ref.facet, OV)) continue;
-            }
-            Eigen::MatrixXd G(R.G.rows() + O.G.rows(), R.G.cols());
-            Eigen::VectorXd w(G.rows()), c;
-            G << R.G, O.G;
-            w << R.w, O.w;
-            Eigen::MatrixXd Gp;
-            Eigen::VectorXd wp;
-            poly::drop_row(G, w, ref.facet, Gp, wp);  // the shared hyperplane becomes the equality
-            if (poly::centre_in_hyperplane(Gp, wp, R.G.row(ref.facet), R.w(ref.facet), box, &c, std::nullopt) <= cover_tol)
-                continue;
-            // The facets overlap within the hyperplane, so the regions overlap next to it;
-            // how thick that common part is decides (slivers of radius ~1e-12 next to a
-            // neighbour's facet are at the resolution of the rows).
-            Eigen::VectorXd c4;
-            if (poly::chebyshev(G, w, box, c4) <= thin_overlap) {
-                ++thin;
-                continue;
-            }
-            // Under LICQ failure several bases of one degenerate active set describe the one
-            // optimiser (U* is unique): such an overlap is the same law twice, not a conflict.
-            if (const double gap = optimiser_gap(laws, R, O, G, w, c4, box); gap <= same_optimiser_tol) {
-                ++same_optimiser;
-                gap_seen = std::max(gap_seen, gap);
-                continue;
-            }
-            if (overlaps++ == 0) overlap_point = c;
-        }
-        // Other side: coverage.
-        std::vector<FacetRef> twins;
-        for (const FacetRef& o : same)
-            if (o.flipped != ref.flipped) twins.push_back(o);
-        // F inside a twin region: by F's vertices where known, else by an LP per row of the twin.
-        const Piece F = without_row(R, ref.facet);
-        const auto inside = [&](const CriticalRegion& N) {
-            if (have_fv) return all_inside(N, FV);
-            for (Eigen::Index k = 0; k < N.G.rows(); ++k)
-                if (max_in(F, R.G.row(ref.facet), R.w(ref.facet), N.G.row(k), box) > N.w(k) + vertex_tol) return false;
-            return true;
-        };
-        bool single = false;
-        for (const FacetRef& t : twins)
-            if (inside(part.regions[t.region])) {
-                single = true;
-                break;
-            }
-        bool uncovered = false, undecided = false;
-        Eigen::VectorXd hole;
-        std::size_t used_twins = single ? 1 : 0;
-        if (!single) {
-            const Eigen::RowVectorXd h = R.G.row(ref.facet);
-            const double hw = R.w(ref.facet);
-            std::vector<Piece> pieces;
-            for (const FacetRef& t : twins) {
-                Piece p = without_row(part.regions[t.region], t.facet);
-                if (in_plane(p, h, hw)) pieces.push_back(std::move(p));
-            }
-            Piece X0 = F;
-            in_plane(X0, h, hw);  // F is a facet: not empty on h
-            std::vector<Piece> open{std::move(X0)};
-            std::vector<char> used(pieces.size(), 0);
-            // Point-driven subtraction: the twin containing an open piece's centre is
-            // subtracted from it; twins that miss the piece are never touched. Each step
-            // removes a twin's interior from a piece, so it ends; the cap is a safeguard.
-            const std::size_t max_steps = 20 * (pieces.size() + 1);
-            std::size_t steps = 0;
-            while (!open.empty() && !uncovered) {
-                if (++steps > max_steps) {
-                    undecided = true;
-                    break;
-                }
-                const Piece X = std::move(open.back());
-                open.pop_back();
-                Eigen::VectorXd centre;
-                if (poly::centre_in_hyperplane(X.G, X.w, h, hw, box, &centre, std::nullopt) <= cover_tol) continue;
-                std::size_t t = 0;
-                while (t < pieces.size() && !((pieces[t].G * centre - pieces[t].w).array() <= match_tol).all()) ++t;
-                if (t == pieces.size()) {
-                    uncovered = true;
-                    hole = centre;
-                    break;
-                }
-                used[t] = 1;
-                for (Piece& p : subtract(X, pieces[t], h, hw, cover_tol, box)) open.push_back(std::move(p));
-            }
-            used_twins = static_cast<std::size_t>(std::count(used.begin(), used.end(), 1));
-        }
-        const bool on_boundary = uncovered && boundary(ref);
-        std::lock_guard<std::mutex> lk(mu);
-        if (overlaps > 0 && out.overlapping_facets++ == 0) out.first_overlap = overlap_point;
-        out.thin_overlaps += thin;
-        out.same_optimiser_overlaps += same_optimiser;
-        out.same_optimiser_gap = std::max(out.same_optimiser_gap, gap_seen);
-        if (undecided) {
-            ++out.undecided;
-        } else if (!uncovered) {
-            ++out.covered;
-            if (used_twins > 1) ++out.facet_to_facet_failures;
-        } else if (on_boundary) {
-            ++out.feasibility_boundary;
-        } else {
-            ++out.uncovered;
-            out.holes.push_back({hole, ref.region, ref.facet});
-        }
-    };
-    parallel(nthreads, index.facets().size(), examine);
-    std::sort(out.holes.begin(), out.holes.end(), [](const CoverageCertificate::Hole& a, const CoverageCertificate::Hole& b) {
-        return std::tie(a.region, a.facet) < std::tie(b.region, b.facet);
-    });
-
-    probe_holes(qp, oracle, part, out, nthreads);
-
-    // Multiplicity at the centre of the roundest region.
-    if (nreg > 0) {
-        std::size_t best = 0;
-        for (std::size_t i = 1; i < nreg; ++i)
-            if (part.regions[i].radius > part.regions[best].radius) best = i;
-        out.probe = part.regions[best].center;
-        for (const CriticalRegion& r : part.regions) out.multiplicity += contains(r, out.probe, vertex_tol);
-    }
+    examine_facets(qp, part, tol, nthreads, out);
+    probe_holes(qp, oracle, part, tol, nthreads, out);
+    count_at_probe(part, tol, out);
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
 }
 
-CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& options, int max_rounds,
-                                   double cover_tol) {
+CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& options, int max_rounds) {
     CertifiedPartition out;
     out.partition = solve_mpqp(qp, oracle, options);
     const std::size_t first = out.partition.regions.size();
     if (out.partition.frontier > 0) return out;  // stopped by the time limit: nothing to certify
-    out.certificate = coverage_certificate(qp, oracle, out.partition, cover_tol, options.threads);
+    out.certificate = coverage_certificate(qp, oracle, out.partition, options.tol, options.threads);
     while (out.certificate.missing > 0 && out.repairs < max_rounds) {
         const std::size_t before = out.partition.regions.size();
         out.partition = extend_mpqp(qp, oracle, std::move(out.partition), out.certificate.missing_active_sets, options);
         ++out.repairs;
-        out.certificate = coverage_certificate(qp, oracle, out.partition, cover_tol, options.threads);
+        out.certificate = coverage_certificate(qp, oracle, out.partition, options.tol, options.threads);
         if (out.partition.regions.size() == before) break;  // nothing new: the certificate's verdict stands
     }
     out.repaired_regions = out.partition.regions.size() - first;
@@ -525,30 +732,14 @@ CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const
 }
 
 Halfspaces feasible_set_facets(const MpQP& qp, const Partition& part) {
-    // Hyperplane key -> the sides regions have facets on (a facet with a region across has
-    // both), and one representative row.
-    struct Plane {
-        int sides = 0;  // bit 0: side +1 seen, bit 1: side -1 seen
-        Eigen::RowVectorXd g;
-        double w = 0;
-    };
-    std::map<std::uint64_t, Plane> planes;  // ordered: the same input gives the same rows
-    for (const CriticalRegion& r : part.regions)
-        for (Eigen::Index i = 0; i < r.G.rows(); ++i) {
-            if (r.source[static_cast<std::size_t>(i)].kind == FacetSource::Box) continue;
-            int side = 0;
-            Plane& p = planes[poly::hyperplane_key(r.G.row(i), r.w(i), key_step, side)];
-            if (p.sides == 0) {
-                p.g = r.G.row(i);
-                p.w = r.w(i);
-            }
-            p.sides |= side > 0 ? 1 : 2;
-        }
-    std::vector<const Plane*> lone;
+    const std::map<std::uint64_t, Plane> planes = facet_planes(part);
+    std::vector<const Plane*> lone;  // planes with regions on one side only
     for (const auto& [key, p] : planes)
         if (p.sides != 3) lone.push_back(&p);
     std::vector<char> on(lone.size(), 0);
-    parallel(2, lone.size(), [&](std::size_t i) { on[i] = on_feasibility_boundary(qp, lone[i]->g, lone[i]->w); });
+    parallel(2, lone.size(), [&](std::size_t i) {
+        on[i] = on_feasibility_boundary(qp, lone[i]->g, lone[i]->w, part.tolerances.same_plane);
+    });
     Halfspaces K;
     K.G.resize(std::count(on.begin(), on.end(), 1), qp.n_params());
     K.w.resize(K.G.rows());

@@ -1,10 +1,12 @@
+// The summary of a partition and its sampled check against the reference QP (certify.hpp).
 #include "engine/certify.hpp"
 
-#include "numerics/dual_qp.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "numerics/dual_qp.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -13,29 +15,114 @@
 namespace empcc {
 
 namespace {
+
 template <class Rows>
 std::uint64_t key_of(const Rows& W) {
     Fnv1a f;
     for (auto r : W) f.add(static_cast<std::uint64_t>(r));
     return f.h;
 }
+
+// Step of the grid first-move laws are compared on: law_identity relative to the largest
+// |k0| or |K0| entry.
+double first_move_grid(const Partition& part) {
+    double scale = 0;
+    for (const auto& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
+    return part.tolerances.law_identity * std::max(scale, 1.0);
+}
+
+// (K0, k0) on the grid of step tol.
+std::vector<long long> first_move_cell(const CriticalRegion& r, double tol) {
+    std::vector<long long> law;
+    for (Eigen::Index i = 0; i < r.K0.size(); ++i) law.push_back(std::llround(r.K0(i) / tol));
+    law.push_back(std::llround(r.k0 / tol));
+    return law;
+}
+
+// Finds the region of a sample: among the regions of the engine's active set at theta first
+// (by hash, confirmed geometrically), among all where that fails.
+class SampleLocator {
+public:
+    SampleLocator(const MpQP& qp, const Partition& part, double locate_tol)
+        : qp_(qp), part_(part), tol_(locate_tol), dual_(qp.H, qp.A) {
+        for (std::size_t i = 0; i < part.regions.size(); ++i) by_active_.emplace(key_of(part.regions[i].active), i);
+    }
+
+    // Index of a region containing theta (all rows within locate_tol), or -1; scanned: the
+    // first guess failed.
+    int locate(const Eigen::VectorXd& th, bool& scanned) const {
+        int found = -1;
+        const DualQP::Result g = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
+        auto [lo, hi] = by_active_.equal_range(key_of(g.working));
+        for (auto it = lo; it != hi && found < 0; ++it)
+            if (contains(part_.regions[it->second], th, tol_)) found = static_cast<int>(it->second);
+        scanned = found < 0;
+        for (std::size_t i = 0; i < part_.regions.size() && found < 0; ++i)
+            if (contains(part_.regions[i], th, tol_)) found = static_cast<int>(i);
+        return found;
+    }
+
+private:
+    const MpQP& qp_;
+    const Partition& part_;
+    const double tol_;
+    const DualQP dual_;
+    std::unordered_multimap<std::uint64_t, std::size_t> by_active_;
+};
+
+// What one sample showed: the reference's verdict, and for a feasible sample its region
+// (-1: none) and the law's error there.
+struct SampleOutcome {
+    QpStatus status = QpStatus::Optimal;
+    bool scanned = false;
+    int region = -1;
+    double error = 0;
+};
+
+SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleLocator& where, const LawSolver& laws,
+                           const Partition& part, const Eigen::VectorXd& th) {
+    SampleOutcome s;
+    const QpOutcome o = oracle.solve(qp, th);
+    s.status = o.status;
+    if (!o.optimal()) return s;
+    s.region = where.locate(th, s.scanned);
+    if (s.region < 0) return s;
+    const AffineLaw law = laws(part.regions[static_cast<std::size_t>(s.region)].active);
+    s.error = (law.K * th + law.k - o.solution.U).cwiseAbs().maxCoeff();
+    return s;
+}
+
+// The sample's outcome counted in out; worst_theta is the first not-located sample, else
+// the one of the largest error.
+void count_sample(const SampleOutcome& s, const Eigen::VectorXd& th, double tol, SampleCheck& out) {
+    if (s.status != QpStatus::Optimal) {
+        ++(s.status == QpStatus::Infeasible ? out.infeasible : out.failed);
+        return;
+    }
+    out.scanned += s.scanned;
+    if (s.region < 0) {
+        if (out.not_located++ == 0 && out.mismatched == 0) out.worst_theta = th;
+        return;
+    }
+    if (s.error > tol) ++out.mismatched;
+    if (s.error > out.max_error) {
+        out.max_error = s.error;
+        if (out.not_located == 0) out.worst_theta = th;
+    }
+}
+
 }  // namespace
 
 PartitionSummary summarize(const Partition& part) {
     PartitionSummary s;
     s.regions = part.regions.size();
     if (part.regions.empty()) return s;
-    double scale = 0;  // laws compared relative to the largest |k0| or |K0| entry
-    for (const auto& r : part.regions) scale = std::max({scale, std::abs(r.k0), r.K0.cwiseAbs().maxCoeff()});
-    const double tol = 1e-9 * std::max(scale, 1.0);
-    std::vector<std::vector<long long>> laws;  // (K0, k0) on a grid of step tol
+    const double tol = first_move_grid(part);
+    std::vector<std::vector<long long>> laws;
     std::vector<double> radii;
     std::size_t facets = 0;
     for (const auto& r : part.regions) {
-        std::vector<long long> law;
-        for (Eigen::Index i = 0; i < r.K0.size(); ++i) law.push_back(std::llround(r.K0(i) / tol));
-        law.push_back(std::llround(r.k0 / tol));
-        laws.push_back(std::move(law));
+        laws.push_back(first_move_cell(r, tol));
         radii.push_back(r.radius);
         facets += static_cast<std::size_t>(r.G.rows());
         s.max_facets = std::max(s.max_facets, static_cast<std::size_t>(r.G.rows()));
@@ -61,58 +148,22 @@ std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, s
 
 SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& part, std::size_t samples, double tol,
                          std::uint64_t seed, int threads, double locate_tol) {
-    std::unordered_multimap<std::uint64_t, std::size_t> by_active;
-    for (std::size_t i = 0; i < part.regions.size(); ++i) {
-        const auto& a = part.regions[i].active;
-        by_active.emplace(key_of(a), i);
-    }
-    const DualQP dual(qp.H, qp.A);
+    const SampleLocator where(qp, part, locate_tol);
     const LawSolver laws(qp);
     // The samples are drawn up front, so the result does not depend on the thread count.
     const std::vector<Eigen::VectorXd> thetas = random_points(qp.theta_box, samples, seed);
-
     SampleCheck out;
     out.samples = samples;
     std::mutex mu;
-    auto check = [&](std::size_t s) {
-        const Eigen::VectorXd& th = thetas[s];
-        const QpOutcome o = oracle.solve(qp, th);
-        if (!o.optimal()) {
-            std::lock_guard<std::mutex> lk(mu);
-            ++(o.status == QpStatus::Infeasible ? out.infeasible : out.failed);
-            return;
-        }
-        const QPSolution& ref = o.solution;
-        int found = -1;
-        const DualQP::Result g = dual.solve(qp.f + qp.F * th, qp.b + qp.S * th);
-        auto [lo, hi] = by_active.equal_range(key_of(g.working));
-        for (auto it = lo; it != hi && found < 0; ++it)
-            if (contains(part.regions[it->second], th, locate_tol)) found = static_cast<int>(it->second);
-        const bool scanned = found < 0;
-        for (std::size_t i = 0; i < part.regions.size() && found < 0; ++i)
-            if (contains(part.regions[i], th, locate_tol)) found = static_cast<int>(i);
-        double err = 0;
-        if (found >= 0) {
-            const AffineLaw law = laws(part.regions[found].active);
-            err = (law.K * th + law.k - ref.U).cwiseAbs().maxCoeff();
-        }
-        std::lock_guard<std::mutex> lk(mu);
-        out.scanned += scanned;
-        if (found < 0) {
-            if (out.not_located++ == 0 && out.mismatched == 0) out.worst_theta = th;
-            return;
-        }
-        if (err > tol) ++out.mismatched;
-        if (err > out.max_error) {
-            out.max_error = err;
-            if (out.not_located == 0) out.worst_theta = th;
-        }
-    };
+    const std::size_t stride = static_cast<std::size_t>(std::max(1, threads));
     std::vector<std::thread> pool;
-    for (int t = 0; t < std::max(1, threads); ++t)
+    for (std::size_t t = 0; t < stride; ++t)
         pool.emplace_back([&, t] {
-            for (std::size_t s = static_cast<std::size_t>(t); s < samples; s += static_cast<std::size_t>(std::max(1, threads)))
-                check(s);
+            for (std::size_t i = t; i < samples; i += stride) {
+                const SampleOutcome s = check_sample(qp, oracle, where, laws, part, thetas[i]);
+                std::lock_guard<std::mutex> lk(mu);
+                count_sample(s, thetas[i], tol, out);
+            }
         });
     for (auto& t : pool) t.join();
     return out;

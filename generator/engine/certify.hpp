@@ -23,7 +23,9 @@ struct SampleCheck {
 // Figures of a partition for reports.
 struct PartitionSummary {
     std::size_t regions = 0;
-    std::size_t first_move_laws = 0;     // distinct (K0, k0) on a grid of 1e-9 (relative to the largest entry)
+    // distinct (K0, k0) on a grid of the partition's tolerances.law_identity relative to the
+    // largest entry
+    std::size_t first_move_laws = 0;
     std::size_t constant_first_move = 0; // regions where u0 does not depend on theta (K0 = 0)
     std::size_t max_facets = 0;
     double mean_facets = 0;
@@ -31,21 +33,24 @@ struct PartitionSummary {
 };
 PartitionSummary summarize(const Partition& partition);
 
-// Certificate of a partition (certificate.cpp). Completeness: every facet of every region is
-// covered by the facets of regions across it, or lies on the boundary of the box or of the
+// Certificate of a partition (certificate.cpp), at the tolerances tol (core/tolerances.hpp).
+// Completeness: every facet of every region is covered by the facets of regions across it
+// (facets paired within tol.same_plane), or lies on the boundary of the box or of the
 // feasible set (an exact LP over (U, theta) shows nothing feasible lies beyond it); pieces of
-// in-facet inradius below cover_tol (+- 1e-9, the accuracy of the validated floating-point
-// LPs that measure them) are not resolved (the stated size of a hole it can miss),
-// and vertices are compared to 1e-9. No conflicting overlap: facets on one hyperplane and one
-// side do not overlap within it (beyond cover_tol, and with the regions' common part thicker
-// than an inradius of 1e-10) unless the two regions' optimisers agree over their common part
-// (to 1e-8 relative to 1 + |U|, by LP: under LICQ failure several bases of one degenerate
-// active set describe the same law), and exactly one region contains a probe point; with
-// coverage this makes every point of the feasible set lie in one region or in several with
-// the same optimiser (the count can only change at a facet crossing).
+// in-facet inradius below tol.cover (+- Tolerances::lp_accuracy, the accuracy of the
+// validated floating-point LPs that measure them) are not resolved (the stated size of a
+// hole it can miss), and vertices are compared to tol.vertex. No conflicting overlap: facets
+// on one hyperplane and one side do not overlap within it (beyond tol.cover, and with the
+// regions' common part thicker than an inradius of tol.thin_overlap) unless the two regions'
+// optimisers agree over their common part (to tol.same_optimiser relative to 1 + |U|, by LP:
+// under LICQ failure several bases of one degenerate active set describe the same law), and
+// exactly one region contains a probe point; with coverage this makes every point of the
+// feasible set lie in one region or in several with the same optimiser (the count can only
+// change at a facet crossing).
 // Holes (uncovered pieces) are then probed by the exact reference QP just across their
 // centre (1e-8 and 1e-10): a hole is explained when each probe is infeasible or lies in the
-// stored region of its exact optimal active set, and missing otherwise (a region is absent).
+// stored region of its exact optimal active set with a law matching the optimiser to
+// tol.law_match, and missing otherwise (a region is absent).
 // complete() is the full proof; passed() accepts explained holes (pieces where the facet
 // geometry of slivers, radius ~1e-9, defeats the matching but the QP finds nothing new).
 struct CoverageCertificate {
@@ -56,7 +61,7 @@ struct CoverageCertificate {
     std::size_t undecided = 0;         // subtraction stopped by its step cap (counts as a failure)
     std::size_t facet_to_facet_failures = 0;  // covered, but only by several regions together
     std::size_t overlapping_facets = 0;       // same-hyperplane, same-side facet pairs that overlap
-    std::size_t thin_overlaps = 0;     // such pairs whose regions' common part has inradius <= 1e-10
+    std::size_t thin_overlaps = 0;     // such pairs whose regions' common part has inradius <= tol.thin_overlap
     std::size_t same_optimiser_overlaps = 0;  // such pairs whose optimisers agree there (allowed)
     double same_optimiser_gap = 0;     // the largest relative disagreement among those
     std::size_t multiplicity = 0;      // regions containing the probe point
@@ -75,11 +80,12 @@ struct CoverageCertificate {
     bool passed() const { return missing == 0 && probe_failures == 0 && undecided == 0 && overlapping_facets == 0 && multiplicity == 1; }
 };
 
-CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle, const Partition& partition, double cover_tol = 1e-8,
-                                         int threads = 2);
+CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle, const Partition& partition,
+                                         const Tolerances& tol = {}, int threads = 2);
 
 // The partition with its certificate: explore, certify, and continue the exploration from
-// the active sets the certificate found missing, until none is (at most max_rounds repairs).
+// the active sets the certificate found missing, until none is (at most max_rounds repairs);
+// both at options.tol.
 // Adjacency exploration misses regions behind facets that several regions share (no
 // facet-to-facet property); the certificate is what finds them. An exploration stopped by
 // options.time_limit is returned uncertified (certificate.passed() is false).
@@ -89,13 +95,13 @@ struct CertifiedPartition {
     int repairs = 0;                  // exploration rounds after the first
     std::size_t repaired_regions = 0; // regions those rounds added
 };
-CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& options = {}, int max_rounds = 8,
-                                   double cover_tol = 1e-8);
+CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& options = {}, int max_rounds = 8);
 
 // The feasible parameter set K = {theta in box : A U <= b + S theta for some U} as
 // G theta <= w (unit rows, one per hyperplane, box rows left out): the non-box facets of the
 // regions that no region lies across, each confirmed on K's boundary by the exact LP of the
-// certificate (a hole's facet is not). Empty when the whole box is feasible.
+// certificate (a hole's facet is not), at partition.tolerances. Empty when the whole box is
+// feasible.
 struct Halfspaces {
     Eigen::MatrixXd G;
     Eigen::VectorXd w;
@@ -107,6 +113,6 @@ Halfspaces feasible_set_facets(const MpQP& qp, const Partition& partition);
 std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed);
 
 SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples, double tol,
-                         std::uint64_t seed = 2, int threads = 2, double locate_tol = 1e-9);
+                         std::uint64_t seed = 2, int threads = 2, double locate_tol = Tolerances{}.vertex);
 
 }  // namespace empcc

@@ -103,10 +103,28 @@ struct Candidate {
     bool empty = false;  // a row with zero normal and negative offset
 };
 
+// Appends g theta <= w to c, normalised in T, then rounded; a row with zero normal
+// (0 theta <= w: always or never true) is left out, and empties c if it fails.
+template <class T, class Row>
+void add_row(Candidate& c, const Row& g, const T& w, FacetSource s) {
+    using std::abs;
+    using std::sqrt;
+    const T norm = sqrt(g.squaredNorm());
+    if (norm < T(1e-14) * (1 + abs(w))) {
+        if (w < T(-1e-12)) c.empty = true;
+        return;
+    }
+    const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());
+    c.G.row(n) = (g / norm).template cast<double>();
+    c.w(n) = static_cast<double>(w / norm);
+    c.source.push_back(s);
+}
+
 template <class T>
 Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>& law) {
     using Mat = typename Products<T>::Mat;
     using Vec = typename Products<T>::Vec;
+    using RowVec = Eigen::Matrix<T, 1, Eigen::Dynamic>;
     const Eigen::Index m = P.n_rows(), d = P.HinvF.cols(), k = static_cast<Eigen::Index>(W.size());
     Mat AHinvAtW(m, k);
     for (Eigen::Index i = 0; i < k; ++i) AHinvAtW.col(i) = P.AHinvAt.col(W[i]);
@@ -117,43 +135,30 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
     Candidate c;
     c.G.resize(m + 2 * d, d);  // inactive rows + multipliers = m, plus the box
     c.w.resize(c.G.rows());
-    Eigen::Index n = 0;
-    auto add = [&](const auto& g, const T& w, FacetSource s) {  // normalised in T, then rounded
-        using std::abs;
-        using std::sqrt;
-        const T norm = sqrt(g.squaredNorm());
-        if (norm < T(1e-14) * (1 + abs(w))) {  // 0 theta <= w: always or never true
-            if (w < T(-1e-12)) c.empty = true;
-            return;
-        }
-        c.G.row(n) = (g / norm).template cast<double>();
-        c.w(n) = static_cast<double>(w / norm);
-        c.source.push_back(s);
-        ++n;
-    };
     std::size_t next_active = 0;
     for (Eigen::Index r = 0; r < m; ++r) {
         if (next_active < W.size() && W[next_active] == r) {
             ++next_active;
             continue;
         }
-        add(Prow.row(r), p(r), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+        add_row(c, Prow.row(r), p(r), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
     }
     for (Eigen::Index j = 0; j < k; ++j)
-        add(Eigen::Matrix<T, 1, Eigen::Dynamic>(-law.L.row(j)), law.l(j),
-            {FacetSource::Dual, static_cast<std::uint16_t>(j)});
+        add_row(c, RowVec(-law.L.row(j)), law.l(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});
     for (Eigen::Index i = 0; i < d; ++i) {
-        const Eigen::Matrix<T, 1, Eigen::Dynamic> e = Eigen::Matrix<T, 1, Eigen::Dynamic>::Unit(d, i);
-        add(e, T(P.box_hi(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i + 1)});
-        add(Eigen::Matrix<T, 1, Eigen::Dynamic>(-e), T(-P.box_lo(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i)});
+        const RowVec e = RowVec::Unit(d, i);
+        add_row(c, e, T(P.box_hi(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i + 1)});
+        add_row(c, RowVec(-e), T(-P.box_lo(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i)});
     }
+    const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());
     c.G.conservativeResize(n, d);
     c.w.conservativeResize(n);
     return c;
 }
 
 // The KKT solve and candidate rows in 50 significant digits (kkt_precise.cpp). The products
-// are formed on first use. False if W is dependent (pivot ratio below 1e-20).
+// are formed on first use. False if W is dependent (pivot ratio below
+// Tolerances::kkt_min_pivot).
 class PreciseKkt {
 public:
     explicit PreciseKkt(const MpQP& qp);

@@ -13,9 +13,7 @@ using Precise = boost::multiprecision::cpp_bin_float_50;
 
 // The double data are taken as exact (as by the reference QP): rows are dependent when S_W
 // is singular up to the 50-digit rounding, whose Cholesky pivots then fall to ~1e-25 of the
-// largest. A cut-off at 1e-8 (what rounding the data would blur) rejected a real slab 5e-9
-// thick on the crane (c = 3: {xdot_min@k+63, xdot_min@k+64, u_max@U0}).
-constexpr double precise_min_pivot = 1e-20;
+// largest; Tolerances::kkt_min_pivot sits between that and the thinnest real slabs.
 
 struct PreciseKkt::Impl {
     const MpQP& qp;
@@ -29,7 +27,7 @@ PreciseKkt::~PreciseKkt() = default;
 bool PreciseKkt::solve(const ActiveSet& W, AffineLaw& law, Candidate* rows) const {
     std::call_once(impl_->once, [this] { impl_->products = std::make_unique<Products<Precise>>(impl_->qp); });
     Law<Precise> precise;
-    if (solve_law(*impl_->products, W, precise_min_pivot, precise) != Conditioning::Good) return false;
+    if (solve_law(*impl_->products, W, Tolerances::kkt_min_pivot, precise) != Conditioning::Good) return false;
     law = to_double(precise);
     if (rows) *rows = candidate_rows(*impl_->products, W, precise);
     return true;

@@ -107,6 +107,6 @@ std::optional<CriticalRegion> critical_region(const MpQP& qp, const std::vector<
 bool contains(const CriticalRegion& region, const Eigen::VectorXd& theta, double tol);
 
 // Index of a region containing theta (all rows within tol), or -1. Linear scan: for tests.
-int locate(const Partition& partition, const Eigen::VectorXd& theta, double tol = 1e-9);
+int locate(const Partition& partition, const Eigen::VectorXd& theta, double tol = Tolerances{}.vertex);
 
 }  // namespace empcc

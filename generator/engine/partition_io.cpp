@@ -122,35 +122,65 @@ bool ends_with(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+void put_string(std::ostream& out, const std::string& text) {
+    put<std::uint64_t>(out, text.size());
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+}
+
+std::string get_string(std::istream& in) {
+    std::string text(get<std::uint64_t>(in), '\0');
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    return text;
+}
+
+void write_region_bin(std::ostream& out, const CriticalRegion& r) {
+    put<std::uint32_t>(out, static_cast<std::uint32_t>(r.active.size()));
+    for (auto a : r.active) put(out, a);
+    put<std::uint32_t>(out, static_cast<std::uint32_t>(r.G.rows()));
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G = r.G;
+    put_doubles(out, G.data(), G.size());
+    put_doubles(out, r.w.data(), r.w.size());
+    put_doubles(out, r.center.data(), r.center.size());
+    put(out, r.radius);
+    put_doubles(out, r.K0.data(), r.K0.size());
+    put(out, r.k0);
+    for (const FacetSource& s : r.source) {
+        put<std::uint8_t>(out, s.kind);
+        put(out, s.index);
+    }
+}
+
+void read_region_bin(std::istream& in, Eigen::Index d, CriticalRegion& r) {
+    r.active.resize(get<std::uint32_t>(in));
+    for (auto& a : r.active) a = get<std::uint16_t>(in);
+    const auto nf = get<std::uint32_t>(in);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G(nf, d);
+    get_doubles(in, G.data(), G.size());
+    r.G = G;
+    r.w.resize(nf);
+    get_doubles(in, r.w.data(), nf);
+    r.center.resize(d);
+    get_doubles(in, r.center.data(), d);
+    r.radius = get<double>(in);
+    r.K0.resize(d);
+    get_doubles(in, r.K0.data(), d);
+    r.k0 = get<double>(in);
+    for (std::uint32_t i = 0; i < nf; ++i) {
+        const auto kind = static_cast<FacetSource::Kind>(get<std::uint8_t>(in));
+        r.source.push_back({kind, get<std::uint16_t>(in)});
+    }
+}
+
 // Binary layout: magic, u64 length + problem JSON text, u64 length + tolerances JSON text,
 // u64 region count, then per region
 // u32 |active|, u16 active[], u32 facets, then doubles G (row-major), w, center, radius,
 // K0, k0 and the facet sources as (u8 kind, u16 index). Laws K, k are recomputed on reading.
 void write_bin(std::ostream& out, const MpQP& qp, const Partition& part) {
     out.write(bin_magic, sizeof bin_magic);
-    const std::string problem = problem_json(qp).dump();
-    put<std::uint64_t>(out, problem.size());
-    out.write(problem.data(), static_cast<std::streamsize>(problem.size()));
-    const std::string tolerances = tolerances_json(part.tolerances).dump();
-    put<std::uint64_t>(out, tolerances.size());
-    out.write(tolerances.data(), static_cast<std::streamsize>(tolerances.size()));
+    put_string(out, problem_json(qp).dump());
+    put_string(out, tolerances_json(part.tolerances).dump());
     put<std::uint64_t>(out, part.regions.size());
-    for (const CriticalRegion& r : part.regions) {
-        put<std::uint32_t>(out, static_cast<std::uint32_t>(r.active.size()));
-        for (auto a : r.active) put(out, a);
-        put<std::uint32_t>(out, static_cast<std::uint32_t>(r.G.rows()));
-        const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G = r.G;
-        put_doubles(out, G.data(), G.size());
-        put_doubles(out, r.w.data(), r.w.size());
-        put_doubles(out, r.center.data(), r.center.size());
-        put(out, r.radius);
-        put_doubles(out, r.K0.data(), r.K0.size());
-        put(out, r.k0);
-        for (const FacetSource& s : r.source) {
-            put<std::uint8_t>(out, s.kind);
-            put(out, s.index);
-        }
-    }
+    for (const CriticalRegion& r : part.regions) write_region_bin(out, r);
 }
 
 PartitionFile read_bin(std::istream& in, const std::string& path) {
@@ -158,39 +188,15 @@ PartitionFile read_bin(std::istream& in, const std::string& path) {
     if (!in.read(magic, sizeof magic) || !std::equal(magic, magic + sizeof magic, bin_magic))
         throw InputError(path + ": not an empcc partition file");
     PartitionFile pf;
-    std::string problem(get<std::uint64_t>(in), '\0');
-    in.read(problem.data(), static_cast<std::streamsize>(problem.size()));
-    pf.qp = parse_mpqp(problem, path);
-    std::string tolerances(get<std::uint64_t>(in), '\0');
-    in.read(tolerances.data(), static_cast<std::streamsize>(tolerances.size()));
+    pf.qp = parse_mpqp(get_string(in), path);
+    const std::string tolerances = get_string(in);
     try {
         pf.partition.tolerances = tolerances_of(json::parse(tolerances), path);
     } catch (const json::exception& e) {
         throw InputError(path + ": bad tolerances record: " + e.what());
     }
-    const Eigen::Index d = pf.qp.n_params();
-    const auto count = get<std::uint64_t>(in);
-    pf.partition.regions.resize(count);
-    for (CriticalRegion& r : pf.partition.regions) {
-        r.active.resize(get<std::uint32_t>(in));
-        for (auto& a : r.active) a = get<std::uint16_t>(in);
-        const auto nf = get<std::uint32_t>(in);
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G(nf, d);
-        get_doubles(in, G.data(), G.size());
-        r.G = G;
-        r.w.resize(nf);
-        get_doubles(in, r.w.data(), nf);
-        r.center.resize(d);
-        get_doubles(in, r.center.data(), d);
-        r.radius = get<double>(in);
-        r.K0.resize(d);
-        get_doubles(in, r.K0.data(), d);
-        r.k0 = get<double>(in);
-        for (std::uint32_t i = 0; i < nf; ++i) {
-            const auto kind = static_cast<FacetSource::Kind>(get<std::uint8_t>(in));
-            r.source.push_back({kind, get<std::uint16_t>(in)});
-        }
-    }
+    pf.partition.regions.resize(get<std::uint64_t>(in));
+    for (CriticalRegion& r : pf.partition.regions) read_region_bin(in, pf.qp.n_params(), r);
     return pf;
 }
 

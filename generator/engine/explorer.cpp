@@ -1,0 +1,472 @@
+// Exploration of the critical regions by adjacency (solve_mpqp, extend_mpqp): worker threads
+// take working sets from a queue, build their regions and queue the neighbours across each
+// facet, by the adjacency rule where it applies and by a QP solved a small step across the
+// facet where it does not.
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "engine/certify.hpp"
+#include "engine/critical_region.hpp"
+#include "engine/mpqp.hpp"
+#include "numerics/dual_qp.hpp"
+#include "numerics/lp.hpp"
+#include "numerics/polytope.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <iterator>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+
+namespace empcc {
+
+namespace {
+
+using kkt::ActiveSet;
+
+// Steps across a facet's centre for the QP solve (theta units): 1e-6 reaches the neighbour
+// of most facets; each smaller step looks again for a region thinner than the one before,
+// down to the accuracy of the double-precision rows (~1e-10).
+constexpr double fallback_steps[] = {1e-6, 1e-8, 1e-9, 1e-10};
+constexpr int last_attempt = static_cast<int>(std::size(fallback_steps));
+
+// A working set to examine, and the facet of the region it was reached from (if any): the
+// new region must lie across that facet, or the QP across it is solved instead.
+struct Task {
+    ActiveSet W;
+    bool has_parent = false;
+    Eigen::MatrixXd parent_G;  // parent region's facets
+    Eigen::VectorXd parent_w;
+    ActiveSet parent_active;
+    int parent_facet = -1;
+    int attempt = 0;           // fallback step size index
+    Eigen::VectorXd probe;     // the point across the facet W is optimal at (fallback tasks)
+    bool verify = false;       // W was reached before: only check that its region lies across
+};
+
+// Row i of a and row j of b are one hyperplane: the same (sign = 1) or the opposite side
+// (sign = -1).
+bool same_hyperplane(const CriticalRegion& a, Eigen::Index i, const Eigen::RowVectorXd& g, double w, double sign,
+                     double tol) {
+    return (a.G.row(i) - sign * g).cwiseAbs().maxCoeff() < tol && std::abs(a.w(i) - sign * w) < tol;
+}
+
+// Another facet of the region on the same hyperplane makes the adjacency rule ambiguous.
+bool shares_hyperplane(const CriticalRegion& reg, int f, double tol) {
+    for (Eigen::Index i = 0; i < reg.G.rows(); ++i)
+        if (i != f && same_hyperplane(reg, i, reg.G.row(f), reg.w(f), 1, tol)) return true;
+    return false;
+}
+
+// The region must have a facet on the parent's facet hyperplane, facing the other way.
+// After the last (exact) step it is enough that the region contains the point the QP was
+// solved at, or that this point is still optimal for the parent's own active set (its
+// computed facet falls short of the true one by more than the step: double-precision rows
+// are accurate to ~1e-10): anything missed between is thinner than the previous step at the
+// facet centre.
+bool borders(const CriticalRegion& reg, const Task& t, const Tolerances& tol) {
+    if (t.attempt == last_attempt && (t.W == t.parent_active || contains(reg, t.probe, tol.probe_inside))) return true;
+    const Eigen::RowVectorXd g = t.parent_G.row(t.parent_facet);
+    const double w = t.parent_w(t.parent_facet);
+    for (Eigen::Index i = 0; i < reg.G.rows(); ++i)
+        if (same_hyperplane(reg, i, g, w, -1, tol.same_plane)) return true;
+    return false;
+}
+
+// The task of the neighbour across facet f of reg (its working set still to be found).
+Task task_across(const CriticalRegion& reg, int f) {
+    Task t;
+    t.has_parent = true;
+    t.parent_G = reg.G;
+    t.parent_w = reg.w;
+    t.parent_active = reg.active;
+    t.parent_facet = f;
+    return t;
+}
+
+// The adjacency rule: across a multiplier's facet its row leaves the active set, across an
+// inactive row's facet the row joins it (while the set has fewer rows than variables); false
+// where the rule does not apply or is ambiguous.
+bool adjacent_set(const CriticalRegion& reg, int f, int n_vars, double same_plane, ActiveSet& W) {
+    const FacetSource s = reg.source[f];
+    if (shares_hyperplane(reg, f, same_plane)) return false;
+    if (s.kind == FacetSource::Dual) {
+        W = reg.active;
+        W.erase(W.begin() + s.index);
+        return true;
+    }
+    if (s.kind == FacetSource::Primal && static_cast<int>(reg.active.size()) < n_vars) {
+        W = reg.active;
+        W.insert(std::lower_bound(W.begin(), W.end(), s.index), s.index);
+        return true;
+    }
+    return false;
+}
+
+// ---- duplicates ----
+
+// a within b: no facet of b is exceeded over a (within the LPs' accuracy).
+bool is_subset(const CriticalRegion& a, const CriticalRegion& b, const lp::Bounds& box, double within) {
+    const std::vector<int> rows = poly::all_rows(a.G.rows());
+    for (Eigen::Index k = 0; k < b.G.rows(); ++k) {
+        const lp::Result r = lp::maximize(a.G, a.w, rows, b.G.row(k).transpose(), box);
+        if (r.status != lp::Status::Optimal || r.value > b.w(k) + within) return false;
+    }
+    return true;
+}
+
+// a and b have a common part of Chebyshev radius above min_radius.
+bool overlap(const CriticalRegion& a, const CriticalRegion& b, const lp::Bounds& box, double min_radius) {
+    Eigen::MatrixXd G(a.G.rows() + b.G.rows(), a.G.cols());
+    Eigen::VectorXd w(G.rows()), c;
+    G << a.G, b.G;
+    w << a.w, b.w;
+    return poly::chebyshev(G, w, box, c) > min_radius;
+}
+
+// Hash of the law on a grid of step quantum.
+std::uint64_t law_key(const AffineLaw& law, double quantum) {
+    Fnv1a f;
+    for (Eigen::Index i = 0; i < law.K.size(); ++i) f.add(static_cast<std::uint64_t>(std::llround(law.K.data()[i] / quantum)));
+    for (Eigen::Index i = 0; i < law.k.size(); ++i) f.add(static_cast<std::uint64_t>(std::llround(law.k(i) / quantum)));
+    return f.h;
+}
+
+// Under LICQ failure several independent subsets of one degenerate active set describe
+// regions with the same law, which may coincide or overlap. The optimiser is unique, so
+// full-dimensional regions can only overlap when their full laws are equal: regions are
+// grouped by the rounded law (tol.law_key), and in active-set order (independent of the
+// threads' timing) a region contained in an earlier one of its group is dropped; a partial
+// overlap is kept (both parts are needed) and counted.
+void drop_duplicates(const MpQP& qp, const lp::Bounds& box, const Tolerances& tol, Partition& part) {
+    const LawSolver laws(qp);
+    std::unordered_multimap<std::uint64_t, std::size_t> by_law;
+    std::vector<CriticalRegion> kept;
+    for (CriticalRegion& reg : part.regions) {
+        const std::uint64_t key = law_key(laws(reg.active), tol.law_key);
+        auto [lo, hi] = by_law.equal_range(key);
+        bool contained = false;
+        for (auto it = lo; it != hi && !contained; ++it) {
+            const CriticalRegion& other = kept[it->second];
+            contained = is_subset(reg, other, box, tol.vertex);
+            if (!contained && overlap(reg, other, box, tol.min_radius)) ++part.overlapping_regions;
+        }
+        if (contained) {
+            ++part.duplicate_regions;
+            continue;
+        }
+        by_law.emplace(key, kept.size());
+        kept.push_back(std::move(reg));
+    }
+    part.regions = std::move(kept);
+}
+
+// The partition's lists in deterministic orders: regions by active set, unresolved facets by
+// point.
+void sort_regions(Partition& part) {
+    std::sort(part.regions.begin(), part.regions.end(),
+              [](const CriticalRegion& a, const CriticalRegion& b) { return a.active < b.active; });
+}
+
+void sort_unresolved(Partition& part) {
+    std::sort(part.unresolved.begin(), part.unresolved.end(), [](const UnresolvedFacet& a, const UnresolvedFacet& b) {
+        return std::lexicographical_compare(a.point.data(), a.point.data() + a.point.size(), b.point.data(),
+                                            b.point.data() + b.point.size());
+    });
+}
+
+class Explorer {
+public:
+    Explorer(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& opt)
+        : qp_(qp), oracle_(oracle), opt_(opt), kd_(qp), dual_(qp.H, qp.A) {}
+
+    // Exploration from the box centre and random points.
+    Partition run() { return run_from([this] { seed(); }); }
+
+    // Exploration continued from a partition, starting at the given active sets.
+    Partition resume(Partition base, const std::vector<ActiveSet>& seeds) {
+        const double before = base.seconds;
+        out_ = std::move(base);
+        out_.frontier = 0;
+        for (std::size_t i = 0; i < out_.regions.size(); ++i) state_.emplace(out_.regions[i].active, static_cast<int>(i));
+        Partition p = run_from([&] {
+            for (const ActiveSet& W : seeds) push_start(W);
+        });
+        p.seconds += before;
+        return p;
+    }
+
+private:
+    template <class Seed>
+    Partition run_from(const Seed& seed_tasks) {
+        const auto t0 = std::chrono::steady_clock::now();
+        seed_tasks();
+        run_workers();
+        sort_regions(out_);
+        drop_duplicates(qp_, kd_.box, opt_.tol, out_);
+        out_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        out_.tolerances = opt_.tol;
+        sort_unresolved(out_);
+        return std::move(out_);
+    }
+
+    // Starting points: the box centre and a fixed pseudo-random sample, each with the
+    // working set of its QP.
+    void seed() {
+        if (opt_.seeds < 0) return;
+        std::vector<Eigen::VectorXd> points{(qp_.theta_box.lo + qp_.theta_box.hi) / 2};
+        for (Eigen::VectorXd& p : random_points(qp_.theta_box, static_cast<std::size_t>(opt_.seeds), opt_.seed))
+            points.push_back(std::move(p));
+        for (const Eigen::VectorXd& th : points) {
+            const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
+            if (r.feasible) push_start(ActiveSet(r.working.begin(), r.working.end()));
+        }
+    }
+
+    // ---- the task queue and the worker loop ----
+
+    void push_start(const ActiveSet& W) {
+        Task t;
+        t.W = W;
+        push(std::move(t));
+    }
+
+    // Queues a task; a working set seen before is not built again, but when it was reached
+    // across a facet its region must still be checked to lie across (else a thin region in
+    // between would be lost: the QP across a facet lands on a known region).
+    void push(Task t) {
+        std::lock_guard<std::mutex> lk(mu_);
+        t.verify = !state_.emplace(t.W, pending).second;
+        if (t.verify && !t.has_parent) return;
+        queue_.push_back(std::move(t));
+        cv_.notify_one();
+    }
+
+    void run_workers() {
+        std::vector<std::thread> pool;
+        for (int i = 0; i < std::max(1, opt_.threads); ++i) pool.emplace_back([this] { work(); });
+        for (auto& t : pool) t.join();
+        if (error_) std::rethrow_exception(error_);
+    }
+
+    void work() {
+        Task t;
+        while (next_task(t)) {
+            run_task(t);
+            finish_task();
+        }
+    }
+
+    // The next task, waiting while the queue is empty and other workers are busy (they may
+    // add tasks); false when exploration ends: nothing is left, a task threw, or the time
+    // limit stopped it (frontier: the tasks left).
+    bool next_task(Task& t) {
+        std::unique_lock<std::mutex> lk(mu_);
+        cv_.wait(lk, [&] { return !queue_.empty() || busy_ == 0 || error_ || out_.frontier > 0; });
+        if (!out_.frontier && past_time_limit()) out_.frontier = queue_.size();
+        if (error_ || out_.frontier > 0 || (queue_.empty() && busy_ == 0)) {
+            cv_.notify_all();
+            return false;
+        }
+        t = std::move(queue_.front());
+        queue_.pop_front();
+        ++busy_;
+        return true;
+    }
+
+    bool past_time_limit() const {  // with mu_ held
+        return opt_.time_limit > 0 && !queue_.empty() &&
+               std::chrono::steady_clock::now() - start_ > std::chrono::duration<double>(opt_.time_limit);
+    }
+
+    // The first exception of any task ends the exploration and is rethrown by run_workers.
+    void run_task(const Task& t) {
+        try {
+            process(t);
+        } catch (...) {
+            std::lock_guard<std::mutex> lk(mu_);
+            if (!error_) error_ = std::current_exception();
+        }
+    }
+
+    void finish_task() {
+        std::lock_guard<std::mutex> lk(mu_);
+        --busy_;
+        report_progress();
+        cv_.notify_all();
+    }
+
+    void report_progress() {  // with mu_ held
+        if (!opt_.progress) return;
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_report_ < std::chrono::milliseconds(500)) return;
+        last_report_ = now;
+        opt_.progress(out_.regions.size(), queue_.size(), std::chrono::duration<double>(now - start_).count());
+    }
+
+    void count(std::size_t& n) {
+        std::lock_guard<std::mutex> lk(mu_);
+        ++n;
+    }
+
+    // ---- building the regions ----
+
+    void process(const Task& t) {
+        if (t.verify) return verify(t);
+        CriticalRegion reg;
+        if (!region_of(kd_, t.W, opt_.tol.min_radius, reg)) return reject(t);
+        if (t.has_parent && !borders(reg, t, opt_.tol)) fallback(t);
+        for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, f);
+        store(std::move(reg));
+    }
+
+    // W gives no region: recorded, and the parent's facet stepped across instead.
+    void reject(const Task& t) {
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            state_[t.W] = rejected;
+            ++out_.rejected_candidates;
+            release_waiting(t.W);
+        }
+        if (t.has_parent) fallback(t);
+    }
+
+    // A working set reached before: its region must lie across the task's facet, else the
+    // facet is stepped across.
+    void verify(const Task& t) {
+        bool across = false;
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            const int state = state_.at(t.W);
+            if (state == pending) {  // still being built: checked when it is done
+                waiting_[t.W].push_back(t);
+                return;
+            }
+            across = state >= 0 && borders(out_.regions[static_cast<std::size_t>(state)], t, opt_.tol);
+        }
+        if (!across) fallback(t);
+    }
+
+    void store(CriticalRegion&& reg) {
+        std::lock_guard<std::mutex> lk(mu_);
+        if (out_.regions.size() >= opt_.max_regions)
+            throw NumericalError("mpQP: more than " + std::to_string(opt_.max_regions) + " regions");
+        state_[reg.active] = static_cast<int>(out_.regions.size());
+        const ActiveSet W = reg.active;
+        out_.regions.push_back(std::move(reg));
+        release_waiting(W);
+    }
+
+    // Tasks that waited for W to be built go back to the queue (with mu_ held).
+    void release_waiting(const ActiveSet& W) {
+        const auto it = waiting_.find(W);
+        if (it == waiting_.end()) return;
+        for (Task& t : it->second) queue_.push_back(std::move(t));
+        waiting_.erase(it);
+        cv_.notify_all();
+    }
+
+    // ---- stepping across a facet ----
+
+    // Neighbour across facet f by the adjacency rule, or by a QP solve across the facet
+    // where the rule does not apply.
+    void explore_facet(const CriticalRegion& reg, int f) {
+        if (reg.source[f].kind == FacetSource::Box) return;
+        Task t = task_across(reg, f);
+        if (adjacent_set(reg, f, qp_.n_vars(), opt_.tol.same_plane, t.W))
+            push(std::move(t));
+        else
+            fallback(t);
+    }
+
+    // The QP solved a small step across the centre of the parent's facet (the next step of
+    // fallback_steps); after the last step the facet stays unresolved.
+    void fallback(const Task& t) {
+        Eigen::VectorXd point;
+        if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, kd_.box, point) <= opt_.tol.min_radius)
+            return;  // lower-dimensional
+        if (t.attempt >= last_attempt) {
+            std::lock_guard<std::mutex> lk(mu_);
+            out_.unresolved.push_back({t.parent_active, point, t.parent_G.row(t.parent_facet).transpose()});
+            return;
+        }
+        Task next = t;
+        next.attempt = t.attempt + 1;
+        next.probe = point + fallback_steps[t.attempt] * t.parent_G.row(t.parent_facet).transpose();
+        count(out_.fallback_solves);
+        if (optimal_active_set(next.probe, t.attempt > 0, next.W))
+            push(std::move(next));
+        else
+            count(out_.infeasible_facets);
+    }
+
+    // ---- the fallback's QP, with the exact oracle ----
+
+    // The optimal active set at theta, false if the QP is infeasible there. Within 1e-8 of a
+    // facet the double-precision QP misidentifies it (the thin slabs' rows are nearly
+    // parallel: their multipliers grow by 1e9 per theta unit), so at small steps (exact) its
+    // answer is accepted only if theta satisfies every row of that set's critical region
+    // (KKT in 50 digits: then the set is optimal there), else the exact QP decides.
+    bool optimal_active_set(const Eigen::VectorXd& th, bool exact, ActiveSet& W) const {
+        const DualQP::Result r = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
+        W.assign(r.working.begin(), r.working.end());
+        if (!exact) return r.feasible;
+        if (r.feasible && optimal_at(W, th)) return true;
+        return exact_active_set(th, W);
+    }
+
+    // theta lies in the critical region of W: every candidate row holds (no LP needed).
+    bool optimal_at(const ActiveSet& W, const Eigen::VectorXd& th) const {
+        if (static_cast<int>(W.size()) > qp_.n_vars()) return false;
+        AffineLaw law;
+        kkt::Candidate c;
+        return kd_.solve(W, law, &c) && !c.empty && ((c.G * th - c.w).array() <= 0).all();
+    }
+
+    // The rows with positive multipliers in the oracle's exact solution at theta; false if
+    // the QP is infeasible there.
+    bool exact_active_set(const Eigen::VectorXd& th, ActiveSet& W) const {
+        W.clear();
+        const QpOutcome s = oracle_.solve(qp_, th);
+        if (s.status == QpStatus::Infeasible) return false;
+        if (!s.optimal()) throw NumericalError("mpQP: the exact QP across a facet failed: " + s.message);
+        W = s.solution.optimal_active_set();
+        return true;
+    }
+
+    const MpQP& qp_;
+    const QpOracle& oracle_;
+    const MpqpOptions& opt_;
+    const KktData kd_;
+    const DualQP dual_;
+
+    std::mutex mu_;
+    std::condition_variable cv_;
+    std::deque<Task> queue_;
+    // Working set -> index of its region in out_.regions, or pending / rejected.
+    static constexpr int pending = -2, rejected = -1;
+    std::unordered_map<ActiveSet, int, ActiveSetHash> state_;
+    std::unordered_map<ActiveSet, std::vector<Task>, ActiveSetHash> waiting_;  // verify tasks of pending sets
+    int busy_ = 0;
+    std::exception_ptr error_;
+    Partition out_;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_report_ = start_;
+};
+
+}  // namespace
+
+Partition solve_mpqp(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& options) {
+    return Explorer(qp, oracle, options).run();
+}
+
+Partition extend_mpqp(const MpQP& qp, const QpOracle& oracle, Partition base, const std::vector<std::vector<std::uint16_t>>& seeds,
+                      const MpqpOptions& options) {
+    return Explorer(qp, oracle, options).resume(std::move(base), seeds);
+}
+
+}  // namespace empcc
