@@ -1,18 +1,20 @@
 /*
  * empcc runtime: evaluates an explicit MPC first-move law stored as a point-location tree
- * (hand-written C99; the generated controller supplies the tables).
+ * (hand-written C99, valid C++; the generated controller supplies the tables).
  *
- * Included by a generated <prefix>_mpc.c after it defines
- *   EMPCC_REAL     its real type (float or double),
- *   EMPCC_INDEX    an unsigned integer type wide enough for every node and leaf code,
- *   EMPCC_N_THETA  the number of parameters.
+ * Two parts, guarded separately:
+ *   the status bits, always: the one definition of them (a generated <prefix>_mpc.h includes
+ *     this file for them and names them <PREFIX>_MPC_*; empcc's C++ side reads them here too);
+ *   the evaluator, only where EMPCC_REAL is defined: a generated <prefix>_mpc.c defines
+ *     EMPCC_REAL     its real type (float or double),
+ *     EMPCC_INDEX    an unsigned integer type wide enough for every node and leaf code,
+ *     EMPCC_N_THETA  the number of parameters,
+ *   and includes it again.
  * Everything here is static, so several controllers can share one program. No malloc, no
  * libc, no recursion; the tree walk is bounded by the stored depth.
  */
-#ifndef EMPCC_PWA_H
-#define EMPCC_PWA_H
-
-#include <stddef.h>
+#ifndef EMPCC_PWA_STATUS_H
+#define EMPCC_PWA_STATUS_H
 
 /* Status bits returned by the evaluation. */
 #define EMPCC_STATUS_OK 0          /* theta inside the box, u0 from the law of its region */
@@ -20,6 +22,19 @@
 #define EMPCC_STATUS_NO_REGION 2   /* theta outside the feasible set: u0 = u_safe */
 #define EMPCC_STATUS_NONFINITE 4   /* NaN or Inf in theta: u0 = u_safe */
 #define EMPCC_STATUS_BAD_TABLE 8   /* the walk did not end in a leaf (corrupted tables): u0 = u_safe */
+
+#endif /* EMPCC_PWA_STATUS_H */
+
+#if defined(EMPCC_REAL) && !defined(EMPCC_PWA_H)
+#define EMPCC_PWA_H
+
+/* The NaN and Inf check (empcc_finite) and the bit-exact rounding the tables were checked
+ * with need IEEE arithmetic, which these options give up. */
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#error "empcc_pwa.h: compile the controller without -ffast-math and -ffinite-math-only"
+#endif
+
+#include <stddef.h>
 
 struct empcc_pwa {
     const EMPCC_REAL *box_lo;      /* EMPCC_N_THETA lower bounds of theta */
@@ -127,4 +142,4 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
     return status;
 }
 
-#endif /* EMPCC_PWA_H */
+#endif /* EMPCC_REAL, EMPCC_PWA_H */

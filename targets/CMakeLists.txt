@@ -7,8 +7,9 @@ if(NOT EMPCC_BUILD_TESTS)
 endif()
 find_program(EMPCC_ARM_GCC arm-none-eabi-gcc)
 find_program(EMPCC_ARM_SIZE arm-none-eabi-size)
+find_program(EMPCC_ARM_OBJDUMP arm-none-eabi-objdump)
 find_program(EMPCC_QEMU_ARM qemu-system-arm)
-if(NOT EMPCC_ARM_GCC OR NOT EMPCC_ARM_SIZE OR NOT EMPCC_QEMU_ARM)
+if(NOT EMPCC_ARM_GCC OR NOT EMPCC_ARM_SIZE OR NOT EMPCC_ARM_OBJDUMP OR NOT EMPCC_QEMU_ARM)
   message(STATUS "arm-none-eabi-gcc or qemu-system-arm not found: firmware tests skipped "
                  "(apt-get install gcc-arm-none-eabi qemu-system-arm)")
   return()
@@ -24,8 +25,10 @@ include(ExternalProject)
 
 # One firmware for a controller and a target: its own CMake project configured with the target's
 # toolchain file, as a firmware engineer would build the controller. ctest prints the controller
-# object's sizes and runs the firmware, which fails on any mismatch.
-function(empcc_firmware_test name target toolchain machine)
+# object's sizes, bounds its stack and runs the firmware; the test fails on any mismatch and when
+# a stack figure exceeds the one the generated header states for the target (its
+# FW_MPC_STACK_BYTES_<stack_name>).
+function(empcc_firmware_test name target toolchain stack_name machine)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
   set(bin ${dir}/${target})
   ExternalProject_Add(firmware_${target}_${name}
@@ -39,8 +42,8 @@ function(empcc_firmware_test name target toolchain machine)
     INSTALL_COMMAND ""
     DEPENDS fw_inputs_${name})
   add_test(NAME firmware_${target}_${name}
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_firmware.sh ${EMPCC_ARM_SIZE}
-            ${bin}/controller/libfw_mpc.a ${bin}/firmware.elf ${EMPCC_QEMU_ARM} -M ${machine} ${ARGN})
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_firmware.sh ${EMPCC_ARM_SIZE} ${EMPCC_ARM_OBJDUMP}
+            ${stack_name} ${bin} ${dir}/controller/fw_mpc.h ${EMPCC_QEMU_ARM} -M ${machine} ${ARGN})
   set_tests_properties(firmware_${target}_${name} PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -71,13 +74,13 @@ function(empcc_firmware_config name config)
     COMMENT "firmware test vectors of ${name}")
   add_custom_target(fw_inputs_${name} DEPENDS ${vectors_dir}/fw_vectors.h ${ctl_files})
 
-  empcc_firmware_test(${name} m4f cortex-m4f mps2-an386)
+  empcc_firmware_test(${name} m4f cortex-m4f CORTEX_M4F mps2-an386)
   # ARMv6-M as the M0+ (QEMU has no Cortex-M0+ core); its 256 KB of flash hold the tables
-  # (141 KB for c5_vel10).
-  empcc_firmware_test(${name} m0plus cortex-m0plus lm3s6965evb -cpu cortex-m0)
+  # (184,516 bytes for c5_vel10).
+  empcc_firmware_test(${name} m0plus cortex-m0plus CORTEX_M0PLUS lm3s6965evb -cpu cortex-m0)
 endfunction()
 
-# The reduced crane of the generated-C tests (979 regions, a 14,137-node tree).
+# The reduced crane of the generated-C tests (979 regions, a 14,173-node tree).
 empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json)
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
 empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json)

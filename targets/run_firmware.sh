@@ -1,11 +1,38 @@
 #!/bin/sh
-# Prints the section sizes of the controller object, then runs the test firmware under QEMU; the
-# exit status is the firmware's (0: every vector matched).
-#   run_firmware.sh SIZE CONTROLLER_LIB FIRMWARE_ELF QEMU MACHINE_OPTIONS...
+# One firmware test: prints the controller object's section sizes, bounds the controller's stack
+# from the linked firmware, runs the firmware under QEMU; fails on any vector mismatch and when a
+# stack figure exceeds the one the generated header states for the target.
+#   run_firmware.sh SIZE OBJDUMP TARGET BUILD_DIR HEADER QEMU MACHINE_OPTIONS...
+# TARGET names the header's figure (<PREFIX>_MPC_STACK_BYTES_<TARGET>); BUILD_DIR holds
+# firmware.elf and the controller's build (controller/: libfw_mpc.a and the -fstack-usage file).
 # -icount shift=0: every instruction advances the virtual clock by 1 ns, so SysTick counts them.
 set -e
-size=$1 lib=$2 elf=$3
-shift 3
-"$size" -A "$lib"
-exec timeout 240 "$@" -icount shift=0 -nographic -monitor none -serial none \
-  -semihosting-config enable=on,target=native -kernel "$elf"
+size=$1 objdump=$2 target=$3 bin=$4 header=$5
+shift 5
+here=$(dirname "$0")
+"$size" -A "$bin/controller/libfw_mpc.a"
+
+stated=$(sed -n "s/^#define FW_MPC_STACK_BYTES_$target \([0-9][0-9]*\)$/\1/p" "$header")
+[ -n "$stated" ] || { echo "FAIL: $header states no stack figure FW_MPC_STACK_BYTES_$target"; exit 1; }
+# The worst case: the frame and the deepest chain of libgcc routines, from the disassembly; the
+# frame must be the one GCC reports (-fstack-usage, "static": no variable part).
+bound=$("$objdump" -d --no-show-raw-insn "$bin/firmware.elf" | awk -v root=fw_mpc_eval -f "$here/stack_bound.awk")
+total=${bound%% *}
+rest=${bound#* }
+frame=${rest%% *}
+chain=${rest#* }
+su=$(sed -n 's/^.*:fw_mpc_eval\t\([0-9][0-9]*\)\tstatic$/\1/p' "$bin/controller/CMakeFiles/fw_mpc.dir/fw_mpc.c.su")
+echo "stack, worst case: $total bytes per call (frame $frame, -fstack-usage $su; deepest chain $chain); fw_mpc.h states $stated"
+[ "$frame" = "$su" ] || { echo "FAIL: the disassembly's frame of fw_mpc_eval is not -fstack-usage's"; exit 1; }
+[ "$total" -le "$stated" ] || { echo "FAIL: the worst-case stack exceeds the header's figure"; exit 1; }
+
+# The firmware checks the vectors and its painted high-water mark against the header's figure;
+# what it paints must also lie within the bound.
+rc=0
+out=$(timeout 240 "$@" -icount shift=0 -nographic -monitor none -serial none \
+  -semihosting-config enable=on,target=native -kernel "$bin/firmware.elf" 2>&1) || rc=$?
+echo "$out"
+painted=$(echo "$out" | sed -n 's/^stack, painted: \([0-9][0-9]*\) bytes.*/\1/p')
+[ -n "$painted" ] || { echo "FAIL: the firmware reported no stack figure"; exit 1; }
+[ "$painted" -le "$total" ] || { echo "FAIL: the painted stack exceeds the worst-case bound"; exit 1; }
+exit $rc

@@ -5,6 +5,7 @@
 #include "core/problem.hpp"
 #include "engine/mpqp.hpp"
 #include "crane/qp.hpp"
+#include "tools/native.hpp"
 
 #include "td_mpc.h"
 #include "tf_mpc.h"
@@ -16,6 +17,17 @@
 #include <random>
 
 using namespace empcc;
+
+// The status bits are defined once, in runtime_c/empcc_pwa.h: the generated headers' names and
+// the C++ side's (NativeController, verify) are its values.
+static_assert(TD_MPC_OK == EMPCC_STATUS_OK && TD_MPC_CLAMPED == EMPCC_STATUS_CLAMPED &&
+                  TD_MPC_NO_REGION == EMPCC_STATUS_NO_REGION && TD_MPC_NONFINITE == EMPCC_STATUS_NONFINITE &&
+                  TD_MPC_BAD_TABLE == EMPCC_STATUS_BAD_TABLE && TF_MPC_NO_REGION == EMPCC_STATUS_NO_REGION,
+              "generated status names");
+static_assert(ControllerStatus::ok == TD_MPC_OK && ControllerStatus::clamped == TD_MPC_CLAMPED &&
+                  ControllerStatus::no_region == TD_MPC_NO_REGION && ControllerStatus::nonfinite == TD_MPC_NONFINITE &&
+                  ControllerStatus::bad_table == TD_MPC_BAD_TABLE,
+              "the C++ side's status bits");
 
 namespace {
 

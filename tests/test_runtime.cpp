@@ -1,6 +1,7 @@
-// runtime_c/empcc_pwa.h on its own, and what the float tables must hold for it: the plane test
+// runtime_c/empcc_pwa.h on its own, and what the generated files must hold for it: the plane test
 // against the generator's double planes (float rounding alone puts theta on the wrong side),
-// and the laws' u_c at their float-rounded centres.
+// the laws' u_c at their float-rounded centres, and the header's statements (status bits,
+// tolerances, what bit-exactness needs, the stack).
 #include "emit/emit.hpp"
 #include "lookup/merge.hpp"
 
@@ -135,4 +136,59 @@ TEST_CASE("emit: a float law's u_c is the law at its centre as stored (rounded t
     CHECK(stored_c == c.cast<float>().cast<double>());
     CHECK(std::abs(fm.laws[0].at(stored_c) - row[2]) <= 1e-5);  // u_c ~ 100 rounded to float: 4e-6
     CHECK(std::abs(fm.laws[0].at(c) - row[2]) > 0.1);               // what the unrounded centre gives
+}
+
+namespace {
+
+// The files of a controller with one law over the box [-1, 1]^d (a tree that is one leaf).
+std::vector<GeneratedFile> one_law_controller(int d, bool real_double, const std::string& tolerances) {
+    FirstMovePartition fm;
+    fm.box.lo = Eigen::VectorXd::Constant(d, -1);
+    fm.box.hi = Eigen::VectorXd::Constant(d, 1);
+    fm.laws.push_back({Eigen::RowVectorXd::Zero(d), 1, Eigen::VectorXd::Zero(d)});
+    PointLocationTree tree;
+    tree.laws = 1;
+    tree.root = PointLocationTree::leaf_code(0);
+    ControllerInfo info;
+    info.parameters.assign(static_cast<std::size_t>(d), "x");
+    info.box = fm.box;
+    info.u_min = -2;
+    info.u_max = 2;
+    info.input_name = "test";
+    info.input_hash = "0";
+    info.tolerances = tolerances;
+    EmitOptions eo;
+    eo.prefix = "t";
+    eo.real_double = real_double;
+    return emit_controller(tree, fm, info, eo);
+}
+
+std::string file_text(const std::vector<GeneratedFile>& files, const std::string& name) {
+    for (const GeneratedFile& f : files)
+        if (f.name == name) return f.text;
+    return "";
+}
+
+}  // namespace
+
+TEST_CASE("emit: the header names the runtime's status bits, states the tolerances and the stack") {
+    const std::string tol = " *   agree = 1e-08";
+    const std::string h4 = file_text(one_law_controller(4, false, tol), "t_mpc.h");
+    CHECK_THAT(h4, Catch::Contains("#define T_MPC_NO_REGION EMPCC_STATUS_NO_REGION"));
+    CHECK_THAT(h4, Catch::Contains("Tolerances of the generation"));
+    CHECK_THAT(h4, Catch::Contains("\n" + tol + "\n"));
+    CHECK_THAT(h4, Catch::Contains("-ffp-contract=off"));
+    CHECK_THAT(h4, Catch::Contains("libgcc's soft double"));
+    // Float tables with 4 parameters are what the firmware tests measure: figures per target.
+    CHECK_THAT(h4, Catch::Contains("#define T_MPC_STACK_BYTES_CORTEX_M4F "));
+    CHECK_THAT(h4, Catch::Contains("#define T_MPC_STACK_BYTES_CORTEX_M0PLUS "));
+    const std::string c4 = file_text(one_law_controller(4, false, tol), "t_mpc.c");
+    CHECK_THAT(c4, Catch::Contains("EMPCC_STATUS_NO_REGION == " + std::to_string(EMPCC_STATUS_NO_REGION)));
+    CHECK_THAT(c4, Catch::Contains(".plane_residues = t_plane_residues,"));
+    // Other tables: no figures claimed; double tables need no soft double for the fallback.
+    const std::string h2 = file_text(one_law_controller(2, true, tol), "t_mpc.h");
+    CHECK_THAT(h2, Catch::Contains("Not measured for double tables with 2 parameters"));
+    CHECK_THAT(h2, !Catch::Contains("STACK_BYTES_CORTEX"));
+    CHECK_THAT(h2, !Catch::Contains("libgcc's soft double"));
+    CHECK_THAT(file_text(one_law_controller(2, true, tol), "CMakeLists.txt"), Catch::Contains("-ffp-contract=off"));
 }

@@ -20,3 +20,5 @@ empcc_layer(emit
   SOURCES emit.cpp render.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
   DEPS empcc_lookup)
 target_compile_definitions(empcc_emit PRIVATE EMPCC_VERSION="${PROJECT_VERSION}")
+# runtime_c/empcc_pwa.h defines the status bits once; the C++ side includes it for them.
+target_include_directories(empcc_emit PUBLIC ${PROJECT_SOURCE_DIR}/runtime_c)

@@ -4,6 +4,7 @@
 #include "emit/render.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "empcc_pwa.h"  // runtime_c/: the status bits only (no EMPCC_REAL here)
 
 #include <algorithm>
 #include <cctype>
@@ -86,124 +87,238 @@ double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBo
     return std::nextafter(static_cast<float>(tol), std::numeric_limits<float>::infinity());
 }
 
-std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
-                                           const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes) {
-    check_prefix(opt.prefix);
-    const bool dbl = opt.real_double;
-    const std::size_t d = static_cast<std::size_t>(info.box.lo.size());
-    const std::size_t n_nodes = tree.nodes.size(), n_laws = fm.laws.size(), n_planes = tree.planes.size();
-    const std::uint64_t max_code = n_nodes + n_laws;  // the "no region" leaf
-    const bool wide = max_code > 0xFFFF || n_planes > 0xFFFF;
-    if (max_code > 0xFFFFFFFFull) throw NumericalError("generate: tree too large for 32-bit indices");
-    const std::string index_t = wide ? "uint32_t" : "uint16_t";
-    const auto code = [&](int child) {
-        return child >= 0 ? static_cast<std::uint64_t>(child) : n_nodes + static_cast<std::uint64_t>(PointLocationTree::leaf_of(child));
-    };
-    const auto real = [&](double v, const std::string& what) { return real_literal(v, dbl, what); };
+namespace {
 
-    std::map<std::string, std::string> v;
+using Values = std::map<std::string, std::string>;
+
+// Sizes of the emitted tables. C has no empty arrays: a tree that is one leaf keeps one unused
+// plane and node, a partition without laws one unused law.
+struct Layout {
+    bool dbl = false;
+    bool wide = false;  // 32-bit indices
+    std::size_t d = 0, n_nodes = 0, n_laws = 0, n_planes = 0;
+    std::size_t plane_rows() const { return std::max<std::size_t>(n_planes, 1); }
+    std::size_t node_rows() const { return std::max<std::size_t>(n_nodes, 1); }
+    std::size_t law_rows() const { return std::max<std::size_t>(n_laws, 1); }
+    std::size_t plane_len() const { return d + 1; }    // a, b
+    std::size_t law_len() const { return 2 * d + 1; }  // K0, u_c, c
+};
+
+Layout layout_of(const PointLocationTree& tree, const FirstMovePartition& fm, const ControllerInfo& info, bool dbl) {
+    Layout L;
+    L.dbl = dbl;
+    L.d = static_cast<std::size_t>(info.box.lo.size());
+    L.n_nodes = tree.nodes.size();
+    L.n_laws = fm.laws.size();
+    L.n_planes = tree.planes.size();
+    const std::uint64_t max_code = L.n_nodes + L.n_laws;  // the "no region" leaf
+    if (max_code > 0xFFFFFFFFull) throw NumericalError("generate: tree too large for 32-bit indices");
+    L.wide = max_code > 0xFFFF || L.n_planes > 0xFFFF;
+    return L;
+}
+
+// The code of a node's child in node_child: a node, or n_nodes + the leaf's law.
+std::uint64_t child_code(int child, std::size_t n_nodes) {
+    return child >= 0 ? static_cast<std::uint64_t>(child) : n_nodes + static_cast<std::uint64_t>(PointLocationTree::leaf_of(child));
+}
+
+// Names, sizes and scalars shared by the templates; the status bits as the runtime defines them.
+Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt, const Layout& L) {
+    Values v;
     v["PREFIX"] = opt.prefix;
     v["PREFIX_UPPER"] = v["GUARD"] = upper(opt.prefix);
     v["VERSION"] = generator_version;
     v["INPUT_NAME"] = info.input_name;
     v["INPUT_HASH"] = info.input_hash;
-    v["REAL"] = dbl ? "double" : "float";
-    v["INDEX_T"] = index_t;
-    v["N_THETA"] = std::to_string(d);
-    v["TS"] = real(info.Ts, "Ts");
-    v["U_MIN"] = real(info.u_min, "u_min");
-    v["U_MAX"] = real(info.u_max, "u_max");
-    v["U_SAFE"] = real(info.u_safe, "u_safe");
-    v["ALPHA"] = real(info.alpha, "alpha");
+    v["REAL"] = L.dbl ? "double" : "float";
+    v["INDEX_T"] = L.wide ? "uint32_t" : "uint16_t";
+    v["N_THETA"] = std::to_string(L.d);
+    v["TS"] = real_literal(info.Ts, L.dbl, "Ts");
+    v["U_MIN"] = real_literal(info.u_min, L.dbl, "u_min");
+    v["U_MAX"] = real_literal(info.u_max, L.dbl, "u_max");
+    v["U_SAFE"] = real_literal(info.u_safe, L.dbl, "u_safe");
+    v["ALPHA"] = real_literal(info.alpha, L.dbl, "alpha");
     v["DEPTH"] = std::to_string(tree.depth);
     v["REGIONS"] = std::to_string(info.regions);
     v["MERGED"] = std::to_string(info.merged_regions);
-    v["LAWS"] = std::to_string(n_laws);
-    v["NODES"] = std::to_string(n_nodes);
-    v["PLANES"] = std::to_string(n_planes);
-    v["ROOT"] = std::to_string(code(tree.root));
+    v["LAWS"] = std::to_string(L.n_laws);
+    v["NODES"] = std::to_string(L.n_nodes);
+    v["PLANES"] = std::to_string(L.n_planes);
+    v["ROOT"] = std::to_string(child_code(tree.root, L.n_nodes));
+    v["STATUS_OK"] = std::to_string(EMPCC_STATUS_OK);
+    v["STATUS_CLAMPED"] = std::to_string(EMPCC_STATUS_CLAMPED);
+    v["STATUS_NO_REGION"] = std::to_string(EMPCC_STATUS_NO_REGION);
+    v["STATUS_NONFINITE"] = std::to_string(EMPCC_STATUS_NONFINITE);
+    v["STATUS_BAD_TABLE"] = std::to_string(EMPCC_STATUS_BAD_TABLE);
+    v["TOLERANCES"] = info.tolerances;
+    return v;
+}
 
+// The parameters, the reference (the crane's jog or a generic theta) and the example's use of it.
+void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
     std::string params;
-    for (std::size_t i = 0; i < d; ++i)
+    for (std::size_t i = 0; i < L.d; ++i)
         params += (i ? "\n" : "") + std::string(" *   theta[") + std::to_string(i) + "] " + info.parameters.at(i) + ", in [" +
                   fmt(info.box.lo(static_cast<Eigen::Index>(i))) + ", " + fmt(info.box.hi(static_cast<Eigen::Index>(i))) + "]";
     v["PARAMETERS"] = params;
     std::string table;
     for (const auto& [dx, a] : info.alpha_table) table += (table.empty() ? "" : "\n") + std::string(" *   dx_max ") + fmt(dx) + " m -> alpha " + fmt(a);
-    const std::string P = upper(opt.prefix);
+    const std::string& P = v.at("PREFIX_UPPER");
     if (info.jog) {
         v["REFERENCE_DOC"] = " * Jog reference: w1 = " + P + "_MPC_ALPHA while the button is pressed, 0 when released\n"
                              " * (negated for the other direction). alpha = " + fmt(info.alpha) +
                              " m/s keeps the predicted stopping overshoot\n * at dx_max = " + fmt(info.dx_max) +
                              " m. For another dx_max, interpolate this map:\n" + table;
-        v["EXAMPLE_REFERENCE"] = "        theta[" + std::to_string(d - 1) + "] = button ? " + P + "_MPC_ALPHA : 0;  /* w1 */";
+        v["EXAMPLE_REFERENCE"] = "        theta[" + std::to_string(L.d - 1) + "] = button ? " + P + "_MPC_ALPHA : 0;  /* w1 */";
     } else {
         v["REFERENCE_DOC"] = " * theta as in the problem file (a generic mpQP; " + P + "_MPC_ALPHA is 0).";
         v["EXAMPLE_REFERENCE"] = "        (void)button;";
     }
+}
 
-    v["BOX_LO"] = write_array(d, d, [&](std::size_t i) { return real(info.box.lo(static_cast<Eigen::Index>(i)), "box_lo[" + std::to_string(i) + "]"); });
-    v["BOX_HI"] = write_array(d, d, [&](std::size_t i) { return real(info.box.hi(static_cast<Eigen::Index>(i)), "box_hi[" + std::to_string(i) + "]"); });
-    // C has no empty arrays: a tree that is one leaf keeps one unused plane and node.
-    const std::size_t planes_rows = std::max<std::size_t>(n_planes, 1), node_rows = std::max<std::size_t>(n_nodes, 1);
-    v["PLANES_LEN"] = std::to_string(planes_rows * (d + 1));
-    const auto plane_entry = [&](std::size_t k) {  // entry k of the planes table: a, b per plane
-        if (n_planes == 0) return 0.0;
-        const Hyperplane& h = tree.planes[k / (d + 1)];
-        const std::size_t j = k % (d + 1);
-        return j < d ? h.a(static_cast<Eigen::Index>(j)) : h.b;
+// The worst stack per call that the firmware tests measure (targets/README.md: the frame of
+// <prefix>_mpc_eval and the deepest chain of libgcc routines it calls, from the linked
+// firmware's disassembly), for what they build: float tables with 4 parameters, compiled by
+// arm-none-eabi-gcc 12.2.1 with the flags of targets/arm-none-eabi.cmake and the target's
+// toolchain file. The tests fail when a measurement exceeds these.
+struct MeasuredStack {
+    const char* target;
+    const char* macro;  // <PREFIX>_MPC_STACK_BYTES_<macro>
+    const char* flags;
+    int bytes, libgcc;
+};
+constexpr MeasuredStack measured_stack[] = {
+    {"Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 124, 20},
+    {"Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 144, 64},
+};
+constexpr std::size_t measured_stack_n_theta = 4;
+constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -std=c99 -ffp-contract=off";
+
+// The float tables' reliance on libgcc's soft double (the header's bit-exactness paragraph).
+std::string soft_double_note(const Layout& L) {
+    if (L.dbl) return "";
+    return "\n * Float tables: a plane test float cannot decide (theta within plane_tol of the plane) is\n"
+           " * redone in double, so a target without a double-precision FPU (Cortex-M4F, M0+) links\n"
+           " * libgcc's soft double (add, multiply, compare, float to double).";
+}
+
+// The header's stack paragraph, with the figures as macros for the tables the firmware tests
+// measure.
+void stack_values(Values& v, const Layout& L) {
+    const std::string eval = v.at("PREFIX") + "_mpc_eval";
+    const bool measured = !L.dbl && L.d == measured_stack_n_theta;
+    const std::string n = std::to_string(measured_stack_n_theta);
+    std::string doc = " * Stack: one frame of " + eval + " and the libgcc routines it calls; no recursion, no malloc,\n * no libc. ";
+    if (measured)
+        doc += "Worst case per call as empcc's firmware tests measure it for float tables with\n * " + n +
+               " parameters (as these), ";
+    else
+        doc += "Not measured for " + v.at("REAL") + " tables with " + v.at("N_THETA") + " parameters (the frame that -fstack-usage\n"
+               " * reports for " + eval + ", plus libgcc's part). empcc's firmware tests measure float tables\n * with " +
+               n + " parameters, ";
+    doc += std::string(measured_stack_compiler) + " and";
+    std::string macros;
+    for (const MeasuredStack& m : measured_stack) {
+        doc += "\n *   " + std::string(m.target) + ", " + m.flags + ": " + std::to_string(m.bytes) + " bytes (" +
+               std::to_string(m.libgcc) + " in libgcc)";
+        macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
+    }
+    if (measured)
+        doc += "\n * (" + v.at("GUARD") + "_MPC_STACK_BYTES_* below). With another compiler or other flags: the frame that\n"
+               " * -fstack-usage reports for " + eval + ", plus libgcc's part.";
+    v["STACK"] = doc;
+    v["STACK_MACROS"] = measured ? "\n/* Worst stack per call on the targets measured (see the top of this file), in bytes. */\n" + macros : "";
+}
+
+// The planes a, b per row; for float tables also their rounding residues and the float test's
+// error bound, for the runtime to redo tests that are too close to call in double (empcc_below).
+void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L) {
+    const std::size_t len = L.plane_rows() * L.plane_len();
+    const auto entry = [&](std::size_t k) {
+        if (L.n_planes == 0) return 0.0;
+        const Hyperplane& h = tree.planes[k / L.plane_len()];
+        const std::size_t j = k % L.plane_len();
+        return j < L.d ? h.a(static_cast<Eigen::Index>(j)) : h.b;
     };
-    v["PLANES_DATA"] = write_array(planes_rows * (d + 1), d + 1, [&](std::size_t k) {
-        return real(plane_entry(k), "planes[" + std::to_string(k) + "]");
+    v["PLANES_LEN"] = std::to_string(len);
+    v["PLANES_DATA"] = write_array(len, L.plane_len(), [&](std::size_t k) {
+        return real_literal(entry(k), L.dbl, "planes[" + std::to_string(k) + "]");
     });
-    // Float tables carry the planes' rounding residues and the float test's error bound, for
-    // the runtime to redo tests that are too close to call in double (empcc_below).
     v["PLANE_RESIDUES"] = "";
     v["PLANE_RESIDUES_NAME"] = "NULL";
-    v["PLANE_TOL"] = real(0, "plane_tol");
-    if (!dbl) {
-        const auto residue = [&](std::size_t k) {
-            const double x = plane_entry(k);
-            return x - static_cast<double>(static_cast<float>(x));
-        };
-        v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b: planes + residues is the generator's plane */\n"
-                              "static const float " + opt.prefix + "_plane_residues[" + v["PLANES_LEN"] + "] = {\n" +
-                              write_array(planes_rows * (d + 1), d + 1, [&](std::size_t k) {
-                                  return real(residue(k), "plane_residues[" + std::to_string(k) + "]");
-                              }) + "\n};\n\n";
-        v["PLANE_RESIDUES_NAME"] = opt.prefix + "_plane_residues";
-        v["PLANE_TOL"] = real(float_test_tolerance(tree.planes, info.box), "plane_tol");
-    }
-    v["NODES_LEN"] = std::to_string(node_rows);
-    v["NODE_PLANE_DATA"] = write_array(node_rows, 16, [&](std::size_t k) {
-        return std::to_string(n_nodes == 0 ? 0 : tree.nodes[k].plane) + "u";
-    });
-    v["CHILD_LEN"] = std::to_string(2 * node_rows);
-    v["NODE_CHILD_DATA"] = write_array(2 * node_rows, 16, [&](std::size_t k) {
-        return std::to_string(n_nodes == 0 ? 0 : code(tree.nodes[k / 2].child[k % 2])) + "u";
-    });
-    const std::size_t law_rows = std::max<std::size_t>(n_laws, 1);
-    const std::size_t law_len = 2 * d + 1;  // K0, u0(c), c
-    v["LAWS_LEN"] = std::to_string(law_rows * law_len);
-    v["LAWS_DATA"] = write_array(law_rows * law_len, law_len, [&](std::size_t k) {
-        if (n_laws == 0) return real(0, "laws");
-        const FirstMoveLaw& l = fm.laws[k / law_len];
-        const std::size_t j = k % law_len;
-        // u_c is the law at c as stored: c rounded to float moves by ~1e-7, which sliver laws
-        // (|K0| ~ 7e6 at c = 5) turn into 0.7 N if u_c is taken at the unrounded c.
-        const Eigen::VectorXd c = dbl ? l.center : Eigen::VectorXd(l.center.cast<float>().cast<double>());
-        const double x = j < d ? l.K0(static_cast<Eigen::Index>(j)) : j == d ? l.at(c) : c(static_cast<Eigen::Index>(j - d - 1));
-        return real(x, "laws[" + std::to_string(k) + "]");
-    });
+    v["PLANE_TOL"] = real_literal(0, L.dbl, "plane_tol");
+    if (L.dbl) return;
+    const auto residue = [&](std::size_t k) {
+        const double x = entry(k);
+        return x - static_cast<double>(static_cast<float>(x));
+    };
+    v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b: planes + residues is the generator's plane */\n"
+                          "static const float " + v.at("PREFIX") + "_plane_residues[" + v.at("PLANES_LEN") + "] = {\n" +
+                          write_array(len, L.plane_len(), [&](std::size_t k) {
+                              return real_literal(residue(k), false, "plane_residues[" + std::to_string(k) + "]");
+                          }) + "\n};\n\n";
+    v["PLANE_RESIDUES_NAME"] = v.at("PREFIX") + "_plane_residues";
+    v["PLANE_TOL"] = real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol");
+}
 
-    if (bytes) {
-        const std::size_t r = dbl ? 8 : 4, ix = wide ? 4 : 2;
-        bytes->planes = planes_rows * (d + 1) * r * (dbl ? 1 : 2);
-        bytes->nodes = node_rows * 3 * ix;
-        bytes->laws = law_rows * law_len * r;
-        bytes->other = 2 * d * r;
-    }
-    const std::string p = opt.prefix;
+// Per node its plane, and its two children as codes.
+void node_tables(Values& v, const PointLocationTree& tree, const Layout& L) {
+    v["NODES_LEN"] = std::to_string(L.node_rows());
+    v["NODE_PLANE_DATA"] = write_array(L.node_rows(), 16, [&](std::size_t k) {
+        return std::to_string(L.n_nodes == 0 ? 0 : tree.nodes[k].plane) + "u";
+    });
+    v["CHILD_LEN"] = std::to_string(2 * L.node_rows());
+    v["NODE_CHILD_DATA"] = write_array(2 * L.node_rows(), 16, [&](std::size_t k) {
+        return std::to_string(L.n_nodes == 0 ? 0 : child_code(tree.nodes[k / 2].child[k % 2], L.n_nodes)) + "u";
+    });
+}
+
+// Per law K0, u_c, c. u_c is the law at c as stored: c rounded to float moves by ~1e-7, which
+// sliver laws (|K0| ~ 7e6 at c = 5) turn into 0.7 N if u_c is taken at the unrounded c.
+void law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
+    const std::size_t len = L.law_rows() * L.law_len();
+    v["LAWS_LEN"] = std::to_string(len);
+    v["LAWS_DATA"] = write_array(len, L.law_len(), [&](std::size_t k) {
+        if (L.n_laws == 0) return real_literal(0, L.dbl, "laws");
+        const FirstMoveLaw& l = fm.laws[k / L.law_len()];
+        const std::size_t j = k % L.law_len();
+        const Eigen::VectorXd c = L.dbl ? l.center : Eigen::VectorXd(l.center.cast<float>().cast<double>());
+        const double x = j < L.d ? l.K0(static_cast<Eigen::Index>(j)) : j == L.d ? l.at(c) : c(static_cast<Eigen::Index>(j - L.d - 1));
+        return real_literal(x, L.dbl, "laws[" + std::to_string(k) + "]");
+    });
+}
+
+TableBytes table_bytes(const Layout& L) {
+    const std::size_t r = L.dbl ? 8 : 4, ix = L.wide ? 4 : 2;
+    TableBytes b;
+    b.planes = L.plane_rows() * L.plane_len() * r * (L.dbl ? 1 : 2);  // float: with the residues
+    b.nodes = L.node_rows() * 3 * ix;
+    b.laws = L.law_rows() * L.law_len() * r;
+    b.other = 2 * L.d * r;
+    return b;
+}
+
+}  // namespace
+
+std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
+                                           const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes) {
+    check_prefix(opt.prefix);
+    const Layout L = layout_of(tree, fm, info, opt.real_double);
+    Values v = header_values(tree, info, opt, L);
+    reference_values(v, info, L);
+    v["SOFT_DOUBLE"] = soft_double_note(L);
+    stack_values(v, L);
+    v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) {
+        return real_literal(info.box.lo(static_cast<Eigen::Index>(i)), L.dbl, "box_lo[" + std::to_string(i) + "]");
+    });
+    v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) {
+        return real_literal(info.box.hi(static_cast<Eigen::Index>(i)), L.dbl, "box_hi[" + std::to_string(i) + "]");
+    });
+    plane_tables(v, tree, info, L);
+    node_tables(v, tree, L);
+    law_tables(v, fm, L);
+    if (bytes) *bytes = table_bytes(L);
+    const std::string& p = opt.prefix;
     return {{p + "_mpc_config.h", render_template("templates/mpc_config.h.in", v)},
             {p + "_mpc.h", render_template("templates/mpc.h.in", v)},
             {p + "_mpc.c", render_template("templates/mpc.c.in", v)},

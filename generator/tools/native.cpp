@@ -93,7 +93,7 @@ NativeController NativeController::load(const std::string& dir_text) {
     }
     const char* cc_env = std::getenv("CC");
     const std::string cc = cc_env && *cc_env ? cc_env : "cc";
-    const std::string cmd = cc + " -std=c99 -O2 -fPIC -shared -I " + shell_quote(dir.string()) + " " +
+    const std::string cmd = cc + " -std=c99 -O2 -ffp-contract=off -fPIC -shared -I " + shell_quote(dir.string()) + " " +
                             shell_quote((dir / (c.prefix_ + "_mpc.c")).string()) + " " + shell_quote(shim.string()) +
                             " -o " + shell_quote(lib.string());
     std::string output;

@@ -3,6 +3,7 @@
 // runtime_c, float rounding), not the partition it came from.
 #pragma once
 #include "crane/sim.hpp"
+#include "empcc_pwa.h"  // runtime_c/: the status bits only (no EMPCC_REAL here)
 
 #include <Eigen/Dense>
 
@@ -12,17 +13,24 @@
 
 namespace empcc {
 
+// Status bits of NativeController::eval (<prefix>_mpc_eval): the runtime's.
+struct ControllerStatus {
+    static constexpr int ok = EMPCC_STATUS_OK, clamped = EMPCC_STATUS_CLAMPED, no_region = EMPCC_STATUS_NO_REGION,
+                         nonfinite = EMPCC_STATUS_NONFINITE, bad_table = EMPCC_STATUS_BAD_TABLE;
+};
+
 class NativeController {
 public:
     // Compiles DIR/<prefix>_mpc.c (the only *_mpc_config.h in DIR names the prefix) with a
     // host adapter into a shared object and loads it. The compiler is $CC, else cc; flags
-    // -std=c99 -O2 (what a firmware build would use, minus the target). InputError naming
+    // -std=c99 -O2 -ffp-contract=off (what a firmware build would use, minus the target: no
+    // fused multiply-add, as the generated header requires). InputError naming
     // DIR when it holds no (or several) controllers, or when compiling or loading fails
     // (the compiler's output is in the message).
     static NativeController load(const std::string& dir);
 
     // u0 for theta (converted to the controller's real type); returns the status bits of
-    // <prefix>_mpc_eval. InputError if theta has the wrong size.
+    // <prefix>_mpc_eval (ControllerStatus). InputError if theta has the wrong size.
     int eval(const Eigen::VectorXd& theta, double& u0) const;
 
     const std::string& prefix() const { return prefix_; }

@@ -16,9 +16,6 @@ namespace empcc {
 
 namespace {
 
-// Status bits of <prefix>_mpc_eval (templates/mpc.h.in, runtime_c/empcc_pwa.h).
-constexpr int status_clamped = 1, status_no_region = 2;
-
 enum class Kind { Compared, Infeasible, Clamped, Failure };
 
 struct PointResult {
@@ -44,7 +41,7 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
     PointResult r;
     double u0 = 0;
     const int status = c.eval(theta, u0);
-    if (status & status_clamped) {
+    if (status & ControllerStatus::clamped) {
         r.kind = Kind::Clamped;
         return r;
     }
@@ -56,7 +53,7 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
         return r;
     }
     if (o.status == QpStatus::Infeasible) {
-        if (status == status_no_region) {
+        if (status == ControllerStatus::no_region) {
             r.kind = Kind::Infeasible;
             return r;
         }
@@ -65,7 +62,7 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
         return r;
     }
     const double ref = o.solution.U(0);
-    if (status != 0) {
+    if (status != ControllerStatus::ok) {
         msg << "the QP is feasible (u0_ref = " << ref << "), the controller returned status " << status;
         r.failure = msg.str();
         return r;

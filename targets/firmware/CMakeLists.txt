@@ -7,6 +7,9 @@ cmake_minimum_required(VERSION 3.18)
 project(empcc_firmware C)
 
 add_subdirectory(${CONTROLLER_DIR} controller)
+# The controller's frame (controller/CMakeFiles/fw_mpc.dir/fw_mpc.c.su), which run_firmware.sh
+# compares with the one it reads from the disassembly.
+target_compile_options(fw_mpc PRIVATE -fstack-usage)
 
 add_executable(firmware startup.c test.c)
 set_target_properties(firmware PROPERTIES SUFFIX .elf

@@ -1,5 +1,6 @@
-/* test.c: runs fw_mpc_eval on the host-made vectors of fw_vectors.h, reports every mismatch and
- * the instructions per call, and exits with 0 only if all vectors match.
+/* test.c: runs fw_mpc_eval on the host-made vectors of fw_vectors.h, reports every mismatch, the
+ * instructions per call and the stack used, and exits with 0 only if all vectors match and the
+ * stack stays within the figure fw_mpc.h states for this target.
  *
  * Instructions are counted with SysTick under QEMU -icount shift=0, where every instruction
  * advances the virtual clock by 1 ns: a tick is then a fixed number P of instructions, calibrated
@@ -13,6 +14,21 @@
  * without flush-to-zero (the reset state of the FPSCR), and the host's SSE, the FPv4-SP as QEMU
  * emulates it and libgcc's soft-float all round correctly to nearest. */
 #define U0_TOL 0.0f
+
+/* The worst stack per call that the generated header states for this target. */
+#if defined(__ARM_ARCH_6M__)
+#define STACK_STATED FW_MPC_STACK_BYTES_CORTEX_M0PLUS
+#elif defined(__ARM_ARCH_7EM__)
+#define STACK_STATED FW_MPC_STACK_BYTES_CORTEX_M4F
+#endif
+#ifndef STACK_STATED
+#error "fw_mpc.h states no stack figure for this target"
+#endif
+/* Words painted below main's frame: more than the figure stated. */
+#define STACK_PAINTED 256
+#if STACK_STATED >= 4 * STACK_PAINTED
+#error "paint more of the stack than fw_mpc.h states"
+#endif
 
 static char line[128];
 static unsigned len;
@@ -210,16 +226,16 @@ int main(void)
     for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = 0;
     t_empty = ticks_of_calls(theta, reps_empty);
 
-    /* Stack: paint 1 KB below this frame, then find the deepest word the calls overwrote (the
-     * results are checked after, so that the reporting's stack is not counted). */
+    /* Stack: paint below this frame, then find the deepest word the calls overwrote (the results
+     * are checked after, so that the reporting's stack is not counted). */
     __asm__ volatile("mov %0, sp" : "=r"(sp));
-    for (w = sp - 256; w < sp; ++w) *w = 0xdeadbeefu;
+    for (w = sp - STACK_PAINTED; w < sp; ++w) *w = 0xdeadbeefu;
     for (i = 0; i < FW_VEC_N; ++i) {
         for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = from_bits(fw_vectors[i].theta[k]);
         got_status[i] = (uint8_t)fw_mpc_eval(theta, &u0);
         got_u0[i] = to_bits(u0);
     }
-    for (w = sp - 256; w < sp && *w == 0xdeadbeefu; ++w) {}
+    for (w = sp - STACK_PAINTED; w < sp && *w == 0xdeadbeefu; ++w) {}
     stack = (uint32_t)(sp - w) * 4;
 
     for (i = 0; i < FW_VEC_N; ++i) {
@@ -296,9 +312,10 @@ int main(void)
     put_u(all_double);
     put_s(" instructions");
     end_line();
-    put_s("stack: ");
+    put_s("stack, painted: ");
     put_u(stack);
-    put_s(" bytes per call (most over all vectors)");
+    put_s(" bytes per call (the deepest over all vectors); fw_mpc.h states ");
+    put_u(STACK_STATED);
     end_line();
     put_u(n_mismatch);
     put_s(" mismatches in ");
@@ -306,5 +323,10 @@ int main(void)
     put_s(" vectors; u0 bit-identical to the host's in ");
     put_u(n_identical);
     end_line();
+    if (stack > STACK_STATED) {
+        put_s("FAIL: the stack exceeds the header's figure");
+        end_line();
+        return 3;
+    }
     return n_mismatch != 0;
 }

@@ -66,7 +66,8 @@ expect 2 "--threads = 0" -- "$empcc" solve "$di" --threads 0
 expect 2 "--time-limit = -1" -- "$empcc" solve "$di" --time-limit -1
 
 # generate: the C controller of a small crane; same input, byte-identical files; strict
-# compilers; bad options refused before anything is written.
+# compilers (as C++ from C++20 on: the tables' designated initialisers); bad options refused
+# before anything is written.
 small=$src/tests/data/crane_c5_vel10.json
 expect 0 "^flash +[0-9]+ bytes" -- "$empcc" generate "$small" -o "$tmp/gen1" -q
 expect 0 "^tree +[0-9]+ nodes" -- "$empcc" generate "$small" -o "$tmp/gen2" -q
@@ -77,7 +78,7 @@ expect 0 "written" -- "$empcc" solve "$small" --samples 200 -q -o "$tmp/small.bi
 expect 0 "read from --partition" -- "$empcc" generate "$small" -o "$tmp/gen3" -q --partition "$tmp/small.bin"
 diff -r "$tmp/gen1" "$tmp/gen3" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --partition gives another controller"; }
 for dir in "$tmp/gen1" "$tmp/gend"; do
-  for cc in "gcc -std=c99" "clang -std=c99" "g++ -x c++ -std=c++17" "clang++ -x c++ -std=c++17"; do
+  for cc in "gcc -std=c99" "clang -std=c99" "g++ -x c++ -std=c++20" "clang++ -x c++ -std=c++20"; do
     if $cc -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow -c "$dir"/*_mpc.c -o "$tmp/obj.o" 2> "$tmp/cc.txt"; then
       pass=$((pass + 1))
     else
