@@ -1,5 +1,6 @@
 #include "core/tolerances.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -66,10 +67,12 @@ std::string describe(const Tolerances& tol, const std::string& line_prefix) {
     std::string out;
     char buf[48];
     for (const auto& [name, value] : tolerance_entries(tol)) {
-        for (int digits = 1; digits <= 17; ++digits) {  // the shortest form that reads back exactly
-            std::snprintf(buf, sizeof buf, "%.*g", digits, value);
-            if (std::strtod(buf, nullptr) == value) break;
-        }
+        if (value == std::floor(value) && value < 1e15) std::snprintf(buf, sizeof buf, "%.0f", value);  // counts
+        else
+            for (int digits = 1; digits <= 17; ++digits) {  // the shortest form that reads back exactly
+                std::snprintf(buf, sizeof buf, "%.*g", digits, value);
+                if (std::strtod(buf, nullptr) == value) break;
+            }
         out += (out.empty() ? "" : "\n") + line_prefix + name + " = " + buf;
     }
     return out;
