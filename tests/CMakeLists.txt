@@ -16,6 +16,7 @@ add_executable(empcc_tests
   test_verify.cpp
   test_runtime.cpp
   test_tolerances.cpp
+  test_explore.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_tools empcc_explore Catch2::Catch2 nlohmann_json::nlohmann_json)

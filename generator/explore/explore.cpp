@@ -243,7 +243,9 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     }
     out.envelope = envelope_box(ref, pb);
     const std::string hash = file_hash(problem.path);
-    for (const Candidate& c : candidate_set(pb)) {
+    std::vector<Candidate> set = candidate_set(pb);
+    if (opt.max_candidates > 0 && set.size() > opt.max_candidates) set.resize(opt.max_candidates);
+    for (const Candidate& c : set) {
         CandidateResult r;
         r.candidate = c;
         r.description = describe_candidate(pb, c);

@@ -22,6 +22,7 @@ struct ExploreOptions {
     std::size_t estimate_samples = 2000;
     double too_large_fraction = 0.5;
     std::string cache_dir;                 // finished candidates are kept here ("" : none)
+    std::size_t max_candidates = 0;        // try only the first (cheapest) ones; 0: all
     std::function<void(const std::string&)> progress;  // one line per step (may be empty)
 };
 

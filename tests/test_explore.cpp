@@ -1,0 +1,89 @@
+// The explorer: its candidate formulations, the crane files it writes, the fidelity figures
+// and an exploration of a made-up lab rig end to end.
+#include "core/error.hpp"
+#include "explore/explore.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <numeric>
+#include <set>
+
+using namespace empcc;
+
+namespace {
+const std::string rig = EMPCC_SOURCE_DIR "/tests/data/lab_rig.json";
+}
+
+TEST_CASE("explore: candidates are distinct reduced formulations of the file", "[explore]") {
+    const CraneProblem pb = load_crane_problem(rig);
+    const std::vector<Candidate> set = candidate_set(pb);
+    REQUIRE(set.size() > 8);
+    CHECK(set.front().as_written());
+    std::set<std::string> names;
+    for (const Candidate& c : set) {
+        CHECK(names.insert(c.name).second);
+        const CraneProblem r = apply_candidate(pb, c, pb.domain);
+        CHECK(std::accumulate(r.mpc.blocks.begin(), r.mpc.blocks.end(), 0) == pb.mpc.c);
+        CHECK(std::all_of(r.mpc.blocks.begin(), r.mpc.blocks.end(), [](int b) { return b >= 1; }));
+        CHECK(r.mpc.velocity_steps.size() <= pb.mpc.velocity_steps.size());
+        if (!c.as_written()) CHECK(describe_candidate(pb, c) != "the formulation as written");
+    }
+    // More velocity steps with the same blocking, or more blocks with the same steps, is larger.
+    const Candidate b2v5{"b2-v5", {5, 5}, 5, false}, b2v10{"b2-v10", {5, 5}, 10, false}, b3v5{"b3-v5", {4, 3, 3}, 5, false};
+    CHECK(dominates_in_size(b2v10, b2v5, pb));
+    CHECK(dominates_in_size(b3v5, b2v5, pb));
+    CHECK_FALSE(dominates_in_size(b2v5, b2v10, pb));
+    CHECK_FALSE(dominates_in_size(Candidate{"b2-v5-env", {5, 5}, 5, true}, b2v5, pb));  // another box
+}
+
+TEST_CASE("explore: the chosen crane file reads back as the candidate's problem", "[explore]") {
+    const CraneProblem pb = load_crane_problem(rig);
+    ParamBox env = pb.domain;
+    env.lo(3) = -0.4;
+    env.hi(3) = 0.4;
+    const CraneProblem r = apply_candidate(pb, {"b3-v5-env", {4, 3, 3}, 5, true}, env);
+    const CraneProblem back = parse_crane_problem(crane_file_text(r, "test"), "chosen.json");
+    CHECK(back.mpc.blocks == r.mpc.blocks);
+    CHECK(back.mpc.velocity_steps == std::vector<int>{1, 2, 3, 4, 5});
+    CHECK(back.domain.lo == env.lo);
+    CHECK(back.domain.hi == env.hi);
+    CHECK(back.crane.l == pb.crane.l);
+    CHECK(back.dx_max == pb.dx_max);
+}
+
+TEST_CASE("explore: a formulation compared with itself has no gaps; the error plant differs", "[explore]") {
+    const CraneProblem pb = load_crane_problem(rig);
+    const std::vector<NamedScript> scripts = {builtin_scripts(pb)[0]};
+    const std::vector<NamedPlant> plants = fidelity_plants(pb);
+    CHECK(plants[1].crane.mC > pb.crane.mC);
+    CHECK(plants[1].crane.l < pb.crane.l);
+    const RunSet ref = run_online_mpc(pb, scripts, plants, 2);
+    const Fidelity self = compare_runs(ref, ref);
+    CHECK(self.overshoot_gap == 0);
+    CHECK(self.du_max == 0);
+    CHECK(self.force_excess <= 1e-9);
+    CHECK(self.overshoot > 0.5 * pb.dx_max);  // the jog stops near dx_max
+    CHECK(self.overshoot < 1.5 * pb.dx_max);
+}
+
+TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one every time", "[explore]") {
+    const LoadedProblem lp = load_problem(rig);
+    ExploreOptions opt;
+    opt.max_candidates = 6;
+    opt.solve_time_limit = 60;
+    const ExploreResult a = explore(lp, opt);
+    REQUIRE(a.chosen >= 0);
+    const CandidateResult& c = a.candidates[static_cast<std::size_t>(a.chosen)];
+    CHECK(c.flash <= 32 * 1024);
+    CHECK(c.fidelity.force_excess <= 1e-9);
+    CHECK(c.fidelity.velocity_excess <= 1e-9);
+    CHECK(explore_markdown(a).find("**(chosen)**") != std::string::npos);
+    const ExploreResult b = explore(lp, opt);
+    CHECK(b.chosen == a.chosen);
+    REQUIRE(b.candidates.size() == a.candidates.size());
+    for (std::size_t i = 0; i < a.candidates.size(); ++i) {  // deterministic (time aside)
+        CHECK(b.candidates[i].flash == a.candidates[i].flash);
+        CHECK(b.candidates[i].regions == a.candidates[i].regions);
+        CHECK(b.candidates[i].fidelity.du_rms == a.candidates[i].fidelity.du_rms);
+    }
+}
