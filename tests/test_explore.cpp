@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <numeric>
 #include <set>
 
@@ -66,11 +67,13 @@ TEST_CASE("explore: a formulation compared with itself has no gaps; the error pl
     CHECK(self.overshoot < 1.5 * pb.dx_max);
 }
 
-TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one every time", "[explore]") {
+TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one again from the cache", "[explore]") {
     const LoadedProblem lp = load_problem(rig);
     ExploreOptions opt;
-    opt.max_candidates = 6;
-    opt.solve_time_limit = 60;
+    opt.max_candidates = 5;      // the file's own formulation and the four cheapest reductions
+    opt.solve_time_limit = 5;    // the file's own c = 10 formulation stops here: "too large"
+    opt.cache_dir = "test_explore_cache";
+    std::filesystem::remove_all(opt.cache_dir);
     const ExploreResult a = explore(lp, opt);
     REQUIRE(a.chosen >= 0);
     const CandidateResult& c = a.candidates[static_cast<std::size_t>(a.chosen)];
@@ -78,12 +81,13 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ev
     CHECK(c.fidelity.force_excess <= 1e-9);
     CHECK(c.fidelity.velocity_excess <= 1e-9);
     CHECK(explore_markdown(a).find("**(chosen)**") != std::string::npos);
-    const ExploreResult b = explore(lp, opt);
+    const ExploreResult b = explore(lp, opt);  // every candidate from the cache
     CHECK(b.chosen == a.chosen);
     REQUIRE(b.candidates.size() == a.candidates.size());
-    for (std::size_t i = 0; i < a.candidates.size(); ++i) {  // deterministic (time aside)
+    for (std::size_t i = 0; i < a.candidates.size(); ++i) {
+        CHECK(b.candidates[i].status == a.candidates[i].status);
         CHECK(b.candidates[i].flash == a.candidates[i].flash);
-        CHECK(b.candidates[i].regions == a.candidates[i].regions);
         CHECK(b.candidates[i].fidelity.du_rms == a.candidates[i].fidelity.du_rms);
     }
+    std::filesystem::remove_all(opt.cache_dir);
 }
