@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
 #include <sstream>
 
 namespace empcc {
@@ -351,22 +352,22 @@ std::string explore_json(const ExploreResult& res) {
 
 void explore_plot(const ExploreResult& res, const std::string& png) {
     const std::string data = png + ".dat", front = png + ".front.dat";
-    std::vector<std::pair<double, double>> pts;
+    std::vector<std::tuple<double, double, std::string>> pts;
     {
         std::ofstream d(data);
         for (const CandidateResult& r : res.candidates)
             if (r.status == CandidateStatus::Generated && r.has_fidelity) {
                 d << r.flash << " " << r.fidelity.overshoot_gap << " " << r.candidate.name << "\n";
-                pts.emplace_back(static_cast<double>(r.flash), r.fidelity.overshoot_gap);
+                pts.emplace_back(static_cast<double>(r.flash), r.fidelity.overshoot_gap, r.candidate.name);
             }
     }
     std::sort(pts.begin(), pts.end());
     {
         std::ofstream f(front);
         double best = 1e300;
-        for (const auto& [flash, gap] : pts)
+        for (const auto& [flash, gap, name] : pts)
             if (gap < best) {
-                f << flash << " " << gap << "\n";
+                f << flash << " " << gap << " " << name << "\n";
                 best = gap;
             }
     }
@@ -375,8 +376,8 @@ void explore_plot(const ExploreResult& res, const std::string& png) {
                             "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
                             std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"
                             "plot " + gnuplot_quote(data) + " using 1:2 with points pt 7 title 'candidates', " +
-                            gnuplot_quote(data) + " using 1:2:3 with labels offset 0,1 font ',8' notitle, " +
-                            gnuplot_quote(front) + " using 1:2 with steps lw 2 title 'Pareto front'\n";
+                            gnuplot_quote(front) + " using 1:2 with steps lw 2 title 'Pareto front', " +
+                            gnuplot_quote(front) + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
     run_gnuplot(cmd, png, 900, 600, {data, front});
 }
 
