@@ -21,8 +21,12 @@ struct Tolerances {
     static constexpr double lp_accuracy = 1e-9;
     // LP values within this many lp_accuracy of a decision threshold are settled exactly.
     static constexpr double lp_close_call = 10 * lp_accuracy;
-    // A row sticking out of a polytope by less than this is redundant (facets only).
+    // A row sticking out of a polytope by less than this is redundant (facets only); a row
+    // with no normal (0 <= w) violated by more than this empties its region.
     static constexpr double redundant_row = 1e-12;
+    // A KKT row whose normal is shorter than this relative to 1 + |w| has none: its 50-digit
+    // entries cancel to rounding noise.
+    static constexpr double zero_normal = 1e-14;
     // KKT of an active set in 50 digits: rows count as dependent below this Cholesky pivot
     // ratio. The crane's slabs have S_W condition numbers of 1e10 and more; 1e-8 rejected
     // real slabs 5e-9 thick, 1e-20 is far below anything a real slab reaches in 50 digits.

@@ -110,8 +110,8 @@ void add_row(Candidate& c, const Row& g, const T& w, FacetSource s) {
     using std::abs;
     using std::sqrt;
     const T norm = sqrt(g.squaredNorm());
-    if (norm < T(1e-14) * (1 + abs(w))) {
-        if (w < T(-1e-12)) c.empty = true;
+    if (norm < T(Tolerances::zero_normal) * (1 + abs(w))) {
+        if (w < T(-Tolerances::redundant_row)) c.empty = true;
         return;
     }
     const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());

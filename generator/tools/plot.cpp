@@ -15,8 +15,8 @@ namespace {
 // Region containing theta: the hints first (neighbouring pixels), then a scan; -1 if none.
 int find_region(const Partition& part, const Eigen::VectorXd& theta, std::initializer_list<int> hints) {
     for (int h : hints)
-        if (h >= 0 && contains(part.regions[static_cast<std::size_t>(h)], theta, 1e-12)) return h;
-    return locate(part, theta, 1e-12);
+        if (h >= 0 && contains(part.regions[static_cast<std::size_t>(h)], theta, part.tolerances.probe_inside)) return h;
+    return locate(part, theta, part.tolerances.probe_inside);
 }
 
 }  // namespace
