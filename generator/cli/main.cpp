@@ -47,8 +47,13 @@ public:
         shown_ = true;
         last_ = t;
     }
-    void close(std::size_t regions, double seconds) {
+    // Ends the line drawn in place, before other progress lines follow.
+    void end_line() {
         if (tty_ && shown_) std::fprintf(stderr, "\n");
+        shown_ = false;
+    }
+    void close(std::size_t regions, double seconds) {
+        end_line();
         if (!tty_) std::fprintf(stderr, "  %s%zu regions, done in %.1f s\n", label_.c_str(), regions, seconds);
     }
 
@@ -426,8 +431,13 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     go.partition = partition_options(opt.partition, opt.threads, opt.quiet, line);
     go.prefix = opt.prefix;
     go.real_double = opt.real == "double";
+    if (!opt.quiet)
+        go.stage = [line](const std::string& what) {
+            line->end_line();
+            std::fprintf(stderr, "  generate: %s\n", what.c_str());
+        };
     const GenerateResult r = generate_controller(lp, go);
-    if (go.partition.progress) line->close(r.partition.regions.size(), r.solve_seconds);
+    line->end_line();
     write_files(opt.output, r.files);
     print_generate_result(file, r, opt);
     return 0;

@@ -123,6 +123,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     const auto t0 = std::chrono::steady_clock::now();
     r.partition = partition_of(problem, opt.partition);
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
+                             (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
     r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
     if (!problem.is_crane()) law_range(r.first_move, problem.mpqp.theta_box, r.info);
     r.info.u_safe = std::min(r.info.u_max, std::max(r.info.u_min, 0.0));
@@ -130,8 +132,11 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     MergeOptions mo;
     mo.threads = opt.partition.threads;
     mo.tol = opt.partition.tol;
+    if (opt.stage) opt.stage("merging " + std::to_string(r.first_move.regions.size()) + " regions of " +
+                             std::to_string(r.first_move.laws.size()) + " first-move laws");
     r.merged = merge_regions(r.first_move, mo, &r.merge);
     r.tree_options = tree_options(r.info, opt.partition.tol, opt.real_double, opt.partition.threads);
+    if (opt.stage) opt.stage("building the point-location tree over " + std::to_string(r.merged.regions.size()) + " regions");
     r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
 
     r.info.regions = r.partition.regions.size();
@@ -142,6 +147,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     EmitOptions eo;
     eo.prefix = opt.prefix;
     eo.real_double = opt.real_double;
+    if (opt.stage) opt.stage("emitting " + std::to_string(r.tree.nodes.size()) + " nodes and " +
+                             std::to_string(r.merged.laws.size()) + " laws as C");
     r.files = emit_controller(r.tree, r.merged, r.info, eo, &r.bytes);
     return r;
 }

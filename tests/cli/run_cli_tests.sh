@@ -60,6 +60,8 @@ expect 0 "uncovered" -- "$empcc" solve "$di" --samples 0
 # Progress reaches stderr also when it is not a terminal (a log), and not with -q.
 "$empcc" solve "$di" --samples 0 >/dev/null 2>"$tmp/progress.txt"
 expect 0 "^  9 regions, done in" -- cat "$tmp/progress.txt"
+"$empcc" generate "$di" -o "$tmp/di_progress" >/dev/null 2>"$tmp/stages.txt"
+expect 0 "^  generate: building the point-location tree over 7 regions" -- cat "$tmp/stages.txt"
 "$empcc" solve "$di" --samples 0 -q >/dev/null 2>"$tmp/quiet.txt"
 expect 0 "^0 " -- wc -c "$tmp/quiet.txt"
 expect 2 "only a certified partition" -- "$empcc" solve "$di" --no-certificate -o "$tmp/x.json"
