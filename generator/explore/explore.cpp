@@ -17,6 +17,7 @@
 #include <fstream>
 #include <set>
 #include <tuple>
+#include <utility>
 #include <sstream>
 
 namespace empcc {
@@ -89,25 +90,25 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The figures by name, for the cache and the JSON table (NaN, e.g. a t95 never reached, as null).
+constexpr std::pair<const char*, double Fidelity::*> fidelity_fields[] = {
+    {"overshoot_gap", &Fidelity::overshoot_gap}, {"overshoot", &Fidelity::overshoot},
+    {"du_max", &Fidelity::du_max},               {"du_rms", &Fidelity::du_rms},
+    {"steady_shortfall", &Fidelity::steady_shortfall}, {"sway_jog", &Fidelity::sway_jog},
+    {"residual_sway", &Fidelity::residual_sway}, {"t95", &Fidelity::t95},
+    {"force_excess", &Fidelity::force_excess},   {"velocity_excess", &Fidelity::velocity_excess},
+};
+
 json fidelity_json(const Fidelity& f) {
-    return {{"overshoot_gap", f.overshoot_gap}, {"overshoot", f.overshoot}, {"du_max", f.du_max}, {"du_rms", f.du_rms},
-            {"steady_shortfall", f.steady_shortfall}, {"sway_jog", f.sway_jog}, {"residual_sway", f.residual_sway},
-            {"t95", std::isnan(f.t95) ? json(nullptr) : json(f.t95)}, {"force_excess", f.force_excess},
-            {"velocity_excess", f.velocity_excess}};
+    json j = json::object();
+    for (const auto& [name, field] : fidelity_fields) j[name] = std::isnan(f.*field) ? json(nullptr) : json(f.*field);
+    return j;
 }
 
 Fidelity fidelity_of(const json& j) {
     Fidelity f;
-    f.overshoot_gap = j.at("overshoot_gap");
-    f.overshoot = j.at("overshoot");
-    f.du_max = j.at("du_max");
-    f.du_rms = j.at("du_rms");
-    f.steady_shortfall = j.at("steady_shortfall");
-    f.sway_jog = j.at("sway_jog");
-    f.residual_sway = j.at("residual_sway");
-    f.t95 = j.at("t95").is_null() ? std::nan("") : j.at("t95").get<double>();
-    f.force_excess = j.at("force_excess");
-    f.velocity_excess = j.at("velocity_excess");
+    for (const auto& [name, field] : fidelity_fields)
+        f.*field = j.at(name).is_null() ? std::nan("") : j.at(name).get<double>();
     return f;
 }
 
@@ -127,10 +128,18 @@ CandidateStatus status_of(const std::string& s) {
     return CandidateStatus::Failed;
 }
 
+// The sizes by name, for the cache and the JSON table.
+constexpr std::pair<const char*, std::size_t CandidateResult::*> size_fields[] = {
+    {"estimate", &CandidateResult::estimate}, {"regions", &CandidateResult::regions},
+    {"merged", &CandidateResult::merged},     {"laws", &CandidateResult::laws},
+    {"nodes", &CandidateResult::nodes},       {"depth", &CandidateResult::depth},
+    {"flash", &CandidateResult::flash},
+};
+
 json result_json(const CandidateResult& r) {
     json j = {{"name", r.candidate.name}, {"description", r.description}, {"status", status_name(r.status)},
-              {"note", r.note}, {"estimate", r.estimate}, {"regions", r.regions}, {"merged", r.merged},
-              {"laws", r.laws}, {"nodes", r.nodes}, {"depth", r.depth}, {"flash", r.flash}, {"seconds", r.seconds}};
+              {"note", r.note}, {"seconds", r.seconds}};
+    for (const auto& [name, field] : size_fields) j[name] = r.*field;
     if (r.has_fidelity) j["fidelity"] = fidelity_json(r.fidelity);
     return j;
 }
@@ -138,14 +147,8 @@ json result_json(const CandidateResult& r) {
 void read_result(const json& j, CandidateResult& r) {
     r.status = status_of(j.at("status"));
     r.note = j.at("note");
-    r.estimate = j.at("estimate");
-    r.regions = j.at("regions");
-    r.merged = j.at("merged");
-    r.laws = j.at("laws");
-    r.nodes = j.at("nodes");
-    r.depth = j.at("depth");
-    r.flash = j.at("flash");
     r.seconds = j.at("seconds");
+    for (const auto& [name, field] : size_fields) r.*field = j.at(name).get<std::size_t>();
     r.has_fidelity = j.contains("fidelity");
     if (r.has_fidelity) r.fidelity = fidelity_of(j.at("fidelity"));
 }
