@@ -58,7 +58,7 @@ TEST_CASE("explore: a formulation compared with itself has no gaps; the error pl
     const std::vector<NamedPlant> plants = fidelity_plants(pb);
     CHECK(plants[1].crane.mC > pb.crane.mC);
     CHECK(plants[1].crane.l < pb.crane.l);
-    const RunSet ref = run_online_mpc(pb, scripts, plants, 2);
+    const RunSet ref = run_online_mpc(pb, scripts, plants, 2, BoxClamp::None);
     const Fidelity self = compare_runs(ref, ref);
     CHECK(self.overshoot_gap == 0);
     CHECK(self.du_max == 0);

@@ -182,9 +182,9 @@ TEST_CASE("scenario: the paper's jog with the generated explicit controller, exa
     const CraneProblem errors = load_crane_problem(std::string(EMPCC_SOURCE_DIR) + "/examples/paper_crane_errors.json");
     const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-    const std::vector<ControllerSpec> specs = {{"mpc", [&qp] { return online_mpc(qp); }},
-                                               {"explicit", [] { return linked_explicit(); }},
-                                               {"zv", [&pb] { return zv_controller(pb, pb.mpc.Ts); }}};
+    const std::vector<ControllerSpec> specs = {{"mpc", [&qp] { return online_mpc(qp); }, std::nullopt},
+                                               {"explicit", [] { return linked_explicit(); }, std::nullopt},
+                                               {"zv", [&pb] { return zv_controller(pb, pb.mpc.Ts); }, std::nullopt}};
     const OperatorScript script = paper_jog_script();
     const std::vector<ScenarioRun> exact = run_scenario(specs, nonlinear_plant(pb.crane), script, alpha, pb.mpc.Ts, pb.limits);
     const std::vector<ScenarioRun> wrong = run_scenario(specs, nonlinear_plant(errors.crane), script, alpha, pb.mpc.Ts, pb.limits);

@@ -7,7 +7,7 @@
 #include "crane/zv.hpp"
 #include "engine/certify.hpp"
 #include "engine/partition_io.hpp"
-#include "explore/explore.hpp"
+#include "explore/budget.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
 #include "tools/native.hpp"
@@ -390,6 +390,9 @@ Partition cli_partition(const LoadedProblem& lp, const std::string& file, int th
 
 struct GenerateCliOptions {
     std::string output, prefix = "crane", real = "float", partition;
+    std::optional<long long> flash_budget;  // explore within it (crane files)
+    bool exact = false;                     // the file's formulation whatever its size
+    double time_limit = 60;                 // per candidate's solve when exploring [s]
     int threads = 2;
     bool quiet = false;
 };
@@ -420,12 +423,85 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
     std::printf(" in %s\n", opt.output.c_str());
 }
 
+struct ExploreCliOptions {
+    std::string output;
+    long long flash_budget = 32 * 1024;
+    double time_limit = 120;
+    int threads = 2;
+    bool quiet = false;
+};
+
+void check_explore_options(const ExploreCliOptions& opt) {
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
+    if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
+        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
+    require_threads(opt.threads);
+}
+
+// The table, the plot and the chosen crane file into output; their names.
+std::vector<std::string> write_exploration(const LoadedProblem& lp, const ExploreResult& res,
+                                           const std::string& output) {
+    std::vector<GeneratedFile> files = {{"explore.md", explore_markdown(res)},
+                                        {"explore.csv", explore_csv(res)},
+                                        {"explore.json", explore_json(res)}};
+    if (res.chosen >= 0) {
+        std::string description;
+        const CraneProblem chosen = chosen_problem(lp, res, description);
+        files.push_back({"chosen.json", crane_file_text(chosen, description)});
+    }
+    write_files(output, files);
+    explore_plot(res, (std::filesystem::path(output) / "explore.png").string());
+    std::vector<std::string> names;
+    for (const GeneratedFile& f : files) names.push_back(f.name);
+    names.push_back("explore.png");
+    return names;
+}
+
+// The flash budget to explore within, or none for the file's own formulation: --flash-budget;
+// none for --exact, --partition and generic mpQP files; else 32 KiB if the file's own
+// formulation is estimated too large to be explicit.
+std::optional<std::size_t> generate_budget(const LoadedProblem& lp, const GenerateCliOptions& opt) {
+    if (opt.flash_budget && *opt.flash_budget < 1)
+        throw InputError("--flash-budget = " + std::to_string(*opt.flash_budget) + ": must be >= 1");
+    if (opt.flash_budget && opt.exact) throw InputError("--flash-budget and --exact exclude each other");
+    if (opt.flash_budget && !opt.partition.empty())
+        throw InputError("--flash-budget and --partition exclude each other (a partition file is of the file's own formulation)");
+    if (opt.flash_budget && !lp.is_crane()) throw InputError("--flash-budget: " + lp.path + " is not a crane file");
+    if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
+        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
+    if (opt.flash_budget) return static_cast<std::size_t>(*opt.flash_budget);
+    if (opt.exact || !opt.partition.empty() || !lp.is_crane()) return std::nullopt;
+    const SizeEstimate e = estimate_size(lp.mpqp, ExploreOptions{});
+    if (!e.too_large) return std::nullopt;
+    std::fprintf(stderr, "  generate: %s as written is too large to be explicit (estimate: %s); finding the "
+                         "formulation closest to its MPC within 32768 bytes (--exact keeps it as written)\n",
+                 lp.path.c_str(), e.describe().c_str());
+    return ExploreOptions{}.flash_budget;
+}
+
+void print_budget_choice(const BudgetedController& b, const std::string& explore_dir) {
+    const CandidateResult& c = b.chosen();
+    const Fidelity& f = c.fidelity;
+    std::size_t fits = 0;
+    for (const CandidateResult& r : b.exploration.candidates)
+        fits += r.status == CandidateStatus::Generated && r.flash <= b.exploration.flash_budget;
+    std::printf("formulation     %s, the closest to the full MPC of %zu candidates within %zu bytes: %s\n",
+                c.candidate.name.c_str(), fits, b.exploration.flash_budget, c.description.c_str());
+    std::printf("fidelity        overshoot gap %.3g m (paper jog %.3g nominal, %.3g with errors), |u - u_full| "
+                "max %.3g N, RMS %.3g N, residual sway %.3g rad (full MPC %.3g)\n",
+                f.overshoot_gap, f.jog_gap_nominal, f.jog_gap_errors, f.du_max, f.du_rms, f.residual_sway,
+                b.exploration.reference.residual_sway);
+    std::printf("exploration     %s/explore.md (table of every candidate)\n", explore_dir.c_str());
+}
+
 int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     check_prefix(opt.prefix);
     if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
     if (opt.output.empty()) throw InputError("-o: an output directory is required");
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
+    const std::optional<std::size_t> budget = generate_budget(lp, opt);
     GenerateOptions go;
     const auto line = std::make_shared<SolveProgressLine>("solve: ");
     go.partition = partition_options(opt.partition, opt.threads, opt.quiet, line);
@@ -436,10 +512,26 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
             line->end_line();
             std::fprintf(stderr, "  generate: %s\n", what.c_str());
         };
-    const GenerateResult r = generate_controller(lp, go);
+    if (!budget) {
+        const GenerateResult r = generate_controller(lp, go);
+        line->end_line();
+        write_files(opt.output, r.files);
+        print_generate_result(file, r, opt);
+        return 0;
+    }
+    ExploreOptions eo;
+    eo.threads = opt.threads;
+    eo.flash_budget = *budget;
+    eo.solve_time_limit = opt.time_limit;
+    const std::string explore_dir = (std::filesystem::path(opt.output) / "explore").string();
+    eo.cache_dir = (std::filesystem::path(explore_dir) / "cache").string();
+    if (!opt.quiet) eo.progress = [](const std::string& l) { std::fprintf(stderr, "  explore: %s\n", l.c_str()); };
+    const BudgetedController b = generate_within_budget(lp, eo, go);
     line->end_line();
-    write_files(opt.output, r.files);
-    print_generate_result(file, r, opt);
+    write_exploration(lp, b.exploration, explore_dir);
+    write_files(opt.output, b.generated.files);
+    print_budget_choice(b, explore_dir);
+    print_generate_result(file, b.generated, opt);
     return 0;
 }
 
@@ -541,20 +633,48 @@ struct CallCounts {
     std::shared_ptr<std::atomic<long>> calls = std::make_shared<std::atomic<long>>(0);
 };
 
+// The reduced formulation whose exact solution a controller's tables are (the header names
+// the crane file next to them), checked against the hash the header states; none when they
+// solve the input file's own.
+std::optional<LoadedProblem> controller_formulation(const NativeController& c, const std::string& what) {
+    const std::string& f = c.formulation_file();
+    if (f.empty()) return std::nullopt;
+    if (!std::filesystem::exists(f))
+        throw InputError(what + ": " + f + " is missing (the header names it as the formulation the tables solve)");
+    const std::string h = file_hash(f);
+    if (h != c.formulation_hash())
+        throw InputError(what + ": " + f + " was changed after generation (FNV-1a 64 " + h + ", the header states " +
+                         c.formulation_hash() + ")");
+    LoadedProblem lp = load_problem(f);
+    if (!lp.is_crane()) throw InputError(what + ": " + f + " is not a crane file");
+    return lp;
+}
+
+// The reduced formulation of simulate's explicit controller, with its own alpha.
+struct ReducedFormulation {
+    LoadedProblem problem;
+    double alpha = 0;
+};
+
 std::vector<ControllerSpec> controller_specs(const std::vector<std::string>& names, const MpQP& qp,
                                              const CraneProblem& pb, const std::optional<NativeController>& native,
-                                             const CallCounts& counts) {
+                                             const std::optional<ReducedFormulation>& reduced, const CallCounts& counts) {
     std::vector<ControllerSpec> specs;
+    const std::optional<double> own_alpha = reduced ? std::optional<double>(reduced->alpha) : std::nullopt;
     for (const std::string& n : names) {
-        if (n == "mpc") specs.push_back({n, [&qp] { return online_mpc(qp); }});
-        if (n == "zv") specs.push_back({n, [&pb] { return zv_controller(pb, pb.mpc.Ts); }});
+        if (n == "mpc") specs.push_back({n, [&qp] { return online_mpc(qp); }, std::nullopt});
+        if (n == "mpc" && reduced)
+            specs.push_back({"mpc_reduced", [&reduced] { return online_mpc(reduced->problem.mpqp); }, own_alpha});
+        if (n == "zv") specs.push_back({n, [&pb] { return zv_controller(pb, pb.mpc.Ts); }, std::nullopt});
         if (n == "explicit")
-            specs.push_back({n, [&native, counts] {
+            specs.push_back({n,
+                             [&native, counts] {
                                  return in_the_loop(*native, [counts](int status) {
                                      if (status != 0) ++*counts.flagged;
                                      ++*counts.calls;
                                  });
-                             }});
+                             },
+                             own_alpha});
     }
     return specs;
 }
@@ -599,8 +719,14 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     const MpQP qp = load_problem(file).mpqp;
     std::optional<NativeController> native;
     if (std::count(names.begin(), names.end(), "explicit")) native = simulate_controller(file, opt);
+    std::optional<ReducedFormulation> reduced;
+    if (native)
+        if (std::optional<LoadedProblem> f = controller_formulation(*native, "--explicit")) {
+            const double a = solve_alpha(release_problem(f->crane), f->crane.dx_max).alpha;
+            reduced = ReducedFormulation{std::move(*f), a};
+        }
     const CallCounts counts;
-    const std::vector<ControllerSpec> specs = controller_specs(names, qp, pb, native, counts);
+    const std::vector<ControllerSpec> specs = controller_specs(names, qp, pb, native, reduced, counts);
     const Plant plant = nonlinear_plant(plant_pb.crane);
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<ScenarioRun> runs = run_scenario(specs, plant, script, alpha, pb.mpc.Ts, pb.limits, opt.threads);
@@ -612,6 +738,9 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
         std::printf("explicit        %s_mpc from %s (%s): %ld of %ld calls returned a non-zero status\n",
                     native->prefix().c_str(), opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
                     native->real_double() ? "double" : "float", counts.flagged->load(), counts.calls->load());
+    if (reduced)
+        std::printf("formulation     explicit (and mpc_reduced) solve %s, alpha = %.9g m/s; mpc is the full formulation "
+                    "of %s\n", reduced->problem.path.c_str(), reduced->alpha, file.c_str());
     std::printf("\n%s\n", table.c_str());
     std::printf("written        ");
     for (const ScenarioRun& r : runs) std::printf(" %s.csv", r.controller.c_str());
@@ -654,13 +783,38 @@ void print_verify_report(const std::string& file, const std::string& dir, const 
                     join(rep.overall.failure_theta).c_str());
 }
 
+// The closed loop of a reduced formulation's controller against the full MPC of the input file.
+void print_fidelity(const LoadedProblem& full, const LoadedProblem& reduced, const NativeController& ctl,
+                    const VerifyCliOptions& opt) {
+    if (!opt.quiet) std::fprintf(stderr, "  verify: closed loop against the full MPC of %s\n", full.path.c_str());
+    const double alpha = solve_alpha(release_problem(reduced.crane), reduced.crane.dx_max).alpha;
+    const FidelityReport f = fidelity_to_full_mpc(full.crane, reduced.crane, [&ctl] { return in_the_loop(ctl); }, alpha,
+                                                  opt.threads);
+    const Fidelity& c = f.controller;
+    std::printf("\nfull MPC        %s (online, nonlinear crane): %zu runs, the built-in operator scripts on the "
+                "nominal plant and on one with parameter errors\n", full.path.c_str(), f.runs);
+    std::printf("overshoot       at most %.3g m from the full MPC's after a release (paper jog: %.3g m nominal, "
+                "%.3g m with errors); the full MPC's largest %.3g m\n",
+                c.overshoot_gap, c.jog_gap_nominal, c.jog_gap_errors, f.reference.overshoot);
+    std::printf("force           |u - u_full| at most %.3g N, RMS %.3g N\n", c.du_max, c.du_rms);
+    std::printf("sway            residual %.3g rad (full MPC %.3g), while pressed %.3g rad (full MPC %.3g)\n",
+                c.residual_sway, f.reference.residual_sway, c.sway_jog, f.reference.sway_jog);
+    std::printf("limits          force exceeded by %.3g N, cart velocity by %.3g m/s\n", c.force_excess,
+                c.velocity_excess);
+}
+
 int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt) {
     if (opt.samples < 1) throw InputError("--samples = " + std::to_string(opt.samples) + ": must be >= 1");
     require_threads(opt.threads);
     if (opt.tol && !(*opt.tol > 0 && std::isfinite(*opt.tol)))
         throw InputError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
-    const LoadedProblem lp = load_problem(file);
+    const LoadedProblem full = load_problem(file);
     const NativeController ctl = load_controller_of(file, dir, dir);
+    const std::optional<LoadedProblem> reduced = controller_formulation(ctl, dir);
+    if (reduced && !opt.partition.empty())
+        throw InputError("--partition: " + dir + " solves the reduced formulation " + reduced->path +
+                         "; its partition is solved here");
+    const LoadedProblem& lp = reduced ? *reduced : full;
     const Partition part = cli_partition(lp, opt.partition, opt.threads, opt.quiet);
     VerifyOptions vo;
     vo.samples = static_cast<std::size_t>(opt.samples);
@@ -671,7 +825,8 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
             std::fprintf(stderr, "  verify: %s, %zu points\n", set.c_str(), n);
         };
     const VerifyReport rep = verify_controller(lp.mpqp, lp.is_crane() ? &lp.crane : nullptr, &part, ctl, vo);
-    print_verify_report(file, dir, ctl, part, rep, opt);
+    print_verify_report(lp.path, dir, ctl, part, rep, opt);
+    if (reduced) print_fidelity(full, *reduced, ctl, opt);
     if (!rep.passed()) {
         char what[160];
         std::snprintf(what, sizeof what, " (max |du0| = %.3g, tolerance %.3g; %zu failures)", rep.overall.max_error,
@@ -680,41 +835,6 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     }
     std::printf("result          passed\n");
     return 0;
-}
-
-struct ExploreCliOptions {
-    std::string output;
-    long long flash_budget = 32 * 1024;
-    double time_limit = 120;
-    int threads = 2;
-    bool quiet = false;
-};
-
-void check_explore_options(const ExploreCliOptions& opt) {
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
-    if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
-    if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
-        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
-    require_threads(opt.threads);
-}
-
-// The table, the plot and the chosen crane file into opt.output; their names.
-std::vector<std::string> write_exploration(const LoadedProblem& lp, const ExploreResult& res,
-                                           const ExploreCliOptions& opt) {
-    std::vector<GeneratedFile> files = {{"explore.md", explore_markdown(res)},
-                                        {"explore.csv", explore_csv(res)},
-                                        {"explore.json", explore_json(res)}};
-    if (res.chosen >= 0) {
-        std::string description;
-        const CraneProblem chosen = chosen_problem(lp, res, description);
-        files.push_back({"chosen.json", crane_file_text(chosen, description)});
-    }
-    write_files(opt.output, files);
-    explore_plot(res, (std::filesystem::path(opt.output) / "explore.png").string());
-    std::vector<std::string> names;
-    for (const GeneratedFile& f : files) names.push_back(f.name);
-    names.push_back("explore.png");
-    return names;
 }
 
 int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
@@ -727,7 +847,7 @@ int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
     eo.cache_dir = (std::filesystem::path(opt.output) / "cache").string();
     if (!opt.quiet) eo.progress = [](const std::string& line) { std::fprintf(stderr, "  explore: %s\n", line.c_str()); };
     const ExploreResult res = explore(lp, eo);
-    const std::vector<std::string> names = write_exploration(lp, res, opt);
+    const std::vector<std::string> names = write_exploration(lp, res, opt.output);
     std::printf("%s\n", explore_markdown(res).c_str());
     if (res.chosen >= 0)
         std::printf("chosen          %s: %s\n", res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name.c_str(),
@@ -810,6 +930,12 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
     generate->add_option("--prefix", o.prefix, "C prefix of every symbol and file (default crane)");
     generate->add_option("--real", o.real, "float (default) or double");
     generate->add_option("--partition", o.partition, "use this partition file (empcc solve -o) instead of solving");
+    generate->add_option("--flash-budget", o.flash_budget,
+                         "bytes of float tables: generate the formulation closest to the full MPC within them "
+                         "(default 32768 when the file's own is estimated too large)");
+    generate->add_flag("--exact", o.exact, "the file's own formulation, however large");
+    generate->add_option("--time-limit", o.time_limit,
+                         "when exploring: seconds of solving per candidate before it counts as too large (default 60)");
     add_threads_quiet(generate, o.threads, o.quiet);
     return generate;
 }

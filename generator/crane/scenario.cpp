@@ -129,11 +129,12 @@ std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& control
                                       const OperatorScript& script, double alpha, double Ts, const Limits& limits,
                                       int threads) {
     std::vector<ScenarioRun> runs(controllers.size());
-    const Reference w1 = [&script, alpha](double t) { return script.w1(t, alpha); };
     parallel(threads, controllers.size(), [&](std::size_t i) {
+        const double a = controllers[i].alpha.value_or(alpha);
+        const Reference w1 = [&script, a](double t) { return script.w1(t, a); };
         runs[i].controller = controllers[i].name;
         runs[i].trajectory = simulate(plant, controllers[i].make(), w1, Vec4::Zero(), {Ts, script.t_end, 1e-3});
-        runs[i].metrics = run_metrics(controllers[i].name, runs[i].trajectory, plant, script, alpha, limits);
+        runs[i].metrics = run_metrics(controllers[i].name, runs[i].trajectory, plant, script, a, limits);
     });
     return runs;
 }
@@ -165,12 +166,14 @@ namespace {
 std::string style(const std::string& controller) {
     if (controller == "mpc") return "lc rgb '#1f4fd0' lw 2 dt 1";
     if (controller == "explicit") return "lc rgb '#20a020' lw 2 dt 2";
+    if (controller == "mpc_reduced") return "lc rgb '#d07010' lw 2 dt 3";
     return "lc rgb '#707070' lw 2 dt 4";  // zv
 }
 
 std::string label(const std::string& controller) {
     if (controller == "mpc") return "MPC (online QP)";
     if (controller == "explicit") return "explicit MPC (generated C)";
+    if (controller == "mpc_reduced") return "MPC, reduced formulation (online QP)";
     return "ZV input shaping";
 }
 

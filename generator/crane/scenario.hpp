@@ -5,6 +5,7 @@
 #include "crane/sim.hpp"
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,8 +62,9 @@ struct ScenarioRun {
 
 // A controller to put in the loop: `make` builds a fresh instance (ZV keeps state) per run.
 struct ControllerSpec {
-    std::string name;  // mpc, explicit or zv: also the CSV name and the figure style
+    std::string name;  // mpc, mpc_reduced, explicit or zv: also the CSV name and the figure style
     std::function<Controller()> make;
+    std::optional<double> alpha;  // its own jog step (a reduced formulation's); else the scenario's
 };
 
 // Runs every controller on the plant from rest under the script (w1 = direction * alpha),

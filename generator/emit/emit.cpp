@@ -151,6 +151,7 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["STATUS_NONFINITE"] = std::to_string(EMPCC_STATUS_NONFINITE);
     v["STATUS_BAD_TABLE"] = std::to_string(EMPCC_STATUS_BAD_TABLE);
     v["TOLERANCES"] = info.tolerances;
+    v["FORMULATION"] = info.formulation.empty() ? " * Formulation: the input file's own; the tables are its exact explicit solution." : info.formulation;
     return v;
 }
 
@@ -356,14 +357,20 @@ void write_files(const std::string& dir, const std::vector<GeneratedFile>& files
     }
 }
 
-std::string file_hash(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot read");
+std::string text_hash(const std::string& bytes) {
     Fnv1a f;
-    for (char c; in.get(c);) f.add(static_cast<unsigned char>(c));
+    for (char c : bytes) f.add(static_cast<unsigned char>(c));
     char buf[20];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(f.h));
     return buf;
+}
+
+std::string file_hash(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot read");
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    return text_hash(bytes.str());
 }
 
 }  // namespace empcc

@@ -22,6 +22,9 @@ struct ControllerInfo {
     std::size_t regions = 0, merged_regions = 0;
     std::string input_name, input_hash;  // file name and FNV-1a 64 of its bytes (hex)
     std::string tolerances;              // the policy it was built with, describe() lines
+    // Header lines (" * ...") when the tables solve a reduced formulation of the input file
+    // (empcc explore): what differs and how closely it behaves like the full MPC; "" : its own.
+    std::string formulation;
 };
 
 struct EmitOptions {
@@ -59,8 +62,9 @@ void check_prefix(const std::string& prefix);
 // renamed, so a failure leaves none of them half-written.
 void write_files(const std::string& dir, const std::vector<GeneratedFile>& files);
 
-// FNV-1a 64 of a file's bytes, as 16 hex digits.
+// FNV-1a 64 of a file's bytes (of a string's), as 16 hex digits.
 std::string file_hash(const std::string& path);
+std::string text_hash(const std::string& bytes);
 
 // Version string written into generated files.
 extern const char* const generator_version;

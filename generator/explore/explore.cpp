@@ -22,24 +22,46 @@
 
 namespace empcc {
 
+LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb) {
+    LoadedProblem lp = base;
+    lp.crane = pb;
+    lp.mpqp = to_mpqp(build_crane_qp(pb), pb.domain);
+    return lp;
+}
+
+std::string SizeEstimate::describe() const {
+    return std::to_string(distinct) + " distinct active sets in " + std::to_string(samples) + " samples";
+}
+
+// The dual QP's optimal active sets (a lower bound on the regions, and how fast new ones
+// still appear).
+SizeEstimate estimate_size(const MpQP& qp, const ExploreOptions& opt) {
+    const DualQP dual(qp.H, qp.A);
+    std::set<std::vector<int>> seen;
+    for (const Eigen::VectorXd& th : random_points(qp.theta_box, opt.estimate_samples, 5)) {
+        const DualQP::Result r = dual.solve(qp.f + qp.F * th, qp.b + qp.S * th);
+        if (r.feasible) seen.insert(r.working);
+    }
+    SizeEstimate e;
+    e.distinct = seen.size();
+    e.samples = opt.estimate_samples;
+    e.too_large = static_cast<double>(e.distinct) > opt.too_large_fraction * static_cast<double>(e.samples);
+    return e;
+}
+
 namespace {
 
 using nlohmann::json;
 
-void say(const ExploreOptions& opt, const std::string& line) {
-    if (opt.progress) opt.progress(line);
+std::string num(double v, const char* fmt = "%.3g") {
+    if (std::isnan(v)) return "never";
+    char b[32];
+    std::snprintf(b, sizeof b, fmt, v);
+    return b;
 }
 
-// Distinct optimal active sets of the dual QP over random parameters of the box: a lower
-// bound on the regions, and how fast new ones still appear.
-std::size_t distinct_active_sets(const MpQP& qp, std::size_t samples) {
-    const DualQP dual(qp.H, qp.A);
-    std::set<std::vector<int>> seen;
-    for (const Eigen::VectorXd& th : random_points(qp.theta_box, samples, 5)) {
-        const DualQP::Result r = dual.solve(qp.f + qp.F * th, qp.b + qp.S * th);
-        if (r.feasible) seen.insert(r.working);
-    }
-    return seen.size();
+void say(const ExploreOptions& opt, const std::string& line) {
+    if (opt.progress) opt.progress(line);
 }
 
 // The box the scripts visit under the full MPC, 20 % wider, inside the default box; w1 only
@@ -56,13 +78,6 @@ ParamBox envelope_box(const RunSet& ref, const CraneProblem& pb) {
     box.lo(3) = std::max(pb.domain.lo(3), -1.05 * ref.alpha);
     box.hi(3) = std::min(pb.domain.hi(3), 1.05 * ref.alpha);
     return box;
-}
-
-LoadedProblem loaded(const LoadedProblem& base, const CraneProblem& pb) {
-    LoadedProblem lp = base;
-    lp.crane = pb;
-    lp.mpqp = to_mpqp(build_crane_qp(pb), pb.domain);
-    return lp;
 }
 
 void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, CandidateResult& r) {
@@ -97,6 +112,7 @@ constexpr std::pair<const char*, double Fidelity::*> fidelity_fields[] = {
     {"steady_shortfall", &Fidelity::steady_shortfall}, {"sway_jog", &Fidelity::sway_jog},
     {"residual_sway", &Fidelity::residual_sway}, {"t95", &Fidelity::t95},
     {"force_excess", &Fidelity::force_excess},   {"velocity_excess", &Fidelity::velocity_excess},
+    {"jog_gap_nominal", &Fidelity::jog_gap_nominal}, {"jog_gap_errors", &Fidelity::jog_gap_errors},
 };
 
 json fidelity_json(const Fidelity& f) {
@@ -157,7 +173,8 @@ void read_result(const json& j, CandidateResult& r) {
 // so a changed file or limit starts afresh.
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
-    std::snprintf(limits, sizeof limits, "-t%g-s%zu", opt.solve_time_limit, opt.estimate_samples);
+    constexpr int format = 2;  // of the entries: raise when what they measure changes
+    std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu", format, opt.solve_time_limit, opt.estimate_samples);
     return (std::filesystem::path(opt.cache_dir) / (hash + limits + "-" + name + ".json")).string();
 }
 
@@ -199,17 +216,19 @@ int choose(const std::vector<CandidateResult>& rs, std::size_t budget) {
 // Estimate, then (unless pruned or too large) the controller and the closed loop.
 void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& ref, const ExploreOptions& opt,
               CandidateResult& r) {
-    const LoadedProblem lp = loaded(base, cpb);
-    r.estimate = distinct_active_sets(lp.mpqp, opt.estimate_samples);
-    if (r.estimate > opt.too_large_fraction * static_cast<double>(opt.estimate_samples)) {
+    const LoadedProblem lp = reformulated(base, cpb);
+    const SizeEstimate e = estimate_size(lp.mpqp, opt);
+    r.estimate = e.distinct;
+    if (e.too_large) {
         r.status = CandidateStatus::TooLarge;
-        r.note = "estimate: " + std::to_string(r.estimate) + " distinct active sets in " +
-                 std::to_string(opt.estimate_samples) + " samples (regions >> samples)";
+        r.note = "estimate: " + e.describe() + ", so regions >> samples";
     } else {
+        say(opt, r.candidate.name + ": estimate " + e.describe() + "; generating (solve limit " +
+                     num(opt.solve_time_limit, "%g") + " s)");
         generate_cost(lp, opt, r);
     }
     if (r.status == CandidateStatus::Generated) {
-        r.fidelity = compare_runs(run_online_mpc(cpb, ref.scripts, ref.plants, opt.threads), ref);
+        r.fidelity = compare_runs(run_online_mpc(cpb, ref.scripts, ref.plants, opt.threads, BoxClamp::Clamp), ref);
         r.has_fidelity = true;
     }
 }
@@ -220,11 +239,12 @@ void prune(const std::vector<CandidateResult>& done, const CraneProblem& pb, con
            CandidateResult& r) {
     for (const CandidateResult& prev : done) {
         const bool too_large = prev.status == CandidateStatus::TooLarge;
-        const bool over_budget = prev.status == CandidateStatus::Generated && prev.flash > 4 * opt.flash_budget;
+        const bool over_budget = prev.status == CandidateStatus::Generated &&
+                                 static_cast<double>(prev.flash) > opt.prune_factor * static_cast<double>(opt.flash_budget);
         if ((too_large || over_budget) && dominates_in_size(r.candidate, prev.candidate, pb)) {
             r.status = CandidateStatus::Pruned;
             r.note = "at least as large as " + prev.candidate.name +
-                     (too_large ? ", which is too large" : ", whose tables exceed 4x the budget");
+                     (too_large ? ", which is too large" : ", whose tables exceed " + num(opt.prune_factor, "%g") + "x the budget");
             return;
         }
     }
@@ -239,7 +259,7 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     out.source = problem.path;
     out.flash_budget = opt.flash_budget;
     say(opt, "reference: the full formulation's online MPC on every script and plant");
-    const RunSet ref = run_online_mpc(pb, builtin_scripts(pb), fidelity_plants(pb), opt.threads);
+    const RunSet ref = run_online_mpc(pb, builtin_scripts(pb), fidelity_plants(pb), opt.threads, BoxClamp::None);
     out.reference = figures_of(ref);
     for (std::size_t i = 0; i < ref.runs.size(); ++i) {
         out.reference_runs.push_back(ref.runs[i].metrics);
@@ -277,16 +297,6 @@ CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& r
     return apply_candidate(problem.crane, r.candidate, res.envelope);
 }
 
-namespace {
-
-std::string num(double v, const char* fmt = "%.3g") {
-    if (std::isnan(v)) return "never";
-    char b[32];
-    std::snprintf(b, sizeof b, fmt, v);
-    return b;
-}
-
-}  // namespace
 
 std::string explore_markdown(const ExploreResult& res) {
     std::ostringstream o;

@@ -23,6 +23,10 @@ struct ExploreOptions {
     double too_large_fraction = 0.5;
     std::string cache_dir;                 // finished candidates are kept here ("" : none)
     std::size_t max_candidates = 0;        // try only the first (cheapest) ones; 0: all
+    // Candidates at least as large as one whose tables exceeded this multiple of the budget
+    // are pruned: flash grows with regions, which grow with blocks and velocity steps, but not
+    // strictly (a different box or blocking shifts it by some percent), hence the margin.
+    double prune_factor = 1.5;
     std::function<void(const std::string&)> progress;  // one line per step (may be empty)
 };
 
@@ -50,6 +54,19 @@ struct ExploreResult {
     int chosen = -1;                 // index into candidates, -1: nothing fits the budget
     std::size_t flash_budget = 0;
 };
+
+// The size estimate of one formulation: distinct optimal active sets of its QP among
+// options.estimate_samples random parameters of its box. A partition has at least that many
+// regions; when most samples give a new set, it has far more than the samples.
+struct SizeEstimate {
+    std::size_t distinct = 0, samples = 0;
+    bool too_large = false;  // distinct > too_large_fraction * samples
+    std::string describe() const;  // "1169 distinct active sets in 2000 samples"
+};
+SizeEstimate estimate_size(const MpQP& qp, const ExploreOptions& options);
+
+// base with another formulation of its crane (path and input hash stay base's).
+LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb);
 
 // InputError unless problem is a crane.
 ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& options);

@@ -11,22 +11,31 @@
 
 namespace empcc {
 
-RunSet run_online_mpc(const CraneProblem& pb, const std::vector<NamedScript>& scripts,
-                      const std::vector<NamedPlant>& plants, int threads) {
-    RunSet rs{scripts, plants, std::vector<ScenarioRun>(scripts.size() * plants.size()), 0};
-    rs.alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
-    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+RunSet run_closed_loops(const CraneProblem& pb, const std::function<Controller()>& make, double alpha,
+                        const std::vector<NamedScript>& scripts, const std::vector<NamedPlant>& plants, int threads) {
+    RunSet rs{scripts, plants, std::vector<ScenarioRun>(scripts.size() * plants.size()), alpha};
     parallel(threads, rs.runs.size(), [&](std::size_t i) {
         const OperatorScript& script = scripts[i % scripts.size()].script;
         const Plant plant = nonlinear_plant(plants[i / scripts.size()].crane);
-        const double alpha = rs.alpha;
         ScenarioRun& run = rs.runs[i];
-        run.controller = "mpc";
-        run.trajectory = simulate(plant, online_mpc_fast(qp), [&](double t) { return script.w1(t, alpha); },
-                                  Vec4::Zero(), {pb.mpc.Ts, script.t_end, 1e-3});
+        run.controller = "controller";
+        run.trajectory = simulate(plant, make(), [&](double t) { return script.w1(t, alpha); }, Vec4::Zero(),
+                                  {pb.mpc.Ts, script.t_end, 1e-3});
         run.metrics = run_metrics(run.controller, run.trajectory, plant, script, alpha, pb.limits);
     });
     return rs;
+}
+
+RunSet run_online_mpc(const CraneProblem& pb, const std::vector<NamedScript>& scripts,
+                      const std::vector<NamedPlant>& plants, int threads, BoxClamp clamp) {
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    const auto make = [&qp, clamp]() -> Controller {
+        Controller mpc = online_mpc_fast(qp);
+        if (clamp == BoxClamp::None) return mpc;
+        const Eigen::Vector4d lo = qp.theta_box.lo, hi = qp.theta_box.hi;
+        return [mpc, lo, hi](const Eigen::Vector4d& th) { return mpc(th.cwiseMax(lo).cwiseMin(hi)); };
+    };
+    return run_closed_loops(pb, make, solve_alpha(release_problem(pb), pb.dx_max).alpha, scripts, plants, threads);
 }
 
 namespace {
@@ -81,8 +90,14 @@ Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
     std::size_t n = 0;
     for (std::size_t i = 0; i < cand.runs.size(); ++i) {
         const RunMetrics &a = cand.runs[i].metrics, &b = ref.runs[i].metrics;
-        for (std::size_t r = 0; r < std::min(a.releases.size(), b.releases.size()); ++r)
-            f.overshoot_gap = std::max(f.overshoot_gap, std::abs(a.releases[r].max - b.releases[r].max));
+        for (std::size_t r = 0; r < std::min(a.releases.size(), b.releases.size()); ++r) {
+            const double gap = std::abs(a.releases[r].max - b.releases[r].max);
+            f.overshoot_gap = std::max(f.overshoot_gap, gap);
+            if (cand.scripts[i % cand.scripts.size()].name == "jog") {
+                double& jog = i < cand.scripts.size() ? f.jog_gap_nominal : f.jog_gap_errors;  // plants: nominal, errors
+                jog = std::max(jog, gap);
+            }
+        }
         const std::vector<double>&ua = cand.runs[i].trajectory.u, &ub = ref.runs[i].trajectory.u;
         for (std::size_t k = 0; k < std::min(ua.size(), ub.size()); ++k) {
             const double d = std::abs(ua[k] - ub[k]);
@@ -93,6 +108,13 @@ Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
     }
     f.du_rms = n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
     return f;
+}
+
+FidelityReport fidelity_to_full_mpc(const CraneProblem& full, const CraneProblem& formulation,
+                                    const std::function<Controller()>& make, double alpha, int threads) {
+    const RunSet ref = run_online_mpc(full, builtin_scripts(full), fidelity_plants(full), threads, BoxClamp::None);
+    const RunSet own = run_closed_loops(formulation, make, alpha, ref.scripts, ref.plants, threads);
+    return {compare_runs(own, ref), figures_of(ref), ref.runs.size()};
 }
 
 }  // namespace empcc

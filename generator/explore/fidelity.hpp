@@ -3,6 +3,7 @@
 #pragma once
 #include "explore/scripts.hpp"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -16,9 +17,17 @@ struct RunSet {
     double alpha = 0;  // the controller's own jog step (its formulation's alpha)
 };
 
+// A controller (made afresh for each run) at jog step alpha on every script and plant; pb gives
+// the period and the limits the runs are measured against.
+RunSet run_closed_loops(const CraneProblem& pb, const std::function<Controller()>& make, double alpha,
+                        const std::vector<NamedScript>& scripts, const std::vector<NamedPlant>& plants, int threads);
+
 // The online MPC of pb (its own formulation, alpha from its own QP) on every script and plant.
+// As its explicit controller, theta is clamped into pb's box first: a candidate's controller
+// leaves its box's law at the box's faces (the full formulation's reference is not clamped).
+enum class BoxClamp { None, Clamp };
 RunSet run_online_mpc(const CraneProblem& pb, const std::vector<NamedScript>& scripts,
-                      const std::vector<NamedPlant>& plants, int threads);
+                      const std::vector<NamedPlant>& plants, int threads, BoxClamp clamp);
 
 // Figures of one controller, and how they differ from the reference's. Worst cases over all
 // runs unless said.
@@ -32,6 +41,8 @@ struct Fidelity {
     double residual_sway = 0;     // max |sway angle| over the last 5 s of each run [rad]
     double t95 = 0;               // jog on the nominal plant: press to 95% of alpha [s] (NaN: never)
     double force_excess = 0, velocity_excess = 0;  // beyond the limits (must be 0) [N], [m/s]
+    // The paper jog's overshoot gap on the nominal plant and on the plant with errors [m].
+    double jog_gap_nominal = 0, jog_gap_errors = 0;
 };
 
 // The figures of a run set alone (overshoot_gap and du are 0).
@@ -39,5 +50,15 @@ Fidelity figures_of(const RunSet& runs);
 
 // The candidate's figures, with the gaps and force differences against the reference.
 Fidelity compare_runs(const RunSet& candidate, const RunSet& reference);
+
+// A controller of a reduced formulation (made afresh per run, at its jog step alpha) against
+// the online MPC of the full formulation, on every built-in script and plant of full.
+struct FidelityReport {
+    Fidelity controller;  // with the gaps to the reference
+    Fidelity reference;   // the full MPC's own figures
+    std::size_t runs = 0;
+};
+FidelityReport fidelity_to_full_mpc(const CraneProblem& full, const CraneProblem& formulation,
+                                    const std::function<Controller()>& make, double alpha, int threads);
 
 }  // namespace empcc

@@ -120,6 +120,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     GenerateResult r;
     r.info = controller_info(problem);
     r.info.tolerances = describe(opt.partition.tol, " *   ");
+    r.info.formulation = opt.formulation;
     const auto t0 = std::chrono::steady_clock::now();
     r.partition = partition_of(problem, opt.partition);
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -52,6 +52,7 @@ struct GenerateOptions {
     PartitionOptions partition;  // its tol is the policy of every stage
     std::string prefix = "crane";
     bool real_double = false;
+    std::string formulation;  // ControllerInfo::formulation: set when problem is a reduced one
     // Called as each stage after the solve starts, with a line saying what it does (may be
     // empty): merging and the tree take minutes on sliver-rich partitions.
     std::function<void(const std::string&)> stage;

@@ -35,6 +35,10 @@ public:
 
     const std::string& prefix() const { return prefix_; }
     const std::string& input_hash() const { return input_hash_; }  // FNV-1a 64 in the header
+    // The crane file of the reduced formulation the tables solve (empcc generate --flash-budget)
+    // and its FNV-1a 64 as the header states it; "" when they solve the input file's own.
+    const std::string& formulation_file() const { return formulation_file_; }
+    const std::string& formulation_hash() const { return formulation_hash_; }
     bool real_double() const { return real_bytes_ == 8; }
     int n_theta() const { return n_theta_; }
     double Ts() const { return ts_; }
@@ -45,7 +49,7 @@ public:
 private:
     std::shared_ptr<void> handle_;  // dlclose on the last copy
     int (*eval_)(const double*, double*) = nullptr;
-    std::string prefix_, input_hash_;
+    std::string prefix_, input_hash_, formulation_file_, formulation_hash_;
     int n_theta_ = 0, real_bytes_ = 0;
     double ts_ = 0, alpha_ = 0, u_min_ = 0, u_max_ = 0;
 };

@@ -1,0 +1,104 @@
+#include "explore/budget.hpp"
+
+#include "core/error.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace empcc {
+
+std::string formulation_file_name(const std::string& prefix) { return prefix + "_formulation.json"; }
+
+namespace {
+
+std::string g3(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+}
+
+// Why the smallest generated candidate (by flash) does not do: for the error message.
+std::string smallest_generated(const ExploreResult& res) {
+    const CandidateResult* best = nullptr;
+    for (const CandidateResult& r : res.candidates)
+        if (r.status == CandidateStatus::Generated && (!best || r.flash < best->flash)) best = &r;
+    if (!best) return "no candidate was generated";
+    return "the smallest generated one, " + best->candidate.name + ", takes " + std::to_string(best->flash) + " bytes";
+}
+
+// text as C comment lines of at most 100 characters: " * " then words; indent for the
+// continuation lines.
+std::string comment(const std::string& text, const std::string& first = " * ", const std::string& indent = " * ") {
+    std::string out, line = first;
+    bool empty = true;  // no word on line yet
+    for (std::size_t start = 0; start < text.size();) {
+        std::size_t end = text.find(' ', start);
+        if (end == std::string::npos) end = text.size();
+        const std::string word = text.substr(start, end - start);
+        if (!empty && line.size() + word.size() + 1 > 100) {
+            out += line + "\n";
+            line = indent;
+            empty = true;
+        }
+        line += (empty ? "" : " ") + word;
+        empty = false;
+        start = end + 1;
+    }
+    return out + line;
+}
+
+// The header's account of the reduced formulation: what differs, where it is written out, and
+// its closed loop against the full MPC.
+std::string formulation_doc(const LoadedProblem& problem, const BudgetedController& b, const std::string& file,
+                            const std::string& text) {
+    const CandidateResult& c = b.chosen();
+    const ExploreResult& e = b.exploration;
+    const Fidelity& f = c.fidelity;
+    const std::string input = std::filesystem::path(problem.path).filename().string();
+    const CandidateResult& own = e.candidates.front();  // the file's own formulation
+    const std::string own_size = own.status == CandidateStatus::Generated
+                                     ? "takes " + std::to_string(own.flash) + " bytes"
+                                     : std::string("is too large") + (own.note.empty() ? "" : " (" + own.note + ")");
+    const std::string bullet = " *   ", more = " *     ";
+    return comment("Formulation: a reduced one of " + input + " (empcc explore, candidate " + c.candidate.name +
+                   "), the closest to its full MPC within " + std::to_string(e.flash_budget) + " bytes of float tables; " +
+                   input + "'s own formulation " + own_size + ".") + "\n" +
+           comment("What differs: " + c.description + ".") + "\n" +
+           comment("The tables are the exact explicit solution of that formulation, written out in full in " + file +
+                   " (FNV-1a 64: " + text_hash(text) + "); `empcc verify` checks the controller against it and "
+                   "reports its closed loop against the full MPC.") + "\n" +
+           comment("Closed loop against the full MPC of " + input + " (online, nonlinear crane, " +
+                   std::to_string(e.run_names.size()) + " runs: the built-in operator scripts on the nominal plant "
+                   "and on one with parameter errors), measured by empcc explore:") + "\n" +
+           comment("overshoot after a release: at most " + g3(f.overshoot_gap) + " m from the full MPC's (paper jog: " +
+                   g3(f.jog_gap_nominal) + " m nominal, " + g3(f.jog_gap_errors) + " m with errors)", bullet, more) + "\n" +
+           comment("force: |u - u_full| at most " + g3(f.du_max) + " N, RMS " + g3(f.du_rms) + " N", bullet, more) + "\n" +
+           comment("residual sway: at most " + g3(f.residual_sway) + " rad (full MPC: " + g3(e.reference.residual_sway) +
+                   " rad)", bullet, more) + "\n" +
+           comment("limits: force and cart velocity exceeded by at most " + g3(f.force_excess) + " N and " +
+                   g3(f.velocity_excess) + " m/s", bullet, more);
+}
+
+}  // namespace
+
+BudgetedController generate_within_budget(const LoadedProblem& problem, const ExploreOptions& eo,
+                                          const GenerateOptions& go) {
+    BudgetedController b;
+    b.exploration = explore(problem, eo);
+    if (b.exploration.chosen < 0)
+        throw NumericalError("generate: no candidate formulation of " + problem.path + " fits --flash-budget " +
+                             std::to_string(eo.flash_budget) + " bytes with zero limit excess (" +
+                             smallest_generated(b.exploration) + "); see the exploration table");
+    std::string description;
+    b.formulation = chosen_problem(problem, b.exploration, description);
+    const std::string name = formulation_file_name(go.prefix);
+    const std::string text = crane_file_text(b.formulation, description);
+    GenerateOptions g = go;
+    g.formulation = formulation_doc(problem, b, name, text);
+    b.generated = generate_controller(reformulated(problem, b.formulation), g);
+    b.generated.files.push_back({name, text});
+    return b;
+}
+
+}  // namespace empcc

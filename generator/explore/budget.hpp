@@ -1,0 +1,27 @@
+// generate with a flash budget: the explorer's best candidate within the budget, generated,
+// its header saying what differs from the input file and how closely it follows the full MPC.
+#pragma once
+#include "explore/explore.hpp"
+
+#include <string>
+
+namespace empcc {
+
+struct BudgetedController {
+    ExploreResult exploration;
+    CraneProblem formulation;  // the chosen candidate's crane problem
+    GenerateResult generated;  // its files include formulation_file_name(prefix)
+    const CandidateResult& chosen() const { return exploration.candidates[static_cast<std::size_t>(exploration.chosen)]; }
+};
+
+// "<prefix>_formulation.json": the reduced formulation as a complete crane file, written next
+// to the controller (verify and simulate read it).
+std::string formulation_file_name(const std::string& prefix);
+
+// Explores (explore_options.flash_budget), then generates the chosen candidate with
+// generate_options. InputError unless problem is a crane; NumericalError when no candidate
+// fits the budget (the message names the smallest generated one).
+BudgetedController generate_within_budget(const LoadedProblem& problem, const ExploreOptions& explore_options,
+                                          const GenerateOptions& generate_options);
+
+}  // namespace empcc
