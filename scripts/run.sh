@@ -37,17 +37,19 @@ echo "== empcc qp examples/paper_crane.json --theta 0.3,0.05,-0.1,0.985"
 build/empcc qp examples/paper_crane.json --theta 0.3,0.05,-0.1,0.985
 echo "== empcc alpha examples/paper_crane.json --study"
 build/empcc alpha examples/paper_crane.json --study
-# The paper's configuration (c = 50, ~1e6 critical regions) is not solvable in the time budget
-# (README, issue 4): the controller is generated for the same crane with the 50 moves in 5
-# blocks and the velocity limit on steps 1-10 (examples/paper_crane_blocked.json, 493 regions).
-blocked=examples/paper_crane_blocked.json
-echo "== empcc generate $blocked -o build/paper_crane_blocked"
-build/empcc generate $blocked -o build/paper_crane_blocked -q
-echo "== empcc verify $blocked build/paper_crane_blocked"
-build/empcc verify $blocked build/paper_crane_blocked -q
-echo "== empcc simulate $blocked --explicit build/paper_crane_blocked -o build/sim_exact"
-build/empcc simulate $blocked --explicit build/paper_crane_blocked -o build/sim_exact
-echo "== empcc simulate $blocked --plant examples/paper_crane_errors.json --explicit build/paper_crane_blocked -o build/sim_errors"
-build/empcc simulate $blocked --plant examples/paper_crane_errors.json --explicit build/paper_crane_blocked -o build/sim_errors
-echo "== empcc plot $blocked -o build/slice_paper_crane_blocked.png"
-build/empcc plot $blocked -o build/slice_paper_crane_blocked.png
+# The paper's own formulation (c = 50, velocity limit on all 100 steps, ~1e6 critical regions)
+# is not explicit-sized: generate finds the formulation closest to its MPC within 32 KiB of
+# tables (empcc explore: exploration table in build/paper_crane/explore), writes it next to the
+# controller (crane_formulation.json), and states what differs in the header. verify checks the
+# controller against that formulation and its closed loop against the full MPC; simulate runs the
+# full MPC, the reduced one online, the explicit controller and ZV.
+echo "== empcc generate examples/paper_crane.json -o build/paper_crane --flash-budget 32768"
+build/empcc generate examples/paper_crane.json -o build/paper_crane --flash-budget 32768
+echo "== empcc verify examples/paper_crane.json build/paper_crane"
+build/empcc verify examples/paper_crane.json build/paper_crane -q
+echo "== empcc simulate examples/paper_crane.json --explicit build/paper_crane -o build/sim_exact"
+build/empcc simulate examples/paper_crane.json --explicit build/paper_crane -o build/sim_exact
+echo "== empcc simulate examples/paper_crane.json --plant examples/paper_crane_errors.json --explicit build/paper_crane -o build/sim_errors"
+build/empcc simulate examples/paper_crane.json --plant examples/paper_crane_errors.json --explicit build/paper_crane -o build/sim_errors
+echo "== empcc plot build/paper_crane/crane_formulation.json -o build/slice_paper_crane.png"
+build/empcc plot build/paper_crane/crane_formulation.json -o build/slice_paper_crane.png

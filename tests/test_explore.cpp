@@ -30,11 +30,20 @@ TEST_CASE("explore: candidates are distinct reduced formulations of the file", "
         if (!c.as_written()) CHECK(describe_candidate(pb, c) != "the formulation as written");
     }
     // More velocity steps with the same blocking, or more blocks with the same steps, is larger.
-    const Candidate b2v5{"b2-v5", {5, 5}, 5, false}, b2v10{"b2-v10", {5, 5}, 10, false}, b3v5{"b3-v5", {4, 3, 3}, 5, false};
+    const Candidate b2v5{"b2-v5", {5, 5}, 5, 0, false}, b2v10{"b2-v10", {5, 5}, 10, 0, false},
+        b3v5{"b3-v5", {4, 3, 3}, 5, 0, false}, b2v5s4{"b2-v5s4", {5, 5}, 5, 4, false};
     CHECK(dominates_in_size(b2v10, b2v5, pb));
     CHECK(dominates_in_size(b3v5, b2v5, pb));
     CHECK_FALSE(dominates_in_size(b2v5, b2v10, pb));
-    CHECK_FALSE(dominates_in_size(Candidate{"b2-v5-env", {5, 5}, 5, true}, b2v5, pb));  // another box
+    CHECK_FALSE(dominates_in_size(Candidate{"b2-v5-env", {5, 5}, 5, 0, true}, b2v5, pb));  // another box
+    // A sparse tail adds rows: steps 1-5, then 9, 13, ... up to p.
+    const std::vector<int> tail = b2v5s4.velocity_steps(pb);
+    CHECK(std::vector<int>(tail.begin(), tail.begin() + 7) == std::vector<int>{1, 2, 3, 4, 5, 9, 13});
+    CHECK(tail.back() <= pb.mpc.p);
+    CHECK(tail.back() + 4 > pb.mpc.p);
+    CHECK(dominates_in_size(b2v5s4, b2v5, pb));
+    CHECK_FALSE(dominates_in_size(b2v5s4, b2v10, pb));  // neither set contains the other
+    CHECK_FALSE(dominates_in_size(b2v10, b2v5s4, pb));
 }
 
 TEST_CASE("explore: the chosen crane file reads back as the candidate's problem", "[explore]") {
@@ -42,7 +51,7 @@ TEST_CASE("explore: the chosen crane file reads back as the candidate's problem"
     ParamBox env = pb.domain;
     env.lo(3) = -0.4;
     env.hi(3) = 0.4;
-    const CraneProblem r = apply_candidate(pb, {"b3-v5-env", {4, 3, 3}, 5, true}, env);
+    const CraneProblem r = apply_candidate(pb, {"b3-v5-env", {4, 3, 3}, 5, 0, true}, env);
     const CraneProblem back = parse_crane_problem(crane_file_text(r, "test"), "chosen.json");
     CHECK(back.mpc.blocks == r.mpc.blocks);
     CHECK(back.mpc.velocity_steps == std::vector<int>{1, 2, 3, 4, 5});
@@ -63,6 +72,10 @@ TEST_CASE("explore: a formulation compared with itself has no gaps; the error pl
     CHECK(self.overshoot_gap == 0);
     CHECK(self.du_max == 0);
     CHECK(self.force_excess <= 1e-9);
+    CHECK(self.velocity_excess_gap == 0);
+    RunSet worse = ref;  // a controller exceeding the velocity limit 0.01 m/s more on one run
+    worse.runs[1].metrics.velocity_excess += 0.01;
+    CHECK(compare_runs(worse, ref).velocity_excess_gap == Approx(0.01).margin(1e-12));
     CHECK(self.overshoot > 0.5 * pb.dx_max);  // the jog stops near dx_max
     CHECK(self.overshoot < 1.5 * pb.dx_max);
 }
@@ -78,8 +91,8 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ag
     REQUIRE(a.chosen >= 0);
     const CandidateResult& c = a.candidates[static_cast<std::size_t>(a.chosen)];
     CHECK(c.flash <= 32 * 1024);
-    CHECK(c.fidelity.force_excess <= 1e-9);
-    CHECK(c.fidelity.velocity_excess <= 1e-9);
+    CHECK(c.fidelity.force_excess_gap <= 1e-9);
+    CHECK(c.fidelity.velocity_excess_gap <= 1e-9);
     CHECK(explore_markdown(a).find("**(chosen)**") != std::string::npos);
     const ExploreResult b = explore(lp, opt);  // every candidate from the cache
     CHECK(b.chosen == a.chosen);

@@ -392,7 +392,8 @@ struct GenerateCliOptions {
     std::string output, prefix = "crane", real = "float", partition;
     std::optional<long long> flash_budget;  // explore within it (crane files)
     bool exact = false;                     // the file's formulation whatever its size
-    double time_limit = 60;                 // per candidate's solve when exploring [s]
+    double time_limit = ExploreOptions{}.solve_time_limit;  // a formulation's solve [s]
+    long long max_candidates = 0;           // when exploring: the cheapest ones only; 0: all
     int threads = 2;
     bool quiet = false;
 };
@@ -425,8 +426,9 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
 
 struct ExploreCliOptions {
     std::string output;
-    long long flash_budget = 32 * 1024;
-    double time_limit = 120;
+    long long flash_budget = static_cast<long long>(ExploreOptions{}.flash_budget);
+    double time_limit = ExploreOptions{}.solve_time_limit;
+    long long max_candidates = 0;
     int threads = 2;
     bool quiet = false;
 };
@@ -436,6 +438,7 @@ void check_explore_options(const ExploreCliOptions& opt) {
     if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
     if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
         throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
+    if (opt.max_candidates < 0) throw InputError("--max-candidates = " + std::to_string(opt.max_candidates) + ": must be >= 0");
     require_threads(opt.threads);
 }
 
@@ -470,13 +473,14 @@ std::optional<std::size_t> generate_budget(const LoadedProblem& lp, const Genera
     if (opt.flash_budget && !lp.is_crane()) throw InputError("--flash-budget: " + lp.path + " is not a crane file");
     if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
         throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
+    if (opt.max_candidates < 0) throw InputError("--max-candidates = " + std::to_string(opt.max_candidates) + ": must be >= 0");
     if (opt.flash_budget) return static_cast<std::size_t>(*opt.flash_budget);
     if (opt.exact || !opt.partition.empty() || !lp.is_crane()) return std::nullopt;
     const SizeEstimate e = estimate_size(lp.mpqp, ExploreOptions{});
     if (!e.too_large) return std::nullopt;
     std::fprintf(stderr, "  generate: %s as written is too large to be explicit (estimate: %s); finding the "
-                         "formulation closest to its MPC within 32768 bytes (--exact keeps it as written)\n",
-                 lp.path.c_str(), e.describe().c_str());
+                         "formulation closest to its MPC within %zu bytes (--exact keeps it as written)\n",
+                 lp.path.c_str(), e.describe().c_str(), ExploreOptions{}.flash_budget);
     return ExploreOptions{}.flash_budget;
 }
 
@@ -495,15 +499,8 @@ void print_budget_choice(const BudgetedController& b, const std::string& explore
     std::printf("exploration     %s/explore.md (table of every candidate)\n", explore_dir.c_str());
 }
 
-int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
-    check_prefix(opt.prefix);
-    if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
-    require_threads(opt.threads);
-    const LoadedProblem lp = load_problem(file);
-    const std::optional<std::size_t> budget = generate_budget(lp, opt);
+GenerateOptions generate_options(const GenerateCliOptions& opt, const std::shared_ptr<SolveProgressLine>& line) {
     GenerateOptions go;
-    const auto line = std::make_shared<SolveProgressLine>("solve: ");
     go.partition = partition_options(opt.partition, opt.threads, opt.quiet, line);
     go.prefix = opt.prefix;
     go.real_double = opt.real == "double";
@@ -512,27 +509,61 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
             line->end_line();
             std::fprintf(stderr, "  generate: %s\n", what.c_str());
         };
-    if (!budget) {
-        const GenerateResult r = generate_controller(lp, go);
-        line->end_line();
-        write_files(opt.output, r.files);
-        print_generate_result(file, r, opt);
-        return 0;
-    }
+    return go;
+}
+
+// The explorer's best formulation within budget; own_too_large: why the file's own is not tried.
+int generate_within(const LoadedProblem& lp, std::size_t budget, const std::string& own_too_large,
+                    const GenerateOptions& go, const GenerateCliOptions& opt) {
     ExploreOptions eo;
     eo.threads = opt.threads;
-    eo.flash_budget = *budget;
+    eo.flash_budget = budget;
     eo.solve_time_limit = opt.time_limit;
+    eo.own_too_large = own_too_large;
+    eo.max_candidates = static_cast<std::size_t>(opt.max_candidates);
     const std::string explore_dir = (std::filesystem::path(opt.output) / "explore").string();
     eo.cache_dir = (std::filesystem::path(explore_dir) / "cache").string();
     if (!opt.quiet) eo.progress = [](const std::string& l) { std::fprintf(stderr, "  explore: %s\n", l.c_str()); };
     const BudgetedController b = generate_within_budget(lp, eo, go);
-    line->end_line();
     write_exploration(lp, b.exploration, explore_dir);
+    if (b.exploration.chosen < 0)
+        throw NumericalError("generate: " + no_fit_message(lp, b.exploration) + "; the table of every candidate is in " +
+                             explore_dir + "/explore.md");
     write_files(opt.output, b.generated.files);
     print_budget_choice(b, explore_dir);
-    print_generate_result(file, b.generated, opt);
+    print_generate_result(lp.path, b.generated, opt);
     return 0;
+}
+
+int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
+    check_prefix(opt.prefix);
+    if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    require_threads(opt.threads);
+    const LoadedProblem lp = load_problem(file);
+    const std::optional<std::size_t> budget = generate_budget(lp, opt);
+    const auto line = std::make_shared<SolveProgressLine>("solve: ");
+    const GenerateOptions go = generate_options(opt, line);
+    if (budget) return generate_within(lp, *budget, "", go, opt);
+    // A crane file not estimated too large still gets its solve capped: past the cap it is
+    // too large after all, and the explorer takes over (--exact waits).
+    const bool may_fall_back = lp.is_crane() && !opt.exact && opt.partition.empty();
+    GenerateOptions own = go;
+    if (may_fall_back) own.partition.time_limit = opt.time_limit;
+    try {
+        const GenerateResult r = generate_controller(lp, own);
+        line->end_line();
+        write_files(opt.output, r.files);
+        print_generate_result(file, r, opt);
+        return 0;
+    } catch (const LimitReached& e) {
+        if (!may_fall_back) throw;
+        line->end_line();
+        std::fprintf(stderr, "  generate: %s as written is too large to be explicit (%s); finding the formulation "
+                             "closest to its MPC within %zu bytes (--exact waits for it)\n",
+                     file.c_str(), e.what(), ExploreOptions{}.flash_budget);
+        return generate_within(lp, ExploreOptions{}.flash_budget, e.what(), go, opt);
+    }
 }
 
 struct PlotCliOptions {
@@ -799,8 +830,9 @@ void print_fidelity(const LoadedProblem& full, const LoadedProblem& reduced, con
     std::printf("force           |u - u_full| at most %.3g N, RMS %.3g N\n", c.du_max, c.du_rms);
     std::printf("sway            residual %.3g rad (full MPC %.3g), while pressed %.3g rad (full MPC %.3g)\n",
                 c.residual_sway, f.reference.residual_sway, c.sway_jog, f.reference.sway_jog);
-    std::printf("limits          force exceeded by %.3g N, cart velocity by %.3g m/s\n", c.force_excess,
-                c.velocity_excess);
+    std::printf("limits          force exceeded by %.3g N, cart velocity by %.3g m/s (full MPC %.3g N, %.3g m/s; beyond it "
+                "on the same run %.3g N, %.3g m/s)\n", c.force_excess, c.velocity_excess, f.reference.force_excess,
+                f.reference.velocity_excess, c.force_excess_gap, c.velocity_excess_gap);
 }
 
 int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt) {
@@ -844,6 +876,7 @@ int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
     eo.threads = opt.threads;
     eo.flash_budget = static_cast<std::size_t>(opt.flash_budget);
     eo.solve_time_limit = opt.time_limit;
+    eo.max_candidates = static_cast<std::size_t>(opt.max_candidates);
     eo.cache_dir = (std::filesystem::path(opt.output) / "cache").string();
     if (!opt.quiet) eo.progress = [](const std::string& line) { std::fprintf(stderr, "  explore: %s\n", line.c_str()); };
     const ExploreResult res = explore(lp, eo);
@@ -934,8 +967,11 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
                          "bytes of float tables: generate the formulation closest to the full MPC within them "
                          "(default 32768 when the file's own is estimated too large)");
     generate->add_flag("--exact", o.exact, "the file's own formulation, however large");
+    generate->add_option("--max-candidates", o.max_candidates,
+                         "when exploring: try only the N cheapest candidates (default 0: all)");
     generate->add_option("--time-limit", o.time_limit,
-                         "when exploring: seconds of solving per candidate before it counts as too large (default 60)");
+                         "seconds of solving a formulation before it counts as too large, the file's own one included "
+                         "unless --exact (default 60)");
     add_threads_quiet(generate, o.threads, o.quiet);
     return generate;
 }
@@ -983,7 +1019,8 @@ CLI::App* add_explore(CLI::App& app, Args& a) {
     ex->add_option("FILE", a.file, "crane parameter file (JSON)")->required();
     ex->add_option("-o,--output", o.output, "output directory: table (md, csv, json), plot, chosen.json, cache/")->required();
     ex->add_option("--flash-budget", o.flash_budget, "bytes of float tables the chosen controller may take (default 32768)");
-    ex->add_option("--time-limit", o.time_limit, "seconds of solving per candidate before it counts as too large (default 120)");
+    ex->add_option("--time-limit", o.time_limit, "seconds of solving per candidate before it counts as too large (default 60)");
+    ex->add_option("--max-candidates", o.max_candidates, "try only the N cheapest candidates (default 0: all)");
     add_threads_quiet(ex, o.threads, o.quiet);
     return ex;
 }

@@ -77,19 +77,23 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
            comment("residual sway: at most " + g3(f.residual_sway) + " rad (full MPC: " + g3(e.reference.residual_sway) +
                    " rad)", bullet, more) + "\n" +
            comment("limits: force and cart velocity exceeded by at most " + g3(f.force_excess) + " N and " +
-                   g3(f.velocity_excess) + " m/s", bullet, more);
+                   g3(f.velocity_excess) + " m/s (full MPC: " + g3(e.reference.force_excess) + " N, " +
+                   g3(e.reference.velocity_excess) + " m/s; beyond it on the same run: " + g3(f.force_excess_gap) +
+                   " N, " + g3(f.velocity_excess_gap) + " m/s)", bullet, more);
 }
 
 }  // namespace
+
+std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& e) {
+    return "no candidate formulation of " + problem.path + " fits " + std::to_string(e.flash_budget) +
+           " bytes without exceeding the limits more than the full MPC (" + smallest_generated(e) + ")";
+}
 
 BudgetedController generate_within_budget(const LoadedProblem& problem, const ExploreOptions& eo,
                                           const GenerateOptions& go) {
     BudgetedController b;
     b.exploration = explore(problem, eo);
-    if (b.exploration.chosen < 0)
-        throw NumericalError("generate: no candidate formulation of " + problem.path + " fits --flash-budget " +
-                             std::to_string(eo.flash_budget) + " bytes with zero limit excess (" +
-                             smallest_generated(b.exploration) + "); see the exploration table");
+    if (b.exploration.chosen < 0) return b;
     std::string description;
     b.formulation = chosen_problem(problem, b.exploration, description);
     const std::string name = formulation_file_name(go.prefix);

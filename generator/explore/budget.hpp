@@ -18,9 +18,12 @@ struct BudgetedController {
 // to the controller (verify and simulate read it).
 std::string formulation_file_name(const std::string& prefix);
 
+// "no candidate formulation of FILE fits ... (the smallest generated one ...)".
+std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& exploration);
+
 // Explores (explore_options.flash_budget), then generates the chosen candidate with
-// generate_options. InputError unless problem is a crane; NumericalError when no candidate
-// fits the budget (the message names the smallest generated one).
+// generate_options. InputError unless problem is a crane. When no candidate fits the budget,
+// exploration.chosen is -1 and nothing is generated (no_fit_message says why).
 BudgetedController generate_within_budget(const LoadedProblem& problem, const ExploreOptions& explore_options,
                                           const GenerateOptions& generate_options);
 

@@ -45,25 +45,38 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
     std::vector<int> firsts;
     for (int k : {5, 10, 15, 20, 30})
         if (k < static_cast<int>(pb.mpc.velocity_steps.size()) && k < p) firsts.push_back(k);
-    std::vector<Candidate> out{{"as-written", {}, 0, false}};
+    const int every = std::max(1, p / 10);
+    std::vector<Candidate> out{{"as-written", {}, 0, 0, false}};
     for (bool env : {false, true})
-        for (const auto& [blocks, bname] : blockings)
-            for (int k : firsts)
-                out.push_back({bname + "-v" + std::to_string(k) + (env ? "-env" : ""), blocks, k, env});
-    std::stable_sort(out.begin() + 1, out.end(), [](const Candidate& a, const Candidate& b) {
-        return a.blocks.size() * static_cast<std::size_t>(a.velocity_first) <
-               b.blocks.size() * static_cast<std::size_t>(b.velocity_first);
-    });
+        for (int tail : {0, every})
+            for (const auto& [blocks, bname] : blockings)
+                for (int k : firsts)
+                    if (tail == 0 || k + tail <= p)
+                        out.push_back({bname + "-v" + std::to_string(k) + (tail ? "s" + std::to_string(tail) : "") +
+                                           (env ? "-env" : ""),
+                                       blocks, k, tail, env});
+    // Cheapest first: blocks times velocity rows (the tail's rows count half: rarely active).
+    const auto weight = [&pb](const Candidate& c) {
+        return static_cast<double>(c.blocks.size()) *
+               (c.velocity_first + 0.5 * (static_cast<double>(c.velocity_steps(pb).size()) - c.velocity_first));
+    };
+    std::stable_sort(out.begin() + 1, out.end(), [&](const Candidate& a, const Candidate& b) { return weight(a) < weight(b); });
     return out;
+}
+
+std::vector<int> Candidate::velocity_steps(const CraneProblem& pb) const {
+    if (velocity_first == 0) return pb.mpc.velocity_steps;
+    std::vector<int> steps(static_cast<std::size_t>(velocity_first));
+    std::iota(steps.begin(), steps.end(), 1);
+    if (velocity_every > 0)
+        for (int k = velocity_first + velocity_every; k <= pb.mpc.p; k += velocity_every) steps.push_back(k);
+    return steps;
 }
 
 CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& cand, const ParamBox& envelope) {
     CraneProblem r = pb;
     if (!cand.blocks.empty()) r.mpc.blocks = cand.blocks;
-    if (cand.velocity_first > 0) {
-        r.mpc.velocity_steps.resize(static_cast<std::size_t>(cand.velocity_first));
-        std::iota(r.mpc.velocity_steps.begin(), r.mpc.velocity_steps.end(), 1);
-    }
+    r.mpc.velocity_steps = cand.velocity_steps(pb);
     if (cand.envelope_box) r.domain = envelope;
     return r;
 }
@@ -78,8 +91,11 @@ std::string describe_candidate(const CraneProblem& pb, const Candidate& cand) {
     }
     if (cand.velocity_first > 0)
         s += std::string(s.empty() ? "" : "; ") + "cart-velocity limit on prediction steps 1-" +
-             std::to_string(cand.velocity_first) + " of " + std::to_string(pb.mpc.p);
-    if (cand.envelope_box) s += std::string(s.empty() ? "" : "; ") + "parameter box: the envelope the operator scripts visit, plus a margin";
+             std::to_string(cand.velocity_first) +
+             (cand.velocity_every ? " and every " + std::to_string(cand.velocity_every) + "th after them" : "") +
+             " of " + std::to_string(pb.mpc.p);
+    if (cand.envelope_box) s += std::string(s.empty() ? "" : "; ") + "parameter box: the envelope the full MPC visits on the operator scripts, plus 20 % "
+                                                                  "(w1 within +-1.05 alpha: dx_max is fixed)";
     return s;
 }
 
@@ -88,8 +104,9 @@ bool dominates_in_size(const Candidate& b, const Candidate& a, const CraneProble
     const std::size_t nb = b.blocks.empty() ? pb.mpc.blocks.size() : b.blocks.size();
     const std::size_t na = a.blocks.empty() ? pb.mpc.blocks.size() : a.blocks.size();
     const bool same_shape = b.blocks == a.blocks || b.blocks.empty();
-    const int kb = b.velocity_first ? b.velocity_first : pb.mpc.p, ka = a.velocity_first ? a.velocity_first : pb.mpc.p;
-    return (same_shape && kb >= ka) || (kb == ka && nb >= na && b.blocks.size() != a.blocks.size());
+    const std::vector<int> vb = b.velocity_steps(pb), va = a.velocity_steps(pb);
+    const bool superset = std::includes(vb.begin(), vb.end(), va.begin(), va.end());
+    return (same_shape && superset) || (vb == va && nb >= na && b.blocks.size() != a.blocks.size());
 }
 
 std::string crane_file_text(const CraneProblem& pb, const std::string& description) {

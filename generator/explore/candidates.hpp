@@ -13,14 +13,19 @@ struct Candidate {
     std::string name;       // e.g. "b5-v10", "b3f-v15-env": file and cache name
     std::vector<int> blocks;          // empty: as in the file
     int velocity_first = 0;           // the limit on steps 1..k; 0: as in the file
+    int velocity_every = 0;           // and on every such step after k up to p (a sparse tail); 0: none
     bool envelope_box = false;        // box: the envelope the scripts visit plus a margin
     bool as_written() const { return blocks.empty() && velocity_first == 0 && !envelope_box; }
+    // The prediction steps carrying the cart-velocity limit.
+    std::vector<int> velocity_steps(const CraneProblem& pb) const;
 };
 
 // The file's own formulation first, then the reduced ones in order of increasing size
 // (fewer blocks, fewer velocity steps first): uniform blocks (1, 2, 3, 5, 10 blocks, fewer
 // than c) and front-loaded ones (lengths growing 1 : 2 : 3 ...), velocity limit on the first
-// 5, 10, 15, 20, 30 steps (< p), each on the default box and on the envelope box.
+// 5, 10, 15, 20, 30 steps (< p), alone or with a sparse tail (every p/10-th step after them:
+// the later rows keep the reduced MPC from planning a cart speed the full one would not), each
+// on the default box and on the envelope box.
 std::vector<Candidate> candidate_set(const CraneProblem& pb);
 
 // The crane problem of a candidate; envelope: the box to use when candidate.envelope_box.
@@ -30,7 +35,7 @@ CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& candidate,
 // steps 1-10").
 std::string describe_candidate(const CraneProblem& pb, const Candidate& candidate);
 
-// b is at least as large as a in every knob (more blocks, more velocity steps, same box):
+// b is at least as large as a in every knob (more blocks, a superset of velocity steps, same box):
 // its partition has at least as many regions, so a too-large a makes b too large.
 bool dominates_in_size(const Candidate& b, const Candidate& a, const CraneProblem& pb);
 

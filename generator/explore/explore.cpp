@@ -64,19 +64,22 @@ void say(const ExploreOptions& opt, const std::string& line) {
     if (opt.progress) opt.progress(line);
 }
 
-// The box the scripts visit under the full MPC, 20 % wider, inside the default box; w1 only
-// takes 0 and +-alpha, so its interval is +-1.05 alpha.
+// The box the scripts visit under the full MPC, 20 % wider; w1 only takes 0 and +-alpha, so its
+// interval is +-1.05 alpha. Not clipped to the file's box: model errors carry the cart past
+// its velocity limit and the sway past a default box, and an explicit controller clamps theta
+// into its box, which there would hide the excess from the law that corrects it.
 ParamBox envelope_box(const RunSet& ref, const CraneProblem& pb) {
     ParamBox box = pb.domain;
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (const ScenarioRun& r : ref.runs)
         for (const Vec4& x : r.trajectory.x) m = m.cwiseMax(x.tail<3>().cwiseAbs());
-    for (int i = 0; i < 3; ++i) {
-        box.lo(i) = std::max(pb.domain.lo(i), -1.2 * m(i));
-        box.hi(i) = std::min(pb.domain.hi(i), 1.2 * m(i));
+    for (int i = 0; i < 3; ++i) {  // at least 5 % of the file's box, should a state never move
+        const double h = std::max(1.2 * m(i), 0.05 * (pb.domain.hi(i) - pb.domain.lo(i)) / 2);
+        box.lo(i) = -h;
+        box.hi(i) = h;
     }
-    box.lo(3) = std::max(pb.domain.lo(3), -1.05 * ref.alpha);
-    box.hi(3) = std::min(pb.domain.hi(3), 1.05 * ref.alpha);
+    box.lo(3) = -1.05 * ref.alpha;
+    box.hi(3) = 1.05 * ref.alpha;
     return box;
 }
 
@@ -113,6 +116,7 @@ constexpr std::pair<const char*, double Fidelity::*> fidelity_fields[] = {
     {"residual_sway", &Fidelity::residual_sway}, {"t95", &Fidelity::t95},
     {"force_excess", &Fidelity::force_excess},   {"velocity_excess", &Fidelity::velocity_excess},
     {"jog_gap_nominal", &Fidelity::jog_gap_nominal}, {"jog_gap_errors", &Fidelity::jog_gap_errors},
+    {"force_excess_gap", &Fidelity::force_excess_gap}, {"velocity_excess_gap", &Fidelity::velocity_excess_gap},
 };
 
 json fidelity_json(const Fidelity& f) {
@@ -173,7 +177,7 @@ void read_result(const json& j, CandidateResult& r) {
 // so a changed file or limit starts afresh.
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
-    constexpr int format = 2;  // of the entries: raise when what they measure changes
+    constexpr int format = 4;  // of the entries: raise when what they measure changes
     std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu", format, opt.solve_time_limit, opt.estimate_samples);
     return (std::filesystem::path(opt.cache_dir) / (hash + limits + "-" + name + ".json")).string();
 }
@@ -196,9 +200,11 @@ void store_cached(const std::string& path, const CandidateResult& r) {
     std::filesystem::rename(tmp, path);
 }
 
+// Within the budget, and no limit exceeded by more than the full MPC exceeds it on the same run
+// (1e-9 N or m/s: the rounding of a clamp).
 bool fits(const CandidateResult& r, std::size_t budget) {
     return r.status == CandidateStatus::Generated && r.has_fidelity && r.flash <= budget &&
-           r.fidelity.force_excess <= 1e-9 && r.fidelity.velocity_excess <= 1e-9;
+           r.fidelity.force_excess_gap <= 1e-9 && r.fidelity.velocity_excess_gap <= 1e-9;
 }
 
 // The best fitting candidate: smallest overshoot gap, then force difference, then flash.
@@ -227,9 +233,13 @@ void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& 
                      num(opt.solve_time_limit, "%g") + " s)");
         generate_cost(lp, opt, r);
     }
-    if (r.status == CandidateStatus::Generated) {
+    if (r.status != CandidateStatus::Generated) return;
+    try {
         r.fidelity = compare_runs(run_online_mpc(cpb, ref.scripts, ref.plants, opt.threads, BoxClamp::Clamp), ref);
         r.has_fidelity = true;
+    } catch (const NumericalError& e) {  // e.g. the loop reaches a state where its QP is infeasible
+        r.status = CandidateStatus::Failed;
+        r.note = std::string("closed loop: ") + e.what();
     }
 }
 
@@ -275,8 +285,13 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
         r.description = describe_candidate(pb, c);
         const std::string cache = opt.cache_dir.empty() ? "" : cache_path(opt, hash, c.name);
         const bool cached = !cache.empty() && load_cached(cache, r);
-        if (!cached) prune(out.candidates, pb, opt, r);
-        if (!cached && r.status != CandidateStatus::Pruned) {
+        const bool known_too_large = !cached && c.as_written() && !opt.own_too_large.empty();
+        if (known_too_large) {
+            r.status = CandidateStatus::TooLarge;
+            r.note = opt.own_too_large;
+        }
+        if (!cached && !known_too_large) prune(out.candidates, pb, opt, r);
+        if (!cached && !known_too_large && r.status != CandidateStatus::Pruned) {
             evaluate(problem, apply_candidate(pb, c, out.envelope), ref, opt, r);
             if (!cache.empty()) store_cached(cache, r);
         }
@@ -303,7 +318,8 @@ std::string explore_markdown(const ExploreResult& res) {
     const Fidelity& f = res.reference;
     o << "Reference: the full formulation of " << res.source << ", online MPC: overshoot " << num(f.overshoot)
       << " m, steady-state shortfall " << num(100 * f.steady_shortfall) << " % of alpha, residual sway "
-      << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95) << " s.\n\n";
+      << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95) << " s, limits exceeded by " << num(f.force_excess)
+      << " N and " << num(f.velocity_excess) << " m/s (model errors and the nonlinear plant between samples).\n\n";
     o << "| reference run | max overshoot [m] | residual sway [rad] | max abs u [N] | max abs cart velocity [m/s] |\n"
       << "|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < res.reference_runs.size(); ++i) {
@@ -315,7 +331,7 @@ std::string explore_markdown(const ExploreResult& res) {
     }
     o << "\n";
     o << "| candidate | status | estimate | regions | laws | nodes | depth | flash [B] | overshoot gap [m] | "
-         "max / rms du [N] | residual sway [rad] | limit excess | time [s] | note |\n"
+         "max / rms du [N] | residual sway [rad] | limit excess beyond the full MPC's [N / m/s] | time [s] | note |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
@@ -327,7 +343,7 @@ std::string explore_markdown(const ExploreResult& res) {
           << (r.has_fidelity ? num(r.fidelity.overshoot_gap) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.du_max) + " / " + num(r.fidelity.du_rms) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.residual_sway) : "") << " | "
-          << (r.has_fidelity ? num(std::max(r.fidelity.force_excess, r.fidelity.velocity_excess)) : "") << " | "
+          << (r.has_fidelity ? num(r.fidelity.force_excess_gap) + " / " + num(r.fidelity.velocity_excess_gap) : "") << " | "
           << num(r.seconds, "%.1f") << " | " << r.note << " |\n";
     }
     return o.str();
@@ -336,7 +352,7 @@ std::string explore_markdown(const ExploreResult& res) {
 std::string explore_csv(const ExploreResult& res) {
     std::ostringstream o;
     o << "candidate,status,estimate,regions,merged,laws,nodes,depth,flash,overshoot_gap,du_max,du_rms,residual_sway,"
-         "force_excess,velocity_excess,seconds,chosen\n";
+         "force_excess,velocity_excess,force_excess_gap,velocity_excess_gap,seconds,chosen\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const Fidelity& f = r.fidelity;
@@ -346,7 +362,9 @@ std::string explore_csv(const ExploreResult& res) {
           << "," << (r.has_fidelity ? num(f.du_rms, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.residual_sway, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.force_excess, "%.6g") : "") << ","
-          << (r.has_fidelity ? num(f.velocity_excess, "%.6g") : "") << "," << num(r.seconds, "%.2f") << ","
+          << (r.has_fidelity ? num(f.velocity_excess, "%.6g") : "") << ","
+          << (r.has_fidelity ? num(f.force_excess_gap, "%.6g") : "") << ","
+          << (r.has_fidelity ? num(f.velocity_excess_gap, "%.6g") : "") << "," << num(r.seconds, "%.2f") << ","
           << (static_cast<int>(i) == res.chosen ? 1 : 0) << "\n";
     }
     return o.str();

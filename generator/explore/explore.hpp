@@ -16,12 +16,15 @@ namespace empcc {
 struct ExploreOptions {
     int threads = 2;
     std::size_t flash_budget = 32 * 1024;  // bytes of float tables
-    double solve_time_limit = 120;         // per candidate's solve [s]; beyond: too large
+    double solve_time_limit = 60;          // per candidate's solve [s]; beyond: too large
     // Distinct optimal active sets among this many random parameters estimate a partition's
     // size before any solve; candidates whose sample is mostly new sets are too large to try.
     std::size_t estimate_samples = 2000;
     double too_large_fraction = 0.5;
     std::string cache_dir;                 // finished candidates are kept here ("" : none)
+    // Why the file's own formulation is already known to be too large (its solve passed a
+    // time limit): recorded as its note instead of trying it again. "": try it.
+    std::string own_too_large;
     std::size_t max_candidates = 0;        // try only the first (cheapest) ones; 0: all
     // Candidates at least as large as one whose tables exceeded this multiple of the budget
     // are pruned: flash grows with regions, which grow with blocks and velocity steps, but not

@@ -90,6 +90,8 @@ Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
     std::size_t n = 0;
     for (std::size_t i = 0; i < cand.runs.size(); ++i) {
         const RunMetrics &a = cand.runs[i].metrics, &b = ref.runs[i].metrics;
+        f.force_excess_gap = std::max(f.force_excess_gap, a.force_excess - b.force_excess);
+        f.velocity_excess_gap = std::max(f.velocity_excess_gap, a.velocity_excess - b.velocity_excess);
         for (std::size_t r = 0; r < std::min(a.releases.size(), b.releases.size()); ++r) {
             const double gap = std::abs(a.releases[r].max - b.releases[r].max);
             f.overshoot_gap = std::max(f.overshoot_gap, gap);

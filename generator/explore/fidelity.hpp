@@ -41,6 +41,9 @@ struct Fidelity {
     double residual_sway = 0;     // max |sway angle| over the last 5 s of each run [rad]
     double t95 = 0;               // jog on the nominal plant: press to 95% of alpha [s] (NaN: never)
     double force_excess = 0, velocity_excess = 0;  // beyond the limits (must be 0) [N], [m/s]
+    // Beyond the full MPC's own excess on the same run (which model errors can make non-zero);
+    // the explorer requires 0 (up to rounding) [N], [m/s].
+    double force_excess_gap = 0, velocity_excess_gap = 0;
     // The paper jog's overshoot gap on the nominal plant and on the plant with errors [m].
     double jog_gap_nominal = 0, jog_gap_errors = 0;
 };

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace empcc {
@@ -103,10 +104,13 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
     mo.tol = opt.tol;
     mo.time_limit = opt.time_limit;
     CertifiedPartition cp = solve_certified(problem.mpqp, reference_oracle(), mo);
-    if (cp.partition.frontier > 0)
-        throw LimitReached("solve: stopped at the time limit of " + std::to_string(opt.time_limit) + " s with " +
+    if (cp.partition.frontier > 0) {
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", opt.time_limit);
+        throw LimitReached("its solve stopped at the time limit of " + std::string(limit) + " s with " +
                            std::to_string(cp.partition.regions.size()) + " regions and " +
                            std::to_string(cp.partition.frontier) + " tasks left");
+    }
     if (!cp.certificate.passed())
         throw NumericalError("solve: the partition of " + problem.path +
                              " did not pass its certificate (run empcc solve for details)");
