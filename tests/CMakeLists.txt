@@ -63,3 +63,9 @@ add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CO
 
 # The layers of generator/ include only the layers below them.
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${PROJECT_SOURCE_DIR})
+
+# Made-up cranes through generate --flash-budget (a 5 t workshop crane with a 6 m rope and
+# Ts = 20 ms, a 20 t crane with a 20 m rope): the cheapest candidates only (bench_explore runs
+# the whole search).
+add_test(NAME explore_workshop_crane COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/explore_cranes.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR} workshop_crane 30)
+add_test(NAME explore_long_rope_crane COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/explore_cranes.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR} long_rope_crane 30)

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <numeric>
 #include <set>
 
@@ -103,4 +104,29 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ag
         CHECK(b.candidates[i].fidelity.du_rms == a.candidates[i].fidelity.du_rms);
     }
     std::filesystem::remove_all(opt.cache_dir);
+}
+
+TEST_CASE("explore: operator scripts from a file replace the built-in ones", "[explore]") {
+    const std::string path = "test_explore_scripts.json";
+    std::ofstream(path) << R"({"scripts": [{"name": "jog", "t_end": 6, "events": [{"t": 1, "button": "forward"}, {"t": 3, "button": "release"}]},
+                                          {"name": "nudge", "t_end": 4, "events": [{"t": 0.5, "button": "backward"}, {"t": 0.7, "button": "release"}]}]})";
+    const std::vector<NamedScript> scripts = read_operator_scripts(path);
+    REQUIRE(scripts.size() == 2);
+    CHECK(scripts[1].name == "nudge");
+    CHECK(scripts[1].script.events[0].direction == -1);
+    const LoadedProblem lp = load_problem(rig);
+    ExploreOptions opt;
+    opt.scripts = scripts;
+    opt.max_candidates = 2;
+    opt.solve_time_limit = 5;
+    const ExploreResult r = explore(lp, opt);
+    CHECK(r.run_names == std::vector<std::string>{"nominal/jog", "nominal/nudge", "errors/jog", "errors/nudge"});
+
+    std::ofstream(path) << R"({"scripts": [{"name": "a", "t_end": 5, "events": []}, {"name": "a", "t_end": 5, "events": []}]})";
+    CHECK_THROWS_WITH(read_operator_scripts(path), Catch::Contains("scripts[1].name = a: used twice"));
+    std::ofstream(path) << R"({"scripts": [{"name": "a", "t_end": 5, "events": [{"t": 9, "button": "forward"}]}]})";
+    CHECK_THROWS_WITH(read_operator_scripts(path), Catch::Contains("scripts[0].events[0].t = 9"));
+    std::ofstream(path) << R"({"scripts": []})";
+    CHECK_THROWS_AS(read_operator_scripts(path), InputError);
+    std::filesystem::remove(path);
 }

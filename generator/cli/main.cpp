@@ -394,6 +394,7 @@ struct GenerateCliOptions {
     bool exact = false;                     // the file's formulation whatever its size
     double time_limit = ExploreOptions{}.solve_time_limit;  // a formulation's solve [s]
     long long max_candidates = 0;           // when exploring: the cheapest ones only; 0: all
+    std::string scripts;                    // when exploring: operator scripts file ("": built-in)
     int threads = 2;
     bool quiet = false;
 };
@@ -429,6 +430,7 @@ struct ExploreCliOptions {
     long long flash_budget = static_cast<long long>(ExploreOptions{}.flash_budget);
     double time_limit = ExploreOptions{}.solve_time_limit;
     long long max_candidates = 0;
+    std::string scripts;
     int threads = 2;
     bool quiet = false;
 };
@@ -516,6 +518,7 @@ GenerateOptions generate_options(const GenerateCliOptions& opt, const std::share
 int generate_within(const LoadedProblem& lp, std::size_t budget, const std::string& own_too_large,
                     const GenerateOptions& go, const GenerateCliOptions& opt) {
     ExploreOptions eo;
+    if (!opt.scripts.empty()) eo.scripts = read_operator_scripts(opt.scripts);
     eo.threads = opt.threads;
     eo.flash_budget = budget;
     eo.solve_time_limit = opt.time_limit;
@@ -541,6 +544,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     if (opt.output.empty()) throw InputError("-o: an output directory is required");
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
+    if (!opt.scripts.empty()) read_operator_scripts(opt.scripts);  // a bad file fails before any work
     const std::optional<std::size_t> budget = generate_budget(lp, opt);
     const auto line = std::make_shared<SolveProgressLine>("solve: ");
     const GenerateOptions go = generate_options(opt, line);
@@ -687,15 +691,17 @@ struct ReducedFormulation {
     double alpha = 0;
 };
 
+// The online MPC rows solve by the KKT-checked dual QP (online_mpc_fast, the same first move
+// to ~1e-9 u_max): the exact QP alone takes about 4 minutes per run at c = 50.
 std::vector<ControllerSpec> controller_specs(const std::vector<std::string>& names, const MpQP& qp,
                                              const CraneProblem& pb, const std::optional<NativeController>& native,
                                              const std::optional<ReducedFormulation>& reduced, const CallCounts& counts) {
     std::vector<ControllerSpec> specs;
     const std::optional<double> own_alpha = reduced ? std::optional<double>(reduced->alpha) : std::nullopt;
     for (const std::string& n : names) {
-        if (n == "mpc") specs.push_back({n, [&qp] { return online_mpc(qp); }, std::nullopt});
+        if (n == "mpc") specs.push_back({n, [&qp] { return online_mpc_fast(qp); }, std::nullopt});
         if (n == "mpc" && reduced)
-            specs.push_back({"mpc_reduced", [&reduced] { return online_mpc(reduced->problem.mpqp); }, own_alpha});
+            specs.push_back({"mpc_reduced", [&reduced] { return online_mpc_fast(reduced->problem.mpqp); }, own_alpha});
         if (n == "zv") specs.push_back({n, [&pb] { return zv_controller(pb, pb.mpc.Ts); }, std::nullopt});
         if (n == "explicit")
             specs.push_back({n,
@@ -782,6 +788,7 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
 
 struct VerifyCliOptions {
     std::string partition;
+    std::string scripts;  // operator scripts of the closed-loop report ("": built-in)
     long long samples = 100000;
     std::optional<double> tol;
     int threads = 2;
@@ -820,9 +827,10 @@ void print_fidelity(const LoadedProblem& full, const LoadedProblem& reduced, con
     if (!opt.quiet) std::fprintf(stderr, "  verify: closed loop against the full MPC of %s\n", full.path.c_str());
     const double alpha = solve_alpha(release_problem(reduced.crane), reduced.crane.dx_max).alpha;
     const FidelityReport f = fidelity_to_full_mpc(full.crane, reduced.crane, [&ctl] { return in_the_loop(ctl); }, alpha,
-                                                  opt.threads);
+                                                  opt.threads, opt.scripts.empty() ? std::vector<NamedScript>{}
+                                                                                   : read_operator_scripts(opt.scripts));
     const Fidelity& c = f.controller;
-    std::printf("\nfull MPC        %s (online, nonlinear crane): %zu runs, the built-in operator scripts on the "
+    std::printf("\nfull MPC        %s (online, nonlinear crane): %zu runs, the operator scripts on the "
                 "nominal plant and on one with parameter errors\n", full.path.c_str(), f.runs);
     std::printf("overshoot       at most %.3g m from the full MPC's after a release (paper jog: %.3g m nominal, "
                 "%.3g m with errors); the full MPC's largest %.3g m\n",
@@ -877,6 +885,7 @@ int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
     eo.flash_budget = static_cast<std::size_t>(opt.flash_budget);
     eo.solve_time_limit = opt.time_limit;
     eo.max_candidates = static_cast<std::size_t>(opt.max_candidates);
+    if (!opt.scripts.empty()) eo.scripts = read_operator_scripts(opt.scripts);
     eo.cache_dir = (std::filesystem::path(opt.output) / "cache").string();
     if (!opt.quiet) eo.progress = [](const std::string& line) { std::fprintf(stderr, "  explore: %s\n", line.c_str()); };
     const ExploreResult res = explore(lp, eo);
@@ -969,6 +978,7 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
     generate->add_flag("--exact", o.exact, "the file's own formulation, however large");
     generate->add_option("--max-candidates", o.max_candidates,
                          "when exploring: try only the N cheapest candidates (default 0: all)");
+    generate->add_option("--scripts", o.scripts, "when exploring: operator scripts to measure fidelity on (JSON; default built-in)");
     generate->add_option("--time-limit", o.time_limit,
                          "seconds of solving a formulation before it counts as too large, the file's own one included "
                          "unless --exact (default 60)");
@@ -1008,6 +1018,7 @@ CLI::App* add_verify(CLI::App& app, Args& a) {
     verify->add_option("DIR", a.verify_dir, "directory of the generated controller (empcc generate -o)")->required();
     verify->add_option("--samples", o.samples, "random parameters in the box (default 100000)");
     verify->add_option("--partition", o.partition, "partition file for the facet points instead of solving");
+    verify->add_option("--scripts", o.scripts, "operator scripts of the closed-loop report of a reduced formulation (JSON)");
     verify->add_option("--tol", o.tol, "largest |du0| accepted (default 1e-3 u_max float, 1e-6 u_max double)");
     add_threads_quiet(verify, o.threads, o.quiet);
     return verify;
@@ -1021,6 +1032,7 @@ CLI::App* add_explore(CLI::App& app, Args& a) {
     ex->add_option("--flash-budget", o.flash_budget, "bytes of float tables the chosen controller may take (default 32768)");
     ex->add_option("--time-limit", o.time_limit, "seconds of solving per candidate before it counts as too large (default 60)");
     ex->add_option("--max-candidates", o.max_candidates, "try only the N cheapest candidates (default 0: all)");
+    ex->add_option("--scripts", o.scripts, "operator scripts to measure fidelity on (JSON; default built-in)");
     add_threads_quiet(ex, o.threads, o.quiet);
     return ex;
 }

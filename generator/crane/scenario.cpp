@@ -27,40 +27,70 @@ double OperatorScript::w1(double t, double alpha) const {
 
 OperatorScript paper_jog_script() { return {{{1.0, 1}, {7.0, 0}}, 15.0}; }
 
-OperatorScript read_operator_script(const std::string& path) {
+namespace {
+
+nlohmann::json read_json(const std::string& path, const char* what) {
     std::ifstream f(path);
-    if (!f) throw InputError(path + ": cannot open the operator script");
-    nlohmann::json j;
+    if (!f) throw InputError(path + ": cannot open the " + what);
     try {
-        j = nlohmann::json::parse(f);
+        return nlohmann::json::parse(f);
     } catch (const nlohmann::json::parse_error& e) {
         throw InputError(path + ": not valid JSON (" + e.what() + ")");
     }
-    const auto number = [&path](const nlohmann::json& v, const std::string& field) {
-        if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(path + ": " + field + " must be a finite number");
+}
+
+// One script from j; where: the file and the path to j, for the messages.
+OperatorScript parse_operator_script(const nlohmann::json& j, const std::string& where) {
+    const auto number = [&where](const nlohmann::json& v, const std::string& field) {
+        if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(where + field + " must be a finite number");
         return v.get<double>();
     };
     if (!j.is_object() || !j.contains("t_end") || !j.contains("events") || !j["events"].is_array())
-        throw InputError(path + ": expected {\"t_end\": ..., \"events\": [{\"t\": ..., \"button\": ...}, ...]}");
+        throw InputError(where + "expected {\"t_end\": ..., \"events\": [{\"t\": ..., \"button\": ...}, ...]}");
     OperatorScript s;
     s.t_end = number(j["t_end"], "t_end");
-    if (!(s.t_end > 0) || s.t_end > 3600) throw InputError(path + ": t_end = " + std::to_string(s.t_end) + " s must be in (0, 3600]");
+    if (!(s.t_end > 0) || s.t_end > 3600) throw InputError(where + "t_end = " + std::to_string(s.t_end) + " s must be in (0, 3600]");
     for (std::size_t i = 0; i < j["events"].size(); ++i) {
         const nlohmann::json& e = j["events"][i];
         const std::string at = "events[" + std::to_string(i) + "]";
-        if (!e.is_object() || !e.contains("t") || !e.contains("button")) throw InputError(path + ": " + at + " needs t and button");
+        if (!e.is_object() || !e.contains("t") || !e.contains("button")) throw InputError(where + at + " needs t and button");
         ButtonEvent ev;
         ev.t = number(e["t"], at + ".t");
         const std::string b = e["button"].is_string() ? e["button"].get<std::string>() : "";
         if (b == "forward") ev.direction = 1;
         else if (b == "backward") ev.direction = -1;
         else if (b == "release") ev.direction = 0;
-        else throw InputError(path + ": " + at + ".button must be forward, backward or release");
-        if (ev.t < 0 || ev.t >= s.t_end) throw InputError(path + ": " + at + ".t = " + std::to_string(ev.t) + " s is outside [0, t_end)");
-        if (!s.events.empty() && !(ev.t > s.events.back().t)) throw InputError(path + ": " + at + ".t must be after the previous event");
+        else throw InputError(where + at + ".button must be forward, backward or release");
+        if (ev.t < 0 || ev.t >= s.t_end) throw InputError(where + at + ".t = " + std::to_string(ev.t) + " s is outside [0, t_end)");
+        if (!s.events.empty() && !(ev.t > s.events.back().t)) throw InputError(where + at + ".t must be after the previous event");
         s.events.push_back(ev);
     }
     return s;
+}
+
+}  // namespace
+
+OperatorScript read_operator_script(const std::string& path) {
+    return parse_operator_script(read_json(path, "operator script"), path + ": ");
+}
+
+std::vector<NamedScript> read_operator_scripts(const std::string& path) {
+    const nlohmann::json j = read_json(path, "operator scripts");
+    if (!j.is_object() || !j.contains("scripts") || !j["scripts"].is_array() || j["scripts"].empty())
+        throw InputError(path + ": expected {\"scripts\": [{\"name\": ..., \"t_end\": ..., \"events\": [...]}, ...]} with at least one script");
+    std::vector<NamedScript> out;
+    for (std::size_t i = 0; i < j["scripts"].size(); ++i) {
+        const nlohmann::json& e = j["scripts"][i];
+        const std::string where = path + ": scripts[" + std::to_string(i) + "].";
+        if (!e.is_object() || !e.contains("name") || !e["name"].is_string() || e["name"].get<std::string>().empty())
+            throw InputError(where + "name must be a non-empty string");
+        const std::string name = e["name"];
+        if (!e.contains("t_end") || !e.contains("events")) throw InputError(where + "t_end and events are required");
+        for (const NamedScript& prev : out)
+            if (prev.name == name) throw InputError(where + "name = " + name + ": used twice");
+        out.push_back({name, parse_operator_script(e, where)});
+    }
+    return out;
 }
 
 namespace {

@@ -31,6 +31,15 @@ OperatorScript paper_jog_script();
 // button one of forward, backward, release. InputError naming the file and field.
 OperatorScript read_operator_script(const std::string& path);
 
+struct NamedScript {
+    std::string name;
+    OperatorScript script;
+};
+
+// {"scripts": [{"name": "jog", "t_end": ..., "events": [...]}, ...]}: at least one, names
+// unique and non-empty, each script as read_operator_script reads one.
+std::vector<NamedScript> read_operator_scripts(const std::string& path);
+
 // Payload travel after a release, in the direction it was moving (the paper's overshoot:
 // the integral of the payload velocity from the release on), until the next event.
 struct ReleaseMetrics {

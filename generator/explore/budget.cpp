@@ -27,6 +27,14 @@ std::string smallest_generated(const ExploreResult& res) {
     return "the smallest generated one, " + best->candidate.name + ", takes " + std::to_string(best->flash) + " bytes";
 }
 
+// "jog, jog_back, ...": the scripts of the runs (run names are "plant/script", nominal first).
+std::string script_names(const ExploreResult& e) {
+    std::string out;
+    for (std::size_t i = 0; i < e.run_names.size() / 2; ++i)
+        out += (i ? ", " : "") + e.run_names[i].substr(e.run_names[i].find('/') + 1);
+    return out;
+}
+
 // text as C comment lines of at most 100 characters: " * " then words; indent for the
 // continuation lines.
 std::string comment(const std::string& text, const std::string& first = " * ", const std::string& indent = " * ") {
@@ -69,8 +77,8 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                    " (FNV-1a 64: " + text_hash(text) + "); `empcc verify` checks the controller against it and "
                    "reports its closed loop against the full MPC.") + "\n" +
            comment("Closed loop against the full MPC of " + input + " (online, nonlinear crane, " +
-                   std::to_string(e.run_names.size()) + " runs: the built-in operator scripts on the nominal plant "
-                   "and on one with parameter errors), measured by empcc explore:") + "\n" +
+                   std::to_string(e.run_names.size()) + " runs: the operator scripts " + script_names(e) +
+                   " on the nominal plant and on one with parameter errors), measured by empcc explore:") + "\n" +
            comment("overshoot after a release: at most " + g3(f.overshoot_gap) + " m from the full MPC's (paper jog: " +
                    g3(f.jog_gap_nominal) + " m nominal, " + g3(f.jog_gap_errors) + " m with errors)", bullet, more) + "\n" +
            comment("force: |u - u_full| at most " + g3(f.du_max) + " N, RMS " + g3(f.du_rms) + " N", bullet, more) + "\n" +

@@ -175,6 +175,22 @@ void read_result(const json& j, CandidateResult& r) {
 
 // The cache file of a candidate: the input file's hash and the limits are part of its name,
 // so a changed file or limit starts afresh.
+// The scripts in a few bytes, for the cache key.
+std::string scripts_hash(const std::vector<NamedScript>& scripts) {
+    std::string text;
+    char b[64];
+    for (const NamedScript& s : scripts) {
+        text += s.name + "|";
+        std::snprintf(b, sizeof b, "%.17g|", s.script.t_end);
+        text += b;
+        for (const ButtonEvent& e : s.script.events) {
+            std::snprintf(b, sizeof b, "%.17g:%d|", e.t, e.direction);
+            text += b;
+        }
+    }
+    return text_hash(text).substr(0, 8);
+}
+
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
     constexpr int format = 4;  // of the entries: raise when what they measure changes
@@ -269,14 +285,15 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     out.source = problem.path;
     out.flash_budget = opt.flash_budget;
     say(opt, "reference: the full formulation's online MPC on every script and plant");
-    const RunSet ref = run_online_mpc(pb, builtin_scripts(pb), fidelity_plants(pb), opt.threads, BoxClamp::None);
+    const std::vector<NamedScript> scripts = opt.scripts.empty() ? builtin_scripts(pb) : opt.scripts;
+    const RunSet ref = run_online_mpc(pb, scripts, fidelity_plants(pb), opt.threads, BoxClamp::None);
     out.reference = figures_of(ref);
     for (std::size_t i = 0; i < ref.runs.size(); ++i) {
         out.reference_runs.push_back(ref.runs[i].metrics);
         out.run_names.push_back(ref.plants[i / ref.scripts.size()].name + "/" + ref.scripts[i % ref.scripts.size()].name);
     }
     out.envelope = envelope_box(ref, pb);
-    const std::string hash = file_hash(problem.path);
+    const std::string hash = file_hash(problem.path) + "-" + scripts_hash(scripts);
     std::vector<Candidate> set = candidate_set(pb);
     if (opt.max_candidates > 0 && set.size() > opt.max_candidates) set.resize(opt.max_candidates);
     for (const Candidate& c : set) {

@@ -22,6 +22,9 @@ struct ExploreOptions {
     std::size_t estimate_samples = 2000;
     double too_large_fraction = 0.5;
     std::string cache_dir;                 // finished candidates are kept here ("" : none)
+    // The operator scripts every candidate and the reference run (empty: builtin_scripts). The
+    // jog figures come from the one named "jog", the steady state from the one named "long".
+    std::vector<NamedScript> scripts;
     // Why the file's own formulation is already known to be too large (its solve passed a
     // time limit): recorded as its note instead of trying it again. "": try it.
     std::string own_too_large;

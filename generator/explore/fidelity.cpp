@@ -113,8 +113,10 @@ Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
 }
 
 FidelityReport fidelity_to_full_mpc(const CraneProblem& full, const CraneProblem& formulation,
-                                    const std::function<Controller()>& make, double alpha, int threads) {
-    const RunSet ref = run_online_mpc(full, builtin_scripts(full), fidelity_plants(full), threads, BoxClamp::None);
+                                    const std::function<Controller()>& make, double alpha, int threads,
+                                    const std::vector<NamedScript>& scripts) {
+    const RunSet ref = run_online_mpc(full, scripts.empty() ? builtin_scripts(full) : scripts, fidelity_plants(full),
+                                      threads, BoxClamp::None);
     const RunSet own = run_closed_loops(formulation, make, alpha, ref.scripts, ref.plants, threads);
     return {compare_runs(own, ref), figures_of(ref), ref.runs.size()};
 }

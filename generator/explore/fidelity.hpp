@@ -55,13 +55,15 @@ Fidelity figures_of(const RunSet& runs);
 Fidelity compare_runs(const RunSet& candidate, const RunSet& reference);
 
 // A controller of a reduced formulation (made afresh per run, at its jog step alpha) against
-// the online MPC of the full formulation, on every built-in script and plant of full.
+// the online MPC of the full formulation, on every script (empty: the built-in ones) and
+// plant of full.
 struct FidelityReport {
     Fidelity controller;  // with the gaps to the reference
     Fidelity reference;   // the full MPC's own figures
     std::size_t runs = 0;
 };
 FidelityReport fidelity_to_full_mpc(const CraneProblem& full, const CraneProblem& formulation,
-                                    const std::function<Controller()>& make, double alpha, int threads);
+                                    const std::function<Controller()>& make, double alpha, int threads,
+                                    const std::vector<NamedScript>& scripts = {});
 
 }  // namespace empcc

@@ -8,12 +8,7 @@
 
 namespace empcc {
 
-struct NamedScript {
-    std::string name;
-    OperatorScript script;
-};
-
-// The built-in scripts: the paper's jog and its mirror, taps of 0.3 s and 1 s, a reversal
+// The built-in scripts (NamedScript: crane/scenario.hpp): the paper's jog and its mirror, taps of 0.3 s and 1 s, a reversal
 // without a stop, repeated taps, and a long run that reaches steady state (held for four
 // pendulum periods, at least 15 s).
 std::vector<NamedScript> builtin_scripts(const CraneProblem& pb);

@@ -147,5 +147,24 @@ expect 2 "double_integrator_mpqp.json: --plant must be a crane file" -- \
   "$empcc" simulate "$small" --controller zv --plant "$di" -o "$tmp/simbad"
 [ ! -e "$tmp/simbad" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad simulate left output"; }
 
+# generate within a flash budget (the lab rig, three cheapest candidates): bad options refused
+# naming them, nothing fitting is exit 3 with no controller written, a changed formulation
+# file is refused by verify.
+rig=$src/tests/data/lab_rig.json
+expect 2 "--flash-budget and --exact exclude each other" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --exact
+expect 2 "--flash-budget = 0: must be >= 1" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 0
+expect 2 "--flash-budget: .*double_integrator_mpqp.json is not a crane file" -- "$empcc" generate "$di" -o "$tmp/nobudget" --flash-budget 1000
+expect 2 "--max-candidates = -1: must be >= 0" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --max-candidates -1
+[ ! -e "$tmp/nobudget" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused generate left output"; }
+expect 3 "no candidate formulation of .*lab_rig.json fits 100 bytes" -- \
+  "$empcc" generate "$rig" -o "$tmp/tiny" --flash-budget 100 --max-candidates 3 --time-limit 5 -q
+[ ! -e "$tmp/tiny/crane_mpc.c" ] && [ -s "$tmp/tiny/explore/explore.md" ] && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: nothing fits: a controller was written or the table was not"; }
+expect 0 "^formulation +[a-z0-9-]+, the closest to the full MPC of [0-9]+ candidates within 32768 bytes" -- \
+  "$empcc" generate "$rig" -o "$tmp/genrig" --flash-budget 32768 --max-candidates 3 --time-limit 5 -q
+expect 0 "^full MPC .*lab_rig.json \(online, nonlinear crane\): 14 runs" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+sed -i 's/"dx_max": 0.1/"dx_max": 0.11/' "$tmp/genrig/crane_formulation.json"
+expect 2 "crane_formulation.json was changed after generation" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# A made-up crane through `empcc generate --flash-budget 32768`: the controller fits, its chosen
+# formulation exceeds no limit beyond the full MPC on any script, verify passes and reports the
+# closed loop against the full MPC, and the same input gives the same candidate and
+# byte-identical files. The second run reads the first one's measured candidates from a copy of
+# its cache, so it repeats the choice and the generation, not the search. --max-candidates keeps
+# ctest short (the cheapest candidates only); bench/bench_explore runs the whole search.
+#   explore_cranes.sh EMPCC SOURCE_DIR CRANE MAX_CANDIDATES
+set -euo pipefail
+empcc=$1 src=$2 crane=$3 n=$4
+file="$src/tests/data/$crane.json"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL ($crane): $*" >&2; exit 1; }
+generate() { "$empcc" generate "$file" -o "$1" --flash-budget 32768 --max-candidates "$n" --time-limit 20 -q > "$1.txt"; }
+
+generate "$work/a" || fail "generate exited with $?: $(cat "$work/a.txt")"
+flash=$(sed -n 's/^flash *\([0-9]*\) bytes.*/\1/p' "$work/a.txt")
+[ -n "$flash" ] && [ "$flash" -le 32768 ] || fail "flash '$flash' bytes, budget 32768"
+grep -q "Formulation: a reduced one of $crane.json" "$work/a/crane_mpc.h" || fail "the header does not state the formulation"
+[ -s "$work/a/crane_formulation.json" ] || fail "no crane_formulation.json"
+# The chosen row of the table: no limit exceeded beyond the full MPC's own excess (1e-9: rounding).
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+         $col["chosen"] == 1 { found = 1; if ($col["force_excess_gap"] > 1e-9 || $col["velocity_excess_gap"] > 1e-9) bad = 1 }
+         END { exit !(found && !bad) }' "$work/a/explore/explore.csv" || fail "chosen candidate missing or exceeds a limit"
+chosen=$(sed -n 's/^formulation *\([^,]*\),.*/\1/p' "$work/a.txt")
+
+mkdir -p "$work/b/explore" && cp -r "$work/a/explore/cache" "$work/b/explore/"
+generate "$work/b" || fail "second generate exited with $?"
+[ "$(sed -n 's/^formulation *\([^,]*\),.*/\1/p' "$work/b.txt")" = "$chosen" ] || fail "another candidate the second time"
+for f in crane_mpc.c crane_mpc.h crane_mpc_config.h crane_formulation.json; do
+  cmp -s "$work/a/$f" "$work/b/$f" || fail "$f differs between two runs"
+done
+
+"$empcc" verify "$file" "$work/a" --samples 5000 -q > "$work/verify.txt" || fail "verify: $(cat "$work/verify.txt")"
+grep -q "^full MPC" "$work/verify.txt" || fail "verify did not report the closed loop against the full MPC"
+grep -q "^result *passed" "$work/verify.txt" || fail "verify did not pass"
+echo "$crane: $chosen, $flash bytes"
