@@ -39,6 +39,12 @@ void run(const Row& row, const std::string& cache, double time_limit, int thread
     try {
         const BudgetedController b = generate_within_budget(lp, eo, go);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (b.exploration.chosen < 0) {
+            std::printf("%-28s %7zu  none: %s (%.1f s)\n", std::filesystem::path(row.file).filename().c_str(), row.budget,
+                        no_fit_message(lp, b.exploration).c_str(), s);
+            std::fflush(stdout);
+            return;
+        }
         const CandidateResult& c = b.chosen();
         const Fidelity& f = c.fidelity;
         const double sway_limit = b.exploration.reference.residual_sway + 0.002;

@@ -11,7 +11,8 @@ struct BudgetedController {
     ExploreResult exploration;
     CraneProblem formulation;  // the chosen candidate's crane problem
     GenerateResult generated;  // its files include formulation_file_name(prefix)
-    const CandidateResult& chosen() const { return exploration.candidates[static_cast<std::size_t>(exploration.chosen)]; }
+    bool fits() const { return exploration.chosen >= 0; }  // false: nothing was generated
+    const CandidateResult& chosen() const { return exploration.candidates.at(static_cast<std::size_t>(exploration.chosen)); }
 };
 
 // "<prefix>_formulation.json": the reduced formulation as a complete crane file, written next
