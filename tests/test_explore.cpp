@@ -31,12 +31,12 @@ TEST_CASE("explore: candidates are distinct reduced formulations of the file", "
         if (!c.as_written()) CHECK(describe_candidate(pb, c) != "the formulation as written");
     }
     // More velocity steps with the same blocking, or more blocks with the same steps, is larger.
-    const Candidate b2v5{"b2-v5", {5, 5}, 5, 0, false}, b2v10{"b2-v10", {5, 5}, 10, 0, false},
-        b3v5{"b3-v5", {4, 3, 3}, 5, 0, false}, b2v5s4{"b2-v5s4", {5, 5}, 5, 4, false};
+    const Candidate b2v5{"b2-v5", {5, 5}, 5, 0, false, false}, b2v10{"b2-v10", {5, 5}, 10, 0, false, false},
+        b3v5{"b3-v5", {4, 3, 3}, 5, 0, false, false}, b2v5s4{"b2-v5s4", {5, 5}, 5, 4, false, false};
     CHECK(dominates_in_size(b2v10, b2v5, pb));
     CHECK(dominates_in_size(b3v5, b2v5, pb));
     CHECK_FALSE(dominates_in_size(b2v5, b2v10, pb));
-    CHECK_FALSE(dominates_in_size(Candidate{"b2-v5-env", {5, 5}, 5, 0, true}, b2v5, pb));  // another box
+    CHECK_FALSE(dominates_in_size(Candidate{"b2-v5-env", {5, 5}, 5, 0, true, false}, b2v5, pb));  // another box
     // A sparse tail adds rows: steps 1-5, then 9, 13, ... up to p.
     const std::vector<int> tail = b2v5s4.velocity_steps(pb);
     CHECK(std::vector<int>(tail.begin(), tail.begin() + 7) == std::vector<int>{1, 2, 3, 4, 5, 9, 13});
@@ -45,6 +45,12 @@ TEST_CASE("explore: candidates are distinct reduced formulations of the file", "
     CHECK(dominates_in_size(b2v5s4, b2v5, pb));
     CHECK_FALSE(dominates_in_size(b2v5s4, b2v10, pb));  // neither set contains the other
     CHECK_FALSE(dominates_in_size(b2v10, b2v5s4, pb));
+    // The other tail: a twin of another formulation, never pruned against the first.
+    const Candidate hold = other_tail(b2v5, pb);
+    CHECK(hold.name == "b2-v5-hold");
+    CHECK(apply_candidate(pb, hold, pb.domain).mpc.tail == Tail::Hold);
+    CHECK(other_tail(hold, pb).name == "b2-v5");
+    CHECK_FALSE(dominates_in_size(hold, b2v5, pb));
 }
 
 TEST_CASE("explore: the chosen crane file reads back as the candidate's problem", "[explore]") {
@@ -52,7 +58,7 @@ TEST_CASE("explore: the chosen crane file reads back as the candidate's problem"
     ParamBox env = pb.domain;
     env.lo(3) = -0.4;
     env.hi(3) = 0.4;
-    const CraneProblem r = apply_candidate(pb, {"b3-v5-env", {4, 3, 3}, 5, 0, true}, env);
+    const CraneProblem r = apply_candidate(pb, {"b3-v5-env", {4, 3, 3}, 5, 0, true, false}, env);
     const CraneProblem back = parse_crane_problem(crane_file_text(r, "test"), "chosen.json");
     CHECK(back.mpc.blocks == r.mpc.blocks);
     CHECK(back.mpc.velocity_steps == std::vector<int>{1, 2, 3, 4, 5});

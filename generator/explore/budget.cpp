@@ -84,6 +84,9 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
            comment("force: |u - u_full| at most " + g3(f.du_max) + " N, RMS " + g3(f.du_rms) + " N", bullet, more) + "\n" +
            comment("residual sway: at most " + g3(f.residual_sway) + " rad (full MPC: " + g3(e.reference.residual_sway) +
                    " rad)", bullet, more) + "\n" +
+           comment("steady state (long run, nominal): payload velocity " + g3(100 * f.steady_shortfall) +
+                   " % below alpha (full MPC: " + g3(100 * e.reference.steady_shortfall) + " %; negative: above)",
+                   bullet, more) + "\n" +
            comment("limits: force and cart velocity exceeded by at most " + g3(f.force_excess) + " N and " +
                    g3(f.velocity_excess) + " m/s (full MPC: " + g3(e.reference.force_excess) + " N, " +
                    g3(e.reference.velocity_excess) + " m/s; beyond it on the same run: " + g3(f.force_excess_gap) +

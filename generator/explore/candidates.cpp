@@ -46,7 +46,7 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
     for (int k : {5, 10, 15, 20, 30})
         if (k < static_cast<int>(pb.mpc.velocity_steps.size()) && k < p) firsts.push_back(k);
     const int every = std::max(1, p / 10);
-    std::vector<Candidate> out{{"as-written", {}, 0, 0, false}};
+    std::vector<Candidate> out{{"as-written", {}, 0, 0, false, false}};
     for (bool env : {false, true})
         for (int tail : {0, every})
             for (const auto& [blocks, bname] : blockings)
@@ -54,7 +54,7 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
                     if (tail == 0 || k + tail <= p)
                         out.push_back({bname + "-v" + std::to_string(k) + (tail ? "s" + std::to_string(tail) : "") +
                                            (env ? "-env" : ""),
-                                       blocks, k, tail, env});
+                                       blocks, k, tail, env, false});
     // Cheapest first: blocks times velocity rows (the tail's rows count half: rarely active).
     const auto weight = [&pb](const Candidate& c) {
         return static_cast<double>(c.blocks.size()) *
@@ -62,6 +62,14 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
     };
     std::stable_sort(out.begin() + 1, out.end(), [&](const Candidate& a, const Candidate& b) { return weight(a) < weight(b); });
     return out;
+}
+
+Candidate other_tail(const Candidate& c, const CraneProblem& pb) {
+    Candidate t = c;
+    t.other_tail = !c.other_tail;
+    if (c.other_tail) t.name = c.name.substr(0, c.name.rfind('-'));  // back to the file's tail
+    else t.name += pb.mpc.tail == Tail::Zero ? "-hold" : "-zero";
+    return t;
 }
 
 std::vector<int> Candidate::velocity_steps(const CraneProblem& pb) const {
@@ -78,6 +86,7 @@ CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& cand, cons
     if (!cand.blocks.empty()) r.mpc.blocks = cand.blocks;
     r.mpc.velocity_steps = cand.velocity_steps(pb);
     if (cand.envelope_box) r.domain = envelope;
+    if (cand.other_tail) r.mpc.tail = pb.mpc.tail == Tail::Zero ? Tail::Hold : Tail::Zero;
     return r;
 }
 
@@ -94,13 +103,17 @@ std::string describe_candidate(const CraneProblem& pb, const Candidate& cand) {
              std::to_string(cand.velocity_first) +
              (cand.velocity_every ? " and every " + std::to_string(cand.velocity_every) + "th after them" : "") +
              " of " + std::to_string(pb.mpc.p);
+    if (cand.other_tail)
+        s += std::string(s.empty() ? "" : "; ") +
+             (pb.mpc.tail == Tail::Zero ? "the last move held after the control horizon (the file: zero)"
+                                        : "zero input after the control horizon (the file: the last move held)");
     if (cand.envelope_box) s += std::string(s.empty() ? "" : "; ") + "parameter box: the envelope the full MPC visits on the operator scripts, plus 20 % "
                                                                   "(w1 within +-1.05 alpha: dx_max is fixed)";
     return s;
 }
 
 bool dominates_in_size(const Candidate& b, const Candidate& a, const CraneProblem& pb) {
-    if (a.as_written() || b.envelope_box != a.envelope_box) return false;
+    if (a.as_written() || b.envelope_box != a.envelope_box || b.other_tail != a.other_tail) return false;
     const std::size_t nb = b.blocks.empty() ? pb.mpc.blocks.size() : b.blocks.size();
     const std::size_t na = a.blocks.empty() ? pb.mpc.blocks.size() : a.blocks.size();
     const bool same_shape = b.blocks == a.blocks || b.blocks.empty();

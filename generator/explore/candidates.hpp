@@ -15,7 +15,8 @@ struct Candidate {
     int velocity_first = 0;           // the limit on steps 1..k; 0: as in the file
     int velocity_every = 0;           // and on every such step after k up to p (a sparse tail); 0: none
     bool envelope_box = false;        // box: the envelope the scripts visit plus a margin
-    bool as_written() const { return blocks.empty() && velocity_first == 0 && !envelope_box; }
+    bool other_tail = false;          // the tail the file does not use (zero <-> hold)
+    bool as_written() const { return blocks.empty() && velocity_first == 0 && !envelope_box && !other_tail; }
     // The prediction steps carrying the cart-velocity limit.
     std::vector<int> velocity_steps(const CraneProblem& pb) const;
 };
@@ -27,6 +28,9 @@ struct Candidate {
 // the later rows keep the reduced MPC from planning a cart speed the full one would not), each
 // on the default box and on the envelope box.
 std::vector<Candidate> candidate_set(const CraneProblem& pb);
+
+// c with the other tail (name suffix "-hold" or "-zero"; applied twice: c again).
+Candidate other_tail(const Candidate& c, const CraneProblem& pb);
 
 // The crane problem of a candidate; envelope: the box to use when candidate.envelope_box.
 CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& candidate, const ParamBox& envelope);

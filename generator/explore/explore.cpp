@@ -223,14 +223,16 @@ bool fits(const CandidateResult& r, std::size_t budget) {
            r.fidelity.force_excess_gap <= 1e-9 && r.fidelity.velocity_excess_gap <= 1e-9;
 }
 
-// The best fitting candidate: smallest overshoot gap, then force difference, then flash.
+// Closest to the full MPC first: smallest overshoot gap (at 0.1 mm), then force difference, then flash.
+std::tuple<double, double, std::size_t> choice_key(const CandidateResult& r) {
+    return std::make_tuple(std::round(r.fidelity.overshoot_gap * 1e4), r.fidelity.du_rms, r.flash);
+}
+
+// The best fitting candidate.
 int choose(const std::vector<CandidateResult>& rs, std::size_t budget) {
     int best = -1;
-    const auto key = [&](const CandidateResult& r) {
-        return std::make_tuple(std::round(r.fidelity.overshoot_gap * 1e4), r.fidelity.du_rms, r.flash);
-    };
     for (std::size_t i = 0; i < rs.size(); ++i)
-        if (fits(rs[i], budget) && (best < 0 || key(rs[i]) < key(rs[static_cast<std::size_t>(best)])))
+        if (fits(rs[i], budget) && (best < 0 || choice_key(rs[i]) < choice_key(rs[static_cast<std::size_t>(best)])))
             best = static_cast<int>(i);
     return best;
 }
@@ -276,6 +278,52 @@ void prune(const std::vector<CandidateResult>& done, const CraneProblem& pb, con
     }
 }
 
+// The fitting candidates, closest to the full MPC first (choose's order), at most n.
+std::vector<int> best_fitting(const std::vector<CandidateResult>& rs, std::size_t budget, std::size_t n) {
+    std::vector<int> idx;
+    for (std::size_t i = 0; i < rs.size(); ++i)
+        if (fits(rs[i], budget)) idx.push_back(static_cast<int>(i));
+    std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
+        return choice_key(rs[static_cast<std::size_t>(a)]) < choice_key(rs[static_cast<std::size_t>(b)]);
+    });
+    if (idx.size() > n) idx.resize(n);
+    return idx;
+}
+
+constexpr std::size_t tail_trials = 3;  // how many of the closest candidates also try the other tail
+
+// One candidate: from the cache, or known too large, or pruned against those done, or measured.
+struct Search {
+    const LoadedProblem& problem;
+    const RunSet& ref;
+    const ExploreOptions& opt;
+    const std::string& hash;
+    const ExploreResult& done;
+
+    CandidateResult run(const Candidate& c) const {
+        const CraneProblem& pb = problem.crane;
+        CandidateResult r;
+        r.candidate = c;
+        r.description = describe_candidate(pb, c);
+        const std::string cache = opt.cache_dir.empty() ? "" : cache_path(opt, hash, c.name);
+        const bool cached = !cache.empty() && load_cached(cache, r);
+        const bool known_too_large = !cached && c.as_written() && !opt.own_too_large.empty();
+        if (known_too_large) {
+            r.status = CandidateStatus::TooLarge;
+            r.note = opt.own_too_large;
+        }
+        if (!cached && !known_too_large) prune(done.candidates, pb, opt, r);
+        if (!cached && !known_too_large && r.status != CandidateStatus::Pruned) {
+            evaluate(problem, apply_candidate(pb, c, done.envelope), ref, opt, r);
+            if (!cache.empty()) store_cached(cache, r);
+        }
+        say(opt, c.name + ": " + status_name(r.status) +
+                     (r.status == CandidateStatus::Generated ? ", " + std::to_string(r.flash) + " bytes" : "") +
+                     (cached ? " (cached)" : ""));
+        return r;
+    }
+};
+
 }  // namespace
 
 ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
@@ -296,27 +344,11 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     const std::string hash = file_hash(problem.path) + "-" + scripts_hash(scripts);
     std::vector<Candidate> set = candidate_set(pb);
     if (opt.max_candidates > 0 && set.size() > opt.max_candidates) set.resize(opt.max_candidates);
-    for (const Candidate& c : set) {
-        CandidateResult r;
-        r.candidate = c;
-        r.description = describe_candidate(pb, c);
-        const std::string cache = opt.cache_dir.empty() ? "" : cache_path(opt, hash, c.name);
-        const bool cached = !cache.empty() && load_cached(cache, r);
-        const bool known_too_large = !cached && c.as_written() && !opt.own_too_large.empty();
-        if (known_too_large) {
-            r.status = CandidateStatus::TooLarge;
-            r.note = opt.own_too_large;
-        }
-        if (!cached && !known_too_large) prune(out.candidates, pb, opt, r);
-        if (!cached && !known_too_large && r.status != CandidateStatus::Pruned) {
-            evaluate(problem, apply_candidate(pb, c, out.envelope), ref, opt, r);
-            if (!cache.empty()) store_cached(cache, r);
-        }
-        say(opt, c.name + ": " + status_name(r.status) + (r.status == CandidateStatus::Generated
-                                                              ? ", " + std::to_string(r.flash) + " bytes"
-                                                              : "") + (cached ? " (cached)" : ""));
-        out.candidates.push_back(std::move(r));
-    }
+    const Search search{problem, ref, opt, hash, out};
+    for (const Candidate& c : set) out.candidates.push_back(search.run(c));
+    // The tail knob on the closest few only: it changes the closed loop, not the size class.
+    for (int i : best_fitting(out.candidates, opt.flash_budget, tail_trials))
+        out.candidates.push_back(search.run(other_tail(out.candidates[static_cast<std::size_t>(i)].candidate, pb)));
     out.chosen = choose(out.candidates, opt.flash_budget);
     return out;
 }
