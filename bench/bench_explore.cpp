@@ -1,10 +1,10 @@
-// Explicit-sized by design (issue 17): for each crane, `generate --flash-budget` from a fresh
-// cache, timed, and the chosen controller's figures against the targets:
+// Explicit-sized by design (issue 17): for each crane and a budget of 32, 8 and 128 KiB,
+// `generate --flash-budget` from an empty cache, timed, and the chosen controller's figures
+// against the targets:
 //   the paper jog's overshoot within 0.01 m of the full MPC's on the nominal plant and on the
 //   one with parameter errors, residual sway at most the full MPC's + 0.002 rad, no limit
 //   exceeded beyond the full MPC's own excess on the same run, explore + generate under 10 min
 //   on 2 cores.
-// Then the same crane within 8 and 128 KiB, reusing the first run's cache.
 //   cmake --build build --target bench_explore && build/bench_explore [--time-limit S] [--threads N] [FILE...]
 #include "explore/budget.hpp"
 
@@ -23,7 +23,6 @@ namespace {
 struct Row {
     std::string file;
     std::size_t budget;
-    bool fresh;
 };
 
 void run(const Row& row, const std::string& cache, double time_limit, int threads) {
@@ -55,7 +54,7 @@ void run(const Row& row, const std::string& cache, double time_limit, int thread
                     std::filesystem::path(row.file).filename().c_str(), row.budget, c.candidate.name.c_str(), c.flash,
                     f.jog_gap_nominal, f.jog_gap_errors, gaps ? "met " : "MISS", f.residual_sway, sway_limit,
                     sway ? "met " : "MISS", std::max(f.force_excess_gap, f.velocity_excess_gap), limits ? "met " : "MISS", s,
-                    row.fresh ? "" : " (cache)", !row.fresh || s < 600 ? "" : "MISS (> 600 s)");
+                    "", s < 600 ? "" : "MISS (> 600 s)");
     } catch (const std::exception& e) {
         std::printf("%-28s %7zu  none: %s\n", std::filesystem::path(row.file).filename().c_str(), row.budget, e.what());
     }
@@ -79,12 +78,11 @@ int main(int argc, char** argv) {
             files.push_back(std::string(EMPCC_SOURCE_DIR) + "/" + f);
     std::printf("%-28s %7s  %-14s %7s  %-20s  %-24s  %-14s  %s\n", "crane", "budget", "chosen", "flash",
                 "jog gap nom / err [m]", "residual sway [rad]", "excess over full", "explore + generate");
-    for (const std::string& f : files) {
-        const std::string cache = (std::filesystem::temp_directory_path() / ("bench_explore_" + std::to_string(::getpid()) + "_" + std::filesystem::path(f).stem().string())).string();
-        std::filesystem::remove_all(cache);
-        run({f, 32 * 1024, true}, cache, time_limit, threads);
-        run({f, 8 * 1024, false}, cache, time_limit, threads);
-        run({f, 128 * 1024, false}, cache, time_limit, threads);
-        std::filesystem::remove_all(cache);
-    }
+    const std::string cache = (std::filesystem::temp_directory_path() / ("bench_explore_" + std::to_string(::getpid()))).string();
+    for (const std::string& f : files)
+        for (std::size_t budget : {32 * 1024, 8 * 1024, 128 * 1024}) {
+            std::filesystem::remove_all(cache);
+            run({f, budget}, cache, time_limit, threads);
+        }
+    std::filesystem::remove_all(cache);
 }

@@ -357,6 +357,14 @@ void write_files(const std::string& dir, const std::vector<GeneratedFile>& files
     }
 }
 
+std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double) {
+    Layout L;
+    L.d = d;
+    L.n_laws = laws;
+    const std::size_t r = real_double ? 8 : 4;
+    return L.law_rows() * L.law_len() * r + (laws > 0 ? laws - 1 : 0) * 3 * sizeof(std::uint16_t);
+}
+
 std::string text_hash(const std::string& bytes) {
     Fnv1a f;
     for (char c : bytes) f.add(static_cast<unsigned char>(c));

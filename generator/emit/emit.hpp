@@ -50,6 +50,11 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
                                            const ControllerInfo& info, const EmitOptions& options,
                                            TableBytes* bytes = nullptr);
 
+// A lower bound on the tables of any controller with this many first-move laws over d
+// parameters: a row per law and a tree of at least laws - 1 nodes (16-bit indices), planes
+// not counted. Lets a caller give up on a partition before merging and building its tree.
+std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double);
+
 // A bound on |fl(a theta - b) - (a theta - b)| over the box (the runtime clamps theta into
 // it) for every plane, evaluated in float with a and b rounded to float, rounded up to a
 // float: the float tables' plane_tol (float tests closer than it are redone in double).

@@ -88,6 +88,8 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
     go.prefix = "explore";
     go.partition.threads = opt.threads;
     go.partition.time_limit = opt.solve_time_limit;
+    // Past this it would be pruned anyway: no need to merge and build its tree.
+    go.max_table_bytes = static_cast<std::size_t>(opt.prune_factor * static_cast<double>(opt.flash_budget));
     const auto t0 = std::chrono::steady_clock::now();
     try {
         const GenerateResult g = generate_controller(lp, go);
@@ -194,7 +196,9 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
     constexpr int format = 4;  // of the entries: raise when what they measure changes
-    std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu", format, opt.solve_time_limit, opt.estimate_samples);
+    // The table-byte cap makes "too large" depend on the budget: part of the key.
+    std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu-b%.0f", format, opt.solve_time_limit, opt.estimate_samples,
+                  opt.prune_factor * static_cast<double>(opt.flash_budget));
     return (std::filesystem::path(opt.cache_dir) / (hash + limits + "-" + name + ".json")).string();
 }
 

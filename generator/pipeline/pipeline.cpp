@@ -131,6 +131,12 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
                              (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
     r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
+    const std::size_t at_least = min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real_double);
+    if (opt.max_table_bytes > 0 && at_least > opt.max_table_bytes)
+        throw LimitReached(std::to_string(r.first_move.laws.size()) + " first-move laws (" +
+                           std::to_string(r.partition.regions.size()) + " regions) need at least " +
+                           std::to_string(at_least) + " bytes of tables, over the limit of " +
+                           std::to_string(opt.max_table_bytes));
     if (!problem.is_crane()) law_range(r.first_move, problem.mpqp.theta_box, r.info);
     r.info.u_safe = std::min(r.info.u_max, std::max(r.info.u_min, 0.0));
 

@@ -53,6 +53,9 @@ struct GenerateOptions {
     std::string prefix = "crane";
     bool real_double = false;
     std::string formulation;  // ControllerInfo::formulation: set when problem is a reduced one
+    // Stop (LimitReached) before merging when the first-move laws alone need more table bytes
+    // than this (min_table_bytes); 0: no limit.
+    std::size_t max_table_bytes = 0;
     // Called as each stage after the solve starts, with a line saying what it does (may be
     // empty): merging and the tree take minutes on sliver-rich partitions.
     std::function<void(const std::string&)> stage;
