@@ -456,10 +456,9 @@ std::vector<std::string> write_exploration(const LoadedProblem& lp, const Explor
         files.push_back({"chosen.json", crane_file_text(chosen, description)});
     }
     write_files(output, files);
-    explore_plot(res, (std::filesystem::path(output) / "explore.png").string());
     std::vector<std::string> names;
     for (const GeneratedFile& f : files) names.push_back(f.name);
-    names.push_back("explore.png");
+    if (explore_plot(res, (std::filesystem::path(output) / "explore.png").string())) names.push_back("explore.png");
     return names;
 }
 
@@ -895,7 +894,7 @@ int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
         std::printf("chosen          %s: %s\n", res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name.c_str(),
                     res.candidates[static_cast<std::size_t>(res.chosen)].description.c_str());
     else
-        std::printf("chosen          none: no candidate fits %lld bytes with zero limit excess\n", opt.flash_budget);
+        std::printf("chosen          none: %s\n", no_fit_message(lp, res).c_str());
     std::printf("written        ");
     for (const std::string& n : names) std::printf(" %s", n.c_str());
     std::printf(" in %s\n", opt.output.c_str());

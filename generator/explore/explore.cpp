@@ -434,16 +434,16 @@ std::string explore_json(const ExploreResult& res) {
                .dump(1) + "\n";
 }
 
-void explore_plot(const ExploreResult& res, const std::string& png) {
+bool explore_plot(const ExploreResult& res, const std::string& png) {
     const std::string data = png + ".dat", front = png + ".front.dat";
     std::vector<std::tuple<double, double, std::string>> pts;
+    for (const CandidateResult& r : res.candidates)
+        if (r.status == CandidateStatus::Generated && r.has_fidelity)
+            pts.emplace_back(static_cast<double>(r.flash), r.fidelity.overshoot_gap, r.candidate.name);
+    if (pts.empty()) return false;
     {
         std::ofstream d(data);
-        for (const CandidateResult& r : res.candidates)
-            if (r.status == CandidateStatus::Generated && r.has_fidelity) {
-                d << r.flash << " " << r.fidelity.overshoot_gap << " " << r.candidate.name << "\n";
-                pts.emplace_back(static_cast<double>(r.flash), r.fidelity.overshoot_gap, r.candidate.name);
-            }
+        for (const auto& [flash, gap, name] : pts) d << flash << " " << gap << " " << name << "\n";
     }
     std::sort(pts.begin(), pts.end());
     {
@@ -463,6 +463,7 @@ void explore_plot(const ExploreResult& res, const std::string& png) {
                             gnuplot_quote(front) + " using 1:2 with steps lw 2 title 'Pareto front', " +
                             gnuplot_quote(front) + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
     run_gnuplot(cmd, png, 900, 600, {data, front});
+    return true;
 }
 
 }  // namespace empcc

@@ -85,7 +85,8 @@ std::string explore_markdown(const ExploreResult& result);
 std::string explore_csv(const ExploreResult& result);
 std::string explore_json(const ExploreResult& result);
 
-// Flash against the overshoot gap, the Pareto front marked, as a PNG (gnuplot).
-void explore_plot(const ExploreResult& result, const std::string& png);
+// Flash against the overshoot gap, the Pareto front marked, as a PNG (gnuplot); false (and
+// no file) when no candidate was generated.
+bool explore_plot(const ExploreResult& result, const std::string& png);
 
 }  // namespace empcc
