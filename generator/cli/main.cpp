@@ -388,13 +388,40 @@ Partition cli_partition(const LoadedProblem& lp, const std::string& file, int th
     return part;
 }
 
+// The options of the search for a formulation, as explore and generate take them.
+struct SearchCliOptions {
+    double time_limit = ExploreOptions{}.solve_time_limit;  // a formulation's solve [s]
+    long long max_candidates = 0;                           // the cheapest ones only; 0: all
+    std::string scripts;                                    // operator scripts file ("": built-in)
+};
+
+void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& when) {
+    sub->add_option("--time-limit", o.time_limit,
+                    "seconds of solving a formulation before it counts as too large (default 60)" + when);
+    sub->add_option("--max-candidates", o.max_candidates, "try only the N cheapest candidates (default 0: all)");
+    sub->add_option("--scripts", o.scripts, "operator scripts to measure fidelity on (JSON; default built-in)");
+}
+
+// The explorer's options from the command line (InputError naming a bad value or scripts
+// file); the budget, cache and the file's own status are the caller's.
+ExploreOptions explore_options(const SearchCliOptions& o, int threads, bool quiet) {
+    if (!(o.time_limit > 0) || !std::isfinite(o.time_limit))
+        throw InputError("--time-limit = " + std::to_string(o.time_limit) + ": must be a finite number > 0");
+    if (o.max_candidates < 0) throw InputError("--max-candidates = " + std::to_string(o.max_candidates) + ": must be >= 0");
+    ExploreOptions eo;
+    eo.threads = threads;
+    eo.solve_time_limit = o.time_limit;
+    eo.max_candidates = static_cast<std::size_t>(o.max_candidates);
+    if (!o.scripts.empty()) eo.scripts = read_operator_scripts(o.scripts);
+    if (!quiet) eo.progress = [](const std::string& l) { std::fprintf(stderr, "  explore: %s\n", l.c_str()); };
+    return eo;
+}
+
 struct GenerateCliOptions {
     std::string output, prefix = "crane", real = "float", partition;
     std::optional<long long> flash_budget;  // explore within it (crane files)
     bool exact = false;                     // the file's formulation whatever its size
-    double time_limit = ExploreOptions{}.solve_time_limit;  // a formulation's solve [s]
-    long long max_candidates = 0;           // when exploring: the cheapest ones only; 0: all
-    std::string scripts;                    // when exploring: operator scripts file ("": built-in)
+    SearchCliOptions search;                // when exploring; its time limit also caps the file's own solve
     int threads = 2;
     bool quiet = false;
 };
@@ -428,21 +455,10 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
 struct ExploreCliOptions {
     std::string output;
     long long flash_budget = static_cast<long long>(ExploreOptions{}.flash_budget);
-    double time_limit = ExploreOptions{}.solve_time_limit;
-    long long max_candidates = 0;
-    std::string scripts;
+    SearchCliOptions search;
     int threads = 2;
     bool quiet = false;
 };
-
-void check_explore_options(const ExploreCliOptions& opt) {
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
-    if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
-    if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
-        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
-    if (opt.max_candidates < 0) throw InputError("--max-candidates = " + std::to_string(opt.max_candidates) + ": must be >= 0");
-    require_threads(opt.threads);
-}
 
 // The table, the plot and the chosen crane file into output; their names.
 std::vector<std::string> write_exploration(const LoadedProblem& lp, const ExploreResult& res,
@@ -472,9 +488,6 @@ std::optional<std::size_t> generate_budget(const LoadedProblem& lp, const Genera
     if (opt.flash_budget && !opt.partition.empty())
         throw InputError("--flash-budget and --partition exclude each other (a partition file is of the file's own formulation)");
     if (opt.flash_budget && !lp.is_crane()) throw InputError("--flash-budget: " + lp.path + " is not a crane file");
-    if (!(opt.time_limit > 0) || !std::isfinite(opt.time_limit))
-        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number > 0");
-    if (opt.max_candidates < 0) throw InputError("--max-candidates = " + std::to_string(opt.max_candidates) + ": must be >= 0");
     if (opt.flash_budget) return static_cast<std::size_t>(*opt.flash_budget);
     if (opt.exact || !opt.partition.empty() || !lp.is_crane()) return std::nullopt;
     const SizeEstimate e = estimate_size(lp.mpqp, ExploreOptions{});
@@ -515,17 +528,11 @@ GenerateOptions generate_options(const GenerateCliOptions& opt, const std::share
 
 // The explorer's best formulation within budget; own_too_large: why the file's own is not tried.
 int generate_within(const LoadedProblem& lp, std::size_t budget, const std::string& own_too_large,
-                    const GenerateOptions& go, const GenerateCliOptions& opt) {
-    ExploreOptions eo;
-    if (!opt.scripts.empty()) eo.scripts = read_operator_scripts(opt.scripts);
-    eo.threads = opt.threads;
+                    ExploreOptions eo, const GenerateOptions& go, const GenerateCliOptions& opt) {
     eo.flash_budget = budget;
-    eo.solve_time_limit = opt.time_limit;
     eo.own_too_large = own_too_large;
-    eo.max_candidates = static_cast<std::size_t>(opt.max_candidates);
     const std::string explore_dir = (std::filesystem::path(opt.output) / "explore").string();
     eo.cache_dir = (std::filesystem::path(explore_dir) / "cache").string();
-    if (!opt.quiet) eo.progress = [](const std::string& l) { std::fprintf(stderr, "  explore: %s\n", l.c_str()); };
     const BudgetedController b = generate_within_budget(lp, eo, go);
     write_exploration(lp, b.exploration, explore_dir);
     if (b.exploration.chosen < 0)
@@ -543,16 +550,16 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     if (opt.output.empty()) throw InputError("-o: an output directory is required");
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
-    if (!opt.scripts.empty()) read_operator_scripts(opt.scripts);  // a bad file fails before any work
+    const ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);  // bad values fail before any work
     const std::optional<std::size_t> budget = generate_budget(lp, opt);
     const auto line = std::make_shared<SolveProgressLine>("solve: ");
     const GenerateOptions go = generate_options(opt, line);
-    if (budget) return generate_within(lp, *budget, "", go, opt);
+    if (budget) return generate_within(lp, *budget, "", eo, go, opt);
     // A crane file not estimated too large still gets its solve capped: past the cap it is
     // too large after all, and the explorer takes over (--exact waits).
     const bool may_fall_back = lp.is_crane() && !opt.exact && opt.partition.empty();
     GenerateOptions own = go;
-    if (may_fall_back) own.partition.time_limit = opt.time_limit;
+    if (may_fall_back) own.partition.time_limit = eo.solve_time_limit;
     try {
         const GenerateResult r = generate_controller(lp, own);
         line->end_line();
@@ -565,7 +572,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
         std::fprintf(stderr, "  generate: %s as written is too large to be explicit (%s); finding the formulation "
                              "closest to its MPC within %zu bytes (--exact waits for it)\n",
                      file.c_str(), e.what(), ExploreOptions{}.flash_budget);
-        return generate_within(lp, ExploreOptions{}.flash_budget, e.what(), go, opt);
+        return generate_within(lp, ExploreOptions{}.flash_budget, e.what(), eo, go, opt);
     }
 }
 
@@ -877,16 +884,13 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
 }
 
 int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
-    check_explore_options(opt);
+    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
+    require_threads(opt.threads);
+    ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);
     const LoadedProblem lp = load_problem(file);
-    ExploreOptions eo;
-    eo.threads = opt.threads;
     eo.flash_budget = static_cast<std::size_t>(opt.flash_budget);
-    eo.solve_time_limit = opt.time_limit;
-    eo.max_candidates = static_cast<std::size_t>(opt.max_candidates);
-    if (!opt.scripts.empty()) eo.scripts = read_operator_scripts(opt.scripts);
     eo.cache_dir = (std::filesystem::path(opt.output) / "cache").string();
-    if (!opt.quiet) eo.progress = [](const std::string& line) { std::fprintf(stderr, "  explore: %s\n", line.c_str()); };
     const ExploreResult res = explore(lp, eo);
     const std::vector<std::string> names = write_exploration(lp, res, opt.output);
     std::printf("%s\n", explore_markdown(res).c_str());
@@ -975,12 +979,7 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
                          "bytes of float tables: generate the formulation closest to the full MPC within them "
                          "(default 32768 when the file's own is estimated too large)");
     generate->add_flag("--exact", o.exact, "the file's own formulation, however large");
-    generate->add_option("--max-candidates", o.max_candidates,
-                         "when exploring: try only the N cheapest candidates (default 0: all)");
-    generate->add_option("--scripts", o.scripts, "when exploring: operator scripts to measure fidelity on (JSON; default built-in)");
-    generate->add_option("--time-limit", o.time_limit,
-                         "seconds of solving a formulation before it counts as too large, the file's own one included "
-                         "unless --exact (default 60)");
+    add_search_options(generate, o.search, "; the file's own one included unless --exact");
     add_threads_quiet(generate, o.threads, o.quiet);
     return generate;
 }
@@ -1029,9 +1028,7 @@ CLI::App* add_explore(CLI::App& app, Args& a) {
     ex->add_option("FILE", a.file, "crane parameter file (JSON)")->required();
     ex->add_option("-o,--output", o.output, "output directory: table (md, csv, json), plot, chosen.json, cache/")->required();
     ex->add_option("--flash-budget", o.flash_budget, "bytes of float tables the chosen controller may take (default 32768)");
-    ex->add_option("--time-limit", o.time_limit, "seconds of solving per candidate before it counts as too large (default 60)");
-    ex->add_option("--max-candidates", o.max_candidates, "try only the N cheapest candidates (default 0: all)");
-    ex->add_option("--scripts", o.scripts, "operator scripts to measure fidelity on (JSON; default built-in)");
+    add_search_options(ex, o.search, "");
     add_threads_quiet(ex, o.threads, o.quiet);
     return ex;
 }
