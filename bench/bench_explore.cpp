@@ -38,7 +38,7 @@ void run(const Row& row, const std::string& cache, double time_limit, int thread
     try {
         const BudgetedController b = generate_within_budget(lp, eo, go);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (b.exploration.chosen < 0) {
+        if (!b.fits()) {
             std::printf("%-28s %7zu  none: %s (%.1f s)\n", std::filesystem::path(row.file).filename().c_str(), row.budget,
                         no_fit_message(lp, b.exploration).c_str(), s);
             std::fflush(stdout);

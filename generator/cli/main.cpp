@@ -535,7 +535,7 @@ int generate_within(const LoadedProblem& lp, std::size_t budget, const std::stri
     eo.cache_dir = (std::filesystem::path(explore_dir) / "cache").string();
     const BudgetedController b = generate_within_budget(lp, eo, go);
     write_exploration(lp, b.exploration, explore_dir);
-    if (b.exploration.chosen < 0)
+    if (!b.fits())
         throw NumericalError("generate: " + no_fit_message(lp, b.exploration) + "; the table of every candidate is in " +
                              explore_dir + "/explore.md");
     write_files(opt.output, b.generated.files);

@@ -104,7 +104,7 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
                                           const GenerateOptions& go) {
     BudgetedController b;
     b.exploration = explore(problem, eo);
-    if (b.exploration.chosen < 0) return b;
+    if (!b.fits()) return b;
     std::string description;
     b.formulation = chosen_problem(problem, b.exploration, description);
     const std::string name = formulation_file_name(go.prefix);
