@@ -58,3 +58,8 @@ target_compile_options(bench_explore PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(bench_explore PRIVATE EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_explore PRIVATE empcc_explore)
 set_target_properties(bench_explore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(bench_reference_slices EXCLUDE_FROM_ALL bench_reference_slices.cpp)
+target_compile_options(bench_reference_slices PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(bench_reference_slices PRIVATE empcc_tools)
+set_target_properties(bench_reference_slices PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

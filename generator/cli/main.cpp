@@ -335,6 +335,9 @@ bool run_sample_check(const MpQP& qp, const Partition& part, const SolveOptions&
 int cmd_solve(const std::string& file, const SolveOptions& opt) {
     check_solve_options(opt);
     const LoadedProblem lp = load_problem(file);
+    if (lp.levels.active())
+        throw InputError(file + ": mpc.reference = \"operator\" is one problem per w1 value; generate, verify and "
+                         "plot solve them (solve takes a continuous reference only)");
     const MpQP& qp = lp.mpqp;
     MpqpOptions mo;
     mo.threads = opt.threads;
@@ -490,7 +493,7 @@ std::optional<std::size_t> generate_budget(const LoadedProblem& lp, const Genera
     if (opt.flash_budget && !lp.is_crane()) throw InputError("--flash-budget: " + lp.path + " is not a crane file");
     if (opt.flash_budget) return static_cast<std::size_t>(*opt.flash_budget);
     if (opt.exact || !opt.partition.empty() || !lp.is_crane()) return std::nullopt;
-    const SizeEstimate e = estimate_size(lp.mpqp, ExploreOptions{});
+    const SizeEstimate e = estimate_size(lp, ExploreOptions{});
     if (!e.too_large) return std::nullopt;
     std::fprintf(stderr, "  generate: %s as written is too large to be explicit (estimate: %s); finding the "
                          "formulation closest to its MPC within %zu bytes (--exact keeps it as written)\n",
@@ -866,6 +869,7 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     vo.samples = static_cast<std::size_t>(opt.samples);
     vo.threads = opt.threads;
     vo.tol = opt.tol;
+    vo.levels = lp.levels;
     if (!opt.quiet)
         vo.progress = [](const std::string& set, std::size_t n) {
             std::fprintf(stderr, "  verify: %s, %zu points\n", set.c_str(), n);

@@ -26,4 +26,10 @@ public:
     using NumericalError::NumericalError;
 };
 
+// The limit was on the controller's table bytes (GenerateOptions::max_table_bytes).
+class TablesTooLarge : public LimitReached {
+public:
+    using LimitReached::LimitReached;
+};
+
 }  // namespace empcc

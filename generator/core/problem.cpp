@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <optional>
@@ -208,8 +209,16 @@ Tail parse_tail(const std::optional<Node>& n) {
     n->fail("must be \"zero\" or \"hold\"");
 }
 
+ReferenceHandling parse_reference(const std::optional<Node>& n) {
+    if (!n) return ReferenceHandling::Continuous;
+    const std::string t = text(*n);
+    if (t == "continuous") return ReferenceHandling::Continuous;
+    if (t == "operator") return ReferenceHandling::Operator;
+    n->fail("must be \"continuous\" or \"operator\"");
+}
+
 MpcSettings parse_mpc(const Node& n) {
-    check_object(n, {"Ts", "p", "c", "lambda2", "lambda_u", "blocks", "tail", "velocity_steps"});
+    check_object(n, {"Ts", "p", "c", "lambda2", "lambda_u", "blocks", "tail", "velocity_steps", "reference"});
     MpcSettings m;
     m.Ts = required_number(n, "Ts", Sign::Positive);
     m.p = required_int_in(n, "p", 1, max_prediction_horizon,
@@ -220,6 +229,7 @@ MpcSettings parse_mpc(const Node& n) {
     m.blocks = parse_blocks(find(n, "blocks"), m.c);
     m.tail = parse_tail(find(n, "tail"));
     m.velocity_steps = parse_velocity_steps(find(n, "velocity_steps"), m.p);
+    m.reference = parse_reference(find(n, "reference"));
     return m;
 }
 
@@ -388,6 +398,48 @@ ProblemKind detect_problem_kind(const std::string& path) {
     if (root.is_object() && root.contains("crane")) return ProblemKind::Crane;
     if (root.is_object() && root.contains("H")) return ProblemKind::MpQP;
     throw InputError(path + ": neither a crane file (no \"crane\") nor an mpQP file (no \"H\")");
+}
+
+MpQP fix_parameter(const MpQP& qp, int index, double value) {
+    const Eigen::Index d = qp.F.cols(), j = index;
+    const auto drop = [&](const Eigen::MatrixXd& M) {
+        Eigen::MatrixXd out(M.rows(), d - 1);
+        out << M.leftCols(j), M.rightCols(d - 1 - j);
+        return out;
+    };
+    const auto drop_entry = [&](const Eigen::VectorXd& v) {
+        Eigen::VectorXd out(d - 1);
+        out << v.head(j), v.tail(d - 1 - j);
+        return out;
+    };
+    MpQP s = qp;
+    s.f = qp.f + qp.F.col(j) * value;
+    s.b = qp.b + qp.S.col(j) * value;
+    s.F = drop(qp.F);
+    s.S = drop(qp.S);
+    s.theta_box.lo = drop_entry(qp.theta_box.lo);
+    s.theta_box.hi = drop_entry(qp.theta_box.hi);
+    if (static_cast<Eigen::Index>(s.theta_box.names.size()) == d)
+        s.theta_box.names.erase(s.theta_box.names.begin() + j);
+    return s;
+}
+
+Eigen::VectorXd ReferenceLevels::snap(const Eigen::VectorXd& theta) const {
+    Eigen::VectorXd t = theta;
+    if (!active()) return t;
+    double& w = t(index);
+    double best = values.front();
+    for (double v : values)
+        if (std::abs(w - v) < std::abs(w - best) || (std::abs(w - v) == std::abs(w - best) && std::abs(v) < std::abs(best)))
+            best = v;
+    w = best;
+    return t;
+}
+
+std::pair<double, double> ReferenceLevels::slab(std::size_t i, const ParamBox& box) const {
+    const double lo = i == 0 ? box.lo(index) : 0.5 * (values[i - 1] + values[i]);
+    const double hi = i + 1 == values.size() ? box.hi(index) : 0.5 * (values[i] + values[i + 1]);
+    return {lo, hi};
 }
 
 }  // namespace empcc

@@ -27,6 +27,11 @@ struct Limits {
 // What the input does after the control horizon c (steps c..p-1 of the prediction).
 enum class Tail { Zero, Hold };
 
+// The values the reference w1 takes: any in the box (dx_max, hence alpha, may change at run
+// time), or only the operator's 0 and +-alpha of (19) (then the controller answers every w1 at
+// the nearest of them: three problems in the three states instead of one in four).
+enum class ReferenceHandling { Continuous, Operator };
+
 struct MpcSettings {
     double Ts = 0;          // sampling time [s]
     int p = 0;              // prediction horizon [steps]
@@ -36,6 +41,7 @@ struct MpcSettings {
     std::vector<int> blocks;  // move blocking: block lengths summing to c (default: c blocks of 1)
     Tail tail = Tail::Zero;
     std::vector<int> velocity_steps;  // 1-based prediction steps carrying the cart-velocity limit
+    ReferenceHandling reference = ReferenceHandling::Continuous;
 };
 
 // Axis-aligned box of the parameter theta.
@@ -54,6 +60,18 @@ struct CraneProblem {
     ParamBox domain;
 };
 
+// w1 restricted to a few values (ReferenceHandling::Operator): the controller answers at the nearest
+// value, so the slab of the box around each value is one problem in the other parameters.
+struct ReferenceLevels {
+    int index = -1;              // the coordinate of theta that is w1; -1: continuous
+    std::vector<double> values;  // ascending, each inside the box
+    bool active() const { return index >= 0; }
+    // theta with w1 replaced by the nearest value (ties: the smaller |value|).
+    Eigen::VectorXd snap(const Eigen::VectorXd& theta) const;
+    // The part [lo, hi] of the box's w1 range answered by value i (between the midpoints).
+    std::pair<double, double> slab(std::size_t i, const ParamBox& box) const;
+};
+
 // Generic mpQP: min 1/2 U'HU + (f + F theta)'U  s.t.  A U <= b + S theta, theta in box.
 struct MpQP {
     Eigen::MatrixXd H;
@@ -68,6 +86,10 @@ struct MpQP {
     int n_rows() const { return static_cast<int>(A.rows()); }
     int n_params() const { return static_cast<int>(F.cols()); }
 };
+
+// qp with parameter `index` fixed at `value`: its column of F and S folded into f and b, the
+// other parameters (and their box and names) kept in order.
+MpQP fix_parameter(const MpQP& qp, int index, double value);
 
 enum class ProblemKind { Crane, MpQP };
 

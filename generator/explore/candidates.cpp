@@ -46,7 +46,7 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
     for (int k : {5, 10, 15, 20, 30})
         if (k < static_cast<int>(pb.mpc.velocity_steps.size()) && k < p) firsts.push_back(k);
     const int every = std::max(1, p / 10);
-    std::vector<Candidate> out{{"as-written", {}, 0, 0, false, false}};
+    std::vector<Candidate> out{{"as-written", {}, 0, 0, false, false, false}};
     for (bool env : {false, true})
         for (int tail : {0, every})
             for (const auto& [blocks, bname] : blockings)
@@ -54,7 +54,7 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
                     if (tail == 0 || k + tail <= p)
                         out.push_back({bname + "-v" + std::to_string(k) + (tail ? "s" + std::to_string(tail) : "") +
                                            (env ? "-env" : ""),
-                                       blocks, k, tail, env, false});
+                                       blocks, k, tail, env, false, false});
     // Cheapest first: blocks times velocity rows (the tail's rows count half: rarely active).
     const auto weight = [&pb](const Candidate& c) {
         return static_cast<double>(c.blocks.size()) *
@@ -69,6 +69,13 @@ Candidate other_tail(const Candidate& c, const CraneProblem& pb) {
     t.other_tail = !c.other_tail;
     if (c.other_tail) t.name = c.name.substr(0, c.name.rfind('-'));  // back to the file's tail
     else t.name += pb.mpc.tail == Tail::Zero ? "-hold" : "-zero";
+    return t;
+}
+
+Candidate operator_reference(const Candidate& c) {
+    Candidate t = c;
+    t.operator_reference = true;
+    t.name += "-w3";
     return t;
 }
 
@@ -87,6 +94,7 @@ CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& cand, cons
     r.mpc.velocity_steps = cand.velocity_steps(pb);
     if (cand.envelope_box) r.domain = envelope;
     if (cand.other_tail) r.mpc.tail = pb.mpc.tail == Tail::Zero ? Tail::Hold : Tail::Zero;
+    if (cand.operator_reference) r.mpc.reference = ReferenceHandling::Operator;
     return r;
 }
 
@@ -107,13 +115,18 @@ std::string describe_candidate(const CraneProblem& pb, const Candidate& cand) {
         s += std::string(s.empty() ? "" : "; ") +
              (pb.mpc.tail == Tail::Zero ? "the last move held after the control horizon (the file: zero)"
                                         : "zero input after the control horizon (the file: the last move held)");
+    if (cand.operator_reference)
+        s += std::string(s.empty() ? "" : "; ") + "w1 only the operator's values 0 and +-alpha (one table per value, "
+                                                  "w1 answered at the nearest; dx_max is fixed)";
     if (cand.envelope_box) s += std::string(s.empty() ? "" : "; ") + "parameter box: the envelope the full MPC visits on the operator scripts, plus 20 % "
                                                                   "(w1 within +-1.05 alpha: dx_max is fixed)";
     return s;
 }
 
 bool dominates_in_size(const Candidate& b, const Candidate& a, const CraneProblem& pb) {
-    if (a.as_written() || b.envelope_box != a.envelope_box || b.other_tail != a.other_tail) return false;
+    if (a.as_written() || b.envelope_box != a.envelope_box || b.other_tail != a.other_tail ||
+        b.operator_reference != a.operator_reference)
+        return false;
     const std::size_t nb = b.blocks.empty() ? pb.mpc.blocks.size() : b.blocks.size();
     const std::size_t na = a.blocks.empty() ? pb.mpc.blocks.size() : a.blocks.size();
     const bool same_shape = b.blocks == a.blocks || b.blocks.empty();
@@ -130,7 +143,8 @@ std::string crane_file_text(const CraneProblem& pb, const std::string& descripti
         {"crane", {{"mC", pb.crane.mC}, {"mp", pb.crane.mp}, {"l", pb.crane.l}, {"Cc", pb.crane.Cc}, {"Cp", pb.crane.Cp}, {"g", pb.crane.g}}},
         {"limits", {{"u_min", pb.limits.u_min}, {"u_max", pb.limits.u_max}, {"xdot_min", pb.limits.xdot_min}, {"xdot_max", pb.limits.xdot_max}}},
         {"mpc", {{"Ts", pb.mpc.Ts}, {"p", pb.mpc.p}, {"c", pb.mpc.c}, {"lambda2", pb.mpc.lambda2}, {"lambda_u", pb.mpc.lambda_u},
-                 {"blocks", pb.mpc.blocks}, {"tail", pb.mpc.tail == Tail::Zero ? "zero" : "hold"}, {"velocity_steps", pb.mpc.velocity_steps}}},
+                 {"blocks", pb.mpc.blocks}, {"tail", pb.mpc.tail == Tail::Zero ? "zero" : "hold"}, {"velocity_steps", pb.mpc.velocity_steps},
+                 {"reference", pb.mpc.reference == ReferenceHandling::Continuous ? "continuous" : "operator"}}},
         {"dx_max", pb.dx_max},
         {"domain", {{"cart_velocity", interval(0)}, {"sway_angle", interval(1)}, {"sway_rate", interval(2)}, {"w1", interval(3)}}},
     };

@@ -16,7 +16,10 @@ struct Candidate {
     int velocity_every = 0;           // and on every such step after k up to p (a sparse tail); 0: none
     bool envelope_box = false;        // box: the envelope the scripts visit plus a margin
     bool other_tail = false;          // the tail the file does not use (zero <-> hold)
-    bool as_written() const { return blocks.empty() && velocity_first == 0 && !envelope_box && !other_tail; }
+    bool operator_reference = false;  // w1 only 0 and +-alpha: one table per value (mpc.reference)
+    bool as_written() const {
+        return blocks.empty() && velocity_first == 0 && !envelope_box && !other_tail && !operator_reference;
+    }
     // The prediction steps carrying the cart-velocity limit.
     std::vector<int> velocity_steps(const CraneProblem& pb) const;
 };
@@ -32,6 +35,10 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb);
 // c with the other tail (name suffix "-hold" or "-zero"; applied twice: c again).
 Candidate other_tail(const Candidate& c, const CraneProblem& pb);
 
+// c with w1 restricted to the operator's values (name suffix "-w3"); the closed loop is c's:
+// the operator scripts only send those values.
+Candidate operator_reference(const Candidate& c);
+
 // The crane problem of a candidate; envelope: the box to use when candidate.envelope_box.
 CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& candidate, const ParamBox& envelope);
 
@@ -39,7 +46,8 @@ CraneProblem apply_candidate(const CraneProblem& pb, const Candidate& candidate,
 // steps 1-10").
 std::string describe_candidate(const CraneProblem& pb, const Candidate& candidate);
 
-// b is at least as large as a in every knob (more blocks, a superset of velocity steps, same box):
+// b is at least as large as a in every knob (more blocks, a superset of velocity steps, same
+// box, tail and reference):
 // its partition has at least as many regions, so a too-large a makes b too large.
 bool dominates_in_size(const Candidate& b, const Candidate& a, const CraneProblem& pb);
 

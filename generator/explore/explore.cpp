@@ -23,10 +23,7 @@
 namespace empcc {
 
 LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb) {
-    LoadedProblem lp = base;
-    lp.crane = pb;
-    lp.mpqp = to_mpqp(build_crane_qp(pb), pb.domain);
-    return lp;
+    return crane_problem(base.path, pb);
 }
 
 std::string SizeEstimate::describe() const {
@@ -35,7 +32,9 @@ std::string SizeEstimate::describe() const {
 
 // The dual QP's optimal active sets (a lower bound on the regions, and how fast new ones
 // still appear).
-SizeEstimate estimate_size(const MpQP& qp, const ExploreOptions& opt) {
+namespace {
+
+SizeEstimate estimate_one(const MpQP& qp, const ExploreOptions& opt) {
     const DualQP dual(qp.H, qp.A);
     std::set<std::vector<int>> seen;
     for (const Eigen::VectorXd& th : random_points(qp.theta_box, opt.estimate_samples, 5)) {
@@ -47,6 +46,20 @@ SizeEstimate estimate_size(const MpQP& qp, const ExploreOptions& opt) {
     e.samples = opt.estimate_samples;
     e.too_large = static_cast<double>(e.distinct) > opt.too_large_fraction * static_cast<double>(e.samples);
     return e;
+}
+
+}  // namespace
+
+SizeEstimate estimate_size(const LoadedProblem& problem, const ExploreOptions& opt) {
+    if (!problem.levels.active()) return estimate_one(problem.mpqp, opt);
+    SizeEstimate sum;
+    for (std::size_t i = 0; i < problem.levels.values.size(); ++i) {
+        const SizeEstimate e = estimate_one(level_problem(problem, i), opt);
+        sum.distinct += e.distinct;
+        sum.samples += e.samples;
+        sum.too_large = sum.too_large || e.too_large;
+    }
+    return sum;
 }
 
 namespace {
@@ -100,6 +113,11 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
         r.nodes = g.tree.nodes.size();
         r.depth = static_cast<std::size_t>(g.tree.depth);
         r.flash = g.bytes.total();
+        r.tables_over_budget = r.flash > opt.flash_budget;
+    } catch (const TablesTooLarge& e) {
+        r.status = CandidateStatus::TooLarge;
+        r.note = e.what();
+        r.tables_over_budget = true;
     } catch (const LimitReached& e) {
         r.status = CandidateStatus::TooLarge;
         r.note = e.what();
@@ -160,7 +178,7 @@ constexpr std::pair<const char*, std::size_t CandidateResult::*> size_fields[] =
 
 json result_json(const CandidateResult& r) {
     json j = {{"name", r.candidate.name}, {"description", r.description}, {"status", status_name(r.status)},
-              {"note", r.note}, {"seconds", r.seconds}};
+              {"note", r.note}, {"seconds", r.seconds}, {"tables_over_budget", r.tables_over_budget}};
     for (const auto& [name, field] : size_fields) j[name] = r.*field;
     if (r.has_fidelity) j["fidelity"] = fidelity_json(r.fidelity);
     return j;
@@ -171,6 +189,7 @@ void read_result(const json& j, CandidateResult& r) {
     r.note = j.at("note");
     r.seconds = j.at("seconds");
     for (const auto& [name, field] : size_fields) r.*field = j.at(name).get<std::size_t>();
+    r.tables_over_budget = j.value("tables_over_budget", false);
     r.has_fidelity = j.contains("fidelity");
     if (r.has_fidelity) r.fidelity = fidelity_of(j.at("fidelity"));
 }
@@ -195,7 +214,7 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
 
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
-    constexpr int format = 4;  // of the entries: raise when what they measure changes
+    constexpr int format = 5;  // of the entries: raise when what they measure changes
     // The table-byte cap makes "too large" depend on the budget: part of the key.
     std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu-b%.0f", format, opt.solve_time_limit, opt.estimate_samples,
                   opt.prune_factor * static_cast<double>(opt.flash_budget));
@@ -245,7 +264,14 @@ int choose(const std::vector<CandidateResult>& rs, std::size_t budget) {
 void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& ref, const ExploreOptions& opt,
               CandidateResult& r) {
     const LoadedProblem lp = reformulated(base, cpb);
-    const SizeEstimate e = estimate_size(lp.mpqp, opt);
+    SizeEstimate e;
+    try {
+        e = estimate_size(lp, opt);
+    } catch (const InputError& err) {  // e.g. a box whose w1 range does not hold +-alpha
+        r.status = CandidateStatus::Failed;
+        r.note = err.what();
+        return;
+    }
     r.estimate = e.distinct;
     if (e.too_large) {
         r.status = CandidateStatus::TooLarge;
@@ -295,6 +321,17 @@ std::vector<int> best_fitting(const std::vector<CandidateResult>& rs, std::size_
 }
 
 constexpr std::size_t tail_trials = 3;  // how many of the closest candidates also try the other tail
+
+// The first (cheapest) candidates whose tables did not fit the budget, at most n: their twins
+// with w1 restricted to the operator's values hold the same closed loop in smaller tables.
+std::vector<int> over_budget(const std::vector<CandidateResult>& rs, std::size_t n) {
+    std::vector<int> idx;
+    for (std::size_t i = 0; i < rs.size() && idx.size() < n; ++i)
+        if (rs[i].tables_over_budget && !rs[i].candidate.operator_reference) idx.push_back(static_cast<int>(i));
+    return idx;
+}
+
+constexpr std::size_t level_trials = 4;  // how many of those also try the operator's reference values
 
 // One candidate: from the cache, or known too large, or pruned against those done, or measured.
 struct Search {
@@ -353,6 +390,9 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     // The tail knob on the closest few only: it changes the closed loop, not the size class.
     for (int i : best_fitting(out.candidates, opt.flash_budget, tail_trials))
         out.candidates.push_back(search.run(other_tail(out.candidates[static_cast<std::size_t>(i)].candidate, pb)));
+    // The reference knob where the tables were too large: it changes the size, not the loop.
+    for (int i : over_budget(out.candidates, level_trials))
+        out.candidates.push_back(search.run(operator_reference(out.candidates[static_cast<std::size_t>(i)].candidate)));
     out.chosen = choose(out.candidates, opt.flash_budget);
     return out;
 }

@@ -46,6 +46,7 @@ struct CandidateResult {
     std::size_t estimate = 0;               // distinct active sets in the sample
     std::size_t regions = 0, merged = 0, laws = 0, nodes = 0, depth = 0, flash = 0;
     double seconds = 0;                     // generation (solve, merge, tree, emit)
+    bool tables_over_budget = false;        // generated over budget, or stopped by the table-byte bound
     bool has_fidelity = false;
     Fidelity fidelity;
 };
@@ -69,7 +70,9 @@ struct SizeEstimate {
     bool too_large = false;  // distinct > too_large_fraction * samples
     std::string describe() const;  // "1169 distinct active sets in 2000 samples"
 };
-SizeEstimate estimate_size(const MpQP& qp, const ExploreOptions& options);
+// With levels (mpc.reference = "operator"): the sum over the level problems, each sampled as
+// often, too large when any one is.
+SizeEstimate estimate_size(const LoadedProblem& problem, const ExploreOptions& options);
 
 // base with another formulation of its crane (path and input hash stay base's).
 LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb);

@@ -14,15 +14,14 @@
 
 namespace empcc {
 
-namespace {
-
-// (K0, k0) on a grid of law_tol: equal keys, one law.
-std::vector<long long> law_key(const CriticalRegion& r, double tol) {
+std::vector<long long> law_key(const Eigen::RowVectorXd& K0, double k0, double tol) {
     std::vector<long long> key;
-    for (Eigen::Index i = 0; i < r.K0.size(); ++i) key.push_back(std::llround(r.K0(i) / tol));
-    key.push_back(std::llround(r.k0 / tol));
+    for (Eigen::Index i = 0; i < K0.size(); ++i) key.push_back(std::llround(K0(i) / tol));
+    key.push_back(std::llround(k0 / tol));
     return key;
 }
+
+namespace {
 
 // {G x <= w} as r's polytope: its Chebyshev centre and radius, and the rows that are facets.
 // False (r's rows untouched) if it is not thicker than min_radius.
@@ -63,7 +62,7 @@ void identify_laws(const Partition& part, const MpQP& qp, const lp::Bounds& boun
     std::map<std::vector<long long>, int> ids;
     std::vector<double> radius;  // of the region each law's centre comes from
     for (const CriticalRegion& r : part.regions) {
-        const auto [it, fresh] = ids.emplace(law_key(r, out.law_tol), static_cast<int>(out.laws.size()));
+        const auto [it, fresh] = ids.emplace(law_key(r.K0, r.k0, out.law_tol), static_cast<int>(out.laws.size()));
         const std::size_t law = static_cast<std::size_t>(it->second);
         if (fresh) {
             out.laws.push_back({r.K0, r.k0, r.center});

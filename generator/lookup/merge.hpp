@@ -42,6 +42,9 @@ struct FirstMovePartition {
     int no_law() const { return static_cast<int>(laws.size()); }
 };
 
+// (K0, k0) on a grid of tol: equal keys, one law.
+std::vector<long long> law_key(const Eigen::RowVectorXd& K0, double k0, double tol);
+
 // The partition's regions with their first-move laws identified (no merging), plus the part
 // of the box where the QP is infeasible (outside the feasible set K of feasible_set_facets)
 // as pieces without a law: box n {g_j theta >= w_j} n {g_i theta <= w_i, i < j}, so that the

@@ -5,6 +5,7 @@
 #include "crane/qp.hpp"
 #include "engine/certify.hpp"
 #include "engine/partition_io.hpp"
+#include "pipeline/levels.hpp"
 #include "reference/reference_qp.hpp"
 
 #include <algorithm>
@@ -20,14 +21,38 @@ LoadedProblem load_problem(const std::string& path) {
     lp.path = path;
     lp.kind = detect_problem_kind(path);
     if (lp.kind == ProblemKind::Crane) {
-        lp.crane = load_crane_problem(path);
-        lp.mpqp = to_mpqp(build_crane_qp(lp.crane), lp.crane.domain);
+        lp = crane_problem(path, load_crane_problem(path));
     } else {
         lp.mpqp = load_mpqp(path);
         if (Eigen::LLT<Eigen::MatrixXd>(lp.mpqp.H).info() != Eigen::Success)
             throw InputError(path + ": H: must be positive definite");
     }
     return lp;
+}
+
+LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb) {
+    LoadedProblem lp;
+    lp.path = path;
+    lp.kind = ProblemKind::Crane;
+    lp.crane = pb;
+    lp.mpqp = to_mpqp(build_crane_qp(pb), pb.domain);
+    if (pb.mpc.reference == ReferenceHandling::Operator) {
+        const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
+        lp.levels.index = 3;
+        lp.levels.values = {-alpha, 0.0, alpha};
+        const double lo = pb.domain.lo(3), hi = pb.domain.hi(3);
+        if (!(lo < -alpha && alpha < hi)) {
+            char what[200];
+            std::snprintf(what, sizeof what, ": domain.w1 = [%.6g, %.6g] must hold -alpha and alpha = %.6g inside "
+                          "(mpc.reference = \"operator\")", lo, hi, alpha);
+            throw InputError(pb.source + what);
+        }
+    }
+    return lp;
+}
+
+MpQP level_problem(const LoadedProblem& problem, std::size_t i) {
+    return fix_parameter(problem.mpqp, problem.levels.index, problem.levels.values[i]);
 }
 
 namespace {
@@ -51,6 +76,12 @@ ControllerInfo controller_info(const LoadedProblem& problem) {
     const CraneProblem& pb = problem.crane;
     info.parameters = {"cart velocity [m/s]", "sway angle [rad]", "sway rate [rad/s]",
                        "w1, payload velocity reference [m/s]"};
+    if (problem.levels.active()) {
+        char text[160];
+        std::snprintf(text, sizeof text, "; answered at the nearest of %.9g, 0, %.9g (mpc.reference = operator)",
+                      problem.levels.values.front(), problem.levels.values.back());
+        info.parameters.back() += text;
+    }
     info.Ts = pb.mpc.Ts;
     info.u_min = pb.limits.u_min;
     info.u_max = pb.limits.u_max;
@@ -88,7 +119,51 @@ TreeOptions tree_options(const ControllerInfo& info, const Tolerances& tol, bool
 
 }  // namespace
 
+namespace {
+
+// The certified partition of one mpQP; what stops it is named after `what`.
+Partition solve_one(const MpQP& qp, const std::string& what, const PartitionOptions& opt, double time_limit) {
+    MpqpOptions mo;
+    mo.threads = opt.threads;
+    mo.progress = opt.progress;
+    mo.tol = opt.tol;
+    mo.time_limit = time_limit;
+    CertifiedPartition cp = solve_certified(qp, reference_oracle(), mo);
+    if (cp.partition.frontier > 0) {
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", opt.time_limit);
+        throw LimitReached("its solve stopped at the time limit of " + std::string(limit) + " s with " +
+                           std::to_string(cp.partition.regions.size()) + " regions and " +
+                           std::to_string(cp.partition.frontier) + " tasks left");
+    }
+    if (!cp.certificate.passed())
+        throw NumericalError("solve: the partition of " + what + " did not pass its certificate (run empcc solve for details)");
+    return std::move(cp.partition);
+}
+
+// The partitions of the level problems, in the order of the values, sharing the time limit.
+std::vector<Partition> solve_levels(const LoadedProblem& problem, const PartitionOptions& opt,
+                                    const std::function<void(const std::string&)>& stage) {
+    if (!opt.file.empty())
+        throw InputError("--partition " + opt.file + ": " + problem.path + " has mpc.reference = \"operator\"; its " +
+                         std::to_string(problem.levels.values.size()) + " problems (one per w1 value) are solved here");
+    std::vector<Partition> parts;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < problem.levels.values.size(); ++i) {
+        char what[96];
+        std::snprintf(what, sizeof what, "w1 = %.6g (%zu of %zu)", problem.levels.values[i], i + 1, problem.levels.values.size());
+        if (stage) stage(std::string("solving the problem at ") + what);
+        const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double left = opt.time_limit > 0 ? std::max(1e-3, opt.time_limit - spent) : 0;
+        parts.push_back(solve_one(level_problem(problem, i), problem.path + " at " + what, opt, left));
+    }
+    return parts;
+}
+
+}  // namespace
+
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt) {
+    if (problem.levels.active()) return lift_levels(solve_levels(problem, opt, {}), problem.levels, problem.mpqp.theta_box);
     if (!opt.file.empty()) {
         PartitionFile pf = read_partition(opt.file);
         if (!same_problem(pf.qp, problem.mpqp))
@@ -98,23 +173,7 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
                              describe(pf.partition.tolerances, "  "));
         return std::move(pf.partition);
     }
-    MpqpOptions mo;
-    mo.threads = opt.threads;
-    mo.progress = opt.progress;
-    mo.tol = opt.tol;
-    mo.time_limit = opt.time_limit;
-    CertifiedPartition cp = solve_certified(problem.mpqp, reference_oracle(), mo);
-    if (cp.partition.frontier > 0) {
-        char limit[32];
-        std::snprintf(limit, sizeof limit, "%g", opt.time_limit);
-        throw LimitReached("its solve stopped at the time limit of " + std::string(limit) + " s with " +
-                           std::to_string(cp.partition.regions.size()) + " regions and " +
-                           std::to_string(cp.partition.frontier) + " tasks left");
-    }
-    if (!cp.certificate.passed())
-        throw NumericalError("solve: the partition of " + problem.path +
-                             " did not pass its certificate (run empcc solve for details)");
-    return std::move(cp.partition);
+    return solve_one(problem.mpqp, problem.path, opt, opt.time_limit);
 }
 
 GenerateResult generate_controller(const LoadedProblem& problem, const GenerateOptions& opt) {
@@ -126,14 +185,23 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     r.info.tolerances = describe(opt.partition.tol, " *   ");
     r.info.formulation = opt.formulation;
     const auto t0 = std::chrono::steady_clock::now();
-    r.partition = partition_of(problem, opt.partition);
+    if (problem.levels.active()) {
+        const std::vector<Partition> parts = solve_levels(problem, opt.partition, opt.stage);
+        std::vector<FirstMovePartition> fms;
+        for (std::size_t i = 0; i < parts.size(); ++i)
+            fms.push_back(first_move_partition(parts[i], level_problem(problem, i), opt.partition.tol));
+        r.partition = lift_levels(parts, problem.levels, problem.mpqp.theta_box);
+        r.first_move = lift_levels(fms, problem.levels, problem.mpqp.theta_box);
+    } else {
+        r.partition = partition_of(problem, opt.partition);
+    }
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
                              (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
-    r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
+    if (!problem.levels.active()) r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
     const std::size_t at_least = min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real_double);
     if (opt.max_table_bytes > 0 && at_least > opt.max_table_bytes)
-        throw LimitReached(std::to_string(r.first_move.laws.size()) + " first-move laws (" +
+        throw TablesTooLarge(std::to_string(r.first_move.laws.size()) + " first-move laws (" +
                            std::to_string(r.partition.regions.size()) + " regions) need at least " +
                            std::to_string(at_least) + " bytes of tables, over the limit of " +
                            std::to_string(opt.max_table_bytes));

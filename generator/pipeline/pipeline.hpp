@@ -25,12 +25,21 @@ struct LoadedProblem {
     std::string path;
     ProblemKind kind = ProblemKind::MpQP;
     CraneProblem crane;
-    MpQP mpqp;
+    MpQP mpqp;               // theta as the controller takes it (w1 included)
+    ReferenceLevels levels;  // active for mpc.reference = "operator": one problem per value
     bool is_crane() const { return kind == ProblemKind::Crane; }
 };
 
 // InputError naming the field for a bad file, or "H: must be positive definite".
 LoadedProblem load_problem(const std::string& path);
+
+// The loaded problem of a crane formulation (path: the file it is named after). InputError
+// when mpc.reference = "operator" and the w1 box does not hold +-alpha.
+LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb);
+
+// The mpQP of the part of problem's box answered by value i of its levels: w1 fixed there
+// (fix_parameter), the other parameters free.
+MpQP level_problem(const LoadedProblem& problem, std::size_t i);
 
 // Called from time to time during a solve with (regions, frontier, elapsed seconds).
 using SolveProgress = std::function<void(std::size_t, std::size_t, double)>;
@@ -45,7 +54,8 @@ struct PartitionOptions {
 
 // The certified partition of problem (NumericalError if the certificate fails, LimitReached
 // at the time limit), or the one in options.file (InputError unless it was computed for this
-// very problem with the same engine tolerances).
+// very problem with the same engine tolerances). With levels, the partitions of the level
+// problems, each certified, lifted to theta (lift_levels); no partition file then.
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& options);
 
 struct GenerateOptions {
@@ -53,7 +63,7 @@ struct GenerateOptions {
     std::string prefix = "crane";
     bool real_double = false;
     std::string formulation;  // ControllerInfo::formulation: set when problem is a reduced one
-    // Stop (LimitReached) before merging when the first-move laws alone need more table bytes
+    // Stop (TablesTooLarge) before merging when the first-move laws alone need more table bytes
     // than this (min_table_bytes); 0: no limit.
     std::size_t max_table_bytes = 0;
     // Called as each stage after the solve starts, with a line saying what it does (may be

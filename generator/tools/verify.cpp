@@ -37,7 +37,8 @@ double p999(std::vector<double> e) {
     return e[rank - 1];
 }
 
-PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen::VectorXd& theta) {
+PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen::VectorXd& theta,
+                          const ReferenceLevels& levels) {
     PointResult r;
     double u0 = 0;
     const int status = c.eval(theta, u0);
@@ -47,7 +48,7 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
     }
     std::ostringstream msg;
     msg.precision(9);
-    const QpOutcome o = reference_oracle().solve(qp, theta);
+    const QpOutcome o = reference_oracle().solve(qp, levels.snap(theta));
     if (o.status == QpStatus::Failed) {
         r.failure = "reference QP failed: " + o.message;
         return r;
@@ -84,10 +85,10 @@ std::vector<Eigen::VectorXd> as_received(const NativeController& c, const std::v
 }
 
 Outcome compare(const MpQP& qp, const NativeController& c, const std::string& name,
-                const std::vector<Eigen::VectorXd>& given, int threads) {
+                const std::vector<Eigen::VectorXd>& given, int threads, const ReferenceLevels& levels) {
     const std::vector<Eigen::VectorXd> points = as_received(c, given);
     std::vector<PointResult> results(points.size());
-    parallel(threads, points.size(), [&](std::size_t i) { results[i] = compare_point(qp, c, points[i]); });
+    parallel(threads, points.size(), [&](std::size_t i) { results[i] = compare_point(qp, c, points[i], levels); });
     Outcome o;
     VerifySet& s = o.set;
     s.name = name;
@@ -124,8 +125,8 @@ double default_verify_tolerance(const NativeController& c) {
 }
 
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
-                                 const std::vector<Eigen::VectorXd>& points, int threads) {
-    return compare(qp, c, name, points, threads).set;
+                                 const std::vector<Eigen::VectorXd>& points, int threads, const ReferenceLevels& levels) {
+    return compare(qp, c, name, points, threads, levels).set;
 }
 
 FacetPoints near_facet_points(const Partition& part, const ParamBox& box, double depth, int threads) {
@@ -175,7 +176,7 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
     std::vector<Outcome> outcomes;
     const auto run = [&](const std::string& name, const std::vector<Eigen::VectorXd>& points) {
         if (opt.progress) opt.progress(name, points.size());
-        outcomes.push_back(compare(qp, c, name, points, opt.threads));
+        outcomes.push_back(compare(qp, c, name, points, opt.threads, opt.levels));
     };
     if (opt.samples > 0) run("random", random_points(qp.theta_box, opt.samples, opt.seed));
     if (partition) {

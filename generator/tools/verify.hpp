@@ -27,6 +27,9 @@ struct VerifyOptions {
     // Largest |u0 - u0_ref| accepted; default 1e-3 u_max for a float controller, 1e-6 u_max
     // for double.
     std::optional<double> tol;
+    // Active (mpc.reference = "operator"): the controller answers at the nearest w1 value, so
+    // each point is compared with the QP there.
+    ReferenceLevels levels;
     // Called with the name and size of each set before it is compared (may be empty).
     std::function<void(const std::string&, std::size_t)> progress;
 };
@@ -59,10 +62,12 @@ struct VerifyReport {
 // The default tolerance of VerifyOptions::tol for this controller.
 double default_verify_tolerance(const NativeController& controller);
 
-// Compares the controller with solve_reference_qp(qp, theta).U(0) at each point, theta first
-// rounded to the controller's real type (what it receives; the sets report rounded thetas).
+// Compares the controller with solve_reference_qp(qp, levels.snap(theta)).U(0) at each point,
+// theta first rounded to the controller's real type (what it receives; the sets report
+// rounded thetas).
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& controller, const std::string& name,
-                                 const std::vector<Eigen::VectorXd>& points, int threads = 2);
+                                 const std::vector<Eigen::VectorXd>& points, int threads = 2,
+                                 const ReferenceLevels& levels = {});
 
 // For each facet of each region, a point on the segment from the facet's relative-interior
 // centre to the region's Chebyshev centre (inside the region by convexity), `depth` (theta
