@@ -31,10 +31,12 @@ add_test(NAME cli_contract
 
 # Generated controllers, compiled with the strict flags a firmware build uses and linked into
 # the tests as a user links them: a small crane (c = 5, velocity limit on steps 1-10) in float
-# (prefix tf) and double (td), and the blocked crane of the simulation tests (sb, float).
+# (prefix tf) and double (td), the same with w1 only the operator's values (to, float), and
+# the blocked crane of the simulation tests (sb, float).
 set(EMPCC_GEN_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10.json)
+set(EMPCC_OP_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10_operator.json)
 set(EMPCC_SIM_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_b5_vel10.json)
-foreach(variant IN ITEMS tf:float:GEN td:double:GEN sb:float:SIM)
+foreach(variant IN ITEMS tf:float:GEN td:double:GEN to:float:OP sb:float:SIM)
   string(REPLACE ":" ";" parts ${variant})
   list(GET parts 0 prefix)
   list(GET parts 1 real)
@@ -54,11 +56,13 @@ target_include_directories(generated_controllers PUBLIC ${EMPCC_GENERATED_DIRS})
 target_compile_options(generated_controllers PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow)
 target_link_libraries(empcc_tests PRIVATE generated_controllers)
 target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CONFIG}" EMPCC_SIM_CONFIG="${EMPCC_SIM_CONFIG}"
+  EMPCC_OP_CONFIG="${EMPCC_OP_CONFIG}"
   EMPCC_SIM_CONTROLLER_DIR="${CMAKE_CURRENT_BINARY_DIR}/generated_sb" EMPCC_GENERATED_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 # empcc verify on the float controllers above against the online QP (20,000 random samples
 # instead of the default 100,000 to keep ctest short).
 add_test(NAME verify_c5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_tf --samples 20000 -q)
+add_test(NAME verify_c5_vel10_operator COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_OP_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_to --samples 20000 -q)
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
 
 # The layers of generator/ include only the layers below them.

@@ -78,6 +78,7 @@ TEST_CASE("paper_crane.json loads with the documented values and defaults", "[co
     CHECK(p.mpc.lambda2 == 5e-4);
     CHECK(p.mpc.lambda_u == 1e-6);
     CHECK(p.mpc.tail == empcc::Tail::Zero);
+    CHECK(p.mpc.reference == empcc::ReferenceHandling::Continuous);
     CHECK(p.mpc.blocks == std::vector<int>(50, 1));
     REQUIRE(p.mpc.velocity_steps.size() == 100);
     for (int k = 0; k < 100; ++k) CHECK(p.mpc.velocity_steps[k] == k + 1);
@@ -154,6 +155,8 @@ TEST_CASE("crane: wrong types", "[config]") {
                Contains("crane.mC = \"38\": number expected"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["p"] = 50.5; }), Contains("mpc.p = 50.5: integer expected"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["tail"] = 1; }), Contains("mpc.tail = 1: string expected"));
+    CHECK_THAT(crane_error([](json& j) { j["mpc"]["reference"] = "jog"; }),
+               Contains("mpc.reference = \"jog\": must be \"continuous\" or \"operator\""));
     CHECK_THAT(crane_error([](json& j) { j["description"] = true; }),
                Contains("description = true: string expected"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["blocks"] = 50; }), Contains("mpc.blocks = 50: array expected"));

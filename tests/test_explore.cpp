@@ -51,6 +51,16 @@ TEST_CASE("explore: candidates are distinct reduced formulations of the file", "
     CHECK(apply_candidate(pb, hold, pb.domain).mpc.tail == Tail::Hold);
     CHECK(other_tail(hold, pb).name == "b2-v5");
     CHECK_FALSE(dominates_in_size(hold, b2v5, pb));
+    // The operator's reference values: a twin too, with the file's tail and box.
+    const Candidate w3 = operator_reference(b2v5);
+    CHECK(w3.name == "b2-v5-w3");
+    CHECK_FALSE(w3.as_written());
+    CHECK(apply_candidate(pb, w3, pb.domain).mpc.reference == ReferenceHandling::Operator);
+    CHECK(apply_candidate(pb, b2v5, pb.domain).mpc.reference == ReferenceHandling::Continuous);
+    CHECK_FALSE(dominates_in_size(w3, b2v5, pb));
+    CHECK_FALSE(dominates_in_size(b2v5, w3, pb));
+    CHECK(dominates_in_size(operator_reference(b2v5s4), w3, pb));
+    CHECK(describe_candidate(pb, w3).find("operator's values 0 and +-alpha") != std::string::npos);
 }
 
 TEST_CASE("explore: the chosen crane file reads back as the candidate's problem", "[explore]") {
@@ -58,14 +68,41 @@ TEST_CASE("explore: the chosen crane file reads back as the candidate's problem"
     ParamBox env = pb.domain;
     env.lo(3) = -0.4;
     env.hi(3) = 0.4;
-    const CraneProblem r = apply_candidate(pb, {"b3-v5-env", {4, 3, 3}, 5, 0, true, false}, env);
+    const CraneProblem r = apply_candidate(pb, {"b3-v5-env-w3", {4, 3, 3}, 5, 0, true, false, true}, env);
     const CraneProblem back = parse_crane_problem(crane_file_text(r, "test"), "chosen.json");
+    CHECK(back.mpc.reference == ReferenceHandling::Operator);
     CHECK(back.mpc.blocks == r.mpc.blocks);
     CHECK(back.mpc.velocity_steps == std::vector<int>{1, 2, 3, 4, 5});
     CHECK(back.domain.lo == env.lo);
     CHECK(back.domain.hi == env.hi);
     CHECK(back.crane.l == pb.crane.l);
     CHECK(back.dx_max == pb.dx_max);
+}
+
+TEST_CASE("explore: w1 restricted to the operator's values: the same online loop in smaller tables", "[explore]") {
+    const LoadedProblem lp = load_problem(rig);
+    const Candidate c{"b5f-v5", {1, 1, 2, 3, 3}, 5, 0, false, false, false};
+    const LoadedProblem cont = reformulated(lp, apply_candidate(lp.crane, c, lp.crane.domain));
+    const LoadedProblem ops = reformulated(lp, apply_candidate(lp.crane, operator_reference(c), lp.crane.domain));
+    REQUIRE(ops.levels.active());
+    CHECK(ops.mpqp.H == cont.mpqp.H);  // the online QP is the same
+    CHECK(ops.mpqp.F == cont.mpqp.F);
+    const GenerateResult a = generate_controller(cont, GenerateOptions{});
+    const GenerateResult b = generate_controller(ops, GenerateOptions{});
+    WARN("b5f-v5 on the lab rig's box: " << a.bytes.total() << " B continuous, " << b.bytes.total() << " B operator");
+    CHECK(b.bytes.total() < a.bytes.total());
+    // Three level partitions, lifted: each region lies in one slab and its law ignores w1.
+    std::size_t per_slab[3] = {0, 0, 0};
+    for (const CriticalRegion& r : b.partition.regions) {
+        CHECK(r.K0(3) == 0);
+        for (std::size_t i = 0; i < 3; ++i) {
+            const auto [lo, hi] = ops.levels.slab(i, ops.mpqp.theta_box);
+            if (r.center(3) > lo && r.center(3) < hi) ++per_slab[i];
+        }
+    }
+    CHECK(per_slab[0] + per_slab[1] + per_slab[2] == b.partition.regions.size());
+    CHECK(per_slab[0] > 0);
+    CHECK(per_slab[0] == per_slab[2]);  // the +-alpha problems mirror each other
 }
 
 TEST_CASE("explore: a formulation compared with itself has no gaps; the error plant differs", "[explore]") {

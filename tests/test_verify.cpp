@@ -6,6 +6,7 @@
 #include "tools/native.hpp"
 #include "crane/qp.hpp"
 #include "tools/verify.hpp"
+#include "pipeline/pipeline.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -176,4 +177,49 @@ TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMP
     CHECK_THAT(g.failure, Catch::Contains("the QP is infeasible, the controller returned status 0"));
     CHECK(g.compared == 1);
     fs::remove_all(dir);
+}
+
+TEST_CASE("verify: w1 only the operator's values: exact at the nearest value, not at w1 itself", "[verify]") {
+    const LoadedProblem op = load_problem(EMPCC_OP_CONFIG);
+    REQUIRE(op.levels.active());
+    const double alpha = op.levels.values.back();
+    CHECK(op.levels.values == std::vector<double>{-alpha, 0.0, alpha});
+    const NativeController c = NativeController::load(generated("to"));
+    const Partition part = partition_of(op, PartitionOptions{});
+    VerifyOptions opt;
+    opt.samples = 5000;
+    opt.levels = op.levels;
+    const VerifyReport r = verify_controller(op.mpqp, &op.crane, &part, c, opt);
+    INFO("max |du0| " << r.overall.max_error << " N, " << r.overall.failures << " failures: " << r.overall.failure);
+    CHECK(r.passed());
+    CHECK(set_named(r, "near facets").compared > part.regions.size());
+    // The same controller compared with the QP at w1 itself: off the three values it answers
+    // for the nearest one, which a continuous-w1 check must catch.
+    opt.levels = {};
+    const VerifyReport off = verify_controller(op.mpqp, &op.crane, &part, c, opt);
+    CHECK_FALSE(off.passed());
+    CHECK(set_named(off, "random").max_error > 10 * off.tol);
+    // Within a slab u0 does not depend on w1.
+    for (const double w : {0.6 * alpha, alpha, 0.9 * 1.2}) {
+        double u_at = 0, u_level = 0;
+        c.eval(Eigen::Vector4d(0.1, 0.02, -0.1, w), u_at);
+        c.eval(Eigen::Vector4d(0.1, 0.02, -0.1, alpha), u_level);
+        CHECK(u_at == u_level);
+    }
+}
+
+TEST_CASE("levels: the slabs tile the w1 range, snap picks the nearest value", "[verify]") {
+    ReferenceLevels l;
+    l.index = 3;
+    l.values = {-0.5, 0.0, 0.5};
+    ParamBox box;
+    box.lo = Eigen::Vector4d(-1, -1, -1, -0.6);
+    box.hi = Eigen::Vector4d(1, 1, 1, 0.6);
+    CHECK(l.slab(0, box) == std::pair<double, double>{-0.6, -0.25});
+    CHECK(l.slab(1, box) == std::pair<double, double>{-0.25, 0.25});
+    CHECK(l.slab(2, box) == std::pair<double, double>{0.25, 0.6});
+    CHECK(l.snap(Eigen::Vector4d(1, 2, 3, 0.26))(3) == 0.5);
+    CHECK(l.snap(Eigen::Vector4d(1, 2, 3, 0.25))(3) == 0.0);  // a tie goes to the smaller |value|
+    CHECK(l.snap(Eigen::Vector4d(1, 2, 3, -0.3)) == Eigen::Vector4d(1, 2, 3, -0.5));
+    CHECK(ReferenceLevels{}.snap(Eigen::Vector4d(1, 2, 3, 0.3))(3) == 0.3);
 }

@@ -111,6 +111,9 @@ void print_crane_summary(const CraneProblem& pb) {
     std::printf("MPC             Ts = %g s, p = %d, c = %d, %zu blocks, tail %s, lambda2 = %g, lambda_u = %g\n",
                 pb.mpc.Ts, pb.mpc.p, pb.mpc.c, pb.mpc.blocks.size(), pb.mpc.tail == Tail::Zero ? "zero" : "hold",
                 pb.mpc.lambda2, pb.mpc.lambda_u);
+    std::printf("                reference %s\n", pb.mpc.reference == ReferenceHandling::Continuous
+                                                    ? "continuous (w1 anywhere in its box)"
+                                                    : "operator (w1 only 0 and +-alpha: one table per value)");
     std::printf("                cart-velocity limit on %zu of %d prediction steps; dx_max = %g m\n",
                 pb.mpc.velocity_steps.size(), pb.mpc.p, pb.dx_max);
     // Pendulum: the undamped linear model swings at w^2 = g (mC + mp) / (l mC).

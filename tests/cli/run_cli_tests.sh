@@ -166,5 +166,16 @@ expect 0 "^full MPC .*lab_rig.json \(online, nonlinear crane\): 14 runs" -- "$em
 sed -i 's/"dx_max": 0.1/"dx_max": 0.11/' "$tmp/genrig/crane_formulation.json"
 expect 2 "crane_formulation.json was changed after generation" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 
+# w1 only the operator's values: check says so, solve refuses it (one problem per value), a
+# box without +-alpha is refused naming domain.w1, --partition is refused.
+op=$src/tests/data/crane_c5_vel10_operator.json
+sed 's/"dx_max": 0.5/"dx_max": 0.5, "domain": {"w1": [-0.5, 0.5]}/' "$op" > "$tmp/op_narrow.json"
+expect 0 "reference operator \(w1 only 0 and \+-alpha" -- "$empcc" check "$op"
+expect 2 "mpc.reference = \"operator\" is one problem per w1 value" -- "$empcc" solve "$op" -q
+expect 2 "domain.w1 = \[-0.5, 0.5\] must hold -alpha and alpha = 0.684856 inside" -- "$empcc" generate "$tmp/op_narrow.json" -o "$tmp/opnarrow" -q
+expect 2 "--partition .*: .*crane_c5_vel10_operator.json has mpc.reference = \"operator\"" -- \
+  "$empcc" generate "$op" -o "$tmp/oppart" --exact --partition "$tmp/nonexistent.bin" -q
+[ ! -e "$tmp/opnarrow" ] && [ ! -e "$tmp/oppart" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused operator-reference generate left output"; }
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
