@@ -4,6 +4,9 @@
 // For each crane file this prints the float-table flash of the 4-D controller against the
 // three w1 slices (their mpQP: f = F_w1 w1, b = b + S_w1 w1, theta = the three states),
 // and against the two a mirror would need when the problem is odd (issue 18).
+// bench/data/paper_b5f_v5_env.json is the paper crane's formulation that generate chose for
+// 32 KiB before the reference knob existed (blocks 3, 7, 10, 13, 17, velocity steps 1-5, the
+// envelope box).
 //   cmake --build build --target bench_reference_slices && build/bench_reference_slices FILE...
 #include "core/error.hpp"
 #include "crane/alpha.hpp"
@@ -57,8 +60,11 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         std::printf("%s\n", std::filesystem::path(argv[i]).filename().c_str());
         try {
-            const LoadedProblem lp = load_problem(argv[i]);
-            if (!lp.is_crane()) throw InputError(std::string(argv[i]) + ": not a crane file");
+            const LoadedProblem file = load_problem(argv[i]);
+            if (!file.is_crane()) throw InputError(std::string(argv[i]) + ": not a crane file");
+            CraneProblem pb = file.crane;
+            pb.mpc.reference = ReferenceHandling::Continuous;  // the 4-D controller, whatever the file says
+            const LoadedProblem lp = crane_problem(argv[i], pb);
             const double alpha = solve_alpha(release_problem(lp.crane), lp.crane.dx_max).alpha;
             const std::size_t full = flash(lp, time_limit);
             const std::size_t zero = flash(w1_slice(lp, 0), time_limit);
