@@ -135,6 +135,51 @@ TEST_CASE("unreadable or malformed files name the file", "[config]") {
     CHECK_THAT(mpqp_text_error("[1,"), Contains("test.json: invalid JSON"));
 }
 
+TEST_CASE("hostile JSON: deep nesting, a key twice, a NUL byte are refused before any field", "[config]") {
+    // 80,000 levels overflowed the stack formatting the message; 64 are allowed.
+    const std::string deep = std::string(80000, '[') + std::string(80000, ']');
+    CHECK_THAT(crane_text_error(deep), Contains("test.json: invalid JSON: nested deeper than 64 levels at offset 64"));
+    CHECK_THAT(mpqp_text_error(std::string(64, '[') + std::string(64, ']')), !Contains("nested deeper"));
+    // Brackets inside strings do not count.
+    CHECK_THAT(crane_text_error("{\"description\": \"" + std::string(100, '[') + "\"}"), !Contains("nested deeper"));
+    std::string text = example_json("paper_crane.json").dump();
+    const std::string l = "\"l\":1.5";
+    REQUIRE(text.find(l) != std::string::npos);
+    CHECK_THAT(crane_text_error(std::string(text).replace(text.find(l), l.size(), l + ",\"l\":0.05")),
+               Contains("test.json: invalid JSON: key \"l\" appears twice in one object"));
+    // The same key in two objects is fine (crane.l here, and no other l).
+    CHECK(crane_text_error(text) == "no error");
+    CHECK_THAT(crane_text_error(text + std::string(1, '\0') + "garbage"), Contains("test.json: invalid JSON: NUL byte at offset"));
+    CHECK_THAT(crane_text_error(text + " garbage"), Contains("test.json: invalid JSON"));
+}
+
+TEST_CASE("what is built from the fields is checked too: sampling against the sway, size, finite QP", "[config]") {
+    // The paper crane swings with a 2.186 s period: Ts must stay below half of it.
+    CHECK_THAT(crane_error([](json& j) { j["mpc"]["Ts"] = 1.5; }),
+               Contains("mpc.Ts = 1.5: must be shorter than half the pendulum's natural period") && Contains("= 2.18606 s"));
+    CHECK(crane_error([](json& j) { j["mpc"]["Ts"] = 1.0; }) == "no error");
+    // Extreme but finite parameters: the period under- or overflows.
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["l"] = 1e-300; }), Contains("mpc.Ts = 0.01: must be shorter"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["mC"] = 1.7e308; }), Contains("mpc.Ts = 0.01: must be shorter"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["g"] = 1.7e308; }), Contains("mpc.Ts = 0.01: must be shorter"));
+    // At most 500 decision variables.
+    CHECK_THAT(crane_error([](json& j) { j["mpc"]["p"] = 1000; j["mpc"]["c"] = 600; }),
+               Contains("mpc.c = 600: 600 moves: at most 500 decision variables"));
+    CHECK(crane_error([](json& j) { j["mpc"]["p"] = 1000; j["mpc"]["c"] = 600; j["mpc"]["blocks"] = {300, 300}; }) == "no error");
+    // The QP itself: finite entries of bounded size, a Hessian the double solvers can honour.
+    empcc::MpQP q = empcc::parse_mpqp(example_json("double_integrator_mpqp.json").dump(), "di.json");
+    CHECK_NOTHROW(empcc::check_solvable(q, "di.json"));
+    empcc::MpQP big = q;
+    big.H *= 1e300;
+    CHECK_THROWS_WITH(empcc::check_solvable(big, "di.json"), Contains("di.json: the QP's H has an entry") && Contains("at most 1e+150"));
+    empcc::MpQP flat = q;
+    flat.H << 1, 0, 0, 1e-13;
+    CHECK_THROWS_WITH(empcc::check_solvable(flat, "di.json"), Contains("condition number of at most 1e+12"));
+    empcc::MpQP wide = q;
+    wide.b(0) = 1e200;
+    CHECK_THROWS_WITH(empcc::check_solvable(wide, "di.json"), Contains("the QP's b has an entry 1e+200"));
+}
+
 TEST_CASE("crane: missing required field", "[config]") {
     CHECK_THAT(crane_error([](json& j) { j["crane"].erase("mC"); }),
                Contains("test.json: crane.mC: missing required field"));

@@ -132,7 +132,7 @@ TEST_CASE("scenario: operator scripts") {
         {R"({"t_end": 5, "events": [{"t": 6, "button": "forward"}]})", "outside"},
         {R"({"t_end": -1, "events": []})", "t_end"},
         {R"({"t_end": 5, "events": [{"t": "x", "button": "forward"}]})", "events\\[0\\].t"},
-        {R"({"t_end": 5, )", "not valid JSON"},
+        {R"({"t_end": 5, )", "invalid JSON"},
     };
     int k = 0;
     for (const auto& [text, field] : bad) {

@@ -274,13 +274,24 @@ struct SolveOptions {
     std::string output;
     int threads = 2;
     bool quiet = false;
-    std::size_t samples = 100000;
+    long long samples = 100000;
     bool certificate = true;
     double time_limit = 0;
 };
 
+// Random samples are drawn all at once (a few hundred bytes each with their results): 1e7 is
+// a few GB at most and a day of reference QPs at c = 50.
+constexpr long long max_samples = 10'000'000;
+
+void require_samples(long long samples, long long at_least) {
+    if (samples < at_least || samples > max_samples)
+        throw InputError("--samples = " + std::to_string(samples) + ": must satisfy " + std::to_string(at_least) +
+                         " <= samples <= " + std::to_string(max_samples));
+}
+
 void check_solve_options(const SolveOptions& opt) {
     require_threads(opt.threads);
+    require_samples(opt.samples, 0);
     if (!(opt.time_limit >= 0) || !std::isfinite(opt.time_limit))
         throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number >= 0");
     if (!opt.output.empty()) check_partition_path(opt.output);
@@ -328,7 +339,7 @@ void print_certificate(const CertifiedPartition& cp) {
 
 bool run_sample_check(const MpQP& qp, const Partition& part, const SolveOptions& opt) {
     const double tol = part.tolerances.law_match * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
-    const SampleCheck c = sample_check(qp, reference_oracle(), part, opt.samples, tol, 2, opt.threads);
+    const SampleCheck c = sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol, 2, opt.threads);
     std::printf("sampled check   %zu samples vs the reference QP: %zu infeasible, %zu not located, %zu laws off by "
                 "more than %.3g; max |U - U_ref| = %.3g\n",
                 c.samples, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);
@@ -601,6 +612,9 @@ int cmd_plot(const std::string& file, const PlotCliOptions& opt) {
     const LoadedProblem lp = load_problem(file);
     const MpQP& qp = lp.mpqp;
     SliceOptions so;
+    // A PNG of 4000 x 4000 is 16e6 point locations, minutes; beyond that the plot is not the tool.
+    if (opt.pixels < 16 || opt.pixels > 4000)
+        throw InputError("--pixels = " + std::to_string(opt.pixels) + ": must satisfy 16 <= pixels <= 4000");
     so.pixels = opt.pixels;
     char rest = 0;
     if (std::sscanf(opt.slice.c_str(), "%d,%d%c", &so.x, &so.y, &rest) != 2)
@@ -856,7 +870,7 @@ void print_fidelity(const LoadedProblem& full, const LoadedProblem& reduced, con
 }
 
 int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt) {
-    if (opt.samples < 1) throw InputError("--samples = " + std::to_string(opt.samples) + ": must be >= 1");
+    require_samples(opt.samples, 1);
     require_threads(opt.threads);
     if (opt.tol && !(*opt.tol > 0 && std::isfinite(*opt.tol)))
         throw InputError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
@@ -1083,6 +1097,12 @@ int main(int argc, char** argv) {
         return exit_input;
     } catch (const NumericalError& e) {
         std::fprintf(stderr, "empcc: numerical failure: %s\n", e.what());
+        return exit_numerical;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "empcc: out of memory (the problem or an option asks for more than this machine has)\n");
+        return exit_numerical;
+    } catch (const std::exception& e) {  // a library's own exception: still a clear line and a failure code
+        std::fprintf(stderr, "empcc: internal error: %s\n", e.what());
         return exit_numerical;
     }
 }

@@ -4,12 +4,14 @@
 #include "core/problem.hpp"
 
 #include "core/error.hpp"
+#include "core/json_input.hpp"
 #include "core/tolerances.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <climits>
+#include <cstdio>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -24,6 +26,11 @@ namespace {
 using nlohmann::json;
 
 constexpr int max_prediction_horizon = 5000;
+// Decision variables of the condensed QP (one per block): its Hessian's eigenvalues (check)
+// and the exact reference QP cost O(n^3); at 500 they take seconds, at 5000 more than 10
+// minutes, and no explicit controller has more than a few dozen.
+constexpr int max_moves = 500;
+
 
 // nlohmann prints doubles in shortest round-trip form; long arrays are cut so that a
 // message stays one readable line.
@@ -130,21 +137,6 @@ std::vector<int> nonempty_int_array(const Node& n) {
     return v;
 }
 
-json parse_json(const std::string& json_text, const std::string& source) {
-    try {
-        return json::parse(json_text);
-    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
-        throw InputError(source + ": invalid JSON: " + e.what());
-    }
-}
-
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot open file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 // ---- crane file ----
 
@@ -227,6 +219,10 @@ MpcSettings parse_mpc(const Node& n) {
     m.lambda2 = required_number(n, "lambda2", Sign::NonNegative);
     m.lambda_u = required_number(n, "lambda_u", Sign::NonNegative);
     m.blocks = parse_blocks(find(n, "blocks"), m.c);
+    if (static_cast<int>(m.blocks.size()) > max_moves)
+        (find(n, "blocks") ? *find(n, "blocks") : required(n, "c"))
+            .fail(std::to_string(m.blocks.size()) + " moves: at most " + std::to_string(max_moves) +
+                  " decision variables (blocks) are supported");
     m.tail = parse_tail(find(n, "tail"));
     m.velocity_steps = parse_velocity_steps(find(n, "velocity_steps"), m.p);
     m.reference = parse_reference(find(n, "reference"));
@@ -344,7 +340,19 @@ CraneProblem parse_crane_problem(const std::string& json_text, const std::string
     p.source = source;
     p.crane = parse_crane(required(top, "crane"));
     p.limits = parse_limits(required(top, "limits"));
-    p.mpc = parse_mpc(required(top, "mpc"));
+    const Node mpc = required(top, "mpc");
+    p.mpc = parse_mpc(mpc);
+    // Sampled slower than twice per swing, the MPC cannot see the sway it is to damp (and the
+    // alpha search then fails after minutes). Extreme masses or lengths land here too: their
+    // period overflows to 0 or NaN.
+    const CraneParams& c = p.crane;
+    const double period = 2 * M_PI * std::sqrt(c.l * c.mC / (c.g * (c.mC + c.mp)));
+    if (!(p.mpc.Ts < period / 2)) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%.6g", period);
+        required(mpc, "Ts").fail(std::string("must be shorter than half the pendulum's natural period 2 pi sqrt(l mC / "
+                                             "(g (mC + mp))) = ") + value + " s");
+    }
     p.dx_max = required_number(top, "dx_max", Sign::Positive);
     p.domain = parse_domain(find(top, "domain"), p.limits);
     return p;
@@ -398,6 +406,32 @@ ProblemKind detect_problem_kind(const std::string& path) {
     if (root.is_object() && root.contains("crane")) return ProblemKind::Crane;
     if (root.is_object() && root.contains("H")) return ProblemKind::MpQP;
     throw InputError(path + ": neither a crane file (no \"crane\") nor an mpQP file (no \"H\")");
+}
+
+void check_solvable(const MpQP& qp, const std::string& what) {
+    constexpr double max_entry = 1e150, max_condition = 1e12;
+    const std::pair<const char*, const Eigen::MatrixXd*> mats[] = {{"H", &qp.H}, {"F", &qp.F}, {"A", &qp.A}, {"S", &qp.S}};
+    const std::pair<const char*, const Eigen::VectorXd*> vecs[] = {{"f", &qp.f}, {"b", &qp.b}};
+    const auto bad = [&](const char* name, double v) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg, ": the QP's %s has an entry %g: every entry must be finite and at most %g in magnitude",
+                      name, v, max_entry);
+        throw InputError(what + msg);
+    };
+    for (const auto& [name, m] : mats)
+        for (Eigen::Index i = 0; i < m->size(); ++i)
+            if (!(std::abs(m->data()[i]) <= max_entry)) bad(name, m->data()[i]);
+    for (const auto& [name, v] : vecs)
+        for (Eigen::Index i = 0; i < v->size(); ++i)
+            if (!(std::abs((*v)(i)) <= max_entry)) bad(name, (*v)(i));
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(qp.H, Eigen::EigenvaluesOnly);
+    const double lo = es.eigenvalues().minCoeff(), hi = es.eigenvalues().maxCoeff();
+    if (es.info() != Eigen::Success || !(lo > 0) || !(hi <= max_condition * lo)) {
+        char msg[200];
+        std::snprintf(msg, sizeof msg, ": the QP Hessian has eigenvalues in [%g, %g]: it must be positive definite with a "
+                      "condition number of at most %g", lo, hi, max_condition);
+        throw InputError(what + msg);
+    }
 }
 
 MpQP fix_parameter(const MpQP& qp, int index, double value) {

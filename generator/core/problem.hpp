@@ -87,6 +87,12 @@ struct MpQP {
     int n_params() const { return static_cast<int>(F.cols()); }
 };
 
+// InputError naming the matrix unless qp is one the solvers can honour: every entry finite and
+// at most 1e150 in magnitude (products of two stay finite, which the exact arithmetic's
+// conversions need), H positive definite with a condition number of at most 1e12 (the double
+// QPs keep 4 of their 16 digits). what: the file, for the message.
+void check_solvable(const MpQP& qp, const std::string& what);
+
 // qp with parameter `index` fixed at `value`: its column of F and S folded into f and b, the
 // other parameters (and their box and names) kept in order.
 MpQP fix_parameter(const MpQP& qp, int index, double value);

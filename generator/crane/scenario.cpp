@@ -1,5 +1,7 @@
 #include "crane/scenario.hpp"
 
+#include "core/json_input.hpp"
+
 #include "core/error.hpp"
 #include "core/gnuplot.hpp"
 #include "core/parallel.hpp"
@@ -30,13 +32,8 @@ OperatorScript paper_jog_script() { return {{{1.0, 1}, {7.0, 0}}, 15.0}; }
 namespace {
 
 nlohmann::json read_json(const std::string& path, const char* what) {
-    std::ifstream f(path);
-    if (!f) throw InputError(path + ": cannot open the " + what);
-    try {
-        return nlohmann::json::parse(f);
-    } catch (const nlohmann::json::parse_error& e) {
-        throw InputError(path + ": not valid JSON (" + e.what() + ")");
-    }
+    if (!std::ifstream(path)) throw InputError(path + ": cannot open the " + what);
+    return parse_json(read_file(path), path);
 }
 
 // One script from j; where: the file and the path to j, for the messages.

@@ -1,6 +1,7 @@
 #include "engine/partition_io.hpp"
 
 #include "core/error.hpp"
+#include "core/json_input.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -244,7 +245,7 @@ PartitionFile read_partition(const std::string& path) {
     if (ends_with(path, ".bin")) return read_bin(in, path);
     PartitionFile pf;
     try {
-        const json j = json::parse(in);
+        const json j = parse_json(read_file(path), path);
         if (j.value("format", "") != json_format)
             throw InputError(path + ": not an empcc partition file of format " + json_format + " (solve it again)");
         pf.qp = parse_mpqp(j.at("problem").dump(), path);

@@ -166,6 +166,25 @@ expect 0 "^full MPC .*lab_rig.json \(online, nonlinear crane\): 14 runs" -- "$em
 sed -i 's/"dx_max": 0.1/"dx_max": 0.11/' "$tmp/genrig/crane_formulation.json"
 expect 2 "crane_formulation.json was changed after generation" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 
+# Hostile input: option values past their bounds, JSON nested 80,000 deep, a key twice, a NUL
+# byte with garbage after it; the emitted C refuses -ffast-math (NaN checks would be folded away).
+expect 2 "--samples = -1: must satisfy 0 <= samples <= 10000000" -- "$empcc" solve "$di" --samples -1 -q
+expect 2 "--samples = 100000000000: must satisfy 1 <= samples" -- "$empcc" verify "$di" "$tmp/gen1" --samples 100000000000 -q
+expect 2 "--pixels = 1000000: must satisfy 16 <= pixels <= 4000" -- "$empcc" plot "$di" -o "$tmp/px.png" --pixels 1000000
+python3 -c "print('[' * 80000 + ']' * 80000)" > "$tmp/deep.json"
+sed 's/"l": 1.5/"l": 1.5, "l": 0.05/' "$crane" > "$tmp/dupkey.json"
+{ cat "$crane"; printf '\0garbage'; } > "$tmp/nul.json"
+expect 2 "deep.json: invalid JSON: nested deeper than 64 levels" -- "$empcc" check "$tmp/deep.json"
+expect 2 "dupkey.json: invalid JSON: key \"l\" appears twice in one object" -- "$empcc" check "$tmp/dupkey.json"
+expect 2 "nul.json: invalid JSON: NUL byte at offset" -- "$empcc" check "$tmp/nul.json"
+sed 's/"l": 1.5/"l": 1e-300/' "$crane" > "$tmp/tiny_l.json"
+sed 's/"lambda2": 5e-4/"lambda2": 1.7e308/' "$crane" > "$tmp/huge_w.json"
+expect 2 "mpc.Ts = 0.01: must be shorter than half the pendulum's natural period" -- "$empcc" qp "$tmp/tiny_l.json" --theta 0,0,0,0
+expect 2 "the QP's H has an entry .*at most 1e\+150" -- "$empcc" solve "$tmp/huge_w.json" -q
+cc=$(command -v cc || command -v gcc)
+expect 1 "compile the controller without -ffast-math" -- "$cc" -ffast-math -c -o "$tmp/fm.o" -I"$tmp/gen1" "$tmp/gen1/crane_mpc.c"
+expect 1 "compile the controller without -ffast-math" -- "$cc" -ffinite-math-only -c -o "$tmp/fm.o" -I"$tmp/gen1" "$tmp/gen1/crane_mpc.c"
+
 # w1 only the operator's values: check says so, solve refuses it (one problem per value), a
 # box without +-alpha is refused naming domain.w1, --partition is refused.
 op=$src/tests/data/crane_c5_vel10_operator.json

@@ -1,0 +1,15 @@
+// The one way a file of the tool is read as JSON: size and nesting limits, no NUL byte, no key
+// twice in one object, then nlohmann; every failure an InputError naming the file.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace empcc {
+
+nlohmann::json parse_json(const std::string& text, const std::string& source);
+
+// The whole file as bytes (InputError "cannot open file", or over the size limit).
+std::string read_file(const std::string& path);
+
+}  // namespace empcc
