@@ -65,6 +65,16 @@ add_test(NAME verify_c5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CO
 add_test(NAME verify_c5_vel10_operator COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_OP_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_to --samples 20000 -q)
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
 
+# libFuzzer with ASan + UBSan (clang, a build of its own): the crane/mpQP reader, the partition
+# reader and the tf controller, 15 s each from the seeds in tests/fuzz/corpus.
+find_program(EMPCC_CLANGXX clang++)
+if(EMPCC_CLANGXX)
+  add_test(NAME fuzz_sanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_SOURCE_DIR}
+           ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMAKE_CURRENT_BINARY_DIR}/generated_tf 15)
+else()
+  message(WARNING "clang++ not found: the fuzz_sanitizers test is not registered (scripts/run.sh installs clang)")
+endif()
+
 # The layers of generator/ include only the layers below them.
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${PROJECT_SOURCE_DIR})
 

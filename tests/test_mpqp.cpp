@@ -11,6 +11,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <set>
 
@@ -273,4 +276,50 @@ TEST_CASE("same input, same partition: independent of the thread count and timin
         CHECK(a.regions[i].active == b.regions[i].active);
         CHECK(a.regions[i].G == b.regions[i].G);
     }
+}
+
+TEST_CASE("partition files are untrusted: counts checked before allocating, non-finite numbers refused") {
+    const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
+    const Partition part = solve_certified(qp, reference_oracle()).partition;
+    const std::string bin = "test_untrusted.bin", json_file = "test_untrusted.json";
+    write_partition(bin, qp, part);
+    write_partition(json_file, qp, part);
+    std::string bytes;
+    {
+        std::ifstream in(bin, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const auto rewrite = [&](const std::string& text) { std::ofstream(bin, std::ios::binary) << text; };
+    REQUIRE(read_partition(bin).partition.regions.size() == part.regions.size());
+    // The problem text's length claimed as 2^62 bytes: refused as truncated, nothing allocated.
+    std::string huge = bytes;
+    const std::uint64_t big = std::uint64_t{1} << 62;
+    std::memcpy(&huge[8], &big, sizeof big);
+    rewrite(huge);
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("truncated or damaged partition file (problem at byte 16)"));
+    // The region count claimed as 2^40.
+    const std::uint64_t len1 = [&] { std::uint64_t v; std::memcpy(&v, &bytes[8], 8); return v; }();
+    const std::size_t tol_at = 16 + len1;
+    const std::uint64_t len2 = [&] { std::uint64_t v; std::memcpy(&v, &bytes[tol_at], 8); return v; }();
+    const std::size_t count_at = tol_at + 8 + len2;
+    std::string many = bytes;
+    const std::uint64_t count = std::uint64_t{1} << 40;
+    std::memcpy(&many[count_at], &count, sizeof count);
+    rewrite(many);
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("truncated or damaged partition file (regions"));
+    // A NaN in the first region's first facet normal (after its active set and facet count).
+    std::uint32_t n_active;
+    std::memcpy(&n_active, &bytes[count_at + 8], 4);
+    std::string nan = bytes;
+    const double q = std::nan("");
+    std::memcpy(&nan[count_at + 8 + 4 + 2 * n_active + 4], &q, sizeof q);
+    rewrite(nan);
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("non-finite facet normal"));
+    // Cut short, and with bytes after the last region.
+    rewrite(bytes.substr(0, bytes.size() - 3));
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("truncated or damaged"));
+    rewrite(bytes + "xyz");
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("3 bytes after the last region"));
+    std::remove(bin.c_str());
+    std::remove(json_file.c_str());
 }

@@ -116,7 +116,7 @@ expect 0 "^written" -- "$empcc" generate "$di" -o "$tmp/gendi" --real double -q
 expect 0 "^result +passed" -- "$empcc" verify "$di" "$tmp/gendi" --samples 2000 -q
 expect 0 "^jog backward +1500 +1500 " -- "$empcc" verify "$small" "$tmp/gen1" --samples 500 --partition "$tmp/small.bin" -q
 expect 2 "gendi: the controller was generated from another file \(input hash [0-9a-f]{16}, .*crane_c5_vel10.json has [0-9a-f]{16}\)" -- "$empcc" verify "$small" "$tmp/gendi"
-expect 2 "--samples = 0: must be >= 1" -- "$empcc" verify "$di" "$tmp/gendi" --samples 0
+expect 2 "--samples = 0: must satisfy 1 <= samples" -- "$empcc" verify "$di" "$tmp/gendi" --samples 0
 expect 2 "--tol = -1.*must be a finite number > 0" -- "$empcc" verify "$di" "$tmp/gendi" --tol -1
 expect 2 "--threads = 0" -- "$empcc" verify "$di" "$tmp/gendi" --threads 0
 expect 2 "nonexistent: cannot read the controller directory" -- "$empcc" verify "$di" "$tmp/nonexistent"

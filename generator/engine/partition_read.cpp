@@ -1,0 +1,198 @@
+// Reading partition files (the writer: partition_io.cpp). A file is untrusted input: every
+// length and count is checked against the bytes that are left before anything is allocated,
+// every number must be finite and every index in range, so a damaged or hostile file ends in an
+// InputError naming it, never in an allocation of its claimed size or an assertion deeper down.
+#include "engine/partition_format.hpp"
+#include "engine/partition_io.hpp"
+
+#include "core/error.hpp"
+#include "core/json_input.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+namespace empcc {
+
+namespace {
+
+using nlohmann::json;
+using namespace partition_format;
+
+// The choices are read back; the fixed accuracies must be the ones this build has.
+Tolerances tolerances_of(const json& j, const std::string& path) {
+    Tolerances tol;
+    const auto fixed = tolerance_entries(tol);
+    for (const auto& [name, value] : fixed)
+        if (!j.contains(name)) throw InputError(path + ": tolerances." + name + ": missing");
+    for (const auto& item : j.items()) {
+        const double v = item.value().get<double>();
+        if (set_tolerance(tol, item.key(), v)) continue;
+        const auto it = std::find_if(fixed.begin(), fixed.end(), [&](const auto& e) { return e.first == item.key(); });
+        if (it == fixed.end()) throw InputError(path + ": tolerances." + item.key() + ": unknown");
+        if (it->second != v)
+            throw InputError(path + ": tolerances." + item.key() + " = " + std::to_string(v) +
+                             ": this empcc has " + std::to_string(it->second));
+    }
+    return tol;
+}
+
+// The bytes of a binary partition file, read front to back with every count checked against
+// what is left.
+struct Bytes {
+    const std::string& data;
+    const std::string& path;
+    std::size_t at = 0;
+
+    [[noreturn]] void truncated(const char* what) const {
+        throw InputError(path + ": truncated or damaged partition file (" + what + " at byte " + std::to_string(at) + ")");
+    }
+    std::size_t left() const { return data.size() - at; }
+    template <class T>
+    T get(const char* what) {
+        if (left() < sizeof(T)) truncated(what);
+        T v;
+        std::copy_n(data.data() + at, sizeof v, reinterpret_cast<char*>(&v));
+        at += sizeof v;
+        return v;
+    }
+    // A count of items of item_bytes each, refused if they cannot all be in the rest of the file.
+    std::size_t count(std::uint64_t n, std::size_t item_bytes, const char* what) {
+        if (n > left() / std::max<std::size_t>(item_bytes, 1)) truncated(what);
+        return static_cast<std::size_t>(n);
+    }
+    double finite(const char* what) {
+        const double v = get<double>(what);
+        if (!std::isfinite(v)) throw InputError(path + ": partition file: non-finite " + what + " at byte " + std::to_string(at - 8));
+        return v;
+    }
+    void finite(double* p, Eigen::Index n, const char* what) {
+        count(static_cast<std::uint64_t>(n), sizeof(double), what);
+        for (Eigen::Index i = 0; i < n; ++i) p[i] = finite(what);
+    }
+    std::string text(const char* what) {
+        const std::size_t n = count(get<std::uint64_t>(what), 1, what);
+        std::string s = data.substr(at, n);
+        at += n;
+        return s;
+    }
+};
+
+void read_region_bin(Bytes& in, const MpQP& qp, CriticalRegion& r) {
+    const Eigen::Index d = qp.n_params();
+    r.active.resize(in.count(in.get<std::uint32_t>("active-set size"), sizeof(std::uint16_t), "active set"));
+    for (auto& a : r.active) {
+        a = in.get<std::uint16_t>("active row");
+        if (a >= qp.n_rows()) throw InputError(in.path + ": partition file: active row " + std::to_string(a) + " of a problem with " + std::to_string(qp.n_rows()) + " rows");
+    }
+    const std::size_t row_bytes = static_cast<std::size_t>(d + 1) * sizeof(double) + 3;  // G row, w, source
+    const std::size_t nf = in.count(in.get<std::uint32_t>("facet count"), row_bytes, "facets");
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G(nf, d);
+    in.finite(G.data(), G.size(), "facet normal");
+    r.G = G;
+    r.w.resize(static_cast<Eigen::Index>(nf));
+    in.finite(r.w.data(), r.w.size(), "facet offset");
+    r.center.resize(d);
+    in.finite(r.center.data(), d, "centre");
+    r.radius = in.finite("radius");
+    r.K0.resize(d);
+    in.finite(r.K0.data(), d, "law");
+    r.k0 = in.finite("law");
+    for (std::size_t i = 0; i < nf; ++i) {
+        const auto kind = in.get<std::uint8_t>("facet source");
+        if (kind > FacetSource::Box) throw InputError(in.path + ": partition file: facet source kind " + std::to_string(kind));
+        r.source.push_back({static_cast<FacetSource::Kind>(kind), in.get<std::uint16_t>("facet source")});
+    }
+}
+
+PartitionFile read_bin(const std::string& data, const std::string& path) {
+    Bytes in{data, path};
+    if (data.size() < sizeof bin_magic || !std::equal(bin_magic, bin_magic + sizeof bin_magic, data.begin()))
+        throw InputError(path + ": not an empcc partition file");
+    in.at = sizeof bin_magic;
+    PartitionFile pf;
+    pf.qp = parse_mpqp(in.text("problem"), path);
+    pf.partition.tolerances = tolerances_of(parse_json(in.text("tolerances"), path), path);
+    // A region takes at least its counts, centre, radius and law.
+    const std::size_t min_region = 8 + static_cast<std::size_t>(2 * pf.qp.n_params() + 2) * sizeof(double);
+    pf.partition.regions.resize(in.count(in.get<std::uint64_t>("region count"), min_region, "regions"));
+    for (CriticalRegion& r : pf.partition.regions) read_region_bin(in, pf.qp, r);
+    if (in.left() != 0) throw InputError(path + ": partition file: " + std::to_string(in.left()) + " bytes after the last region");
+    return pf;
+}
+
+Eigen::MatrixXd matrix_of(const json& j, Eigen::Index cols) {
+    Eigen::MatrixXd M(static_cast<Eigen::Index>(j.size()), cols);
+    for (Eigen::Index i = 0; i < M.rows(); ++i) {
+        if (j.at(i).size() != static_cast<std::size_t>(cols)) throw json::other_error::create(501, "a row of the wrong length", &j);
+        for (Eigen::Index c = 0; c < cols; ++c) M(i, c) = j.at(i).at(c).get<double>();
+    }
+    return M;
+}
+
+Eigen::VectorXd vector_of(const json& j) {
+    const auto v = j.get<std::vector<double>>();
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+CriticalRegion region_of_json(const json& j, const MpQP& qp, const std::string& path) {
+    const Eigen::Index d = qp.n_params();
+    CriticalRegion r;
+    r.active = j.at("active").get<std::vector<std::uint16_t>>();
+    for (auto a : r.active)
+        if (a >= qp.n_rows()) throw InputError(path + ": partition file: active row " + std::to_string(a) + " out of range");
+    r.G = matrix_of(j.at("G"), d);
+    r.w = vector_of(j.at("w"));
+    for (const json& s : j.at("facet_source")) {
+        const std::string k = s.at("kind");
+        if (k != "primal" && k != "dual" && k != "box") throw InputError(path + ": partition file: facet source kind \"" + k + "\"");
+        r.source.push_back({k == "primal" ? FacetSource::Primal : k == "dual" ? FacetSource::Dual : FacetSource::Box,
+                            s.at("index").get<std::uint16_t>()});
+    }
+    r.center = vector_of(j.at("center"));
+    r.radius = j.at("radius");
+    r.K0 = vector_of(j.at("K0")).transpose();
+    r.k0 = j.at("k0");
+    if (r.w.size() != r.G.rows() || r.source.size() != static_cast<std::size_t>(r.G.rows()) || r.center.size() != d ||
+        r.K0.size() != d)
+        throw InputError(path + ": partition file: a region's sizes do not match (" + std::to_string(d) + " parameters)");
+    return r;
+}
+
+// Non-finite numbers cannot come from JSON (nlohmann refuses them) but can from the binary
+// reader's callers' edits; one check for both.
+void check_finite(const Partition& part, const std::string& path) {
+    for (std::size_t i = 0; i < part.regions.size(); ++i) {
+        const CriticalRegion& r = part.regions[i];
+        if (!r.G.allFinite() || !r.w.allFinite() || !r.center.allFinite() || !r.K0.allFinite() || !std::isfinite(r.k0) ||
+            !std::isfinite(r.radius))
+            throw InputError(path + ": partition file: region " + std::to_string(i) + " has a non-finite number");
+    }
+}
+
+}  // namespace
+
+PartitionFile read_partition(const std::string& path) {
+    const std::string data = read_file(path);
+    PartitionFile pf;
+    if (ends_with(path, ".bin")) {
+        pf = read_bin(data, path);
+    } else {
+        try {
+            const json j = parse_json(data, path);
+            if (!j.is_object() || j.value("format", "") != json_format)
+                throw InputError(path + ": not an empcc partition file of format " + json_format + " (solve it again)");
+            pf.qp = parse_mpqp(j.at("problem").dump(), path);
+            pf.partition.tolerances = tolerances_of(j.at("tolerances"), path);
+            for (const json& r : j.at("regions")) pf.partition.regions.push_back(region_of_json(r, pf.qp, path));
+        } catch (const json::exception& e) {
+            throw InputError(path + ": bad partition file: " + e.what());
+        }
+    }
+    check_finite(pf.partition, path);
+    return pf;
+}
+
+}  // namespace empcc

@@ -1,0 +1,33 @@
+# libFuzzer targets with AddressSanitizer and UndefinedBehaviorSanitizer (clang only): the
+# crane/mpQP reader, the partition reader and an emitted controller. A project of its own,
+# configured by run_fuzz.sh with clang, so that the main build keeps its compiler.
+#   EMPCC_SOURCE_DIR     the repository
+#   EMPCC_CONTROLLER_DIR a generated controller with prefix tf (the tests' generated_tf)
+cmake_minimum_required(VERSION 3.16)
+project(empcc_fuzz CXX C)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+
+set(sanitize -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+set(gen ${EMPCC_SOURCE_DIR}/generator)
+add_library(fuzz_readers STATIC ${gen}/core/problem.cpp ${gen}/core/json_input.cpp ${gen}/core/tolerances.cpp
+            ${gen}/engine/partition_read.cpp)
+target_include_directories(fuzz_readers PUBLIC ${gen})
+target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(fuzz_readers PUBLIC -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                       -fno-omit-frame-pointer -g -O1)
+
+foreach(target fuzz_config fuzz_partition)
+  add_executable(${target} ${target}.cpp)
+  target_compile_options(${target} PRIVATE ${sanitize})
+  target_link_options(${target} PRIVATE ${sanitize})
+  target_link_libraries(${target} PRIVATE fuzz_readers)
+endforeach()
+
+add_executable(fuzz_controller fuzz_controller.cpp ${EMPCC_CONTROLLER_DIR}/tf_mpc.c)
+set_source_files_properties(${EMPCC_CONTROLLER_DIR}/tf_mpc.c PROPERTIES COMPILE_OPTIONS "-std=c99;-Wall;-Wextra;-Werror;-pedantic")
+target_include_directories(fuzz_controller PRIVATE ${EMPCC_CONTROLLER_DIR})
+target_compile_options(fuzz_controller PRIVATE ${sanitize})
+target_link_options(fuzz_controller PRIVATE ${sanitize})

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Builds the fuzz targets with clang (ASan + UBSan + libFuzzer) and runs each for a bounded
+# time from its seed corpus (tests/fuzz/corpus/<target>); a crash, leak, sanitizer report or
+# an exception other than InputError fails the test and leaves the input in the work dir.
+# usage: run_fuzz.sh SOURCE_DIR WORK_DIR CONTROLLER_DIR [SECONDS]
+set -euo pipefail
+src=$1; work=$2; controller=$3; seconds=${4:-20}
+echo "== building the fuzz targets (clang, ASan + UBSan) in $work/build"
+cmake -S "$src/tests/fuzz" -B "$work/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DEMPCC_SOURCE_DIR="$src" -DEMPCC_CONTROLLER_DIR="$controller" > "$work/cmake.log"
+cmake --build "$work/build" -j"$(nproc)" > "$work/build.log" 2>&1 || { tail -30 "$work/build.log"; exit 1; }
+status=0
+for t in config partition controller; do
+  corpus="$work/corpus_$t"
+  rm -rf "$corpus"; mkdir -p "$corpus" "$work/crashes_$t"
+  echo "== fuzz_$t: $seconds s from $(ls "$src/tests/fuzz/corpus/$t" | wc -l) seeds"
+  # -rss_limit_mb: a reader must refuse a huge count before allocating (the old .bin reader
+  # allocated 13 GB); -timeout: no input may take seconds.
+  if ! "$work/build/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+       -artifact_prefix="$work/crashes_$t/" "$corpus" "$src/tests/fuzz/corpus/$t" > "$work/fuzz_$t.log" 2>&1; then
+    echo "FAIL: fuzz_$t (log $work/fuzz_$t.log, input in $work/crashes_$t)"; tail -40 "$work/fuzz_$t.log"; status=1
+  else
+    grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$work/fuzz_$t.log" | tr '\n' ' '; echo
+  fi
+done
+exit $status
