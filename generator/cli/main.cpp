@@ -279,6 +279,25 @@ struct SolveOptions {
     double time_limit = 0;
 };
 
+// An output path is checked before minutes of work: it must be a directory (or a file, for
+// want_dir false) that exists and is writable, or one whose nearest existing ancestor is a
+// writable directory. Nothing is created here.
+void require_writable(const std::string& option, const std::string& path, bool want_dir) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path p = fs::absolute(path, ec);
+    if (fs::exists(p, ec)) {
+        if (want_dir != fs::is_directory(p, ec))
+            throw InputError(option + " " + path + ": exists and is " + (want_dir ? "not a directory" : "a directory"));
+        if (::access(p.c_str(), W_OK) != 0) throw InputError(option + " " + path + ": not writable");
+        return;
+    }
+    fs::path a = p.parent_path();
+    while (!a.empty() && a != a.root_path() && !fs::exists(a, ec)) a = a.parent_path();
+    if (!fs::is_directory(a, ec) || ::access(a.c_str(), W_OK | X_OK) != 0)
+        throw InputError(option + " " + path + ": cannot be created (" + a.string() + " is not a writable directory)");
+}
+
 // Random samples are drawn all at once (a few hundred bytes each with their results): 1e7 is
 // a few GB at most and a day of reference QPs at c = 50.
 constexpr long long max_samples = 10'000'000;
@@ -295,6 +314,7 @@ void check_solve_options(const SolveOptions& opt) {
     if (!(opt.time_limit >= 0) || !std::isfinite(opt.time_limit))
         throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number >= 0");
     if (!opt.output.empty()) check_partition_path(opt.output);
+    if (!opt.output.empty()) require_writable("-o", opt.output, false);
     if (!opt.output.empty() && !opt.certificate)
         throw InputError("-o " + opt.output + ": only a certified partition is written; drop --no-certificate");
 }
@@ -565,6 +585,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     check_prefix(opt.prefix);
     if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
     if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    require_writable("-o", opt.output, true);
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
     const ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);  // bad values fail before any work
@@ -609,6 +630,7 @@ std::string slice_title(const std::string& file, const ParamBox& box, const Slic
 
 int cmd_plot(const std::string& file, const PlotCliOptions& opt) {
     if (opt.output.empty()) throw InputError("-o: an output PNG is required");
+    require_writable("-o", opt.output, false);
     const LoadedProblem lp = load_problem(file);
     const MpQP& qp = lp.mpqp;
     SliceOptions so;
@@ -773,6 +795,7 @@ void print_simulation(const std::string& file, const CraneProblem& pb, double al
 
 int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    require_writable("-o", opt.output, true);
     require_threads(opt.threads);
     const std::vector<std::string> names = parse_controllers(opt.controllers);
     const CraneProblem pb = load_crane(file, "FILE");
@@ -906,6 +929,7 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
 
 int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
     if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    require_writable("-o", opt.output, true);
     if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
     require_threads(opt.threads);
     ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);

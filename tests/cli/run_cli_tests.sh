@@ -181,6 +181,13 @@ sed 's/"l": 1.5/"l": 1e-300/' "$crane" > "$tmp/tiny_l.json"
 sed 's/"lambda2": 5e-4/"lambda2": 1.7e308/' "$crane" > "$tmp/huge_w.json"
 expect 2 "mpc.Ts = 0.01: must be shorter than half the pendulum's natural period" -- "$empcc" qp "$tmp/tiny_l.json" --theta 0,0,0,0
 expect 2 "the QP's H has an entry .*at most 1e\+150" -- "$empcc" solve "$tmp/huge_w.json" -q
+# An output path that cannot be written is refused before the work (not after the solve).
+for sub in generate explore simulate; do
+  expect 2 "-o /dev/null/out: cannot be created \(/dev/null is not a writable directory\)" -- "$empcc" $sub "$crane" -o /dev/null/out
+done
+expect 2 "-o /dev/null/p.bin: cannot be created" -- "$empcc" solve "$di" -o /dev/null/p.bin -q
+expect 2 "-o /dev/null/p.png: cannot be created" -- "$empcc" plot "$di" -o /dev/null/p.png
+expect 2 "-o $crane: exists and is not a directory" -- "$empcc" generate "$di" -o "$crane" -q
 cc=$(command -v cc || command -v gcc)
 expect 1 "compile the controller without -ffast-math" -- "$cc" -ffast-math -c -o "$tmp/fm.o" -I"$tmp/gen1" "$tmp/gen1/crane_mpc.c"
 expect 1 "compile the controller without -ffast-math" -- "$cc" -ffinite-math-only -c -o "$tmp/fm.o" -I"$tmp/gen1" "$tmp/gen1/crane_mpc.c"
