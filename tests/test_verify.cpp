@@ -150,7 +150,7 @@ TEST_CASE("verify: a controller with one law coefficient changed by 1 N fails", 
     fs::remove_all(dir);
 }
 
-TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMPED skipped", "[verify]") {
+TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMPED compared at the clamped theta", "[verify]") {
     const NativeController good = NativeController::load(generated("tf"));
     long nodes = 0, laws = 0;
     tree_sizes("tf", nodes, laws);
@@ -167,15 +167,38 @@ TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMP
 
     const VerifySet s = compare_with_reference(c5, none, "no region", points);
     CHECK(s.infeasible == 1);  // agreement at the infeasible state
-    CHECK(s.clamped == 1);     // (5, 0, 0, 0) is outside the box: not compared
-    CHECK(s.failures == 1);    // the origin: a feasible QP without a region
+    CHECK(s.clamped == 1);     // (5, 0, 0, 0) is outside the box: compared at (1.2, 0, 0, 0)
+    CHECK(s.failures == 2);    // the origin and the clamped point: a feasible QP without a region
     CHECK_THAT(s.failure, Catch::Contains("the QP is feasible"));
     CHECK_FALSE(s.passed(1.0));
 
     const VerifySet g = compare_with_reference(c5, good, "good", points);
     CHECK(g.failures == 1);  // the infeasible state, where this controller (of another QP) has a law
     CHECK_THAT(g.failure, Catch::Contains("the QP is infeasible, the controller returned status 0"));
-    CHECK(g.compared == 1);
+    CHECK(g.compared == 2);  // the origin and the clamped point
+    CHECK(g.clamped == 1);
+    fs::remove_all(dir);
+}
+
+TEST_CASE("verify: a controller whose box was edited fails: the settings differ, the clamped points disagree", "[verify]") {
+    const Problem& p = gen_problem();
+    // w1's lower bound -1.2 -> 0.5: the controller now clamps every backward reference to 0.5,
+    // pushing where the MPC pulls.
+    const std::string dir = corrupted_copy("tf", "box", "box_lo", [](std::size_t i, const std::string& e) {
+        return i == 3 ? std::string("0.5f") : e;
+    });
+    const NativeController c = NativeController::load(dir);
+    CHECK(c.box_lo()(3) == 0.5);
+    VerifyOptions opt;
+    opt.samples = 2000;
+    const VerifyReport r = verify_controller(p.qp, &p.pb, &p.part, c, opt);
+    CHECK_FALSE(r.passed());
+    REQUIRE(r.mismatches.size() == 1);
+    CHECK_THAT(r.mismatches[0], Catch::Contains("box of theta[3] (w1) lower: the controller has 0.5, the problem -1.2"));
+    CHECK(set_named(r, "random").clamped > 0);
+    CHECK(set_named(r, "random").max_error > 10);  // w1 < 0.5 answered at 0.5, compared with the QP at w1
+    const NativeController good = NativeController::load(generated("tf"));
+    CHECK(setting_mismatches(p.qp, &p.pb, good).empty());
     fs::remove_all(dir);
 }
 

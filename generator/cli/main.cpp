@@ -855,6 +855,7 @@ void print_verify_report(const std::string& file, const std::string& dir, const 
     else
         std::printf("tolerance       %.3g (%g u_max, %s)\n", rep.tol, Tolerances{}.verify(ctl.real_double()),
                     ctl.real_double() ? "double" : "float");
+    for (const std::string& m : rep.mismatches) std::printf("mismatch        %s  FAILED\n", m.c_str());
     std::printf("\n%-13s %8s %8s %10s %7s %8s %11s %11s  %s\n", "set", "points", "compared", "infeasible", "clamped",
                 "failures", "max |du0|", "99.9% |du0|", "worst theta");
     const auto row = [&rep](const VerifySet& s) {
@@ -919,8 +920,8 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     if (reduced) print_fidelity(full, *reduced, ctl, opt);
     if (!rep.passed()) {
         char what[160];
-        std::snprintf(what, sizeof what, " (max |du0| = %.3g, tolerance %.3g; %zu failures)", rep.overall.max_error,
-                      rep.tol, rep.overall.failures);
+        std::snprintf(what, sizeof what, " (max |du0| = %.3g, tolerance %.3g; %zu failures; %zu settings differ)",
+                      rep.overall.max_error, rep.tol, rep.overall.failures, rep.mismatches.size());
         throw NumericalError("verify: " + dir + " does not match the online QP of " + file + what);
     }
     std::printf("result          passed\n");

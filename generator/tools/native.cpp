@@ -111,8 +111,7 @@ NativeController NativeController::load(const std::string& dir_text) {
     }
     const char* cc_env = std::getenv("CC");
     const std::string cc = cc_env && *cc_env ? cc_env : "cc";
-    const std::string cmd = cc + " -std=c99 -O2 -ffp-contract=off -fPIC -shared -I " + shell_quote(dir.string()) + " " +
-                            shell_quote((dir / (c.prefix_ + "_mpc.c")).string()) + " " + shell_quote(shim.string()) +
+    const std::string cmd = cc + " -std=c99 -O2 -ffp-contract=off -fPIC -shared -I " + shell_quote(dir.string()) + " " + shell_quote(shim.string()) +
                             " -o " + shell_quote(lib.string());
     std::string output;
     const int rc = run(cmd, output);
@@ -131,6 +130,13 @@ NativeController NativeController::load(const std::string& dir_text) {
     c.alpha_ = symbol<double (*)()>(h, "empcc_host_alpha", lib)();
     c.u_min_ = symbol<double (*)()>(h, "empcc_host_u_min", lib)();
     c.u_max_ = symbol<double (*)()>(h, "empcc_host_u_max", lib)();
+    const auto lo = symbol<double (*)(int)>(h, "empcc_host_box_lo", lib), hi = symbol<double (*)(int)>(h, "empcc_host_box_hi", lib);
+    c.box_lo_.resize(c.n_theta_);
+    c.box_hi_.resize(c.n_theta_);
+    for (int i = 0; i < c.n_theta_; ++i) {
+        c.box_lo_(i) = lo(i);
+        c.box_hi_(i) = hi(i);
+    }
     return c;
 }
 

@@ -45,6 +45,9 @@ public:
     double alpha() const { return alpha_; }
     double u_min() const { return u_min_; }
     double u_max() const { return u_max_; }
+    // The box theta is clamped into, as its tables hold it.
+    const Eigen::VectorXd& box_lo() const { return box_lo_; }
+    const Eigen::VectorXd& box_hi() const { return box_hi_; }
 
 private:
     std::shared_ptr<void> handle_;  // dlclose on the last copy
@@ -52,6 +55,7 @@ private:
     std::string prefix_, input_hash_, formulation_file_, formulation_hash_;
     int n_theta_ = 0, real_bytes_ = 0;
     double ts_ = 0, alpha_ = 0, u_min_ = 0, u_max_ = 0;
+    Eigen::VectorXd box_lo_, box_hi_;
 };
 
 // The controller in a closed loop: u0 is applied whatever the status (the runtime already

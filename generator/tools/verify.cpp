@@ -4,6 +4,7 @@
 #include "core/tolerances.hpp"
 #include "reference/reference_qp.hpp"
 #include "crane/scenario.hpp"
+#include "crane/alpha.hpp"
 #include "core/parallel.hpp"
 #include "numerics/polytope.hpp"
 
@@ -16,10 +17,11 @@ namespace empcc {
 
 namespace {
 
-enum class Kind { Compared, Infeasible, Clamped, Failure };
+enum class Kind { Compared, Infeasible, Failure };
 
 struct PointResult {
     Kind kind = Kind::Failure;
+    bool clamped = false;  // theta was outside the box: compared at the clamped theta
     double error = 0;
     std::string failure;
 };
@@ -41,14 +43,16 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
                           const ReferenceLevels& levels) {
     PointResult r;
     double u0 = 0;
-    const int status = c.eval(theta, u0);
-    if (status & ControllerStatus::clamped) {
-        r.kind = Kind::Clamped;
-        return r;
+    int status = c.eval(theta, u0);
+    Eigen::VectorXd at = theta;
+    if (status & ControllerStatus::clamped) {  // the MPC's answer at the nearest point of the problem's box
+        r.clamped = true;
+        at = theta.cwiseMax(qp.theta_box.lo).cwiseMin(qp.theta_box.hi);
+        status &= ~ControllerStatus::clamped;
     }
     std::ostringstream msg;
     msg.precision(9);
-    const QpOutcome o = reference_oracle().solve(qp, levels.snap(theta));
+    const QpOutcome o = reference_oracle().solve(qp, levels.snap(at));
     if (o.status == QpStatus::Failed) {
         r.failure = "reference QP failed: " + o.message;
         return r;
@@ -95,6 +99,7 @@ Outcome compare(const MpQP& qp, const NativeController& c, const std::string& na
     s.points = points.size();
     for (std::size_t i = 0; i < points.size(); ++i) {
         const PointResult& r = results[i];
+        if (r.clamped) ++s.clamped;
         switch (r.kind) {
         case Kind::Compared:
             ++s.compared;
@@ -105,7 +110,6 @@ Outcome compare(const MpQP& qp, const NativeController& c, const std::string& na
             }
             break;
         case Kind::Infeasible: ++s.infeasible; break;
-        case Kind::Clamped: ++s.clamped; break;
         case Kind::Failure:
             if (s.failures++ == 0) {
                 s.failure_theta = points[i];
@@ -118,7 +122,34 @@ Outcome compare(const MpQP& qp, const NativeController& c, const std::string& na
     return o;
 }
 
+// Both sides of a figure the controller was generated with, to the rounding of its real type.
+void compare_setting(const std::string& what, double controller, double problem, bool real_double,
+                     std::vector<std::string>& out) {
+    const double tol = (real_double ? 1e-12 : 1e-6) * std::max(1.0, std::abs(problem));
+    if (std::abs(controller - problem) <= tol) return;
+    std::ostringstream m;
+    m.precision(9);
+    m << what << ": the controller has " << controller << ", the problem " << problem;
+    out.push_back(m.str());
+}
+
 }  // namespace
+
+std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* pb, const NativeController& c) {
+    std::vector<std::string> out;
+    const bool dbl = c.real_double();
+    for (int i = 0; i < qp.n_params() && i < c.n_theta(); ++i) {
+        const std::string name = "box of theta[" + std::to_string(i) + "] (" + qp.theta_box.names[static_cast<std::size_t>(i)] + ")";
+        compare_setting(name + " lower", c.box_lo()(i), qp.theta_box.lo(i), dbl, out);
+        compare_setting(name + " upper", c.box_hi()(i), qp.theta_box.hi(i), dbl, out);
+    }
+    if (!pb) return out;
+    compare_setting("Ts", c.Ts(), pb->mpc.Ts, dbl, out);
+    compare_setting("u_min", c.u_min(), pb->limits.u_min, dbl, out);
+    compare_setting("u_max", c.u_max(), pb->limits.u_max, dbl, out);
+    compare_setting("alpha", c.alpha(), solve_alpha(release_problem(*pb), pb->dx_max).alpha, dbl, out);
+    return out;
+}
 
 double default_verify_tolerance(const NativeController& c) {
     return Tolerances{}.verify(c.real_double()) * std::max(std::abs(c.u_min()), std::abs(c.u_max()));
@@ -173,6 +204,7 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
     const auto t0 = std::chrono::steady_clock::now();
     VerifyReport rep;
     rep.tol = opt.tol.value_or(default_verify_tolerance(c));
+    rep.mismatches = setting_mismatches(qp, pb, c);
     std::vector<Outcome> outcomes;
     const auto run = [&](const std::string& name, const std::vector<Eigen::VectorXd>& points) {
         if (opt.progress) opt.progress(name, points.size());

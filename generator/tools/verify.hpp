@@ -37,7 +37,9 @@ struct VerifyOptions {
 // One set of points, compared point by point. A point counts as
 //   compared   the reference QP is feasible and the controller returned status OK;
 //   infeasible the reference QP is infeasible and the controller returned NO_REGION (agreement);
-//   clamped    the controller reported CLAMPED (theta outside its box): not compared;
+//   clamped    the controller reported CLAMPED (theta outside its box): besides, compared as
+//              above with the QP at theta clamped into the problem's box (not the controller's:
+//              a box edited in the tables must not vouch for itself);
 //   failure    any other combination: a feasible QP without a region or the reverse, another
 //              status bit, or a reference solver failure.
 struct VerifySet {
@@ -52,12 +54,17 @@ struct VerifySet {
 };
 
 struct VerifyReport {
+    std::vector<std::string> mismatches;  // settings of the controller that are not the problem's
     std::vector<VerifySet> sets;
     VerifySet overall;  // all sets together
     double tol = 0;
     double seconds = 0;
-    bool passed() const { return overall.passed(tol); }
+    bool passed() const { return mismatches.empty() && overall.passed(tol); }
 };
+
+// The controller's box, and for a crane its Ts, force limits and alpha, against the problem's
+// (to the rounding of the controller's real type): one line per difference.
+std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* pb, const NativeController& c);
 
 // The default tolerance of VerifyOptions::tol for this controller.
 double default_verify_tolerance(const NativeController& controller);
