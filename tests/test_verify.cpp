@@ -6,6 +6,7 @@
 #include "tools/native.hpp"
 #include "crane/qp.hpp"
 #include "tools/verify.hpp"
+#include "emit/emit.hpp"
 #include "pipeline/pipeline.hpp"
 
 #include <catch2/catch.hpp>
@@ -74,6 +75,12 @@ std::string corrupted_copy(const std::string& prefix, const std::string& name, c
     }
     text.replace(open + 1, close - open - 1, body);
     std::ofstream(c_file) << text;
+    // The manifest rewritten for the edit: a consistent controller with a wrong table, which
+    // verify has to catch by comparing.
+    std::ostringstream manifest;
+    std::istringstream lines(read_text(dir / controller_manifest));
+    for (std::string hash, file; lines >> hash >> file;) manifest << file_hash((dir / file).string()) << "  " << file << "\n";
+    std::ofstream(dir / controller_manifest) << manifest.str();
     return dir.string();
 }
 
@@ -199,6 +206,30 @@ TEST_CASE("verify: a controller whose box was edited fails: the settings differ,
     CHECK(set_named(r, "random").max_error > 10);  // w1 < 0.5 answered at 0.5, compared with the QP at w1
     const NativeController good = NativeController::load(generated("tf"));
     CHECK(setting_mismatches(p.qp, &p.pb, good).empty());
+    fs::remove_all(dir);
+}
+
+TEST_CASE("controllers load only whole: a missing manifest, a file of another generation, leftovers", "[verify]") {
+    const fs::path dir = fs::temp_directory_path() / "empcc_test_manifest";
+    fs::remove_all(dir);
+    fs::copy(generated("tf"), dir);
+    CHECK_NOTHROW(NativeController::load(dir.string()));
+    {  // one table entry changed behind the manifest's back
+        std::ofstream(dir / "tf_mpc.c", std::ios::app) << "/* edited */\n";
+    }
+    CHECK_THROWS_WITH(NativeController::load(dir.string()),
+                      Catch::Contains("tf_mpc.c differs from empcc_manifest.txt (files of two generations, or edited)"));
+    fs::remove(dir / controller_manifest);  // a generate stopped before its last step
+    CHECK_THROWS_WITH(NativeController::load(dir.string()), Catch::Contains("no empcc_manifest.txt: not a complete controller"));
+    // write_controller removes the old manifest and leftover temporaries first, the manifest last.
+    std::vector<GeneratedFile> files;
+    for (const char* f : {"tf_mpc.c", "tf_mpc.h", "tf_mpc_config.h", "empcc_pwa.h"})
+        files.push_back({f, read_text(fs::path(generated("tf")) / f)});
+    std::ofstream(dir / "tf_mpc.c.empcc-tmp") << "half-written";
+    write_controller(dir.string(), files);
+    CHECK_FALSE(fs::exists(dir / "tf_mpc.c.empcc-tmp"));
+    CHECK(read_text(dir / "tf_mpc.c") == read_text(fs::path(generated("tf")) / "tf_mpc.c"));
+    CHECK_NOTHROW(NativeController::load(dir.string()));
     fs::remove_all(dir);
 }
 

@@ -575,7 +575,7 @@ int generate_within(const LoadedProblem& lp, std::size_t budget, const std::stri
     if (!b.fits())
         throw NumericalError("generate: " + no_fit_message(lp, b.exploration) + "; the table of every candidate is in " +
                              explore_dir + "/explore.md");
-    write_files(opt.output, b.generated.files);
+    write_controller(opt.output, b.generated.files);
     print_budget_choice(b, explore_dir);
     print_generate_result(lp.path, b.generated, opt);
     return 0;
@@ -601,7 +601,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     try {
         const GenerateResult r = generate_controller(lp, own);
         line->end_line();
-        write_files(opt.output, r.files);
+        write_controller(opt.output, r.files);
         print_generate_result(file, r, opt);
         return 0;
     } catch (const LimitReached& e) {

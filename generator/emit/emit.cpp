@@ -357,6 +357,20 @@ void write_files(const std::string& dir, const std::vector<GeneratedFile>& files
     }
 }
 
+const char* const controller_manifest = "empcc_manifest.txt";
+
+void write_controller(const std::string& dir, const std::vector<GeneratedFile>& files) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::remove(fs::path(dir) / controller_manifest, ec);
+    for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
+        if (e.path().extension() == ".empcc-tmp") fs::remove(e.path(), ec);
+    write_files(dir, files);
+    std::string manifest;
+    for (const GeneratedFile& f : files) manifest += text_hash(f.text) + "  " + f.name + "\n";
+    write_files(dir, {{controller_manifest, manifest}});
+}
+
 std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double) {
     Layout L;
     L.d = d;

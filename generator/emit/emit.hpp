@@ -67,6 +67,14 @@ void check_prefix(const std::string& prefix);
 // renamed, so a failure leaves none of them half-written.
 void write_files(const std::string& dir, const std::vector<GeneratedFile>& files);
 
+// A controller's files, all or nothing: the old manifest and any leftover temporaries are
+// removed first, the files written (write_files), and the manifest (controller_manifest: each
+// file's FNV-1a 64 and name) last. A run stopped in between leaves no manifest, and a
+// directory without one, or whose files differ from it, is refused where controllers are
+// loaded (NativeController::load).
+void write_controller(const std::string& dir, const std::vector<GeneratedFile>& files);
+extern const char* const controller_manifest;  // "empcc_manifest.txt"
+
 // FNV-1a 64 of a file's bytes (of a string's), as 16 hex digits.
 std::string file_hash(const std::string& path);
 std::string text_hash(const std::string& bytes);

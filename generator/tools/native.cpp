@@ -1,6 +1,7 @@
 #include "tools/native.hpp"
 
 #include "core/error.hpp"
+#include "emit/emit.hpp"
 #include "emit/render.hpp"
 
 #include <dlfcn.h>
@@ -52,6 +53,23 @@ std::string text_of(const fs::path& path) {
     return text.str();
 }
 
+// Every file the manifest lists, unchanged since generation; InputError otherwise.
+void check_manifest(const fs::path& dir) {
+    const fs::path m = dir / controller_manifest;
+    if (!fs::exists(m))
+        throw InputError(dir.string() + ": no " + controller_manifest + ": not a complete controller (a generate that did "
+                         "not finish?); generate it again");
+    std::istringstream lines(text_of(m));
+    std::size_t n = 0;
+    for (std::string hash, name; lines >> hash >> name; ++n) {
+        if (!fs::exists(dir / name)) throw InputError(dir.string() + ": " + name + " (in " + controller_manifest + ") is missing");
+        if (file_hash((dir / name).string()) != hash)
+            throw InputError(dir.string() + ": " + name + " differs from " + controller_manifest +
+                             " (files of two generations, or edited); generate it again");
+    }
+    if (n == 0) throw InputError(dir.string() + ": " + controller_manifest + " lists no file");
+}
+
 std::string input_hash_of(const fs::path& config_header) {
     std::smatch m;
     const std::string s = text_of(config_header);
@@ -91,6 +109,7 @@ NativeController NativeController::load(const std::string& dir_text) {
     const fs::path dir = fs::absolute(dir_text);
     NativeController c;
     c.prefix_ = controller_prefix(dir);
+    check_manifest(dir);
     c.input_hash_ = input_hash_of(dir / (c.prefix_ + "_mpc_config.h"));
     const auto [formulation, hash] = formulation_of(dir / (c.prefix_ + "_mpc.h"));
     if (!formulation.empty()) {
