@@ -108,9 +108,12 @@ void print_crane_summary(const CraneProblem& pb) {
                 c.mC, c.mp, c.l, c.Cc, c.Cp, c.g);
     std::printf("limits          u in [%g, %g] N, cart velocity in [%g, %g] m/s\n", pb.limits.u_min,
                 pb.limits.u_max, pb.limits.xdot_min, pb.limits.xdot_max);
-    std::printf("MPC             Ts = %g s, p = %d, c = %d, %zu blocks, tail %s, lambda2 = %g, lambda_u = %g\n",
-                pb.mpc.Ts, pb.mpc.p, pb.mpc.c, pb.mpc.blocks.size(), pb.mpc.tail == Tail::Zero ? "zero" : "hold",
-                pb.mpc.lambda2, pb.mpc.lambda_u);
+    const std::string moves = static_cast<int>(pb.mpc.blocks.size()) == pb.mpc.c
+                                  ? "no move blocking"
+                                  : "the moves in " + std::to_string(pb.mpc.blocks.size()) + " blocks";
+    std::printf("MPC             Ts = %g s, p = %d, c = %d, %s, tail %s, lambda2 = %g, lambda_u = %g\n", pb.mpc.Ts,
+                pb.mpc.p, pb.mpc.c, moves.c_str(), pb.mpc.tail == Tail::Zero ? "zero" : "hold", pb.mpc.lambda2,
+                pb.mpc.lambda_u);
     std::printf("                reference %s\n", pb.mpc.reference == ReferenceHandling::Continuous
                                                     ? "continuous (w1 anywhere in its box)"
                                                     : "operator (w1 only 0 and +-alpha: one table per value)");
@@ -1120,6 +1123,9 @@ int main(int argc, char** argv) {
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;
+    } catch (const Infeasible& e) {
+        std::fprintf(stderr, "empcc: infeasible: %s\n", e.what());
+        return exit_numerical;
     } catch (const NumericalError& e) {
         std::fprintf(stderr, "empcc: numerical failure: %s\n", e.what());
         return exit_numerical;

@@ -26,6 +26,13 @@ public:
     using NumericalError::NumericalError;
 };
 
+// No input sequence satisfies the constraints at this parameter: a property of the problem,
+// not a solver failure (exit code 3 all the same: there is no answer).
+class Infeasible : public NumericalError {
+public:
+    using NumericalError::NumericalError;
+};
+
 // The limit was on the controller's table bytes (GenerateOptions::max_table_bytes).
 class TablesTooLarge : public LimitReached {
 public:

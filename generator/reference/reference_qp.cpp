@@ -145,6 +145,9 @@ const QpOracle& reference_oracle() {
 
 QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     QpOutcome o = ReferenceQp().solve(qp, theta);
+    if (o.status == QpStatus::Infeasible)
+        throw Infeasible(o.message + ": no input sequence keeps the predicted constraints (for a crane, the cart "
+                                     "velocity within its limits) from this parameter");
     if (!o.optimal()) throw NumericalError(o.message);
     return std::move(o.solution);
 }

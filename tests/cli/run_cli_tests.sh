@@ -27,6 +27,8 @@ sed 's/"dx_max": 0.5/"dx_max": "half"/' "$crane" > "$tmp/type.json"
 printf '{ "crane": ' > "$tmp/truncated.json"
 
 expect 0 "pendulum +natural period" -- "$empcc" check "$crane"
+expect 0 "c = 50, no move blocking, tail zero" -- "$empcc" check "$crane"
+expect 0 "c = 50, the moves in 5 blocks, tail zero" -- "$empcc" check "$src/examples/paper_crane_blocked.json"
 expect 0 "mpQP +50 variables, 300 constraint rows, 4 parameters" -- "$empcc" check "$crane"
 expect 0 "mpQP +2 variables, 4 constraint rows, 2 parameters" -- "$empcc" check "$src/examples/double_integrator_mpqp.json"
 expect 0 "crane +mC = 45 kg" -- "$empcc" check "$src/examples/paper_crane_errors.json"
@@ -45,7 +47,7 @@ expect 0 "KKT residual" -- "$empcc" qp "$crane" --theta 0.3,0.05,-0.1,0.985
 expect 0 "^u0 +-1$" -- "$empcc" qp "$src/examples/double_integrator_mpqp.json" --theta 1,2
 # c = 5 with a zero tail cannot keep the cart velocity in limits from this state: exit 3.
 sed 's/"c": 50/"c": 5/' "$crane" > "$tmp/c5.json"
-expect 3 "infeasible" -- "$empcc" qp "$tmp/c5.json" --theta 1.1263386658981156,0.11976186959993179,0.98217960539375415,-0.032043919168433188
+expect 3 "^empcc: infeasible: the QP is infeasible at theta = .*no input sequence keeps" -- "$empcc" qp "$tmp/c5.json" --theta 1.1263386658981156,0.11976186959993179,0.98217960539375415,-0.032043919168433188
 
 # alpha (paper section IV): both methods, and the reachable range on a bad dx_max.
 expect 0 "^alpha +0.985095325 m/s" -- "$empcc" alpha "$crane"
