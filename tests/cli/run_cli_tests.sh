@@ -166,7 +166,7 @@ expect 0 "^formulation +[a-z0-9-]+, the closest to the full MPC of [0-9]+ candid
   "$empcc" generate "$rig" -o "$tmp/genrig" --flash-budget 32768 --max-candidates 3 --time-limit 5 -q
 expect 0 "^full MPC .*lab_rig.json \(online, nonlinear crane\): 14 runs" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 sed -i 's/"dx_max": 0.1/"dx_max": 0.11/' "$tmp/genrig/crane_formulation.json"
-expect 2 "crane_formulation.json was changed after generation" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+expect 2 "crane_formulation.json differs from empcc_manifest.txt" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 
 # Hostile input: option values past their bounds, JSON nested 80,000 deep, a key twice, a NUL
 # byte with garbage after it; the emitted C refuses -ffast-math (NaN checks would be folded away).

@@ -5,6 +5,7 @@
 # usage: run_fuzz.sh SOURCE_DIR WORK_DIR CONTROLLER_DIR [SECONDS]
 set -euo pipefail
 src=$1; work=$2; controller=$3; seconds=${4:-20}
+mkdir -p "$work"
 echo "== building the fuzz targets (clang, ASan + UBSan) in $work/build"
 cmake -S "$src/tests/fuzz" -B "$work/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
