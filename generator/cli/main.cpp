@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -717,6 +718,28 @@ NativeController simulate_controller(const std::string& file, const SimulateOpti
 struct CallCounts {
     std::shared_ptr<std::atomic<long>> flagged = std::make_shared<std::atomic<long>>(0);
     std::shared_ptr<std::atomic<long>> calls = std::make_shared<std::atomic<long>>(0);
+    // Per status bit: clamped, no region, non-finite, bad table (ControllerStatus).
+    std::shared_ptr<std::array<std::atomic<long>, 4>> by_bit = std::make_shared<std::array<std::atomic<long>, 4>>();
+
+    void count(int status) const {
+        if (status != 0) ++*flagged;
+        ++*calls;
+        for (int b = 0; b < 4; ++b)
+            if (status & (1 << b)) ++(*by_bit)[static_cast<std::size_t>(b)];
+    }
+    // "268 of 1500 calls returned a non-zero status (268 CLAMPED: theta outside the box)".
+    std::string describe() const {
+        static const char* const names[4] = {"CLAMPED: theta outside the box, answered at its nearest point",
+                                             "NO_REGION: no feasible MPC problem, u_safe applied",
+                                             "NONFINITE: NaN or Inf in theta, u_safe applied",
+                                             "BAD_TABLE: corrupted tables, u_safe applied"};
+        std::string s = std::to_string(flagged->load()) + " of " + std::to_string(calls->load()) +
+                        " calls returned a non-zero status";
+        std::string parts;
+        for (std::size_t b = 0; b < 4; ++b)
+            if ((*by_bit)[b] > 0) parts += (parts.empty() ? "" : "; ") + std::to_string((*by_bit)[b].load()) + " " + names[b];
+        return parts.empty() ? s : s + " (" + parts + ")";
+    }
 };
 
 // The reduced formulation whose exact solution a controller's tables are (the header names
@@ -757,10 +780,7 @@ std::vector<ControllerSpec> controller_specs(const std::vector<std::string>& nam
         if (n == "explicit")
             specs.push_back({n,
                              [&native, counts] {
-                                 return in_the_loop(*native, [counts](int status) {
-                                     if (status != 0) ++*counts.flagged;
-                                     ++*counts.calls;
-                                 });
+                                 return in_the_loop(*native, [counts](int status) { counts.count(status); });
                              },
                              own_alpha});
     }
@@ -824,9 +844,9 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     const std::vector<std::string> figures = write_simulation(runs, plant, script, pb, alpha, opt, table);
     print_simulation(file, pb, alpha, script, seconds, opt);
     if (native)
-        std::printf("explicit        %s_mpc from %s (%s): %ld of %ld calls returned a non-zero status\n",
-                    native->prefix().c_str(), opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
-                    native->real_double() ? "double" : "float", counts.flagged->load(), counts.calls->load());
+        std::printf("explicit        %s_mpc from %s (%s): %s\n", native->prefix().c_str(),
+                    opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
+                    native->real_double() ? "double" : "float", counts.describe().c_str());
     if (reduced)
         std::printf("formulation     explicit (and mpc_reduced) solve %s, alpha = %.9g m/s; mpc is the full formulation "
                     "of %s\n", reduced->problem.path.c_str(), reduced->alpha, file.c_str());

@@ -133,6 +133,11 @@ expect 0 "^random +2000 +1[0-9]{3} +[0-9]{3} +0 +0 " -- "$empcc" verify "$partly
 # simulate: the jog under the explicit controller (loaded from gen1) and ZV; bad options refused.
 expect 0 "explicit +[a-z_]+_mpc from .*gen1 \(float\): 0 of 1500 calls returned a non-zero status" -- \
   "$empcc" simulate "$small" --controller explicit,zv --explicit "$tmp/gen1" -o "$tmp/sim"
+# A controller whose sway-angle box is too narrow for the jog: the statuses are named.
+sed 's/"dx_max": 0.5/"dx_max": 0.5, "domain": {"sway_angle": [-0.02, 0.02]}/' "$small" > "$tmp/narrow.json"
+"$empcc" generate "$tmp/narrow.json" -o "$tmp/gennarrow" -q > /dev/null
+expect 0 "of 1500 calls returned a non-zero status \([0-9]+ CLAMPED: theta outside the box, answered at its nearest point\)" -- \
+  "$empcc" simulate "$tmp/narrow.json" --controller explicit --explicit "$tmp/gennarrow" -o "$tmp/simnarrow"
 for f in explicit.csv zv.csv force.png overview.png metrics.md metrics.json; do
   [ -s "$tmp/sim/$f" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: simulate did not write $f"; }
 done
