@@ -173,3 +173,24 @@ TEST_CASE("explore: operator scripts from a file replace the built-in ones", "[e
     CHECK_THROWS_AS(read_operator_scripts(path), InputError);
     std::filesystem::remove(path);
 }
+
+TEST_CASE("explore: an operator-reference twin whose box cannot hold +-alpha is recorded as failed, the search goes on", "[explore]") {
+    CraneProblem pb = load_crane_problem(rig);
+    pb.domain.lo(3) = -0.02;  // every formulation's alpha (0.38 m/s as written) lies outside this w1 range
+    pb.domain.hi(3) = 0.02;
+    const LoadedProblem lp = crane_problem(rig, pb);
+    ExploreOptions opt;
+    opt.max_candidates = 3;
+    opt.solve_time_limit = 5;
+    opt.flash_budget = 200;  // every generated candidate is over it, so the twins are tried
+    ExploreResult res;
+    REQUIRE_NOTHROW(res = explore(lp, opt));
+    std::size_t failed_twins = 0;
+    for (const CandidateResult& c : res.candidates)
+        if (c.candidate.operator_reference && !c.candidate.envelope_box) {
+            CHECK(c.status == CandidateStatus::Failed);
+            CHECK_THAT(c.note, Catch::Contains("must hold -alpha and alpha"));
+            ++failed_twins;
+        }
+    CHECK(failed_twins > 0);
+}

@@ -263,11 +263,12 @@ int choose(const std::vector<CandidateResult>& rs, std::size_t budget) {
 // Estimate, then (unless pruned or too large) the controller and the closed loop.
 void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& ref, const ExploreOptions& opt,
               CandidateResult& r) {
-    const LoadedProblem lp = reformulated(base, cpb);
+    LoadedProblem lp;
     SizeEstimate e;
     try {
+        lp = reformulated(base, cpb);
         e = estimate_size(lp, opt);
-    } catch (const InputError& err) {  // e.g. a box whose w1 range does not hold +-alpha
+    } catch (const InputError& err) {  // e.g. an operator reference whose box's w1 range does not hold +-alpha
         r.status = CandidateStatus::Failed;
         r.note = err.what();
         return;
