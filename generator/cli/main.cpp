@@ -120,9 +120,7 @@ void print_crane_summary(const CraneProblem& pb) {
                                                     : "operator (w1 only 0 and +-alpha: one table per value)");
     std::printf("                cart-velocity limit on %zu of %d prediction steps; dx_max = %g m\n",
                 pb.mpc.velocity_steps.size(), pb.mpc.p, pb.dx_max);
-    // Pendulum: the undamped linear model swings at w^2 = g (mC + mp) / (l mC).
-    const double w = std::sqrt(c.g * (c.mC + c.mp) / (c.l * c.mC));
-    std::printf("pendulum        natural period %.6g s (linear model, undamped)\n", 2 * M_PI / w);
+    std::printf("pendulum        natural period %.6g s (linear model, undamped)\n", pendulum_period(c));
     const Eigen::EigenSolver<Mat4> es(d.Ad);
     std::printf("discrete poles ");
     for (int i = 0; i < 4; ++i) {

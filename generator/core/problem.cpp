@@ -14,9 +14,7 @@
 #include <cstdio>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <tuple>
 #include <utility>
 
@@ -30,7 +28,6 @@ constexpr int max_prediction_horizon = 5000;
 // and the exact reference QP cost O(n^3); at 500 they take seconds, at 5000 more than 10
 // minutes, and no explicit controller has more than a few dozen.
 constexpr int max_moves = 500;
-
 
 // nlohmann prints doubles in shortest round-trip form; long arrays are cut so that a
 // message stays one readable line.
@@ -136,7 +133,6 @@ std::vector<int> nonempty_int_array(const Node& n) {
     for (std::size_t i = 0; i < size; ++i) v.push_back(integer(element(n, i)));
     return v;
 }
-
 
 // ---- crane file ----
 
@@ -345,8 +341,7 @@ CraneProblem parse_crane_problem(const std::string& json_text, const std::string
     // Sampled slower than twice per swing, the MPC cannot see the sway it is to damp (and the
     // alpha search then fails after minutes). Extreme masses or lengths land here too: their
     // period overflows to 0 or NaN.
-    const CraneParams& c = p.crane;
-    const double period = 2 * M_PI * std::sqrt(c.l * c.mC / (c.g * (c.mC + c.mp)));
+    const double period = pendulum_period(p.crane);
     if (!(p.mpc.Ts < period / 2)) {
         char value[32];
         std::snprintf(value, sizeof value, "%.6g", period);
@@ -433,6 +428,8 @@ void check_solvable(const MpQP& qp, const std::string& what) {
         throw InputError(what + msg);
     }
 }
+
+double pendulum_period(const CraneParams& c) { return 2 * M_PI / std::sqrt(c.g * (c.mC + c.mp) / (c.l * c.mC)); }
 
 MpQP fix_parameter(const MpQP& qp, int index, double value) {
     const Eigen::Index d = qp.F.cols(), j = index;

@@ -18,6 +18,9 @@ struct CraneParams {
     double g = 0;   // gravity [m/s^2]
 };
 
+// The undamped pendulum period of the linear model, 2 pi sqrt(l mC / (g (mC + mp))) [s].
+double pendulum_period(const CraneParams& c);
+
 // Hardware limits of (11), (20).
 struct Limits {
     double u_min = 0, u_max = 0;        // cart force [N]

@@ -2,14 +2,11 @@
 #include "engine/partition_format.hpp"
 
 #include "core/error.hpp"
-#include "core/json_input.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 
 namespace empcc {
 
@@ -132,4 +129,3 @@ void write_partition(const std::string& path, const MpQP& qp, const Partition& p
 }
 
 }  // namespace empcc
-

@@ -5,8 +5,6 @@
 
 namespace empcc {
 
-double pendulum_period(const CraneParams& c) { return 2 * M_PI / std::sqrt(c.g * (c.mC + c.mp) / (c.l * c.mC)); }
-
 std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
     const double hold = std::max(15.0, 4 * pendulum_period(pb.crane));
     return {

@@ -23,7 +23,4 @@ struct NamedPlant {
 // 0.1 N m s/rad x (l / 1.5)).
 std::vector<NamedPlant> fidelity_plants(const CraneProblem& pb);
 
-// The undamped pendulum period of the linear model [s].
-double pendulum_period(const CraneParams& c);
-
 }  // namespace empcc
