@@ -3,11 +3,14 @@
 #include "core/error.hpp"
 #include "engine/partition_io.hpp"
 #include "engine/mpqp.hpp"
+#include "core/hash.hpp"
+#include "pipeline/pipeline.hpp"
 #include "crane/qp.hpp"
 #include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -278,19 +281,42 @@ TEST_CASE("same input, same partition: independent of the thread count and timin
     }
 }
 
-TEST_CASE("partition files are untrusted: counts checked before allocating, non-finite numbers refused") {
+TEST_CASE("partition files are untrusted: checksummed, counts checked before allocating, non-finite numbers refused") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
     const Partition part = solve_certified(qp, reference_oracle()).partition;
     const std::string bin = "test_untrusted.bin", json_file = "test_untrusted.json";
     write_partition(bin, qp, part);
     write_partition(json_file, qp, part);
-    std::string bytes;
-    {
-        std::ifstream in(bin, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
-    const auto rewrite = [&](const std::string& text) { std::ofstream(bin, std::ios::binary) << text; };
+    const auto slurp = [](const std::string& path) {
+        std::ifstream in(path, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string file = slurp(bin);
+    const std::string bytes = file.substr(0, file.size() - 8);  // without the checksum
+    const auto write_raw = [&](const std::string& text) { std::ofstream(bin, std::ios::binary) << text; };
+    // Content edited as a writer would have written it: the checksum recomputed, so that the
+    // parser behind it is reached.
+    const auto rewrite = [&](const std::string& body) {
+        const std::uint64_t sum = bytes_hash(body.data(), body.size());
+        write_raw(body + std::string(reinterpret_cast<const char*>(&sum), sizeof sum));
+    };
     REQUIRE(read_partition(bin).partition.regions.size() == part.regions.size());
+    rewrite(bytes);
+    REQUIRE(read_partition(bin).partition.regions.size() == part.regions.size());
+    // One bit flipped anywhere, or the checksum cut off: damaged.
+    for (const std::size_t at : {std::size_t{20}, bytes.size() / 2, bytes.size() - 1}) {
+        std::string flipped = file;
+        flipped[at] = static_cast<char>(flipped[at] ^ 4);
+        write_raw(flipped);
+        CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("checksum does not match"));
+    }
+    write_raw(bytes.substr(0, 4));
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("not an empcc partition file"));
+    // The previous format (no checksum) is named and refused.
+    std::string old = bytes;
+    old[7] = '2';
+    write_raw(old);
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("partition file of format 2, this empcc reads format 3 (solve it again)"));
     // The problem text's length claimed as 2^62 bytes: refused as truncated, nothing allocated.
     std::string huge = bytes;
     const std::uint64_t big = std::uint64_t{1} << 62;
@@ -307,6 +333,11 @@ TEST_CASE("partition files are untrusted: counts checked before allocating, non-
     std::memcpy(&many[count_at], &count, sizeof count);
     rewrite(many);
     CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("truncated or damaged partition file (regions"));
+    // No region at all.
+    std::string none = bytes.substr(0, count_at + 8);
+    std::memset(&none[count_at], 0, 8);
+    rewrite(none);
+    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("holds no region"));
     // A NaN in the first region's first facet normal (after its active set and facet count).
     std::uint32_t n_active;
     std::memcpy(&n_active, &bytes[count_at + 8], 4);
@@ -320,6 +351,49 @@ TEST_CASE("partition files are untrusted: counts checked before allocating, non-
     CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("truncated or damaged"));
     rewrite(bytes + "xyz");
     CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("3 bytes after the last region"));
+    // JSON: any edit of the content, even one that keeps it valid, breaks its checksum.
+    const std::string text = slurp(json_file);
+    REQUIRE(read_partition(json_file).partition.regions.size() == part.regions.size());
+    nlohmann::json j = nlohmann::json::parse(text);
+    j["regions"][0]["k0"] = j["regions"][0]["k0"].get<double>() + 100;
+    std::ofstream(json_file, std::ios::binary) << j.dump(1);
+    CHECK_THROWS_WITH(read_partition(json_file), Catch::Contains("checksum does not match"));
     std::remove(bin.c_str());
     std::remove(json_file.c_str());
+}
+
+TEST_CASE("a partition file is re-checked against its problem where it is used") {
+    const LoadedProblem lp = load_problem(test::example("double_integrator_mpqp.json"));
+    const Partition part = solve_certified(lp.mpqp, reference_oracle()).partition;
+    REQUIRE(part.regions.size() >= 3);
+    PartitionOptions po;
+    po.file = "test_recheck.bin";
+    // Each edit is written by write_partition, so the checksum holds and only the re-check
+    // can find it.
+    const auto used = [&](const Partition& p) {
+        write_partition(po.file, lp.mpqp, p);
+        return partition_of(lp, po).regions.size();
+    };
+    CHECK(used(part) == part.regions.size());
+    Partition shifted = part;
+    shifted.regions[1].k0 += 100;  // 100 N more in one region
+    CHECK_THROWS_WITH(used(shifted), Catch::Contains("region 1: its first-move law differs from its active set's by 100"));
+    Partition tilted = part;
+    tilted.regions.back().K0(0) *= 1.001;
+    CHECK_THROWS_WITH(used(tilted), Catch::Contains("its first-move law differs"));
+    // One region left: the rest of the box lies in none.
+    Partition one = part;
+    one.regions.resize(1);
+    CHECK_THROWS_WITH(used(one), Catch::Contains("does not solve its problem: of 2000 random parameters"));
+    // Laws consistent with their active sets but in each other's polytopes.
+    Partition swapped = part;
+    std::size_t a = 0, b = 1;
+    while (b < part.regions.size() && part.regions[b].K0 == part.regions[a].K0) ++b;
+    REQUIRE(b < part.regions.size());
+    std::swap(swapped.regions[a].G, swapped.regions[b].G);
+    std::swap(swapped.regions[a].w, swapped.regions[b].w);
+    std::swap(swapped.regions[a].source, swapped.regions[b].source);
+    std::swap(swapped.regions[a].center, swapped.regions[b].center);
+    CHECK_THROWS_WITH(used(swapped), Catch::Contains("whose law is off by more than"));
+    std::remove(po.file.c_str());
 }

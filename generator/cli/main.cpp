@@ -1,6 +1,7 @@
 // empcc command-line tool: parses, calls the library (pipeline/, tools/), prints. Exit codes:
 // 0 success, 1 usage error, 2 bad input file or value, 3 numerical failure.
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "crane/alpha.hpp"
 #include "crane/scenario.hpp"
 #include "crane/sim.hpp"
@@ -174,16 +175,6 @@ int cmd_qp(const std::string& file, const std::string& theta_text) {
 }
 
 // Row names as ranges: u_min@U0 u_min@U1 u_min@U2 -> u_min@U0..2.
-std::string join(const Eigen::VectorXd& v) {
-    std::string out;
-    char buf[32];
-    for (Eigen::Index i = 0; i < v.size(); ++i) {
-        std::snprintf(buf, sizeof buf, "%s%.9g", i ? ", " : "", v(i));
-        out += buf;
-    }
-    return out;
-}
-
 std::string compress_rows(const std::vector<std::string>& names) {
     auto split = [](const std::string& n) {
         const size_t d = n.find_last_not_of("0123456789") + 1;
@@ -360,7 +351,7 @@ void print_certificate(const CertifiedPartition& cp) {
 }
 
 bool run_sample_check(const MpQP& qp, const Partition& part, const SolveOptions& opt) {
-    const double tol = part.tolerances.law_match * std::max(1.0, qp.b.cwiseAbs().maxCoeff());
+    const double tol = law_match_tolerance(qp, part.tolerances);
     const SampleCheck c = sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol, 2, opt.threads);
     std::printf("sampled check   %zu samples vs the reference QP: %zu infeasible, %zu not located, %zu laws off by "
                 "more than %.3g; max |U - U_ref| = %.3g\n",

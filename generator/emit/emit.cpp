@@ -379,14 +379,6 @@ std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double) {
     return L.law_rows() * L.law_len() * r + (laws > 0 ? laws - 1 : 0) * 3 * sizeof(std::uint16_t);
 }
 
-std::string text_hash(const std::string& bytes) {
-    Fnv1a f;
-    for (char c : bytes) f.add(static_cast<unsigned char>(c));
-    char buf[20];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(f.h));
-    return buf;
-}
-
 std::string file_hash(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path + ": cannot read");

@@ -75,9 +75,8 @@ void write_files(const std::string& dir, const std::vector<GeneratedFile>& files
 void write_controller(const std::string& dir, const std::vector<GeneratedFile>& files);
 extern const char* const controller_manifest;  // "empcc_manifest.txt"
 
-// FNV-1a 64 of a file's bytes (of a string's), as 16 hex digits.
+// FNV-1a 64 of a file's bytes as 16 hex digits (text_hash, core/hash.hpp, of its contents).
 std::string file_hash(const std::string& path);
-std::string text_hash(const std::string& bytes);
 
 // Version string written into generated files.
 extern const char* const generator_version;

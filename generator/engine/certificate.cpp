@@ -594,7 +594,7 @@ public:
 
     HoleProbe(const MpQP& qp, const QpOracle& oracle, const Partition& part, const Tolerances& tol)
         : qp_(qp), oracle_(oracle), part_(part), tol_(tol), laws_(qp),
-          law_tol_(tol.law_match * std::max(1.0, qp.b.cwiseAbs().maxCoeff())) {
+          law_tol_(law_match_tolerance(qp, tol)) {
         for (std::size_t i = 0; i < part.regions.size(); ++i) stored_.emplace(part.regions[i].active, i);
     }
 
@@ -640,7 +640,7 @@ private:
     const Partition& part_;
     const Tolerances& tol_;
     const LawSolver laws_;
-    const double law_tol_;  // tol.law_match relative to max(1, |b|), as the sampled check
+    const double law_tol_;  // law_match_tolerance, as the sampled check
     std::unordered_map<std::vector<std::uint16_t>, std::size_t, ActiveSetHash> stored_;
 };
 

@@ -3,10 +3,12 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/text.hpp"
 #include "numerics/dual_qp.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -167,6 +169,33 @@ SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition
         });
     for (auto& t : pool) t.join();
     return out;
+}
+
+void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& part, std::size_t samples, int threads,
+                       const std::string& what) {
+    const double tol = law_match_tolerance(qp, part.tolerances);
+    const LawSolver laws(qp);
+    char buf[160];
+    for (std::size_t i = 0; i < part.regions.size(); ++i) {
+        const CriticalRegion& r = part.regions[i];
+        AffineLaw law;
+        try {
+            law = laws(r.active);
+        } catch (const NumericalError&) {
+            throw InputError(what + ": region " + std::to_string(i) + ": its active set has linearly dependent rows");
+        }
+        const double off = std::max((law.K.row(0) - r.K0).cwiseAbs().maxCoeff(), std::abs(law.k(0) - r.k0));
+        if (!(off <= tol)) {
+            std::snprintf(buf, sizeof buf, "its first-move law differs from its active set's by %.3g (tolerance %.3g)", off, tol);
+            throw InputError(what + ": region " + std::to_string(i) + ": " + buf + "; solve it again");
+        }
+    }
+    const SampleCheck c = sample_check(qp, oracle, part, samples, tol, 3, threads);
+    if (c.passed()) return;
+    std::snprintf(buf, sizeof buf, "of %zu random parameters, %zu lie in no region, %zu in a region whose law is off by more than %.3g, %zu without a QP verdict",
+                  c.samples, c.not_located, c.mismatched, tol, c.failed);
+    throw InputError(what + ": does not solve its problem: " + buf + " (first at theta = (" + join(c.worst_theta) +
+                     ")); solve it again");
 }
 
 }  // namespace empcc

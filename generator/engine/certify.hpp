@@ -2,6 +2,7 @@
 #pragma once
 #include "engine/mpqp.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -114,5 +115,20 @@ std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, s
 
 SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples, double tol,
                          std::uint64_t seed = 2, int threads = 2, double locate_tol = Tolerances{}.vertex);
+
+// Absolute tolerance of a law against the exact optimiser: tol.law_match relative to
+// max(1, |b|_inf) (the sampled check, the hole probes, a partition file's re-check).
+inline double law_match_tolerance(const MpQP& qp, const Tolerances& tol) {
+    return tol.law_match * std::max(1.0, qp.b.size() > 0 ? qp.b.cwiseAbs().maxCoeff() : 0.0);
+}
+
+// A partition read from a file, checked against the problem it claims to solve before it is
+// used (the file's checksum finds damage, not edits): each region's first-move law, which goes
+// into the controller as stored, is recomputed from its active set (to law_match_tolerance),
+// and `samples` random points of the box (seed 3: others than solve's check) are located and
+// compared with the reference QP (sample_check), which finds missing or misplaced regions.
+// InputError naming `what` and the first region or point that fails.
+void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples,
+                       int threads, const std::string& what);
 
 }  // namespace empcc

@@ -2,11 +2,13 @@
 #include "engine/partition_format.hpp"
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 namespace empcc {
 
@@ -82,12 +84,32 @@ void write_region_bin(std::ostream& out, const CriticalRegion& r) {
 }
 
 // The layout: partition_format.hpp.
-void write_bin(std::ostream& out, const MpQP& qp, const Partition& part) {
+void write_bin(std::ostream& file, const MpQP& qp, const Partition& part) {
+    std::ostringstream out;
     out.write(bin_magic, sizeof bin_magic);
     put_string(out, problem_json(qp).dump());
     put_string(out, tolerances_json(part.tolerances).dump());
     put<std::uint64_t>(out, part.regions.size());
     for (const CriticalRegion& r : part.regions) write_region_bin(out, r);
+    const std::string bytes = out.str();
+    file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    put<std::uint64_t>(file, bytes_hash(bytes.data(), bytes.size()));
+}
+
+void write_json(std::ostream& out, const MpQP& qp, const Partition& part) {
+    const LawSolver laws(qp);
+    json regions = json::array();
+    for (const CriticalRegion& r : part.regions) regions.push_back(region_json(r, laws(r.active)));
+    json problem = problem_json(qp);
+    json tolerances = tolerances_json(part.tolerances);
+    const std::string checksum = text_hash(problem.dump() + tolerances.dump() + regions.dump());
+    out << json{{"format", json_format},
+                {"problem", std::move(problem)},
+                {"tolerances", std::move(tolerances)},
+                {"regions", std::move(regions)},
+                {"checksum", checksum}}
+               .dump(1)
+        << '\n';
 }
 
 }  // namespace
@@ -104,19 +126,8 @@ void write_partition(const std::string& path, const MpQP& qp, const Partition& p
     {
         std::ofstream out(tmp, std::ios::binary);
         if (!out) throw InputError("-o " + path + ": cannot write " + tmp);
-        if (bin) {
-            write_bin(out, qp, part);
-        } else {
-            const LawSolver laws(qp);
-            json regions = json::array();
-            for (const CriticalRegion& r : part.regions) regions.push_back(region_json(r, laws(r.active)));
-            out << json{{"format", json_format},
-                        {"problem", problem_json(qp)},
-                        {"tolerances", tolerances_json(part.tolerances)},
-                        {"regions", regions}}
-                       .dump(1)
-                << '\n';
-        }
+        if (bin) write_bin(out, qp, part);
+        else write_json(out, qp, part);
         if (!out.flush()) {
             std::remove(tmp.c_str());
             throw InputError("-o " + path + ": write failed");

@@ -6,6 +6,7 @@
 #include "engine/partition_io.hpp"
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/json_input.hpp"
 
 #include <nlohmann/json.hpp>
@@ -20,6 +21,14 @@ namespace {
 
 using nlohmann::json;
 using namespace partition_format;
+
+// Fuzz builds (tests/fuzz) compute but do not compare checksums, the OSS-Fuzz convention, so
+// that mutated inputs reach the parser behind them.
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+constexpr bool compare_checksums = false;
+#else
+constexpr bool compare_checksums = true;
+#endif
 
 // The choices are read back; the fixed accuracies must be the ones this build has.
 Tolerances tolerances_of(const json& j, const std::string& path) {
@@ -107,10 +116,26 @@ void read_region_bin(Bytes& in, const MpQP& qp, CriticalRegion& r) {
     }
 }
 
-PartitionFile read_bin(const std::string& data, const std::string& path) {
-    Bytes in{data, path};
-    if (data.size() < sizeof bin_magic || !std::equal(bin_magic, bin_magic + sizeof bin_magic, data.begin()))
+// The content without its trailing checksum, once the checksum matches.
+std::string checked_bin(const std::string& file, const std::string& path) {
+    constexpr std::size_t m = sizeof bin_magic;
+    if (file.size() < m || !std::equal(bin_magic, bin_magic + m - 1, file.begin()))
         throw InputError(path + ": not an empcc partition file");
+    if (file[m - 1] != bin_magic[m - 1])
+        throw InputError(path + ": partition file of format " + std::string(1, file[m - 1]) + ", this empcc reads format " +
+                         std::string(1, bin_magic[m - 1]) + " (solve it again)");
+    std::uint64_t stored = 0;
+    if (file.size() < m + sizeof stored) throw InputError(path + ": truncated partition file (no checksum)");
+    const std::size_t n = file.size() - sizeof stored;
+    std::copy_n(file.data() + n, sizeof stored, reinterpret_cast<char*>(&stored));
+    if (bytes_hash(file.data(), n) != stored && compare_checksums)
+        throw InputError(path + ": partition file damaged (its checksum does not match its content)");
+    return file.substr(0, n);
+}
+
+PartitionFile read_bin(const std::string& file, const std::string& path) {
+    const std::string data = checked_bin(file, path);
+    Bytes in{data, path};
     in.at = sizeof bin_magic;
     PartitionFile pf;
     pf.qp = parse_mpqp(in.text("problem"), path);
@@ -184,6 +209,10 @@ PartitionFile read_partition(const std::string& path) {
             const json j = parse_json(data, path);
             if (!j.is_object() || j.value("format", "") != json_format)
                 throw InputError(path + ": not an empcc partition file of format " + json_format + " (solve it again)");
+            if (j.at("checksum").get<std::string>() !=
+                    text_hash(j.at("problem").dump() + j.at("tolerances").dump() + j.at("regions").dump()) &&
+                compare_checksums)
+                throw InputError(path + ": partition file damaged or edited (its checksum does not match its content)");
             pf.qp = parse_mpqp(j.at("problem").dump(), path);
             pf.partition.tolerances = tolerances_of(j.at("tolerances"), path);
             for (const json& r : j.at("regions")) pf.partition.regions.push_back(region_of_json(r, pf.qp, path));
@@ -192,6 +221,7 @@ PartitionFile read_partition(const std::string& path) {
         }
     }
     check_finite(pf.partition, path);
+    if (pf.partition.regions.empty()) throw InputError(path + ": partition file holds no region");
     return pf;
 }
 

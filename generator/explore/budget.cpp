@@ -1,6 +1,7 @@
 #include "explore/budget.hpp"
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -162,6 +162,10 @@ std::vector<Partition> solve_levels(const LoadedProblem& problem, const Partitio
     return parts;
 }
 
+// Random parameters a partition file is re-checked at: enough to meet a missing or misplaced
+// region of a few per cent of the box, in well under a second on the blocked crane problems.
+constexpr std::size_t partition_recheck_samples = 2000;
+
 }  // namespace
 
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt) {
@@ -173,6 +177,8 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
         if (!same_engine_tolerances(pf.partition.tolerances, opt.tol))
             throw InputError("--partition " + opt.file + ": computed with other tolerances than this run's:\n" +
                              describe(pf.partition.tolerances, "  "));
+        recheck_partition(pf.qp, reference_oracle(), pf.partition, partition_recheck_samples, opt.threads,
+                          "--partition " + opt.file);
         return std::move(pf.partition);
     }
     return solve_one(problem.mpqp, problem.path, opt, opt.time_limit);

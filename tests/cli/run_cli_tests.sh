@@ -104,6 +104,13 @@ expect 2 "--prefix = '9x'" -- "$empcc" generate "$small" -o "$tmp/genbad" --pref
 expect 2 "--real = half" -- "$empcc" generate "$small" -o "$tmp/genbad" --real half
 [ ! -e "$tmp/genbad" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad generate options left output"; }
 expect 2 "computed for another problem" -- "$empcc" generate "$small" -o "$tmp/genbad" --partition "$tmp/di.json"
+# A partition file edited by hand (one law shifted by 100) or cut short: refused by its checksum.
+sed '0,/"k0": 1.0,/s//"k0": 101.0,/' "$tmp/di.json" > "$tmp/di_edit.json"
+cmp -s "$tmp/di.json" "$tmp/di_edit.json" && { fail=$((fail + 1)); echo "FAIL: the edit changed nothing"; } || pass=$((pass + 1))
+expect 2 "di_edit.json: partition file damaged or edited \(its checksum does not match" -- "$empcc" generate "$di" -o "$tmp/genbad" --partition "$tmp/di_edit.json"
+head -c 2000 "$tmp/small.bin" > "$tmp/short.bin"
+expect 2 "short.bin: partition file damaged \(its checksum does not match" -- "$empcc" generate "$small" -o "$tmp/genbad" --partition "$tmp/short.bin"
+[ ! -e "$tmp/genbad" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused partition left output"; }
 
 # plot: a PNG of a slice; bad slices refused.
 expect 0 "regions +9 of 9 cross the slice" -- "$empcc" plot "$di" -o "$tmp/di.png"
@@ -178,7 +185,7 @@ expect 2 "crane_formulation.json differs from empcc_manifest.txt" -- "$empcc" ve
 expect 2 "--samples = -1: must satisfy 0 <= samples <= 10000000" -- "$empcc" solve "$di" --samples -1 -q
 expect 2 "--samples = 100000000000: must satisfy 1 <= samples" -- "$empcc" verify "$di" "$tmp/gen1" --samples 100000000000 -q
 expect 2 "--pixels = 1000000: must satisfy 16 <= pixels <= 4000" -- "$empcc" plot "$di" -o "$tmp/px.png" --pixels 1000000
-python3 -c "print('[' * 80000 + ']' * 80000)" > "$tmp/deep.json"
+{ head -c 80000 /dev/zero | tr '\0' '['; head -c 80000 /dev/zero | tr '\0' ']'; } > "$tmp/deep.json"
 sed 's/"l": 1.5/"l": 1.5, "l": 0.05/' "$crane" > "$tmp/dupkey.json"
 { cat "$crane"; printf '\0garbage'; } > "$tmp/nul.json"
 expect 2 "deep.json: invalid JSON: nested deeper than 64 levels" -- "$empcc" check "$tmp/deep.json"

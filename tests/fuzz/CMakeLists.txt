@@ -16,6 +16,7 @@ add_library(fuzz_readers STATIC ${gen}/core/problem.cpp ${gen}/core/json_input.c
             ${gen}/engine/partition_read.cpp)
 target_include_directories(fuzz_readers PUBLIC ${gen})
 target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_definitions(fuzz_readers PUBLIC FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)  # no checksum stop
 target_compile_options(fuzz_readers PUBLIC -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                        -fno-omit-frame-pointer -g -O1)
 
