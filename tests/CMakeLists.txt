@@ -1,13 +1,13 @@
 include(Catch)
 
+# The tests of the layers up to the engine (and the crane QP they solve), which the sanitizer
+# build below runs too.
+set(EMPCC_ENGINE_TESTS test_main.cpp test_qp.cpp test_dual_qp.cpp test_mpqp.cpp)
 add_executable(empcc_tests
-  test_main.cpp
+  ${EMPCC_ENGINE_TESTS}
   test_config.cpp
   test_model.cpp
   test_predict.cpp
-  test_qp.cpp
-  test_dual_qp.cpp
-  test_mpqp.cpp
   test_merge_tree.cpp
   test_generated_c.cpp
   test_alpha.cpp
@@ -73,6 +73,17 @@ if(EMPCC_CLANGXX)
            ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMAKE_CURRENT_BINARY_DIR}/generated_tf 15)
 else()
   message(WARNING "clang++ not found: the fuzz_sanitizers test is not registered (scripts/run.sh installs clang)")
+endif()
+
+# The engine tests with ASan + UBSan: a clang build of the project of its own (build/sanitize),
+# of which only empcc_engine_tests is built.
+add_executable(empcc_engine_tests EXCLUDE_FROM_ALL ${EMPCC_ENGINE_TESTS})
+target_link_libraries(empcc_engine_tests PRIVATE empcc_engine empcc_crane Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_definitions(empcc_engine_tests PRIVATE EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(EMPCC_CLANGXX)
+  add_test(NAME engine_sanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run_sanitized.sh ${PROJECT_SOURCE_DIR}
+           ${CMAKE_CURRENT_BINARY_DIR}/sanitize)
+  set_tests_properties(engine_sanitizers PROPERTIES TIMEOUT 900)
 endif()
 
 # The layers of generator/ include only the layers below them.

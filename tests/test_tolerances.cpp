@@ -1,6 +1,8 @@
-// The tolerance policy: one list of values, stored with partitions and honoured on reading.
+// The tolerance policy: one list of values, stored with partitions and honoured on reading;
+// a partition file re-checked against its problem where it is used.
 #include "core/error.hpp"
 #include "core/tolerances.hpp"
+#include "engine/certify.hpp"
 #include "engine/partition_io.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
@@ -70,4 +72,40 @@ TEST_CASE("partition files store the policy and the pipeline refuses another", "
         CHECK(partition_of(lp, po).regions.size() == part.regions.size());
         std::remove(path.c_str());
     }
+}
+
+TEST_CASE("a partition file is re-checked against its problem where it is used", "[tolerances]") {
+    const LoadedProblem lp = load_problem(EMPCC_SOURCE_DIR "/examples/double_integrator_mpqp.json");
+    const Partition part = solve_certified(lp.mpqp, reference_oracle()).partition;
+    REQUIRE(part.regions.size() >= 3);
+    PartitionOptions po;
+    po.file = "test_recheck.bin";
+    // Each edit is written by write_partition, so the checksum holds and only the re-check
+    // can find it.
+    const auto used = [&](const Partition& p) {
+        write_partition(po.file, lp.mpqp, p);
+        return partition_of(lp, po).regions.size();
+    };
+    CHECK(used(part) == part.regions.size());
+    Partition shifted = part;
+    shifted.regions[1].k0 += 100;  // 100 N more in one region
+    CHECK_THROWS_WITH(used(shifted), Catch::Contains("region 1: its first-move law differs from its active set's by 100"));
+    Partition tilted = part;
+    tilted.regions.back().K0(0) *= 1.001;
+    CHECK_THROWS_WITH(used(tilted), Catch::Contains("its first-move law differs"));
+    // One region left: the rest of the box lies in none.
+    Partition one = part;
+    one.regions.resize(1);
+    CHECK_THROWS_WITH(used(one), Catch::Contains("does not solve its problem: of 2000 random parameters"));
+    // Laws consistent with their active sets but in each other's polytopes.
+    Partition swapped = part;
+    std::size_t a = 0, b = 1;
+    while (b < part.regions.size() && part.regions[b].K0 == part.regions[a].K0) ++b;
+    REQUIRE(b < part.regions.size());
+    std::swap(swapped.regions[a].G, swapped.regions[b].G);
+    std::swap(swapped.regions[a].w, swapped.regions[b].w);
+    std::swap(swapped.regions[a].source, swapped.regions[b].source);
+    std::swap(swapped.regions[a].center, swapped.regions[b].center);
+    CHECK_THROWS_WITH(used(swapped), Catch::Contains("whose law is off by more than"));
+    std::remove(po.file.c_str());
 }

@@ -175,6 +175,41 @@ TEST_CASE("scenario: metrics of a hand-made run") {
     CHECK(m.releases[0].max == Approx(1 - std::exp(-5.0)).epsilon(1e-12));
     CHECK(m.releases[0].final == Approx(1 - std::exp(-5.0)).epsilon(1e-12));
     CHECK(m.residual_sway == 0);
+    CHECK(m.peak_pressed == Approx(1).epsilon(1e-12));
+    CHECK(m.sway_pressed == 0);
+    // Sway of 0.05 rad while pressed and 0.2 rad after the release: only the first is "while
+    // pressed". Against alpha = 2 m/s the cart's 1 m/s is a shortfall: t95 never, and why.
+    Trajectory swaying = tr;
+    for (std::size_t i = 0; i < swaying.t.size(); ++i)
+        swaying.x[i](2) = swaying.t[i] >= 2 && swaying.t[i] < 5 ? 0.05 : swaying.t[i] >= 5 ? 0.2 : 0;
+    const RunMetrics s2 = run_metrics("zv", swaying, nonlinear_plant(p), script, 2.0, {-150, 150, -1.2, 1.2});
+    CHECK(std::isnan(s2.t95));
+    CHECK(s2.sway_pressed == Approx(0.05).epsilon(1e-12));
+    CHECK(s2.residual_sway == Approx(0.2).epsilon(1e-12));
+    // The payload of a swinging pendulum moves at xdot + l thetadot cos(theta) = xdot here.
+    CHECK(s2.peak_pressed == Approx(0.5).epsilon(1e-12));
+    const std::string md = metrics_markdown({{"zv", swaying, s2}}, 0.5);
+    CHECK(md.find("| never (at most 50.0 % of alpha while pressed) | 0.0500 |") != std::string::npos);
+}
+
+TEST_CASE("scenario: every figure's legend sits outside its axes") {
+    const std::vector<ScenarioRun> runs = {{"mpc", {}, {}}, {"zv", {}, {}}};
+    const std::vector<FigureScript> scripts = figure_scripts(runs, {"exact parameters", {-150, 150, -1.2, 1.2}, 0.5}, "d");
+    REQUIRE(scripts.size() == 7);
+    for (const FigureScript& f : scripts) {
+        INFO(f.file);
+        // Inside the axes (gnuplot's default, or any position without "above"/"below"/
+        // "outside") the key covers the curves that run along the limits.
+        std::size_t keys = 0;
+        for (std::size_t at = f.commands.find("set key"); at != std::string::npos; at = f.commands.find("set key", at + 1)) {
+            ++keys;
+            const std::string line = f.commands.substr(at, f.commands.find('\n', at) - at);
+            CHECK(line.find("above") != std::string::npos);
+        }
+        CHECK(keys == 1);
+        CHECK(f.commands.find("set key") < f.commands.find("plot "));
+        CHECK(f.commands.find("multiplot layout 3,2 title") == std::string::npos);  // the top row's keys would cover it
+    }
 }
 
 TEST_CASE("scenario: the paper's jog with the generated explicit controller, exact plant and with errors") {

@@ -230,8 +230,7 @@ void print_alpha_result(const CraneProblem& pb, const ReleaseProblem& rp, const 
     std::printf("alpha           %.9g m/s\n", r.alpha);
     std::printf("overshoot       %.9g m predicted at alpha (18), peak at step %d of %d\n", r.at_alpha.max,
                 r.at_alpha.peak_step, pb.mpc.p);
-    if (r.at_alpha.peak_step == pb.mpc.p)
-        std::printf("warning         the peak is the last step: p may be too short to see the whole overshoot\n");
+    if (!r.warning.empty()) std::printf("warning         %s\n", r.warning.c_str());
     if (r.limit_active)
         std::printf("limit           active (alpha = xdot_max = %g m/s would overshoot %.9g m)\n", rp.xdot_max,
                     r.reachable);
@@ -461,6 +460,7 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
     const TreeStats& ts = r.tree_stats;
     std::printf("problem         %s (%s)\n", file.c_str(), info.input_hash.c_str());
     if (info.jog) std::printf("alpha           %.9g m/s for dx_max = %g m\n", info.alpha, info.dx_max);
+    if (!info.alpha_warning.empty()) std::printf("warning         alpha: %s\n", info.alpha_warning.c_str());
     std::printf("regions         %zu critical regions, %zu first-move laws (%s %.1f s)\n", r.partition.regions.size(),
                 r.first_move.laws.size(), opt.partition.empty() ? "solved and certified in" : "read from --partition,",
                 r.solve_seconds);
@@ -813,7 +813,8 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     const CraneProblem pb = load_crane(file, "FILE");
     const CraneProblem plant_pb = opt.plant.empty() ? pb : load_crane(opt.plant, "--plant");
     const OperatorScript script = opt.events.empty() ? paper_jog_script() : read_operator_script(opt.events);
-    const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
+    const AlphaResult ar = solve_alpha(release_problem(pb), pb.dx_max);
+    const double alpha = ar.alpha;
     const MpQP qp = load_problem(file).mpqp;
     std::optional<NativeController> native;
     if (std::count(names.begin(), names.end(), "explicit")) native = simulate_controller(file, opt);
@@ -832,6 +833,7 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     std::string table;
     const std::vector<std::string> figures = write_simulation(runs, plant, script, pb, alpha, opt, table);
     print_simulation(file, pb, alpha, script, seconds, opt);
+    if (!ar.warning.empty()) std::printf("warning         alpha: %s\n", ar.warning.c_str());
     if (native)
         std::printf("explicit        %s_mpc from %s (%s): %s\n", native->prefix().c_str(),
                     opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),

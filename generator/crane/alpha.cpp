@@ -407,6 +407,10 @@ AlphaResult solve_alpha(const ReleaseProblem& rp, double dx_max) {
     r.reachable = predicted_overshoot(rp, rp.xdot_max).max;
     r.limit_active = r.reachable > dx_max;
     for (int row : r.at_alpha.U0.active) r.active_rows.push_back(rp.qp.row_names[row]);
+    const int p = static_cast<int>(rp.F0.rows());
+    if (r.at_alpha.peak_step == p)
+        r.warning = "the predicted overshoot peaks at the last of the p = " + std::to_string(p) +
+                    " steps: p may be too short to see the whole overshoot, and alpha too large (try a longer mpc.p)";
     return r;
 }
 

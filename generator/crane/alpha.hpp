@@ -70,6 +70,10 @@ struct AlphaResult {
     std::vector<std::string> active_rows;  // QP (12) rows active at the release state
     RootSearch bracketing;
     IpoptResult ipopt;
+    // "" or why alpha may be wrong: the predicted overshoot peaks at the horizon's last step, so
+    // a longer horizon could see it grow (alpha too large). Printed by alpha, generate and
+    // simulate and written into the controller's header.
+    std::string warning;
 };
 
 // Solves (19) both ways and fails (NumericalError) unless they agree to 1e-6 m/s. The

@@ -136,6 +136,10 @@ RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, cons
     m.t95 = std::numeric_limits<double>::quiet_NaN();
     const auto first_press = std::find_if(script.events.begin(), script.events.end(),
                                           [](const ButtonEvent& e) { return e.direction != 0; });
+    const bool pressed_once = first_press != script.events.end();
+    const double press_end = !pressed_once || first_press + 1 == script.events.end()
+                                 ? std::numeric_limits<double>::infinity()
+                                 : (first_press + 1)->t;
     const double t_window = tr.t.back() - 5.0;
     for (std::size_t i = 0; i < tr.t.size(); ++i) {
         const double u = tr.u[i], xd = tr.x[i](1);
@@ -144,9 +148,11 @@ RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, cons
         m.force_excess = std::max({m.force_excess, u - lim.u_max, lim.u_min - u});
         m.velocity_excess = std::max({m.velocity_excess, xd - lim.xdot_max, lim.xdot_min - xd});
         if (tr.t[i] >= t_window - 1e-12) m.residual_sway = std::max(m.residual_sway, std::abs(tr.x[i](2)));
-        if (first_press != script.events.end() && std::isnan(m.t95) && tr.t[i] >= first_press->t - 1e-12 &&
-            first_press->direction * plant.outputs(tr.x[i])(PayloadVelocity) >= 0.95 * alpha)
-            m.t95 = tr.t[i] - first_press->t;
+        if (script.w1(tr.t[i], 1.0) != 0) m.sway_pressed = std::max(m.sway_pressed, std::abs(tr.x[i](2)));
+        if (!pressed_once || tr.t[i] < first_press->t - 1e-12 || tr.t[i] >= press_end - 1e-12) continue;
+        const double v = first_press->direction * plant.outputs(tr.x[i])(PayloadVelocity) / alpha;
+        m.peak_pressed = std::max(m.peak_pressed, v);
+        if (std::isnan(m.t95) && v >= 0.95) m.t95 = tr.t[i] - first_press->t;
     }
     m.releases = overshoot(tr, plant, script).releases;
     return m;
@@ -206,8 +212,8 @@ std::string label(const std::string& controller) {
 
 }  // namespace
 
-std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
-                                       const std::string& dir) {
+std::vector<FigureScript> figure_scripts(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
+                                         const std::string& dir) {
     struct Figure {
         const char* file;
         const char* what;
@@ -244,27 +250,43 @@ std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, con
             g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 " << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));
         return g.str() + "\n";
     };
-    std::vector<std::string> written;
-    std::string panels = common + "set key top right font ',8'\nset multiplot layout 3,2 title " +
-                         gnuplot_quote("Jog on the nonlinear crane (" + fig.title + ")") + "\n";
+    std::vector<FigureScript> scripts;
+    // Legends above the axes, in a row: inside, they sit on the curves (the force and velocity
+    // curves run along the top and bottom limits). The overview has no title of its own, which
+    // the top row's legends would cover; its panels carry the figures' titles.
+    std::string panels = common + "set key above horizontal font ',8'\nset multiplot layout 3,2\n";
     for (const Figure& f : figures) {
-        run_gnuplot(common + "set key top right\n" + plot(f, std::string(f.what) + " (" + fig.title + ")"),
-                    (std::filesystem::path(dir) / f.file).string(), 900, 520);
-        written.push_back(f.file);
-        panels += plot(f, f.what);
+        const std::string title = std::string(f.what) + " (" + fig.title + ")";
+        scripts.push_back({f.file, common + "set key above horizontal\n" + plot(f, title), 900, 520});
+        panels += plot(f, title);
     }
-    run_gnuplot(panels + "unset multiplot\n", (std::filesystem::path(dir) / "overview.png").string(), 1400, 1300);
-    written.push_back("overview.png");
+    scripts.push_back({"overview.png", panels + "unset multiplot\n", 1400, 1300});
+    return scripts;
+}
+
+std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
+                                       const std::string& dir) {
+    std::vector<std::string> written;
+    for (const FigureScript& s : figure_scripts(runs, fig, dir)) {
+        run_gnuplot(s.commands, (std::filesystem::path(dir) / s.file).string(), s.width, s.height);
+        written.push_back(s.file);
+    }
     return written;
 }
 
 namespace {
 
 std::string fixed(double v, int digits) {
-    if (std::isnan(v)) return "never";
     char b[64];
     std::snprintf(b, sizeof b, "%.*f", digits, v);
     return b;
+}
+
+// "never" with the reason: how close the payload came while the first press held (the
+// steady-state shortfall of a controller whose cost trades tracking against force).
+std::string t95_text(const RunMetrics& x) {
+    if (!std::isnan(x.t95)) return fixed(x.t95, 2);
+    return "never (at most " + fixed(100 * x.peak_pressed, 1) + " % of alpha while pressed)";
 }
 
 }  // namespace
@@ -272,16 +294,17 @@ std::string fixed(double v, int digits) {
 std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max) {
     std::ostringstream m;
     m << "| controller | max abs u [N] | max abs cart velocity [m/s] | force / velocity limit exceeded by | "
-         "t to 95% of alpha [s] | overshoot after release max / final [m] (dx_max " << fixed(dx_max, 2) << ") | "
-         "residual sway, last 5 s [rad] |\n|---|---|---|---|---|---|---|\n";
+         "t to 95% of alpha [s] | sway while pressed [rad] | overshoot after release max / final [m] (dx_max "
+      << fixed(dx_max, 2) << ") | residual sway, last 5 s [rad] |\n|---|---|---|---|---|---|---|---|\n";
     for (const ScenarioRun& r : runs) {
         const RunMetrics& x = r.metrics;
         std::string releases;
         for (const ReleaseMetrics& rel : x.releases)
             releases += (releases.empty() ? "" : "; ") + fixed(rel.max, 3) + " / " + fixed(rel.final, 3);
         m << "| " << label(r.controller) << " | " << fixed(x.max_abs_u, 2) << " | " << fixed(x.max_abs_xdot, 4) << " | "
-          << fixed(x.force_excess, 3) << " N / " << fixed(x.velocity_excess, 4) << " m/s | " << fixed(x.t95, 2) << " | "
-          << (releases.empty() ? "-" : releases) << " | " << fixed(x.residual_sway, 5) << " |\n";
+          << fixed(x.force_excess, 3) << " N / " << fixed(x.velocity_excess, 4) << " m/s | " << t95_text(x) << " | "
+          << fixed(x.sway_pressed, 4) << " | " << (releases.empty() ? "-" : releases) << " | " << fixed(x.residual_sway, 5)
+          << " |\n";
     }
     return m.str();
 }
@@ -297,6 +320,8 @@ std::string metrics_json(const std::vector<ScenarioRun>& runs, double alpha, dou
                             {"force_limit_excess", x.force_excess},
                             {"velocity_limit_excess", x.velocity_excess},
                             {"t95", std::isnan(x.t95) ? nlohmann::json(nullptr) : nlohmann::json(x.t95)},
+                            {"peak_velocity_pressed_over_alpha", x.peak_pressed},
+                            {"sway_pressed", x.sway_pressed},
                             {"residual_sway_last_5s", x.residual_sway},
                             {"releases", nlohmann::json::array()}};
         for (const ReleaseMetrics& rel : x.releases)

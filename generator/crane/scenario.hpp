@@ -56,6 +56,9 @@ struct RunMetrics {
     double velocity_excess = 0; // max(xdot - xdot_max, xdot_min - xdot, 0) [m/s]
     double t95 = 0;             // from the first press until the payload velocity first reaches
                                 // 95% of alpha [s]; NaN if it never does
+    double peak_pressed = 0;    // max payload velocity / alpha (in the press's direction) while
+                                // the first press holds: below 0.95 it says why t95 is NaN
+    double sway_pressed = 0;    // max |sway angle| while a button is pressed [rad]
     double residual_sway = 0;   // max |sway angle| over the last 5 s of the run [rad]
     std::vector<ReleaseMetrics> releases;
 };
@@ -99,6 +102,15 @@ struct FigureSettings {
 // all six as panels of overview.png. Returns the file names.
 std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
                                        const std::string& dir);
+
+// The gnuplot script of each of those figures (without terminal and output).
+struct FigureScript {
+    std::string file;      // relative to dir
+    std::string commands;
+    int width = 0, height = 0;
+};
+std::vector<FigureScript> figure_scripts(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
+                                         const std::string& dir);
 
 std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max);
 std::string metrics_json(const std::vector<ScenarioRun>& runs, double alpha, double dx_max);

@@ -170,6 +170,7 @@ void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
                              " * (negated for the other direction). alpha = " + fmt(info.alpha) +
                              " m/s keeps the predicted stopping overshoot\n * at dx_max = " + fmt(info.dx_max) +
                              " m. For another dx_max, interpolate this map:\n" + table;
+        if (!info.alpha_warning.empty()) v["REFERENCE_DOC"] += "\n * Warning: " + info.alpha_warning + ".";
         v["EXAMPLE_REFERENCE"] = "        theta[" + std::to_string(L.d - 1) + "] = button ? " + P + "_MPC_ALPHA : 0;  /* w1 */";
     } else {
         v["REFERENCE_DOC"] = " * theta as in the problem file (a generic mpQP; " + P + "_MPC_ALPHA is 0).";

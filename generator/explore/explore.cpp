@@ -497,7 +497,7 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
             }
     }
     const std::string cmd = "set logscale x\nset xlabel 'flash of the float tables [bytes]'\n"
-                            "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key top right\n"
+                            "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
                             "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
                             std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"
                             "plot " + gnuplot_quote(data) + " using 1:2 with points pt 7 title 'candidates', " +

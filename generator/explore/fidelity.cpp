@@ -40,15 +40,6 @@ RunSet run_online_mpc(const CraneProblem& pb, const std::vector<NamedScript>& sc
 
 namespace {
 
-// Max |sway angle| over the samples where the button is pressed.
-double sway_while_pressed(const ScenarioRun& run, const OperatorScript& script) {
-    double m = 0;
-    const Trajectory& tr = run.trajectory;
-    for (std::size_t i = 0; i < tr.t.size(); ++i)
-        if (script.w1(tr.t[i], 1.0) != 0) m = std::max(m, std::abs(tr.x[i](2)));
-    return m;
-}
-
 // 1 - mean payload velocity / alpha over the two seconds before the long run's release.
 double steady_shortfall(const ScenarioRun& run, const NamedScript& s, const Plant& plant, double alpha) {
     const double t_rel = s.script.events.back().t;
@@ -73,7 +64,7 @@ Fidelity figures_of(const RunSet& rs) {
         const NamedScript& s = rs.scripts[i % rs.scripts.size()];
         const bool nominal = i < rs.scripts.size();
         for (const ReleaseMetrics& r : run.metrics.releases) f.overshoot = std::max(f.overshoot, r.max);
-        f.sway_jog = std::max(f.sway_jog, sway_while_pressed(run, s.script));
+        f.sway_jog = std::max(f.sway_jog, run.metrics.sway_pressed);
         f.residual_sway = std::max(f.residual_sway, run.metrics.residual_sway);
         f.force_excess = std::max(f.force_excess, run.metrics.force_excess);
         f.velocity_excess = std::max(f.velocity_excess, run.metrics.velocity_excess);

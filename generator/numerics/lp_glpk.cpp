@@ -30,7 +30,7 @@ bool validated(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::ve
     double upper = 0, scale = 0;
     for (std::size_t r = 0; r < rows.size(); ++r) {
         const double slack = w(rows[r]) - G.row(rows[r]).dot(x);
-        if (slack < -tol) return false;  // the point is not feasible  // the point is not feasible
+        if (slack < -tol) return false;  // the point is not feasible
         rho -= y(static_cast<Eigen::Index>(r)) * G.row(rows[r]).transpose();
         upper += y(static_cast<Eigen::Index>(r)) * w(rows[r]);
         scale += std::abs(y(static_cast<Eigen::Index>(r)) * w(rows[r]));
@@ -46,9 +46,17 @@ namespace {
 
 // GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal;
 // *empty then tells whether GLPK found the rows infeasible.
+// GLPK keeps an environment per thread (~85 KB) that it never frees by itself: freed when the
+// thread ends, or every worker pool (core/parallel.hpp starts one per call) would leak one per
+// thread.
+struct ThreadEnvironment {
+    ~ThreadEnvironment() { glp_free_env(); }
+};
+
 bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                   const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y,
                   Basis* basis = nullptr, bool* empty = nullptr) {
+    static thread_local const ThreadEnvironment environment;
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     glp_term_out(GLP_OFF);
     glp_prob* p = glp_create_prob();

@@ -90,7 +90,9 @@ ControllerInfo controller_info(const LoadedProblem& problem) {
     info.dx_max = pb.dx_max;
     info.jog = true;
     const ReleaseProblem rp = release_problem(pb);
-    info.alpha = solve_alpha(rp, pb.dx_max).alpha;
+    const AlphaResult alpha = solve_alpha(rp, pb.dx_max);
+    info.alpha = alpha.alpha;
+    info.alpha_warning = alpha.warning;
     for (const AlphaTableEntry& e : alpha_table(rp, 10)) info.alpha_table.emplace_back(e.dx_max, e.alpha);
     return info;
 }

@@ -79,6 +79,12 @@ expect 2 "--time-limit = -1" -- "$empcc" solve "$di" --time-limit -1
 # before anything is written.
 small=$src/tests/data/crane_c5_vel10.json
 expect 0 "^flash +[0-9]+ bytes" -- "$empcc" generate "$small" -o "$tmp/gen1" -q
+# Its overshoot peaks at the horizon's last step: alpha's warning reaches generate, the header
+# and simulate (below); the paper crane's (peak at step 79) does not warn.
+expect 0 "^warning +alpha: the predicted overshoot peaks at the last of the p = 100 steps" -- \
+  "$empcc" generate "$small" -o "$tmp/gen1" -q
+expect 0 "^ \* Warning: the predicted overshoot peaks at the last of the p = 100 steps" -- cat "$tmp/gen1/crane_mpc.h"
+"$empcc" alpha "$crane" | grep -q "^warning" && { fail=$((fail + 1)); echo "FAIL: the paper crane's alpha warns"; } || pass=$((pass + 1))
 expect 0 "^tree +[0-9]+ nodes" -- "$empcc" generate "$small" -o "$tmp/gen2" -q
 diff -r "$tmp/gen1" "$tmp/gen2" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: generate is not deterministic"; }
 expect 0 "written" -- "$empcc" generate "$small" -o "$tmp/gend" --real double --prefix ctl -q
@@ -140,6 +146,14 @@ expect 0 "^random +2000 +1[0-9]{3} +[0-9]{3} +0 +0 " -- "$empcc" verify "$partly
 # simulate: the jog under the explicit controller (loaded from gen1) and ZV; bad options refused.
 expect 0 "explicit +[a-z_]+_mpc from .*gen1 \(float\): 0 of 1500 calls returned a non-zero status" -- \
   "$empcc" simulate "$small" --controller explicit,zv --explicit "$tmp/gen1" -o "$tmp/sim"
+expect 0 "^warning +alpha: the predicted overshoot peaks at the last of the p = 100 steps" -- "$empcc" simulate "$small" --controller zv -o "$tmp/simzv"
+# The metrics name the sway while the button is pressed, and why 95 % of alpha is never
+# reached (a force weight so heavy that the payload settles at half of alpha).
+expect 0 "^\| controller .*\| t to 95% of alpha \[s\] \| sway while pressed \[rad\] \|" -- cat "$tmp/sim/metrics.md"
+expect 0 "^\| ZV input shaping \| [0-9.]+ \| [0-9.]+ \| [0-9. N/ms]+ \| [0-9.]+ \| 0\.0[0-9]+ \|" -- cat "$tmp/sim/metrics.md"
+sed 's/"lambda_u": 1e-06/"lambda_u": 1e-3/' "$small" > "$tmp/heavy_weight.json"
+expect 0 "\| MPC \(online QP\) \|.*\| never \(at most [1-8][0-9]\.[0-9] % of alpha while pressed\) \|" -- \
+  "$empcc" simulate "$tmp/heavy_weight.json" --controller mpc -o "$tmp/simheavy"
 # A controller whose sway-angle box is too narrow for the jog: the statuses are named.
 sed 's/"dx_max": 0.5/"dx_max": 0.5, "domain": {"sway_angle": [-0.02, 0.02]}/' "$small" > "$tmp/narrow.json"
 "$empcc" generate "$tmp/narrow.json" -o "$tmp/gennarrow" -q > /dev/null
