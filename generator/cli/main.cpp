@@ -34,7 +34,7 @@ using namespace empcc;
 
 namespace {
 
-constexpr int exit_input = 2, exit_numerical = 3;
+constexpr int exit_usage = 1, exit_input = 2, exit_numerical = 3;
 
 // The solve's progress on stderr (unless --quiet): rewritten in place on a terminal; in a log
 // (stderr not a terminal) one line at the first report, then every 10 s, and one at the end.
@@ -72,7 +72,7 @@ SolveProgress solve_progress(bool quiet, const std::shared_ptr<SolveProgressLine
 }
 
 void require_threads(int threads) {
-    if (threads < 1) throw InputError("--threads = " + std::to_string(threads) + ": must be >= 1");
+    if (threads < 1) throw OptionError("--threads = " + std::to_string(threads) + ": must be >= 1");
 }
 
 Eigen::VectorXd parse_theta(const std::string& text, const ParamBox& box) {
@@ -88,11 +88,11 @@ Eigen::VectorXd parse_theta(const std::string& text, const ParamBox& box) {
             used = 0;
         }
         if (used == 0 || used != item.size() || !std::isfinite(x))
-            throw InputError("--theta: '" + item + "' is not a finite number");
+            throw OptionError("--theta: '" + item + "' is not a finite number");
         v.push_back(x);
     }
     if (v.size() != static_cast<size_t>(box.lo.size()))
-        throw InputError("--theta = " + text + ": expected " + std::to_string(box.lo.size()) +
+        throw OptionError("--theta = " + text + ": expected " + std::to_string(box.lo.size()) +
                          " comma-separated values (" + [&] {
                              std::string s;
                              for (const auto& n : box.names) s += (s.empty() ? "" : ", ") + n;
@@ -250,11 +250,18 @@ void print_alpha_result(const CraneProblem& pb, const ReleaseProblem& rp, const 
 int cmd_alpha(const std::string& file, const AlphaOptions& opt) {
     if (detect_problem_kind(file) != ProblemKind::Crane)
         throw InputError(file + ": alpha needs a crane file (the release state is a crane state)");
-    if (opt.points < 2) throw InputError("--points = " + std::to_string(opt.points) + ": must be >= 2");
+    if (opt.points < 2) throw OptionError("--points = " + std::to_string(opt.points) + ": must be >= 2");
     const CraneProblem pb = load_crane_problem(file);
     const double dx_max = opt.dx_max.value_or(pb.dx_max);
     const ReleaseProblem rp = release_problem(pb);
-    const AlphaResult r = solve_alpha(rp, dx_max);
+    const AlphaResult r = [&] {
+        try {
+            return solve_alpha(rp, dx_max);
+        } catch (const InputError& e) {  // dx_max out of the reachable range
+            if (opt.dx_max) throw OptionError(std::string("--dx-max: ") + e.what());
+            throw;
+        }
+    }();
     print_alpha_result(pb, rp, r, dx_max, opt.dx_max.has_value());
     if (opt.table) print_alpha_table(rp, opt.points);
     if (opt.study) print_study(pb, dx_max);
@@ -296,7 +303,7 @@ constexpr long long max_samples = 10'000'000;
 
 void require_samples(long long samples, long long at_least) {
     if (samples < at_least || samples > max_samples)
-        throw InputError("--samples = " + std::to_string(samples) + ": must satisfy " + std::to_string(at_least) +
+        throw OptionError("--samples = " + std::to_string(samples) + ": must satisfy " + std::to_string(at_least) +
                          " <= samples <= " + std::to_string(max_samples));
 }
 
@@ -304,11 +311,11 @@ void check_solve_options(const SolveOptions& opt) {
     require_threads(opt.threads);
     require_samples(opt.samples, 0);
     if (!(opt.time_limit >= 0) || !std::isfinite(opt.time_limit))
-        throw InputError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number >= 0");
+        throw OptionError("--time-limit = " + std::to_string(opt.time_limit) + ": must be a finite number >= 0");
     if (!opt.output.empty()) check_partition_path(opt.output);
     if (!opt.output.empty()) require_writable("-o", opt.output, false);
     if (!opt.output.empty() && !opt.certificate)
-        throw InputError("-o " + opt.output + ": only a certified partition is written; drop --no-certificate");
+        throw OptionError("-o " + opt.output + ": only a certified partition is written; drop --no-certificate");
 }
 
 void print_partition_summary(const std::string& file, const MpQP& qp, const Partition& part, double min_radius,
@@ -435,8 +442,8 @@ void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& w
 // file); the budget, cache and the file's own status are the caller's.
 ExploreOptions explore_options(const SearchCliOptions& o, int threads, bool quiet) {
     if (!(o.time_limit > 0) || !std::isfinite(o.time_limit))
-        throw InputError("--time-limit = " + std::to_string(o.time_limit) + ": must be a finite number > 0");
-    if (o.max_candidates < 0) throw InputError("--max-candidates = " + std::to_string(o.max_candidates) + ": must be >= 0");
+        throw OptionError("--time-limit = " + std::to_string(o.time_limit) + ": must be a finite number > 0");
+    if (o.max_candidates < 0) throw OptionError("--max-candidates = " + std::to_string(o.max_candidates) + ": must be >= 0");
     ExploreOptions eo;
     eo.threads = threads;
     eo.solve_time_limit = o.time_limit;
@@ -513,11 +520,11 @@ std::vector<std::string> write_exploration(const LoadedProblem& lp, const Explor
 // formulation is estimated too large to be explicit.
 std::optional<std::size_t> generate_budget(const LoadedProblem& lp, const GenerateCliOptions& opt) {
     if (opt.flash_budget && *opt.flash_budget < 1)
-        throw InputError("--flash-budget = " + std::to_string(*opt.flash_budget) + ": must be >= 1");
-    if (opt.flash_budget && opt.exact) throw InputError("--flash-budget and --exact exclude each other");
+        throw OptionError("--flash-budget = " + std::to_string(*opt.flash_budget) + ": must be >= 1");
+    if (opt.flash_budget && opt.exact) throw OptionError("--flash-budget and --exact exclude each other");
     if (opt.flash_budget && !opt.partition.empty())
-        throw InputError("--flash-budget and --partition exclude each other (a partition file is of the file's own formulation)");
-    if (opt.flash_budget && !lp.is_crane()) throw InputError("--flash-budget: " + lp.path + " is not a crane file");
+        throw OptionError("--flash-budget and --partition exclude each other (a partition file is of the file's own formulation)");
+    if (opt.flash_budget && !lp.is_crane()) throw OptionError("--flash-budget: " + lp.path + " is not a crane file");
     if (opt.flash_budget) return static_cast<std::size_t>(*opt.flash_budget);
     if (opt.exact || !opt.partition.empty() || !lp.is_crane()) return std::nullopt;
     const SizeEstimate e = estimate_size(lp, ExploreOptions{});
@@ -576,8 +583,8 @@ int generate_within(const LoadedProblem& lp, std::size_t budget, const std::stri
 
 int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     check_prefix(opt.prefix);
-    if (opt.real != "float" && opt.real != "double") throw InputError("--real = " + opt.real + ": must be float or double");
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.real != "float" && opt.real != "double") throw OptionError("--real = " + opt.real + ": must be float or double");
+    if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
@@ -622,18 +629,18 @@ std::string slice_title(const std::string& file, const ParamBox& box, const Slic
 }
 
 int cmd_plot(const std::string& file, const PlotCliOptions& opt) {
-    if (opt.output.empty()) throw InputError("-o: an output PNG is required");
+    if (opt.output.empty()) throw OptionError("-o: an output PNG is required");
     require_writable("-o", opt.output, false);
     const LoadedProblem lp = load_problem(file);
     const MpQP& qp = lp.mpqp;
     SliceOptions so;
     // A PNG of 4000 x 4000 is 16e6 point locations, minutes; beyond that the plot is not the tool.
     if (opt.pixels < 16 || opt.pixels > 4000)
-        throw InputError("--pixels = " + std::to_string(opt.pixels) + ": must satisfy 16 <= pixels <= 4000");
+        throw OptionError("--pixels = " + std::to_string(opt.pixels) + ": must satisfy 16 <= pixels <= 4000");
     so.pixels = opt.pixels;
     char rest = 0;
     if (std::sscanf(opt.slice.c_str(), "%d,%d%c", &so.x, &so.y, &rest) != 2)
-        throw InputError("--slice " + opt.slice + ": two comma-separated parameter indices expected, e.g. 0,1");
+        throw OptionError("--slice " + opt.slice + ": two comma-separated parameter indices expected, e.g. 0,1");
     so.at = (qp.theta_box.lo + qp.theta_box.hi) / 2;
     if (lp.is_crane()) {
         so.at(3) = solve_alpha(release_problem(lp.crane), lp.crane.dx_max).alpha;
@@ -663,12 +670,12 @@ std::vector<std::string> parse_controllers(const std::string& text) {
     for (std::string item; std::getline(ss, item, ',');) {
         if (item == "all") wanted.insert({"mpc", "explicit", "zv"});
         else if (item == "mpc" || item == "explicit" || item == "zv") wanted.insert(item);
-        else throw InputError("--controller " + text + ": '" + item + "' is not one of mpc, explicit, zv, all");
+        else throw OptionError("--controller " + text + ": '" + item + "' is not one of mpc, explicit, zv, all");
     }
     std::vector<std::string> out;
     for (const char* c : {"mpc", "explicit", "zv"})
         if (wanted.count(c)) out.push_back(c);
-    if (out.empty()) throw InputError("--controller: empty");
+    if (out.empty()) throw OptionError("--controller: empty");
     return out;
 }
 
@@ -806,7 +813,7 @@ void print_simulation(const std::string& file, const CraneProblem& pb, double al
 }
 
 int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
     const std::vector<std::string> names = parse_controllers(opt.controllers);
@@ -911,7 +918,7 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     require_samples(opt.samples, 1);
     require_threads(opt.threads);
     if (opt.tol && !(*opt.tol > 0 && std::isfinite(*opt.tol)))
-        throw InputError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
+        throw OptionError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
     const LoadedProblem full = load_problem(file);
     const NativeController ctl = load_controller_of(file, dir, dir);
     const std::optional<LoadedProblem> reduced = controller_formulation(ctl, dir);
@@ -943,9 +950,9 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
 }
 
 int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
-    if (opt.output.empty()) throw InputError("-o: an output directory is required");
+    if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
-    if (opt.flash_budget < 1) throw InputError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
+    if (opt.flash_budget < 1) throw OptionError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
     require_threads(opt.threads);
     ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);
     const LoadedProblem lp = load_problem(file);
@@ -1118,7 +1125,7 @@ int run(const std::vector<std::pair<CLI::App*, std::string>>& subs, Args& a) {
 int main(int argc, char** argv) {
     CLI::App app{"empcc: explicit-MPC compiler for overhead cranes (parametric QP -> C99 controller)"};
     app.require_subcommand(1);
-    app.footer("Exit codes: 0 ok, 1 usage error, 2 bad input file or value, 3 numerical failure.");
+    app.footer("Exit codes: 0 ok, 1 usage error (a bad command line or option value), 2 bad input file, 3 numerical failure.");
     Args a;
     const std::vector<std::pair<CLI::App*, std::string>> subs = {
         {add_check(app, a), "check"},       {add_qp(app, a), "qp"},     {add_alpha(app, a), "alpha"},
@@ -1127,10 +1134,13 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e) == 0 ? 0 : 1;
+        return app.exit(e) == 0 ? 0 : exit_usage;
     }
     try {
         return run(subs, a);
+    } catch (const OptionError& e) {
+        std::fprintf(stderr, "empcc: error: %s\nRun with --help for more information.\n", e.what());
+        return exit_usage;
     } catch (const InputError& e) {
         std::fprintf(stderr, "empcc: error: %s\n", e.what());
         return exit_input;

@@ -5,11 +5,20 @@
 
 namespace empcc {
 
-// Bad user input (a parameter file, a command-line value). The message names the
-// offending field and value; the CLI turns it into exit code 2.
+// Bad user input (a problem, partition or controller file, an output path). The message names
+// the offending field and value; the CLI turns it into exit code 2.
 class InputError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
+};
+
+// A bad option value: a command-line number or choice out of its range or of the wrong form,
+// options that exclude each other, a required one missing (or the same through the library's
+// option structs). A usage error, exit code 1; an InputError, so that callers treating all bad
+// input as one case still do.
+class OptionError : public InputError {
+public:
+    using InputError::InputError;
 };
 
 // A numerical stage failed (solver did not converge, problem infeasible, ...).

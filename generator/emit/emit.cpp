@@ -57,8 +57,8 @@ std::string write_array(std::size_t n, std::size_t per_line, const Format& entry
 void check_prefix(const std::string& p) {
     const bool ok = !p.empty() && (std::isalpha(static_cast<unsigned char>(p[0])) || p[0] == '_') &&
                     std::all_of(p.begin(), p.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-    if (!ok) throw InputError("--prefix = '" + p + "': must be a C identifier ([A-Za-z_][A-Za-z0-9_]*)");
-    if (p.size() > 24) throw InputError("--prefix = '" + p + "': at most 24 characters");
+    if (!ok) throw OptionError("--prefix = '" + p + "': must be a C identifier ([A-Za-z_][A-Za-z0-9_]*)");
+    if (p.size() > 24) throw OptionError("--prefix = '" + p + "': at most 24 characters");
 }
 
 namespace {

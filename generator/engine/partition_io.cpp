@@ -116,7 +116,7 @@ void write_json(std::ostream& out, const MpQP& qp, const Partition& part) {
 
 void check_partition_path(const std::string& path) {
     if (!ends_with(path, ".bin") && !ends_with(path, ".json"))
-        throw InputError("-o " + path + ": the partition file must end in .json or .bin");
+        throw OptionError("-o " + path + ": the partition file must end in .json or .bin");
 }
 
 void write_partition(const std::string& path, const MpQP& qp, const Partition& part) {

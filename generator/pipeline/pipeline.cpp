@@ -149,7 +149,7 @@ Partition solve_one(const MpQP& qp, const std::string& what, const PartitionOpti
 std::vector<Partition> solve_levels(const LoadedProblem& problem, const PartitionOptions& opt,
                                     const std::function<void(const std::string&)>& stage) {
     if (!opt.file.empty())
-        throw InputError("--partition " + opt.file + ": " + problem.path + " has mpc.reference = \"operator\"; its " +
+        throw OptionError("--partition " + opt.file + ": " + problem.path + " has mpc.reference = \"operator\"; its " +
                          std::to_string(problem.levels.values.size()) + " problems (one per w1 value) are solved here");
     std::vector<Partition> parts;
     const auto t0 = std::chrono::steady_clock::now();
@@ -189,7 +189,7 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
 GenerateResult generate_controller(const LoadedProblem& problem, const GenerateOptions& opt) {
     check_prefix(opt.prefix);
     if (opt.partition.threads < 1)
-        throw InputError("--threads = " + std::to_string(opt.partition.threads) + ": must be >= 1");
+        throw OptionError("--threads = " + std::to_string(opt.partition.threads) + ": must be >= 1");
     GenerateResult r;
     r.info = controller_info(problem);
     r.info.tolerances = describe(opt.partition.tol, " *   ");

@@ -24,10 +24,10 @@ int find_region(const Partition& part, const Eigen::VectorXd& theta, std::initia
 SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOptions& opt, const std::string& png) {
     const Eigen::Index d = box.lo.size();
     if (opt.x < 0 || opt.y < 0 || opt.x >= d || opt.y >= d || opt.x == opt.y)
-        throw InputError("--slice " + std::to_string(opt.x) + "," + std::to_string(opt.y) +
+        throw OptionError("--slice " + std::to_string(opt.x) + "," + std::to_string(opt.y) +
                          ": two different parameter indices in [0, " + std::to_string(d - 1) + "] expected");
-    if (opt.at.size() != d) throw InputError("--at: " + std::to_string(d) + " values expected");
-    if (opt.pixels < 2) throw InputError("--pixels = " + std::to_string(opt.pixels) + ": must be >= 2");
+    if (opt.at.size() != d) throw OptionError("--at: " + std::to_string(d) + " values expected");
+    if (opt.pixels < 2) throw OptionError("--pixels = " + std::to_string(opt.pixels) + ": must be >= 2");
     const int n = opt.pixels;
     std::vector<int> region(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), -1);
     std::vector<double> u(region.size(), 0);

@@ -38,9 +38,9 @@ expect 2 "crane.Cx: unknown field" -- "$empcc" check "$tmp/unknown.json"
 expect 2 "dx_max = \"half\": number expected" -- "$empcc" qp "$tmp/type.json" --theta 0,0,0,0
 expect 2 "truncated.json: invalid JSON" -- "$empcc" check "$tmp/truncated.json"
 expect 2 "nonexistent.json: cannot open file" -- "$empcc" check "$tmp/nonexistent.json"
-expect 2 "--theta.*expected 4" -- "$empcc" qp "$crane" --theta 1,2
-expect 2 "--theta: 'abc' is not a finite number" -- "$empcc" qp "$crane" --theta 0,abc,0,0
-expect 2 "--theta: 'nan' is not a finite number" -- "$empcc" qp "$crane" --theta 0,nan,0,0
+expect 1 "--theta.*expected 4" -- "$empcc" qp "$crane" --theta 1,2
+expect 1 "--theta: 'abc' is not a finite number" -- "$empcc" qp "$crane" --theta 0,abc,0,0
+expect 1 "--theta: 'nan' is not a finite number" -- "$empcc" qp "$crane" --theta 0,nan,0,0
 expect 1 "" -- "$empcc" frobnicate
 expect 0 "^u0 +150$" -- "$empcc" qp "$crane" --theta 0.3,0.05,-0.1,0.985
 expect 0 "KKT residual" -- "$empcc" qp "$crane" --theta 0.3,0.05,-0.1,0.985
@@ -52,7 +52,7 @@ expect 3 "^empcc: infeasible: the QP is infeasible at theta = .*no input sequenc
 # alpha (paper section IV): both methods, and the reachable range on a bad dx_max.
 expect 0 "^alpha +0.985095325 m/s" -- "$empcc" alpha "$crane"
 expect 0 "agreement +\|Ipopt - bracketing\|" -- "$empcc" alpha "$crane"
-expect 2 "\(0, 0.638471991\] m" -- "$empcc" alpha "$crane" --dx-max 0
+expect 1 "\(0, 0.638471991\] m" -- "$empcc" alpha "$crane" --dx-max 0
 expect 2 "alpha needs a crane file" -- "$empcc" alpha "$src/examples/double_integrator_mpqp.json"
 
 # solve: summary, checks, the output file only on success and with a known extension.
@@ -66,13 +66,13 @@ expect 0 "^  9 regions, done in" -- cat "$tmp/progress.txt"
 expect 0 "^  generate: building the point-location tree over 7 regions" -- cat "$tmp/stages.txt"
 "$empcc" solve "$di" --samples 0 -q >/dev/null 2>"$tmp/quiet.txt"
 expect 0 "^0 " -- wc -c "$tmp/quiet.txt"
-expect 2 "only a certified partition" -- "$empcc" solve "$di" --no-certificate -o "$tmp/x.json"
+expect 1 "only a certified partition" -- "$empcc" solve "$di" --no-certificate -o "$tmp/x.json"
 expect 0 "0 not located, 0 laws off" -- "$empcc" solve "$di" --samples 500
 [ -s "$tmp/di.json" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: no partition file"; }
-expect 2 "must end in .json or .bin" -- "$empcc" solve "$di" -o "$tmp/di.txt"
+expect 1 "must end in .json or .bin" -- "$empcc" solve "$di" -o "$tmp/di.txt"
 [ ! -e "$tmp/di.txt" ] && [ ! -e "$tmp/di.txt.tmp" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad -o left a file"; }
-expect 2 "--threads = 0" -- "$empcc" solve "$di" --threads 0
-expect 2 "--time-limit = -1" -- "$empcc" solve "$di" --time-limit -1
+expect 1 "--threads = 0" -- "$empcc" solve "$di" --threads 0
+expect 1 "--time-limit = -1" -- "$empcc" solve "$di" --time-limit -1
 
 # generate: the C controller of a small crane; same input, byte-identical files; strict
 # compilers (as C++ from C++20 on: the tables' designated initialisers); bad options refused
@@ -106,8 +106,8 @@ done
 # Only <stdint.h> and <stddef.h> from the C library, and every table static const with the prefix.
 grep -h '#include <' "$tmp/gend"/*.c "$tmp/gend"/*.h | grep -vE '<(stdint|stddef)\.h>' && { fail=$((fail + 1)); echo "FAIL: libc include"; } || pass=$((pass + 1))
 grep -E '^static const [a-z0-9_]+ ' "$tmp/gend/ctl_mpc.c" | grep -vE '^static const (ctl_real_t|uint16_t|uint32_t|struct empcc_pwa) ctl_' && { fail=$((fail + 1)); echo "FAIL: table without prefix"; } || pass=$((pass + 1))
-expect 2 "--prefix = '9x'" -- "$empcc" generate "$small" -o "$tmp/genbad" --prefix 9x
-expect 2 "--real = half" -- "$empcc" generate "$small" -o "$tmp/genbad" --real half
+expect 1 "--prefix = '9x'" -- "$empcc" generate "$small" -o "$tmp/genbad" --prefix 9x
+expect 1 "--real = half" -- "$empcc" generate "$small" -o "$tmp/genbad" --real half
 [ ! -e "$tmp/genbad" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad generate options left output"; }
 expect 2 "computed for another problem" -- "$empcc" generate "$small" -o "$tmp/genbad" --partition "$tmp/di.json"
 # A partition file edited by hand (one law shifted by 100) or cut short: refused by its checksum.
@@ -121,19 +121,19 @@ expect 2 "short.bin: partition file damaged \(its checksum does not match" -- "$
 # plot: a PNG of a slice; bad slices refused.
 expect 0 "regions +9 of 9 cross the slice" -- "$empcc" plot "$di" -o "$tmp/di.png"
 [ -s "$tmp/di.png" ] && [ "$(head -c 4 "$tmp/di.png" | tail -c 3)" = "PNG" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: no PNG"; }
-expect 2 "--slice 0,0: two different parameter indices" -- "$empcc" plot "$di" -o "$tmp/bad.png" --slice 0,0
-expect 2 "--slice x: two comma-separated" -- "$empcc" plot "$di" -o "$tmp/bad.png" --slice x
+expect 1 "--slice 0,0: two different parameter indices" -- "$empcc" plot "$di" -o "$tmp/bad.png" --slice 0,0
+expect 1 "--slice x: two comma-separated" -- "$empcc" plot "$di" -o "$tmp/bad.png" --slice x
 [ ! -e "$tmp/bad.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad plot left a file"; }
 
 # verify: the controller against the online QP; refused for another file's controller, bad
-# options and a missing directory (exit 2 naming them).
+# options (exit 1) and a missing directory (exit 2), naming them.
 expect 0 "^written" -- "$empcc" generate "$di" -o "$tmp/gendi" --real double -q
 expect 0 "^result +passed" -- "$empcc" verify "$di" "$tmp/gendi" --samples 2000 -q
 expect 0 "^jog backward +1500 +1500 " -- "$empcc" verify "$small" "$tmp/gen1" --samples 500 --partition "$tmp/small.bin" -q
 expect 2 "gendi: the controller was generated from another file \(input hash [0-9a-f]{16}, .*crane_c5_vel10.json has [0-9a-f]{16}\)" -- "$empcc" verify "$small" "$tmp/gendi"
-expect 2 "--samples = 0: must satisfy 1 <= samples" -- "$empcc" verify "$di" "$tmp/gendi" --samples 0
-expect 2 "--tol = -1.*must be a finite number > 0" -- "$empcc" verify "$di" "$tmp/gendi" --tol -1
-expect 2 "--threads = 0" -- "$empcc" verify "$di" "$tmp/gendi" --threads 0
+expect 1 "--samples = 0: must satisfy 1 <= samples" -- "$empcc" verify "$di" "$tmp/gendi" --samples 0
+expect 1 "--tol = -1.*must be a finite number > 0" -- "$empcc" verify "$di" "$tmp/gendi" --tol -1
+expect 1 "--threads = 0" -- "$empcc" verify "$di" "$tmp/gendi" --threads 0
 expect 2 "nonexistent: cannot read the controller directory" -- "$empcc" verify "$di" "$tmp/nonexistent"
 expect 2 "computed for another problem" -- "$empcc" verify "$small" "$tmp/gen1" --partition "$tmp/di.json"
 expect 1 "DIR is required" -- "$empcc" verify "$di"
@@ -167,7 +167,7 @@ done
 printf '{"t_end": 5, "events": [{"t": 1, "button": "up"}]}' > "$tmp/bad_events.json"
 expect 2 "bad_events.json: events\[0\].button must be forward, backward or release" -- \
   "$empcc" simulate "$small" --controller zv --events "$tmp/bad_events.json" -o "$tmp/simbad"
-expect 2 "--controller mpc,foo: 'foo' is not one of mpc, explicit, zv, all" -- \
+expect 1 "--controller mpc,foo: 'foo' is not one of mpc, explicit, zv, all" -- \
   "$empcc" simulate "$small" --controller mpc,foo -o "$tmp/simbad"
 expect 2 "gendi: the controller was generated from another file" -- \
   "$empcc" simulate "$small" --controller explicit --explicit "$tmp/gendi" -o "$tmp/simbad"
@@ -179,10 +179,10 @@ expect 2 "double_integrator_mpqp.json: --plant must be a crane file" -- \
 # naming them, nothing fitting is exit 3 with no controller written, a changed formulation
 # file is refused by verify.
 rig=$src/tests/data/lab_rig.json
-expect 2 "--flash-budget and --exact exclude each other" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --exact
-expect 2 "--flash-budget = 0: must be >= 1" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 0
-expect 2 "--flash-budget: .*double_integrator_mpqp.json is not a crane file" -- "$empcc" generate "$di" -o "$tmp/nobudget" --flash-budget 1000
-expect 2 "--max-candidates = -1: must be >= 0" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --max-candidates -1
+expect 1 "--flash-budget and --exact exclude each other" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --exact
+expect 1 "--flash-budget = 0: must be >= 1" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 0
+expect 1 "--flash-budget: .*double_integrator_mpqp.json is not a crane file" -- "$empcc" generate "$di" -o "$tmp/nobudget" --flash-budget 1000
+expect 1 "--max-candidates = -1: must be >= 0" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --max-candidates -1
 [ ! -e "$tmp/nobudget" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused generate left output"; }
 expect 3 "no candidate formulation of .*lab_rig.json fits 100 bytes" -- \
   "$empcc" generate "$rig" -o "$tmp/tiny" --flash-budget 100 --max-candidates 3 --time-limit 5 -q
@@ -196,9 +196,9 @@ expect 2 "crane_formulation.json differs from empcc_manifest.txt" -- "$empcc" ve
 
 # Hostile input: option values past their bounds, JSON nested 80,000 deep, a key twice, a NUL
 # byte with garbage after it; the emitted C refuses -ffast-math (NaN checks would be folded away).
-expect 2 "--samples = -1: must satisfy 0 <= samples <= 10000000" -- "$empcc" solve "$di" --samples -1 -q
-expect 2 "--samples = 100000000000: must satisfy 1 <= samples" -- "$empcc" verify "$di" "$tmp/gen1" --samples 100000000000 -q
-expect 2 "--pixels = 1000000: must satisfy 16 <= pixels <= 4000" -- "$empcc" plot "$di" -o "$tmp/px.png" --pixels 1000000
+expect 1 "--samples = -1: must satisfy 0 <= samples <= 10000000" -- "$empcc" solve "$di" --samples -1 -q
+expect 1 "--samples = 100000000000: must satisfy 1 <= samples" -- "$empcc" verify "$di" "$tmp/gen1" --samples 100000000000 -q
+expect 1 "--pixels = 1000000: must satisfy 16 <= pixels <= 4000" -- "$empcc" plot "$di" -o "$tmp/px.png" --pixels 1000000
 { head -c 80000 /dev/zero | tr '\0' '['; head -c 80000 /dev/zero | tr '\0' ']'; } > "$tmp/deep.json"
 sed 's/"l": 1.5/"l": 1.5, "l": 0.05/' "$crane" > "$tmp/dupkey.json"
 { cat "$crane"; printf '\0garbage'; } > "$tmp/nul.json"
@@ -227,7 +227,7 @@ sed 's/"dx_max": 0.5/"dx_max": 0.5, "domain": {"w1": [-0.5, 0.5]}/' "$op" > "$tm
 expect 0 "reference operator \(w1 only 0 and \+-alpha" -- "$empcc" check "$op"
 expect 2 "mpc.reference = \"operator\" is one problem per w1 value" -- "$empcc" solve "$op" -q
 expect 2 "domain.w1 = \[-0.5, 0.5\] must hold -alpha and alpha = 0.684856 inside" -- "$empcc" generate "$tmp/op_narrow.json" -o "$tmp/opnarrow" -q
-expect 2 "--partition .*: .*crane_c5_vel10_operator.json has mpc.reference = \"operator\"" -- \
+expect 1 "--partition .*: .*crane_c5_vel10_operator.json has mpc.reference = \"operator\"" -- \
   "$empcc" generate "$op" -o "$tmp/oppart" --exact --partition "$tmp/nonexistent.bin" -q
 [ ! -e "$tmp/opnarrow" ] && [ ! -e "$tmp/oppart" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused operator-reference generate left output"; }
 
