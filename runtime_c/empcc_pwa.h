@@ -54,6 +54,8 @@ struct empcc_pwa {
     EMPCC_INDEX n_laws;
     EMPCC_INDEX root;              /* a node, or a leaf code when the tree is one leaf */
     unsigned depth;                /* most plane tests on any path */
+    unsigned mirror;               /* 1 + j: the tree covers theta_j >= 0 of an odd law, u0(-theta)
+                                      = -u0(theta) (bounds and u_min = -u_max symmetric); 0: none */
     EMPCC_REAL u_min, u_max;       /* every returned u0 lies in [u_min, u_max] */
     EMPCC_REAL u_safe;             /* returned where no law applies */
     EMPCC_REAL plane_tol;          /* bound on the float error of a theta - b over the box */
@@ -105,7 +107,7 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
     const EMPCC_REAL *law;
     EMPCC_REAL u;
     unsigned i, step;
-    int status = EMPCC_STATUS_OK;
+    int status = EMPCC_STATUS_OK, mirrored = 0;
 
     for (i = 0; i < EMPCC_N_THETA; ++i) {
         EMPCC_REAL x = theta_in[i];
@@ -121,6 +123,10 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
             status |= EMPCC_STATUS_CLAMPED;
         }
         theta[i] = x;
+    }
+    if (t->mirror != 0 && theta[t->mirror - 1] < 0) { /* negation is exact */
+        mirrored = 1;
+        for (i = 0; i < EMPCC_N_THETA; ++i) theta[i] = -theta[i];
     }
     for (step = 0; step < t->depth && code < t->n_nodes; ++step)
         code = t->node_child[2 * (size_t)code + (empcc_below(t, t->node_plane[code], theta) ? 0 : 1)];
@@ -138,7 +144,7 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
     if (u != u) u = t->u_safe; /* inf - inf in the sum: cannot happen with finite tables */
     else if (u < t->u_min) u = t->u_min;
     else if (u > t->u_max) u = t->u_max;
-    *u0 = u;
+    *u0 = mirrored ? -u : u;
     return status;
 }
 

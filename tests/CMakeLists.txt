@@ -83,7 +83,9 @@ target_compile_definitions(empcc_engine_tests PRIVATE EMPCC_SOURCE_DIR="${PROJEC
 if(EMPCC_CLANGXX)
   add_test(NAME engine_sanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run_sanitized.sh ${PROJECT_SOURCE_DIR}
            ${CMAKE_CURRENT_BINARY_DIR}/sanitize)
-  set_tests_properties(engine_sanitizers PROPERTIES TIMEOUT 900)
+  # The two clang builds are the longest tests: started first, they overlap the rest.
+  set_tests_properties(engine_sanitizers PROPERTIES TIMEOUT 900 COST 1000)
+  set_tests_properties(fuzz_sanitizers PROPERTIES COST 900)
 endif()
 
 # The layers of generator/ include only the layers below them.

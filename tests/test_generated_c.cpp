@@ -13,6 +13,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 
@@ -143,4 +145,33 @@ TEST_CASE("generated C: out-of-box, NaN and Inf give the documented status and a
         CHECK((st & ~(TD_MPC_CLAMPED | TD_MPC_NO_REGION)) == 0);
         CHECK((u >= u_min && u <= u_max));
     }
+}
+
+TEST_CASE("generated C: the odd crane's tables are half, and the mirrored half is exact") {
+    // generate detected the symmetry (the header says which half the tables cover); the
+    // generated-C tests above check the whole box against the partition.
+    const std::string header = [] {
+        std::ifstream in(std::string(EMPCC_GENERATED_DIR) + "/generated_tf/tf_mpc.h");
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    }();
+    CHECK(header.find("Symmetry: the problem is odd, u0(-theta) = -u0(theta)") != std::string::npos);
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> u(-1.3, 1.3);
+    int no_region = 0;
+    for (int s = 0; s < 20000; ++s) {
+        const double th[4] = {u(rng), 0.3 * u(rng), u(rng), u(rng)}, mth[4] = {-th[0], -th[1], -th[2], -th[3]};
+        double a = 0, b = 0;
+        const int sa = td_mpc_eval(th, &a), sb = td_mpc_eval(mth, &b);
+        INFO("theta = " << th[0] << ", " << th[1] << ", " << th[2] << ", " << th[3]);
+        CHECK(sa == sb);
+        no_region += (sa & TD_MPC_NO_REGION) != 0;
+        if ((sa & TD_MPC_NO_REGION) == 0) CHECK(a == -b);  // bit for bit: negation is exact
+        const float tf[4] = {static_cast<float>(th[0]), static_cast<float>(th[1]), static_cast<float>(th[2]),
+                             static_cast<float>(th[3])};
+        const float mtf[4] = {-tf[0], -tf[1], -tf[2], -tf[3]};
+        float fa = 0, fb = 0;
+        CHECK(tf_mpc_eval(tf, &fa) == tf_mpc_eval(mtf, &fb));
+        if ((sa & TD_MPC_NO_REGION) == 0) CHECK(fa == -fb);
+    }
+    CHECK(no_region < 20000);
 }

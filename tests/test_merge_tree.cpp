@@ -1,16 +1,20 @@
-// Merging same-law regions and the point-location tree, on hand-made partitions and on
-// computed ones (double integrator; crane c = 5 with the velocity limit on 10 steps).
+// Merging same-law regions, the half partition of an odd problem and the point-location tree,
+// on hand-made partitions and on computed ones (double integrator; crane c = 5 with the
+// velocity limit on 10 steps).
 #include "core/error.hpp"
 #include "lookup/merge.hpp"
 #include "engine/mpqp.hpp"
 #include "crane/qp.hpp"
 #include "reference/reference_qp.hpp"
 #include "lookup/tree.hpp"
+#include "lookup/symmetry.hpp"
+#include "numerics/polytope.hpp"
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 using namespace empcc;
@@ -377,4 +381,77 @@ TEST_CASE("tree: the same tree on one thread and on two (subtrees below depth 6 
         CHECK(one.planes[i].a == two.planes[i].a);
         CHECK(one.planes[i].b == two.planes[i].b);
     }
+}
+
+TEST_CASE("symmetry: the crane mpQP is odd exactly when its limits, box and rows are") {
+    const CraneProblem pb = test::paper_crane(5);
+    const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+    CHECK(is_odd(qp));
+    CHECK(is_odd(load_mpqp(test::example("double_integrator_mpqp.json"))));
+    CraneProblem lopsided = pb;
+    lopsided.limits.u_min = -100;  // the force rows no longer pair up
+    CHECK_FALSE(is_odd(to_mpqp(build_crane_qp(lopsided), lopsided.domain)));
+    CraneProblem slow_back = pb;
+    slow_back.limits.xdot_min = -1.0;
+    CHECK_FALSE(is_odd(to_mpqp(build_crane_qp(slow_back), slow_back.domain)));
+    MpQP shifted_box = qp;
+    shifted_box.theta_box.lo(2) = std::nextafter(shifted_box.theta_box.lo(2), 0.0);  // one ulp
+    CHECK_FALSE(is_odd(shifted_box));
+    MpQP linear_term = qp;
+    linear_term.f(0) = 1e-300;  // the cost is no longer even
+    CHECK_FALSE(is_odd(linear_term));
+    MpQP one_row = qp;
+    one_row.S(3, 1) = std::nextafter(one_row.S(3, 1), 1e300);
+    CHECK_FALSE(is_odd(one_row));
+    // Rows in another order are the same constraint set.
+    MpQP reordered = qp;
+    reordered.A.row(0).swap(reordered.A.row(7));
+    std::swap(reordered.b(0), reordered.b(7));
+    reordered.S.row(0).swap(reordered.S.row(7));
+    CHECK(is_odd(reordered));
+    ReferenceLevels levels;
+    levels.index = 3;
+    levels.values = {-0.9, 0, 0.9};
+    CHECK(is_odd(levels));
+    levels.values = {-0.9, 0, 0.8};
+    CHECK_FALSE(is_odd(levels));
+}
+
+TEST_CASE("symmetry: the half partition and its tree, mirrored, give the first move on the whole box") {
+    const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
+    const Partition part = solve_mpqp(qp, reference_oracle());
+    const FirstMovePartition fm = first_move_partition(part, qp);
+    const int axis = mirror_axis(fm);
+    const FirstMovePartition half = half_partition(fm, axis, Tolerances{});
+    CHECK(half.box.lo(axis) == 0);
+    CHECK(half.regions.size() < fm.regions.size());
+    CHECK(half.laws.size() < fm.laws.size());
+    const lp::Bounds bounds = poly::lp_bounds(half.box.lo, half.box.hi);
+    std::vector<bool> used(half.laws.size(), false);
+    for (const LawRegion& r : half.regions) {
+        REQUIRE(r.law <= half.no_law());
+        if (r.law < half.no_law()) used[static_cast<std::size_t>(r.law)] = true;
+        // Inside the half, to clip_to_box's slack (bounding_box widens by lp_close_call).
+        CHECK(poly::bounding_box(r.G, r.w, bounds).lo(axis) >= -(Tolerances{}.merge + Tolerances::lp_close_call));
+    }
+    CHECK(std::count(used.begin(), used.end(), false) == 0);  // no law without a region
+    TreeOptions opt;
+    opt.u_min = -1;
+    opt.u_max = 1;
+    const PointLocationTree tree = build_tree(half, opt);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-5, 5);
+    int mirrored = 0;
+    for (int s = 0; s < 5000; ++s) {
+        Eigen::Vector2d th(u(rng), u(rng));
+        const double sign = th(axis) < 0 ? -1 : 1;
+        mirrored += sign < 0;
+        const Eigen::Vector2d seen = sign * th;
+        const int law = tree.locate(seen);
+        INFO("theta = " << th.transpose());
+        REQUIRE(law >= 0);
+        const double u0 = sign * clamp(half.laws[static_cast<std::size_t>(law)].at(seen), opt);
+        CHECK(u0 == Approx(solve_reference_qp(qp, th).U(0)).margin(1e-9));
+    }
+    CHECK(mirrored > 2000);
 }

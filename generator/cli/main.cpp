@@ -457,6 +457,7 @@ struct GenerateCliOptions {
     std::string output, prefix = "crane", real = "float", partition;
     std::optional<long long> flash_budget;  // explore within it (crane files)
     bool exact = false;                     // the file's formulation whatever its size
+    bool no_symmetry = false;               // full tables even when the problem is odd
     SearchCliOptions search;                // when exploring; its time limit also caps the file's own solve
     int threads = 2;
     bool quiet = false;
@@ -471,6 +472,9 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
     std::printf("regions         %zu critical regions, %zu first-move laws (%s %.1f s)\n", r.partition.regions.size(),
                 r.first_move.laws.size(), opt.partition.empty() ? "solved and certified in" : "read from --partition,",
                 r.solve_seconds);
+    if (info.mirror_axis >= 0)
+        std::printf("symmetry        odd, u0(-theta) = -u0(theta): the tables cover theta[%d] >= 0, mirrored at run time\n",
+                    info.mirror_axis);
     std::printf("merged          %zu regions after %zu merges (%zu neighbour pairs tested, %.1f s)", info.merged_regions,
                 r.merge.merges, r.merge.pairs_tested, r.merge.seconds);
     if (r.infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", r.infeasible_pieces);
@@ -522,6 +526,8 @@ std::optional<std::size_t> generate_budget(const LoadedProblem& lp, const Genera
     if (opt.flash_budget && *opt.flash_budget < 1)
         throw OptionError("--flash-budget = " + std::to_string(*opt.flash_budget) + ": must be >= 1");
     if (opt.flash_budget && opt.exact) throw OptionError("--flash-budget and --exact exclude each other");
+    if (opt.flash_budget && opt.no_symmetry)
+        throw OptionError("--flash-budget and --no-symmetry exclude each other (the candidates are sized with symmetry)");
     if (opt.flash_budget && !opt.partition.empty())
         throw OptionError("--flash-budget and --partition exclude each other (a partition file is of the file's own formulation)");
     if (opt.flash_budget && !lp.is_crane()) throw OptionError("--flash-budget: " + lp.path + " is not a crane file");
@@ -555,6 +561,7 @@ GenerateOptions generate_options(const GenerateCliOptions& opt, const std::share
     go.partition = partition_options(opt.partition, opt.threads, opt.quiet, line);
     go.prefix = opt.prefix;
     go.real_double = opt.real == "double";
+    go.symmetry = !opt.no_symmetry;
     if (!opt.quiet)
         go.stage = [line](const std::string& what) {
             line->end_line();
@@ -1046,6 +1053,8 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
                          "bytes of float tables: generate the formulation closest to the full MPC within them "
                          "(default 32768 when the file's own is estimated too large)");
     generate->add_flag("--exact", o.exact, "the file's own formulation, however large");
+    generate->add_flag("--no-symmetry", o.no_symmetry,
+                       "full tables even when u0(-theta) = -u0(theta) holds (by default half, mirrored at run time)");
     add_search_options(generate, o.search, "; the file's own one included unless --exact");
     add_threads_quiet(generate, o.threads, o.quiet);
     return generate;

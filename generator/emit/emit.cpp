@@ -151,6 +151,12 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["STATUS_NONFINITE"] = std::to_string(EMPCC_STATUS_NONFINITE);
     v["STATUS_BAD_TABLE"] = std::to_string(EMPCC_STATUS_BAD_TABLE);
     v["TOLERANCES"] = info.tolerances;
+    v["MIRROR"] = std::to_string(info.mirror_axis + 1);
+    v["SYMMETRY_DOC"] =
+        info.mirror_axis < 0
+            ? " * Symmetry: none (the problem is not odd in theta, or generate --no-symmetry)."
+            : " * Symmetry: the problem is odd, u0(-theta) = -u0(theta) (checked exactly on its matrices):\n"
+              " * the tables cover theta[" + std::to_string(info.mirror_axis) + "] >= 0 and the runtime answers -u0(-theta) elsewhere.";
     v["FORMULATION"] = info.formulation.empty() ? " * Formulation: the input file's own; the tables are its exact explicit solution." : info.formulation;
     return v;
 }
@@ -190,8 +196,8 @@ struct MeasuredStack {
     int bytes, libgcc;
 };
 constexpr MeasuredStack measured_stack[] = {
-    {"Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 124, 20},
-    {"Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 144, 64},
+    {"Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 132, 20},
+    {"Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 152, 64},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -std=c99 -ffp-contract=off";

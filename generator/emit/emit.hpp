@@ -19,6 +19,7 @@ struct ControllerInfo {
     bool jog = false;                     // theta's last entry is the jog reference w1 (crane)
     double alpha = 0, dx_max = 0;
     std::string alpha_warning;            // AlphaResult::warning
+    int mirror_axis = -1;                 // j >= 0: the tables cover theta_j >= 0 and u0 is odd
     std::vector<std::pair<double, double>> alpha_table;  // (dx_max, alpha)
     std::size_t regions = 0, merged_regions = 0;
     std::string input_name, input_hash;  // file name and FNV-1a 64 of its bytes (hex)

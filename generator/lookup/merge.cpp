@@ -39,10 +39,11 @@ bool set_polytope(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::
     return true;
 }
 
-// r n box, facets only. A sliver's rows may miss the box faces by whole theta units, and
-// envelopes merged from them reach further. Regions whose bounding box (by LP, within the
-// widened LP bounds) lies in the box are kept as they are (vertices would not do: such a
-// region may be unbounded); false if nothing of r with an interior lies in the box.
+}  // namespace
+
+// A sliver's rows may miss the box faces by whole theta units, and envelopes merged from them
+// reach further. Regions whose bounding box (by LP, within the widened LP bounds) lies in the
+// box are kept as they are (vertices would not do: such a region may be unbounded).
 bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds, const Tolerances& tol) {
     const poly::BoundingBox bb = poly::bounding_box(r.G, r.w, bounds);
     const double slack = tol.merge + Tolerances::lp_close_call;  // bounding_box widens by close_call
@@ -54,6 +55,8 @@ bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds, co
     w << r.w, box.hi, -box.lo;
     return set_polytope(G, w, bounds, tol.min_radius, r);
 }
+
+namespace {
 
 // The distinct laws of the regions in order of first appearance, each centred in its largest
 // region, and every region (clipped to the box) with its law.

@@ -6,6 +6,7 @@
 #include "core/tolerances.hpp"
 #include "engine/certify.hpp"
 #include "engine/mpqp.hpp"
+#include "numerics/lp.hpp"
 
 #include <vector>
 
@@ -51,6 +52,11 @@ std::vector<long long> law_key(const Eigen::RowVectorXd& K0, double k0, double t
 // tree tells "no feasible MPC problem" apart instead of extending a neighbour's law there.
 // Uses tol.law_identity, tol.min_radius and tol.merge (the box clipping's slack).
 FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp, const Tolerances& tol = {});
+
+// r n box, facets only, centre and radius recomputed; false if nothing of r with an interior
+// (Chebyshev radius above tol.min_radius) lies in the box. LPs within `bounds` (poly::lp_bounds
+// of the parameter box).
+bool clip_to_box(LawRegion& r, const ParamBox& box, const lp::Bounds& bounds, const Tolerances& tol);
 
 struct MergeOptions {
     int threads = 2;

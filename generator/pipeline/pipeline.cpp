@@ -5,6 +5,7 @@
 #include "crane/qp.hpp"
 #include "engine/certify.hpp"
 #include "engine/partition_io.hpp"
+#include "lookup/symmetry.hpp"
 #include "pipeline/levels.hpp"
 #include "reference/reference_qp.hpp"
 
@@ -209,6 +210,11 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
                              (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
     if (!problem.levels.active()) r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
+    if (opt.symmetry && is_odd(problem.mpqp) && (!problem.levels.active() || is_odd(problem.levels))) {
+        r.info.mirror_axis = mirror_axis(r.first_move);
+        if (opt.stage) opt.stage("odd symmetry: keeping the half theta[" + std::to_string(r.info.mirror_axis) + "] >= 0");
+        r.first_move = half_partition(r.first_move, r.info.mirror_axis, opt.partition.tol);
+    }
     const std::size_t at_least = min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real_double);
     if (opt.max_table_bytes > 0 && at_least > opt.max_table_bytes)
         throw TablesTooLarge(std::to_string(r.first_move.laws.size()) + " first-move laws (" +

@@ -66,6 +66,9 @@ struct GenerateOptions {
     // Stop (TablesTooLarge) before merging when the first-move laws alone need more table bytes
     // than this (min_table_bytes); 0: no limit.
     std::size_t max_table_bytes = 0;
+    // Store half the tables when the problem is exactly odd (is_odd, lookup/symmetry.hpp); the
+    // runtime mirrors the other half.
+    bool symmetry = true;
     // Called as each stage after the solve starts, with a line saying what it does (may be
     // empty): merging and the tree take minutes on sliver-rich partitions.
     std::function<void(const std::string&)> stage;
@@ -75,7 +78,8 @@ struct GenerateResult {
     ControllerInfo info;
     Partition partition;
     double solve_seconds = 0;          // solving (or reading) the partition
-    FirstMovePartition first_move;     // regions with their first-move laws, unmerged
+    FirstMovePartition first_move;     // regions with their first-move laws, unmerged (the half
+                                       // theta_j >= 0 when info.mirror_axis = j >= 0)
     FirstMovePartition merged;
     MergeStats merge;
     std::size_t infeasible_pieces = 0; // pieces of the box without a law (infeasible QP)

@@ -150,7 +150,7 @@ static void make_chain(void)
         double b = 0;
         for (j = 0; j < FW_MPC_N_THETA; ++j) {
             a[j] = (fw_real_t)(1 + (i * 7 + j * 3) % 11) / 11.0f - 0.45f;
-            b += (double)a[j] * (double)chain_theta[j];
+            b += (double)a[j] * -(double)chain_theta[j]; /* the tree sees theta mirrored */
         }
         a[FW_MPC_N_THETA] = (fw_real_t)b;
         chain_residues[i * ROW + FW_MPC_N_THETA] = (fw_real_t)(b - (double)a[FW_MPC_N_THETA]);
@@ -168,6 +168,7 @@ static void make_chain(void)
     chain.n_nodes = FW_VEC_TREE_DEPTH; /* the last node's children are code n_nodes: law 0 */
     chain.n_laws = 1;
     chain.depth = FW_VEC_TREE_DEPTH;
+    chain.mirror = 2; /* theta[1] < 0: the call mirrors theta first */
     chain.u_min = -1000;
     chain.u_max = 1000;
     chain.plane_tol = 1e-3f;

@@ -63,7 +63,8 @@ expect 0 "uncovered" -- "$empcc" solve "$di" --samples 0
 "$empcc" solve "$di" --samples 0 >/dev/null 2>"$tmp/progress.txt"
 expect 0 "^  9 regions, done in" -- cat "$tmp/progress.txt"
 "$empcc" generate "$di" -o "$tmp/di_progress" >/dev/null 2>"$tmp/stages.txt"
-expect 0 "^  generate: building the point-location tree over 7 regions" -- cat "$tmp/stages.txt"
+expect 0 "^  generate: odd symmetry: keeping the half theta\[1\] >= 0" -- cat "$tmp/stages.txt"
+expect 0 "^  generate: building the point-location tree over 5 regions" -- cat "$tmp/stages.txt"
 "$empcc" solve "$di" --samples 0 -q >/dev/null 2>"$tmp/quiet.txt"
 expect 0 "^0 " -- wc -c "$tmp/quiet.txt"
 expect 1 "only a certified partition" -- "$empcc" solve "$di" --no-certificate -o "$tmp/x.json"
@@ -142,6 +143,19 @@ expect 1 "DIR is required" -- "$empcc" verify "$di"
 partly=$src/tests/data/partly_infeasible_mpqp.json
 expect 0 "1 pieces of the box where the QP is infeasible" -- "$empcc" generate "$partly" -o "$tmp/genpartly" -q
 expect 0 "^random +2000 +1[0-9]{3} +[0-9]{3} +0 +0 " -- "$empcc" verify "$partly" "$tmp/genpartly" --samples 2000 -q
+# Odd symmetry: used where the problem has it (the double integrator, half the planes), said
+# in the header either way; --no-symmetry keeps the full tables and is refused with a budget.
+expect 0 "Symmetry: none \(the problem is not odd" -- cat "$tmp/genpartly/crane_mpc.h"
+expect 0 "^symmetry +odd, u0\(-theta\) = -u0\(theta\): the tables cover theta\[1\] >= 0" -- \
+  "$empcc" generate "$di" -o "$tmp/gendi_sym" -q
+expect 0 "^ \* Symmetry: the problem is odd" -- cat "$tmp/gendi_sym/crane_mpc.h"
+"$empcc" generate "$di" -o "$tmp/gendi_full" -q --no-symmetry > "$tmp/full.txt"
+grep -q "Symmetry: none" "$tmp/gendi_full/crane_mpc.h" && ! grep -q "^symmetry" "$tmp/full.txt" &&
+  [ "$(grep -c '^static const' "$tmp/gendi_full/crane_mpc.c")" -gt 0 ] &&
+  [ "$(grep -oE '^/\* [0-9]+ planes' "$tmp/gendi_full/crane_mpc.c" | tr -dc 0-9)" -gt \
+    "$(grep -oE '^/\* [0-9]+ planes' "$tmp/gendi_sym/crane_mpc.c" | tr -dc 0-9)" ] &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --no-symmetry"; }
+expect 0 "^result +passed" -- "$empcc" verify "$di" "$tmp/gendi_sym" --samples 2000 -q
 
 # simulate: the jog under the explicit controller (loaded from gen1) and ZV; bad options refused.
 expect 0 "explicit +[a-z_]+_mpc from .*gen1 \(float\): 0 of 1500 calls returned a non-zero status" -- \
@@ -179,6 +193,7 @@ expect 2 "double_integrator_mpqp.json: --plant must be a crane file" -- \
 # naming them, nothing fitting is exit 3 with no controller written, a changed formulation
 # file is refused by verify.
 rig=$src/tests/data/lab_rig.json
+expect 1 "--flash-budget and --no-symmetry exclude each other" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --no-symmetry
 expect 1 "--flash-budget and --exact exclude each other" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 1000 --exact
 expect 1 "--flash-budget = 0: must be >= 1" -- "$empcc" generate "$rig" -o "$tmp/nobudget" --flash-budget 0
 expect 1 "--flash-budget: .*double_integrator_mpqp.json is not a crane file" -- "$empcc" generate "$di" -o "$tmp/nobudget" --flash-budget 1000
