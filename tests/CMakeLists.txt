@@ -75,7 +75,8 @@ else()
   message(WARNING "clang++ not found: the fuzz_sanitizers test is not registered (scripts/run.sh installs clang)")
 endif()
 
-# The engine tests with ASan + UBSan: a clang build of the project of its own (build/sanitize),
+# The engine tests with ASan + UBSan: a clang build of the project of its own (tests/sanitize in
+# the build tree),
 # of which only empcc_engine_tests is built.
 add_executable(empcc_engine_tests EXCLUDE_FROM_ALL ${EMPCC_ENGINE_TESTS})
 target_link_libraries(empcc_engine_tests PRIVATE empcc_engine empcc_crane Catch2::Catch2 nlohmann_json::nlohmann_json)

@@ -93,11 +93,11 @@ Eigen::VectorXd parse_theta(const std::string& text, const ParamBox& box) {
     }
     if (v.size() != static_cast<size_t>(box.lo.size()))
         throw OptionError("--theta = " + text + ": expected " + std::to_string(box.lo.size()) +
-                         " comma-separated values (" + [&] {
-                             std::string s;
-                             for (const auto& n : box.names) s += (s.empty() ? "" : ", ") + n;
-                             return s;
-                         }() + ")");
+                          " comma-separated values (" + [&] {
+                              std::string s;
+                              for (const auto& n : box.names) s += (s.empty() ? "" : ", ") + n;
+                              return s;
+                          }() + ")");
     return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
@@ -304,7 +304,7 @@ constexpr long long max_samples = 10'000'000;
 void require_samples(long long samples, long long at_least) {
     if (samples < at_least || samples > max_samples)
         throw OptionError("--samples = " + std::to_string(samples) + ": must satisfy " + std::to_string(at_least) +
-                         " <= samples <= " + std::to_string(max_samples));
+                          " <= samples <= " + std::to_string(max_samples));
 }
 
 void check_solve_options(const SolveOptions& opt) {

@@ -22,8 +22,8 @@ namespace {
 using nlohmann::json;
 using namespace partition_format;
 
-// Fuzz builds (tests/fuzz) compute but do not compare checksums, the OSS-Fuzz convention, so
-// that mutated inputs reach the parser behind them.
+// Fuzz builds (tests/fuzz) do not compare checksums, the OSS-Fuzz convention, so that mutated
+// inputs reach the parser behind them.
 #ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
 constexpr bool compare_checksums = false;
 #else
@@ -128,7 +128,7 @@ std::string checked_bin(const std::string& file, const std::string& path) {
     if (file.size() < m + sizeof stored) throw InputError(path + ": truncated partition file (no checksum)");
     const std::size_t n = file.size() - sizeof stored;
     std::copy_n(file.data() + n, sizeof stored, reinterpret_cast<char*>(&stored));
-    if (bytes_hash(file.data(), n) != stored && compare_checksums)
+    if (compare_checksums && bytes_hash(file.data(), n) != stored)
         throw InputError(path + ": partition file damaged (its checksum does not match its content)");
     return file.substr(0, n);
 }
@@ -209,9 +209,8 @@ PartitionFile read_partition(const std::string& path) {
             const json j = parse_json(data, path);
             if (!j.is_object() || j.value("format", "") != json_format)
                 throw InputError(path + ": not an empcc partition file of format " + json_format + " (solve it again)");
-            if (j.at("checksum").get<std::string>() !=
-                    text_hash(j.at("problem").dump() + j.at("tolerances").dump() + j.at("regions").dump()) &&
-                compare_checksums)
+            if (compare_checksums && j.at("checksum").get<std::string>() !=
+                                         text_hash(j.at("problem").dump() + j.at("tolerances").dump() + j.at("regions").dump()))
                 throw InputError(path + ": partition file damaged or edited (its checksum does not match its content)");
             pf.qp = parse_mpqp(j.at("problem").dump(), path);
             pf.partition.tolerances = tolerances_of(j.at("tolerances"), path);

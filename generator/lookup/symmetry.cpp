@@ -3,7 +3,6 @@
 #include "numerics/polytope.hpp"
 
 #include <algorithm>
-#include <map>
 
 namespace empcc {
 

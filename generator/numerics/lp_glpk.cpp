@@ -44,14 +44,15 @@ bool validated(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::ve
 
 namespace {
 
-// GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal;
-// *empty then tells whether GLPK found the rows infeasible.
 // GLPK keeps an environment per thread (~85 KB) that it never frees by itself: freed when the
 // thread ends, or every worker pool (core/parallel.hpp starts one per call) would leak one per
 // thread.
 struct ThreadEnvironment {
     ~ThreadEnvironment() { glp_free_env(); }
 };
+
+// GLPK's optimum, unchecked: x, and the row duals clamped to >= 0 in y. False if not optimal;
+// *empty then tells whether GLPK found the rows infeasible.
 
 bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                   const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y,

@@ -151,7 +151,7 @@ std::vector<Partition> solve_levels(const LoadedProblem& problem, const Partitio
                                     const std::function<void(const std::string&)>& stage) {
     if (!opt.file.empty())
         throw OptionError("--partition " + opt.file + ": " + problem.path + " has mpc.reference = \"operator\"; its " +
-                         std::to_string(problem.levels.values.size()) + " problems (one per w1 value) are solved here");
+                          std::to_string(problem.levels.values.size()) + " problems (one per w1 value) are solved here");
     std::vector<Partition> parts;
     const auto t0 = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < problem.levels.values.size(); ++i) {

@@ -54,8 +54,9 @@ struct PartitionOptions {
 
 // The certified partition of problem (NumericalError if the certificate fails, LimitReached
 // at the time limit), or the one in options.file (InputError unless it was computed for this
-// very problem with the same engine tolerances and passes recheck_partition). With levels, the partitions of the level
-// problems, each certified, lifted to theta (lift_levels); no partition file then.
+// very problem with the same engine tolerances and passes recheck_partition). With levels,
+// the partitions of the level problems, each certified, lifted to theta (lift_levels); no
+// partition file then.
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& options);
 
 struct GenerateOptions {

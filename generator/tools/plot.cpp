@@ -25,7 +25,7 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
     const Eigen::Index d = box.lo.size();
     if (opt.x < 0 || opt.y < 0 || opt.x >= d || opt.y >= d || opt.x == opt.y)
         throw OptionError("--slice " + std::to_string(opt.x) + "," + std::to_string(opt.y) +
-                         ": two different parameter indices in [0, " + std::to_string(d - 1) + "] expected");
+                          ": two different parameter indices in [0, " + std::to_string(d - 1) + "] expected");
     if (opt.at.size() != d) throw OptionError("--at: " + std::to_string(d) + " values expected");
     if (opt.pixels < 2) throw OptionError("--pixels = " + std::to_string(opt.pixels) + ": must be >= 2");
     const int n = opt.pixels;

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The engine tests (exact QP, double QP, mpQP exploration, certificate, partition files) built
 # with clang, AddressSanitizer and UndefinedBehaviorSanitizer, and run; any report fails.
-# Left out, as the same code at sizes ASan makes slow: crane c = 5 (22,525 regions), c = 3
-# certified and c = 3 on one and two threads (348 of the 465 s the rest took), and two tests
-# of CGAL's exact QP at many points (44 s). c = 3's thin region runs the 50-digit KKT path, the
-# textbook and degenerate problems the certificate's holes, repair and overlaps.
+# Left out, as the same code at sizes that take minutes under ASan: crane c = 5 (22,525
+# regions), c = 3 certified and c = 3 on one and two threads, and two tests of CGAL's exact QP
+# at many points. c = 3's thin region runs the 50-digit KKT path, the textbook and degenerate
+# problems the certificate's holes, repair and overlaps.
 # usage: run_sanitized.sh SOURCE_DIR WORK_DIR
 set -euo pipefail
 src=$1; work=$2
