@@ -194,8 +194,6 @@ void read_result(const json& j, CandidateResult& r) {
     if (r.has_fidelity) r.fidelity = fidelity_of(j.at("fidelity"));
 }
 
-// The cache file of a candidate: the input file's hash and the limits are part of its name,
-// so a changed file or limit starts afresh.
 // The scripts in a few bytes, for the cache key.
 std::string scripts_hash(const std::vector<NamedScript>& scripts) {
     std::string text;
@@ -212,9 +210,11 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
     return text_hash(text).substr(0, 8);
 }
 
+// The cache file of a candidate: the input file's hash and the limits are part of its name,
+// so a changed file or limit starts afresh.
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
-    constexpr int format = 5;  // of the entries: raise when what they measure changes
+    constexpr int format = 6;  // of the entries: raise when what they measure changes (6: half tables of odd problems)
     // The table-byte cap makes "too large" depend on the budget: part of the key.
     std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu-b%.0f", format, opt.solve_time_limit, opt.estimate_samples,
                   opt.prune_factor * static_cast<double>(opt.flash_budget));
