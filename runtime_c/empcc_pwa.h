@@ -72,22 +72,88 @@ static EMPCC_REAL empcc_dot(const EMPCC_REAL *a, const EMPCC_REAL *theta)
     return s;
 }
 
+/* Error-free transformations (Knuth's TwoSum, Dekker's product with Veltkamp's split): the
+ * exact rounding errors of a sum and of a product in EMPCC_REAL itself, so the plane tests
+ * below need no wider type (no soft double on a single-precision FPU, none on an FPU-less
+ * core). The volatile keeps a compiler that contracts a * b + c into a fused multiply-add
+ * from folding the rounded product into the sums that need it rounded. Exact without
+ * overflow and underflow: theta is clamped into the box, the planes' normals are unit
+ * vectors. */
+static inline EMPCC_REAL empcc_two_sum(EMPCC_REAL a, EMPCC_REAL b, EMPCC_REAL *err)
+{
+    const EMPCC_REAL s = a + b, v = s - a;
+    *err = (a - (s - v)) + (b - v);
+    return s;
+}
+
+/* Veltkamp's split: a = *hi + *lo, each with at most half the significand's bits. */
+static inline void empcc_split(EMPCC_REAL a, EMPCC_REAL *hi, EMPCC_REAL *lo)
+{
+    volatile EMPCC_REAL scaled = (EMPCC_REAL)(sizeof(EMPCC_REAL) == sizeof(float) ? 4097.0 : 134217729.0) * a;
+    const EMPCC_REAL c = scaled;
+    *hi = c - (c - a);
+    *lo = a - *hi;
+}
+
+static inline EMPCC_REAL empcc_two_prod(EMPCC_REAL a, EMPCC_REAL b, EMPCC_REAL *err)
+{
+    volatile EMPCC_REAL product = a * b;
+    const EMPCC_REAL p = product;
+    EMPCC_REAL ah, al, bh, bl;
+#if defined(__FP_FAST_FMAF)
+    if (sizeof(EMPCC_REAL) == sizeof(float)) { /* a hardware fused multiply-add (Cortex-M4F) */
+        *err = (EMPCC_REAL)__builtin_fmaf((float)a, (float)b, (float)-p);
+        return p;
+    }
+#endif
+    empcc_split(a, &ah, &al);
+    empcc_split(b, &bh, &bl);
+    *err = ((ah * bh - p) + ah * bl + al * bh) + al * bl; /* products of halves: exact */
+    return p;
+}
+
+#if !defined(__SOFTFP__)
+/* a theta <= b on the generator's plane, a = h + r (the stored plane and its residues): a theta
+ * - b as Ogita, Rump and Oishi's Dot2, the float products and sums carried error-free in hi +
+ * lo, the residues' small terms in lo. Its error is ~1e-14 (|a| |theta| + |b|), like a double
+ * evaluation's with these residues: far below the 1e-8 that the tree keeps between a plane and
+ * the regions it separates. */
+static int empcc_below_exactly(const EMPCC_REAL *h, const EMPCC_REAL *r, const EMPCC_REAL *theta)
+{
+    EMPCC_REAL hi = -h[EMPCC_N_THETA], lo = -r[EMPCC_N_THETA], ep, es;
+    unsigned i;
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        const EMPCC_REAL p = empcc_two_prod(h[i], theta[i], &ep);
+        hi = empcc_two_sum(hi, p, &es);
+        lo += (es + ep) + r[i] * theta[i];
+    }
+    return hi + lo <= 0;
+}
+#else
+/* Without a floating-point unit (__SOFTFP__: Cortex-M0+) every operation is a libgcc call, and
+ * this test in soft double (products of floats exact, the sums to 2^-53) takes far fewer
+ * instructions than the error-free float one (targets/README.md); both decide alike wherever
+ * theta is further than ~1e-13 from the plane, and closer the tree serves theta on either side. */
+static int empcc_below_exactly(const EMPCC_REAL *h, const EMPCC_REAL *r, const EMPCC_REAL *theta)
+{
+    double d = 0;
+    unsigned i;
+    for (i = 0; i < EMPCC_N_THETA; ++i) d += ((double)h[i] + (double)r[i]) * (double)theta[i];
+    return d <= (double)h[EMPCC_N_THETA] + (double)r[EMPCC_N_THETA];
+}
+#endif
+
 /* a theta <= b for plane p. A float test can put theta within its rounding error of a plane
  * (~1e-7) on the wrong side, where neighbouring laws may differ by 1e6 N per unit of theta;
- * so a float result within plane_tol of b is redone in double on the generator's plane: the
- * products of floats are exact there, and theta takes the side the tree was built for. */
+ * so a float result within plane_tol of b is redone exactly enough (empcc_below_exactly) on the
+ * generator's plane, and theta takes the side the tree was built for. */
 static inline int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_REAL *theta)
 {
     const EMPCC_REAL *h = t->planes + p * (EMPCC_N_THETA + 1);
     const EMPCC_REAL s = empcc_dot(h, theta) - h[EMPCC_N_THETA];
-    const EMPCC_REAL *r;
-    double d = 0;
-    unsigned i;
     if (s > t->plane_tol) return 0;
     if (s < -t->plane_tol || t->plane_residues == NULL) return s <= 0;
-    r = t->plane_residues + p * (EMPCC_N_THETA + 1);
-    for (i = 0; i < EMPCC_N_THETA; ++i) d += ((double)h[i] + (double)r[i]) * (double)theta[i];
-    return d <= (double)h[EMPCC_N_THETA] + (double)r[EMPCC_N_THETA];
+    return empcc_below_exactly(h, t->plane_residues + p * (EMPCC_N_THETA + 1), theta);
 }
 
 /* u_c + K0 (theta - c) of one law row (K0, u_c, c). */

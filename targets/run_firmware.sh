@@ -1,7 +1,8 @@
 #!/bin/sh
-# One firmware test: prints the controller object's section sizes, bounds the controller's stack
-# from the linked firmware, runs the firmware under QEMU; fails on any vector mismatch and when a
-# stack figure exceeds the one the generated header states for the target.
+# One firmware test: prints the controller object's section sizes, checks that no soft double is
+# linked, bounds the controller's stack from the linked firmware, runs the firmware under QEMU;
+# fails on any vector mismatch and when a stack figure exceeds the one the generated header
+# states for the target.
 #   run_firmware.sh SIZE OBJDUMP TARGET BUILD_DIR HEADER QEMU MACHINE_OPTIONS...
 # TARGET names the header's figure (<PREFIX>_MPC_STACK_BYTES_<TARGET>); BUILD_DIR holds
 # firmware.elf and the controller's build (controller/: libfw_mpc.a and the -fstack-usage file).
@@ -11,6 +12,14 @@ size=$1 objdump=$2 target=$3 bin=$4 header=$5
 shift 5
 here=$(dirname "$0")
 "$size" -A "$bin/controller/libfw_mpc.a"
+
+# Soft double: with an FPU the float controller (its near-plane test error-free float,
+# empcc_pwa.h) and the test firmware use no double arithmetic, so none of libgcc's double
+# routines may be linked; without one (__SOFTFP__) the near-plane test is soft double.
+soft_double=$("$objdump" -t "$bin/firmware.elf" |
+  grep -Eo '__aeabi_(c?d[a-z]+|[a-z0-9]+2d|d2[a-z0-9]+)|__[a-z]*df[a-z0-9]*' | sort -u | tr '\n' ' ')
+echo "soft double routines linked into firmware.elf: ${soft_double:-none}"
+if [ "$target" = CORTEX_M4F ] && [ -n "$soft_double" ]; then echo "FAIL: soft double linked on an FPU target"; exit 1; fi
 
 stated=$(sed -n "s/^#define FW_MPC_STACK_BYTES_$target \([0-9][0-9]*\)$/\1/p" "$header")
 [ -n "$stated" ] || { echo "FAIL: $header states no stack figure FW_MPC_STACK_BYTES_$target"; exit 1; }

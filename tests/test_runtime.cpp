@@ -95,6 +95,35 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
     CHECK(float_only_wrong > 1000);  // what the residues are for
 }
 
+TEST_CASE("runtime: the error-free float transformations are exact") {
+    // Products of floats are exact in double (48 bits), and so are their sums here (operands
+    // within 2^20 of each other: at most 44 bits), so double is the reference. Random
+    // significands over 20 binary orders, signs mixed, and the halves of Veltkamp's split.
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> mant(1, 2), expo(-10, 10);
+    const auto draw = [&] {
+        const double m = mant(rng) * std::exp2(std::floor(expo(rng)));
+        return static_cast<float>(rng() % 2 ? m : -m);
+    };
+    int inexact_products = 0;
+    for (int k = 0; k < 100000; ++k) {
+        const float a = draw(), b = draw();
+        float e = 0;
+        const float p = empcc_two_prod(a, b, &e);
+        REQUIRE(static_cast<double>(p) + static_cast<double>(e) == static_cast<double>(a) * static_cast<double>(b));
+        inexact_products += e != 0;
+        const float s = empcc_two_sum(a, b, &e);
+        REQUIRE(static_cast<double>(s) + static_cast<double>(e) == static_cast<double>(a) + static_cast<double>(b));
+        float hi = 0, lo = 0;
+        empcc_split(a, &hi, &lo);
+        REQUIRE(hi + lo == a);
+        // at most 12 significant bits each: their product with any 12-bit number is exact
+        REQUIRE(static_cast<float>(hi * 4095.0f) == static_cast<double>(hi) * 4095.0);
+        REQUIRE(static_cast<float>(lo * 4095.0f) == static_cast<double>(lo) * 4095.0);
+    }
+    CHECK(inexact_products > 90000);  // the error terms carry what float rounding drops
+}
+
 TEST_CASE("emit: a float law's u_c is the law at its centre as stored (rounded to float)") {
     // |K0| = 7e6 as in the slivers of c = 5; c = (1.1, 0.3) is 2.4e-8 from its float in the
     // first entry, which the law turns into 0.17 N.
@@ -178,17 +207,17 @@ TEST_CASE("emit: the header names the runtime's status bits, states the toleranc
     CHECK_THAT(h4, Catch::Contains("Tolerances of the generation"));
     CHECK_THAT(h4, Catch::Contains("\n" + tol + "\n"));
     CHECK_THAT(h4, Catch::Contains("-ffp-contract=off"));
-    CHECK_THAT(h4, Catch::Contains("libgcc's soft double"));
+    CHECK_THAT(h4, Catch::Contains("links no soft double"));
     // Float tables with 4 parameters are what the firmware tests measure: figures per target.
     CHECK_THAT(h4, Catch::Contains("#define T_MPC_STACK_BYTES_CORTEX_M4F "));
     CHECK_THAT(h4, Catch::Contains("#define T_MPC_STACK_BYTES_CORTEX_M0PLUS "));
     const std::string c4 = file_text(one_law_controller(4, false, tol), "t_mpc.c");
     CHECK_THAT(c4, Catch::Contains("EMPCC_STATUS_NO_REGION == " + std::to_string(EMPCC_STATUS_NO_REGION)));
     CHECK_THAT(c4, Catch::Contains(".plane_residues = t_plane_residues,"));
-    // Other tables: no figures claimed; double tables need no soft double for the fallback.
+    // Other tables: no figures claimed; double tables have no near-plane fallback.
     const std::string h2 = file_text(one_law_controller(2, true, tol), "t_mpc.h");
     CHECK_THAT(h2, Catch::Contains("Not measured for double tables with 2 parameters"));
     CHECK_THAT(h2, !Catch::Contains("STACK_BYTES_CORTEX"));
-    CHECK_THAT(h2, !Catch::Contains("libgcc's soft double"));
+    CHECK_THAT(h2, !Catch::Contains("empcc_below_exactly"));
     CHECK_THAT(file_text(one_law_controller(2, true, tol), "CMakeLists.txt"), Catch::Contains("-ffp-contract=off"));
 }

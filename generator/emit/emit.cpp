@@ -196,18 +196,20 @@ struct MeasuredStack {
     int bytes, libgcc;
 };
 constexpr MeasuredStack measured_stack[] = {
-    {"Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 132, 20},
+    {"Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
     {"Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 152, 64},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -std=c99 -ffp-contract=off";
 
-// The float tables' reliance on libgcc's soft double (the header's bit-exactness paragraph).
-std::string soft_double_note(const Layout& L) {
+// How float tables decide the plane tests float cannot (the header's bit-exactness paragraph).
+std::string near_plane_note(const Layout& L) {
     if (L.dbl) return "";
     return "\n * Float tables: a plane test float cannot decide (theta within plane_tol of the plane) is\n"
-           " * redone in double, so a target without a double-precision FPU (Cortex-M4F, M0+) links\n"
-           " * libgcc's soft double (add, multiply, compare, float to double).";
+           " * redone on the generator's plane (the planes plus their residues) with error-free float\n"
+           " * products and sums (empcc_pwa.h: empcc_below_exactly): no double arithmetic, so a\n"
+           " * single-precision FPU (Cortex-M4F) links no soft double. Without an FPU (__SOFTFP__,\n"
+           " * Cortex-M0+) that test is done in soft double instead, which is faster there.";
 }
 
 // The header's stack paragraph, with the figures as macros for the tables the firmware tests
@@ -314,7 +316,7 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
     const Layout L = layout_of(tree, fm, info, opt.real_double);
     Values v = header_values(tree, info, opt, L);
     reference_values(v, info, L);
-    v["SOFT_DOUBLE"] = soft_double_note(L);
+    v["NEAR_PLANE"] = near_plane_note(L);
     stack_values(v, L);
     v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) {
         return real_literal(info.box.lo(static_cast<Eigen::Index>(i)), L.dbl, "box_lo[" + std::to_string(i) + "]");

@@ -118,10 +118,10 @@ static uint32_t ticks_of_loop(uint32_t n)
 }
 
 /* The worst case no vector reaches: every plane test on a path of the tree's depth falls back to
- * double. A chain of FW_VEC_TREE_DEPTH nodes through the same runtime, each plane holding theta
- * to its float rounding (b = a theta in double, split into b and its residue), so every float
- * test lands within plane_tol. Generic operands, as libgcc's soft double takes data-dependent
- * paths (zeros and exact results are faster). */
+ * the near-plane test (empcc_below_exactly). A chain of FW_VEC_TREE_DEPTH nodes through the same
+ * runtime, each plane holding theta to its float rounding (b = a theta error-free, split into b
+ * and its residue), so every float test lands within plane_tol. Generic operands, as soft float
+ * and soft double (M0+) take data-dependent paths (zeros and exact results are faster). */
 #define EMPCC_REAL fw_real_t
 #define EMPCC_INDEX uint16_t
 #define EMPCC_N_THETA FW_MPC_N_THETA
@@ -147,15 +147,16 @@ static void make_chain(void)
     chain_law[FW_MPC_N_THETA] = 1.7f;
     for (i = 0; i < FW_VEC_TREE_DEPTH; ++i) {
         fw_real_t *a = chain_planes + i * ROW;
-        double b = 0;
+        fw_real_t b = 0, b_lo = 0, e_prod, e_sum;
         for (j = 0; j < FW_MPC_N_THETA; ++j) {
             a[j] = (fw_real_t)(1 + (i * 7 + j * 3) % 11) / 11.0f - 0.45f;
-            b += (double)a[j] * -(double)chain_theta[j]; /* the tree sees theta mirrored */
+            /* the tree sees theta mirrored */
+            b = empcc_two_sum(b, empcc_two_prod(a[j], -chain_theta[j], &e_prod), &e_sum);
+            b_lo += e_prod + e_sum;
         }
-        a[FW_MPC_N_THETA] = (fw_real_t)b;
-        chain_residues[i * ROW + FW_MPC_N_THETA] = (fw_real_t)(b - (double)a[FW_MPC_N_THETA]);
+        a[FW_MPC_N_THETA] = empcc_two_sum(b, b_lo, &chain_residues[i * ROW + FW_MPC_N_THETA]);
         chain_node_plane[i] = (uint16_t)i;
-        /* both sides lead on: the double test decides within 1e-16 of the plane */
+        /* both sides lead on: the exact test decides within 1e-14 of the plane */
         chain_node_child[2 * i] = chain_node_child[2 * i + 1] = (uint16_t)(i + 1);
     }
     chain.box_lo = chain_lo;
@@ -185,7 +186,7 @@ static uint8_t got_status[FW_VEC_N];
 int main(void)
 {
     const uint32_t cal = 65536;
-    uint32_t p, dt, reps, reps_empty, t_empty, i, k, n_mismatch = 0, n_identical = 0, worst = 0, stack, all_double;
+    uint32_t p, dt, reps, reps_empty, t_empty, i, k, n_mismatch = 0, n_identical = 0, worst = 0, stack, all_exact;
     uint32_t *sp, *w;
     fw_real_t theta[FW_MPC_N_THETA], u0;
 
@@ -270,9 +271,9 @@ int main(void)
     }
     make_chain();
     callee = chain_eval;
-    all_double = instructions_per_call(chain_theta, reps, t_empty, p);
+    all_exact = instructions_per_call(chain_theta, reps, t_empty, p);
     if (chain_eval(chain_theta, &u0) != EMPCC_STATUS_OK) {
-        put_s("the all-double chain did not end in its leaf");
+        put_s("the all-exact chain did not end in its leaf");
         end_line();
         return 2;
     }
@@ -307,10 +308,10 @@ int main(void)
     put_u(fw_vectors[worst].depth);
     put_s(")");
     end_line();
-    put_s("every test in double (a chain of depth ");
+    put_s("every test redone exactly (a chain of depth ");
     put_u(FW_VEC_TREE_DEPTH);
     put_s("): ");
-    put_u(all_double);
+    put_u(all_exact);
     put_s(" instructions");
     end_line();
     put_s("stack, painted: ");
