@@ -35,14 +35,15 @@
 #endif
 
 #include <stddef.h>
+#include <stdint.h>
 
 struct empcc_pwa {
     const EMPCC_REAL *box_lo;      /* EMPCC_N_THETA lower bounds of theta */
     const EMPCC_REAL *box_hi;      /* EMPCC_N_THETA upper bounds */
     const EMPCC_REAL *planes;      /* per plane EMPCC_N_THETA + 1 entries a, b: the test a theta <= b */
-    const EMPCC_REAL *plane_residues; /* float tables: per plane the rounding residues of a and b
-                                         (the generator's double plane is planes + residues);
-                                         NULL for double tables */
+    const int16_t *plane_residues; /* float tables: per plane the rounding residues of a and b
+                                      in units of residue_scale (the generator's double plane
+                                      is planes + residues); NULL for double tables */
     const EMPCC_INDEX *node_plane; /* per node: its plane */
     const EMPCC_INDEX *node_child; /* per node: children for a theta <= b and > b; a code below
                                       n_nodes is a node, n_nodes + l is the leaf of law l, and
@@ -59,6 +60,7 @@ struct empcc_pwa {
     EMPCC_REAL u_min, u_max;       /* every returned u0 lies in [u_min, u_max] */
     EMPCC_REAL u_safe;             /* returned where no law applies */
     EMPCC_REAL plane_tol;          /* bound on the float error of a theta - b over the box */
+    EMPCC_REAL residue_scale;      /* a power of two: a residue is plane_residues[k] * residue_scale */
 };
 
 /* x is neither NaN nor infinite (x - x is NaN for both). */
@@ -113,33 +115,40 @@ static inline EMPCC_REAL empcc_two_prod(EMPCC_REAL a, EMPCC_REAL b, EMPCC_REAL *
 }
 
 #if !defined(__SOFTFP__)
-/* a theta <= b on the generator's plane, a = h + r (the stored plane and its residues): a theta
- * - b as Ogita, Rump and Oishi's Dot2, the float products and sums carried error-free in hi +
- * lo, the residues' small terms in lo. Its error is ~1e-14 (|a| |theta| + |b|), like a double
- * evaluation's with these residues: far below the 1e-8 that the tree keeps between a plane and
+/* a theta <= b on the generator's plane, a = h + q scale (the stored plane and its residues):
+ * a theta - b as Ogita, Rump and Oishi's Dot2, the float products and sums carried error-free
+ * in hi + lo, the residues' terms (2^-24 of the others) in plain float, scaled once (by a power
+ * of two, exactly). Its error is ~1e-14 (|a| |theta| + |b|) plus the residues' quantisation
+ * (the header states it, ~1e-11): far below the 1e-8 that the tree keeps between a plane and
  * the regions it separates. */
-static int empcc_below_exactly(const EMPCC_REAL *h, const EMPCC_REAL *r, const EMPCC_REAL *theta)
+static int empcc_below_exactly(const EMPCC_REAL *h, const int16_t *q, EMPCC_REAL scale, const EMPCC_REAL *theta)
 {
-    EMPCC_REAL hi = -h[EMPCC_N_THETA], lo = -r[EMPCC_N_THETA], ep, es;
+    EMPCC_REAL hi = -h[EMPCC_N_THETA], lo = 0, rq = -(EMPCC_REAL)q[EMPCC_N_THETA], ep, es;
     unsigned i;
     for (i = 0; i < EMPCC_N_THETA; ++i) {
         const EMPCC_REAL p = empcc_two_prod(h[i], theta[i], &ep);
         hi = empcc_two_sum(hi, p, &es);
-        lo += (es + ep) + r[i] * theta[i];
+        lo += es + ep;
+        rq += (EMPCC_REAL)q[i] * theta[i];
     }
-    return hi + lo <= 0;
+    return hi + (lo + rq * scale) <= 0;
 }
 #else
 /* Without a floating-point unit (__SOFTFP__: Cortex-M0+) every operation is a libgcc call, and
- * this test in soft double (products of floats exact, the sums to 2^-53) takes far fewer
- * instructions than the error-free float one (targets/README.md); both decide alike wherever
- * theta is further than ~1e-13 from the plane, and closer the tree serves theta on either side. */
-static int empcc_below_exactly(const EMPCC_REAL *h, const EMPCC_REAL *r, const EMPCC_REAL *theta)
+ * this test in soft double (products of floats exact, the sums to 2^-53; the residues' terms in
+ * float, as above) takes a third of the instructions of the error-free float one
+ * (targets/README.md); both decide alike wherever theta is further than ~1e-11 from the plane,
+ * and closer the tree serves theta on either side. */
+static int empcc_below_exactly(const EMPCC_REAL *h, const int16_t *q, EMPCC_REAL scale, const EMPCC_REAL *theta)
 {
-    double d = 0;
+    double d = -(double)h[EMPCC_N_THETA];
+    EMPCC_REAL rq = -(EMPCC_REAL)q[EMPCC_N_THETA];
     unsigned i;
-    for (i = 0; i < EMPCC_N_THETA; ++i) d += ((double)h[i] + (double)r[i]) * (double)theta[i];
-    return d <= (double)h[EMPCC_N_THETA] + (double)r[EMPCC_N_THETA];
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        d += (double)h[i] * (double)theta[i];
+        rq += (EMPCC_REAL)q[i] * theta[i];
+    }
+    return d + (double)(rq * scale) <= 0;
 }
 #endif
 
@@ -153,7 +162,7 @@ static inline int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_R
     const EMPCC_REAL s = empcc_dot(h, theta) - h[EMPCC_N_THETA];
     if (s > t->plane_tol) return 0;
     if (s < -t->plane_tol || t->plane_residues == NULL) return s <= 0;
-    return empcc_below_exactly(h, t->plane_residues + p * (EMPCC_N_THETA + 1), theta);
+    return empcc_below_exactly(h, t->plane_residues + p * (EMPCC_N_THETA + 1), t->residue_scale, theta);
 }
 
 /* u_c + K0 (theta - c) of one law row (K0, u_c, c). */

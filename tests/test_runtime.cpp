@@ -20,12 +20,13 @@ using namespace empcc;
 TEST_CASE("runtime: float plane tests near a plane take the side of the double plane") {
     // Random unit planes through the box [-1.2, 1.2]^4 and float points 1e-10 .. 1e-4 from them
     // (float resolution there: ~1e-7). Reference: the double plane in double arithmetic, on
-    // points more than 1e-12 from it (double's own resolution is ~1e-15).
+    // points further from it than the 16-bit residues' quantisation (residues.error) + 1e-12
+    // (double's own resolution is ~1e-15).
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> unit(-1, 1), decade(-10, -4);
     const int planes = 200, points = 500;
     std::vector<Hyperplane> hs;
-    std::vector<float> rows, residues;
+    std::vector<float> rows;
     ParamBox box;
     box.lo = Eigen::VectorXd::Constant(4, -1.2);
     box.hi = Eigen::VectorXd::Constant(4, 1.2);
@@ -40,11 +41,12 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
         for (int j = 0; j <= 4; ++j) {
             const double v = j < 4 ? h.a(j) : h.b;
             rows.push_back(static_cast<float>(v));
-            residues.push_back(static_cast<float>(v - static_cast<double>(static_cast<float>(v))));
         }
     }
     const float tol = static_cast<float>(float_test_tolerance(hs, box));
     CHECK(tol < 1e-5f);
+    const PlaneResidues residues = plane_residues(hs, box);
+    CHECK(residues.error < 1e-11);
     // One node on plane p, its leaves laws u0 = -1 (below) and +1 (above).
     const float lo[4] = {-1.2f, -1.2f, -1.2f, -1.2f}, hi[4] = {1.2f, 1.2f, 1.2f, 1.2f};
     const float laws[18] = {0, 0, 0, 0, -1, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0};
@@ -63,6 +65,7 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
     t.u_min = -2;
     t.u_max = 2;
     t.plane_tol = tol;
+    t.residue_scale = static_cast<float>(residues.scale);
     const auto below = [&](const float theta[4]) {
         float u = 0;
         REQUIRE(empcc_pwa_eval(&t, theta, &u) == EMPCC_STATUS_OK);
@@ -81,10 +84,10 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
             for (int i = 0; i < 4; ++i) xf(i) = theta[i] = static_cast<float>(x(i));
             if ((xf.array().abs() > 1.2).any()) continue;
             const double s = h.a.dot(xf) - h.b;
-            if (std::abs(s) <= 1e-12) continue;
+            if (std::abs(s) <= residues.error + 1e-12) continue;  // within the residues' quantisation
             ++compared;
             node_plane[0] = static_cast<std::uint16_t>(p);
-            t.plane_residues = residues.data();
+            t.plane_residues = residues.q.data();
             wrong += below(theta) != (s <= 0);
             t.plane_residues = nullptr;  // the float test alone
             float_only_wrong += below(theta) != (s <= 0);

@@ -87,6 +87,27 @@ double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBo
     return std::nextafter(static_cast<float>(tol), std::numeric_limits<float>::infinity());
 }
 
+PlaneResidues plane_residues(const std::vector<Hyperplane>& planes, const ParamBox& box) {
+    PlaneResidues r;
+    std::vector<double> x;
+    double largest = 0;
+    for (const Hyperplane& h : planes)
+        for (Eigen::Index j = 0; j <= h.a.size(); ++j) {
+            const double v = j < h.a.size() ? h.a(j) : h.b;
+            x.push_back(v - static_cast<double>(static_cast<float>(v)));
+            largest = std::max(largest, std::abs(x.back()));
+        }
+    // the largest power of two with largest / scale <= 32767, and at most 1 (no residues: 1)
+    int e = 0;
+    if (largest > 0) std::frexp(largest / 32767, &e);
+    r.scale = std::ldexp(1.0, std::min(e, 0));
+    for (const double v : x) r.q.push_back(static_cast<std::int16_t>(std::lround(v / r.scale)));
+    // each stored residue is within scale / 2 of its own: |a theta - b| off by that times
+    // (|theta|max summed + 1)
+    if (largest > 0) r.error = r.scale / 2 * (box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).sum() + 1);
+    return r;
+}
+
 namespace {
 
 using Values = std::map<std::string, std::string>;
@@ -257,17 +278,21 @@ void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo
     v["PLANE_RESIDUES"] = "";
     v["PLANE_RESIDUES_NAME"] = "NULL";
     v["PLANE_TOL"] = real_literal(0, L.dbl, "plane_tol");
+    v["RESIDUE_SCALE"] = real_literal(1, L.dbl, "residue_scale");
     if (L.dbl) return;
-    const auto residue = [&](std::size_t k) {
-        const double x = entry(k);
-        return x - static_cast<double>(static_cast<float>(x));
-    };
-    v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b: planes + residues is the generator's plane */\n"
-                          "static const float " + v.at("PREFIX") + "_plane_residues[" + v.at("PLANES_LEN") + "] = {\n" +
+    const PlaneResidues r = plane_residues(tree.planes, info.box);
+    if (!(r.error <= 1e-10))  // a tenth of the LPs' accuracy, a hundredth of the tree's margin
+        throw std::logic_error("emit: plane residues off by " + std::to_string(r.error) + " (planes far outside the box?)");
+    char scale_doc[64];
+    std::snprintf(scale_doc, sizeof scale_doc, "%a, the plane within %.1e", r.scale, r.error);
+    v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b in units of residue_scale (" + std::string(scale_doc) +
+                          "):\n * planes + residues is the generator's plane */\n"
+                          "static const int16_t " + v.at("PREFIX") + "_plane_residues[" + v.at("PLANES_LEN") + "] = {\n" +
                           write_array(len, L.plane_len(), [&](std::size_t k) {
-                              return real_literal(residue(k), false, "plane_residues[" + std::to_string(k) + "]");
+                              return L.n_planes == 0 ? std::string("0") : std::to_string(r.q[k]);
                           }) + "\n};\n\n";
     v["PLANE_RESIDUES_NAME"] = v.at("PREFIX") + "_plane_residues";
+    v["RESIDUE_SCALE"] = real_literal(r.scale, false, "residue_scale");
     v["PLANE_TOL"] = real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol");
 }
 
@@ -301,7 +326,7 @@ void law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
 TableBytes table_bytes(const Layout& L) {
     const std::size_t r = L.dbl ? 8 : 4, ix = L.wide ? 4 : 2;
     TableBytes b;
-    b.planes = L.plane_rows() * L.plane_len() * r * (L.dbl ? 1 : 2);  // float: with the residues
+    b.planes = L.plane_rows() * L.plane_len() * (L.dbl ? r : r + 2);  // float: with the 16-bit residues
     b.nodes = L.node_rows() * 3 * ix;
     b.laws = L.law_rows() * L.law_len() * r;
     b.other = 2 * L.d * r;

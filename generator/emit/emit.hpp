@@ -5,6 +5,7 @@
 #pragma once
 #include "lookup/tree.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -59,8 +60,20 @@ std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double);
 
 // A bound on |fl(a theta - b) - (a theta - b)| over the box (the runtime clamps theta into
 // it) for every plane, evaluated in float with a and b rounded to float, rounded up to a
-// float: the float tables' plane_tol (float tests closer than it are redone in double).
+// float: the float tables' plane_tol (float tests closer than it are redone on planes +
+// residues, see PlaneResidues).
 double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBox& box);
+
+// The float tables' plane residues: per plane entry (a, then b) the rounding residue
+// x - (float)x as q * scale, q a 16-bit integer, scale a power of two chosen so the largest
+// residue fills 15 bits. planes + q * scale is the generator's plane within `error` (|a theta -
+// b| over the box), far below the 1e-8 the tree keeps between a plane and what it separates.
+struct PlaneResidues {
+    std::vector<std::int16_t> q;
+    double scale = 1;
+    double error = 0;
+};
+PlaneResidues plane_residues(const std::vector<Hyperplane>& planes, const ParamBox& box);
 
 // InputError unless prefix is a C identifier of at most 24 characters.
 void check_prefix(const std::string& prefix);

@@ -128,7 +128,8 @@ static uint32_t ticks_of_loop(uint32_t n)
 #include "empcc_pwa.h"
 
 #define ROW (FW_MPC_N_THETA + 1)
-static fw_real_t chain_planes[FW_VEC_TREE_DEPTH * ROW], chain_residues[FW_VEC_TREE_DEPTH * ROW];
+static fw_real_t chain_planes[FW_VEC_TREE_DEPTH * ROW];
+static int16_t chain_residues[FW_VEC_TREE_DEPTH * ROW];
 static fw_real_t chain_lo[FW_MPC_N_THETA], chain_hi[FW_MPC_N_THETA], chain_law[2 * FW_MPC_N_THETA + 1];
 static uint16_t chain_node_plane[FW_VEC_TREE_DEPTH], chain_node_child[2 * FW_VEC_TREE_DEPTH];
 static struct empcc_pwa chain;
@@ -147,14 +148,15 @@ static void make_chain(void)
     chain_law[FW_MPC_N_THETA] = 1.7f;
     for (i = 0; i < FW_VEC_TREE_DEPTH; ++i) {
         fw_real_t *a = chain_planes + i * ROW;
-        fw_real_t b = 0, b_lo = 0, e_prod, e_sum;
+        fw_real_t b = 0, b_lo = 0, e_prod, e_sum, residue;
         for (j = 0; j < FW_MPC_N_THETA; ++j) {
             a[j] = (fw_real_t)(1 + (i * 7 + j * 3) % 11) / 11.0f - 0.45f;
             /* the tree sees theta mirrored */
             b = empcc_two_sum(b, empcc_two_prod(a[j], -chain_theta[j], &e_prod), &e_sum);
             b_lo += e_prod + e_sum;
         }
-        a[FW_MPC_N_THETA] = empcc_two_sum(b, b_lo, &chain_residues[i * ROW + FW_MPC_N_THETA]);
+        a[FW_MPC_N_THETA] = empcc_two_sum(b, b_lo, &residue); /* |b| < 2: |residue| <= 2^-24 */
+        chain_residues[i * ROW + FW_MPC_N_THETA] = (int16_t)(residue / 0x1p-38f);
         chain_node_plane[i] = (uint16_t)i;
         /* both sides lead on: the exact test decides within 1e-14 of the plane */
         chain_node_child[2 * i] = chain_node_child[2 * i + 1] = (uint16_t)(i + 1);
@@ -173,6 +175,7 @@ static void make_chain(void)
     chain.u_min = -1000;
     chain.u_max = 1000;
     chain.plane_tol = 1e-3f;
+    chain.residue_scale = 0x1p-38f;
 }
 
 static int chain_eval(const fw_real_t *theta, fw_real_t *u0)
