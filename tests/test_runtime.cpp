@@ -98,6 +98,37 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
     CHECK(float_only_wrong > 1000);  // what the residues are for
 }
 
+TEST_CASE("emit: 16-bit plane residues: one power of two, the largest filling 15 bits, each within half of it") {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> unit(-1, 1);
+    std::vector<Hyperplane> hs;
+    for (int p = 0; p < 50; ++p) {
+        Hyperplane h{Eigen::RowVectorXd(3), 2.5 * unit(rng)};
+        for (int i = 0; i < 3; ++i) h.a(i) = unit(rng);
+        h.a.normalize();
+        hs.push_back(h);
+    }
+    ParamBox box;
+    box.lo = Eigen::Vector3d(-1, -2, -3);
+    box.hi = Eigen::Vector3d(1, 2, 3);
+    const PlaneResidues r = plane_residues(hs, box);
+    int e = 0;
+    CHECK(std::frexp(r.scale, &e) == 0.5);  // a power of two
+    REQUIRE(r.q.size() == 50 * 4);
+    int largest = 0;
+    for (std::size_t k = 0; k < r.q.size(); ++k) {
+        const Hyperplane& h = hs[k / 4];
+        const double x = k % 4 < 3 ? h.a(static_cast<Eigen::Index>(k % 4)) : h.b;
+        const double residue = x - static_cast<double>(static_cast<float>(x));
+        CHECK(std::abs(r.q[k] * r.scale - residue) <= r.scale / 2);
+        largest = std::max(largest, std::abs(static_cast<int>(r.q[k])));
+    }
+    CHECK(largest <= 32767);
+    CHECK(largest > 16383);  // the next smaller scale would overflow 16 bits
+    CHECK(r.error == r.scale / 2 * (1 + 2 + 3 + 1));
+    CHECK(r.error < 1e-10);
+}
+
 TEST_CASE("runtime: the error-free float transformations are exact") {
     // Products of floats are exact in double (48 bits), and so are their sums here (operands
     // within 2^20 of each other: at most 44 bits), so double is the reference. Random
