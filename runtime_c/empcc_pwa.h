@@ -3,8 +3,9 @@
  * (hand-written C99, valid C++; the generated controller supplies the tables).
  *
  * Two parts, guarded separately:
- *   the status bits, always: the one definition of them (a generated <prefix>_mpc.h includes
- *     this file for them and names them <PREFIX>_MPC_*; empcc's C++ side reads them here too);
+ *   the status bits and the tree's node kinds, always: the one definition of them (a generated
+ *     <prefix>_mpc.h includes this file for the status bits and names them <PREFIX>_MPC_*;
+ *     empcc's C++ side reads both here too);
  *   the evaluator, only where EMPCC_REAL is defined: a generated <prefix>_mpc.c defines
  *     EMPCC_REAL     its real type (float or double),
  *     EMPCC_INDEX    an unsigned integer type wide enough for every node and leaf code,
@@ -22,6 +23,19 @@
 #define EMPCC_STATUS_NO_REGION 2   /* theta outside the feasible set: u0 = u_safe */
 #define EMPCC_STATUS_NONFINITE 4   /* NaN or Inf in theta: u0 = u_safe */
 #define EMPCC_STATUS_BAD_TABLE 8   /* the walk did not end in a leaf (corrupted tables): u0 = u_safe */
+
+/* A node of the tree at offset o: tree[o] = plane << 2 | kind, tree[o + 1] = x, and
+ *   EMPCC_NODE_NEXT_BELOW   the child for a theta <= b is the next node (o + 2), x the other's code
+ *   EMPCC_NODE_NEXT_ABOVE   the child for a theta > b is the next node, x the other's code
+ *   EMPCC_NODE_LEAVES       both children are leaves: x = law below | law above << half the
+ *                           index's bits (when every law index fits in half)
+ *   EMPCC_NODE_LEAVES_WIDE  both children are leaves: x and tree[o + 2] their codes
+ * In pre-order a node with a node child has one as its next node, so most nodes take two
+ * entries instead of three. */
+#define EMPCC_NODE_NEXT_BELOW 0u
+#define EMPCC_NODE_NEXT_ABOVE 1u
+#define EMPCC_NODE_LEAVES 2u
+#define EMPCC_NODE_LEAVES_WIDE 3u
 
 #endif /* EMPCC_PWA_STATUS_H */
 
@@ -44,16 +58,15 @@ struct empcc_pwa {
     const int16_t *plane_residues; /* float tables: per plane the rounding residues of a and b
                                       in units of residue_scale (the generator's double plane
                                       is planes + residues); NULL for double tables */
-    const EMPCC_INDEX *node_plane; /* per node: its plane */
-    const EMPCC_INDEX *node_child; /* per node: children for a theta <= b and > b; a code below
-                                      n_nodes is a node, n_nodes + l is the leaf of law l, and
-                                      l = n_laws the leaf "no region" */
+    const EMPCC_INDEX *tree;       /* the nodes in pre-order, 2 or 3 entries each (EMPCC_NODE_*),
+                                      then 2 more entries (n_tree + 2 in all) */
     const EMPCC_REAL *laws;        /* per law 2 EMPCC_N_THETA + 1 entries K0, u_c, c:
                                       u0 = u_c + K0 (theta - c), c a point of the law's region
                                       (no cancellation of large terms in float) */
-    EMPCC_INDEX n_nodes;
+    EMPCC_INDEX n_tree;            /* entries of tree: a code below n_tree is a node's offset,
+                                      n_tree + l the leaf of law l, l = n_laws the leaf "no region" */
     EMPCC_INDEX n_laws;
-    EMPCC_INDEX root;              /* a node, or a leaf code when the tree is one leaf */
+    EMPCC_INDEX root;              /* a node's offset, or a leaf code when the tree is one leaf */
     unsigned depth;                /* most plane tests on any path */
     unsigned mirror;               /* 1 + j: the tree covers theta_j >= 0 of an odd law, u0(-theta)
                                       = -u0(theta) (bounds and u_min = -u_max symmetric); 0: none */
@@ -175,6 +188,25 @@ static EMPCC_REAL empcc_law(const EMPCC_REAL *law, const EMPCC_REAL *theta)
     return s;
 }
 
+
+/* The code of the child of the node at offset o on the side a theta <= b (below) or not. The
+ * table has two entries after its last node, so o + 1 and o + 2 are read within it. */
+static EMPCC_INDEX empcc_child(const struct empcc_pwa *t, size_t o, int below)
+{
+    const EMPCC_INDEX w = t->tree[o], x = t->tree[o + 1];
+    const unsigned half = 4 * sizeof(EMPCC_INDEX);
+    if ((w & 2u) == 0) /* EMPCC_NODE_NEXT_BELOW (0): below goes to the next node; _ABOVE (1): not below */
+        return below != (int)(w & 1u) ? (EMPCC_INDEX)(o + 2) : x;
+    if ((w & 1u) == 0) { /* EMPCC_NODE_LEAVES */
+        const EMPCC_INDEX law = below ? (EMPCC_INDEX)(x & (((EMPCC_INDEX)1 << half) - 1u)) : (EMPCC_INDEX)(x >> half);
+        return (EMPCC_INDEX)(t->n_tree + law);
+    }
+    return below ? x : t->tree[o + 2]; /* EMPCC_NODE_LEAVES_WIDE */
+}
+
+/* The plane of the node at offset o. */
+static size_t empcc_node_plane(const struct empcc_pwa *t, size_t o) { return (size_t)(t->tree[o] >> 2); }
+
 static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[], EMPCC_REAL *u0)
 {
     EMPCC_REAL theta[EMPCC_N_THETA];
@@ -203,13 +235,13 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
         mirrored = 1;
         for (i = 0; i < EMPCC_N_THETA; ++i) theta[i] = -theta[i];
     }
-    for (step = 0; step < t->depth && code < t->n_nodes; ++step)
-        code = t->node_child[2 * (size_t)code + (empcc_below(t, t->node_plane[code], theta) ? 0 : 1)];
-    if (code < t->n_nodes || code - t->n_nodes > t->n_laws) {
+    for (step = 0; step < t->depth && code < t->n_tree; ++step)
+        code = empcc_child(t, code, empcc_below(t, empcc_node_plane(t, code), theta));
+    if (code < t->n_tree || code - t->n_tree > t->n_laws) {
         *u0 = t->u_safe;
         return status | EMPCC_STATUS_BAD_TABLE;
     }
-    code = (EMPCC_INDEX)(code - t->n_nodes);
+    code = (EMPCC_INDEX)(code - t->n_tree);
     if (code == t->n_laws) {
         *u0 = t->u_safe;
         return status | EMPCC_STATUS_NO_REGION;

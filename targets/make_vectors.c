@@ -74,10 +74,10 @@ static unsigned walk(const float theta_in[N], long *last, int *side)
         if (!empcc_finite(x)) return 0;
         theta[i] = x < T->box_lo[i] ? T->box_lo[i] : x > T->box_hi[i] ? T->box_hi[i] : x;
     }
-    for (step = 0; step < T->depth && code < T->n_nodes; ++step) {
-        *side = empcc_below(T, T->node_plane[code], theta) ? 0 : 1;
+    for (step = 0; step < T->depth && code < T->n_tree; ++step) {
+        *side = empcc_below(T, empcc_node_plane(T, code), theta) ? 0 : 1;
         *last = (long)code;
-        code = T->node_child[2 * (size_t)code + (size_t)*side];
+        code = empcc_child(T, code, !*side);
     }
     return step;
 }
@@ -150,15 +150,15 @@ static void search_leaf(EMPCC_INDEX node, int side, unsigned depth)
 
 static void visit(EMPCC_INDEX node, unsigned depth)
 {
-    const float *h = T->planes + (size_t)T->node_plane[node] * (N + 1);
+    const float *h = T->planes + empcc_node_plane(T, node) * (N + 1);
     int side;
     for (side = 0; side < 2; ++side) {
         struct halfspace *c = &cell[2 * N + depth];
-        EMPCC_INDEX child = T->node_child[2 * (size_t)node + (size_t)side];
+        EMPCC_INDEX child = empcc_child(T, node, !side);
         unsigned i;
         for (i = 0; i < N; ++i) c->a[i] = side ? -(double)h[i] : h[i];
         c->b = side ? -(double)h[N] : h[N];
-        if (child < T->n_nodes) {
+        if (child < T->n_tree) {
             visit(child, depth + 1);
         } else {
             ++leaves_at[depth + 1];
@@ -192,7 +192,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: %s OUT.h\n", argv[0]);
         return 1;
     }
-    if (T->root >= T->n_nodes || T->depth > MAX_DEPTH) {
+    if (T->root >= T->n_tree || T->depth > MAX_DEPTH) {
         fprintf(stderr, "make_vectors: a tree of one leaf or deeper than %d\n", MAX_DEPTH);
         return 1;
     }
@@ -260,9 +260,9 @@ int main(int argc, char **argv)
                  "(do not edit).\n * Expected u0 and status computed on the host; theta and u0 as "
                  "IEEE single bit patterns.\n *\n * Vectors:");
     for (i = 0; i < N_KINDS; ++i) fprintf(out, " %u %s%s", n_kind[i], kind_name[i], i + 1 < N_KINDS ? "," : "");
-    fprintf(out, " (random: uniform in the box, seed 0x%x).\n * Tree of %u nodes, depth %u. "
+    fprintf(out, " (random: uniform in the box, seed 0x%x).\n * Tree of %u table entries, depth %u. "
                  "Leaves per depth, deepest first (points found on them / leaves):\n *  ",
-            SEED, (unsigned)T->n_nodes, T->depth);
+            SEED, (unsigned)T->n_tree, T->depth);
     for (d = T->depth; d >= search_from; --d) fprintf(out, " depth %u: %u/%u", d, found_at[d], leaves_at[d]);
     fprintf(out, "\n * The %u deepest found are the \"deepest\" vectors. */\n", n_kind[DEEP]);
     fprintf(out, "#ifndef FW_VECTORS_H\n#define FW_VECTORS_H\n\n#include <stdint.h>\n\n"

@@ -50,16 +50,15 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
     // One node on plane p, its leaves laws u0 = -1 (below) and +1 (above).
     const float lo[4] = {-1.2f, -1.2f, -1.2f, -1.2f}, hi[4] = {1.2f, 1.2f, 1.2f, 1.2f};
     const float laws[18] = {0, 0, 0, 0, -1, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0};
-    std::uint16_t node_plane[1] = {0};
-    const std::uint16_t node_child[2] = {1, 2};
+    // one node of two leaves, law 0 below and law 1 above (packed in the second entry)
+    std::uint16_t tree[4] = {EMPCC_NODE_LEAVES, 0 | 1 << 8, 0, 0};  // + the 2 entries of padding
     empcc_pwa t{};
     t.box_lo = lo;
     t.box_hi = hi;
     t.planes = rows.data();
-    t.node_plane = node_plane;
-    t.node_child = node_child;
+    t.tree = tree;
     t.laws = laws;
-    t.n_nodes = 1;
+    t.n_tree = 2;
     t.n_laws = 2;
     t.depth = 1;
     t.u_min = -2;
@@ -86,7 +85,7 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
             const double s = h.a.dot(xf) - h.b;
             if (std::abs(s) <= residues.error + 1e-12) continue;  // within the residues' quantisation
             ++compared;
-            node_plane[0] = static_cast<std::uint16_t>(p);
+            tree[0] = static_cast<std::uint16_t>(p << 2 | EMPCC_NODE_LEAVES);
             t.plane_residues = residues.q.data();
             wrong += below(theta) != (s <= 0);
             t.plane_residues = nullptr;  // the float test alone

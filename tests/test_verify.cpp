@@ -7,6 +7,7 @@
 #include "crane/qp.hpp"
 #include "tools/verify.hpp"
 #include "emit/emit.hpp"
+#include "empcc_pwa.h"  // runtime_c/: the tree's node kinds
 #include "pipeline/pipeline.hpp"
 
 #include <catch2/catch.hpp>
@@ -84,13 +85,33 @@ std::string corrupted_copy(const std::string& prefix, const std::string& name, c
     return dir.string();
 }
 
-// Leaf codes of the tree tables: node_child entries >= nodes are leaves, nodes + laws "no region".
-void tree_sizes(const std::string& prefix, long& nodes, long& laws) {
+// The tree table of controller `prefix` with every leaf sent to "no region" (law `laws`):
+// the nodes read in order (empcc_pwa.h, EMPCC_NODE_*), their leaf codes and packed laws replaced.
+std::vector<std::string> tree_without_laws(const std::string& prefix) {
     std::smatch m;
     const std::string text = read_text(fs::path(generated(prefix)) / (prefix + "_mpc.c"));
-    REQUIRE(std::regex_search(text, m, std::regex(R"(below (\d+) a node, \d+ \+ l the leaf of law l \(l = (\d+): no region)")));
-    nodes = std::stol(m[1]);
-    laws = std::stol(m[2]);
+    REQUIRE(std::regex_search(text, m, std::regex(R"(codes below (\d+) are nodes' offsets, \d+ \+ l the leaf of law l \(l = (\d+): no region)")));
+    const unsigned long n_tree = std::stoul(m[1]), laws = std::stoul(m[2]);
+    // found by hand: std::regex recurses per character and overflows the stack on the array
+    const std::size_t at = text.find(prefix + "_tree[");
+    REQUIRE(at != std::string::npos);
+    const unsigned half = text.compare(at - 9, 9, "uint16_t ") == 0 ? 8 : 16;
+    const std::size_t open = text.find('{', at), close = text.find('}', open);
+    std::vector<unsigned long> e;
+    std::stringstream entries(text.substr(open + 1, close - open - 1));
+    for (std::string s; std::getline(entries, s, ',');) e.push_back(std::stoul(s));
+    REQUIRE(e.size() >= n_tree);
+    const unsigned long none = n_tree + laws;
+    for (std::size_t o = 0; o < n_tree;) {
+        switch (e[o] & 3u) {
+        case EMPCC_NODE_LEAVES: e[o + 1] = laws | laws << half; o += 2; break;
+        case EMPCC_NODE_LEAVES_WIDE: e[o + 1] = e[o + 2] = none; o += 3; break;
+        default: if (e[o + 1] >= n_tree) e[o + 1] = none; o += 2;
+        }
+    }
+    std::vector<std::string> out;
+    for (const unsigned long x : e) out.push_back(std::to_string(x) + "u");
+    return out;
 }
 
 }  // namespace
@@ -159,12 +180,9 @@ TEST_CASE("verify: a controller with one law coefficient changed by 1 N fails", 
 
 TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMPED compared at the clamped theta", "[verify]") {
     const NativeController good = NativeController::load(generated("tf"));
-    long nodes = 0, laws = 0;
-    tree_sizes("tf", nodes, laws);
     // Every leaf sent to "no region": NO_REGION everywhere in the box.
-    const std::string dir = corrupted_copy("tf", "leaves", "node_child", [&](std::size_t, const std::string& e) {
-        return std::stol(e) >= nodes ? std::to_string(nodes + laws) + "u" : e;
-    });
+    const std::vector<std::string> no_laws = tree_without_laws("tf");
+    const std::string dir = corrupted_copy("tf", "leaves", "tree", [&](std::size_t i, const std::string&) { return no_laws.at(i); });
     const NativeController none = NativeController::load(dir);
     // The paper crane at c = 5 with the velocity limit on all 100 steps: the state of the CLI
     // test is infeasible there (tests/cli/run_cli_tests.sh), the origin is not.

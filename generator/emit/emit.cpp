@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace empcc {
@@ -112,14 +113,63 @@ namespace {
 
 using Values = std::map<std::string, std::string>;
 
+// The tree as the runtime stores it (empcc_pwa.h, EMPCC_NODE_*): the nodes in pre-order, each
+// two entries (plane << 2 | kind, one child's code or both leaves' laws packed) or three (both
+// leaves' codes, when the laws do not fit half an index).
+struct FlatTree {
+    std::vector<std::uint64_t> entries;
+    std::uint64_t root = 0;
+};
+
+// The flat tree with indices of `bits` bits; empty if they cannot hold it.
+std::optional<FlatTree> flatten(const PointLocationTree& tree, std::size_t n_laws, unsigned bits) {
+    const std::uint64_t max = bits == 64 ? ~0ull : (1ull << bits) - 1, half = bits / 2;
+    const bool pack = n_laws < (1ull << half);  // law indices 0..n_laws (no region) in half
+    if ((static_cast<std::uint64_t>(tree.planes.size()) << 2 | 3) > max) return std::nullopt;
+    const std::size_t n = tree.nodes.size();
+    std::vector<std::uint64_t> offset(n + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+        const TreeNode& t = tree.nodes[k];
+        const bool leaves = t.child[0] < 0 && t.child[1] < 0;
+        offset[k + 1] = offset[k] + (leaves && !pack ? 3 : 2);
+        // pre-order: a node child, the first if both are, is the next node
+        const int next = t.child[0] >= 0 ? t.child[0] : t.child[1];
+        if (!leaves && next != static_cast<int>(k) + 1) throw std::logic_error("emit: the tree's nodes are not in pre-order");
+    }
+    const std::uint64_t n_tree = offset[n];
+    if (n_tree + n_laws > max) return std::nullopt;
+    const auto code = [&](int child) {
+        return child >= 0 ? offset[static_cast<std::size_t>(child)] : n_tree + static_cast<std::uint64_t>(PointLocationTree::leaf_of(child));
+    };
+    FlatTree f;
+    f.root = code(tree.root);
+    for (std::size_t k = 0; k < n; ++k) {
+        const TreeNode& t = tree.nodes[k];
+        const std::uint64_t plane = static_cast<std::uint64_t>(t.plane) << 2;
+        if (t.child[0] >= 0) {
+            f.entries.insert(f.entries.end(), {plane | EMPCC_NODE_NEXT_BELOW, code(t.child[1])});
+        } else if (t.child[1] >= 0) {
+            f.entries.insert(f.entries.end(), {plane | EMPCC_NODE_NEXT_ABOVE, code(t.child[0])});
+        } else if (pack) {
+            const auto law = [&](int c) { return static_cast<std::uint64_t>(PointLocationTree::leaf_of(c)); };
+            f.entries.insert(f.entries.end(), {plane | EMPCC_NODE_LEAVES, law(t.child[0]) | law(t.child[1]) << half});
+        } else {
+            f.entries.insert(f.entries.end(), {plane | EMPCC_NODE_LEAVES_WIDE, code(t.child[0]), code(t.child[1])});
+        }
+    }
+    return f;
+}
+
 // Sizes of the emitted tables. C has no empty arrays: a tree that is one leaf keeps one unused
-// plane and node, a partition without laws one unused law.
+// plane, a partition without laws one unused law.
 struct Layout {
     bool dbl = false;
     bool wide = false;  // 32-bit indices
     std::size_t d = 0, n_nodes = 0, n_laws = 0, n_planes = 0;
+    FlatTree flat;
     std::size_t plane_rows() const { return std::max<std::size_t>(n_planes, 1); }
-    std::size_t node_rows() const { return std::max<std::size_t>(n_nodes, 1); }
+    // the runtime reads a node's entries without bounds checks: 2 more after the last node
+    std::size_t tree_rows() const { return flat.entries.size() + 2; }
     std::size_t law_rows() const { return std::max<std::size_t>(n_laws, 1); }
     std::size_t plane_len() const { return d + 1; }    // a, b
     std::size_t law_len() const { return 2 * d + 1; }  // K0, u_c, c
@@ -132,15 +182,15 @@ Layout layout_of(const PointLocationTree& tree, const FirstMovePartition& fm, co
     L.n_nodes = tree.nodes.size();
     L.n_laws = fm.laws.size();
     L.n_planes = tree.planes.size();
-    const std::uint64_t max_code = L.n_nodes + L.n_laws;  // the "no region" leaf
-    if (max_code > 0xFFFFFFFFull) throw NumericalError("generate: tree too large for 32-bit indices");
-    L.wide = max_code > 0xFFFF || L.n_planes > 0xFFFF;
+    if (std::optional<FlatTree> f = flatten(tree, L.n_laws, 16)) {
+        L.flat = std::move(*f);
+    } else if (std::optional<FlatTree> w = flatten(tree, L.n_laws, 32)) {
+        L.wide = true;
+        L.flat = std::move(*w);
+    } else {
+        throw NumericalError("generate: tree too large for 32-bit indices");
+    }
     return L;
-}
-
-// The code of a node's child in node_child: a node, or n_nodes + the leaf's law.
-std::uint64_t child_code(int child, std::size_t n_nodes) {
-    return child >= 0 ? static_cast<std::uint64_t>(child) : n_nodes + static_cast<std::uint64_t>(PointLocationTree::leaf_of(child));
 }
 
 // Names, sizes and scalars shared by the templates; the status bits as the runtime defines them.
@@ -165,7 +215,8 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["LAWS"] = std::to_string(L.n_laws);
     v["NODES"] = std::to_string(L.n_nodes);
     v["PLANES"] = std::to_string(L.n_planes);
-    v["ROOT"] = std::to_string(child_code(tree.root, L.n_nodes));
+    v["ROOT"] = std::to_string(L.flat.root);
+    v["TREE_ENTRIES"] = std::to_string(L.flat.entries.size());
     v["STATUS_OK"] = std::to_string(EMPCC_STATUS_OK);
     v["STATUS_CLAMPED"] = std::to_string(EMPCC_STATUS_CLAMPED);
     v["STATUS_NO_REGION"] = std::to_string(EMPCC_STATUS_NO_REGION);
@@ -218,7 +269,7 @@ struct MeasuredStack {
 };
 constexpr MeasuredStack measured_stack[] = {
     {"Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
-    {"Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 152, 64},
+    {"Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 160, 64},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -std=c99 -ffp-contract=off";
@@ -296,15 +347,11 @@ void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo
     v["PLANE_TOL"] = real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol");
 }
 
-// Per node its plane, and its two children as codes.
-void node_tables(Values& v, const PointLocationTree& tree, const Layout& L) {
-    v["NODES_LEN"] = std::to_string(L.node_rows());
-    v["NODE_PLANE_DATA"] = write_array(L.node_rows(), 16, [&](std::size_t k) {
-        return std::to_string(L.n_nodes == 0 ? 0 : tree.nodes[k].plane) + "u";
-    });
-    v["CHILD_LEN"] = std::to_string(2 * L.node_rows());
-    v["NODE_CHILD_DATA"] = write_array(2 * L.node_rows(), 16, [&](std::size_t k) {
-        return std::to_string(L.n_nodes == 0 ? 0 : child_code(tree.nodes[k / 2].child[k % 2], L.n_nodes)) + "u";
+// The tree, flattened (FlatTree).
+void node_tables(Values& v, const Layout& L) {
+    v["TREE_LEN"] = std::to_string(L.tree_rows());
+    v["TREE_DATA"] = write_array(L.tree_rows(), 16, [&](std::size_t k) {
+        return std::to_string(k < L.flat.entries.size() ? L.flat.entries[k] : 0) + "u";
     });
 }
 
@@ -327,7 +374,7 @@ TableBytes table_bytes(const Layout& L) {
     const std::size_t r = L.dbl ? 8 : 4, ix = L.wide ? 4 : 2;
     TableBytes b;
     b.planes = L.plane_rows() * L.plane_len() * (L.dbl ? r : r + 2);  // float: with the 16-bit residues
-    b.nodes = L.node_rows() * 3 * ix;
+    b.nodes = L.tree_rows() * ix;
     b.laws = L.law_rows() * L.law_len() * r;
     b.other = 2 * L.d * r;
     return b;
@@ -350,7 +397,7 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         return real_literal(info.box.hi(static_cast<Eigen::Index>(i)), L.dbl, "box_hi[" + std::to_string(i) + "]");
     });
     plane_tables(v, tree, info, L);
-    node_tables(v, tree, L);
+    node_tables(v, L);
     law_tables(v, fm, L);
     if (bytes) *bytes = table_bytes(L);
     const std::string& p = opt.prefix;
@@ -410,7 +457,7 @@ std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double) {
     L.d = d;
     L.n_laws = laws;
     const std::size_t r = real_double ? 8 : 4;
-    return L.law_rows() * L.law_len() * r + (laws > 0 ? laws - 1 : 0) * 3 * sizeof(std::uint16_t);
+    return L.law_rows() * L.law_len() * r + (laws > 0 ? laws - 1 : 0) * 2 * sizeof(std::uint16_t);
 }
 
 std::string file_hash(const std::string& path) {

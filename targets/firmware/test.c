@@ -131,7 +131,7 @@ static uint32_t ticks_of_loop(uint32_t n)
 static fw_real_t chain_planes[FW_VEC_TREE_DEPTH * ROW];
 static int16_t chain_residues[FW_VEC_TREE_DEPTH * ROW];
 static fw_real_t chain_lo[FW_MPC_N_THETA], chain_hi[FW_MPC_N_THETA], chain_law[2 * FW_MPC_N_THETA + 1];
-static uint16_t chain_node_plane[FW_VEC_TREE_DEPTH], chain_node_child[2 * FW_VEC_TREE_DEPTH];
+static uint16_t chain_tree[2 * FW_VEC_TREE_DEPTH + 2];
 static struct empcc_pwa chain;
 static fw_real_t chain_theta[FW_MPC_N_THETA];
 
@@ -157,18 +157,17 @@ static void make_chain(void)
         }
         a[FW_MPC_N_THETA] = empcc_two_sum(b, b_lo, &residue); /* |b| < 2: |residue| <= 2^-24 */
         chain_residues[i * ROW + FW_MPC_N_THETA] = (int16_t)(residue / 0x1p-38f);
-        chain_node_plane[i] = (uint16_t)i;
-        /* both sides lead on: the exact test decides within 1e-14 of the plane */
-        chain_node_child[2 * i] = chain_node_child[2 * i + 1] = (uint16_t)(i + 1);
+        /* both sides lead on (the next node at offset 2 (i + 1)); the last node's to law 0 */
+        chain_tree[2 * i] = (uint16_t)(i << 2 | (i + 1 < FW_VEC_TREE_DEPTH ? EMPCC_NODE_NEXT_BELOW : EMPCC_NODE_LEAVES));
+        chain_tree[2 * i + 1] = (uint16_t)(i + 1 < FW_VEC_TREE_DEPTH ? 2 * (i + 1) : 0);
     }
     chain.box_lo = chain_lo;
     chain.box_hi = chain_hi;
     chain.planes = chain_planes;
     chain.plane_residues = chain_residues;
-    chain.node_plane = chain_node_plane;
-    chain.node_child = chain_node_child;
+    chain.tree = chain_tree;
     chain.laws = chain_law;
-    chain.n_nodes = FW_VEC_TREE_DEPTH; /* the last node's children are code n_nodes: law 0 */
+    chain.n_tree = 2 * FW_VEC_TREE_DEPTH;
     chain.n_laws = 1;
     chain.depth = FW_VEC_TREE_DEPTH;
     chain.mirror = 2; /* theta[1] < 0: the call mirrors theta first */
