@@ -73,6 +73,7 @@ struct empcc_pwa {
     EMPCC_REAL u_min, u_max;       /* every returned u0 lies in [u_min, u_max] */
     EMPCC_REAL u_safe;             /* returned where no law applies */
     EMPCC_REAL plane_tol;          /* bound on the float error of a theta - b over the box */
+    EMPCC_REAL plane_err;          /* the bound at theta per unit of |a| |theta| + |b| */
     EMPCC_REAL residue_scale;      /* a power of two: a residue is plane_residues[k] * residue_scale */
 };
 
@@ -173,8 +174,19 @@ static inline int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_R
 {
     const EMPCC_REAL *h = t->planes + p * (EMPCC_N_THETA + 1);
     const EMPCC_REAL s = empcc_dot(h, theta) - h[EMPCC_N_THETA];
+    EMPCC_REAL m;
+    unsigned i;
     if (s > t->plane_tol) return 0;
     if (s < -t->plane_tol || t->plane_residues == NULL) return s <= 0;
+    /* within the bound over the box: the bound at this theta, often several times smaller */
+    m = h[EMPCC_N_THETA] < 0 ? -h[EMPCC_N_THETA] : h[EMPCC_N_THETA];
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        const EMPCC_REAL x = h[i] * theta[i];
+        m += x < 0 ? -x : x;
+    }
+    m *= t->plane_err;
+    if (s > m) return 0;
+    if (s < -m) return 1;
     return empcc_below_exactly(h, t->plane_residues + p * (EMPCC_N_THETA + 1), t->residue_scale, theta);
 }
 

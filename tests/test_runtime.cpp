@@ -64,6 +64,7 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
     t.u_min = -2;
     t.u_max = 2;
     t.plane_tol = tol;
+    t.plane_err = float_test_factor(4);
     t.residue_scale = static_cast<float>(residues.scale);
     const auto below = [&](const float theta[4]) {
         float u = 0;

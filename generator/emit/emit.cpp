@@ -77,14 +77,21 @@ std::string fmt(double v) {
 
 }  // namespace
 
-// Rounding a and b to float costs up to u (|a| |theta| + |b|), the dot product and the
-// subtraction (N + 1) u (|a| |theta| + |b|) (u = 2^-24); twice their sum covers the terms of
-// second order and the bound's own rounding.
+// Against the stored plane (float a, b plus their residues, each at most u |a_i|, u |b|), the
+// float a theta - b is off by at most gamma_(N+1) (|a| |theta| + |b|) (N products and N sums,
+// Higham's bound, u = 2^-24) plus u (|a| |theta| + |b|) of the residues: (N + 2) u to first
+// order. The factor 1 + 2^-10 covers the second-order terms (~1e-6 relative) and the
+// rounding of the bound's own float evaluation at run time ((N + 2) u relative).
+float float_test_factor(std::size_t n_theta) {
+    const double factor = (static_cast<double>(n_theta) + 2) * std::ldexp(1.0, -24) * (1 + std::ldexp(1.0, -10));
+    return std::nextafter(static_cast<float>(factor), std::numeric_limits<float>::infinity());
+}
+
 double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBox& box) {
     const Eigen::ArrayXd theta_max = box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).array();
     double m = 0;
     for (const Hyperplane& h : planes) m = std::max(m, (h.a.transpose().array().abs() * theta_max).sum() + std::abs(h.b));
-    const double u = std::ldexp(1.0, -24), tol = 2 * (static_cast<double>(box.lo.size()) + 2) * u * m;
+    const double tol = float_test_factor(static_cast<std::size_t>(box.lo.size())) * m;
     return std::nextafter(static_cast<float>(tol), std::numeric_limits<float>::infinity());
 }
 
@@ -123,7 +130,7 @@ struct FlatTree {
 
 // The flat tree with indices of `bits` bits; empty if they cannot hold it.
 std::optional<FlatTree> flatten(const PointLocationTree& tree, std::size_t n_laws, unsigned bits) {
-    const std::uint64_t max = bits == 64 ? ~0ull : (1ull << bits) - 1, half = bits / 2;
+    const std::uint64_t max = (1ull << bits) - 1, half = bits / 2;
     const bool pack = n_laws < (1ull << half);  // law indices 0..n_laws (no region) in half
     if ((static_cast<std::uint64_t>(tree.planes.size()) << 2 | 3) > max) return std::nullopt;
     const std::size_t n = tree.nodes.size();
@@ -329,6 +336,7 @@ void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo
     v["PLANE_RESIDUES"] = "";
     v["PLANE_RESIDUES_NAME"] = "NULL";
     v["PLANE_TOL"] = real_literal(0, L.dbl, "plane_tol");
+    v["PLANE_ERR"] = real_literal(0, L.dbl, "plane_err");
     v["RESIDUE_SCALE"] = real_literal(1, L.dbl, "residue_scale");
     if (L.dbl) return;
     const PlaneResidues r = plane_residues(tree.planes, info.box);
@@ -345,6 +353,7 @@ void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo
     v["PLANE_RESIDUES_NAME"] = v.at("PREFIX") + "_plane_residues";
     v["RESIDUE_SCALE"] = real_literal(r.scale, false, "residue_scale");
     v["PLANE_TOL"] = real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol");
+    v["PLANE_ERR"] = real_literal(float_test_factor(L.d), false, "plane_err");
 }
 
 // The tree, flattened (FlatTree).

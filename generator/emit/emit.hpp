@@ -63,6 +63,9 @@ std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double);
 // float: the float tables' plane_tol (float tests closer than it are redone on planes +
 // residues, see PlaneResidues).
 double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBox& box);
+// The bound per unit of |a| |theta| + |b| at one theta (the runtime's plane_err): plane_tol is
+// it times the largest over the box and the planes.
+float float_test_factor(std::size_t n_theta);
 
 // The float tables' plane residues: per plane entry (a, then b) the rounding residue
 // x - (float)x as q * scale, q a 16-bit integer, scale a power of two chosen so the largest
