@@ -168,8 +168,9 @@ static int empcc_below_exactly(const EMPCC_REAL *h, const int16_t *q, EMPCC_REAL
 
 /* a theta <= b for plane p. A float test can put theta within its rounding error of a plane
  * (~1e-7) on the wrong side, where neighbouring laws may differ by 1e6 N per unit of theta;
- * so a float result within plane_tol of b is redone exactly enough (empcc_below_exactly) on the
- * generator's plane, and theta takes the side the tree was built for. */
+ * so a float result within the error bound (plane_tol over the box, then plane_err (|a| |theta|
+ * + |b|) at theta) is redone on the stored plane (empcc_below_exactly), and theta takes the
+ * side the tree was built for. */
 static inline int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_REAL *theta)
 {
     const EMPCC_REAL *h = t->planes + p * (EMPCC_N_THETA + 1);
@@ -199,7 +200,6 @@ static EMPCC_REAL empcc_law(const EMPCC_REAL *law, const EMPCC_REAL *theta)
     for (i = 0; i < EMPCC_N_THETA; ++i) s += law[i] * (theta[i] - c[i]);
     return s;
 }
-
 
 /* The code of the child of the node at offset o on the side a theta <= b (below) or not. The
  * table has two entries after its last node, so o + 1 and o + 2 are read within it. */
