@@ -80,11 +80,23 @@ struct empcc_pwa {
 /* x is neither NaN nor infinite (x - x is NaN for both). */
 static int empcc_finite(EMPCC_REAL x) { return x == x && x - x == x - x; }
 
+/* a theta, summed in index order. The first terms are written out: the plane test runs once
+ * per tree level, and -Os would otherwise keep a loop whose control costs as much as the
+ * arithmetic (the order, and so every rounding, is the loop's). */
 static EMPCC_REAL empcc_dot(const EMPCC_REAL *a, const EMPCC_REAL *theta)
 {
     EMPCC_REAL s = a[0] * theta[0];
     unsigned i;
-    for (i = 1; i < EMPCC_N_THETA; ++i) s += a[i] * theta[i];
+#if EMPCC_N_THETA > 1
+    s += a[1] * theta[1];
+#endif
+#if EMPCC_N_THETA > 2
+    s += a[2] * theta[2];
+#endif
+#if EMPCC_N_THETA > 3
+    s += a[3] * theta[3];
+#endif
+    for (i = 4; i < EMPCC_N_THETA; ++i) s += a[i] * theta[i];
     return s;
 }
 
@@ -195,9 +207,18 @@ static inline int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_R
 static EMPCC_REAL empcc_law(const EMPCC_REAL *law, const EMPCC_REAL *theta)
 {
     const EMPCC_REAL *c = law + EMPCC_N_THETA + 1;
-    EMPCC_REAL s = law[EMPCC_N_THETA];
+    EMPCC_REAL s = law[EMPCC_N_THETA] + law[0] * (theta[0] - c[0]);
     unsigned i;
-    for (i = 0; i < EMPCC_N_THETA; ++i) s += law[i] * (theta[i] - c[i]);
+#if EMPCC_N_THETA > 1 /* written out as in empcc_dot */
+    s += law[1] * (theta[1] - c[1]);
+#endif
+#if EMPCC_N_THETA > 2
+    s += law[2] * (theta[2] - c[2]);
+#endif
+#if EMPCC_N_THETA > 3
+    s += law[3] * (theta[3] - c[3]);
+#endif
+    for (i = 4; i < EMPCC_N_THETA; ++i) s += law[i] * (theta[i] - c[i]);
     return s;
 }
 
