@@ -214,7 +214,7 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
 // so a changed file or limit starts afresh.
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
-    constexpr int format = 6;  // of the entries: raise when what they measure changes (6: half tables of odd problems)
+    constexpr int format = 7;  // of the entries: raise when what they measure changes (7: 16-bit residues, packed tree)
     // The table-byte cap makes "too large" depend on the budget: part of the key.
     std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu-b%.0f", format, opt.solve_time_limit, opt.estimate_samples,
                   opt.prune_factor * static_cast<double>(opt.flash_budget));
