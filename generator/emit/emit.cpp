@@ -284,7 +284,7 @@ constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -s
 // How float tables decide the plane tests float cannot (the header's bit-exactness paragraph).
 std::string near_plane_note(const Layout& L) {
     if (L.dbl) return "";
-    return "\n * Float tables: a plane test float cannot decide (theta within plane_tol of the plane) is\n"
+    return "\n * Float tables: a plane test float cannot decide (theta within its error bound of the plane) is\n"
            " * redone on the generator's plane (the planes plus their residues) with error-free float\n"
            " * products and sums (empcc_pwa.h: empcc_below_exactly): no double arithmetic, so a\n"
            " * single-precision FPU (Cortex-M4F) links no soft double. Without an FPU (__SOFTFP__,\n"
