@@ -174,7 +174,7 @@ static void make_chain(void)
     chain.u_min = -1000;
     chain.u_max = 1000;
     chain.plane_tol = 1e-3f;
-    chain.plane_err = (fw_real_t)(FW_MPC_N_THETA + 2) * 0x1p-24f; /* b = a theta: within it */
+    chain.plane_err = 1; /* far above any rounding bound: every test goes on to the near-plane test */
     chain.residue_scale = 0x1p-38f;
 }
 
