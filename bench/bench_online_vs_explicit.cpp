@@ -204,7 +204,7 @@ int run(const Args& a) {
         };
         std::vector<Row> rows;
         if (native)
-            rows.push_back({std::string("explicit C (") + (native->real_double() ? "double" : "float") + ", host cc -O2)",
+            rows.push_back({std::string("explicit C (") + native->real() + ", host cc -O2)",
                             time_calls(explicit_call, *pts, n, a.min_time, false)});
         rows.push_back({"dual active-set QP (double)", time_calls(dual_call, *pts, n, a.min_time, true)});
         rows.push_back({"reference QP (CGAL, exact)", time_calls(ref_call, *pts, nr, 0, true)});

@@ -6,11 +6,12 @@
  *   the status bits and the tree's node kinds, always: the one definition of them (a generated
  *     <prefix>_mpc.h includes this file for the status bits and names them <PREFIX>_MPC_*;
  *     empcc's C++ side reads both here too);
- *   the evaluator, only where EMPCC_REAL is defined: a generated <prefix>_mpc.c defines
- *     EMPCC_REAL     its real type (float or double),
+ *   the evaluator, only where a generated <prefix>_mpc.c asks for one: it defines
+ *     EMPCC_REAL     its real type (float or double), or EMPCC_Q31 for fixed point (int32_t
+ *                    theta and u0, empcc_pwa_q31_eval),
  *     EMPCC_INDEX    an unsigned integer type wide enough for every node and leaf code,
  *     EMPCC_N_THETA  the number of parameters,
- *   and includes it again.
+ *   and includes it again (the tree walk's helpers are shared by both evaluators).
  * Everything here is static, so several controllers can share one program. No malloc, no
  * libc, no recursion; the tree walk is bounded by the stored depth.
  */
@@ -39,6 +40,32 @@
 
 #endif /* EMPCC_PWA_STATUS_H */
 
+#if (defined(EMPCC_REAL) || defined(EMPCC_Q31)) && !defined(EMPCC_PWA_TREE_H)
+#define EMPCC_PWA_TREE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* The code of the child of the node at offset o on the side a theta <= b (below) or not. The
+ * table has two entries after its last node, so o + 1 and o + 2 are read within it. */
+static EMPCC_INDEX empcc_child(const EMPCC_INDEX *tree, EMPCC_INDEX n_tree, size_t o, int below)
+{
+    const EMPCC_INDEX w = tree[o], x = tree[o + 1];
+    const unsigned half = 4 * sizeof(EMPCC_INDEX);
+    if ((w & 2u) == 0) /* EMPCC_NODE_NEXT_BELOW (0): below goes to the next node; _ABOVE (1): not below */
+        return below != (int)(w & 1u) ? (EMPCC_INDEX)(o + 2) : x;
+    if ((w & 1u) == 0) { /* EMPCC_NODE_LEAVES */
+        const EMPCC_INDEX law = below ? (EMPCC_INDEX)(x & (((EMPCC_INDEX)1 << half) - 1u)) : (EMPCC_INDEX)(x >> half);
+        return (EMPCC_INDEX)(n_tree + law);
+    }
+    return below ? x : tree[o + 2]; /* EMPCC_NODE_LEAVES_WIDE */
+}
+
+/* The plane of the node at offset o. */
+static size_t empcc_node_plane(const EMPCC_INDEX *tree, size_t o) { return (size_t)(tree[o] >> 2); }
+
+#endif /* EMPCC_PWA_TREE_H */
+
 #if defined(EMPCC_REAL) && !defined(EMPCC_PWA_H)
 #define EMPCC_PWA_H
 
@@ -47,9 +74,6 @@
 #if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
 #error "empcc_pwa.h: compile the controller without -ffast-math and -ffinite-math-only"
 #endif
-
-#include <stddef.h>
-#include <stdint.h>
 
 struct empcc_pwa {
     const EMPCC_REAL *box_lo;      /* EMPCC_N_THETA lower bounds of theta */
@@ -222,24 +246,6 @@ static EMPCC_REAL empcc_law(const EMPCC_REAL *law, const EMPCC_REAL *theta)
     return s;
 }
 
-/* The code of the child of the node at offset o on the side a theta <= b (below) or not. The
- * table has two entries after its last node, so o + 1 and o + 2 are read within it. */
-static EMPCC_INDEX empcc_child(const struct empcc_pwa *t, size_t o, int below)
-{
-    const EMPCC_INDEX w = t->tree[o], x = t->tree[o + 1];
-    const unsigned half = 4 * sizeof(EMPCC_INDEX);
-    if ((w & 2u) == 0) /* EMPCC_NODE_NEXT_BELOW (0): below goes to the next node; _ABOVE (1): not below */
-        return below != (int)(w & 1u) ? (EMPCC_INDEX)(o + 2) : x;
-    if ((w & 1u) == 0) { /* EMPCC_NODE_LEAVES */
-        const EMPCC_INDEX law = below ? (EMPCC_INDEX)(x & (((EMPCC_INDEX)1 << half) - 1u)) : (EMPCC_INDEX)(x >> half);
-        return (EMPCC_INDEX)(t->n_tree + law);
-    }
-    return below ? x : t->tree[o + 2]; /* EMPCC_NODE_LEAVES_WIDE */
-}
-
-/* The plane of the node at offset o. */
-static size_t empcc_node_plane(const struct empcc_pwa *t, size_t o) { return (size_t)(t->tree[o] >> 2); }
-
 static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[], EMPCC_REAL *u0)
 {
     EMPCC_REAL theta[EMPCC_N_THETA];
@@ -269,7 +275,7 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
         for (i = 0; i < EMPCC_N_THETA; ++i) theta[i] = -theta[i];
     }
     for (step = 0; step < t->depth && code < t->n_tree; ++step)
-        code = empcc_child(t, code, empcc_below(t, empcc_node_plane(t, code), theta));
+        code = empcc_child(t->tree, t->n_tree, code, empcc_below(t, empcc_node_plane(t->tree, code), theta));
     if (code < t->n_tree || code - t->n_tree > t->n_laws) {
         *u0 = t->u_safe;
         return status | EMPCC_STATUS_BAD_TABLE;
@@ -289,3 +295,181 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
 }
 
 #endif /* EMPCC_REAL, EMPCC_PWA_H */
+
+#if defined(EMPCC_Q31) && !defined(EMPCC_PWA_Q31_H)
+#define EMPCC_PWA_Q31_H
+
+/* Fixed point, for cores without an FPU: integers only, no libgcc call. theta_i is x_i 2^-f_i
+ * and u0 is y 2^-g (the generator's formats, stated in the header) with |x_i| < 2^29, so every
+ * difference x_i - c_i fits 30 bits. Signed 64-bit sums are formed in uint64_t, modulo 2^64
+ * (their true values are far below 2^63), and no negative number is shifted right: C leaves
+ * that to the implementation. */
+struct empcc_pwa_q31 {
+    const int32_t *box_lo, *box_hi; /* EMPCC_N_THETA bounds of x, the box rounded inwards */
+    const int16_t *planes;          /* per plane EMPCC_N_THETA pairs hi, lo: A_i = hi 2^16 + lo,
+                                       lo in [-2^15, 2^15), A the plane scaled by a power of two
+                                       2^E of its own, rounded (sum |A_i| <= 2^29) */
+    const int64_t *plane_b;         /* per plane B, its offset b rounded likewise */
+    const int16_t *plane_residues;  /* per plane EMPCC_N_THETA + 1: the next 16 bits of A and B,
+                                       2^16 (alpha 2^E - A) rounded, then B's */
+    const EMPCC_INDEX *tree;        /* as struct empcc_pwa's */
+    const int32_t *laws;            /* per law 2 EMPCC_N_THETA + 2 entries K, c, y_c, s:
+                                       y = y_c + round(K (x - c) 2^-s), 0 <= s <= 62 */
+    EMPCC_INDEX n_tree, n_laws, root;
+    unsigned depth, mirror;         /* as struct empcc_pwa's */
+    int32_t u_min, u_max, u_safe;   /* in units of 2^-g, u_min and u_max rounded inwards */
+};
+
+/* x = hi 2^16 + lo with lo in [-2^15, 2^15) (|x| < 2^31 - 2^15). */
+static void empcc_halves(int32_t x, int32_t *hi, int32_t *lo)
+{
+    const uint32_t u = (uint32_t)x;
+    const int32_t l = (int32_t)((u & 0xFFFFu) ^ 0x8000u) - 0x8000;
+    *lo = l;
+    *hi = (int32_t)(((u - (uint32_t)l) >> 16) ^ 0x8000u) - 0x8000;
+}
+
+/* a x exactly (|a|, |x| <= 2^30) from four 16 x 16-bit products: ARMv6-M multiplies 32 x 32 ->
+ * 32 bits only, and libgcc's 64-bit multiply costs three times as much. x given as its halves. */
+static uint64_t empcc_mul(int32_t a, int32_t xh, int32_t xl)
+{
+    int32_t ah, al;
+    empcc_halves(a, &ah, &al);
+    return ((uint64_t)(int64_t)(ah * xh) << 32) + ((uint64_t)((int64_t)(ah * xl) + (int64_t)(al * xh)) << 16) +
+           (uint64_t)(int64_t)(al * xl);
+}
+
+/* v as the signed number it is modulo 2^64 (|v| < 2^63). */
+static int64_t empcc_signed(uint64_t v)
+{
+    return v >> 63 ? -(int64_t)(~v) - 1 : (int64_t)v;
+}
+
+/* The halves of x (empcc_halves) and the bound of the plane tests' first stage at x:
+ * ceil((sum |x_i| + 1) / 2) for the rounding of A and B, plus 2^15 sum |xl_i| for the products
+ * of the low halves that stage leaves out (empcc_q31_below). */
+static uint64_t empcc_q31_prepare(const int32_t *x, int32_t *xh, int32_t *xl)
+{
+    uint64_t half = 2, low = 0;
+    unsigned i;
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        empcc_halves(x[i], &xh[i], &xl[i]);
+        half += (uint32_t)(x[i] < 0 ? -x[i] : x[i]);
+        low += (uint32_t)(xl[i] < 0 ? -xl[i] : xl[i]);
+    }
+    return (half >> 1) + (low << 15);
+}
+
+/* A x <= B on the generator's plane, x given as halves, bound from empcc_q31_prepare. A and B
+ * are alpha 2^E and beta 2^E (the double plane scaled) rounded, each within 1/2. The first
+ * stage forms A x - B in 32-bit sums, 2^32 sum ah xh + 2^16 sum (ah xl + al xh) - B, which
+ * leaves out sum al xl: within bound of (alpha x - beta) 2^E, so beyond it the sign decides.
+ * (The generator's formats keep |sum ah xh| < 2^27 and |sum (ah xl + al xh)| < 2^31.) Within
+ * it (theta within ~2^-27 of the plane, relative) the second stage adds sum al xl, and the
+ * residues carry A and B 16 bits further: the sign of (A x - B) 2^16 + R x - R_b, within 2^-15
+ * bound of the exact value, decides. */
+static int empcc_q31_below(const struct empcc_pwa_q31 *t, size_t p, const int32_t *xh, const int32_t *xl, uint64_t bound)
+{
+    const int16_t *a = t->planes + p * 2 * EMPCC_N_THETA, *r;
+    int32_t h = a[0] * xh[0], m = a[0] * xl[0] + a[1] * xh[0];
+    int64_t fine = 0;
+    uint64_t s;
+    unsigned i;
+#if EMPCC_N_THETA > 1 /* the first terms written out, as in empcc_dot */
+    h += a[2] * xh[1];
+    m += a[2] * xl[1] + a[3] * xh[1];
+#endif
+#if EMPCC_N_THETA > 2
+    h += a[4] * xh[2];
+    m += a[4] * xl[2] + a[5] * xh[2];
+#endif
+#if EMPCC_N_THETA > 3
+    h += a[6] * xh[3];
+    m += a[6] * xl[3] + a[7] * xh[3];
+#endif
+    for (i = 4; i < EMPCC_N_THETA; ++i) {
+        h += a[2 * i] * xh[i];
+        m += a[2 * i] * xl[i] + a[2 * i + 1] * xh[i];
+    }
+    s = ((uint64_t)(uint32_t)h << 32) + ((uint64_t)(int64_t)m << 16) - (uint64_t)t->plane_b[p];
+    if (s + bound > 2 * bound) return (int)(s >> 63); /* |s| > bound: its sign */
+    r = t->plane_residues + p * (EMPCC_N_THETA + 1);
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        s += (uint64_t)(int64_t)(a[2 * i + 1] * xl[i]);
+        fine += (int64_t)(r[i] * xh[i]) * 65536 + (int64_t)(r[i] * xl[i]);
+    }
+    return empcc_signed(s) * 65536 + fine - r[EMPCC_N_THETA] <= 0; /* |A x - B| <= 2 bound < 2^35 */
+}
+
+/* v 2^-s rounded down, 0 <= s < 64, in 32-bit shifts (a 64-bit shift by a variable amount is a
+ * libgcc call on ARMv6-M). */
+static uint64_t empcc_shr(uint64_t v, unsigned s)
+{
+    const uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
+    if (s >= 32) return hi >> (s - 32);
+    if (s == 0) return v;
+    return (uint64_t)(hi >> s) << 32 | (lo >> s | hi << (32 - s));
+}
+
+/* y_c + round(K (x - c) 2^-s), half up, clamped into [u_min, u_max]. |K| sums to at most
+ * 2^30 + 2 and |x - c| < 2^30, so |K (x - c)| < 2^61: biased by 2^62 the sum is positive, and
+ * its shifts round down. */
+static int32_t empcc_q31_law(const struct empcc_pwa_q31 *t, const int32_t *law, const int32_t *x)
+{
+    const int32_t *c = law + EMPCC_N_THETA;
+    const unsigned shift = (unsigned)law[2 * EMPCC_N_THETA + 1];
+    uint64_t s = (uint64_t)1 << 62;
+    int64_t y;
+    unsigned i;
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        int32_t dh, dl;
+        empcc_halves(x[i] - c[i], &dh, &dl);
+        s += empcc_mul(law[i], dh, dl);
+    }
+    if (shift > 0) s = (empcc_shr(s, shift - 1) + 1) >> 1; /* floor((s + 2^(shift-1)) 2^-shift) */
+    y = (int64_t)law[2 * EMPCC_N_THETA] + ((int64_t)s - (int64_t)empcc_shr((uint64_t)1 << 62, shift));
+    return y < t->u_min ? t->u_min : y > t->u_max ? t->u_max : (int32_t)y;
+}
+
+static int empcc_pwa_q31_eval(const struct empcc_pwa_q31 *t, const int32_t x_in[], int32_t *u0)
+{
+    int32_t x[EMPCC_N_THETA], xh[EMPCC_N_THETA], xl[EMPCC_N_THETA];
+    EMPCC_INDEX code = t->root;
+    uint64_t bound;
+    int32_t u;
+    unsigned i, step;
+    int status = EMPCC_STATUS_OK, mirrored = 0;
+
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        int32_t v = x_in[i];
+        if (v < t->box_lo[i]) {
+            v = t->box_lo[i];
+            status |= EMPCC_STATUS_CLAMPED;
+        } else if (v > t->box_hi[i]) {
+            v = t->box_hi[i];
+            status |= EMPCC_STATUS_CLAMPED;
+        }
+        x[i] = v;
+    }
+    if (t->mirror != 0 && x[t->mirror - 1] < 0) { /* exact: the box is symmetric */
+        mirrored = 1;
+        for (i = 0; i < EMPCC_N_THETA; ++i) x[i] = -x[i];
+    }
+    bound = empcc_q31_prepare(x, xh, xl);
+    for (step = 0; step < t->depth && code < t->n_tree; ++step)
+        code = empcc_child(t->tree, t->n_tree, code, empcc_q31_below(t, empcc_node_plane(t->tree, code), xh, xl, bound));
+    if (code < t->n_tree || code - t->n_tree > t->n_laws) {
+        *u0 = t->u_safe;
+        return status | EMPCC_STATUS_BAD_TABLE;
+    }
+    code = (EMPCC_INDEX)(code - t->n_tree);
+    if (code == t->n_laws) {
+        *u0 = t->u_safe;
+        return status | EMPCC_STATUS_NO_REGION;
+    }
+    u = empcc_q31_law(t, t->laws + (size_t)code * (2 * EMPCC_N_THETA + 2), x);
+    *u0 = mirrored ? -u : u; /* exact: u_min = -u_max */
+    return status;
+}
+
+#endif /* EMPCC_Q31, EMPCC_PWA_Q31_H */

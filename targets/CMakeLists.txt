@@ -16,7 +16,7 @@ if(NOT EMPCC_ARM_GCC OR NOT EMPCC_ARM_SIZE OR NOT EMPCC_ARM_OBJDUMP OR NOT EMPCC
 endif()
 include(ExternalProject)
 
-# One firmware test per controller and target. Each controller (prefix fw, float) gets its own
+# One firmware test per controller and target. Each controller (prefix fw) gets its own
 # directory ${CMAKE_CURRENT_BINARY_DIR}/<name>/ with
 #   controller/   empcc generate's output
 #   vectors/      fw_vectors.h, the expected results computed on the host
@@ -47,16 +47,17 @@ function(empcc_firmware_test name target toolchain stack_name machine)
   set_tests_properties(firmware_${target}_${name} PROPERTIES TIMEOUT 300)
 endfunction()
 
-# A controller under test: generated from config, its vectors, and its firmware for both targets.
-function(empcc_firmware_config name config)
+# A controller under test: generated from config with --real real (float or q31), its vectors, and
+# its firmware for the targets named (m4f, m0plus).
+function(empcc_firmware_config name config real)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
   set(ctl ${dir}/controller)
   set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
                 ${ctl}/CMakeLists.txt)
   add_custom_command(OUTPUT ${ctl_files}
-    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real float -q
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} -q
     DEPENDS empcc ${config}
-    COMMENT "empcc generate fw (float) of ${name} for the firmware tests")
+    COMMENT "empcc generate fw (${real}) of ${name} for the firmware tests")
 
   # The expected results, computed on the host with the same sources (make_vectors.c includes
   # fw_mpc.c to read its tables, hence one program per controller).
@@ -74,13 +75,18 @@ function(empcc_firmware_config name config)
     COMMENT "firmware test vectors of ${name}")
   add_custom_target(fw_inputs_${name} DEPENDS ${vectors_dir}/fw_vectors.h ${ctl_files})
 
-  empcc_firmware_test(${name} m4f cortex-m4f CORTEX_M4F mps2-an386)
-  # ARMv6-M as the M0+ (QEMU has no Cortex-M0+ core); its 256 KB of flash hold the tables
-  # (184,516 bytes for c5_vel10).
-  empcc_firmware_test(${name} m0plus cortex-m0plus CORTEX_M0PLUS lm3s6965evb -cpu cortex-m0)
+  if("m4f" IN_LIST ARGN)
+    empcc_firmware_test(${name} m4f cortex-m4f CORTEX_M4F mps2-an386)
+  endif()
+  # ARMv6-M as the M0+ (QEMU has no Cortex-M0+ core); its 256 KB of flash hold the tables.
+  if("m0plus" IN_LIST ARGN)
+    empcc_firmware_test(${name} m0plus cortex-m0plus CORTEX_M0PLUS lm3s6965evb -cpu cortex-m0)
+  endif()
 endfunction()
 
-# The reduced crane of the generated-C tests (979 regions, a 14,173-node tree).
-empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json)
+# The reduced crane of the generated-C tests (979 regions, 281 laws, a 6,950-node half tree).
+empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float m4f m0plus)
+# The same in fixed point, for the M0+ (no FPU).
+empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 m0plus)
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
-empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json)
+empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float m4f m0plus)

@@ -6,7 +6,8 @@
  *
  * The vectors: points on the deepest tree paths (the worst case per call), the box corners,
  * points outside the box, NaN and Inf, and uniform random points in the box. Theta and u0 are
- * written as IEEE single bit patterns, so they reach the target exactly. */
+ * written as IEEE single bit patterns, so they reach the target exactly. For q31 tables
+ * (FW_MPC_U_FRAC_BITS defined) they are the int32_t values themselves, and there is no NaN. */
 #include <glpk.h>
 #include <math.h>
 #include <stdio.h>
@@ -27,16 +28,46 @@
 enum { RANDOM, DEEP, CORNER, OUTSIDE, NONFINITE, N_KINDS };
 static const char *const kind_name[N_KINDS] = {"random", "deepest", "corner", "outside", "nonfinite"};
 
+#ifdef FW_MPC_U_FRAC_BITS
+#define Q31 1
+static const struct empcc_pwa_q31 *const T = &fw_tables;
+static const int frac[N] = {FW_MPC_THETA_FRAC_BITS_LIST};
+#else
+#define Q31 0
 static const struct empcc_pwa *const T = &fw_tables;
+#endif
+typedef fw_real_t value;
+
+/* theta_i as a double, and back (rounded to nearest, saturated to the int32_t range for q31). */
+static double real_of(unsigned i, value v)
+{
+#if Q31
+    return ldexp((double)v, -frac[i]);
+#else
+    (void)i;
+    return v;
+#endif
+}
+
+static value value_of(unsigned i, double x)
+{
+#if Q31
+    const double r = floor(ldexp(x, frac[i]) + 0.5);
+    return r >= 2147483647.0 ? INT32_MAX : r <= -2147483648.0 ? INT32_MIN : (value)r;
+#else
+    (void)i;
+    return (value)x;
+#endif
+}
 
 struct vector {
-    float theta[N];
+    value theta[N];
     int kind;
 };
 static struct vector vectors[N_VECTORS];
 static unsigned n_vectors;
 
-static void add(const float theta[N], int kind)
+static void add(const value theta[N], int kind)
 {
     memcpy(vectors[n_vectors].theta, theta, sizeof vectors[0].theta);
     vectors[n_vectors++].kind = kind;
@@ -54,30 +85,43 @@ static double uniform(double lo, double hi)
     return lo + (hi - lo) * (double)(z >> 11) * (1.0 / 9007199254740992.0);
 }
 
-static void random_in_box(float theta[N])
+static void random_in_box(value theta[N])
 {
     unsigned i;
-    for (i = 0; i < N; ++i) theta[i] = (float)uniform(T->box_lo[i], T->box_hi[i]);
+    for (i = 0; i < N; ++i) theta[i] = value_of(i, uniform(real_of(i, T->box_lo[i]), real_of(i, T->box_hi[i])));
 }
 
 /* Plane tests fw_mpc_eval makes at theta (0 when non-finite): the runtime's clamp and walk, with
  * its plane test. *last and *side: the last node tested and the branch taken there. */
-static unsigned walk(const float theta_in[N], long *last, int *side)
+static int below(EMPCC_INDEX node, const value theta[N])
 {
-    float theta[N];
+#if Q31
+    int32_t xh[N], xl[N];
+    const uint64_t bound = empcc_q31_prepare(theta, xh, xl);
+    return empcc_q31_below(T, empcc_node_plane(T->tree, node), xh, xl, bound);
+#else
+    return empcc_below(T, empcc_node_plane(T->tree, node), theta);
+#endif
+}
+
+static unsigned walk(const value theta_in[N], long *last, int *side)
+{
+    value theta[N];
     EMPCC_INDEX code = T->root;
     unsigned i, step;
     *last = -1;
     *side = 0;
     for (i = 0; i < N; ++i) {
-        float x = theta_in[i];
+        value x = theta_in[i];
+#if !Q31
         if (!empcc_finite(x)) return 0;
+#endif
         theta[i] = x < T->box_lo[i] ? T->box_lo[i] : x > T->box_hi[i] ? T->box_hi[i] : x;
     }
     for (step = 0; step < T->depth && code < T->n_tree; ++step) {
-        *side = empcc_below(T, empcc_node_plane(T, code), theta) ? 0 : 1;
+        *side = below(code, theta) ? 0 : 1;
         *last = (long)code;
-        code = empcc_child(T, code, !*side);
+        code = empcc_child(T->tree, T->n_tree, code, !*side);
     }
     return step;
 }
@@ -90,7 +134,7 @@ static struct halfspace cell[2 * N + MAX_DEPTH];
 
 /* The centre of the largest ball in the first n halfspaces of cell (an LP in theta and the
  * radius r: a theta + |a| r <= b); 0 if the cell has no interior. */
-static int chebyshev_centre(unsigned n, float out[N])
+static int chebyshev_centre(unsigned n, value out[N])
 {
     static int ia[1 + (2 * N + MAX_DEPTH) * (N + 1)], ja[1 + (2 * N + MAX_DEPTH) * (N + 1)];
     static double ar[1 + (2 * N + MAX_DEPTH) * (N + 1)];
@@ -121,7 +165,7 @@ static int chebyshev_centre(unsigned n, float out[N])
     }
     glp_load_matrix(lp, ne, ia, ja, ar);
     found = glp_simplex(lp, NULL) == 0 && glp_get_status(lp) == GLP_OPT && glp_get_obj_val(lp) > 0;
-    for (i = 0; i < N; ++i) out[i] = (float)glp_get_col_prim(lp, (int)i + 1);
+    for (i = 0; i < N; ++i) out[i] = value_of(i, glp_get_col_prim(lp, (int)i + 1));
     glp_delete_prob(lp);
     return found;
 }
@@ -129,7 +173,7 @@ static int chebyshev_centre(unsigned n, float out[N])
 static unsigned leaves_at[MAX_DEPTH + 1], found_at[MAX_DEPTH + 1];
 static unsigned search_from = MAX_DEPTH + 1; /* leaves this deep get a point */
 static struct found {
-    float theta[N];
+    value theta[N];
     unsigned depth;
 } *deep; /* the points found */
 static unsigned n_deep;
@@ -137,7 +181,7 @@ static unsigned n_deep;
 /* A point of the leaf below node (branch side) at depth, kept if the float walk reaches it. */
 static void search_leaf(EMPCC_INDEX node, int side, unsigned depth)
 {
-    float theta[N];
+    value theta[N];
     long last;
     int last_side;
     if (chebyshev_centre(2 * N + depth, theta) && walk(theta, &last, &last_side) == depth &&
@@ -150,14 +194,24 @@ static void search_leaf(EMPCC_INDEX node, int side, unsigned depth)
 
 static void visit(EMPCC_INDEX node, unsigned depth)
 {
-    const float *h = T->planes + empcc_node_plane(T, node) * (N + 1);
+    const size_t p = empcc_node_plane(T->tree, node);
+    double a[N], b, norm = 0;
     int side;
+    unsigned i;
+#if Q31 /* A x <= B, x_i = theta_i 2^f_i */
+    for (i = 0; i < N; ++i) a[i] = ldexp(65536.0 * T->planes[2 * (p * N + i)] + T->planes[2 * (p * N + i) + 1], frac[i]);
+    b = (double)T->plane_b[p];
+#else
+    for (i = 0; i < N; ++i) a[i] = T->planes[p * (N + 1) + i];
+    b = T->planes[p * (N + 1) + N];
+#endif
+    for (i = 0; i < N; ++i) norm += a[i] * a[i];
+    norm = sqrt(norm);
     for (side = 0; side < 2; ++side) {
         struct halfspace *c = &cell[2 * N + depth];
-        EMPCC_INDEX child = empcc_child(T, node, !side);
-        unsigned i;
-        for (i = 0; i < N; ++i) c->a[i] = side ? -(double)h[i] : h[i];
-        c->b = side ? -(double)h[N] : h[N];
+        EMPCC_INDEX child = empcc_child(T->tree, T->n_tree, node, !side);
+        for (i = 0; i < N; ++i) c->a[i] = (side ? -a[i] : a[i]) / norm;
+        c->b = (side ? -b : b) / norm;
         if (child < T->n_tree) {
             visit(child, depth + 1);
         } else {
@@ -167,25 +221,26 @@ static void visit(EMPCC_INDEX node, unsigned depth)
     }
 }
 
-static unsigned bits(float x)
+static unsigned bits(value x)
 {
     unsigned u;
     memcpy(&u, &x, sizeof u);
     return u;
 }
 
+#if !Q31
 static float from_bits(unsigned u)
 {
     float x;
     memcpy(&x, &u, sizeof x);
     return x;
 }
+#endif
 
 int main(int argc, char **argv)
 {
-    static const unsigned nonfinite[] = {0x7fc00000u, 0x7f800000u, 0xff800000u}; /* NaN, +-Inf */
     unsigned i, j, d, n_leaves = 0, n_kind[N_KINDS] = {0};
-    float theta[N];
+    value theta[N];
     FILE *out;
 
     if (argc != 2) {
@@ -202,7 +257,7 @@ int main(int argc, char **argv)
     for (i = 0; i < 2 * N; ++i) { /* the box: theta_k <= hi_k, -theta_k <= -lo_k */
         memset(&cell[i], 0, sizeof cell[i]);
         cell[i].a[i / 2] = i % 2 ? -1.0 : 1.0;
-        cell[i].b = i % 2 ? -(double)T->box_lo[i / 2] : T->box_hi[i / 2];
+        cell[i].b = i % 2 ? -real_of(i / 2, T->box_lo[i / 2]) : real_of(i / 2, T->box_hi[i / 2]);
     }
     visit(T->root, 0);
     for (d = MAX_DEPTH; d > 0 && n_leaves < N_DEEP; --d) n_leaves += leaves_at[d];
@@ -229,13 +284,15 @@ int main(int argc, char **argv)
         int outside = 0;
         while (!outside) {
             for (j = 0; j < N; ++j) {
-                theta[j] = (float)uniform(2.0 * T->box_lo[j], 2.0 * T->box_hi[j]);
+                theta[j] = value_of(j, uniform(2.0 * real_of(j, T->box_lo[j]), 2.0 * real_of(j, T->box_hi[j])));
                 outside |= theta[j] < T->box_lo[j] || theta[j] > T->box_hi[j];
             }
         }
         add(theta, OUTSIDE);
     }
+#if !Q31
     for (i = 0; i < N; ++i) {
+        static const unsigned nonfinite[] = {0x7fc00000u, 0x7f800000u, 0xff800000u}; /* NaN, +-Inf */
         for (j = 0; j < sizeof nonfinite / sizeof nonfinite[0]; ++j) {
             random_in_box(theta); /* and one coordinate NaN or infinite */
             theta[i] = from_bits(nonfinite[j]);
@@ -245,6 +302,7 @@ int main(int argc, char **argv)
     random_in_box(theta);
     theta[N - 1] = from_bits(0xffc00001u); /* a negative NaN with a payload */
     add(theta, NONFINITE);
+#endif
     while (n_vectors < N_VECTORS) {
         random_in_box(theta);
         add(theta, RANDOM);
@@ -258,7 +316,7 @@ int main(int argc, char **argv)
     for (i = 0; i < n_vectors; ++i) ++n_kind[vectors[i].kind];
     fprintf(out, "/* fw_vectors.h: test vectors of fw_mpc_eval, written by targets/make_vectors.c "
                  "(do not edit).\n * Expected u0 and status computed on the host; theta and u0 as "
-                 "IEEE single bit patterns.\n *\n * Vectors:");
+                 "%s.\n *\n * Vectors:", Q31 ? "int32_t values (q31)" : "IEEE single bit patterns");
     for (i = 0; i < N_KINDS; ++i) fprintf(out, " %u %s%s", n_kind[i], kind_name[i], i + 1 < N_KINDS ? "," : "");
     fprintf(out, " (random: uniform in the box, seed 0x%x).\n * Tree of %u table entries, depth %u. "
                  "Leaves per depth, deepest first (points found on them / leaves):\n *  ",
@@ -278,7 +336,7 @@ int main(int argc, char **argv)
                  "static const struct fw_vector fw_vectors[FW_VEC_N] = {\n",
             N);
     for (i = 0; i < n_vectors; ++i) {
-        float u0;
+        value u0;
         int status = fw_mpc_eval(vectors[i].theta, &u0);
         long last;
         int side;

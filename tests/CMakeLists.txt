@@ -31,12 +31,12 @@ add_test(NAME cli_contract
 
 # Generated controllers, compiled with the strict flags a firmware build uses and linked into
 # the tests as a user links them: a small crane (c = 5, velocity limit on steps 1-10) in float
-# (prefix tf) and double (td), the same with w1 only the operator's values (to, float), and
-# the blocked crane of the simulation tests (sb, float).
+# (prefix tf), double (td) and fixed point (tq), the same with w1 only the operator's values
+# (to, float), and the blocked crane of the simulation tests (sb, float).
 set(EMPCC_GEN_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10.json)
 set(EMPCC_OP_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10_operator.json)
 set(EMPCC_SIM_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_b5_vel10.json)
-foreach(variant IN ITEMS tf:float:GEN td:double:GEN to:float:OP sb:float:SIM)
+foreach(variant IN ITEMS tf:float:GEN td:double:GEN tq:q31:GEN to:float:OP sb:float:SIM)
   string(REPLACE ":" ";" parts ${variant})
   list(GET parts 0 prefix)
   list(GET parts 1 real)
@@ -62,6 +62,7 @@ target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CON
 # empcc verify on the float controllers above against the online QP (20,000 random samples
 # instead of the default 100,000 to keep ctest short).
 add_test(NAME verify_c5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_tf --samples 20000 -q)
+add_test(NAME verify_c5_vel10_q31 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_tq --samples 20000 -q)
 add_test(NAME verify_c5_vel10_operator COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_OP_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_to --samples 20000 -q)
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
 

@@ -1,5 +1,6 @@
 // The generated C controller (tests/data/crane_c5_vel10.json, generated at build time in
-// float as tf_mpc and in double as td_mpc) against the partition it was generated from.
+// float as tf_mpc, in double as td_mpc and in fixed point as tq_mpc) against the partition it
+// was generated from.
 #include "engine/certify.hpp"
 #include "reference/reference_qp.hpp"
 #include "core/problem.hpp"
@@ -9,6 +10,7 @@
 
 #include "td_mpc.h"
 #include "tf_mpc.h"
+#include "tq_mpc.h"
 
 #include <catch2/catch.hpp>
 
@@ -109,6 +111,47 @@ TEST_CASE("generated C (double) gives the partition's first move to 1e-9 of u_ma
     CHECK(err_f <= 1e-4 * u_max);
     WARN("max |u0 - u0_partition|: double " << err_d << " N, float " << err_f << " N (random samples " << err_f_random
          << " N) over " << pts.size() << " points; float worst at " << pts[worst_f].first.transpose() << " region " << pts[worst_f].second);
+}
+
+// The bound the q31 header states on |u0 - the double law| ("u0 is within E (...").
+double stated_q31_law_error() {
+    std::ifstream in(std::string(EMPCC_GENERATED_DIR) + "/generated_tq/tq_mpc.h");
+    const std::string h((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t at = h.find("u0 is within ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(h.substr(at + 13));
+}
+
+TEST_CASE("generated C (q31) gives the partition's first move within the header's bound at the theta it receives") {
+    const Fixture& f = fixture();
+    std::size_t random = 0;
+    const auto pts = test_points(f, random);
+    const int frac[4] = {TQ_MPC_THETA_FRAC_BITS_LIST};
+    const double law_error = stated_q31_law_error(), u_max = f.pb.limits.u_max;
+    // the bound holds where the tree serves theta's own law; thin parts of a cell (thinner than
+    // keep_radius) get a neighbour's law within thin_float u_max, as in float
+    const double tol = law_error + 1e-4 * u_max;
+    double err = 0;
+    std::size_t compared = 0;
+    for (const auto& [th, region] : pts) {
+        std::int32_t x[4];
+        Eigen::VectorXd at(4);
+        for (int i = 0; i < 4; ++i) {
+            x[i] = static_cast<std::int32_t>(std::lround(std::ldexp(th(i), frac[i])));
+            at(i) = std::ldexp(static_cast<double>(x[i]), -frac[i]);
+        }
+        const int r = locate(f.part, at);  // the region of the theta received
+        if (r < 0) continue;
+        std::int32_t y = 0;
+        INFO("theta = " << at.transpose() << ", region " << r);
+        REQUIRE(tq_mpc_eval(x, &y) == TQ_MPC_OK);
+        err = std::max(err, std::abs(std::ldexp(static_cast<double>(y), -TQ_MPC_U_FRAC_BITS) - f.u_ref(at, r)));
+        ++compared;
+    }
+    CHECK(compared > 60000);
+    CHECK(law_error < 1e-3 * u_max);
+    CHECK(err <= tol);
+    WARN("q31: max |u0 - u0_partition| " << err << " N over " << compared << " points; the header's law bound " << law_error << " N");
 }
 
 TEST_CASE("generated C: out-of-box, NaN and Inf give the documented status and a bounded u0") {

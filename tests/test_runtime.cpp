@@ -11,6 +11,7 @@
 #include <random>
 
 #define EMPCC_REAL float
+#define EMPCC_Q31 1
 #define EMPCC_INDEX std::uint16_t
 #define EMPCC_N_THETA 4
 #include "empcc_pwa.h"
@@ -96,6 +97,89 @@ TEST_CASE("runtime: float plane tests near a plane take the side of the double p
     CHECK(compared > 50000);
     CHECK(wrong == 0);
     CHECK(float_only_wrong > 1000);  // what the residues are for
+}
+
+TEST_CASE("runtime: q31 plane tests take the side of the double plane beyond the stated error, overflow-free") {
+    // Random unit planes through the box (one coordinate's range 1e3 times another's, so the
+    // formats differ) and points on the q31 grid 1e-13 .. 1e-4 from them; the reference is the
+    // double plane at the grid point in long double (64-bit significand: the products of 53-
+    // and 30-bit numbers to ~1e-19), on points further from it than FixedPlanes::error.
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> unit(-1, 1), decade(-13, -4);
+    ParamBox box;
+    box.lo = Eigen::Vector4d(-1.2, -0.003, -40, -1);
+    box.hi = -box.lo;
+    const FixedFormat ff = fixed_format(box, 150);
+    std::vector<Hyperplane> hs;
+    for (int p = 0; p < 200; ++p) {
+        Hyperplane h{Eigen::RowVectorXd(4), 0};
+        for (int i = 0; i < 4; ++i) h.a(i) = unit(rng) / (box.hi(i));  // every coordinate matters
+        h.a.normalize();
+        Eigen::VectorXd x(4);
+        for (int i = 0; i < 4; ++i) x(i) = box.hi(i) * unit(rng);
+        h.b = h.a.dot(x);
+        hs.push_back(h);
+    }
+    const FixedPlanes fp = fixed_planes(hs, box, ff);
+    REQUIRE(fp.a.size() == 200 * 8);
+    CHECK(fp.error < 1e-12);
+    std::int32_t lo[4], hi[4];
+    for (int i = 0; i < 4; ++i) {
+        hi[i] = static_cast<std::int32_t>(std::floor(std::ldexp(box.hi(i), ff.theta_frac[static_cast<std::size_t>(i)])));
+        lo[i] = -hi[i];
+        CHECK(hi[i] < (1 << 29));
+        CHECK(hi[i] >= (1 << 28));  // the format uses the bits it has
+    }
+    // one node of two leaves: law 0 (y = -1000) below, law 1 (+1000) above
+    const std::int32_t laws[20] = {0, 0, 0, 0, 0, 0, 0, 0, -1000, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1000, 0};
+    std::uint16_t tree[4] = {EMPCC_NODE_LEAVES, 0 | 1 << 8, 0, 0};
+    empcc_pwa_q31 t{};
+    t.box_lo = lo;
+    t.box_hi = hi;
+    t.planes = fp.a.data();
+    t.plane_b = fp.b.data();
+    t.plane_residues = fp.residues.data();
+    t.tree = tree;
+    t.laws = laws;
+    t.n_tree = 2;
+    t.n_laws = 2;
+    t.depth = 1;
+    t.u_min = -2000;
+    t.u_max = 2000;
+    std::size_t compared = 0, close = 0, wrong = 0;
+    for (int p = 0; p < 200; ++p)
+        for (int k = 0; k < 500; ++k) {
+            const Hyperplane& h = hs[static_cast<std::size_t>(p)];
+            Eigen::VectorXd x(4);
+            for (int i = 0; i < 4; ++i) x(i) = box.hi(i) * unit(rng);
+            x += (h.b - h.a.dot(x)) * h.a.transpose();
+            x += (k % 2 ? 1 : -1) * std::pow(10.0, decade(rng)) * h.a.transpose();
+            std::int32_t q[4];
+            long double s = -static_cast<long double>(h.b);
+            bool inside = true;
+            for (int i = 0; i < 4; ++i) {
+                const int f = ff.theta_frac[static_cast<std::size_t>(i)];
+                q[i] = static_cast<std::int32_t>(std::lround(std::ldexp(x(i), f)));
+                inside = inside && q[i] >= lo[i] && q[i] <= hi[i];
+                s += static_cast<long double>(h.a(i)) * std::ldexp(static_cast<long double>(q[i]), -f);
+            }
+            if (!inside || std::abs(static_cast<double>(s)) <= fp.error + 1e-15) continue;
+            ++compared;
+            close += std::abs(static_cast<double>(s)) < 1e-8;  // within the first stage's bound: the second decides
+            tree[0] = static_cast<std::uint16_t>(p << 2 | EMPCC_NODE_LEAVES);
+            std::int32_t y = 0;
+            REQUIRE(empcc_pwa_q31_eval(&t, q, &y) == EMPCC_STATUS_OK);
+            wrong += (y < 0) != (s <= 0);
+        }
+    INFO(compared << " points compared, " << close << " within 1e-8 of their plane");
+    CHECK(compared > 30000);
+    CHECK(close > 10000);
+    CHECK(wrong == 0);
+    // the extremes of int32_t are clamped into the box, without overflow (UBSan in the fuzz build)
+    const std::int32_t extreme[4] = {INT32_MIN, INT32_MAX, INT32_MIN, INT32_MAX};
+    std::int32_t y = 0;
+    CHECK(empcc_pwa_q31_eval(&t, extreme, &y) == EMPCC_STATUS_CLAMPED);
+    CHECK(std::abs(y) == 1000);
 }
 
 TEST_CASE("emit: 16-bit plane residues: one power of two, the largest filling 15 bits, each within half of it") {
@@ -222,7 +306,7 @@ std::vector<GeneratedFile> one_law_controller(int d, bool real_double, const std
     info.tolerances = tolerances;
     EmitOptions eo;
     eo.prefix = "t";
-    eo.real_double = real_double;
+    eo.real = real_double ? Real::Double : Real::Float;
     return emit_controller(tree, fm, info, eo);
 }
 

@@ -560,7 +560,7 @@ GenerateOptions generate_options(const GenerateCliOptions& opt, const std::share
     GenerateOptions go;
     go.partition = partition_options(opt.partition, opt.threads, opt.quiet, line);
     go.prefix = opt.prefix;
-    go.real_double = opt.real == "double";
+    go.real = parse_real(opt.real);
     go.symmetry = !opt.no_symmetry;
     if (!opt.quiet)
         go.stage = [line](const std::string& what) {
@@ -590,7 +590,7 @@ int generate_within(const LoadedProblem& lp, std::size_t budget, const std::stri
 
 int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     check_prefix(opt.prefix);
-    if (opt.real != "float" && opt.real != "double") throw OptionError("--real = " + opt.real + ": must be float or double");
+    parse_real(opt.real);  // OptionError before any work
     if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
@@ -851,7 +851,7 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     if (native)
         std::printf("explicit        %s_mpc from %s (%s): %s\n", native->prefix().c_str(),
                     opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
-                    native->real_double() ? "double" : "float", counts.describe().c_str());
+                    native->real().c_str(), counts.describe().c_str());
     if (reduced)
         std::printf("formulation     explicit (and mpc_reduced) solve %s, alpha = %.9g m/s; mpc is the full formulation "
                     "of %s\n", reduced->problem.path.c_str(), reduced->alpha, file.c_str());
@@ -875,14 +875,14 @@ struct VerifyCliOptions {
 void print_verify_report(const std::string& file, const std::string& dir, const NativeController& ctl,
                          const Partition& part, const VerifyReport& rep, const VerifyCliOptions& opt) {
     std::printf("controller      %s: %s_mpc (%s), u0 in [%g, %g]; generated from %s (%s)\n", dir.c_str(),
-                ctl.prefix().c_str(), ctl.real_double() ? "double" : "float", ctl.u_min(), ctl.u_max(), file.c_str(),
+                ctl.prefix().c_str(), ctl.real().c_str(), ctl.u_min(), ctl.u_max(), file.c_str(),
                 ctl.input_hash().c_str());
     std::printf("reference       the exact online QP (CGAL) at every point; facet points from %zu regions (%s)\n",
                 part.regions.size(), opt.partition.empty() ? "solved here" : opt.partition.c_str());
     if (opt.tol) std::printf("tolerance       %.3g (--tol)\n", rep.tol);
     else
         std::printf("tolerance       %.3g (%g u_max, %s)\n", rep.tol, Tolerances{}.verify(ctl.real_double()),
-                    ctl.real_double() ? "double" : "float");
+                    ctl.real().c_str());
     for (const std::string& m : rep.mismatches) std::printf("mismatch        %s  FAILED\n", m.c_str());
     std::printf("\n%-13s %8s %8s %10s %7s %8s %11s %11s  %s\n", "set", "points", "compared", "infeasible", "clamped",
                 "failures", "max |du0|", "99.9% |du0|", "worst theta");
@@ -1047,7 +1047,7 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
     GenerateCliOptions& o = a.generate;
     generate->add_option("-o,--output", o.output, "output directory for the C files")->required();
     generate->add_option("--prefix", o.prefix, "C prefix of every symbol and file (default crane)");
-    generate->add_option("--real", o.real, "float (default) or double");
+    generate->add_option("--real", o.real, "float (default), double, or q31 (int32 fixed point, for cores without an FPU)");
     generate->add_option("--partition", o.partition, "use this partition file (empcc solve -o) instead of solving");
     generate->add_option("--flash-budget", o.flash_budget,
                          "bytes of float tables: generate the formulation closest to the full MPC within them "

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <sstream>
 
@@ -54,6 +55,15 @@ std::string write_array(std::size_t n, std::size_t per_line, const Format& entry
 }
 
 }  // namespace
+
+Real parse_real(const std::string& name) {
+    if (name == "float") return Real::Float;
+    if (name == "double") return Real::Double;
+    if (name == "q31") return Real::Q31;
+    throw OptionError("--real = " + name + ": must be float, double or q31");
+}
+
+const char* real_name(Real r) { return r == Real::Float ? "float" : r == Real::Double ? "double" : "q31"; }
 
 void check_prefix(const std::string& p) {
     const bool ok = !p.empty() && (std::isalpha(static_cast<unsigned char>(p[0])) || p[0] == '_') &&
@@ -118,6 +128,86 @@ PlaneResidues plane_residues(const std::vector<Hyperplane>& planes, const ParamB
 
 namespace {
 
+// The power of two that scales m below 2^bits: m 2^f < 2^bits (bits for m = 0).
+int frac_bits(double m, int bits) {
+    if (!(m > 0)) return bits;
+    int e = 0;
+    std::frexp(m, &e);  // m < 2^e
+    return bits - e;
+}
+
+// The bits X of theta's q31 values, |x_i| < 2^X: 29, less for many parameters, so that the plane
+// test's 32-bit sum of the middle products, at most (2^29 + d 2^15) / 2 + d (2^X + 2^15) / 2
+// (empcc_q31_below), stays below 2^31.
+int theta_bits(std::size_t d) {
+    int X = 29;
+    const double n = static_cast<double>(d);
+    while (X > 16 && (std::ldexp(1, 29) + n * 0x1p15) / 2 + n * (std::ldexp(1, X) + 0x1p15) / 2 >= 0x1p31) --X;
+    return X;
+}
+
+// v 2^frac rounded (mode -1: down, 0: to nearest, half up, +1: up) as an integer; NumericalError
+// naming what when it does not fit `bits` signed bits.
+// x rounded to an integer, half up (x + 0.5 would itself round for |x| >= 2^52, where x is one).
+double round_half_up(double x) { return std::abs(x) >= 0x1p52 ? x : std::floor(x + 0.5); }
+
+long long scaled(double v, int frac, int mode, int bits, const std::string& what) {
+    const double x = std::ldexp(v, frac);
+    const double r = mode < 0 ? std::floor(x) : mode > 0 ? std::ceil(x) : round_half_up(x);
+    if (!(std::abs(r) < std::ldexp(1.0, bits - 1)))
+        throw NumericalError("generate --real q31: " + what + " = " + std::to_string(v) + " does not fit " +
+                             std::to_string(bits) + "-bit fixed point");
+    return static_cast<long long>(r);
+}
+
+}  // namespace
+
+FixedFormat fixed_format(const ParamBox& box, double u_scale) {
+    FixedFormat f;
+    const int X = theta_bits(static_cast<std::size_t>(box.lo.size()));
+    for (Eigen::Index i = 0; i < box.lo.size(); ++i) f.theta_frac.push_back(frac_bits(std::max(std::abs(box.lo(i)), std::abs(box.hi(i))), X));
+    f.u_frac = frac_bits(u_scale, 30);
+    return f;
+}
+
+FixedPlanes fixed_planes(const std::vector<Hyperplane>& planes, const ParamBox& box, const FixedFormat& f) {
+    const std::size_t d = f.theta_frac.size();
+    double x_sum = 1;  // sum |x_i| over the box, + 1
+    for (std::size_t i = 0; i < d; ++i) {
+        const Eigen::Index j = static_cast<Eigen::Index>(i);
+        x_sum += std::ldexp(std::max(std::abs(box.lo(j)), std::abs(box.hi(j))), f.theta_frac[i]);
+    }
+    const auto residue = [](double exact, double rounded) {  // exact - rounded is exact in double
+        return static_cast<std::int16_t>(std::clamp(round_half_up((exact - rounded) * 65536), -32768.0, 32767.0));
+    };
+    FixedPlanes out;
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+        const Hyperplane& h = planes[k];
+        double sum = 0;
+        for (std::size_t i = 0; i < d; ++i) sum += std::abs(std::ldexp(h.a(static_cast<Eigen::Index>(i)), -f.theta_frac[i]));
+        if (!(sum > 0)) throw std::logic_error("emit: tree plane " + std::to_string(k) + " has no normal");
+        int E = frac_bits(sum, 29);
+        if (std::abs(h.b) > 0) E = std::min(E, frac_bits(std::abs(h.b), 60));
+        for (std::size_t i = 0; i <= d; ++i) {
+            const double exact = i < d ? std::ldexp(h.a(static_cast<Eigen::Index>(i)), E - f.theta_frac[i]) : std::ldexp(h.b, E);
+            const double rounded = round_half_up(exact);
+            out.residues.push_back(residue(exact, rounded));
+            if (i == d) {
+                out.b.push_back(static_cast<std::int64_t>(rounded));
+                continue;
+            }
+            const long long a = static_cast<long long>(rounded);  // = hi 2^16 + lo, lo in [-2^15, 2^15)
+            const long long lo = ((a % 65536) + 65536 + 32768) % 65536 - 32768;
+            out.a.push_back(static_cast<std::int16_t>((a - lo) / 65536));
+            out.a.push_back(static_cast<std::int16_t>(lo));
+        }
+        out.error = std::max(out.error, std::ldexp(x_sum, -16 - E));
+    }
+    return out;
+}
+
+namespace {
+
 using Values = std::map<std::string, std::string>;
 
 // The tree as the runtime stores it (empcc_pwa.h, EMPCC_NODE_*): the nodes in pre-order, each
@@ -170,25 +260,31 @@ std::optional<FlatTree> flatten(const PointLocationTree& tree, std::size_t n_law
 // Sizes of the emitted tables. C has no empty arrays: a tree that is one leaf keeps one unused
 // plane, a partition without laws one unused law.
 struct Layout {
-    bool dbl = false;
+    Real real = Real::Float;
+    bool dbl = false;  // real == Real::Double
+    bool q31 = false;  // real == Real::Q31
     bool wide = false;  // 32-bit indices
     std::size_t d = 0, n_nodes = 0, n_laws = 0, n_planes = 0;
     FlatTree flat;
+    FixedFormat fixed;  // q31
     std::size_t plane_rows() const { return std::max<std::size_t>(n_planes, 1); }
     // the runtime reads a node's entries without bounds checks: 2 more after the last node
     std::size_t tree_rows() const { return flat.entries.size() + 2; }
     std::size_t law_rows() const { return std::max<std::size_t>(n_laws, 1); }
-    std::size_t plane_len() const { return d + 1; }    // a, b
-    std::size_t law_len() const { return 2 * d + 1; }  // K0, u_c, c
+    std::size_t plane_len() const { return q31 ? d : d + 1; }       // a, b (q31: b apart, in 64 bits)
+    std::size_t law_len() const { return q31 ? 2 * d + 2 : 2 * d + 1; }  // K0, u_c, c (q31: K, c, y_c, shift)
 };
 
-Layout layout_of(const PointLocationTree& tree, const FirstMovePartition& fm, const ControllerInfo& info, bool dbl) {
+Layout layout_of(const PointLocationTree& tree, const FirstMovePartition& fm, const ControllerInfo& info, Real real) {
     Layout L;
-    L.dbl = dbl;
+    L.real = real;
+    L.dbl = real == Real::Double;
+    L.q31 = real == Real::Q31;
     L.d = static_cast<std::size_t>(info.box.lo.size());
     L.n_nodes = tree.nodes.size();
     L.n_laws = fm.laws.size();
     L.n_planes = tree.planes.size();
+    if (L.q31) L.fixed = fixed_format(info.box, std::max({std::abs(info.u_min), std::abs(info.u_max), std::abs(info.u_safe)}));
     if (std::optional<FlatTree> f = flatten(tree, L.n_laws, 16)) {
         L.flat = std::move(*f);
     } else if (std::optional<FlatTree> w = flatten(tree, L.n_laws, 32)) {
@@ -208,14 +304,24 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["VERSION"] = generator_version;
     v["INPUT_NAME"] = info.input_name;
     v["INPUT_HASH"] = info.input_hash;
-    v["REAL"] = L.dbl ? "double" : "float";
+    v["REAL"] = L.q31 ? "int32_t" : L.dbl ? "double" : "float";
+    v["REAL_DOC"] = L.q31 ? "int32_t, fixed point (q31): the formats below" : v["REAL"];
     v["INDEX_T"] = L.wide ? "uint32_t" : "uint16_t";
     v["N_THETA"] = std::to_string(L.d);
-    v["TS"] = real_literal(info.Ts, L.dbl, "Ts");
-    v["U_MIN"] = real_literal(info.u_min, L.dbl, "u_min");
-    v["U_MAX"] = real_literal(info.u_max, L.dbl, "u_max");
-    v["U_SAFE"] = real_literal(info.u_safe, L.dbl, "u_safe");
-    v["ALPHA"] = real_literal(info.alpha, L.dbl, "alpha");
+    v["TS"] = real_literal(info.Ts, L.dbl || L.q31, "Ts");
+    if (L.q31) {  // the force range rounded inwards: every u0 returned lies within the true one
+        const int g = L.fixed.u_frac;
+        v["U_MIN"] = std::to_string(scaled(info.u_min, g, +1, 32, "u_min"));
+        v["U_MAX"] = std::to_string(scaled(info.u_max, g, -1, 32, "u_max"));
+        v["U_SAFE"] = std::to_string(std::clamp(scaled(info.u_safe, g, 0, 32, "u_safe"), scaled(info.u_min, g, +1, 32, "u_min"),
+                                                scaled(info.u_max, g, -1, 32, "u_max")));
+        v["ALPHA"] = info.jog ? std::to_string(scaled(info.alpha, L.fixed.theta_frac.back(), 0, 32, "alpha")) : "0";
+    } else {
+        v["U_MIN"] = real_literal(info.u_min, L.dbl, "u_min");
+        v["U_MAX"] = real_literal(info.u_max, L.dbl, "u_max");
+        v["U_SAFE"] = real_literal(info.u_safe, L.dbl, "u_safe");
+        v["ALPHA"] = real_literal(info.alpha, L.dbl, "alpha");
+    }
     v["DEPTH"] = std::to_string(tree.depth);
     v["REGIONS"] = std::to_string(info.regions);
     v["MERGED"] = std::to_string(info.merged_regions);
@@ -265,18 +371,21 @@ void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
 
 // The worst stack per call that the firmware tests measure (targets/README.md: the frame of
 // <prefix>_mpc_eval and the deepest chain of libgcc routines it calls, from the linked
-// firmware's disassembly), for what they build: float tables with 4 parameters, compiled by
-// arm-none-eabi-gcc 12.2.1 with the flags of targets/arm-none-eabi.cmake and the target's
-// toolchain file. The tests fail when a measurement exceeds these.
+// firmware's disassembly), for what they build: float tables (both targets) and q31 tables
+// (the M0+) with 4 parameters, compiled by arm-none-eabi-gcc 12.2.1 with the flags of
+// targets/arm-none-eabi.cmake and the target's toolchain file. The tests fail when a
+// measurement exceeds these.
 struct MeasuredStack {
+    Real real;
     const char* target;
     const char* macro;  // <PREFIX>_MPC_STACK_BYTES_<macro>
     const char* flags;
     int bytes, libgcc;
 };
 constexpr MeasuredStack measured_stack[] = {
-    {"Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
-    {"Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
+    {Real::Float, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
+    {Real::Float, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
+    {Real::Q31, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 264, 0},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -std=c99 -ffp-contract=off";
@@ -295,21 +404,23 @@ std::string near_plane_note(const Layout& L) {
 // measure.
 void stack_values(Values& v, const Layout& L) {
     const std::string eval = v.at("PREFIX") + "_mpc_eval";
-    const bool measured = !L.dbl && L.d == measured_stack_n_theta;
-    const std::string n = std::to_string(measured_stack_n_theta);
+    const auto of_real = [&](const MeasuredStack& m) { return m.real == L.real; };
+    const bool measured = L.d == measured_stack_n_theta && std::any_of(std::begin(measured_stack), std::end(measured_stack), of_real);
+    const std::string n = std::to_string(measured_stack_n_theta), kind = L.q31 ? "q31" : "float";
     std::string doc = " * Stack: one frame of " + eval + " and the libgcc routines it calls; no recursion, no malloc,\n * no libc. ";
     if (measured)
-        doc += "Worst case per call as empcc's firmware tests measure it for float tables with\n * " + n +
+        doc += "Worst case per call as empcc's firmware tests measure it for " + kind + " tables with\n * " + n +
                " parameters (as these), ";
     else
-        doc += "Not measured for " + v.at("REAL") + " tables with " + v.at("N_THETA") + " parameters (the frame that -fstack-usage\n"
-               " * reports for " + eval + ", plus libgcc's part). empcc's firmware tests measure float tables\n * with " +
-               n + " parameters, ";
+        doc += "Not measured for " + std::string(real_name(L.real)) + " tables with " + v.at("N_THETA") +
+               " parameters (the frame that -fstack-usage\n * reports for " + eval +
+               ", plus libgcc's part). empcc's firmware tests measure float and q31 tables\n * with " + n + " parameters, ";
     doc += std::string(measured_stack_compiler) + " and";
     std::string macros;
     for (const MeasuredStack& m : measured_stack) {
+        if (measured && !of_real(m)) continue;
         doc += "\n *   " + std::string(m.target) + ", " + m.flags + ": " + std::to_string(m.bytes) + " bytes (" +
-               std::to_string(m.libgcc) + " in libgcc)";
+               std::to_string(m.libgcc) + " in libgcc" + (measured ? "" : std::string(", ") + real_name(m.real)) + ")";
         macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
     }
     if (measured)
@@ -321,7 +432,7 @@ void stack_values(Values& v, const Layout& L) {
 
 // The planes a, b per row; for float tables also their rounding residues and the float test's
 // error bound, for the runtime to redo tests that are too close to call in double (empcc_below).
-void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L) {
+void real_plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L) {
     const std::size_t len = L.plane_rows() * L.plane_len();
     const auto entry = [&](std::size_t k) {
         if (L.n_planes == 0) return 0.0;
@@ -333,12 +444,17 @@ void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo
     v["PLANES_DATA"] = write_array(len, L.plane_len(), [&](std::size_t k) {
         return real_literal(entry(k), L.dbl, "planes[" + std::to_string(k) + "]");
     });
+    v["PLANES_DOC"] = "a (" + std::to_string(L.d) + " entries), b";
+    v["PLANE_T"] = v.at("PREFIX") + "_real_t";
     v["PLANE_RESIDUES"] = "";
-    v["PLANE_RESIDUES_NAME"] = "NULL";
-    v["PLANE_TOL"] = real_literal(0, L.dbl, "plane_tol");
-    v["PLANE_ERR"] = real_literal(0, L.dbl, "plane_err");
-    v["RESIDUE_SCALE"] = real_literal(1, L.dbl, "residue_scale");
-    if (L.dbl) return;
+    const auto fields = [&](const std::string& residues, const std::string& tol, const std::string& err, const std::string& scale) {
+        v["PLANE_FIELDS"] = "    .plane_residues = " + residues + ",";
+        v["FLOAT_FIELDS"] = ",\n    .plane_tol = " + tol + ",\n    .plane_err = " + err + ",\n    .residue_scale = " + scale;
+    };
+    if (L.dbl) {
+        fields("NULL", real_literal(0, true, "plane_tol"), real_literal(0, true, "plane_err"), real_literal(1, true, "residue_scale"));
+        return;
+    }
     const PlaneResidues r = plane_residues(tree.planes, info.box);
     if (!(r.error <= 1e-10))  // a tenth of the LPs' accuracy, a hundredth of the tree's margin
         throw std::logic_error("emit: plane residues off by " + std::to_string(r.error) + " (planes far outside the box?)");
@@ -350,10 +466,94 @@ void plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo
                           write_array(len, L.plane_len(), [&](std::size_t k) {
                               return L.n_planes == 0 ? std::string("0") : std::to_string(r.q[k]);
                           }) + "\n};\n\n";
-    v["PLANE_RESIDUES_NAME"] = v.at("PREFIX") + "_plane_residues";
-    v["RESIDUE_SCALE"] = real_literal(r.scale, false, "residue_scale");
-    v["PLANE_TOL"] = real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol");
-    v["PLANE_ERR"] = real_literal(float_test_factor(L.d), false, "plane_err");
+    fields(v.at("PREFIX") + "_plane_residues", real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol"),
+           real_literal(float_test_factor(L.d), false, "plane_err"), real_literal(r.scale, false, "residue_scale"));
+}
+
+// The box x_i = theta_i 2^f_i rounded inwards, so a clamped theta lies in the generator's box.
+std::pair<std::vector<long long>, std::vector<long long>> fixed_box(const ParamBox& box, const FixedFormat& f) {
+    std::vector<long long> lo, hi;
+    for (Eigen::Index i = 0; i < box.lo.size(); ++i) {
+        const int fi = f.theta_frac[static_cast<std::size_t>(i)];
+        lo.push_back(scaled(box.lo(i), fi, +1, 32, "box_lo[" + std::to_string(i) + "]"));
+        hi.push_back(scaled(box.hi(i), fi, -1, 32, "box_hi[" + std::to_string(i) + "]"));
+    }
+    return {lo, hi};
+}
+
+// The q31 plane tables of the tree (FixedPlanes), one unused plane if there is none (C has no
+// empty arrays).
+double fixed_plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L) {
+    FixedPlanes f = fixed_planes(tree.planes, info.box, L.fixed);
+    if (L.n_planes == 0) {
+        f.a.assign(2 * L.d, 0);
+        f.b.assign(1, 0);
+        f.residues.assign(L.d + 1, 0);
+    }
+    const std::vector<std::int16_t>& halves = f.a;
+    const std::vector<std::int64_t>& B = f.b;
+    const std::vector<std::int16_t>& R = f.residues;
+    const std::string& p = v.at("PREFIX");
+    v["PLANES_DOC"] = "A_i = a_i 2^-f_i 2^E rounded (" + std::to_string(L.d) +
+                      " entries), E the plane's own scale, each as hi, lo: A_i = hi 2^16 + lo";
+    v["PLANE_T"] = "int16_t";
+    v["PLANES_LEN"] = std::to_string(halves.size());
+    v["PLANES_DATA"] = write_array(halves.size(), 2 * L.d, [&](std::size_t k) { return std::to_string(halves[k]); });
+    v["PLANE_RESIDUES"] = "/* per plane B = b 2^E rounded */\nstatic const int64_t " + p + "_plane_b[" + std::to_string(B.size()) + "] = {\n" +
+                          write_array(B.size(), 4, [&](std::size_t k) { return "INT64_C(" + std::to_string(B[k]) + ")"; }) +
+                          "\n};\n\n/* per plane the next 16 bits of A and B: 2^16 (a_i 2^-f_i 2^E - A_i), then 2^16 (b 2^E - B), rounded */\n"
+                          "static const int16_t " + p + "_plane_residues[" + std::to_string(R.size()) + "] = {\n" +
+                          write_array(R.size(), L.d + 1, [&](std::size_t k) { return std::to_string(R[k]); }) + "\n};\n\n";
+    v["PLANE_FIELDS"] = "    .plane_b = " + p + "_plane_b,\n    .plane_residues = " + p + "_plane_residues,";
+    v["FLOAT_FIELDS"] = "";
+    return f.error;
+}
+
+// q31 laws: per law K_i = K0_i 2^(g - f_i) 2^s rounded, with the largest s <= 62 that keeps
+// sum |K_i| within 2^30 + d/2, c_i = center_i 2^f_i rounded, y_c = the law at that c, 2^g,
+// rounded, and s (empcc_q31_law). Returns the bound on |u0 - the double law clamped| over the
+// box: 2^-g (1/2 for y_c, 1/2 for the final rounding, 1 for the inward-rounded force range,
+// plus sum |K_i 2^-s - K0_i 2^(g - f_i)| max |x_i - c_i|).
+double fixed_law_tables(Values& v, const FirstMovePartition& fm, const ControllerInfo& info, const Layout& L) {
+    const auto [lo, hi] = fixed_box(info.box, L.fixed);
+    const int g = L.fixed.u_frac;
+    std::vector<long long> rows;
+    double error = 0;
+    for (std::size_t l = 0; l < L.n_laws; ++l) {
+        const FirstMoveLaw& law = fm.laws[l];
+        const std::string what = "law " + std::to_string(l);
+        std::vector<long long> c(L.d);
+        Eigen::VectorXd c_theta(static_cast<Eigen::Index>(L.d));
+        double sum = 0;
+        for (std::size_t i = 0; i < L.d; ++i) {
+            const Eigen::Index j = static_cast<Eigen::Index>(i);
+            c[i] = scaled(law.center(j), L.fixed.theta_frac[i], 0, 32, what + " centre[" + std::to_string(i) + "]");
+            c_theta(j) = std::ldexp(static_cast<double>(c[i]), -L.fixed.theta_frac[i]);
+            sum += std::abs(std::ldexp(law.K0(j), g - L.fixed.theta_frac[i]));
+        }
+        const int shift = sum > 0 ? std::min(62, frac_bits(sum, 30)) : 0;
+        if (shift < 0)
+            throw NumericalError("generate --real q31: " + what + "'s gain (sum |K0_i| max |theta_i| = " + std::to_string(sum) +
+                                 " units of u0's resolution) is too large for 64-bit sums");
+        double e = 2 + (shift > 0 ? 0 : -0.5);  // no final rounding without a shift
+        for (std::size_t i = 0; i < L.d; ++i) {
+            const double exact = std::ldexp(law.K0(static_cast<Eigen::Index>(i)), g - L.fixed.theta_frac[i] + shift);
+            const double K = round_half_up(exact);
+            rows.push_back(static_cast<long long>(K));
+            const double d_max = static_cast<double>(std::max(std::llabs(hi[i] - c[i]), std::llabs(lo[i] - c[i])));
+            e += std::ldexp(std::abs(exact - K), -shift) * d_max;
+        }
+        rows.insert(rows.end(), c.begin(), c.end());
+        rows.push_back(scaled(law.at(c_theta), g, 0, 32, what + " at its centre"));
+        rows.push_back(shift);
+        error = std::max(error, std::ldexp(e, -g));
+    }
+    if (L.n_laws == 0) rows.assign(L.law_len(), 0);  // one unused law
+    v["LAWS_DOC"] = "y = y_c + round(K (x - c) 2^-s): K (" + std::to_string(L.d) + " entries), c (" + std::to_string(L.d) +
+                    " entries), y_c, s";
+    v["LAWS_LEN"] = std::to_string(rows.size());
+    v["LAWS_DATA"] = write_array(rows.size(), L.law_len(), [&](std::size_t k) { return std::to_string(rows[k]); });
+    return error * (1 + 1e-12);  // the bound's own double rounding
 }
 
 // The tree, flattened (FlatTree).
@@ -366,8 +566,9 @@ void node_tables(Values& v, const Layout& L) {
 
 // Per law K0, u_c, c. u_c is the law at c as stored: c rounded to float moves by ~1e-7, which
 // sliver laws (|K0| ~ 7e6 at c = 5) turn into 0.7 N if u_c is taken at the unrounded c.
-void law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
+void real_law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
     const std::size_t len = L.law_rows() * L.law_len();
+    v["LAWS_DOC"] = "u0 = u_c + K0 (theta - c): K0 (" + std::to_string(L.d) + " entries), u_c, c (" + std::to_string(L.d) + " entries)";
     v["LAWS_LEN"] = std::to_string(len);
     v["LAWS_DATA"] = write_array(len, L.law_len(), [&](std::size_t k) {
         if (L.n_laws == 0) return real_literal(0, L.dbl, "laws");
@@ -382,32 +583,87 @@ void law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
 TableBytes table_bytes(const Layout& L) {
     const std::size_t r = L.dbl ? 8 : 4, ix = L.wide ? 4 : 2;
     TableBytes b;
-    b.planes = L.plane_rows() * L.plane_len() * (L.dbl ? r : r + 2);  // float: with the 16-bit residues
+    b.planes = L.plane_rows() * L.plane_len() * (L.dbl ? r : r + 2);  // float, q31 (A as two int16): with the 16-bit residues
+    if (L.q31) b.planes += L.plane_rows() * (8 + 2);                    // B, 64 bits, and its residue
     b.nodes = L.tree_rows() * ix;
     b.laws = L.law_rows() * L.law_len() * r;
     b.other = 2 * L.d * r;
     return b;
 }
 
+// What a plane test and u0 need to be as written (the header's paragraph after the tables'
+// sizes), the runtime's type and entry point, and for q31 the formats.
+void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, const ControllerInfo& info) {
+    const std::string& P = v.at("GUARD");
+    v["RUNTIME_TYPE"] = L.q31 ? "#define EMPCC_Q31 1" : "#define EMPCC_REAL " + v.at("PREFIX") + "_real_t";
+    v["STRUCT"] = L.q31 ? "empcc_pwa_q31" : "empcc_pwa";
+    v["EVAL"] = L.q31 ? "empcc_pwa_q31_eval" : "empcc_pwa_eval";
+    v["FIXED_POINT"] = "";
+    if (!L.q31) {
+        v["EXACTNESS"] =
+            " * Bit-exact results (u0 as empcc computed it on the host, where `empcc verify` checks the\n"
+            " * controller) need IEEE " + v.at("REAL") + " arithmetic rounded to nearest, in the order written: compile\n"
+            " * " + v.at("PREFIX") + "_mpc.c without fused multiply-add contraction (GCC, Clang: -ffp-contract=off, which\n"
+            " * the generated CMakeLists.txt sets) and without -ffast-math or -ffinite-math-only (empcc_pwa.h\n"
+            " * refuses them with #error)." + near_plane_note(L);
+        return;
+    }
+    char buf[400];
+    const double u_scale = std::max(std::abs(info.u_min), std::abs(info.u_max));
+    std::snprintf(buf, sizeof buf,
+                  " * further than %.1e from its plane (a theta - b, unit normals; closer, the tree serves theta on\n"
+                  " * either side), and u0 is within %.2e (%.1e of max |u|) of the double law's value,\n"
+                  " * clamped into [U_MIN, U_MAX], at the same theta.",
+                  acc.plane_error, acc.law_error, acc.law_error / u_scale);
+    v["EXACTNESS"] =
+        " * Fixed point (q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS and u0 = y 2^-" + P + "_MPC_U_FRAC_BITS,\n"
+        " * x_i and y int32_t (" + v.at("PREFIX") + "_mpc_config.h). Integers only: no floating-point operation, no libgcc\n"
+        " * call, the same u0 on every C99 compiler. NaN and Inf cannot occur (" + P + "_MPC_NONFINITE is never\n"
+        " * returned). Against the generator's double tables, bounds over the box: a plane test is exact\n" + std::string(buf);
+    std::string macros = "\n/* Fixed-point formats (empcc generate --real q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS,\n"
+                         " * u0 = y 2^-" + P + "_MPC_U_FRAC_BITS; U_MIN, U_MAX, U_SAFE in units of u0, ALPHA in those of\n"
+                         " * theta[" + std::to_string(L.d - 1) + "], the box rounded inwards. */\n";
+    for (std::size_t i = 0; i < L.d; ++i)
+        macros += "#define " + P + "_MPC_THETA" + std::to_string(i) + "_FRAC_BITS " + std::to_string(L.fixed.theta_frac[i]) + "\n";
+    std::string list;
+    for (std::size_t i = 0; i < L.d; ++i) list += (i ? ", " : "") + std::to_string(L.fixed.theta_frac[i]);
+    macros += "#define " + P + "_MPC_THETA_FRAC_BITS_LIST " + list + " /* the above, as an initialiser */\n";
+    macros += "#define " + P + "_MPC_U_FRAC_BITS " + std::to_string(L.fixed.u_frac) + "\n";
+    v["FIXED_POINT"] = macros;
+}
+
 }  // namespace
 
 std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
-                                           const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes) {
+                                           const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes,
+                                           FixedAccuracy* accuracy) {
     check_prefix(opt.prefix);
-    const Layout L = layout_of(tree, fm, info, opt.real_double);
+    const Layout L = layout_of(tree, fm, info, opt.real);
     Values v = header_values(tree, info, opt, L);
     reference_values(v, info, L);
-    v["NEAR_PLANE"] = near_plane_note(L);
     stack_values(v, L);
-    v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) {
-        return real_literal(info.box.lo(static_cast<Eigen::Index>(i)), L.dbl, "box_lo[" + std::to_string(i) + "]");
-    });
-    v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) {
-        return real_literal(info.box.hi(static_cast<Eigen::Index>(i)), L.dbl, "box_hi[" + std::to_string(i) + "]");
-    });
-    plane_tables(v, tree, info, L);
+    FixedAccuracy acc;
+    if (L.q31) {
+        const auto [lo, hi] = fixed_box(info.box, L.fixed);
+        v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(lo[i]); });
+        v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(hi[i]); });
+        acc.plane_error = fixed_plane_tables(v, tree, info, L);
+        if (!(acc.plane_error <= 1e-10))  // as the float tables' residues
+            throw std::logic_error("emit: q31 plane tests off by " + std::to_string(acc.plane_error));
+        acc.law_error = fixed_law_tables(v, fm, info, L);
+    } else {
+        v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) {
+            return real_literal(info.box.lo(static_cast<Eigen::Index>(i)), L.dbl, "box_lo[" + std::to_string(i) + "]");
+        });
+        v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) {
+            return real_literal(info.box.hi(static_cast<Eigen::Index>(i)), L.dbl, "box_hi[" + std::to_string(i) + "]");
+        });
+        real_plane_tables(v, tree, info, L);
+        real_law_tables(v, fm, L);
+    }
+    exactness_values(v, L, acc, info);
     node_tables(v, L);
-    law_tables(v, fm, L);
+    if (accuracy) *accuracy = acc;
     if (bytes) *bytes = table_bytes(L);
     const std::string& p = opt.prefix;
     return {{p + "_mpc_config.h", render_template("templates/mpc_config.h.in", v)},
@@ -461,11 +717,12 @@ void write_controller(const std::string& dir, const std::vector<GeneratedFile>& 
     write_files(dir, {{controller_manifest, manifest}});
 }
 
-std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double) {
+std::size_t min_table_bytes(std::size_t laws, std::size_t d, Real real) {
     Layout L;
     L.d = d;
     L.n_laws = laws;
-    const std::size_t r = real_double ? 8 : 4;
+    L.q31 = real == Real::Q31;
+    const std::size_t r = real == Real::Double ? 8 : 4;
     return L.law_rows() * L.law_len() * r + (laws > 0 ? laws - 1 : 0) * 2 * sizeof(std::uint16_t);
 }
 

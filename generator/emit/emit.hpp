@@ -30,9 +30,15 @@ struct ControllerInfo {
     std::string formulation;
 };
 
+// The number type of the tables and the API (generate --real): float, double, or q31, fixed
+// point in int32_t for cores without an FPU (FixedFormat).
+enum class Real { Float, Double, Q31 };
+Real parse_real(const std::string& name);  // OptionError naming --real
+const char* real_name(Real r);              // "float", "double", "q31"
+
 struct EmitOptions {
     std::string prefix = "crane";  // a C identifier: every symbol and file name starts with it
-    bool real_double = false;      // tables and API in double instead of float
+    Real real = Real::Float;
 };
 
 struct GeneratedFile {
@@ -51,12 +57,12 @@ struct TableBytes {
 // NumericalError naming the table and entry for a non-finite number.
 std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& laws,
                                            const ControllerInfo& info, const EmitOptions& options,
-                                           TableBytes* bytes = nullptr);
+                                           TableBytes* bytes = nullptr, struct FixedAccuracy* accuracy = nullptr);
 
 // A lower bound on the tables of any controller with this many first-move laws over d
 // parameters: a row per law and a tree of at least laws - 1 nodes (16-bit indices), planes
 // not counted. Lets a caller give up on a partition before merging and building its tree.
-std::size_t min_table_bytes(std::size_t laws, std::size_t d, bool real_double);
+std::size_t min_table_bytes(std::size_t laws, std::size_t d, Real real);
 
 // A bound on |fl(a theta - b) - (a theta - b)| over the box (the runtime clamps theta into
 // it) for every plane, evaluated in float with a and b rounded to float, rounded up to a
@@ -77,6 +83,36 @@ struct PlaneResidues {
     double error = 0;
 };
 PlaneResidues plane_residues(const std::vector<Hyperplane>& planes, const ParamBox& box);
+
+// The q31 formats: theta_i = x_i 2^-theta_frac[i] with |x_i| < 2^29 over the box (fewer bits
+// beyond 6 parameters: empcc_pwa.h's 32-bit sums), u0 = y 2^-u_frac with |y| < 2^30 for every u
+// in [-u_scale, u_scale].
+struct FixedFormat {
+    std::vector<int> theta_frac;
+    int u_frac = 0;
+};
+FixedFormat fixed_format(const ParamBox& box, double u_scale);
+
+// The q31 planes (struct empcc_pwa_q31) of a theta <= b: alpha x <= b with alpha_i = a_i 2^-f_i,
+// scaled by the largest 2^E that keeps sum |alpha_i| 2^E below 2^29 and |b| 2^E below 2^60,
+// rounded half up to integers A (as hi, lo pairs: A_i = hi 2^16 + lo, lo in [-2^15, 2^15)) and
+// B, and the rounding residues' next 16 bits (A's, then B's). error bounds the second stage of
+// the runtime's test in a theta - b over the box: (sum |x_i| + 1) 2^-16 2^-E, each residue
+// being within one unit of 2^-16 (half a unit, or one where 2^15 is clipped).
+struct FixedPlanes {
+    std::vector<std::int16_t> a, residues;
+    std::vector<std::int64_t> b;
+    double error = 0;
+};
+FixedPlanes fixed_planes(const std::vector<Hyperplane>& planes, const ParamBox& box, const FixedFormat& f);
+
+// The q31 tables' accuracy, stated in the header: a plane test is exact wherever theta lies
+// further than plane_error (in a theta - b, unit normals) from the generator's plane, and a
+// returned u0 is within law_error of the double law (clamped into [u_min, u_max]) at the same
+// theta. Both are bounds over the box, computed from the rounded tables.
+struct FixedAccuracy {
+    double plane_error = 0, law_error = 0;
+};
 
 // InputError unless prefix is a C identifier of at most 24 characters.
 void check_prefix(const std::string& prefix);

@@ -110,6 +110,7 @@ void law_range(const FirstMovePartition& fm, const ParamBox& box, ControllerInfo
 }
 
 // The tree's tolerances in u0 units: the policy's, relative to the force range.
+// q31 tables serve at the float tables' tolerance (their error is far below it).
 TreeOptions tree_options(const ControllerInfo& info, const Tolerances& tol, bool real_double, int threads) {
     TreeOptions to;
     to.tol = tol;
@@ -215,7 +216,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
         if (opt.stage) opt.stage("odd symmetry: keeping the half theta[" + std::to_string(r.info.mirror_axis) + "] >= 0");
         r.first_move = half_partition(r.first_move, r.info.mirror_axis, opt.partition.tol);
     }
-    const std::size_t at_least = min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real_double);
+    const std::size_t at_least = min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real);
     if (opt.max_table_bytes > 0 && at_least > opt.max_table_bytes)
         throw TablesTooLarge(std::to_string(r.first_move.laws.size()) + " first-move laws (" +
                            std::to_string(r.partition.regions.size()) + " regions) need at least " +
@@ -230,7 +231,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     if (opt.stage) opt.stage("merging " + std::to_string(r.first_move.regions.size()) + " regions of " +
                              std::to_string(r.first_move.laws.size()) + " first-move laws");
     r.merged = merge_regions(r.first_move, mo, &r.merge);
-    r.tree_options = tree_options(r.info, opt.partition.tol, opt.real_double, opt.partition.threads);
+    r.tree_options = tree_options(r.info, opt.partition.tol, opt.real == Real::Double, opt.partition.threads);
     if (opt.stage) opt.stage("building the point-location tree over " + std::to_string(r.merged.regions.size()) + " regions");
     r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
 
@@ -241,7 +242,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     r.info.merged_regions = r.merged.regions.size() - r.infeasible_pieces;
     EmitOptions eo;
     eo.prefix = opt.prefix;
-    eo.real_double = opt.real_double;
+    eo.real = opt.real;
     if (opt.stage) opt.stage("emitting " + std::to_string(r.tree.nodes.size()) + " nodes and " +
                              std::to_string(r.merged.laws.size()) + " laws as C");
     r.files = emit_controller(r.tree, r.merged, r.info, eo, &r.bytes);

@@ -62,7 +62,7 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
 struct GenerateOptions {
     PartitionOptions partition;  // its tol is the policy of every stage
     std::string prefix = "crane";
-    bool real_double = false;
+    Real real = Real::Float;
     std::string formulation;  // ControllerInfo::formulation: set when problem is a reduced one
     // Stop (TablesTooLarge) before merging when the first-move laws alone need more table bytes
     // than this (min_table_bytes); 0: no limit.

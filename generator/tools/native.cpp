@@ -144,7 +144,8 @@ NativeController NativeController::load(const std::string& dir_text) {
     c.handle_ = std::shared_ptr<void>(h, [](void* p) { dlclose(p); });
     c.eval_ = symbol<int (*)(const double*, double*)>(h, "empcc_host_eval", lib);
     c.n_theta_ = symbol<int (*)()>(h, "empcc_host_n_theta", lib)();
-    c.real_bytes_ = symbol<int (*)()>(h, "empcc_host_real_bytes", lib)();
+    c.receive_ = symbol<void (*)(const double*, double*)>(h, "empcc_host_receive", lib);
+    c.real_ = symbol<const char* (*)()>(h, "empcc_host_real_name", lib)();
     c.ts_ = symbol<double (*)()>(h, "empcc_host_ts", lib)();
     c.alpha_ = symbol<double (*)()>(h, "empcc_host_alpha", lib)();
     c.u_min_ = symbol<double (*)()>(h, "empcc_host_u_min", lib)();
@@ -164,6 +165,15 @@ int NativeController::eval(const Eigen::VectorXd& theta, double& u0) const {
         throw InputError("controller " + prefix_ + ": theta has " + std::to_string(theta.size()) + " entries, expected " +
                          std::to_string(n_theta_));
     return eval_(theta.data(), &u0);
+}
+
+Eigen::VectorXd NativeController::received(const Eigen::VectorXd& theta) const {
+    if (theta.size() != n_theta_)
+        throw InputError("controller " + prefix_ + ": theta has " + std::to_string(theta.size()) + " entries, expected " +
+                         std::to_string(n_theta_));
+    Eigen::VectorXd out(theta.size());
+    receive_(theta.data(), out.data());
+    return out;
 }
 
 Controller in_the_loop(const NativeController& c, std::function<void(int)> on_status) {

@@ -29,9 +29,12 @@ public:
     // (the compiler's output is in the message).
     static NativeController load(const std::string& dir);
 
-    // u0 for theta (converted to the controller's real type); returns the status bits of
+    // u0 for theta (converted to the controller's number type); returns the status bits of
     // <prefix>_mpc_eval (ControllerStatus). InputError if theta has the wrong size.
     int eval(const Eigen::VectorXd& theta, double& u0) const;
+    // theta as the controller receives it: rounded to float, or to its q31 formats (saturated);
+    // NaN and Inf unchanged. eval(theta) = eval(received(theta)).
+    Eigen::VectorXd received(const Eigen::VectorXd& theta) const;
 
     const std::string& prefix() const { return prefix_; }
     const std::string& input_hash() const { return input_hash_; }  // FNV-1a 64 in the header
@@ -39,7 +42,8 @@ public:
     // and its FNV-1a 64 as the header states it; "" when they solve the input file's own.
     const std::string& formulation_file() const { return formulation_file_; }
     const std::string& formulation_hash() const { return formulation_hash_; }
-    bool real_double() const { return real_bytes_ == 8; }
+    const std::string& real() const { return real_; }  // "float", "double" or "q31"
+    bool real_double() const { return real_ == "double"; }
     int n_theta() const { return n_theta_; }
     double Ts() const { return ts_; }
     double alpha() const { return alpha_; }
@@ -52,8 +56,9 @@ public:
 private:
     std::shared_ptr<void> handle_;  // dlclose on the last copy
     int (*eval_)(const double*, double*) = nullptr;
-    std::string prefix_, input_hash_, formulation_file_, formulation_hash_;
-    int n_theta_ = 0, real_bytes_ = 0;
+    void (*receive_)(const double*, double*) = nullptr;
+    std::string prefix_, input_hash_, formulation_file_, formulation_hash_, real_;
+    int n_theta_ = 0;
     double ts_ = 0, alpha_ = 0, u_min_ = 0, u_max_ = 0;
     Eigen::VectorXd box_lo_, box_hi_;
 };

@@ -77,14 +77,15 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
     return r;
 }
 
-// theta as the controller receives it: a float controller takes float parameters, and the
-// exact law's gain reaches ~5e6 N per unit in slivers (c = 5), so rounding theta alone would
-// move the exact u0 by ~0.3 N there. Both sides are compared at the rounded theta.
+// theta as the controller receives it: a float controller takes float parameters (q31 ones
+// fixed-point), and the exact law's gain reaches ~5e6 N per unit in slivers (c = 5), so
+// rounding theta alone would move the exact u0 by ~0.3 N there. Both sides are compared at the
+// rounded theta.
 std::vector<Eigen::VectorXd> as_received(const NativeController& c, const std::vector<Eigen::VectorXd>& points) {
     if (c.real_double()) return points;
     std::vector<Eigen::VectorXd> out;
     out.reserve(points.size());
-    for (const Eigen::VectorXd& p : points) out.push_back(p.cast<float>().cast<double>());
+    for (const Eigen::VectorXd& p : points) out.push_back(c.received(p));
     return out;
 }
 

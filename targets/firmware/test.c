@@ -12,8 +12,13 @@
 /* u0 must equal the host's exactly (+0 = -0): the host and both targets run the same IEEE
  * single operations in the same order, without fused multiply-add (-ffp-contract=off) and
  * without flush-to-zero (the reset state of the FPSCR), and the host's SSE, the FPv4-SP as QEMU
- * emulates it and libgcc's soft-float all round correctly to nearest. */
-#define U0_TOL 0.0f
+ * emulates it and libgcc's soft-float all round correctly to nearest. q31 tables (FW_MPC_U_FRAC_BITS
+ * defined) are integer arithmetic, exact everywhere. */
+#ifdef FW_MPC_U_FRAC_BITS
+#define Q31 1
+#else
+#define Q31 0
+#endif
 
 /* The worst stack per call that the generated header states for this target. */
 #if defined(__ARM_ARCH_6M__)
@@ -62,21 +67,22 @@ static void end_line(void)
     len = 0;
 }
 
-static float from_bits(uint32_t u)
+/* The vectors carry theta and u0 as 32-bit patterns of fw_real_t (float or int32_t). */
+static fw_real_t from_bits(uint32_t u)
 {
     union {
         uint32_t u;
-        float f;
+        fw_real_t f;
     } x;
     x.u = u;
     return x.f;
 }
 
-static uint32_t to_bits(float f)
+static uint32_t to_bits(fw_real_t f)
 {
     union {
         uint32_t u;
-        float f;
+        fw_real_t f;
     } x;
     x.f = f;
     return x.u;
@@ -118,22 +124,95 @@ static uint32_t ticks_of_loop(uint32_t n)
 }
 
 /* The worst case no vector reaches: every plane test on a path of the tree's depth falls back to
- * the near-plane test (empcc_below_exactly). A chain of FW_VEC_TREE_DEPTH nodes through the same
- * runtime, each plane holding theta to its float rounding (b = a theta error-free, split into b
- * and its residue), so every float test lands within plane_tol. Generic operands, as soft float
- * and soft double (M0+) take data-dependent paths (zeros and exact results are faster). */
-#define EMPCC_REAL fw_real_t
+ * the near-plane test (float: empcc_below_exactly; q31: the residues' 16 more bits). A chain of
+ * FW_VEC_TREE_DEPTH nodes through the same runtime, each plane through theta (float: b = a theta
+ * error-free, split into b and its residue; q31: B = A x exactly), so every first test lands
+ * within its bound. Generic operands, as soft float and soft double (M0+) take data-dependent
+ * paths (zeros and exact results are faster). */
 #define EMPCC_INDEX uint16_t
 #define EMPCC_N_THETA FW_MPC_N_THETA
+#if Q31
+#define EMPCC_Q31 1
+#else
+#define EMPCC_REAL fw_real_t
+#endif
 #include "empcc_pwa.h"
 
+static fw_real_t chain_theta[FW_MPC_N_THETA];
+static uint16_t chain_tree[2 * FW_VEC_TREE_DEPTH + 2];
+
+/* Both sides of node i lead on (the next node at offset 2 (i + 1)); the last node's to law 0. */
+static void make_chain_tree(void)
+{
+    unsigned i;
+    for (i = 0; i < FW_VEC_TREE_DEPTH; ++i) {
+        chain_tree[2 * i] = (uint16_t)(i << 2 | (i + 1 < FW_VEC_TREE_DEPTH ? EMPCC_NODE_NEXT_BELOW : EMPCC_NODE_LEAVES));
+        chain_tree[2 * i + 1] = (uint16_t)(i + 1 < FW_VEC_TREE_DEPTH ? 2 * (i + 1) : 0);
+    }
+}
+
+/* The chain's plane coefficient j of node i, in [-0.45, 0.55]. */
+static float chain_coefficient(unsigned i, unsigned j) { return (float)(1 + (i * 7 + j * 3) % 11) / 11.0f - 0.45f; }
+
+#if Q31
+static int16_t chain_planes[2 * FW_VEC_TREE_DEPTH * FW_MPC_N_THETA];
+static int32_t chain_law[2 * FW_MPC_N_THETA + 2];
+static int64_t chain_b[FW_VEC_TREE_DEPTH];
+static int16_t chain_residues[FW_VEC_TREE_DEPTH * (FW_MPC_N_THETA + 1)];
+static int32_t chain_lo[FW_MPC_N_THETA], chain_hi[FW_MPC_N_THETA];
+static struct empcc_pwa_q31 chain;
+
+static void make_chain(void)
+{
+    unsigned i, j;
+    for (j = 0; j < FW_MPC_N_THETA; ++j) {
+        chain_theta[j] = (int32_t)((j % 2 ? -0.37f : 0.61f) * (float)(j + 1) / (float)FW_MPC_N_THETA * 0x1p29f) + 12345;
+        chain_lo[j] = -(1 << 29);
+        chain_hi[j] = 1 << 29;
+        chain_law[j] = (int32_t)(0x1p27f * 0.3f * (float)(j + 1)) + 777;
+        chain_law[FW_MPC_N_THETA + j] = 1000003 * (int32_t)(j + 1);
+    }
+    chain_law[2 * FW_MPC_N_THETA] = 1234567;
+    chain_law[2 * FW_MPC_N_THETA + 1] = 29;
+    for (i = 0; i < FW_VEC_TREE_DEPTH; ++i) {
+        int64_t b = 0;
+        for (j = 0; j < FW_MPC_N_THETA; ++j) {
+            const int16_t hi = (int16_t)(chain_coefficient(i, j) * 0x1p12f), lo = (int16_t)(4321 - 1000 * (int)j);
+            const int32_t a = hi * 65536 + lo;
+            chain_planes[2 * (i * FW_MPC_N_THETA + j)] = hi;
+            chain_planes[2 * (i * FW_MPC_N_THETA + j) + 1] = lo;
+            b += (int64_t)a * -chain_theta[j]; /* the tree sees theta mirrored */
+            chain_residues[i * (FW_MPC_N_THETA + 1) + j] = (int16_t)(1000 * (int)j - 1717);
+        }
+        chain_b[i] = b;
+        chain_residues[i * (FW_MPC_N_THETA + 1) + FW_MPC_N_THETA] = 2345;
+    }
+    make_chain_tree();
+    chain.box_lo = chain_lo;
+    chain.box_hi = chain_hi;
+    chain.planes = chain_planes;
+    chain.plane_b = chain_b;
+    chain.plane_residues = chain_residues;
+    chain.tree = chain_tree;
+    chain.laws = chain_law;
+    chain.n_tree = 2 * FW_VEC_TREE_DEPTH;
+    chain.n_laws = 1;
+    chain.depth = FW_VEC_TREE_DEPTH;
+    chain.mirror = 2; /* theta[1] < 0: the call mirrors theta first */
+    chain.u_min = -(1 << 30);
+    chain.u_max = 1 << 30;
+}
+
+static int chain_eval(const fw_real_t *theta, fw_real_t *u0)
+{
+    return empcc_pwa_q31_eval(&chain, theta, u0);
+}
+#else
 #define ROW (FW_MPC_N_THETA + 1)
 static fw_real_t chain_planes[FW_VEC_TREE_DEPTH * ROW];
 static int16_t chain_residues[FW_VEC_TREE_DEPTH * ROW];
 static fw_real_t chain_lo[FW_MPC_N_THETA], chain_hi[FW_MPC_N_THETA], chain_law[2 * FW_MPC_N_THETA + 1];
-static uint16_t chain_tree[2 * FW_VEC_TREE_DEPTH + 2];
 static struct empcc_pwa chain;
-static fw_real_t chain_theta[FW_MPC_N_THETA];
 
 static void make_chain(void)
 {
@@ -150,17 +229,15 @@ static void make_chain(void)
         fw_real_t *a = chain_planes + i * ROW;
         fw_real_t b = 0, b_lo = 0, e_prod, e_sum, residue;
         for (j = 0; j < FW_MPC_N_THETA; ++j) {
-            a[j] = (fw_real_t)(1 + (i * 7 + j * 3) % 11) / 11.0f - 0.45f;
+            a[j] = chain_coefficient(i, j);
             /* the tree sees theta mirrored */
             b = empcc_two_sum(b, empcc_two_prod(a[j], -chain_theta[j], &e_prod), &e_sum);
             b_lo += e_prod + e_sum;
         }
         a[FW_MPC_N_THETA] = empcc_two_sum(b, b_lo, &residue); /* |b| < 2: |residue| <= 2^-24 */
         chain_residues[i * ROW + FW_MPC_N_THETA] = (int16_t)(residue / 0x1p-38f);
-        /* both sides lead on (the next node at offset 2 (i + 1)); the last node's to law 0 */
-        chain_tree[2 * i] = (uint16_t)(i << 2 | (i + 1 < FW_VEC_TREE_DEPTH ? EMPCC_NODE_NEXT_BELOW : EMPCC_NODE_LEAVES));
-        chain_tree[2 * i + 1] = (uint16_t)(i + 1 < FW_VEC_TREE_DEPTH ? 2 * (i + 1) : 0);
     }
+    make_chain_tree();
     chain.box_lo = chain_lo;
     chain.box_hi = chain_hi;
     chain.planes = chain_planes;
@@ -182,6 +259,7 @@ static int chain_eval(const fw_real_t *theta, fw_real_t *u0)
 {
     return empcc_pwa_eval(&chain, theta, u0);
 }
+#endif
 
 static uint32_t cost[FW_VEC_N], sorted[FW_VEC_N], got_u0[FW_VEC_N];
 static uint8_t got_status[FW_VEC_N];
@@ -245,10 +323,8 @@ int main(void)
 
     for (i = 0; i < FW_VEC_N; ++i) {
         const struct fw_vector *v = &fw_vectors[i];
-        const float got = from_bits(got_u0[i]), want = from_bits(v->u0);
-        const float du = got > want ? got - want : want - got;
         n_identical += got_u0[i] == v->u0;
-        if (got_status[i] != v->status || !(du <= U0_TOL)) {
+        if (got_status[i] != v->status || !(from_bits(got_u0[i]) == from_bits(v->u0))) { /* +0 = -0 */
             ++n_mismatch;
             put_s("MISMATCH vector ");
             put_u(i);

@@ -89,11 +89,14 @@ expect 0 "^ \* Warning: the predicted overshoot peaks at the last of the p = 100
 expect 0 "^tree +[0-9]+ nodes" -- "$empcc" generate "$small" -o "$tmp/gen2" -q
 diff -r "$tmp/gen1" "$tmp/gen2" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: generate is not deterministic"; }
 expect 0 "written" -- "$empcc" generate "$small" -o "$tmp/gend" --real double --prefix ctl -q
+expect 0 "flash +[0-9]+ bytes.*\(q31, " -- "$empcc" generate "$small" -o "$tmp/genq" --real q31 --prefix q -q
+expect 0 "written" -- "$empcc" generate "$small" -o "$tmp/genq2" --real q31 --prefix q -q
+diff -r "$tmp/genq" "$tmp/genq2" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: generate --real q31 is not deterministic"; }
 # From a partition file: the same controller as solving in place.
 expect 0 "written" -- "$empcc" solve "$small" --samples 200 -q -o "$tmp/small.bin"
 expect 0 "read from --partition" -- "$empcc" generate "$small" -o "$tmp/gen3" -q --partition "$tmp/small.bin"
 diff -r "$tmp/gen1" "$tmp/gen3" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --partition gives another controller"; }
-for dir in "$tmp/gen1" "$tmp/gend"; do
+for dir in "$tmp/gen1" "$tmp/gend" "$tmp/genq"; do
   for cc in "gcc -std=c99" "clang -std=c99" "g++ -x c++ -std=c++20" "clang++ -x c++ -std=c++20"; do
     if $cc -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow -c "$dir"/*_mpc.c -o "$tmp/obj.o" 2> "$tmp/cc.txt"; then
       pass=$((pass + 1))
@@ -105,8 +108,11 @@ for dir in "$tmp/gen1" "$tmp/gend"; do
     && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: example_main in $dir"; }
 done
 # Only <stdint.h> and <stddef.h> from the C library, and every table static const with the prefix.
-grep -h '#include <' "$tmp/gend"/*.c "$tmp/gend"/*.h | grep -vE '<(stdint|stddef)\.h>' && { fail=$((fail + 1)); echo "FAIL: libc include"; } || pass=$((pass + 1))
-grep -E '^static const [a-z0-9_]+ ' "$tmp/gend/ctl_mpc.c" | grep -vE '^static const (ctl_real_t|uint16_t|uint32_t|struct empcc_pwa) ctl_' && { fail=$((fail + 1)); echo "FAIL: table without prefix"; } || pass=$((pass + 1))
+grep -h '#include <' "$tmp/gend"/*.c "$tmp/gend"/*.h "$tmp/genq"/*.c "$tmp/genq"/*.h | grep -vE '<(stdint|stddef)\.h>' && { fail=$((fail + 1)); echo "FAIL: libc include"; } || pass=$((pass + 1))
+grep -E '^static const [a-z0-9_]+ ' "$tmp/gend/ctl_mpc.c" | grep -vE '^static const (ctl_real_t|int16_t|uint16_t|uint32_t|struct empcc_pwa) ctl_' && { fail=$((fail + 1)); echo "FAIL: table without prefix"; } || pass=$((pass + 1))
+grep -E '^static const [a-z0-9_]+ ' "$tmp/genq/q_mpc.c" | grep -vE '^static const (q_real_t|int16_t|int64_t|uint16_t|uint32_t|struct empcc_pwa_q31) q_' && { fail=$((fail + 1)); echo "FAIL: q31 table without prefix"; } || pass=$((pass + 1))
+# q31: integers only, no floating-point type in its tables and runtime code path.
+cat "$tmp/genq/q_mpc.c" "$tmp/genq/q_mpc_config.h" | grep -vE '^ *(/?\*)' | grep -E '\b(float|double)\b' && { fail=$((fail + 1)); echo "FAIL: q31 controller has a float"; } || pass=$((pass + 1))
 expect 1 "--prefix = '9x'" -- "$empcc" generate "$small" -o "$tmp/genbad" --prefix 9x
 expect 1 "--real = half" -- "$empcc" generate "$small" -o "$tmp/genbad" --real half
 [ ! -e "$tmp/genbad" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: bad generate options left output"; }
