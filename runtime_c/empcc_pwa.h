@@ -360,19 +360,37 @@ static uint64_t empcc_q31_prepare(const int32_t *x, int32_t *xh, int32_t *xl)
     return (half >> 1) + (low << 15);
 }
 
+/* The second stage of empcc_q31_below, for s = the first stage's A x - B within its bound:
+ * s + sum al xl = A x - B exactly, |A x - B| <= 2 bound < 2^35, and the residues carry A and B
+ * 16 bits further: the sign of (A x - B) 2^16 + R x - R_b, within 2^-15 bound of the exact
+ * value, decides. The residues' high products sum in 32 bits as the middle ones do (|r_i| <=
+ * 2^15). Kept out of line (GCC), so that the first stage keeps its registers. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int empcc_q31_below_exactly(const int16_t *a, const int16_t *r, uint64_t s, const int32_t *xh, const int32_t *xl)
+{
+    int32_t rh = 0;
+    int64_t fine = 0;
+    unsigned i;
+    for (i = 0; i < EMPCC_N_THETA; ++i) {
+        s += (uint64_t)(int64_t)(a[2 * i + 1] * xl[i]);
+        rh += r[i] * xh[i];
+        fine += r[i] * xl[i];
+    }
+    return (empcc_signed(s) + rh) * 65536 + fine - r[EMPCC_N_THETA] <= 0;
+}
+
 /* A x <= B on the generator's plane, x given as halves, bound from empcc_q31_prepare. A and B
  * are alpha 2^E and beta 2^E (the double plane scaled) rounded, each within 1/2. The first
  * stage forms A x - B in 32-bit sums, 2^32 sum ah xh + 2^16 sum (ah xl + al xh) - B, which
  * leaves out sum al xl: within bound of (alpha x - beta) 2^E, so beyond it the sign decides.
  * (The generator's formats keep |sum ah xh| < 2^27 and |sum (ah xl + al xh)| < 2^31.) Within
- * it (theta within ~2^-27 of the plane, relative) the second stage adds sum al xl, and the
- * residues carry A and B 16 bits further: the sign of (A x - B) 2^16 + R x - R_b, within 2^-15
- * bound of the exact value, decides. */
+ * it (theta within ~2^-27 of the plane, relative) the second stage decides. */
 static int empcc_q31_below(const struct empcc_pwa_q31 *t, size_t p, const int32_t *xh, const int32_t *xl, uint64_t bound)
 {
-    const int16_t *a = t->planes + p * 2 * EMPCC_N_THETA, *r;
+    const int16_t *a = t->planes + p * 2 * EMPCC_N_THETA;
     int32_t h = a[0] * xh[0], m = a[0] * xl[0] + a[1] * xh[0];
-    int64_t fine = 0;
     uint64_t s;
     unsigned i;
 #if EMPCC_N_THETA > 1 /* the first terms written out, as in empcc_dot */
@@ -393,12 +411,7 @@ static int empcc_q31_below(const struct empcc_pwa_q31 *t, size_t p, const int32_
     }
     s = ((uint64_t)(uint32_t)h << 32) + ((uint64_t)(int64_t)m << 16) - (uint64_t)t->plane_b[p];
     if (s + bound > 2 * bound) return (int)(s >> 63); /* |s| > bound: its sign */
-    r = t->plane_residues + p * (EMPCC_N_THETA + 1);
-    for (i = 0; i < EMPCC_N_THETA; ++i) {
-        s += (uint64_t)(int64_t)(a[2 * i + 1] * xl[i]);
-        fine += (int64_t)(r[i] * xh[i]) * 65536 + (int64_t)(r[i] * xl[i]);
-    }
-    return empcc_signed(s) * 65536 + fine - r[EMPCC_N_THETA] <= 0; /* |A x - B| <= 2 bound < 2^35 */
+    return empcc_q31_below_exactly(a, t->plane_residues + p * (EMPCC_N_THETA + 1), s, xh, xl);
 }
 
 /* v 2^-s rounded down, 0 <= s < 64, in 32-bit shifts (a 64-bit shift by a variable amount is a

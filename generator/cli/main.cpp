@@ -595,7 +595,8 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
-    const ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);  // bad values fail before any work
+    ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);  // bad values fail before any work
+    eo.real = parse_real(opt.real);  // the budget is of the tables generate writes
     const std::optional<std::size_t> budget = generate_budget(lp, opt);
     const auto line = std::make_shared<SolveProgressLine>("solve: ");
     const GenerateOptions go = generate_options(opt, line);
@@ -1050,7 +1051,7 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
     generate->add_option("--real", o.real, "float (default), double, or q31 (int32 fixed point, for cores without an FPU)");
     generate->add_option("--partition", o.partition, "use this partition file (empcc solve -o) instead of solving");
     generate->add_option("--flash-budget", o.flash_budget,
-                         "bytes of float tables: generate the formulation closest to the full MPC within them "
+                         "bytes of tables (of the --real type): generate the formulation closest to the full MPC within them "
                          "(default 32768 when the file's own is estimated too large)");
     generate->add_flag("--exact", o.exact, "the file's own formulation, however large");
     generate->add_flag("--no-symmetry", o.no_symmetry,

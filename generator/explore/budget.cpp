@@ -71,7 +71,7 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                                      : std::string("is too large") + (own.note.empty() ? "" : " (" + own.note + ")");
     const std::string bullet = " *   ", more = " *     ";
     return comment("Formulation: a reduced one of " + input + " (empcc explore, candidate " + c.candidate.name +
-                   "), the closest to its full MPC within " + std::to_string(e.flash_budget) + " bytes of float tables; " +
+                   "), the closest to its full MPC within " + std::to_string(e.flash_budget) + " bytes of " + real_name(e.real) + " tables; " +
                    input + "'s own formulation " + own_size + ".") + "\n" +
            comment("What differs: " + c.description + ".") + "\n" +
            comment("The tables are the exact explicit solution of that formulation, written out in full in " + file +

@@ -99,6 +99,7 @@ ParamBox envelope_box(const RunSet& ref, const CraneProblem& pb) {
 void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, CandidateResult& r) {
     GenerateOptions go;
     go.prefix = "explore";
+    go.real = opt.real;
     go.partition.threads = opt.threads;
     go.partition.time_limit = opt.solve_time_limit;
     // Past this it would be pruned anyway: no need to merge and build its tree.
@@ -216,7 +217,7 @@ std::string cache_path(const ExploreOptions& opt, const std::string& hash, const
     char limits[64];
     constexpr int format = 7;  // of the entries: raise when what they measure changes (7: 16-bit residues, packed tree)
     // The table-byte cap makes "too large" depend on the budget: part of the key.
-    std::snprintf(limits, sizeof limits, "-f%d-t%g-s%zu-b%.0f", format, opt.solve_time_limit, opt.estimate_samples,
+    std::snprintf(limits, sizeof limits, "-f%d-%s-t%g-s%zu-b%.0f", format, real_name(opt.real), opt.solve_time_limit, opt.estimate_samples,
                   opt.prune_factor * static_cast<double>(opt.flash_budget));
     return (std::filesystem::path(opt.cache_dir) / (hash + limits + "-" + name + ".json")).string();
 }
@@ -374,6 +375,7 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     ExploreResult out;
     out.source = problem.path;
     out.flash_budget = opt.flash_budget;
+    out.real = opt.real;
     say(opt, "reference: the full formulation's online MPC on every script and plant");
     const std::vector<NamedScript> scripts = opt.scripts.empty() ? builtin_scripts(pb) : opt.scripts;
     const RunSet ref = run_online_mpc(pb, scripts, fidelity_plants(pb), opt.threads, BoxClamp::None);
@@ -496,7 +498,7 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
                 best = gap;
             }
     }
-    const std::string cmd = "set logscale x\nset xlabel 'flash of the float tables [bytes]'\n"
+    const std::string cmd = "set logscale x\nset xlabel 'flash of the " + std::string(real_name(res.real)) + " tables [bytes]'\n"
                             "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
                             "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
                             std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"

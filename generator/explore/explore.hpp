@@ -15,7 +15,8 @@ namespace empcc {
 
 struct ExploreOptions {
     int threads = 2;
-    std::size_t flash_budget = 32 * 1024;  // bytes of float tables
+    std::size_t flash_budget = 32 * 1024;  // bytes of tables of the number type real
+    Real real = Real::Float;
     double solve_time_limit = 60;          // per candidate's solve [s]; beyond: too large
     // Distinct optimal active sets among this many random parameters estimate a partition's
     // size before any solve; candidates whose sample is mostly new sets are too large to try.
@@ -60,6 +61,7 @@ struct ExploreResult {
     std::vector<CandidateResult> candidates;
     int chosen = -1;                 // index into candidates, -1: nothing fits the budget
     std::size_t flash_budget = 0;
+    Real real = Real::Float;         // the number type the flash is of
 };
 
 // The size estimate of one formulation: distinct optimal active sets of its QP among
