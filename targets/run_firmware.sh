@@ -21,6 +21,14 @@ soft_double=$("$objdump" -t "$bin/firmware.elf" |
 echo "soft double routines linked into firmware.elf: ${soft_double:-none}"
 if [ "$target" = CORTEX_M4F ] && [ -n "$soft_double" ]; then echo "FAIL: soft double linked on an FPU target"; exit 1; fi
 
+# What the controller object calls from outside (libgcc): nothing with an FPU (float tables) or
+# with q31 tables (integers only); soft float and double on the M0+ with float tables.
+calls=$("$objdump" -t "$bin/controller/libfw_mpc.a" | awk '/\*UND\*/ { print $NF }' | sort -u | tr '\n' ' ')
+echo "routines the controller calls: ${calls:-none}"
+if grep -q '_MPC_U_FRAC_BITS' "$(dirname "$header")/fw_mpc_config.h" || [ "$target" = CORTEX_M4F ]; then
+  [ -z "$calls" ] || { echo "FAIL: the controller calls libgcc routines on a target or number type that needs none"; exit 1; }
+fi
+
 stated=$(sed -n "s/^#define FW_MPC_STACK_BYTES_$target \([0-9][0-9]*\)$/\1/p" "$header")
 [ -n "$stated" ] || { echo "FAIL: $header states no stack figure FW_MPC_STACK_BYTES_$target"; exit 1; }
 # The worst case: the frame and the deepest chain of libgcc routines, from the disassembly; the

@@ -3,6 +3,7 @@
 # configured by run_fuzz.sh with clang, so that the main build keeps its compiler.
 #   EMPCC_SOURCE_DIR     the repository
 #   EMPCC_CONTROLLER_DIR a generated controller with prefix tf (the tests' generated_tf)
+#   EMPCC_Q31_DIR        one in fixed point with prefix tq (the tests' generated_tq)
 cmake_minimum_required(VERSION 3.16)
 project(empcc_fuzz CXX C)
 set(CMAKE_CXX_STANDARD 17)
@@ -26,6 +27,12 @@ foreach(target fuzz_config fuzz_partition)
   target_link_options(${target} PRIVATE ${sanitize})
   target_link_libraries(${target} PRIVATE fuzz_readers)
 endforeach()
+
+add_executable(fuzz_controller_q31 fuzz_controller_q31.cpp ${EMPCC_Q31_DIR}/tq_mpc.c)
+set_source_files_properties(${EMPCC_Q31_DIR}/tq_mpc.c PROPERTIES COMPILE_OPTIONS "-std=c99;-Wall;-Wextra;-Werror;-pedantic")
+target_include_directories(fuzz_controller_q31 PRIVATE ${EMPCC_Q31_DIR})
+target_compile_options(fuzz_controller_q31 PRIVATE ${sanitize})
+target_link_options(fuzz_controller_q31 PRIVATE ${sanitize})
 
 add_executable(fuzz_controller fuzz_controller.cpp ${EMPCC_CONTROLLER_DIR}/tf_mpc.c)
 set_source_files_properties(${EMPCC_CONTROLLER_DIR}/tf_mpc.c PROPERTIES COMPILE_OPTIONS "-std=c99;-Wall;-Wextra;-Werror;-pedantic")

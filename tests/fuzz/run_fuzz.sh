@@ -2,17 +2,17 @@
 # Builds the fuzz targets with clang (ASan + UBSan + libFuzzer) and runs each for a bounded
 # time from its seed corpus (tests/fuzz/corpus/<target>); a crash, leak, sanitizer report or
 # an exception other than InputError fails the test and leaves the input in the work dir.
-# usage: run_fuzz.sh SOURCE_DIR WORK_DIR CONTROLLER_DIR [SECONDS]
+# usage: run_fuzz.sh SOURCE_DIR WORK_DIR CONTROLLER_DIR Q31_CONTROLLER_DIR [SECONDS]
 set -euo pipefail
-src=$1; work=$2; controller=$3; seconds=${4:-20}
+src=$1; work=$2; controller=$3; q31=$4; seconds=${5:-20}
 mkdir -p "$work"
 echo "== building the fuzz targets (clang, ASan + UBSan) in $work/build"
 cmake -S "$src/tests/fuzz" -B "$work/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DEMPCC_SOURCE_DIR="$src" -DEMPCC_CONTROLLER_DIR="$controller" > "$work/cmake.log"
+  -DEMPCC_SOURCE_DIR="$src" -DEMPCC_CONTROLLER_DIR="$controller" -DEMPCC_Q31_DIR="$q31" > "$work/cmake.log"
 cmake --build "$work/build" -j"$(nproc)" > "$work/build.log" 2>&1 || { tail -30 "$work/build.log"; exit 1; }
 status=0
-for t in config partition controller; do
+for t in config partition controller controller_q31; do
   corpus="$work/corpus_$t"
   rm -rf "$corpus"; mkdir -p "$corpus" "$work/crashes_$t"
   echo "== fuzz_$t: $seconds s from $(ls "$src/tests/fuzz/corpus/$t" | wc -l) seeds"
