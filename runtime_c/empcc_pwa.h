@@ -64,6 +64,33 @@ static EMPCC_INDEX empcc_child(const EMPCC_INDEX *tree, EMPCC_INDEX n_tree, size
 /* The plane of the node at offset o. */
 static size_t empcc_node_plane(const EMPCC_INDEX *tree, size_t o) { return (size_t)(tree[o] >> 2); }
 
+/* The law a walk ended at: its index, or -1 with status set (EMPCC_STATUS_BAD_TABLE: the walk
+ * did not end in a leaf; EMPCC_STATUS_NO_REGION: the leaf "no region"). */
+static long empcc_leaf_law(EMPCC_INDEX code, EMPCC_INDEX n_tree, EMPCC_INDEX n_laws, int *status)
+{
+    if (code < n_tree || code - n_tree > n_laws) {
+        *status |= EMPCC_STATUS_BAD_TABLE;
+        return -1;
+    }
+    if (code - n_tree == n_laws) {
+        *status |= EMPCC_STATUS_NO_REGION;
+        return -1;
+    }
+    return (long)(code - n_tree);
+}
+
+/* v clamped into [lo, hi] (any ordered type), CLAMPED added to status when it was outside. */
+#define EMPCC_CLAMP(v, lo, hi, status)            \
+    do {                                          \
+        if ((v) < (lo)) {                         \
+            (v) = (lo);                           \
+            (status) |= EMPCC_STATUS_CLAMPED;     \
+        } else if ((v) > (hi)) {                  \
+            (v) = (hi);                           \
+            (status) |= EMPCC_STATUS_CLAMPED;     \
+        }                                         \
+    } while (0)
+
 #endif /* EMPCC_PWA_TREE_H */
 
 #if defined(EMPCC_REAL) && !defined(EMPCC_PWA_H)
@@ -253,6 +280,7 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
     const EMPCC_REAL *law;
     EMPCC_REAL u;
     unsigned i, step;
+    long l;
     int status = EMPCC_STATUS_OK, mirrored = 0;
 
     for (i = 0; i < EMPCC_N_THETA; ++i) {
@@ -261,13 +289,7 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
             *u0 = t->u_safe;
             return EMPCC_STATUS_NONFINITE;
         }
-        if (x < t->box_lo[i]) {
-            x = t->box_lo[i];
-            status |= EMPCC_STATUS_CLAMPED;
-        } else if (x > t->box_hi[i]) {
-            x = t->box_hi[i];
-            status |= EMPCC_STATUS_CLAMPED;
-        }
+        EMPCC_CLAMP(x, t->box_lo[i], t->box_hi[i], status);
         theta[i] = x;
     }
     if (t->mirror != 0 && theta[t->mirror - 1] < 0) { /* negation is exact */
@@ -276,16 +298,12 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
     }
     for (step = 0; step < t->depth && code < t->n_tree; ++step)
         code = empcc_child(t->tree, t->n_tree, code, empcc_below(t, empcc_node_plane(t->tree, code), theta));
-    if (code < t->n_tree || code - t->n_tree > t->n_laws) {
+    l = empcc_leaf_law(code, t->n_tree, t->n_laws, &status);
+    if (l < 0) {
         *u0 = t->u_safe;
-        return status | EMPCC_STATUS_BAD_TABLE;
+        return status;
     }
-    code = (EMPCC_INDEX)(code - t->n_tree);
-    if (code == t->n_laws) {
-        *u0 = t->u_safe;
-        return status | EMPCC_STATUS_NO_REGION;
-    }
-    law = t->laws + (size_t)code * (2 * EMPCC_N_THETA + 1);
+    law = t->laws + (size_t)l * (2 * EMPCC_N_THETA + 1);
     u = empcc_law(law, theta);
     if (u != u) u = t->u_safe; /* inf - inf in the sum: cannot happen with finite tables */
     else if (u < t->u_min) u = t->u_min;
@@ -451,17 +469,12 @@ static int empcc_pwa_q31_eval(const struct empcc_pwa_q31 *t, const int32_t x_in[
     uint64_t bound;
     int32_t u;
     unsigned i, step;
+    long l;
     int status = EMPCC_STATUS_OK, mirrored = 0;
 
     for (i = 0; i < EMPCC_N_THETA; ++i) {
         int32_t v = x_in[i];
-        if (v < t->box_lo[i]) {
-            v = t->box_lo[i];
-            status |= EMPCC_STATUS_CLAMPED;
-        } else if (v > t->box_hi[i]) {
-            v = t->box_hi[i];
-            status |= EMPCC_STATUS_CLAMPED;
-        }
+        EMPCC_CLAMP(v, t->box_lo[i], t->box_hi[i], status);
         x[i] = v;
     }
     if (t->mirror != 0 && x[t->mirror - 1] < 0) { /* exact: the box is symmetric */
@@ -471,16 +484,12 @@ static int empcc_pwa_q31_eval(const struct empcc_pwa_q31 *t, const int32_t x_in[
     bound = empcc_q31_prepare(x, xh, xl);
     for (step = 0; step < t->depth && code < t->n_tree; ++step)
         code = empcc_child(t->tree, t->n_tree, code, empcc_q31_below(t, empcc_node_plane(t->tree, code), xh, xl, bound));
-    if (code < t->n_tree || code - t->n_tree > t->n_laws) {
+    l = empcc_leaf_law(code, t->n_tree, t->n_laws, &status);
+    if (l < 0) {
         *u0 = t->u_safe;
-        return status | EMPCC_STATUS_BAD_TABLE;
+        return status;
     }
-    code = (EMPCC_INDEX)(code - t->n_tree);
-    if (code == t->n_laws) {
-        *u0 = t->u_safe;
-        return status | EMPCC_STATUS_NO_REGION;
-    }
-    u = empcc_q31_law(t, t->laws + (size_t)code * (2 * EMPCC_N_THETA + 2), x);
+    u = empcc_q31_law(t, t->laws + (size_t)l * (2 * EMPCC_N_THETA + 2), x);
     *u0 = mirrored ? -u : u; /* exact: u_min = -u_max */
     return status;
 }

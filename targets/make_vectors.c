@@ -109,6 +109,7 @@ static unsigned walk(const value theta_in[N], long *last, int *side)
     value theta[N];
     EMPCC_INDEX code = T->root;
     unsigned i, step;
+    int clamped = 0;
     *last = -1;
     *side = 0;
     for (i = 0; i < N; ++i) {
@@ -116,7 +117,8 @@ static unsigned walk(const value theta_in[N], long *last, int *side)
 #if !Q31
         if (!empcc_finite(x)) return 0;
 #endif
-        theta[i] = x < T->box_lo[i] ? T->box_lo[i] : x > T->box_hi[i] ? T->box_hi[i] : x;
+        EMPCC_CLAMP(x, T->box_lo[i], T->box_hi[i], clamped);
+        theta[i] = x;
     }
     for (step = 0; step < T->depth && code < T->n_tree; ++step) {
         *side = below(code, theta) ? 0 : 1;

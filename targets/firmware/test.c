@@ -151,6 +151,21 @@ static void make_chain_tree(void)
     }
 }
 
+/* The fields both chains' tables share (their structs differ in the plane tables). */
+#define CHAIN_COMMON(c)                        \
+    do {                                       \
+        (c).box_lo = chain_lo;                 \
+        (c).box_hi = chain_hi;                 \
+        (c).planes = chain_planes;             \
+        (c).plane_residues = chain_residues;   \
+        (c).tree = chain_tree;                 \
+        (c).laws = chain_law;                  \
+        (c).n_tree = 2 * FW_VEC_TREE_DEPTH;    \
+        (c).n_laws = 1;                        \
+        (c).depth = FW_VEC_TREE_DEPTH;         \
+        (c).mirror = 2; /* theta[1] < 0: the call mirrors theta first */ \
+    } while (0)
+
 /* The chain's plane coefficient j of node i, in [-0.45, 0.55]. */
 static float chain_coefficient(unsigned i, unsigned j) { return (float)(1 + (i * 7 + j * 3) % 11) / 11.0f - 0.45f; }
 
@@ -188,17 +203,8 @@ static void make_chain(void)
         chain_residues[i * (FW_MPC_N_THETA + 1) + FW_MPC_N_THETA] = 2345;
     }
     make_chain_tree();
-    chain.box_lo = chain_lo;
-    chain.box_hi = chain_hi;
-    chain.planes = chain_planes;
+    CHAIN_COMMON(chain);
     chain.plane_b = chain_b;
-    chain.plane_residues = chain_residues;
-    chain.tree = chain_tree;
-    chain.laws = chain_law;
-    chain.n_tree = 2 * FW_VEC_TREE_DEPTH;
-    chain.n_laws = 1;
-    chain.depth = FW_VEC_TREE_DEPTH;
-    chain.mirror = 2; /* theta[1] < 0: the call mirrors theta first */
     chain.u_min = -(1 << 30);
     chain.u_max = 1 << 30;
 }
@@ -238,16 +244,7 @@ static void make_chain(void)
         chain_residues[i * ROW + FW_MPC_N_THETA] = (int16_t)(residue / 0x1p-38f);
     }
     make_chain_tree();
-    chain.box_lo = chain_lo;
-    chain.box_hi = chain_hi;
-    chain.planes = chain_planes;
-    chain.plane_residues = chain_residues;
-    chain.tree = chain_tree;
-    chain.laws = chain_law;
-    chain.n_tree = 2 * FW_VEC_TREE_DEPTH;
-    chain.n_laws = 1;
-    chain.depth = FW_VEC_TREE_DEPTH;
-    chain.mirror = 2; /* theta[1] < 0: the call mirrors theta first */
+    CHAIN_COMMON(chain);
     chain.u_min = -1000;
     chain.u_max = 1000;
     chain.plane_tol = 1e-3f;
