@@ -24,6 +24,11 @@ struct QPSolution {
     std::vector<std::uint16_t> optimal_active_set() const;
 };
 
+// sol's objective and KKT residuals from its U and lambda, for qp at theta (the definitions
+// above): the reference QP checks its rounded solution with them, and the sampled check a
+// region's law with the fast QP's multipliers.
+void set_kkt_residuals(const MpQP& qp, const Eigen::VectorXd& theta, QPSolution& sol);
+
 enum class QpStatus { Optimal, Infeasible, Failed };
 
 struct QpOutcome {

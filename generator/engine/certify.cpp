@@ -50,11 +50,13 @@ public:
         for (std::size_t i = 0; i < part.regions.size(); ++i) by_active_.emplace(key_of(part.regions[i].active), i);
     }
 
-    // Index of a region containing theta (all rows within locate_tol), or -1; scanned: the
-    // first guess failed.
-    int locate(const Eigen::VectorXd& th, bool& scanned) const {
+    // The fast QP at theta (dual active set, double).
+    DualQP::Result fast(const Eigen::VectorXd& th) const { return dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th); }
+
+    // Index of a region containing theta (all rows within locate_tol), or -1, the regions of
+    // the fast QP's working set g tried first; scanned: that guess failed.
+    int locate(const Eigen::VectorXd& th, const DualQP::Result& g, bool& scanned) const {
         int found = -1;
-        const DualQP::Result g = dual_.solve(qp_.f + qp_.F * th, qp_.b + qp_.S * th);
         auto [lo, hi] = by_active_.equal_range(key_of(g.working));
         for (auto it = lo; it != hi && found < 0; ++it)
             if (contains(part_.regions[it->second], th, tol_)) found = static_cast<int>(it->second);
@@ -72,31 +74,88 @@ private:
     std::unordered_multimap<std::uint64_t, std::size_t> by_active_;
 };
 
-// What one sample showed: the reference's verdict, and for a feasible sample its region
-// (-1: none) and the law's error there.
+// The regions' laws U = K theta + k, each solved from its active set once, when first needed.
+class RegionLaws {
+public:
+    RegionLaws(const MpQP& qp, const Partition& part) : solver_(qp), part_(part), laws_(part.regions.size()) {}
+    Eigen::VectorXd at(std::size_t region, const Eigen::VectorXd& th) const {
+        std::shared_ptr<const AffineLaw> law;
+        {
+            std::lock_guard<std::mutex> lk(mu_);
+            law = laws_[region];
+        }
+        if (!law) {
+            law = std::make_shared<const AffineLaw>(solver_(part_.regions[region].active));
+            std::lock_guard<std::mutex> lk(mu_);
+            laws_[region] = law;
+        }
+        return law->K * th + law->k;
+    }
+
+private:
+    const LawSolver solver_;
+    const Partition& part_;
+    mutable std::mutex mu_;
+    mutable std::vector<std::shared_ptr<const AffineLaw>> laws_;
+};
+
+// What one sample showed: the verdict, and for a feasible sample its region (-1: none) and
+// the law's error there; exact: the exact reference QP decided.
 struct SampleOutcome {
     QpStatus status = QpStatus::Optimal;
-    bool scanned = false;
+    bool scanned = false, exact = false;
     int region = -1;
     double error = 0;
 };
 
-SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleLocator& where, const LawSolver& laws,
-                           const Partition& part, const Eigen::VectorXd& th) {
+// The fast path's acceptance: the law and the fast QP agree to this fraction of tol. Their
+// first moves agree to ~1e-12 at almost every sample; where the fast QP's solution is less
+// accurate (its KKT residual bounds no error in U for the crane's ill-conditioned H: 9e-5 seen
+// at c = 5) the exact QP decides.
+constexpr double fast_agreement = 1e-3;
+
+// First without an exact QP: the fast QP's solution at theta passes the KKT check the exact
+// reference applies to its own rounded solutions (Tolerances::reference_kkt, multipliers >= 0),
+// the region holding theta is one of its working set (so its law solves the same KKT system,
+// in 50 digits), and that region's first move, the law the controller stores, agrees with the
+// fast QP's to fast_agreement tol. Any other sample (infeasible for the fast QP, a larger residual, located
+// in another active set's region, as under LICQ failure, or a difference) goes to the exact
+// reference QP and the region's whole law, as all samples did.
+SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleLocator& where, const RegionLaws& laws,
+                           const Partition& part, const Eigen::VectorXd& th, double tol) {
     SampleOutcome s;
+    const DualQP::Result g = where.fast(th);
+    if (g.feasible) {
+        QPSolution d;
+        d.U = g.U;
+        d.lambda = Eigen::VectorXd::Zero(qp.A.rows());
+        for (std::size_t k = 0; k < g.working.size(); ++k) d.lambda(g.working[k]) = g.lambda(static_cast<Eigen::Index>(k));
+        set_kkt_residuals(qp, th, d);
+        if (d.kkt_residual() <= Tolerances::reference_kkt && (d.lambda.array() >= 0).all()) {
+            s.region = where.locate(th, g, s.scanned);
+            if (s.region >= 0) {
+                const CriticalRegion& r = part.regions[static_cast<std::size_t>(s.region)];
+                const bool same_set = std::equal(r.active.begin(), r.active.end(), g.working.begin(), g.working.end());
+                s.error = std::abs(r.K0.dot(th) + r.k0 - g.U(0));
+                if (same_set && s.error <= fast_agreement * tol) return s;
+            }
+        }
+    }
+    s = SampleOutcome{};
+    s.exact = true;
     const QpOutcome o = oracle.solve(qp, th);
     s.status = o.status;
     if (!o.optimal()) return s;
-    s.region = where.locate(th, s.scanned);
+    s.region = where.locate(th, g, s.scanned);
     if (s.region < 0) return s;
-    const AffineLaw law = laws(part.regions[static_cast<std::size_t>(s.region)].active);
-    s.error = (law.K * th + law.k - o.solution.U).cwiseAbs().maxCoeff();
+    s.error = (laws.at(static_cast<std::size_t>(s.region), th) - o.solution.U).cwiseAbs().maxCoeff();
     return s;
 }
 
 // The sample's outcome counted in out; worst_theta is the first not-located sample, else
 // the one of the largest error.
 void count_sample(const SampleOutcome& s, const Eigen::VectorXd& th, double tol, SampleCheck& out) {
+    out.exact += s.exact;
     if (s.status != QpStatus::Optimal) {
         ++(s.status == QpStatus::Infeasible ? out.infeasible : out.failed);
         return;
@@ -151,7 +210,7 @@ std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, s
 SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& part, std::size_t samples, double tol,
                          std::uint64_t seed, int threads, double locate_tol) {
     const SampleLocator where(qp, part, locate_tol);
-    const LawSolver laws(qp);
+    const RegionLaws laws(qp, part);
     // The samples are drawn up front, so the result does not depend on the thread count.
     const std::vector<Eigen::VectorXd> thetas = random_points(qp.theta_box, samples, seed);
     SampleCheck out;
@@ -162,7 +221,7 @@ SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition
     for (std::size_t t = 0; t < stride; ++t)
         pool.emplace_back([&, t] {
             for (std::size_t i = t; i < samples; i += stride) {
-                const SampleOutcome s = check_sample(qp, oracle, where, laws, part, thetas[i]);
+                const SampleOutcome s = check_sample(qp, oracle, where, laws, part, thetas[i], tol);
                 std::lock_guard<std::mutex> lk(mu);
                 count_sample(s, thetas[i], tol, out);
             }

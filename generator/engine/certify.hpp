@@ -8,13 +8,19 @@
 
 namespace empcc {
 
-// N uniform samples of the box, each solved by the online reference QP (reference_qp, not the
-// engine) and located in the partition: a feasible sample must lie in a region (all facet rows
-// within locate_tol) whose law U = K theta + k matches the reference to tol. Location uses a
-// hash of the engine's active set at theta as a first guess, confirmed geometrically, and a
-// full scan where the guess fails.
+// N uniform samples of the box, each located in the partition: a feasible sample must lie in a
+// region (all facet rows within locate_tol) whose law U = K theta + k is the optimiser to tol.
+// Each is first solved by the fast dual active-set QP in double: where its solution passes the
+// KKT check the exact reference applies to itself, theta lies in a region of its working set,
+// and that region's first-move law agrees with its first move to 1e-3 tol, the sample is decided;
+// every other sample (infeasible for the fast QP, a larger residual, another active set's
+// region, a difference) is solved by the exact online reference QP (reference_qp, not the
+// engine) and judged on the region's whole law, as before.
+// Location uses a hash of the fast QP's working set as a first guess, confirmed geometrically,
+// and a full scan where the guess fails.
 struct SampleCheck {
     std::size_t samples = 0, infeasible = 0, not_located = 0, mismatched = 0, scanned = 0;
+    std::size_t exact = 0;         // samples the exact reference QP decided
     std::size_t failed = 0;        // the oracle reached no verdict (counts as a failure)
     double max_error = 0;          // max |U - U_ref|_inf over located samples
     Eigen::VectorXd worst_theta;   // where it occurs (or the first not-located sample)

@@ -20,7 +20,6 @@ using ET = CGAL::Gmpzf;
 using Program = CGAL::Quadratic_program<double>;
 using Solution = CGAL::Quadratic_program_solution<ET>;
 
-double inf_norm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 
 
 // Rows of the form +-U_j <= rhs are handed to CGAL as variable bounds: its solver treats
@@ -124,13 +123,7 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
         else if (at_lo && grad(j) > 0) sol.lambda(br.lower[j]) = grad(j);
     }
 
-    const Eigen::VectorXd Atl = qp.A.transpose() * sol.lambda;
-    const Eigen::VectorXd slack = rhs - qp.A * sol.U;
-    sol.objective = 0.5 * sol.U.dot(HU) + q.dot(sol.U);
-    sol.stationarity = inf_norm(HU + q + Atl) / (1 + inf_norm(HU) + inf_norm(q) + inf_norm(Atl));
-    sol.primal = m ? std::max(0.0, -slack.minCoeff()) / (1 + inf_norm(rhs)) : 0.0;
-    sol.complementarity =
-        m ? inf_norm(sol.lambda.cwiseProduct(slack)) / (1 + inf_norm(q) * inf_norm(sol.U)) : 0.0;
+    set_kkt_residuals(qp, theta, sol);
     // The reference checks itself: the exact solution, rounded once, satisfies KKT to ~1e-15.
     if (sol.kkt_residual() > Tolerances::reference_kkt || (sol.lambda.array() < 0).any())
         return {QpStatus::Failed, {}, "the reference QP solution fails its KKT check (residual " +
