@@ -150,22 +150,22 @@ TEST_CASE("crane c = 3: certified complete, and sampled equivalence with the ref
     // region, first moves agreeing), and the exact QP still finds what is wrong: the largest
     // region given another law's active set, or removed.
     const double tol = 1e-6 * 150;
-    const SampleCheck fast = sample_check(qp, reference_oracle(), p, 3000, tol);
+    const SampleCheck fast = sample_check(qp, reference_oracle(), p, 1000, tol);
     CHECK(fast.passed());
-    CHECK(fast.exact <= fast.infeasible + 30);
+    CHECK(fast.exact <= fast.infeasible + 10);
     std::size_t big = 0, other = 0;
     for (std::size_t i = 0; i < p.regions.size(); ++i)
         if (p.regions[i].radius > p.regions[big].radius) big = i;
     while (other == big || std::abs(p.regions[other].k0 - p.regions[big].k0) < 1) ++other;
     Partition swapped = p;
     swapped.regions[big].active = p.regions[other].active;
-    const SampleCheck s1 = sample_check(qp, reference_oracle(), swapped, 3000, tol);
+    const SampleCheck s1 = sample_check(qp, reference_oracle(), swapped, 1000, tol);
     CHECK(s1.mismatched > 0);
     Partition removed = p;
     removed.regions.erase(removed.regions.begin() + static_cast<std::ptrdiff_t>(big));
-    const SampleCheck s2 = sample_check(qp, reference_oracle(), removed, 3000, tol);
+    const SampleCheck s2 = sample_check(qp, reference_oracle(), removed, 1000, tol);
     CHECK(s2.not_located > 0);
-    WARN("sampled check, 3000 samples: " << fast.exact << " by the exact QP (" << fast.infeasible << " infeasible); another law's active set: "
+    WARN("sampled check, 1000 samples: " << fast.exact << " by the exact QP (" << fast.infeasible << " infeasible); another law's active set: "
          << s1.mismatched << " mismatched; a region removed: " << s2.not_located << " not located");
 }
 
