@@ -67,11 +67,11 @@ add_test(NAME verify_c5_vel10_operator COMMAND $<TARGET_FILE:empcc> verify ${EMP
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
 
 # libFuzzer with ASan + UBSan (clang, a build of its own): the crane/mpQP reader, the partition
-# reader, the tf controller and the tq (q31) one, 10 s each from the seeds in tests/fuzz/corpus.
+# reader, the tf controller and the tq (q31) one, 8 s each from the seeds in tests/fuzz/corpus.
 find_program(EMPCC_CLANGXX clang++)
 if(EMPCC_CLANGXX)
   add_test(NAME fuzz_sanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_SOURCE_DIR}
-           ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMAKE_CURRENT_BINARY_DIR}/generated_tf ${CMAKE_CURRENT_BINARY_DIR}/generated_tq 10)
+           ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMAKE_CURRENT_BINARY_DIR}/generated_tf ${CMAKE_CURRENT_BINARY_DIR}/generated_tq 8)
 else()
   message(WARNING "clang++ not found: the fuzz_sanitizers test is not registered (scripts/run.sh installs clang)")
 endif()

@@ -140,7 +140,8 @@ TEST_CASE("generated C (q31) gives the partition's first move within the header'
             x[i] = static_cast<std::int32_t>(std::lround(std::ldexp(th(i), frac[i])));
             at(i) = std::ldexp(static_cast<double>(x[i]), -frac[i]);
         }
-        const int r = locate(f.part, at);  // the region of the theta received
+        // the region of the theta received (rounding moves it by ~1e-9: mostly the same one)
+        const int r = contains(f.part.regions[static_cast<std::size_t>(region)], at, 0) ? region : locate(f.part, at);
         if (r < 0) continue;
         std::int32_t y = 0;
         INFO("theta = " << at.transpose() << ", region " << r);

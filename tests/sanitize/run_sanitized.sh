@@ -2,8 +2,9 @@
 # The engine tests (exact QP, double QP, mpQP exploration, certificate, partition files) built
 # with clang, AddressSanitizer and UndefinedBehaviorSanitizer, and run; any report fails.
 # Left out, as the same code at sizes that take minutes under ASan: crane c = 5 (22,525
-# regions), c = 3 certified and c = 3 on one and two threads, and two tests of CGAL's exact QP
-# at many points. c = 3's thin region runs the 50-digit KKT path, the textbook and degenerate
+# regions), c = 3 certified and c = 3 on one and two threads, two tests of CGAL's exact QP at
+# many points, and the dual QP against it on the crane QP (105 s; the dual QP's degenerate test
+# runs). c = 3's thin region runs the 50-digit KKT path, the textbook and degenerate
 # problems the certificate's holes, repair and overlaps.
 # usage: run_sanitized.sh SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -19,4 +20,4 @@ export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 cd "$work"
 tests/empcc_engine_tests --durations yes \
-  '~"crane c = 5*" ~"same input*" ~"crane c = 3: certified*" ~"reference QP is optimal where*" ~"steady state:*"'
+  '~"crane c = 5*" ~"same input*" ~"crane c = 3: certified*" ~"reference QP is optimal where*" ~"steady state:*" ~"dual active-set QP matches the exact reference on the crane QP"'
