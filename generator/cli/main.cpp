@@ -590,13 +590,13 @@ int generate_within(const LoadedProblem& lp, std::size_t budget, const std::stri
 
 int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     check_prefix(opt.prefix);
-    parse_real(opt.real);  // OptionError before any work
+    const Real real = parse_real(opt.real);  // OptionError before any work
     if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
     const LoadedProblem lp = load_problem(file);
     ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);  // bad values fail before any work
-    eo.real = parse_real(opt.real);  // the budget is of the tables generate writes
+    eo.real = real;  // the budget is of the tables generate writes
     const std::optional<std::size_t> budget = generate_budget(lp, opt);
     const auto line = std::make_shared<SolveProgressLine>("solve: ");
     const GenerateOptions go = generate_options(opt, line);

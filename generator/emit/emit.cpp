@@ -146,11 +146,11 @@ int theta_bits(std::size_t d) {
     return X;
 }
 
-// v 2^frac rounded (mode -1: down, 0: to nearest, half up, +1: up) as an integer; NumericalError
-// naming what when it does not fit `bits` signed bits.
 // x rounded to an integer, half up (x + 0.5 would itself round for |x| >= 2^52, where x is one).
 double round_half_up(double x) { return std::abs(x) >= 0x1p52 ? x : std::floor(x + 0.5); }
 
+// v 2^frac rounded (mode -1: down, 0: to nearest, half up, +1: up) as an integer; NumericalError
+// naming what when it does not fit `bits` signed bits.
 long long scaled(double v, int frac, int mode, int bits, const std::string& what) {
     const double x = std::ldexp(v, frac);
     const double r = mode < 0 ? std::floor(x) : mode > 0 ? std::ceil(x) : round_half_up(x);
@@ -209,6 +209,11 @@ FixedPlanes fixed_planes(const std::vector<Hyperplane>& planes, const ParamBox& 
 namespace {
 
 using Values = std::map<std::string, std::string>;
+
+// The most a stored plane (float plus residues, or q31 with its residues) may be off the
+// generator's over the box, in a theta - b: a tenth of the LPs' accuracy, a hundredth of the
+// tree's margin. Beyond it emit refuses (planes far outside the box?).
+constexpr double max_plane_error = 1e-10;
 
 // The tree as the runtime stores it (empcc_pwa.h, EMPCC_NODE_*): the nodes in pre-order, each
 // two entries (plane << 2 | kind, one child's code or both leaves' laws packed) or three (both
@@ -456,7 +461,7 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
         return;
     }
     const PlaneResidues r = plane_residues(tree.planes, info.box);
-    if (!(r.error <= 1e-10))  // a tenth of the LPs' accuracy, a hundredth of the tree's margin
+    if (!(r.error <= max_plane_error))
         throw std::logic_error("emit: plane residues off by " + std::to_string(r.error) + " (planes far outside the box?)");
     char scale_doc[64];
     std::snprintf(scale_doc, sizeof scale_doc, "%a, the plane within %.1e", r.scale, r.error);
@@ -648,7 +653,7 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(lo[i]); });
         v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(hi[i]); });
         acc.plane_error = fixed_plane_tables(v, tree, info, L);
-        if (!(acc.plane_error <= 1e-10))  // as the float tables' residues
+        if (!(acc.plane_error <= max_plane_error))
             throw std::logic_error("emit: q31 plane tests off by " + std::to_string(acc.plane_error));
         acc.law_error = fixed_law_tables(v, fm, info, L);
     } else {

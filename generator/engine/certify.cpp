@@ -118,12 +118,14 @@ constexpr double fast_agreement = 1e-3;
 // reference applies to its own rounded solutions (Tolerances::reference_kkt, multipliers >= 0),
 // the region holding theta is one of its working set (so its law solves the same KKT system,
 // in 50 digits), and that region's first move, the law the controller stores, agrees with the
-// fast QP's to fast_agreement tol. Any other sample (infeasible for the fast QP, a larger residual, located
-// in another active set's region, as under LICQ failure, or a difference) goes to the exact
-// reference QP and the region's whole law, as all samples did.
+// fast QP's to fast_agreement tol. Any other sample (infeasible for the fast QP, a larger
+// residual, located in another active set's region, as under LICQ failure, or a difference)
+// goes to the exact reference QP and the region's whole law, as all samples did; a region
+// already located is not searched again.
 SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleLocator& where, const RegionLaws& laws,
                            const Partition& part, const Eigen::VectorXd& th, double tol) {
     SampleOutcome s;
+    bool located = false;  // s.region and s.scanned hold where theta lies
     const DualQP::Result g = where.fast(th);
     if (g.feasible) {
         QPSolution d;
@@ -133,6 +135,7 @@ SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleL
         set_kkt_residuals(qp, th, d);
         if (d.kkt_residual() <= Tolerances::reference_kkt && (d.lambda.array() >= 0).all()) {
             s.region = where.locate(th, g, s.scanned);
+            located = true;
             if (s.region >= 0) {
                 const CriticalRegion& r = part.regions[static_cast<std::size_t>(s.region)];
                 const bool same_set = std::equal(r.active.begin(), r.active.end(), g.working.begin(), g.working.end());
@@ -141,12 +144,11 @@ SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleL
             }
         }
     }
-    s = SampleOutcome{};
     s.exact = true;
     const QpOutcome o = oracle.solve(qp, th);
     s.status = o.status;
     if (!o.optimal()) return s;
-    s.region = where.locate(th, g, s.scanned);
+    if (!located) s.region = where.locate(th, g, s.scanned);
     if (s.region < 0) return s;
     s.error = (laws.at(static_cast<std::size_t>(s.region), th) - o.solution.U).cwiseAbs().maxCoeff();
     return s;

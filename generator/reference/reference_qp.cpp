@@ -21,7 +21,6 @@ using Program = CGAL::Quadratic_program<double>;
 using Solution = CGAL::Quadratic_program_solution<ET>;
 
 
-
 // Rows of the form +-U_j <= rhs are handed to CGAL as variable bounds: its solver treats
 // bounds implicitly, which is 30x faster than general rows on the crane QP (c = 50), and
 // exact because a coefficient of +-1 needs no division.
