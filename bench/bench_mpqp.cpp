@@ -1,7 +1,9 @@
 // Explicit-solution benchmark (issue 4): for the paper crane (p = 100, default box) with
 // several control horizons, move blocking and reduced cart-velocity rows, prints regions,
-// distinct first-move laws, wall time, regions/s, peak memory and the certificate.
-//   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S]
+// distinct first-move laws, wall time, regions/s, peak memory and the certificate. --sets DIR
+// writes each partition's active sets (DIR/<name>.sets, one region per line, sorted): the
+// files tests/data/partition_sets/ compares new engines against.
+//   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S] [--sets DIR]
 #include "engine/certify.hpp"
 #include "reference/reference_qp.hpp"
 #include "engine/mpqp.hpp"
@@ -12,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -24,6 +27,7 @@ struct Config {
     int c;
     std::vector<int> blocks;  // empty: c blocks of 1
     int velocity_steps;       // first k steps carry the cart-velocity rows
+    Tail tail = Tail::Zero;
 };
 
 double peak_rss_mb() {
@@ -35,17 +39,20 @@ double peak_rss_mb() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::string only;
+    std::string only, sets;
     int threads = 2;
     double time_limit = 1800;  // the issue's budget for the paper configuration
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!std::strcmp(argv[i], "--time-limit")) time_limit = std::atof(argv[i + 1]);
         if (!std::strcmp(argv[i], "--only")) only = argv[i + 1];
         if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+        if (!std::strcmp(argv[i], "--sets")) sets = argv[i + 1];
     }
     const std::vector<Config> configs = {
         {"c=3", 3, {}, 100},
         {"c=5", 5, {}, 100},
+        {"c=5/hold", 5, {}, 100, Tail::Hold},
+        {"blocked", 50, std::vector<int>(5, 10), 10},  // examples/paper_crane_blocked.json
         {"c=10", 10, {}, 100},
         {"c=20", 20, {}, 100},
         {"c=50", 50, {}, 100},
@@ -59,6 +66,7 @@ int main(int argc, char** argv) {
         if (!only.empty() && cfg.name != only) continue;
         CraneProblem pb = load_crane_problem(EMPCC_SOURCE_DIR "/examples/paper_crane.json");
         pb.mpc.c = cfg.c;
+        pb.mpc.tail = cfg.tail;
         pb.mpc.blocks = cfg.blocks.empty() ? std::vector<int>(static_cast<std::size_t>(cfg.c), 1) : cfg.blocks;
         pb.mpc.velocity_steps.clear();
         for (int k = 1; k <= cfg.velocity_steps; ++k) pb.mpc.velocity_steps.push_back(k);
@@ -83,5 +91,15 @@ int main(int argc, char** argv) {
                     s.first_move_laws, part.seconds, static_cast<double>(s.regions) / part.seconds, peak_rss_mb(),
                     s.min_radius, total - part.seconds, verdict);
         std::fflush(stdout);
+        if (!sets.empty()) {
+            std::string file = cfg.name;
+            for (char& ch : file)
+                if (ch == '/' || ch == '=') ch = '_';
+            std::ofstream out(sets + "/" + file + ".sets");
+            for (const CriticalRegion& r : part.regions) {  // sorted by active set
+                for (std::size_t i = 0; i < r.active.size(); ++i) out << (i ? " " : "") << r.active[i];
+                out << '\n';
+            }
+        }
     }
 }

@@ -18,6 +18,7 @@
 #include <iterator>
 #include <random>
 #include <set>
+#include <sstream>
 
 using namespace empcc;
 
@@ -70,6 +71,30 @@ std::set<std::vector<std::uint16_t>> active_sets(const Partition& p) {
     std::set<std::vector<std::uint16_t>> s;
     for (const auto& r : p.regions) s.insert(r.active);
     return s;
+}
+
+// The partition has exactly the active sets of tests/data/partition_sets/<name>.sets (written
+// by `bench_mpqp --sets` with the 50-digit engine of b51b1b6): a faster engine must find the
+// same regions, not merely as many.
+void check_same_sets(const Partition& p, const std::string& name) {
+    std::ifstream in(std::string(EMPCC_SOURCE_DIR) + "/tests/data/partition_sets/" + name + ".sets");
+    REQUIRE(in.good());
+    std::set<std::vector<std::uint16_t>> expected;
+    for (std::string line; std::getline(in, line);) {
+        std::vector<std::uint16_t> W;
+        std::istringstream row(line);
+        for (unsigned r; row >> r;) W.push_back(static_cast<std::uint16_t>(r));
+        expected.insert(W);
+    }
+    const std::set<std::vector<std::uint16_t>> got = active_sets(p);
+    std::vector<std::vector<std::uint16_t>> missing, extra;
+    std::set_difference(expected.begin(), expected.end(), got.begin(), got.end(), std::back_inserter(missing));
+    std::set_difference(got.begin(), got.end(), expected.begin(), expected.end(), std::back_inserter(extra));
+    INFO(name << ": " << expected.size() << " regions expected, " << got.size() << " found; " << missing.size()
+              << " missing, " << extra.size() << " not expected");
+    CHECK(missing.empty());
+    CHECK(extra.empty());
+    CHECK(got.size() == p.regions.size());  // no active set twice
 }
 
 // All subsets of rows whose critical region is full-dimensional (small m only).
@@ -144,6 +169,7 @@ TEST_CASE("crane c = 3: certified complete, and sampled equivalence with the ref
     // radius ~1e-9, each probed by the exact QP): the certificate covers all but 0.2%.
     CHECK(c.covered + c.feasibility_boundary + c.uncovered == c.facets);
     CHECK(c.uncovered * 100 < c.facets);
+    check_same_sets(p, "c_3");
     check_sampled(qp, p, 300, 1e-6 * 150);
 
     // The sampled check decides most samples with the fast QP (KKT-checked, its working set's
@@ -202,6 +228,7 @@ TEST_CASE("crane c = 5: certified complete, sampled equivalence, and the partiti
     CHECK(cp.certificate.overlapping_facets == 0);
     CHECK(cp.certificate.uncovered * 1000 < cp.certificate.facets);  // measured 45 of 161,031
     CHECK(p.regions.size() > 22000);  // 22,525 measured; sampling alone sees < 2,000 active sets
+    check_same_sets(p, "c_5");
     // 1e-6 of u_max, as the issue asks; the laws agree with the exact reference to ~1e-11.
     const SampleCheck s = sample_check(qp, reference_oracle(), p, 3000, 1e-6 * pb.limits.u_max);
     CHECK(s.not_located == 0);
@@ -222,6 +249,13 @@ TEST_CASE("crane c = 5: certified complete, sampled equivalence, and the partiti
         }
         std::remove(path.c_str());
     }
+}
+
+TEST_CASE("crane c = 5 with a held tail and the blocked crane: the same regions as the reference engine") {
+    const CraneProblem hold = test::paper_crane(5, Tail::Hold);
+    check_same_sets(solve_mpqp(to_mpqp(build_crane_qp(hold), hold.domain), reference_oracle()), "c_5_hold");
+    const CraneProblem blocked = load_crane_problem(test::example("paper_crane_blocked.json"));
+    check_same_sets(solve_mpqp(to_mpqp(build_crane_qp(blocked), blocked.domain), reference_oracle()), "blocked");
 }
 
 TEST_CASE("coverage certificate on the textbook and degenerate problems") {

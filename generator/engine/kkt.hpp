@@ -103,20 +103,23 @@ struct Candidate {
     bool empty = false;  // a row with zero normal and negative offset
 };
 
-// Appends g theta <= w to c, normalised in T, then rounded; a row with zero normal
-// (0 theta <= w: always or never true) is left out, and empties c if it fails.
+// Appends g theta <= w to c as a unit row; a row with zero normal (0 theta <= w: always or
+// never true) is left out, and empties c if it fails. g and w are rounded to double first
+// and normalised there: the entries need T only until their cancellation is over, and a
+// norm of rounded entries is within a few ulps of the exact one (a 50-digit square root per
+// row cost a quarter of the exploration).
 template <class T, class Row>
 void add_row(Candidate& c, const Row& g, const T& w, FacetSource s) {
-    using std::abs;
-    using std::sqrt;
-    const T norm = sqrt(g.squaredNorm());
-    if (norm < T(Tolerances::zero_normal) * (1 + abs(w))) {
-        if (w < T(-Tolerances::redundant_row)) c.empty = true;
+    const Eigen::RowVectorXd gd = g.template cast<double>();
+    const double wd = static_cast<double>(w);
+    const double norm = gd.norm();
+    if (norm < Tolerances::zero_normal * (1 + std::abs(wd))) {
+        if (wd < -Tolerances::redundant_row) c.empty = true;
         return;
     }
     const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());
-    c.G.row(n) = (g / norm).template cast<double>();
-    c.w(n) = static_cast<double>(w / norm);
+    c.G.row(n) = gd / norm;
+    c.w(n) = wd / norm;
     c.source.push_back(s);
 }
 
