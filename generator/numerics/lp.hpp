@@ -61,6 +61,14 @@ struct Basis {
     std::vector<int> at_upper;  // variables at their upper bound
 };
 
+// The LP by a dual simplex on d x d bases (lp_dense.cpp), unchecked: its vertex x, the row
+// duals y >= 0 and the basis; false where it gives up (an infinite bound, d > 16, cycling, a
+// near-singular basis, or rows it finds infeasible). The first try of maximize and
+// maximize_near, whose answers are then validated as GLPK's are.
+bool dense_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                   const Eigen::VectorXd& c, const Bounds& bounds, Eigen::VectorXd& x, Eigen::VectorXd& y,
+                   Basis& basis);
+
 // The vertex of basis, its duals and both feasibilities in 50 digits (lp_vertex.cpp); false
 // if the basis is singular or not optimal, res untouched.
 bool verify_vertex(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,

@@ -1,5 +1,5 @@
-// The engine's LPs through GLPK's dual simplex, answers validated by duality; failures go to
-// the exact solver.
+// The engine's LPs: the dense dual simplex (lp_dense.cpp), then GLPK's, each answer validated
+// by duality; close calls settled at the basis in 50 digits, failures by the exact solver.
 #include "numerics/lp.hpp"
 
 #include <glpk.h>
@@ -126,6 +126,18 @@ Result solve(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vect
     Result res;
     Eigen::VectorXd y;
     Basis basis;
+    if (dense_optimum(G, w, rows, c, bounds, res.x, y, basis)) {
+        res.value = c.dot(res.x);
+        if (validated(G, w, rows, c, bounds, y, res.x, res.value)) {
+            if (std::abs(res.value - threshold) >= close) {
+                res.status = Status::Optimal;
+                return res;
+            }
+            Result v;
+            if (verify_vertex(G, w, rows, c, bounds, basis, v)) return v;
+        }
+        basis = Basis{};
+    }
     bool empty = false;
     if (glpk_optimum(G, w, rows, c, bounds, res.x, y, &basis, &empty)) {
         res.value = c.dot(res.x);
