@@ -43,6 +43,12 @@ Result maximize(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::v
 Result maximize_or_empty(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                          const Eigen::VectorXd& c, const Bounds& bounds);
 
+// A rigorous upper bound on the same LP's value, never an exact solve: weak duality with the
+// dense or GLPK dual (loose where those are poor), or the bounds alone. For screens that
+// need an outer bound, not the optimum (bounding boxes).
+double upper_bound(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                   const Eigen::VectorXd& c, const Bounds& bounds);
+
 // GLPK's maximiser of the same LP, unchecked (false if GLPK does not report optimal): a
 // candidate point that the caller must verify itself.
 bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace empcc::lp {
 
@@ -18,43 +19,60 @@ constexpr int max_dim = 16;
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_dim, max_dim>;  // no heap
 using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_dim, 1>;
 
-// Constraint q of the LP: rows first (position in `rows`), then x_j <= hi_j, then -x_j <= -lo_j.
+// Constraint q of the LP: rows first (position in `rows`), then x_j <= hi_j, then -x_j <= -lo_j;
+// each also stored divided by 1 + |rhs| (row-major, contiguous), for the violation scan.
 struct Constraints {
-    const Eigen::MatrixXd& G;
-    const Eigen::VectorXd& w;
-    const std::vector<int>& rows;
-    const Bounds& bounds;
     int m, d;
-    void normal(int q, SmallVec& a) const {
-        if (q < m) {
-            a = G.row(rows[static_cast<std::size_t>(q)]).transpose();
-            return;
+    std::vector<double> a, b;  // (m + 2d) x d scaled normals, scaled right-hand sides
+    std::vector<double> scale;  // 1 + |rhs|
+
+    Constraints(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows, const Bounds& bounds)
+        : m(static_cast<int>(rows.size())), d(static_cast<int>(G.cols())) {
+        const int n = m + 2 * d;
+        a.assign(static_cast<std::size_t>(n) * d, 0.0);
+        b.resize(static_cast<std::size_t>(n));
+        scale.resize(static_cast<std::size_t>(n));
+        for (int q = 0; q < n; ++q) {
+            const double rhs = q < m ? w(rows[q]) : q < m + d ? bounds.hi(q - m) : -bounds.lo(q - m - d);
+            const double s = 1 + std::abs(rhs);
+            double* row = &a[static_cast<std::size_t>(q) * d];
+            if (q < m)
+                for (int j = 0; j < d; ++j) row[j] = G(rows[q], j) / s;
+            else
+                row[q < m + d ? q - m : q - m - d] = (q < m + d ? 1 : -1) / s;
+            b[q] = rhs / s;
+            scale[q] = s;
         }
-        a.setZero(d);
-        a(q < m + d ? q - m : q - m - d) = q < m + d ? 1 : -1;
     }
-    double rhs(int q) const {
-        if (q < m) return w(rows[static_cast<std::size_t>(q)]);
-        return q < m + d ? bounds.hi(q - m) : -bounds.lo(q - m - d);
+    void normal(int q, SmallVec& out) const {
+        out.resize(d);
+        for (int j = 0; j < d; ++j) out(j) = a[static_cast<std::size_t>(q) * d + j] * scale[q];
     }
-    double violation(int q, const SmallVec& x) const {
-        if (q < m) return G.row(rows[static_cast<std::size_t>(q)]).dot(x) - w(rows[static_cast<std::size_t>(q)]);
-        return q < m + d ? x(q - m) - bounds.hi(q - m) : bounds.lo(q - m - d) - x(q - m - d);
+    double rhs(int q) const { return b[q] * scale[q]; }
+
+    // Most violated constraint at x beyond tol (relative to 1 + |rhs|), or -1.
+    int most_violated(const SmallVec& x, double tol) const {
+        int worst_q = -1;
+        double worst = tol;
+        const int n = m + 2 * d;
+        for (int q = 0; q < n; ++q) {
+            const double* row = &a[static_cast<std::size_t>(q) * d];
+            double v = -b[q];
+            for (int j = 0; j < d; ++j) v += row[j] * x(j);
+            if (v > worst) {
+                worst = v;
+                worst_q = q;
+            }
+        }
+        return worst_q;
     }
 };
 
-// Most violated constraint at x beyond tol (relative to 1 + |rhs|), or -1.
-int most_violated(const Constraints& C, const SmallVec& x, double tol) {
-    int q = -1;
-    double worst = 0;
-    for (int i = 0; i < C.m + 2 * C.d; ++i) {
-        const double v = C.violation(i, x) / (1 + std::abs(C.rhs(i)));
-        if (v > tol && v > worst) {
-            worst = v;
-            q = i;
-        }
-    }
-    return q;
+// The basis is usable when LU's pivots stay within 1e-12 of the largest (the answer is
+// validated afterwards, so a cheap test of near-singularity suffices).
+bool regular(const Eigen::PartialPivLU<Small>& lu) {
+    const SmallVec piv = lu.matrixLU().diagonal().cwiseAbs();
+    return piv.minCoeff() > 1e-12 * piv.maxCoeff();
 }
 
 }  // namespace
@@ -64,7 +82,7 @@ bool dense_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std
                    Basis& basis) {
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     if (d == 0 || d > max_dim || !bounds.lo.allFinite() || !bounds.hi.allFinite()) return false;
-    const Constraints C{G, w, rows, bounds, m, d};
+    const Constraints C(G, w, rows, bounds);
     // Start: each variable at the bound its objective coefficient points to (duals |c_j|).
     std::vector<int> B(static_cast<std::size_t>(d));
     for (int j = 0; j < d; ++j) B[j] = c(j) >= 0 ? m + j : m + d + j;
@@ -79,10 +97,10 @@ bool dense_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std
             bB(k) = C.rhs(B[k]);
         }
         const Eigen::PartialPivLU<Small> lu(AB);
-        if (!(lu.rcond() > 1e-12)) return false;
+        if (!regular(lu)) return false;
         x = lu.solve(bB);
         u = lu.transpose().solve(SmallVec(c));  // c = AB' u, u >= 0 (dual feasible)
-        const int q = most_violated(C, x, 1e-12);
+        const int q = C.most_violated(x, 1e-12);
         if (q < 0) break;
         // q enters; the basic constraint whose dual reaches zero first leaves: a_q = AB' v.
         C.normal(q, a);

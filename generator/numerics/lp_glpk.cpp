@@ -21,23 +21,32 @@ Bounds append(const Bounds& b, double lo, double hi) {
 namespace {
 
 // Weak duality with an approximate dual y >= 0: for every feasible x,
-// c'x = y'G x + rho'x <= y'w + max over the box of rho'x, with rho = c - G'y.
+// c'x = y'G x + rho'x <= y'w + max over the box of rho'x, with rho = c - G'y; the rounding of
+// the sums is charged to the bound (inf if a bound is infinite where rho is not zero).
+double dual_bound(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                  const Eigen::VectorXd& c, const Bounds& bounds, const Eigen::VectorXd& y) {
+    Eigen::VectorXd rho = c;
+    double upper = 0, scale = 0;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const double yr = y(static_cast<Eigen::Index>(r));
+        rho -= yr * G.row(rows[r]).transpose();
+        upper += yr * w(rows[r]);
+        scale += std::abs(yr * w(rows[r]));
+    }
+    for (Eigen::Index j = 0; j < rho.size(); ++j)
+        if (rho(j) != 0) upper += std::max(rho(j) * bounds.lo(j), rho(j) * bounds.hi(j));
+    return upper + 1e-14 * scale;
+}
+
+// The answer (x, y, value) is within value_tol of the optimum: x is feasible and the dual
+// bound closes the gap.
 bool validated(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                const Eigen::VectorXd& c, const Bounds& bounds, const Eigen::VectorXd& y, const Eigen::VectorXd& x,
                double value) {
     const double tol = value_tol * (1 + std::abs(value));
-    Eigen::VectorXd rho = c;
-    double upper = 0, scale = 0;
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-        const double slack = w(rows[r]) - G.row(rows[r]).dot(x);
-        if (slack < -tol) return false;  // the point is not feasible
-        rho -= y(static_cast<Eigen::Index>(r)) * G.row(rows[r]).transpose();
-        upper += y(static_cast<Eigen::Index>(r)) * w(rows[r]);
-        scale += std::abs(y(static_cast<Eigen::Index>(r)) * w(rows[r]));
-    }
-    for (Eigen::Index j = 0; j < x.size(); ++j)
-        if (rho(j) != 0) upper += std::max(rho(j) * bounds.lo(j), rho(j) * bounds.hi(j));  // inf if unbounded
-    return upper - value <= tol - 1e-14 * scale;  // rounding of the sums is charged to the gap
+    for (int row : rows)
+        if (w(row) - G.row(row).dot(x) < -tol) return false;  // the point is not feasible
+    return dual_bound(G, w, rows, c, bounds, y) - value <= tol;
 }
 
 }  // namespace
@@ -164,6 +173,18 @@ Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const s
 Result maximize_or_empty(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
                          const Eigen::VectorXd& c, const Bounds& bounds) {
     return solve(G, w, rows, c, bounds, 0, 0, true);
+}
+
+double upper_bound(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,
+                   const Eigen::VectorXd& c, const Bounds& bounds) {
+    double trivial = 0;  // max of c'x over the bounds alone
+    for (Eigen::Index j = 0; j < c.size(); ++j) trivial += std::max(c(j) * bounds.lo(j), c(j) * bounds.hi(j));
+    Eigen::VectorXd x, y;
+    Basis basis;
+    double bound = trivial;
+    if (dense_optimum(G, w, rows, c, bounds, x, y, basis) || glpk_optimum(G, w, rows, c, bounds, x, y))
+        bound = std::min(bound, dual_bound(G, w, rows, c, bounds, y));
+    return bound;
 }
 
 bool maximizer_guess(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows,

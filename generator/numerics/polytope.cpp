@@ -93,25 +93,44 @@ double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, c
     return centre_in_hyperplane(Gf, wf, G.row(f), w(f), box, &centre, 0);
 }
 
-// In these regions most rows are out of the bounding box's reach (facets' screen).
+namespace {
 
-BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds) {
-    const Eigen::Index d = G.cols();
+// The box from the largest value of +-x_i: bound(c) >= max c'x (false: none), widened by
+// close_call.
+template <class Bound>
+BoundingBox box_of(Eigen::Index d, const Bound& bound) {
     BoundingBox box;
     box.lo.resize(d);
     box.hi.resize(d);
-    const std::vector<int> rows = all_rows(G.rows());
     for (Eigen::Index i = 0; i < d && box.valid; ++i)
         for (const double sign : {1.0, -1.0}) {
-            const lp::Result r = lp::maximize(G, w, rows, sign * Eigen::VectorXd::Unit(d, i), bounds);
-            if (r.status != lp::Status::Optimal) {
+            double v = 0;
+            if (!bound(Eigen::VectorXd(sign * Eigen::VectorXd::Unit(d, i)), v)) {
                 box.valid = false;
                 break;
             }
-            const double bound = sign * r.value + sign * close_call * (1 + std::abs(r.value));
-            (sign > 0 ? box.hi(i) : box.lo(i)) = bound;
+            (sign > 0 ? box.hi(i) : box.lo(i)) = sign * (v + close_call * (1 + std::abs(v)));
         }
     return box;
+}
+
+}  // namespace
+
+BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds) {
+    const std::vector<int> rows = all_rows(G.rows());
+    return box_of(G.cols(), [&](const Eigen::VectorXd& c, double& v) {
+        const lp::Result r = lp::maximize(G, w, rows, c, bounds);
+        v = r.value;
+        return r.status == lp::Status::Optimal;
+    });
+}
+
+BoundingBox outer_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds) {
+    const std::vector<int> rows = all_rows(G.rows());
+    return box_of(G.cols(), [&](const Eigen::VectorXd& c, double& v) {
+        v = lp::upper_bound(G, w, rows, c, bounds);
+        return true;
+    });
 }
 
 // Clarkson's redundancy removal: an LP only over the facets found so far plus the row under
@@ -124,7 +143,7 @@ std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, cons
     std::vector<int> found;
     std::vector<char> is_facet(static_cast<std::size_t>(m), 0);
     Eigen::VectorXd w_relaxed = w;
-    const BoundingBox box = bounding_box(G, w, bounds);
+    const BoundingBox box = outer_box(G, w, bounds);
     for (int j = 0; j < m; ++j) {
         if (box.valid && box.max_of(G.row(j)) < w(j)) continue;  // out of reach: redundant
         while (!is_facet[j]) {

@@ -56,6 +56,11 @@ struct BoundingBox {
 // Bounding box of {G x <= w} from 2d LPs, widened by close_call; valid = false if an LP fails.
 BoundingBox bounding_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds);
 
+// A box around {G x <= w} within the bounds, from 2d rigorous upper bounds (lp::upper_bound:
+// no exact LP, loose where the LPs are ill-conditioned), widened as bounding_box: the
+// facets' screen, where a looser box only costs an LP.
+BoundingBox outer_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& bounds);
+
 // The rows that are facets of {G x <= w} (x0 strictly inside), ascending.
 std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box,
                         const Eigen::VectorXd& x0);
