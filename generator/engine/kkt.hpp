@@ -32,6 +32,10 @@ struct Products {
     Mat S;
     Vec b;
     Eigen::VectorXd box_lo, box_hi;
+    // The row products again as unevaluated sums hi + lo of doubles (double-double), for
+    // candidate_rows.
+    Eigen::MatrixXd AHinvAt_hi, AHinvAt_lo, AHinvF_hi, AHinvF_lo;
+    Eigen::VectorXd AHinvf_hi, AHinvf_lo;
 
     explicit Products(const MpQP& q) : S(q.S.cast<T>()), b(q.b.cast<T>()), box_lo(q.theta_box.lo), box_hi(q.theta_box.hi) {
         const Mat A = q.A.cast<T>();
@@ -43,6 +47,14 @@ struct Products {
         Hinvf = llt.solve(q.f.cast<T>());
         AHinvF = A * HinvF;
         AHinvf = A * Hinvf;
+        split(AHinvAt, AHinvAt_hi, AHinvAt_lo);
+        split(AHinvF, AHinvF_hi, AHinvF_lo);
+        split(AHinvf, AHinvf_hi, AHinvf_lo);
+    }
+    template <class M, class D>
+    static void split(const M& x, D& hi, D& lo) {
+        hi = x.template cast<double>();
+        lo = (x - hi.template cast<T>()).template cast<double>();
     }
     Eigen::Index n_rows() const { return AHinvAt.rows(); }
 };
@@ -103,55 +115,84 @@ struct Candidate {
     bool empty = false;  // a row with zero normal and negative offset
 };
 
-// Appends g theta <= w to c as a unit row; a row with zero normal (0 theta <= w: always or
-// never true) is left out, and empties c if it fails. g and w are rounded to double first
-// and normalised there: the entries need T only until their cancellation is over, and a
-// norm of rounded entries is within a few ulps of the exact one (a 50-digit square root per
-// row cost a quarter of the exploration).
-template <class T, class Row>
-void add_row(Candidate& c, const Row& g, const T& w, FacetSource s) {
-    const Eigen::RowVectorXd gd = g.template cast<double>();
-    const double wd = static_cast<double>(w);
-    const double norm = gd.norm();
-    if (norm < Tolerances::zero_normal * (1 + std::abs(wd))) {
-        if (wd < -Tolerances::redundant_row) c.empty = true;
+// Appends g theta <= w to c as a unit row (g, w rounded to double once their cancellation is
+// over: the unit row is then within a few ulps of the exact one); a row with zero normal
+// (0 theta <= w: always or never true) is left out, and empties c if it fails.
+inline void add_row(Candidate& c, const Eigen::RowVectorXd& g, double w, FacetSource s) {
+    const double norm = g.norm();
+    if (norm < Tolerances::zero_normal * (1 + std::abs(w))) {
+        if (w < -Tolerances::redundant_row) c.empty = true;
         return;
     }
     const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());
-    c.G.row(n) = gd / norm;
-    c.w(n) = wd / norm;
+    c.G.row(n) = g / norm;
+    c.w(n) = w / norm;
     c.source.push_back(s);
 }
 
+// Double-double accumulation (Dekker, Knuth: two_sum and an fma two_prod, ~106 bits): the
+// rows of the inactive constraints cancel by up to ~1e12 in the thin slabs, which leaves
+// ~1e-20 of them, far below their rounding to double.
+struct DoubleDouble {
+    double hi = 0, lo = 0;
+    void add(double a) {
+        const double s = hi + a, bb = s - hi;
+        lo += (hi - (s - bb)) + (a - bb);
+        hi = s;
+    }
+    void add(double a_hi, double a_lo) {
+        add(a_hi);
+        lo += a_lo;
+    }
+    void add_product(double a_hi, double a_lo, double b_hi, double b_lo) {
+        const double p = a_hi * b_hi;
+        add(p);
+        lo += std::fma(a_hi, b_hi, -p) + (a_hi * b_lo + a_lo * b_hi);
+    }
+    double value() const { return hi + lo; }
+};
+
 template <class T>
 Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>& law) {
-    using Mat = typename Products<T>::Mat;
-    using Vec = typename Products<T>::Vec;
-    using RowVec = Eigen::Matrix<T, 1, Eigen::Dynamic>;
     const Eigen::Index m = P.n_rows(), d = P.HinvF.cols(), k = static_cast<Eigen::Index>(W.size());
-    Mat AHinvAtW(m, k);
-    for (Eigen::Index i = 0; i < k; ++i) AHinvAtW.col(i) = P.AHinvAt.col(W[i]);
-    // A K - S and b - A k for every row of A.
-    const Mat Prow = -(P.AHinvF + AHinvAtW * law.L) - P.S;
-    const Vec p = P.b + P.AHinvf + AHinvAtW * law.l;
+    Eigen::MatrixXd L_hi, L_lo;
+    Eigen::VectorXd l_hi, l_lo;
+    Products<T>::split(law.L, L_hi, L_lo);
+    Products<T>::split(law.l, l_hi, l_lo);
+    const Eigen::MatrixXd S = P.S.template cast<double>();  // double data: exact
+    const Eigen::VectorXd b = P.b.template cast<double>();
 
     Candidate c;
     c.G.resize(m + 2 * d, d);  // inactive rows + multipliers = m, plus the box
     c.w.resize(c.G.rows());
+    Eigen::RowVectorXd g(d);
     std::size_t next_active = 0;
     for (Eigen::Index r = 0; r < m; ++r) {
         if (next_active < W.size() && W[next_active] == r) {
             ++next_active;
             continue;
         }
-        add_row(c, Prow.row(r), p(r), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+        // Row r of A K - S, and b - A k: -(A H^-1 F + A H^-1 A_W' L) - S and b + A H^-1 f + A H^-1 A_W' l.
+        for (Eigen::Index col = 0; col < d; ++col) {
+            DoubleDouble e;
+            e.add(P.AHinvF_hi(r, col), P.AHinvF_lo(r, col));
+            for (Eigen::Index j = 0; j < k; ++j)
+                e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), L_hi(j, col), L_lo(j, col));
+            e.add(S(r, col));
+            g(col) = -e.value();
+        }
+        DoubleDouble e;
+        e.add(b(r));
+        e.add(P.AHinvf_hi(r), P.AHinvf_lo(r));
+        for (Eigen::Index j = 0; j < k; ++j) e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
+        add_row(c, g, e.value(), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
     }
     for (Eigen::Index j = 0; j < k; ++j)
-        add_row(c, RowVec(-law.L.row(j)), law.l(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});
+        add_row(c, -L_hi.row(j), l_hi(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});
     for (Eigen::Index i = 0; i < d; ++i) {
-        const RowVec e = RowVec::Unit(d, i);
-        add_row(c, e, T(P.box_hi(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i + 1)});
-        add_row(c, RowVec(-e), T(-P.box_lo(i)), {FacetSource::Box, static_cast<std::uint16_t>(2 * i)});
+        const Eigen::RowVectorXd e = Eigen::RowVectorXd::Unit(d, i);
+        add_row(c, e, P.box_hi(i), {FacetSource::Box, static_cast<std::uint16_t>(2 * i + 1)});
+        add_row(c, -e, -P.box_lo(i), {FacetSource::Box, static_cast<std::uint16_t>(2 * i)});
     }
     const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());
     c.G.conservativeResize(n, d);
