@@ -19,53 +19,68 @@ constexpr int max_dim = 16;
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_dim, max_dim>;  // no heap
 using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_dim, 1>;
 
-// Constraint q of the LP: rows first (position in `rows`), then x_j <= hi_j, then -x_j <= -lo_j;
-// each also stored divided by 1 + |rhs| (row-major, contiguous), for the violation scan.
-struct Constraints {
-    int m, d;
-    std::vector<double> a, b;  // (m + 2d) x d scaled normals, scaled right-hand sides
-    std::vector<double> scale;  // 1 + |rhs|
+// Constraint q of the LP: rows first (position in `rows`), then x_j <= hi_j, then -x_j <= -lo_j.
+// For the violation scan they are also stored divided by 1 + |rhs|, column-major in buffers
+// that each thread reuses (no allocation per LP).
+double* scratch(int which, std::size_t size) {
+    thread_local std::vector<double> buffers[3];
+    buffers[which].resize(size);
+    return buffers[which].data();
+}
+
+class Constraints {
+public:
+    const int m, d;
 
     Constraints(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows, const Bounds& bounds)
-        : m(static_cast<int>(rows.size())), d(static_cast<int>(G.cols())) {
-        const int n = m + 2 * d;
-        a.assign(static_cast<std::size_t>(n) * d, 0.0);
-        b.resize(static_cast<std::size_t>(n));
-        scale.resize(static_cast<std::size_t>(n));
-        for (int q = 0; q < n; ++q) {
-            const double rhs = q < m ? w(rows[q]) : q < m + d ? bounds.hi(q - m) : -bounds.lo(q - m - d);
-            const double s = 1 + std::abs(rhs);
-            double* row = &a[static_cast<std::size_t>(q) * d];
+        : m(static_cast<int>(rows.size())), d(static_cast<int>(G.cols())), G_(G), w_(w), rows_(rows), bounds_(bounds),
+          n_(m + 2 * d), a_(scratch(0, static_cast<std::size_t>(n_) * d), n_, d), b_(scratch(1, n_), n_),
+          v_(scratch(2, n_), n_) {
+        a_.setZero();
+        for (int q = 0; q < n_; ++q) {
+            const double s = 1 / (1 + std::abs(rhs(q)));
             if (q < m)
-                for (int j = 0; j < d; ++j) row[j] = G(rows[q], j) / s;
+                for (int j = 0; j < d; ++j) a_(q, j) = G(rows[q], j) * s;
             else
-                row[q < m + d ? q - m : q - m - d] = (q < m + d ? 1 : -1) / s;
-            b[q] = rhs / s;
-            scale[q] = s;
+                a_(q, q < m + d ? q - m : q - m - d) = (q < m + d ? 1 : -1) * s;
+            b_(q) = rhs(q) * s;
         }
     }
     void normal(int q, SmallVec& out) const {
-        out.resize(d);
-        for (int j = 0; j < d; ++j) out(j) = a[static_cast<std::size_t>(q) * d + j] * scale[q];
+        if (q < m) {
+            out = G_.row(rows_[static_cast<std::size_t>(q)]).transpose();
+            return;
+        }
+        out.setZero(d);
+        out(q < m + d ? q - m : q - m - d) = q < m + d ? 1 : -1;
     }
-    double rhs(int q) const { return b[q] * scale[q]; }
+    double rhs(int q) const {
+        if (q < m) return w_(rows_[static_cast<std::size_t>(q)]);
+        return q < m + d ? bounds_.hi(q - m) : -bounds_.lo(q - m - d);
+    }
 
     // Most violated constraint at x beyond tol (relative to 1 + |rhs|), or -1.
-    int most_violated(const SmallVec& x, double tol) const {
+    int most_violated(const SmallVec& x, double tol) {
+        v_.noalias() = a_ * x;
+        v_ -= b_;
         int worst_q = -1;
         double worst = tol;
-        const int n = m + 2 * d;
-        for (int q = 0; q < n; ++q) {
-            const double* row = &a[static_cast<std::size_t>(q) * d];
-            double v = -b[q];
-            for (int j = 0; j < d; ++j) v += row[j] * x(j);
-            if (v > worst) {
-                worst = v;
+        for (int q = 0; q < n_; ++q)
+            if (v_(q) > worst) {
+                worst = v_(q);
                 worst_q = q;
             }
-        }
         return worst_q;
     }
+
+private:
+    const Eigen::MatrixXd& G_;
+    const Eigen::VectorXd& w_;
+    const std::vector<int>& rows_;
+    const Bounds& bounds_;
+    const int n_;
+    Eigen::Map<Eigen::MatrixXd> a_;
+    Eigen::Map<Eigen::VectorXd> b_, v_;
 };
 
 // The basis is usable when LU's pivots stay within 1e-12 of the largest (the answer is
@@ -82,7 +97,7 @@ bool dense_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std
                    Basis& basis) {
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     if (d == 0 || d > max_dim || !bounds.lo.allFinite() || !bounds.hi.allFinite()) return false;
-    const Constraints C(G, w, rows, bounds);
+    Constraints C(G, w, rows, bounds);
     // Start: each variable at the bound its objective coefficient points to (duals |c_j|).
     std::vector<int> B(static_cast<std::size_t>(d));
     for (int j = 0; j < d; ++j) B[j] = c(j) >= 0 ? m + j : m + d + j;
