@@ -22,7 +22,8 @@ struct KktData {
 };
 
 // Law, candidate rows, Chebyshev ball and facets of W; false if W gives no full-dimensional
-// region (dependent rows, empty, or thinner than min_radius).
-bool region_of(const KktData& kd, const kkt::ActiveSet& W, double min_radius, CriticalRegion& reg);
+// region (dependent rows, empty, or thinner than min_radius). The law goes to *law if given.
+bool region_of(const KktData& kd, const kkt::ActiveSet& W, double min_radius, CriticalRegion& reg,
+               AffineLaw* law = nullptr);
 
 }  // namespace empcc

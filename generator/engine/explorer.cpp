@@ -140,15 +140,16 @@ std::uint64_t law_key(const AffineLaw& law, double quantum) {
 // Under LICQ failure several independent subsets of one degenerate active set describe
 // regions with the same law, which may coincide or overlap. The optimiser is unique, so
 // full-dimensional regions can only overlap when their full laws are equal: regions are
-// grouped by the rounded law (tol.law_key), and in active-set order (independent of the
-// threads' timing) a region contained in an earlier one of its group is dropped; a partial
-// overlap is kept (both parts are needed) and counted.
-void drop_duplicates(const MpQP& qp, const lp::Bounds& box, const Tolerances& tol, Partition& part) {
-    const LawSolver laws(qp);
+// grouped by the rounded law (keys[i]: law_key of region i), and in active-set order
+// (independent of the threads' timing) a region contained in an earlier one of its group is
+// dropped; a partial overlap is kept (both parts are needed) and counted.
+void drop_duplicates(const lp::Bounds& box, const Tolerances& tol, const std::vector<std::uint64_t>& keys,
+                     Partition& part) {
     std::unordered_multimap<std::uint64_t, std::size_t> by_law;
     std::vector<CriticalRegion> kept;
-    for (CriticalRegion& reg : part.regions) {
-        const std::uint64_t key = law_key(laws(reg.active), tol.law_key);
+    for (std::size_t i = 0; i < part.regions.size(); ++i) {
+        CriticalRegion& reg = part.regions[i];
+        const std::uint64_t key = keys[i];
         auto [lo, hi] = by_law.equal_range(key);
         bool contained = false;
         for (auto it = lo; it != hi && !contained; ++it) {
@@ -166,11 +167,23 @@ void drop_duplicates(const MpQP& qp, const lp::Bounds& box, const Tolerances& to
     part.regions = std::move(kept);
 }
 
-// The partition's lists in deterministic orders: regions by active set, unresolved facets by
-// point.
-void sort_regions(Partition& part) {
-    std::sort(part.regions.begin(), part.regions.end(),
-              [](const CriticalRegion& a, const CriticalRegion& b) { return a.active < b.active; });
+// The partition's lists in deterministic orders: regions by active set (keys, one per region,
+// along with them), unresolved facets by point.
+void sort_regions(Partition& part, std::vector<std::uint64_t>& keys) {
+    std::vector<std::size_t> order(part.regions.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return part.regions[a].active < part.regions[b].active; });
+    std::vector<CriticalRegion> regions;
+    std::vector<std::uint64_t> sorted_keys;
+    regions.reserve(order.size());
+    sorted_keys.reserve(order.size());
+    for (std::size_t i : order) {
+        regions.push_back(std::move(part.regions[i]));
+        sorted_keys.push_back(keys[i]);
+    }
+    part.regions = std::move(regions);
+    keys = std::move(sorted_keys);
 }
 
 void sort_unresolved(Partition& part) {
@@ -193,7 +206,11 @@ public:
         const double before = base.seconds;
         out_ = std::move(base);
         out_.frontier = 0;
-        for (std::size_t i = 0; i < out_.regions.size(); ++i) state_.emplace(out_.regions[i].active, static_cast<int>(i));
+        const LawSolver laws(qp_);
+        for (std::size_t i = 0; i < out_.regions.size(); ++i) {
+            state_.emplace(out_.regions[i].active, static_cast<int>(i));
+            keys_.push_back(law_key(laws(out_.regions[i].active), opt_.tol.law_key));
+        }
         Partition p = run_from([&] {
             for (const ActiveSet& W : seeds) push_start(W);
         });
@@ -207,8 +224,8 @@ private:
         const auto t0 = std::chrono::steady_clock::now();
         seed_tasks();
         run_workers();
-        sort_regions(out_);
-        drop_duplicates(qp_, kd_.box, opt_.tol, out_);
+        sort_regions(out_, keys_);
+        drop_duplicates(kd_.box, opt_.tol, keys_, out_);
         out_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         out_.tolerances = opt_.tol;
         sort_unresolved(out_);
@@ -319,10 +336,11 @@ private:
     void process(const Task& t) {
         if (t.verify) return verify(t);
         CriticalRegion reg;
-        if (!region_of(kd_, t.W, opt_.tol.min_radius, reg)) return reject(t);
+        AffineLaw law;
+        if (!region_of(kd_, t.W, opt_.tol.min_radius, reg, &law)) return reject(t);
         if (t.has_parent && !borders(reg, t, opt_.tol)) fallback(t);
         for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, f);
-        store(std::move(reg));
+        store(std::move(reg), law_key(law, opt_.tol.law_key));
     }
 
     // W gives no region: recorded, and the parent's facet stepped across instead.
@@ -352,13 +370,14 @@ private:
         if (!across) fallback(t);
     }
 
-    void store(CriticalRegion&& reg) {
+    void store(CriticalRegion&& reg, std::uint64_t key) {
         std::lock_guard<std::mutex> lk(mu_);
         if (out_.regions.size() >= opt_.max_regions)
             throw NumericalError("mpQP: more than " + std::to_string(opt_.max_regions) + " regions");
         state_[reg.active] = static_cast<int>(out_.regions.size());
         const ActiveSet W = reg.active;
         out_.regions.push_back(std::move(reg));
+        keys_.push_back(key);
         release_waiting(W);
     }
 
@@ -455,6 +474,7 @@ private:
     int busy_ = 0;
     std::exception_ptr error_;
     Partition out_;
+    std::vector<std::uint64_t> keys_;  // law_key of each region of out_, in its order
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_report_ = start_;
 };
 

@@ -6,9 +6,11 @@
 
 namespace empcc {
 
-bool region_of(const KktData& kd, const kkt::ActiveSet& W, double min_radius, CriticalRegion& reg) {
+bool region_of(const KktData& kd, const kkt::ActiveSet& W, double min_radius, CriticalRegion& reg,
+               AffineLaw* law_out) {
     if (static_cast<int>(W.size()) > kd.qp.n_vars()) return false;
-    AffineLaw law;
+    AffineLaw local;
+    AffineLaw& law = law_out ? *law_out : local;
     kkt::Candidate c;
     if (!kd.solve(W, law, &c) || c.empty) return false;
     reg.radius = poly::chebyshev(c.G, c.w, kd.box, reg.center);
