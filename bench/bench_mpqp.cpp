@@ -1,6 +1,9 @@
 // Explicit-solution benchmark (issue 4): for the paper crane (p = 100, default box) with
 // several control horizons, move blocking and reduced cart-velocity rows, prints regions,
-// distinct first-move laws, wall time, regions/s, peak memory and the certificate. --sets DIR
+// distinct first-move laws, wall time, regions/s, peak memory and the certificate, beside the
+// exploration time of the engine before issue 20 (all-50-digit KKT rows, GLPK for every LP;
+// measured on this 2-core machine: c = 3, 5, 5 held and blocked at b51b1b6, the others as the
+// issue reports them) and the issue's targets. --sets DIR
 // writes each partition's active sets (DIR/<name>.sets, one region per line, sorted): the
 // files tests/data/partition_sets/ compares new engines against.
 //   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S] [--sets DIR]
@@ -27,7 +30,9 @@ struct Config {
     int c;
     std::vector<int> blocks;  // empty: c blocks of 1
     int velocity_steps;       // first k steps carry the cart-velocity rows
-    Tail tail = Tail::Zero;
+    Tail tail;
+    const char* before;       // the 50-digit engine's exploration (2 threads), for the comparison
+    const char* target;       // issue 20's target for the exploration
 };
 
 double peak_rss_mb() {
@@ -48,20 +53,21 @@ int main(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
         if (!std::strcmp(argv[i], "--sets")) sets = argv[i + 1];
     }
+    const Tail Z = Tail::Zero;
     const std::vector<Config> configs = {
-        {"c=3", 3, {}, 100},
-        {"c=5", 5, {}, 100},
-        {"c=5/hold", 5, {}, 100, Tail::Hold},
-        {"blocked", 50, std::vector<int>(5, 10), 10},  // examples/paper_crane_blocked.json
-        {"c=10", 10, {}, 100},
-        {"c=20", 20, {}, 100},
-        {"c=50", 50, {}, 100},
-        {"c=50/5blocks", 50, std::vector<int>(5, 10), 100},
-        {"c=50/10blocks", 50, std::vector<int>(10, 5), 100},
-        {"c=5/vel10", 5, {}, 10},
+        {"c=3", 3, {}, 100, Z, "9.1", ""},
+        {"c=5", 5, {}, 100, Z, "46.1", "< 6"},
+        {"c=5/hold", 5, {}, 100, Tail::Hold, "22.5", ""},
+        {"blocked", 50, std::vector<int>(5, 10), 10, Z, "0.2", ""},  // examples/paper_crane_blocked.json
+        {"c=10", 10, {}, 100, Z, "449.5", "< 45"},
+        {"c=20", 20, {}, 100, Z, "", ""},
+        {"c=50", 50, {}, 100, Z, "stopped 3739", "< 1800"},
+        {"c=50/5blocks", 50, std::vector<int>(5, 10), 100, Z, "556", "< 60"},
+        {"c=50/10blocks", 50, std::vector<int>(10, 5), 100, Z, "", ""},
+        {"c=5/vel10", 5, {}, 10, Z, "", ""},
     };
-    std::printf("%-14s %9s %8s %9s %9s %8s %9s %9s  %s\n", "config", "regions", "u0 laws", "explore s", "regions/s",
-                "RSS MB", "min rad", "cert s", "certificate");
+    std::printf("%-14s %9s %8s %9s %12s %7s %9s %8s %9s %9s  %s\n", "config", "regions", "u0 laws", "explore s",
+                "before s", "target", "regions/s", "RSS MB", "min rad", "cert s", "certificate");
     for (const Config& cfg : configs) {
         if (!only.empty() && cfg.name != only) continue;
         CraneProblem pb = load_crane_problem(EMPCC_SOURCE_DIR "/examples/paper_crane.json");
@@ -87,9 +93,9 @@ int main(int argc, char** argv) {
             std::snprintf(verdict, sizeof verdict, "%s: %zu facets, %zu uncovered (%zu missing), %zu overlaps, %d repairs",
                           c.passed() ? "passed" : "FAILED", c.facets, c.uncovered, c.missing, c.overlapping_facets,
                           cp.repairs);
-        std::printf("%-14s %9zu %8zu %9.1f %9.0f %8.0f %9.2g %9.1f  %s\n", cfg.name.c_str(), s.regions,
-                    s.first_move_laws, part.seconds, static_cast<double>(s.regions) / part.seconds, peak_rss_mb(),
-                    s.min_radius, total - part.seconds, verdict);
+        std::printf("%-14s %9zu %8zu %9.1f %12s %7s %9.0f %8.0f %9.2g %9.1f  %s\n", cfg.name.c_str(), s.regions,
+                    s.first_move_laws, part.seconds, cfg.before, cfg.target, static_cast<double>(s.regions) / part.seconds,
+                    peak_rss_mb(), s.min_radius, total - part.seconds, verdict);
         std::fflush(stdout);
         if (!sets.empty()) {
             std::string file = cfg.name;
