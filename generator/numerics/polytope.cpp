@@ -144,10 +144,19 @@ std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, cons
     std::vector<char> is_facet(static_cast<std::size_t>(m), 0);
     Eigen::VectorXd w_relaxed = w;
     const BoundingBox box = outer_box(G, w, bounds);
+    std::vector<int> rows;
+    // Row j is implied by a facet f when w_f + max over the box of (G_j - G_f) x < w_j: the
+    // cart-velocity rows of neighbouring steps are such near-parallel copies.
+    const auto implied = [&](int j) {
+        for (int f : found)
+            if (w(f) + box.max_of(G.row(j) - G.row(f)) < w(j)) return true;
+        return false;
+    };
     for (int j = 0; j < m; ++j) {
         if (box.valid && box.max_of(G.row(j)) < w(j)) continue;  // out of reach: redundant
+        if (box.valid && implied(j)) continue;
         while (!is_facet[j]) {
-            std::vector<int> rows = found;
+            rows.assign(found.begin(), found.end());
             rows.push_back(j);
             w_relaxed(j) = w(j) + 1;  // bound the LP in direction G_j
             const lp::Result r = lp::maximize_near(G, w_relaxed, rows, G.row(j).transpose(), bounds, w(j), close_call);
