@@ -2,7 +2,7 @@ include(Catch)
 
 # The tests of the layers up to the engine (and the crane QP they solve), which the sanitizer
 # build below runs too.
-set(EMPCC_ENGINE_TESTS test_main.cpp test_qp.cpp test_dual_qp.cpp test_mpqp.cpp)
+set(EMPCC_ENGINE_TESTS test_main.cpp test_qp.cpp test_dual_qp.cpp test_lp.cpp test_mpqp.cpp)
 add_executable(empcc_tests
   ${EMPCC_ENGINE_TESTS}
   test_config.cpp
