@@ -6,10 +6,10 @@
 
 namespace empcc {
 
-// The KKT solves are all in 50 digits (kkt_precise.cpp): in double, trusted down to Cholesky
-// pivot ratios of 1e-2, facet rows on the crane are off by up to ~1e-9, enough for
-// neighbours' twin facets to disagree and for the QP across a facet to land on the wrong
-// side of it; in 50 digits the exploration takes no longer.
+// The KKT solves are all in 50 digits (kkt_precise.cpp; the region rows accumulated from them
+// in double-double): in double, trusted down to Cholesky pivot ratios of 1e-2, facet rows on
+// the crane are off by up to ~1e-9, enough for neighbours' twin facets to disagree and for
+// the QP across a facet to land on the wrong side of it.
 struct KktData {
     const MpQP& qp;
     kkt::PreciseKkt precise;
