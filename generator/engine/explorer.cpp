@@ -18,6 +18,7 @@
 #include <deque>
 #include <exception>
 #include <iterator>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -40,9 +41,14 @@ constexpr int last_attempt = static_cast<int>(std::size(fallback_steps));
 struct Task {
     ActiveSet W;
     bool has_parent = false;
-    Eigen::MatrixXd parent_G;  // parent region's facets
-    Eigen::VectorXd parent_w;
-    ActiveSet parent_active;
+    // The parent region's facets and active set, shared by the tasks of all its facets (a copy
+    // per task made the queue of the paper's c = 50 hundreds of MB).
+    struct Parent {
+        Eigen::MatrixXd G;
+        Eigen::VectorXd w;
+        ActiveSet active;
+    };
+    std::shared_ptr<const Parent> parent;
     int parent_facet = -1;
     int attempt = 0;           // fallback step size index
     Eigen::VectorXd probe;     // the point across the facet W is optimal at (fallback tasks)
@@ -70,21 +76,20 @@ bool shares_hyperplane(const CriticalRegion& reg, int f, double tol) {
 // are accurate to ~1e-10): anything missed between is thinner than the previous step at the
 // facet centre.
 bool borders(const CriticalRegion& reg, const Task& t, const Tolerances& tol) {
-    if (t.attempt == last_attempt && (t.W == t.parent_active || contains(reg, t.probe, tol.probe_inside))) return true;
-    const Eigen::RowVectorXd g = t.parent_G.row(t.parent_facet);
-    const double w = t.parent_w(t.parent_facet);
+    if (t.attempt == last_attempt && (t.W == t.parent->active || contains(reg, t.probe, tol.probe_inside))) return true;
+    const Eigen::RowVectorXd g = t.parent->G.row(t.parent_facet);
+    const double w = t.parent->w(t.parent_facet);
     for (Eigen::Index i = 0; i < reg.G.rows(); ++i)
         if (same_hyperplane(reg, i, g, w, -1, tol.same_plane)) return true;
     return false;
 }
 
-// The task of the neighbour across facet f of reg (its working set still to be found).
-Task task_across(const CriticalRegion& reg, int f) {
+// The task of the neighbour across facet f of the region parent (its working set still to be
+// found).
+Task task_across(const std::shared_ptr<const Task::Parent>& parent, int f) {
     Task t;
     t.has_parent = true;
-    t.parent_G = reg.G;
-    t.parent_w = reg.w;
-    t.parent_active = reg.active;
+    t.parent = parent;
     t.parent_facet = f;
     return t;
 }
@@ -339,7 +344,8 @@ private:
         AffineLaw law;
         if (!region_of(kd_, t.W, opt_.tol.min_radius, reg, &law)) return reject(t);
         if (t.has_parent && !borders(reg, t, opt_.tol)) fallback(t);
-        for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, f);
+        const auto parent = std::make_shared<const Task::Parent>(Task::Parent{reg.G, reg.w, reg.active});
+        for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, parent, f);
         store(std::move(reg), law_key(law, opt_.tol.law_key));
     }
 
@@ -394,9 +400,9 @@ private:
 
     // Neighbour across facet f by the adjacency rule, or by a QP solve across the facet
     // where the rule does not apply.
-    void explore_facet(const CriticalRegion& reg, int f) {
+    void explore_facet(const CriticalRegion& reg, const std::shared_ptr<const Task::Parent>& parent, int f) {
         if (reg.source[f].kind == FacetSource::Box) return;
-        Task t = task_across(reg, f);
+        Task t = task_across(parent, f);
         if (adjacent_set(reg, f, qp_.n_vars(), opt_.tol.same_plane, t.W))
             push(std::move(t));
         else
@@ -407,16 +413,16 @@ private:
     // fallback_steps); after the last step the facet stays unresolved.
     void fallback(const Task& t) {
         Eigen::VectorXd point;
-        if (poly::facet_centre(t.parent_G, t.parent_w, t.parent_facet, kd_.box, point) <= opt_.tol.min_radius)
+        if (poly::facet_centre(t.parent->G, t.parent->w, t.parent_facet, kd_.box, point) <= opt_.tol.min_radius)
             return;  // lower-dimensional
         if (t.attempt >= last_attempt) {
             std::lock_guard<std::mutex> lk(mu_);
-            out_.unresolved.push_back({t.parent_active, point, t.parent_G.row(t.parent_facet).transpose()});
+            out_.unresolved.push_back({t.parent->active, point, t.parent->G.row(t.parent_facet).transpose()});
             return;
         }
         Task next = t;
         next.attempt = t.attempt + 1;
-        next.probe = point + fallback_steps[t.attempt] * t.parent_G.row(t.parent_facet).transpose();
+        next.probe = point + fallback_steps[t.attempt] * t.parent->G.row(t.parent_facet).transpose();
         count(out_.fallback_solves);
         if (optimal_active_set(next.probe, t.attempt > 0, next.W))
             push(std::move(next));
