@@ -40,9 +40,8 @@ constexpr int last_attempt = static_cast<int>(std::size(fallback_steps));
 // new region must lie across that facet, or the QP across it is solved instead.
 struct Task {
     ActiveSet W;
-    bool has_parent = false;
-    // The parent region's facets and active set, shared by the tasks of all its facets (a copy
-    // per task made the queue of the paper's c = 50 hundreds of MB).
+    // The parent region's facets and active set (null for a starting set), shared by the tasks
+    // of all its facets (a copy per task made the queue of the paper's c = 50 hundreds of MB).
     struct Parent {
         Eigen::MatrixXd G;
         Eigen::VectorXd w;
@@ -88,7 +87,6 @@ bool borders(const CriticalRegion& reg, const Task& t, const Tolerances& tol) {
 // found).
 Task task_across(const std::shared_ptr<const Task::Parent>& parent, int f) {
     Task t;
-    t.has_parent = true;
     t.parent = parent;
     t.parent_facet = f;
     return t;
@@ -264,7 +262,7 @@ private:
     void push(Task t) {
         std::lock_guard<std::mutex> lk(mu_);
         t.verify = !state_.emplace(t.W, pending).second;
-        if (t.verify && !t.has_parent) return;
+        if (t.verify && !t.parent) return;
         queue_.push_back(std::move(t));
         cv_.notify_one();
     }
@@ -343,7 +341,7 @@ private:
         CriticalRegion reg;
         AffineLaw law;
         if (!region_of(kd_, t.W, opt_.tol.min_radius, reg, &law)) return reject(t);
-        if (t.has_parent && !borders(reg, t, opt_.tol)) fallback(t);
+        if (t.parent && !borders(reg, t, opt_.tol)) fallback(t);
         const auto parent = std::make_shared<const Task::Parent>(Task::Parent{reg.G, reg.w, reg.active});
         for (int f = 0; f < reg.G.rows(); ++f) explore_facet(reg, parent, f);
         store(std::move(reg), law_key(law, opt_.tol.law_key));
@@ -357,7 +355,7 @@ private:
             ++out_.rejected_candidates;
             release_waiting(t.W);
         }
-        if (t.has_parent) fallback(t);
+        if (t.parent) fallback(t);
     }
 
     // A working set reached before: its region must lie across the task's facet, else the

@@ -32,12 +32,13 @@ struct Products {
     Mat S;
     Vec b;
     Eigen::VectorXd box_lo, box_hi;
-    // The row products again as unevaluated sums hi + lo of doubles (double-double), for
-    // candidate_rows.
-    Eigen::MatrixXd AHinvAt_hi, AHinvAt_lo, AHinvF_hi, AHinvF_lo;
-    Eigen::VectorXd AHinvf_hi, AHinvf_lo;
+    // For candidate_rows: the row products again as unevaluated sums hi + lo of doubles
+    // (double-double), and S, b as the double data they are.
+    Eigen::MatrixXd AHinvAt_hi, AHinvAt_lo, AHinvF_hi, AHinvF_lo, S_data;
+    Eigen::VectorXd AHinvf_hi, AHinvf_lo, b_data;
 
-    explicit Products(const MpQP& q) : S(q.S.cast<T>()), b(q.b.cast<T>()), box_lo(q.theta_box.lo), box_hi(q.theta_box.hi) {
+    explicit Products(const MpQP& q)
+        : S(q.S.cast<T>()), b(q.b.cast<T>()), box_lo(q.theta_box.lo), box_hi(q.theta_box.hi), S_data(q.S), b_data(q.b) {
         const Mat A = q.A.cast<T>();
         const Eigen::LLT<Mat> llt(q.H.cast<T>());
         if (llt.info() != Eigen::Success) throw NumericalError("mpQP: H is not positive definite");
@@ -159,8 +160,6 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
     Eigen::VectorXd l_hi, l_lo;
     Products<T>::split(law.L, L_hi, L_lo);
     Products<T>::split(law.l, l_hi, l_lo);
-    const Eigen::MatrixXd S = P.S.template cast<double>();  // double data: exact
-    const Eigen::VectorXd b = P.b.template cast<double>();
 
     Candidate c;
     c.G.resize(m + 2 * d, d);  // inactive rows + multipliers = m, plus the box
@@ -178,11 +177,11 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
             e.add(P.AHinvF_hi(r, col), P.AHinvF_lo(r, col));
             for (Eigen::Index j = 0; j < k; ++j)
                 e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), L_hi(j, col), L_lo(j, col));
-            e.add(S(r, col));
+            e.add(P.S_data(r, col));
             g(col) = -e.value();
         }
         DoubleDouble e;
-        e.add(b(r));
+        e.add(P.b_data(r));
         e.add(P.AHinvf_hi(r), P.AHinvf_lo(r));
         for (Eigen::Index j = 0; j < k; ++j) e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
         add_row(c, g, e.value(), {FacetSource::Primal, static_cast<std::uint16_t>(r)});

@@ -19,15 +19,15 @@ constexpr int max_dim = 16;
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, max_dim, max_dim>;  // no heap
 using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, max_dim, 1>;
 
-// Constraint q of the LP: rows first (position in `rows`), then x_j <= hi_j, then -x_j <= -lo_j.
-// For the violation scan they are also stored divided by 1 + |rhs|, column-major in buffers
-// that each thread reuses (no allocation per LP).
+// Buffer `which` of this thread, at least size long (kept between LPs: no allocation per LP).
 double* scratch(int which, std::size_t size) {
     thread_local std::vector<double> buffers[3];
     buffers[which].resize(size);
     return buffers[which].data();
 }
 
+// Constraint q of the LP: rows first (position in `rows`), then x_j <= hi_j, then -x_j <= -lo_j.
+// For the violation scan they are also stored divided by 1 + |rhs|, column-major, in scratch.
 class Constraints {
 public:
     const int m, d;

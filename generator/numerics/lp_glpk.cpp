@@ -145,7 +145,7 @@ Result solve(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vect
             Result v;
             if (verify_vertex(G, w, rows, c, bounds, basis, v)) return v;
         }
-        basis = Basis{};
+        basis = Basis{};  // an unvalidated dense answer: GLPK's turn before any 50-digit check
     }
     bool empty = false;
     if (glpk_optimum(G, w, rows, c, bounds, res.x, y, &basis, &empty)) {
