@@ -179,3 +179,57 @@ TEST_CASE("reference QP reports infeasibility") {
     qp.S = Eigen::Vector2d::Zero();
     CHECK_THROWS_WITH(solve_reference_qp(qp, Eigen::VectorXd::Zero(1)), Catch::Contains("infeasible"));
 }
+
+TEST_CASE("reference QP from a guess of its active rows (solve_near): the same optimiser as from all rows") {
+    // Hints: none (every general row joins once violated), a random handful, and the active
+    // rows themselves. The optimiser is unique (H > 0) and exact, so U, the rows with zero
+    // slack and the objective must agree bit for bit; the multipliers only need KKT.
+    const ReferenceQp ref;
+    for (int c : {5, 50}) {
+        const CraneProblem pb = test::paper_crane(c);
+        const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
+        for (int trial = 0; trial < (c == 5 ? 20 : 4); ++trial) {
+            const Eigen::Vector4d theta = random_theta(pb.domain);
+            const QpOutcome full = ref.solve(qp, theta);
+            REQUIRE(full.optimal());
+            std::vector<int> handful;
+            for (int r = trial; r < qp.n_rows(); r += 17) handful.push_back(r);
+            for (const std::vector<int>& hint : {std::vector<int>{}, handful, full.solution.active}) {
+                const QpOutcome near = ref.solve_near(qp, theta, hint);
+                INFO("c = " << c << ", theta = " << theta.transpose() << ", hint of " << hint.size() << " rows");
+                REQUIRE(near.optimal());
+                CHECK(near.solution.U == full.solution.U);
+                CHECK(near.solution.active == full.solution.active);
+                CHECK(near.solution.objective == full.solution.objective);
+                CHECK(near.solution.kkt_residual() < 1e-8);
+            }
+        }
+    }
+}
+
+TEST_CASE("reference QP from a guess: degenerate optimum and infeasibility") {
+    // The degenerate problem above, hinted with the row U0 + U1 <= 1.5 only.
+    MpQP qp;
+    qp.H = Eigen::Matrix2d::Identity();
+    qp.f = Eigen::Vector2d::Zero();
+    qp.F = -Eigen::Vector2d(3, 1);
+    qp.A.resize(4, 2);
+    qp.A << 1, 0, 1, 0, 2, 0, 1, 1;
+    qp.b = Eigen::Vector4d(1, 1, 2, 1.5);
+    qp.S = Eigen::Vector4d::Zero();
+    const QpOutcome s = ReferenceQp().solve_near(qp, Eigen::VectorXd::Constant(1, 3.0), {3});
+    REQUIRE(s.optimal());
+    CHECK(s.solution.U == Eigen::Vector2d(1.0, 0.5));
+    CHECK(s.solution.active == std::vector<int>{0, 1, 2, 3});
+    CHECK(s.solution.kkt_residual() < 1e-14);
+    // U <= -1 and U >= 1 (as bounds), and U <= -2 as a general row left out of the hint.
+    MpQP bad;
+    bad.H = Eigen::MatrixXd::Identity(1, 1);
+    bad.f = Eigen::VectorXd::Zero(1);
+    bad.F = Eigen::MatrixXd::Zero(1, 1);
+    bad.A.resize(3, 1);
+    bad.A << 1, -1, 2;
+    bad.b = Eigen::Vector3d(-1, -1, -4);
+    bad.S = Eigen::Vector3d::Zero();
+    CHECK(ReferenceQp().solve_near(bad, Eigen::VectorXd::Zero(1), {}).status == QpStatus::Infeasible);
+}

@@ -43,6 +43,12 @@ public:
     virtual ~QpOracle() = default;
     // The QP of qp at theta; safe to call from several threads at once.
     virtual QpOutcome solve(const MpQP& qp, const Eigen::VectorXd& theta) const = 0;
+    // The same optimiser, found from rows likely active at it (the others join as they are
+    // found violated); the multipliers of a degenerate optimum may differ from solve's.
+    virtual QpOutcome solve_near(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<int>& rows) const {
+        (void)rows;
+        return solve(qp, theta);
+    }
 };
 
 }  // namespace empcc

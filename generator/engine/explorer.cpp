@@ -36,6 +36,11 @@ using kkt::ActiveSet;
 constexpr double fallback_steps[] = {1e-6, 1e-8, 1e-9, 1e-10};
 constexpr int last_attempt = static_cast<int>(std::size(fallback_steps));
 
+// The exact QP across a facet starts from the rows whose slack at the fast QP's optimiser is
+// within near_slack of 1 + |rhs| (a hint only: the others are checked exactly and join if
+// violated).
+constexpr double near_slack = 1e-4;
+
 // A working set to examine, and the facet of the region it was reached from (if any): the
 // new region must lie across that facet, or the QP across it is solved instead.
 struct Task {
@@ -440,7 +445,16 @@ private:
         W.assign(r.working.begin(), r.working.end());
         if (!exact) return r.feasible;
         if (r.feasible && optimal_at(W, th)) return true;
-        return exact_active_set(th, W);
+        return exact_active_set(th, r.feasible ? near_rows(th, r.U) : std::vector<int>(), W);
+    }
+
+    // The rows nearly active at U (near_slack).
+    std::vector<int> near_rows(const Eigen::VectorXd& th, const Eigen::VectorXd& U) const {
+        const Eigen::VectorXd rhs = qp_.b + qp_.S * th, slack = rhs - qp_.A * U;
+        std::vector<int> rows;
+        for (int i = 0; i < qp_.n_rows(); ++i)
+            if (slack(i) <= near_slack * (1 + std::abs(rhs(i)))) rows.push_back(i);
+        return rows;
     }
 
     // theta lies in the critical region of W: every candidate row holds (no LP needed).
@@ -451,11 +465,11 @@ private:
         return kd_.solve(W, law, &c) && !c.empty && ((c.G * th - c.w).array() <= 0).all();
     }
 
-    // The rows with positive multipliers in the oracle's exact solution at theta; false if
-    // the QP is infeasible there.
-    bool exact_active_set(const Eigen::VectorXd& th, ActiveSet& W) const {
+    // The rows with positive multipliers in the oracle's exact solution at theta (found from
+    // the rows near); false if the QP is infeasible there.
+    bool exact_active_set(const Eigen::VectorXd& th, const std::vector<int>& near, ActiveSet& W) const {
         W.clear();
-        const QpOutcome s = oracle_.solve(qp_, th);
+        const QpOutcome s = oracle_.solve_near(qp_, th, near);
         if (s.status == QpStatus::Infeasible) return false;
         if (!s.optimal()) throw NumericalError("mpQP: the exact QP across a facet failed: " + s.message);
         W = s.solution.optimal_active_set();

@@ -49,9 +49,11 @@ BoundRows find_bound_rows(const MpQP& qp, const Eigen::VectorXd& rhs) {
     }
     return br;
 }
-}  // namespace
 
-QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const {
+// CGAL on the rows with use[r] (bound rows always). Rows left out that the exact optimiser
+// violates go to violated; then the outcome is not the QP's.
+QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<char>& use,
+                     std::vector<int>& violated) {
     const int n = qp.n_vars(), m = qp.n_rows();
     const Eigen::VectorXd q = qp.f + qp.F * theta;
     const Eigen::VectorXd rhs = qp.b + qp.S * theta;
@@ -68,7 +70,7 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
     }
     std::vector<int> general;  // rows passed as constraints, in CGAL's order
     for (int r = 0; r < m; ++r) {
-        if (br.is_bound[r]) continue;
+        if (br.is_bound[r] || !use[r]) continue;
         const int g = static_cast<int>(general.size());
         general.push_back(r);
         prog.set_b(g, rhs(r));
@@ -104,7 +106,9 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
         for (int k = 0; k < n; ++k)
             if (qp.A(r, k) != 0.0) slack = slack - ET(qp.A(r, k)) * num[k];
         if (CGAL::is_zero(slack)) sol.active.push_back(r);
+        else if (CGAL::is_negative(slack)) violated.push_back(r);
     }
+    if (!violated.empty()) return {QpStatus::Failed, {}, "rows left out are violated"};
 
     // CGAL's certificate gives the general rows' multipliers (HU + q + A'lambda = 0);
     // an active bound's multiplier is what remains of the gradient in its coordinate.
@@ -128,6 +132,27 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
         return {QpStatus::Failed, {}, "the reference QP solution fails its KKT check (residual " +
                                           std::to_string(sol.kkt_residual()) + ")"};
     return {QpStatus::Optimal, std::move(sol), {}};
+}
+
+}  // namespace
+
+QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const {
+    std::vector<int> violated;
+    return solve_rows(qp, theta, std::vector<char>(static_cast<std::size_t>(qp.n_rows()), 1), violated);
+}
+
+// Constraint generation: the optimum of a subset of the rows that satisfies all the others
+// (exactly) is the QP's. Each round adds at least one row, so it ends; an infeasible subset
+// means an infeasible QP.
+QpOutcome ReferenceQp::solve_near(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<int>& rows) const {
+    std::vector<char> use(static_cast<std::size_t>(qp.n_rows()), 0);
+    for (int r : rows) use[static_cast<std::size_t>(r)] = 1;
+    for (;;) {
+        std::vector<int> violated;
+        QpOutcome o = solve_rows(qp, theta, use, violated);
+        if (violated.empty()) return o;
+        for (int r : violated) use[static_cast<std::size_t>(r)] = 1;
+    }
 }
 
 const QpOracle& reference_oracle() {

@@ -11,6 +11,7 @@ public:
     // Infeasible where the feasible set at theta is empty; Failed if CGAL reaches no optimum
     // (unbounded) or its rounded solution fails the KKT self-check.
     QpOutcome solve(const MpQP& qp, const Eigen::VectorXd& theta) const override;
+    QpOutcome solve_near(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<int>& rows) const override;
 };
 
 // The one ReferenceQp, for callers that pass the oracle on (engine, checks).
