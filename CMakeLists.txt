@@ -19,6 +19,17 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(CGAL REQUIRED)
 find_package(Boost 1.71 REQUIRED)  # header-only: Boost.Multiprecision (kkt_precise.cpp)
 find_package(Threads REQUIRED)
+# The engine's exact arithmetic (CGAL's Gmpzf, GMP) allocates many small temporaries: with
+# jemalloc the crane's c = 50 in 5 blocks explores in 2/3 of the time and c = 10 peaks at 2/3
+# of the memory (docs/results.md). Linked into the executables (empcc, benches, tests), not
+# the sanitizer builds; without it they use the system malloc.
+find_library(EMPCC_JEMALLOC jemalloc)
+add_library(empcc_malloc INTERFACE)
+if(EMPCC_JEMALLOC)
+  target_link_libraries(empcc_malloc INTERFACE ${EMPCC_JEMALLOC})
+else()
+  message(STATUS "jemalloc not found: the executables use the system malloc (the engine is slower)")
+endif()
 
 add_subdirectory(generator)
 

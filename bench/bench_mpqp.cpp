@@ -6,7 +6,8 @@
 // issue reports them) and the issue's targets. --sets DIR
 // writes each partition's active sets (DIR/<name>.sets, one region per line, sorted): the
 // files tests/data/partition_sets/ compares new engines against.
-//   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S] [--sets DIR]
+// --explore-only skips the certificate.
+//   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S] [--sets DIR] [--explore-only]
 #include "engine/certify.hpp"
 #include "reference/reference_qp.hpp"
 #include "engine/mpqp.hpp"
@@ -46,12 +47,19 @@ double peak_rss_mb() {
 int main(int argc, char** argv) {
     std::string only, sets;
     int threads = 2;
+    bool explore_only = false;
     double time_limit = 1800;  // the issue's budget for the paper configuration
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--time-limit")) time_limit = std::atof(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--only")) only = argv[i + 1];
-        if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--sets")) sets = argv[i + 1];
+    for (int i = 1; i < argc; ++i) {
+        const bool value = i + 1 < argc;
+        if (!std::strcmp(argv[i], "--explore-only")) explore_only = true;
+        else if (value && !std::strcmp(argv[i], "--time-limit")) time_limit = std::atof(argv[++i]);
+        else if (value && !std::strcmp(argv[i], "--only")) only = argv[++i];
+        else if (value && !std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[++i]);
+        else if (value && !std::strcmp(argv[i], "--sets")) sets = argv[++i];
+        else {
+            std::fprintf(stderr, "bench_mpqp: unknown option or missing value: %s\n", argv[i]);
+            return 2;
+        }
     }
     const Tail Z = Tail::Zero;
     const std::vector<Config> configs = {
@@ -81,13 +89,19 @@ int main(int argc, char** argv) {
         opt.threads = threads;
         opt.time_limit = time_limit;
         const auto t0 = std::chrono::steady_clock::now();
-        const CertifiedPartition cp = solve_certified(qp, reference_oracle(), opt);
+        CertifiedPartition cp;
+        if (explore_only)
+            cp.partition = solve_mpqp(qp, reference_oracle(), opt);
+        else
+            cp = solve_certified(qp, reference_oracle(), opt);
         const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const Partition& part = cp.partition;
         const PartitionSummary s = summarize(part);
         const CoverageCertificate& c = cp.certificate;
         char verdict[160];
-        if (part.frontier > 0)
+        if (explore_only)
+            std::snprintf(verdict, sizeof verdict, "%s", part.frontier > 0 ? "STOPPED at the time limit" : "not certified (--explore-only)");
+        else if (part.frontier > 0)
             std::snprintf(verdict, sizeof verdict, "STOPPED at the time limit, %zu tasks left", part.frontier);
         else
             std::snprintf(verdict, sizeof verdict, "%s: %zu facets, %zu uncovered (%zu missing), %zu overlaps, %d repairs",

@@ -1,4 +1,4 @@
 add_executable(empcc main.cpp)
 target_compile_options(empcc PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(empcc PRIVATE empcc_tools empcc_explore CLI11::CLI11)
+target_link_libraries(empcc PRIVATE empcc_tools empcc_explore CLI11::CLI11 empcc_malloc)
 set_target_properties(empcc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
