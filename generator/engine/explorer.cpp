@@ -4,6 +4,7 @@
 // facet where it does not.
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/parallel.hpp"
 #include "engine/certify.hpp"
 #include "engine/critical_region.hpp"
 #include "engine/mpqp.hpp"
@@ -12,6 +13,7 @@
 #include "numerics/polytope.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -148,31 +150,43 @@ std::uint64_t law_key(const AffineLaw& law, double quantum) {
 // Under LICQ failure several independent subsets of one degenerate active set describe
 // regions with the same law, which may coincide or overlap. The optimiser is unique, so
 // full-dimensional regions can only overlap when their full laws are equal: regions are
-// grouped by the rounded law (keys[i]: law_key of region i), and in active-set order
-// (independent of the threads' timing) a region contained in an earlier one of its group is
-// dropped; a partial overlap is kept (both parts are needed) and counted.
-void drop_duplicates(const lp::Bounds& box, const Tolerances& tol, const std::vector<std::uint64_t>& keys,
+// grouped by the rounded law (keys[i]: law_key of region i), and within a group, in
+// active-set order (independent of the threads' timing), a region contained in an earlier
+// kept one is dropped; a partial overlap is kept (both parts are needed) and counted. Groups
+// are independent, so they are examined in parallel.
+void drop_duplicates(const lp::Bounds& box, const Tolerances& tol, const std::vector<std::uint64_t>& keys, int threads,
                      Partition& part) {
-    std::unordered_multimap<std::uint64_t, std::size_t> by_law;
-    std::vector<CriticalRegion> kept;
-    for (std::size_t i = 0; i < part.regions.size(); ++i) {
-        CriticalRegion& reg = part.regions[i];
-        const std::uint64_t key = keys[i];
-        auto [lo, hi] = by_law.equal_range(key);
-        bool contained = false;
-        for (auto it = lo; it != hi && !contained; ++it) {
-            const CriticalRegion& other = kept[it->second];
-            contained = is_subset(reg, other, box, tol.vertex);
-            if (!contained && overlap(reg, other, box, tol.min_radius)) ++part.overlapping_regions;
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> by_law;
+    for (std::size_t i = 0; i < part.regions.size(); ++i) by_law[keys[i]].push_back(i);
+    std::vector<const std::vector<std::size_t>*> groups;
+    for (const auto& entry : by_law)
+        if (entry.second.size() > 1) groups.push_back(&entry.second);
+    std::sort(groups.begin(), groups.end(), [](const auto* a, const auto* b) {  // the largest first
+        return a->size() != b->size() ? a->size() > b->size() : a->front() < b->front();
+    });
+    std::vector<char> dropped(part.regions.size(), 0);
+    std::atomic<std::size_t> overlaps{0};
+    parallel(threads, groups.size(), [&](std::size_t gi) {
+        std::vector<std::size_t> kept;
+        for (std::size_t i : *groups[gi]) {
+            const CriticalRegion& reg = part.regions[i];
+            const bool contained = std::any_of(kept.begin(), kept.end(),
+                                               [&](std::size_t j) { return is_subset(reg, part.regions[j], box, tol.vertex); });
+            if (contained) {
+                dropped[i] = 1;
+                continue;
+            }
+            for (std::size_t j : kept)
+                if (overlap(reg, part.regions[j], box, tol.min_radius)) ++overlaps;
+            kept.push_back(i);
         }
-        if (contained) {
-            ++part.duplicate_regions;
-            continue;
-        }
-        by_law.emplace(key, kept.size());
-        kept.push_back(std::move(reg));
-    }
-    part.regions = std::move(kept);
+    });
+    std::vector<CriticalRegion> regions;
+    for (std::size_t i = 0; i < part.regions.size(); ++i)
+        if (dropped[i]) ++part.duplicate_regions;
+        else regions.push_back(std::move(part.regions[i]));
+    part.regions = std::move(regions);
+    part.overlapping_regions += overlaps;
 }
 
 // The partition's lists in deterministic orders: regions by active set (keys, one per region,
@@ -233,7 +247,7 @@ private:
         seed_tasks();
         run_workers();
         sort_regions(out_, keys_);
-        drop_duplicates(kd_.box, opt_.tol, keys_, out_);
+        drop_duplicates(kd_.box, opt_.tol, keys_, opt_.threads, out_);
         out_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         out_.tolerances = opt_.tol;
         sort_unresolved(out_);
