@@ -98,15 +98,16 @@ int main(int argc, char** argv) {
         const Partition& part = cp.partition;
         const PartitionSummary s = summarize(part);
         const CoverageCertificate& c = cp.certificate;
-        char verdict[160];
+        char verdict[200];
         if (explore_only)
             std::snprintf(verdict, sizeof verdict, "%s", part.frontier > 0 ? "STOPPED at the time limit" : "not certified (--explore-only)");
         else if (part.frontier > 0)
             std::snprintf(verdict, sizeof verdict, "STOPPED at the time limit, %zu tasks left", part.frontier);
         else
-            std::snprintf(verdict, sizeof verdict, "%s: %zu facets, %zu uncovered (%zu missing), %zu overlaps, %d repairs",
+            std::snprintf(verdict, sizeof verdict,
+                          "%s: %zu facets, %zu uncovered (%zu missing), %zu overlaps (%zu same-optimiser), %d repairs",
                           c.passed() ? "passed" : "FAILED", c.facets, c.uncovered, c.missing, c.overlapping_facets,
-                          cp.repairs);
+                          c.same_optimiser_overlaps, cp.repairs);
         std::printf("%-14s %9zu %8zu %9.1f %12s %7s %9.0f %8.0f %9.2g %9.1f  %s\n", cfg.name.c_str(), s.regions,
                     s.first_move_laws, part.seconds, cfg.before, cfg.target, static_cast<double>(s.regions) / part.seconds,
                     peak_rss_mb(), s.min_radius, total - part.seconds, verdict);
