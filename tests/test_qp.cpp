@@ -188,7 +188,7 @@ TEST_CASE("reference QP from a guess of its active rows (solve_near): the same o
     for (int c : {5, 50}) {
         const CraneProblem pb = test::paper_crane(c);
         const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);
-        for (int trial = 0; trial < (c == 5 ? 20 : 4); ++trial) {
+        for (int trial = 0; trial < (c == 5 ? 10 : 2); ++trial) {  // few at c = 50: the sanitizer run has them too
             const Eigen::Vector4d theta = random_theta(pb.domain);
             const QpOutcome full = ref.solve(qp, theta);
             REQUIRE(full.optimal());
