@@ -99,10 +99,10 @@ int main(int argc, char** argv) {
         const PartitionSummary s = summarize(part);
         const CoverageCertificate& c = cp.certificate;
         char verdict[200];
-        if (explore_only)
-            std::snprintf(verdict, sizeof verdict, "%s", part.frontier > 0 ? "STOPPED at the time limit" : "not certified (--explore-only)");
-        else if (part.frontier > 0)
+        if (part.frontier > 0)
             std::snprintf(verdict, sizeof verdict, "STOPPED at the time limit, %zu tasks left", part.frontier);
+        else if (explore_only)
+            std::snprintf(verdict, sizeof verdict, "not certified (--explore-only)");
         else
             std::snprintf(verdict, sizeof verdict,
                           "%s: %zu facets, %zu uncovered (%zu missing), %zu overlaps (%zu same-optimiser), %d repairs",

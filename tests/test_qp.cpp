@@ -232,4 +232,6 @@ TEST_CASE("reference QP from a guess: degenerate optimum and infeasibility") {
     bad.b = Eigen::Vector3d(-1, -1, -4);
     bad.S = Eigen::Vector3d::Zero();
     CHECK(ReferenceQp().solve_near(bad, Eigen::VectorXd::Zero(1), {}).status == QpStatus::Infeasible);
+    // A hint naming a row the QP does not have is a failure, not a read past the end.
+    CHECK(ReferenceQp().solve_near(qp, Eigen::VectorXd::Constant(1, 3.0), {4}).status == QpStatus::Failed);
 }

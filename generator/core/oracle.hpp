@@ -45,8 +45,7 @@ public:
     virtual QpOutcome solve(const MpQP& qp, const Eigen::VectorXd& theta) const = 0;
     // The same optimiser, found from rows likely active at it (the others join as they are
     // found violated); the multipliers of a degenerate optimum may differ from solve's.
-    virtual QpOutcome solve_near(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<int>& rows) const {
-        (void)rows;
+    virtual QpOutcome solve_near(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<int>& /*rows*/) const {
         return solve(qp, theta);
     }
 };

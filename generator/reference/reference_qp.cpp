@@ -146,7 +146,10 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
 // means an infeasible QP.
 QpOutcome ReferenceQp::solve_near(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<int>& rows) const {
     std::vector<char> use(static_cast<std::size_t>(qp.n_rows()), 0);
-    for (int r : rows) use[static_cast<std::size_t>(r)] = 1;
+    for (int r : rows) {
+        if (r < 0 || r >= qp.n_rows()) return {QpStatus::Failed, {}, "solve_near: row " + std::to_string(r) + " out of range"};
+        use[static_cast<std::size_t>(r)] = 1;
+    }
     for (;;) {
         std::vector<int> violated;
         QpOutcome o = solve_rows(qp, theta, use, violated);
