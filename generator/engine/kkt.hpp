@@ -64,6 +64,7 @@ template <class T>
 struct Law {
     typename Products<T>::Mat K, L;  // U = K theta + k, lambda_W = L theta + l
     typename Products<T>::Vec k, l;
+    double condition = 1;  // (largest / smallest Cholesky pivot of S_W)^2: S_W's condition number
 };
 
 enum class Conditioning { Good, Poor };
@@ -88,6 +89,8 @@ Conditioning solve_law(const Products<T>& P, const ActiveSet& W, double min_pivo
         if (llt.info() != Eigen::Success) return Conditioning::Poor;
         const Vec piv = Mat(llt.matrixL()).diagonal();
         if (piv.minCoeff() < T(min_pivot) * piv.maxCoeff()) return Conditioning::Poor;
+        law.condition = static_cast<double>(T(piv.maxCoeff() / piv.minCoeff()));
+        law.condition *= law.condition;
         law.L = -llt.solve(rhsL);
         law.l = -llt.solve(rhsl);
     } else {
@@ -116,19 +119,51 @@ struct Candidate {
     bool empty = false;  // a row with zero normal and negative offset
 };
 
+// Normal shorter than zero_normal: without the rule below, such a row has none.
+inline bool short_row(const Eigen::RowVectorXd& g, double w) {
+    return g.norm() < Tolerances::zero_normal * (1 + std::abs(w));
+}
+
 // Appends g theta <= w to c as a unit row (g, w rounded to double once their cancellation is
-// over: the unit row is then within a few ulps of the exact one); a row with zero normal
-// (0 theta <= w: always or never true) is left out, and empties c if it fails.
-inline void add_row(Candidate& c, const Eigen::RowVectorXd& g, double w, FacetSource s) {
+// over: the unit row is then within a few ulps of the exact one).
+inline void push_row(Candidate& c, const Eigen::RowVectorXd& g, double w, FacetSource s) {
     const double norm = g.norm();
-    if (norm < Tolerances::zero_normal * (1 + std::abs(w))) {
-        if (w < -Tolerances::redundant_row) c.empty = true;
-        return;
-    }
     const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());
     c.G.row(n) = g / norm;
     c.w(n) = w / norm;
     c.source.push_back(s);
+}
+
+// A row with zero normal (0 theta <= w: always or never true) is left out, and empties c if
+// it fails; any other is appended.
+inline void add_row(Candidate& c, const Eigen::RowVectorXd& g, double w, FacetSource s) {
+    if (short_row(g, w)) {
+        if (w < -Tolerances::redundant_row) c.empty = true;
+        return;
+    }
+    push_row(c, g, w, s);
+}
+
+// An inactive row g theta <= w whose entries are accurate to err. A short row is kept when it
+// is resolved (err below Tolerances::resolved of its normal's length): rows that stay active
+// to ~1e-15 over the box (cart velocity at a steady state in long move blocks) still cut the
+// regions where the active set changes, and without them the regions of neighbouring bases
+// overlap. Such a row the box decides is left out (or empties c); unresolved ones go to
+// add_row's rule.
+inline void primal_row(Candidate& c, const Eigen::RowVectorXd& g, double w, double err, FacetSource s,
+                       const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+    if (!short_row(g, w) || g.norm() * Tolerances::resolved < err) return add_row(c, g, w, s);
+    double top = 0, bottom = 0;  // max and min of g theta over the box
+    for (Eigen::Index i = 0; i < g.size(); ++i) {
+        top += std::max(g(i) * lo(i), g(i) * hi(i));
+        bottom += std::min(g(i) * lo(i), g(i) * hi(i));
+    }
+    if (w >= top) return;  // holds all over the box
+    if (w < bottom) {
+        c.empty = true;
+        return;
+    }
+    push_row(c, g, w, s);
 }
 
 // Double-double accumulation (Dekker, Knuth: two_sum and an fma two_prod, ~106 bits): the
@@ -171,20 +206,40 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
             ++next_active;
             continue;
         }
-        // Row r of A K - S, and b - A k: -(A H^-1 F + A H^-1 A_W' L) - S and b + A H^-1 f + A H^-1 A_W' l.
+        // Row r of A K - S, and b - A k: -(A H^-1 F + A H^-1 A_W' L) - S and b + A H^-1 f + A H^-1 A_W' l;
+        // mag_g, mag_w: the largest sum of the terms' magnitudes, the scale of their rounding.
+        double mag_g = 0, mag_w = std::abs(P.b_data(r)) + std::abs(P.AHinvf_hi(r));
         for (Eigen::Index col = 0; col < d; ++col) {
             DoubleDouble e;
+            double mag = std::abs(P.AHinvF_hi(r, col)) + std::abs(P.S_data(r, col));
             e.add(P.AHinvF_hi(r, col), P.AHinvF_lo(r, col));
-            for (Eigen::Index j = 0; j < k; ++j)
+            for (Eigen::Index j = 0; j < k; ++j) {
                 e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), L_hi(j, col), L_lo(j, col));
+                mag += std::abs(P.AHinvAt_hi(r, W[j]) * L_hi(j, col));
+            }
             e.add(P.S_data(r, col));
             g(col) = -e.value();
+            mag_g = std::max(mag_g, mag);
         }
         DoubleDouble e;
         e.add(P.b_data(r));
         e.add(P.AHinvf_hi(r), P.AHinvf_lo(r));
-        for (Eigen::Index j = 0; j < k; ++j) e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
-        add_row(c, g, e.value(), {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+        for (Eigen::Index j = 0; j < k; ++j) {
+            e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
+            mag_w += std::abs(P.AHinvAt_hi(r, W[j]) * l_hi(j));
+        }
+        // The entries' rounding: the 50-digit law's grows with S_W's condition, double-double
+        // adds its own. A short row that only 50 digits resolve is formed again in them.
+        const double precise = Tolerances::precise_rounding * law.condition * std::max(mag_g, mag_w);
+        double err = precise + Tolerances::dd_rounding * std::max(mag_g, mag_w), w = e.value();
+        const double resolution = g.norm() * Tolerances::resolved;
+        if (short_row(g, w) && resolution < err && resolution >= precise) {
+            const Eigen::Matrix<T, 1, Eigen::Dynamic> AW = P.AHinvAt(r, W);
+            g = (-(P.AHinvF.row(r) + AW * law.L + P.S.row(r))).template cast<double>();
+            w = static_cast<double>(T(P.b(r) + P.AHinvf(r) + (AW * law.l)(0)));
+            err = precise;
+        }
+        primal_row(c, g, w, err, {FacetSource::Primal, static_cast<std::uint16_t>(r)}, P.box_lo, P.box_hi);
     }
     for (Eigen::Index j = 0; j < k; ++j)
         add_row(c, -L_hi.row(j), l_hi(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});

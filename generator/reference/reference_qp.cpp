@@ -17,9 +17,24 @@ namespace empcc {
 
 namespace {
 using ET = CGAL::Gmpzf;
-using Program = CGAL::Quadratic_program<double>;
+// Exact entries: q = f + F theta and b + S theta rounded to double would move each row by
+// ~1e-16, as much as the slack of rows that stay active to ~1e-16 over the parameter box
+// (cart velocity at a steady state in long move blocks), and decide their activity.
+using Program = CGAL::Quadratic_program<ET>;
 using Solution = CGAL::Quadratic_program_solution<ET>;
 
+
+// v + M theta in exact arithmetic (the double data and theta taken as exact).
+std::vector<ET> affine_exact(const Eigen::VectorXd& v, const Eigen::MatrixXd& M, const Eigen::VectorXd& theta) {
+    std::vector<ET> out(static_cast<std::size_t>(v.size()));
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+        ET x(v(i));
+        for (Eigen::Index k = 0; k < theta.size(); ++k)
+            if (M(i, k) != 0.0) x = x + ET(M(i, k)) * ET(theta(k));
+        out[static_cast<std::size_t>(i)] = x;
+    }
+    return out;
+}
 
 // Rows of the form +-U_j <= rhs are handed to CGAL as variable bounds: its solver treats
 // bounds implicitly, which is 30x faster than general rows on the crane QP (c = 50), and
@@ -29,7 +44,7 @@ struct BoundRows {
     std::vector<char> is_bound;     // per row
 };
 
-BoundRows find_bound_rows(const MpQP& qp, const Eigen::VectorXd& rhs) {
+BoundRows find_bound_rows(const MpQP& qp, const std::vector<ET>& rhs) {
     const int n = qp.n_vars(), m = qp.n_rows();
     BoundRows br{std::vector<int>(n, -1), std::vector<int>(n, -1), std::vector<char>(m, 0)};
     for (int r = 0; r < m; ++r) {
@@ -40,7 +55,7 @@ BoundRows find_bound_rows(const MpQP& qp, const Eigen::VectorXd& rhs) {
         // +U_j <= rhs is an upper bound rhs; -U_j <= rhs a lower bound -rhs.
         const bool up = qp.A(r, j) > 0;
         int& slot = up ? br.upper[j] : br.lower[j];
-        const bool tighter = slot < 0 || rhs(r) < rhs(slot);  // the smaller rhs binds either way
+        const bool tighter = slot < 0 || rhs[r] < rhs[slot];  // the smaller rhs binds either way
         if (tighter) slot = r;
     }
     for (int j = 0; j < n; ++j) {
@@ -55,27 +70,27 @@ BoundRows find_bound_rows(const MpQP& qp, const Eigen::VectorXd& rhs) {
 QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<char>& use,
                      std::vector<int>& violated) {
     const int n = qp.n_vars(), m = qp.n_rows();
-    const Eigen::VectorXd q = qp.f + qp.F * theta;
-    const Eigen::VectorXd rhs = qp.b + qp.S * theta;
+    const Eigen::VectorXd q = qp.f + qp.F * theta;  // for the KKT check in double
+    const std::vector<ET> q_exact = affine_exact(qp.f, qp.F, theta), rhs = affine_exact(qp.b, qp.S, theta);
     const BoundRows br = find_bound_rows(qp, rhs);
 
     // CGAL minimises x'Dx + c'x and set_d takes entries of 2D, so 2D = H gives 1/2 x'Hx.
     Program prog(CGAL::SMALLER, false, 0, false, 0);  // "<=" rows, free variables
     for (int j = 0; j < n; ++j) {
-        prog.set_c(j, q(j));
+        prog.set_c(j, q_exact[j]);
         for (int i = j; i < n; ++i)
-            if (qp.H(i, j) != 0.0) prog.set_d(i, j, qp.H(i, j));
-        if (br.upper[j] >= 0) prog.set_u(j, true, rhs(br.upper[j]));
-        if (br.lower[j] >= 0) prog.set_l(j, true, -rhs(br.lower[j]));
+            if (qp.H(i, j) != 0.0) prog.set_d(i, j, ET(qp.H(i, j)));
+        if (br.upper[j] >= 0) prog.set_u(j, true, rhs[br.upper[j]]);
+        if (br.lower[j] >= 0) prog.set_l(j, true, -rhs[br.lower[j]]);
     }
     std::vector<int> general;  // rows passed as constraints, in CGAL's order
     for (int r = 0; r < m; ++r) {
         if (br.is_bound[r] || !use[r]) continue;
         const int g = static_cast<int>(general.size());
         general.push_back(r);
-        prog.set_b(g, rhs(r));
+        prog.set_b(g, rhs[r]);
         for (int j = 0; j < n; ++j)
-            if (qp.A(r, j) != 0.0) prog.set_a(j, g, qp.A(r, j));
+            if (qp.A(r, j) != 0.0) prog.set_a(j, g, ET(qp.A(r, j)));
     }
     const auto infeasible = [&] {
         std::ostringstream msg;
@@ -85,7 +100,7 @@ QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::ve
     };
     // CGAL requires l <= u of its bounds; crossed bounds are infeasibility it never sees.
     for (int j = 0; j < n; ++j)
-        if (br.upper[j] >= 0 && br.lower[j] >= 0 && -rhs(br.lower[j]) > rhs(br.upper[j])) return infeasible();
+        if (br.upper[j] >= 0 && br.lower[j] >= 0 && -rhs[br.lower[j]] > rhs[br.upper[j]]) return infeasible();
     // Exact Dantzig pricing: CGAL's default (filtered partial pricing) stops at non-optimal
     // points on the c = 50 crane QP, whose H has entries near 1e-6 (a test pins one); exact
     // pricing costs about 1.5x and is what a reference must be.
@@ -102,7 +117,7 @@ QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::ve
     sol.U.resize(n);
     for (int j = 0; j < n; ++j) sol.U(j) = gmpzf_ratio(num[j], den);
     for (int r = 0; r < m; ++r) {
-        ET slack = ET(rhs(r)) * den;
+        ET slack = rhs[r] * den;
         for (int k = 0; k < n; ++k)
             if (qp.A(r, k) != 0.0) slack = slack - ET(qp.A(r, k)) * num[k];
         if (CGAL::is_zero(slack)) sol.active.push_back(r);
@@ -120,8 +135,8 @@ QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::ve
     const Eigen::VectorXd HU = qp.H * sol.U;
     const Eigen::VectorXd grad = HU + q + qp.A.transpose() * sol.lambda;
     for (int j = 0; j < n; ++j) {
-        const bool at_up = br.upper[j] >= 0 && CGAL::is_zero(ET(rhs(br.upper[j])) * den - num[j]);
-        const bool at_lo = br.lower[j] >= 0 && CGAL::is_zero(ET(-rhs(br.lower[j])) * den - num[j]);
+        const bool at_up = br.upper[j] >= 0 && CGAL::is_zero(rhs[br.upper[j]] * den - num[j]);
+        const bool at_lo = br.lower[j] >= 0 && CGAL::is_zero(-rhs[br.lower[j]] * den - num[j]);
         if (at_up && grad(j) < 0) sol.lambda(br.upper[j]) = -grad(j);
         else if (at_lo && grad(j) > 0) sol.lambda(br.lower[j]) = grad(j);
     }
