@@ -155,6 +155,28 @@ TEST_CASE("degenerate problem: duplicated and parallel rows, LICQ violated on a 
     check_sampled(qp, p, 2000, 1e-12);
 }
 
+TEST_CASE("nearly parallel rows: a row active to 1e-15 over the box still cuts the regions") {
+    // min 1/2 u^2 - 10 u  s.t.  u <= theta,  u <= (1 + 2^-50) theta,  theta in [-1, 1]. Under
+    // either active row the other's slack is ~1e-15 theta, below zero_normal; the exact
+    // optimiser switches rows at theta = 0, as the crane's steady-state velocity rows do. Without
+    // the short row each region spans the box and they overlap.
+    MpQP qp = make_qp(Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Zero(1, 1), Eigen::Vector2d(1, 1),
+                      Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1 + std::ldexp(1.0, -50)), Eigen::VectorXd::Constant(1, -1),
+                      Eigen::VectorXd::Constant(1, 1));
+    qp.f = Eigen::VectorXd::Constant(1, -10);
+    const Partition p = solve_mpqp(qp, reference_oracle());
+    REQUIRE(p.regions.size() == 2);
+    for (const CriticalRegion& r : p.regions) {
+        REQUIRE(r.active.size() == 1);
+        CHECK(r.radius == Approx(0.5));
+        CHECK(r.center(0) == Approx(r.active[0] == 0 ? 0.5 : -0.5));  // row 0 binds for theta > 0
+    }
+    const CoverageCertificate c = coverage_certificate(qp, reference_oracle(), p);
+    CHECK(c.complete());
+    CHECK(c.same_optimiser_overlaps == 0);
+    check_sampled(qp, p, 500, 1e-12);
+}
+
 TEST_CASE("crane c = 3: certified complete, and sampled equivalence with the reference QP") {
     const CraneProblem pb = test::paper_crane(3);
     const MpQP qp = to_mpqp(build_crane_qp(pb), pb.domain);

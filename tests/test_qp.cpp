@@ -3,6 +3,7 @@
 #include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
 
+#include <cmath>
 #include <catch2/catch.hpp>
 
 using namespace empcc;
@@ -166,6 +167,27 @@ TEST_CASE("reference QP on a degenerate problem: duplicated and parallel rows (L
     CHECK(s.active == std::vector<int>{0, 1, 2, 3});  // four active rows, two variables
     CHECK(s.kkt_residual() < 1e-14);
     CHECK(s.lambda.minCoeff() >= 0);
+}
+
+TEST_CASE("reference QP is exact in theta: b + S theta is not rounded to double") {
+    // min 1/2 U^2 - 2U  s.t.  2U <= 2  and  2U <= (2 - 2^-52) + 2 theta. At theta = 2^-53 + 2^-80
+    // the second bound is 2 + 2^-79: in double both bounds round to 2 and tie, exactly only the
+    // first is active (the crane's steady-state velocity rows differ at that level).
+    MpQP qp;
+    qp.H = Eigen::MatrixXd::Identity(1, 1);
+    qp.f = Eigen::VectorXd::Constant(1, -2.0);
+    qp.F = Eigen::MatrixXd::Zero(1, 1);
+    qp.A = Eigen::Vector2d(2, 2);
+    qp.b = Eigen::Vector2d(2, 2 - std::ldexp(1.0, -52));
+    qp.S = Eigen::Vector2d(0, 2);
+    const Eigen::VectorXd theta = Eigen::VectorXd::Constant(1, std::ldexp(1.0, -53) + std::ldexp(1.0, -80));
+    REQUIRE(qp.b(1) + qp.S(1, 0) * theta(0) == 2.0);  // the tie that rounding makes
+    const QPSolution s = solve_reference_qp(qp, theta);
+    CHECK(s.U(0) == 1.0);
+    CHECK(s.active == std::vector<int>{0});
+    // Just below, the second bound is the tighter one and the only active row.
+    const QPSolution below = solve_reference_qp(qp, Eigen::VectorXd::Constant(1, std::ldexp(1.0, -53) - std::ldexp(1.0, -80)));
+    CHECK(below.active == std::vector<int>{1});
 }
 
 TEST_CASE("reference QP reports infeasibility") {
