@@ -11,18 +11,35 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 namespace empcc {
 
 namespace {
 using ET = CGAL::Gmpzf;
-// Exact entries: q = f + F theta and b + S theta rounded to double would move each row by
-// ~1e-16, as much as the slack of rows that stay active to ~1e-16 over the parameter box
-// (cart velocity at a steady state in long move blocks), and decide their activity.
-using Program = CGAL::Quadratic_program<ET>;
 using Solution = CGAL::Quadratic_program_solution<ET>;
 
+// The program as CGAL reads it, in dense arrays of exact numbers: q = f + F theta and
+// b + S theta rounded to double would move each row by ~1e-16, as much as the slack of rows
+// that stay active to ~1e-16 over the parameter box (cart velocity at a steady state in long
+// move blocks), and decide their activity. (CGAL's Quadratic_program keeps sparse maps, whose
+// lookups with Gmpzf entries made the paper's c = 50 exploration 25 % slower.)
+struct ExactProgram {
+    std::vector<ET> A, D;                // A column-major (n x m), 2D = H row-major (n x n)
+    std::vector<const ET*> a, d;         // column / row starts
+    std::vector<ET> b, c, l, u;
+    std::vector<CGAL::Comparison_result> r;
+    std::unique_ptr<bool[]> fl, fu;
+    using Model = CGAL::Quadratic_program_from_iterators<
+        std::vector<const ET*>::const_iterator, std::vector<ET>::const_iterator,
+        std::vector<CGAL::Comparison_result>::const_iterator, const bool*, std::vector<ET>::const_iterator, const bool*,
+        std::vector<ET>::const_iterator, std::vector<const ET*>::const_iterator, std::vector<ET>::const_iterator>;
+    Model model() const {
+        const int n = static_cast<int>(c.size()), m = static_cast<int>(b.size());
+        return Model(n, m, a.begin(), b.begin(), r.begin(), fl.get(), l.begin(), fu.get(), u.begin(), d.begin(), c.begin());
+    }
+};
 
 // v + M theta in exact arithmetic (the double data and theta taken as exact).
 std::vector<ET> affine_exact(const Eigen::VectorXd& v, const Eigen::MatrixXd& M, const Eigen::VectorXd& theta) {
@@ -74,24 +91,32 @@ QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::ve
     const std::vector<ET> q_exact = affine_exact(qp.f, qp.F, theta), rhs = affine_exact(qp.b, qp.S, theta);
     const BoundRows br = find_bound_rows(qp, rhs);
 
-    // CGAL minimises x'Dx + c'x and set_d takes entries of 2D, so 2D = H gives 1/2 x'Hx.
-    Program prog(CGAL::SMALLER, false, 0, false, 0);  // "<=" rows, free variables
-    for (int j = 0; j < n; ++j) {
-        prog.set_c(j, q_exact[j]);
-        for (int i = j; i < n; ++i)
-            if (qp.H(i, j) != 0.0) prog.set_d(i, j, ET(qp.H(i, j)));
-        if (br.upper[j] >= 0) prog.set_u(j, true, rhs[br.upper[j]]);
-        if (br.lower[j] >= 0) prog.set_l(j, true, -rhs[br.lower[j]]);
-    }
+    // CGAL minimises x'Dx + c'x and reads entries of 2D, so 2D = H gives 1/2 x'Hx.
+    ExactProgram prog;
     std::vector<int> general;  // rows passed as constraints, in CGAL's order
-    for (int r = 0; r < m; ++r) {
-        if (br.is_bound[r] || !use[r]) continue;
-        const int g = static_cast<int>(general.size());
-        general.push_back(r);
-        prog.set_b(g, rhs[r]);
-        for (int j = 0; j < n; ++j)
-            if (qp.A(r, j) != 0.0) prog.set_a(j, g, ET(qp.A(r, j)));
+    for (int r = 0; r < m; ++r)
+        if (!br.is_bound[r] && use[r]) general.push_back(r);
+    const std::size_t ng = general.size(), nv = static_cast<std::size_t>(n);
+    prog.A.resize(nv * ng);
+    prog.D.resize(nv * nv);
+    prog.fl.reset(new bool[nv]);
+    prog.fu.reset(new bool[nv]);
+    prog.l.assign(nv, ET(0));
+    prog.u.assign(nv, ET(0));
+    for (int j = 0; j < n; ++j) {
+        const std::size_t col = static_cast<std::size_t>(j);
+        for (std::size_t g = 0; g < ng; ++g) prog.A[col * ng + g] = ET(qp.A(general[g], j));
+        for (int i = 0; i < n; ++i) prog.D[col * nv + static_cast<std::size_t>(i)] = ET(qp.H(j, i));
+        prog.a.push_back(prog.A.data() + col * ng);
+        prog.d.push_back(prog.D.data() + col * nv);
+        prog.fu[col] = br.upper[j] >= 0;
+        prog.fl[col] = br.lower[j] >= 0;
+        if (prog.fu[col]) prog.u[col] = rhs[br.upper[j]];
+        if (prog.fl[col]) prog.l[col] = -rhs[br.lower[j]];
     }
+    for (int r : general) prog.b.push_back(rhs[r]);
+    prog.r.assign(ng, CGAL::SMALLER);
+    prog.c = q_exact;
     const auto infeasible = [&] {
         std::ostringstream msg;
         msg.precision(17);
@@ -106,7 +131,7 @@ QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::ve
     // pricing costs about 1.5x and is what a reference must be.
     CGAL::Quadratic_program_options options;
     options.set_pricing_strategy(CGAL::QP_DANTZIG);
-    const Solution s = CGAL::solve_quadratic_program(prog, ET(), options);
+    const Solution s = CGAL::solve_quadratic_program(prog.model(), ET(), options);
     if (s.is_infeasible()) return infeasible();
     if (!s.is_optimal()) return {QpStatus::Failed, {}, "the reference QP solver reached no optimum (unbounded?)"};
 
