@@ -164,17 +164,28 @@ TEST_CASE("nearly parallel rows: a row active to 1e-15 over the box still cuts t
                       Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1 + std::ldexp(1.0, -50)), Eigen::VectorXd::Constant(1, -1),
                       Eigen::VectorXd::Constant(1, 1));
     qp.f = Eigen::VectorXd::Constant(1, -10);
-    const Partition p = solve_mpqp(qp, reference_oracle());
-    REQUIRE(p.regions.size() == 2);
-    for (const CriticalRegion& r : p.regions) {
-        REQUIRE(r.active.size() == 1);
-        CHECK(r.radius == Approx(0.5));
-        CHECK(r.center(0) == Approx(r.active[0] == 0 ? 0.5 : -0.5));  // row 0 binds for theta > 0
+    SECTION("the rows switch at theta = 0") {
+        const Partition p = solve_mpqp(qp, reference_oracle());
+        REQUIRE(p.regions.size() == 2);
+        for (const CriticalRegion& r : p.regions) {
+            REQUIRE(r.active.size() == 1);
+            CHECK(r.radius == Approx(0.5));
+            CHECK(r.center(0) == Approx(r.active[0] == 0 ? 0.5 : -0.5));  // row 0 binds for theta > 0
+        }
+        const CoverageCertificate c = coverage_certificate(qp, reference_oracle(), p);
+        CHECK(c.complete());
+        CHECK(c.same_optimiser_overlaps == 0);
+        check_sampled(qp, p, 500, 1e-12);
     }
-    const CoverageCertificate c = coverage_certificate(qp, reference_oracle(), p);
-    CHECK(c.complete());
-    CHECK(c.same_optimiser_overlaps == 0);
-    check_sampled(qp, p, 500, 1e-12);
+    SECTION("1e-14 lower, the second row binds all over the box") {
+        // Under row 0 its short row rules the region out (before, both regions spanned the box,
+        // and the first one by active set was kept).
+        qp.b(1) = -1e-14;
+        const Partition lower = solve_mpqp(qp, reference_oracle());
+        REQUIRE(lower.regions.size() == 1);
+        CHECK(lower.regions[0].active == std::vector<std::uint16_t>{1});
+        check_sampled(qp, lower, 200, 1e-12);
+    }
 }
 
 TEST_CASE("crane c = 3: certified complete, and sampled equivalence with the reference QP") {

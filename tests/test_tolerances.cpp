@@ -36,7 +36,7 @@ TEST_CASE("tolerance entries name every value once and the choices read back", "
             set_tolerance(changed, name, 2 * value);
         }
     }
-    CHECK(choices == entries.size() - 10);  // the fixed accuracies are not choices
+    CHECK(choices == entries.size() - 11);  // the fixed accuracies are not choices
     const auto after = tolerance_entries(changed);
     std::size_t doubled = 0;
     for (std::size_t i = 0; i < entries.size(); ++i) doubled += after[i].second == 2 * entries[i].second;

@@ -41,6 +41,7 @@ std::vector<std::pair<std::string, double>> tolerance_entries(const Tolerances& 
     out.emplace_back("zero_normal", Tolerances::zero_normal);
     out.emplace_back("precise_rounding", Tolerances::precise_rounding);
     out.emplace_back("dd_rounding", Tolerances::dd_rounding);
+    out.emplace_back("dd_noise", Tolerances::dd_noise);
     out.emplace_back("resolved", Tolerances::resolved);
     out.emplace_back("kkt_min_pivot", Tolerances::kkt_min_pivot);
     out.emplace_back("reference_kkt", Tolerances::reference_kkt);

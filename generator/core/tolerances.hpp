@@ -27,14 +27,17 @@ struct Tolerances {
     // A KKT row whose normal is shorter than this relative to 1 + |w| has none (its 50-digit
     // entries cancel to rounding noise) unless its rounding is known to be below `resolved`.
     static constexpr double zero_normal = 1e-14;
-    // Rounding of a KKT row relative to its terms' magnitudes: the 50-digit law's, times S_W's
-    // condition number (u = 1e-50, with room), and the double-double accumulation's (2^-104
-    // per operation, with room).
+    // Rounding of a KKT row relative to its terms' magnitudes: the 50-digit law's, times the
+    // condition numbers of H and S_W (u = 1e-50, with room), and the double-double
+    // accumulation's per term (2^-104 per operation, with room).
     static constexpr double precise_rounding = 1e-48;
     static constexpr double dd_rounding = 1e-30;
-    // A short KKT row is a row when its rounding is below this relative to its normal's length
-    // (the accuracy twin facets must agree to).
-    static constexpr double resolved = 1e-10;
+    // A short row within this factor of its double-double rounding is taken as zero (not
+    // formed again in 50 digits): its slack varies by < 1e-26 of its terms over the box.
+    static constexpr double dd_noise = 1e3;
+    // A short KKT row is a row when its rounding is below this relative to its normal's length:
+    // then its unit row is as accurate as the others (~1e-13..1e-12; see probe_inside).
+    static constexpr double resolved = 1e-12;
     // KKT of an active set in 50 digits: rows count as dependent below this Cholesky pivot
     // ratio. The crane's slabs have S_W condition numbers of 1e10 and more; 1e-8 rejected
     // real slabs 5e-9 thick, 1e-20 is far below anything a real slab reaches in 50 digits.

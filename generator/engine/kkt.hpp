@@ -36,12 +36,16 @@ struct Products {
     // (double-double), and S, b as the double data they are.
     Eigen::MatrixXd AHinvAt_hi, AHinvAt_lo, AHinvF_hi, AHinvF_lo, S_data;
     Eigen::VectorXd AHinvf_hi, AHinvf_lo, b_data;
+    double condition_H = 1;  // (largest / smallest Cholesky pivot of H)^2, an estimate of cond(H)
 
     explicit Products(const MpQP& q)
         : S(q.S.cast<T>()), b(q.b.cast<T>()), box_lo(q.theta_box.lo), box_hi(q.theta_box.hi), S_data(q.S), b_data(q.b) {
         const Mat A = q.A.cast<T>();
         const Eigen::LLT<Mat> llt(q.H.cast<T>());
         if (llt.info() != Eigen::Success) throw NumericalError("mpQP: H is not positive definite");
+        const Vec piv = Mat(llt.matrixL()).diagonal();
+        condition_H = static_cast<double>(T(piv.maxCoeff() / piv.minCoeff()));
+        condition_H *= condition_H;
         HinvAt = llt.solve(A.transpose());
         AHinvAt = A * HinvAt;
         HinvF = llt.solve(q.F.cast<T>());
@@ -64,7 +68,7 @@ template <class T>
 struct Law {
     typename Products<T>::Mat K, L;  // U = K theta + k, lambda_W = L theta + l
     typename Products<T>::Vec k, l;
-    double condition = 1;  // (largest / smallest Cholesky pivot of S_W)^2: S_W's condition number
+    double condition = 1;  // (largest / smallest Cholesky pivot of S_W)^2, an estimate of cond(S_W)
 };
 
 enum class Conditioning { Good, Poor };
@@ -116,7 +120,7 @@ struct Candidate {
     Eigen::MatrixXd G;
     Eigen::VectorXd w;
     std::vector<FacetSource> source;
-    bool empty = false;  // a row with zero normal and negative offset
+    bool empty = false;  // a row with zero normal and negative offset, or one the box rules out
 };
 
 // Normal shorter than zero_normal: without the rule below, such a row has none.
@@ -144,12 +148,12 @@ inline void add_row(Candidate& c, const Eigen::RowVectorXd& g, double w, FacetSo
     push_row(c, g, w, s);
 }
 
-// An inactive row g theta <= w whose entries are accurate to err. A short row is kept when it
-// is resolved (err below Tolerances::resolved of its normal's length): rows that stay active
-// to ~1e-15 over the box (cart velocity at a steady state in long move blocks) still cut the
-// regions where the active set changes, and without them the regions of neighbouring bases
-// overlap. Such a row the box decides is left out (or empties c); unresolved ones go to
-// add_row's rule.
+// An inactive row g theta <= w whose entries are accurate to err (an estimate: the
+// certificate checks what it leads to). A short row is kept when it is resolved (err below
+// Tolerances::resolved of its normal's length): rows that stay active to ~1e-15 over the box
+// (cart velocity at a steady state in long move blocks) still cut the regions where the active
+// set changes, and without them the regions of neighbouring bases overlap. Such a row the box
+// decides beyond err is left out (or empties c); unresolved ones go to add_row's rule.
 inline void primal_row(Candidate& c, const Eigen::RowVectorXd& g, double w, double err, FacetSource s,
                        const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
     if (!short_row(g, w) || g.norm() * Tolerances::resolved < err) return add_row(c, g, w, s);
@@ -158,8 +162,8 @@ inline void primal_row(Candidate& c, const Eigen::RowVectorXd& g, double w, doub
         top += std::max(g(i) * lo(i), g(i) * hi(i));
         bottom += std::min(g(i) * lo(i), g(i) * hi(i));
     }
-    if (w >= top) return;  // holds all over the box
-    if (w < bottom) {
+    if (w >= top + err) return;  // holds all over the box
+    if (w < bottom - err) {
         c.empty = true;
         return;
     }
@@ -228,12 +232,17 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
             e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
             mag_w += std::abs(P.AHinvAt_hi(r, W[j]) * l_hi(j));
         }
-        // The entries' rounding: the 50-digit law's grows with S_W's condition, double-double
-        // adds its own. A short row that only 50 digits resolve is formed again in them.
-        const double precise = Tolerances::precise_rounding * law.condition * std::max(mag_g, mag_w);
-        double err = precise + Tolerances::dd_rounding * std::max(mag_g, mag_w), w = e.value();
-        const double resolution = g.norm() * Tolerances::resolved;
-        if (short_row(g, w) && resolution < err && resolution >= precise) {
+        // The entries' rounding: the 50-digit law's grows with the condition of H and S_W,
+        // double-double adds its own per term. A short row that only 50 digits resolve is
+        // formed again in them, unless double-double finds it at its rounding's level (an exact
+        // zero, as most short rows are).
+        const double mag = std::max(mag_g, mag_w);
+        const double precise = Tolerances::precise_rounding * P.condition_H * law.condition * mag;
+        const double dd = Tolerances::dd_rounding * static_cast<double>(k + 2) * mag;
+        double err = precise + dd, w = e.value();
+        const double norm = g.norm();
+        if (short_row(g, w) && norm * Tolerances::resolved < err && norm > Tolerances::dd_noise * dd &&
+            norm * Tolerances::resolved >= precise) {
             const Eigen::Matrix<T, 1, Eigen::Dynamic> AW = P.AHinvAt(r, W);
             g = (-(P.AHinvF.row(r) + AW * law.L + P.S.row(r))).template cast<double>();
             w = static_cast<double>(T(P.b(r) + P.AHinvf(r) + (AW * law.l)(0)));
