@@ -18,6 +18,16 @@ namespace empcc::kkt {
 
 using ActiveSet = std::vector<std::uint16_t>;
 
+// (largest / smallest Cholesky pivot)^2: an estimate (a lower bound) of the condition number
+// of the factored matrix.
+template <class Mat>
+double condition_estimate(const Eigen::LLT<Mat>& llt) {
+    using T = typename Mat::Scalar;
+    const auto piv = llt.matrixLLT().diagonal();
+    const double ratio = static_cast<double>(T(piv.maxCoeff() / piv.minCoeff()));
+    return ratio * ratio;
+}
+
 // Products of H^{-1} needed by every KKT solve, computed once for the mpQP.
 template <class T>
 struct Products {
@@ -36,16 +46,14 @@ struct Products {
     // (double-double), and S, b as the double data they are.
     Eigen::MatrixXd AHinvAt_hi, AHinvAt_lo, AHinvF_hi, AHinvF_lo, S_data;
     Eigen::VectorXd AHinvf_hi, AHinvf_lo, b_data;
-    double condition_H = 1;  // (largest / smallest Cholesky pivot of H)^2, an estimate of cond(H)
+    double condition_H = 1;  // condition_estimate of H
 
     explicit Products(const MpQP& q)
         : S(q.S.cast<T>()), b(q.b.cast<T>()), box_lo(q.theta_box.lo), box_hi(q.theta_box.hi), S_data(q.S), b_data(q.b) {
         const Mat A = q.A.cast<T>();
         const Eigen::LLT<Mat> llt(q.H.cast<T>());
         if (llt.info() != Eigen::Success) throw NumericalError("mpQP: H is not positive definite");
-        const Vec piv = Mat(llt.matrixL()).diagonal();
-        condition_H = static_cast<double>(T(piv.maxCoeff() / piv.minCoeff()));
-        condition_H *= condition_H;
+        condition_H = condition_estimate(llt);
         HinvAt = llt.solve(A.transpose());
         AHinvAt = A * HinvAt;
         HinvF = llt.solve(q.F.cast<T>());
@@ -68,7 +76,7 @@ template <class T>
 struct Law {
     typename Products<T>::Mat K, L;  // U = K theta + k, lambda_W = L theta + l
     typename Products<T>::Vec k, l;
-    double condition = 1;  // (largest / smallest Cholesky pivot of S_W)^2, an estimate of cond(S_W)
+    double condition = 1;  // condition_estimate of S_W
 };
 
 enum class Conditioning { Good, Poor };
@@ -93,8 +101,7 @@ Conditioning solve_law(const Products<T>& P, const ActiveSet& W, double min_pivo
         if (llt.info() != Eigen::Success) return Conditioning::Poor;
         const Vec piv = Mat(llt.matrixL()).diagonal();
         if (piv.minCoeff() < T(min_pivot) * piv.maxCoeff()) return Conditioning::Poor;
-        law.condition = static_cast<double>(T(piv.maxCoeff() / piv.minCoeff()));
-        law.condition *= law.condition;
+        law.condition = condition_estimate(llt);
         law.L = -llt.solve(rhsL);
         law.l = -llt.solve(rhsl);
     } else {
@@ -123,53 +130,29 @@ struct Candidate {
     bool empty = false;  // a row with zero normal and negative offset, or one the box rules out
 };
 
-// Normal shorter than zero_normal: without the rule below, such a row has none.
-inline bool short_row(const Eigen::RowVectorXd& g, double w) {
-    return g.norm() < Tolerances::zero_normal * (1 + std::abs(w));
-}
-
-// Appends g theta <= w to c as a unit row (g, w rounded to double once their cancellation is
-// over: the unit row is then within a few ulps of the exact one).
-inline void push_row(Candidate& c, const Eigen::RowVectorXd& g, double w, FacetSource s) {
-    const double norm = g.norm();
+// Appends g theta <= w (normal length norm) to c as a unit row (g, w rounded to double once
+// their cancellation is over: the unit row is then within a few ulps of the exact one).
+inline void push_row(Candidate& c, const Eigen::RowVectorXd& g, double norm, double w, FacetSource s) {
     const Eigen::Index n = static_cast<Eigen::Index>(c.source.size());
     c.G.row(n) = g / norm;
     c.w(n) = w / norm;
     c.source.push_back(s);
 }
 
-// A row with zero normal (0 theta <= w: always or never true) is left out, and empties c if
-// it fails; any other is appended.
+// Normal shorter than zero_normal: without short_row's rule, such a row has none.
+inline bool is_short(double norm, double w) { return norm < Tolerances::zero_normal * (1 + std::abs(w)); }
+
+// A row with no normal (0 theta <= w: always or never true) is left out, and empties c if it
+// fails.
+inline void zero_normal_row(Candidate& c, double w) {
+    if (w < -Tolerances::redundant_row) c.empty = true;
+}
+
 inline void add_row(Candidate& c, const Eigen::RowVectorXd& g, double w, FacetSource s) {
-    if (short_row(g, w)) {
-        if (w < -Tolerances::redundant_row) c.empty = true;
-        return;
-    }
-    push_row(c, g, w, s);
+    const double norm = g.norm();
+    if (is_short(norm, w)) return zero_normal_row(c, w);
+    push_row(c, g, norm, w, s);
 }
-
-// An inactive row g theta <= w whose entries are accurate to err (an estimate: the
-// certificate checks what it leads to). A short row is kept when it is resolved (err below
-// Tolerances::resolved of its normal's length): rows that stay active to ~1e-15 over the box
-// (cart velocity at a steady state in long move blocks) still cut the regions where the active
-// set changes, and without them the regions of neighbouring bases overlap. Such a row the box
-// decides beyond err is left out (or empties c); unresolved ones go to add_row's rule.
-inline void primal_row(Candidate& c, const Eigen::RowVectorXd& g, double w, double err, FacetSource s,
-                       const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
-    if (!short_row(g, w) || g.norm() * Tolerances::resolved < err) return add_row(c, g, w, s);
-    double top = 0, bottom = 0;  // max and min of g theta over the box
-    for (Eigen::Index i = 0; i < g.size(); ++i) {
-        top += std::max(g(i) * lo(i), g(i) * hi(i));
-        bottom += std::min(g(i) * lo(i), g(i) * hi(i));
-    }
-    if (w >= top + err) return;  // holds all over the box
-    if (w < bottom - err) {
-        c.empty = true;
-        return;
-    }
-    push_row(c, g, w, s);
-}
-
 // Double-double accumulation (Dekker, Knuth: two_sum and an fma two_prod, ~106 bits): the
 // rows of the inactive constraints cancel by up to ~1e12 in the thin slabs, which leaves
 // ~1e-20 of them, far below their rounding to double.
@@ -192,6 +175,54 @@ struct DoubleDouble {
     double value() const { return hi + lo; }
 };
 
+// Short inactive row r of W (g theta <= w from double-double). Rows that stay active to ~1e-15
+// over the box (cart velocity at a steady state in long move blocks) still cut the regions
+// where the active set changes, and without them the regions of neighbouring bases overlap. So
+// the row's rounding is estimated from its terms' magnitudes: the 50-digit law's grows with the
+// condition of H and S_W, double-double adds its own per term (an estimate: the certificate
+// checks what it leads to). A row that only 50 digits resolve is formed again in them, unless
+// double-double finds it at its rounding's level (an exact zero, as most short rows are). A row
+// resolved to Tolerances::resolved of its length is kept, unless the box decides it beyond the
+// rounding; the others have no normal.
+template <class T>
+void short_row(Candidate& c, const Products<T>& P, const ActiveSet& W, const Law<T>& law, const Eigen::MatrixXd& L_hi,
+               const Eigen::VectorXd& l_hi, Eigen::Index r, Eigen::RowVectorXd g, double w) {
+    const Eigen::Index k = static_cast<Eigen::Index>(W.size());
+    double mag = std::abs(P.b_data(r)) + std::abs(P.AHinvf_hi(r));  // the largest sum of term magnitudes
+    for (Eigen::Index j = 0; j < k; ++j) mag += std::abs(P.AHinvAt_hi(r, W[j]) * l_hi(j));
+    for (Eigen::Index col = 0; col < g.size(); ++col) {
+        double m = std::abs(P.AHinvF_hi(r, col)) + std::abs(P.S_data(r, col));
+        for (Eigen::Index j = 0; j < k; ++j) m += std::abs(P.AHinvAt_hi(r, W[j]) * L_hi(j, col));
+        mag = std::max(mag, m);
+    }
+    const double precise = Tolerances::precise_rounding * P.condition_H * law.condition * mag;
+    const double dd = Tolerances::dd_rounding * static_cast<double>(k + 2) * mag;
+    double err = precise + dd, norm = g.norm();
+    if (norm * Tolerances::resolved < err && norm > Tolerances::dd_noise * dd && norm * Tolerances::resolved >= precise) {
+        const Eigen::Matrix<T, 1, Eigen::Dynamic> AW = P.AHinvAt(r, W);
+        g = (-(P.AHinvF.row(r) + AW * law.L + P.S.row(r))).template cast<double>();
+        w = static_cast<double>(T(P.b(r) + P.AHinvf(r) + (AW * law.l)(0)));
+        err = precise;
+        norm = g.norm();
+    }
+    if (norm * Tolerances::resolved < err || !is_short(norm, w)) {
+        if (is_short(norm, w)) zero_normal_row(c, w);
+        else push_row(c, g, norm, w, {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+        return;
+    }
+    double top = 0, bottom = 0;  // max and min of g theta over the box
+    for (Eigen::Index i = 0; i < g.size(); ++i) {
+        top += std::max(g(i) * P.box_lo(i), g(i) * P.box_hi(i));
+        bottom += std::min(g(i) * P.box_lo(i), g(i) * P.box_hi(i));
+    }
+    if (w >= top + err) return;  // holds all over the box
+    if (w < bottom - err) {
+        c.empty = true;
+        return;
+    }
+    push_row(c, g, norm, w, {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+}
+
 template <class T>
 Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>& law) {
     const Eigen::Index m = P.n_rows(), d = P.HinvF.cols(), k = static_cast<Eigen::Index>(W.size());
@@ -210,45 +241,22 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
             ++next_active;
             continue;
         }
-        // Row r of A K - S, and b - A k: -(A H^-1 F + A H^-1 A_W' L) - S and b + A H^-1 f + A H^-1 A_W' l;
-        // mag_g, mag_w: the largest sum of the terms' magnitudes, the scale of their rounding.
-        double mag_g = 0, mag_w = std::abs(P.b_data(r)) + std::abs(P.AHinvf_hi(r));
+        // Row r of A K - S, and b - A k: -(A H^-1 F + A H^-1 A_W' L) - S and b + A H^-1 f + A H^-1 A_W' l.
         for (Eigen::Index col = 0; col < d; ++col) {
             DoubleDouble e;
-            double mag = std::abs(P.AHinvF_hi(r, col)) + std::abs(P.S_data(r, col));
             e.add(P.AHinvF_hi(r, col), P.AHinvF_lo(r, col));
-            for (Eigen::Index j = 0; j < k; ++j) {
+            for (Eigen::Index j = 0; j < k; ++j)
                 e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), L_hi(j, col), L_lo(j, col));
-                mag += std::abs(P.AHinvAt_hi(r, W[j]) * L_hi(j, col));
-            }
             e.add(P.S_data(r, col));
             g(col) = -e.value();
-            mag_g = std::max(mag_g, mag);
         }
         DoubleDouble e;
         e.add(P.b_data(r));
         e.add(P.AHinvf_hi(r), P.AHinvf_lo(r));
-        for (Eigen::Index j = 0; j < k; ++j) {
-            e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
-            mag_w += std::abs(P.AHinvAt_hi(r, W[j]) * l_hi(j));
-        }
-        // The entries' rounding: the 50-digit law's grows with the condition of H and S_W,
-        // double-double adds its own per term. A short row that only 50 digits resolve is
-        // formed again in them, unless double-double finds it at its rounding's level (an exact
-        // zero, as most short rows are).
-        const double mag = std::max(mag_g, mag_w);
-        const double precise = Tolerances::precise_rounding * P.condition_H * law.condition * mag;
-        const double dd = Tolerances::dd_rounding * static_cast<double>(k + 2) * mag;
-        double err = precise + dd, w = e.value();
-        const double norm = g.norm();
-        if (short_row(g, w) && norm * Tolerances::resolved < err && norm > Tolerances::dd_noise * dd &&
-            norm * Tolerances::resolved >= precise) {
-            const Eigen::Matrix<T, 1, Eigen::Dynamic> AW = P.AHinvAt(r, W);
-            g = (-(P.AHinvF.row(r) + AW * law.L + P.S.row(r))).template cast<double>();
-            w = static_cast<double>(T(P.b(r) + P.AHinvf(r) + (AW * law.l)(0)));
-            err = precise;
-        }
-        primal_row(c, g, w, err, {FacetSource::Primal, static_cast<std::uint16_t>(r)}, P.box_lo, P.box_hi);
+        for (Eigen::Index j = 0; j < k; ++j) e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
+        const double norm = g.norm(), w = e.value();
+        if (is_short(norm, w)) short_row(c, P, W, law, L_hi, l_hi, r, g, w);
+        else push_row(c, g, norm, w, {FacetSource::Primal, static_cast<std::uint16_t>(r)});
     }
     for (Eigen::Index j = 0; j < k; ++j)
         add_row(c, -L_hi.row(j), l_hi(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});
