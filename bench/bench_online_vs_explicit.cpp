@@ -27,6 +27,7 @@
 #include <iomanip>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 using namespace empcc;
@@ -203,9 +204,12 @@ int run(const Args& a) {
             Timing t;
         };
         std::vector<Row> rows;
-        if (native)
-            rows.push_back({std::string("explicit C (") + native->real() + ", host cc -O2)",
-                            time_calls(explicit_call, *pts, n, a.min_time, false)});
+        if (native) {  // timed inside the controller's sandbox process (no round trip counted)
+            Timing t;
+            t.calls = std::max<long>(n, static_cast<long>(a.min_time * 1e7));
+            std::tie(t.mean, t.max.emplace()) = native->time_calls(*pts, t.calls);
+            rows.push_back({std::string("explicit C (") + native->real() + ", host cc -O2)", t});
+        }
         rows.push_back({"dual active-set QP (double)", time_calls(dual_call, *pts, n, a.min_time, true)});
         rows.push_back({"reference QP (CGAL, exact)", time_calls(ref_call, *pts, nr, 0, true)});
         std::printf("%-36s %10s %12s %12s %14s %10s\n", "per control step", "calls", "mean", "max",

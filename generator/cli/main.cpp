@@ -9,6 +9,7 @@
 #include "engine/certify.hpp"
 #include "engine/partition_io.hpp"
 #include "explore/budget.hpp"
+#include "explore/candidates.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
 #include "tools/native.hpp"
@@ -746,12 +747,16 @@ struct CallCounts {
     }
 };
 
-// The reduced formulation whose exact solution a controller's tables are (the header names
-// the crane file next to them), checked against the hash the header states; none when they
-// solve the input file's own.
-std::optional<LoadedProblem> controller_formulation(const NativeController& c, const std::string& what) {
+// The reduced formulation whose exact solution a controller's tables are (its manifest lists
+// it and the config header states its hash), checked against that hash and against the crane
+// file it claims to reduce (the same model, limits, Ts, horizons, weights and dx_max); none
+// when the tables solve the input file's own.
+std::optional<LoadedProblem> controller_formulation(const NativeController& c, const LoadedProblem& full,
+                                                    const std::string& what) {
     const std::string& f = c.formulation_file();
     if (f.empty()) return std::nullopt;
+    if (!full.is_crane())
+        throw InputError(what + ": the controller solves a reduced formulation of a crane file; " + full.path + " is not one");
     if (!std::filesystem::exists(f))
         throw InputError(what + ": " + f + " is missing (the header names it as the formulation the tables solve)");
     const std::string h = file_hash(f);
@@ -760,6 +765,10 @@ std::optional<LoadedProblem> controller_formulation(const NativeController& c, c
                          c.formulation_hash() + ")");
     LoadedProblem lp = load_problem(f);
     if (!lp.is_crane()) throw InputError(what + ": " + f + " is not a crane file");
+    const std::vector<std::string> differ = kept_fields_differing(full.crane, lp.crane);
+    if (!differ.empty())
+        throw InputError(what + ": " + f + " is not a reduced formulation of " + full.path + ": " + differ.front() +
+                         " (a reduced formulation keeps the file's model, limits, Ts, horizons, weights and dx_max)");
     return lp;
 }
 
@@ -835,7 +844,7 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     if (std::count(names.begin(), names.end(), "explicit")) native = simulate_controller(file, opt);
     std::optional<ReducedFormulation> reduced;
     if (native)
-        if (std::optional<LoadedProblem> f = controller_formulation(*native, "--explicit")) {
+        if (std::optional<LoadedProblem> f = controller_formulation(*native, load_problem(file), "--explicit")) {
             const double a = solve_alpha(release_problem(f->crane), f->crane.dx_max).alpha;
             reduced = ReducedFormulation{std::move(*f), a};
         }
@@ -929,7 +938,7 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
         throw OptionError("--tol = " + std::to_string(*opt.tol) + ": must be a finite number > 0 (units of u0)");
     const LoadedProblem full = load_problem(file);
     const NativeController ctl = load_controller_of(file, dir, dir);
-    const std::optional<LoadedProblem> reduced = controller_formulation(ctl, dir);
+    const std::optional<LoadedProblem> reduced = controller_formulation(ctl, full, dir);
     if (reduced && !opt.partition.empty())
         throw InputError("--partition: " + dir + " solves the reduced formulation " + reduced->path +
                          "; its partition is solved here");
@@ -946,6 +955,16 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
         };
     const VerifyReport rep = verify_controller(lp.mpqp, lp.is_crane() ? &lp.crane : nullptr, &part, ctl, vo);
     print_verify_report(lp.path, dir, ctl, part, rep, opt);
+    if (!opt.quiet) std::fprintf(stderr, "  verify: generating the controller of %s again\n", lp.path.c_str());
+    // The header names the input file (the full one for a reduced formulation's tables).
+    const Regeneration regen = compare_with_regenerated(reduced ? crane_problem(full.path, reduced->crane) : full, part, ctl,
+                                                        opt.threads);
+    if (regen.identical)
+        std::printf("regenerated     identical: the files are byte for byte what empcc %s generates from %s%s\n",
+                    generator_version, file.c_str(), reduced ? " (the closed-loop account in the header aside, measured below)" : "");
+    else
+        std::printf("regenerated     differs: %s (not what empcc %s generates from %s; judged by behaviour alone)\n",
+                    regen.difference.c_str(), generator_version, file.c_str());
     if (reduced) print_fidelity(full, *reduced, ctl, opt);
     if (!rep.passed()) {
         char what[160];

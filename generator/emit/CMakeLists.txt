@@ -1,7 +1,7 @@
 # templates/ and runtime_c/ become string literals in the library (embedded_files.hpp): the
 # generator binary carries the one copy of them.
 set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.in templates/example_main.c.in
-    templates/CMakeLists.txt.in templates/host_shim.c.in runtime_c/empcc_pwa.h)
+    templates/CMakeLists.txt.in templates/host_shim.c.in templates/host_runner.c runtime_c/empcc_pwa.h)
 set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
 string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
 string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")

@@ -309,6 +309,7 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["VERSION"] = generator_version;
     v["INPUT_NAME"] = info.input_name;
     v["INPUT_HASH"] = info.input_hash;
+    v["FORMULATION_HASH"] = info.formulation_hash;
     v["REAL"] = L.q31 ? "int32_t" : L.dbl ? "double" : "float";
     v["REAL_DOC"] = L.q31 ? "int32_t, fixed point (q31): the formats below" : v["REAL"];
     v["INDEX_T"] = L.wide ? "uint32_t" : "uint16_t";

@@ -28,6 +28,7 @@ struct ControllerInfo {
     // Header lines (" * ...") when the tables solve a reduced formulation of the input file
     // (empcc explore): what differs and how closely it behaves like the full MPC; "" : its own.
     std::string formulation;
+    std::string formulation_hash;  // FNV-1a 64 of that formulation's crane file; "" : its own
 };
 
 // The number type of the tables and the API (generate --real): float, double, or q31, fixed

@@ -112,6 +112,7 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
     const std::string text = crane_file_text(b.formulation, description);
     GenerateOptions g = go;
     g.formulation = formulation_doc(problem, b, name, text);
+    g.formulation_hash = text_hash(text);
     b.generated = generate_controller(reformulated(problem, b.formulation), g);
     b.generated.files.push_back({name, text});
     return b;

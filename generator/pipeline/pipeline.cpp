@@ -196,6 +196,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     r.info = controller_info(problem);
     r.info.tolerances = describe(opt.partition.tol, " *   ");
     r.info.formulation = opt.formulation;
+    r.info.formulation_hash = opt.formulation_hash;
     const auto t0 = std::chrono::steady_clock::now();
     if (problem.levels.active()) {
         const std::vector<Partition> parts = solve_levels(problem, opt.partition, opt.stage);
@@ -205,7 +206,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
         r.partition = lift_levels(parts, problem.levels, problem.mpqp.theta_box);
         r.first_move = lift_levels(fms, problem.levels, problem.mpqp.theta_box);
     } else {
-        r.partition = partition_of(problem, opt.partition);
+        r.partition = opt.solved ? *opt.solved : partition_of(problem, opt.partition);
     }
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +

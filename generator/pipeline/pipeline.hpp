@@ -64,6 +64,7 @@ struct GenerateOptions {
     std::string prefix = "crane";
     Real real = Real::Float;
     std::string formulation;  // ControllerInfo::formulation: set when problem is a reduced one
+    std::string formulation_hash;  // ControllerInfo::formulation_hash: its crane file's FNV-1a 64
     // Stop (TablesTooLarge) before merging when the first-move laws alone need more table bytes
     // than this (min_table_bytes); 0: no limit.
     std::size_t max_table_bytes = 0;
@@ -73,6 +74,9 @@ struct GenerateOptions {
     // Called as each stage after the solve starts, with a line saying what it does (may be
     // empty): merging and the tree take minutes on sliver-rich partitions.
     std::function<void(const std::string&)> stage;
+    // The partition of problem already solved and certified, or read and re-checked
+    // (partition_of): used instead of solving again. Not for a problem with reference levels.
+    const Partition* solved = nullptr;
 };
 
 struct GenerateResult {

@@ -1,25 +1,141 @@
 #include "tools/native.hpp"
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
+#include "emit/embedded_files.hpp"
 #include "emit/emit.hpp"
 #include "emit/render.hpp"
 
-#include <dlfcn.h>
+#include <elf.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <map>
+#include <mutex>
+#include <set>
 #include <sstream>
-#include <vector>
 
 namespace empcc {
 
 namespace fs = std::filesystem;
 
+// The sandboxed child (templates/host_runner.c) and its socket; one request at a time.
+class ControllerProcess {
+public:
+    ControllerProcess(const fs::path& program, std::string what) : what_(std::move(what)) {
+        int sv[2];
+        if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
+            throw InputError(what_ + ": cannot create a socket for the controller (" + std::strerror(errno) + ")");
+        posix_spawn_file_actions_t fa;
+        posix_spawn_file_actions_init(&fa);
+        posix_spawn_file_actions_adddup2(&fa, sv[1], 0);  // dup2 clears CLOEXEC on fd 0
+        posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+        const std::string path = program.string();
+        char* argv[] = {const_cast<char*>(path.c_str()), nullptr};
+        char* envp[] = {nullptr};
+        const int rc = posix_spawn(&pid_, path.c_str(), &fa, nullptr, argv, envp);
+        posix_spawn_file_actions_destroy(&fa);
+        ::close(sv[1]);
+        if (rc != 0) {
+            ::close(sv[0]);
+            throw InputError(what_ + ": cannot start the controller's process (" + std::strerror(rc) + ")");
+        }
+        fd_ = sv[0];
+    }
+    ~ControllerProcess() {
+        ::close(fd_);
+        ::kill(pid_, SIGKILL);
+        int status = 0;
+        ::waitpid(pid_, &status, 0);
+    }
+    ControllerProcess(const ControllerProcess&) = delete;
+    ControllerProcess& operator=(const ControllerProcess&) = delete;
+
+    // Sends op with n and payload (and `extra` after the header for 'T'), reads `reply` doubles.
+    std::vector<double> call(char op, std::uint32_t n, const std::vector<double>& payload, std::size_t reply,
+                             const std::uint32_t* extra = nullptr, double timeout_s = 30) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        const std::uint32_t head[2] = {static_cast<std::uint32_t>(op), n};
+        send(head, sizeof head);
+        if (extra) send(extra, sizeof *extra);
+        send(payload.data(), payload.size() * sizeof(double));
+        std::vector<double> out(reply);
+        receive(out.data(), reply * sizeof(double), timeout_s);
+        return out;
+    }
+
+private:
+    void send(const void* p, std::size_t n) {
+        const char* c = static_cast<const char*>(p);
+        while (n > 0) {
+            const ssize_t k = ::send(fd_, c, n, MSG_NOSIGNAL);
+            if (k < 0 && errno == EINTR) continue;
+            if (k <= 0) stopped("");
+            c += k;
+            n -= static_cast<std::size_t>(k);
+        }
+    }
+    void receive(void* p, std::size_t n, double timeout_s) {
+        char* c = static_cast<char*>(p);
+        while (n > 0) {
+            pollfd pf{fd_, POLLIN, 0};
+            const int r = ::poll(&pf, 1, static_cast<int>(timeout_s * 1000));
+            if (r < 0 && errno == EINTR) continue;
+            if (r == 0) {
+                char t[64];
+                std::snprintf(t, sizeof t, "it did not answer within %g s", timeout_s);
+                stopped(t);
+            }
+            const ssize_t k = ::recv(fd_, c, n, 0);
+            if (k < 0 && errno == EINTR) continue;
+            if (k <= 0) stopped("");
+            c += k;
+            n -= static_cast<std::size_t>(k);
+        }
+    }
+    // The child is gone or stuck: killed, its end reported (a seccomp kill is SIGSYS).
+    [[noreturn]] void stopped(std::string why) {
+        ::kill(pid_, SIGKILL);
+        int status = 0;
+        if (why.empty() && ::waitpid(pid_, &status, 0) == pid_) {
+            if (WIFSIGNALED(status) && WTERMSIG(status) == SIGSYS)
+                why = "it made a system call that the sandbox forbids (a controller computes, it does not call the system)";
+            else if (WIFSIGNALED(status))
+                why = std::string("it was stopped by signal ") + strsignal(WTERMSIG(status));
+            else
+                why = "it exited with status " + std::to_string(WEXITSTATUS(status)) +
+                      (WEXITSTATUS(status) == 3 ? " (the sandbox could not be set up)" : "");
+        }
+        throw InputError(what_ + ": the controller's process stopped: " + why);
+    }
+
+    std::string what_;
+    pid_t pid_ = -1;
+    int fd_ = -1;
+    std::mutex mutex_;
+};
+
 namespace {
+
+// Largest controller file read (the tables of a several-MB partition are tens of MB of C).
+constexpr std::uintmax_t max_controller_file = 256u << 20;
+// Doubles per request, as templates/host_runner.c's buffers hold them.
+constexpr std::size_t runner_doubles = 65536;
 
 std::string shell_quote(const std::string& s) {
     std::string q = "'";
@@ -27,7 +143,7 @@ std::string shell_quote(const std::string& s) {
     return q + "'";
 }
 
-// The prefix of the one controller in dir: <prefix>_mpc_config.h.
+// The prefix of the one controller in dir: <prefix>_mpc_config.h, a valid prefix.
 std::string controller_prefix(const fs::path& dir) {
     const std::string suffix = "_mpc_config.h";
     std::vector<std::string> found;
@@ -41,50 +157,79 @@ std::string controller_prefix(const fs::path& dir) {
     if (found.size() != 1)
         throw InputError(dir.string() + ": expected one generated controller (<prefix>_mpc_config.h), found " +
                          std::to_string(found.size()));
-    for (const char* f : {"_mpc.c", "_mpc.h"})
-        if (!fs::exists(dir / (found[0] + f))) throw InputError(dir.string() + ": " + found[0] + f + " is missing");
+    try {
+        check_prefix(found[0]);
+    } catch (const std::exception& e) {
+        throw InputError(dir.string() + ": " + found[0] + suffix + ": not a controller's name (" + e.what() + ")");
+    }
     return found[0];
 }
 
-std::string text_of(const fs::path& path) {
-    std::ifstream f(path);
+// A regular file's bytes (not through a symlink), at most max_controller_file.
+std::string read_regular(const fs::path& path, const std::string& what) {
+    std::error_code ec;
+    const fs::file_status st = fs::symlink_status(path, ec);
+    if (ec || !fs::is_regular_file(st)) throw InputError(what + ": " + path.filename().string() + " is not a regular file");
+    if (fs::file_size(path, ec) > max_controller_file)
+        throw InputError(what + ": " + path.filename().string() + " is larger than 256 MB");
+    std::ifstream f(path, std::ios::binary);
     std::stringstream text;
     text << f.rdbuf();
+    if (!f) throw InputError(what + ": cannot read " + path.filename().string());
     return text.str();
 }
 
-// Every file the manifest lists, unchanged since generation; InputError otherwise.
-void check_manifest(const fs::path& dir) {
-    const fs::path m = dir / controller_manifest;
-    if (!fs::exists(m))
-        throw InputError(dir.string() + ": no " + controller_manifest + ": not a complete controller (a generate that did "
-                         "not finish?); generate it again");
-    std::istringstream lines(text_of(m));
-    std::size_t n = 0;
-    for (std::string hash, name; lines >> hash >> name; ++n) {
-        if (!fs::exists(dir / name)) throw InputError(dir.string() + ": " + name + " (in " + controller_manifest + ") is missing");
-        if (file_hash((dir / name).string()) != hash)
-            throw InputError(dir.string() + ": " + name + " differs from " + controller_manifest +
-                             " (files of two generations, or edited); generate it again");
+// The manifest's (hash, name) entries, which must be exactly the controller's files, each
+// once; the files' bytes, read once and checked against their hashes.
+std::map<std::string, std::string> manifest_files(const fs::path& dir, const std::string& prefix) {
+    const std::string what = dir.string();
+    if (!fs::exists(dir / controller_manifest))
+        throw InputError(what + ": no " + controller_manifest + ": not a complete controller (a generate that did not "
+                         "finish?); generate it again");
+    std::istringstream lines(read_regular(dir / controller_manifest, what));
+    std::map<std::string, std::string> hashes;
+    for (std::string line; std::getline(lines, line);) {
+        std::istringstream fields(line);
+        std::string hash, name, rest;
+        if (!(fields >> hash >> name) || (fields >> rest) || hash.size() != 16 ||
+            hash.find_first_not_of("0123456789abcdef") != std::string::npos)
+            throw InputError(what + ": " + controller_manifest + ": line '" + line.substr(0, 80) +
+                             "' is not '<16 hex digits>  <file name>'");
+        if (!hashes.emplace(name, hash).second)
+            throw InputError(what + ": " + controller_manifest + " lists " + name + " twice");
     }
-    if (n == 0) throw InputError(dir.string() + ": " + controller_manifest + " lists no file");
+    const bool formulation = hashes.count(prefix + "_formulation.json") > 0;
+    const std::vector<std::string> expected = controller_files(prefix, formulation);
+    for (const std::string& name : expected)
+        if (!hashes.count(name))
+            throw InputError(what + ": " + controller_manifest + " does not list " + name +
+                             " (every file of the controller must be listed); generate it again");
+    if (hashes.size() != expected.size())
+        for (const auto& entry : hashes)
+            if (std::find(expected.begin(), expected.end(), entry.first) == expected.end())
+                throw InputError(what + ": " + controller_manifest + " lists " + entry.first.substr(0, 80) +
+                                 ", not a file of the controller " + prefix);
+    std::map<std::string, std::string> files;
+    for (const auto& [name, hash] : hashes) {
+        if (!fs::exists(dir / name)) throw InputError(what + ": " + name + " (in " + controller_manifest + ") is missing");
+        std::string bytes = read_regular(dir / name, what);
+        if (text_hash(bytes) != hash)
+            throw InputError(what + ": " + name + " differs from " + controller_manifest +
+                             " (files of two generations, or edited); generate it again");
+        files.emplace(name, std::move(bytes));
+    }
+    return files;
 }
 
-std::string input_hash_of(const fs::path& config_header) {
-    std::smatch m;
-    const std::string s = text_of(config_header);
-    static const std::regex hash("FNV-1a 64 of the file: ([0-9a-f]{16})");
-    if (!std::regex_search(s, m, hash)) throw InputError(config_header.string() + ": no input hash in the header (not generated by empcc?)");
-    return m[1].str();
-}
-
-// The reduced formulation's file and hash as the header names them; "" for the file's own.
-std::pair<std::string, std::string> formulation_of(const fs::path& header) {
-    std::smatch m;
-    const std::string s = text_of(header);
-    static const std::regex file("([A-Za-z_][A-Za-z0-9_]*_formulation\\.json) \\(FNV-1a 64: ([0-9a-f]{16})\\)");
-    if (!std::regex_search(s, m, file)) return {};
-    return {m[1].str(), m[2].str()};
+// The value of `#define NAME "..."` on a line of its own (comment text cannot start a line
+// with it: the emitter escapes names and keeps comments on their ` * ` lines).
+std::string define_string(const std::string& text, const std::string& name) {
+    const std::string head = "#define " + name + " \"";
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);)
+        if (line.compare(0, head.size(), head) == 0 && line.size() > head.size() && line.back() == '"')
+            return line.substr(head.size(), line.size() - head.size() - 1);
+    return {};
 }
 
 // Runs a shell command, returns its exit status and merged output.
@@ -96,84 +241,214 @@ int run(const std::string& command, std::string& output) {
     return pclose(p);
 }
 
-template <class Fn>
-Fn symbol(void* handle, const char* name, const fs::path& lib) {
-    void* s = dlsym(handle, name);
-    if (!s) throw InputError(lib.string() + ": no symbol " + name);
-    return reinterpret_cast<Fn>(s);
+// Why the compiled controller object cannot be run (empty: it can). See load().
+std::string object_problem(const std::string& o, const std::string& prefix) {
+    const auto in = [&o](std::uint64_t off, std::uint64_t size) { return off <= o.size() && size <= o.size() - off; };
+    if (!in(0, sizeof(Elf64_Ehdr)) || std::memcmp(o.data(), ELFMAG, SELFMAG) != 0 || o[EI_CLASS] != ELFCLASS64)
+        return "not a 64-bit ELF object";
+    Elf64_Ehdr eh;
+    std::memcpy(&eh, o.data(), sizeof eh);
+    if (eh.e_type != ET_REL || eh.e_shentsize != sizeof(Elf64_Shdr) || !in(eh.e_shoff, std::uint64_t(eh.e_shnum) * sizeof(Elf64_Shdr)) ||
+        eh.e_shstrndx >= eh.e_shnum)
+        return "a malformed object file";
+    std::vector<Elf64_Shdr> sh(eh.e_shnum);
+    std::memcpy(sh.data(), o.data() + eh.e_shoff, sh.size() * sizeof(Elf64_Shdr));
+    const auto str = [&](const Elf64_Shdr& tab, std::uint32_t off) -> std::string {
+        if (!in(tab.sh_offset, tab.sh_size) || off >= tab.sh_size) return "?";
+        const char* s = o.data() + tab.sh_offset + off;
+        return std::string(s, strnlen(s, tab.sh_size - off));
+    };
+    static const std::set<std::string> allowed_undefined = {"memcpy", "memset", "memmove", "_GLOBAL_OFFSET_TABLE_"};
+    for (const Elf64_Shdr& s : sh) {
+        const std::string name = str(sh[eh.e_shstrndx], s.sh_name);
+        for (const char* init : {".init_array", ".fini_array", ".preinit_array", ".ctors", ".dtors"})
+            if (name.compare(0, std::strlen(init), init) == 0) return "a section " + name + " (code run at load or exit)";
+        if (name == ".init" || name == ".fini" || s.sh_type == SHT_INIT_ARRAY || s.sh_type == SHT_FINI_ARRAY ||
+            s.sh_type == SHT_PREINIT_ARRAY)
+            return "a section " + name + " (code run at load or exit)";
+        if (s.sh_type != SHT_SYMTAB) continue;
+        if (s.sh_link >= sh.size() || s.sh_entsize != sizeof(Elf64_Sym) || !in(s.sh_offset, s.sh_size))
+            return "a malformed symbol table";
+        for (std::uint64_t k = 0; k < s.sh_size / sizeof(Elf64_Sym); ++k) {
+            Elf64_Sym sym;
+            std::memcpy(&sym, o.data() + s.sh_offset + k * sizeof(Elf64_Sym), sizeof sym);
+            const std::string sname = str(sh[s.sh_link], sym.st_name);
+            const int bind = ELF64_ST_BIND(sym.st_info);
+            if (ELF64_ST_TYPE(sym.st_info) == STT_GNU_IFUNC) return "an IFUNC symbol " + sname + " (code run at load)";
+            if (sym.st_shndx == SHN_UNDEF) {
+                if (!sname.empty() && !allowed_undefined.count(sname))
+                    return "an undefined symbol " + sname + " (the emitted C needs no library function)";
+            } else if (bind != STB_LOCAL && sname.compare(0, prefix.size() + 1, prefix + "_") != 0 &&
+                       sname.compare(0, 11, "empcc_host_") != 0) {
+                return "a global symbol " + sname + " outside the prefix " + prefix + "_";
+            }
+        }
+    }
+    return {};
+}
+
+struct WorkDir {
+    fs::path path;
+    ~WorkDir() {
+        std::error_code ec;
+        if (!path.empty()) fs::remove_all(path, ec);
+    }
+};
+
+void write_text(const fs::path& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary);
+    f << text;
+    if (!f) throw InputError("cannot write " + path.string());
+}
+
+// Compiles the controller (the files already copied into work) and links the runner; the
+// program's path.
+fs::path build_runner(const WorkDir& work, const std::string& prefix, const std::string& what) {
+    std::string guard = prefix;
+    for (char& ch : guard) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    const fs::path shim = work.path / "host_shim.c", runner = work.path / "host_runner.c", obj = work.path / "controller.o",
+                   program = work.path / "controller";
+    write_text(shim, render_template("templates/host_shim.c.in", {{"PREFIX", prefix}, {"GUARD", guard}}));
+    write_text(runner, embedded_file("templates/host_runner.c"));
+    const char* cc_env = std::getenv("CC");
+    const std::string cc = cc_env && *cc_env ? cc_env : "cc";
+    const std::string compile = cc + " -std=c99 -O2 -ffp-contract=off -fno-stack-protector -fPIE -I " +
+                                shell_quote(work.path.string()) + " -c " + shell_quote(shim.string()) + " -o " +
+                                shell_quote(obj.string());
+    const std::string link = cc + " -O2 -fPIE -pie " + shell_quote(runner.string()) + " " + shell_quote(obj.string()) +
+                             " -o " + shell_quote(program.string());
+    const auto run_or_throw = [&what](const std::string& cmd) {
+        std::string output;
+        if (run(cmd, output) != 0) throw InputError(what + ": compiling the controller failed (" + cmd + "):\n" + output);
+    };
+    run_or_throw(compile);
+    const std::string problem = object_problem(read_regular(obj, what), prefix);
+    if (!problem.empty())
+        throw InputError(what + ": refused: the compiled controller has " + problem +
+                         "; a generated controller has none, so this one was changed");
+    run_or_throw(link);
+    return program;
+}
+
+std::vector<double> flatten(const std::vector<Eigen::VectorXd>& thetas, std::size_t from, std::size_t n, int d) {
+    std::vector<double> out;
+    out.reserve(n * static_cast<std::size_t>(d));
+    for (std::size_t i = from; i < from + n; ++i) out.insert(out.end(), thetas[i].data(), thetas[i].data() + d);
+    return out;
 }
 
 }  // namespace
 
+std::vector<std::string> controller_files(const std::string& prefix, bool formulation) {
+    std::vector<std::string> f = {prefix + "_mpc.h", prefix + "_mpc_config.h", prefix + "_mpc.c", "empcc_pwa.h",
+                                  "example_main.c", "CMakeLists.txt"};
+    if (formulation) f.push_back(prefix + "_formulation.json");
+    return f;
+}
+
 NativeController NativeController::load(const std::string& dir_text) {
     const fs::path dir = fs::absolute(dir_text);
+    const std::string what = dir.string();
     NativeController c;
     c.prefix_ = controller_prefix(dir);
-    check_manifest(dir);
-    c.input_hash_ = input_hash_of(dir / (c.prefix_ + "_mpc_config.h"));
-    const auto [formulation, hash] = formulation_of(dir / (c.prefix_ + "_mpc.h"));
-    if (!formulation.empty()) {
-        c.formulation_file_ = (dir / formulation).string();
-        c.formulation_hash_ = hash;
-    }
-
-    std::string guard = c.prefix_;
+    const std::string& p = c.prefix_;
+    c.files_ = manifest_files(dir, p);
+    const std::map<std::string, std::string>& files = c.files_;
+    std::string guard = p;
     for (char& ch : guard) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    c.input_hash_ = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_INPUT_HASH");
+    if (c.input_hash_.empty())
+        throw InputError(what + ": " + p + "_mpc_config.h states no input hash (not generated by this empcc?)");
+    // The formulation the tables solve: the header's statement and the manifest must agree.
+    const std::string stated = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_FORMULATION_HASH");
+    if (const auto f = files.find(p + "_formulation.json"); f != files.end()) {
+        c.formulation_file_ = (dir / f->first).string();
+        c.formulation_hash_ = text_hash(f->second);
+    }
+    if (stated != c.formulation_hash_)
+        throw InputError(what + ": " + p + "_mpc_config.h states the formulation hash '" + stated + "', the manifest " +
+                         (c.formulation_hash_.empty() ? "lists no " + p + "_formulation.json" : "lists " + c.formulation_hash_));
+
+    WorkDir work;
     std::string tmpl = (fs::temp_directory_path() / "empcc-native-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw InputError("cannot create a temporary directory for compiling " + dir.string());
-    const fs::path work(tmpl);
-    const fs::path shim = work / "host_shim.c", lib = work / ("lib" + c.prefix_ + "_mpc.so");
-    std::error_code ec;
-    {
-        std::ofstream f(shim);
-        f << render_template("templates/host_shim.c.in", {{"PREFIX", c.prefix_}, {"GUARD", guard}});
-    }
-    const char* cc_env = std::getenv("CC");
-    const std::string cc = cc_env && *cc_env ? cc_env : "cc";
-    const std::string cmd = cc + " -std=c99 -O2 -ffp-contract=off -fPIC -shared -I " + shell_quote(dir.string()) + " " + shell_quote(shim.string()) +
-                            " -o " + shell_quote(lib.string());
-    std::string output;
-    const int rc = run(cmd, output);
-    if (rc != 0) {
-        fs::remove_all(work, ec);
-        throw InputError(dir.string() + ": compiling the controller failed (" + cmd + "):\n" + output);
-    }
-    void* h = dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL);
-    fs::remove_all(work, ec);  // the mapping outlives the file
-    if (!h) throw InputError(dir.string() + ": cannot load the compiled controller: " + dlerror());
-    c.handle_ = std::shared_ptr<void>(h, [](void* p) { dlclose(p); });
-    c.eval_ = symbol<int (*)(const double*, double*)>(h, "empcc_host_eval", lib);
-    c.n_theta_ = symbol<int (*)()>(h, "empcc_host_n_theta", lib)();
-    c.receive_ = symbol<void (*)(const double*, double*)>(h, "empcc_host_receive", lib);
-    c.real_ = symbol<const char* (*)()>(h, "empcc_host_real_name", lib)();
-    c.ts_ = symbol<double (*)()>(h, "empcc_host_ts", lib)();
-    c.alpha_ = symbol<double (*)()>(h, "empcc_host_alpha", lib)();
-    c.u_min_ = symbol<double (*)()>(h, "empcc_host_u_min", lib)();
-    c.u_max_ = symbol<double (*)()>(h, "empcc_host_u_max", lib)();
-    const auto lo = symbol<double (*)(int)>(h, "empcc_host_box_lo", lib), hi = symbol<double (*)(int)>(h, "empcc_host_box_hi", lib);
-    c.box_lo_.resize(c.n_theta_);
-    c.box_hi_.resize(c.n_theta_);
-    for (int i = 0; i < c.n_theta_; ++i) {
-        c.box_lo_(i) = lo(i);
-        c.box_hi_(i) = hi(i);
-    }
+    if (!mkdtemp(tmpl.data())) throw InputError("cannot create a temporary directory for compiling " + what);
+    work.path = tmpl;
+    for (const std::string& name : {p + "_mpc.c", p + "_mpc.h", p + "_mpc_config.h", std::string("empcc_pwa.h")})
+        write_text(work.path / name, files.at(name));
+    c.process_ = std::make_shared<ControllerProcess>(build_runner(work, p, what), what);
+
+    const std::vector<double> head = c.process_->call('I', 0, {}, 1);
+    if (!(head[0] >= 1 && head[0] <= 1024) || head[0] != std::floor(head[0]))
+        throw InputError(what + ": the controller states " + std::to_string(head[0]) + " parameters");
+    c.n_theta_ = static_cast<int>(head[0]);
+    const std::vector<double> info = c.process_->call('I', 1, {}, 7 + 2 * static_cast<std::size_t>(c.n_theta_));
+    static const char* const reals[] = {"float", "double", "q31"};
+    if (!(info[1] == 0 || info[1] == 1 || info[1] == 2)) throw InputError(what + ": the controller states no number type");
+    c.real_ = reals[static_cast<int>(info[1])];
+    c.ts_ = info[2];
+    c.alpha_ = info[3];
+    c.u_min_ = info[4];
+    c.u_max_ = info[5];
+    c.u_safe_ = info[6];
+    c.box_lo_ = Eigen::Map<const Eigen::VectorXd>(info.data() + 7, c.n_theta_);
+    c.box_hi_ = Eigen::Map<const Eigen::VectorXd>(info.data() + 7 + c.n_theta_, c.n_theta_);
     return c;
 }
 
-int NativeController::eval(const Eigen::VectorXd& theta, double& u0) const {
-    if (theta.size() != n_theta_)
-        throw InputError("controller " + prefix_ + ": theta has " + std::to_string(theta.size()) + " entries, expected " +
-                         std::to_string(n_theta_));
-    return eval_(theta.data(), &u0);
+namespace {
+void check_size(const NativeController& c, const Eigen::VectorXd& theta) {
+    if (theta.size() != c.n_theta())
+        throw InputError("controller " + c.prefix() + ": theta has " + std::to_string(theta.size()) + " entries, expected " +
+                         std::to_string(c.n_theta()));
+}
+}  // namespace
+
+std::vector<std::pair<int, double>> NativeController::eval_many(const std::vector<Eigen::VectorXd>& thetas) const {
+    for (const Eigen::VectorXd& t : thetas) check_size(*this, t);
+    std::vector<std::pair<int, double>> out;
+    out.reserve(thetas.size());
+    const std::size_t batch = runner_doubles / static_cast<std::size_t>(std::max(2, n_theta_));
+    for (std::size_t i = 0; i < thetas.size(); i += batch) {
+        const std::size_t n = std::min(batch, thetas.size() - i);
+        const std::vector<double> r = process_->call('E', static_cast<std::uint32_t>(n), flatten(thetas, i, n, n_theta_), 2 * n);
+        for (std::size_t k = 0; k < n; ++k) {
+            const double s = r[2 * k];
+            // Status bits as the runtime defines them; anything else is reported as a bad table.
+            const int status = s >= 0 && s < 256 && s == std::floor(s) ? static_cast<int>(s) : ControllerStatus::bad_table;
+            out.emplace_back(status, r[2 * k + 1]);
+        }
+    }
+    return out;
 }
 
-Eigen::VectorXd NativeController::received(const Eigen::VectorXd& theta) const {
-    if (theta.size() != n_theta_)
-        throw InputError("controller " + prefix_ + ": theta has " + std::to_string(theta.size()) + " entries, expected " +
-                         std::to_string(n_theta_));
-    Eigen::VectorXd out(theta.size());
-    receive_(theta.data(), out.data());
+int NativeController::eval(const Eigen::VectorXd& theta, double& u0) const {
+    const auto r = eval_many({theta});
+    u0 = r[0].second;
+    return r[0].first;
+}
+
+std::vector<Eigen::VectorXd> NativeController::received_many(const std::vector<Eigen::VectorXd>& thetas) const {
+    for (const Eigen::VectorXd& t : thetas) check_size(*this, t);
+    std::vector<Eigen::VectorXd> out;
+    out.reserve(thetas.size());
+    const std::size_t d = static_cast<std::size_t>(n_theta_), batch = runner_doubles / std::max<std::size_t>(2, d);
+    for (std::size_t i = 0; i < thetas.size(); i += batch) {
+        const std::size_t n = std::min(batch, thetas.size() - i);
+        const std::vector<double> r = process_->call('R', static_cast<std::uint32_t>(n), flatten(thetas, i, n, n_theta_), n * d);
+        for (std::size_t k = 0; k < n; ++k) out.push_back(Eigen::Map<const Eigen::VectorXd>(r.data() + k * d, n_theta_));
+    }
     return out;
+}
+
+Eigen::VectorXd NativeController::received(const Eigen::VectorXd& theta) const { return received_many({theta})[0]; }
+
+std::pair<double, double> NativeController::time_calls(const std::vector<Eigen::VectorXd>& thetas, long calls) const {
+    for (const Eigen::VectorXd& t : thetas) check_size(*this, t);
+    const std::size_t n = std::min(thetas.size(), runner_doubles / std::max<std::size_t>(2, static_cast<std::size_t>(n_theta_)));
+    if (n == 0 || calls < 1 || calls > 0xFFFFFFFFL) throw InputError("controller " + prefix_ + ": nothing to time");
+    const std::uint32_t k = static_cast<std::uint32_t>(calls);
+    const std::vector<double> r = process_->call('T', static_cast<std::uint32_t>(n), flatten(thetas, 0, n, n_theta_), 2, &k, 600);
+    return {r[0] * 1e-9 / static_cast<double>(calls), r[1] * 1e-9};
 }
 
 Controller in_the_loop(const NativeController& c, std::function<void(int)> on_status) {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace empcc {
@@ -39,30 +40,44 @@ double p999(std::vector<double> e) {
     return e[rank - 1];
 }
 
-PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen::VectorXd& theta,
-                          const ReferenceLevels& levels) {
+// u0 where the MPC has no answer (infeasible QP, NaN or Inf theta): 0 clamped into the
+// problem's force range (a generic mpQP's laws reach +-bound, which holds 0). From the problem,
+// not the controller: an edited U_SAFE must not vouch for itself.
+double expected_safe(const CraneProblem* pb) { return pb ? std::clamp(0.0, pb->limits.u_min, pb->limits.u_max) : 0.0; }
+
+PointResult compare_point(const MpQP& qp, int status, double u0, const Eigen::VectorXd& theta,
+                          const ReferenceLevels& levels, double u_safe) {
     PointResult r;
-    double u0 = 0;
-    int status = c.eval(theta, u0);
+    std::ostringstream msg;
+    msg.precision(9);
+    if (!theta.allFinite()) {  // the runtime's NONFINITE answer, exactly U_SAFE
+        if (status == ControllerStatus::nonfinite && u0 == u_safe) {
+            r.kind = Kind::Infeasible;
+            return r;
+        }
+        msg << "theta is not finite, the controller returned status " << status << " and u0 = " << u0 << " (expected "
+            << ControllerStatus::nonfinite << " and " << u_safe << ")";
+        r.failure = msg.str();
+        return r;
+    }
     Eigen::VectorXd at = theta;
     if (status & ControllerStatus::clamped) {  // the MPC's answer at the nearest point of the problem's box
         r.clamped = true;
         at = theta.cwiseMax(qp.theta_box.lo).cwiseMin(qp.theta_box.hi);
         status &= ~ControllerStatus::clamped;
     }
-    std::ostringstream msg;
-    msg.precision(9);
     const QpOutcome o = reference_oracle().solve(qp, levels.snap(at));
     if (o.status == QpStatus::Failed) {
         r.failure = "reference QP failed: " + o.message;
         return r;
     }
     if (o.status == QpStatus::Infeasible) {
-        if (status == ControllerStatus::no_region) {
+        if (status == ControllerStatus::no_region && u0 == u_safe) {
             r.kind = Kind::Infeasible;
             return r;
         }
-        msg << "the QP is infeasible, the controller returned status " << status << " and u0 = " << u0;
+        msg << "the QP is infeasible, the controller returned status " << status << " and u0 = " << u0 << " (expected "
+            << ControllerStatus::no_region << " and " << u_safe << ")";
         r.failure = msg.str();
         return r;
     }
@@ -74,6 +89,11 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
     }
     r.kind = Kind::Compared;
     r.error = std::abs(u0 - ref);
+    if (!std::isfinite(u0)) {
+        r.kind = Kind::Failure;
+        msg << "the controller returned u0 = " << u0;
+        r.failure = msg.str();
+    }
     return r;
 }
 
@@ -82,18 +102,17 @@ PointResult compare_point(const MpQP& qp, const NativeController& c, const Eigen
 // rounding theta alone would move the exact u0 by ~0.3 N there. Both sides are compared at the
 // rounded theta.
 std::vector<Eigen::VectorXd> as_received(const NativeController& c, const std::vector<Eigen::VectorXd>& points) {
-    if (c.real_double()) return points;
-    std::vector<Eigen::VectorXd> out;
-    out.reserve(points.size());
-    for (const Eigen::VectorXd& p : points) out.push_back(c.received(p));
-    return out;
+    return c.real_double() ? points : c.received_many(points);
 }
 
 Outcome compare(const MpQP& qp, const NativeController& c, const std::string& name,
-                const std::vector<Eigen::VectorXd>& given, int threads, const ReferenceLevels& levels) {
+                const std::vector<Eigen::VectorXd>& given, int threads, const ReferenceLevels& levels, double u_safe) {
     const std::vector<Eigen::VectorXd> points = as_received(c, given);
+    const std::vector<std::pair<int, double>> answers = c.eval_many(points);
     std::vector<PointResult> results(points.size());
-    parallel(threads, points.size(), [&](std::size_t i) { results[i] = compare_point(qp, c, points[i], levels); });
+    parallel(threads, points.size(), [&](std::size_t i) {
+        results[i] = compare_point(qp, answers[i].first, answers[i].second, points[i], levels, u_safe);
+    });
     Outcome o;
     VerifySet& s = o.set;
     s.name = name;
@@ -136,6 +155,20 @@ void compare_setting(const std::string& what, double controller, double problem,
 
 }  // namespace
 
+std::vector<Eigen::VectorXd> hostile_points(const ParamBox& box) {
+    const Eigen::VectorXd mid = (box.lo + box.hi) / 2, width = box.hi - box.lo;
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    std::vector<Eigen::VectorXd> out = {Eigen::VectorXd::Constant(mid.size(), nan), box.lo - width, box.hi + width};
+    for (Eigen::Index i = 0; i < mid.size(); ++i)
+        for (const double v : {nan, inf, -inf, 1e30, -1e30, box.lo(i) - width(i), box.hi(i) + width(i),
+                               box.lo(i) - 1e-3 * width(i), box.hi(i) + 1e-3 * width(i)}) {
+            Eigen::VectorXd p = mid;
+            p(i) = v;
+            out.push_back(p);
+        }
+    return out;
+}
+
 std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* pb, const NativeController& c) {
     std::vector<std::string> out;
     const bool dbl = c.real_double();
@@ -146,6 +179,7 @@ std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* 
     }
     if (!pb) return out;
     compare_setting("Ts", c.Ts(), pb->mpc.Ts, dbl, out);
+    compare_setting("u_safe", c.u_safe(), expected_safe(pb), dbl, out);
     compare_setting("u_min", c.u_min(), pb->limits.u_min, dbl, out);
     compare_setting("u_max", c.u_max(), pb->limits.u_max, dbl, out);
     compare_setting("alpha", c.alpha(), solve_alpha(release_problem(*pb), pb->dx_max).alpha, dbl, out);
@@ -158,7 +192,7 @@ double default_verify_tolerance(const NativeController& c) {
 
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
                                  const std::vector<Eigen::VectorXd>& points, int threads, const ReferenceLevels& levels) {
-    return compare(qp, c, name, points, threads, levels).set;
+    return compare(qp, c, name, points, threads, levels, 0.0).set;
 }
 
 FacetPoints near_facet_points(const Partition& part, const ParamBox& box, double depth, int threads) {
@@ -209,9 +243,10 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
     std::vector<Outcome> outcomes;
     const auto run = [&](const std::string& name, const std::vector<Eigen::VectorXd>& points) {
         if (opt.progress) opt.progress(name, points.size());
-        outcomes.push_back(compare(qp, c, name, points, opt.threads, opt.levels));
+        outcomes.push_back(compare(qp, c, name, points, opt.threads, opt.levels, expected_safe(pb)));
     };
     if (opt.samples > 0) run("random", random_points(qp.theta_box, opt.samples, opt.seed));
+    run("outside, NaN", hostile_points(qp.theta_box));
     if (partition) {
         const double depth = opt.facet_depth * (qp.theta_box.hi - qp.theta_box.lo).maxCoeff();
         const FacetPoints points = near_facet_points(*partition, qp.theta_box, depth, opt.threads);
@@ -250,6 +285,62 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
     all.p999_error = p999(std::move(errors));
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return rep;
+}
+
+namespace {
+
+// Where two texts first differ: "line N".
+std::string first_difference(const std::string& a, const std::string& b) {
+    const std::size_t at = static_cast<std::size_t>(std::mismatch(a.begin(), a.begin() + std::min(a.size(), b.size()), b.begin()).first - a.begin());
+    return "line " + std::to_string(std::count(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(at), '\n') + 1);
+}
+
+// have is want with its marker line replaced by comment lines (" * ..." without "*/").
+bool same_but_comment(const std::string& have, const std::string& want, const std::string& marker) {
+    const std::size_t m = want.find(marker);
+    if (m == std::string::npos) return have == want;
+    const std::string head = want.substr(0, m), tail = want.substr(m + marker.size());
+    if (have.size() < head.size() + tail.size() || have.compare(0, head.size(), head) != 0 ||
+        have.compare(have.size() - tail.size(), tail.size(), tail) != 0)
+        return false;
+    std::istringstream middle(have.substr(head.size(), have.size() - head.size() - tail.size()));
+    for (std::string line; std::getline(middle, line);)
+        if (line.compare(0, 3, " * ") != 0 || line.find("*/") != std::string::npos) return false;
+    return true;
+}
+
+}  // namespace
+
+Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partition& partition,
+                                      const NativeController& c, int threads) {
+    static const std::string marker = " * @empcc formulation account@";
+    GenerateOptions go;
+    go.partition.threads = threads;
+    go.prefix = c.prefix();
+    go.real = parse_real(c.real());
+    go.formulation = c.formulation_file().empty() ? "" : marker;
+    go.formulation_hash = c.formulation_hash();
+    if (!problem.levels.active()) go.solved = &partition;
+    Regeneration out;
+    for (const bool symmetry : {true, false}) {
+        go.symmetry = symmetry;
+        const GenerateResult r = generate_controller(problem, go);
+        std::string difference;
+        for (const GeneratedFile& f : r.files) {
+            const auto have = c.files().find(f.name);
+            if (have == c.files().end()) difference = f.name + " is missing";
+            else if (!same_but_comment(have->second, f.text, marker))
+                difference = f.name + " differs at " + first_difference(have->second, f.text);
+            if (!difference.empty()) break;
+        }
+        if (difference.empty()) {
+            out.identical = true;
+            return out;
+        }
+        if (out.difference.empty()) out.difference = difference;  // as generate's default (symmetry) makes it
+        if (r.info.mirror_axis < 0) break;  // not odd: no other symmetry to try
+    }
+    return out;
 }
 
 }  // namespace empcc

@@ -5,6 +5,7 @@
 #pragma once
 #include "engine/certify.hpp"
 #include "core/problem.hpp"
+#include "pipeline/pipeline.hpp"
 #include "engine/mpqp.hpp"
 #include "tools/native.hpp"
 #include "crane/sim.hpp"
@@ -36,7 +37,9 @@ struct VerifyOptions {
 
 // One set of points, compared point by point. A point counts as
 //   compared   the reference QP is feasible and the controller returned status OK;
-//   infeasible the reference QP is infeasible and the controller returned NO_REGION (agreement);
+//   infeasible the MPC has no answer and the controller said so with exactly U_SAFE (0 clamped
+//              into the problem's force range): NO_REGION where the reference QP is infeasible,
+//              NONFINITE where theta holds NaN or Inf (agreement);
 //   clamped    the controller reported CLAMPED (theta outside its box): besides, compared as
 //              above with the QP at theta clamped into the problem's box (not the controller's:
 //              a box edited in the tables must not vouch for itself);
@@ -93,10 +96,26 @@ FacetPoints near_facet_points(const Partition& partition, const ParamBox& box, d
 std::vector<Eigen::VectorXd> closed_loop_points(const CraneProblem& pb, const Controller& controller, double alpha,
                                                 int direction);
 
-// All sets: random, near facets and thin regions (when partition is given), and for a crane
-// problem (pb given) the forward jog and its mirror. InputError if the controller's parameter count is
+// Points the runtime must make safe: NaN, +-Inf, +-1e30 and values just and far outside the box
+// in each coordinate (the others at the box's centre), all NaN, and both corners a width out.
+std::vector<Eigen::VectorXd> hostile_points(const ParamBox& box);
+
+// All sets: random, outside and NaN (hostile_points), near facets and thin regions (when
+// partition is given), and for a crane problem (pb given) the forward jog and its mirror. InputError if the controller's parameter count is
 // not the problem's, or for a bad option.
 VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Partition* partition,
                                const NativeController& controller, const VerifyOptions& options = {});
+
+// Whether a controller's files are byte for byte what generate makes of problem (its partition
+// given: solved or read and re-checked) with the controller's prefix, number type and symmetry.
+// A reduced formulation's account in the header (its measured closed loop) is the one part
+// not regenerated: it must be comment lines in its place. `difference`: the first file that
+// differs and where, "" when identical.
+struct Regeneration {
+    bool identical = false;
+    std::string difference;
+};
+Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partition& partition,
+                                      const NativeController& controller, int threads = 2);
 
 }  // namespace empcc
