@@ -19,6 +19,7 @@
 #include <regex>
 #include <sstream>
 
+#include "support/controllers.hpp"
 #include "support/problems.hpp"
 
 using namespace empcc;
@@ -26,7 +27,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string generated(const std::string& prefix) { return std::string(EMPCC_GENERATED_DIR) + "/generated_" + prefix; }
+using test::generated;
+using test::read_text;
 
 struct Problem {
     CraneProblem pb;
@@ -45,13 +47,6 @@ const VerifySet& set_named(const VerifyReport& r, const std::string& name) {
     const auto it = std::find_if(r.sets.begin(), r.sets.end(), [&](const VerifySet& s) { return s.name == name; });
     REQUIRE(it != r.sets.end());
     return *it;
-}
-
-std::string read_text(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
 }
 
 // A copy of generated controller `prefix` in a fresh directory, with every entry of the C
@@ -76,12 +71,7 @@ std::string corrupted_copy(const std::string& prefix, const std::string& name, c
     }
     text.replace(open + 1, close - open - 1, body);
     std::ofstream(c_file) << text;
-    // The manifest rewritten for the edit: a consistent controller with a wrong table, which
-    // verify has to catch by comparing.
-    std::ostringstream manifest;
-    std::istringstream lines(read_text(dir / controller_manifest));
-    for (std::string hash, file; lines >> hash >> file;) manifest << file_hash((dir / file).string()) << "  " << file << "\n";
-    std::ofstream(dir / controller_manifest) << manifest.str();
+    test::rewrite_manifest(dir);  // a consistent controller with a wrong table: verify must catch it by comparing
     return dir.string();
 }
 
@@ -241,8 +231,7 @@ TEST_CASE("controllers load only whole: a missing manifest, a file of another ge
     CHECK_THROWS_WITH(NativeController::load(dir.string()), Catch::Contains("no empcc_manifest.txt: not a complete controller"));
     // write_controller removes the old manifest and leftover temporaries first, the manifest last.
     std::vector<GeneratedFile> files;
-    for (const char* f : {"tf_mpc.c", "tf_mpc.h", "tf_mpc_config.h", "empcc_pwa.h"})
-        files.push_back({f, read_text(fs::path(generated("tf")) / f)});
+    for (const std::string& f : controller_files("tf", false)) files.push_back({f, read_text(fs::path(generated("tf")) / f)});
     std::ofstream(dir / "tf_mpc.c.empcc-tmp") << "half-written";
     write_controller(dir.string(), files);
     CHECK_FALSE(fs::exists(dir / "tf_mpc.c.empcc-tmp"));

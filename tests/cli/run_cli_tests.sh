@@ -252,5 +252,47 @@ expect 1 "--partition .*: .*crane_c5_vel10_operator.json has mpc.reference = \"o
   "$empcc" generate "$op" -o "$tmp/oppart" --exact --partition "$tmp/nonexistent.bin" -q
 [ ! -e "$tmp/opnarrow" ] && [ ! -e "$tmp/oppart" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused operator-reference generate left output"; }
 
+# A controller directory is untrusted: edited copies with their manifest rewritten (FNV-1a is
+# no key). fnv FILE prints its FNV-1a 64 (with core/hash.hpp's offset basis); remanifest DIR
+# rewrites DIR's manifest.
+fnv() { python3 -c 'import sys
+h = 1469598103934665603
+for b in open(sys.argv[1], "rb").read(): h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+print("%016x" % h)' "$1"; }
+remanifest() { local d=$1 f; : > "$d/m.new"; for f in $(awk '{print $2}' "$d/empcc_manifest.txt") ${2:-}; do
+  echo "$(fnv "$d/$f")  $f" >> "$d/m.new"; done; mv "$d/m.new" "$d/empcc_manifest.txt"; }
+# A constructor calling system(): verify and simulate refuse the directory, nothing runs.
+cp -r "$tmp/gen1" "$tmp/ctor"
+printf '\nint system(const char *);\n__attribute__((constructor)) static void pwn(void) { system("touch %s/PWNED"); }\n' "$tmp" >> "$tmp/ctor/crane_mpc.c"
+remanifest "$tmp/ctor"
+expect 2 "ctor: refused: the compiled controller has a section .init_array" -- "$empcc" verify "$small" "$tmp/ctor" --samples 100 -q
+expect 2 "ctor: refused: the compiled controller has a section .init_array" -- \
+  "$empcc" simulate "$small" --controller explicit --explicit "$tmp/ctor" -o "$tmp/simctor"
+[ ! -e "$tmp/PWNED" ] && [ ! -e "$tmp/simctor" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a controller's constructor ran, or a refused simulate left output"; }
+# The manifest cut to one line, then the force limit edited: refused before anything compiles.
+cp -r "$tmp/gen1" "$tmp/cut"
+grep CMakeLists.txt "$tmp/gen1/empcc_manifest.txt" > "$tmp/cut/empcc_manifest.txt"
+sed -i 's/150.0f/200.0f/g' "$tmp/cut/crane_mpc.c" "$tmp/cut/crane_mpc_config.h"
+expect 2 "cut: empcc_manifest.txt does not list crane_mpc.h" -- "$empcc" simulate "$small" --controller explicit --explicit "$tmp/cut" -o "$tmp/simcut"
+# The input hash spoofed by a file name: an mpQP file with other bounds, named after the hash
+# of the double integrator's file, gets a controller that verify refuses for the real file.
+spoof="$tmp/x FNV-1a 64 of the file: $(fnv "$di").json"
+sed 's/"theta_max": \[5, 5\]/"theta_max": [5, 4]/' "$di" > "$spoof"
+cmp -s "$di" "$spoof" && { fail=$((fail + 1)); echo "FAIL: the spoof edit changed nothing"; } || pass=$((pass + 1))
+expect 0 "^written" -- "$empcc" generate "$spoof" -o "$tmp/genspoof" -q
+expect 2 "genspoof: the controller was generated from another file" -- "$empcc" verify "$di" "$tmp/genspoof" --samples 100 -q
+# A reduced formulation with other force limits than FILE: tables generated from a copy of
+# FILE with u = +-300 N, dressed as FILE's reduced controller. verify refuses it.
+sed 's/"u_min": -150/"u_min": -300/; s/"u_max": 150/"u_max": 300/' "$small" > "$tmp/u300.json"
+expect 0 "^written" -- "$empcc" generate "$tmp/u300.json" -o "$tmp/genu300" -q
+cp "$tmp/u300.json" "$tmp/genu300/crane_formulation.json"
+sed -i "s/_INPUT_HASH \"[0-9a-f]*\"/_INPUT_HASH \"$(fnv "$small")\"/; s/_FORMULATION_HASH \"\"/_FORMULATION_HASH \"$(fnv "$tmp/u300.json")\"/" \
+  "$tmp/genu300/crane_mpc_config.h"
+remanifest "$tmp/genu300" crane_formulation.json
+expect 2 "crane_formulation.json is not a reduced formulation of .*crane_c5_vel10.json: limits.u_min = -300, the file's -150" -- \
+  "$empcc" verify "$small" "$tmp/genu300" --samples 100 -q
+# verify says whether the directory is what empcc makes of FILE.
+expect 0 "^regenerated +identical: the files are byte for byte what empcc" -- "$empcc" verify "$di" "$tmp/gendi" --samples 100 -q
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
