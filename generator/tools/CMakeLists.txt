@@ -1,4 +1,3 @@
 empcc_layer(tools
-  SOURCES native.cpp verify.cpp plot.cpp
-  DEPS empcc_pipeline
-  PRIVATE_DEPS ${CMAKE_DL_LIBS})
+  SOURCES native.cpp controller_dir.cpp verify.cpp plot.cpp
+  DEPS empcc_pipeline)

@@ -1,5 +1,6 @@
 # libFuzzer targets with AddressSanitizer and UndefinedBehaviorSanitizer (clang only): the
-# crane/mpQP reader, the partition reader and an emitted controller. A project of its own,
+# crane/mpQP reader, the partition reader, an emitted controller and the checks of a controller
+# directory. A project of its own,
 # configured by run_fuzz.sh with clang, so that the main build keeps its compiler.
 #   EMPCC_SOURCE_DIR     the repository
 #   EMPCC_CONTROLLER_DIR a generated controller with prefix tf (the tests' generated_tf)
@@ -20,6 +21,15 @@ target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
 target_compile_definitions(fuzz_readers PUBLIC FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)  # no checksum stop
 target_compile_options(fuzz_readers PUBLIC -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                        -fno-omit-frame-pointer -g -O1)
+
+add_library(fuzz_controller_checks STATIC ${gen}/tools/controller_dir.cpp)
+target_include_directories(fuzz_controller_checks PUBLIC ${gen})
+target_compile_options(fuzz_controller_checks PUBLIC -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                       -fno-omit-frame-pointer -g -O1)
+add_executable(fuzz_controller_dir fuzz_controller_dir.cpp)
+target_compile_options(fuzz_controller_dir PRIVATE ${sanitize})
+target_link_options(fuzz_controller_dir PRIVATE ${sanitize})
+target_link_libraries(fuzz_controller_dir PRIVATE fuzz_controller_checks)
 
 foreach(target fuzz_config fuzz_partition)
   add_executable(${target} ${target}.cpp)

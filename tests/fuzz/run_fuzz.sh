@@ -11,15 +11,23 @@ cmake -S "$src/tests/fuzz" -B "$work/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DEMPCC_SOURCE_DIR="$src" -DEMPCC_CONTROLLER_DIR="$controller" -DEMPCC_Q31_DIR="$q31" > "$work/cmake.log"
 cmake --build "$work/build" -j"$(nproc)" > "$work/build.log" 2>&1 || { tail -30 "$work/build.log"; exit 1; }
+# Seeds of the controller-directory checks, made from the tf controller: its manifest and
+# config header (first byte 0) and its compiled object (first byte 1).
+seeds="$work/seeds_controller_dir"; rm -rf "$seeds"; mkdir -p "$seeds"
+{ printf '\000'; cat "$controller/empcc_manifest.txt"; } > "$seeds/manifest"
+{ printf '\000'; cat "$controller/tf_mpc_config.h"; } > "$seeds/config"
+cc -std=c99 -O2 -c "$controller/tf_mpc.c" -I "$controller" -o "$work/tf_mpc.o"
+{ printf '\001'; cat "$work/tf_mpc.o"; } > "$seeds/object"
 status=0
-for t in config partition controller controller_q31; do
+for t in config partition controller controller_q31 controller_dir; do
   corpus="$work/corpus_$t"
   rm -rf "$corpus"; mkdir -p "$corpus" "$work/crashes_$t"
-  echo "== fuzz_$t: $seconds s from $(ls "$src/tests/fuzz/corpus/$t" | wc -l) seeds"
+  seed_dir="$src/tests/fuzz/corpus/$t"; [ "$t" = controller_dir ] && seed_dir=$seeds
+  echo "== fuzz_$t: $seconds s from $(ls "$seed_dir" | wc -l) seeds"
   # -rss_limit_mb: a reader must refuse a huge count before allocating (the old .bin reader
   # allocated 13 GB); -timeout: no input may take seconds.
   if ! "$work/build/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
-       -artifact_prefix="$work/crashes_$t/" "$corpus" "$src/tests/fuzz/corpus/$t" > "$work/fuzz_$t.log" 2>&1; then
+       -artifact_prefix="$work/crashes_$t/" "$corpus" "$seed_dir" > "$work/fuzz_$t.log" 2>&1; then
     echo "FAIL: fuzz_$t (log $work/fuzz_$t.log, input in $work/crashes_$t)"; tail -40 "$work/fuzz_$t.log"; status=1
   else
     grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$work/fuzz_$t.log" | tr '\n' ' '; echo
