@@ -20,10 +20,16 @@ printf '%-10s %7s %14s %12s %10s %s\n' kind calls "Ir total" "Ir per call" "rati
 base=""
 for kc in $kinds; do
   kind=${kc%%:*}; calls=${kc##*:}
-  valgrind --tool=callgrind --toggle-collect='*bench_calls*' --callgrind-out-file="$tmp/cg.$kind" \
+  # The explicit controller runs in its sandbox process (tools/native.hpp): counted there, in
+  # its adapter's calls, with seccomp left off for valgrind (EMPCC_SANDBOX=off) and the
+  # compiler's processes not traced.
+  toggle=('--toggle-collect=*bench_calls*')
+  [ "$kind" = explicit ] && toggle=('--toggle-collect=empcc_host_eval' --trace-children=yes
+    '--trace-children-skip=*/sh,*/cc,*/gcc*,*/clang*,*/as,*/ld*,*/collect2,*cc1*')
+  EMPCC_SANDBOX=off valgrind --tool=callgrind "${toggle[@]}" --callgrind-out-file="$tmp/cg.$kind.%p" \
     "$bench" "$file" "${explicit_opt[@]}" --load-points "$tmp/points.txt" --mode "$kind" --calls "$calls" \
     > "$tmp/out.$kind" 2>&1 || { cat "$tmp/out.$kind"; exit 1; }
-  total=$(sed -n 's/^totals: *\([0-9]*\).*/\1/p' "$tmp/cg.$kind")
+  total=$(cat "$tmp"/cg."$kind".* | sed -n 's/^totals: *\([0-9]*\).*/\1/p' | awk '{ s += $1 } END { print s }')
   per=$((total / calls))
   [ -z "$base" ] && base=$per  # ratios to the first kind (explicit when DIR is given)
   printf '%-10s %7d %14d %12d ' "$kind" "$calls" "$total" "$per"  # bash: 64-bit integers

@@ -3,7 +3,8 @@
  * is untrusted input, so before any of its code runs this process keeps only its socket
  * (fd 0) and a seccomp filter that allows read, write, exit and the vDSO clock's fallback;
  * anything else kills it. Code that ran before main (constructors, IFUNC resolvers) is refused
- * earlier, from the controller's object file (tools/native.cpp).
+ * earlier, from the controller's object file (tools/native.cpp). EMPCC_SANDBOX=off in empcc's
+ * environment (instrumenting with valgrind only) leaves the filter off.
  *
  * Protocol on fd 0, native byte order, one request at a time:
  *   request  uint32 op, uint32 n, then op's payload
@@ -19,6 +20,8 @@
 #include <linux/seccomp.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
 #include <sys/prctl.h>
 #include <sys/syscall.h>
 #include <time.h>
@@ -164,7 +167,10 @@ int main(void)
     uint32_t head[2];
     int fd;
     for (fd = 1; fd < 1024; ++fd) close(fd); /* fd 0 is the socket to empcc */
-    if (runner_sandbox() != 0) return 3;
+    {   /* EMPCC_SANDBOX=off: for valgrind, whose own system calls seccomp would stop (native.cpp) */
+        const char *sandbox = getenv("EMPCC_SANDBOX");
+        if (!(sandbox && strcmp(sandbox, "off") == 0) && runner_sandbox() != 0) return 3;
+    }
     while (runner_read(head, sizeof head) == 0)
         if (runner_serve(head[0], head[1]) != 0) break;
     syscall(SYS_exit_group, 0); /* exit_group directly: no atexit handlers, no stdio flush */

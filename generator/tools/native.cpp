@@ -47,7 +47,12 @@ public:
         posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
         const std::string path = program.string();
         char* argv[] = {const_cast<char*>(path.c_str()), nullptr};
-        char* envp[] = {nullptr};
+        // No environment: nothing of the user's reaches the controller's process, except for
+        // instrumenting it (bench/callgrind_online_vs_explicit.sh): EMPCC_SANDBOX=off keeps
+        // the environment valgrind needs and leaves seccomp off; the object checks still apply.
+        char* no_env[] = {nullptr};
+        const char* sandbox = std::getenv("EMPCC_SANDBOX");
+        char** envp = sandbox && std::string(sandbox) == "off" ? environ : no_env;
         const int rc = posix_spawn(&pid_, path.c_str(), &fa, nullptr, argv, envp);
         posix_spawn_file_actions_destroy(&fa);
         ::close(sv[1]);
@@ -57,10 +62,15 @@ public:
         }
         fd_ = sv[0];
     }
+    // The child exits at the end of its socket; one that has not within 2 s is killed.
     ~ControllerProcess() {
         ::close(fd_);
-        ::kill(pid_, SIGKILL);
         int status = 0;
+        for (int i = 0; i < 200; ++i) {
+            if (::waitpid(pid_, &status, WNOHANG) == pid_) return;
+            ::usleep(10000);
+        }
+        ::kill(pid_, SIGKILL);
         ::waitpid(pid_, &status, 0);
     }
     ControllerProcess(const ControllerProcess&) = delete;
