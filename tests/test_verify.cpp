@@ -117,12 +117,17 @@ TEST_CASE("verify: the generated float controllers match the online QP at every 
                     << r.overall.failures << " failures: " << r.overall.failure);
         CHECK(r.tol == Approx(1e-3 * 150));
         CHECK(r.passed());
-        REQUIRE(r.sets.size() == 5);
+        REQUIRE(r.sets.size() == 6);
         CHECK(set_named(r, "random").points == 5000);
+        // NaN and Inf answered NONFINITE with U_SAFE, the rest of the hostile set clamped.
+        const VerifySet& hostile = set_named(r, "outside, NaN");
+        const std::vector<Eigen::VectorXd> hp = hostile_points(problem->qp.theta_box);
+        CHECK(hostile.infeasible == static_cast<std::size_t>(std::count_if(hp.begin(), hp.end(), [](const Eigen::VectorXd& t) { return !t.allFinite(); })));
+        CHECK(hostile.clamped == hostile.compared);
         CHECK(set_named(r, "near facets").compared > problem->part.regions.size());
         CHECK(set_named(r, "jog forward").compared == 1500);  // 15 s at Ts = 10 ms, inside the box
         CHECK(set_named(r, "jog backward").compared == 1500);
-        CHECK(r.overall.points == r.overall.compared);  // no infeasible theta in these boxes
+        CHECK(r.overall.points == r.overall.compared + hostile.infeasible);  // no infeasible theta in these boxes
         // Compared at what the float controller receives: theta rounded to float.
         for (const VerifySet& s : r.sets) CHECK(s.worst_theta == s.worst_theta.cast<float>().cast<double>());
         WARN(prefix << ": max |du0| " << r.overall.max_error << " N, 99.9% " << r.overall.p999_error << " N over "
