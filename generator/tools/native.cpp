@@ -144,6 +144,8 @@ namespace {
 
 // Largest controller file read (the tables of a several-MB partition are tens of MB of C).
 constexpr std::uintmax_t max_controller_file = 256u << 20;
+// Longest compile of a controller (tens of MB of tables take a minute or two at -O2).
+constexpr int compile_seconds = 900;
 // Doubles per request, as templates/host_runner.c's buffers hold them.
 constexpr std::size_t runner_doubles = 65536;
 
@@ -220,12 +222,17 @@ std::map<std::string, std::string> manifest_files(const fs::path& dir, const std
     return files;
 }
 
-// Runs a shell command, returns its exit status and merged output.
+// Runs a shell command with no input and a time limit (hostile source can make a compiler
+// wait, e.g. on an #include of a device), returns its exit status and merged output, control
+// characters but newline and tab shown as '?' (a hostile file's bytes reach the messages).
 int run(const std::string& command, std::string& output) {
-    FILE* p = popen((command + " 2>&1").c_str(), "r");
+    FILE* p = popen(("timeout -k 10 " + std::to_string(compile_seconds) + " " + command + " < /dev/null 2>&1").c_str(), "r");
     if (!p) return -1;
     char buf[4096];
     for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) output.append(buf, n);
+    for (char& ch : output)
+        if (std::iscntrl(static_cast<unsigned char>(ch)) && ch != '\n' && ch != '\t') ch = '?';
+    if (output.size() > 20000) output = output.substr(0, 20000) + "\n[...]";
     return pclose(p);
 }
 
@@ -398,6 +405,12 @@ Controller in_the_loop(const NativeController& c, std::function<void(int)> on_st
         double u0 = 0;
         const int status = c.eval(theta, u0);
         if (on_status) on_status(status);
+        if (!std::isfinite(u0)) {  // the runtime never returns one: the tables were edited
+            std::ostringstream m;
+            m << "controller " << c.prefix() << " returned u0 = " << u0 << " at theta = (" << theta.transpose()
+              << "): not a force";
+            throw InputError(m.str());
+        }
         return u0;
     };
 }
