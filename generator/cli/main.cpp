@@ -1,6 +1,7 @@
 // empcc command-line tool: parses, calls the library (pipeline/, tools/), prints. Exit codes:
 // 0 success, 1 usage error, 2 bad input file or value, 3 numerical failure.
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/text.hpp"
 #include "crane/alpha.hpp"
 #include "crane/scenario.hpp"
@@ -367,6 +368,8 @@ bool run_sample_check(const MpQP& qp, const Partition& part, const SolveOptions&
 
 int cmd_solve(const std::string& file, const SolveOptions& opt) {
     check_solve_options(opt);
+    std::optional<OutputClaim> claim;  // core/files.hpp: no input overwritten, one run per directory
+    if (!opt.output.empty()) claim.emplace("-o", opt.output, false, std::vector<std::string>{file});
     const LoadedProblem lp = load_problem(file);
     if (lp.levels.active())
         throw InputError(file + ": mpc.reference = \"operator\" is one problem per w1 value; generate, verify and "
@@ -594,6 +597,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
+    const OutputClaim claim("-o", opt.output, true, {file, opt.partition, opt.search.scripts});
     const LoadedProblem lp = load_problem(file);
     ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);  // bad values fail before any work
     eo.real = real;  // the budget is of the tables generate writes
@@ -639,6 +643,7 @@ std::string slice_title(const std::string& file, const ParamBox& box, const Slic
 int cmd_plot(const std::string& file, const PlotCliOptions& opt) {
     if (opt.output.empty()) throw OptionError("-o: an output PNG is required");
     require_writable("-o", opt.output, false);
+    const OutputClaim claim("-o", opt.output, false, {file, opt.partition});
     const LoadedProblem lp = load_problem(file);
     const MpQP& qp = lp.mpqp;
     SliceOptions so;
@@ -825,6 +830,7 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
     const std::vector<std::string> names = parse_controllers(opt.controllers);
+    const OutputClaim claim("-o", opt.output, true, {file, opt.plant, opt.events});
     const CraneProblem pb = load_crane(file, "FILE");
     const CraneProblem plant_pb = opt.plant.empty() ? pb : load_crane(opt.plant, "--plant");
     const OperatorScript script = opt.events.empty() ? paper_jog_script() : read_operator_script(opt.events);
@@ -962,6 +968,7 @@ int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
     require_writable("-o", opt.output, true);
     if (opt.flash_budget < 1) throw OptionError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
     require_threads(opt.threads);
+    const OutputClaim claim("-o", opt.output, true, {file, opt.search.scripts});
     ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);
     const LoadedProblem lp = load_problem(file);
     eo.flash_budget = static_cast<std::size_t>(opt.flash_budget);

@@ -7,11 +7,10 @@
 namespace empcc {
 
 // Runs `commands` (gnuplot statements, without terminal and output) into png at width x
-// height pixels: the PNG is written to a temporary name and renamed, the script and the
-// `scratch` files (the caller's data) are removed either way. InputError if gnuplot is
-// missing or fails, naming png.
-void run_gnuplot(const std::string& commands, const std::string& png, int width, int height,
-                 const std::vector<std::string>& scratch = {});
+// height pixels: the PNG and the script are temporaries (AtomicFile, core/files.hpp), the PNG
+// renamed into place when gnuplot succeeds. InputError if gnuplot is missing or fails, naming
+// png. The caller's data files are its own AtomicFile temporaries, never committed.
+void run_gnuplot(const std::string& commands, const std::string& png, int width, int height);
 
 // A string as a gnuplot single-quoted literal (quotes doubled).
 std::string gnuplot_quote(const std::string& s);

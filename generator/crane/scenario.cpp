@@ -3,6 +3,7 @@
 #include "core/json_input.hpp"
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/gnuplot.hpp"
 #include "core/parallel.hpp"
 
@@ -175,23 +176,18 @@ std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& control
 void write_csv(const ScenarioRun& run, const Plant& plant, const OperatorScript& script, const std::string& path) {
     const Trajectory& tr = run.trajectory;
     const std::vector<double> travel = overshoot(tr, plant, script).travel;
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp);
-        f << "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot\n";
-        char line[512];
-        for (std::size_t i = 0; i < tr.t.size(); ++i) {
-            const Vec4 y = plant.outputs(tr.x[i]);
-            std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", tr.t[i], tr.x[i](0),
-                          tr.x[i](1), tr.x[i](2), tr.x[i](3), tr.u[i], tr.w1[i], y(PayloadPosition), y(PayloadVelocity),
-                          travel[i]);
-            f << line;
-        }
-        if (!f) throw InputError(path + ": cannot write");
+    AtomicFile file(path);
+    std::ostream& f = file.out();
+    f << "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot\n";
+    char line[512];
+    for (std::size_t i = 0; i < tr.t.size(); ++i) {
+        const Vec4 y = plant.outputs(tr.x[i]);
+        std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", tr.t[i], tr.x[i](0),
+                      tr.x[i](1), tr.x[i](2), tr.x[i](3), tr.u[i], tr.w1[i], y(PayloadPosition), y(PayloadVelocity),
+                      travel[i]);
+        f << line;
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(path + ": cannot write (" + ec.message() + ")");
+    file.commit();
 }
 
 namespace {

@@ -679,35 +679,6 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
             {"CMakeLists.txt", render_template("templates/CMakeLists.txt.in", v)}};
 }
 
-void write_files(const std::string& dir, const std::vector<GeneratedFile>& files) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw InputError("-o " + dir + ": cannot create the directory (" + ec.message() + ")");
-    std::vector<fs::path> temps;
-    const auto cleanup = [&] {
-        for (const fs::path& t : temps) fs::remove(t, ec);
-    };
-    for (const GeneratedFile& f : files) {
-        const fs::path tmp = fs::path(dir) / (f.name + ".empcc-tmp");
-        temps.push_back(tmp);
-        std::ofstream out(tmp, std::ios::binary);
-        out << f.text;
-        out.close();
-        if (!out) {
-            cleanup();
-            throw InputError("-o " + dir + ": cannot write " + f.name);
-        }
-    }
-    for (std::size_t i = 0; i < files.size(); ++i) {
-        fs::rename(temps[i], fs::path(dir) / files[i].name, ec);
-        if (ec) {
-            cleanup();
-            throw InputError("-o " + dir + ": cannot rename " + files[i].name + " into place (" + ec.message() + ")");
-        }
-    }
-}
-
 const char* const controller_manifest = "empcc_manifest.txt";
 
 void write_controller(const std::string& dir, const std::vector<GeneratedFile>& files) {
@@ -715,7 +686,7 @@ void write_controller(const std::string& dir, const std::vector<GeneratedFile>& 
     std::error_code ec;
     fs::remove(fs::path(dir) / controller_manifest, ec);
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
-        if (e.path().extension() == ".empcc-tmp") fs::remove(e.path(), ec);
+        if (is_temporary_name(e.path().filename().string())) fs::remove(e.path(), ec);
     write_files(dir, files);
     std::string manifest;
     for (const GeneratedFile& f : files) manifest += text_hash(f.text) + "  " + f.name + "\n";

@@ -3,6 +3,7 @@
 // float, %.17g for double); NaN or Inf in a table is a generation error. Same input, same
 // bytes: no timestamps, tables in the tree's (deterministic) order.
 #pragma once
+#include "core/files.hpp"
 #include "lookup/tree.hpp"
 
 #include <cstdint>
@@ -39,11 +40,6 @@ const char* real_name(Real r);              // "float", "double", "q31"
 struct EmitOptions {
     std::string prefix = "crane";  // a C identifier: every symbol and file name starts with it
     Real real = Real::Float;
-};
-
-struct GeneratedFile {
-    std::string name;  // relative to the output directory
-    std::string text;
 };
 
 // Flash of the tables (the sizes the emitted arrays have).
@@ -116,10 +112,6 @@ struct FixedAccuracy {
 
 // InputError unless prefix is a C identifier of at most 24 characters.
 void check_prefix(const std::string& prefix);
-
-// Writes the files into dir (created if missing): each to a temporary name first, then all
-// renamed, so a failure leaves none of them half-written.
-void write_files(const std::string& dir, const std::vector<GeneratedFile>& files);
 
 // A controller's files, all or nothing: the old manifest and any leftover temporaries are
 // removed first, the files written (write_files), and the manifest (controller_manifest: each

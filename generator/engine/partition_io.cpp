@@ -2,6 +2,7 @@
 #include "engine/partition_format.hpp"
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/hash.hpp"
 
 #include <nlohmann/json.hpp>
@@ -122,21 +123,10 @@ void check_partition_path(const std::string& path) {
 void write_partition(const std::string& path, const MpQP& qp, const Partition& part) {
     check_partition_path(path);
     const bool bin = ends_with(path, ".bin");
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) throw InputError("-o " + path + ": cannot write " + tmp);
-        if (bin) write_bin(out, qp, part);
-        else write_json(out, qp, part);
-        if (!out.flush()) {
-            std::remove(tmp.c_str());
-            throw InputError("-o " + path + ": write failed");
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw InputError("-o " + path + ": cannot rename " + tmp);
-    }
+    AtomicFile file(path);
+    if (bin) write_bin(file.out(), qp, part);
+    else write_json(file.out(), qp, part);
+    file.commit();
 }
 
 }  // namespace empcc

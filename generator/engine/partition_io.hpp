@@ -1,7 +1,7 @@
 // Partition files written by `empcc solve -o FILE`: JSON (readable, for tools and plots)
 // or a compact little-endian binary (".bin", for 10^5+ regions). Both hold, per region, the
 // active set, the facets G theta <= w, the Chebyshev ball, the first-move law and the full
-// law U = K theta + k. Files are written to a temporary name and renamed, so a failed run
+// law U = K theta + k. Files are written through AtomicFile (core/files.hpp), so a failed run
 // leaves no half-written file.
 #pragma once
 #include "engine/mpqp.hpp"

@@ -1,6 +1,7 @@
 #include "explore/explore.hpp"
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/gnuplot.hpp"
 #include "core/hash.hpp"
 #include "crane/qp.hpp"
@@ -235,9 +236,7 @@ bool load_cached(const std::string& path, CandidateResult& r) {
 
 void store_cached(const std::string& path, const CandidateResult& r) {
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-    const std::string tmp = path + ".tmp";
-    std::ofstream(tmp) << result_json(r).dump(1) << "\n";
-    std::filesystem::rename(tmp, path);
+    write_file(path, result_json(r).dump(1) + "\n");
 }
 
 // Within the budget, and no limit exceeded by more than the full MPC exceeds it on the same run
@@ -478,25 +477,29 @@ std::string explore_json(const ExploreResult& res) {
 }
 
 bool explore_plot(const ExploreResult& res, const std::string& png) {
-    const std::string data = png + ".dat", front = png + ".front.dat";
     std::vector<std::tuple<double, double, std::string>> pts;
     for (const CandidateResult& r : res.candidates)
         if (r.status == CandidateStatus::Generated && r.has_fidelity)
             pts.emplace_back(static_cast<double>(r.flash), r.fidelity.overshoot_gap, r.candidate.name);
     if (pts.empty()) return false;
+    // gnuplot's inputs, in temporaries next to the PNG (removed with these objects)
+    AtomicFile data_file(png + ".dat"), front_file(png + ".front.dat");
+    const std::string data = data_file.temp_path(), front = front_file.temp_path();
     {
-        std::ofstream d(data);
+        std::ostream& d = data_file.out();
         for (const auto& [flash, gap, name] : pts) d << flash << " " << gap << " " << name << "\n";
+        d.flush();
     }
     std::sort(pts.begin(), pts.end());
     {
-        std::ofstream f(front);
+        std::ostream& f = front_file.out();
         double best = 1e300;
         for (const auto& [flash, gap, name] : pts)
             if (gap < best) {
                 f << flash << " " << gap << " " << name << "\n";
                 best = gap;
             }
+        f.flush();
     }
     const std::string cmd = "set logscale x\nset xlabel 'flash of the " + std::string(real_name(res.real)) + " tables [bytes]'\n"
                             "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
@@ -505,7 +508,7 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
                             "plot " + gnuplot_quote(data) + " using 1:2 with points pt 7 title 'candidates', " +
                             gnuplot_quote(front) + " using 1:2 with steps lw 2 title 'Pareto front', " +
                             gnuplot_quote(front) + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
-    run_gnuplot(cmd, png, 900, 600, {data, front});
+    run_gnuplot(cmd, png, 900, 600);
     return true;
 }
 

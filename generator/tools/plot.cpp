@@ -1,6 +1,7 @@
 #include "tools/plot.hpp"
 
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/gnuplot.hpp"
 
 #include <cstdio>
@@ -54,9 +55,10 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
     st.regions = regions.size();
     st.laws = laws.size();
 
-    const std::string data = png + ".dat.tmp";
+    AtomicFile data_file(png + ".dat");  // gnuplot's input; removed when done
+    const std::string data = data_file.temp_path();
     {
-        std::ofstream f(data);
+        std::ostream& f = data_file.out();
         for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) {
                 const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
@@ -77,7 +79,7 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
                       << box.lo(opt.y) + (j + 0.5) * (box.hi(opt.y) - box.lo(opt.y)) / n << '\n';
             }
         f << 2 * box.lo(opt.x) - box.hi(opt.x) << ' ' << 2 * box.lo(opt.y) - box.hi(opt.y) << '\n';  // never empty; off the plot
-        if (!f) throw InputError(png + ": cannot write the plot data next to it");
+        if (!f.flush()) throw InputError(png + ": cannot write the plot data next to it");
     }
     double lo = opt.u_min, hi = opt.u_max;
     if (!(hi > lo)) {
@@ -102,7 +104,7 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
       << "set palette defined (0 '#2040c0', 0.5 '#f0f0f0', 1 '#c02020')\n"
       << "plot " << gnuplot_quote(data) << " index 0 using 1:2:3 with image notitle, '' index 1 using 1:2 with dots lc "
          "rgb 'black' notitle\n";
-    run_gnuplot(f.str(), png, 900, 760, {data});
+    run_gnuplot(f.str(), png, 900, 760);
     return st;
 }
 
