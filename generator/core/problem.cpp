@@ -101,6 +101,46 @@ std::string text(const Node& n) {
     return n.value.get<std::string>();
 }
 
+// Beyond these the discretised model spans more than double's range (mC = 1e300 or Ts = 1e-300
+// leave the force an effect of 1e-300, and the LPs fail), and no crane comes near them: each
+// range reaches an order of magnitude or more past real ones on both sides, from a 0.1 kg lab
+// rig on a 5 cm thread to a 100 t harbour crane on 200 m of rope.
+constexpr FieldRange field_ranges[] = {
+    {"crane.mC", 1e-2, 1e6, false, "kg", "10 g to 1000 t of cart"},
+    {"crane.mp", 1e-3, 1e6, false, "kg", "1 g to 1000 t of payload"},
+    {"crane.l", 1e-2, 1e3, false, "m", "ropes from 1 cm to 1 km"},
+    {"crane.Cc", 0, 1e8, false, "N s/m", "friction forces of at most 1e8 N at 1 m/s"},
+    {"crane.Cp", 0, 1e8, false, "N m s/rad", "friction torques of at most 1e8 N m at 1 rad/s"},
+    {"crane.g", 0.1, 100, false, "m/s^2", "from a small moon to beyond Jupiter"},
+    {"limits.u_min", -1e8, 0, true, "N", "a drive of at most 1e8 N (10,000 t at 1 g), and the cart must be able to brake: u_min < 0"},
+    {"limits.u_max", 0, 1e8, true, "N", "a drive of at most 1e8 N (10,000 t at 1 g), and the cart must be able to drive: u_max > 0"},
+    {"limits.xdot_min", -100, 0, true, "m/s", "at most 100 m/s, and the cart must be able to move backward: xdot_min < 0"},
+    {"limits.xdot_max", 0, 100, true, "m/s", "at most 100 m/s, and the cart must be able to move forward: xdot_max > 0"},
+    {"mpc.Ts", 1e-4, 10, false, "s", "from 10 kHz control to one move per 10 s"},
+    // The alpha search locates the overshoot to 1e-12 m (alpha.cpp, root_tol): from 1 um on, the
+    // overshoot at alpha is dx_max to 1e-6 of it.
+    {"dx_max", 1e-6, 1e4, false, "m", "1 um, far below any crane's positioning, is what the alpha search resolves to 1e-6"},
+    {"domain.cart_velocity", -100, 100, false, "m/s", "as the velocity limits"},
+    {"domain.sway_angle", -1.5, 1.5, false, "rad", "a rope near horizontal is no pendulum"},
+    {"domain.sway_rate", -100, 100, false, "rad/s", "16 turns a second"},
+    {"domain.w1", -100, 100, false, "m/s", "as the velocity limits"},
+};
+
+// The field's range, if it has one (an open bound at 0 excluded).
+void check_range(const Node& n, const std::string& field, double v) {
+    const FieldRange* r = field_range(field);
+    if (!r) return;
+    const bool open_lo = r->open && r->lo == 0, open_hi = r->open && r->hi == 0;
+    if ((open_lo ? v > r->lo : v >= r->lo) && (open_hi ? v < r->hi : v <= r->hi)) return;
+    const auto g = [](double x) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%g", x);
+        return std::string(b);
+    };
+    const std::string lo = g(r->lo) + (open_lo ? " < " : " <= "), hi = (open_hi ? " < " : " <= ") + g(r->hi);
+    n.fail("must satisfy " + lo + field.substr(field.rfind('.') + 1) + hi + " " + r->unit + " (" + r->why + ")");
+}
+
 enum class Sign { Any, Positive, NonNegative };
 
 // The one reader behind every scalar field of the crane file.
@@ -109,6 +149,7 @@ double required_number(const Node& obj, const std::string& key, Sign sign = Sign
     const double v = number(n);
     if (sign == Sign::Positive && !(v > 0)) n.fail("must be > 0");
     if (sign == Sign::NonNegative && !(v >= 0)) n.fail("must be >= 0");
+    check_range(n, n.path, v);
     return v;
 }
 
@@ -151,12 +192,17 @@ CraneParams parse_crane(const Node& n) {
 Limits parse_limits(const Node& n) {
     check_object(n, {"u_min", "u_max", "xdot_min", "xdot_max"});
     Limits l;
-    l.u_min = required_number(n, "u_min");
-    l.u_max = required_number(n, "u_max");
-    l.xdot_min = required_number(n, "xdot_min");
-    l.xdot_max = required_number(n, "xdot_max");
+    // read unranged: min < max is the first thing to say of a pair
+    l.u_min = number(required(n, "u_min"));
+    l.u_max = number(required(n, "u_max"));
+    l.xdot_min = number(required(n, "xdot_min"));
+    l.xdot_max = number(required(n, "xdot_max"));
     check_less(n, "u_min", l.u_min, "u_max", l.u_max);
     check_less(n, "xdot_min", l.xdot_min, "xdot_max", l.xdot_max);
+    for (const char* key : {"u_min", "u_max", "xdot_min", "xdot_max"}) {  // the signs after min < max
+        const Node k = required(n, key);
+        check_range(k, k.path, number(k));
+    }
     return l;
 }
 
@@ -229,6 +275,8 @@ std::pair<double, double> parse_interval(const Node& n) {
     if (array_size(n) != 2) n.fail("must be a 2-element array [lo, hi]");
     const double lo = number(element(n, 0)), hi = number(element(n, 1));
     if (!(lo < hi)) n.fail("must satisfy lo < hi");
+    check_range(element(n, 0), n.path, lo);
+    check_range(element(n, 1), n.path, hi);
     return {lo, hi};
 }
 
@@ -326,6 +374,12 @@ ParamBox parse_theta_box(const Node& top, Eigen::Index d) {
 }
 
 }  // namespace
+
+const FieldRange* field_range(const std::string& field) {
+    for (const FieldRange& r : field_ranges)
+        if (field == r.field) return &r;
+    return nullptr;
+}
 
 CraneProblem parse_crane_problem(const std::string& json_text, const std::string& source) {
     const json root = parse_json(json_text, source);

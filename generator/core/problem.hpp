@@ -90,8 +90,24 @@ struct MpQP {
     int n_params() const { return static_cast<int>(F.cols()); }
 };
 
+// The range of a crane file's number field (named as in messages: "crane.mC", "domain.w1"), or
+// nullptr for a field without one. Physically generous, so that no crane is refused, yet
+// bounded, so that the models they span stay solvable in double (problem.cpp has the reasons).
+struct FieldRange {
+    const char* field;
+    double lo, hi;
+    bool open;  // the bound at 0 excluded (a sign: u_max > 0)
+    const char* unit;
+    const char* why;
+};
+const FieldRange* field_range(const std::string& field);
+
+// The largest magnitude of a QP's (and a partition's) entries: products of two stay finite,
+// which the exact arithmetic's conversions need.
+constexpr double max_solvable_entry = 1e150;
+
 // InputError naming the matrix unless qp is one the solvers can honour: every entry finite and
-// at most 1e150 in magnitude (products of two stay finite, which the exact arithmetic's
+// at most max_solvable_entry in magnitude (products of two stay finite, which the exact arithmetic's
 // conversions need), H positive definite with a condition number of at most 1e12 (the double
 // QPs keep 4 of their 16 digits). what: the file, for the message.
 void check_solvable(const MpQP& qp, const std::string& what);

@@ -325,9 +325,14 @@ Overshoot predicted_overshoot(const ReleaseProblem& rp, double alpha) {
 }
 
 namespace {
-// dx_max must lie in (0, inf); the limit is active below the overshoot at xdot_max.
+// dx_max must lie in its field's range (core/problem.cpp); the limit is active below the
+// overshoot at xdot_max.
 void check_dx_max(const ReleaseProblem& rp, double dx_max, double reachable) {
-    if (std::isfinite(dx_max) && dx_max > 0) return;
+    const FieldRange& range = *field_range("dx_max");
+    if (dx_max >= range.lo && dx_max <= range.hi) return;
+    if (std::isfinite(dx_max) && dx_max > 0)
+        throw InputError("dx_max = " + fmt(dx_max) + " m: must satisfy " + fmt(range.lo) + " <= dx_max <= " + fmt(range.hi) +
+                         " m (" + range.why + ")");
     throw InputError("dx_max = " + fmt(dx_max) + " m cannot be met: the overshoot reachable with alpha in (0, " +
                      fmt(rp.xdot_max) + "] m/s is (0, " + fmt(reachable) + "] m (larger dx_max give alpha = " +
                      fmt(rp.xdot_max) + ")");

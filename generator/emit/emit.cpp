@@ -435,6 +435,22 @@ void stack_values(Values& v, const Layout& L) {
     v["STACK_MACROS"] = measured ? "\n/* Worst stack per call on the targets measured (see the top of this file), in bytes. */\n" + macros : "";
 }
 
+// The stored planes are not as exact as the point location needs over this box: float and q31
+// tables carry some 40 bits of each plane (24 or 31 plus 16-bit residues), and a test near a
+// plane must be right to max_plane_error in theta units, absolutely: large boxes do not allow it
+// (the double integrator's float tables fail from about +-100). A property of the box's size,
+// so the file's or the option's to change.
+[[noreturn]] void box_too_large(const ControllerInfo& info, Real real, double error) {
+    const double sum = info.box.lo.cwiseAbs().cwiseMax(info.box.hi.cwiseAbs()).sum();
+    char what[400];
+    std::snprintf(what, sizeof what,
+                  ": the parameter box (%s; |theta_i| summed up to %g) is too large for --real %s tables: their planes "
+                  "are exact only to %.2g over it, and the point location needs %g; use --real double, or give the "
+                  "parameters units in which the box is smaller",
+                  info.jog ? "domain" : "theta_min, theta_max", sum, real_name(real), error, max_plane_error);
+    throw InputError(info.input_name + what);
+}
+
 // The planes a, b per row; for float tables also their rounding residues and the float test's
 // error bound, for the runtime to redo tests that are too close to call in double (empcc_below).
 void real_plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L) {
@@ -461,8 +477,7 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
         return;
     }
     const PlaneResidues r = plane_residues(tree.planes, info.box);
-    if (!(r.error <= max_plane_error))
-        throw std::logic_error("emit: plane residues off by " + std::to_string(r.error) + " (planes far outside the box?)");
+    if (!(r.error <= max_plane_error)) box_too_large(info, L.real, r.error);
     char scale_doc[64];
     std::snprintf(scale_doc, sizeof scale_doc, "%a, the plane within %.1e", r.scale, r.error);
     v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b in units of residue_scale (" + std::string(scale_doc) +
@@ -653,8 +668,7 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(lo[i]); });
         v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(hi[i]); });
         acc.plane_error = fixed_plane_tables(v, tree, info, L);
-        if (!(acc.plane_error <= max_plane_error))
-            throw std::logic_error("emit: q31 plane tests off by " + std::to_string(acc.plane_error));
+        if (!(acc.plane_error <= max_plane_error)) box_too_large(info, L.real, acc.plane_error);
         acc.law_error = fixed_law_tables(v, fm, info, L);
     } else {
         v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) {

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 namespace empcc {
@@ -36,7 +37,10 @@ Tolerances tolerances_of(const json& j, const std::string& path) {
     const auto fixed = tolerance_entries(tol);
     for (const auto& [name, value] : fixed)
         if (!j.contains(name)) throw InputError(path + ": tolerances." + name + ": missing");
+    if (!j.is_object()) throw InputError(path + ": tolerances = " + j.dump() + ": object expected");
     for (const auto& item : j.items()) {
+        if (!item.value().is_number())
+            throw InputError(path + ": tolerances." + item.key() + " = " + item.value().dump() + ": number expected");
         const double v = item.value().get<double>();
         if (set_tolerance(tol, item.key(), v)) continue;
         const auto it = std::find_if(fixed.begin(), fixed.end(), [&](const auto& e) { return e.first == item.key(); });
@@ -187,13 +191,19 @@ CriticalRegion region_of_json(const json& j, const MpQP& qp, const std::string& 
 }
 
 // Non-finite numbers cannot come from JSON (nlohmann refuses them) but can from the binary
-// reader's callers' edits; one check for both.
+// reader's callers' edits; one check for both. Finite ones are bounded as a problem's entries
+// are (max_solvable_entry): a facet offset of 1e200 is no region the LPs can take.
 void check_finite(const Partition& part, const std::string& path) {
+    const auto bounded = [](const auto& m) { return m.allFinite() && m.cwiseAbs().maxCoeff() <= max_solvable_entry; };
+    const auto bounded_1 = [](double v) { return std::isfinite(v) && std::abs(v) <= max_solvable_entry; };
     for (std::size_t i = 0; i < part.regions.size(); ++i) {
         const CriticalRegion& r = part.regions[i];
-        if (!r.G.allFinite() || !r.w.allFinite() || !r.center.allFinite() || !r.K0.allFinite() || !std::isfinite(r.k0) ||
-            !std::isfinite(r.radius))
-            throw InputError(path + ": partition file: region " + std::to_string(i) + " has a non-finite number");
+        if ((r.G.size() > 0 && !bounded(r.G)) || (r.w.size() > 0 && !bounded(r.w)) || !bounded(r.center) ||
+            !bounded(r.K0) || !bounded_1(r.k0) || !bounded_1(r.radius)) {
+            char what[96];
+            std::snprintf(what, sizeof what, "a number that is not finite or beyond %g in magnitude", max_solvable_entry);
+            throw InputError(path + ": partition file: region " + std::to_string(i) + " has " + what);
+        }
     }
 }
 
@@ -202,10 +212,12 @@ void check_finite(const Partition& part, const std::string& path) {
 PartitionFile read_partition(const std::string& path) {
     const std::string data = read_file(path);
     PartitionFile pf;
-    if (ends_with(path, ".bin")) {
-        pf = read_bin(data, path);
-    } else {
-        try {
+    // nlohmann's own exceptions (a field of the wrong type) are an InputError naming the file,
+    // from either format, never an internal error.
+    try {
+        if (ends_with(path, ".bin")) {
+            pf = read_bin(data, path);
+        } else {
             const json j = parse_json(data, path);
             if (!j.is_object() || j.value("format", "") != json_format)
                 throw InputError(path + ": not an empcc partition file of format " + json_format + " (solve it again)");
@@ -215,9 +227,9 @@ PartitionFile read_partition(const std::string& path) {
             pf.qp = parse_mpqp(j.at("problem").dump(), path);
             pf.partition.tolerances = tolerances_of(j.at("tolerances"), path);
             for (const json& r : j.at("regions")) pf.partition.regions.push_back(region_of_json(r, pf.qp, path));
-        } catch (const json::exception& e) {
-            throw InputError(path + ": bad partition file: " + e.what());
         }
+    } catch (const json::exception& e) {
+        throw InputError(path + ": bad partition file: " + e.what());
     }
     check_finite(pf.partition, path);
     if (pf.partition.regions.empty()) throw InputError(path + ": partition file holds no region");
