@@ -158,10 +158,9 @@ TEST_CASE("what is built from the fields is checked too: sampling against the sw
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["Ts"] = 1.5; }),
                Contains("mpc.Ts = 1.5: must be shorter than half the pendulum's natural period") && Contains("= 2.18606 s"));
     CHECK(crane_error([](json& j) { j["mpc"]["Ts"] = 1.0; }) == "no error");
-    // Extreme but finite parameters: the period under- or overflows.
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["l"] = 1e-300; }), Contains("mpc.Ts = 0.01: must be shorter"));
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["mC"] = 1.7e308; }), Contains("mpc.Ts = 0.01: must be shorter"));
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["g"] = 1.7e308; }), Contains("mpc.Ts = 0.01: must be shorter"));
+    // Within the fields' ranges, a rope so short that it swings faster than Ts can sample.
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["l"] = 0.01; j["crane"]["g"] = 100; j["mpc"]["Ts"] = 0.05; }),
+               Contains("mpc.Ts = 0.05: must be shorter") && Contains("= 0.0559051 s"));
     // At most 500 decision variables.
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["p"] = 1000; j["mpc"]["c"] = 600; }),
                Contains("mpc.c = 600: 600 moves: at most 500 decision variables"));
@@ -292,6 +291,28 @@ TEST_CASE("crane: tail", "[config]") {
 
 TEST_CASE("crane: dx_max must be positive", "[config]") {
     CHECK_THAT(crane_error([](json& j) { j["dx_max"] = 0; }), Contains("test.json: dx_max = 0: must be > 0"));
+}
+
+// Extreme but finite numbers used to pass and then abort GLPK (Ts = 1e-300, mC = 1e300) or give
+// a meaningless alpha (xdot_max = 0, dx_max = 1e-300): each field has a physically generous range.
+TEST_CASE("crane: numbers beyond their field's range are refused, naming it", "[config]") {
+    CHECK_THAT(crane_error([](json& j) { j["mpc"]["Ts"] = 1e-300; }),
+               Contains("test.json: mpc.Ts = 1e-300: must satisfy 0.0001 <= Ts <= 10 s ("));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["mC"] = 1e300; }), Contains("crane.mC = 1e+300: must satisfy 0.01 <= mC <= 1e+06 kg"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["l"] = 1e-300; }), Contains("crane.l = 1e-300: must satisfy 0.01 <= l <= 1000 m"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["g"] = 1.7e308; }), Contains("crane.g = 1.7e+308: must satisfy"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["Cc"] = 1e9; }), Contains("crane.Cc = 1000000000.0: must satisfy 0 <= Cc <= 1e+08"));
+    CHECK_THAT(crane_error([](json& j) { j["limits"]["xdot_max"] = 0; }),
+               Contains("limits.xdot_max = 0: must satisfy 0 < xdot_max <= 100 m/s"));
+    CHECK_THAT(crane_error([](json& j) { j["limits"]["xdot_min"] = 0.1; }), Contains("limits.xdot_min = 0.1: must satisfy -100 <= xdot_min < 0"));
+    CHECK_THAT(crane_error([](json& j) { j["limits"]["u_min"] = 0; }), Contains("limits.u_min = 0: must satisfy -1e+08 <= u_min < 0 N"));
+    CHECK_THAT(crane_error([](json& j) { j["limits"]["u_max"] = 2e8; }), Contains("limits.u_max = 200000000.0: must satisfy 0 < u_max <= 1e+08"));
+    CHECK_THAT(crane_error([](json& j) { j["dx_max"] = 1e-300; }), Contains("dx_max = 1e-300: must satisfy 1e-06 <= dx_max <= 10000 m"));
+    CHECK_THAT(crane_error([](json& j) { j["domain"]["sway_angle"] = {-2, 0.3}; }),
+               Contains("domain.sway_angle[0] = -2: must satisfy -1.5 <= sway_angle <= 1.5 rad"));
+    // The ends of the ranges are crane files like any other.
+    CHECK(crane_error([](json& j) { j["mpc"]["Ts"] = 1e-4; j["dx_max"] = 1e-6; }) == "no error");
+    CHECK(crane_error([](json& j) { j["crane"]["mC"] = 1e6; j["crane"]["mp"] = 1e6; j["crane"]["l"] = 1000; }) == "no error");
 }
 
 TEST_CASE("crane: domain intervals", "[config]") {
