@@ -92,7 +92,7 @@ TEST_CASE("a symlink planted at a temporary's name is not written through", "[ho
     CHECK((st.st_mode & 0777) == (0666 & ~mask));
 }
 
-TEST_CASE("the atomic writer: a temporary of its own, removed on failure, the system's reason named", "[hostile_files]") {
+TEST_CASE("the atomic writer: a temporary of its own, removed on failure; the system's reason named", "[hostile_files]") {
     TempDir dir;
     {
         AtomicFile f(dir / "a.txt");
@@ -110,7 +110,7 @@ TEST_CASE("the atomic writer: a temporary of its own, removed on failure, the sy
     CHECK(names_in(dir.path) == std::set<std::string>{"b.txt"});
 }
 
-TEST_CASE("an output claim: no input inside it, one run per directory, nothing left when refused", "[hostile_files]") {
+TEST_CASE("an output claim: no input inside it; one run per directory; nothing left when refused", "[hostile_files]") {
     TempDir dir;
     const std::string out = dir / "out", input = dir / "out/in.json", outside = dir / "in.json";
     fs::create_directories(out);
@@ -196,7 +196,7 @@ TEST_CASE("partition files: a field of the wrong type or a number out of double'
     CHECK(!fs::exists(dir / "gen"));
 }
 
-TEST_CASE("GLPK failing inside an LP is a NumericalError, never an abort, and GLPK works afterwards", "[hostile_files]") {
+TEST_CASE("GLPK failing inside an LP is a NumericalError (never an abort) and GLPK works afterwards", "[hostile_files]") {
     // A crane sampled at 1e-300 s (the file reader refuses it; built here past the reader): the
     // force's effect is 1e-300 and GLPK's dual simplex asserts (spychuzc.c: teta >= 0).
     CraneProblem pb = load_crane_problem(std::string(EMPCC_SOURCE_DIR) + "/tests/data/lab_rig.json");

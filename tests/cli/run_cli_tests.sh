@@ -228,7 +228,7 @@ expect 2 "dupkey.json: invalid JSON: key \"l\" appears twice in one object" -- "
 expect 2 "nul.json: invalid JSON: NUL byte at offset" -- "$empcc" check "$tmp/nul.json"
 sed 's/"l": 1.5/"l": 1e-300/' "$crane" > "$tmp/tiny_l.json"
 sed 's/"lambda2": 5e-4/"lambda2": 1.7e308/' "$crane" > "$tmp/huge_w.json"
-expect 2 "mpc.Ts = 0.01: must be shorter than half the pendulum's natural period" -- "$empcc" qp "$tmp/tiny_l.json" --theta 0,0,0,0
+expect 2 "crane.l = 1e-300: must satisfy 0.01 <= l <= 1000 m" -- "$empcc" qp "$tmp/tiny_l.json" --theta 0,0,0,0
 expect 2 "the QP's H has an entry .*at most 1e\+150" -- "$empcc" solve "$tmp/huge_w.json" -q
 # An output path that cannot be written is refused before the work (not after the solve).
 for sub in generate explore simulate; do
@@ -251,6 +251,67 @@ expect 2 "domain.w1 = \[-0.5, 0.5\] must hold -alpha and alpha = 0.684856 inside
 expect 1 "--partition .*: .*crane_c5_vel10_operator.json has mpc.reference = \"operator\"" -- \
   "$empcc" generate "$op" -o "$tmp/oppart" --exact --partition "$tmp/nonexistent.bin" -q
 [ ! -e "$tmp/opnarrow" ] && [ ! -e "$tmp/oppart" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused operator-reference generate left output"; }
+
+# Files on disk: temporaries are created exclusively, so a symlink planted at a name the writers
+# once used is not written through; no input may lie in the output (refused before any work,
+# nothing written); one run per output directory (its flock, held here by the shell on fd 9).
+echo keep > "$tmp/victim.txt"
+mkdir -p "$tmp/planted" "$tmp/simplanted"
+ln -s "$tmp/victim.txt" "$tmp/planted/part.json.tmp"
+ln -s "$tmp/victim.txt" "$tmp/simplanted/metrics.md.empcc-tmp"
+expect 0 "^written +.*planted/part.json" -- "$empcc" solve "$di" --samples 0 -q -o "$tmp/planted/part.json"
+expect 0 "metrics.md metrics.json in" -- "$empcc" simulate "$small" --controller zv -o "$tmp/simplanted"
+[ "$(cat "$tmp/victim.txt")" = keep ] && [ -s "$tmp/planted/part.json" ] && grep -q "^| ZV input shaping" "$tmp/simplanted/metrics.md" &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a symlink at a temporary's name was written through"; }
+mkdir -p "$tmp/inout"
+cp "$di" "$tmp/inout/di.json"; cp "$rig" "$tmp/inout/explore.json"
+printf '{"t_end": 5, "events": [{"t": 1, "button": "forward"}]}' > "$tmp/inout/events.json"
+expect 2 "inout/di.json: an input of this run lies in the output directory -o .*inout, whose files the run replaces" -- \
+  "$empcc" generate "$tmp/inout/di.json" -o "$tmp/inout" -q
+expect 2 "inout/explore.json: an input of this run lies in the output directory" -- \
+  "$empcc" explore "$tmp/inout/explore.json" -o "$tmp/inout" --max-candidates 1 --time-limit 5 -q
+expect 2 "-o .*inout/di.json: is the input .*inout/di.json itself" -- "$empcc" solve "$tmp/inout/di.json" --samples 0 -q -o "$tmp/inout/di.json"
+expect 2 "inout/p.bin: an input of this run lies in the output directory" -- "$empcc" generate "$di" -o "$tmp/inout" --partition "$tmp/inout/p.bin" -q
+expect 2 "inout/events.json: an input of this run lies in the output directory" -- \
+  "$empcc" simulate "$small" --controller zv --events "$tmp/inout/events.json" -o "$tmp/inout"
+expect 2 "inout/di.json: an input of this run lies in the output directory" -- "$empcc" generate "$tmp/inout/../inout/di.json" -o "$tmp/inout/." -q
+cmp -s "$di" "$tmp/inout/di.json" && cmp -s "$rig" "$tmp/inout/explore.json" && [ "$(ls "$tmp/inout" | wc -l)" -eq 3 ] &&
+  pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: an input in the output was changed, or something written"; }
+mkdir -p "$tmp/locked"
+exec 9<"$tmp/locked"
+flock -n 9 || echo "FAIL: cannot take the test's lock"
+for sub in generate explore simulate; do
+  expect 2 "-o .*locked: another empcc run is writing into .*locked \(it holds the directory's lock\)" -- "$empcc" $sub "$small" -o "$tmp/locked"
+done
+expect 2 "-o .*locked/p.json: another empcc run is writing into .*locked" -- "$empcc" solve "$di" --samples 0 -q -o "$tmp/locked/p.json"
+exec 9<&-
+[ -z "$(ls -A "$tmp/locked")" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused run wrote into the locked directory"; }
+expect 0 "^written" -- "$empcc" generate "$di" -o "$tmp/locked" -q
+# A failed rename names the system's reason (it once said "Success").
+mkdir -p "$tmp/isdir/crane_mpc.h/inside"
+expect 2 "crane_mpc.h: cannot rename the written file into place \(Is a directory\)" -- "$empcc" generate "$di" -o "$tmp/isdir" -q
+
+# Numbers out of their field's range, refused where the file is read (they used to pass check,
+# then abort GLPK, or give a meaningless alpha); a box too large for float tables is named.
+sed 's/"Ts": 0.01/"Ts": 1e-300/' "$small" > "$tmp/ts_tiny.json"
+sed 's/"mC": 38/"mC": 1e300/' "$small" > "$tmp/mc_huge.json"
+sed 's/"xdot_max": 1.2/"xdot_max": 0/' "$small" > "$tmp/xdot0.json"
+sed 's/"u_min": -150/"u_min": 0/' "$small" > "$tmp/umin0.json"
+sed 's/"dx_max": 0.5/"dx_max": 1e-300/' "$small" > "$tmp/dx_tiny.json"
+expect 2 "ts_tiny.json: mpc.Ts = 1e-300: must satisfy 0.0001 <= Ts <= 10 s" -- "$empcc" check "$tmp/ts_tiny.json"
+expect 2 "mpc.Ts = 1e-300: must satisfy" -- "$empcc" solve "$tmp/ts_tiny.json" --samples 0 -q
+expect 2 "mc_huge.json: crane.mC = 1e\+300: must satisfy 0.01 <= mC <= 1e\+06 kg" -- "$empcc" generate "$tmp/mc_huge.json" -o "$tmp/genhuge" -q
+expect 2 "xdot0.json: limits.xdot_max = 0: must satisfy 0 < xdot_max <= 100 m/s" -- "$empcc" alpha "$tmp/xdot0.json"
+expect 2 "xdot0.json: limits.xdot_max = 0: must satisfy" -- "$empcc" generate "$tmp/xdot0.json" -o "$tmp/genhuge" -q
+expect 2 "umin0.json: limits.u_min = 0: must satisfy -1e\+08 <= u_min < 0 N" -- "$empcc" check "$tmp/umin0.json"
+expect 2 "dx_tiny.json: dx_max = 1e-300: must satisfy 1e-06 <= dx_max <= 10000 m" -- "$empcc" alpha "$tmp/dx_tiny.json"
+expect 1 "--dx-max: dx_max = 1e-300 m: must satisfy 1e-06 <= dx_max <= 10000 m" -- "$empcc" alpha "$small" --dx-max 1e-300
+[ ! -e "$tmp/genhuge" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused crane file left output"; }
+sed 's/"theta_min": \[-5, -5\]/"theta_min": [-1e6, -1e6]/; s/"theta_max": \[5, 5\]/"theta_max": [1e6, 1e6]/' "$di" > "$tmp/di_wide.json"
+expect 2 "di_wide.json: the parameter box \(theta_min, theta_max; .*\) is too large for --real float tables: .*use --real double" -- \
+  "$empcc" generate "$tmp/di_wide.json" -o "$tmp/diwide" -q
+[ ! -e "$tmp/diwide" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a box too large left output"; }
+expect 0 "^written" -- "$empcc" generate "$tmp/di_wide.json" -o "$tmp/diwide" -q --real double
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
