@@ -271,6 +271,9 @@ expect 2 "inout/di.json: an input of this run lies in the output directory -o .*
 expect 2 "inout/explore.json: an input of this run lies in the output directory" -- \
   "$empcc" explore "$tmp/inout/explore.json" -o "$tmp/inout" --max-candidates 1 --time-limit 5 -q
 expect 2 "-o .*inout/di.json: is the input .*inout/di.json itself" -- "$empcc" solve "$tmp/inout/di.json" --samples 0 -q -o "$tmp/inout/di.json"
+mkdir -p "$tmp/gf"; cp "$small" "$tmp/gf/crane_formulation.json"
+expect 2 "gf/crane_formulation.json: an input of this run lies in the output directory" -- "$empcc" generate "$tmp/gf/crane_formulation.json" -o "$tmp/gf" -q
+cmp -s "$small" "$tmp/gf/crane_formulation.json" && [ "$(ls "$tmp/gf" | wc -l)" -eq 1 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: gf changed"; }
 expect 2 "inout/p.bin: an input of this run lies in the output directory" -- "$empcc" generate "$di" -o "$tmp/inout" --partition "$tmp/inout/p.bin" -q
 expect 2 "inout/events.json: an input of this run lies in the output directory" -- \
   "$empcc" simulate "$small" --controller zv --events "$tmp/inout/events.json" -o "$tmp/inout"
