@@ -149,8 +149,9 @@ bool guarded_simplex(const GlpkLp& lp, GlpkAnswer& ans) {
         }
     }
     glp_delete_prob(p);
-    glp_error_hook(nullptr, nullptr);
+    glp_term_out(GLP_OFF);
     glp_term_hook(nullptr, nullptr);
+    glp_error_hook(nullptr, nullptr);  // never a jump into this frame once it has returned
     return true;
 }
 
