@@ -179,10 +179,11 @@ OutputClaim::OutputClaim(const std::string& option, const std::string& path, boo
         created_.clear();
         throw InputError(named + ": cannot create the directory " + dir.string() + " (" + ec.message() + ")");
     }
+    // Refused without the lock: what was made here may be another run's by now (it made the
+    // same directory a moment later and holds it), so it stays.
     const auto give_up = [&](const std::string& what) {
         if (fd_ >= 0) ::close(fd_);
         fd_ = -1;
-        for (auto it = created_.rbegin(); it != created_.rend(); ++it) ::rmdir(it->c_str());
         throw InputError(what);
     };
     // Locked, then checked to be still the directory at that path (not removed or replaced by
@@ -219,7 +220,8 @@ OutputClaim::~OutputClaim() {
         const std::lock_guard<std::mutex> lock(inputs_mutex);
         for (const FileId& id : inputs_) protected_inputs.erase(protected_inputs.find(id));
     }
-    // Directories made for a run that wrote nothing go again (rmdir removes only empty ones).
+    // Directories made for a run that wrote nothing go again (rmdir removes only empty ones),
+    // while the lock is held: a run that opened it meanwhile finds it gone and starts afresh.
     for (auto it = created_.rbegin(); it != created_.rend(); ++it) ::rmdir(it->c_str());
     if (fd_ >= 0) ::close(fd_);
 }

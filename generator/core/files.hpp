@@ -57,8 +57,8 @@ bool is_temporary_name(const std::string& file_name);
 //   - InputError naming the file if one of `inputs` ("" entries skipped) lies in the output: the
 //     file itself, or (a directory) anywhere below it, by its path or where it leads;
 //   - the directory is created if missing (and removed again, if still empty, when the claim
-//     ends: a refused run leaves nothing), then locked (flock LOCK_EX on its own descriptor, no
-//     lock file): InputError naming it while another empcc holds it;
+//     ends: a run refused later leaves nothing), then locked (flock LOCK_EX on its own
+//     descriptor, no lock file): InputError naming it while another empcc holds it;
 //   - the inputs are recorded, and AtomicFile::commit refuses to replace any of them (by
 //     device and inode) as long as the claim lives.
 class OutputClaim {
