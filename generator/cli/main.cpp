@@ -383,15 +383,14 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     const Partition& part = cp.partition;
     if (mo.progress) line->close(part.regions.size(), part.seconds);
     print_partition_summary(file, qp, part, mo.tol.min_radius, opt.threads);
-    bool ok = part.unresolved.empty();
-    if (part.frontier > 0) {
+    // Without the certificate only an exploration without loose ends passes (nothing is written then).
+    bool ok = part.frontier == 0 && (opt.certificate || part.unresolved.empty());
+    if (part.frontier > 0)
         std::printf("stopped         --time-limit %g s reached with %zu tasks left: incomplete\n", opt.time_limit,
                     part.frontier);
-        ok = false;
-    }
     if (opt.certificate && part.frontier == 0) {
         print_certificate(cp);
-        ok = ok && cp.certificate.passed();
+        ok = certified(cp);
     }
     if (opt.samples > 0 && part.frontier == 0) ok = run_sample_check(qp, part, opt) && ok;
     if (!ok) {

@@ -3,8 +3,11 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/parallel.hpp"
 #include "core/text.hpp"
 #include "numerics/dual_qp.hpp"
+#include "numerics/lp.hpp"
+#include "numerics/polytope.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -232,27 +235,150 @@ SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition
     return out;
 }
 
+bool certified(const Partition& part, const CoverageCertificate& c) { return part.frontier == 0 && c.passed(); }
+
+namespace {
+
+std::string g3(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+}
+
+// The rows of the box as G theta <= w: row 2c + 1 is theta_c <= hi_c, row 2c is -theta_c <= -lo_c
+// (FacetSource::Box's index).
+void box_rows(const ParamBox& box, Eigen::MatrixXd& G, Eigen::VectorXd& w) {
+    const Eigen::Index d = box.lo.size();
+    G = Eigen::MatrixXd::Zero(2 * d, d);
+    w.resize(2 * d);
+    for (Eigen::Index c = 0; c < d; ++c) {
+        G(2 * c, c) = -1;
+        w(2 * c) = -box.lo(c);
+        G(2 * c + 1, c) = 1;
+        w(2 * c + 1) = box.hi(c);
+    }
+}
+
+// Why region r (with law, its active set's) is not within its active set's critical region;
+// "" when it is. The rows of that region, C theta <= e: each inactive row of A evaluated on the
+// law, A_i (K theta + k) <= b_i + S_i theta, and -lambda_j(theta) <= 0 for each active row,
+// each against its own tolerance; they are checked at the vertices of the region within the
+// box, or by one LP each over it where those are not enumerated.
+std::string region_fault(const MpQP& qp, const CriticalRegion& r, const AffineLaw& law, const Tolerances& tol) {
+    const Eigen::Index d = qp.n_params(), m = qp.n_rows();
+    Eigen::MatrixXd B;
+    Eigen::VectorXd bw;
+    box_rows(qp.theta_box, B, bw);
+    for (Eigen::Index f = 0; f < r.G.rows(); ++f) {
+        const FacetSource s = r.source[static_cast<std::size_t>(f)];
+        const std::string facet = "facet " + std::to_string(f) + ": ";
+        if (s.kind == FacetSource::Primal && s.index >= m) return facet + "source row " + std::to_string(s.index) + " out of range";
+        if (s.kind == FacetSource::Dual && s.index >= r.active.size()) return facet + "source multiplier out of range";
+        if (s.kind != FacetSource::Box) continue;
+        // The certificate does not examine box facets: each must be the box row it names.
+        if (s.index >= 2 * d || (r.G.row(f) - B.row(s.index)).cwiseAbs().maxCoeff() > tol.same_plane ||
+            std::abs(r.w(f) - bw(s.index)) > tol.same_plane)
+            return facet + "called a side of the box, which it is not";
+    }
+    const Eigen::Index na = static_cast<Eigen::Index>(r.active.size());
+    // The largest |lambda| over the box: the multipliers' scale.
+    const Eigen::VectorXd reach = qp.theta_box.lo.cwiseAbs().cwiseMax(qp.theta_box.hi.cwiseAbs());
+    double lambda_scale = 1;
+    for (Eigen::Index j = 0; j < na; ++j)
+        lambda_scale = std::max(lambda_scale, std::abs(law.l(j)) + law.L.row(j).cwiseAbs().dot(reach));
+    Eigen::MatrixXd C = qp.A * law.K - qp.S;
+    Eigen::VectorXd e = qp.b - qp.A * law.k;
+    Eigen::VectorXd limit = Eigen::VectorXd::Constant(m, law_match_tolerance(qp, tol));
+    std::vector<std::string> what(static_cast<std::size_t>(m));
+    for (Eigen::Index i = 0; i < m; ++i) what[static_cast<std::size_t>(i)] = "its law violates row " + std::to_string(i) + " of the constraints";
+    for (Eigen::Index j = 0; j < na; ++j) {  // active row a has multiplier j of the law
+        const Eigen::Index a = r.active[static_cast<std::size_t>(j)];
+        C.row(a) = -law.L.row(j);
+        e(a) = law.l(j);
+        limit(a) = tol.law_match * lambda_scale;
+        what[static_cast<std::size_t>(a)] = "the multiplier of its active row " + std::to_string(a) + " is negative";
+    }
+    Eigen::MatrixXd P(r.G.rows() + B.rows(), d);
+    Eigen::VectorXd pw(P.rows());
+    P << r.G, B;
+    pw << r.w, bw;
+    const auto fault = [&](Eigen::Index i, double by, const Eigen::VectorXd& at) {
+        return "it reaches beyond its active set's critical region: at theta = (" + join(at) + "), " +
+               what[static_cast<std::size_t>(i)] + " by " + g3(by) + " (tolerance " + g3(limit(i)) + ")";
+    };
+    // A screen first, then an LP for each row it cannot clear: the vertices where they are
+    // enumerated (within tol.vertex; on slivers thinner than that, points near the region but
+    // far from it along its length count as vertices too, so a row failing there is only a
+    // doubt), else an outer box.
+    const lp::Bounds box = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
+    std::vector<Eigen::Index> doubt;
+    Eigen::MatrixXd V;
+    if (poly::vertices(P, pw, tol.vertex, tol.max_vertex_subsets, V) && V.cols() > d) {
+        const Eigen::VectorXd over = ((C * V).colwise() - e).rowwise().maxCoeff();
+        for (Eigen::Index i = 0; i < m; ++i)
+            if (!(over(i) <= limit(i))) doubt.push_back(i);
+    } else {
+        const poly::BoundingBox bb = poly::outer_box(P, pw, box);
+        for (Eigen::Index i = 0; i < m; ++i)
+            if (!bb.valid || !(bb.max_of(C.row(i)) - e(i) <= limit(i))) doubt.push_back(i);
+    }
+    const std::vector<int> rows = poly::all_rows(P.rows());
+    for (const Eigen::Index i : doubt) {
+        const lp::Result o = lp::maximize(P, pw, rows, C.row(i).transpose(), box);
+        if (o.status == lp::Status::Infeasible) return "it is empty within the box";
+        if (o.status != lp::Status::Optimal) return "an LP over it failed";
+        if (!(o.value - e(i) <= limit(i))) return fault(i, o.value - e(i), o.x);
+    }
+    return "";
+}
+
+// The certificate's verdict in words, for a partition that is not certified.
+std::string certificate_fault(const CoverageCertificate& c) {
+    if (c.overlapping_facets > 0)
+        return std::to_string(c.overlapping_facets) + " facets overlap another region's of another law (first at theta = (" +
+               join(c.first_overlap) + "))";
+    if (c.multiplicity != 1)
+        return std::to_string(c.multiplicity) + " regions contain the probe point theta = (" + join(c.probe) + "), not 1";
+    std::string first;
+    if (!c.holes.empty())
+        first = " (first hole at theta = (" + join(c.holes[0].point) + "), on facet " + std::to_string(c.holes[0].facet) +
+                " of region " + std::to_string(c.holes[0].region) + ")";
+    return "it does not cover the feasible set: " + std::to_string(c.uncovered) + " facets uncovered, " +
+           std::to_string(c.missing) + " with a region missing across, " + std::to_string(c.probe_failures) +
+           " probes without a QP verdict, " + std::to_string(c.undecided) + " undecided" + first;
+}
+
+}  // namespace
+
 void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& part, std::size_t samples, int threads,
                        const std::string& what) {
     const double tol = law_match_tolerance(qp, part.tolerances);
     const LawSolver laws(qp);
-    char buf[160];
-    for (std::size_t i = 0; i < part.regions.size(); ++i) {
+    // Every region examined (in parallel); the first failing one in the file's order is named.
+    std::vector<std::string> faults(part.regions.size());
+    parallel(threads, part.regions.size(), [&](std::size_t i) {
         const CriticalRegion& r = part.regions[i];
         AffineLaw law;
         try {
             law = laws(r.active);
         } catch (const NumericalError&) {
-            throw InputError(what + ": region " + std::to_string(i) + ": its active set has linearly dependent rows");
+            faults[i] = "its active set has linearly dependent rows";
+            return;
         }
         const double off = std::max((law.K.row(0) - r.K0).cwiseAbs().maxCoeff(), std::abs(law.k(0) - r.k0));
         if (!(off <= tol)) {
-            std::snprintf(buf, sizeof buf, "its first-move law differs from its active set's by %.3g (tolerance %.3g)", off, tol);
-            throw InputError(what + ": region " + std::to_string(i) + ": " + buf + "; solve it again");
+            faults[i] = "its first-move law differs from its active set's by " + g3(off) + " (tolerance " + g3(tol) + ")";
+            return;
         }
-    }
+        faults[i] = region_fault(qp, r, law, part.tolerances);
+    });
+    for (std::size_t i = 0; i < faults.size(); ++i)
+        if (!faults[i].empty()) throw InputError(what + ": region " + std::to_string(i) + ": " + faults[i] + "; solve it again");
+    const CoverageCertificate cert = coverage_certificate(qp, oracle, part, part.tolerances, threads);
+    if (!certified(part, cert)) throw InputError(what + ": not certified: " + certificate_fault(cert) + "; solve it again");
     const SampleCheck c = sample_check(qp, oracle, part, samples, tol, 3, threads);
     if (c.passed()) return;
+    char buf[160];
     std::snprintf(buf, sizeof buf, "of %zu random parameters, %zu lie in no region, %zu in a region whose law is off by more than %.3g, %zu without a QP verdict",
                   c.samples, c.not_located, c.mismatched, tol, c.failed);
     throw InputError(what + ": does not solve its problem: " + buf + " (first at theta = (" + join(c.worst_theta) +

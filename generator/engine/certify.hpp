@@ -128,11 +128,31 @@ inline double law_match_tolerance(const MpQP& qp, const Tolerances& tol) {
     return tol.law_match * std::max(1.0, qp.b.size() > 0 ? qp.b.cwiseAbs().maxCoeff() : 0.0);
 }
 
+// The one definition of a certified partition (solve, generate, a partition file): its
+// exploration finished (frontier 0) and its certificate passed. Unresolved facets (facets
+// across which no step of the explorer settled a neighbour) do not count against it: the
+// certificate examines every facet of every region, those included, and each is covered by
+// regions across, lies on the feasibility boundary, or is a hole whose probes find the exact
+// optimiser in a stored region; a region missing across an unresolved facet fails it as any other.
+bool certified(const Partition& partition, const CoverageCertificate& certificate);
+inline bool certified(const CertifiedPartition& cp) { return certified(cp.partition, cp.certificate); }
+
 // A partition read from a file, checked against the problem it claims to solve before it is
-// used (the file's checksum finds damage, not edits): each region's first-move law, which goes
-// into the controller as stored, is recomputed from its active set (to law_match_tolerance),
-// and `samples` random points of the box (seed 3: others than solve's check) are located and
-// compared with the reference QP (sample_check), which finds missing or misplaced regions.
+// used, for what a solved one is by construction and then for what a solved one must pass
+// (the file's checksum finds damage, not edits). By construction, each region lies within the
+// critical region of its active set: its first-move law, which goes into the controller as
+// stored, is recomputed from the active set (to law_match_tolerance); that law is optimal
+// over the region, i.e. the inactive rows hold and the active multipliers are >= 0 at every
+// vertex of the region within the box (affine in theta, so at the vertices suffices; by
+// LPs where the vertices are not enumerated), to law_match relative to max(1, |b|) and to
+// max(1, |lambda|); box facets are box rows (the certificate does not examine them). Since the
+// optimiser is unique, this makes every region's law the optimiser wherever the region
+// reaches: no region can be enlarged, moved or given another's law, and regions of different
+// laws overlap in nothing thicker than those tolerances. Then certified(): the certificate
+// shows the regions cover the feasible set (with these regions, a hole probe that lands in a
+// region meets a law that is right there, so an explained hole cannot be an enlarged region's
+// doing). Last `samples` random points of the box (seed 3: others than solve's check) are
+// located and compared with the reference QP (sample_check), an independent cross-check.
 // InputError naming `what` and the first region or point that fails.
 void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples,
                        int threads, const std::string& what);

@@ -142,7 +142,7 @@ Partition solve_one(const MpQP& qp, const std::string& what, const PartitionOpti
                            std::to_string(cp.partition.regions.size()) + " regions and " +
                            std::to_string(cp.partition.frontier) + " tasks left");
     }
-    if (!cp.certificate.passed())
+    if (!certified(cp))
         throw NumericalError("solve: the partition of " + what + " did not pass its certificate (run empcc solve for details)");
     return std::move(cp.partition);
 }
