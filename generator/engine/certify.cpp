@@ -298,27 +298,32 @@ std::string region_fault(const MpQP& qp, const CriticalRegion& r, const AffineLa
         limit(a) = tol.law_match * lambda_scale;
         what[static_cast<std::size_t>(a)] = "the multiplier of its active row " + std::to_string(a) + " is negative";
     }
-    Eigen::MatrixXd P(r.G.rows() + B.rows(), d);
-    Eigen::VectorXd pw(P.rows());
-    P << r.G, B;
-    pw << r.w, bw;
     const auto fault = [&](Eigen::Index i, double by, const Eigen::VectorXd& at) {
         return "it reaches beyond its active set's critical region: at theta = (" + join(at) + "), " +
                what[static_cast<std::size_t>(i)] + " by " + g3(by) + " (tolerance " + g3(limit(i)) + ")";
     };
-    // A screen first, then an LP for each row it cannot clear: the vertices where they are
-    // enumerated (within tol.vertex; on slivers thinner than that, points near the region but
-    // far from it along its length count as vertices too, so a row failing there is only a
-    // doubt), else an outer box.
+    // A screen first, then an LP for each row it cannot clear. The screen: the region's
+    // vertices where they are enumerated (within tol.vertex; on slivers thinner than that,
+    // points near the region but far from it along its length count as vertices too, so a row
+    // failing there is only a doubt) and the region lies in the box (its outer box does, so it
+    // is bounded: the vertices span it); else an outer box of the region within the box.
     const lp::Bounds box = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
+    const poly::BoundingBox outer = poly::outer_box(r.G, r.w, box);
+    const Eigen::VectorXd margin = 1e-6 * (qp.theta_box.hi - qp.theta_box.lo);  // far above outer_box's widening
+    const bool in_box = outer.valid && (outer.lo - qp.theta_box.lo + margin).minCoeff() >= 0 &&
+                        (qp.theta_box.hi + margin - outer.hi).minCoeff() >= 0;
+    Eigen::MatrixXd P(r.G.rows() + B.rows(), d);
+    Eigen::VectorXd pw(P.rows());
+    P << r.G, B;
+    pw << r.w, bw;
     std::vector<Eigen::Index> doubt;
     Eigen::MatrixXd V;
-    if (poly::vertices(P, pw, tol.vertex, tol.max_vertex_subsets, V) && V.cols() > d) {
+    if (in_box && poly::vertices(r.G, r.w, tol.vertex, tol.max_vertex_subsets, V) && V.cols() > d) {
         const Eigen::VectorXd over = ((C * V).colwise() - e).rowwise().maxCoeff();
         for (Eigen::Index i = 0; i < m; ++i)
             if (!(over(i) <= limit(i))) doubt.push_back(i);
     } else {
-        const poly::BoundingBox bb = poly::outer_box(P, pw, box);
+        const poly::BoundingBox bb = in_box ? outer : poly::outer_box(P, pw, box);
         for (Eigen::Index i = 0; i < m; ++i)
             if (!bb.valid || !(bb.max_of(C.row(i)) - e(i) <= limit(i))) doubt.push_back(i);
     }
