@@ -577,6 +577,7 @@ int generate_within(const LoadedProblem& lp, std::size_t budget, const std::stri
     const std::string explore_dir = (std::filesystem::path(opt.output) / "explore").string();
     eo.cache_dir = (std::filesystem::path(explore_dir) / "cache").string();
     const BudgetedController b = generate_within_budget(lp, eo, go);
+    for (const std::string& w : b.exploration.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     write_exploration(lp, b.exploration, explore_dir);
     if (!b.fits())
         throw NumericalError("generate: " + no_fit_message(lp, b.exploration) + "; the table of every candidate is in " +

@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -94,6 +95,23 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                    " N, " + g3(f.velocity_excess_gap) + " m/s)", bullet, more);
 }
 
+// The generated controller as its runtime evaluates it (runtime_c/empcc_pwa.h), on its tables
+// before rounding to the emitted number type: theta clamped into the box, mirrored where the
+// tables hold half, the tree's law, u0 clamped; u_safe where no law applies. The header's
+// closed-loop figures are measured on this, not on anything read from the explorer's cache.
+Controller tables_controller(const GenerateResult& g) {
+    return [&g](const Eigen::Vector4d& theta) {
+        const ControllerInfo& info = g.info;
+        Eigen::VectorXd th = theta.cwiseMax(info.box.lo).cwiseMin(info.box.hi);
+        const bool mirrored = info.mirror_axis >= 0 && th(info.mirror_axis) < 0;
+        if (mirrored) th = -th;
+        const int law = g.tree.locate(th);
+        if (law < 0 || law >= static_cast<int>(g.merged.laws.size())) return info.u_safe;
+        const double u = std::clamp(g.merged.laws[static_cast<std::size_t>(law)].at(th), info.u_min, info.u_max);
+        return mirrored ? -u : u;
+    };
+}
+
 }  // namespace
 
 std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& e) {
@@ -105,15 +123,30 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
                                           const GenerateOptions& go) {
     BudgetedController b;
     b.exploration = explore(problem, eo);
-    if (!b.fits()) return b;
-    std::string description;
-    b.formulation = chosen_problem(problem, b.exploration, description);
-    const std::string name = formulation_file_name(go.prefix);
-    const std::string text = crane_file_text(b.formulation, description);
-    GenerateOptions g = go;
-    g.formulation = formulation_doc(problem, b, name, text);
-    b.generated = generate_controller(reformulated(problem, b.formulation), g);
-    b.generated.files.push_back({name, text});
+    // The chosen candidate's controller is measured before its header is written; should that
+    // change the choice (its recorded figures were wrong), the new choice is measured in turn
+    // (each candidate once: a measured one agrees with itself).
+    for (std::size_t round = 0; b.fits() && round <= b.exploration.candidates.size(); ++round) {
+        std::string description;
+        b.formulation = chosen_problem(problem, b.exploration, description);
+        b.generated = generate_controller(reformulated(problem, b.formulation), go);
+        const RunSet& ref = b.exploration.reference_loops;
+        const RunSet loops = run_closed_loops(b.formulation, [&] { return tables_controller(b.generated); },
+                                              b.generated.info.alpha, ref.scripts, ref.plants, eo.threads);
+        CandidateResult sizes;
+        record_sizes(b.generated, sizes);
+        if (!settle_chosen(b.exploration, problem, eo, compare_runs(loops, ref), sizes)) continue;
+        const std::string name = formulation_file_name(go.prefix);
+        const std::string text = crane_file_text(b.formulation, description);
+        b.generated.info.formulation = formulation_doc(problem, b, name, text);
+        EmitOptions emit;
+        emit.prefix = go.prefix;
+        emit.real = go.real;
+        b.generated.files = emit_controller(b.generated.tree, b.generated.merged, b.generated.info, emit, &b.generated.bytes);
+        b.generated.files.push_back({name, text});
+        return b;
+    }
+    if (b.fits()) throw NumericalError("explore: the choice of a candidate did not settle on measured figures");
     return b;
 }
 

@@ -4,6 +4,7 @@
 #include "core/gnuplot.hpp"
 #include "core/hash.hpp"
 #include "crane/qp.hpp"
+#include "emit/emit.hpp"
 #include "engine/certify.hpp"
 #include "numerics/dual_qp.hpp"
 
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <iterator>
 #include <tuple>
 #include <utility>
 #include <sstream>
@@ -32,6 +34,15 @@ std::string SizeEstimate::describe() const {
 
 // The dual QP's optimal active sets (a lower bound on the regions, and how fast new ones
 // still appear).
+void record_sizes(const GenerateResult& g, CandidateResult& r) {
+    r.regions = g.partition.regions.size();
+    r.merged = g.info.merged_regions;
+    r.laws = g.first_move.laws.size();
+    r.nodes = g.tree.nodes.size();
+    r.depth = static_cast<std::size_t>(g.tree.depth);
+    r.flash = g.bytes.total();
+}
+
 namespace {
 
 SizeEstimate estimate_one(const MpQP& qp, const ExploreOptions& opt) {
@@ -108,12 +119,7 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
     try {
         const GenerateResult g = generate_controller(lp, go);
         r.status = CandidateStatus::Generated;
-        r.regions = g.partition.regions.size();
-        r.merged = g.info.merged_regions;
-        r.laws = g.first_move.laws.size();
-        r.nodes = g.tree.nodes.size();
-        r.depth = static_cast<std::size_t>(g.tree.depth);
-        r.flash = g.bytes.total();
+        record_sizes(g, r);
         r.tables_over_budget = r.flash > opt.flash_budget;
     } catch (const TablesTooLarge& e) {
         r.status = CandidateStatus::TooLarge;
@@ -211,33 +217,47 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
     return text_hash(text).substr(0, 8);
 }
 
-// The cache file of a candidate: the input file's hash and the limits are part of its name,
-// so a changed file or limit starts afresh.
+// The cache file of a candidate: the input file's hash, this empcc's version and the limits
+// are part of its name, so a changed file, tool or limit starts afresh. The entry records its
+// key too (cache_key), so an entry copied under another name is not read.
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[64];
     constexpr int format = 7;  // of the entries: raise when what they measure changes (7: 16-bit residues, packed tree)
     // The table-byte cap makes "too large" depend on the budget: part of the key.
     std::snprintf(limits, sizeof limits, "-f%d-%s-t%g-s%zu-b%.0f", format, real_name(opt.real), opt.solve_time_limit, opt.estimate_samples,
                   opt.prune_factor * static_cast<double>(opt.flash_budget));
-    return (std::filesystem::path(opt.cache_dir) / (hash + limits + "-" + name + ".json")).string();
+    return (std::filesystem::path(opt.cache_dir) / (hash + "-v" + generator_version + limits + "-" + name + ".json")).string();
 }
 
-bool load_cached(const std::string& path, CandidateResult& r) {
+json cache_key(const std::string& path, const std::string& name) {
+    return {{"entry", std::filesystem::path(path).filename().string()}, {"candidate", name}, {"version", generator_version}};
+}
+
+bool load_cached(const std::string& path, const std::string& name, CandidateResult& r) {
     std::ifstream in(path);
     if (!in) return false;
     try {
-        read_result(json::parse(in), r);
+        const json j = json::parse(in);
+        if (j.at("key") != cache_key(path, name)) return false;  // another entry's content: measured again
+        read_result(j, r);
         return true;
     } catch (const json::exception&) {
         return false;  // a damaged cache entry is recomputed
     }
 }
 
-void store_cached(const std::string& path, const CandidateResult& r) {
+void store_cached(const std::string& path, const std::string& name, const CandidateResult& r) {
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());
     const std::string tmp = path + ".tmp";
-    std::ofstream(tmp) << result_json(r).dump(1) << "\n";
+    json j = result_json(r);
+    j["key"] = cache_key(path, name);
+    std::ofstream(tmp) << j.dump(1) << "\n";
     std::filesystem::rename(tmp, path);
+}
+
+// The part of a cache entry's name that depends on the input: its file and the scripts.
+std::string input_key(const LoadedProblem& problem, const std::vector<NamedScript>& scripts) {
+    return file_hash(problem.path) + "-" + scripts_hash(scripts);
 }
 
 // Within the budget, and no limit exceeded by more than the full MPC exceeds it on the same run
@@ -349,7 +369,7 @@ struct Search {
         r.candidate = c;
         r.description = describe_candidate(pb, c);
         const std::string cache = opt.cache_dir.empty() ? "" : cache_path(opt, hash, c.name);
-        const bool cached = !cache.empty() && load_cached(cache, r);
+        const bool cached = !cache.empty() && load_cached(cache, c.name, r);
         const bool known_too_large = !cached && c.as_written() && !opt.own_too_large.empty();
         if (known_too_large) {
             r.status = CandidateStatus::TooLarge;
@@ -358,7 +378,7 @@ struct Search {
         if (!cached && !known_too_large) prune(done.candidates, pb, opt, r);
         if (!cached && !known_too_large && r.status != CandidateStatus::Pruned) {
             evaluate(problem, apply_candidate(pb, c, done.envelope), ref, opt, r);
-            if (!cache.empty()) store_cached(cache, r);
+            if (!cache.empty()) store_cached(cache, c.name, r);
         }
         say(opt, c.name + ": " + status_name(r.status) +
                      (r.status == CandidateStatus::Generated ? ", " + std::to_string(r.flash) + " bytes" : "") +
@@ -385,7 +405,8 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
         out.run_names.push_back(ref.plants[i / ref.scripts.size()].name + "/" + ref.scripts[i % ref.scripts.size()].name);
     }
     out.envelope = envelope_box(ref, pb);
-    const std::string hash = file_hash(problem.path) + "-" + scripts_hash(scripts);
+    out.reference_loops = ref;
+    const std::string hash = input_key(problem, scripts);
     std::vector<Candidate> set = candidate_set(pb);
     if (opt.max_candidates > 0 && set.size() > opt.max_candidates) set.resize(opt.max_candidates);
     const Search search{problem, ref, opt, hash, out};
@@ -398,6 +419,52 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
         out.candidates.push_back(search.run(operator_reference(out.candidates[static_cast<std::size_t>(i)].candidate)));
     out.chosen = choose(out.candidates, opt.flash_budget);
     return out;
+}
+
+namespace {
+
+bool close(double a, double b, double rel, double abs) {
+    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+    return std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b)) + abs;
+}
+
+// The first figure that differs (an index into fidelity_fields), -1 when none does (see
+// settle_chosen for the tolerances).
+int differing_figure(const Fidelity& cached, const Fidelity& measured) {
+    for (std::size_t i = 0; i < std::size(fidelity_fields); ++i) {
+        const auto field = fidelity_fields[i].second;
+        const bool gap = field == &Fidelity::overshoot_gap;
+        if (!close(cached.*field, measured.*field, gap ? 0 : 1e-3, gap ? 1e-4 : 1e-6)) return static_cast<int>(i);
+    }
+    return -1;
+}
+
+}  // namespace
+
+bool settle_chosen(ExploreResult& res, const LoadedProblem& problem, const ExploreOptions& opt, const Fidelity& measured,
+                   const CandidateResult& generated) {
+    CandidateResult& r = res.candidates.at(static_cast<std::size_t>(res.chosen));
+    std::string why;
+    for (const auto& [name, field] : size_fields)
+        if (field != &CandidateResult::estimate && r.*field != generated.*field && why.empty())
+            why = name + std::string(" ") + std::to_string(r.*field) + " differs from its controller's, " + std::to_string(generated.*field);
+    const int differs = differing_figure(r.fidelity, measured);
+    if (why.empty() && differs >= 0) {
+        const auto& [name, field] = fidelity_fields[differs];
+        why = name + std::string(" ") + num(r.fidelity.*field, "%.6g") + " differs from its controller's, " + num(measured.*field, "%.6g");
+    }
+    r.fidelity = measured;
+    if (why.empty()) return true;
+    res.warnings.push_back("explore: candidate " + r.candidate.name + ": its recorded " + why +
+                           "; that cache entry is not trusted (replaced by the measurement)");
+    for (const auto& [name, field] : size_fields)
+        if (field != &CandidateResult::estimate) r.*field = generated.*field;
+    r.tables_over_budget = r.flash > opt.flash_budget;
+    if (!opt.cache_dir.empty())
+        store_cached(cache_path(opt, input_key(problem, res.reference_loops.scripts), r.candidate.name), r.candidate.name, r);
+    const int before = res.chosen;
+    res.chosen = choose(res.candidates, opt.flash_budget);
+    return res.chosen == before;
 }
 
 CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& res, std::string& description) {

@@ -52,11 +52,17 @@ struct CandidateResult {
     Fidelity fidelity;
 };
 
+// A generated candidate's sizes (regions, merged, laws, nodes, depth, flash) from its result.
+void record_sizes(const GenerateResult& generated, CandidateResult& r);
+
 struct ExploreResult {
     std::string source;
     Fidelity reference;              // the full formulation's own figures
     std::vector<RunMetrics> reference_runs;  // per plant and script (RunSet order)
     std::vector<std::string> run_names;      // "nominal/jog", ...
+    RunSet reference_loops;          // those runs (a chosen controller is measured against them)
+    // Cache entries found untrustworthy (their figures differ from the controller's): for stderr.
+    std::vector<std::string> warnings;
     ParamBox envelope;               // the box of the -env candidates
     std::vector<CandidateResult> candidates;
     int chosen = -1;                 // index into candidates, -1: nothing fits the budget
@@ -81,6 +87,17 @@ LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb);
 
 // InputError unless problem is a crane.
 ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& options);
+
+// The chosen candidate's figures as measured on its generated controller (`measured`) replace
+// the explorer's, which may come from the cache. When they disagree (beyond what tells two
+// controllers apart: 0.1 mm of overshoot gap, the choice's resolution, and 1e-3 relative plus
+// 1e-6 in the other figures; the explicit controller and the clamped online MPC the explorer
+// runs agree far closer), the entry is not trusted: a warning says so, the cache entry is
+// rewritten with the measurement, and the choice is made again. False when the choice changed.
+// Its sizes likewise: `generated` (its flash, regions, laws, nodes, depth) must equal what was
+// recorded, or the entry is not trusted either.
+bool settle_chosen(ExploreResult& result, const LoadedProblem& problem, const ExploreOptions& options,
+                   const Fidelity& measured, const CandidateResult& generated);
 
 // The candidate's crane problem (what `generate` then builds), description included.
 CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& result, std::string& description);

@@ -252,5 +252,69 @@ expect 1 "--partition .*: .*crane_c5_vel10_operator.json has mpc.reference = \"o
   "$empcc" generate "$op" -o "$tmp/oppart" --exact --partition "$tmp/nonexistent.bin" -q
 [ ! -e "$tmp/opnarrow" ] && [ ! -e "$tmp/oppart" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused operator-reference generate left output"; }
 
+# A partition that a fresh check fails is refused whatever its checksum (FNV-1a, recomputed
+# here after the edit: anyone can): region 4 of the double integrator's binary partition with
+# no facets, or with the box's four sides only (each named as a box facet). Exit 2 naming the
+# file and the region; nothing written.
+expect 0 "written" -- "$empcc" solve "$di" --samples 0 -q -o "$tmp/di.bin"
+tamper_bin() {  # tamper_bin IN OUT MODE REGION: MODE nofacet | box
+  python3 - "$@" <<'PY'
+import json, struct, sys
+src, dst, mode, k = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+b = open(src, 'rb').read()[:-8]
+at = 8
+def take(n):
+    global at
+    at += n
+    return b[at - n:at]
+n = struct.unpack('<Q', take(8))[0]; problem = json.loads(take(n))
+n = struct.unpack('<Q', take(8))[0]; take(n)
+d = len(problem['theta_min']); lo, hi = problem['theta_min'], problem['theta_max']
+count = struct.unpack('<Q', take(8))[0]
+out = bytearray(b[:at])
+for i in range(count):
+    na = struct.unpack('<I', take(4))[0]; active = take(2 * na)
+    nf = struct.unpack('<I', take(4))[0]
+    G = take(8 * nf * d); w = take(8 * nf); rest = take(8 * (2 * d + 2)); src_ = take(3 * nf)
+    if i == k and mode == 'nofacet':
+        nf, G, w, src_ = 0, b'', b'', b''
+    elif i == k and mode == 'box':
+        rows = []
+        for c in range(d):
+            rows += [(c, -1.0, -lo[c], 2 * c), (c, 1.0, hi[c], 2 * c + 1)]
+        nf = len(rows)
+        G = b''.join(struct.pack('<%dd' % d, *[s if j == c else 0.0 for j in range(d)]) for c, s, _, _ in rows)
+        w = b''.join(struct.pack('<d', v) for _, _, v, _ in rows)
+        src_ = b''.join(struct.pack('<BH', 2, idx) for _, _, _, idx in rows)
+    out += struct.pack('<I', na) + active + struct.pack('<I', nf) + G + w + rest + src_
+h = 1469598103934665603
+for byte in out:
+    h = ((h ^ byte) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+open(dst, 'wb').write(bytes(out) + struct.pack('<Q', h))
+PY
+}
+tamper_bin "$tmp/di.bin" "$tmp/di_same.bin" none 4
+expect 0 "read from --partition" -- "$empcc" generate "$di" -o "$tmp/gen_di_same" -q --partition "$tmp/di_same.bin"
+for mode in nofacet box; do
+  tamper_bin "$tmp/di.bin" "$tmp/di_$mode.bin" $mode 4
+  cmp -s "$tmp/di.bin" "$tmp/di_$mode.bin" && { fail=$((fail + 1)); echo "FAIL: the $mode edit changed nothing"; } || pass=$((pass + 1))
+  expect 2 "--partition .*di_$mode.bin: region 4: it reaches beyond its active set's critical region" -- \
+    "$empcc" generate "$di" -o "$tmp/gen_di_$mode" -q --partition "$tmp/di_$mode.bin"
+  [ ! -e "$tmp/gen_di_$mode" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused partition left output"; }
+done
+
+# A poisoned explore cache: the chosen candidate's fidelity zeroed in DIR/explore/cache. The
+# header states what was measured on the chosen controller (not 0 m, 0 N), and stderr says the
+# entry is not trusted.
+rig=$src/tests/data/lab_rig.json
+expect 0 "^formulation " -- "$empcc" generate "$rig" -o "$tmp/rig" --flash-budget 32768 --max-candidates 5 --time-limit 5 -q
+chosen=$(awk -F, 'NR > 1 && $NF == 1 { print $1 }' "$tmp/rig/explore/explore.csv")
+entry=$(ls "$tmp/rig/explore/cache/"*"-$chosen.json")
+python3 -c 'import json, sys; j = json.load(open(sys.argv[1])); j["fidelity"] = {k: 0 for k in j["fidelity"]}; json.dump(j, open(sys.argv[1], "w"))' "$entry"
+expect 0 "warning: explore: candidate $chosen: its recorded overshoot_gap 0 differs from its controller's, .*not trusted" -- \
+  "$empcc" generate "$rig" -o "$tmp/rig" --flash-budget 32768 --max-candidates 5 --time-limit 5 -q
+grep -qE "at most 0 m from|\|u - u_full\| at most 0 N" "$tmp/rig/crane_mpc.h" && { fail=$((fail + 1)); echo "FAIL: the header states a poisoned cache's figures"; } || pass=$((pass + 1))
+expect 0 "overshoot after a release: at most 0\.0[0-9]+ m" -- cat "$tmp/rig/crane_mpc.h"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
