@@ -431,8 +431,11 @@ bool close(double a, double b, double rel, double abs) {
 // The first figure that differs (an index into fidelity_fields), -1 when none does (see
 // settle_chosen for the tolerances).
 int differing_figure(const Fidelity& cached, const Fidelity& measured) {
+    // t95 moves in steps of Ts and the header states neither it nor sway_jog nor the overshoot.
+    constexpr double Fidelity::*unstated[] = {&Fidelity::t95, &Fidelity::sway_jog, &Fidelity::overshoot};
     for (std::size_t i = 0; i < std::size(fidelity_fields); ++i) {
         const auto field = fidelity_fields[i].second;
+        if (std::find(std::begin(unstated), std::end(unstated), field) != std::end(unstated)) continue;
         const bool gap = field == &Fidelity::overshoot_gap;
         if (!close(cached.*field, measured.*field, gap ? 0 : 1e-3, gap ? 1e-4 : 1e-6)) return static_cast<int>(i);
     }

@@ -91,8 +91,8 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& option
 // The chosen candidate's figures as measured on its generated controller (`measured`) replace
 // the explorer's, which may come from the cache. When they disagree (beyond what tells two
 // controllers apart: 0.1 mm of overshoot gap, the choice's resolution, and 1e-3 relative plus
-// 1e-6 in the other figures; the explicit controller and the clamped online MPC the explorer
-// runs agree far closer), the entry is not trusted: a warning says so, the cache entry is
+// 1e-6 in the header's other figures; the explicit controller and the clamped online MPC the
+// explorer runs agree far closer), the entry is not trusted: a warning says so, the cache entry is
 // rewritten with the measurement, and the choice is made again. False when the choice changed.
 // Its sizes likewise: `generated` (its flash, regions, laws, nodes, depth) must equal what was
 // recorded, or the entry is not trusted either.
