@@ -272,6 +272,9 @@ std::string region_fault(const MpQP& qp, const CriticalRegion& r, const AffineLa
     for (Eigen::Index f = 0; f < r.G.rows(); ++f) {
         const FacetSource s = r.source[static_cast<std::size_t>(f)];
         const std::string facet = "facet " + std::to_string(f) + ": ";
+        // Unit rows, as the engine writes them (to rounding): the certificate's matching and every
+        // tolerance in theta units assume them.
+        if (!(std::abs(r.G.row(f).norm() - 1) <= 1e-9)) return facet + "its normal is not of unit length";
         if (s.kind == FacetSource::Primal && s.index >= m) return facet + "source row " + std::to_string(s.index) + " out of range";
         if (s.kind == FacetSource::Dual && s.index >= r.active.size()) return facet + "source multiplier out of range";
         if (s.kind != FacetSource::Box) continue;
@@ -306,7 +309,9 @@ std::string region_fault(const MpQP& qp, const CriticalRegion& r, const AffineLa
     // vertices where they are enumerated (within tol.vertex; on slivers thinner than that,
     // points near the region but far from it along its length count as vertices too, so a row
     // failing there is only a doubt) and the region lies in the box (its outer box does, so it
-    // is bounded: the vertices span it); else an outer box of the region within the box.
+    // is bounded: the vertices span it); else an outer box of the region within the box. The
+    // enumeration skips subsets of condition below 1e-10: a vertex it misses is one of rows
+    // within 1e-10 of parallel, inside a sliver at the rows' resolution.
     const lp::Bounds box = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
     const poly::BoundingBox outer = poly::outer_box(r.G, r.w, box);
     const Eigen::VectorXd margin = 1e-6 * (qp.theta_box.hi - qp.theta_box.lo);  // far above outer_box's widening
