@@ -387,15 +387,14 @@ int cmd_solve(const std::string& file, const SolveOptions& opt) {
     const Partition& part = cp.partition;
     if (mo.progress) line->close(part.regions.size(), part.seconds);
     print_partition_summary(file, qp, part, mo.tol.min_radius, opt.threads);
-    bool ok = part.unresolved.empty();
-    if (part.frontier > 0) {
+    // Without the certificate only an exploration without loose ends passes (nothing is written then).
+    bool ok = part.frontier == 0 && (opt.certificate || part.unresolved.empty());
+    if (part.frontier > 0)
         std::printf("stopped         --time-limit %g s reached with %zu tasks left: incomplete\n", opt.time_limit,
                     part.frontier);
-        ok = false;
-    }
     if (opt.certificate && part.frontier == 0) {
         print_certificate(cp);
-        ok = ok && cp.certificate.passed();
+        ok = certified(cp);
     }
     if (opt.samples > 0 && part.frontier == 0) ok = run_sample_check(qp, part, opt) && ok;
     if (!ok) {
@@ -582,6 +581,7 @@ int generate_within(const LoadedProblem& lp, std::size_t budget, const std::stri
     const std::string explore_dir = (std::filesystem::path(opt.output) / "explore").string();
     eo.cache_dir = (std::filesystem::path(explore_dir) / "cache").string();
     const BudgetedController b = generate_within_budget(lp, eo, go);
+    for (const std::string& w : b.exploration.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     write_exploration(lp, b.exploration, explore_dir);
     if (!b.fits())
         throw NumericalError("generate: " + no_fit_message(lp, b.exploration) + "; the table of every candidate is in " +
