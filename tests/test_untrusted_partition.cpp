@@ -97,12 +97,17 @@ TEST_CASE("binary partition: a region with no facets, or one of the box's sides 
                 break;
             }
         CHECK_THROWS_WITH(read_back(di, u, "untrusted_side.bin"), Contains(at + "facet") && Contains("called a side of the box"));
-        // A facet row and offset scaled by 1e200: the same half-space, but not a unit row, which
-        // every tolerance in theta units assumes (and which would reach the LPs otherwise).
+        // A facet row and offset scaled by 1e200 (the reader refuses magnitudes beyond 1e150) or by
+        // 2: the same half-space, but not a unit row, which every tolerance in theta units assumes
+        // (and which would reach the LPs otherwise).
         Partition v = part;
         v.regions[i].G.row(0) *= 1e200;
         v.regions[i].w(0) *= 1e200;
-        CHECK_THROWS_WITH(read_back(di, v, "untrusted_scaled.bin"), Contains(at + "facet 0: its normal is not of unit length"));
+        CHECK_THROWS_WITH(read_back(di, v, "untrusted_scaled.bin"), Contains("beyond 1e+150 in magnitude"));
+        v = part;
+        v.regions[i].G.row(0) *= 2;
+        v.regions[i].w(0) *= 2;
+        CHECK_THROWS_WITH(read_back(di, v, "untrusted_doubled.bin"), Contains(at + "facet 0: its normal is not of unit length"));
     }
 }
 

@@ -95,23 +95,6 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                    " N, " + g3(f.velocity_excess_gap) + " m/s)", bullet, more);
 }
 
-// The generated controller as its runtime evaluates it (runtime_c/empcc_pwa.h), on its tables
-// before rounding to the emitted number type: theta clamped into the box, mirrored where the
-// tables hold half, the tree's law, u0 clamped; u_safe where no law applies. The header's
-// closed-loop figures are measured on this, not on anything read from the explorer's cache.
-Controller tables_controller(const GenerateResult& g) {
-    return [&g](const Eigen::Vector4d& theta) {
-        const ControllerInfo& info = g.info;
-        Eigen::VectorXd th = theta.cwiseMax(info.box.lo).cwiseMin(info.box.hi);
-        const bool mirrored = info.mirror_axis >= 0 && th(info.mirror_axis) < 0;
-        if (mirrored) th = -th;
-        const int law = g.tree.locate(th);
-        if (law < 0 || law >= static_cast<int>(g.merged.laws.size())) return info.u_safe;
-        const double u = std::clamp(g.merged.laws[static_cast<std::size_t>(law)].at(th), info.u_min, info.u_max);
-        return mirrored ? -u : u;
-    };
-}
-
 }  // namespace
 
 std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& e) {
@@ -131,8 +114,10 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
         b.formulation = chosen_problem(problem, b.exploration, description);
         b.generated = generate_controller(reformulated(problem, b.formulation), go);
         const RunSet& ref = b.exploration.reference_loops;
-        const RunSet loops = run_closed_loops(b.formulation, [&] { return tables_controller(b.generated); },
-                                              b.generated.info.alpha, ref.scripts, ref.plants, eo.threads);
+        // The chosen formulation's MPC online, whose exact explicit solution the tables are
+        // (verify checks the compiled controller against it), run here and not read from the
+        // cache; as explore measures every candidate, so an honest cache entry agrees exactly.
+        const RunSet loops = run_online_mpc(b.formulation, ref.scripts, ref.plants, eo.threads, BoxClamp::Clamp);
         CandidateResult sizes;
         record_sizes(b.generated, sizes);
         if (!settle_chosen(b.exploration, problem, eo, compare_runs(loops, ref), sizes)) continue;
