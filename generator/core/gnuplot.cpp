@@ -2,16 +2,71 @@
 
 #include "core/error.hpp"
 
-#include <cstdlib>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+extern char** environ;
+
 namespace empcc {
+namespace {
+
+bool has_control(const std::string& s) {
+    for (const char c : s)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return true;
+    return false;
+}
+
+// A relative path as ./path: no leading '-' (an option) or special name.
+std::string anchored(const std::string& path) {
+    return std::filesystem::path(path).is_absolute() ? path : "./" + path;
+}
+
+// gnuplot script, its output merged into ours: its exit status, -1 if it cannot be started.
+int run_gnuplot_process(const std::string& script) {
+    const std::string arg = anchored(script);
+    char name[] = "gnuplot";
+    char* argv[] = {name, const_cast<char*>(arg.c_str()), nullptr};
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    std::fflush(nullptr);
+    pid_t pid = 0;
+    const int err = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (err != 0) return -1;
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+}  // namespace
 
 std::string gnuplot_quote(const std::string& s) {
     std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+    for (const char c : s) {
+        if (c == '\'') {
+            q += "''";
+        } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned char>(c));
+            q += buf;
+        } else {
+            q += c;
+        }
+    }
     return q + "'";
+}
+
+std::string gnuplot_file(const std::string& path) {
+    if (has_control(path)) throw InputError(path + ": a path with a control character cannot be given to gnuplot");
+    return gnuplot_quote(anchored(path));
 }
 
 void run_gnuplot(const std::string& commands, const std::string& png, int width, int height,
@@ -23,16 +78,22 @@ void run_gnuplot(const std::string& commands, const std::string& png, int width,
         std::filesystem::remove(script, ec);
         for (const std::string& f : scratch) std::filesystem::remove(f, ec);
     };
+    std::string output;
+    try {
+        output = gnuplot_file(tmp_png);
+    } catch (...) {
+        cleanup();
+        throw;
+    }
     {
         std::ofstream f(script);
-        f << "set terminal pngcairo size " << width << "," << height << "\nset output " << gnuplot_quote(tmp_png)
-          << "\n" << commands;
+        f << "set terminal pngcairo size " << width << "," << height << "\nset output " << output << "\n" << commands;
         if (!f) {
             cleanup();
             throw InputError(png + ": cannot write the plot script next to it");
         }
     }
-    const int rc = std::system(("gnuplot " + gnuplot_quote(script) + " 2>&1").c_str());
+    const int rc = run_gnuplot_process(script);
     cleanup();
     if (rc != 0) {
         std::filesystem::remove(tmp_png, ec);

@@ -8,12 +8,19 @@ namespace empcc {
 
 // Runs `commands` (gnuplot statements, without terminal and output) into png at width x
 // height pixels: the PNG is written to a temporary name and renamed, the script and the
-// `scratch` files (the caller's data) are removed either way. InputError if gnuplot is
-// missing or fails, naming png.
+// `scratch` files (the caller's data) are removed either way. gnuplot is run without a shell.
+// InputError if gnuplot is missing or fails, naming png.
 void run_gnuplot(const std::string& commands, const std::string& png, int width, int height,
                  const std::vector<std::string>& scratch = {});
 
-// A string as a gnuplot single-quoted literal (quotes doubled).
+// Text as a gnuplot single-quoted string, the one way text reaches a gnuplot script: quotes
+// doubled, control bytes as \xHH. gnuplot substitutes neither `commands` nor @macros in such
+// a string and reads no escape in it, so with no line break it is text, whatever it holds.
 std::string gnuplot_quote(const std::string& s);
+
+// A file gnuplot reads or writes, quoted: relative ones as ./path, so that gnuplot's special
+// names ('<command', '|command', '-', '+', '$block', '') never apply. InputError naming the
+// path if it holds a control byte (which gnuplot_quote would change).
+std::string gnuplot_file(const std::string& path);
 
 }  // namespace empcc

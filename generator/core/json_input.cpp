@@ -81,4 +81,8 @@ std::string read_file(const std::string& path) {
     return ss.str();
 }
 
+std::string dump_json(const nlohmann::json& j, int indent) {
+    return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 }  // namespace empcc

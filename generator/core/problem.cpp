@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdio>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -256,6 +257,8 @@ ParamBox parse_domain(const std::optional<Node>& n, const Limits& lim) {
 
 // ---- generic mpQP file ----
 
+constexpr const char* name_punctuation = " _-+.,;=<>()[]/^";
+
 // A rectangular array of number rows; [] gives a 0 x 0 matrix.
 Eigen::MatrixXd parse_matrix(const Node& n) {
     const std::size_t rows = array_size(n);
@@ -284,6 +287,20 @@ void expect_size(const Node& n, Eigen::Index got, Eigen::Index want, const std::
         n.fail("has " + std::to_string(got) + " " + unit + ", expected " + meaning + " = " + std::to_string(want));
 }
 
+// A name of a parameter or row (theta_names, row_names): it labels C comments, plots, tables
+// and messages, so it holds only ASCII letters, digits and name_punctuation, which none of
+// them treats specially.
+std::string name(const Node& n) {
+    const std::string s = text(n);
+    if (s.empty()) n.fail("must not be empty");
+    for (const char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) && static_cast<unsigned char>(c) < 0x80) &&
+            std::string(name_punctuation).find(c) == std::string::npos)
+            n.fail(std::string("a name may hold only ASCII letters, digits and \"") + name_punctuation +
+                   "\" (it labels C comments, plots and tables)");
+    return s;
+}
+
 std::vector<std::string> parse_names(const std::optional<Node>& n, Eigen::Index count, const std::string& prefix,
                                      const std::string& meaning) {
     std::vector<std::string> names;
@@ -292,7 +309,7 @@ std::vector<std::string> parse_names(const std::optional<Node>& n, Eigen::Index 
         return names;
     }
     expect_size(*n, static_cast<Eigen::Index>(array_size(*n)), count, "entries", meaning);
-    for (std::size_t i = 0; i < n->value.size(); ++i) names.push_back(text(element(*n, i)));
+    for (std::size_t i = 0; i < n->value.size(); ++i) names.push_back(name(element(*n, i)));
     return names;
 }
 

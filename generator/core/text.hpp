@@ -1,4 +1,5 @@
-// Internal: numbers in messages and reports.
+// Internal: text in messages and reports, and free text (file names, names from a file)
+// escaped for the one kind of output it goes into. Each escaper is the only one for its target.
 #pragma once
 #include <Eigen/Dense>
 
@@ -17,5 +18,19 @@ inline std::string join(const Eigen::VectorXd& v) {
     }
     return out;
 }
+
+// s as text inside one line of a C block comment, whatever surrounds it there: printable ASCII
+// only, \xHH for any other byte and for ':', \\ for a backslash, and a backslash before the '/'
+// or '*' that would make "/*" or "*/" (or start with '/', end with '*') and before the second
+// '?' of "??" (a trigraph). So it cannot end the comment, break the line, trip -Wcomment or
+// -Wtrigraphs, or spell one of the header's markers that empcc reads back (each has ": ").
+std::string c_comment_text(const std::string& s);
+
+// s as one line of Markdown, also inside a table cell: \| for '|', \\ for a backslash, &lt; for
+// '<' (no HTML), \xHH for control bytes (a line break would end the row).
+std::string markdown_text(const std::string& s);
+
+// s as one CSV field (RFC 4180): quoted, quotes doubled, when it holds ',', '"', CR or LF.
+std::string csv_field(const std::string& s);
 
 }  // namespace empcc

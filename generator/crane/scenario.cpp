@@ -239,12 +239,12 @@ std::vector<FigureScript> figure_scripts(const std::vector<ScenarioRun>& runs, c
         g << "set title " << gnuplot_quote(title) << "\nset ylabel " << gnuplot_quote(f.unit) << "\nplot ";
         const char* sep = "";
         for (const ScenarioRun& r : runs) {
-            g << sep << gnuplot_quote((std::filesystem::path(dir) / (r.controller + ".csv")).string()) << " every ::1 using 1:"
+            g << sep << gnuplot_file((std::filesystem::path(dir) / (r.controller + ".csv")).string()) << " every ::1 using 1:"
               << f.column << " with lines " << style(r.controller) << " title " << gnuplot_quote(label(r.controller));
             sep = ", \\\n     ";
         }
         if (f.reference && !runs.empty())
-            g << sep << gnuplot_quote((std::filesystem::path(dir) / (runs.front().controller + ".csv")).string())
+            g << sep << gnuplot_file((std::filesystem::path(dir) / (runs.front().controller + ".csv")).string())
               << " every ::1 using 1:7 with lines lc rgb '#d02020' lw 1.5 dt 2 title 'reference w1'";
         for (const auto& [value, t] : f.lines)
             g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 " << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));

@@ -4,6 +4,7 @@
 #include "emit/render.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/text.hpp"
 #include "empcc_pwa.h"  // runtime_c/: the status bits only (no EMPCC_REAL here)
 
 #include <algorithm>
@@ -307,7 +308,7 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["PREFIX"] = opt.prefix;
     v["PREFIX_UPPER"] = v["GUARD"] = upper(opt.prefix);
     v["VERSION"] = generator_version;
-    v["INPUT_NAME"] = info.input_name;
+    v["INPUT_NAME"] = c_comment_text(info.input_name);
     v["INPUT_HASH"] = info.input_hash;
     v["REAL"] = L.q31 ? "int32_t" : L.dbl ? "double" : "float";
     v["REAL_DOC"] = L.q31 ? "int32_t, fixed point (q31): the formats below" : v["REAL"];
@@ -355,7 +356,7 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
 void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
     std::string params;
     for (std::size_t i = 0; i < L.d; ++i)
-        params += (i ? "\n" : "") + std::string(" *   theta[") + std::to_string(i) + "] " + info.parameters.at(i) + ", in [" +
+        params += (i ? "\n" : "") + std::string(" *   theta[") + std::to_string(i) + "] " + c_comment_text(info.parameters.at(i)) + ", in [" +
                   fmt(info.box.lo(static_cast<Eigen::Index>(i))) + ", " + fmt(info.box.hi(static_cast<Eigen::Index>(i))) + "]";
     v["PARAMETERS"] = params;
     std::string table;

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/text.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -64,7 +65,7 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
     const CandidateResult& c = b.chosen();
     const ExploreResult& e = b.exploration;
     const Fidelity& f = c.fidelity;
-    const std::string input = std::filesystem::path(problem.path).filename().string();
+    const std::string input = c_comment_text(std::filesystem::path(problem.path).filename().string());
     const CandidateResult& own = e.candidates.front();  // the file's own formulation
     const std::string own_size = own.status == CandidateStatus::Generated
                                      ? "takes " + std::to_string(own.flash) + " bytes"

@@ -1,5 +1,7 @@
 #include "explore/candidates.hpp"
 
+#include "core/json_input.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -148,7 +150,7 @@ std::string crane_file_text(const CraneProblem& pb, const std::string& descripti
         {"dx_max", pb.dx_max},
         {"domain", {{"cart_velocity", interval(0)}, {"sway_angle", interval(1)}, {"sway_rate", interval(2)}, {"w1", interval(3)}}},
     };
-    return j.dump(2) + "\n";
+    return dump_json(j, 2) + "\n";
 }
 
 }  // namespace empcc

@@ -3,6 +3,8 @@
 #include "core/error.hpp"
 #include "core/gnuplot.hpp"
 #include "core/hash.hpp"
+#include "core/json_input.hpp"
+#include "core/text.hpp"
 #include "crane/qp.hpp"
 #include "engine/certify.hpp"
 #include "numerics/dual_qp.hpp"
@@ -236,7 +238,7 @@ bool load_cached(const std::string& path, CandidateResult& r) {
 void store_cached(const std::string& path, const CandidateResult& r) {
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());
     const std::string tmp = path + ".tmp";
-    std::ofstream(tmp) << result_json(r).dump(1) << "\n";
+    std::ofstream(tmp) << dump_json(result_json(r), 1) << "\n";
     std::filesystem::rename(tmp, path);
 }
 
@@ -412,7 +414,7 @@ CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& r
 std::string explore_markdown(const ExploreResult& res) {
     std::ostringstream o;
     const Fidelity& f = res.reference;
-    o << "Reference: the full formulation of " << res.source << ", online MPC: overshoot " << num(f.overshoot)
+    o << "Reference: the full formulation of " << markdown_text(res.source) << ", online MPC: overshoot " << num(f.overshoot)
       << " m, steady-state shortfall " << num(100 * f.steady_shortfall) << " % of alpha, residual sway "
       << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95) << " s, limits exceeded by " << num(f.force_excess)
       << " N and " << num(f.velocity_excess) << " m/s (model errors and the nonlinear plant between samples).\n\n";
@@ -422,7 +424,7 @@ std::string explore_markdown(const ExploreResult& res) {
         const RunMetrics& m = res.reference_runs[i];
         double over = 0;
         for (const ReleaseMetrics& r : m.releases) over = std::max(over, r.max);
-        o << "| " << res.run_names[i] << " | " << num(over) << " | " << num(m.residual_sway) << " | "
+        o << "| " << markdown_text(res.run_names[i]) << " | " << num(over) << " | " << num(m.residual_sway) << " | "
           << num(m.max_abs_u) << " | " << num(m.max_abs_xdot) << " |\n";
     }
     o << "\n";
@@ -432,7 +434,7 @@ std::string explore_markdown(const ExploreResult& res) {
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const bool g = r.status == CandidateStatus::Generated;
-        o << "| " << r.candidate.name << (static_cast<int>(i) == res.chosen ? " **(chosen)**" : "") << " | "
+        o << "| " << markdown_text(r.candidate.name) << (static_cast<int>(i) == res.chosen ? " **(chosen)**" : "") << " | "
           << status_name(r.status) << " | " << r.estimate << " | " << (g ? std::to_string(r.regions) : "") << " | "
           << (g ? std::to_string(r.laws) : "") << " | " << (g ? std::to_string(r.nodes) : "") << " | "
           << (g ? std::to_string(r.depth) : "") << " | " << (g ? std::to_string(r.flash) : "") << " | "
@@ -440,7 +442,7 @@ std::string explore_markdown(const ExploreResult& res) {
           << (r.has_fidelity ? num(r.fidelity.du_max) + " / " + num(r.fidelity.du_rms) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.residual_sway) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.force_excess_gap) + " / " + num(r.fidelity.velocity_excess_gap) : "") << " | "
-          << num(r.seconds, "%.1f") << " | " << r.note << " |\n";
+          << num(r.seconds, "%.1f") << " | " << markdown_text(r.note) << " |\n";
     }
     return o.str();
 }
@@ -452,7 +454,7 @@ std::string explore_csv(const ExploreResult& res) {
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const Fidelity& f = r.fidelity;
-        o << r.candidate.name << "," << status_name(r.status) << "," << r.estimate << "," << r.regions << ","
+        o << csv_field(r.candidate.name) << "," << csv_field(status_name(r.status)) << "," << r.estimate << "," << r.regions << ","
           << r.merged << "," << r.laws << "," << r.nodes << "," << r.depth << "," << r.flash << ","
           << (r.has_fidelity ? num(f.overshoot_gap, "%.6g") : "") << "," << (r.has_fidelity ? num(f.du_max, "%.6g") : "")
           << "," << (r.has_fidelity ? num(f.du_rms, "%.6g") : "") << ","
@@ -469,12 +471,12 @@ std::string explore_csv(const ExploreResult& res) {
 std::string explore_json(const ExploreResult& res) {
     json cands = json::array();
     for (const CandidateResult& r : res.candidates) cands.push_back(result_json(r));
-    return json{{"source", res.source},
+    return dump_json(json{{"source", res.source},
                 {"flash_budget", res.flash_budget},
                 {"reference", fidelity_json(res.reference)},
                 {"chosen", res.chosen < 0 ? json(nullptr) : json(res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name)},
-                {"candidates", cands}}
-               .dump(1) + "\n";
+                {"candidates", cands}},
+                     1) + "\n";
 }
 
 bool explore_plot(const ExploreResult& res, const std::string& png) {
@@ -484,6 +486,7 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
         if (r.status == CandidateStatus::Generated && r.has_fidelity)
             pts.emplace_back(static_cast<double>(r.flash), r.fidelity.overshoot_gap, r.candidate.name);
     if (pts.empty()) return false;
+    const std::string data_file = gnuplot_file(data), front_file = gnuplot_file(front);
     {
         std::ofstream d(data);
         for (const auto& [flash, gap, name] : pts) d << flash << " " << gap << " " << name << "\n";
@@ -502,9 +505,9 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
                             "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
                             "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
                             std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"
-                            "plot " + gnuplot_quote(data) + " using 1:2 with points pt 7 title 'candidates', " +
-                            gnuplot_quote(front) + " using 1:2 with steps lw 2 title 'Pareto front', " +
-                            gnuplot_quote(front) + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
+                            "plot " + data_file + " using 1:2 with points pt 7 title 'candidates', " +
+                            front_file + " using 1:2 with steps lw 2 title 'Pareto front', " +
+                            front_file + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
     run_gnuplot(cmd, png, 900, 600, {data, front});
     return true;
 }

@@ -54,7 +54,7 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
     st.regions = regions.size();
     st.laws = laws.size();
 
-    const std::string data = png + ".dat.tmp";
+    const std::string data = png + ".dat.tmp", data_file = gnuplot_file(data);
     {
         std::ofstream f(data);
         for (int j = 0; j < n; ++j) {
@@ -91,16 +91,16 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
         if (!(hi > lo)) hi = lo + 1;
     }
     std::ostringstream f;
-    f << "set title \"" << opt.title << "\" noenhanced\n"
-      << "set xlabel \"" << box.names[static_cast<std::size_t>(opt.x)] << "\" noenhanced\n"
-      << "set ylabel \"" << box.names[static_cast<std::size_t>(opt.y)] << "\" noenhanced\n"
+    f << "set title " << gnuplot_quote(opt.title) << " noenhanced\n"
+      << "set xlabel " << gnuplot_quote(box.names[static_cast<std::size_t>(opt.x)]) << " noenhanced\n"
+      << "set ylabel " << gnuplot_quote(box.names[static_cast<std::size_t>(opt.y)]) << " noenhanced\n"
       << "set cblabel 'u0 (grey: no feasible MPC problem; black: region boundaries)'\n"
       << "set object 1 rectangle from graph 0,0 to graph 1,1 behind fillcolor rgb '#909090' fillstyle solid noborder\n"
       << "set xrange [" << box.lo(opt.x) << ":" << box.hi(opt.x) << "]\nset yrange [" << box.lo(opt.y) << ":"
       << box.hi(opt.y) << "]\n"
       << "set cbrange [" << lo << ":" << hi << "]\n"
       << "set palette defined (0 '#2040c0', 0.5 '#f0f0f0', 1 '#c02020')\n"
-      << "plot " << gnuplot_quote(data) << " index 0 using 1:2:3 with image notitle, '' index 1 using 1:2 with dots lc "
+      << "plot " << data_file << " index 0 using 1:2:3 with image notitle, '' index 1 using 1:2 with dots lc "
          "rgb 'black' notitle\n";
     run_gnuplot(f.str(), png, 900, 760, {data});
     return st;
