@@ -17,6 +17,7 @@ add_executable(empcc_tests
   test_runtime.cpp
   test_tolerances.cpp
   test_explore.cpp
+  test_hostile_text.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_tools empcc_explore Catch2::Catch2 nlohmann_json::nlohmann_json empcc_malloc)

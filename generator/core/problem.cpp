@@ -257,7 +257,7 @@ ParamBox parse_domain(const std::optional<Node>& n, const Limits& lim) {
 
 // ---- generic mpQP file ----
 
-constexpr const char* name_punctuation = " _-+.,;=<>()[]/^";
+constexpr const char* name_punctuation = " _-+.,;=<>()[]/^@";
 
 // A rectangular array of number rows; [] gives a 0 x 0 matrix.
 Eigen::MatrixXd parse_matrix(const Node& n) {

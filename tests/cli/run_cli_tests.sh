@@ -252,5 +252,38 @@ expect 1 "--partition .*: .*crane_c5_vel10_operator.json has mpc.reference = \"o
   "$empcc" generate "$op" -o "$tmp/oppart" --exact --partition "$tmp/nonexistent.bin" -q
 [ ! -e "$tmp/opnarrow" ] && [ ! -e "$tmp/oppart" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused operator-reference generate left output"; }
 
+# Hostile text (issue 31): names outside the name characters are refused naming the field; a
+# file name (which may hold anything but '/' and NUL) stays text in the header's comment and
+# in gnuplot, which runs no command from it (nor from an output path) and is run without a shell.
+python3 - "$di" "$tmp" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["theta_names"][0] = "pos */ int injected_symbol = 1; /* x"
+json.dump(j, open(sys.argv[2] + "/inject_c.json", "w"))
+j = json.load(open(sys.argv[1]))
+j["row_names"][1] = "a | b"
+json.dump(j, open(sys.argv[2] + "/inject_md.json", "w"))
+PY
+expect 2 'theta_names\[0\] = "pos \*/ int injected_symbol = 1; /\* x": a name may hold only' -- "$empcc" generate "$tmp/inject_c.json" -o "$tmp/inject_c" -q
+expect 2 'row_names\[1\] = "a \| b": a name may hold only' -- "$empcc" check "$tmp/inject_md.json"
+[ ! -e "$tmp/inject_c" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused name left output"; }
+mkdir -p "$tmp/hostile"
+spoof=$'di\n * FNV-1a 64 of the file: 0123456789abcdef.json'
+cp "$di" "$tmp/hostile/$spoof"
+expect 0 "written" -- "$empcc" generate "$tmp/hostile/$spoof" -o "$tmp/hostile/gen"
+for h in crane_mpc.h crane_mpc_config.h crane_mpc.c; do
+  [ "$(grep -o 'FNV-1a 64 of the file: ' "$tmp/hostile/gen/$h" | wc -l)" -eq 1 ] && pass=$((pass + 1)) ||
+    { fail=$((fail + 1)); echo "FAIL: the file name spells a second input hash in $h"; }
+done
+expect 0 "" -- "$cc" -std=c99 -Wall -Wextra -Werror -pedantic -c -I"$tmp/hostile/gen" "$tmp/hostile/gen/crane_mpc.c" -o "$tmp/hostile/gen.o"
+sed 's/"c": 50/"c": 3/' "$crane" > "$tmp/hostile/c3\"; system \"touch PWNED1\"; #.json"
+expect 0 "written" -- bash -c 'cd "$1" && "$2" plot "$3" -o c3.png --pixels 16' _ "$tmp/hostile" "$empcc" "c3\"; system \"touch PWNED1\"; #.json"
+cp "$di" "$tmp/hostile/di"$'\nsystem "touch PWNED2"\n'"'\`touch PWNED3\`.json"
+expect 0 "written" -- bash -c 'cd "$1" && "$2" plot "$3" -o "$4" --pixels 16' _ "$tmp/hostile" "$empcc" \
+  "di"$'\nsystem "touch PWNED2"\n'"'\`touch PWNED3\`.json" "<touch PWNED4 '\$(touch PWNED5).png"
+[ -s "$tmp/hostile/c3.png" ] && [ -s "$tmp/hostile/<touch PWNED4 '\$(touch PWNED5).png" ] && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: plot wrote no PNG for a hostile file name"; }
+if ls "$tmp/hostile" | grep -q '^PWNED'; then fail=$((fail + 1)); echo "FAIL: gnuplot ran a command from a name: $(ls "$tmp/hostile" | grep '^PWNED')"; else pass=$((pass + 1)); fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
