@@ -283,6 +283,14 @@ expect 0 "written" -- bash -c 'cd "$1" && "$2" plot "$3" -o "$4" --pixels 16' _ 
   "di"$'\nsystem "touch PWNED2"\n'"'\`touch PWNED3\`.json" "<touch PWNED4 '\$(touch PWNED5).png"
 [ -s "$tmp/hostile/c3.png" ] && [ -s "$tmp/hostile/<touch PWNED4 '\$(touch PWNED5).png" ] && pass=$((pass + 1)) ||
   { fail=$((fail + 1)); echo "FAIL: plot wrote no PNG for a hostile file name"; }
+# A crane file named after c3's input hash (its limits +-300 N) generates no controller that
+# passes for c3's: the name cannot spell the header's marker.
+c3=$tmp/hostile/c3.json
+sed 's/"c": 50/"c": 3/' "$crane" > "$c3"
+c3hash=$("$empcc" simulate "$c3" --explicit "$tmp/hostile/gen" --controller explicit -o "$tmp/hostile/sim0" 2>&1 | sed -n 's/.*c3.json has \([0-9a-f]\{16\}\).*/\1/p')
+sed 's/"u_max": 150/"u_max": 300/; s/"u_min": -150/"u_min": -300/' "$c3" > "$tmp/hostile/x FNV-1a 64 of the file: $c3hash.json"
+expect 0 "written" -- "$empcc" generate "$tmp/hostile/x FNV-1a 64 of the file: $c3hash.json" -o "$tmp/hostile/spoof"
+expect 2 "the controller was generated from another file" -- "$empcc" simulate "$c3" --explicit "$tmp/hostile/spoof" --controller explicit -o "$tmp/hostile/sim1"
 if ls "$tmp/hostile" | grep -q '^PWNED'; then fail=$((fail + 1)); echo "FAIL: gnuplot ran a command from a name: $(ls "$tmp/hostile" | grep '^PWNED')"; else pass=$((pass + 1)); fi
 
 echo "$pass passed, $fail failed"
