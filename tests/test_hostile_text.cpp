@@ -122,7 +122,9 @@ TEST_CASE("hostile text: a hostile file name and parameter names stay text in th
     // The reader refuses such names (above); this is the C boundary on its own: names as a
     // caller might set them, and a file name, which may hold anything but '/' and NUL.
     const fs::path dir = scratch("c");
-    const fs::path input = dir / "di\n * FNV-1a 64 of the file: 0123456789abcdef ?\?= \xff x*.json";
+    // Both markers of the header that empcc reads back: the input's hash, a reduced formulation.
+    const fs::path input = dir / "di\n * FNV-1a 64 of the file: 0123456789abcdef ?\?= \xff x_formulation.json (FNV-1a 64: "
+                                 "0123456789abcdef) x*.json";
     fs::copy_file(di, input);
     LoadedProblem lp = load_problem(input.string());
     lp.mpqp.theta_box.names = {"pos */ int injected_symbol = 1; /* x", "vel\n#define injected_macro 1 ?\?/"};
@@ -135,7 +137,8 @@ TEST_CASE("hostile text: a hostile file name and parameter names stay text in th
         INFO(header);
         const std::string text = slurp(out / header);
         CHECK(count(text, "FNV-1a 64 of the file: ") == 1);  // the real one only
-        CHECK(count(text, "0123456789abcdef") == 1);           // the name's, escaped
+        CHECK(count(text, "FNV-1a 64: ") == 0);                // no formulation (an mpQP file's own)
+        CHECK(count(text, "0123456789abcdef") == 2);           // the name's, escaped
         CHECK(text.find("*/") > text.find("Do not edit"));       // one comment up to there
     }
     const std::string cc = std::getenv("CC") && *std::getenv("CC") ? std::getenv("CC") : "cc";
