@@ -1,11 +1,13 @@
 #include "core/gnuplot.hpp"
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
@@ -15,12 +17,6 @@ extern char** environ;
 
 namespace empcc {
 namespace {
-
-bool has_control(const std::string& s) {
-    for (const char c : s)
-        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return true;
-    return false;
-}
 
 // A relative path as ./path: no leading '-' (an option) or special name.
 std::string anchored(const std::string& path) {
@@ -53,10 +49,8 @@ std::string gnuplot_quote(const std::string& s) {
     for (const char c : s) {
         if (c == '\'') {
             q += "''";
-        } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned char>(c));
-            q += buf;
+        } else if (control_byte(c)) {
+            q += hex_byte(c);
         } else {
             q += c;
         }
@@ -65,7 +59,8 @@ std::string gnuplot_quote(const std::string& s) {
 }
 
 std::string gnuplot_file(const std::string& path) {
-    if (has_control(path)) throw InputError(path + ": a path with a control character cannot be given to gnuplot");
+    if (std::any_of(path.begin(), path.end(), control_byte))
+        throw InputError(path + ": a path with a control character cannot be given to gnuplot");
     return gnuplot_quote(anchored(path));
 }
 

@@ -1,24 +1,19 @@
 #include "core/text.hpp"
 
 namespace empcc {
-namespace {
 
-bool control(unsigned char c) { return c < 0x20 || c == 0x7f; }
-
-std::string hex_byte(unsigned char c) {
+std::string hex_byte(char c) {
     char buf[8];
-    std::snprintf(buf, sizeof buf, "\\x%02x", c);
+    std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned char>(c));
     return buf;
 }
-
-}  // namespace
 
 std::string c_comment_text(const std::string& s) {
     std::string out;
     for (std::size_t i = 0; i < s.size(); ++i) {
         const unsigned char c = static_cast<unsigned char>(s[i]);
         const char prev = i > 0 ? s[i - 1] : '\0';
-        if (control(c) || c >= 0x80 || c == ':') out += hex_byte(c);
+        if (control_byte(s[i]) || c >= 0x80 || c == ':') out += hex_byte(s[i]);
         else if (c == '\\') out += "\\\\";
         else if (c == '/' && (i == 0 || prev == '*')) out += "\\/";
         else if (c == '*' && (prev == '/' || i + 1 == s.size())) out += "\\*";
@@ -30,13 +25,12 @@ std::string c_comment_text(const std::string& s) {
 
 std::string markdown_text(const std::string& s) {
     std::string out;
-    for (const char ch : s) {
-        const unsigned char c = static_cast<unsigned char>(ch);
-        if (control(c)) out += hex_byte(c);
+    for (const char c : s) {
+        if (control_byte(c)) out += hex_byte(c);
         else if (c == '|') out += "\\|";
         else if (c == '\\') out += "\\\\";
         else if (c == '<') out += "&lt;";
-        else out += ch;
+        else out += c;
     }
     return out;
 }

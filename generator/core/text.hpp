@@ -19,6 +19,12 @@ inline std::string join(const Eigen::VectorXd& v) {
     return out;
 }
 
+// A byte that ends or breaks a line of text: below 0x20 (line breaks among them) or DEL.
+inline bool control_byte(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
+
+// A byte as \xHH, how every escaper below (and gnuplot_quote) shows what it cannot write.
+std::string hex_byte(char c);
+
 // s as text inside one line of a C block comment, whatever surrounds it there: printable ASCII
 // only, \xHH for any other byte and for ':', \\ for a backslash, and a backslash before the '/'
 // or '*' that would make "/*" or "*/" (or start with '/', end with '*') and before the second
