@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "core/json_input.hpp"
 #include "core/problem.hpp"
+#include "crane/scenario.hpp"
 #include "explore/explore.hpp"
 #include "pipeline/pipeline.hpp"
 #include "tools/plot.hpp"
@@ -116,6 +117,20 @@ TEST_CASE("hostile text: theta_names and row_names outside the name characters a
     CHECK(mpqp_error("row_names", 2, "xdot_max@k+1").empty());  // the crane QP's rows, in its partition files
     CHECK(mpqp_error("theta_names", 0, "w1, payload velocity reference [m/s]; (mpc.reference = operator) x^2 + y-1").empty());
     CHECK(load_mpqp(di).theta_box.names == std::vector<std::string>{"position", "velocity"});
+}
+
+TEST_CASE("hostile text: operator script names outside the name characters are refused naming the field", "[hostile]") {
+    const fs::path path = scratch("scripts") / "scripts.json";
+    const auto write = [&](const std::string& name) {
+        std::ofstream(path) << nlohmann::json{{"scripts", {{{"name", name}, {"t_end", 5}, {"events", nlohmann::json::array()}}}}};
+    };
+    write("jog */ int injected_symbol = 1; /* x");
+    CHECK_THROWS_WITH(read_operator_scripts(path.string()),
+                      Catch::Contains("scripts[0].name = \"jog */ int injected_symbol = 1; /* x\": a name may hold only"));
+    write("tap|\n| row |");
+    CHECK_THROWS_WITH(read_operator_scripts(path.string()), Catch::Contains("scripts[0].name = \"tap|\\n| row |\": a name"));
+    write("tap_0.3s");  // the built-in scripts' names pass
+    CHECK(read_operator_scripts(path.string()).front().name == "tap_0.3s");
 }
 
 TEST_CASE("hostile text: a hostile file name and parameter names stay text in the generated C", "[hostile]") {

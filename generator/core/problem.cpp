@@ -257,7 +257,6 @@ ParamBox parse_domain(const std::optional<Node>& n, const Limits& lim) {
 
 // ---- generic mpQP file ----
 
-constexpr const char* name_punctuation = " _-+.,;=<>()[]/^@";
 
 // A rectangular array of number rows; [] gives a 0 x 0 matrix.
 Eigen::MatrixXd parse_matrix(const Node& n) {
@@ -287,17 +286,9 @@ void expect_size(const Node& n, Eigen::Index got, Eigen::Index want, const std::
         n.fail("has " + std::to_string(got) + " " + unit + ", expected " + meaning + " = " + std::to_string(want));
 }
 
-// A name of a parameter or row (theta_names, row_names): it labels C comments, plots, tables
-// and messages, so it holds only ASCII letters, digits and name_punctuation, which none of
-// them treats specially.
 std::string name(const Node& n) {
     const std::string s = text(n);
-    if (s.empty()) n.fail("must not be empty");
-    for (const char c : s)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) && static_cast<unsigned char>(c) < 0x80) &&
-            std::string(name_punctuation).find(c) == std::string::npos)
-            n.fail(std::string("a name may hold only ASCII letters, digits and \"") + name_punctuation +
-                   "\" (it labels C comments, plots and tables)");
+    if (const std::string why = name_error(s); !why.empty()) n.fail(why);
     return s;
 }
 
@@ -343,6 +334,20 @@ ParamBox parse_theta_box(const Node& top, Eigen::Index d) {
 }
 
 }  // namespace
+
+// Names label C comments, plots and tables: ASCII letters, digits and these, which none of
+// them treats specially.
+constexpr const char* name_punctuation = " _-+.,;=<>()[]/^@";
+
+std::string name_error(const std::string& name) {
+    if (name.empty()) return "must not be empty";
+    for (const char c : name)
+        if (!(static_cast<unsigned char>(c) < 0x80 && std::isalnum(static_cast<unsigned char>(c))) &&
+            std::string(name_punctuation).find(c) == std::string::npos)
+            return std::string("a name may hold only ASCII letters, digits and \"") + name_punctuation +
+                   "\" (it labels C comments, plots and tables)";
+    return "";
+}
 
 CraneProblem parse_crane_problem(const std::string& json_text, const std::string& source) {
     const json root = parse_json(json_text, source);

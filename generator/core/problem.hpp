@@ -100,6 +100,11 @@ void check_solvable(const MpQP& qp, const std::string& what);
 // other parameters (and their box and names) kept in order.
 MpQP fix_parameter(const MpQP& qp, int index, double value);
 
+// Why `name` cannot name a parameter, a constraint row or an operator script (theta_names,
+// row_names, scripts[i].name): "" if it can. A name is not empty and holds only ASCII letters,
+// digits and the few characters that no output treats specially (the message lists them).
+std::string name_error(const std::string& name);
+
 enum class ProblemKind { Crane, MpQP };
 
 // Looks at the top-level keys: "crane" -> crane file, "H" -> generic mpQP file.

@@ -82,6 +82,8 @@ std::vector<NamedScript> read_operator_scripts(const std::string& path) {
         if (!e.is_object() || !e.contains("name") || !e["name"].is_string() || e["name"].get<std::string>().empty())
             throw InputError(where + "name must be a non-empty string");
         const std::string name = e["name"];
+        if (const std::string why = name_error(name); !why.empty())
+            throw InputError(where + "name = " + e["name"].dump() + ": " + why);
         if (!e.contains("t_end") || !e.contains("events")) throw InputError(where + "t_end and events are required");
         for (const NamedScript& prev : out)
             if (prev.name == name) throw InputError(where + "name = " + name + ": used twice");

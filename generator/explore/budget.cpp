@@ -79,7 +79,7 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                    " (FNV-1a 64: " + text_hash(text) + "); `empcc verify` checks the controller against it and "
                    "reports its closed loop against the full MPC.") + "\n" +
            comment("Closed loop against the full MPC of " + input + " (online, nonlinear crane, " +
-                   std::to_string(e.run_names.size()) + " runs: the operator scripts " + script_names(e) +
+                   std::to_string(e.run_names.size()) + " runs: the operator scripts " + c_comment_text(script_names(e)) +
                    " on the nominal plant and on one with parameter errors), measured by empcc explore:") + "\n" +
            comment("overshoot after a release: at most " + g3(f.overshoot_gap) + " m from the full MPC's (paper jog: " +
                    g3(f.jog_gap_nominal) + " m nominal, " + g3(f.jog_gap_errors) + " m with errors)", bullet, more) + "\n" +
