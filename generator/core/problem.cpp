@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdio>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -304,6 +305,7 @@ ParamBox parse_domain(const std::optional<Node>& n, const Limits& lim) {
 
 // ---- generic mpQP file ----
 
+
 // A rectangular array of number rows; [] gives a 0 x 0 matrix.
 Eigen::MatrixXd parse_matrix(const Node& n) {
     const std::size_t rows = array_size(n);
@@ -332,6 +334,12 @@ void expect_size(const Node& n, Eigen::Index got, Eigen::Index want, const std::
         n.fail("has " + std::to_string(got) + " " + unit + ", expected " + meaning + " = " + std::to_string(want));
 }
 
+std::string name(const Node& n) {
+    const std::string s = text(n);
+    if (const std::string why = name_error(s); !why.empty()) n.fail(why);
+    return s;
+}
+
 std::vector<std::string> parse_names(const std::optional<Node>& n, Eigen::Index count, const std::string& prefix,
                                      const std::string& meaning) {
     std::vector<std::string> names;
@@ -340,7 +348,7 @@ std::vector<std::string> parse_names(const std::optional<Node>& n, Eigen::Index 
         return names;
     }
     expect_size(*n, static_cast<Eigen::Index>(array_size(*n)), count, "entries", meaning);
-    for (std::size_t i = 0; i < n->value.size(); ++i) names.push_back(text(element(*n, i)));
+    for (std::size_t i = 0; i < n->value.size(); ++i) names.push_back(name(element(*n, i)));
     return names;
 }
 
@@ -379,6 +387,20 @@ const FieldRange* field_range(const std::string& field) {
     for (const FieldRange& r : field_ranges)
         if (field == r.field) return &r;
     return nullptr;
+}
+
+// Names label C comments, plots and tables: ASCII letters, digits and these, which none of
+// them treats specially.
+constexpr const char* name_punctuation = " _-+.,;=<>()[]/^@";
+
+std::string name_error(const std::string& name) {
+    if (name.empty()) return "must not be empty";
+    for (const char c : name)
+        if (!(static_cast<unsigned char>(c) < 0x80 && std::isalnum(static_cast<unsigned char>(c))) &&
+            std::string(name_punctuation).find(c) == std::string::npos)
+            return std::string("a name may hold only ASCII letters, digits and \"") + name_punctuation +
+                   "\" (it labels C comments, plots and tables)";
+    return "";
 }
 
 CraneProblem parse_crane_problem(const std::string& json_text, const std::string& source) {

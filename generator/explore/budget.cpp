@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -65,7 +66,7 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
     const CandidateResult& c = b.chosen();
     const ExploreResult& e = b.exploration;
     const Fidelity& f = c.fidelity;
-    const std::string input = std::filesystem::path(problem.path).filename().string();
+    const std::string input = c_comment_text(std::filesystem::path(problem.path).filename().string());
     const CandidateResult& own = e.candidates.front();  // the file's own formulation
     const std::string own_size = own.status == CandidateStatus::Generated
                                      ? "takes " + std::to_string(own.flash) + " bytes"
@@ -79,7 +80,7 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                    " (FNV-1a 64: " + text_hash(text) + "); `empcc verify` checks the controller against it and "
                    "reports its closed loop against the full MPC.") + "\n" +
            comment("Closed loop against the full MPC of " + input + " (online, nonlinear crane, " +
-                   std::to_string(e.run_names.size()) + " runs: the operator scripts " + script_names(e) +
+                   std::to_string(e.run_names.size()) + " runs: the operator scripts " + c_comment_text(script_names(e)) +
                    " on the nominal plant and on one with parameter errors), measured by empcc explore:") + "\n" +
            comment("overshoot after a release: at most " + g3(f.overshoot_gap) + " m from the full MPC's (paper jog: " +
                    g3(f.jog_gap_nominal) + " m nominal, " + g3(f.jog_gap_errors) + " m with errors)", bullet, more) + "\n" +

@@ -4,6 +4,8 @@
 #include "core/files.hpp"
 #include "core/gnuplot.hpp"
 #include "core/hash.hpp"
+#include "core/json_input.hpp"
+#include "core/text.hpp"
 #include "crane/qp.hpp"
 #include "emit/emit.hpp"
 #include "engine/certify.hpp"
@@ -251,7 +253,7 @@ void store_cached(const std::string& path, const std::string& name, const Candid
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());
     json j = result_json(r);
     j["key"] = cache_key(path, name);
-    write_file(path, j.dump(1) + "\n");
+    write_file(path, dump_json(j, 1) + "\n");
 }
 
 // The part of a cache entry's name that depends on the input: its file and the scripts.
@@ -481,7 +483,7 @@ CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& r
 std::string explore_markdown(const ExploreResult& res) {
     std::ostringstream o;
     const Fidelity& f = res.reference;
-    o << "Reference: the full formulation of " << res.source << ", online MPC: overshoot " << num(f.overshoot)
+    o << "Reference: the full formulation of " << markdown_text(res.source) << ", online MPC: overshoot " << num(f.overshoot)
       << " m, steady-state shortfall " << num(100 * f.steady_shortfall) << " % of alpha, residual sway "
       << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95) << " s, limits exceeded by " << num(f.force_excess)
       << " N and " << num(f.velocity_excess) << " m/s (model errors and the nonlinear plant between samples).\n\n";
@@ -491,7 +493,7 @@ std::string explore_markdown(const ExploreResult& res) {
         const RunMetrics& m = res.reference_runs[i];
         double over = 0;
         for (const ReleaseMetrics& r : m.releases) over = std::max(over, r.max);
-        o << "| " << res.run_names[i] << " | " << num(over) << " | " << num(m.residual_sway) << " | "
+        o << "| " << markdown_text(res.run_names[i]) << " | " << num(over) << " | " << num(m.residual_sway) << " | "
           << num(m.max_abs_u) << " | " << num(m.max_abs_xdot) << " |\n";
     }
     o << "\n";
@@ -501,7 +503,7 @@ std::string explore_markdown(const ExploreResult& res) {
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const bool g = r.status == CandidateStatus::Generated;
-        o << "| " << r.candidate.name << (static_cast<int>(i) == res.chosen ? " **(chosen)**" : "") << " | "
+        o << "| " << markdown_text(r.candidate.name) << (static_cast<int>(i) == res.chosen ? " **(chosen)**" : "") << " | "
           << status_name(r.status) << " | " << r.estimate << " | " << (g ? std::to_string(r.regions) : "") << " | "
           << (g ? std::to_string(r.laws) : "") << " | " << (g ? std::to_string(r.nodes) : "") << " | "
           << (g ? std::to_string(r.depth) : "") << " | " << (g ? std::to_string(r.flash) : "") << " | "
@@ -509,7 +511,7 @@ std::string explore_markdown(const ExploreResult& res) {
           << (r.has_fidelity ? num(r.fidelity.du_max) + " / " + num(r.fidelity.du_rms) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.residual_sway) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.force_excess_gap) + " / " + num(r.fidelity.velocity_excess_gap) : "") << " | "
-          << num(r.seconds, "%.1f") << " | " << r.note << " |\n";
+          << num(r.seconds, "%.1f") << " | " << markdown_text(r.note) << " |\n";
     }
     return o.str();
 }
@@ -521,7 +523,7 @@ std::string explore_csv(const ExploreResult& res) {
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const Fidelity& f = r.fidelity;
-        o << r.candidate.name << "," << status_name(r.status) << "," << r.estimate << "," << r.regions << ","
+        o << csv_field(r.candidate.name) << "," << csv_field(status_name(r.status)) << "," << r.estimate << "," << r.regions << ","
           << r.merged << "," << r.laws << "," << r.nodes << "," << r.depth << "," << r.flash << ","
           << (r.has_fidelity ? num(f.overshoot_gap, "%.6g") : "") << "," << (r.has_fidelity ? num(f.du_max, "%.6g") : "")
           << "," << (r.has_fidelity ? num(f.du_rms, "%.6g") : "") << ","
@@ -538,12 +540,12 @@ std::string explore_csv(const ExploreResult& res) {
 std::string explore_json(const ExploreResult& res) {
     json cands = json::array();
     for (const CandidateResult& r : res.candidates) cands.push_back(result_json(r));
-    return json{{"source", res.source},
+    return dump_json(json{{"source", res.source},
                 {"flash_budget", res.flash_budget},
                 {"reference", fidelity_json(res.reference)},
                 {"chosen", res.chosen < 0 ? json(nullptr) : json(res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name)},
-                {"candidates", cands}}
-               .dump(1) + "\n";
+                {"candidates", cands}},
+                     1) + "\n";
 }
 
 bool explore_plot(const ExploreResult& res, const std::string& png) {
@@ -555,6 +557,7 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
     // gnuplot's inputs, in temporaries next to the PNG (removed with these objects)
     AtomicFile data_file(png + ".dat"), front_file(png + ".front.dat");
     const std::string data = data_file.temp_path(), front = front_file.temp_path();
+    const std::string data_q = gnuplot_file(data), front_q = gnuplot_file(front);
     {
         std::ostream& d = data_file.out();
         for (const auto& [flash, gap, name] : pts) d << flash << " " << gap << " " << name << "\n";
@@ -575,9 +578,9 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
                             "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
                             "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
                             std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"
-                            "plot " + gnuplot_quote(data) + " using 1:2 with points pt 7 title 'candidates', " +
-                            gnuplot_quote(front) + " using 1:2 with steps lw 2 title 'Pareto front', " +
-                            gnuplot_quote(front) + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
+                            "plot " + data_q + " using 1:2 with points pt 7 title 'candidates', " +
+                            front_q + " using 1:2 with steps lw 2 title 'Pareto front', " +
+                            front_q + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
     run_gnuplot(cmd, png, 900, 600);
     return true;
 }
