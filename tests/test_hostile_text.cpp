@@ -43,9 +43,9 @@ std::string mpqp_error(const std::string& key, std::size_t index, const std::str
     return "";
 }
 
-// A fresh directory under the test's working directory.
+// A fresh temporary directory.
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::absolute("hostile_text_" + name);
+    const fs::path d = fs::temp_directory_path() / ("empcc_test_hostile_text_" + name);
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
