@@ -29,6 +29,13 @@ target_compile_definitions(empcc_tests PRIVATE
 target_include_directories(empcc_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime_c)
 catch_discover_tests(empcc_tests)
 
+# The edit-test loop, `ctest -L quick` (well under 2 minutes on 2 cores): the unit tests of the
+# readers, the model, the runtime, the tolerances, the reference QP and LPs, and the untrusted
+# inputs (by file, Catch's -# tags), and the layering check. The whole suite runs them again.
+add_test(NAME quick_unit COMMAND empcc_tests -#
+  "[#test_config],[#test_model],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller]")
+set_tests_properties(quick_unit PROPERTIES LABELS quick)
+
 # The command-line contract (exit codes, messages), run on the built binary.
 add_test(NAME cli_contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR})
@@ -96,6 +103,7 @@ endif()
 
 # The layers of generator/ include only the layers below them.
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS quick)
 
 # Made-up cranes through generate --flash-budget (a 5 t workshop crane with a 6 m rope and
 # Ts = 20 ms, a 20 t crane with a 20 m rope): the cheapest candidates only (bench_explore runs

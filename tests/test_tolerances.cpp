@@ -9,6 +9,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+
 #include <cstdio>
 #include <fstream>
 #include <algorithm>
@@ -79,7 +81,7 @@ TEST_CASE("a partition file is re-checked against its problem where it is used",
     const Partition part = solve_certified(lp.mpqp, reference_oracle()).partition;
     REQUIRE(part.regions.size() >= 3);
     PartitionOptions po;
-    po.file = "test_recheck.bin";
+    po.file = (std::filesystem::temp_directory_path() / "empcc_test_recheck.bin").string();
     // Each edit is written by write_partition, so the checksum holds and only the re-check
     // can find it.
     const auto used = [&](const Partition& p) {
@@ -96,7 +98,7 @@ TEST_CASE("a partition file is re-checked against its problem where it is used",
     // One region left: the rest of the box lies in none.
     Partition one = part;
     one.regions.resize(1);
-    CHECK_THROWS_WITH(used(one), Catch::Contains("does not solve its problem: of 2000 random parameters"));
+    CHECK_THROWS_WITH(used(one), Catch::Contains("not certified: it does not cover the feasible set"));
     // Laws consistent with their active sets but in each other's polytopes.
     Partition swapped = part;
     std::size_t a = 0, b = 1;
@@ -106,6 +108,7 @@ TEST_CASE("a partition file is re-checked against its problem where it is used",
     std::swap(swapped.regions[a].w, swapped.regions[b].w);
     std::swap(swapped.regions[a].source, swapped.regions[b].source);
     std::swap(swapped.regions[a].center, swapped.regions[b].center);
-    CHECK_THROWS_WITH(used(swapped), Catch::Contains("whose law is off by more than"));
+    // Refused at the first facet whose multiplier source does not fit the swapped active set.
+    CHECK_THROWS_WITH(used(swapped), Catch::Contains("region 0: facet") && Catch::Contains("source multiplier out of range"));
     std::remove(po.file.c_str());
 }

@@ -13,6 +13,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -22,8 +24,10 @@ using Catch::Contains;
 
 namespace {
 
-// The partition as partition_of takes it from a file (path: where it is written).
-Partition read_back(const LoadedProblem& problem, const Partition& part, const std::string& path) {
+// The partition as partition_of takes it from a file (name: of the file written in the
+// temporary directory).
+Partition read_back(const LoadedProblem& problem, const Partition& part, const std::string& name) {
+    const std::string path = (std::filesystem::temp_directory_path() / name).string();
     write_partition(path, problem.mpqp, part);
     PartitionOptions o;
     o.file = path;
@@ -62,7 +66,7 @@ TEST_CASE("double integrator: a region enlarged to the whole box is refused, nam
     r.source = {{FacetSource::Primal, 0}};
     CHECK(samples_pass(di, t));
     for (const char* path : {"untrusted_di_r6.json", "untrusted_di_r6.bin"})
-        CHECK_THROWS_WITH(read_back(di, t, path), Contains(std::string("--partition ") + path) &&
+        CHECK_THROWS_WITH(read_back(di, t, path), Contains("--partition " + (std::filesystem::temp_directory_path() / path).string()) &&
                                                       Contains("region 6: it reaches beyond its active set's critical region"));
 }
 
