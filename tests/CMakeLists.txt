@@ -32,7 +32,7 @@ catch_discover_tests(empcc_tests)
 # The edit-test loop, `ctest -L quick` (well under 2 minutes on 2 cores): the unit tests of the
 # readers, the model, the runtime, the tolerances, the reference QP and LPs, and the untrusted
 # inputs (by file, Catch's -# tags), and the layering check. The whole suite runs them again.
-add_test(NAME quick_unit COMMAND empcc_tests -#
+add_test(NAME quick_unit COMMAND empcc_tests "-#"
   "[#test_config],[#test_model],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller]")
 set_tests_properties(quick_unit PROPERTIES LABELS quick)
 
