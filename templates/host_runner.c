@@ -11,7 +11,6 @@
  *   'I'      n = 0: reply n_theta; n = 1: reply n_theta, real (0 float, 1 double, 2 q31), Ts, alpha, u_min, u_max,
  *            u_safe, box_lo[n_theta], box_hi[n_theta] (doubles)
  *   'E'      n points of n_theta doubles: reply n pairs (status, u0) (doubles)
- *   'R'      n points: reply n points as the controller receives them
  *   'T'      uint32 calls, then n points: calls evaluations cycling over the points, reply the
  *            total and the largest single call in nanoseconds (doubles) */
 #define _GNU_SOURCE
@@ -36,7 +35,6 @@ double empcc_host_u_max(void);
 double empcc_host_u_safe(void);
 double empcc_host_box_lo(int i);
 double empcc_host_box_hi(int i);
-void empcc_host_receive(const double *theta, double *out);
 int empcc_host_eval(const double *theta, double *u0);
 
 #if defined(__x86_64__)
@@ -139,10 +137,6 @@ static int runner_serve(uint32_t op, uint32_t n)
         for (i = 0; i < n; ++i) runner_out[2 * i] = empcc_host_eval(runner_in + i * d, runner_out + 2 * i + 1);
         return runner_write(runner_out, 2 * (size_t)n * sizeof(double));
     }
-    if (op == 'R') {
-        for (i = 0; i < n; ++i) empcc_host_receive(runner_in + i * d, runner_out + i * d);
-        return runner_write(runner_out, (size_t)n * d * sizeof(double));
-    }
     if (op == 'T') {
         double total = 0, worst = 0, u0 = 0;
         for (i = 0; i < calls; ++i) {
@@ -165,8 +159,7 @@ static int runner_serve(uint32_t op, uint32_t n)
 int main(void)
 {
     uint32_t head[2];
-    int fd;
-    for (fd = 1; fd < 1024; ++fd) close(fd); /* fd 0 is the socket to empcc */
+    if (syscall(SYS_close_range, 1u, ~0u, 0u) != 0) return 3; /* fd 0 is the socket to empcc */
     {   /* EMPCC_SANDBOX=off: for valgrind, whose own system calls seccomp would stop (native.cpp) */
         const char *sandbox = getenv("EMPCC_SANDBOX");
         if (!(sandbox && strcmp(sandbox, "off") == 0) && runner_sandbox() != 0) return 3;

@@ -7,6 +7,7 @@
 #include "engine/certify.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
+#include "tools/controller_dir.hpp"
 #include "tools/native.hpp"
 #include "tools/verify.hpp"
 
@@ -56,7 +57,7 @@ TEST_CASE("a controller directory cannot make empcc run code", "[untrusted]") {
     SECTION("a constructor calling system()") {
         require_refused(appended("ctor", "int system(const char *);\n__attribute__((constructor)) static void pwn(void) { "
                                          "system(\"touch " + sentinel().string() + "\"); }"),
-                        "a section .init_array (code run at load or exit)");
+                        "a section .init_array (code run at load or exit");
     }
     SECTION("a library call in the control law") {
         require_refused(in_eval("libcall", "int system(const char *);", "system(\"touch " + sentinel().string() + "\");"),
@@ -64,7 +65,16 @@ TEST_CASE("a controller directory cannot make empcc run code", "[untrusted]") {
     }
     SECTION("a definition of a function the sandbox itself calls (interposition)") {
         require_refused(appended("interpose", "long write(int fd, const void *p, unsigned long n) { (void)fd; (void)p; return (long)n; }"),
-                        "a global symbol write outside the prefix tf_");
+                        "a global symbol write (the emitted C defines tf_mpc_eval only)");
+    }
+    SECTION("a global of the prefix that the emitted C does not define") {
+        require_refused(appended("extra", "int tf_extra(void) { return 1; }"), "a global symbol tf_extra");
+    }
+    SECTION("a section the emitted C does not compile to (LTO bytecode, loader tables)") {
+        require_refused(appended("lto", "__attribute__((section(\".gnu.lto_main\"), used)) static const char tf_ir[] = \"x\";"),
+                        "a section .gnu.lto_main");
+        require_refused(appended("plt", "__attribute__((section(\".rela.plt\"), used)) static const char tf_rel[24] = {0};"),
+                        "a section .rela.plt");
     }
     SECTION("an IFUNC resolver, which runs at load") {
         require_refused(appended("ifunc", "static int tf_one(void) { return 1; }\nstatic void *tf_pick(void) { return (void *)tf_one; }\n"
@@ -136,6 +146,47 @@ TEST_CASE("the manifest lists every file of the controller, and only those", "[u
         });
         require_refused(dir, "states the formulation hash '0123456789abcdef', the manifest lists no tf_formulation.json");
     }
+}
+
+TEST_CASE("a controller's prefix starts with a letter: no reserved names reach the sandbox", "[untrusted]") {
+    // __libc_mpc_config.h would allow globals __libc_*, __libc_start_main among them.
+    const fs::path dir = fs::temp_directory_path() / "empcc_test_reserved";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "__libc_mpc_config.h") << "\n";
+    CHECK_THROWS_WITH(NativeController::load(dir.string()), Catch::Contains("__libc_mpc_config.h: not a controller's name"));
+    fs::remove_all(dir);
+}
+
+TEST_CASE("a header account line that could end its comment is not regenerated text", "[untrusted]") {
+    const std::string marker = " * @m@", want = "/*\n" + marker + "\n */\nint x;\n";
+    CHECK(same_but_comment("/*\n * one line\n * two\n */\nint x;\n", want, marker));
+    CHECK_FALSE(same_but_comment("/*\n * a *\\\r/ int injected = 1; /*\n */\nint x;\n", want, marker));  // CR ends a line
+    CHECK_FALSE(same_but_comment("/*\n * a *\\\n/ int injected = 1; /*\n */\nint x;\n", want, marker)); // splice
+    CHECK_FALSE(same_but_comment("/*\n * a *?" "?/\n/ int injected = 1; /*\n */\nint x;\n", want, marker));  // trigraph
+    CHECK_FALSE(same_but_comment("/*\n * a */ int injected = 1; /*\n */\nint x;\n", want, marker));
+}
+
+TEST_CASE("verify: a generic mpQP's tolerance comes from its laws, not from the controller", "[untrusted][verify]") {
+    const LoadedProblem lp = load_problem(std::string(EMPCC_SOURCE_DIR) + "/examples/double_integrator_mpqp.json");
+    const GenerateResult g = generate_controller(lp, GenerateOptions{});
+    const fs::path dir = fs::temp_directory_path() / "empcc_test_umax";
+    fs::remove_all(dir);
+    write_controller(dir.string(), g.files);
+    const std::string config = test::read_text(dir / "crane_mpc_config.h");
+    const std::size_t at = config.find("#define CRANE_MPC_U_MAX ");
+    REQUIRE(at != std::string::npos);
+    std::string edited = config;
+    edited.replace(at, config.find('\n', at) - at, "#define CRANE_MPC_U_MAX 1e30f");
+    std::ofstream(dir / "crane_mpc_config.h") << edited;
+    test::rewrite_manifest(dir);
+    const NativeController c = NativeController::load(dir.string());
+    CHECK(c.u_max() == Approx(1e30));
+    VerifyOptions opt;
+    opt.samples = 100;
+    const VerifyReport r = verify_controller(lp.mpqp, nullptr, &g.partition, c, opt);
+    CHECK(r.tol == Approx(1e-3 * g.info.u_max));  // the laws' range, 9.68 here
+    fs::remove_all(dir);
 }
 
 TEST_CASE("the input hash comes from its #define line, not from text in a comment", "[untrusted]") {

@@ -28,6 +28,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <random>
 #include <set>
 #include <sstream>
 #include <unistd.h>
@@ -753,23 +754,17 @@ struct CallCounts {
 };
 
 // The reduced formulation whose exact solution a controller's tables are (its manifest lists
-// it and the config header states its hash), checked against that hash and against the crane
-// file it claims to reduce (the same model, limits, Ts, horizons, weights and dx_max); none
-// when the tables solve the input file's own.
+// it and the config header states its hash), from the bytes the manifest check read, checked
+// against the crane file it claims to reduce (the same model, limits, Ts, horizons, weights
+// and dx_max); none when the tables solve the input file's own.
 std::optional<LoadedProblem> controller_formulation(const NativeController& c, const LoadedProblem& full,
                                                     const std::string& what) {
     const std::string& f = c.formulation_file();
     if (f.empty()) return std::nullopt;
     if (!full.is_crane())
         throw InputError(what + ": the controller solves a reduced formulation of a crane file; " + full.path + " is not one");
-    if (!std::filesystem::exists(f))
-        throw InputError(what + ": " + f + " is missing (the header names it as the formulation the tables solve)");
-    const std::string h = file_hash(f);
-    if (h != c.formulation_hash())
-        throw InputError(what + ": " + f + " was changed after generation (FNV-1a 64 " + h + ", the header states " +
-                         c.formulation_hash() + ")");
-    LoadedProblem lp = load_problem(f);
-    if (!lp.is_crane()) throw InputError(what + ": " + f + " is not a crane file");
+    const std::string& text = c.files().at(std::filesystem::path(f).filename().string());
+    LoadedProblem lp = crane_problem(f, parse_crane_problem(text, f));
     const std::vector<std::string> differ = kept_fields_differing(full.crane, lp.crane);
     if (!differ.empty())
         throw InputError(what + ": " + f + " is not a reduced formulation of " + full.path + ": " + differ.front() +
@@ -880,6 +875,7 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
 }
 
 struct VerifyCliOptions {
+    std::optional<unsigned long long> seed;  // of the random points; default: drawn afresh
     std::string partition;
     std::string scripts;  // operator scripts of the closed-loop report ("": built-in)
     long long samples = 100000;
@@ -889,12 +885,15 @@ struct VerifyCliOptions {
 };
 
 void print_verify_report(const std::string& file, const std::string& dir, const NativeController& ctl,
-                         const Partition& part, const VerifyReport& rep, const VerifyCliOptions& opt) {
+                         const Partition& part, const VerifyReport& rep, const VerifyCliOptions& opt,
+                         std::uint64_t seed) {
     std::printf("controller      %s: %s_mpc (%s), u0 in [%g, %g]; generated from %s (%s)\n", dir.c_str(),
                 ctl.prefix().c_str(), ctl.real().c_str(), ctl.u_min(), ctl.u_max(), file.c_str(),
                 ctl.input_hash().c_str());
-    std::printf("reference       the exact online QP (CGAL) at every point; facet points from %zu regions (%s)\n",
-                part.regions.size(), opt.partition.empty() ? "solved here" : opt.partition.c_str());
+    std::printf("reference       the exact online QP (CGAL) at every point; facet points from %zu regions (%s); "
+                "random points of seed %llu (--seed)\n",
+                part.regions.size(), opt.partition.empty() ? "solved here" : opt.partition.c_str(),
+                static_cast<unsigned long long>(seed));
     if (opt.tol) std::printf("tolerance       %.3g (--tol)\n", rep.tol);
     else
         std::printf("tolerance       %.3g (%g u_max, %s)\n", rep.tol, Tolerances{}.verify(ctl.real_double()),
@@ -952,6 +951,8 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
     const Partition part = cli_partition(lp, opt.partition, opt.threads, opt.quiet);
     VerifyOptions vo;
     vo.samples = static_cast<std::size_t>(opt.samples);
+    // A fresh seed by default: a controller cannot know in advance where it will be tried.
+    vo.seed = opt.seed.value_or((static_cast<std::uint64_t>(std::random_device{}()) << 32) ^ std::random_device{}());
     vo.threads = opt.threads;
     vo.tol = opt.tol;
     vo.levels = lp.levels;
@@ -960,7 +961,7 @@ int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliO
             std::fprintf(stderr, "  verify: %s, %zu points\n", set.c_str(), n);
         };
     const VerifyReport rep = verify_controller(lp.mpqp, lp.is_crane() ? &lp.crane : nullptr, &part, ctl, vo);
-    print_verify_report(lp.path, dir, ctl, part, rep, opt);
+    print_verify_report(lp.path, dir, ctl, part, rep, opt, vo.seed);
     if (!opt.quiet) std::fprintf(stderr, "  verify: generating the controller of %s again\n", lp.path.c_str());
     // The header names the input file (the full one for a reduced formulation's tables).
     const Regeneration regen = compare_with_regenerated(reduced ? crane_problem(full.path, reduced->crane) : full, part, ctl,
@@ -1118,6 +1119,7 @@ CLI::App* add_verify(CLI::App& app, Args& a) {
     add_problem_file(verify, a);
     verify->add_option("DIR", a.verify_dir, "directory of the generated controller (empcc generate -o)")->required();
     verify->add_option("--samples", o.samples, "random parameters in the box (default 100000)");
+    verify->add_option("--seed", o.seed, "seed of the random parameters (default: a fresh one, printed)");
     verify->add_option("--partition", o.partition, "partition file for the facet points instead of solving");
     verify->add_option("--scripts", o.scripts, "operator scripts of the closed-loop report of a reduced formulation (JSON)");
     verify->add_option("--tol", o.tol, "largest |du0| accepted (default 1e-3 u_max float, 1e-6 u_max double)");

@@ -67,9 +67,11 @@ Real parse_real(const std::string& name) {
 const char* real_name(Real r) { return r == Real::Float ? "float" : r == Real::Double ? "double" : "q31"; }
 
 void check_prefix(const std::string& p) {
-    const bool ok = !p.empty() && (std::isalpha(static_cast<unsigned char>(p[0])) || p[0] == '_') &&
+    // A letter first: identifiers with a leading underscore are the C implementation's (and a
+    // loaded controller's prefix must not reach names such as __libc_start_main).
+    const bool ok = !p.empty() && std::isalpha(static_cast<unsigned char>(p[0])) &&
                     std::all_of(p.begin(), p.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-    if (!ok) throw OptionError("--prefix = '" + p + "': must be a C identifier ([A-Za-z_][A-Za-z0-9_]*)");
+    if (!ok) throw OptionError("--prefix = '" + p + "': must be a C identifier starting with a letter ([A-Za-z][A-Za-z0-9_]*)");
     if (p.size() > 24) throw OptionError("--prefix = '" + p + "': at most 24 characters");
 }
 

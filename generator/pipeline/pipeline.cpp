@@ -98,17 +98,6 @@ ControllerInfo controller_info(const LoadedProblem& problem) {
     return info;
 }
 
-// A generic mpQP has no force limits: the controller clamps at the range its laws reach
-// over the box.
-void law_range(const FirstMovePartition& fm, const ParamBox& box, ControllerInfo& info) {
-    double bound = 0;
-    for (const FirstMoveLaw& l : fm.laws)
-        bound = std::max(bound, std::abs(l.k0) + (l.K0.cwiseAbs().array() *
-                                                 box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).transpose().array()).sum());
-    info.u_min = -bound;
-    info.u_max = bound;
-}
-
 // The tree's tolerances in u0 units: the policy's, relative to the force range.
 // q31 tables serve at the float tables' tolerance (their error is far below it).
 TreeOptions tree_options(const ControllerInfo& info, const Tolerances& tol, bool real_double, int threads) {
@@ -188,6 +177,14 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
     return solve_one(problem.mpqp, problem.path, opt, opt.time_limit);
 }
 
+double first_move_bound(const FirstMovePartition& fm, const ParamBox& box) {
+    double bound = 0;
+    for (const FirstMoveLaw& l : fm.laws)
+        bound = std::max(bound, std::abs(l.k0) + (l.K0.cwiseAbs().array() *
+                                                 box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).transpose().array()).sum());
+    return bound;
+}
+
 GenerateResult generate_controller(const LoadedProblem& problem, const GenerateOptions& opt) {
     check_prefix(opt.prefix);
     if (opt.partition.threads < 1)
@@ -223,7 +220,10 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
                            std::to_string(r.partition.regions.size()) + " regions) need at least " +
                            std::to_string(at_least) + " bytes of tables, over the limit of " +
                            std::to_string(opt.max_table_bytes));
-    if (!problem.is_crane()) law_range(r.first_move, problem.mpqp.theta_box, r.info);
+    if (!problem.is_crane()) {  // no force limits: the controller clamps at the range its laws reach
+        r.info.u_max = first_move_bound(r.first_move, problem.mpqp.theta_box);
+        r.info.u_min = -r.info.u_max;
+    }
     r.info.u_safe = std::min(r.info.u_max, std::max(r.info.u_min, 0.0));
 
     MergeOptions mo;

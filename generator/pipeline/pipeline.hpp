@@ -95,6 +95,9 @@ struct GenerateResult {
     std::vector<GeneratedFile> files;  // to be written with write_files
 };
 
+// The largest |u0| the first-move laws reach over the box: a generic mpQP's force range.
+double first_move_bound(const FirstMovePartition& first_move, const ParamBox& box);
+
 // The whole pipeline. InputError for a bad option, NumericalError from a failing stage.
 GenerateResult generate_controller(const LoadedProblem& problem, const GenerateOptions& options);
 

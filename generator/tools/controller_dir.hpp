@@ -14,11 +14,17 @@ std::map<std::string, std::string> parse_manifest(const std::string& text, const
 // cannot start a line with it: the emitter escapes names and keeps comments on ` * ` lines.)
 std::string define_string(const std::string& text, const std::string& name);
 
-// Why a compiled controller object (a 64-bit ELF relocatable file) cannot be run, "" if it can:
-// a section run at load or exit (.init_array, .ctors, .init, ... by name or type), an IFUNC
-// symbol (its resolver runs at load), a global symbol outside `prefix`_ and empcc_host_ (it
-// could interpose on the sandbox's own calls), or an undefined symbol other than memcpy,
-// memset, memmove (the emitted C needs no library).
+// have is want with its line `marker` replaced by comment lines as c_comment_text writes them
+// (" * " then printable ASCII without "*/", "??" or a final backslash), which cannot end it.
+bool same_but_comment(const std::string& have, const std::string& want, const std::string& marker);
+
+// Why a compiled controller object (a 64-bit ELF relocatable file) cannot be run, "" if it can.
+// What the emitted C and its host adapter compile to is listed, everything else refused: only
+// code, constant, data and unwind sections (no init or fini arrays, ctors, LTO bytecode or loader
+// tables) and their relocations (none that calls code at load), no IFUNC or thread-local
+// symbol, no global but <prefix>_mpc_eval and the adapter's empcc_host_* functions (nothing that
+// could interpose on the sandbox's own calls or the C runtime's start), and no undefined symbol
+// but memcpy, memset, memmove (the emitted C needs no library).
 std::string object_problem(const std::string& object, const std::string& prefix);
 
 }  // namespace empcc

@@ -13,12 +13,14 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -65,6 +67,7 @@ public:
     // The child exits at the end of its socket; one that has not within 2 s is killed.
     ~ControllerProcess() {
         ::close(fd_);
+        if (pid_ < 0) return;
         int status = 0;
         for (int i = 0; i < 200; ++i) {
             if (::waitpid(pid_, &status, WNOHANG) == pid_) return;
@@ -76,43 +79,38 @@ public:
     ControllerProcess(const ControllerProcess&) = delete;
     ControllerProcess& operator=(const ControllerProcess&) = delete;
 
-    // Sends op with n and payload (and `extra` after the header for 'T'), reads `reply` doubles.
+    // Sends op with n and payload (and `extra` after the header for 'T'), reads `reply` doubles,
+    // all within timeout_s (a child that stops reading or answering is stopped).
     std::vector<double> call(char op, std::uint32_t n, const std::vector<double>& payload, std::size_t reply,
                              const std::uint32_t* extra = nullptr, double timeout_s = 30) {
         const std::lock_guard<std::mutex> lock(mutex_);
+        const auto deadline = std::chrono::steady_clock::now() +
+                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(timeout_s));
         const std::uint32_t head[2] = {static_cast<std::uint32_t>(op), n};
-        send(head, sizeof head);
-        if (extra) send(extra, sizeof *extra);
-        send(payload.data(), payload.size() * sizeof(double));
+        transfer(const_cast<std::uint32_t*>(head), sizeof head, deadline, timeout_s, true);
+        if (extra) transfer(const_cast<std::uint32_t*>(extra), sizeof *extra, deadline, timeout_s, true);
+        transfer(const_cast<double*>(payload.data()), payload.size() * sizeof(double), deadline, timeout_s, true);
         std::vector<double> out(reply);
-        receive(out.data(), reply * sizeof(double), timeout_s);
+        transfer(out.data(), reply * sizeof(double), deadline, timeout_s, false);
         return out;
     }
 
 private:
-    void send(const void* p, std::size_t n) {
-        const char* c = static_cast<const char*>(p);
-        while (n > 0) {
-            const ssize_t k = ::send(fd_, c, n, MSG_NOSIGNAL);
-            if (k < 0 && errno == EINTR) continue;
-            if (k <= 0) stopped("");
-            c += k;
-            n -= static_cast<std::size_t>(k);
-        }
-    }
-    void receive(void* p, std::size_t n, double timeout_s) {
+    // n bytes sent from or received into p before the deadline.
+    void transfer(void* p, std::size_t n, std::chrono::steady_clock::time_point deadline, double timeout_s, bool sending) {
         char* c = static_cast<char*>(p);
         while (n > 0) {
-            pollfd pf{fd_, POLLIN, 0};
-            const int r = ::poll(&pf, 1, static_cast<int>(timeout_s * 1000));
+            const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+            pollfd pf{fd_, static_cast<short>(sending ? POLLOUT : POLLIN), 0};
+            const int r = left.count() > 0 ? ::poll(&pf, 1, static_cast<int>(left.count())) : 0;
             if (r < 0 && errno == EINTR) continue;
             if (r == 0) {
                 char t[64];
                 std::snprintf(t, sizeof t, "it did not answer within %g s", timeout_s);
                 stopped(t);
             }
-            const ssize_t k = ::recv(fd_, c, n, 0);
-            if (k < 0 && errno == EINTR) continue;
+            const ssize_t k = sending ? ::send(fd_, c, n, MSG_NOSIGNAL | MSG_DONTWAIT) : ::recv(fd_, c, n, MSG_DONTWAIT);
+            if (k < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) continue;
             if (k <= 0) stopped("");
             c += k;
             n -= static_cast<std::size_t>(k);
@@ -122,7 +120,9 @@ private:
     [[noreturn]] void stopped(std::string why) {
         ::kill(pid_, SIGKILL);
         int status = 0;
-        if (why.empty() && ::waitpid(pid_, &status, 0) == pid_) {
+        const bool reaped = ::waitpid(pid_, &status, 0) == pid_;
+        pid_ = -1;  // reaped: its number may be another process's from now on
+        if (why.empty() && reaped) {
             if (WIFSIGNALED(status) && WTERMSIG(status) == SIGSYS)
                 why = "it made a system call that the sandbox forbids (a controller computes, it does not call the system)";
             else if (WIFSIGNALED(status))
@@ -177,18 +177,28 @@ std::string controller_prefix(const fs::path& dir) {
     return found[0];
 }
 
-// A regular file's bytes (not through a symlink), at most max_controller_file.
+// A regular file's bytes (not through a symlink, not a device or FIFO: opened once and checked
+// on its descriptor), at most max_controller_file.
 std::string read_regular(const fs::path& path, const std::string& what) {
-    std::error_code ec;
-    const fs::file_status st = fs::symlink_status(path, ec);
-    if (ec || !fs::is_regular_file(st)) throw InputError(what + ": " + path.filename().string() + " is not a regular file");
-    if (fs::file_size(path, ec) > max_controller_file)
-        throw InputError(what + ": " + path.filename().string() + " is larger than 256 MB");
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream text;
-    text << f.rdbuf();
-    if (!f) throw InputError(what + ": cannot read " + path.filename().string());
-    return text.str();
+    const std::string name = path.filename().string();
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    struct stat st {};
+    if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        if (fd >= 0) ::close(fd);
+        throw InputError(what + ": " + name + " is not a regular file one can read");
+    }
+    std::string bytes;
+    char buf[65536];
+    for (ssize_t k; (k = ::read(fd, buf, sizeof buf)) != 0;) {
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0 || bytes.size() + static_cast<std::size_t>(k) > max_controller_file) {
+            ::close(fd);
+            throw InputError(what + ": " + name + (k < 0 ? ": cannot be read" : " is larger than 256 MB"));
+        }
+        bytes.append(buf, static_cast<std::size_t>(k));
+    }
+    ::close(fd);
+    return bytes;
 }
 
 // The manifest's (hash, name) entries, which must be exactly the controller's files, each
@@ -261,10 +271,10 @@ fs::path build_runner(const WorkDir& work, const std::string& prefix, const std:
     write_text(runner, embedded_file("templates/host_runner.c"));
     const char* cc_env = std::getenv("CC");
     const std::string cc = cc_env && *cc_env ? cc_env : "cc";
-    const std::string compile = cc + " -std=c99 -O2 -ffp-contract=off -fno-stack-protector -fPIE -I " +
+    const std::string compile = cc + " -std=c99 -O2 -ffp-contract=off -fno-stack-protector -fno-lto -fPIE -I " +
                                 shell_quote(work.path.string()) + " -c " + shell_quote(shim.string()) + " -o " +
                                 shell_quote(obj.string());
-    const std::string link = cc + " -O2 -fPIE -pie " + shell_quote(runner.string()) + " " + shell_quote(obj.string()) +
+    const std::string link = cc + " -O2 -fno-lto -fPIE -pie " + shell_quote(runner.string()) + " " + shell_quote(obj.string()) +
                              " -o " + shell_quote(program.string());
     const auto run_or_throw = [&what](const std::string& cmd) {
         std::string output;
@@ -375,21 +385,6 @@ int NativeController::eval(const Eigen::VectorXd& theta, double& u0) const {
     u0 = r[0].second;
     return r[0].first;
 }
-
-std::vector<Eigen::VectorXd> NativeController::received_many(const std::vector<Eigen::VectorXd>& thetas) const {
-    for (const Eigen::VectorXd& t : thetas) check_size(*this, t);
-    std::vector<Eigen::VectorXd> out;
-    out.reserve(thetas.size());
-    const std::size_t d = static_cast<std::size_t>(n_theta_), batch = runner_doubles / std::max<std::size_t>(2, d);
-    for (std::size_t i = 0; i < thetas.size(); i += batch) {
-        const std::size_t n = std::min(batch, thetas.size() - i);
-        const std::vector<double> r = process_->call('R', static_cast<std::uint32_t>(n), flatten(thetas, i, n, n_theta_), n * d);
-        for (std::size_t k = 0; k < n; ++k) out.push_back(Eigen::Map<const Eigen::VectorXd>(r.data() + k * d, n_theta_));
-    }
-    return out;
-}
-
-Eigen::VectorXd NativeController::received(const Eigen::VectorXd& theta) const { return received_many({theta})[0]; }
 
 std::pair<double, double> NativeController::time_calls(const std::vector<Eigen::VectorXd>& thetas, long calls) const {
     for (const Eigen::VectorXd& t : thetas) check_size(*this, t);

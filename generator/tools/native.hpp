@@ -35,9 +35,9 @@ public:
     //  - DIR/<prefix>_mpc.c with templates/host_shim.c.in is compiled to an object with $CC
     //    (else cc), -std=c99 -O2 -ffp-contract=off (a firmware build's flags minus the target:
     //    no fused multiply-add, as the generated header requires). The object must have no
-    //    constructor or initialiser sections, no IFUNC symbols, global symbols only of the
-    //    prefix or the adapter, and no undefined symbols but memcpy, memset and memmove: the
-    //    emitted C needs no libc, so anything else is not a controller;
+    //    hold only what the emitted C compiles to (controller_dir.hpp, object_problem): code,
+    //    data and their relocations, no global but <prefix>_mpc_eval and the adapter's, no
+    //    undefined symbol but memcpy, memset and memmove;
     //  - linked with templates/host_runner.c into a program that runs as a child process under
     //    seccomp (read and write on its socket, exit, the clock) and answers eval requests.
     // InputError naming DIR when any of it fails (the compiler's output is in the message), or
@@ -49,10 +49,6 @@ public:
     int eval(const Eigen::VectorXd& theta, double& u0) const;
     // eval at many points in few round trips: (status, u0) per point.
     std::vector<std::pair<int, double>> eval_many(const std::vector<Eigen::VectorXd>& thetas) const;
-    // theta as the controller receives it: rounded to float, or to its q31 formats (saturated);
-    // NaN and Inf unchanged. eval(theta) = eval(received(theta)).
-    Eigen::VectorXd received(const Eigen::VectorXd& theta) const;
-    std::vector<Eigen::VectorXd> received_many(const std::vector<Eigen::VectorXd>& thetas) const;
     // Times `calls` evaluations cycling over the points inside the child (no round trip
     // counted): mean and largest single call [s].
     std::pair<double, double> time_calls(const std::vector<Eigen::VectorXd>& thetas, long calls) const;

@@ -1,6 +1,9 @@
 #include "tools/verify.hpp"
 
 #include "core/error.hpp"
+#include "tools/controller_dir.hpp"
+#include "emit/emit.hpp"
+#include "lookup/merge.hpp"
 #include "core/tolerances.hpp"
 #include "reference/reference_qp.hpp"
 #include "crane/scenario.hpp"
@@ -97,17 +100,33 @@ PointResult compare_point(const MpQP& qp, int status, double u0, const Eigen::Ve
     return r;
 }
 
-// theta as the controller receives it: a float controller takes float parameters (q31 ones
-// fixed-point), and the exact law's gain reaches ~5e6 N per unit in slivers (c = 5), so
-// rounding theta alone would move the exact u0 by ~0.3 N there. Both sides are compared at the
-// rounded theta.
-std::vector<Eigen::VectorXd> as_received(const NativeController& c, const std::vector<Eigen::VectorXd>& points) {
-    return c.real_double() ? points : c.received_many(points);
+// theta as the controller receives it, rounded here (not by the controller's process, whose
+// answers are only data): a float controller takes float parameters, a q31 one fixed point in
+// the formats the problem's box gives (fixed_format), saturated, NaN and Inf as they are. The
+// exact law's gain reaches ~5e6 N per unit in slivers (c = 5), so rounding theta alone would
+// move the exact u0 by ~0.3 N there: both sides are compared at the rounded theta.
+std::vector<Eigen::VectorXd> as_received(const NativeController& c, const ParamBox& box,
+                                         const std::vector<Eigen::VectorXd>& points) {
+    if (c.real_double()) return points;
+    const std::vector<int> frac = fixed_format(box, 1.0).theta_frac;
+    std::vector<Eigen::VectorXd> out = points;
+    for (Eigen::VectorXd& p : out)
+        for (Eigen::Index i = 0; i < p.size(); ++i) {
+            if (!std::isfinite(p(i))) continue;
+            if (c.real() == "float") {
+                p(i) = static_cast<double>(static_cast<float>(p(i)));
+                continue;
+            }
+            const int f = frac[static_cast<std::size_t>(i)];  // round half up, saturated to int32_t
+            const double x = std::clamp(std::floor(std::ldexp(p(i), f) + 0.5), -2147483648.0, 2147483647.0);
+            p(i) = std::ldexp(x, -f);
+        }
+    return out;
 }
 
 Outcome compare(const MpQP& qp, const NativeController& c, const std::string& name,
                 const std::vector<Eigen::VectorXd>& given, int threads, const ReferenceLevels& levels, double u_safe) {
-    const std::vector<Eigen::VectorXd> points = as_received(c, given);
+    const std::vector<Eigen::VectorXd> points = as_received(c, qp.theta_box, given);
     const std::vector<std::pair<int, double>> answers = c.eval_many(points);
     std::vector<PointResult> results(points.size());
     parallel(threads, points.size(), [&](std::size_t i) {
@@ -186,8 +205,12 @@ std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* 
     return out;
 }
 
-double default_verify_tolerance(const NativeController& c) {
-    return Tolerances{}.verify(c.real_double()) * std::max(std::abs(c.u_min()), std::abs(c.u_max()));
+double default_verify_tolerance(const MpQP& qp, const CraneProblem* pb, const Partition* partition, bool real_double) {
+    double u_scale = 0;
+    if (pb) u_scale = std::max(std::abs(pb->limits.u_min), std::abs(pb->limits.u_max));
+    else if (partition) u_scale = first_move_bound(first_move_partition(*partition, qp, partition->tolerances), qp.theta_box);
+    else throw InputError("verify: a generic mpQP's tolerance needs its partition (the range of its laws)");
+    return Tolerances{}.verify(real_double) * u_scale;
 }
 
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
@@ -238,7 +261,7 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
                          " parameters, the problem " + std::to_string(qp.n_params()));
     const auto t0 = std::chrono::steady_clock::now();
     VerifyReport rep;
-    rep.tol = opt.tol.value_or(default_verify_tolerance(c));
+    rep.tol = opt.tol.value_or(default_verify_tolerance(qp, pb, partition, c.real_double()));
     rep.mismatches = setting_mismatches(qp, pb, c);
     std::vector<Outcome> outcomes;
     const auto run = [&](const std::string& name, const std::vector<Eigen::VectorXd>& points) {
@@ -293,20 +316,6 @@ namespace {
 std::string first_difference(const std::string& a, const std::string& b) {
     const std::size_t at = static_cast<std::size_t>(std::mismatch(a.begin(), a.begin() + std::min(a.size(), b.size()), b.begin()).first - a.begin());
     return "line " + std::to_string(std::count(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(at), '\n') + 1);
-}
-
-// have is want with its marker line replaced by comment lines (" * ..." without "*/").
-bool same_but_comment(const std::string& have, const std::string& want, const std::string& marker) {
-    const std::size_t m = want.find(marker);
-    if (m == std::string::npos) return have == want;
-    const std::string head = want.substr(0, m), tail = want.substr(m + marker.size());
-    if (have.size() < head.size() + tail.size() || have.compare(0, head.size(), head) != 0 ||
-        have.compare(have.size() - tail.size(), tail.size(), tail) != 0)
-        return false;
-    std::istringstream middle(have.substr(head.size(), have.size() - head.size() - tail.size()));
-    for (std::string line; std::getline(middle, line);)
-        if (line.compare(0, 3, " * ") != 0 || line.find("*/") != std::string::npos) return false;
-    return true;
 }
 
 }  // namespace

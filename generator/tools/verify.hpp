@@ -69,8 +69,10 @@ struct VerifyReport {
 // (to the rounding of the controller's real type): one line per difference.
 std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* pb, const NativeController& c);
 
-// The default tolerance of VerifyOptions::tol for this controller.
-double default_verify_tolerance(const NativeController& controller);
+// The default tolerance of VerifyOptions::tol: Tolerances::verify times the problem's force
+// range (a crane's limits; a generic mpQP's, the range its partition's first-move laws reach),
+// never the controller's own statement of it. InputError for a generic mpQP without partition.
+double default_verify_tolerance(const MpQP& qp, const CraneProblem* pb, const Partition* partition, bool real_double);
 
 // Compares the controller with solve_reference_qp(qp, levels.snap(theta)).U(0) at each point,
 // theta first rounded to the controller's real type (what it receives; the sets report
