@@ -150,6 +150,40 @@ TEST_CASE("an output claim: no input inside it; one run per directory; nothing l
     CHECK(slurp(dir / "made/p.json") == "x");
 }
 
+TEST_CASE("a symlink planted below a claimed output directory is not written through", "[hostile_files]") {
+    TempDir dir;
+    const std::string out = dir / "out", elsewhere = dir / "elsewhere";
+    fs::create_directories(out);
+    fs::create_directories(elsewhere);
+    fs::create_directory_symlink(elsewhere, out + "/explore");
+    fs::create_directories(out + "/real");
+    fs::create_directory_symlink(elsewhere, out + "/real/cache");
+    {
+        const OutputClaim claim("-o", out, true, {});
+        CHECK_THROWS_WITH(write_files(out + "/explore", {{"explore.md", "x"}}),
+                          Contains(out + "/explore: is a symbolic link inside the output directory " + out));
+        CHECK_THROWS_WITH(write_file(out + "/explore/chosen.json", "x"), Contains(out + "/explore: is a symbolic link"));
+        CHECK_THROWS_WITH(make_directories(out + "/real/cache/deeper"), Contains(out + "/real/cache: is a symbolic link"));
+        CHECK_THROWS_WITH(write_file(out + "/real/cache/entry.json", "x"), Contains(out + "/real/cache: is a symbolic link"));
+        // A claim inside the claimed directory (simulate's controller) is refused the same way.
+        CHECK_THROWS_WITH(OutputClaim("-o", out + "/explore", true, {}), Contains(out + "/explore: is a symbolic link"));
+        CHECK_THROWS_WITH(OutputClaim("-o", out + "/explore/p.json", false, {}), Contains(out + "/explore: is a symbolic link"));
+        // Real directories below it are made and written as before.
+        write_files(out + "/made/deeper", {{"a.txt", "a"}});
+        CHECK(slurp(out + "/made/deeper/a.txt") == "a");
+        { const OutputClaim inner("-o", out + "/controller", true, {}); write_files(out + "/controller", {{"c.h", "c"}}); }
+        CHECK(slurp(out + "/controller/c.h") == "c");
+    }
+    CHECK(names_in(elsewhere).empty());
+    // The claimed directory's own name may be a symlink: the user chose it.
+    fs::create_directory_symlink(elsewhere, dir / "link_out");
+    {
+        const OutputClaim claim("-o", dir / "link_out", true, {});
+        write_files(dir / "link_out", {{"m.md", "m"}});
+    }
+    CHECK(slurp(elsewhere + "/m.md") == "m");
+}
+
 TEST_CASE("partition files: a field of the wrong type or a number out of double's reach is an InputError naming it",
           "[hostile_files]") {
     TempDir dir;

@@ -57,6 +57,55 @@ bool within(const fs::path& p, const fs::path& dir) {
     return std::mismatch(dir.begin(), dir.end(), p.begin(), p.end()).first == dir.end();
 }
 
+// p absolute and lexically normal (no symlink followed), without a trailing separator: the
+// name a run writes by, compared with the claimed directories.
+fs::path lexical(const fs::path& p) {
+    fs::path r = fs::absolute(p).lexically_normal();
+    if (!r.has_filename() && r.has_parent_path()) r = r.parent_path();
+    return r;
+}
+
+// The directories of the claims alive, by the name their run writes below (lexical).
+std::multiset<std::string> claimed_dirs;
+
+// Every directory from the outermost claimed directory containing dir (exclusive) down to dir
+// (inclusive) checked to be a directory and not a symlink, so no file of the run is written
+// through a symlink planted below its output (a claimed directory's own name may be one: the
+// user chose it); create: missing ones are made with mkdir, which never follows a symlink at
+// the name it makes. Outside every claim: created (create) as any path, nothing checked.
+void walk_below_claim(const fs::path& dir, bool create) {
+    const fs::path target = lexical(dir);
+    fs::path top;
+    {
+        const std::lock_guard<std::mutex> lock(inputs_mutex);
+        for (const std::string& c : claimed_dirs)
+            if (within(target, c) && (top.empty() || within(top, c))) top = c;
+    }
+    if (top.empty()) {
+        std::error_code ec;
+        if (create) fs::create_directories(target, ec);
+        if (ec) throw InputError(dir.string() + ": cannot create the directory (" + ec.message() + ")");
+        return;
+    }
+    fs::path d = top;
+    for (auto it = std::mismatch(top.begin(), top.end(), target.begin(), target.end()).second; it != target.end(); ++it) {
+        d /= *it;
+        struct stat st {};
+        if (::lstat(d.c_str(), &st) != 0) {
+            if (errno != ENOENT || !create) return;  // the open or rename below it reports the reason
+            if (::mkdir(d.c_str(), 0777) != 0 && errno != EEXIST)
+                throw InputError(d.string() + ": cannot create the directory (" + reason(errno) + ")");
+            if (::lstat(d.c_str(), &st) != 0)
+                throw InputError(d.string() + ": cannot create the directory (" + reason(errno) + ")");
+        }
+        if (S_ISLNK(st.st_mode))
+            throw InputError(d.string() + ": is a symbolic link inside the output directory " + top.string() +
+                             ": nothing is written through it (remove it, or choose another output directory)");
+        if (!S_ISDIR(st.st_mode))
+            throw InputError(d.string() + ": is not a directory, inside the output directory " + top.string());
+    }
+}
+
 }  // namespace
 
 // The temporary's bytes through a buffer; the first failing write's errno kept for commit.
@@ -91,6 +140,7 @@ struct AtomicFile::Stream : std::streambuf {
 AtomicFile::AtomicFile(const std::string& path) : path_(path) {
     const fs::path p(path);
     const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    walk_below_claim(dir, false);
     for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
         temp_ = (dir / (p.filename().string() + "." + random_tag() + temp_suffix)).string();
         // O_EXCL: a fresh file or nothing; never an existing file or a symlink's target.
@@ -125,6 +175,13 @@ void AtomicFile::commit() {
     if (::close(fd) != 0) fail("cannot write (" + reason(errno) + ")");
     struct stat st {};
     if (::lstat(path_.c_str(), &st) == 0 && is_protected(st)) fail("is an input of this run: not replaced");
+    // again just before the rename: a symlink planted since the temporary was made
+    const fs::path p(path_);
+    try {
+        walk_below_claim(p.parent_path().empty() ? fs::path(".") : p.parent_path(), false);
+    } catch (const InputError& e) {
+        fail(std::string("not replaced: ") + e.what());
+    }
     if (::rename(temp_.c_str(), path_.c_str()) != 0) {
         const int err = errno;  // before the cleanup's calls change it
         fail("cannot rename the written file into place (" + reason(err) + ")");
@@ -138,10 +195,10 @@ void write_file(const std::string& path, const std::string& text) {
     f.commit();
 }
 
+void make_directories(const std::string& dir) { walk_below_claim(dir, true); }
+
 void write_files(const std::string& dir, const std::vector<GeneratedFile>& files) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw InputError("-o " + dir + ": cannot create the directory (" + ec.message() + ")");
+    make_directories(dir);
     std::vector<std::unique_ptr<AtomicFile>> temps;
     for (const GeneratedFile& f : files) {
         temps.push_back(std::make_unique<AtomicFile>((fs::path(dir) / f.name).string()));
@@ -171,6 +228,10 @@ OutputClaim::OutputClaim(const std::string& option, const std::string& path, boo
         }
     }
 
+    // A claim inside another's directory (simulate's controller) is refused where a symlink
+    // leads out of the outer one.
+    const fs::path written = is_dir ? lexical(path) : lexical(path).parent_path();
+    walk_below_claim(written, false);
     const fs::path dir = is_dir ? out : out.parent_path();
     std::error_code ec;
     for (fs::path d = dir; !d.empty() && !fs::exists(d, ec); d = d.parent_path()) created_.insert(created_.begin(), d.string());
@@ -207,6 +268,8 @@ OutputClaim::OutputClaim(const std::string& option, const std::string& path, boo
     if (fd_ < 0) give_up(named + ": the directory " + dir.string() + " keeps being replaced");
 
     const std::lock_guard<std::mutex> lock(inputs_mutex);
+    dir_ = written.string();
+    claimed_dirs.insert(dir_);
     for (const std::string& in : inputs) {
         struct stat st {};
         if (in.empty() || ::stat(in.c_str(), &st) != 0) continue;
@@ -219,6 +282,7 @@ OutputClaim::~OutputClaim() {
     {
         const std::lock_guard<std::mutex> lock(inputs_mutex);
         for (const FileId& id : inputs_) protected_inputs.erase(protected_inputs.find(id));
+        if (!dir_.empty()) claimed_dirs.erase(claimed_dirs.find(dir_));
     }
     // Directories made for a run that wrote nothing go again (rmdir removes only empty ones),
     // while the lock is held: a run that opened it meanwhile finds it gone and starts afresh.

@@ -18,7 +18,9 @@ struct GeneratedFile {
 };
 
 // A file being written: a fresh temporary next to `path` (InputError naming path if it cannot be
-// created), renamed onto path by commit(), removed by the destructor if not committed.
+// created), renamed onto path by commit(), removed by the destructor if not committed. Below a
+// claimed output directory, a symlink among the directories between it and path is an
+// InputError naming it, when the temporary is made and again before the rename.
 class AtomicFile {
 public:
     explicit AtomicFile(const std::string& path);
@@ -45,8 +47,16 @@ private:
 // path's content replaced by text (AtomicFile).
 void write_file(const std::string& path, const std::string& text);
 
-// The files into dir (created if missing): every one written to its temporary first, then all
-// renamed, so a failure while writing leaves none of them changed.
+// dir and its missing parents created. Inside a claimed output directory (OutputClaim) each
+// directory below the claimed one is made with mkdir, never through a symlink, and an existing
+// symlink or non-directory there is an InputError naming it: a symlink planted at, e.g.,
+// OUT/explore would otherwise take the run's files elsewhere. AtomicFile checks the same.
+void make_directories(const std::string& dir);
+
+// The files into dir (make_directories): every one written to its temporary first, then all
+// renamed, so a failure while writing leaves none of them changed; a rename failing part-way
+// leaves the files renamed before it replaced (a controller's manifest, written last, tells a
+// complete set from such a one).
 void write_files(const std::string& dir, const std::vector<GeneratedFile>& files);
 
 // True for the names of this module's temporaries (a leftover of a killed run).
@@ -60,7 +70,10 @@ bool is_temporary_name(const std::string& file_name);
 //     ends: a run refused later leaves nothing), then locked (flock LOCK_EX on its own
 //     descriptor, no lock file): InputError naming it while another empcc holds it;
 //   - the inputs are recorded, and AtomicFile::commit refuses to replace any of them (by
-//     device and inode) as long as the claim lives.
+//     device and inode) as long as the claim lives;
+//   - the directory is recorded by the name the run writes by: no file below it is written
+//     through a symlink below it (make_directories, AtomicFile); a claim inside another's
+//     directory is refused where such a symlink lies between the two.
 class OutputClaim {
 public:
     OutputClaim(const std::string& option, const std::string& path, bool is_dir, const std::vector<std::string>& inputs);
@@ -70,6 +83,7 @@ public:
 
 private:
     int fd_ = -1;
+    std::string dir_;                   // the claimed directory, absolute, lexically normal
     std::vector<std::string> created_;  // directories made here, deepest last
     std::vector<std::pair<unsigned long long, unsigned long long>> inputs_;  // (device, inode)
 };

@@ -250,7 +250,7 @@ bool load_cached(const std::string& path, const std::string& name, CandidateResu
 }
 
 void store_cached(const std::string& path, const std::string& name, const CandidateResult& r) {
-    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    make_directories(std::filesystem::path(path).parent_path().string());
     json j = result_json(r);
     j["key"] = cache_key(path, name);
     write_file(path, dump_json(j, 1) + "\n");

@@ -304,6 +304,19 @@ expect 0 "^written +.*planted/part.json" -- "$empcc" solve "$di" --samples 0 -q 
 expect 0 "metrics.md metrics.json in" -- "$empcc" simulate "$small" --controller zv -o "$tmp/simplanted"
 [ "$(cat "$tmp/victim.txt")" = keep ] && [ -s "$tmp/planted/part.json" ] && grep -q "^| ZV input shaping" "$tmp/simplanted/metrics.md" &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a symlink at a temporary's name was written through"; }
+# A symlink planted below the output directory (its explore or cache subdirectory, simulate's
+# controller) is refused naming it, and nothing is written where it leads.
+mkdir -p "$tmp/plantex" "$tmp/plantcache" "$tmp/plantsim" "$tmp/elsewhere"
+ln -s "$tmp/elsewhere" "$tmp/plantex/explore"
+ln -s "$tmp/elsewhere" "$tmp/plantcache/cache"
+ln -s "$tmp/elsewhere" "$tmp/plantsim/controller"
+expect 2 "plantex/explore: is a symbolic link inside the output directory .*plantex" -- \
+  "$empcc" generate "$rig" -o "$tmp/plantex" --flash-budget 100 --max-candidates 3 --time-limit 5 -q
+expect 2 "plantcache/cache: is a symbolic link inside the output directory .*plantcache" -- \
+  "$empcc" explore "$rig" -o "$tmp/plantcache" --max-candidates 1 --time-limit 5 -q
+expect 2 "plantsim/controller: is a symbolic link inside the output directory .*plantsim" -- \
+  "$empcc" simulate "$small" --controller explicit -o "$tmp/plantsim"
+[ -z "$(ls -A "$tmp/elsewhere")" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: written through a planted subdirectory symlink: $(ls "$tmp/elsewhere")"; }
 mkdir -p "$tmp/inout"
 cp "$di" "$tmp/inout/di.json"; cp "$rig" "$tmp/inout/explore.json"
 printf '{"t_end": 5, "events": [{"t": 1, "button": "forward"}]}' > "$tmp/inout/events.json"
