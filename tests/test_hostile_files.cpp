@@ -13,6 +13,7 @@
 #include "support/problems.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -228,6 +229,39 @@ TEST_CASE("partition files: a field of the wrong type or a number out of double'
         CHECK_THAT(slurp(log), Contains("region 0 has a number that is not finite or beyond 1e+150"));
     }
     CHECK(!fs::exists(dir / "gen"));
+}
+
+TEST_CASE("JSON partition files: an index out of 0..65535 or not an integer, tolerances not an object: InputError naming it",
+          "[hostile_files]") {
+    TempDir dir;
+    const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
+    const Partition part = solve_certified(qp, reference_oracle()).partition;
+    const std::string file = dir / "p.json";
+    write_partition(file, qp, part);
+    const nlohmann::json original = nlohmann::json::parse(slurp(file));
+    // The file edited and its checksum recomputed, as a writer would.
+    const auto edited = [&](const auto& edit) {
+        nlohmann::json j = original;
+        edit(j);
+        j["checksum"] = text_hash(j.at("problem").dump() + j.at("tolerances").dump() + j.at("regions").dump());
+        std::ofstream(file) << j.dump();
+        return file;
+    };
+    std::size_t r = 0;  // a region with an active row and a facet
+    while (original["regions"][r]["active"].empty() || original["regions"][r]["facet_source"].empty()) ++r;
+    const std::string at = "p.json: partition file: regions[" + std::to_string(r) + "].";
+    for (const nlohmann::json bad : {nlohmann::json(-1), nlohmann::json(65538), nlohmann::json(2.7), nlohmann::json("0")}) {
+        CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["active"][0] = bad; })),
+                          Contains(at + "active[0] = " + bad.dump() + ": an integer in 0..65535 expected"));
+        CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["facet_source"][0]["index"] = bad; })),
+                          Contains(at + "facet_source[0].index = " + bad.dump() + ": an integer in 0..65535 expected"));
+    }
+    CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["active"] = 3; })),
+                      Contains(at + "active = 3: array expected"));
+    for (const nlohmann::json bad : {nlohmann::json::array({1}), nlohmann::json(5)})
+        CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["tolerances"] = bad; })),
+                          Contains("p.json: tolerances = " + bad.dump() + ": object expected"));
+    CHECK(read_partition(edited([](nlohmann::json&) {})).partition.regions.size() == part.regions.size());
 }
 
 TEST_CASE("GLPK failing inside an LP is a NumericalError (never an abort) and GLPK works afterwards", "[hostile_files]") {

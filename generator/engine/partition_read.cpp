@@ -35,9 +35,9 @@ constexpr bool compare_checksums = true;
 Tolerances tolerances_of(const json& j, const std::string& path) {
     Tolerances tol;
     const auto fixed = tolerance_entries(tol);
+    if (!j.is_object()) throw InputError(path + ": tolerances = " + j.dump() + ": object expected");
     for (const auto& [name, value] : fixed)
         if (!j.contains(name)) throw InputError(path + ": tolerances." + name + ": missing");
-    if (!j.is_object()) throw InputError(path + ": tolerances = " + j.dump() + ": object expected");
     for (const auto& item : j.items()) {
         if (!item.value().is_number())
             throw InputError(path + ": tolerances." + item.key() + " = " + item.value().dump() + ": number expected");
@@ -166,19 +166,33 @@ Eigen::VectorXd vector_of(const json& j) {
     return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
-CriticalRegion region_of_json(const json& j, const MpQP& qp, const std::string& path) {
+// v as a uint16 field: nlohmann's get<uint16_t> does not range-check, so -1, 65538 or 2.7
+// would wrap or truncate into a valid index; field names it in the message.
+std::uint16_t uint16_of(const json& v, const std::string& path, const std::string& field) {
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() <= 0xffff) return static_cast<std::uint16_t>(v.get<std::uint64_t>());
+    if (v.is_number_integer() && v.get<std::int64_t>() >= 0 && v.get<std::int64_t>() <= 0xffff)
+        return static_cast<std::uint16_t>(v.get<std::int64_t>());
+    throw InputError(path + ": partition file: " + field + " = " + v.dump() + ": an integer in 0..65535 expected");
+}
+
+CriticalRegion region_of_json(const json& j, const MpQP& qp, const std::string& path, std::size_t index) {
     const Eigen::Index d = qp.n_params();
+    const std::string at = "regions[" + std::to_string(index) + "].";
     CriticalRegion r;
-    r.active = j.at("active").get<std::vector<std::uint16_t>>();
+    const json& active = j.at("active");
+    if (!active.is_array()) throw InputError(path + ": partition file: " + at + "active = " + active.dump() + ": array expected");
+    for (std::size_t i = 0; i < active.size(); ++i)
+        r.active.push_back(uint16_of(active[i], path, at + "active[" + std::to_string(i) + "]"));
     for (auto a : r.active)
         if (a >= qp.n_rows()) throw InputError(path + ": partition file: active row " + std::to_string(a) + " out of range");
     r.G = matrix_of(j.at("G"), d);
     r.w = vector_of(j.at("w"));
+    std::size_t f = 0;
     for (const json& s : j.at("facet_source")) {
         const std::string k = s.at("kind");
         if (k != "primal" && k != "dual" && k != "box") throw InputError(path + ": partition file: facet source kind \"" + k + "\"");
         r.source.push_back({k == "primal" ? FacetSource::Primal : k == "dual" ? FacetSource::Dual : FacetSource::Box,
-                            s.at("index").get<std::uint16_t>()});
+                            uint16_of(s.at("index"), path, at + "facet_source[" + std::to_string(f++) + "].index")});
     }
     r.center = vector_of(j.at("center"));
     r.radius = j.at("radius");
@@ -226,7 +240,9 @@ PartitionFile read_partition(const std::string& path) {
                 throw InputError(path + ": partition file damaged or edited (its checksum does not match its content)");
             pf.qp = parse_mpqp(j.at("problem").dump(), path);
             pf.partition.tolerances = tolerances_of(j.at("tolerances"), path);
-            for (const json& r : j.at("regions")) pf.partition.regions.push_back(region_of_json(r, pf.qp, path));
+            const json& regions = j.at("regions");
+            for (std::size_t i = 0; i < regions.size(); ++i)
+                pf.partition.regions.push_back(region_of_json(regions.at(i), pf.qp, path, i));
         }
     } catch (const json::exception& e) {
         throw InputError(path + ": bad partition file: " + e.what());
