@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "core/json_input.hpp"
 #include "core/problem.hpp"
+#include "core/text.hpp"
 #include "crane/scenario.hpp"
 #include "explore/explore.hpp"
 #include "pipeline/pipeline.hpp"
@@ -208,6 +209,34 @@ TEST_CASE("hostile text: explore.csv keeps one record per candidate (RFC 4180)",
     CHECK(csv[0].size() == 19);
     CHECK(csv[1].size() == 19);
     CHECK(csv[1][0] == r.candidates[0].candidate.name);
+}
+
+TEST_CASE("hostile text: explore.md shows no image, link, code or emphasis from a name", "[hostile]") {
+    ExploreResult r = hostile_exploration();
+    r.source = "![x](https://example.com/p.png)";
+    r.candidates[0].candidate.name = "[link](http://x) `code` *em* _u_";
+    r.candidates[0].note = "![y](https://example.com/q.png)";
+    const std::string md = explore_markdown(r);
+    CHECK(md.find("\\!\\[x\\]\\(https://example.com/p.png\\)") != std::string::npos);
+    CHECK(md.find("\\[link\\]\\(http://x\\) \\`code\\` \\*em\\* \\_u\\_") != std::string::npos);
+    CHECK(md.find("\\!\\[y\\]\\(https://example.com/q.png\\)") != std::string::npos);
+    // every '!', '[' and '(' that came from a name is escaped
+    CHECK(md.find("![") == std::string::npos);
+    CHECK(md.find("](") == std::string::npos);
+    CHECK(markdown_text("a\\b|c") == "a\\\\b\\|c");
+}
+
+TEST_CASE("hostile text: explore.csv holds no spreadsheet formula from a name", "[hostile]") {
+    for (const std::string name : {"=HYPERLINK(\"http://x\",\"y\")", "+1", "-2+3", "@SUM(A1)"}) {
+        ExploreResult r = hostile_exploration();
+        r.candidates[0].candidate.name = name;
+        const std::vector<std::vector<std::string>> csv = csv_records(explore_csv(r));
+        REQUIRE(csv.size() == 2);
+        CHECK(csv[1].size() == 19);
+        CHECK(csv[1][0] == "'" + name);
+    }
+    CHECK(csv_field("a=b") == "a=b");
+    CHECK(csv_field("") == "");
 }
 
 TEST_CASE("hostile text: explore.json with a file name that is not UTF-8 stays JSON", "[hostile]") {

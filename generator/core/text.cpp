@@ -1,5 +1,7 @@
 #include "core/text.hpp"
 
+#include <string_view>
+
 namespace empcc {
 
 std::string hex_byte(char c) {
@@ -27,18 +29,20 @@ std::string markdown_text(const std::string& s) {
     std::string out;
     for (const char c : s) {
         if (control_byte(c)) out += hex_byte(c);
-        else if (c == '|') out += "\\|";
-        else if (c == '\\') out += "\\\\";
         else if (c == '<') out += "&lt;";
+        else if (std::string_view("|\\[]()!`*_").find(c) != std::string_view::npos) out += std::string("\\") + c;
         else out += c;
     }
     return out;
 }
 
 std::string csv_field(const std::string& s) {
-    if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+    // A spreadsheet opening the CSV takes a cell starting with one of these for a formula (which
+    // can fetch or run things): a leading quote makes it text.
+    const std::string text = !s.empty() && std::string_view("=+-@").find(s[0]) != std::string_view::npos ? "'" + s : s;
+    if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
     std::string out = "\"";
-    for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
     return out + "\"";
 }
 

@@ -29,14 +29,19 @@ std::string hex_byte(char c);
 // only, \xHH for any other byte and for ':', \\ for a backslash, and a backslash before the '/'
 // or '*' that would make "/*" or "*/" (or start with '/', end with '*') and before the second
 // '?' of "??" (a trigraph). So it cannot end the comment, break the line, trip -Wcomment or
-// -Wtrigraphs, or spell one of the header's markers that empcc reads back (each has ": ").
+// -Wtrigraphs. ':' is escaped as defence in depth: the header's prose states the input hash
+// after ": ", and a name cannot spell a line like it (empcc reads the hashes from the config
+// header's #define lines, not from comments).
 std::string c_comment_text(const std::string& s);
 
-// s as one line of Markdown, also inside a table cell: \| for '|', \\ for a backslash, &lt; for
-// '<' (no HTML), \xHH for control bytes (a line break would end the row).
+// s as one line of Markdown, also inside a table cell: a backslash before '|' (a cell's end),
+// '\\', '[', ']', '(', ')', '!', '`', '*' and '_' (so a name like "![x](https://...)" is not
+// a remote image or link, nor code or emphasis), &lt; for '<' (no HTML), \xHH for control
+// bytes (a line break would end the row).
 std::string markdown_text(const std::string& s);
 
-// s as one CSV field (RFC 4180): quoted, quotes doubled, when it holds ',', '"', CR or LF.
+// s as one CSV field (RFC 4180): quoted, quotes doubled, when it holds ',', '"', CR or LF; a
+// single quote before a leading '=', '+', '-' or '@' (a spreadsheet formula otherwise).
 std::string csv_field(const std::string& s);
 
 }  // namespace empcc
