@@ -250,7 +250,7 @@ TEST_CASE("JSON partition files: an index out of 0..65535 or not an integer, tol
     std::size_t r = 0;  // a region with an active row and a facet
     while (original["regions"][r]["active"].empty() || original["regions"][r]["facet_source"].empty()) ++r;
     const std::string at = "p.json: partition file: regions[" + std::to_string(r) + "].";
-    for (const nlohmann::json bad : {nlohmann::json(-1), nlohmann::json(65538), nlohmann::json(2.7), nlohmann::json("0")}) {
+    for (const nlohmann::json& bad : {nlohmann::json(-1), nlohmann::json(65538), nlohmann::json(2.7), nlohmann::json("0")}) {
         CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["active"][0] = bad; })),
                           Contains(at + "active[0] = " + bad.dump() + ": an integer in 0..65535 expected"));
         CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["facet_source"][0]["index"] = bad; })),
@@ -258,7 +258,7 @@ TEST_CASE("JSON partition files: an index out of 0..65535 or not an integer, tol
     }
     CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["active"] = 3; })),
                       Contains(at + "active = 3: array expected"));
-    for (const nlohmann::json bad : {nlohmann::json::array({1}), nlohmann::json(5)})
+    for (const nlohmann::json& bad : {nlohmann::json::array({1}), nlohmann::json(5)})
         CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["tolerances"] = bad; })),
                           Contains("p.json: tolerances = " + bad.dump() + ": object expected"));
     CHECK(read_partition(edited([](nlohmann::json&) {})).partition.regions.size() == part.regions.size());
