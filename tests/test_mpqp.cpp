@@ -142,13 +142,7 @@ TEST_CASE("double integrator (2 parameters): partition equals brute-force active
 }
 
 TEST_CASE("degenerate problem: duplicated and parallel rows, LICQ violated on a set of positive measure") {
-    // min 1/2 |U|^2 - theta'U  s.t.  U0 <= 1 (twice), 2 U0 <= 2, U1 <= 1, U0 + U1 <= 2.
-    // For theta > (1, 1) the optimum (1, 1) has five active rows with two variables.
-    Eigen::MatrixXd A(5, 2);
-    A << 1, 0, 1, 0, 2, 0, 0, 1, 1, 1;
-    const MpQP qp = make_qp(Eigen::Matrix2d::Identity(), -Eigen::Matrix2d::Identity(), A,
-                            (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished(), Eigen::MatrixXd::Zero(5, 2),
-                            Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3));
+    const MpQP qp = test::degenerate_mpqp();
     const Partition p = solve_mpqp(qp, reference_oracle());
     // Four regions: free, U0 saturated, U1 saturated, both (once, whichever LI subset).
     CHECK(p.regions.size() == 4);
@@ -326,11 +320,7 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     CHECK(t.uncovered == 0);
     // The degenerate problem (duplicated and parallel rows, LICQ failing on a set of positive
     // measure) is certified complete, its corner region once.
-    Eigen::MatrixXd A(5, 2);
-    A << 1, 0, 1, 0, 2, 0, 0, 1, 1, 1;
-    const MpQP dq = make_qp(Eigen::Matrix2d::Identity(), -Eigen::Matrix2d::Identity(), A,
-                            (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished(), Eigen::MatrixXd::Zero(5, 2),
-                            Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3));
+    const MpQP dq = test::degenerate_mpqp();
     const Partition dp = solve_mpqp(dq, reference_oracle());
     const CoverageCertificate dc = coverage_certificate(dq, reference_oracle(), dp);
     CHECK(dc.passed());
@@ -339,15 +329,11 @@ TEST_CASE("coverage certificate on the textbook and degenerate problems") {
     // The corner region described by another independent subset of its degenerate active
     // set (U0 <= 1 has a duplicate row): the same optimiser over the same polytope, which the
     // certificate accepts as one law twice.
-    const auto corner = std::find_if(dp.regions.begin(), dp.regions.end(),
-                                     [](const CriticalRegion& r) { return r.active.size() == 2; });
-    REQUIRE(corner != dp.regions.end());
-    CriticalRegion copy = *corner;
-    for (std::uint16_t& row : copy.active)
-        if (row <= 1) row = static_cast<std::uint16_t>(1 - row);  // rows 0 and 1 are the same
-    REQUIRE(copy.active != corner->active);
-    Partition described_twice = dp;
-    described_twice.regions.push_back(copy);
+    const Partition described_twice = test::corner_described_twice(dp);
+    REQUIRE(described_twice.regions.size() == dp.regions.size() + 1);
+    REQUIRE(std::none_of(dp.regions.begin(), dp.regions.end(), [&](const CriticalRegion& r) {
+        return r.active == described_twice.regions.back().active;  // another basis, not a copy
+    }));
     const CoverageCertificate d2 = coverage_certificate(dq, reference_oracle(), described_twice);
     CHECK(d2.passed());
     CHECK(d2.overlapping_facets == 0);

@@ -175,29 +175,12 @@ TEST_CASE("one definition of a certified partition: finished and the certificate
 
 TEST_CASE("degeneracy is accepted: LICQ failure, and one region described twice by two bases of its active set",
           "[untrusted]") {
-    // min 1/2 |U|^2 - theta'U  s.t.  U0 <= 1 (twice), 2 U0 <= 2, U1 <= 1, U0 + U1 <= 2 (test_mpqp's
-    // degenerate problem): the corner optimum (1, 1) has five active rows with two variables.
-    MpQP qp;
-    qp.H = Eigen::Matrix2d::Identity();
-    qp.f = Eigen::Vector2d::Zero();
-    qp.F = -Eigen::Matrix2d::Identity();
-    qp.A = Eigen::MatrixXd(5, 2);
-    qp.A << 1, 0, 1, 0, 2, 0, 0, 1, 1, 1;
-    qp.b = (Eigen::VectorXd(5) << 1, 1, 2, 1, 2).finished();
-    qp.S = Eigen::MatrixXd::Zero(5, 2);
-    qp.theta_box.lo = Eigen::Vector2d(-3, -3);
-    qp.theta_box.hi = Eigen::Vector2d(3, 3);
-    qp.theta_box.names = {"t0", "t1"};
-    for (int r = 0; r < 5; ++r) qp.row_names.push_back("r" + std::to_string(r));
+    const MpQP qp = test::degenerate_mpqp();
     const Partition p = solve_certified(qp, reference_oracle()).partition;
     CHECK_NOTHROW(recheck_partition(qp, reference_oracle(), p, 2000, 2, "degenerate"));
-    const auto corner = std::find_if(p.regions.begin(), p.regions.end(), [](const CriticalRegion& r) { return r.active.size() == 2; });
-    REQUIRE(corner != p.regions.end());
-    CriticalRegion copy = *corner;
-    for (std::uint16_t& row : copy.active)
-        if (row <= 1) row = static_cast<std::uint16_t>(1 - row);  // rows 0 and 1 are the same
-    REQUIRE(copy.active != corner->active);
-    Partition twice = p;
-    twice.regions.push_back(copy);
+    const Partition twice = test::corner_described_twice(p);
+    REQUIRE(twice.regions.size() == p.regions.size() + 1);
+    REQUIRE(std::none_of(p.regions.begin(), p.regions.end(),
+                         [&](const CriticalRegion& r) { return r.active == twice.regions.back().active; }));
     CHECK_NOTHROW(recheck_partition(qp, reference_oracle(), twice, 2000, 2, "degenerate twice"));
 }
