@@ -86,7 +86,7 @@ endfunction()
 
 # The reduced crane of the generated-C tests (979 regions, 281 laws, a 6,950-node half tree).
 empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float m4f m0plus)
-# The same in fixed point, for the M0+ (no FPU).
-empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 m0plus)
+# The same in fixed point, for the M0+ (no FPU), and on the M4F (its code and stack figures).
+empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 m0plus m4f)
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
 empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float m4f m0plus)

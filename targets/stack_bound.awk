@@ -1,7 +1,8 @@
 # Worst-case stack of one function and everything it calls, from the disassembly of a linked
 # Thumb firmware, libgcc included:
 #   arm-none-eabi-objdump -d --no-show-raw-insn firmware.elf | awk -v root=fw_mpc_eval -f stack_bound.awk
-# prints "<bytes> <bytes of root's own frame> <deepest call chain>". Per function: the bytes it
+# prints "<bytes> <bytes of root's own frame> <deepest call chain>", then a line "reach: ..." with
+# every function root can enter (its code's share of the flash, libgcc's included). Per function: the bytes it
 # pushes or subtracts from sp from its entry point on (libgcc's routines branch into the middle
 # of each other, past the pushes there), plus the most of its callees': bl/blx targets, branches
 # into another function, and the next function when the last instruction falls through into it.
@@ -130,4 +131,15 @@ END {
     own = 0
     for (i = 1; i <= nd[root]; ++i) own += d_bytes[root, i]
     print b, own, memo_chain[root SUBSEP entry[root]]
+    reach(root)
+    line = "reach:"
+    for (i = 1; i <= nfn; ++i) if ((name[i] in reached) && !(name[i] in listed)) { line = line " " name[i]; listed[name[i]] = 1 }
+    print line
+}
+# Every function f can enter: its calls and branches, and the next one when it falls through.
+function reach(f,    i) {
+    if (f in reached) return
+    reached[f] = 1
+    for (i = 1; i <= nc[f]; ++i) reach(c_fn[f, i])
+    if (!last_leaves[f] && (f in next_fn)) reach(next_fn[f])
 }

@@ -197,7 +197,7 @@ TEST_CASE("hostile text: explore.md keeps one table row per candidate", "[hostil
     REQUIRE(rows.size() == 5);  // the reference table (header, rule) and the candidates' (header, rule, c3)
     CHECK(pipes(rows[0]) == 6);
     CHECK(pipes(rows[1]) == 6);
-    for (std::size_t i = 2; i < 5; ++i) CHECK(pipes(rows[i]) == 15);
+    for (std::size_t i = 2; i < 5; ++i) CHECK(pipes(rows[i]) == 16);
     CHECK(md.find("<script") == std::string::npos);
     CHECK(count(md, "\n") == 8);  // the reference line, a blank, 2 rows, a blank, 3 rows
 }
@@ -206,8 +206,8 @@ TEST_CASE("hostile text: explore.csv keeps one record per candidate (RFC 4180)",
     const ExploreResult r = hostile_exploration();
     const std::vector<std::vector<std::string>> csv = csv_records(explore_csv(r));
     REQUIRE(csv.size() == 2);
-    CHECK(csv[0].size() == 19);
-    CHECK(csv[1].size() == 19);
+    CHECK(csv[0].size() == 22);
+    CHECK(csv[1].size() == 22);
     CHECK(csv[1][0] == r.candidates[0].candidate.name);
 }
 
@@ -232,7 +232,7 @@ TEST_CASE("hostile text: explore.csv holds no spreadsheet formula from a name", 
         r.candidates[0].candidate.name = name;
         const std::vector<std::vector<std::string>> csv = csv_records(explore_csv(r));
         REQUIRE(csv.size() == 2);
-        CHECK(csv[1].size() == 19);
+        CHECK(csv[1].size() == 22);
         CHECK(csv[1][0] == "'" + name);
     }
     CHECK(csv_field("a=b") == "a=b");

@@ -433,6 +433,7 @@ struct SearchCliOptions {
     double time_limit = ExploreOptions{}.solve_time_limit;  // a formulation's solve [s]
     long long max_candidates = 0;                           // the cheapest ones only; 0: all
     std::string scripts;                                    // operator scripts file ("": built-in)
+    std::string target = target_name(CodeTarget::CortexM4F);  // whose code the flash counts
 };
 
 void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& when) {
@@ -440,6 +441,8 @@ void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& w
                     "seconds of solving a formulation before it counts as too large (default 60)" + when);
     sub->add_option("--max-candidates", o.max_candidates, "try only the N cheapest candidates (default 0: all)");
     sub->add_option("--scripts", o.scripts, "operator scripts to measure fidelity on (JSON; default built-in)");
+    sub->add_option("--target", o.target,
+                    "cortex-m4f (default), cortex-m0plus or other: whose code the flash budget counts besides the tables");
 }
 
 // The explorer's options from the command line (InputError naming a bad value or scripts
@@ -452,6 +455,7 @@ ExploreOptions explore_options(const SearchCliOptions& o, int threads, bool quie
     eo.threads = threads;
     eo.solve_time_limit = o.time_limit;
     eo.max_candidates = static_cast<std::size_t>(o.max_candidates);
+    eo.target = parse_target(o.target);
     if (!o.scripts.empty()) eo.scripts = read_operator_scripts(o.scripts);
     if (!quiet) eo.progress = [](const std::string& l) { std::fprintf(stderr, "  explore: %s\n", l.c_str()); };
     return eo;
@@ -462,6 +466,7 @@ struct GenerateCliOptions {
     std::optional<long long> flash_budget;  // explore within it (crane files)
     bool exact = false;                     // the file's formulation whatever its size
     bool no_symmetry = false;               // full tables even when the problem is odd
+    bool strict = false;                    // with a budget: nothing unless a candidate keeps the fit
     SearchCliOptions search;                // when exploring; its time limit also caps the file's own solve
     int threads = 2;
     bool quiet = false;
@@ -489,9 +494,13 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
                 ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap,
                 r.tree_options.agree_tol, ts.planes, ts.thin_splits, r.tree_options.thin_tol, ts.depth, ts.mean_depth,
                 ts.seconds);
-    std::printf("flash           %zu bytes: planes %zu, nodes %zu, laws %zu, box %zu (%s, %s indices)\n",
-                r.bytes.total(), r.bytes.planes, r.bytes.nodes, r.bytes.laws, r.bytes.other, opt.real.c_str(),
-                r.tree.nodes.size() + r.first_move.laws.size() > 0xFFFF ? "32-bit" : "16-bit");
+    const CodeBytes code = code_bytes(parse_real(opt.real), static_cast<std::size_t>(info.box.lo.size()),
+                                      parse_target(opt.search.target));
+    std::printf("flash           %zu bytes on %s: tables %zu (planes %zu, nodes %zu, laws %zu, box %zu; %s, %s indices) "
+                "+ code %zu (%s)\n",
+                r.bytes.total(), opt.search.target.c_str(), r.bytes.tables(), r.bytes.planes, r.bytes.nodes, r.bytes.laws,
+                r.bytes.other, opt.real.c_str(), r.tree.nodes.size() + r.first_move.laws.size() > 0xFFFF ? "32-bit" : "16-bit",
+                r.bytes.code, code.basis.c_str());
     std::printf("written        ");
     for (const GeneratedFile& f : r.files) std::printf(" %s", f.name.c_str());
     std::printf(" in %s\n", opt.output.c_str());
@@ -547,16 +556,25 @@ std::optional<std::size_t> generate_budget(const LoadedProblem& lp, const Genera
 
 void print_budget_choice(const BudgetedController& b, const std::string& explore_dir) {
     const CandidateResult& c = b.chosen();
+    const ExploreResult& e = b.exploration;
     const Fidelity& f = c.fidelity;
     std::size_t fits = 0;
-    for (const CandidateResult& r : b.exploration.candidates)
-        fits += r.status == CandidateStatus::Generated && r.flash <= b.exploration.flash_budget;
-    std::printf("formulation     %s, the closest to the full MPC of %zu candidates within %zu bytes: %s\n",
-                c.candidate.name.c_str(), fits, b.exploration.flash_budget, c.description.c_str());
+    for (const CandidateResult& r : e.candidates) fits += r.status == CandidateStatus::Generated && r.flash <= e.flash_budget;
+    if (c.candidate.as_written()) {
+        std::printf("formulation     the file's own: %zu bytes of flash on %s fit the budget of %zu\n", c.flash,
+                    target_name(e.target), e.flash_budget);
+        std::printf("exploration     %s/explore.md\n", explore_dir.c_str());
+        return;
+    }
+    std::printf("formulation     %s, the closest to the full MPC of %zu candidates within %zu bytes%s: %s\n",
+                c.candidate.name.c_str(), fits, e.flash_budget, e.chosen_fits ? "" : " (OUTSIDE THE FIT)",
+                c.description.c_str());
     std::printf("fidelity        overshoot gap %.3g m (paper jog %.3g nominal, %.3g with errors), |u - u_full| "
-                "max %.3g N, RMS %.3g N, residual sway %.3g rad (full MPC %.3g)\n",
-                f.overshoot_gap, f.jog_gap_nominal, f.jog_gap_errors, f.du_max, f.du_rms, f.residual_sway,
-                b.exploration.reference.residual_sway);
+                "max %.3g N, RMS %.3g N, sway while pressed %.3g rad (full MPC %.3g), residual sway %.3g rad (full MPC %.3g)\n",
+                f.overshoot_gap, f.jog_gap_nominal, f.jog_gap_errors, f.du_max, f.du_rms, f.sway_jog, e.reference.sway_jog,
+                f.residual_sway, e.reference.residual_sway);
+    for (const FitBound& fb : candidate_bounds(e, c)) std::printf("fit             %s\n", fb.describe().c_str());
+    std::printf("deciding bound  %s\n", deciding_bound(candidate_bounds(e, c)).name.c_str());
     std::printf("exploration     %s/explore.md (table of every candidate)\n", explore_dir.c_str());
 }
 
@@ -565,6 +583,7 @@ GenerateOptions generate_options(const GenerateCliOptions& opt, const std::share
     go.partition = partition_options(opt.partition, opt.threads, opt.quiet, line);
     go.prefix = opt.prefix;
     go.real = parse_real(opt.real);
+    go.target = parse_target(opt.search.target);
     go.symmetry = !opt.no_symmetry;
     if (!opt.quiet)
         go.stage = [line](const std::string& what) {
@@ -574,23 +593,51 @@ GenerateOptions generate_options(const GenerateCliOptions& opt, const std::share
     return go;
 }
 
+struct VerifyCliOptions {
+    std::optional<unsigned long long> seed;  // of the random points; default: drawn afresh
+    std::string partition;
+    std::string scripts;  // operator scripts of the closed-loop report ("": built-in)
+    long long samples = 100000;
+    std::optional<double> tol;
+    int threads = 2;
+    bool quiet = false;
+};
+
+int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt);
+
 // The explorer's best formulation within budget; own_too_large: why the file's own is not tried.
-int generate_within(const LoadedProblem& lp, std::size_t budget, const std::string& own_too_large,
+// When no candidate keeps the fit, the closest within the budget is written (unless --strict),
+// said so on stderr, and verified: the exit status is verify's.
+int generate_within(const std::string& file, const LoadedProblem& lp, std::size_t budget, const std::string& own_too_large,
                     ExploreOptions eo, const GenerateOptions& go, const GenerateCliOptions& opt) {
     eo.flash_budget = budget;
     eo.own_too_large = own_too_large;
     const std::string explore_dir = (std::filesystem::path(opt.output) / "explore").string();
     eo.cache_dir = (std::filesystem::path(explore_dir) / "cache").string();
-    const BudgetedController b = generate_within_budget(lp, eo, go);
+    const BudgetedController b = generate_within_budget(lp, eo, go, opt.strict);
     for (const std::string& w : b.exploration.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     write_exploration(lp, b.exploration, explore_dir);
-    if (!b.fits())
+    if (!b.fits() || (opt.strict && !b.within_fit()))
         throw NumericalError("generate: " + no_fit_message(lp, b.exploration) + "; the table of every candidate is in " +
-                             explore_dir + "/explore.md");
+                             explore_dir + "/explore.md" + (b.fits() ? " (--strict: nothing written)" : ""));
     write_controller(opt.output, b.generated.files);
     print_budget_choice(b, explore_dir);
     print_generate_result(lp.path, b.generated, opt);
-    return 0;
+    if (b.within_fit()) return 0;
+    std::fprintf(stderr,
+                 "warning: ==========================================================================\n"
+                 "warning: %s\n"
+                 "warning: the controller in %s is that closest candidate (its header says so); it is\n"
+                 "warning: verified now, and generate exits 0 only if verify passes (--strict: no controller)\n"
+                 "warning: ==========================================================================\n",
+                 no_fit_message(lp, b.exploration).c_str(), opt.output.c_str());
+    VerifyCliOptions vo;
+    vo.samples = 20000;
+    vo.threads = opt.threads;
+    vo.quiet = opt.quiet;
+    vo.scripts = opt.search.scripts;
+    std::printf("\n");
+    return cmd_verify(file, opt.output, vo);
 }
 
 int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
@@ -606,7 +653,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     const std::optional<std::size_t> budget = generate_budget(lp, opt);
     const auto line = std::make_shared<SolveProgressLine>("solve: ");
     const GenerateOptions go = generate_options(opt, line);
-    if (budget) return generate_within(lp, *budget, "", eo, go, opt);
+    if (budget) return generate_within(file, lp, *budget, "", eo, go, opt);
     // A crane file not estimated too large still gets its solve capped: past the cap it is
     // too large after all, and the explorer takes over (--exact waits).
     const bool may_fall_back = lp.is_crane() && !opt.exact && opt.partition.empty();
@@ -624,7 +671,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
         std::fprintf(stderr, "  generate: %s as written is too large to be explicit (%s); finding the formulation "
                              "closest to its MPC within %zu bytes (--exact waits for it)\n",
                      file.c_str(), e.what(), ExploreOptions{}.flash_budget);
-        return generate_within(lp, ExploreOptions{}.flash_budget, e.what(), eo, go, opt);
+        return generate_within(file, lp, ExploreOptions{}.flash_budget, e.what(), eo, go, opt);
     }
 }
 
@@ -874,15 +921,6 @@ int cmd_simulate(const std::string& file, const SimulateOptions& opt) {
     return 0;
 }
 
-struct VerifyCliOptions {
-    std::optional<unsigned long long> seed;  // of the random points; default: drawn afresh
-    std::string partition;
-    std::string scripts;  // operator scripts of the closed-loop report ("": built-in)
-    long long samples = 100000;
-    std::optional<double> tol;
-    int threads = 2;
-    bool quiet = false;
-};
 
 void print_verify_report(const std::string& file, const std::string& dir, const NativeController& ctl,
                          const Partition& part, const VerifyReport& rep, const VerifyCliOptions& opt,
@@ -934,6 +972,10 @@ void print_fidelity(const LoadedProblem& full, const LoadedProblem& reduced, con
     std::printf("limits          force exceeded by %.3g N, cart velocity by %.3g m/s (full MPC %.3g N, %.3g m/s; beyond it "
                 "on the same run %.3g N, %.3g m/s)\n", c.force_excess, c.velocity_excess, f.reference.force_excess,
                 f.reference.velocity_excess, c.force_excess_gap, c.velocity_excess_gap);
+    const std::vector<FitBound> bounds = fit_bounds(c, full.crane, f.run_names);
+    for (const FitBound& b : bounds) std::printf("fit             %s\n", b.describe().c_str());
+    std::printf("deciding bound  %s; %s\n", deciding_bound(bounds).name.c_str(),
+                all_kept(bounds) ? "every bound of the fit kept" : "OUTSIDE THE FIT (reported, not a verify failure)");
 }
 
 int cmd_verify(const std::string& file, const std::string& dir, const VerifyCliOptions& opt) {
@@ -1078,8 +1120,11 @@ CLI::App* add_generate(CLI::App& app, Args& a) {
     generate->add_option("--real", o.real, "float (default), double, or q31 (int32 fixed point, for cores without an FPU)");
     generate->add_option("--partition", o.partition, "use this partition file (empcc solve -o) instead of solving");
     generate->add_option("--flash-budget", o.flash_budget,
-                         "bytes of tables (of the --real type): generate the formulation closest to the full MPC within them "
-                         "(default 32768 when the file's own is estimated too large)");
+                         "bytes of flash, tables (of the --real type) and code (on --target): the file's own formulation if it "
+                         "fits, else the one closest to the full MPC within them (default 32768 when the file's own is "
+                         "estimated too large)");
+    generate->add_flag("--strict", o.strict,
+                       "with a budget: fail (exit 3) when no candidate keeps the fit to the full MPC, instead of writing the closest");
     generate->add_flag("--exact", o.exact, "the file's own formulation, however large");
     generate->add_flag("--no-symmetry", o.no_symmetry,
                        "full tables even when u0(-theta) = -u0(theta) holds (by default half, mirrored at run time)");
@@ -1132,7 +1177,8 @@ CLI::App* add_explore(CLI::App& app, Args& a) {
     ExploreCliOptions& o = a.explore;
     ex->add_option("FILE", a.file, "crane parameter file (JSON)")->required();
     ex->add_option("-o,--output", o.output, "output directory: table (md, csv, json), plot, chosen.json, cache/")->required();
-    ex->add_option("--flash-budget", o.flash_budget, "bytes of float tables the chosen controller may take (default 32768)");
+    ex->add_option("--flash-budget", o.flash_budget,
+                   "bytes of flash the chosen controller may take: tables and code on --target (default 32768)");
     add_search_options(ex, o.search, "");
     add_threads_quiet(ex, o.threads, o.quiet);
     return ex;

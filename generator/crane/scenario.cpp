@@ -28,6 +28,8 @@ double OperatorScript::w1(double t, double alpha) const {
     return d * alpha;
 }
 
+Vec4 OperatorScript::initial_state() const { return Vec4(0, 0, initial_sway, 0); }
+
 OperatorScript paper_jog_script() { return {{{1.0, 1}, {7.0, 0}}, 15.0}; }
 
 namespace {
@@ -62,6 +64,12 @@ OperatorScript parse_operator_script(const nlohmann::json& j, const std::string&
         if (ev.t < 0 || ev.t >= s.t_end) throw InputError(where + at + ".t = " + std::to_string(ev.t) + " s is outside [0, t_end)");
         if (!s.events.empty() && !(ev.t > s.events.back().t)) throw InputError(where + at + ".t must be after the previous event");
         s.events.push_back(ev);
+    }
+    if (j.contains("initial_sway")) {
+        s.initial_sway = number(j["initial_sway"], "initial_sway");
+        // 0.5 rad (29 deg): a load picked up that far off-centre is not a jog's business
+        if (std::abs(s.initial_sway) > 0.5)
+            throw InputError(where + "initial_sway = " + std::to_string(s.initial_sway) + " rad must be within [-0.5, 0.5]");
     }
     return s;
 }
@@ -169,7 +177,7 @@ std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& control
         const double a = controllers[i].alpha.value_or(alpha);
         const Reference w1 = [&script, a](double t) { return script.w1(t, a); };
         runs[i].controller = controllers[i].name;
-        runs[i].trajectory = simulate(plant, controllers[i].make(), w1, Vec4::Zero(), {Ts, script.t_end, 1e-3});
+        runs[i].trajectory = simulate(plant, controllers[i].make(), w1, script.initial_state(), {Ts, script.t_end, 1e-3});
         runs[i].metrics = run_metrics(controllers[i].name, runs[i].trajectory, plant, script, a, limits);
     });
     return runs;

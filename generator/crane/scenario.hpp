@@ -20,6 +20,10 @@ struct ButtonEvent {
 struct OperatorScript {
     std::vector<ButtonEvent> events;  // strictly increasing times
     double t_end = 0;
+    // The sway angle at t = 0 (a load picked up off-centre swings from the start) [rad]; the
+    // crane is otherwise at rest.
+    double initial_sway = 0;
+    Vec4 initial_state() const;
     // Eq. (7): w1 = direction * alpha of the last event at or before t (0 before the first).
     double w1(double t, double alpha) const;
 };
@@ -28,7 +32,8 @@ struct OperatorScript {
 OperatorScript paper_jog_script();
 
 // {"t_end": 15, "events": [{"t": 1, "button": "forward"}, {"t": 7, "button": "release"}]},
-// button one of forward, backward, release. InputError naming the file and field.
+// button one of forward, backward, release; optional "initial_sway" [rad], |.| <= 0.5.
+// InputError naming the file and field.
 OperatorScript read_operator_script(const std::string& path);
 
 struct NamedScript {

@@ -380,8 +380,8 @@ void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
 
 // The worst stack per call that the firmware tests measure (targets/README.md: the frame of
 // <prefix>_mpc_eval and the deepest chain of libgcc routines it calls, from the linked
-// firmware's disassembly), for what they build: float tables (both targets) and q31 tables
-// (the M0+) with 4 parameters, compiled by arm-none-eabi-gcc 12.2.1 with the flags of
+// firmware's disassembly), for what they build: float and q31 tables on both targets
+// with 4 parameters, compiled by arm-none-eabi-gcc 12.2.1 with the flags of
 // targets/arm-none-eabi.cmake and the target's toolchain file. The tests fail when a
 // measurement exceeds these.
 struct MeasuredStack {
@@ -395,9 +395,59 @@ constexpr MeasuredStack measured_stack[] = {
     {Real::Float, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
     {Real::Float, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
     {Real::Q31, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 288, 0},
+    {Real::Q31, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 184, 0},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
+
+// The code (runtime .text plus the libgcc routines fw_mpc_eval reaches in the linked firmware)
+// that the firmware tests measure, as bounds: 4 parameters, the compiler and flags above.
+// Measured: float 820-860 B on the M4F (no libgcc), 908-944 B plus 6,412 B of libgcc's soft
+// float and double on the M0+; q31 1,044-1,076 B on the M4F, 1,268-1,288 B on the M0+ (no
+// libgcc). The bounds leave some 10 % for other tables (the code folds table sizes into
+// constants) and compiler releases; run_firmware.sh fails when a measurement exceeds one.
+struct MeasuredCode {
+    Real real;
+    CodeTarget target;
+    const char* name;   // "Cortex-M4F"
+    const char* macro;  // <PREFIX>_MPC_CODE_BYTES_<macro>
+    std::size_t bytes;
+};
+constexpr MeasuredCode measured_code[] = {
+    {Real::Float, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 960},
+    {Real::Float, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 8192},
+    {Real::Q31, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 1216},
+    {Real::Q31, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 1472},
+};
+// Any other target, number type or parameter count: the runtime compiled for x86-64 takes
+// 784-1,863 B (gcc 12 -O2; float 1,365-1,400, double 784-786, q31 1,863), soft double on the
+// Cortex-M 768-824 B plus its libgcc routines. 4 KiB bounds the runtime itself; a core without
+// hardware for the number type adds its soft-float routines (6.4 KB on the M0+), which the
+// firmware may hold already.
+constexpr std::size_t stated_code_bytes = 4096;
 constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -std=c99 -ffp-contract=off";
+
+// The header's flash paragraph and the code figures as macros.
+void flash_values(Values& v, const Layout& L, const TableBytes& b) {
+    std::string doc = " * Flash: " + std::to_string(b.tables()) + " bytes of tables (planes " + std::to_string(b.planes) +
+                      ", nodes " + std::to_string(b.nodes) + ", laws " + std::to_string(b.laws) + ", box " +
+                      std::to_string(b.other) + ") and the code, the runtime and\n * the libgcc routines it calls,";
+    std::string macros;
+    bool any = false;
+    for (const MeasuredCode& m : measured_code) {
+        if (m.real != L.real || L.d != measured_stack_n_theta) continue;
+        if (!any) doc += " as empcc's firmware tests bound it\n * (" + std::string(measured_stack_compiler) + "):";
+        any = true;
+        doc += "\n *   " + std::string(m.name) + ": at most " + std::to_string(m.bytes) + " bytes, " +
+               std::to_string(b.tables() + m.bytes) + " in all;";
+        macros += "#define " + v.at("GUARD") + "_MPC_CODE_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
+    }
+    const CodeBytes other = code_bytes(L.real, L.d, CodeTarget::Other);
+    doc += std::string(any ? "\n *  " : "") + " on other targets at most " + std::to_string(other.bytes) +
+           " bytes (stated, not measured;\n * a core without hardware for " + real_name(L.real) +
+           " arithmetic adds its soft-float routines).";
+    v["FLASH"] = doc;
+    v["CODE_MACROS"] = macros.empty() ? "" : "\n/* Flash of the code on the targets measured (see the top of this file), in bytes. */\n" + macros;
+}
 
 // How float tables decide the plane tests float cannot (the header's bit-exactness paragraph).
 std::string near_plane_note(const Layout& L) {
@@ -687,7 +737,10 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
     exactness_values(v, L, acc, info);
     node_tables(v, L);
     if (accuracy) *accuracy = acc;
-    if (bytes) *bytes = table_bytes(L);
+    TableBytes b = table_bytes(L);
+    b.code = code_bytes(opt.real, L.d, opt.target).bytes;
+    flash_values(v, L, b);
+    if (bytes) *bytes = b;
     const std::string& p = opt.prefix;
     return {{p + "_mpc_config.h", render_template("templates/mpc_config.h.in", v)},
             {p + "_mpc.h", render_template("templates/mpc.h.in", v)},
@@ -695,6 +748,29 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
             {"empcc_pwa.h", embedded_file("runtime_c/empcc_pwa.h")},
             {"example_main.c", render_template("templates/example_main.c.in", v)},
             {"CMakeLists.txt", render_template("templates/CMakeLists.txt.in", v)}};
+}
+
+CodeTarget parse_target(const std::string& name) {
+    for (CodeTarget t : {CodeTarget::CortexM4F, CodeTarget::CortexM0Plus, CodeTarget::Other})
+        if (name == target_name(t)) return t;
+    throw OptionError("--target " + name + ": must be cortex-m4f, cortex-m0plus or other");
+}
+
+const char* target_name(CodeTarget t) {
+    switch (t) {
+        case CodeTarget::CortexM4F: return "cortex-m4f";
+        case CodeTarget::CortexM0Plus: return "cortex-m0plus";
+        case CodeTarget::Other: return "other";
+    }
+    return "?";
+}
+
+CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target) {
+    for (const MeasuredCode& m : measured_code)
+        if (m.real == real && m.target == target && n_theta == measured_stack_n_theta)
+            return {m.bytes, true, std::string(m.name) + " code, bounding empcc's firmware tests' measurement"};
+    return {stated_code_bytes, false, std::string("code on ") + (target == CodeTarget::Other ? "other targets" : target_name(target)) +
+                                          ", a stated bound (not measured)"};
 }
 
 const char* const controller_manifest = "empcc_manifest.txt";

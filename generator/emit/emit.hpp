@@ -38,15 +38,35 @@ enum class Real { Float, Double, Q31 };
 Real parse_real(const std::string& name);  // OptionError naming --real
 const char* real_name(Real r);              // "float", "double", "q31"
 
+// The target whose flash a controller's code is counted for (generate --target): the firmware
+// tests measure the Cortex-M ones; for any other a stated bound applies.
+enum class CodeTarget { CortexM4F, CortexM0Plus, Other };
+CodeTarget parse_target(const std::string& name);  // OptionError naming --target
+const char* target_name(CodeTarget t);              // "cortex-m4f", "cortex-m0plus", "other"
+
+// The flash the code of a controller takes on a target: the runtime's .text (empcc_pwa.h and
+// <prefix>_mpc.c) and the libgcc routines it calls, as the firmware tests measure it
+// (targets/run_firmware.sh fails when a measurement exceeds it), or a stated bound where
+// nothing is measured.
+struct CodeBytes {
+    std::size_t bytes = 0;
+    bool measured = false;  // a bound on a firmware test's measurement; false: stated
+    std::string basis;      // what the figure is
+};
+CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target);
+
 struct EmitOptions {
     std::string prefix = "crane";  // a C identifier: every symbol and file name starts with it
     Real real = Real::Float;
+    CodeTarget target = CodeTarget::CortexM4F;  // whose code figure TableBytes::code holds
 };
 
-// Flash of the tables (the sizes the emitted arrays have).
+// Flash of the tables (the sizes the emitted arrays have) and of the code on the target.
 struct TableBytes {
     std::size_t planes = 0, nodes = 0, laws = 0, other = 0;
-    std::size_t total() const { return planes + nodes + laws + other; }
+    std::size_t code = 0;  // code_bytes(...).bytes for EmitOptions::target
+    std::size_t tables() const { return planes + nodes + laws + other; }
+    std::size_t total() const { return tables() + code; }  // what a flash budget holds
 };
 
 // The files of the controller: <prefix>_mpc.h, <prefix>_mpc.c, <prefix>_mpc_config.h,

@@ -30,6 +30,14 @@ std::string smallest_generated(const ExploreResult& res) {
     return "the smallest generated one, " + best->candidate.name + ", takes " + std::to_string(best->flash) + " bytes";
 }
 
+// "overshoot gap (...): ...; sway ...": the bounds r does not keep.
+std::string exceeded_bounds(const ExploreResult& e, const CandidateResult& r) {
+    std::string out;
+    for (const FitBound& b : candidate_bounds(e, r))
+        if (!b.kept()) out += (out.empty() ? "" : "; ") + b.describe();
+    return out;
+}
+
 // "jog, jog_back, ...": the scripts of the runs (run names are "plant/script", nominal first).
 std::string script_names(const ExploreResult& e) {
     std::string out;
@@ -69,12 +77,23 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
     const std::string input = c_comment_text(std::filesystem::path(problem.path).filename().string());
     const CandidateResult& own = e.candidates.front();  // the file's own formulation
     const std::string own_size = own.status == CandidateStatus::Generated
-                                     ? "takes " + std::to_string(own.flash) + " bytes"
+                                     ? "takes " + std::to_string(own.flash) + " bytes (" + std::to_string(own.tables) + " of tables)"
                                      : std::string("is too large") + (own.note.empty() ? "" : " (" + own.note + ")");
     const std::string bullet = " *   ", more = " *     ";
+    const std::vector<FitBound> bounds = candidate_bounds(e, c);
+    std::string fit = e.chosen_fits ? "Fit: every bound of empcc's fit to the full MPC is kept (overshoot gap, sway while pressed, "
+                                      "force and velocity beyond the full MPC's excess); the deciding one: "
+                                    : "OUTSIDE THE FIT: no candidate within the budget keeps every bound of empcc's fit to the full "
+                                      "MPC; this is the closest. Bounds exceeded:";
+    if (e.chosen_fits) fit += deciding_bound(bounds).describe() + ".";
+    else
+        for (const FitBound& fb : bounds)
+            if (!fb.kept()) fit += " " + fb.describe() + ";";
     return comment("Formulation: a reduced one of " + input + " (empcc explore, candidate " + c.candidate.name +
-                   "), the closest to its full MPC within " + std::to_string(e.flash_budget) + " bytes of " + real_name(e.real) + " tables; " +
-                   input + "'s own formulation " + own_size + ".") + "\n" +
+                   "), the closest to its full MPC within " + std::to_string(e.flash_budget) + " bytes of flash (" +
+                   real_name(e.real) + " tables and the code on " + target_name(e.target) + "); " + input +
+                   "'s own formulation " + own_size + ".") + "\n" +
+           comment(c_comment_text(fit)) + "\n" +
            comment("What differs: " + c.description + ".") + "\n" +
            comment("The tables are the exact explicit solution of that formulation, written out in full in " + file +
                    " (FNV-1a 64: " + text_hash(text) + "); `empcc verify` checks the controller against it and "
@@ -84,6 +103,8 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                    " on the nominal plant and on one with parameter errors), measured by empcc explore:") + "\n" +
            comment("overshoot after a release: at most " + g3(f.overshoot_gap) + " m from the full MPC's (paper jog: " +
                    g3(f.jog_gap_nominal) + " m nominal, " + g3(f.jog_gap_errors) + " m with errors)", bullet, more) + "\n" +
+           comment("sway while pressed: at most " + g3(f.sway_jog) + " rad (full MPC: " + g3(e.reference.sway_jog) +
+                   " rad); nearest its bound: " + c_comment_text(bounds[1].describe()), bullet, more) + "\n" +
            comment("force: |u - u_full| at most " + g3(f.du_max) + " N, RMS " + g3(f.du_rms) + " N", bullet, more) + "\n" +
            comment("residual sway: at most " + g3(f.residual_sway) + " rad (full MPC: " + g3(e.reference.residual_sway) +
                    " rad)", bullet, more) + "\n" +
@@ -99,18 +120,28 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
 }  // namespace
 
 std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& e) {
-    return "no candidate formulation of " + problem.path + " fits " + std::to_string(e.flash_budget) +
-           " bytes without exceeding the limits more than the full MPC (" + smallest_generated(e) + ")";
+    if (e.chosen >= 0 && !e.chosen_fits)
+        return "no candidate formulation of " + problem.path + " within " + std::to_string(e.flash_budget) +
+               " bytes keeps every bound of the fit to its full MPC; the closest, " + e.candidates[static_cast<std::size_t>(e.chosen)].candidate.name +
+               ", exceeds: " + exceeded_bounds(e, e.candidates[static_cast<std::size_t>(e.chosen)]);
+    return "no candidate formulation of " + problem.path + " fits " + std::to_string(e.flash_budget) + " bytes of flash (" +
+           smallest_generated(e) + ")";
 }
 
 BudgetedController generate_within_budget(const LoadedProblem& problem, const ExploreOptions& eo,
-                                          const GenerateOptions& go) {
+                                          const GenerateOptions& go, bool strict) {
     BudgetedController b;
     b.exploration = explore(problem, eo);
+    if (b.fits() && b.chosen().candidate.as_written()) {  // the file's own: its controller as generate makes it
+        b.formulation = problem.crane;
+        b.generated = generate_controller(problem, go);
+        return b;
+    }
     // The chosen candidate's controller is measured before its header is written; should that
     // change the choice (its recorded figures were wrong), the new choice is measured in turn
     // (each candidate once: a measured one agrees with itself).
     for (std::size_t round = 0; b.fits() && round <= b.exploration.candidates.size(); ++round) {
+        if (strict && !b.exploration.chosen_fits) return b;
         std::string description;
         b.formulation = chosen_problem(problem, b.exploration, description);
         b.generated = generate_controller(reformulated(problem, b.formulation), go);
@@ -122,6 +153,7 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
         CandidateResult sizes;
         record_sizes(b.generated, sizes);
         if (!settle_chosen(b.exploration, problem, eo, compare_runs(loops, ref), sizes)) continue;
+        if (strict && !b.exploration.chosen_fits) return b;
         const std::string name = formulation_file_name(go.prefix);
         const std::string text = crane_file_text(b.formulation, description);
         b.generated.info.formulation = formulation_doc(problem, b, name, text);
@@ -129,6 +161,7 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
         EmitOptions emit;
         emit.prefix = go.prefix;
         emit.real = go.real;
+        emit.target = go.target;
         b.generated.files = emit_controller(b.generated.tree, b.generated.merged, b.generated.info, emit, &b.generated.bytes);
         b.generated.files.push_back({name, text});
         return b;

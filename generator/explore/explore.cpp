@@ -31,6 +31,10 @@ LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb) {
     return crane_problem(base.path, pb);
 }
 
+std::vector<FitBound> candidate_bounds(const ExploreResult& res, const CandidateResult& r) {
+    return fit_bounds(r.fidelity, res.crane, res.run_names);
+}
+
 std::string SizeEstimate::describe() const {
     return std::to_string(distinct) + " distinct active sets in " + std::to_string(samples) + " samples";
 }
@@ -44,6 +48,7 @@ void record_sizes(const GenerateResult& g, CandidateResult& r) {
     r.nodes = g.tree.nodes.size();
     r.depth = static_cast<std::size_t>(g.tree.depth);
     r.flash = g.bytes.total();
+    r.tables = g.bytes.tables();
 }
 
 namespace {
@@ -114,6 +119,7 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
     GenerateOptions go;
     go.prefix = "explore";
     go.real = opt.real;
+    go.target = opt.target;
     go.partition.threads = opt.threads;
     go.partition.time_limit = opt.solve_time_limit;
     // Past this it would be pruned anyway: no need to merge and build its tree.
@@ -147,6 +153,8 @@ constexpr std::pair<const char*, double Fidelity::*> fidelity_fields[] = {
     {"force_excess", &Fidelity::force_excess},   {"velocity_excess", &Fidelity::velocity_excess},
     {"jog_gap_nominal", &Fidelity::jog_gap_nominal}, {"jog_gap_errors", &Fidelity::jog_gap_errors},
     {"force_excess_gap", &Fidelity::force_excess_gap}, {"velocity_excess_gap", &Fidelity::velocity_excess_gap},
+    {"overshoot_gap_run", &Fidelity::overshoot_gap_run}, {"sway_run", &Fidelity::sway_run},
+    {"sway_pressed_at", &Fidelity::sway_pressed_at}, {"sway_pressed_ref_at", &Fidelity::sway_pressed_ref_at},
 };
 
 json fidelity_json(const Fidelity& f) {
@@ -183,7 +191,7 @@ constexpr std::pair<const char*, std::size_t CandidateResult::*> size_fields[] =
     {"estimate", &CandidateResult::estimate}, {"regions", &CandidateResult::regions},
     {"merged", &CandidateResult::merged},     {"laws", &CandidateResult::laws},
     {"nodes", &CandidateResult::nodes},       {"depth", &CandidateResult::depth},
-    {"flash", &CandidateResult::flash},
+    {"flash", &CandidateResult::flash},       {"tables", &CandidateResult::tables},
 };
 
 json result_json(const CandidateResult& r) {
@@ -210,7 +218,7 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
     char b[64];
     for (const NamedScript& s : scripts) {
         text += s.name + "|";
-        std::snprintf(b, sizeof b, "%.17g|", s.script.t_end);
+        std::snprintf(b, sizeof b, "%.17g|%.17g|", s.script.t_end, s.script.initial_sway);
         text += b;
         for (const ButtonEvent& e : s.script.events) {
             std::snprintf(b, sizeof b, "%.17g:%d|", e.t, e.direction);
@@ -224,10 +232,11 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
 // are part of its name, so a changed file, tool or limit starts afresh. The entry records its
 // key too (cache_key), so an entry copied under another name is not read.
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
-    char limits[64];
-    constexpr int format = 7;  // of the entries: raise when what they measure changes (7: 16-bit residues, packed tree)
+    char limits[96];
+    constexpr int format = 8;  // of the entries: raise when what they measure changes (8: flash with code, fit bounds)
     // The table-byte cap makes "too large" depend on the budget: part of the key.
-    std::snprintf(limits, sizeof limits, "-f%d-%s-t%g-s%zu-b%.0f", format, real_name(opt.real), opt.solve_time_limit, opt.estimate_samples,
+    std::snprintf(limits, sizeof limits, "-f%d-%s-%s-t%g-s%zu-b%.0f", format, real_name(opt.real), target_name(opt.target),
+                  opt.solve_time_limit, opt.estimate_samples,
                   opt.prune_factor * static_cast<double>(opt.flash_budget));
     return (std::filesystem::path(opt.cache_dir) / (hash + "-v" + generator_version + limits + "-" + name + ".json")).string();
 }
@@ -261,11 +270,17 @@ std::string input_key(const LoadedProblem& problem, const std::vector<NamedScrip
     return file_hash(problem.path) + "-" + scripts_hash(scripts);
 }
 
-// Within the budget, and no limit exceeded by more than the full MPC exceeds it on the same run
-// (1e-9 N or m/s: the rounding of a clamp).
-bool fits(const CandidateResult& r, std::size_t budget) {
-    return r.status == CandidateStatus::Generated && r.has_fidelity && r.flash <= budget &&
-           r.fidelity.force_excess_gap <= 1e-9 && r.fidelity.velocity_excess_gap <= 1e-9;
+bool in_budget(const CandidateResult& r, std::size_t budget) {
+    return r.status == CandidateStatus::Generated && r.flash <= budget;
+}
+
+// Within the budget, and the closed loop within every fit bound of the full MPC's; the file's own
+// formulation is the full MPC, and admissible whenever it fits (its explicit controller differs
+// from the online MPC only by clamping theta into the file's box, which the file chose).
+bool admissible(const ExploreResult& res, const CandidateResult& r) {
+    if (!in_budget(r, res.flash_budget)) return false;
+    if (r.candidate.as_written()) return true;
+    return r.has_fidelity && all_kept(candidate_bounds(res, r));
 }
 
 // Closest to the full MPC first: smallest overshoot gap (at 0.1 mm), then force difference, then flash.
@@ -273,13 +288,42 @@ std::tuple<double, double, std::size_t> choice_key(const CandidateResult& r) {
     return std::make_tuple(std::round(r.fidelity.overshoot_gap * 1e4), r.fidelity.du_rms, r.flash);
 }
 
-// The best fitting candidate.
-int choose(const std::vector<CandidateResult>& rs, std::size_t budget) {
-    int best = -1;
-    for (std::size_t i = 0; i < rs.size(); ++i)
-        if (fits(rs[i], budget) && (best < 0 || choice_key(rs[i]) < choice_key(rs[static_cast<std::size_t>(best)])))
-            best = static_cast<int>(i);
-    return best;
+// Nothing admissible: the candidate within the budget nearest to keeping its bounds (the
+// smallest deciding ratio), then choice_key's order.
+std::tuple<double, double, double, std::size_t> fallback_key(const ExploreResult& res, const CandidateResult& r) {
+    const auto [gap, du, flash] = choice_key(r);
+    return std::make_tuple(deciding_bound(candidate_bounds(res, r)).ratio(), gap, du, flash);
+}
+
+// The candidates in the order of choice: the admissible ones (the file's own first, then
+// choice_key), or when there are none those within the budget with figures (fallback_key).
+// Sets chosen_fits.
+std::vector<int> ranked(const ExploreResult& res, bool& fit) {
+    std::vector<int> idx;
+    for (std::size_t i = 0; i < res.candidates.size(); ++i)
+        if (admissible(res, res.candidates[i])) idx.push_back(static_cast<int>(i));
+    fit = !idx.empty();
+    const auto& c = res.candidates;
+    if (fit) {
+        std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
+            const CandidateResult &x = c[static_cast<std::size_t>(a)], &y = c[static_cast<std::size_t>(b)];
+            if (x.candidate.as_written() != y.candidate.as_written()) return x.candidate.as_written();
+            return choice_key(x) < choice_key(y);
+        });
+        return idx;
+    }
+    for (std::size_t i = 0; i < c.size(); ++i)
+        if (in_budget(c[i], res.flash_budget) && c[i].has_fidelity) idx.push_back(static_cast<int>(i));
+    std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
+        return fallback_key(res, c[static_cast<std::size_t>(a)]) < fallback_key(res, c[static_cast<std::size_t>(b)]);
+    });
+    return idx;
+}
+
+// The best candidate (res.chosen, res.chosen_fits).
+void choose(ExploreResult& res) {
+    const std::vector<int> order = ranked(res, res.chosen_fits);
+    res.chosen = order.empty() ? -1 : order.front();
 }
 
 // Estimate, then (unless pruned or too large) the controller and the closed loop.
@@ -331,14 +375,10 @@ void prune(const std::vector<CandidateResult>& done, const CraneProblem& pb, con
     }
 }
 
-// The fitting candidates, closest to the full MPC first (choose's order), at most n.
-std::vector<int> best_fitting(const std::vector<CandidateResult>& rs, std::size_t budget, std::size_t n) {
-    std::vector<int> idx;
-    for (std::size_t i = 0; i < rs.size(); ++i)
-        if (fits(rs[i], budget)) idx.push_back(static_cast<int>(i));
-    std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
-        return choice_key(rs[static_cast<std::size_t>(a)]) < choice_key(rs[static_cast<std::size_t>(b)]);
-    });
+// The first n in the order of choice (ranked).
+std::vector<int> best_fitting(const ExploreResult& res, std::size_t n) {
+    bool fit = false;
+    std::vector<int> idx = ranked(res, fit);
     if (idx.size() > n) idx.resize(n);
     return idx;
 }
@@ -397,28 +437,37 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     out.source = problem.path;
     out.flash_budget = opt.flash_budget;
     out.real = opt.real;
+    out.target = opt.target;
+    out.crane = pb;
     say(opt, "reference: the full formulation's online MPC on every script and plant");
     const std::vector<NamedScript> scripts = opt.scripts.empty() ? builtin_scripts(pb) : opt.scripts;
     const RunSet ref = run_online_mpc(pb, scripts, fidelity_plants(pb), opt.threads, BoxClamp::None);
     out.reference = figures_of(ref);
-    for (std::size_t i = 0; i < ref.runs.size(); ++i) {
-        out.reference_runs.push_back(ref.runs[i].metrics);
-        out.run_names.push_back(ref.plants[i / ref.scripts.size()].name + "/" + ref.scripts[i % ref.scripts.size()].name);
-    }
+    for (const ScenarioRun& run : ref.runs) out.reference_runs.push_back(run.metrics);
+    out.run_names = run_names(ref);
     out.envelope = envelope_box(ref, pb);
     out.reference_loops = ref;
     const std::string hash = input_key(problem, scripts);
     std::vector<Candidate> set = candidate_set(pb);
     if (opt.max_candidates > 0 && set.size() > opt.max_candidates) set.resize(opt.max_candidates);
     const Search search{problem, ref, opt, hash, out};
-    for (const Candidate& c : set) out.candidates.push_back(search.run(c));
+    for (const Candidate& c : set) {
+        out.candidates.push_back(search.run(c));
+        // The file's own formulation within the budget is the full MPC itself: nothing reduced
+        // can come closer.
+        if (c.as_written() && in_budget(out.candidates.back(), opt.flash_budget)) {
+            say(opt, "the file's own formulation fits " + std::to_string(opt.flash_budget) + " bytes: no reduced one is tried");
+            choose(out);
+            return out;
+        }
+    }
     // The tail knob on the closest few only: it changes the closed loop, not the size class.
-    for (int i : best_fitting(out.candidates, opt.flash_budget, tail_trials))
+    for (int i : best_fitting(out, tail_trials))
         out.candidates.push_back(search.run(other_tail(out.candidates[static_cast<std::size_t>(i)].candidate, pb)));
     // The reference knob where the tables were too large: it changes the size, not the loop.
     for (int i : over_budget(out.candidates, level_trials))
         out.candidates.push_back(search.run(operator_reference(out.candidates[static_cast<std::size_t>(i)].candidate)));
-    out.chosen = choose(out.candidates, opt.flash_budget);
+    choose(out);
     return out;
 }
 
@@ -467,7 +516,7 @@ bool settle_chosen(ExploreResult& res, const LoadedProblem& problem, const Explo
     if (!opt.cache_dir.empty())
         store_cached(cache_path(opt, input_key(problem, res.reference_loops.scripts), r.candidate.name), r.candidate.name, r);
     const int before = res.chosen;
-    res.chosen = choose(res.candidates, opt.flash_budget);
+    choose(res);
     return res.chosen == before;
 }
 
@@ -498,12 +547,13 @@ std::string explore_markdown(const ExploreResult& res) {
     }
     o << "\n";
     o << "| candidate | status | estimate | regions | laws | nodes | depth | flash [B] | overshoot gap [m] | "
-         "max / rms du [N] | residual sway [rad] | limit excess beyond the full MPC's [N / m/s] | time [s] | note |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "max / rms du [N] | residual sway [rad] | limit excess beyond the full MPC's [N / m/s] | deciding bound | time [s] | note |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const bool g = r.status == CandidateStatus::Generated;
-        o << "| " << markdown_text(r.candidate.name) << (static_cast<int>(i) == res.chosen ? " **(chosen)**" : "") << " | "
+        const bool chosen = static_cast<int>(i) == res.chosen;
+        o << "| " << markdown_text(r.candidate.name) << (chosen ? (res.chosen_fits ? " **(chosen)**" : " **(chosen, outside the fit)**") : "") << " | "
           << status_name(r.status) << " | " << r.estimate << " | " << (g ? std::to_string(r.regions) : "") << " | "
           << (g ? std::to_string(r.laws) : "") << " | " << (g ? std::to_string(r.nodes) : "") << " | "
           << (g ? std::to_string(r.depth) : "") << " | " << (g ? std::to_string(r.flash) : "") << " | "
@@ -511,6 +561,7 @@ std::string explore_markdown(const ExploreResult& res) {
           << (r.has_fidelity ? num(r.fidelity.du_max) + " / " + num(r.fidelity.du_rms) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.residual_sway) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.force_excess_gap) + " / " + num(r.fidelity.velocity_excess_gap) : "") << " | "
+          << (r.has_fidelity ? markdown_text(deciding_bound(candidate_bounds(res, r)).describe()) : "") << " | "
           << num(r.seconds, "%.1f") << " | " << markdown_text(r.note) << " |\n";
     }
     return o.str();
@@ -519,7 +570,7 @@ std::string explore_markdown(const ExploreResult& res) {
 std::string explore_csv(const ExploreResult& res) {
     std::ostringstream o;
     o << "candidate,status,estimate,regions,merged,laws,nodes,depth,flash,overshoot_gap,du_max,du_rms,residual_sway,"
-         "force_excess,velocity_excess,force_excess_gap,velocity_excess_gap,seconds,chosen\n";
+         "force_excess,velocity_excess,force_excess_gap,velocity_excess_gap,deciding_bound,deciding_ratio,tables,seconds,chosen\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const Fidelity& f = r.fidelity;
@@ -531,7 +582,10 @@ std::string explore_csv(const ExploreResult& res) {
           << (r.has_fidelity ? num(f.force_excess, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.velocity_excess, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.force_excess_gap, "%.6g") : "") << ","
-          << (r.has_fidelity ? num(f.velocity_excess_gap, "%.6g") : "") << "," << num(r.seconds, "%.2f") << ","
+          << (r.has_fidelity ? num(f.velocity_excess_gap, "%.6g") : "") << ","
+          << (r.has_fidelity ? csv_field(deciding_bound(candidate_bounds(res, r)).name) : "") << ","
+          << (r.has_fidelity ? num(deciding_bound(candidate_bounds(res, r)).ratio(), "%.4g") : "") << "," << r.tables << ","
+          << num(r.seconds, "%.2f") << ","
           << (static_cast<int>(i) == res.chosen ? 1 : 0) << "\n";
     }
     return o.str();
@@ -539,9 +593,18 @@ std::string explore_csv(const ExploreResult& res) {
 
 std::string explore_json(const ExploreResult& res) {
     json cands = json::array();
-    for (const CandidateResult& r : res.candidates) cands.push_back(result_json(r));
+    for (const CandidateResult& r : res.candidates) {
+        json j = result_json(r);
+        if (r.has_fidelity) {
+            const FitBound d = deciding_bound(candidate_bounds(res, r));
+            j["deciding_bound"] = {{"name", d.name}, {"run", d.run}, {"value", d.value}, {"bound", d.bound}, {"basis", d.basis}};
+        }
+        cands.push_back(j);
+    }
     return dump_json(json{{"source", res.source},
                 {"flash_budget", res.flash_budget},
+                {"target", target_name(res.target)},
+                {"chosen_fits", res.chosen_fits},
                 {"reference", fidelity_json(res.reference)},
                 {"chosen", res.chosen < 0 ? json(nullptr) : json(res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name)},
                 {"candidates", cands}},
@@ -574,7 +637,8 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
             }
         f.flush();
     }
-    const std::string cmd = "set logscale x\nset xlabel 'flash of the " + std::string(real_name(res.real)) + " tables [bytes]'\n"
+    const std::string cmd = "set logscale x\nset xlabel 'flash, " + std::string(real_name(res.real)) + " tables and code on " +
+                            target_name(res.target) + " [bytes]'\n"
                             "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
                             "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
                             std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"

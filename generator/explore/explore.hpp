@@ -15,8 +15,9 @@ namespace empcc {
 
 struct ExploreOptions {
     int threads = 2;
-    std::size_t flash_budget = 32 * 1024;  // bytes of tables of the number type real
+    std::size_t flash_budget = 32 * 1024;  // bytes of flash: tables of the number type real and code
     Real real = Real::Float;
+    CodeTarget target = CodeTarget::CortexM4F;  // whose code counts (TableBytes::code)
     double solve_time_limit = 60;          // per candidate's solve [s]; beyond: too large
     // Distinct optimal active sets among this many random parameters estimate a partition's
     // size before any solve; candidates whose sample is mostly new sets are too large to try.
@@ -45,7 +46,8 @@ struct CandidateResult {
     CandidateStatus status = CandidateStatus::Failed;
     std::string note;                       // why it is too large, pruned or failed
     std::size_t estimate = 0;               // distinct active sets in the sample
-    std::size_t regions = 0, merged = 0, laws = 0, nodes = 0, depth = 0, flash = 0;
+    std::size_t regions = 0, merged = 0, laws = 0, nodes = 0, depth = 0;
+    std::size_t flash = 0, tables = 0;      // tables plus code (what the budget holds), tables alone
     double seconds = 0;                     // generation (solve, merge, tree, emit)
     bool tables_over_budget = false;        // generated over budget, or stopped by the table-byte bound
     bool has_fidelity = false;
@@ -68,7 +70,16 @@ struct ExploreResult {
     int chosen = -1;                 // index into candidates, -1: nothing fits the budget
     std::size_t flash_budget = 0;
     Real real = Real::Float;         // the number type the flash is of
+    CodeTarget target = CodeTarget::CortexM4F;
+    CraneProblem crane;              // the file's (its limits and dx_max make the fit's bounds)
+    // The chosen candidate keeps every fit bound (fit_bounds), or is the file's own formulation;
+    // false: none did, and the chosen one is the closest within the budget (unless strict).
+    bool chosen_fits = false;
 };
+
+// A candidate's closed loop against the full MPC, bound by bound (fit_bounds for the file's crane
+// and the runs of res); meaningful when r.has_fidelity.
+std::vector<FitBound> candidate_bounds(const ExploreResult& res, const CandidateResult& r);
 
 // The size estimate of one formulation: distinct optimal active sets of its QP among
 // options.estimate_samples random parameters of its box. A partition has at least that many

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace empcc {
@@ -19,7 +20,7 @@ RunSet run_closed_loops(const CraneProblem& pb, const std::function<Controller()
         const Plant plant = nonlinear_plant(plants[i / scripts.size()].crane);
         ScenarioRun& run = rs.runs[i];
         run.controller = "controller";
-        run.trajectory = simulate(plant, make(), [&](double t) { return script.w1(t, alpha); }, Vec4::Zero(),
+        run.trajectory = simulate(plant, make(), [&](double t) { return script.w1(t, alpha); }, script.initial_state(),
                                   {pb.mpc.Ts, script.t_end, 1e-3});
         run.metrics = run_metrics(run.controller, run.trajectory, plant, script, alpha, pb.limits);
     });
@@ -77,14 +78,23 @@ Fidelity figures_of(const RunSet& rs) {
 
 Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
     Fidelity f = figures_of(cand);
-    double sum = 0;
+    const FitPolicy policy;
+    double sum = 0, sway_ratio = -1;
     std::size_t n = 0;
     for (std::size_t i = 0; i < cand.runs.size(); ++i) {
         const RunMetrics &a = cand.runs[i].metrics, &b = ref.runs[i].metrics;
         f.force_excess_gap = std::max(f.force_excess_gap, a.force_excess - b.force_excess);
         f.velocity_excess_gap = std::max(f.velocity_excess_gap, a.velocity_excess - b.velocity_excess);
+        const double ratio = a.sway_pressed / (policy.sway_factor * b.sway_pressed + policy.sway_abs);
+        if (ratio > sway_ratio) {
+            sway_ratio = ratio;
+            f.sway_run = static_cast<double>(i);
+            f.sway_pressed_at = a.sway_pressed;
+            f.sway_pressed_ref_at = b.sway_pressed;
+        }
         for (std::size_t r = 0; r < std::min(a.releases.size(), b.releases.size()); ++r) {
             const double gap = std::abs(a.releases[r].max - b.releases[r].max);
+            if (gap > f.overshoot_gap || f.overshoot_gap_run < 0) f.overshoot_gap_run = static_cast<double>(i);
             f.overshoot_gap = std::max(f.overshoot_gap, gap);
             if (cand.scripts[i % cand.scripts.size()].name == "jog") {
                 double& jog = i < cand.scripts.size() ? f.jog_gap_nominal : f.jog_gap_errors;  // plants: nominal, errors
@@ -103,13 +113,68 @@ Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
     return f;
 }
 
+std::vector<std::string> run_names(const RunSet& rs) {
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < rs.runs.size(); ++i)
+        out.push_back(rs.plants[i / rs.scripts.size()].name + "/" + rs.scripts[i % rs.scripts.size()].name);
+    return out;
+}
+
+namespace {
+
+std::string g3(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+}
+
+std::string run_name(double index, const std::vector<std::string>& names) {
+    const long i = std::lround(index);
+    return i >= 0 && static_cast<std::size_t>(i) < names.size() ? names[static_cast<std::size_t>(i)] : "";
+}
+
+}  // namespace
+
+std::string FitBound::describe() const {
+    return name + (run.empty() ? "" : " (" + run + ")") + ": " + g3(value) + " " + unit + ", bound " + g3(bound) + " " +
+           unit + " (" + basis + ")" + (kept() ? "" : ": EXCEEDED");
+}
+
+std::vector<FitBound> fit_bounds(const Fidelity& f, const CraneProblem& pb, const std::vector<std::string>& names,
+                                 const FitPolicy& p) {
+    const Limits& l = pb.limits;
+    const double u_lim = std::max(std::abs(l.u_min), std::abs(l.u_max));
+    const double v_lim = std::max(std::abs(l.xdot_min), std::abs(l.xdot_max));
+    const double pct = 100 * p.limit_fraction;
+    return {
+        {"overshoot gap", f.overshoot_gap, p.overshoot_fraction * pb.dx_max, run_name(f.overshoot_gap_run, names), "m",
+         g3(100 * p.overshoot_fraction) + " % of dx_max " + g3(pb.dx_max) + " m"},
+        {"sway while pressed", f.sway_pressed_at, p.sway_factor * f.sway_pressed_ref_at + p.sway_abs,
+         run_name(f.sway_run, names), "rad",
+         g3(p.sway_factor) + " x the full MPC's " + g3(f.sway_pressed_ref_at) + " rad + " + g3(p.sway_abs * 180 / 3.14159265358979323846) + " deg"},
+        {"force beyond the full MPC's excess", f.force_excess_gap, p.limit_fraction * u_lim, "", "N",
+         g3(pct) + " % of the force limit " + g3(u_lim) + " N"},
+        {"cart velocity beyond the full MPC's excess", f.velocity_excess_gap, p.limit_fraction * v_lim, "", "m/s",
+         g3(pct) + " % of the velocity limit " + g3(v_lim) + " m/s"},
+    };
+}
+
+FitBound deciding_bound(const std::vector<FitBound>& bounds) {
+    return *std::max_element(bounds.begin(), bounds.end(),
+                             [](const FitBound& a, const FitBound& b) { return a.ratio() < b.ratio(); });
+}
+
+bool all_kept(const std::vector<FitBound>& bounds) {
+    return std::all_of(bounds.begin(), bounds.end(), [](const FitBound& b) { return b.kept(); });
+}
+
 FidelityReport fidelity_to_full_mpc(const CraneProblem& full, const CraneProblem& formulation,
                                     const std::function<Controller()>& make, double alpha, int threads,
                                     const std::vector<NamedScript>& scripts) {
     const RunSet ref = run_online_mpc(full, scripts.empty() ? builtin_scripts(full) : scripts, fidelity_plants(full),
                                       threads, BoxClamp::None);
     const RunSet own = run_closed_loops(formulation, make, alpha, ref.scripts, ref.plants, threads);
-    return {compare_runs(own, ref), figures_of(ref), ref.runs.size()};
+    return {compare_runs(own, ref), figures_of(ref), ref.runs.size(), run_names(ref)};
 }
 
 }  // namespace empcc

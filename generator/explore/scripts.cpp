@@ -5,6 +5,8 @@
 
 namespace empcc {
 
+constexpr double swing_start_sway = 0.05;  // [rad]
+
 std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
     const double hold = std::max(15.0, 4 * pendulum_period(pb.crane));
     return {
@@ -12,9 +14,12 @@ std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
         {"jog_back", {{{1.0, -1}, {7.0, 0}}, 15.0}},
         {"tap_0.3s", {{{1.0, 1}, {1.3, 0}}, 8.0}},
         {"tap_1s", {{{1.0, 1}, {2.0, 0}}, 9.0}},
-        {"reversal", {{{1.0, 1}, {5.0, -1}, {9.0, 0}}, 17.0}},
+        {"reversal", {{{1.0, 1}, {4.0, -1}, {7.0, 0}}, 15.0}},
         {"taps", {{{1.0, 1}, {1.5, 0}, {2.5, 1}, {3.0, 0}, {4.0, 1}, {4.5, 0}}, 11.0}},
         {"long", {{{1.0, 1}, {1.0 + hold, 0}}, 9.0 + hold}},
+        // A load picked up 5 % of the rope length off-centre: it swings from the start, and the
+        // operator jogs before it has settled.
+        {"swing_start", {{{1.0, 1}, {7.0, 0}}, 15.0, swing_start_sway}},
     };
 }
 

@@ -244,6 +244,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     EmitOptions eo;
     eo.prefix = opt.prefix;
     eo.real = opt.real;
+    eo.target = opt.target;
     if (opt.stage) opt.stage("emitting " + std::to_string(r.tree.nodes.size()) + " nodes and " +
                              std::to_string(r.merged.laws.size()) + " laws as C");
     r.files = emit_controller(r.tree, r.merged, r.info, eo, &r.bytes);

@@ -63,6 +63,7 @@ struct GenerateOptions {
     PartitionOptions partition;  // its tol is the policy of every stage
     std::string prefix = "crane";
     Real real = Real::Float;
+    CodeTarget target = CodeTarget::CortexM4F;  // whose code the flash figure counts
     std::string formulation;  // ControllerInfo::formulation: set when problem is a reduced one
     std::string formulation_hash;  // ControllerInfo::formulation_hash: its crane file's FNV-1a 64
     // Stop (TablesTooLarge) before merging when the first-move laws alone need more table bytes
