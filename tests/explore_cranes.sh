@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A made-up crane through `empcc generate --flash-budget 32768`: the controller fits, its chosen
-# formulation exceeds no limit beyond the full MPC on any script, verify passes and reports the
+# formulation keeps the fit to the full MPC (or generate says it does not), verify passes and reports the
 # closed loop against the full MPC, and the same input gives the same candidate and
 # byte-identical files. The second run reads the first one's measured candidates from a copy of
 # its cache, so it repeats the choice and the generation, not the search. --max-candidates keeps
@@ -19,10 +19,17 @@ flash=$(sed -n 's/^flash *\([0-9]*\) bytes.*/\1/p' "$work/a.txt")
 [ -n "$flash" ] && [ "$flash" -le 32768 ] || fail "flash '$flash' bytes, budget 32768"
 grep -q "Formulation: a reduced one of $crane.json" "$work/a/crane_mpc.h" || fail "the header does not state the formulation"
 [ -s "$work/a/crane_formulation.json" ] || fail "no crane_formulation.json"
-# The chosen row of the table: no limit exceeded beyond the full MPC's own excess (1e-9: rounding).
-awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-         $col["chosen"] == 1 { found = 1; if ($col["force_excess_gap"] > 1e-9 || $col["velocity_excess_gap"] > 1e-9) bad = 1 }
-         END { exit !(found && !bad) }' "$work/a/explore/explore.csv" || fail "chosen candidate missing or exceeds a limit"
+# The chosen row of the table keeps every bound of the fit (its deciding ratio at most 1), or
+# generate said it does not and verified the controller it wrote.
+ratio=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next } $col["chosen"] == 1 { print $col["deciding_ratio"] }' \
+  "$work/a/explore/explore.csv")
+[ -n "$ratio" ] || fail "no chosen candidate in explore.csv"
+if grep -q "(OUTSIDE THE FIT)" "$work/a.txt"; then
+  awk -v r="$ratio" 'BEGIN { exit !(r > 1) }' || fail "outside the fit, but its deciding ratio is $ratio"
+  grep -q "^result *passed" "$work/a.txt" || fail "outside the fit and not verified"
+else
+  awk -v r="$ratio" 'BEGIN { exit !(r <= 1) }' || fail "the chosen candidate's deciding ratio is $ratio > 1"
+fi
 chosen=$(sed -n 's/^formulation *\([^,]*\),.*/\1/p' "$work/a.txt")
 
 mkdir -p "$work/b/explore" && cp -r "$work/a/explore/cache" "$work/b/explore/"

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -14,6 +15,114 @@ using namespace empcc;
 
 namespace {
 const std::string rig = EMPCC_SOURCE_DIR "/tests/data/lab_rig.json";
+const std::string boxed_rig = EMPCC_SOURCE_DIR "/tests/data/lab_rig_box_at_limits.json";
+
+// A run set of one plant and the scripts jog and reversal, with these sways while pressed and
+// overshoots (one release per run).
+RunSet runs_with(const CraneProblem& pb, const std::vector<double>& sway, const std::vector<double>& overshoot) {
+    RunSet rs;
+    rs.scripts = {{"jog", paper_jog_script()}, {"reversal", {{{1.0, 1}, {4.0, -1}, {7.0, 0}}, 15.0}}};
+    rs.plants = {{"nominal", pb.crane}};
+    for (std::size_t i = 0; i < sway.size(); ++i) {
+        ScenarioRun r;
+        r.metrics.sway_pressed = sway[i];
+        r.metrics.releases = {{7.0, 1, overshoot[i], overshoot[i]}};
+        rs.runs.push_back(r);
+    }
+    return rs;
+}
+}  // namespace
+
+TEST_CASE("fit: the sway while pressed is bounded run by run against the full MPC's, beside the overshoot", "[explore]") {
+    const CraneProblem pb = load_crane_problem(rig);  // dx_max 0.1 m: overshoot bound 7.5 mm
+    const FitPolicy p;
+    const RunSet ref = runs_with(pb, {0.04, 0.03}, {0.09, 0.08});
+    const std::vector<std::string> names = run_names(ref);
+    CHECK(names == std::vector<std::string>{"nominal/jog", "nominal/reversal"});
+    // The jog sways as the full MPC, the reversal 0.05 rad against its 0.03: past 1.25 x 0.03 + 0.25 deg.
+    const Fidelity swings = compare_runs(runs_with(pb, {0.04, 0.05}, {0.09, 0.08}), ref);
+    const std::vector<FitBound> b = fit_bounds(swings, pb, names);
+    REQUIRE(b.size() == 4);
+    CHECK(b[1].name == "sway while pressed");
+    CHECK(b[1].run == "nominal/reversal");
+    CHECK(b[1].value == 0.05);
+    CHECK(b[1].bound == Approx(p.sway_factor * 0.03 + p.sway_abs));
+    CHECK_FALSE(b[1].kept());
+    CHECK(b[0].kept());  // the overshoot matches
+    CHECK_FALSE(all_kept(b));
+    CHECK(deciding_bound(b).name == "sway while pressed");
+    CHECK(deciding_bound(b).describe().find("EXCEEDED") != std::string::npos);
+    // Within 1.25 x + 0.25 deg on both runs, but the reversal's stop 8 mm off: the overshoot decides.
+    const Fidelity stops = compare_runs(runs_with(pb, {0.05, 0.04}, {0.09, 0.088}), ref);
+    const std::vector<FitBound> s = fit_bounds(stops, pb, names);
+    CHECK(s[1].kept());
+    CHECK(s[0].run == "nominal/reversal");
+    CHECK(s[0].value == Approx(0.008));
+    CHECK_FALSE(s[0].kept());
+    CHECK(deciding_bound(s).name == "overshoot gap");
+    // Both within: kept, and the one nearest its bound decides.
+    const std::vector<FitBound> k = fit_bounds(compare_runs(runs_with(pb, {0.05, 0.04}, {0.092, 0.08}), ref), pb, names);
+    CHECK(all_kept(k));
+    CHECK(deciding_bound(k).name == "sway while pressed");  // 0.04 of 0.0419 against 2 mm of 7.5
+}
+
+TEST_CASE("fit: the limits may be passed by 0.5 % of the limit beyond the full MPC's own excess", "[explore]") {
+    const CraneProblem pb = load_crane_problem(rig);  // 10 N, 0.5 m/s
+    Fidelity f;
+    f.velocity_excess_gap = 4.4e-4;  // 0.09 % of the limit: a clamp at a box face, the plant between samples
+    CHECK(all_kept(fit_bounds(f, pb, {})));
+    f.velocity_excess_gap = 0.003;  // 0.6 %
+    CHECK_FALSE(all_kept(fit_bounds(f, pb, {})));
+    CHECK(deciding_bound(fit_bounds(f, pb, {})).name == "cart velocity beyond the full MPC's excess");
+    f.velocity_excess_gap = 0;
+    f.force_excess_gap = 0.06;  // 0.6 % of 10 N
+    CHECK(deciding_bound(fit_bounds(f, pb, {})).name == "force beyond the full MPC's excess");
+    CHECK_FALSE(all_kept(fit_bounds(f, pb, {})));
+}
+
+TEST_CASE("explore: a crane whose own formulation fits gets it, counted as tables plus code", "[explore]") {
+    const LoadedProblem lp = load_problem(boxed_rig);
+    ExploreOptions opt;
+    opt.max_candidates = 3;
+    const ExploreResult a = explore(lp, opt);
+    REQUIRE(a.chosen == 0);
+    CHECK(a.chosen_fits);
+    CHECK(a.candidates.size() == 1);  // the full MPC itself: nothing reduced is tried
+    const CandidateResult& own = a.candidates[0];
+    CHECK(own.candidate.as_written());
+    const CodeBytes code = code_bytes(Real::Float, 4, CodeTarget::CortexM4F);
+    CHECK(code.measured);
+    CHECK(own.flash == own.tables + code.bytes);
+    // A budget that holds the tables but not the code: the own formulation does not fit.
+    opt.flash_budget = own.tables + code.bytes - 1;
+    const ExploreResult b = explore(lp, opt);
+    CHECK(b.candidates.size() > 1);
+    for (const CandidateResult& r : b.candidates)
+        if (b.chosen >= 0 && &r == &b.candidates[static_cast<std::size_t>(b.chosen)]) CHECK(r.flash <= opt.flash_budget);
+    CHECK(b.chosen != 0);
+    // On the M0+ the float code carries libgcc's soft float: the same tables take more flash.
+    opt.flash_budget = 32 * 1024;
+    opt.target = CodeTarget::CortexM0Plus;
+    const ExploreResult m0 = explore(lp, opt);
+    CHECK(m0.candidates[0].tables == own.tables);
+    CHECK(m0.candidates[0].flash == own.tables + code_bytes(Real::Float, 4, CodeTarget::CortexM0Plus).bytes);
+    CHECK(code_bytes(Real::Float, 4, CodeTarget::CortexM0Plus).bytes > code.bytes);
+    CHECK_FALSE(code_bytes(Real::Double, 4, CodeTarget::CortexM4F).measured);  // a stated bound
+}
+
+TEST_CASE("scripts: a load picked up off-centre swings from the start", "[explore]") {
+    const CraneProblem pb = load_crane_problem(rig);
+    const std::vector<NamedScript> all = builtin_scripts(pb);
+    const auto swing = std::find_if(all.begin(), all.end(), [](const NamedScript& s) { return s.name == "swing_start"; });
+    REQUIRE(swing != all.end());
+    CHECK(swing->script.initial_sway == 0.05);
+    const RunSet rs = run_closed_loops(pb, [] { return Controller([](const Eigen::Vector4d&) { return 0.0; }); }, 0.1,
+                                       {*swing}, {fidelity_plants(pb)[0]}, 1);
+    const Trajectory& tr = rs.runs[0].trajectory;
+    CHECK(tr.x.front()(2) == 0.05);
+    double lowest = 0;
+    for (const Vec4& x : tr.x) lowest = std::min(lowest, x(2));
+    CHECK(lowest < -0.04);  // it swings through: a pendulum, lightly damped
 }
 
 TEST_CASE("explore: candidates are distinct reduced formulations of the file", "[explore]") {
@@ -135,9 +244,9 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ag
     REQUIRE(a.chosen >= 0);
     const CandidateResult& c = a.candidates[static_cast<std::size_t>(a.chosen)];
     CHECK(c.flash <= 32 * 1024);
-    CHECK(c.fidelity.force_excess_gap <= 1e-9);
-    CHECK(c.fidelity.velocity_excess_gap <= 1e-9);
-    CHECK(explore_markdown(a).find("**(chosen)**") != std::string::npos);
+    // Chosen within the fit: every bound kept; else the closest, said so in the table.
+    CHECK(all_kept(candidate_bounds(a, c)) == a.chosen_fits);
+    CHECK(explore_markdown(a).find(a.chosen_fits ? "**(chosen)**" : "**(chosen, outside the fit)**") != std::string::npos);
     const ExploreResult b = explore(lp, opt);  // every candidate from the cache
     CHECK(b.chosen == a.chosen);
     REQUIRE(b.candidates.size() == a.candidates.size());

@@ -89,7 +89,7 @@ expect 0 "^ \* Warning: the predicted overshoot peaks at the last of the p = 100
 expect 0 "^tree +[0-9]+ nodes" -- "$empcc" generate "$small" -o "$tmp/gen2" -q
 diff -r "$tmp/gen1" "$tmp/gen2" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: generate is not deterministic"; }
 expect 0 "written" -- "$empcc" generate "$small" -o "$tmp/gend" --real double --prefix ctl -q
-expect 0 "flash +[0-9]+ bytes.*\(q31, " -- "$empcc" generate "$small" -o "$tmp/genq" --real q31 --prefix q -q
+expect 0 "flash +[0-9]+ bytes.*tables [0-9]+ \(.*; q31, " -- "$empcc" generate "$small" -o "$tmp/genq" --real q31 --prefix q -q
 expect 0 "written" -- "$empcc" generate "$small" -o "$tmp/genq2" --real q31 --prefix q -q
 diff -r "$tmp/genq" "$tmp/genq2" > /dev/null && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: generate --real q31 is not deterministic"; }
 # From a partition file: the same controller as solving in place.
@@ -211,7 +211,39 @@ expect 3 "no candidate formulation of .*lab_rig.json fits 100 bytes" -- \
   { fail=$((fail + 1)); echo "FAIL: nothing fits: a controller was written or the table was not"; }
 expect 0 "^formulation +[a-z0-9-]+, the closest to the full MPC of [0-9]+ candidates within 32768 bytes" -- \
   "$empcc" generate "$rig" -o "$tmp/genrig" --flash-budget 32768 --max-candidates 3 --time-limit 5 -q
-expect 0 "^full MPC .*lab_rig.json \(online, nonlinear crane\): 14 runs" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+expect 0 "^full MPC .*lab_rig.json \(online, nonlinear crane\): 16 runs" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+expect 0 "^deciding bound +[a-z ']+; " -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+# Nothing within 2,200 bytes keeps the fit: the closest is written, said so loudly, verified
+# (exit 0 only as verify passes); --strict writes nothing and exits 3.
+expect 0 "warning: no candidate formulation of .*lab_rig.json within 2200 bytes keeps every bound of the fit" -- \
+  "$empcc" generate "$rig" -o "$tmp/fallback" --flash-budget 2200 --max-candidates 4 --time-limit 5 -q
+expect 0 "^result +passed" -- "$empcc" generate "$rig" -o "$tmp/fallback2" --flash-budget 2200 --max-candidates 4 --time-limit 5 -q
+grep -q "OUTSIDE THE FIT" "$tmp/fallback/crane_mpc.h" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: the header does not say the fit is not kept"; }
+expect 3 "keeps every bound of the fit .*--strict: nothing written" -- \
+  "$empcc" generate "$rig" -o "$tmp/strict" --flash-budget 2200 --max-candidates 4 --time-limit 5 -q --strict
+[ ! -e "$tmp/strict/crane_mpc.c" ] && [ -s "$tmp/strict/explore/explore.md" ] && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: --strict wrote a controller, or no table"; }
+expect 1 "--target cortex-m7: must be cortex-m4f, cortex-m0plus or other" -- "$empcc" generate "$rig" -o "$tmp/badtarget" --target cortex-m7
+# A crane whose box is at its limits and whose own formulation fits: that formulation, in one
+# command (its explicit controller clamps theta at the box, so its loop passes the limits a
+# little beyond the unclamped online MPC's).
+boxed=$src/tests/data/lab_rig_box_at_limits.json
+expect 0 "^formulation +the file's own: [0-9]+ bytes of flash on cortex-m4f fit the budget of 32768" -- \
+  "$empcc" generate "$boxed" -o "$tmp/boxed" --flash-budget 32768 -q
+[ -s "$tmp/boxed/crane_mpc.c" ] && [ ! -e "$tmp/boxed/crane_formulation.json" ] && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: the box-at-limits crane got no controller of its own formulation"; }
+expect 0 "^result +passed" -- "$empcc" verify "$boxed" "$tmp/boxed" --samples 2000 -q
+# The flash counts the code: tables + code = the total, on the target named.
+out=$("$empcc" generate "$boxed" -o "$tmp/boxed_m0" --target cortex-m0plus -q 2>&1)
+total=$(sed -n 's/^flash *\([0-9]*\) bytes on cortex-m0plus: tables \([0-9]*\) .* + code \([0-9]*\) .*/\1 \2 \3/p' <<<"$out")
+set -- $total
+[ $# -eq 3 ] && [ "$1" -eq $(($2 + $3)) ] && [ "$3" -ge 7000 ] && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: flash line '$total' is not tables + code of the M0+ (its soft float)"; }
+grep -q "^#define CRANE_MPC_CODE_BYTES_CORTEX_M4F [0-9]" "$tmp/boxed_m0/crane_mpc.h" && pass=$((pass + 1)) ||
+  { fail=$((fail + 1)); echo "FAIL: the header states no code figure"; }
+# A script's initial sway: range-checked, naming the field.
+printf '{"scripts": [{"name": "swing", "t_end": 5, "initial_sway": 0.9, "events": [{"t": 1, "button": "forward"}]}]}' > "$tmp/swing.json"
+expect 2 "scripts\[0\].initial_sway = 0.9.* rad must be within \[-0.5, 0.5\]" -- "$empcc" explore "$rig" -o "$tmp/swingx" --scripts "$tmp/swing.json" -q
 sed -i 's/"dx_max": 0.1/"dx_max": 0.11/' "$tmp/genrig/crane_formulation.json"
 expect 2 "crane_formulation.json differs from empcc_manifest.txt" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 
