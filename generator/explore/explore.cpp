@@ -546,7 +546,7 @@ std::string explore_markdown(const ExploreResult& res) {
           << num(m.max_abs_u) << " | " << num(m.max_abs_xdot) << " |\n";
     }
     o << "\n";
-    o << "| candidate | status | estimate | regions | laws | nodes | depth | flash [B] | overshoot gap [m] | "
+    o << "| candidate | status | estimate | regions | laws | nodes | depth | flash, tables + code [B] | overshoot gap [m] | "
          "max / rms du [N] | residual sway [rad] | limit excess beyond the full MPC's [N / m/s] | deciding bound | time [s] | note |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
