@@ -1038,10 +1038,14 @@ int cmd_explore(const std::string& file, const ExploreCliOptions& opt) {
     const ExploreResult res = explore(lp, eo);
     const std::vector<std::string> names = write_exploration(lp, res, opt.output);
     std::printf("%s\n", explore_markdown(res).c_str());
-    if (res.chosen >= 0)
-        std::printf("chosen          %s: %s\n", res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name.c_str(),
-                    res.candidates[static_cast<std::size_t>(res.chosen)].description.c_str());
-    else
+    if (res.chosen >= 0) {
+        const CandidateResult& c = res.candidates[static_cast<std::size_t>(res.chosen)];
+        std::printf("chosen          %s: %s\n", c.candidate.name.c_str(), c.description.c_str());
+        if (res.chosen_fits)
+            std::printf("deciding bound  %s\n", deciding_bound(candidate_bounds(res, c)).describe().c_str());
+        else
+            std::printf("warning         OUTSIDE THE FIT: %s\n", no_fit_message(lp, res).c_str());
+    } else
         std::printf("chosen          none: %s\n", no_fit_message(lp, res).c_str());
     std::printf("written        ");
     for (const std::string& n : names) std::printf(" %s", n.c_str());

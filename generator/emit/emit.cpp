@@ -430,7 +430,7 @@ constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -s
 void flash_values(Values& v, const Layout& L, const TableBytes& b) {
     std::string doc = " * Flash: " + std::to_string(b.tables()) + " bytes of tables (planes " + std::to_string(b.planes) +
                       ", nodes " + std::to_string(b.nodes) + ", laws " + std::to_string(b.laws) + ", box " +
-                      std::to_string(b.other) + ") and the code, the runtime and\n * the libgcc routines it calls,";
+                      std::to_string(b.other) + ") and the code\n * (the runtime and the libgcc routines it calls),";
     std::string macros;
     bool any = false;
     for (const MeasuredCode& m : measured_code) {

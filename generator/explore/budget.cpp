@@ -67,6 +67,12 @@ std::string comment(const std::string& text, const std::string& first = " * ", c
     return out + line;
 }
 
+// The bound's description for a C comment (the run's name comes from a scripts file).
+std::string in_comment(FitBound b) {
+    b.run = c_comment_text(b.run);
+    return b.describe();
+}
+
 // The header's account of the reduced formulation: what differs, where it is written out, and
 // its closed loop against the full MPC.
 std::string formulation_doc(const LoadedProblem& problem, const BudgetedController& b, const std::string& file,
@@ -85,15 +91,15 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
                                       "force and velocity beyond the full MPC's excess); the deciding one: "
                                     : "OUTSIDE THE FIT: no candidate within the budget keeps every bound of empcc's fit to the full "
                                       "MPC; this is the closest. Bounds exceeded:";
-    if (e.chosen_fits) fit += deciding_bound(bounds).describe() + ".";
+    if (e.chosen_fits) fit += in_comment(deciding_bound(bounds)) + ".";
     else
         for (const FitBound& fb : bounds)
-            if (!fb.kept()) fit += " " + fb.describe() + ";";
+            if (!fb.kept()) fit += " " + in_comment(fb) + ";";
     return comment("Formulation: a reduced one of " + input + " (empcc explore, candidate " + c.candidate.name +
                    "), the closest to its full MPC within " + std::to_string(e.flash_budget) + " bytes of flash (" +
                    real_name(e.real) + " tables and the code on " + target_name(e.target) + "); " + input +
                    "'s own formulation " + own_size + ".") + "\n" +
-           comment(c_comment_text(fit)) + "\n" +
+           comment(fit) + "\n" +
            comment("What differs: " + c.description + ".") + "\n" +
            comment("The tables are the exact explicit solution of that formulation, written out in full in " + file +
                    " (FNV-1a 64: " + text_hash(text) + "); `empcc verify` checks the controller against it and "
@@ -104,7 +110,7 @@ std::string formulation_doc(const LoadedProblem& problem, const BudgetedControll
            comment("overshoot after a release: at most " + g3(f.overshoot_gap) + " m from the full MPC's (paper jog: " +
                    g3(f.jog_gap_nominal) + " m nominal, " + g3(f.jog_gap_errors) + " m with errors)", bullet, more) + "\n" +
            comment("sway while pressed: at most " + g3(f.sway_jog) + " rad (full MPC: " + g3(e.reference.sway_jog) +
-                   " rad); nearest its bound: " + c_comment_text(bounds[1].describe()), bullet, more) + "\n" +
+                   " rad); nearest its bound: " + in_comment(bounds[1]), bullet, more) + "\n" +
            comment("force: |u - u_full| at most " + g3(f.du_max) + " N, RMS " + g3(f.du_rms) + " N", bullet, more) + "\n" +
            comment("residual sway: at most " + g3(f.residual_sway) + " rad (full MPC: " + g3(e.reference.residual_sway) +
                    " rad)", bullet, more) + "\n" +

@@ -637,7 +637,15 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
             }
         f.flush();
     }
-    const std::string cmd = "set logscale x\nset xlabel 'flash, " + std::string(real_name(res.real)) + " tables and code on " +
+    // A single point (the file's own formulation fits) would leave gnuplot an empty range.
+    std::string ranges;
+    if (pts.size() == 1) {
+        const double flash = std::get<0>(pts[0]), gap = std::get<1>(pts[0]);
+        char b[128];
+        std::snprintf(b, sizeof b, "set xrange [%g:%g]\nset yrange [0:%g]\n", flash / 2, flash * 2, 2 * gap + 1e-3);
+        ranges = b;
+    }
+    const std::string cmd = ranges + "set logscale x\nset xlabel 'flash, " + std::string(real_name(res.real)) + " tables and code on " +
                             target_name(res.target) + " [bytes]'\n"
                             "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
                             "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
