@@ -19,6 +19,13 @@ inline std::string join(const Eigen::VectorXd& v) {
     return out;
 }
 
+// A figure in a message or report: 3 significant digits.
+inline std::string g3(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+}
+
 // A byte that ends or breaks a line of text: below 0x20 (line breaks among them) or DEL.
 inline bool control_byte(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
 

@@ -239,12 +239,6 @@ bool certified(const Partition& part, const CoverageCertificate& c) { return par
 
 namespace {
 
-std::string g3(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3g", v);
-    return b;
-}
-
 // The rows of the box as G theta <= w: row 2c + 1 is theta_c <= hi_c, row 2c is -theta_c <= -lo_c
 // (FacetSource::Box's index).
 void box_rows(const ParamBox& box, Eigen::MatrixXd& G, Eigen::VectorXd& w) {

@@ -15,12 +15,6 @@ std::string formulation_file_name(const std::string& prefix) { return prefix + "
 
 namespace {
 
-std::string g3(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3g", v);
-    return b;
-}
-
 // Why the smallest generated candidate (by flash) does not do: for the error message.
 std::string smallest_generated(const ExploreResult& res) {
     const CandidateResult* best = nullptr;

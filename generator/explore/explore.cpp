@@ -546,7 +546,7 @@ std::string explore_markdown(const ExploreResult& res) {
           << num(m.max_abs_u) << " | " << num(m.max_abs_xdot) << " |\n";
     }
     o << "\n";
-    o << "| candidate | status | estimate | regions | laws | nodes | depth | flash, tables + code [B] | overshoot gap [m] | "
+    o << "| candidate | status | estimate | regions | laws | nodes | depth | flash: tables + code (tables) [B] | overshoot gap [m] | "
          "max / rms du [N] | residual sway [rad] | limit excess beyond the full MPC's [N / m/s] | deciding bound | time [s] | note |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
@@ -556,7 +556,7 @@ std::string explore_markdown(const ExploreResult& res) {
         o << "| " << markdown_text(r.candidate.name) << (chosen ? (res.chosen_fits ? " **(chosen)**" : " **(chosen, outside the fit)**") : "") << " | "
           << status_name(r.status) << " | " << r.estimate << " | " << (g ? std::to_string(r.regions) : "") << " | "
           << (g ? std::to_string(r.laws) : "") << " | " << (g ? std::to_string(r.nodes) : "") << " | "
-          << (g ? std::to_string(r.depth) : "") << " | " << (g ? std::to_string(r.flash) : "") << " | "
+          << (g ? std::to_string(r.depth) : "") << " | " << (g ? std::to_string(r.flash) + " (" + std::to_string(r.tables) + ")" : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.overshoot_gap) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.du_max) + " / " + num(r.fidelity.du_rms) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.residual_sway) : "") << " | "

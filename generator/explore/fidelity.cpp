@@ -1,6 +1,7 @@
 #include "explore/fidelity.hpp"
 
 #include "core/parallel.hpp"
+#include "core/text.hpp"
 #include "crane/alpha.hpp"
 #include "crane/qp.hpp"
 #include "crane/sim.hpp"
@@ -121,12 +122,6 @@ std::vector<std::string> run_names(const RunSet& rs) {
 }
 
 namespace {
-
-std::string g3(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3g", v);
-    return b;
-}
 
 std::string run_name(double index, const std::vector<std::string>& names) {
     const long i = std::lround(index);
