@@ -66,6 +66,49 @@ TEST_CASE("fit: the sway while pressed is bounded run by run against the full MP
     CHECK(deciding_bound(k).name == "sway while pressed");  // 0.04 of 0.0419 against 2 mm of 7.5
 }
 
+TEST_CASE("fit: the choice refuses a candidate that stops like the full MPC but swings further", "[explore]") {
+    const CraneProblem pb = load_crane_problem(rig);
+    ExploreResult res;
+    res.crane = pb;
+    res.flash_budget = 32768;
+    res.run_names = {"nominal/jog", "nominal/reversal"};
+    const auto candidate = [](const std::string& name, double gap, double sway, double sway_ref, std::size_t flash) {
+        CandidateResult r;
+        r.candidate.name = name;
+        r.candidate.blocks = {5, 5};  // not the file's own formulation
+        r.status = CandidateStatus::Generated;
+        r.flash = flash;
+        r.has_fidelity = true;
+        r.fidelity.overshoot_gap = gap;
+        r.fidelity.overshoot_gap_run = 1;
+        r.fidelity.sway_run = 1;
+        r.fidelity.sway_pressed_at = sway;
+        r.fidelity.sway_pressed_ref_at = sway_ref;
+        return r;
+    };
+    // Closest stop (1 mm) but 0.09 rad against the full MPC's 0.034 on the reversal; then one
+    // 5 mm off that sways as the full MPC; then one over the budget.
+    res.candidates = {candidate("stops", 0.001, 0.09, 0.034, 20000), candidate("sways", 0.005, 0.036, 0.034, 24000),
+                      candidate("large", 0.0, 0.034, 0.034, 40000)};
+    choose(res);
+    CHECK(res.chosen == 1);
+    CHECK(res.chosen_fits);
+    // None keeps the fit: the one nearest its bounds, said so.
+    res.candidates[1].fidelity.overshoot_gap = 0.02;  // 2.7 x the 7.5 mm bound; "stops" is 1.9 x its sway bound
+    choose(res);
+    CHECK(res.chosen == 0);
+    CHECK_FALSE(res.chosen_fits);
+    // The file's own formulation within the budget is chosen whatever its figures.
+    res.candidates.push_back(candidate("own", 0.05, 0.2, 0.034, 30000));
+    res.candidates.back().candidate.blocks.clear();
+    choose(res);
+    CHECK(res.chosen == 3);
+    CHECK(res.chosen_fits);
+    res.candidates.back().flash = 40000;  // over the budget: not
+    choose(res);
+    CHECK(res.chosen == 0);
+}
+
 TEST_CASE("fit: the limits may be passed by 0.5 % of the limit beyond the full MPC's own excess", "[explore]") {
     const CraneProblem pb = load_crane_problem(rig);  // 10 N, 0.5 m/s
     Fidelity f;

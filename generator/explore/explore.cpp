@@ -320,11 +320,14 @@ std::vector<int> ranked(const ExploreResult& res, bool& fit) {
     return idx;
 }
 
-// The best candidate (res.chosen, res.chosen_fits).
+}  // namespace
+
 void choose(ExploreResult& res) {
     const std::vector<int> order = ranked(res, res.chosen_fits);
     res.chosen = order.empty() ? -1 : order.front();
 }
+
+namespace {
 
 // Estimate, then (unless pruned or too large) the controller and the closed loop.
 void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& ref, const ExploreOptions& opt,

@@ -81,6 +81,12 @@ struct ExploreResult {
 // and the runs of res); meaningful when r.has_fidelity.
 std::vector<FitBound> candidate_bounds(const ExploreResult& res, const CandidateResult& r);
 
+// The choice among res.candidates (sets res.chosen, res.chosen_fits): the file's own
+// formulation when it fits the budget; else of those within the budget that keep every fit
+// bound, the smallest overshoot gap (at 0.1 mm), then RMS force difference, then flash; else the
+// one within the budget nearest to keeping its bounds (the smallest deciding ratio).
+void choose(ExploreResult& res);
+
 // The size estimate of one formulation: distinct optimal active sets of its QP among
 // options.estimate_samples random parameters of its box. A partition has at least that many
 // regions; when most samples give a new set, it has far more than the samples.
