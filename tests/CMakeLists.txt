@@ -24,10 +24,14 @@ add_executable(empcc_tests
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_tools empcc_explore Catch2::Catch2 nlohmann_json::nlohmann_json empcc_malloc)
+# Tests write only into their build directory: scratch/ here (tests/support/scratch.hpp; the
+# shell tests get it as TMPDIR).
+set(EMPCC_TEST_SCRATCH ${CMAKE_CURRENT_BINARY_DIR}/scratch)
+file(MAKE_DIRECTORY ${EMPCC_TEST_SCRATCH})
 target_compile_definitions(empcc_tests PRIVATE
-  EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMPCC_BINARY="$<TARGET_FILE:empcc>")
+  EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMPCC_BINARY="$<TARGET_FILE:empcc>" EMPCC_TEST_SCRATCH="${EMPCC_TEST_SCRATCH}")
 target_include_directories(empcc_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime_c)
-catch_discover_tests(empcc_tests)
+catch_discover_tests(empcc_tests PROPERTIES ENVIRONMENT "TMPDIR=${EMPCC_TEST_SCRATCH}")
 
 # The edit-test loop, `ctest -L quick` (well under 2 minutes on 2 cores): the unit tests of the
 # readers, the model, the runtime, the tolerances, the reference QP and LPs, and the untrusted
@@ -77,8 +81,9 @@ add_test(NAME verify_c5_vel10_q31 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GE
 add_test(NAME verify_c5_vel10_operator COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_OP_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_to --samples 20000 -q)
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
 
-# libFuzzer with ASan + UBSan (clang, a build of its own): the crane/mpQP reader, the partition
-# reader, the tf controller and the tq (q31) one, 8 s each from the seeds in tests/fuzz/corpus.
+# libFuzzer with ASan + UBSan (clang, a build of its own): the five targets of run_fuzz.sh (the
+# crane/mpQP reader, the partition reader, the tf controller, the tq (q31) one and the
+# controller-directory checks), 8 s each.
 find_program(EMPCC_CLANGXX clang++)
 if(EMPCC_CLANGXX)
   add_test(NAME fuzz_sanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_SOURCE_DIR}
@@ -92,7 +97,8 @@ endif()
 # of which only empcc_engine_tests is built.
 add_executable(empcc_engine_tests EXCLUDE_FROM_ALL ${EMPCC_ENGINE_TESTS})
 target_link_libraries(empcc_engine_tests PRIVATE empcc_engine empcc_crane Catch2::Catch2 nlohmann_json::nlohmann_json)
-target_compile_definitions(empcc_engine_tests PRIVATE EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(empcc_engine_tests PRIVATE EMPCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           EMPCC_TEST_SCRATCH="${EMPCC_TEST_SCRATCH}")
 if(EMPCC_CLANGXX)
   add_test(NAME engine_sanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run_sanitized.sh ${PROJECT_SOURCE_DIR}
            ${CMAKE_CURRENT_BINARY_DIR}/sanitize)
@@ -110,3 +116,19 @@ set_tests_properties(layering PROPERTIES LABELS quick)
 # the whole search).
 add_test(NAME explore_workshop_crane COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/explore_cranes.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR} workshop_crane 30)
 add_test(NAME explore_long_rope_crane COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/explore_cranes.sh $<TARGET_FILE:empcc> ${PROJECT_SOURCE_DIR} long_rope_crane 30)
+
+# Every test of this directory writes its temporaries (mktemp, the controller sandbox's
+# private copies) into the build directory's scratch/.
+get_property(empcc_dir_tests DIRECTORY PROPERTY TESTS)
+set_property(TEST ${empcc_dir_tests} APPEND PROPERTY ENVIRONMENT "TMPDIR=${EMPCC_TEST_SCRATCH}")
+
+# The tests that take over a minute each on 2 cores (`ctest -L slow`; `ctest -LE slow` leaves
+# them out); the README's test command runs every test.
+set(empcc_slow_tests cli_contract explore_workshop_crane explore_long_rope_crane)
+if(TEST engine_sanitizers)
+  list(APPEND empcc_slow_tests engine_sanitizers)
+endif()
+if(TEST fuzz_sanitizers)
+  list(APPEND empcc_slow_tests fuzz_sanitizers)
+endif()
+set_property(TEST ${empcc_slow_tests} APPEND PROPERTY LABELS slow)

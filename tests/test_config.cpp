@@ -3,6 +3,7 @@
 #include "core/problem.hpp"
 
 #include "core/error.hpp"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -121,7 +122,7 @@ TEST_CASE("detect_problem_kind tells crane from mpQP files", "[config]") {
     CHECK(empcc::detect_problem_kind(example("paper_crane_errors.json")) == empcc::ProblemKind::Crane);
     CHECK(empcc::detect_problem_kind(example("double_integrator_mpqp.json")) == empcc::ProblemKind::MpQP);
 
-    const auto path = (std::filesystem::temp_directory_path() / "empcc_test_neither.json").string();
+    const auto path = (empcc_test::scratch_dir() / "empcc_test_neither.json").string();
     std::ofstream(path) << R"({"x": 1})";
     CHECK_THROWS_WITH(empcc::detect_problem_kind(path), Contains(path) && Contains("neither a crane file"));
     std::filesystem::remove(path);

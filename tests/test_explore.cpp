@@ -2,6 +2,7 @@
 // and an exploration of a made-up lab rig end to end.
 #include "core/error.hpp"
 #include "explore/explore.hpp"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -281,7 +282,7 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ag
     ExploreOptions opt;
     opt.max_candidates = 5;      // the file's own formulation and the four cheapest reductions
     opt.solve_time_limit = 5;    // the file's own c = 10 formulation stops here: "too large"
-    opt.cache_dir = "test_explore_cache";
+    opt.cache_dir = (empcc_test::scratch_dir() / "test_explore_cache").string();
     std::filesystem::remove_all(opt.cache_dir);
     const ExploreResult a = explore(lp, opt);
     REQUIRE(a.chosen >= 0);
@@ -302,7 +303,7 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ag
 }
 
 TEST_CASE("explore: operator scripts from a file replace the built-in ones", "[explore]") {
-    const std::string path = "test_explore_scripts.json";
+    const std::string path = (empcc_test::scratch_dir() / "test_explore_scripts.json").string();
     std::ofstream(path) << R"({"scripts": [{"name": "jog", "t_end": 6, "events": [{"t": 1, "button": "forward"}, {"t": 3, "button": "release"}]},
                                           {"name": "nudge", "t_end": 4, "events": [{"t": 0.5, "button": "backward"}, {"t": 0.7, "button": "release"}]}]})";
     const std::vector<NamedScript> scripts = read_operator_scripts(path);

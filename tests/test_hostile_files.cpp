@@ -11,6 +11,7 @@
 #include "numerics/lp.hpp"
 #include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -35,7 +36,7 @@ namespace {
 struct TempDir {
     fs::path path;
     TempDir() {
-        std::string t = (fs::temp_directory_path() / "empcc-hostile-XXXXXX").string();
+        std::string t = (empcc_test::scratch_dir() / "empcc-hostile-XXXXXX").string();
         REQUIRE(mkdtemp(t.data()) != nullptr);
         path = t;
     }

@@ -8,6 +8,7 @@
 #include "explore/explore.hpp"
 #include "pipeline/pipeline.hpp"
 #include "tools/plot.hpp"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -46,7 +47,7 @@ std::string mpqp_error(const std::string& key, std::size_t index, const std::str
 
 // A fresh temporary directory.
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("empcc_test_hostile_text_" + name);
+    const fs::path d = empcc_test::scratch_dir() / ("empcc_test_hostile_text_" + name);
     fs::remove_all(d);
     fs::create_directories(d);
     return d;

@@ -7,6 +7,7 @@
 #include "crane/qp.hpp"
 #include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -358,7 +359,8 @@ TEST_CASE("same input, same partition: independent of the thread count and timin
 TEST_CASE("partition files are untrusted: checksummed, counts checked before allocating, non-finite numbers refused") {
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
     const Partition part = solve_certified(qp, reference_oracle()).partition;
-    const std::string bin = "test_untrusted.bin", json_file = "test_untrusted.json";
+    const std::string bin = (empcc_test::scratch_dir() / "test_untrusted.bin").string(),
+                      json_file = (empcc_test::scratch_dir() / "test_untrusted.json").string();
     write_partition(bin, qp, part);
     write_partition(json_file, qp, part);
     const auto slurp = [](const std::string& path) {

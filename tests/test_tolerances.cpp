@@ -6,6 +6,7 @@
 #include "engine/partition_io.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -62,7 +63,7 @@ TEST_CASE("partition files store the policy and the pipeline refuses another", "
     const Partition part = solve_mpqp(lp.mpqp, reference_oracle(), mo);
     CHECK(part.tolerances.min_radius == 2e-12);
     for (const char* ext : {".json", ".bin"}) {
-        const std::string path = std::string("test_tolerances_partition") + ext;
+        const std::string path = (empcc_test::scratch_dir() / (std::string("test_tolerances_partition") + ext)).string();
         write_partition(path, lp.mpqp, part);
         const PartitionFile pf = read_partition(path);
         CHECK(pf.partition.tolerances.min_radius == 2e-12);
@@ -81,7 +82,7 @@ TEST_CASE("a partition file is re-checked against its problem where it is used",
     const Partition part = solve_certified(lp.mpqp, reference_oracle()).partition;
     REQUIRE(part.regions.size() >= 3);
     PartitionOptions po;
-    po.file = (std::filesystem::temp_directory_path() / "empcc_test_recheck.bin").string();
+    po.file = (empcc_test::scratch_dir() / "empcc_test_recheck.bin").string();
     // Each edit is written by write_partition, so the checksum holds and only the re-check
     // can find it.
     const auto used = [&](const Partition& p) {

@@ -18,6 +18,7 @@
 #include <limits>
 
 #include "support/controllers.hpp"
+#include "support/scratch.hpp"
 
 using namespace empcc;
 namespace fs = std::filesystem;
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // The sentinel an attack would create; it must never appear.
-fs::path sentinel() { return fs::temp_directory_path() / "empcc_test_PWNED"; }
+fs::path sentinel() { return empcc_test::scratch_dir() / "empcc_test_PWNED"; }
 
 // tf_mpc.c with `code` appended.
 fs::path appended(const std::string& name, const std::string& code) {
@@ -55,7 +56,7 @@ LoadedProblem double_integrator() {
 
 // g's controller written into a fresh temporary directory `name`, as generate writes it.
 fs::path written(const GenerateResult& g, const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() / ("empcc_test_" + name);
+    const fs::path dir = empcc_test::scratch_dir() / ("empcc_test_" + name);
     fs::remove_all(dir);
     write_controller(dir.string(), g.files);
     return dir;
@@ -162,7 +163,7 @@ TEST_CASE("the manifest lists every file of the controller, and only those", "[u
 
 TEST_CASE("a controller's prefix starts with a letter: no reserved names reach the sandbox", "[untrusted]") {
     // __libc_mpc_config.h would allow globals __libc_*, __libc_start_main among them.
-    const fs::path dir = fs::temp_directory_path() / "empcc_test_reserved";
+    const fs::path dir = empcc_test::scratch_dir() / "empcc_test_reserved";
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir / "__libc_mpc_config.h") << "\n";

@@ -10,6 +10,7 @@
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
 #include "support/problems.hpp"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -27,7 +28,7 @@ namespace {
 // The partition as partition_of takes it from a file (name: of the file written in the
 // temporary directory).
 Partition read_back(const LoadedProblem& problem, const Partition& part, const std::string& name) {
-    const std::string path = (std::filesystem::temp_directory_path() / name).string();
+    const std::string path = (empcc_test::scratch_dir() / name).string();
     write_partition(path, problem.mpqp, part);
     PartitionOptions o;
     o.file = path;
@@ -66,7 +67,7 @@ TEST_CASE("double integrator: a region enlarged to the whole box is refused, nam
     r.source = {{FacetSource::Primal, 0}};
     CHECK(samples_pass(di, t));
     for (const char* path : {"untrusted_di_r6.json", "untrusted_di_r6.bin"})
-        CHECK_THROWS_WITH(read_back(di, t, path), Contains("--partition " + (std::filesystem::temp_directory_path() / path).string()) &&
+        CHECK_THROWS_WITH(read_back(di, t, path), Contains("--partition " + (empcc_test::scratch_dir() / path).string()) &&
                                                       Contains("region 6: it reaches beyond its active set's critical region"));
 }
 

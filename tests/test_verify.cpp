@@ -21,6 +21,7 @@
 
 #include "support/controllers.hpp"
 #include "support/problems.hpp"
+#include "support/scratch.hpp"
 
 using namespace empcc;
 namespace fs = std::filesystem;
@@ -53,7 +54,7 @@ const VerifySet& set_named(const VerifyReport& r, const std::string& name) {
 // array `table` passed through edit(index, entry).
 std::string corrupted_copy(const std::string& prefix, const std::string& name, const std::string& table,
                            const std::function<std::string(std::size_t, const std::string&)>& edit) {
-    const fs::path dir = fs::temp_directory_path() / ("empcc_test_verify_" + name);
+    const fs::path dir = empcc_test::scratch_dir() / ("empcc_test_verify_" + name);
     fs::remove_all(dir);
     fs::copy(generated(prefix), dir);
     const fs::path c_file = dir / (prefix + "_mpc.c");
@@ -223,7 +224,7 @@ TEST_CASE("verify: a controller whose box was edited fails: the settings differ,
 }
 
 TEST_CASE("controllers load only whole: a missing manifest, a file of another generation, leftovers", "[verify]") {
-    const fs::path dir = fs::temp_directory_path() / "empcc_test_manifest";
+    const fs::path dir = empcc_test::scratch_dir() / "empcc_test_manifest";
     fs::remove_all(dir);
     fs::copy(generated("tf"), dir);
     CHECK_NOTHROW(NativeController::load(dir.string()));

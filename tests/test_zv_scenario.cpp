@@ -9,6 +9,7 @@
 #include "crane/zv.hpp"
 
 #include "sb_mpc.h"
+#include "support/scratch.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -112,7 +113,7 @@ TEST_CASE("scenario: operator scripts") {
     CHECK(paper.w1(7.0, 0.7) == 0.0);
     CHECK(paper.t_end == 15.0);
 
-    const auto dir = std::filesystem::temp_directory_path() / "empcc_test_scripts";
+    const auto dir = empcc_test::scratch_dir() / "empcc_test_scripts";
     std::filesystem::create_directories(dir);
     const auto script = [&dir](const std::string& name, const std::string& text) {
         std::ofstream((dir / name).string()) << text;

@@ -15,7 +15,7 @@ namespace empcc {
 // and that region's first-move law agrees with its first move to 1e-3 tol, the sample is decided;
 // every other sample (infeasible for the fast QP, a larger residual, another active set's
 // region, a difference) is solved by the exact online reference QP (reference_qp, not the
-// engine) and judged on the region's whole law, as before.
+// engine) and judged on the region's whole law.
 // Location uses a hash of the fast QP's working set as a first guess, confirmed geometrically,
 // and a full scan where the guess fails.
 struct SampleCheck {

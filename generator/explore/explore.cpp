@@ -361,8 +361,9 @@ void evaluate(const LoadedProblem& base, const CraneProblem& cpb, const RunSet& 
     }
 }
 
-// r is pruned when it is at least as large as a candidate that was too large, or whose tables
-// already took more than four times the budget (tables grow with blocks and velocity steps).
+// r is pruned when it is at least as large as a candidate that was too large, or whose flash
+// already took more than prune_factor (1.5) times the budget (it grows with blocks and velocity
+// steps).
 void prune(const std::vector<CandidateResult>& done, const CraneProblem& pb, const ExploreOptions& opt,
            CandidateResult& r) {
     for (const CandidateResult& prev : done) {

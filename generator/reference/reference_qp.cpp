@@ -54,7 +54,8 @@ std::vector<ET> affine_exact(const Eigen::VectorXd& v, const Eigen::MatrixXd& M,
 }
 
 // Rows of the form +-U_j <= rhs are handed to CGAL as variable bounds: its solver treats
-// bounds implicitly, which is 30x faster than general rows on the crane QP (c = 50), and
+// bounds implicitly, about 25 times faster than general rows on the crane QP (c = 50: 1.3 s to
+// 50 ms, docs/results.md), and
 // exact because a coefficient of +-1 needs no division.
 struct BoundRows {
     std::vector<int> upper, lower;  // per variable: the row that is its tightest bound, or -1

@@ -4,7 +4,7 @@
 # an exception other than InputError fails the test and leaves the input in the work dir.
 # usage: run_fuzz.sh SOURCE_DIR WORK_DIR CONTROLLER_DIR Q31_CONTROLLER_DIR [SECONDS]
 set -euo pipefail
-src=$1; work=$2; controller=$3; q31=$4; seconds=${5:-20}
+src=$1; work=$2; controller=$3; q31=$4; seconds=${5:-8}  # ctest passes 8
 mkdir -p "$work"
 echo "== building the fuzz targets (clang, ASan + UBSan) in $work/build"
 cmake -S "$src/tests/fuzz" -B "$work/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \

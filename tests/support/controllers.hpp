@@ -1,6 +1,7 @@
 // Shared test fixtures: the controllers tests/CMakeLists.txt generates, and copies of them
 // tampered with as an attacker would (the manifest rewritten to match).
 #pragma once
+#include "scratch.hpp"
 #include "emit/emit.hpp"
 
 #include <filesystem>
@@ -36,7 +37,7 @@ inline void rewrite_manifest(const std::filesystem::path& dir) {
 inline std::filesystem::path tampered_copy(const std::string& prefix, const std::string& name, const std::string& file,
                                            const std::function<std::string(const std::string&)>& edit) {
     namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / ("empcc_test_" + name);
+    const fs::path dir = empcc_test::scratch_dir() / ("empcc_test_" + name);
     fs::remove_all(dir);
     fs::copy(generated(prefix), dir);
     const std::string text = edit(read_text(dir / file));
