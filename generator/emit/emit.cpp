@@ -657,6 +657,7 @@ void real_law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
 TableBytes table_bytes(const Layout& L) {
     const std::size_t r = L.dbl ? 8 : 4, ix = L.wide ? 4 : 2;
     TableBytes b;
+    b.index_bytes = ix;
     b.planes = L.plane_rows() * L.plane_len() * (L.dbl ? r : r + 2);  // float, q31 (A as two int16): with the 16-bit residues
     if (L.q31) b.planes += L.plane_rows() * (8 + 2);                    // B, 64 bits, and its residue
     b.nodes = L.tree_rows() * ix;

@@ -65,6 +65,7 @@ struct EmitOptions {
 struct TableBytes {
     std::size_t planes = 0, nodes = 0, laws = 0, other = 0;
     std::size_t code = 0;  // code_bytes(...).bytes for EmitOptions::target
+    std::size_t index_bytes = 2;  // of a tree index: 2 (16-bit) or 4 (32-bit), as the layout chose
     std::size_t tables() const { return planes + nodes + laws + other; }
     std::size_t total() const { return tables() + code; }  // what a flash budget holds
 };
