@@ -2,6 +2,7 @@
 // some knobs changed (move blocking, the prediction steps that carry the cart-velocity limit,
 // the parameter box). Each is an exact mpQP of its own; its controller is exact for it.
 #pragma once
+#include "crane/kept_fields.hpp"
 #include "core/problem.hpp"
 
 #include <string>
@@ -51,10 +52,7 @@ std::string describe_candidate(const CraneProblem& pb, const Candidate& candidat
 // its partition has at least as many regions, so a too-large a makes b too large.
 bool dominates_in_size(const Candidate& b, const Candidate& a, const CraneProblem& pb);
 
-// What a reduced formulation must keep of the file it reduces (the model, the limits, Ts, the
-// horizons, the weights and dx_max: only the knobs apply_candidate turns may differ), one line
-// per field where reduced differs from full ("limits.u_max = 300, the file's 150").
-std::vector<std::string> kept_fields_differing(const CraneProblem& full, const CraneProblem& reduced);
+// kept_fields_differing: crane/kept_fields.hpp.
 
 // The crane file of pb (every field written out), with the given description.
 std::string crane_file_text(const CraneProblem& pb, const std::string& description);
