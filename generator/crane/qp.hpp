@@ -11,6 +11,9 @@
 
 namespace empcc {
 
+// The coordinate of theta that is the operator's reference w1.
+constexpr int crane_reference_index = 3;
+
 struct CraneQP {
     DiscreteModel model;
     Prediction pred;

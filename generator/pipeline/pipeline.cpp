@@ -41,7 +41,7 @@ LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb) {
     check_solvable(lp.mpqp, pb.source);
     if (pb.mpc.reference == ReferenceHandling::Operator) {
         const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
-        lp.levels.index = 3;
+        lp.levels.index = crane_reference_index;
         lp.levels.values = {-alpha, 0.0, alpha};
         const double lo = pb.domain.lo(3), hi = pb.domain.hi(3);
         if (!(lo < -alpha && alpha < hi)) {
@@ -53,6 +53,8 @@ LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb) {
     }
     return lp;
 }
+
+int reference_index(const LoadedProblem& problem) { return problem.is_crane() ? crane_reference_index : -1; }
 
 MpQP level_problem(const LoadedProblem& problem, std::size_t i) {
     return fix_parameter(problem.mpqp, problem.levels.index, problem.levels.values[i]);

@@ -37,6 +37,9 @@ LoadedProblem load_problem(const std::string& path);
 // when mpc.reference = "operator" and the w1 box does not hold +-alpha.
 LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb);
 
+// The coordinate of theta that is the reference w1 (crane files), or -1 (generic mpQP files).
+int reference_index(const LoadedProblem& problem);
+
 // The mpQP of the part of problem's box answered by value i of its levels: w1 fixed there
 // (fix_parameter), the other parameters free.
 MpQP level_problem(const LoadedProblem& problem, std::size_t i);
