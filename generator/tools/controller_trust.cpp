@@ -1,0 +1,40 @@
+#include "tools/controller_trust.hpp"
+
+#include "core/error.hpp"
+#include "crane/kept_fields.hpp"
+
+#include <filesystem>
+
+namespace empcc {
+
+NativeController load_controller_of(const std::string& file, const std::string& dir, const std::string& what) {
+    NativeController c = NativeController::load(dir);
+    const std::string hash = file_hash(file);
+    if (c.input_hash() != hash)
+        throw InputError(what + ": the controller was generated from another file (input hash " + c.input_hash() +
+                         ", " + file + " has " + hash + ")");
+    return c;
+}
+
+std::optional<LoadedProblem> controller_formulation(const NativeController& c, const LoadedProblem& full,
+                                                    const std::string& what) {
+    const std::string& f = c.formulation_file();
+    if (f.empty()) return std::nullopt;
+    if (!full.is_crane())
+        throw InputError(what + ": the controller solves a reduced formulation of a crane file; " + full.path + " is not one");
+    const std::string& text = c.files().at(std::filesystem::path(f).filename().string());
+    LoadedProblem lp = crane_problem(f, parse_crane_problem(text, f));
+    const std::vector<std::string> differ = kept_fields_differing(full.crane, lp.crane);
+    if (!differ.empty())
+        throw InputError(what + ": " + f + " is not a reduced formulation of " + full.path + ": " + differ.front() +
+                         " (a reduced formulation keeps the file's model, limits, Ts, horizons, weights and dx_max)");
+    return lp;
+}
+
+TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir) {
+    NativeController c = load_controller_of(full.path, dir, dir);
+    std::optional<LoadedProblem> f = controller_formulation(c, full, dir);
+    return TrustedController{std::move(c), std::move(f)};
+}
+
+}  // namespace empcc

@@ -1,0 +1,35 @@
+// The trust checks on a controller directory before it is run against a problem file: it was
+// generated from that very file (input hash), and a reduced formulation it solves is one of
+// that file (the kept fields). verify and simulate load controllers through these.
+#pragma once
+#include "pipeline/pipeline.hpp"
+#include "tools/native.hpp"
+
+#include <optional>
+#include <string>
+
+namespace empcc {
+
+// The controller in dir, refused (InputError) unless it was generated from file; what names
+// dir in messages.
+NativeController load_controller_of(const std::string& file, const std::string& dir, const std::string& what);
+
+// The reduced formulation whose exact solution c's tables are (its manifest lists it and the
+// config header states its hash), from the bytes the manifest check read, checked against the
+// crane file it claims to reduce (the same model, limits, Ts, horizons, weights and dx_max);
+// none when the tables solve the input file's own. InputError naming what otherwise.
+std::optional<LoadedProblem> controller_formulation(const NativeController& c, const LoadedProblem& full,
+                                                    const std::string& what);
+
+// A controller with the problem its tables solve.
+struct TrustedController {
+    NativeController controller;
+    std::optional<LoadedProblem> formulation;  // the reduced one, when it is not full's own
+    // The problem the tables solve: the reduced formulation or full.
+    const LoadedProblem& solved(const LoadedProblem& full) const { return formulation ? *formulation : full; }
+};
+
+// Both checks, with dir naming the controller in messages.
+TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir);
+
+}  // namespace empcc
