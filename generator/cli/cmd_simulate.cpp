@@ -1,0 +1,128 @@
+// empcc simulate FILE -o DIR: the paper's jog on the nonlinear crane with the online MPC, the
+// explicit C controller and ZV shaping (the runs: tools/simulate.hpp).
+#include "cli/commands.hpp"
+#include "cli/report.hpp"
+#include "core/error.hpp"
+#include "core/files.hpp"
+#include "tools/simulate.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <sstream>
+
+namespace empcc::cli {
+
+namespace {
+
+struct SimulateArgs {
+    std::string file, output, plant, events, explicit_dir, controllers = "all";
+    int threads = 2;
+};
+
+// --controller: a comma-separated subset of mpc, explicit, zv (or all), in that order.
+std::vector<std::string> parse_controllers(const std::string& text) {
+    std::set<std::string> wanted;
+    std::stringstream ss(text);
+    for (std::string item; std::getline(ss, item, ',');) {
+        if (item == "all") wanted.insert({"mpc", "explicit", "zv"});
+        else if (item == "mpc" || item == "explicit" || item == "zv") wanted.insert(item);
+        else throw OptionError("--controller " + text + ": '" + item + "' is not one of mpc, explicit, zv, all");
+    }
+    std::vector<std::string> out;
+    for (const char* c : {"mpc", "explicit", "zv"})
+        if (wanted.count(c)) out.push_back(c);
+    if (out.empty()) throw OptionError("--controller: empty");
+    return out;
+}
+
+// The explicit controller's directory: --explicit DIR, or one generated (library) into OUTPUT/controller.
+std::string controller_dir(const SimulateArgs& opt) {
+    if (!opt.explicit_dir.empty()) return opt.explicit_dir;
+    GenerateCliOptions go;
+    go.output = (std::filesystem::path(opt.output) / "controller").string();
+    go.threads = opt.threads;
+    go.quiet = true;
+    std::printf("== empcc generate %s -o %s\n", opt.file.c_str(), go.output.c_str());
+    require_writable("-o", go.output, true);
+    const OutputClaim claim("-o", go.output, true, {opt.file, "", ""});
+    const LoadedProblem lp = load_problem(opt.file);
+    const auto line = std::make_shared<SolveProgressLine>("solve: ");
+    write_generated(lp, generate_auto(lp, generate_auto_options(lp, go, line)), go);
+    std::printf("== simulate\n");
+    return go.output;
+}
+
+// CSVs, figures and metrics of the runs into opt.output; the figure files' names.
+std::vector<std::string> write_simulation(const SimulationSetup& s, const Simulation& sim, const SimulateArgs& opt,
+                                          std::string& table) {
+    std::filesystem::create_directories(opt.output);
+    for (const ScenarioRun& r : sim.runs)
+        write_csv(r, sim.plant, s.script, (std::filesystem::path(opt.output) / (r.controller + ".csv")).string());
+    FigureSettings fig;
+    fig.title = opt.plant.empty() ? "exact parameters" : "plant " + std::filesystem::path(opt.plant).filename().string();
+    fig.limits = s.problem.limits;
+    fig.dx_max = s.problem.dx_max;
+    const std::vector<std::string> figures = write_figures(sim.runs, fig, opt.output);
+    table = metrics_markdown(sim.runs, s.problem.dx_max);
+    write_files(opt.output, {{"metrics.md", table}, {"metrics.json", metrics_json(sim.runs, s.alpha.alpha, s.problem.dx_max)}});
+    return figures;
+}
+
+void print_simulation(const SimulationSetup& s, const Simulation& sim, const SimulateArgs& opt) {
+    const CraneProblem& pb = s.problem;
+    std::printf("controller      %s, alpha = %.9g m/s (dx_max = %g m), Ts = %g s\n", opt.file.c_str(), s.alpha.alpha,
+                pb.dx_max, pb.mpc.Ts);
+    std::printf("plant           nonlinear eq. (1), %s, RK4 at 1 ms, force held over each period\n",
+                opt.plant.empty() ? "the controller's parameters" : opt.plant.c_str());
+    std::printf("script         ");
+    for (const ButtonEvent& e : s.script.events)
+        std::printf(" %g s %s;", e.t, e.direction > 0 ? "forward" : e.direction < 0 ? "backward" : "release");
+    std::printf(" end %g s (%.1f s to simulate)\n", s.script.t_end, sim.seconds);
+    if (!s.alpha.warning.empty()) std::printf("warning         alpha: %s\n", s.alpha.warning.c_str());
+    if (sim.native)
+        std::printf("explicit        %s_mpc from %s (%s): %s\n", sim.native->prefix().c_str(),
+                    opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
+                    sim.native->real().c_str(), sim.counts.describe().c_str());
+    if (sim.reduced)
+        std::printf("formulation     explicit (and mpc_reduced) solve %s, alpha = %.9g m/s; mpc is the full formulation "
+                    "of %s\n", sim.reduced->problem.path.c_str(), sim.reduced->alpha, opt.file.c_str());
+}
+
+int cmd_simulate(const SimulateArgs& opt) {
+    if (opt.output.empty()) throw OptionError("-o: an output directory is required");
+    require_writable("-o", opt.output, true);
+    require_threads(opt.threads);
+    const std::vector<std::string> names = parse_controllers(opt.controllers);
+    const OutputClaim claim("-o", opt.output, true, {opt.file, opt.plant, opt.events});
+    const SimulationSetup setup = prepare_simulation({opt.file, opt.plant, opt.events, names, opt.threads});
+    const std::string dir = setup.wants_explicit() ? controller_dir(opt) : "";
+    const Simulation sim = run_simulation(setup, dir, "--explicit " + dir);
+    std::string table;
+    const std::vector<std::string> figures = write_simulation(setup, sim, opt, table);
+    print_simulation(setup, sim, opt);
+    std::printf("\n%s\n", table.c_str());
+    std::printf("written        ");
+    for (const ScenarioRun& r : sim.runs) std::printf(" %s.csv", r.controller.c_str());
+    for (const std::string& f : figures) std::printf(" %s", f.c_str());
+    std::printf(" metrics.md metrics.json in %s\n", opt.output.c_str());
+    return 0;
+}
+
+}  // namespace
+
+Command add_simulate(CLI::App& app) {
+    auto o = std::make_shared<SimulateArgs>();
+    auto* sim = app.add_subcommand("simulate", "the paper's jog on the nonlinear crane: MPC, explicit C, ZV shaping");
+    sim->add_option("FILE", o->file, "crane parameter file of the controller (JSON)")->required();
+    sim->add_option("-o,--output", o->output, "output directory: CSV, PNG figures, metrics")->required();
+    sim->add_option("--plant", o->plant, "crane file of the simulated plant (default FILE)");
+    sim->add_option("--controller", o->controllers, "mpc, explicit, zv or all, comma-separated (default all)");
+    sim->add_option("--events", o->events, "operator script (JSON; default: press 1 s, release 7 s, end 15 s)");
+    sim->add_option("--explicit", o->explicit_dir, "generated controller directory (default: generated into OUTPUT/controller)");
+    sim->add_option("--threads", o->threads, "runs in parallel (default 2)");
+    return {sim, [o] { return cmd_simulate(*o); }};
+}
+
+}  // namespace empcc::cli
