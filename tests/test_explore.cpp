@@ -1,6 +1,7 @@
 // The explorer: its candidate formulations, the crane files it writes, the fidelity figures
 // and an exploration of a made-up lab rig end to end.
 #include "core/error.hpp"
+#include "explore/auto.hpp"
 #include "explore/explore.hpp"
 #include "support/scratch.hpp"
 
@@ -346,4 +347,35 @@ TEST_CASE("explore: an operator-reference twin whose box cannot hold +-alpha is 
             ++failed_twins;
         }
     CHECK(failed_twins > 0);
+}
+
+TEST_CASE("generate_auto: the file's own formulation unless it is too large or a budget is asked for", "[explore]") {
+    const LoadedProblem boxed = load_problem(boxed_rig);
+    AutoOptions o;
+    o.explore.max_candidates = 3;
+    o.explore.solve_time_limit = 5;
+    o.cache_dir = (empcc_test::scratch_dir() / "test_generate_auto_cache").string();
+    std::filesystem::remove_all(o.cache_dir);
+    CHECK_FALSE(auto_budget(boxed, o).has_value());  // estimated small: no exploration
+    const AutoController own = generate_auto(boxed, o);
+    CHECK_FALSE(own.explored());
+    CHECK(own.generated().partition.regions.size() > 0);
+    // The paper's crane as written (c = 50) is estimated too large: explored within 32 KiB, said so.
+    const LoadedProblem rig_lp = load_problem(EMPCC_SOURCE_DIR "/examples/paper_crane.json");
+    std::string said;
+    o.notice = [&said](const std::string& line) { said += line; };
+    REQUIRE(auto_budget(rig_lp, o).has_value());
+    CHECK(*auto_budget(rig_lp, o) == ExploreOptions{}.flash_budget);
+    CHECK(said.find("too large to be explicit") != std::string::npos);
+    o.exact = true;  // the file's own whatever its size: no budget
+    CHECK_FALSE(auto_budget(rig_lp, o).has_value());
+    // With a budget the box-at-limits rig is explored, and its own formulation chosen.
+    o.exact = false;
+    o.flash_budget = 32768;
+    const AutoController budgeted = generate_auto(boxed, o);
+    REQUIRE(budgeted.explored());
+    REQUIRE(budgeted.budgeted->fits());
+    CHECK(budgeted.budgeted->chosen().candidate.as_written());
+    CHECK(budgeted.generated().bytes.total() == own.generated().bytes.total());
+    std::filesystem::remove_all(o.cache_dir);
 }
