@@ -1,5 +1,6 @@
 #include "core/tolerances.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -67,6 +68,8 @@ bool same_engine_tolerances(const Tolerances& a, const Tolerances& b) {
         if (c.engine && a.*c.value != b.*c.value) return false;
     return a.max_vertex_subsets == b.max_vertex_subsets;
 }
+
+double u_scale(double u_min, double u_max) { return std::max(std::abs(u_min), std::abs(u_max)); }
 
 std::string describe(const Tolerances& tol, const std::string& line_prefix) {
     std::string out;

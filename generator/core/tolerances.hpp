@@ -47,6 +47,11 @@ struct Tolerances {
     static constexpr double reference_kkt = 1e-9;
     // A matrix of a problem file is symmetric when |H - H'| <= this * max |H_ij|.
     static constexpr double symmetry = 1e-12;
+    // The most a stored plane of float or q31 tables (their planes plus residues) may be off
+    // the generator's over the box, in a theta - b: a tenth of the LPs' accuracy, a hundredth
+    // of the tree's margin. Beyond it generate refuses (planes far outside the box?). Not in
+    // tolerance_entries: a property of the emitted tables, not of the partition or the tree.
+    static constexpr double stored_plane = 1e-10;
 
     // ---- engine: critical regions and their certificate ----
     // A region is full-dimensional when its Chebyshev radius exceeds this: slivers of radius
@@ -119,6 +124,10 @@ struct Tolerances {
     double thin(bool real_double) const { return real_double ? thin_double : thin_float; }
     double verify(bool real_double) const { return real_double ? verify_double : verify_float; }
 };
+
+// The scale the controller's tolerances are relative to: max(|u_min|, |u_max|), the largest
+// force u0 can take.
+double u_scale(double u_min, double u_max);
 
 // Every value by name, the choices first, then the fixed accuracies: the one list that
 // partition files store and generated headers print.

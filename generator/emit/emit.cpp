@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/text.hpp"
+#include "core/tolerances.hpp"
 #include "empcc_pwa.h"  // runtime_c/: the status bits only (no EMPCC_REAL here)
 
 #include <algorithm>
@@ -214,9 +215,8 @@ namespace {
 using Values = std::map<std::string, std::string>;
 
 // The most a stored plane (float plus residues, or q31 with its residues) may be off the
-// generator's over the box, in a theta - b: a tenth of the LPs' accuracy, a hundredth of the
-// tree's margin. Beyond it emit refuses (planes far outside the box?).
-constexpr double max_plane_error = 1e-10;
+// generator's over the box (the tolerance policy's).
+constexpr double max_plane_error = Tolerances::stored_plane;
 
 // The tree as the runtime stores it (empcc_pwa.h, EMPCC_NODE_*): the nodes in pre-order, each
 // two entries (plane << 2 | kind, one child's code or both leaves' laws packed) or three (both
@@ -292,7 +292,9 @@ Layout layout_of(const PointLocationTree& tree, const FirstMovePartition& fm, co
     L.n_nodes = tree.nodes.size();
     L.n_laws = fm.laws.size();
     L.n_planes = tree.planes.size();
-    if (L.q31) L.fixed = fixed_format(info.box, std::max({std::abs(info.u_min), std::abs(info.u_max), std::abs(info.u_safe)}));
+    // u0's q31 format holds every u in [-u_scale, u_scale], u_safe included
+    if (!(info.u_safe >= info.u_min && info.u_safe <= info.u_max)) throw std::logic_error("emit: u_safe outside [u_min, u_max]");
+    if (L.q31) L.fixed = fixed_format(info.box, u_scale(info.u_min, info.u_max));
     if (std::optional<FlatTree> f = flatten(tree, L.n_laws, 16)) {
         L.flat = std::move(*f);
     } else if (std::optional<FlatTree> w = flatten(tree, L.n_laws, 32)) {
@@ -683,12 +685,11 @@ void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, cons
         return;
     }
     char buf[400];
-    const double u_scale = std::max(std::abs(info.u_min), std::abs(info.u_max));
     std::snprintf(buf, sizeof buf,
                   " * further than %.1e from its plane (a theta - b, unit normals; closer, the tree serves theta on\n"
                   " * either side), and u0 is within %.2e (%.1e of max |u|) of the double law's value,\n"
                   " * clamped into [U_MIN, U_MAX], at the same theta.",
-                  acc.plane_error, acc.law_error, acc.law_error / u_scale);
+                  acc.plane_error, acc.law_error, acc.law_error / u_scale(info.u_min, info.u_max));
     v["EXACTNESS"] =
         " * Fixed point (q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS and u0 = y 2^-" + P + "_MPC_U_FRAC_BITS,\n"
         " * x_i and y int32_t (" + v.at("PREFIX") + "_mpc_config.h). Integers only: no floating-point operation, no libgcc\n"

@@ -105,9 +105,9 @@ TreeOptions tree_options(const ControllerInfo& info, const Tolerances& tol, bool
     to.tol = tol;
     to.u_min = info.u_min;
     to.u_max = info.u_max;
-    const double u_scale = std::max(std::abs(info.u_min), std::abs(info.u_max));
-    to.agree_tol = tol.agree * u_scale;
-    to.thin_tol = tol.thin(real_double) * u_scale;
+    const double scale = u_scale(info.u_min, info.u_max);
+    to.agree_tol = tol.agree * scale;
+    to.thin_tol = tol.thin(real_double) * scale;
     to.threads = threads;
     return to;
 }

@@ -206,11 +206,11 @@ std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* 
 }
 
 double default_verify_tolerance(const MpQP& qp, const CraneProblem* pb, const Partition* partition, bool real_double) {
-    double u_scale = 0;
-    if (pb) u_scale = std::max(std::abs(pb->limits.u_min), std::abs(pb->limits.u_max));
-    else if (partition) u_scale = first_move_bound(first_move_partition(*partition, qp, partition->tolerances), qp.theta_box);
+    double scale = 0;
+    if (pb) scale = u_scale(pb->limits.u_min, pb->limits.u_max);
+    else if (partition) scale = first_move_bound(first_move_partition(*partition, qp, partition->tolerances), qp.theta_box);
     else throw InputError("verify: a generic mpQP's tolerance needs its partition (the range of its laws)");
-    return Tolerances{}.verify(real_double) * u_scale;
+    return Tolerances{}.verify(real_double) * scale;
 }
 
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
