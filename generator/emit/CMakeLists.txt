@@ -17,7 +17,7 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new "${embedded}")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp COPYONLY)
 
 empcc_layer(emit
-  SOURCES emit.cpp render.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  SOURCES emit.cpp flat_tree.cpp real_tables.cpp q31_tables.cpp header_doc.cpp render.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
   DEPS empcc_lookup)
 target_compile_definitions(empcc_emit PRIVATE EMPCC_VERSION="${PROJECT_VERSION}")
 # runtime_c/empcc_pwa.h defines the status bits once; the C++ side includes it for them.

@@ -1,0 +1,91 @@
+// Internal to the emit layer: the tables' layout and the helpers its files share (emit.cpp the
+// top level and the files, flat_tree.cpp the tree's flattening, real_tables.cpp the float and
+// double tables, q31_tables.cpp the fixed-point ones, header_doc.cpp the header's document).
+#pragma once
+#include "emit/emit.hpp"
+#include "core/tolerances.hpp"
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace empcc::emit_detail {
+
+using Values = std::map<std::string, std::string>;
+
+// The most a stored plane (float plus residues, or q31 with its residues) may be off the
+// generator's over the box (the tolerance policy's).
+constexpr double max_plane_error = Tolerances::stored_plane;
+
+// A C literal that reads back as exactly the stored value: the float nearest v (%.9g, 'f')
+// or v itself (%.17g). NaN, Inf and floats out of range are generation errors.
+std::string real_literal(double v, bool dbl, const std::string& what);
+
+// Rows of `per_line` entries, indented, comma-separated.
+template <class Format>
+std::string write_array(std::size_t n, std::size_t per_line, const Format& entry) {
+    std::string out;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (i % per_line == 0) out += i ? ",\n    " : "    ";
+        else out += ", ";
+        out += entry(i);
+    }
+    return out;
+}
+
+// The tree as the runtime stores it (empcc_pwa.h, EMPCC_NODE_*): the nodes in pre-order, each
+// two entries (plane << 2 | kind, one child's code or both leaves' laws packed) or three (both
+// leaves' codes, when the laws do not fit half an index).
+struct FlatTree {
+    std::vector<std::uint64_t> entries;
+    std::uint64_t root = 0;
+};
+
+// Sizes of the emitted tables. C has no empty arrays: a tree that is one leaf keeps one unused
+// plane, a partition without laws one unused law.
+struct Layout {
+    Real real = Real::Float;
+    bool dbl = false;  // real == Real::Double
+    bool q31 = false;  // real == Real::Q31
+    bool wide = false;  // 32-bit indices
+    std::size_t d = 0, n_nodes = 0, n_laws = 0, n_planes = 0;
+    FlatTree flat;
+    FixedFormat fixed;  // q31
+    std::size_t plane_rows() const { return std::max<std::size_t>(n_planes, 1); }
+    // the runtime reads a node's entries without bounds checks: 2 more after the last node
+    std::size_t tree_rows() const { return flat.entries.size() + 2; }
+    std::size_t law_rows() const { return std::max<std::size_t>(n_laws, 1); }
+    std::size_t plane_len() const { return q31 ? d : d + 1; }       // a, b (q31: b apart, in 64 bits)
+    std::size_t law_len() const { return q31 ? 2 * d + 2 : 2 * d + 1; }  // K0, u_c, c (q31: K, c, y_c, shift)
+};
+
+// The flat tree with indices of `bits` bits; empty if they cannot hold it (flat_tree.cpp).
+std::optional<FlatTree> flatten(const PointLocationTree& tree, std::size_t n_laws, unsigned bits);
+// The tree's table (flat_tree.cpp).
+void node_tables(Values& v, const Layout& L);
+
+// float and double tables (real_tables.cpp): the planes (and float residues), the laws.
+void real_plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L);
+void real_law_tables(Values& v, const FirstMovePartition& fm, const Layout& L);
+
+// q31 tables (q31_tables.cpp). scaled: v 2^frac rounded (mode -1: down, 0: to nearest, half
+// up, +1: up) as an integer; NumericalError naming what when it does not fit `bits` signed bits.
+long long scaled(double v, int frac, int mode, int bits, const std::string& what);
+std::pair<std::vector<long long>, std::vector<long long>> fixed_box(const ParamBox& box, const FixedFormat& f);
+double fixed_plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L);
+double fixed_law_tables(Values& v, const FirstMovePartition& fm, const ControllerInfo& info, const Layout& L);
+
+// The stored planes are not as exact as the point location needs over this box (emit.cpp).
+[[noreturn]] void box_too_large(const ControllerInfo& info, Real real, double error);
+
+// The header's document (header_doc.cpp).
+Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt, const Layout& L);
+void reference_values(Values& v, const ControllerInfo& info, const Layout& L);
+void stack_values(Values& v, const Layout& L);
+void flash_values(Values& v, const Layout& L, const TableBytes& b);
+void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, const ControllerInfo& info);
+
+}  // namespace empcc::emit_detail

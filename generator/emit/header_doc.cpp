@@ -1,0 +1,284 @@
+// The header's document: the values of its paragraphs, and the code and stack figures the
+// firmware tests measure.
+#include "emit/emit_internal.hpp"
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "empcc_pwa.h"  // runtime_c/: the status bits only (no EMPCC_REAL here)
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <iterator>
+
+namespace empcc {
+
+namespace {
+
+std::string upper(std::string s) {
+    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return s;
+}
+
+std::string fmt(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+// The worst stack per call that the firmware tests measure (targets/README.md: the frame of
+// <prefix>_mpc_eval and the deepest chain of libgcc routines it calls, from the linked
+// firmware's disassembly), for what they build: float and q31 tables on both targets
+// with 4 parameters, compiled by arm-none-eabi-gcc 12.2.1 with the flags of
+// targets/arm-none-eabi.cmake and the target's toolchain file. The tests fail when a
+// measurement exceeds these.
+struct MeasuredStack {
+    Real real;
+    const char* target;
+    const char* macro;  // <PREFIX>_MPC_STACK_BYTES_<macro>
+    const char* flags;
+    int bytes, libgcc;
+};
+constexpr MeasuredStack measured_stack[] = {
+    {Real::Float, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
+    {Real::Float, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
+    {Real::Q31, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 288, 0},
+    {Real::Q31, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 184, 0},
+};
+constexpr std::size_t measured_stack_n_theta = 4;
+
+// The code (runtime .text plus the libgcc routines fw_mpc_eval reaches in the linked firmware)
+// that the firmware tests measure, as bounds: 4 parameters, the compiler and flags above.
+// Measured: float 820-860 B on the M4F (no libgcc), 908-944 B plus 6,412 B of libgcc's soft
+// float and double on the M0+; q31 1,044-1,076 B on the M4F, 1,268-1,288 B on the M0+ (no
+// libgcc). The bounds leave some 10 % for other tables (the code folds table sizes into
+// constants) and compiler releases; run_firmware.sh fails when a measurement exceeds one.
+struct MeasuredCode {
+    Real real;
+    CodeTarget target;
+    const char* name;   // "Cortex-M4F"
+    const char* macro;  // <PREFIX>_MPC_CODE_BYTES_<macro>
+    std::size_t bytes;
+};
+constexpr MeasuredCode measured_code[] = {
+    {Real::Float, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 960},
+    {Real::Float, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 8192},
+    {Real::Q31, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 1216},
+    {Real::Q31, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 1472},
+};
+// Any other target, number type or parameter count: the runtime compiled for x86-64 takes
+// 784-1,863 B (gcc 12 -O2; float 1,365-1,400, double 784-786, q31 1,863), soft double on the
+// Cortex-M 768-824 B plus its libgcc routines. 4 KiB bounds the runtime itself; a core without
+// hardware for the number type adds its soft-float routines (6.4 KB on the M0+), which the
+// firmware may hold already.
+constexpr std::size_t stated_code_bytes = 4096;
+constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -std=c99 -ffp-contract=off";
+
+}  // namespace
+
+namespace emit_detail {
+
+// Names, sizes and scalars shared by the templates; the status bits as the runtime defines them.
+Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt, const Layout& L) {
+    Values v;
+    v["PREFIX"] = opt.prefix;
+    v["PREFIX_UPPER"] = v["GUARD"] = upper(opt.prefix);
+    v["VERSION"] = generator_version;
+    v["INPUT_NAME"] = c_comment_text(info.input_name);
+    v["INPUT_HASH"] = info.input_hash;
+    v["FORMULATION_HASH"] = info.formulation_hash;
+    v["REAL"] = L.q31 ? "int32_t" : L.dbl ? "double" : "float";
+    v["REAL_DOC"] = L.q31 ? "int32_t, fixed point (q31): the formats below" : v["REAL"];
+    v["INDEX_T"] = L.wide ? "uint32_t" : "uint16_t";
+    v["N_THETA"] = std::to_string(L.d);
+    v["TS"] = real_literal(info.Ts, L.dbl || L.q31, "Ts");
+    if (L.q31) {  // the force range rounded inwards: every u0 returned lies within the true one
+        const int g = L.fixed.u_frac;
+        v["U_MIN"] = std::to_string(scaled(info.u_min, g, +1, 32, "u_min"));
+        v["U_MAX"] = std::to_string(scaled(info.u_max, g, -1, 32, "u_max"));
+        v["U_SAFE"] = std::to_string(std::clamp(scaled(info.u_safe, g, 0, 32, "u_safe"), scaled(info.u_min, g, +1, 32, "u_min"),
+                                                scaled(info.u_max, g, -1, 32, "u_max")));
+        v["ALPHA"] = info.jog ? std::to_string(scaled(info.alpha, L.fixed.theta_frac.back(), 0, 32, "alpha")) : "0";
+    } else {
+        v["U_MIN"] = real_literal(info.u_min, L.dbl, "u_min");
+        v["U_MAX"] = real_literal(info.u_max, L.dbl, "u_max");
+        v["U_SAFE"] = real_literal(info.u_safe, L.dbl, "u_safe");
+        v["ALPHA"] = real_literal(info.alpha, L.dbl, "alpha");
+    }
+    v["DEPTH"] = std::to_string(tree.depth);
+    v["REGIONS"] = std::to_string(info.regions);
+    v["MERGED"] = std::to_string(info.merged_regions);
+    v["LAWS"] = std::to_string(L.n_laws);
+    v["NODES"] = std::to_string(L.n_nodes);
+    v["PLANES"] = std::to_string(L.n_planes);
+    v["ROOT"] = std::to_string(L.flat.root);
+    v["TREE_ENTRIES"] = std::to_string(L.flat.entries.size());
+    v["STATUS_OK"] = std::to_string(EMPCC_STATUS_OK);
+    v["STATUS_CLAMPED"] = std::to_string(EMPCC_STATUS_CLAMPED);
+    v["STATUS_NO_REGION"] = std::to_string(EMPCC_STATUS_NO_REGION);
+    v["STATUS_NONFINITE"] = std::to_string(EMPCC_STATUS_NONFINITE);
+    v["STATUS_BAD_TABLE"] = std::to_string(EMPCC_STATUS_BAD_TABLE);
+    v["TOLERANCES"] = info.tolerances;
+    v["MIRROR"] = std::to_string(info.mirror_axis + 1);
+    v["SYMMETRY_DOC"] =
+        info.mirror_axis < 0
+            ? " * Symmetry: none (the problem is not odd in theta, or generate --no-symmetry)."
+            : " * Symmetry: the problem is odd, u0(-theta) = -u0(theta) (checked exactly on its matrices):\n"
+              " * the tables cover theta[" + std::to_string(info.mirror_axis) + "] >= 0 and the runtime answers -u0(-theta) elsewhere.";
+    v["FORMULATION"] = info.formulation.empty() ? " * Formulation: the input file's own; the tables are its exact explicit solution." : info.formulation;
+    return v;
+}
+
+// The parameters, the reference (the crane's jog or a generic theta) and the example's use of it.
+void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
+    std::string params;
+    for (std::size_t i = 0; i < L.d; ++i)
+        params += (i ? "\n" : "") + std::string(" *   theta[") + std::to_string(i) + "] " + c_comment_text(info.parameters.at(i)) + ", in [" +
+                  fmt(info.box.lo(static_cast<Eigen::Index>(i))) + ", " + fmt(info.box.hi(static_cast<Eigen::Index>(i))) + "]";
+    v["PARAMETERS"] = params;
+    std::string table;
+    for (const auto& [dx, a] : info.alpha_table) table += (table.empty() ? "" : "\n") + std::string(" *   dx_max ") + fmt(dx) + " m -> alpha " + fmt(a);
+    const std::string& P = v.at("PREFIX_UPPER");
+    if (info.jog) {
+        v["REFERENCE_DOC"] = " * Jog reference: w1 = " + P + "_MPC_ALPHA while the button is pressed, 0 when released\n"
+                             " * (negated for the other direction). alpha = " + fmt(info.alpha) +
+                             " m/s keeps the predicted stopping overshoot\n * at dx_max = " + fmt(info.dx_max) +
+                             " m. For another dx_max, interpolate this map:\n" + table;
+        if (!info.alpha_warning.empty()) v["REFERENCE_DOC"] += "\n * Warning: " + info.alpha_warning + ".";
+        v["EXAMPLE_REFERENCE"] = "        theta[" + std::to_string(L.d - 1) + "] = button ? " + P + "_MPC_ALPHA : 0;  /* w1 */";
+    } else {
+        v["REFERENCE_DOC"] = " * theta as in the problem file (a generic mpQP; " + P + "_MPC_ALPHA is 0).";
+        v["EXAMPLE_REFERENCE"] = "        (void)button;";
+    }
+}
+
+// The header's flash paragraph and the code figures as macros.
+void flash_values(Values& v, const Layout& L, const TableBytes& b) {
+    std::string doc = " * Flash: " + std::to_string(b.tables()) + " bytes of tables (planes " + std::to_string(b.planes) +
+                      ", nodes " + std::to_string(b.nodes) + ", laws " + std::to_string(b.laws) + ", box " +
+                      std::to_string(b.other) + ") and the code\n * (the runtime and the libgcc routines it calls),";
+    std::string macros;
+    bool any = false;
+    for (const MeasuredCode& m : measured_code) {
+        if (m.real != L.real || L.d != measured_stack_n_theta) continue;
+        if (!any) doc += " as empcc's firmware tests bound it\n * (" + std::string(measured_stack_compiler) + "):";
+        any = true;
+        doc += "\n *   " + std::string(m.name) + ": at most " + std::to_string(m.bytes) + " bytes, " +
+               std::to_string(b.tables() + m.bytes) + " in all;";
+        macros += "#define " + v.at("GUARD") + "_MPC_CODE_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
+    }
+    const CodeBytes other = code_bytes(L.real, L.d, CodeTarget::Other);
+    doc += std::string(any ? "\n *  " : "") + " on other targets at most " + std::to_string(other.bytes) +
+           " bytes (stated, not measured;\n * a core without hardware for " + real_name(L.real) +
+           " arithmetic adds its soft-float routines).";
+    v["FLASH"] = doc;
+    v["CODE_MACROS"] = macros.empty() ? "" : "\n/* Flash of the code on the targets measured (see the top of this file), in bytes. */\n" + macros;
+}
+
+// How float tables decide the plane tests float cannot (the header's bit-exactness paragraph).
+std::string near_plane_note(const Layout& L) {
+    if (L.dbl) return "";
+    return "\n * Float tables: a plane test float cannot decide (theta within its error bound of the plane) is\n"
+           " * redone on the generator's plane (the planes plus their residues) with error-free float\n"
+           " * products and sums (empcc_pwa.h: empcc_below_exactly): no double arithmetic, so a\n"
+           " * single-precision FPU (Cortex-M4F) links no soft double. Without an FPU (__SOFTFP__,\n"
+           " * Cortex-M0+) that test is done in soft double instead, which is faster there.";
+}
+
+// The header's stack paragraph, with the figures as macros for the tables the firmware tests
+// measure.
+void stack_values(Values& v, const Layout& L) {
+    const std::string eval = v.at("PREFIX") + "_mpc_eval";
+    const auto of_real = [&](const MeasuredStack& m) { return m.real == L.real; };
+    const bool measured = L.d == measured_stack_n_theta && std::any_of(std::begin(measured_stack), std::end(measured_stack), of_real);
+    const std::string n = std::to_string(measured_stack_n_theta), kind = L.q31 ? "q31" : "float";
+    std::string doc = " * Stack: one frame of " + eval + " and the libgcc routines it calls; no recursion, no malloc,\n * no libc. ";
+    if (measured)
+        doc += "Worst case per call as empcc's firmware tests measure it for " + kind + " tables with\n * " + n +
+               " parameters (as these), ";
+    else
+        doc += "Not measured for " + std::string(real_name(L.real)) + " tables with " + v.at("N_THETA") +
+               " parameters (the frame that -fstack-usage\n * reports for " + eval +
+               ", plus libgcc's part). empcc's firmware tests measure float and q31 tables\n * with " + n + " parameters, ";
+    doc += std::string(measured_stack_compiler) + " and";
+    std::string macros;
+    for (const MeasuredStack& m : measured_stack) {
+        if (measured && !of_real(m)) continue;
+        doc += "\n *   " + std::string(m.target) + ", " + m.flags + ": " + std::to_string(m.bytes) + " bytes (" +
+               std::to_string(m.libgcc) + " in libgcc" + (measured ? "" : std::string(", ") + real_name(m.real)) + ")";
+        macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
+    }
+    if (measured)
+        doc += "\n * (" + v.at("GUARD") + "_MPC_STACK_BYTES_* below). With another compiler or other flags: the frame that\n"
+               " * -fstack-usage reports for " + eval + ", plus libgcc's part.";
+    v["STACK"] = doc;
+    v["STACK_MACROS"] = measured ? "\n/* Worst stack per call on the targets measured (see the top of this file), in bytes. */\n" + macros : "";
+}
+
+// What a plane test and u0 need to be as written (the header's paragraph after the tables'
+// sizes), the runtime's type and entry point, and for q31 the formats.
+void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, const ControllerInfo& info) {
+    const std::string& P = v.at("GUARD");
+    v["RUNTIME_TYPE"] = L.q31 ? "#define EMPCC_Q31 1" : "#define EMPCC_REAL " + v.at("PREFIX") + "_real_t";
+    v["STRUCT"] = L.q31 ? "empcc_pwa_q31" : "empcc_pwa";
+    v["EVAL"] = L.q31 ? "empcc_pwa_q31_eval" : "empcc_pwa_eval";
+    v["FIXED_POINT"] = "";
+    if (!L.q31) {
+        v["EXACTNESS"] =
+            " * Bit-exact results (u0 as empcc computed it on the host, where `empcc verify` checks the\n"
+            " * controller) need IEEE " + v.at("REAL") + " arithmetic rounded to nearest, in the order written: compile\n"
+            " * " + v.at("PREFIX") + "_mpc.c without fused multiply-add contraction (GCC, Clang: -ffp-contract=off, which\n"
+            " * the generated CMakeLists.txt sets) and without -ffast-math or -ffinite-math-only (empcc_pwa.h\n"
+            " * refuses them with #error)." + near_plane_note(L);
+        return;
+    }
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  " * further than %.1e from its plane (a theta - b, unit normals; closer, the tree serves theta on\n"
+                  " * either side), and u0 is within %.2e (%.1e of max |u|) of the double law's value,\n"
+                  " * clamped into [U_MIN, U_MAX], at the same theta.",
+                  acc.plane_error, acc.law_error, acc.law_error / u_scale(info.u_min, info.u_max));
+    v["EXACTNESS"] =
+        " * Fixed point (q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS and u0 = y 2^-" + P + "_MPC_U_FRAC_BITS,\n"
+        " * x_i and y int32_t (" + v.at("PREFIX") + "_mpc_config.h). Integers only: no floating-point operation, no libgcc\n"
+        " * call, the same u0 on every C99 compiler. NaN and Inf cannot occur (" + P + "_MPC_NONFINITE is never\n"
+        " * returned). Against the generator's double tables, bounds over the box: a plane test is exact\n" + std::string(buf);
+    std::string macros = "\n/* Fixed-point formats (empcc generate --real q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS,\n"
+                         " * u0 = y 2^-" + P + "_MPC_U_FRAC_BITS; U_MIN, U_MAX, U_SAFE in units of u0, ALPHA in those of\n"
+                         " * theta[" + std::to_string(L.d - 1) + "], the box rounded inwards. */\n";
+    for (std::size_t i = 0; i < L.d; ++i)
+        macros += "#define " + P + "_MPC_THETA" + std::to_string(i) + "_FRAC_BITS " + std::to_string(L.fixed.theta_frac[i]) + "\n";
+    std::string list;
+    for (std::size_t i = 0; i < L.d; ++i) list += (i ? ", " : "") + std::to_string(L.fixed.theta_frac[i]);
+    macros += "#define " + P + "_MPC_THETA_FRAC_BITS_LIST " + list + " /* the above, as an initialiser */\n";
+    macros += "#define " + P + "_MPC_U_FRAC_BITS " + std::to_string(L.fixed.u_frac) + "\n";
+    v["FIXED_POINT"] = macros;
+}
+
+}  // namespace emit_detail
+
+CodeTarget parse_target(const std::string& name) {
+    for (CodeTarget t : {CodeTarget::CortexM4F, CodeTarget::CortexM0Plus, CodeTarget::Other})
+        if (name == target_name(t)) return t;
+    throw OptionError("--target " + name + ": must be cortex-m4f, cortex-m0plus or other");
+}
+
+const char* target_name(CodeTarget t) {
+    switch (t) {
+        case CodeTarget::CortexM4F: return "cortex-m4f";
+        case CodeTarget::CortexM0Plus: return "cortex-m0plus";
+        case CodeTarget::Other: return "other";
+    }
+    return "?";
+}
+
+CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target) {
+    for (const MeasuredCode& m : measured_code)
+        if (m.real == real && m.target == target && n_theta == measured_stack_n_theta)
+            return {m.bytes, true, std::string(m.name) + " code, bounding empcc's firmware tests' measurement"};
+    return {stated_code_bytes, false, std::string("code on ") + (target == CodeTarget::Other ? "other targets" : target_name(target)) +
+                                          ", a stated bound (not measured)"};
+}
+
+}  // namespace empcc
