@@ -113,14 +113,8 @@ TEST_CASE("generated C (double) gives the partition's first move to 1e-9 of u_ma
          << " N) over " << pts.size() << " points; float worst at " << pts[worst_f].first.transpose() << " region " << pts[worst_f].second);
 }
 
-// The bound the q31 header states on |u0 - the double law| ("u0 is within E (...").
-double stated_q31_law_error() {
-    std::ifstream in(std::string(EMPCC_GENERATED_DIR) + "/generated_tq/tq_mpc.h");
-    const std::string h((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::size_t at = h.find("u0 is within ");
-    REQUIRE(at != std::string::npos);
-    return std::stod(h.substr(at + 13));
-}
+// The bound the q31 header states on |u0 - the double law| (its macro; the prose says it too).
+double stated_q31_law_error() { return TQ_MPC_Q31_LAW_ERROR; }
 
 TEST_CASE("generated C (q31) gives the partition's first move within the header's bound at the theta it receives") {
     const Fixture& f = fixture();
@@ -198,7 +192,8 @@ TEST_CASE("generated C: the odd crane's tables are half, and the mirrored half i
         std::ifstream in(std::string(EMPCC_GENERATED_DIR) + "/generated_tf/tf_mpc.h");
         return std::string(std::istreambuf_iterator<char>(in), {});
     }();
-    CHECK(header.find("Symmetry: the problem is odd, u0(-theta) = -u0(theta)") != std::string::npos);
+    CHECK(header.find("Symmetry: the problem is odd, u0(-theta) = -u0(theta)") != std::string::npos);  // the prose
+    CHECK(TF_MPC_MIRROR == 1);  // the fact: theta[0] >= 0 is covered
     std::mt19937_64 rng(23);
     std::uniform_real_distribution<double> u(-1.3, 1.3);
     int no_region = 0;

@@ -4,6 +4,7 @@
 #include "engine/certify.hpp"
 #include "reference/reference_qp.hpp"
 #include "tools/native.hpp"
+#include "tools/controller_dir.hpp"
 #include "crane/qp.hpp"
 #include "tools/verify.hpp"
 #include "emit/emit.hpp"
@@ -13,6 +14,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -78,10 +80,14 @@ std::string corrupted_copy(const std::string& prefix, const std::string& name, c
 // The tree table of controller `prefix` with every leaf sent to "no region" (law `laws`):
 // the nodes read in order (empcc_pwa.h, EMPCC_NODE_*), their leaf codes and packed laws replaced.
 std::vector<std::string> tree_without_laws(const std::string& prefix) {
-    std::smatch m;
     const std::string text = read_text(fs::path(generated(prefix)) / (prefix + "_mpc.c"));
-    REQUIRE(std::regex_search(text, m, std::regex(R"(codes below (\d+) are nodes' offsets, \d+ \+ l the leaf of law l \(l = (\d+): no region)")));
-    const unsigned long n_tree = std::stoul(m[1]), laws = std::stoul(m[2]);
+    const std::string config = read_text(fs::path(generated(prefix)) / (prefix + "_mpc_config.h"));
+    std::string guard = prefix;
+    for (char& ch : guard) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    const std::string tree_entries = define_value(config, guard + "_MPC_TREE_ENTRIES"), n_laws = define_value(config, guard + "_MPC_N_LAWS");
+    REQUIRE(!tree_entries.empty());
+    REQUIRE(!n_laws.empty());
+    const unsigned long n_tree = std::stoul(tree_entries), laws = std::stoul(n_laws);
     // found by hand: std::regex recurses per character and overflows the stack on the array
     const std::size_t at = text.find(prefix + "_tree[");
     REQUIRE(at != std::string::npos);

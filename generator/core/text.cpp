@@ -1,5 +1,7 @@
 #include "core/text.hpp"
 
+#include <cmath>
+#include <cstdlib>
 #include <string_view>
 
 namespace empcc {
@@ -7,6 +9,33 @@ namespace empcc {
 std::string hex_byte(char c) {
     char buf[8];
     std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned char>(c));
+    return buf;
+}
+
+std::string c_string_text(const std::string& s) {
+    std::string out;
+    for (const char c : s) {
+        if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\' && c != '?') {
+            out += c;
+            continue;
+        }
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\%03o", static_cast<unsigned>(static_cast<unsigned char>(c)));
+        out += buf;
+    }
+    return out;
+}
+
+std::string exact_text(double v) {
+    char buf[48];
+    if (v == std::floor(v) && std::abs(v) < 1e15) {
+        std::snprintf(buf, sizeof buf, "%.0f", v);
+        return buf;
+    }
+    for (int digits = 1; digits <= 17; ++digits) {
+        std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+        if (std::strtod(buf, nullptr) == v) break;
+    }
     return buf;
 }
 

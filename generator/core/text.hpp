@@ -41,6 +41,14 @@ std::string hex_byte(char c);
 // header's #define lines, not from comments).
 std::string c_comment_text(const std::string& s);
 
+// s as the inside of a C string literal: printable ASCII as is but for '"', '\\' and '?' (no
+// trigraph), which, like every other byte, are written as three-digit octal escapes (which,
+// unlike \x, cannot run into the next character).
+std::string c_string_text(const std::string& s);
+
+// v in the shortest %g form that reads back exactly (counts below 1e15 without exponent).
+std::string exact_text(double v);
+
 // s as one line of Markdown, also inside a table cell: a backslash before '|' (a cell's end),
 // '\\', '[', ']', '(', ')', '!', '`', '*' and '_' (so a name like "![x](https://...)" is not
 // a remote image or link, nor code or emphasis), &lt; for '<' (no HTML), \xHH for control

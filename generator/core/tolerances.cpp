@@ -1,5 +1,7 @@
 #include "core/tolerances.hpp"
 
+#include "core/text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -73,16 +75,8 @@ double u_scale(double u_min, double u_max) { return std::max(std::abs(u_min), st
 
 std::string describe(const Tolerances& tol, const std::string& line_prefix) {
     std::string out;
-    char buf[48];
-    for (const auto& [name, value] : tolerance_entries(tol)) {
-        if (value == std::floor(value) && value < 1e15) std::snprintf(buf, sizeof buf, "%.0f", value);  // counts
-        else
-            for (int digits = 1; digits <= 17; ++digits) {  // the shortest form that reads back exactly
-                std::snprintf(buf, sizeof buf, "%.*g", digits, value);
-                if (std::strtod(buf, nullptr) == value) break;
-            }
-        out += (out.empty() ? "" : "\n") + line_prefix + name + " = " + buf;
-    }
+    for (const auto& [name, value] : tolerance_entries(tol))
+        out += (out.empty() ? "" : "\n") + line_prefix + name + " = " + exact_text(value);  // counts without exponent
     return out;
 }
 

@@ -140,6 +140,8 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         real_plane_tables(v, tree, info, L);
         real_law_tables(v, fm, L);
     }
+    v["BOX_LO_LIST"] = v.at("BOX_LO").substr(4);  // without write_array's indentation
+    v["BOX_HI_LIST"] = v.at("BOX_HI").substr(4);
     exactness_values(v, L, acc, info);
     node_tables(v, L);
     if (accuracy) *accuracy = acc;

@@ -26,10 +26,14 @@ struct ControllerInfo {
     std::size_t regions = 0, merged_regions = 0;
     std::string input_name, input_hash;  // file name and FNV-1a 64 of its bytes (hex)
     std::string tolerances;              // the policy it was built with, describe() lines
+    // Key values of that policy, as <PREFIX>_MPC_<name> macros of the config header: (name,
+    // value relative to max(|u_min|, |u_max|)).
+    std::vector<std::pair<std::string, double>> tolerance_facts;
     // Header lines (" * ...") when the tables solve a reduced formulation of the input file
     // (empcc explore): what differs and how closely it behaves like the full MPC; "" : its own.
     std::string formulation;
     std::string formulation_hash;  // FNV-1a 64 of that formulation's crane file; "" : its own
+    std::string formulation_file;  // that file's name in the controller's directory; "" : its own
 };
 
 // The number type of the tables and the API (generate --real): float, double, or q31, fixed

@@ -88,6 +88,12 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["INPUT_NAME"] = c_comment_text(info.input_name);
     v["INPUT_HASH"] = info.input_hash;
     v["FORMULATION_HASH"] = info.formulation_hash;
+    v["FORMULATION_FILE"] = c_string_text(info.formulation_file);
+    v["REAL_NAME"] = real_name(L.real);
+    std::string tolerances;
+    for (const auto& [name, value] : info.tolerance_facts)
+        tolerances += "#define " + upper(opt.prefix) + "_MPC_" + name + " " + exact_text(value) + "\n";
+    v["TOLERANCE_MACROS"] = tolerances.empty() ? "" : "/* Key values of the tolerance policy (the header's list), relative to max(|U_MIN|, |U_MAX|). */\n" + tolerances;
     v["REAL"] = L.q31 ? "int32_t" : L.dbl ? "double" : "float";
     v["REAL_DOC"] = L.q31 ? "int32_t, fixed point (q31): the formats below" : v["REAL"];
     v["INDEX_T"] = L.wide ? "uint32_t" : "uint16_t";
@@ -253,6 +259,8 @@ void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, cons
     for (std::size_t i = 0; i < L.d; ++i) list += (i ? ", " : "") + std::to_string(L.fixed.theta_frac[i]);
     macros += "#define " + P + "_MPC_THETA_FRAC_BITS_LIST " + list + " /* the above, as an initialiser */\n";
     macros += "#define " + P + "_MPC_U_FRAC_BITS " + std::to_string(L.fixed.u_frac) + "\n";
+    macros += "#define " + P + "_MPC_Q31_PLANE_ERROR " + exact_text(acc.plane_error) + " /* a plane test is exact further from it */\n";
+    macros += "#define " + P + "_MPC_Q31_LAW_ERROR " + exact_text(acc.law_error) + " /* |u0 - the generator's law, clamped| */\n";
     v["FIXED_POINT"] = macros;
 }
 

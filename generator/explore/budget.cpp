@@ -158,6 +158,7 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
         const std::string text = crane_file_text(b.formulation, description);
         b.generated.info.formulation = formulation_doc(problem, b, name, text);
         b.generated.info.formulation_hash = text_hash(text);
+        b.generated.info.formulation_file = name;
         EmitOptions emit;
         emit.prefix = go.prefix;
         emit.real = go.real;

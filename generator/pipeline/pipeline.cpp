@@ -192,6 +192,10 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     GenerateResult r;
     r.info = controller_info(problem);
     r.info.tolerances = describe(opt.partition.tol, " *   ");
+    const bool real_double = opt.real == Real::Double;  // q31 tables serve at the float tolerances
+    r.info.tolerance_facts = {{"TOL_AGREE", opt.partition.tol.agree},
+                              {"TOL_THIN", opt.partition.tol.thin(real_double)},
+                              {"TOL_VERIFY", opt.partition.tol.verify(real_double)}};
     r.info.formulation = opt.formulation;
     r.info.formulation_hash = opt.formulation_hash;
     const auto t0 = std::chrono::steady_clock::now();

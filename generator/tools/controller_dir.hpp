@@ -13,6 +13,9 @@ std::map<std::string, std::string> parse_manifest(const std::string& text, const
 // The value of `#define NAME "..."` on a line of its own; "" if there is none. (Comment text
 // cannot start a line with it: the emitter escapes names and keeps comments on ` * ` lines.)
 std::string define_string(const std::string& text, const std::string& name);
+// The value of `#define NAME value` on a line of its own, up to the next space (a number);
+// "" if there is none.
+std::string define_value(const std::string& text, const std::string& name);
 
 // have is want with its line `marker` replaced by comment lines as c_comment_text writes them
 // (" * " then printable ASCII without "*/", "??" or a final backslash), which cannot end it.

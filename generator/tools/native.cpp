@@ -327,6 +327,11 @@ NativeController NativeController::load(const std::string& dir_text) {
     if (stated != c.formulation_hash_)
         throw InputError(what + ": " + p + "_mpc_config.h states the formulation hash '" + stated + "', the manifest " +
                          (c.formulation_hash_.empty() ? "lists no " + p + "_formulation.json" : "lists " + c.formulation_hash_));
+    const std::string stated_file = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_FORMULATION_FILE");
+    if (stated_file != (c.formulation_hash_.empty() ? "" : p + "_formulation.json"))
+        throw InputError(what + ": " + p + "_mpc_config.h states the formulation file '" + stated_file.substr(0, 80) +
+                         "', the manifest " + (c.formulation_hash_.empty() ? "lists none" : "lists " + p + "_formulation.json"));
+    const std::string stated_real = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_REAL");
 
     WorkDir work;
     std::string tmpl = (fs::temp_directory_path() / "empcc-native-XXXXXX").string();
@@ -344,6 +349,9 @@ NativeController NativeController::load(const std::string& dir_text) {
     static const char* const reals[] = {"float", "double", "q31"};
     if (!(info[1] == 0 || info[1] == 1 || info[1] == 2)) throw InputError(what + ": the controller states no number type");
     c.real_ = reals[static_cast<int>(info[1])];
+    if (stated_real != c.real_)
+        throw InputError(what + ": " + p + "_mpc_config.h states the number type '" + stated_real.substr(0, 80) +
+                         "', its tables are " + c.real_);
     c.ts_ = info[2];
     c.alpha_ = info[3];
     c.u_min_ = info[4];
