@@ -473,7 +473,7 @@ struct GenerateCliOptions {
 };
 
 void print_generate_result(const std::string& file, const GenerateResult& r, const GenerateCliOptions& opt) {
-    const ControllerInfo& info = r.info;
+    const GeneratedInfo& info = r.info;
     const TreeStats& ts = r.tree_stats;
     std::printf("problem         %s (%s)\n", file.c_str(), info.input_hash.c_str());
     if (info.jog) std::printf("alpha           %.9g m/s for dx_max = %g m\n", info.alpha, info.dx_max);

@@ -49,7 +49,7 @@ std::string real_literal(double v, bool dbl, const std::string& what) {
                   ": the parameter box (%s; |theta_i| summed up to %g) is too large for --real %s tables: their planes "
                   "are exact only to %.2g over it, and the point location needs %g; use --real double, or give the "
                   "parameters units in which the box is smaller",
-                  info.jog ? "domain" : "theta_min, theta_max", sum, real_name(real), error, max_plane_error);
+                  info.box_source.c_str(), sum, real_name(real), error, max_plane_error);
     throw InputError(info.input_name + what);
 }
 

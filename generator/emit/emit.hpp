@@ -12,17 +12,29 @@
 
 namespace empcc {
 
-// What the header documents and the runtime needs besides the tables.
+// A constant of the problem that the config header carries as <PREFIX>_MPC_<name>, in the
+// tables' number type (q31: in the format of theta[q31_theta]), with its comment.
+struct NamedConstant {
+    std::string name;  // upper case, e.g. ALPHA (the crane's jog reference)
+    double value = 0;
+    std::size_t q31_theta = 0;
+    std::string comment;
+};
+
+// What the header documents and the runtime needs besides the tables. The caller describes its
+// problem (constants, reference lines); emit knows only an mpQP's controller.
 struct ControllerInfo {
     std::vector<std::string> parameters;  // one line per theta entry: name, unit
     ParamBox box;
     double Ts = 0, u_min = 0, u_max = 0;
     double u_safe = 0;                    // returned for NaN/Inf theta and outside the feasible set
-    bool jog = false;                     // theta's last entry is the jog reference w1 (crane)
-    double alpha = 0, dx_max = 0;
-    std::string alpha_warning;            // AlphaResult::warning
+    std::vector<NamedConstant> constants;  // after U_SAFE in the config header
+    // The header's paragraph on theta's reference (" * ..." lines) and the example's statement
+    // setting it (example_main.c: `button` is the operator's input); @GUARD@ in them stands for
+    // the macros' prefix (upper case).
+    std::string reference_doc, example_reference;
+    std::string box_source;               // what the input file calls the box, for messages
     int mirror_axis = -1;                 // j >= 0: the tables cover theta_j >= 0 and u0 is odd
-    std::vector<std::pair<double, double>> alpha_table;  // (dx_max, alpha)
     std::size_t regions = 0, merged_regions = 0;
     std::string input_name, input_hash;  // file name and FNV-1a 64 of its bytes (hex)
     std::string tolerances;              // the policy it was built with, describe() lines

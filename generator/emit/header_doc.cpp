@@ -105,13 +105,20 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
         v["U_MAX"] = std::to_string(scaled(info.u_max, g, -1, 32, "u_max"));
         v["U_SAFE"] = std::to_string(std::clamp(scaled(info.u_safe, g, 0, 32, "u_safe"), scaled(info.u_min, g, +1, 32, "u_min"),
                                                 scaled(info.u_max, g, -1, 32, "u_max")));
-        v["ALPHA"] = info.jog ? std::to_string(scaled(info.alpha, L.fixed.theta_frac.back(), 0, 32, "alpha")) : "0";
     } else {
         v["U_MIN"] = real_literal(info.u_min, L.dbl, "u_min");
         v["U_MAX"] = real_literal(info.u_max, L.dbl, "u_max");
         v["U_SAFE"] = real_literal(info.u_safe, L.dbl, "u_safe");
-        v["ALPHA"] = real_literal(info.alpha, L.dbl, "alpha");
     }
+    std::string constants;
+    for (const NamedConstant& c : info.constants) {
+        std::string what = c.name;
+        for (char& ch : what) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        const std::string value = L.q31 ? std::to_string(scaled(c.value, L.fixed.theta_frac.at(c.q31_theta), 0, 32, what))
+                                        : real_literal(c.value, L.dbl, what);
+        constants += "#define " + v.at("GUARD") + "_MPC_" + c.name + " " + value + (c.comment.empty() ? "" : "        /* " + c.comment + " */") + "\n";
+    }
+    v["CONSTANTS"] = constants;
     v["DEPTH"] = std::to_string(tree.depth);
     v["REGIONS"] = std::to_string(info.regions);
     v["MERGED"] = std::to_string(info.merged_regions);
@@ -136,27 +143,19 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     return v;
 }
 
-// The parameters, the reference (the crane's jog or a generic theta) and the example's use of it.
+// The parameters, and the caller's reference paragraph and example statement (ControllerInfo).
 void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
     std::string params;
     for (std::size_t i = 0; i < L.d; ++i)
         params += (i ? "\n" : "") + std::string(" *   theta[") + std::to_string(i) + "] " + c_comment_text(info.parameters.at(i)) + ", in [" +
                   fmt(info.box.lo(static_cast<Eigen::Index>(i))) + ", " + fmt(info.box.hi(static_cast<Eigen::Index>(i))) + "]";
     v["PARAMETERS"] = params;
-    std::string table;
-    for (const auto& [dx, a] : info.alpha_table) table += (table.empty() ? "" : "\n") + std::string(" *   dx_max ") + fmt(dx) + " m -> alpha " + fmt(a);
-    const std::string& P = v.at("PREFIX_UPPER");
-    if (info.jog) {
-        v["REFERENCE_DOC"] = " * Jog reference: w1 = " + P + "_MPC_ALPHA while the button is pressed, 0 when released\n"
-                             " * (negated for the other direction). alpha = " + fmt(info.alpha) +
-                             " m/s keeps the predicted stopping overshoot\n * at dx_max = " + fmt(info.dx_max) +
-                             " m. For another dx_max, interpolate this map:\n" + table;
-        if (!info.alpha_warning.empty()) v["REFERENCE_DOC"] += "\n * Warning: " + info.alpha_warning + ".";
-        v["EXAMPLE_REFERENCE"] = "        theta[" + std::to_string(L.d - 1) + "] = button ? " + P + "_MPC_ALPHA : 0;  /* w1 */";
-    } else {
-        v["REFERENCE_DOC"] = " * theta as in the problem file (a generic mpQP; " + P + "_MPC_ALPHA is 0).";
-        v["EXAMPLE_REFERENCE"] = "        (void)button;";
-    }
+    const auto with_guard = [&](std::string s) {
+        for (std::size_t at; (at = s.find("@GUARD@")) != std::string::npos;) s.replace(at, 7, v.at("GUARD"));
+        return s;
+    };
+    v["REFERENCE_DOC"] = with_guard(info.reference_doc);
+    v["EXAMPLE_REFERENCE"] = with_guard(info.example_reference);
 }
 
 // The header's flash paragraph and the code figures as macros.
@@ -251,8 +250,10 @@ void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, cons
         " * call, the same u0 on every C99 compiler. NaN and Inf cannot occur (" + P + "_MPC_NONFINITE is never\n"
         " * returned). Against the generator's double tables, bounds over the box: a plane test is exact\n" + std::string(buf);
     std::string macros = "\n/* Fixed-point formats (empcc generate --real q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS,\n"
-                         " * u0 = y 2^-" + P + "_MPC_U_FRAC_BITS; U_MIN, U_MAX, U_SAFE in units of u0, ALPHA in those of\n"
-                         " * theta[" + std::to_string(L.d - 1) + "], the box rounded inwards. */\n";
+                         " * u0 = y 2^-" + P + "_MPC_U_FRAC_BITS; U_MIN, U_MAX, U_SAFE in units of u0";
+    for (const NamedConstant& c : info.constants)
+        macros += ", " + c.name + " in those of\n * theta[" + std::to_string(c.q31_theta) + "]";
+    macros += ", the box rounded inwards. */\n";
     for (std::size_t i = 0; i < L.d; ++i)
         macros += "#define " + P + "_MPC_THETA" + std::to_string(i) + "_FRAC_BITS " + std::to_string(L.fixed.theta_frac[i]) + "\n";
     std::string list;

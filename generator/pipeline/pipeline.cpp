@@ -65,15 +65,33 @@ bool same_problem(const MpQP& a, const MpQP& b) {
            a.theta_box.lo == b.theta_box.lo && a.theta_box.hi == b.theta_box.hi;
 }
 
+// %.9g, as the header writes its figures.
+std::string figure(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+// The constant ALPHA every controller carries (the sandbox's runner reads it): the crane's jog
+// reference, 0 for a generic mpQP.
+NamedConstant alpha_constant(double alpha, std::size_t n_theta) {
+    return {"ALPHA", alpha, n_theta - 1, "w1 while the jog button is pressed (0 released)"};
+}
+
 // What the header documents and the runtime needs besides the tables: for a crane, its
 // limits, Ts and alpha with the dx_max -> alpha map of (19).
-ControllerInfo controller_info(const LoadedProblem& problem) {
-    ControllerInfo info;
+GeneratedInfo controller_info(const LoadedProblem& problem) {
+    GeneratedInfo info;
     info.box = problem.mpqp.theta_box;
     info.input_name = std::filesystem::path(problem.path).filename().string();
     info.input_hash = file_hash(problem.path);
+    const std::size_t d = static_cast<std::size_t>(info.box.lo.size());
     if (!problem.is_crane()) {
         info.parameters = problem.mpqp.theta_box.names;
+        info.constants = {alpha_constant(0, d)};
+        info.reference_doc = " * theta as in the problem file (a generic mpQP; @GUARD@_MPC_ALPHA is 0).";
+        info.example_reference = "        (void)button;";
+        info.box_source = "theta_min, theta_max";
         return info;
     }
     const CraneProblem& pb = problem.crane;
@@ -94,7 +112,17 @@ ControllerInfo controller_info(const LoadedProblem& problem) {
     const AlphaResult alpha = solve_alpha(rp, pb.dx_max);
     info.alpha = alpha.alpha;
     info.alpha_warning = alpha.warning;
-    for (const AlphaTableEntry& e : alpha_table(rp, 10)) info.alpha_table.emplace_back(e.dx_max, e.alpha);
+    std::string table;
+    for (const AlphaTableEntry& e : alpha_table(rp, 10))
+        table += (table.empty() ? "" : "\n") + std::string(" *   dx_max ") + figure(e.dx_max) + " m -> alpha " + figure(e.alpha);
+    info.constants = {alpha_constant(info.alpha, d)};
+    info.reference_doc = " * Jog reference: w1 = @GUARD@_MPC_ALPHA while the button is pressed, 0 when released\n"
+                         " * (negated for the other direction). alpha = " + figure(info.alpha) +
+                         " m/s keeps the predicted stopping overshoot\n * at dx_max = " + figure(info.dx_max) +
+                         " m. For another dx_max, interpolate this map:\n" + table;
+    if (!info.alpha_warning.empty()) info.reference_doc += "\n * Warning: " + info.alpha_warning + ".";
+    info.example_reference = "        theta[" + std::to_string(d - 1) + "] = button ? @GUARD@_MPC_ALPHA : 0;  /* w1 */";
+    info.box_source = "domain";
     return info;
 }
 

@@ -80,8 +80,16 @@ struct GenerateOptions {
     const Partition* solved = nullptr;
 };
 
+// The controller's description for emit (built from the problem: for a crane its limits, Ts,
+// the jog reference ALPHA and its dx_max -> alpha map), and the crane's alpha for reports.
+struct GeneratedInfo : ControllerInfo {
+    bool jog = false;             // theta's last entry is the jog reference w1 (crane)
+    double alpha = 0, dx_max = 0;
+    std::string alpha_warning;    // AlphaResult::warning
+};
+
 struct GenerateResult {
-    ControllerInfo info;
+    GeneratedInfo info;
     Partition partition;
     double solve_seconds = 0;          // solving (or reading) the partition
     FirstMovePartition first_move;     // regions with their first-move laws, unmerged (the half
