@@ -1,7 +1,10 @@
 # templates/ and runtime_c/ become string literals in the library (embedded_files.hpp): the
 # generator binary carries the one copy of them.
 set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.in templates/example_main.c.in
-    templates/CMakeLists.txt.in templates/host_shim.c.in templates/host_runner.c runtime_c/empcc_pwa.h)
+    templates/CMakeLists.txt.in templates/host_shim.c.in templates/host_runner.c runtime_c/empcc_pwa.h
+    templates/doc/symmetry_none.in templates/doc/symmetry_odd.in templates/doc/formulation_own.in
+    templates/doc/exactness_float.in templates/doc/near_plane_float.in templates/doc/exactness_q31.in
+    templates/doc/fixed_point_formats.in)
 set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
 string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
 string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")

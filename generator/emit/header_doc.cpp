@@ -1,6 +1,7 @@
 // The header's document: the values of its paragraphs, and the code and stack figures the
 // firmware tests measure.
 #include "emit/emit_internal.hpp"
+#include "emit/render.hpp"
 
 #include "core/error.hpp"
 #include "core/text.hpp"
@@ -134,12 +135,9 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["STATUS_BAD_TABLE"] = std::to_string(EMPCC_STATUS_BAD_TABLE);
     v["TOLERANCES"] = info.tolerances;
     v["MIRROR"] = std::to_string(info.mirror_axis + 1);
-    v["SYMMETRY_DOC"] =
-        info.mirror_axis < 0
-            ? " * Symmetry: none (the problem is not odd in theta, or generate --no-symmetry)."
-            : " * Symmetry: the problem is odd, u0(-theta) = -u0(theta) (checked exactly on its matrices):\n"
-              " * the tables cover theta[" + std::to_string(info.mirror_axis) + "] >= 0 and the runtime answers -u0(-theta) elsewhere.";
-    v["FORMULATION"] = info.formulation.empty() ? " * Formulation: the input file's own; the tables are its exact explicit solution." : info.formulation;
+    v["MIRROR_AXIS"] = std::to_string(info.mirror_axis);
+    v["SYMMETRY_DOC"] = render_doc(info.mirror_axis < 0 ? "symmetry_none" : "symmetry_odd", v);
+    v["FORMULATION"] = info.formulation.empty() ? render_doc("formulation_own", v) : info.formulation;
     return v;
 }
 
@@ -181,15 +179,6 @@ void flash_values(Values& v, const Layout& L, const TableBytes& b) {
     v["CODE_MACROS"] = macros.empty() ? "" : "\n/* Flash of the code on the targets measured (see the top of this file), in bytes. */\n" + macros;
 }
 
-// How float tables decide the plane tests float cannot (the header's bit-exactness paragraph).
-std::string near_plane_note(const Layout& L) {
-    if (L.dbl) return "";
-    return "\n * Float tables: a plane test float cannot decide (theta within its error bound of the plane) is\n"
-           " * redone on the generator's plane (the planes plus their residues) with error-free float\n"
-           " * products and sums (empcc_pwa.h: empcc_below_exactly): no double arithmetic, so a\n"
-           " * single-precision FPU (Cortex-M4F) links no soft double. Without an FPU (__SOFTFP__,\n"
-           " * Cortex-M0+) that test is done in soft double instead, which is faster there.";
-}
 
 // The header's stack paragraph, with the figures as macros for the tables the firmware tests
 // measure.
@@ -230,30 +219,24 @@ void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, cons
     v["EVAL"] = L.q31 ? "empcc_pwa_q31_eval" : "empcc_pwa_eval";
     v["FIXED_POINT"] = "";
     if (!L.q31) {
-        v["EXACTNESS"] =
-            " * Bit-exact results (u0 as empcc computed it on the host, where `empcc verify` checks the\n"
-            " * controller) need IEEE " + v.at("REAL") + " arithmetic rounded to nearest, in the order written: compile\n"
-            " * " + v.at("PREFIX") + "_mpc.c without fused multiply-add contraction (GCC, Clang: -ffp-contract=off, which\n"
-            " * the generated CMakeLists.txt sets) and without -ffast-math or -ffinite-math-only (empcc_pwa.h\n"
-            " * refuses them with #error)." + near_plane_note(L);
+        // float tables: how they decide the plane tests float cannot
+        v["NEAR_PLANE"] = L.dbl ? "" : render_doc("near_plane_float", v);
+        v["EXACTNESS"] = render_doc("exactness_float", v);
         return;
     }
-    char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  " * further than %.1e from its plane (a theta - b, unit normals; closer, the tree serves theta on\n"
-                  " * either side), and u0 is within %.2e (%.1e of max |u|) of the double law's value,\n"
-                  " * clamped into [U_MIN, U_MAX], at the same theta.",
-                  acc.plane_error, acc.law_error, acc.law_error / u_scale(info.u_min, info.u_max));
-    v["EXACTNESS"] =
-        " * Fixed point (q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS and u0 = y 2^-" + P + "_MPC_U_FRAC_BITS,\n"
-        " * x_i and y int32_t (" + v.at("PREFIX") + "_mpc_config.h). Integers only: no floating-point operation, no libgcc\n"
-        " * call, the same u0 on every C99 compiler. NaN and Inf cannot occur (" + P + "_MPC_NONFINITE is never\n"
-        " * returned). Against the generator's double tables, bounds over the box: a plane test is exact\n" + std::string(buf);
-    std::string macros = "\n/* Fixed-point formats (empcc generate --real q31): theta[i] = x_i 2^-" + P + "_MPC_THETA<i>_FRAC_BITS,\n"
-                         " * u0 = y 2^-" + P + "_MPC_U_FRAC_BITS; U_MIN, U_MAX, U_SAFE in units of u0";
-    for (const NamedConstant& c : info.constants)
-        macros += ", " + c.name + " in those of\n * theta[" + std::to_string(c.q31_theta) + "]";
-    macros += ", the box rounded inwards. */\n";
+    const auto figure = [](const char* format, double x) {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, format, x);
+        return std::string(buf);
+    };
+    v["PLANE_ERROR"] = figure("%.1e", acc.plane_error);
+    v["LAW_ERROR"] = figure("%.2e", acc.law_error);
+    v["LAW_ERROR_REL"] = figure("%.1e", acc.law_error / u_scale(info.u_min, info.u_max));
+    v["EXACTNESS"] = render_doc("exactness_q31", v);
+    std::string units;
+    for (const NamedConstant& c : info.constants) units += ", " + c.name + " in those of\n * theta[" + std::to_string(c.q31_theta) + "]";
+    v["CONSTANT_UNITS"] = units;
+    std::string macros = render_doc("fixed_point_formats", v) + "\n";
     for (std::size_t i = 0; i < L.d; ++i)
         macros += "#define " + P + "_MPC_THETA" + std::to_string(i) + "_FRAC_BITS " + std::to_string(L.fixed.theta_frac[i]) + "\n";
     std::string list;

@@ -24,4 +24,10 @@ std::string render_template(const std::string& name, const std::map<std::string,
     return out;
 }
 
+std::string render_doc(const std::string& name, const std::map<std::string, std::string>& values) {
+    std::string out = render_template("templates/doc/" + name + ".in", values);
+    if (!out.empty() && out.back() == '\n') out.pop_back();
+    return out;
+}
+
 }  // namespace empcc

@@ -9,4 +9,7 @@ namespace empcc {
 // value is a generator error (NumericalError naming the template and the key).
 std::string render_template(const std::string& name, const std::map<std::string, std::string>& values);
 
+// A paragraph of the header (templates/doc/<name>.in) rendered, without the file's final line end.
+std::string render_doc(const std::string& name, const std::map<std::string, std::string>& values);
+
 }  // namespace empcc
