@@ -158,56 +158,48 @@ void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
 
 // The header's flash paragraph and the code figures as macros.
 void flash_values(Values& v, const Layout& L, const TableBytes& b) {
-    std::string doc = " * Flash: " + std::to_string(b.tables()) + " bytes of tables (planes " + std::to_string(b.planes) +
-                      ", nodes " + std::to_string(b.nodes) + ", laws " + std::to_string(b.laws) + ", box " +
-                      std::to_string(b.other) + ") and the code\n * (the runtime and the libgcc routines it calls),";
-    std::string macros;
-    bool any = false;
+    v["TABLE_BYTES"] = std::to_string(b.tables());
+    v["PLANE_BYTES"] = std::to_string(b.planes);
+    v["NODE_BYTES"] = std::to_string(b.nodes);
+    v["LAW_BYTES"] = std::to_string(b.laws);
+    v["BOX_BYTES"] = std::to_string(b.other);
+    v["COMPILER"] = measured_stack_compiler;
+    std::string targets, macros;
     for (const MeasuredCode& m : measured_code) {
         if (m.real != L.real || L.d != measured_stack_n_theta) continue;
-        if (!any) doc += " as empcc's firmware tests bound it\n * (" + std::string(measured_stack_compiler) + "):";
-        any = true;
-        doc += "\n *   " + std::string(m.name) + ": at most " + std::to_string(m.bytes) + " bytes, " +
-               std::to_string(b.tables() + m.bytes) + " in all;";
+        targets += "\n *   " + std::string(m.name) + ": at most " + std::to_string(m.bytes) + " bytes, " +
+                   std::to_string(b.tables() + m.bytes) + " in all;";
         macros += "#define " + v.at("GUARD") + "_MPC_CODE_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
     }
-    const CodeBytes other = code_bytes(L.real, L.d, CodeTarget::Other);
-    doc += std::string(any ? "\n *  " : "") + " on other targets at most " + std::to_string(other.bytes) +
-           " bytes (stated, not measured;\n * a core without hardware for " + real_name(L.real) +
-           " arithmetic adds its soft-float routines).";
-    v["FLASH"] = doc;
-    v["CODE_MACROS"] = macros.empty() ? "" : "\n/* Flash of the code on the targets measured (see the top of this file), in bytes. */\n" + macros;
+    v["CODE_TARGETS"] = targets;
+    // the measured targets' lines; "on other targets" then continues their list, indented as it
+    v["CODE_LINES"] = targets.empty() ? "" : render_doc("flash_measured", v);
+    v["CONTINUED"] = targets.empty() ? "" : "\n *  ";
+    v["OTHER_CODE_BYTES"] = std::to_string(code_bytes(L.real, L.d, CodeTarget::Other).bytes);
+    v["FLASH"] = render_doc("flash", v);
+    v["CODE_MACROS"] = macros.empty() ? "" : render_doc("code_macros", v) + "\n" + macros;
 }
 
 
 // The header's stack paragraph, with the figures as macros for the tables the firmware tests
 // measure.
 void stack_values(Values& v, const Layout& L) {
-    const std::string eval = v.at("PREFIX") + "_mpc_eval";
     const auto of_real = [&](const MeasuredStack& m) { return m.real == L.real; };
     const bool measured = L.d == measured_stack_n_theta && std::any_of(std::begin(measured_stack), std::end(measured_stack), of_real);
-    const std::string n = std::to_string(measured_stack_n_theta), kind = L.q31 ? "q31" : "float";
-    std::string doc = " * Stack: one frame of " + eval + " and the libgcc routines it calls; no recursion, no malloc,\n * no libc. ";
-    if (measured)
-        doc += "Worst case per call as empcc's firmware tests measure it for " + kind + " tables with\n * " + n +
-               " parameters (as these), ";
-    else
-        doc += "Not measured for " + std::string(real_name(L.real)) + " tables with " + v.at("N_THETA") +
-               " parameters (the frame that -fstack-usage\n * reports for " + eval +
-               ", plus libgcc's part). empcc's firmware tests measure float and q31 tables\n * with " + n + " parameters, ";
-    doc += std::string(measured_stack_compiler) + " and";
-    std::string macros;
+    v["EVAL_NAME"] = v.at("PREFIX") + "_mpc_eval";
+    v["KIND"] = L.q31 ? "q31" : "float";
+    v["MEASURED_N"] = std::to_string(measured_stack_n_theta);
+    v["COMPILER"] = measured_stack_compiler;
+    std::string lines, macros;
     for (const MeasuredStack& m : measured_stack) {
         if (measured && !of_real(m)) continue;
-        doc += "\n *   " + std::string(m.target) + ", " + m.flags + ": " + std::to_string(m.bytes) + " bytes (" +
-               std::to_string(m.libgcc) + " in libgcc" + (measured ? "" : std::string(", ") + real_name(m.real)) + ")";
+        lines += "\n *   " + std::string(m.target) + ", " + m.flags + ": " + std::to_string(m.bytes) + " bytes (" +
+                 std::to_string(m.libgcc) + " in libgcc" + (measured ? "" : std::string(", ") + real_name(m.real)) + ")";
         macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
     }
-    if (measured)
-        doc += "\n * (" + v.at("GUARD") + "_MPC_STACK_BYTES_* below). With another compiler or other flags: the frame that\n"
-               " * -fstack-usage reports for " + eval + ", plus libgcc's part.";
-    v["STACK"] = doc;
-    v["STACK_MACROS"] = measured ? "\n/* Worst stack per call on the targets measured (see the top of this file), in bytes. */\n" + macros : "";
+    v["STACK_LINES"] = lines;
+    v["STACK"] = render_doc(measured ? "stack_measured" : "stack_unmeasured", v);
+    v["STACK_MACROS"] = measured ? render_doc("stack_macros", v) + "\n" + macros : "";
 }
 
 // What a plane test and u0 need to be as written (the header's paragraph after the tables'
