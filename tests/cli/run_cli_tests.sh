@@ -156,10 +156,11 @@ expect 0 "^symmetry +odd, u0\(-theta\) = -u0\(theta\): the tables cover theta\[1
   "$empcc" generate "$di" -o "$tmp/gendi_sym" -q
 expect 0 "^ \* Symmetry: the problem is odd" -- cat "$tmp/gendi_sym/crane_mpc.h"
 "$empcc" generate "$di" -o "$tmp/gendi_full" -q --no-symmetry > "$tmp/full.txt"
-grep -q "Symmetry: none" "$tmp/gendi_full/crane_mpc.h" && ! grep -q "^symmetry" "$tmp/full.txt" &&
+# the facts from the config header's macros (MIRROR 0: no symmetry used; N_PLANES)
+n_planes() { sed -n 's/^#define CRANE_MPC_N_PLANES \([0-9]*\)$/\1/p' "$1/crane_mpc_config.h"; }
+grep -q "^#define CRANE_MPC_MIRROR 0 " "$tmp/gendi_full/crane_mpc_config.h" && ! grep -q "^symmetry" "$tmp/full.txt" &&
   [ "$(grep -c '^static const' "$tmp/gendi_full/crane_mpc.c")" -gt 0 ] &&
-  [ "$(grep -oE '^/\* [0-9]+ planes' "$tmp/gendi_full/crane_mpc.c" | tr -dc 0-9)" -gt \
-    "$(grep -oE '^/\* [0-9]+ planes' "$tmp/gendi_sym/crane_mpc.c" | tr -dc 0-9)" ] &&
+  [ "$(n_planes "$tmp/gendi_full")" -gt "$(n_planes "$tmp/gendi_sym")" ] &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --no-symmetry"; }
 expect 0 "^result +passed" -- "$empcc" verify "$di" "$tmp/gendi_sym" --samples 2000 -q
 
