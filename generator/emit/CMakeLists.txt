@@ -5,7 +5,8 @@ set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.
     templates/doc/symmetry_none.in templates/doc/symmetry_odd.in templates/doc/formulation_own.in
     templates/doc/exactness_float.in templates/doc/near_plane_float.in templates/doc/exactness_q31.in
     templates/doc/fixed_point_formats.in templates/doc/stack_measured.in templates/doc/stack_unmeasured.in
-    templates/doc/stack_macros.in templates/doc/code_macros.in templates/doc/flash.in templates/doc/flash_measured.in)
+    templates/doc/stack_macros.in templates/doc/code_macros.in templates/doc/flash.in templates/doc/flash_measured.in
+    templates/doc/q31_plane_arrays.in templates/doc/float_residues.in)
 set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
 string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
 string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")

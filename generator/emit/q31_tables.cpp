@@ -1,5 +1,6 @@
 // The q31 (fixed-point) tables: formats, planes, laws and the box.
 #include "emit/emit_internal.hpp"
+#include "emit/render.hpp"
 
 #include "core/error.hpp"
 
@@ -126,11 +127,11 @@ double fixed_plane_tables(Values& v, const PointLocationTree& tree, const Contro
     v["PLANE_T"] = "int16_t";
     v["PLANES_LEN"] = std::to_string(halves.size());
     v["PLANES_DATA"] = write_array(halves.size(), 2 * L.d, [&](std::size_t k) { return std::to_string(halves[k]); });
-    v["PLANE_RESIDUES"] = "/* per plane B = b 2^E rounded */\nstatic const int64_t " + p + "_plane_b[" + std::to_string(B.size()) + "] = {\n" +
-                          write_array(B.size(), 4, [&](std::size_t k) { return "INT64_C(" + std::to_string(B[k]) + ")"; }) +
-                          "\n};\n\n/* per plane the next 16 bits of A and B: 2^16 (a_i 2^-f_i 2^E - A_i), then 2^16 (b 2^E - B), rounded */\n"
-                          "static const int16_t " + p + "_plane_residues[" + std::to_string(R.size()) + "] = {\n" +
-                          write_array(R.size(), L.d + 1, [&](std::size_t k) { return std::to_string(R[k]); }) + "\n};\n\n";
+    v["PLANE_B_LEN"] = std::to_string(B.size());
+    v["PLANE_B_DATA"] = write_array(B.size(), 4, [&](std::size_t k) { return "INT64_C(" + std::to_string(B[k]) + ")"; });
+    v["RESIDUES_LEN"] = std::to_string(R.size());
+    v["RESIDUES_DATA"] = write_array(R.size(), L.d + 1, [&](std::size_t k) { return std::to_string(R[k]); });
+    v["PLANE_RESIDUES"] = render_doc("q31_plane_arrays", v) + "\n\n";
     v["PLANE_FIELDS"] = "    .plane_b = " + p + "_plane_b,\n    .plane_residues = " + p + "_plane_residues,";
     v["FLOAT_FIELDS"] = "";
     return f.error;

@@ -1,5 +1,6 @@
 // The float and double tables: planes (float ones with their residues and test bound) and laws.
 #include "emit/emit_internal.hpp"
+#include "emit/render.hpp"
 
 #include "core/error.hpp"
 
@@ -82,12 +83,11 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
     if (!(r.error <= max_plane_error)) box_too_large(info, L.real, r.error);
     char scale_doc[64];
     std::snprintf(scale_doc, sizeof scale_doc, "%a, the plane within %.1e", r.scale, r.error);
-    v["PLANE_RESIDUES"] = "/* per plane a - (float)a, b - (float)b in units of residue_scale (" + std::string(scale_doc) +
-                          "):\n * planes + residues is the generator's plane */\n"
-                          "static const int16_t " + v.at("PREFIX") + "_plane_residues[" + v.at("PLANES_LEN") + "] = {\n" +
-                          write_array(len, L.plane_len(), [&](std::size_t k) {
-                              return L.n_planes == 0 ? std::string("0") : std::to_string(r.q[k]);
-                          }) + "\n};\n\n";
+    v["RESIDUE_SCALE_DOC"] = scale_doc;
+    v["RESIDUES_DATA"] = write_array(len, L.plane_len(), [&](std::size_t k) {
+        return L.n_planes == 0 ? std::string("0") : std::to_string(r.q[k]);
+    });
+    v["PLANE_RESIDUES"] = render_doc("float_residues", v) + "\n\n";
     fields(v.at("PREFIX") + "_plane_residues", real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol"),
            real_literal(float_test_factor(L.d), false, "plane_err"), real_literal(r.scale, false, "residue_scale"));
 }
