@@ -319,8 +319,8 @@ expect 2 "genspoof: the controller was generated from another file" -- "$empcc" 
 sed 's/"u_min": -150/"u_min": -300/; s/"u_max": 150/"u_max": 300/' "$small" > "$tmp/u300.json"
 expect 0 "^written" -- "$empcc" generate "$tmp/u300.json" -o "$tmp/genu300" -q
 cp "$tmp/u300.json" "$tmp/genu300/crane_formulation.json"
-sed -i "s/_INPUT_HASH \"[0-9a-f]*\"/_INPUT_HASH \"$(fnv "$small")\"/; s/_FORMULATION_HASH \"\"/_FORMULATION_HASH \"$(fnv "$tmp/u300.json")\"/" \
-  "$tmp/genu300/crane_mpc_config.h"
+sed -i -e "s/_INPUT_HASH \"[0-9a-f]*\"/_INPUT_HASH \"$(fnv "$small")\"/; s/_FORMULATION_HASH \"\"/_FORMULATION_HASH \"$(fnv "$tmp/u300.json")\"/" \
+  -e 's/_FORMULATION_FILE ""/_FORMULATION_FILE "crane_formulation.json"/' "$tmp/genu300/crane_mpc_config.h"
 remanifest "$tmp/genu300" crane_formulation.json
 expect 2 "crane_formulation.json is not a reduced formulation of .*crane_c5_vel10.json: limits.u_min = -300, the file's -150" -- \
   "$empcc" verify "$small" "$tmp/genu300" --samples 100 -q
