@@ -1,7 +1,12 @@
 # templates/ and runtime_c/ become string literals in the library (embedded_files.hpp): the
 # generator binary carries the one copy of them.
 set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.in templates/example_main.c.in
-    templates/CMakeLists.txt.in templates/host_shim.c.in templates/host_runner.c runtime_c/empcc_pwa.h)
+    templates/CMakeLists.txt.in templates/host_shim.c.in templates/host_runner.c runtime_c/empcc_pwa.h
+    templates/doc/symmetry_none.in templates/doc/symmetry_odd.in templates/doc/formulation_own.in
+    templates/doc/exactness_float.in templates/doc/near_plane_float.in templates/doc/exactness_q31.in
+    templates/doc/fixed_point_formats.in templates/doc/stack_measured.in templates/doc/stack_unmeasured.in
+    templates/doc/stack_macros.in templates/doc/code_macros.in templates/doc/flash.in templates/doc/flash_measured.in
+    templates/doc/q31_plane_arrays.in templates/doc/float_residues.in)
 set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
 string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
 string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")
@@ -17,7 +22,7 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new "${embedded}")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp.new ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp COPYONLY)
 
 empcc_layer(emit
-  SOURCES emit.cpp render.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  SOURCES emit.cpp flat_tree.cpp real_tables.cpp q31_tables.cpp header_doc.cpp render.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
   DEPS empcc_lookup)
 target_compile_definitions(empcc_emit PRIVATE EMPCC_VERSION="${PROJECT_VERSION}")
 # runtime_c/empcc_pwa.h defines the status bits once; the C++ side includes it for them.

@@ -156,10 +156,11 @@ expect 0 "^symmetry +odd, u0\(-theta\) = -u0\(theta\): the tables cover theta\[1
   "$empcc" generate "$di" -o "$tmp/gendi_sym" -q
 expect 0 "^ \* Symmetry: the problem is odd" -- cat "$tmp/gendi_sym/crane_mpc.h"
 "$empcc" generate "$di" -o "$tmp/gendi_full" -q --no-symmetry > "$tmp/full.txt"
-grep -q "Symmetry: none" "$tmp/gendi_full/crane_mpc.h" && ! grep -q "^symmetry" "$tmp/full.txt" &&
+# the facts from the config header's macros (MIRROR 0: no symmetry used; N_PLANES)
+n_planes() { sed -n 's/^#define CRANE_MPC_N_PLANES \([0-9]*\)$/\1/p' "$1/crane_mpc_config.h"; }
+grep -q "^#define CRANE_MPC_MIRROR 0 " "$tmp/gendi_full/crane_mpc_config.h" && ! grep -q "^symmetry" "$tmp/full.txt" &&
   [ "$(grep -c '^static const' "$tmp/gendi_full/crane_mpc.c")" -gt 0 ] &&
-  [ "$(grep -oE '^/\* [0-9]+ planes' "$tmp/gendi_full/crane_mpc.c" | tr -dc 0-9)" -gt \
-    "$(grep -oE '^/\* [0-9]+ planes' "$tmp/gendi_sym/crane_mpc.c" | tr -dc 0-9)" ] &&
+  [ "$(n_planes "$tmp/gendi_full")" -gt "$(n_planes "$tmp/gendi_sym")" ] &&
   pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: --no-symmetry"; }
 expect 0 "^result +passed" -- "$empcc" verify "$di" "$tmp/gendi_sym" --samples 2000 -q
 
@@ -318,8 +319,8 @@ expect 2 "genspoof: the controller was generated from another file" -- "$empcc" 
 sed 's/"u_min": -150/"u_min": -300/; s/"u_max": 150/"u_max": 300/' "$small" > "$tmp/u300.json"
 expect 0 "^written" -- "$empcc" generate "$tmp/u300.json" -o "$tmp/genu300" -q
 cp "$tmp/u300.json" "$tmp/genu300/crane_formulation.json"
-sed -i "s/_INPUT_HASH \"[0-9a-f]*\"/_INPUT_HASH \"$(fnv "$small")\"/; s/_FORMULATION_HASH \"\"/_FORMULATION_HASH \"$(fnv "$tmp/u300.json")\"/" \
-  "$tmp/genu300/crane_mpc_config.h"
+sed -i -e "s/_INPUT_HASH \"[0-9a-f]*\"/_INPUT_HASH \"$(fnv "$small")\"/; s/_FORMULATION_HASH \"\"/_FORMULATION_HASH \"$(fnv "$tmp/u300.json")\"/" \
+  -e 's/_FORMULATION_FILE ""/_FORMULATION_FILE "crane_formulation.json"/' "$tmp/genu300/crane_mpc_config.h"
 remanifest "$tmp/genu300" crane_formulation.json
 expect 2 "crane_formulation.json is not a reduced formulation of .*crane_c5_vel10.json: limits.u_min = -300, the file's -150" -- \
   "$empcc" verify "$small" "$tmp/genu300" --samples 100 -q
