@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/parallel.hpp"
+#include "numerics/hyperplane.hpp"
 #include "numerics/lp.hpp"
 #include "numerics/polytope.hpp"
 
@@ -204,91 +205,40 @@ bool on_feasibility_boundary(const MpQP& qp, const Eigen::RowVectorXd& g, double
 
 // ---- the facet index ----
 
-// A facet's hyperplane in canonical orientation (largest normal entry positive), hashed on
-// a grid; flipped says which way the region lies.
+// A facet of a region; flipped says which way the region lies (hyperplane::canonical).
 struct FacetRef {
     std::size_t region;
     int facet;
     bool flipped;  // region lies on g theta >= w of the canonical (g, w)
 };
 
-Eigen::VectorXd canonical(const CriticalRegion& r, int f, bool& flipped) {
-    Eigen::VectorXd gw(r.G.cols() + 1);
-    gw << r.G.row(f).transpose(), r.w(f);
-    Eigen::Index lead = 0;
-    gw.head(r.G.cols()).cwiseAbs().maxCoeff(&lead);
-    flipped = gw(lead) < 0;
-    return flipped ? Eigen::VectorXd(-gw) : gw;
-}
-
-std::uint64_t grid_key(const std::vector<long long>& cell) {
-    Fnv1a h;
-    for (long long c : cell) h.add(static_cast<std::uint64_t>(c));
-    return h.h;
-}
-
-std::vector<long long> grid_cell(const Eigen::VectorXd& gw, double step) {
-    std::vector<long long> cell(static_cast<std::size_t>(gw.size()));
-    for (Eigen::Index k = 0; k < gw.size(); ++k) cell[k] = std::llround(gw(k) / step);
-    return cell;
-}
-
-// The grid cells a hyperplane near gw may have been hashed to: its own, and for every entry
-// close to a rounding boundary the cell across it as well.
-std::vector<std::vector<long long>> cells_near(const Eigen::VectorXd& gw, double step) {
-    std::vector<std::vector<long long>> cells{{}};
-    for (Eigen::Index k = 0; k < gw.size(); ++k) {
-        const double a = gw(k) / step;
-        const long long r = std::llround(a);
-        const bool near_edge = std::abs(a - static_cast<double>(r)) > 0.4;
-        const std::size_t n = cells.size();
-        for (std::size_t c = 0; c < n; ++c) {
-            if (near_edge) {
-                cells.push_back(cells[c]);
-                cells.back().push_back(a > static_cast<double>(r) ? r + 1 : r - 1);
-            }
-            cells[c].push_back(r);
-        }
-    }
-    return cells;
-}
-
 class HyperplaneIndex {
 public:
-    HyperplaneIndex(const Partition& part, const Tolerances& tol) : part_(part), tol_(tol) {
+    HyperplaneIndex(const Partition& part, const Tolerances& tol) : part_(part), index_(tol.plane_key, tol.same_plane) {
         for (std::size_t i = 0; i < part.regions.size(); ++i)
             for (int f = 0; f < part.regions[i].G.rows(); ++f) {
                 if (part.regions[i].source[f].kind == FacetSource::Box) continue;
-                bool flipped = false;
-                map_[grid_key(grid_cell(canonical(part.regions[i], f, flipped), tol.plane_key))].push_back({i, f, flipped});
-                facets_.push_back({i, f, flipped});
+                int side = 0;
+                hyperplane::canonical(part.regions[i].G.row(f), part.regions[i].w(f), side);
+                index_.add(part.regions[i].G.row(f), part.regions[i].w(f), {i, f, side < 0});
+                facets_.push_back({i, f, side < 0});
             }
     }
     const std::vector<FacetRef>& facets() const { return facets_; }
 
     // Every facet on the hyperplane of ref (within tol.same_plane), ref excluded.
     std::vector<FacetRef> on_same_hyperplane(const FacetRef& ref) const {
-        bool flipped = false;
-        const Eigen::VectorXd gw = canonical(part_.regions[ref.region], ref.facet, flipped);
+        const CriticalRegion& R = part_.regions[ref.region];
         std::vector<FacetRef> out;
-        for (const auto& cell : cells_near(gw, tol_.plane_key)) {
-            const auto it = map_.find(grid_key(cell));
-            if (it == map_.end()) continue;
-            for (const FacetRef& o : it->second)
-                if (!(o.region == ref.region && o.facet == ref.facet) && same_plane(o, gw)) out.push_back(o);
-        }
+        index_.on(R.G.row(ref.facet), R.w(ref.facet), [&](const FacetRef& o, bool) {
+            if (!(o.region == ref.region && o.facet == ref.facet)) out.push_back(o);
+        });
         return out;
     }
 
 private:
-    bool same_plane(const FacetRef& o, const Eigen::VectorXd& gw) const {
-        bool flipped = false;
-        return (canonical(part_.regions[o.region], o.facet, flipped) - gw).cwiseAbs().maxCoeff() <= tol_.same_plane;
-    }
-
     const Partition& part_;
-    const Tolerances& tol_;
-    std::unordered_map<std::uint64_t, std::vector<FacetRef>> map_;
+    hyperplane::Index<FacetRef> index_;
     std::vector<FacetRef> facets_;
 };
 
@@ -524,15 +474,16 @@ private:
     // The facet's hyperplane on the boundary of the feasible set, cached per canonical
     // hyperplane cell and side.
     bool on_boundary(const FacetRef& ref) {
-        bool flipped = false;
-        std::vector<long long> cell = grid_cell(canonical(part_.regions[ref.region], ref.facet, flipped), tol_.plane_key);
-        cell.push_back(flipped);
-        const std::uint64_t key = grid_key(cell);
+        const CriticalRegion& R = part_.regions[ref.region];
+        int side = 0;
+        Fnv1a cell;
+        cell.add(hyperplane::key(R.G.row(ref.facet), R.w(ref.facet), tol_.plane_key, side));
+        cell.add(static_cast<std::uint64_t>(side > 0));
+        const std::uint64_t key = cell.h;
         {
             std::lock_guard<std::mutex> lk(mu_);
             if (auto it = boundary_cache_.find(key); it != boundary_cache_.end()) return it->second;
         }
-        const CriticalRegion& R = part_.regions[ref.region];
         const bool on = on_feasibility_boundary(qp_, R.G.row(ref.facet), R.w(ref.facet), tol_.same_plane);
         std::lock_guard<std::mutex> lk(mu_);
         boundary_cache_.emplace(key, on);
@@ -678,24 +629,32 @@ void count_at_probe(const Partition& part, const Tolerances& tol, CoverageCertif
 // A hyperplane of the partition's facets: the sides regions have facets on (a facet with a
 // region across has both), and one representative row.
 struct Plane {
-    int sides = 0;  // bit 0: side +1 seen, bit 1: side -1 seen
+    int sides = 0;  // bit 0: a facet on the side of (g, w) seen, bit 1: one on the other
     Eigen::RowVectorXd g;
     double w = 0;
 };
 
-// Hyperplane key -> plane, ordered: the same input gives the same rows.
-std::map<std::uint64_t, Plane> facet_planes(const Partition& part) {
-    std::map<std::uint64_t, Plane> planes;
+// The planes of the partition's non-box facets (one per hyperplane within same_plane), in order
+// of first appearance: the same input gives the same rows.
+std::vector<Plane> facet_planes(const Partition& part) {
+    std::vector<Plane> planes;
+    hyperplane::Index<std::size_t> index(part.tolerances.plane_key, part.tolerances.same_plane);
     for (const CriticalRegion& r : part.regions)
         for (Eigen::Index i = 0; i < r.G.rows(); ++i) {
             if (r.source[static_cast<std::size_t>(i)].kind == FacetSource::Box) continue;
-            int side = 0;
-            Plane& p = planes[poly::hyperplane_key(r.G.row(i), r.w(i), part.tolerances.plane_key, side)];
-            if (p.sides == 0) {
-                p.g = r.G.row(i);
-                p.w = r.w(i);
+            std::size_t at = planes.size();
+            bool same_side = true;
+            index.on(r.G.row(i), r.w(i), [&](std::size_t k, bool same) {
+                if (at == planes.size()) {
+                    at = k;
+                    same_side = same;
+                }
+            });
+            if (at == planes.size()) {
+                planes.push_back({0, r.G.row(i), r.w(i)});
+                index.add(r.G.row(i), r.w(i), at);
             }
-            p.sides |= side > 0 ? 1 : 2;
+            planes[at].sides |= same_side ? 1 : 2;
         }
     return planes;
 }
@@ -732,9 +691,9 @@ CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const
 }
 
 Halfspaces feasible_set_facets(const MpQP& qp, const Partition& part) {
-    const std::map<std::uint64_t, Plane> planes = facet_planes(part);
+    const std::vector<Plane> planes = facet_planes(part);
     std::vector<const Plane*> lone;  // planes with regions on one side only
-    for (const auto& [key, p] : planes)
+    for (const Plane& p : planes)
         if (p.sides != 3) lone.push_back(&p);
     std::vector<char> on(lone.size(), 0);
     parallel(2, lone.size(), [&](std::size_t i) {

@@ -9,6 +9,7 @@
 #include "engine/critical_region.hpp"
 #include "engine/mpqp.hpp"
 #include "numerics/dual_qp.hpp"
+#include "numerics/hyperplane.hpp"
 #include "numerics/lp.hpp"
 #include "numerics/polytope.hpp"
 
@@ -65,7 +66,7 @@ struct Task {
 // (sign = -1).
 bool same_hyperplane(const CriticalRegion& a, Eigen::Index i, const Eigen::RowVectorXd& g, double w, double sign,
                      double tol) {
-    return (a.G.row(i) - sign * g).cwiseAbs().maxCoeff() < tol && std::abs(a.w(i) - sign * w) < tol;
+    return hyperplane::same(a.G.row(i), a.w(i), sign * g, sign * w, tol);
 }
 
 // Another facet of the region on the same hyperplane makes the adjacency rule ambiguous.

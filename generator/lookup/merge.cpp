@@ -2,6 +2,7 @@
 
 #include "core/hash.hpp"
 #include "core/parallel.hpp"
+#include "numerics/hyperplane.hpp"
 #include "numerics/lp.hpp"
 #include "numerics/polytope.hpp"
 
@@ -117,25 +118,21 @@ namespace {
 // bound, not a tolerance).
 constexpr Eigen::Index max_vertex_pairs = 4096;
 
-// Pairs of regions of one law with facets on one hyperplane facing each other.
-std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group, double plane_key) {
-    std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> by_plane;  // -> (region, side)
-    for (std::size_t r = 0; r < group.size(); ++r) {
-        const LawRegion& reg = *group[r];
-        for (Eigen::Index i = 0; i < reg.G.rows(); ++i) {
-            int side = 0;
-            const std::uint64_t key = poly::hyperplane_key(reg.G.row(i), reg.w(i), plane_key, side);
-            by_plane[key].emplace_back(static_cast<int>(r), side);
-        }
-    }
+// Pairs of regions of one law with facets on one hyperplane (within same_plane) facing each
+// other.
+std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group, const Tolerances& tol) {
+    hyperplane::Index<int> facets(tol.plane_key, tol.same_plane);
+    for (std::size_t r = 0; r < group.size(); ++r)
+        for (Eigen::Index i = 0; i < group[r]->G.rows(); ++i) facets.add(group[r]->G.row(i), group[r]->w(i), static_cast<int>(r));
     std::vector<std::set<int>> adj(group.size());
-    for (const auto& [key, list] : by_plane)
-        for (const auto& [a, sa] : list)
-            for (const auto& [b, sb] : list)
-                if (sa > 0 && sb < 0 && a != b) {
-                    adj[static_cast<std::size_t>(a)].insert(b);
-                    adj[static_cast<std::size_t>(b)].insert(a);
+    for (std::size_t r = 0; r < group.size(); ++r)
+        for (Eigen::Index i = 0; i < group[r]->G.rows(); ++i)
+            facets.on(group[r]->G.row(i), group[r]->w(i), [&](int q, bool same_side) {
+                if (!same_side && q != static_cast<int>(r)) {
+                    adj[r].insert(q);
+                    adj[static_cast<std::size_t>(q)].insert(static_cast<int>(r));
                 }
+            });
     return adj;
 }
 
@@ -271,8 +268,8 @@ struct GroupResult {
 // The regions of one law while they merge: a region absorbs neighbours one at a time.
 class GroupMerge {
 public:
-    GroupMerge(const Merger& merger, const std::vector<const LawRegion*>& group, double plane_key)
-        : merger_(merger), adj_(neighbours(group, plane_key)), V_(group.size()), have_V_(group.size(), 0),
+    GroupMerge(const Merger& merger, const std::vector<const LawRegion*>& group, const Tolerances& tol)
+        : merger_(merger), adj_(neighbours(group, tol)), V_(group.size()), have_V_(group.size(), 0),
           alive_(group.size(), 1) {
         for (const LawRegion* r : group) cur_.push_back(*r);
     }
@@ -357,7 +354,7 @@ FirstMovePartition merge_regions(const FirstMovePartition& in, const MergeOption
     const Merger merger(in.box, opt);
     std::vector<GroupResult> results(groups.size());
     parallel(opt.threads, order.size(), [&](std::size_t i) {
-        results[order[i]] = GroupMerge(merger, groups[order[i]], opt.tol.plane_key).run();
+        results[order[i]] = GroupMerge(merger, groups[order[i]], opt.tol).run();
     });
 
     FirstMovePartition out;

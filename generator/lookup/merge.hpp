@@ -63,8 +63,8 @@ struct MergeOptions {
     // tol.merge: a row counts as valid over a region, and the envelope as inside the union,
     // within it (a merged region may exceed the union by that much; u0 is continuous in theta,
     // so the error there is below |K0| tol.merge). tol.merge_refusal, tol.vertex and
-    // tol.max_vertex_subsets: the quick refusal; tol.plane_key: the facet hash pairing
-    // neighbours; tol.min_radius: the envelope's thickness test.
+    // tol.max_vertex_subsets: the quick refusal; tol.plane_key and tol.same_plane: the facet
+    // index pairing neighbours; tol.min_radius: the envelope's thickness test.
     Tolerances tol;
     // Refuse pairs whose vertex midpoints lie clearly outside both before the envelope's LPs
     // (same merges, much faster); false only to check that claim.

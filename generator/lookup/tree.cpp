@@ -45,10 +45,11 @@ struct Cell {
 // A subtree under construction, numbered on its own: nodes (child codes >= 0 are its
 // nodes, < 0 leaf codes, <= Builder::pending_code(0) its pending cells) and its planes.
 struct Fragment {
+    explicit Fragment(const Tolerances& tol) : plane_ids(tol) {}
     int root = 0;
     std::vector<TreeNode> nodes;
     std::vector<Hyperplane> planes;
-    std::map<std::vector<long long>, int> plane_ids;
+    PlaneStore plane_ids;
     std::vector<Cell> pending;
     int depth = 0;
     std::size_t forced_leaves = 0, agreed_leaves = 0, thin_splits = 0;
@@ -73,10 +74,10 @@ public:
     // their own on TreeOptions::threads threads, then everything is numbered in pre-order
     // (nodes and planes in order of first use): the tree a single depth-first pass would build.
     PointLocationTree run() {
-        Fragment top;
+        Fragment top(opt_.tol);
         Path path;
         top.root = build(top, path, geometry_.all_members(), {}, true);
-        std::vector<Fragment> sub(top.pending.size());
+        std::vector<Fragment> sub(top.pending.size(), Fragment(opt_.tol));
         parallel(opt_.threads, sub.size(), [&](std::size_t i) {
             Cell& cell = top.pending[i];
             sub[i].root = build(sub[i], cell.path, cell.members, cell.thin, false);
@@ -84,7 +85,7 @@ public:
         });
         PointLocationTree tree;
         tree.laws = laws_;
-        std::map<std::vector<long long>, int> plane_ids;
+        PlaneStore plane_ids(opt_.tol);
         tree.root = renumber(top, sub, top, top.root, tree, plane_ids);
         add_counts(top, tree);
         for (const Fragment& f : sub) add_counts(f, tree);
@@ -136,7 +137,7 @@ private:
     int node(Fragment& f, Path& path, Split& s, bool defer) {
         const int node = static_cast<int>(f.nodes.size());
         f.nodes.emplace_back();
-        f.nodes[static_cast<std::size_t>(node)].plane = plane_index(f.planes, f.plane_ids, s.h, opt_.tol.plane_share);
+        f.nodes[static_cast<std::size_t>(node)].plane = f.plane_ids.index(f.planes, s.h);
         path.push_back(s.h);
         const int left = build(f, path, std::move(s.left), std::move(s.thin_left), defer);
         path.back() = {-s.h.a, -s.h.b};
@@ -150,7 +151,7 @@ private:
     // The code `code` of fragment f (top: the first pass, sub: its pending cells' subtrees)
     // copied into tree in pre-order.
     int renumber(const Fragment& top, const std::vector<Fragment>& sub, const Fragment& f, int code,
-                 PointLocationTree& tree, std::map<std::vector<long long>, int>& plane_ids) const {
+                 PointLocationTree& tree, PlaneStore& plane_ids) const {
         if (&f == &top && code <= pending_code(0)) {
             const Fragment& s = sub[static_cast<std::size_t>(pending_code(0) - code)];
             return renumber(top, sub, s, s.root, tree, plane_ids);
@@ -160,7 +161,7 @@ private:
         const int node = static_cast<int>(tree.nodes.size());
         tree.nodes.emplace_back();
         tree.nodes[static_cast<std::size_t>(node)].plane =
-            plane_index(tree.planes, plane_ids, f.planes[static_cast<std::size_t>(n.plane)], opt_.tol.plane_share);
+            plane_ids.index(tree.planes, f.planes[static_cast<std::size_t>(n.plane)]);
         for (int c = 0; c < 2; ++c) {
             const int child = renumber(top, sub, f, n.child[c], tree, plane_ids);
             tree.nodes[static_cast<std::size_t>(node)].child[c] = child;

@@ -42,8 +42,8 @@ struct TreeOptions {
     // tol.keep_radius: a region stays in a child cell when its part there is thicker (thinner
     // parts are served by another law of the cell, mostly a neighbour's: the MPC law is
     // continuous; see thin_tol for when not). tol.cap_min_radius: the ball-cap shortcut for
-    // the straddlers' LPs. tol.plane_share: tree planes stored once. tol.plane_key: the facet
-    // hash that finds law boundaries. tol.vertex, tol.max_vertex_subsets: hull points, and a
+    // the straddlers' LPs. tol.plane_share: tree planes stored once. tol.plane_key and
+    // tol.same_plane: the facet index that finds law boundaries. tol.vertex, tol.max_vertex_subsets: hull points, and a
     // region within tol.vertex of a plane lies on one side.
     Tolerances tol;
     // A thin part is not always served by a neighbour's law: in sliver clusters (gains up to

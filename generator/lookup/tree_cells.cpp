@@ -2,6 +2,7 @@
 #include "core/hash.hpp"
 #include "core/parallel.hpp"
 #include "lookup/tree_steps.hpp"
+#include "numerics/hyperplane.hpp"
 #include "numerics/polytope.hpp"
 
 #include <algorithm>
@@ -36,18 +37,15 @@ void sort_by_region(Members& R) {
     std::sort(R.begin(), R.end(), [](const Member& a, const Member& b) { return a.region < b.region; });
 }
 
-std::vector<long long> plane_key(const Hyperplane& h, double quantum) {
-    std::vector<long long> k;
-    for (Eigen::Index i = 0; i < h.a.size(); ++i) k.push_back(std::llround(h.a(i) / quantum));
-    k.push_back(std::llround(h.b / quantum));
-    return k;
-}
-
-int plane_index(std::vector<Hyperplane>& planes, std::map<std::vector<long long>, int>& ids, const Hyperplane& h,
-                double quantum) {
-    const auto [it, fresh] = ids.emplace(plane_key(h, quantum), static_cast<int>(planes.size()));
-    if (fresh) planes.push_back(h);
-    return it->second;
+int PlaneStore::index(std::vector<Hyperplane>& planes, const Hyperplane& h) {
+    int found = -1;
+    ids_.on(h.a, h.b, [&](int i, bool same_side) {
+        if (same_side && found < 0) found = i;
+    });
+    if (found >= 0) return found;
+    planes.push_back(h);
+    ids_.add(h.a, h.b, static_cast<int>(planes.size()) - 1);
+    return static_cast<int>(planes.size()) - 1;
 }
 
 CellGeometry::CellGeometry(const FirstMovePartition& p, const TreeOptions& opt)
@@ -102,25 +100,19 @@ Eigen::MatrixXd CellGeometry::bounding_box_corners(const LawRegion& r) const {
 // must tell apart: as a split plane it would only cut through same-law (mostly saturated)
 // areas. Such facets are tried only when nothing else splits a cell.
 void CellGeometry::mark_law_boundaries() {
-    std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> by_plane;  // key -> (region, side)
-    std::vector<std::vector<std::uint64_t>> keys(p_.regions.size());
-    std::vector<std::vector<int>> sides(p_.regions.size());
+    hyperplane::Index<int> facets(tol_.plane_key, tol_.same_plane);  // -> region
     for (std::size_t r = 0; r < p_.regions.size(); ++r)
-        for (Eigen::Index i = 0; i < p_.regions[r].G.rows(); ++i) {
-            int side = 0;
-            keys[r].push_back(poly::hyperplane_key(p_.regions[r].G.row(i), p_.regions[r].w(i), tol_.plane_key, side));
-            sides[r].push_back(side);
-            by_plane[keys[r].back()].emplace_back(static_cast<int>(r), side);
-        }
+        for (Eigen::Index i = 0; i < p_.regions[r].G.rows(); ++i)
+            facets.add(p_.regions[r].G.row(i), p_.regions[r].w(i), static_cast<int>(r));
     law_boundary_.resize(p_.regions.size());
     for (std::size_t r = 0; r < p_.regions.size(); ++r)
-        for (std::size_t i = 0; i < keys[r].size(); ++i) {
+        for (Eigen::Index i = 0; i < p_.regions[r].G.rows(); ++i) {
             bool across = false, other_law = false;
-            for (const auto& [q, side] : by_plane[keys[r][i]])
-                if (side != sides[r][i]) {
-                    across = true;
-                    other_law |= law_of(q) != p_.regions[r].law;
-                }
+            facets.on(p_.regions[r].G.row(i), p_.regions[r].w(i), [&](int q, bool same_side) {
+                if (same_side) return;
+                across = true;
+                other_law |= law_of(q) != p_.regions[r].law;
+            });
             law_boundary_[r].push_back(!across || other_law);
         }
 }

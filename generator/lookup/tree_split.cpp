@@ -46,9 +46,8 @@ bool SplitChooser::pick_exact(const Path& path, const Members& R, std::vector<Sp
 // cell, each once (and none of the path's), classified by hull points.
 std::vector<Split> SplitChooser::candidates(const Path& path, const Members& R, std::size_t count,
                                             bool law_boundaries_only) const {
-    const double quantum = opt_.tol.plane_share;
-    std::map<std::vector<long long>, bool> seen;
-    for (const Hyperplane& h : path) seen[plane_key(h, quantum)] = true;
+    hyperplane::Index<char> seen(opt_.tol.plane_key, opt_.tol.plane_share);  // either orientation
+    for (const Hyperplane& h : path) seen.add(h.a, h.b, 1);
     std::vector<Split> out;
     const std::size_t n = std::min(count, R.size());
     for (std::size_t k = 0; k < n; ++k) {
@@ -58,9 +57,10 @@ std::vector<Split> SplitChooser::candidates(const Path& path, const Members& R, 
             if (law_boundaries_only && !g_.law_boundary(region, i)) continue;
             Split s;
             s.h = {r.G.row(i), r.w(i)};
-            if (!seen.emplace(plane_key(s.h, quantum), true).second ||
-                !seen.emplace(plane_key({-s.h.a, -s.h.b}, quantum), true).second)
-                continue;
+            bool before = false;
+            seen.on(s.h.a, s.h.b, [&](char, bool) { before = true; });
+            if (before) continue;
+            seen.add(s.h.a, s.h.b, 1);
             if (!cuts_the_cell(s.h, R)) continue;
             classify(R, s);
             out.push_back(std::move(s));

@@ -6,6 +6,7 @@
 // whether one law serves a cell. tree.cpp puts them together (Builder).
 #pragma once
 #include "lookup/tree.hpp"
+#include "numerics/hyperplane.hpp"
 #include "numerics/lp.hpp"
 
 #include <map>
@@ -30,11 +31,16 @@ using Thin = std::vector<int>;
 
 void sort_by_region(Members& R);
 
-// Tree planes on a grid of `quantum`: equal keys, one stored plane.
-std::vector<long long> plane_key(const Hyperplane& h, double quantum);
-// h's index in planes (appended if no plane there has its key).
-int plane_index(std::vector<Hyperplane>& planes, std::map<std::vector<long long>, int>& ids, const Hyperplane& h,
-                double quantum);
+// Tree planes stored once: a plane within tol.plane_share of a stored one (the same
+// orientation) gets its index, others are appended.
+class PlaneStore {
+public:
+    explicit PlaneStore(const Tolerances& tol) : ids_(tol.plane_key, tol.plane_share) {}
+    int index(std::vector<Hyperplane>& planes, const Hyperplane& h);
+
+private:
+    hyperplane::Index<int> ids_;
+};
 
 // The partition's regions as the tree sees them: points whose hull holds each, which facets
 // are law boundaries, and LPs over a region's part in a cell.

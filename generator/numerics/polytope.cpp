@@ -64,16 +64,6 @@ double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, 
     return max_radius(Gr, wr, box, centre, decide_at);
 }
 
-std::uint64_t hyperplane_key(const Eigen::RowVectorXd& g, double w, double quantum, int& side) {
-    Eigen::Index lead = 0;
-    g.cwiseAbs().maxCoeff(&lead);
-    side = g(lead) > 0 ? 1 : -1;
-    Fnv1a f;
-    for (Eigen::Index j = 0; j < g.size(); ++j) f.add(static_cast<std::uint64_t>(std::llround(side * g(j) / quantum)));
-    f.add(static_cast<std::uint64_t>(std::llround(side * w / quantum)));
-    return f.h;
-}
-
 void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,
               Eigen::VectorXd& wout) {
     Gout.resize(G.rows() - 1, G.cols());

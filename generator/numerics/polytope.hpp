@@ -65,11 +65,6 @@ BoundingBox outer_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const 
 std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box,
                         const Eigen::VectorXd& x0);
 
-// A hash of the hyperplane g x = w (unit g) on a grid of `quantum`, the same for (g, w) and
-// (-g, -w); *side says which of the two it was (+1: the largest entry of g is positive).
-// Facets of neighbouring regions on one hyperplane share the key (unless rounding splits
-// them across a grid line, rarely: callers use it to find candidates, never to decide).
-std::uint64_t hyperplane_key(const Eigen::RowVectorXd& g, double w, double quantum, int& side);
 
 // G and w without row skip.
 void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,
