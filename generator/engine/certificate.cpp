@@ -690,13 +690,13 @@ CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const
     return out;
 }
 
-Halfspaces feasible_set_facets(const MpQP& qp, const Partition& part) {
+Halfspaces feasible_set_facets(const MpQP& qp, const Partition& part, int threads) {
     const std::vector<Plane> planes = facet_planes(part);
     std::vector<const Plane*> lone;  // planes with regions on one side only
     for (const Plane& p : planes)
         if (p.sides != 3) lone.push_back(&p);
     std::vector<char> on(lone.size(), 0);
-    parallel(2, lone.size(), [&](std::size_t i) {
+    parallel(std::max(1, threads), lone.size(), [&](std::size_t i) {
         on[i] = on_feasibility_boundary(qp, lone[i]->g, lone[i]->w, part.tolerances.same_plane);
     });
     Halfspaces K;

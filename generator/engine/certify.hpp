@@ -108,12 +108,12 @@ CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const
 // G theta <= w (unit rows, one per hyperplane, box rows left out): the non-box facets of the
 // regions that no region lies across, each confirmed on K's boundary by the exact LP of the
 // certificate (a hole's facet is not), at partition.tolerances. Empty when the whole box is
-// feasible.
+// feasible. The exact LPs on `threads` threads.
 struct Halfspaces {
     Eigen::MatrixXd G;
     Eigen::VectorXd w;
 };
-Halfspaces feasible_set_facets(const MpQP& qp, const Partition& partition);
+Halfspaces feasible_set_facets(const MpQP& qp, const Partition& partition, int threads = 2);
 
 // n points uniform in the box, from a fixed seed (drawn in order: the same n, box and seed
 // give the same points).

@@ -83,8 +83,8 @@ void identify_laws(const Partition& part, const MpQP& qp, const lp::Bounds& boun
 // The box outside the feasible set K as pieces without a law: box n {g_j theta >= w_j} n
 // {g_i theta <= w_i, i < j}.
 void add_infeasible_pieces(const Partition& part, const MpQP& qp, const lp::Bounds& bounds, double min_radius,
-                           FirstMovePartition& out) {
-    const Halfspaces K = feasible_set_facets(qp, part);
+                           int threads, FirstMovePartition& out) {
+    const Halfspaces K = feasible_set_facets(qp, part, threads);
     const Eigen::Index d = K.G.cols();
     for (Eigen::Index j = 0; j < K.G.rows(); ++j) {
         Eigen::MatrixXd G(j + 1 + 2 * d, d);  // rows i < j of K, row j reversed, the box
@@ -100,7 +100,7 @@ void add_infeasible_pieces(const Partition& part, const MpQP& qp, const lp::Boun
 
 }  // namespace
 
-FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp, const Tolerances& tol) {
+FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp, const Tolerances& tol, int threads) {
     FirstMovePartition out;
     out.box = qp.theta_box;
     double scale = 1;
@@ -108,7 +108,7 @@ FirstMovePartition first_move_partition(const Partition& part, const MpQP& qp, c
     out.law_tol = tol.law_identity * scale;
     const lp::Bounds bounds = poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi);
     identify_laws(part, qp, bounds, tol, out);
-    add_infeasible_pieces(part, qp, bounds, tol.min_radius, out);
+    add_infeasible_pieces(part, qp, bounds, tol.min_radius, threads, out);
     return out;
 }
 

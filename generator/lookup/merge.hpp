@@ -50,8 +50,10 @@ std::vector<long long> law_key(const Eigen::RowVectorXd& K0, double k0, double t
 // of the box where the QP is infeasible (outside the feasible set K of feasible_set_facets)
 // as pieces without a law: box n {g_j theta >= w_j} n {g_i theta <= w_i, i < j}, so that the
 // tree tells "no feasible MPC problem" apart instead of extending a neighbour's law there.
-// Uses tol.law_identity, tol.min_radius and tol.merge (the box clipping's slack).
-FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp, const Tolerances& tol = {});
+// Uses tol.law_identity, tol.min_radius and tol.merge (the box clipping's slack); K's exact
+// LPs on `threads` threads.
+FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp, const Tolerances& tol = {},
+                                        int threads = 2);
 
 // r n box, facets only, centre and radius recomputed; false if nothing of r with an interior
 // (Chebyshev radius above tol.min_radius) lies in the box. LPs within `bounds` (poly::lp_bounds

@@ -199,7 +199,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
         const std::vector<Partition> parts = solve_levels(problem, opt.partition, opt.stage);
         std::vector<FirstMovePartition> fms;
         for (std::size_t i = 0; i < parts.size(); ++i)
-            fms.push_back(first_move_partition(parts[i], level_problem(problem, i), opt.partition.tol));
+            fms.push_back(
+                first_move_partition(parts[i], level_problem(problem, i), opt.partition.tol, opt.partition.threads));
         r.partition = lift_levels(parts, problem.levels, problem.mpqp.theta_box);
         r.first_move = lift_levels(fms, problem.levels, problem.mpqp.theta_box);
     } else {
@@ -208,7 +209,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
                              (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
-    if (!problem.levels.active()) r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
+    if (!problem.levels.active())
+        r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol, opt.partition.threads);
     if (opt.symmetry && is_odd(problem.mpqp) && (!problem.levels.active() || is_odd(problem.levels))) {
         r.info.mirror_axis = mirror_axis(r.first_move);
         if (opt.stage) opt.stage("odd symmetry: keeping the half theta[" + std::to_string(r.info.mirror_axis) + "] >= 0");
