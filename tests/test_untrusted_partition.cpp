@@ -38,7 +38,7 @@ Partition read_back(const LoadedProblem& problem, const Partition& part, const s
 // active set, all pass on the tampered partition (so only the new checks refuse it).
 bool samples_pass(const LoadedProblem& problem, const Partition& part) {
     const double tol = law_match_tolerance(problem.mpqp, part.tolerances);
-    return sample_check(problem.mpqp, reference_oracle(), part, 2000, tol, 3).passed();
+    return sample_check(problem.mpqp, reference_oracle(), part, 2000, tol, seeds::recheck).passed();
 }
 
 // Index of the region of the largest Chebyshev radius.

@@ -361,7 +361,7 @@ void print_certificate(const CertifiedPartition& cp) {
 
 bool run_sample_check(const MpQP& qp, const Partition& part, const SolveOptions& opt) {
     const double tol = law_match_tolerance(qp, part.tolerances);
-    const SampleCheck c = sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol, 2, opt.threads);
+    const SampleCheck c = sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol, seeds::solve_check, opt.threads);
     std::printf("sampled check   %zu samples (%zu decided by the exact QP, the others by the fast QP and the law's KKT "
                 "residual): %zu infeasible, %zu not located, %zu laws off by more than %.3g; max |U - U_ref| = %.3g\n",
                 c.samples, c.exact, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);

@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
-#include <random>
 #include <thread>
 #include <unordered_map>
 
@@ -203,15 +202,6 @@ PartitionSummary summarize(const Partition& part) {
     return s;
 }
 
-std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0, 1);
-    std::vector<Eigen::VectorXd> points(n, Eigen::VectorXd(box.lo.size()));
-    for (Eigen::VectorXd& th : points)
-        for (Eigen::Index i = 0; i < th.size(); ++i) th(i) = box.lo(i) + u(rng) * (box.hi(i) - box.lo(i));
-    return points;
-}
-
 SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& part, std::size_t samples, double tol,
                          std::uint64_t seed, int threads, double locate_tol) {
     const SampleLocator where(qp, part, locate_tol);
@@ -380,7 +370,7 @@ void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& 
         if (!faults[i].empty()) throw InputError(what + ": region " + std::to_string(i) + ": " + faults[i] + "; solve it again");
     const CoverageCertificate cert = coverage_certificate(qp, oracle, part, part.tolerances, threads);
     if (!certified(part, cert)) throw InputError(what + ": not certified: " + certificate_fault(cert) + "; solve it again");
-    const SampleCheck c = sample_check(qp, oracle, part, samples, tol, 3, threads);
+    const SampleCheck c = sample_check(qp, oracle, part, samples, tol, seeds::recheck, threads);
     if (c.passed()) return;
     char buf[160];
     std::snprintf(buf, sizeof buf, "of %zu random parameters, %zu lie in no region, %zu in a region whose law is off by more than %.3g, %zu without a QP verdict",

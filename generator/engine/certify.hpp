@@ -115,12 +115,8 @@ struct Halfspaces {
 };
 Halfspaces feasible_set_facets(const MpQP& qp, const Partition& partition, int threads = 2);
 
-// n points uniform in the box, from a fixed seed (drawn in order: the same n, box and seed
-// give the same points).
-std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed);
-
 SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples, double tol,
-                         std::uint64_t seed = 2, int threads = 2, double locate_tol = Tolerances{}.vertex);
+                         std::uint64_t seed = seeds::solve_check, int threads = 2, double locate_tol = Tolerances{}.vertex);
 
 // Absolute tolerance of a law against the exact optimiser: tol.law_match relative to
 // max(1, |b|_inf) (the sampled check, the hole probes, a partition file's re-check).
@@ -151,7 +147,7 @@ inline bool certified(const CertifiedPartition& cp) { return certified(cp.partit
 // laws overlap in nothing thicker than those tolerances. Then certified(): the certificate
 // shows the regions cover the feasible set (with these regions, a hole probe that lands in a
 // region meets a law that is right there, so an explained hole cannot be an enlarged region's
-// doing). Last `samples` random points of the box (seed 3: others than solve's check) are
+// doing). Last `samples` random points of the box (seeds::recheck: others than solve's check) are
 // located and compared with the reference QP (sample_check), an independent cross-check.
 // InputError naming `what` and the first region or point that fails.
 void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples,

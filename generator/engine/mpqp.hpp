@@ -7,6 +7,7 @@
 #pragma once
 #include "core/oracle.hpp"
 #include "core/problem.hpp"
+#include "core/sampling.hpp"
 #include "core/tolerances.hpp"
 
 #include <cstdint>
@@ -49,7 +50,7 @@ struct MpqpOptions {
     std::size_t max_regions = 20'000'000;
     double time_limit = 0;    // seconds of exploration before it stops incomplete; 0: none
     int seeds = 32;           // random starting points besides the box centre
-    std::uint64_t seed = 1;   // for the starting points: same input, same partition
+    std::uint64_t seed = seeds::start_points;  // for the starting points: same input, same partition
     // Called from time to time with (regions, frontier, elapsed seconds); may be empty.
     std::function<void(std::size_t, std::size_t, double)> progress;
 };

@@ -5,6 +5,7 @@
 #include "core/gnuplot.hpp"
 #include "core/hash.hpp"
 #include "core/json_input.hpp"
+#include "core/sampling.hpp"
 #include "core/text.hpp"
 #include "crane/qp.hpp"
 #include "emit/emit.hpp"
@@ -56,7 +57,7 @@ namespace {
 SizeEstimate estimate_one(const MpQP& qp, const ExploreOptions& opt) {
     const DualQP dual(qp.H, qp.A);
     std::set<std::vector<int>> seen;
-    for (const Eigen::VectorXd& th : random_points(qp.theta_box, opt.estimate_samples, 5)) {
+    for (const Eigen::VectorXd& th : random_points(qp.theta_box, opt.estimate_samples, seeds::explore_estimate)) {
         const DualQP::Result r = dual.solve(qp.f + qp.F * th, qp.b + qp.S * th);
         if (r.feasible) seen.insert(r.working);
     }

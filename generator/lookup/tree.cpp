@@ -4,12 +4,12 @@
 #include "lookup/tree.hpp"
 
 #include "core/parallel.hpp"
+#include "core/sampling.hpp"
 #include "lookup/tree_steps.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <map>
-#include <random>
 
 namespace empcc {
 
@@ -178,13 +178,9 @@ private:
 
 // Mean plane tests over the box volume (uniform samples, fixed seed).
 double mean_depth(const PointLocationTree& tree, const ParamBox& box) {
-    std::mt19937_64 rng(3);
-    std::uniform_real_distribution<double> u(0, 1);
-    const int samples = 20000;
+    const std::size_t samples = 20000;
     long total = 0;
-    Eigen::VectorXd th(box.lo.size());
-    for (int k = 0; k < samples; ++k) {
-        for (Eigen::Index i = 0; i < th.size(); ++i) th(i) = box.lo(i) + u(rng) * (box.hi(i) - box.lo(i));
+    for (const Eigen::VectorXd& th : random_points(box, samples, seeds::tree_depth)) {
         int tests = 0;
         tree.locate(th, &tests);
         total += tests;

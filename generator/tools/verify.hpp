@@ -20,7 +20,7 @@ namespace empcc {
 
 struct VerifyOptions {
     std::size_t samples = 100000;  // random theta, uniform in the box
-    std::uint64_t seed = 1;
+    std::uint64_t seed = seeds::verify;
     int threads = 2;
     // Facet points lie this far inside each facet, in units of the box's largest width: far
     // enough that rounding theta to float (1.2e-7 at |theta| = 1.2) keeps them in the region.
