@@ -30,7 +30,7 @@ double OperatorScript::w1(double t, double alpha) const {
 
 Vec4 OperatorScript::initial_state() const { return Vec4(0, 0, initial_sway, 0); }
 
-OperatorScript paper_jog_script() { return {{{1.0, 1}, {7.0, 0}}, 15.0}; }
+OperatorScript paper_jog_script() { return {{{paper_jog::t_press, 1}, {paper_jog::t_release, 0}}, paper_jog::t_end}; }
 
 namespace {
 

@@ -57,11 +57,17 @@ Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h);
 Trajectory simulate(const Plant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& settings);
 
-// The paper's jog (section V): at rest, button pressed (w1 = alpha) on [t_press, t_release),
-// released afterwards.
+// The paper's jog (section V), its one definition: the button pressed at 1 s, released at
+// 7 s, the run ending at 15 s.
+namespace paper_jog {
+constexpr double t_press = 1.0, t_release = 7.0, t_end = 15.0;  // [s]
+}
+
+// A jog: at rest, button pressed (w1 = alpha) on [t_press, t_release), released afterwards
+// (the paper's by default).
 struct JogScenario {
     double alpha = 0;
-    double t_press = 1.0, t_release = 7.0, t_end = 15.0;
+    double t_press = paper_jog::t_press, t_release = paper_jog::t_release, t_end = paper_jog::t_end;
     double w1(double t) const { return t >= t_press && t < t_release ? alpha : 0.0; }
 };
 

@@ -11,7 +11,7 @@ std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
     const double hold = std::max(15.0, 4 * pendulum_period(pb.crane));
     return {
         {"jog", paper_jog_script()},
-        {"jog_back", {{{1.0, -1}, {7.0, 0}}, 15.0}},
+        {"jog_back", {{{paper_jog::t_press, -1}, {paper_jog::t_release, 0}}, paper_jog::t_end}},
         {"tap_0.3s", {{{1.0, 1}, {1.3, 0}}, 8.0}},
         {"tap_1s", {{{1.0, 1}, {2.0, 0}}, 9.0}},
         {"reversal", {{{1.0, 1}, {4.0, -1}, {7.0, 0}}, 15.0}},
@@ -19,7 +19,11 @@ std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
         {"long", {{{1.0, 1}, {1.0 + hold, 0}}, 9.0 + hold}},
         // A load picked up 5 % of the rope length off-centre: it swings from the start, and the
         // operator jogs before it has settled.
-        {"swing_start", {{{1.0, 1}, {7.0, 0}}, 15.0, swing_start_sway}},
+        {"swing_start", [] {
+             OperatorScript s = paper_jog_script();
+             s.initial_sway = swing_start_sway;
+             return s;
+         }()},
     };
 }
 
