@@ -480,7 +480,10 @@ ProblemKind detect_problem_kind(const std::string& path) {
 }
 
 void check_solvable(const MpQP& qp, const std::string& what) {
-    constexpr double max_entry = 1e150, max_condition = 1e12;
+    // Entries beyond this are no physical problem's (a range limit: products of a few stay
+    // far inside double's).
+    constexpr double max_entry = 1e150;
+    constexpr double max_condition = Tolerances::max_condition;
     const std::pair<const char*, const Eigen::MatrixXd*> mats[] = {{"H", &qp.H}, {"F", &qp.F}, {"A", &qp.A}, {"S", &qp.S}};
     const std::pair<const char*, const Eigen::VectorXd*> vecs[] = {{"f", &qp.f}, {"b", &qp.b}};
     const auto bad = [&](const char* name, double v) {

@@ -47,6 +47,22 @@ struct Tolerances {
     static constexpr double reference_kkt = 1e-9;
     // A matrix of a problem file is symmetric when |H - H'| <= this * max |H_ij|.
     static constexpr double symmetry = 1e-12;
+    // A problem file's H is solvable when its condition number is at most this: beyond, the
+    // double laws lose the accuracy (~1e-13 .. 1e-10) the tolerances below assume.
+    static constexpr double max_condition = 1e12;
+    // Steps across a facet's centre for the explorer's QP solve (theta units): 1e-6 reaches
+    // the neighbour of most facets; each smaller one looks again for a region thinner than
+    // the one before, down to the accuracy of the double-precision rows (~1e-10).
+    static constexpr double facet_steps[] = {1e-6, 1e-8, 1e-9, 1e-10};
+    // The exact QP across a facet starts from the rows whose slack at the fast QP's optimiser
+    // is within this of 1 + |rhs| (a hint only: the others are checked exactly).
+    static constexpr double near_slack = 1e-4;
+    // Steps of the certificate's hole probes across a hole's centre (theta units): its
+    // resolution (cover) first, then the rows' accuracy for regions thinner than that.
+    static constexpr double hole_probe_steps[] = {1e-8, 1e-10};
+    // The sampled check's fast path accepts a law that agrees with the fast QP to this
+    // fraction of its tolerance (they agree to ~1e-12 almost everywhere; else the exact QP).
+    static constexpr double fast_agreement = 1e-3;
 
     // ---- engine: critical regions and their certificate ----
     // A region is full-dimensional when its Chebyshev radius exceeds this: slivers of radius

@@ -30,11 +30,6 @@ namespace empcc {
 
 namespace {
 
-// Steps of the hole probes across a hole's centre (theta units): the certificate's resolution
-// first, then one at the rows' accuracy for regions thinner than that (slivers of radius
-// ~1e-9 sit next to facets the matching could not resolve).
-constexpr double hole_probe_steps[] = {1e-8, 1e-10};
-
 // ---- pieces of a facet's hyperplane ----
 
 // A polytope inside the hyperplane h: rows G x <= w plus h itself; its in-hyperplane
@@ -555,7 +550,7 @@ public:
     // feasibility boundary.
     Verdict probe(const CoverageCertificate::Hole& hole, std::vector<std::uint16_t>& W) const {
         const Eigen::VectorXd n = part_.regions[hole.region].G.row(hole.facet).transpose();
-        for (const double step : hole_probe_steps) {
+        for (const double step : Tolerances::hole_probe_steps) {
             const Eigen::VectorXd theta = hole.point + step * n;
             if (!in_box(theta)) continue;
             const QpOutcome o = oracle_.solve(qp_, theta);

@@ -110,17 +110,15 @@ struct SampleOutcome {
     double error = 0;
 };
 
-// The fast path's acceptance: the law and the fast QP agree to this fraction of tol. Their
-// first moves agree to ~1e-12 at almost every sample; where the fast QP's solution is less
-// accurate (its KKT residual bounds no error in U for the crane's ill-conditioned H: 9e-5 seen
-// at c = 5) the exact QP decides.
-constexpr double fast_agreement = 1e-3;
+// The fast path's acceptance: Tolerances::fast_agreement of tol. Where the fast QP's solution
+// is less accurate (its KKT residual bounds no error in U for the crane's ill-conditioned H:
+// 9e-5 seen at c = 5) the exact QP decides.
 
 // First without an exact QP: the fast QP's solution at theta passes the KKT check the exact
 // reference applies to its own rounded solutions (Tolerances::reference_kkt, multipliers >= 0),
 // the region holding theta is one of its working set (so its law solves the same KKT system,
 // in 50 digits), and that region's first move, the law the controller stores, agrees with the
-// fast QP's to fast_agreement tol. Any other sample (infeasible for the fast QP, a larger
+// fast QP's to Tolerances::fast_agreement tol. Any other sample (infeasible for the fast QP, a larger
 // residual, located in another active set's region, as under LICQ failure, or a difference)
 // goes to the exact reference QP and the region's whole law, as all samples did; a region
 // already located is not searched again.
@@ -142,7 +140,7 @@ SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleL
                 const CriticalRegion& r = part.regions[static_cast<std::size_t>(s.region)];
                 const bool same_set = std::equal(r.active.begin(), r.active.end(), g.working.begin(), g.working.end());
                 s.error = std::abs(r.K0.dot(th) + r.k0 - g.U(0));
-                if (same_set && s.error <= fast_agreement * tol) return s;
+                if (same_set && s.error <= Tolerances::fast_agreement * tol) return s;
             }
         }
     }

@@ -33,16 +33,8 @@ namespace {
 
 using kkt::ActiveSet;
 
-// Steps across a facet's centre for the QP solve (theta units): 1e-6 reaches the neighbour
-// of most facets; each smaller step looks again for a region thinner than the one before,
-// down to the accuracy of the double-precision rows (~1e-10).
-constexpr double fallback_steps[] = {1e-6, 1e-8, 1e-9, 1e-10};
-constexpr int last_attempt = static_cast<int>(std::size(fallback_steps));
-
-// The exact QP across a facet starts from the rows whose slack at the fast QP's optimiser is
-// within near_slack of 1 + |rhs| (a hint only: the others are checked exactly and join if
-// violated).
-constexpr double near_slack = 1e-4;
+// The steps across a facet's centre: Tolerances::facet_steps.
+constexpr int last_attempt = static_cast<int>(std::size(Tolerances::facet_steps));
 
 // A working set to examine, and the facet of the region it was reached from (if any): the
 // new region must lie across that facet, or the QP across it is solved instead.
@@ -428,7 +420,7 @@ private:
     }
 
     // The QP solved a small step across the centre of the parent's facet (the next step of
-    // fallback_steps); after the last step the facet stays unresolved.
+    // Tolerances::facet_steps); after the last step the facet stays unresolved.
     void fallback(const Task& t) {
         Eigen::VectorXd point;
         if (poly::facet_centre(t.parent->G, t.parent->w, t.parent_facet, kd_.box, point) <= opt_.tol.min_radius)
@@ -440,7 +432,7 @@ private:
         }
         Task next = t;
         next.attempt = t.attempt + 1;
-        next.probe = point + fallback_steps[t.attempt] * t.parent->G.row(t.parent_facet).transpose();
+        next.probe = point + Tolerances::facet_steps[t.attempt] * t.parent->G.row(t.parent_facet).transpose();
         count(out_.fallback_solves);
         if (optimal_active_set(next.probe, t.attempt > 0, next.W))
             push(std::move(next));
@@ -463,12 +455,12 @@ private:
         return exact_active_set(th, r.feasible ? near_rows(th, r.U) : std::vector<int>(), W);
     }
 
-    // The rows nearly active at U (near_slack).
+    // The rows nearly active at U (Tolerances::near_slack).
     std::vector<int> near_rows(const Eigen::VectorXd& th, const Eigen::VectorXd& U) const {
         const Eigen::VectorXd rhs = qp_.b + qp_.S * th, slack = rhs - qp_.A * U;
         std::vector<int> rows;
         for (int i = 0; i < qp_.n_rows(); ++i)
-            if (slack(i) <= near_slack * (1 + std::abs(rhs(i)))) rows.push_back(i);
+            if (slack(i) <= Tolerances::near_slack * (1 + std::abs(rhs(i)))) rows.push_back(i);
         return rows;
     }
 
