@@ -479,10 +479,8 @@ ProblemKind detect_problem_kind(const std::string& path) {
     throw InputError(path + ": neither a crane file (no \"crane\") nor an mpQP file (no \"H\")");
 }
 
-void check_solvable(const MpQP& qp, const std::string& what) {
-    // Entries beyond this are no physical problem's (a range limit: products of a few stay
-    // far inside double's).
-    constexpr double max_entry = 1e150;
+void check_solvable(const MpQP& qp, const std::string& what, const std::string& hessian_field) {
+    constexpr double max_entry = max_solvable_entry;
     constexpr double max_condition = Tolerances::max_condition;
     const std::pair<const char*, const Eigen::MatrixXd*> mats[] = {{"H", &qp.H}, {"F", &qp.F}, {"A", &qp.A}, {"S", &qp.S}};
     const std::pair<const char*, const Eigen::VectorXd*> vecs[] = {{"f", &qp.f}, {"b", &qp.b}};
@@ -504,7 +502,7 @@ void check_solvable(const MpQP& qp, const std::string& what) {
         char msg[200];
         std::snprintf(msg, sizeof msg, ": the QP Hessian has eigenvalues in [%g, %g]: it must be positive definite with a "
                       "condition number of at most %g", lo, hi, max_condition);
-        throw InputError(what + msg);
+        throw InputError(what + ": " + hessian_field + msg);
     }
 }
 

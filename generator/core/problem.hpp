@@ -109,8 +109,8 @@ constexpr double max_solvable_entry = 1e150;
 // InputError naming the matrix unless qp is one the solvers can honour: every entry finite and
 // at most max_solvable_entry in magnitude (products of two stay finite, which the exact arithmetic's
 // conversions need), H positive definite with a condition number of at most 1e12 (the double
-// QPs keep 4 of their 16 digits). what: the file, for the message.
-void check_solvable(const MpQP& qp, const std::string& what);
+// QPs keep 4 of their 16 digits). what: the file, hessian_field: what sets H, for the messages.
+void check_solvable(const MpQP& qp, const std::string& what, const std::string& hessian_field = "H");
 
 // qp with parameter `index` fixed at `value`: its column of F and S folded into f and b, the
 // other parameters (and their box and names) kept in order.

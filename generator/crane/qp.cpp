@@ -64,8 +64,8 @@ CraneQP build_crane_qp(const CraneProblem& problem, const DiscreteModel& model) 
     qp.D_theta << -F3, F3;
 
     if (Eigen::LLT<Eigen::MatrixXd>(qp.M).info() != Eigen::Success)
-        throw NumericalError(problem.source + ": the QP Hessian M of (13) is not positive definite "
-                             "(raise mpc.lambda_u above " + std::to_string(mpc.lambda_u) + ")");
+        throw InputError(problem.source + ": mpc.lambda2, mpc.lambda_u: the QP Hessian M of (13) is not positive "
+                         "definite (raise mpc.lambda_u above " + std::to_string(mpc.lambda_u) + ")");
     return qp;
 }
 

@@ -26,7 +26,7 @@ LoadedProblem load_problem(const std::string& path) {
     } else {
         lp.mpqp = load_mpqp(path);
         if (Eigen::LLT<Eigen::MatrixXd>(lp.mpqp.H).info() != Eigen::Success)
-            throw InputError(path + ": H: must be positive definite");
+            throw InputError(path + ": H: the QP Hessian is not positive definite");
         check_solvable(lp.mpqp, path);
     }
     return lp;
@@ -38,7 +38,7 @@ LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb) {
     lp.kind = ProblemKind::Crane;
     lp.crane = pb;
     lp.mpqp = to_mpqp(build_crane_qp(pb), pb.domain);
-    check_solvable(lp.mpqp, pb.source);
+    check_solvable(lp.mpqp, pb.source, "mpc.lambda2, mpc.lambda_u (the weights of the QP Hessian)");
     if (pb.mpc.reference == ReferenceHandling::Operator) {
         const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
         lp.levels.index = 3;

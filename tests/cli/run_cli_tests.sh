@@ -505,5 +505,12 @@ expect 0 "written" -- "$empcc" generate "$tmp/hostile/x FNV-1a 64 of the file: $
 expect 2 "the controller was generated from another file" -- "$empcc" simulate "$c3" --explicit "$tmp/hostile/spoof" --controller explicit -o "$tmp/hostile/sim1"
 if ls "$tmp/hostile" | grep -q '^PWNED'; then fail=$((fail + 1)); echo "FAIL: gnuplot ran a command from a name: $(ls "$tmp/hostile" | grep '^PWNED')"; else pass=$((pass + 1)); fi
 
+# A Hessian that is not positive definite is bad input (exit 2) for both file kinds, the
+# message naming what sets it: the weights of a crane file, H of an mpQP file.
+sed 's/"c": 50/"c": 100/; s/"lambda2": 5e-4, "lambda_u": 1e-6/"lambda2": 0, "lambda_u": 0/' "$crane" > "$tmp/npd_crane.json"
+expect 2 "mpc.lambda2, mpc.lambda_u.*positive definite" -- "$empcc" check "$tmp/npd_crane.json"
+sed 's/"H": \[\[9.02, 3.5\], \[3.5, 2.52\]\]/"H": [[1, 2], [2, 1]]/' "$src/examples/double_integrator_mpqp.json" > "$tmp/npd_mpqp.json"
+expect 2 "H: the QP Hessian is not positive definite" -- "$empcc" check "$tmp/npd_mpqp.json"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
