@@ -7,7 +7,7 @@
 #include "crane/scenario.hpp"
 #include "crane/sim.hpp"
 #include "crane/zv.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "explore/budget.hpp"
 #include "explore/candidates.hpp"

@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/parallel.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/critical_region.hpp"
 #include "engine/mpqp.hpp"
 #include "numerics/dual_qp.hpp"

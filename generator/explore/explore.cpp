@@ -9,7 +9,7 @@
 #include "core/text.hpp"
 #include "crane/qp.hpp"
 #include "emit/emit.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "numerics/dual_qp.hpp"
 
 #include <nlohmann/json.hpp>

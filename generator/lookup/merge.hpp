@@ -4,7 +4,7 @@
 // Bemporad, Fukuda and Torrisi 2001: P u Q is convex iff env(P, Q) = P u Q).
 #pragma once
 #include "core/tolerances.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/mpqp.hpp"
 #include "numerics/lp.hpp"
 

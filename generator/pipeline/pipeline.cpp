@@ -3,7 +3,7 @@
 #include "core/error.hpp"
 #include "crane/alpha.hpp"
 #include "crane/qp.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "lookup/symmetry.hpp"
 #include "pipeline/levels.hpp"

@@ -3,7 +3,7 @@
 // partition the controller came from), at random parameters, just inside every facet of the
 // partition, and along the closed loop of the paper's jog on the nonlinear crane.
 #pragma once
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "core/problem.hpp"
 #include "pipeline/pipeline.hpp"
 #include "engine/mpqp.hpp"

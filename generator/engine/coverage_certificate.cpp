@@ -1,4 +1,4 @@
-// Completeness and non-overlap certificate of a partition (see certify.hpp).
+// Completeness and non-overlap certificate of a partition (see coverage_certificate.hpp).
 //
 // Every non-box facet F of a region R is matched to the facets of other regions on the same
 // hyperplane ("twins"). F is covered when one twin region contains all of F's vertices (the
@@ -8,7 +8,7 @@
 // within it. Together with coverage this makes the number of regions containing a point
 // constant along any generic path (each facet crossing leaves one region and enters one), so
 // counting it at one interior point proves it is 1 everywhere in the (convex) feasible set.
-#include "engine/certify.hpp"
+#include "engine/coverage_certificate.hpp"
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -684,6 +684,8 @@ CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const
     out.repaired_regions = out.partition.regions.size() - first;
     return out;
 }
+
+bool certified(const Partition& part, const CoverageCertificate& c) { return part.frontier == 0 && c.passed(); }
 
 Halfspaces feasible_set_facets(const MpQP& qp, const Partition& part, int threads) {
     const std::vector<Plane> planes = facet_planes(part);

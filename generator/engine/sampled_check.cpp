@@ -1,5 +1,5 @@
-// The summary of a partition and its sampled check against the reference QP (certify.hpp).
-#include "engine/certify.hpp"
+// The summary of a partition and its sampled check against the reference QP (sampled_check.hpp).
+#include "engine/sampled_check.hpp"
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -223,7 +223,6 @@ SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition
     return out;
 }
 
-bool certified(const Partition& part, const CoverageCertificate& c) { return part.frontier == 0 && c.passed(); }
 
 namespace {
 
