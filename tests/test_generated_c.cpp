@@ -1,7 +1,7 @@
 // The generated C controller (tests/data/crane_c5_vel10.json, generated at build time in
 // float as tf_mpc, in double as td_mpc and in fixed point as tq_mpc) against the partition it
 // was generated from.
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "reference/reference_qp.hpp"
 #include "core/problem.hpp"
 #include "engine/mpqp.hpp"

@@ -5,7 +5,7 @@
 #include "core/files.hpp"
 #include "core/hash.hpp"
 #include "crane/qp.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/mpqp.hpp"
 #include "engine/partition_io.hpp"
 #include "numerics/lp.hpp"

@@ -1,5 +1,5 @@
 // The explicit solution on problems with known partitions, and on degenerate ones.
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "core/error.hpp"
 #include "engine/partition_io.hpp"
 #include "engine/mpqp.hpp"

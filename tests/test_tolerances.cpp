@@ -2,7 +2,7 @@
 // a partition file re-checked against its problem where it is used.
 #include "core/error.hpp"
 #include "core/tolerances.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"

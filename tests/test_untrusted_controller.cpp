@@ -4,7 +4,7 @@
 // rewritten to match. None may run code in empcc or pass verify.
 #include "core/error.hpp"
 #include "crane/qp.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
 #include "tools/controller_dir.hpp"

@@ -5,7 +5,7 @@
 // re-check where a partition is used can refuse it.
 #include "core/error.hpp"
 #include "crane/qp.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"

@@ -1,7 +1,7 @@
 // empcc verify's library side: the generated controllers of tests/CMakeLists.txt (loaded as
 // `empcc verify` loads them) against the online reference QP, and corrupted copies of them,
 // which it must reject.
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "reference/reference_qp.hpp"
 #include "tools/native.hpp"
 #include "crane/qp.hpp"
