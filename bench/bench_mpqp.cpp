@@ -8,7 +8,7 @@
 // files tests/data/partition_sets/ compares new engines against.
 // --explore-only skips the certificate.
 //   cmake --build build --target bench_mpqp && build/bench_mpqp [--only NAME] [--threads N] [--time-limit S] [--sets DIR] [--explore-only]
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "reference/reference_qp.hpp"
 #include "engine/mpqp.hpp"
 #include "crane/qp.hpp"

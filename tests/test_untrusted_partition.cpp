@@ -5,7 +5,7 @@
 // re-check where a partition is used can refuse it.
 #include "core/error.hpp"
 #include "crane/qp.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "pipeline/pipeline.hpp"
 #include "reference/reference_qp.hpp"
@@ -39,7 +39,7 @@ Partition read_back(const LoadedProblem& problem, const Partition& part, const s
 // active set, all pass on the tampered partition (so only the new checks refuse it).
 bool samples_pass(const LoadedProblem& problem, const Partition& part) {
     const double tol = law_match_tolerance(problem.mpqp, part.tolerances);
-    return sample_check(problem.mpqp, reference_oracle(), part, 2000, tol, 3).passed();
+    return sample_check(problem.mpqp, reference_oracle(), part, 2000, tol, seeds::recheck).passed();
 }
 
 // Index of the region of the largest Chebyshev radius.

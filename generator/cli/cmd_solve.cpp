@@ -36,7 +36,7 @@ void check_solve_options(const SolveArgs& opt) {
 bool run_sample_check(const MpQP& qp, const Partition& part, const SolveArgs& opt) {
     const double tol = law_match_tolerance(qp, part.tolerances);
     const SampleCheck c =
-        sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol, 2, opt.threads);
+        sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol, seeds::solve_check, opt.threads);
     print_sample_check(c, tol);
     return c.passed();
 }

@@ -178,7 +178,7 @@ void print_certificate(const CertifiedPartition& cp) {
 }
 
 void print_generate_result(const std::string& file, const GenerateResult& r, const GenerateReport& opt) {
-    const ControllerInfo& info = r.info;
+    const GeneratedInfo& info = r.info;
     const TreeStats& ts = r.tree_stats;
     std::printf("problem         %s (%s)\n", file.c_str(), info.input_hash.c_str());
     if (info.jog) std::printf("alpha           %.9g m/s for dx_max = %g m\n", info.alpha, info.dx_max);

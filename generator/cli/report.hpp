@@ -3,7 +3,7 @@
 #include "crane/alpha.hpp"
 #include "crane/scenario.hpp"
 #include "core/oracle.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "explore/fidelity.hpp"
 #include "explore/budget.hpp"
 #include "pipeline/pipeline.hpp"

@@ -4,7 +4,7 @@
 // Bemporad, Fukuda and Torrisi 2001: P u Q is convex iff env(P, Q) = P u Q).
 #pragma once
 #include "core/tolerances.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/mpqp.hpp"
 #include "numerics/lp.hpp"
 
@@ -50,8 +50,10 @@ std::vector<long long> law_key(const Eigen::RowVectorXd& K0, double k0, double t
 // of the box where the QP is infeasible (outside the feasible set K of feasible_set_facets)
 // as pieces without a law: box n {g_j theta >= w_j} n {g_i theta <= w_i, i < j}, so that the
 // tree tells "no feasible MPC problem" apart instead of extending a neighbour's law there.
-// Uses tol.law_identity, tol.min_radius and tol.merge (the box clipping's slack).
-FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp, const Tolerances& tol = {});
+// Uses tol.law_identity, tol.min_radius and tol.merge (the box clipping's slack); K's exact
+// LPs on `threads` threads.
+FirstMovePartition first_move_partition(const Partition& partition, const MpQP& qp, const Tolerances& tol = {},
+                                        int threads = 2);
 
 // r n box, facets only, centre and radius recomputed; false if nothing of r with an interior
 // (Chebyshev radius above tol.min_radius) lies in the box. LPs within `bounds` (poly::lp_bounds
@@ -63,8 +65,8 @@ struct MergeOptions {
     // tol.merge: a row counts as valid over a region, and the envelope as inside the union,
     // within it (a merged region may exceed the union by that much; u0 is continuous in theta,
     // so the error there is below |K0| tol.merge). tol.merge_refusal, tol.vertex and
-    // tol.max_vertex_subsets: the quick refusal; tol.plane_key: the facet hash pairing
-    // neighbours; tol.min_radius: the envelope's thickness test.
+    // tol.max_vertex_subsets: the quick refusal; tol.plane_key and tol.same_plane: the facet
+    // index pairing neighbours; tol.min_radius: the envelope's thickness test.
     Tolerances tol;
     // Refuse pairs whose vertex midpoints lie clearly outside both before the envelope's LPs
     // (same merges, much faster); false only to check that claim.

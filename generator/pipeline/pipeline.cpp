@@ -3,7 +3,7 @@
 #include "core/error.hpp"
 #include "crane/alpha.hpp"
 #include "crane/qp.hpp"
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "lookup/symmetry.hpp"
 #include "pipeline/levels.hpp"
@@ -26,7 +26,7 @@ LoadedProblem load_problem(const std::string& path) {
     } else {
         lp.mpqp = load_mpqp(path);
         if (Eigen::LLT<Eigen::MatrixXd>(lp.mpqp.H).info() != Eigen::Success)
-            throw InputError(path + ": H: must be positive definite");
+            throw InputError(path + ": H: the QP Hessian is not positive definite");
         check_solvable(lp.mpqp, path);
     }
     return lp;
@@ -38,7 +38,7 @@ LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb) {
     lp.kind = ProblemKind::Crane;
     lp.crane = pb;
     lp.mpqp = to_mpqp(build_crane_qp(pb), pb.domain);
-    check_solvable(lp.mpqp, pb.source);
+    check_solvable(lp.mpqp, pb.source, "mpc.lambda2, mpc.lambda_u (the weights of the QP Hessian)");
     if (pb.mpc.reference == ReferenceHandling::Operator) {
         const double alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
         lp.levels.index = crane_reference_index;
@@ -233,7 +233,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
         const std::vector<Partition> parts = solve_levels(problem, opt.partition, opt.stage);
         std::vector<FirstMovePartition> fms;
         for (std::size_t i = 0; i < parts.size(); ++i)
-            fms.push_back(first_move_partition(parts[i], level_problem(problem, i), opt.partition.tol));
+            fms.push_back(
+                first_move_partition(parts[i], level_problem(problem, i), opt.partition.tol, opt.partition.threads));
         r.partition = lift_levels(parts, problem.levels, problem.mpqp.theta_box);
         r.first_move = lift_levels(fms, problem.levels, problem.mpqp.theta_box);
     } else {
@@ -242,7 +243,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
                              (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
-    if (!problem.levels.active()) r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol);
+    if (!problem.levels.active())
+        r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol, opt.partition.threads);
     if (opt.symmetry && is_odd(problem.mpqp) && (!problem.levels.active() || is_odd(problem.levels))) {
         r.info.mirror_axis = mirror_axis(r.first_move);
         if (opt.stage) opt.stage("odd symmetry: keeping the half theta[" + std::to_string(r.info.mirror_axis) + "] >= 0");

@@ -3,7 +3,7 @@
 // partition the controller came from), at random parameters, just inside every facet of the
 // partition, and along the closed loop of the paper's jog on the nonlinear crane.
 #pragma once
-#include "engine/certify.hpp"
+#include "engine/sampled_check.hpp"
 #include "core/problem.hpp"
 #include "pipeline/pipeline.hpp"
 #include "engine/mpqp.hpp"
@@ -20,7 +20,7 @@ namespace empcc {
 
 struct VerifyOptions {
     std::size_t samples = 100000;  // random theta, uniform in the box
-    std::uint64_t seed = 1;
+    std::uint64_t seed = seeds::verify;
     int threads = 2;
     // Facet points lie this far inside each facet, in units of the box's largest width: far
     // enough that rounding theta to float (1.2e-7 at |theta| = 1.2) keeps them in the region.

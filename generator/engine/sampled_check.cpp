@@ -1,5 +1,5 @@
-// The summary of a partition and its sampled check against the reference QP (certify.hpp).
-#include "engine/certify.hpp"
+// The summary of a partition and its sampled check against the reference QP (sampled_check.hpp).
+#include "engine/sampled_check.hpp"
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
-#include <random>
 #include <thread>
 #include <unordered_map>
 
@@ -111,17 +110,15 @@ struct SampleOutcome {
     double error = 0;
 };
 
-// The fast path's acceptance: the law and the fast QP agree to this fraction of tol. Their
-// first moves agree to ~1e-12 at almost every sample; where the fast QP's solution is less
-// accurate (its KKT residual bounds no error in U for the crane's ill-conditioned H: 9e-5 seen
-// at c = 5) the exact QP decides.
-constexpr double fast_agreement = 1e-3;
+// The fast path's acceptance: Tolerances::fast_agreement of tol. Where the fast QP's solution
+// is less accurate (its KKT residual bounds no error in U for the crane's ill-conditioned H:
+// 9e-5 seen at c = 5) the exact QP decides.
 
 // First without an exact QP: the fast QP's solution at theta passes the KKT check the exact
 // reference applies to its own rounded solutions (Tolerances::reference_kkt, multipliers >= 0),
 // the region holding theta is one of its working set (so its law solves the same KKT system,
 // in 50 digits), and that region's first move, the law the controller stores, agrees with the
-// fast QP's to fast_agreement tol. Any other sample (infeasible for the fast QP, a larger
+// fast QP's to Tolerances::fast_agreement tol. Any other sample (infeasible for the fast QP, a larger
 // residual, located in another active set's region, as under LICQ failure, or a difference)
 // goes to the exact reference QP and the region's whole law, as all samples did; a region
 // already located is not searched again.
@@ -143,7 +140,7 @@ SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleL
                 const CriticalRegion& r = part.regions[static_cast<std::size_t>(s.region)];
                 const bool same_set = std::equal(r.active.begin(), r.active.end(), g.working.begin(), g.working.end());
                 s.error = std::abs(r.K0.dot(th) + r.k0 - g.U(0));
-                if (same_set && s.error <= fast_agreement * tol) return s;
+                if (same_set && s.error <= Tolerances::fast_agreement * tol) return s;
             }
         }
     }
@@ -203,15 +200,6 @@ PartitionSummary summarize(const Partition& part) {
     return s;
 }
 
-std::vector<Eigen::VectorXd> random_points(const ParamBox& box, std::size_t n, std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0, 1);
-    std::vector<Eigen::VectorXd> points(n, Eigen::VectorXd(box.lo.size()));
-    for (Eigen::VectorXd& th : points)
-        for (Eigen::Index i = 0; i < th.size(); ++i) th(i) = box.lo(i) + u(rng) * (box.hi(i) - box.lo(i));
-    return points;
-}
-
 SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& part, std::size_t samples, double tol,
                          std::uint64_t seed, int threads, double locate_tol) {
     const SampleLocator where(qp, part, locate_tol);
@@ -235,7 +223,6 @@ SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition
     return out;
 }
 
-bool certified(const Partition& part, const CoverageCertificate& c) { return part.frontier == 0 && c.passed(); }
 
 namespace {
 
@@ -380,7 +367,7 @@ void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& 
         if (!faults[i].empty()) throw InputError(what + ": region " + std::to_string(i) + ": " + faults[i] + "; solve it again");
     const CoverageCertificate cert = coverage_certificate(qp, oracle, part, part.tolerances, threads);
     if (!certified(part, cert)) throw InputError(what + ": not certified: " + certificate_fault(cert) + "; solve it again");
-    const SampleCheck c = sample_check(qp, oracle, part, samples, tol, 3, threads);
+    const SampleCheck c = sample_check(qp, oracle, part, samples, tol, seeds::recheck, threads);
     if (c.passed()) return;
     char buf[160];
     std::snprintf(buf, sizeof buf, "of %zu random parameters, %zu lie in no region, %zu in a region whose law is off by more than %.3g, %zu without a QP verdict",
