@@ -17,7 +17,9 @@ generate() { "$empcc" generate "$file" -o "$1" --flash-budget 32768 --max-candid
 generate "$work/a" || fail "generate exited with $?: $(cat "$work/a.txt")"
 flash=$(sed -n 's/^flash *\([0-9]*\) bytes.*/\1/p' "$work/a.txt")
 [ -n "$flash" ] && [ "$flash" -le 32768 ] || fail "flash '$flash' bytes, budget 32768"
-grep -q "Formulation: a reduced one of $crane.json" "$work/a/crane_mpc.h" || fail "the header does not state the formulation"
+grep -q '^#define CRANE_MPC_FORMULATION_FILE "crane_formulation.json"$' "$work/a/crane_mpc_config.h" ||
+  fail "the config header does not state the formulation file"
+grep -q "Formulation: a reduced one of $crane.json" "$work/a/crane_mpc.h" || fail "the header does not document the formulation"
 [ -s "$work/a/crane_formulation.json" ] || fail "no crane_formulation.json"
 # The chosen row of the table keeps every bound of the fit (its deciding ratio at most 1), or
 # generate said it does not and verified the controller it wrote.
