@@ -228,6 +228,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
                               {"TOL_VERIFY", opt.partition.tol.verify(real_double)}};
     r.info.formulation = opt.formulation;
     r.info.formulation_hash = opt.formulation_hash;
+    r.info.formulation_file = opt.formulation_file;
     const auto t0 = std::chrono::steady_clock::now();
     if (problem.levels.active()) {
         const std::vector<Partition> parts = solve_levels(problem, opt.partition, opt.stage);

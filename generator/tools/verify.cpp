@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
@@ -329,6 +330,7 @@ Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partit
     go.real = parse_real(c.real());
     go.formulation = c.formulation_file().empty() ? "" : marker;
     go.formulation_hash = c.formulation_hash();
+    go.formulation_file = std::filesystem::path(c.formulation_file()).filename().string();
     if (!problem.levels.active()) go.solved = &partition;
     Regeneration out;
     for (const bool symmetry : {true, false}) {

@@ -214,6 +214,7 @@ expect 0 "^formulation +[a-z0-9-]+, the closest to the full MPC of [0-9]+ candid
   "$empcc" generate "$rig" -o "$tmp/genrig" --flash-budget 32768 --max-candidates 3 --time-limit 5 -q
 expect 0 "^full MPC .*lab_rig.json \(online, nonlinear crane\): 16 runs" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 expect 0 "^deciding bound +[a-z ']+; " -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+expect 0 "^regenerated +identical" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 # Nothing within 2,200 bytes keeps the fit: the closest is written, said so loudly, verified
 # (exit 0 only as verify passes); --strict writes nothing and exits 3.
 expect 0 "warning: no candidate formulation of .*lab_rig.json within 2200 bytes keeps every bound of the fit" -- \
