@@ -14,7 +14,7 @@
 #include "redundancy.hpp"
 #include "regions.hpp"
 
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "crane/qp.hpp"
 #include "support/problems.hpp"
 

@@ -10,7 +10,7 @@
 // The last form makes only N calls of one kind, inside bench_calls(), for
 // valgrind --tool=callgrind --toggle-collect='*bench_calls*' (callgrind_online_vs_explicit.sh).
 #include "crane/alpha.hpp"
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "numerics/dual_qp.hpp"
 #include "core/error.hpp"
 #include "tools/native.hpp"

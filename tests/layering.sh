@@ -31,6 +31,14 @@ for layer in "${!allowed[@]}"; do
     done < <(sed -n 's/^#include "\([a-z]*\/[^"]*\)".*/\1/p' "$f")
   done
 done
+# core and emit hold the generic mpQP and its controller: no crane concept in their code (comments
+# may cite the crane as the case a tolerance was measured on).
+crane_words='[Cc]rane|pendulum|sway|dx_max|\<jog|\<alpha\>|payload|rope'
+for f in core/*.cpp core/*.hpp emit/*.cpp emit/*.hpp; do
+  while IFS= read -r hit; do
+    fail=$((fail + 1)); echo "FAIL: $f: $hit (a crane concept in a generic layer)"
+  done < <(sed 's://.*$::' "$f" | grep -nE "$crane_words")
+done
 # Every folder is a layer of the table above.
 for d in */; do
   d=${d%/}

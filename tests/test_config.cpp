@@ -1,6 +1,7 @@
 // Problem-file parsing: the shipped examples, and one check per validation rule that
 // the message names the field path and the offending value.
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
+#include "pipeline/pipeline.hpp"
 
 #include "core/error.hpp"
 #include "support/scratch.hpp"

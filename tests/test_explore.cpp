@@ -320,7 +320,7 @@ TEST_CASE("explore: operator scripts from a file replace the built-in ones", "[e
     CHECK(r.run_names == std::vector<std::string>{"nominal/jog", "nominal/nudge", "errors/jog", "errors/nudge"});
 
     std::ofstream(path) << R"({"scripts": [{"name": "a", "t_end": 5, "events": []}, {"name": "a", "t_end": 5, "events": []}]})";
-    CHECK_THROWS_WITH(read_operator_scripts(path), Catch::Contains("scripts[1].name = a: used twice"));
+    CHECK_THROWS_WITH(read_operator_scripts(path), Catch::Contains("scripts[1].name = \"a\": used twice"));
     std::ofstream(path) << R"({"scripts": [{"name": "a", "t_end": 5, "events": [{"t": 9, "button": "forward"}]}]})";
     CHECK_THROWS_WITH(read_operator_scripts(path), Catch::Contains("scripts[0].events[0].t = 9"));
     std::ofstream(path) << R"({"scripts": []})";

@@ -3,7 +3,7 @@
 // was generated from.
 #include "engine/sampled_check.hpp"
 #include "reference/reference_qp.hpp"
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "engine/mpqp.hpp"
 #include "crane/qp.hpp"
 #include "tools/native.hpp"

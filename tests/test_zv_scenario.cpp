@@ -134,6 +134,10 @@ TEST_CASE("scenario: operator scripts") {
         {R"({"t_end": -1, "events": []})", "t_end"},
         {R"({"t_end": 5, "events": [{"t": "x", "button": "forward"}]})", "events\\[0\\].t"},
         {R"({"t_end": 5, )", "invalid JSON"},
+        {R"({"t_end": 5, "evnets": []})", "evnets: unknown field"},
+        {R"({"t_end": 5, "events": [{"t": 1, "button": "forward", "hold": 2}]})", "events\\[0\\].hold: unknown field"},
+        {R"({"t_end": 5, "events": [], "initial_sway": 0.6})", "initial_sway = 0.6: must be within"},
+        {R"({"t_end": 5, "events": {}})", "events = \\{\\}: array expected"},
     };
     int k = 0;
     for (const auto& [text, field] : bad) {

@@ -2,6 +2,10 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cstdint>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -84,5 +88,105 @@ std::string read_file(const std::string& path) {
 std::string dump_json(const nlohmann::json& j, int indent) {
     return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }
+
+// Names label C comments, plots and tables: ASCII letters, digits and these, which none of
+// them treats specially.
+constexpr const char* name_punctuation = " _-+.,;=<>()[]/^@";
+
+std::string name_error(const std::string& name) {
+    if (name.empty()) return "must not be empty";
+    for (const char c : name)
+        if (!(static_cast<unsigned char>(c) < 0x80 && std::isalnum(static_cast<unsigned char>(c))) &&
+            std::string(name_punctuation).find(c) == std::string::npos)
+            return std::string("a name may hold only ASCII letters, digits and \"") + name_punctuation +
+                   "\" (it labels C comments, plots and tables)";
+    return "";
+}
+
+namespace field {
+
+std::string show(const json& v) {
+    constexpr std::size_t max_len = 80;  // a message stays one readable line
+    const std::string s = v.dump();
+    return s.size() <= max_len ? s : s.substr(0, max_len - 3) + "...";
+}
+
+std::string show(double v) { return show(json(v)); }
+
+std::string Node::where() const { return source + ": " + (path.empty() ? "(top level)" : path); }
+
+void Node::fail(const std::string& what) const { throw InputError(where() + " = " + show(value) + ": " + what); }
+
+std::string Node::child_path(const std::string& key) const { return path.empty() ? key : path + "." + key; }
+
+void check_object(const Node& n, const std::vector<std::string>& known) {
+    if (!n.value.is_object()) n.fail("object expected");
+    for (const auto& item : n.value.items())
+        if (std::find(known.begin(), known.end(), item.key()) == known.end())
+            throw InputError(n.source + ": " + n.child_path(item.key()) + ": unknown field");
+}
+
+std::optional<Node> find(const Node& obj, const std::string& key) {
+    const auto it = obj.value.find(key);
+    if (it == obj.value.end()) return std::nullopt;
+    return Node{*it, obj.child_path(key), obj.source};
+}
+
+Node required(const Node& obj, const std::string& key) {
+    if (auto n = find(obj, key)) return *n;
+    throw InputError(obj.source + ": " + obj.child_path(key) + ": missing required field");
+}
+
+std::size_t array_size(const Node& n) {
+    if (!n.value.is_array()) n.fail("array expected");
+    return n.value.size();
+}
+
+Node element(const Node& arr, std::size_t i) {
+    return Node{arr.value[i], arr.path + "[" + std::to_string(i) + "]", arr.source};
+}
+
+// Non-finite values never get here: nlohmann refuses to parse 1e999 (out_of_range.406).
+double number(const Node& n) {
+    if (!n.value.is_number()) n.fail("number expected");
+    return n.value.get<double>();
+}
+
+int integer(const Node& n) {
+    if (!n.value.is_number_integer()) n.fail("integer expected");
+    // nlohmann stores non-negative integers as uint64 and negative ones as int64.
+    const bool fits = n.value.is_number_unsigned()
+                          ? n.value.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT_MAX)
+                          : n.value.get<std::int64_t>() >= INT_MIN && n.value.get<std::int64_t>() <= INT_MAX;
+    if (!fits) n.fail("integer out of range");
+    return n.value.get<int>();
+}
+
+std::string text(const Node& n) {
+    if (!n.value.is_string()) n.fail("string expected");
+    return n.value.get<std::string>();
+}
+
+std::string name(const Node& n) {
+    const std::string s = text(n);
+    if (const std::string why = name_error(s); !why.empty()) n.fail(why);
+    return s;
+}
+
+std::vector<int> nonempty_int_array(const Node& n) {
+    const std::size_t size = array_size(n);
+    if (size == 0) n.fail("must not be empty");
+    std::vector<int> v;
+    for (std::size_t i = 0; i < size; ++i) v.push_back(integer(element(n, i)));
+    return v;
+}
+
+void check_less(const Node& obj, const std::string& lo_key, double lo, const std::string& hi_key, double hi) {
+    if (lo < hi) return;
+    const Node hi_node = required(obj, hi_key);
+    required(obj, lo_key).fail("must be < " + hi_node.path + " (= " + show(hi_node.value) + ")");
+}
+
+}  // namespace field
 
 }  // namespace empcc

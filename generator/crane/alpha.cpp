@@ -325,7 +325,7 @@ Overshoot predicted_overshoot(const ReleaseProblem& rp, double alpha) {
 }
 
 namespace {
-// dx_max must lie in its field's range (core/problem.cpp); the limit is active below the
+// dx_max must lie in its field's range (crane/crane_file.cpp); the limit is active below the
 // overshoot at xdot_max.
 void check_dx_max(const ReleaseProblem& rp, double dx_max, double reachable) {
     const FieldRange& range = *field_range("dx_max");

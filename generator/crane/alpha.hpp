@@ -10,7 +10,7 @@
 // the exact reference QP. U0(alpha) is piecewise affine (mpQP), so f is continuous and
 // piecewise affine, and the secant steps land on the root once they share its piece.
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "crane/qp.hpp"
 #include "reference/reference_qp.hpp"
 #include "crane/sim.hpp"

@@ -1,7 +1,7 @@
 // What a reduced formulation must keep of the crane file it reduces (explore's candidates turn
 // only the other knobs; verify and simulate refuse a controller's formulation that differs).
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 
 #include <string>
 #include <vector>

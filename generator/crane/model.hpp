@@ -1,7 +1,7 @@
 // Crane model: the nonlinear dynamics of eq. (1), the linearisation (2)-(6) and its
 // zero-order-hold discretisation. State x_ss = (x, xdot, theta, thetadot).
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include <Eigen/Dense>
 
 namespace empcc {

@@ -1,7 +1,7 @@
 // Prediction matrices of eqs. (8)-(10) and (18): Y_i = F_i x(k) + G_i U over the
 // prediction horizon p, with control horizon c, move blocking and the tail convention.
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "crane/model.hpp"
 
 #include <array>

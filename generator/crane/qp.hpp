@@ -5,7 +5,7 @@
 // C1 e1 = C2 e1 = C3 e1 = 0, i.e. the first columns of F1, F2, F3 vanish. Only the
 // overshoot prediction F0 (eq. 18) sees x, which is why theta has four entries.
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "crane/model.hpp"
 #include "crane/predict.hpp"
 
@@ -36,8 +36,8 @@ struct CraneQP {
 };
 
 // Builds (12)-(16) for a crane file: ZOH model, predictions, condensed matrices.
-// Throws NumericalError if M is not positive definite (e.g. lambda_u = 0 with blocking
-// that leaves a move unobserved).
+// Throws InputError naming mpc.lambda2 and mpc.lambda_u if M is not positive definite (e.g.
+// lambda_u = 0 with blocking that leaves a move unobserved).
 CraneQP build_crane_qp(const CraneProblem& problem);
 CraneQP build_crane_qp(const CraneProblem& problem, const DiscreteModel& model);
 

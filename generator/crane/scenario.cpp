@@ -34,42 +34,48 @@ OperatorScript paper_jog_script() { return {{{paper_jog::t_press, 1}, {paper_jog
 
 namespace {
 
+using namespace field;
+
+// Longer runs than an hour are no jog: the cap keeps a hostile file from asking for 1e300 s.
+constexpr double max_script_seconds = 3600;
+// 0.5 rad (29 deg): a load picked up that far off-centre is not a jog's business.
+constexpr double max_initial_sway = 0.5;
+
 nlohmann::json read_json(const std::string& path, const char* what) {
     if (!std::ifstream(path)) throw InputError(path + ": cannot open the " + what);
     return parse_json(read_file(path), path);
 }
 
-// One script from j; where: the file and the path to j, for the messages.
-OperatorScript parse_operator_script(const nlohmann::json& j, const std::string& where) {
-    const auto number = [&where](const nlohmann::json& v, const std::string& field) {
-        if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(where + field + " must be a finite number");
-        return v.get<double>();
-    };
-    if (!j.is_object() || !j.contains("t_end") || !j.contains("events") || !j["events"].is_array())
-        throw InputError(where + "expected {\"t_end\": ..., \"events\": [{\"t\": ..., \"button\": ...}, ...]}");
+ButtonEvent parse_event(const Node& e, double t_end, const std::vector<ButtonEvent>& before) {
+    check_object(e, {"t", "button"});
+    ButtonEvent ev;
+    const Node t = required(e, "t"), button = required(e, "button");
+    ev.t = number(t);
+    const std::string b = text(button);
+    if (b == "forward") ev.direction = 1;
+    else if (b == "backward") ev.direction = -1;
+    else if (b == "release") ev.direction = 0;
+    else button.fail("must be \"forward\", \"backward\" or \"release\"");
+    if (!(ev.t >= 0 && ev.t < t_end)) t.fail("is outside [0, t_end) = [0, " + show(t_end) + ") s");
+    if (!before.empty() && !(ev.t > before.back().t))
+        t.fail("must be after the previous event (t = " + show(before.back().t) + ")");
+    return ev;
+}
+
+// One script; keys: the fields its object may hold.
+OperatorScript parse_operator_script(const Node& n, const std::vector<std::string>& keys) {
+    check_object(n, keys);
     OperatorScript s;
-    s.t_end = number(j["t_end"], "t_end");
-    if (!(s.t_end > 0) || s.t_end > 3600) throw InputError(where + "t_end = " + std::to_string(s.t_end) + " s must be in (0, 3600]");
-    for (std::size_t i = 0; i < j["events"].size(); ++i) {
-        const nlohmann::json& e = j["events"][i];
-        const std::string at = "events[" + std::to_string(i) + "]";
-        if (!e.is_object() || !e.contains("t") || !e.contains("button")) throw InputError(where + at + " needs t and button");
-        ButtonEvent ev;
-        ev.t = number(e["t"], at + ".t");
-        const std::string b = e["button"].is_string() ? e["button"].get<std::string>() : "";
-        if (b == "forward") ev.direction = 1;
-        else if (b == "backward") ev.direction = -1;
-        else if (b == "release") ev.direction = 0;
-        else throw InputError(where + at + ".button must be forward, backward or release");
-        if (ev.t < 0 || ev.t >= s.t_end) throw InputError(where + at + ".t = " + std::to_string(ev.t) + " s is outside [0, t_end)");
-        if (!s.events.empty() && !(ev.t > s.events.back().t)) throw InputError(where + at + ".t must be after the previous event");
-        s.events.push_back(ev);
-    }
-    if (j.contains("initial_sway")) {
-        s.initial_sway = number(j["initial_sway"], "initial_sway");
-        // 0.5 rad (29 deg): a load picked up that far off-centre is not a jog's business
-        if (std::abs(s.initial_sway) > 0.5)
-            throw InputError(where + "initial_sway = " + std::to_string(s.initial_sway) + " rad must be within [-0.5, 0.5]");
+    const Node t_end = required(n, "t_end");
+    s.t_end = number(t_end);
+    if (!(s.t_end > 0 && s.t_end <= max_script_seconds)) t_end.fail("must be in (0, " + show(max_script_seconds) + "] s");
+    const Node events = required(n, "events");
+    for (std::size_t i = 0; i < array_size(events); ++i)
+        s.events.push_back(parse_event(element(events, i), s.t_end, s.events));
+    if (const auto sway = find(n, "initial_sway")) {
+        s.initial_sway = number(*sway);
+        if (!(std::abs(s.initial_sway) <= max_initial_sway))
+            sway->fail("must be within [-" + show(max_initial_sway) + ", " + show(max_initial_sway) + "] rad");
     }
     return s;
 }
@@ -77,26 +83,25 @@ OperatorScript parse_operator_script(const nlohmann::json& j, const std::string&
 }  // namespace
 
 OperatorScript read_operator_script(const std::string& path) {
-    return parse_operator_script(read_json(path, "operator script"), path + ": ");
+    const nlohmann::json j = read_json(path, "operator script");
+    return parse_operator_script(Node{j, "", path}, {"description", "t_end", "events", "initial_sway"});
 }
 
 std::vector<NamedScript> read_operator_scripts(const std::string& path) {
     const nlohmann::json j = read_json(path, "operator scripts");
-    if (!j.is_object() || !j.contains("scripts") || !j["scripts"].is_array() || j["scripts"].empty())
-        throw InputError(path + ": expected {\"scripts\": [{\"name\": ..., \"t_end\": ..., \"events\": [...]}, ...]} with at least one script");
+    const Node top{j, "", path};
+    check_object(top, {"description", "scripts"});
+    const Node scripts = required(top, "scripts");
+    if (array_size(scripts) == 0) scripts.fail("must hold at least one script");
     std::vector<NamedScript> out;
-    for (std::size_t i = 0; i < j["scripts"].size(); ++i) {
-        const nlohmann::json& e = j["scripts"][i];
-        const std::string where = path + ": scripts[" + std::to_string(i) + "].";
-        if (!e.is_object() || !e.contains("name") || !e["name"].is_string() || e["name"].get<std::string>().empty())
-            throw InputError(where + "name must be a non-empty string");
-        const std::string name = e["name"];
-        if (const std::string why = name_error(name); !why.empty())
-            throw InputError(where + "name = " + e["name"].dump() + ": " + why);
-        if (!e.contains("t_end") || !e.contains("events")) throw InputError(where + "t_end and events are required");
+    for (std::size_t i = 0; i < array_size(scripts); ++i) {
+        const Node e = element(scripts, i);
+        check_object(e, {"name", "t_end", "events", "initial_sway"});
+        const Node name_node = required(e, "name");
+        const std::string n = name(name_node);
         for (const NamedScript& prev : out)
-            if (prev.name == name) throw InputError(where + "name = " + name + ": used twice");
-        out.push_back({name, parse_operator_script(e, where)});
+            if (prev.name == n) name_node.fail("used twice");
+        out.push_back({n, parse_operator_script(e, {"name", "t_end", "events", "initial_sway"})});
     }
     return out;
 }

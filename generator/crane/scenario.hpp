@@ -1,7 +1,7 @@
 // Operator scenarios of section V: button scripts, closed-loop runs of several controllers on
 // one plant, the metrics the paper discusses, CSV time series and the figures 2-13.
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "crane/sim.hpp"
 
 #include <functional>

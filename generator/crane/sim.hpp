@@ -1,7 +1,7 @@
 // Closed-loop simulation of the crane: a continuous plant integrated with RK4 on fine
 // sub-steps, a sampled controller whose force is held (ZOH) over each sampling period.
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "crane/model.hpp"
 
 #include <functional>

@@ -2,7 +2,7 @@
 // the operator's reference is convolved with two impulses and drives the cart through a
 // velocity loop.
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "crane/sim.hpp"
 
 namespace empcc {

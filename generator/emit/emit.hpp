@@ -15,7 +15,7 @@ namespace empcc {
 // A constant of the problem that the config header carries as <PREFIX>_MPC_<name>, in the
 // tables' number type (q31: in the format of theta[q31_theta]), with its comment.
 struct NamedConstant {
-    std::string name;  // upper case, e.g. ALPHA (the crane's jog reference)
+    std::string name;  // upper case: <PREFIX>_MPC_<name>
     double value = 0;
     std::size_t q31_theta = 0;
     std::string comment;
@@ -44,7 +44,7 @@ struct ControllerInfo {
     // Header lines (" * ...") when the tables solve a reduced formulation of the input file
     // (empcc explore): what differs and how closely it behaves like the full MPC; "" : its own.
     std::string formulation;
-    std::string formulation_hash;  // FNV-1a 64 of that formulation's crane file; "" : its own
+    std::string formulation_hash;  // FNV-1a 64 of that formulation's problem file; "" : its own
     std::string formulation_file;  // that file's name in the controller's directory; "" : its own
 };
 
@@ -72,7 +72,7 @@ struct CodeBytes {
 CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target);
 
 struct EmitOptions {
-    std::string prefix = "crane";  // a C identifier: every symbol and file name starts with it
+    std::string prefix;  // a C identifier (check_prefix): every symbol and file name starts with it
     Real real = Real::Float;
     CodeTarget target = CodeTarget::CortexM4F;  // whose code figure TableBytes::code holds
 };

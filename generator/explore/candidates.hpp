@@ -3,7 +3,7 @@
 // the parameter box). Each is an exact mpQP of its own; its controller is exact for it.
 #pragma once
 #include "crane/kept_fields.hpp"
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 
 #include <string>
 #include <vector>

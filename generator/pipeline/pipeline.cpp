@@ -1,6 +1,7 @@
 #include "pipeline/pipeline.hpp"
 
 #include "core/error.hpp"
+#include "core/json_input.hpp"
 #include "crane/alpha.hpp"
 #include "crane/qp.hpp"
 #include "engine/sampled_check.hpp"
@@ -16,6 +17,13 @@
 #include <filesystem>
 
 namespace empcc {
+
+ProblemKind detect_problem_kind(const std::string& path) {
+    const nlohmann::json root = parse_json(read_file(path), path);
+    if (root.is_object() && root.contains("crane")) return ProblemKind::Crane;
+    if (root.is_object() && root.contains("H")) return ProblemKind::MpQP;
+    throw InputError(path + ": neither a crane file (no \"crane\") nor an mpQP file (no \"H\")");
+}
 
 LoadedProblem load_problem(const std::string& path) {
     LoadedProblem lp;

@@ -9,6 +9,7 @@
 #pragma once
 #include "core/problem.hpp"
 #include "core/tolerances.hpp"
+#include "crane/crane_file.hpp"
 #include "emit/emit.hpp"
 #include "engine/mpqp.hpp"
 #include "lookup/merge.hpp"
@@ -19,6 +20,11 @@
 #include <vector>
 
 namespace empcc {
+
+enum class ProblemKind { Crane, MpQP };
+
+// Looks at the top-level keys: "crane" -> crane file, "H" -> generic mpQP file.
+ProblemKind detect_problem_kind(const std::string& path);
 
 // The problem behind a file, in mpQP form; crane is filled for crane files only.
 struct LoadedProblem {

@@ -186,7 +186,7 @@ done
 [ "$(head -1 "$tmp/sim/zv.csv")" = "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot" ] &&
   [ "$(wc -l < "$tmp/sim/zv.csv")" -eq 15002 ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: zv.csv"; }
 printf '{"t_end": 5, "events": [{"t": 1, "button": "up"}]}' > "$tmp/bad_events.json"
-expect 2 "bad_events.json: events\[0\].button must be forward, backward or release" -- \
+expect 2 "bad_events.json: events\[0\].button = \"up\": must be \"forward\", \"backward\" or \"release\"" -- \
   "$empcc" simulate "$small" --controller zv --events "$tmp/bad_events.json" -o "$tmp/simbad"
 expect 1 "--controller mpc,foo: 'foo' is not one of mpc, explicit, zv, all" -- \
   "$empcc" simulate "$small" --controller mpc,foo -o "$tmp/simbad"
@@ -245,7 +245,7 @@ grep -q "^#define CRANE_MPC_CODE_BYTES_CORTEX_M4F [0-9]" "$tmp/boxed_m0/crane_mp
   { fail=$((fail + 1)); echo "FAIL: the header states no code figure"; }
 # A script's initial sway: range-checked, naming the field.
 printf '{"scripts": [{"name": "swing", "t_end": 5, "initial_sway": 0.9, "events": [{"t": 1, "button": "forward"}]}]}' > "$tmp/swing.json"
-expect 2 "scripts\[0\].initial_sway = 0.9.* rad must be within \[-0.5, 0.5\]" -- "$empcc" explore "$rig" -o "$tmp/swingx" --scripts "$tmp/swing.json" -q
+expect 2 "scripts\[0\].initial_sway = 0.9: must be within \[-0.5, 0.5\] rad" -- "$empcc" explore "$rig" -o "$tmp/swingx" --scripts "$tmp/swing.json" -q
 sed -i 's/"dx_max": 0.1/"dx_max": 0.11/' "$tmp/genrig/crane_formulation.json"
 expect 2 "crane_formulation.json differs from empcc_manifest.txt" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
 

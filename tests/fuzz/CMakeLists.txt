@@ -14,7 +14,7 @@ find_package(nlohmann_json REQUIRED)
 
 set(sanitize -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
 set(gen ${EMPCC_SOURCE_DIR}/generator)
-add_library(fuzz_readers STATIC ${gen}/core/problem.cpp ${gen}/core/json_input.cpp ${gen}/core/tolerances.cpp ${gen}/core/text.cpp
+add_library(fuzz_readers STATIC ${gen}/core/problem.cpp ${gen}/crane/crane_file.cpp ${gen}/core/json_input.cpp ${gen}/core/tolerances.cpp ${gen}/core/text.cpp
             ${gen}/engine/partition_read.cpp)
 target_include_directories(fuzz_readers PUBLIC ${gen})
 target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

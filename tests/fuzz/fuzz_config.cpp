@@ -1,7 +1,7 @@
 // libFuzzer target: the crane and mpQP file readers. Any input must end in a problem or an
 // InputError; anything else (another exception, a crash, a sanitizer report) is a finding.
 #include "core/error.hpp"
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 
 #include <cstddef>
 #include <cstdint>

@@ -1,6 +1,6 @@
 // Shared test fixtures: the paper crane with a chosen horizon.
 #pragma once
-#include "core/problem.hpp"
+#include "crane/crane_file.hpp"
 #include "engine/mpqp.hpp"
 
 #include <algorithm>
