@@ -26,6 +26,11 @@ inline std::string text_hash(const std::string& bytes) {
     return buf;
 }
 
+// s is a hash as text_hash writes it: 16 lowercase hex digits.
+inline bool is_text_hash(const std::string& s) {
+    return s.size() == 16 && s.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+
 // Hash of an active set (ascending row indices), for the visited-set maps.
 struct ActiveSetHash {
     std::size_t operator()(const std::vector<std::uint16_t>& a) const {

@@ -1,6 +1,8 @@
 #include "tools/controller_dir.hpp"
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
+#include "core/text.hpp"
 
 #include <elf.h>
 
@@ -13,18 +15,23 @@
 
 namespace empcc {
 
+std::string shown_text(const std::string& s) {
+    std::string out;
+    for (const char c : s.substr(0, 80)) out += control_byte(c) ? hex_byte(c) : std::string(1, c);
+    return out;
+}
+
 std::map<std::string, std::string> parse_manifest(const std::string& text, const std::string& what) {
     std::istringstream lines(text);
     std::map<std::string, std::string> hashes;
     for (std::string line; std::getline(lines, line);) {
         std::istringstream fields(line);
         std::string hash, name, rest;
-        if (!(fields >> hash >> name) || (fields >> rest) || hash.size() != 16 ||
-            hash.find_first_not_of("0123456789abcdef") != std::string::npos)
-            throw InputError(what + ": empcc_manifest.txt: line '" + line.substr(0, 80) +
+        if (!(fields >> hash >> name) || (fields >> rest) || !is_text_hash(hash))
+            throw InputError(what + ": empcc_manifest.txt: line '" + shown_text(line) +
                              "' is not '<16 hex digits>  <file name>'");
         if (!hashes.emplace(name, hash).second)
-            throw InputError(what + ": empcc_manifest.txt lists " + name.substr(0, 80) + " twice");
+            throw InputError(what + ": empcc_manifest.txt lists " + shown_text(name) + " twice");
     }
     return hashes;
 }

@@ -6,6 +6,10 @@
 
 namespace empcc {
 
+// A value from a controller's file as a message quotes it: its first 80 bytes, control bytes
+// as \xHH (a hostile file's bytes reach the messages, and through them a terminal).
+std::string shown_text(const std::string& s);
+
 // The manifest's lines "<16 hex digits>  <name>" as name -> hash; InputError naming `what` and
 // the first line that is not one, or a name listed twice.
 std::map<std::string, std::string> parse_manifest(const std::string& text, const std::string& what);

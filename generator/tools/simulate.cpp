@@ -82,7 +82,7 @@ Simulation run_simulation(const SimulationSetup& setup, const std::string& expli
     Simulation sim;
     if (setup.wants_explicit()) sim.native = load_controller_of(setup.inputs.file, explicit_dir, what);
     if (sim.native)
-        if (std::optional<LoadedProblem> f = controller_formulation(*sim.native, load_problem(setup.inputs.file), "--explicit")) {
+        if (std::optional<LoadedProblem> f = controller_formulation(*sim.native, load_problem(setup.inputs.file), what)) {
             const double a = solve_alpha(release_problem(f->crane), f->crane.dx_max).alpha;
             sim.reduced = ReducedFormulation{std::move(*f), a};
         }

@@ -22,8 +22,10 @@ target_compile_definitions(fuzz_readers PUBLIC FUZZING_BUILD_MODE_UNSAFE_FOR_PRO
 target_compile_options(fuzz_readers PUBLIC -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                        -fno-omit-frame-pointer -g -O1)
 
-add_library(fuzz_controller_checks STATIC ${gen}/tools/controller_dir.cpp)
+# core/text.cpp: the escaping of the values the checks quote in their messages.
+add_library(fuzz_controller_checks STATIC ${gen}/tools/controller_dir.cpp ${gen}/core/text.cpp)
 target_include_directories(fuzz_controller_checks PUBLIC ${gen})
+target_link_libraries(fuzz_controller_checks PUBLIC Eigen3::Eigen)
 target_compile_options(fuzz_controller_checks PUBLIC -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                        -fno-omit-frame-pointer -g -O1)
 add_executable(fuzz_controller_dir fuzz_controller_dir.cpp)
