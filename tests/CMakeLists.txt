@@ -21,6 +21,7 @@ add_executable(empcc_tests
   test_hostile_files.cpp
   test_untrusted_partition.cpp
   test_hostile_text.cpp
+  test_tools.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_tools empcc_explore Catch2::Catch2 nlohmann_json::nlohmann_json empcc_malloc)
@@ -34,10 +35,11 @@ target_include_directories(empcc_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime_c)
 catch_discover_tests(empcc_tests PROPERTIES ENVIRONMENT "TMPDIR=${EMPCC_TEST_SCRATCH}")
 
 # The edit-test loop, `ctest -L quick` (well under 2 minutes on 2 cores): the unit tests of the
-# readers, the model, the runtime, the tolerances, the reference QP and LPs, and the untrusted
-# inputs (by file, Catch's -# tags), and the layering check. The whole suite runs them again.
+# readers, the model, the runtime, the tolerances, the reference QP and LPs, the untrusted
+# inputs, and the trust checks and simulation assembly of tools/ on small lab rigs (by file,
+# Catch's -# tags), and the layering check. The whole suite runs them again.
 add_test(NAME quick_unit COMMAND empcc_tests "-#"
-  "[#test_config],[#test_model],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller]")
+  "[#test_config],[#test_model],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller],[#test_tools]")
 set_tests_properties(quick_unit PROPERTIES LABELS quick)
 
 # The command-line contract (exit codes, messages), run on the built binary.

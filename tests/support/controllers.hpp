@@ -9,6 +9,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace empcc::test {
 
@@ -32,17 +33,33 @@ inline void rewrite_manifest(const std::filesystem::path& dir) {
     std::ofstream(dir / controller_manifest) << manifest.str();
 }
 
-// A copy of generated controller `prefix` in a fresh temporary directory `name`, with the text
-// of one of its files passed through edit, and the manifest rewritten.
-inline std::filesystem::path tampered_copy(const std::string& prefix, const std::string& name, const std::string& file,
-                                           const std::function<std::string(const std::string&)>& edit) {
+// A copy of the controller in `source` in a fresh temporary directory `name`, with the text of
+// one of its files passed through edit, and the manifest rewritten.
+inline std::filesystem::path tampered_copy_of(const std::filesystem::path& source, const std::string& name,
+                                              const std::string& file,
+                                              const std::function<std::string(const std::string&)>& edit) {
     namespace fs = std::filesystem;
     const fs::path dir = empcc_test::scratch_dir() / ("empcc_test_" + name);
     fs::remove_all(dir);
-    fs::copy(generated(prefix), dir);
+    fs::copy(source, dir);
     const std::string text = edit(read_text(dir / file));
     std::ofstream(dir / file, std::ios::binary) << text;
     rewrite_manifest(dir);
+    return dir;
+}
+
+// The same for generated controller `prefix`.
+inline std::filesystem::path tampered_copy(const std::string& prefix, const std::string& name, const std::string& file,
+                                           const std::function<std::string(const std::string&)>& edit) {
+    return tampered_copy_of(generated(prefix), name, file, edit);
+}
+
+// Controller files (GenerateResult::files) written into a fresh temporary directory `name`, as
+// generate writes them.
+inline std::filesystem::path written(const std::vector<GeneratedFile>& files, const std::string& name) {
+    const std::filesystem::path dir = empcc_test::scratch_dir() / ("empcc_test_" + name);
+    std::filesystem::remove_all(dir);
+    write_controller(dir.string(), files);
     return dir;
 }
 
