@@ -31,9 +31,10 @@ std::optional<LoadedProblem> controller_formulation(const NativeController& c, c
     return lp;
 }
 
-TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir) {
-    NativeController c = load_controller_of(full.path, dir, dir);
-    std::optional<LoadedProblem> f = controller_formulation(c, full, dir);
+TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir, const std::string& what) {
+    const std::string& name = what.empty() ? dir : what;
+    NativeController c = load_controller_of(full.path, dir, name);
+    std::optional<LoadedProblem> f = controller_formulation(c, full, name);
     return TrustedController{std::move(c), std::move(f)};
 }
 

@@ -29,7 +29,7 @@ struct TrustedController {
     const LoadedProblem& solved(const LoadedProblem& full) const { return formulation ? *formulation : full; }
 };
 
-// Both checks, with dir naming the controller in messages.
-TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir);
+// Both checks; what names the controller in messages (default: dir).
+TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir, const std::string& what = "");
 
 }  // namespace empcc
