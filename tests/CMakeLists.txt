@@ -12,6 +12,7 @@ add_executable(empcc_tests
   test_generated_c.cpp
   test_alpha.cpp
   test_sim.cpp
+  test_hoist.cpp
   test_zv_scenario.cpp
   test_verify.cpp
   test_runtime.cpp
@@ -37,7 +38,7 @@ catch_discover_tests(empcc_tests PROPERTIES ENVIRONMENT "TMPDIR=${EMPCC_TEST_SCR
 # readers, the model, the runtime, the tolerances, the reference QP and LPs, and the untrusted
 # inputs (by file, Catch's -# tags), and the layering check. The whole suite runs them again.
 add_test(NAME quick_unit COMMAND empcc_tests "-#"
-  "[#test_config],[#test_model],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller]")
+  "[#test_config],[#test_model],[#test_hoist],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller]")
 set_tests_properties(quick_unit PROPERTIES LABELS quick)
 
 # The command-line contract (exit codes, messages), run on the built binary.

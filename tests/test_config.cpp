@@ -151,28 +151,42 @@ TEST_CASE("hostile JSON: deep nesting, a key twice, a NUL byte are refused befor
                Contains("test.json: invalid JSON: key \"l\" appears twice in one object"));
     // The same key in two objects is fine (crane.l here, and no other l).
     CHECK(crane_text_error(text) == "no error");
-    CHECK_THAT(crane_text_error(text + std::string(1, '\0') + "garbage"), Contains("test.json: invalid JSON: NUL byte at offset"));
+    CHECK_THAT(crane_text_error(text + std::string(1, '\0') + "garbage"),
+               Contains("test.json: invalid JSON: NUL byte at offset"));
     CHECK_THAT(crane_text_error(text + " garbage"), Contains("test.json: invalid JSON"));
 }
 
 TEST_CASE("what is built from the fields is checked too: sampling against the sway, size, finite QP", "[config]") {
     // The paper crane swings with a 2.186 s period: Ts must stay below half of it.
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["Ts"] = 1.5; }),
-               Contains("mpc.Ts = 1.5: must be shorter than half the pendulum's natural period") && Contains("= 2.18606 s"));
+    CHECK_THAT(
+        crane_error([](json& j) { j["mpc"]["Ts"] = 1.5; }),
+        Contains("mpc.Ts = 1.5: must be shorter than half the pendulum's natural period") && Contains("= 2.18606 s"));
     CHECK(crane_error([](json& j) { j["mpc"]["Ts"] = 1.0; }) == "no error");
     // Within the fields' ranges, a rope so short that it swings faster than Ts can sample.
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["l"] = 0.01; j["crane"]["g"] = 100; j["mpc"]["Ts"] = 0.05; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["crane"]["l"] = 0.01;
+                   j["crane"]["g"] = 100;
+                   j["mpc"]["Ts"] = 0.05;
+               }),
                Contains("mpc.Ts = 0.05: must be shorter") && Contains("= 0.0559051 s"));
     // At most 500 decision variables.
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["p"] = 1000; j["mpc"]["c"] = 600; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["mpc"]["p"] = 1000;
+                   j["mpc"]["c"] = 600;
+               }),
                Contains("mpc.c = 600: 600 moves: at most 500 decision variables"));
-    CHECK(crane_error([](json& j) { j["mpc"]["p"] = 1000; j["mpc"]["c"] = 600; j["mpc"]["blocks"] = {300, 300}; }) == "no error");
+    CHECK(crane_error([](json& j) {
+              j["mpc"]["p"] = 1000;
+              j["mpc"]["c"] = 600;
+              j["mpc"]["blocks"] = {300, 300};
+          }) == "no error");
     // The QP itself: finite entries of bounded size, a Hessian the double solvers can honour.
     empcc::MpQP q = empcc::parse_mpqp(example_json("double_integrator_mpqp.json").dump(), "di.json");
     CHECK_NOTHROW(empcc::check_solvable(q, "di.json"));
     empcc::MpQP big = q;
     big.H *= 1e300;
-    CHECK_THROWS_WITH(empcc::check_solvable(big, "di.json"), Contains("di.json: the QP's H has an entry") && Contains("at most 1e+150"));
+    CHECK_THROWS_WITH(empcc::check_solvable(big, "di.json"),
+                      Contains("di.json: the QP's H has an entry") && Contains("at most 1e+150"));
     empcc::MpQP flat = q;
     flat.H << 1, 0, 0, 1e-13;
     CHECK_THROWS_WITH(empcc::check_solvable(flat, "di.json"), Contains("condition number of at most 1e+12"));
@@ -197,16 +211,16 @@ TEST_CASE("crane: unknown field", "[config]") {
 }
 
 TEST_CASE("crane: wrong types", "[config]") {
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["mC"] = "38"; }),
-               Contains("crane.mC = \"38\": number expected"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["mC"] = "38"; }), Contains("crane.mC = \"38\": number expected"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["p"] = 50.5; }), Contains("mpc.p = 50.5: integer expected"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["tail"] = 1; }), Contains("mpc.tail = 1: string expected"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["reference"] = "jog"; }),
                Contains("mpc.reference = \"jog\": must be \"continuous\" or \"operator\""));
-    CHECK_THAT(crane_error([](json& j) { j["description"] = true; }),
-               Contains("description = true: string expected"));
+    CHECK_THAT(crane_error([](json& j) { j["description"] = true; }), Contains("description = true: string expected"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["blocks"] = 50; }), Contains("mpc.blocks = 50: array expected"));
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["blocks"] = {25, 25.0}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["mpc"]["blocks"] = {25, 25.0};
+               }),
                Contains("mpc.blocks[1] = 25.0: integer expected"));
     CHECK_THAT(crane_error([](json& j) { j["crane"] = 5; }), Contains("crane = 5: object expected"));
     CHECK_THAT(crane_text_error("[1]"), Contains("test.json: (top level) = [1]: object expected"));
@@ -235,8 +249,7 @@ TEST_CASE("crane: friction and weights must be non-negative", "[config]") {
     CHECK_THAT(crane_error([](json& j) { j["crane"]["Cp"] = -0.1; }), Contains("crane.Cp = -0.1: must be >= 0"));
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["lambda2"] = -1e-9; }),
                Contains("mpc.lambda2 = -1e-09: must be >= 0"));
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["lambda_u"] = -1; }),
-               Contains("mpc.lambda_u = -1: must be >= 0"));
+    CHECK_THAT(crane_error([](json& j) { j["mpc"]["lambda_u"] = -1; }), Contains("mpc.lambda_u = -1: must be >= 0"));
     CHECK_THAT(crane_error([](json& j) { j["crane"]["Cp"] = 0; }), Contains("no error"));
 }
 
@@ -258,9 +271,13 @@ TEST_CASE("crane: horizons must satisfy 1 <= c <= p <= 5000", "[config]") {
 TEST_CASE("crane: move blocks", "[config]") {
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["blocks"] = json::array(); }),
                Contains("mpc.blocks = []: must not be empty"));
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["blocks"] = {10, 0, 40}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["mpc"]["blocks"] = {10, 0, 40};
+               }),
                Contains("mpc.blocks[1] = 0: must be >= 1"));
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["blocks"] = {10, 20, 19}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["mpc"]["blocks"] = {10, 20, 19};
+               }),
                Contains("mpc.blocks = [10,20,19]: block lengths sum to 49, but must sum to c = 50"));
 
     json j = example_json("paper_crane.json");
@@ -271,11 +288,17 @@ TEST_CASE("crane: move blocks", "[config]") {
 TEST_CASE("crane: velocity steps", "[config]") {
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["velocity_steps"] = json::array(); }),
                Contains("mpc.velocity_steps = []: must not be empty"));
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["velocity_steps"] = {0, 5}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["mpc"]["velocity_steps"] = {0, 5};
+               }),
                Contains("mpc.velocity_steps[0] = 0: must satisfy 1 <= step <= p (p = 100)"));
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["velocity_steps"] = {1, 101}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["mpc"]["velocity_steps"] = {1, 101};
+               }),
                Contains("mpc.velocity_steps[1] = 101: must satisfy 1 <= step <= p"));
-    CHECK_THAT(crane_error([](json& j) { j["mpc"]["velocity_steps"] = {1, 5, 5}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["mpc"]["velocity_steps"] = {1, 5, 5};
+               }),
                Contains("mpc.velocity_steps[2] = 5: must be > the previous entry (5)"));
 
     json j = example_json("paper_crane.json");
@@ -300,33 +323,55 @@ TEST_CASE("crane: dx_max must be positive", "[config]") {
 TEST_CASE("crane: numbers beyond their field's range are refused, naming it", "[config]") {
     CHECK_THAT(crane_error([](json& j) { j["mpc"]["Ts"] = 1e-300; }),
                Contains("test.json: mpc.Ts = 1e-300: must satisfy 0.0001 <= Ts <= 10 s ("));
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["mC"] = 1e300; }), Contains("crane.mC = 1e+300: must satisfy 0.01 <= mC <= 1e+06 kg"));
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["l"] = 1e-300; }), Contains("crane.l = 1e-300: must satisfy 0.01 <= l <= 1000 m"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["mC"] = 1e300; }),
+               Contains("crane.mC = 1e+300: must satisfy 0.01 <= mC <= 1e+06 kg"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["l"] = 1e-300; }),
+               Contains("crane.l = 1e-300: must satisfy 0.01 <= l <= 1000 m"));
     CHECK_THAT(crane_error([](json& j) { j["crane"]["g"] = 1.7e308; }), Contains("crane.g = 1.7e+308: must satisfy"));
-    CHECK_THAT(crane_error([](json& j) { j["crane"]["Cc"] = 1e9; }), Contains("crane.Cc = 1000000000.0: must satisfy 0 <= Cc <= 1e+08"));
+    CHECK_THAT(crane_error([](json& j) { j["crane"]["Cc"] = 1e9; }),
+               Contains("crane.Cc = 1000000000.0: must satisfy 0 <= Cc <= 1e+08"));
     CHECK_THAT(crane_error([](json& j) { j["limits"]["xdot_max"] = 0; }),
                Contains("limits.xdot_max = 0: must satisfy 0 < xdot_max <= 100 m/s"));
-    CHECK_THAT(crane_error([](json& j) { j["limits"]["xdot_min"] = 0.1; }), Contains("limits.xdot_min = 0.1: must satisfy -100 <= xdot_min < 0"));
-    CHECK_THAT(crane_error([](json& j) { j["limits"]["u_min"] = 0; }), Contains("limits.u_min = 0: must satisfy -1e+08 <= u_min < 0 N"));
-    CHECK_THAT(crane_error([](json& j) { j["limits"]["u_max"] = 2e8; }), Contains("limits.u_max = 200000000.0: must satisfy 0 < u_max <= 1e+08"));
-    CHECK_THAT(crane_error([](json& j) { j["dx_max"] = 1e-300; }), Contains("dx_max = 1e-300: must satisfy 1e-06 <= dx_max <= 10000 m"));
-    CHECK_THAT(crane_error([](json& j) { j["domain"]["sway_angle"] = {-2, 0.3}; }),
+    CHECK_THAT(crane_error([](json& j) { j["limits"]["xdot_min"] = 0.1; }),
+               Contains("limits.xdot_min = 0.1: must satisfy -100 <= xdot_min < 0"));
+    CHECK_THAT(crane_error([](json& j) { j["limits"]["u_min"] = 0; }),
+               Contains("limits.u_min = 0: must satisfy -1e+08 <= u_min < 0 N"));
+    CHECK_THAT(crane_error([](json& j) { j["limits"]["u_max"] = 2e8; }),
+               Contains("limits.u_max = 200000000.0: must satisfy 0 < u_max <= 1e+08"));
+    CHECK_THAT(crane_error([](json& j) { j["dx_max"] = 1e-300; }),
+               Contains("dx_max = 1e-300: must satisfy 1e-06 <= dx_max <= 10000 m"));
+    CHECK_THAT(crane_error([](json& j) {
+                   j["domain"]["sway_angle"] = {-2, 0.3};
+               }),
                Contains("domain.sway_angle[0] = -2: must satisfy -1.5 <= sway_angle <= 1.5 rad"));
     // The ends of the ranges are crane files like any other.
-    CHECK(crane_error([](json& j) { j["mpc"]["Ts"] = 1e-4; j["dx_max"] = 1e-6; }) == "no error");
-    CHECK(crane_error([](json& j) { j["crane"]["mC"] = 1e6; j["crane"]["mp"] = 1e6; j["crane"]["l"] = 1000; }) == "no error");
+    CHECK(crane_error([](json& j) {
+              j["mpc"]["Ts"] = 1e-4;
+              j["dx_max"] = 1e-6;
+          }) == "no error");
+    CHECK(crane_error([](json& j) {
+              j["crane"]["mC"] = 1e6;
+              j["crane"]["mp"] = 1e6;
+              j["crane"]["l"] = 1000;
+          }) == "no error");
 }
 
 TEST_CASE("crane: domain intervals", "[config]") {
     CHECK_THAT(crane_error([](json& j) { j["domain"]["w1"] = {1}; }),
                Contains("domain.w1 = [1]: must be a 2-element array [lo, hi]"));
-    CHECK_THAT(crane_error([](json& j) { j["domain"]["sway_angle"] = {0.3, -0.3}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["domain"]["sway_angle"] = {0.3, -0.3};
+               }),
                Contains("domain.sway_angle = [0.3,-0.3]: must satisfy lo < hi"));
-    CHECK_THAT(crane_error([](json& j) { j["domain"]["sway_rate"] = {1, 1}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["domain"]["sway_rate"] = {1, 1};
+               }),
                Contains("domain.sway_rate = [1,1]: must satisfy lo < hi"));
     CHECK_THAT(crane_error([](json& j) { j["domain"]["cart_velocity"] = "all"; }),
                Contains("domain.cart_velocity = \"all\": array expected"));
-    CHECK_THAT(crane_error([](json& j) { j["domain"]["w1"] = {"a", 1}; }),
+    CHECK_THAT(crane_error([](json& j) {
+                   j["domain"]["w1"] = {"a", 1};
+               }),
                Contains("domain.w1[0] = \"a\": number expected"));
     CHECK_THAT(crane_error([](json& j) { j["domain"] = {0, 1}; }), Contains("domain = [0,1]: object expected"));
 
@@ -335,6 +380,64 @@ TEST_CASE("crane: domain intervals", "[config]") {
     const auto box = empcc::parse_crane_problem(j.dump(), "t").domain;
     CHECK(box.lo == Eigen::Vector4d(-1.2, -0.3, -2, -1.2));
     CHECK(box.hi == Eigen::Vector4d(1.2, 0.3, 0.5, 1.2));
+}
+
+// The paper crane with a hoist over [0.5, 3] m at 0.5 m/s and 0.5 m/s^2.
+void add_hoist(json& j) { j["hoist"] = {{"l_min", 0.5}, {"l_max", 3}, {"v_max", 0.5}, {"a_max", 0.5}}; }
+
+TEST_CASE("crane: the optional hoist section", "[config]") {
+    json j = example_json("paper_crane.json");
+    CHECK_FALSE(empcc::parse_crane_problem(j.dump(), "t").hoist.has_value());
+    add_hoist(j);
+    const empcc::CraneProblem pb = empcc::parse_crane_problem(j.dump(), "t");
+    REQUIRE(pb.hoist.has_value());
+    CHECK(pb.hoist->l_min == 0.5);
+    CHECK(pb.hoist->l_max == 3);
+    CHECK(pb.hoist->v_max == 0.5);
+    CHECK(pb.hoist->a_max == 0.5);
+    CHECK(pb.crane.l == 1.5);  // the design length stays
+}
+
+TEST_CASE("crane: hoist fields missing, unknown, out of range, and the design length outside the range", "[config]") {
+    const auto hoist_error = [](const std::function<void(json&)>& edit) {
+        return crane_error([&edit](json& j) {
+            add_hoist(j);
+            edit(j);
+        });
+    };
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"].erase("v_max"); }),
+               Contains("test.json: hoist.v_max: missing required field"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"].erase("l_min"); }),
+               Contains("hoist.l_min: missing required field"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["speed"] = 1; }),
+               Contains("test.json: hoist.speed: unknown field"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"] = 1; }), Contains("hoist = 1: object expected"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["l_min"] = 3; }),
+               Contains("hoist.l_min = 3: must be < hoist.l_max (= 3)"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["v_max"] = 0; }), Contains("hoist.v_max = 0: must be > 0"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["a_max"] = -1; }), Contains("hoist.a_max = -1: must be > 0"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["v_max"] = 1e3; }),
+               Contains("hoist.v_max = 1000.0: must satisfy 0.0001 <= v_max <= 100 m/s ("));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["a_max"] = 1e-9; }),
+               Contains("hoist.a_max = 1e-09: must satisfy 0.0001 <= a_max <= 100 m/s^2"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["l_max"] = 2e3; }),
+               Contains("hoist.l_max = 2000.0: must satisfy 0.01 <= l_max <= 1000 m"));
+    CHECK_THAT(hoist_error([](json& j) { j["hoist"]["l_min"] = 1e-3; }),
+               Contains("hoist.l_min = 0.001: must satisfy 0.01 <= l_min"));
+    CHECK_THAT(hoist_error([](json& j) { j["crane"]["l"] = 4; }),
+               Contains("test.json: crane.l = 4: must lie in the hoist's rope-length range [hoist.l_min, hoist.l_max] "
+                        "= [0.5, 3.0] m"));
+    CHECK_THAT(hoist_error([](json& j) { j["crane"]["l"] = 0.4; }), Contains("crane.l = 0.4: must lie in"));
+    // 2 cm of rope swings in 0.25 s (paper crane): Ts = 0.2 s cannot see it.
+    CHECK_THAT(hoist_error([](json& j) {
+                   j["hoist"]["l_min"] = 0.02;
+                   j["mpc"]["Ts"] = 0.2;
+               }),
+               Contains("hoist.l_min = 0.02: the pendulum's natural period at the shortest rope"));
+    CHECK(hoist_error([](json& j) {
+              j["crane"]["l"] = 3;
+              j["hoist"]["l_min"] = 0.01;
+          }) == "no error");
 }
 
 TEST_CASE("mpQP: defaults for f, names and an empty constraint set", "[config]") {
@@ -356,30 +459,44 @@ TEST_CASE("mpQP: missing and unknown fields", "[config]") {
 }
 
 TEST_CASE("mpQP: dimensions must be consistent", "[config]") {
-    CHECK_THAT(mpqp_error([](json& j) { j["f"] = {0, 0, 0}; }),
+    CHECK_THAT(mpqp_error([](json& j) {
+                   j["f"] = {0, 0, 0};
+               }),
                Contains("f = [0,0,0]: has 3 entries, expected n (size of H) = 2"));
     CHECK_THAT(mpqp_error([](json& j) { j["F"] = {{1, 2}}; }), Contains("F = [[1,2]]: has 1 rows, expected n"));
-    CHECK_THAT(mpqp_error([](json& j) { j["F"] = {json::array(), json::array()}; }),
+    CHECK_THAT(mpqp_error([](json& j) {
+                   j["F"] = {json::array(), json::array()};
+               }),
                Contains("F = [[],[]]: must have at least one column (d >= 1)"));
-    CHECK_THAT(mpqp_error([](json& j) { j["A"] = {{1, 0, 0}}; }),
+    CHECK_THAT(mpqp_error([](json& j) {
+                   j["A"] = {{1, 0, 0}};
+               }),
                Contains("A = [[1,0,0]]: has 3 columns, expected n (size of H) = 2"));
-    CHECK_THAT(mpqp_error([](json& j) { j["b"] = {1, 1, 1}; }),
+    CHECK_THAT(mpqp_error([](json& j) {
+                   j["b"] = {1, 1, 1};
+               }),
                Contains("b = [1,1,1]: has 3 entries, expected m (rows of A) = 4"));
     CHECK_THAT(mpqp_error([](json& j) { j["S"] = {{0, 0}}; }), Contains("S = [[0,0]]: has 1 rows, expected m"));
-    CHECK_THAT(mpqp_error([](json& j) { j["S"] = {{0}, {0}, {0}, {0}}; }),
+    CHECK_THAT(mpqp_error([](json& j) {
+                   j["S"] = {{0}, {0}, {0}, {0}};
+               }),
                Contains("has 1 columns, expected d (columns of F) = 2"));
     CHECK_THAT(mpqp_error([](json& j) { j["theta_min"] = {-5}; }),
                Contains("theta_min = [-5]: has 1 entries, expected d (columns of F) = 2"));
     CHECK_THAT(mpqp_error([](json& j) { j["row_names"] = {"a"}; }),
                Contains("row_names = [\"a\"]: has 1 entries, expected m (rows of A) = 4"));
-    CHECK_THAT(mpqp_error([](json& j) { j["theta_names"] = {"a", 1}; }),
+    CHECK_THAT(mpqp_error([](json& j) {
+                   j["theta_names"] = {"a", 1};
+               }),
                Contains("theta_names[1] = 1: string expected"));
     CHECK_THAT(mpqp_error([](json& j) { j["A"] = json::array(); }),
                Contains("b = [1,1,1,1]: has 4 entries, expected m (rows of A) = 0"));
 }
 
 TEST_CASE("mpQP: matrices must be rectangular, H square and non-empty", "[config]") {
-    CHECK_THAT(mpqp_error([](json& j) { j["A"][2] = {1, 0, 0}; }),
+    CHECK_THAT(mpqp_error([](json& j) {
+                   j["A"][2] = {1, 0, 0};
+               }),
                Contains("A[2] = [1,0,0]: row has 3 entries, but A[0] has 2"));
     CHECK_THAT(mpqp_error([](json& j) { j["H"] = {{1, 0}}; }), Contains("H = [[1,0]]: must be square, is 1 x 2"));
     CHECK_THAT(mpqp_error([](json& j) { j["H"] = json::array(); }), Contains("H = []: must not be empty (n >= 1)"));

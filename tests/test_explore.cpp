@@ -35,7 +35,8 @@ RunSet runs_with(const CraneProblem& pb, const std::vector<double>& sway, const 
 }
 }  // namespace
 
-TEST_CASE("fit: the sway while pressed is bounded run by run against the full MPC's, beside the overshoot", "[explore]") {
+TEST_CASE("fit: the sway while pressed is bounded run by run against the full MPC's, beside the overshoot",
+          "[explore]") {
     const CraneProblem pb = load_crane_problem(rig);  // dx_max 0.1 m: overshoot bound 7.5 mm
     const FitPolicy p;
     const RunSet ref = runs_with(pb, {0.04, 0.03}, {0.09, 0.08});
@@ -63,7 +64,8 @@ TEST_CASE("fit: the sway while pressed is bounded run by run against the full MP
     CHECK_FALSE(s[0].kept());
     CHECK(deciding_bound(s).name == "overshoot gap");
     // Both within: kept, and the one nearest its bound decides.
-    const std::vector<FitBound> k = fit_bounds(compare_runs(runs_with(pb, {0.05, 0.04}, {0.092, 0.08}), ref), pb, names);
+    const std::vector<FitBound> k =
+        fit_bounds(compare_runs(runs_with(pb, {0.05, 0.04}, {0.092, 0.08}), ref), pb, names);
     CHECK(all_kept(k));
     CHECK(deciding_bound(k).name == "sway while pressed");  // 0.04 of 0.0419 against 2 mm of 7.5
 }
@@ -143,7 +145,8 @@ TEST_CASE("explore: a crane whose own formulation fits gets it, counted as table
     const ExploreResult b = explore(lp, opt);
     CHECK(b.candidates.size() > 1);
     for (const CandidateResult& r : b.candidates)
-        if (b.chosen >= 0 && &r == &b.candidates[static_cast<std::size_t>(b.chosen)]) CHECK(r.flash <= opt.flash_budget);
+        if (b.chosen >= 0 && &r == &b.candidates[static_cast<std::size_t>(b.chosen)])
+            CHECK(r.flash <= opt.flash_budget);
     CHECK(b.chosen != 0);
     // On the M0+ the float code carries libgcc's soft float: the same tables take more flash.
     opt.flash_budget = 32 * 1024;
@@ -158,11 +161,13 @@ TEST_CASE("explore: a crane whose own formulation fits gets it, counted as table
 TEST_CASE("scripts: a load picked up off-centre swings from the start", "[explore]") {
     const CraneProblem pb = load_crane_problem(rig);
     const std::vector<NamedScript> all = builtin_scripts(pb);
-    const auto swing = std::find_if(all.begin(), all.end(), [](const NamedScript& s) { return s.name == "swing_start"; });
+    const auto swing =
+        std::find_if(all.begin(), all.end(), [](const NamedScript& s) { return s.name == "swing_start"; });
     REQUIRE(swing != all.end());
     CHECK(swing->script.initial_sway == 0.05);
-    const RunSet rs = run_closed_loops(pb, [] { return Controller([](const Eigen::Vector4d&) { return 0.0; }); }, 0.1,
-                                       {*swing}, {fidelity_plants(pb)[0]}, 1);
+    const RunSet rs = run_closed_loops(
+        pb, [] { return Controller([](const Eigen::Vector4d&) { return 0.0; }); }, 0.1, {*swing},
+        {fidelity_plants(pb)[0]}, 1);
     const Trajectory& tr = rs.runs[0].trajectory;
     CHECK(tr.x.front()(2) == 0.05);
     double lowest = 0;
@@ -233,6 +238,25 @@ TEST_CASE("explore: the chosen crane file reads back as the candidate's problem"
     CHECK(back.dx_max == pb.dx_max);
 }
 
+TEST_CASE("explore: a crane file written back keeps its hoist section", "[explore]") {
+    CraneProblem pb = load_crane_problem(rig);
+    const CraneProblem without = parse_crane_problem(crane_file_text(pb, "test"), "chosen.json");
+    CHECK_FALSE(without.hoist.has_value());
+    pb.hoist = HoistSettings{0.5 * pb.crane.l, 2 * pb.crane.l, 0.25, 0.125};
+    const CraneProblem back = parse_crane_problem(crane_file_text(pb, "test"), "chosen.json");
+    REQUIRE(back.hoist.has_value());
+    CHECK(back.hoist->l_min == pb.hoist->l_min);
+    CHECK(back.hoist->l_max == pb.hoist->l_max);
+    CHECK(back.hoist->v_max == 0.25);
+    CHECK(back.hoist->a_max == 0.125);
+    CHECK(kept_fields_differing(pb, back).empty());
+    CHECK(kept_fields_differing(pb, without) == std::vector<std::string>{"hoist absent, the file's present"});
+    CraneProblem slower = back;
+    slower.hoist->v_max = 0.2;
+    CHECK(kept_fields_differing(pb, slower) ==
+          std::vector<std::string>{"hoist.v_max = 0.20000000000000001, the file's 0.25"});
+}
+
 TEST_CASE("explore: w1 restricted to the operator's values: the same online loop in smaller tables", "[explore]") {
     const LoadedProblem lp = load_problem(rig);
     const Candidate c{"b5f-v5", {1, 1, 2, 3, 3}, 5, 0, false, false, false};
@@ -281,8 +305,8 @@ TEST_CASE("explore: a formulation compared with itself has no gaps; the error pl
 TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one again from the cache", "[explore]") {
     const LoadedProblem lp = load_problem(rig);
     ExploreOptions opt;
-    opt.max_candidates = 5;      // the file's own formulation and the four cheapest reductions
-    opt.solve_time_limit = 5;    // the file's own c = 10 formulation stops here: "too large"
+    opt.max_candidates = 5;  // the file's own formulation and the four cheapest reductions
+    opt.solve_time_limit = 5;  // the file's own c = 10 formulation stops here: "too large"
     opt.cache_dir = (empcc_test::scratch_dir() / "test_explore_cache").string();
     std::filesystem::remove_all(opt.cache_dir);
     const ExploreResult a = explore(lp, opt);
@@ -291,7 +315,8 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ag
     CHECK(c.flash <= 32 * 1024);
     // Chosen within the fit: every bound kept; else the closest, said so in the table.
     CHECK(all_kept(candidate_bounds(a, c)) == a.chosen_fits);
-    CHECK(explore_markdown(a).find(a.chosen_fits ? "**(chosen)**" : "**(chosen, outside the fit)**") != std::string::npos);
+    CHECK(explore_markdown(a).find(a.chosen_fits ? "**(chosen)**" : "**(chosen, outside the fit)**") !=
+          std::string::npos);
     const ExploreResult b = explore(lp, opt);  // every candidate from the cache
     CHECK(b.chosen == a.chosen);
     REQUIRE(b.candidates.size() == a.candidates.size());
@@ -305,7 +330,8 @@ TEST_CASE("explore: the lab rig gets a controller within 32 KiB, the same one ag
 
 TEST_CASE("explore: operator scripts from a file replace the built-in ones", "[explore]") {
     const std::string path = (empcc_test::scratch_dir() / "test_explore_scripts.json").string();
-    std::ofstream(path) << R"({"scripts": [{"name": "jog", "t_end": 6, "events": [{"t": 1, "button": "forward"}, {"t": 3, "button": "release"}]},
+    std::ofstream(path)
+        << R"({"scripts": [{"name": "jog", "t_end": 6, "events": [{"t": 1, "button": "forward"}, {"t": 3, "button": "release"}]},
                                           {"name": "nudge", "t_end": 4, "events": [{"t": 0.5, "button": "backward"}, {"t": 0.7, "button": "release"}]}]})";
     const std::vector<NamedScript> scripts = read_operator_scripts(path);
     REQUIRE(scripts.size() == 2);
@@ -319,7 +345,8 @@ TEST_CASE("explore: operator scripts from a file replace the built-in ones", "[e
     const ExploreResult r = explore(lp, opt);
     CHECK(r.run_names == std::vector<std::string>{"nominal/jog", "nominal/nudge", "errors/jog", "errors/nudge"});
 
-    std::ofstream(path) << R"({"scripts": [{"name": "a", "t_end": 5, "events": []}, {"name": "a", "t_end": 5, "events": []}]})";
+    std::ofstream(path)
+        << R"({"scripts": [{"name": "a", "t_end": 5, "events": []}, {"name": "a", "t_end": 5, "events": []}]})";
     CHECK_THROWS_WITH(read_operator_scripts(path), Catch::Contains("scripts[1].name = \"a\": used twice"));
     std::ofstream(path) << R"({"scripts": [{"name": "a", "t_end": 5, "events": [{"t": 9, "button": "forward"}]}]})";
     CHECK_THROWS_WITH(read_operator_scripts(path), Catch::Contains("scripts[0].events[0].t = 9"));
@@ -328,7 +355,8 @@ TEST_CASE("explore: operator scripts from a file replace the built-in ones", "[e
     std::filesystem::remove(path);
 }
 
-TEST_CASE("explore: an operator-reference twin whose box cannot hold +-alpha is recorded as failed, the search goes on", "[explore]") {
+TEST_CASE("explore: an operator-reference twin whose box cannot hold +-alpha is recorded as failed, the search goes on",
+          "[explore]") {
     CraneProblem pb = load_crane_problem(rig);
     pb.domain.lo(3) = -0.02;  // every formulation's alpha (0.38 m/s as written) lies outside this w1 range
     pb.domain.hi(3) = 0.02;

@@ -35,18 +35,27 @@ constexpr FieldRange field_ranges[] = {
     {"crane.Cc", 0, 1e8, false, "N s/m", "friction forces of at most 1e8 N at 1 m/s"},
     {"crane.Cp", 0, 1e8, false, "N m s/rad", "friction torques of at most 1e8 N m at 1 rad/s"},
     {"crane.g", 0.1, 100, false, "m/s^2", "from a small moon to beyond Jupiter"},
-    {"limits.u_min", -1e8, 0, true, "N", "a drive of at most 1e8 N (10,000 t at 1 g), and the cart must be able to brake: u_min < 0"},
-    {"limits.u_max", 0, 1e8, true, "N", "a drive of at most 1e8 N (10,000 t at 1 g), and the cart must be able to drive: u_max > 0"},
-    {"limits.xdot_min", -100, 0, true, "m/s", "at most 100 m/s, and the cart must be able to move backward: xdot_min < 0"},
-    {"limits.xdot_max", 0, 100, true, "m/s", "at most 100 m/s, and the cart must be able to move forward: xdot_max > 0"},
+    {"limits.u_min", -1e8, 0, true, "N",
+     "a drive of at most 1e8 N (10,000 t at 1 g), and the cart must be able to brake: u_min < 0"},
+    {"limits.u_max", 0, 1e8, true, "N",
+     "a drive of at most 1e8 N (10,000 t at 1 g), and the cart must be able to drive: u_max > 0"},
+    {"limits.xdot_min", -100, 0, true, "m/s",
+     "at most 100 m/s, and the cart must be able to move backward: xdot_min < 0"},
+    {"limits.xdot_max", 0, 100, true, "m/s",
+     "at most 100 m/s, and the cart must be able to move forward: xdot_max > 0"},
     {"mpc.Ts", 1e-4, 10, false, "s", "from 10 kHz control to one move per 10 s"},
     // The alpha search locates the overshoot to 1e-12 m (alpha.cpp, root_tol): from 1 um on, the
     // overshoot at alpha is dx_max to 1e-6 of it.
-    {"dx_max", 1e-6, 1e4, false, "m", "1 um, far below any crane's positioning, is what the alpha search resolves to 1e-6"},
+    {"dx_max", 1e-6, 1e4, false, "m",
+     "1 um, far below any crane's positioning, is what the alpha search resolves to 1e-6"},
     {"domain.cart_velocity", -100, 100, false, "m/s", "as the velocity limits"},
     {"domain.sway_angle", -1.5, 1.5, false, "rad", "a rope near horizontal is no pendulum"},
     {"domain.sway_rate", -100, 100, false, "rad/s", "16 turns a second"},
     {"domain.w1", -100, 100, false, "m/s", "as the velocity limits"},
+    {"hoist.l_min", 1e-2, 1e3, false, "m", "as crane.l"},
+    {"hoist.l_max", 1e-2, 1e3, false, "m", "as crane.l"},
+    {"hoist.v_max", 1e-4, 100, false, "m/s", "0.1 mm/s to 100 m/s, five times the fastest mine hoist"},
+    {"hoist.a_max", 1e-4, 100, false, "m/s^2", "0.1 mm/s^2 to 10 g"},
 };
 
 // The field's range, if it has one (an open bound at 0 excluded).
@@ -120,8 +129,7 @@ std::vector<int> parse_blocks(const std::optional<Node>& n, int c) {
         if (blocks[i] < 1) element(*n, i).fail("must be >= 1");
         sum += blocks[i];
     }
-    if (sum != c)
-        n->fail("block lengths sum to " + std::to_string(sum) + ", but must sum to c = " + std::to_string(c));
+    if (sum != c) n->fail("block lengths sum to " + std::to_string(sum) + ", but must sum to c = " + std::to_string(c));
     return blocks;
 }
 
@@ -161,8 +169,7 @@ MpcSettings parse_mpc(const Node& n) {
     check_object(n, {"Ts", "p", "c", "lambda2", "lambda_u", "blocks", "tail", "velocity_steps", "reference"});
     MpcSettings m;
     m.Ts = required_number(n, "Ts", Sign::Positive);
-    m.p = required_int_in(n, "p", 1, max_prediction_horizon,
-                          "1 <= p <= " + std::to_string(max_prediction_horizon));
+    m.p = required_int_in(n, "p", 1, max_prediction_horizon, "1 <= p <= " + std::to_string(max_prediction_horizon));
     m.c = required_int_in(n, "c", 1, m.p, "1 <= c <= p (p = " + std::to_string(m.p) + ")");
     m.lambda2 = required_number(n, "lambda2", Sign::NonNegative);
     m.lambda_u = required_number(n, "lambda_u", Sign::NonNegative);
@@ -208,6 +215,34 @@ ParamBox parse_domain(const std::optional<Node>& n, const Limits& lim) {
     return box;
 }
 
+// The rope-length range holds crane.l (the design length); its shortest rope swings fastest, so
+// the sampling must resolve the sway there too.
+HoistSettings parse_hoist(const Node& n, const Node& crane, const CraneParams& c, double Ts) {
+    check_object(n, {"l_min", "l_max", "v_max", "a_max"});
+    HoistSettings h;
+    // read unranged: l_min < l_max is the first thing to say of the pair (as the limits)
+    h.l_min = number(required(n, "l_min"));
+    h.l_max = number(required(n, "l_max"));
+    check_less(n, "l_min", h.l_min, "l_max", h.l_max);
+    for (const char* key : {"l_min", "l_max"}) {
+        const Node k = required(n, key);
+        check_range(k, k.path, number(k));
+    }
+    h.v_max = required_number(n, "v_max", Sign::Positive);
+    h.a_max = required_number(n, "a_max", Sign::Positive);
+    if (!(c.l >= h.l_min && c.l <= h.l_max))
+        required(crane, "l")
+            .fail("must lie in the hoist's rope-length range [hoist.l_min, hoist.l_max] = [" + show(h.l_min) + ", " +
+                  show(h.l_max) + "] m");
+    CraneParams shortest = c;
+    shortest.l = h.l_min;
+    if (!(Ts < pendulum_period(shortest) / 2))
+        required(n, "l_min")
+            .fail("the pendulum's natural period at the shortest rope, " + show(pendulum_period(shortest)) +
+                  " s, must exceed twice mpc.Ts = " + show(Ts) + " s");
+    return h;
+}
+
 }  // namespace
 
 const FieldRange* field_range(const std::string& field) {
@@ -219,7 +254,7 @@ const FieldRange* field_range(const std::string& field) {
 CraneProblem parse_crane_problem(const std::string& json_text, const std::string& source) {
     const nlohmann::json root = parse_json(json_text, source);
     const Node top{root, "", source};
-    check_object(top, {"description", "crane", "limits", "mpc", "dx_max", "domain"});
+    check_object(top, {"description", "crane", "limits", "mpc", "dx_max", "domain", "hoist"});
     if (auto d = find(top, "description")) text(*d);
     CraneProblem p;
     p.source = source;
@@ -235,10 +270,12 @@ CraneProblem parse_crane_problem(const std::string& json_text, const std::string
         char value[32];
         std::snprintf(value, sizeof value, "%.6g", period);
         required(mpc, "Ts").fail(std::string("must be shorter than half the pendulum's natural period 2 pi sqrt(l mC / "
-                                             "(g (mC + mp))) = ") + value + " s");
+                                             "(g (mC + mp))) = ") +
+                                 value + " s");
     }
     p.dx_max = required_number(top, "dx_max", Sign::Positive);
     p.domain = parse_domain(find(top, "domain"), p.limits);
+    if (const auto h = find(top, "hoist")) p.hoist = parse_hoist(*h, required(top, "crane"), p.crane, p.mpc.Ts);
     return p;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 #include "core/problem.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,10 +14,10 @@ namespace empcc {
 struct CraneParams {
     double mC = 0;  // cart mass [kg]
     double mp = 0;  // payload mass [kg]
-    double l = 0;   // rope length [m]
+    double l = 0;  // rope length [m]
     double Cc = 0;  // cart viscous friction [N s/m]
     double Cp = 0;  // rope viscous friction [N m s/rad]
-    double g = 0;   // gravity [m/s^2]
+    double g = 0;  // gravity [m/s^2]
 };
 
 // The undamped pendulum period of the linear model, 2 pi sqrt(l mC / (g (mC + mp))) [s].
@@ -24,7 +25,7 @@ double pendulum_period(const CraneParams& c);
 
 // Hardware limits of (11), (20).
 struct Limits {
-    double u_min = 0, u_max = 0;        // cart force [N]
+    double u_min = 0, u_max = 0;  // cart force [N]
     double xdot_min = 0, xdot_max = 0;  // cart velocity [m/s]
 };
 
@@ -37,15 +38,22 @@ enum class Tail { Zero, Hold };
 enum class ReferenceHandling { Continuous, Operator };
 
 struct MpcSettings {
-    double Ts = 0;          // sampling time [s]
-    int p = 0;              // prediction horizon [steps]
-    int c = 0;              // control horizon [steps]
-    double lambda2 = 0;     // weight of sway rate, (11)
-    double lambda_u = 0;    // weight of force, (11)
+    double Ts = 0;  // sampling time [s]
+    int p = 0;  // prediction horizon [steps]
+    int c = 0;  // control horizon [steps]
+    double lambda2 = 0;  // weight of sway rate, (11)
+    double lambda_u = 0;  // weight of force, (11)
     std::vector<int> blocks;  // move blocking: block lengths summing to c (default: c blocks of 1)
     Tail tail = Tail::Zero;
     std::vector<int> velocity_steps;  // 1-based prediction steps carrying the cart-velocity limit
     ReferenceHandling reference = ReferenceHandling::Continuous;
+};
+
+// A hoist that changes the rope length: a velocity-controlled drive (crane/hoist.hpp).
+struct HoistSettings {
+    double l_min = 0, l_max = 0;  // rope-length range [m]; crane.l, the design length, lies in it
+    double v_max = 0;  // rope speed limit [m/s]
+    double a_max = 0;  // rope acceleration limit [m/s^2]
 };
 
 // theta = (cart velocity, sway angle, sway rate, w1).
@@ -56,6 +64,7 @@ struct CraneProblem {
     MpcSettings mpc;
     double dx_max = 0;  // allowed stopping overshoot (17), [m]
     ParamBox domain;
+    std::optional<HoistSettings> hoist;  // the file's optional "hoist" section
 };
 
 // The range of a crane file's number field (named as in messages: "crane.mC", "domain.w1"), or

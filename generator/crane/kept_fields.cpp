@@ -29,6 +29,16 @@ std::vector<std::string> kept_fields_differing(const CraneProblem& full, const C
     kept("mpc.lambda2", full.mpc.lambda2, reduced.mpc.lambda2);
     kept("mpc.lambda_u", full.mpc.lambda_u, reduced.mpc.lambda_u);
     kept("dx_max", full.dx_max, reduced.dx_max);
+    if (full.hoist.has_value() != reduced.hoist.has_value())
+        out.push_back(std::string("hoist ") + (reduced.hoist ? "present" : "absent") + ", the file's " +
+                      (full.hoist ? "present" : "absent"));
+    if (full.hoist && reduced.hoist) {
+        const HoistSettings &f_h = *full.hoist, &r_h = *reduced.hoist;
+        kept("hoist.l_min", f_h.l_min, r_h.l_min);
+        kept("hoist.l_max", f_h.l_max, r_h.l_max);
+        kept("hoist.v_max", f_h.v_max, r_h.v_max);
+        kept("hoist.a_max", f_h.a_max, r_h.a_max);
+    }
     return out;
 }
 

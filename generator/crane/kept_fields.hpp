@@ -9,7 +9,7 @@
 namespace empcc {
 
 // What a reduced formulation must keep of the file it reduces (the model, the limits, Ts, the
-// horizons, the weights and dx_max: only the knobs apply_candidate turns may differ), one line
+// horizons, the weights, dx_max and the hoist: only the knobs apply_candidate turns may differ), one line
 // per field where reduced differs from full ("limits.u_max = 300, the file's 150").
 std::vector<std::string> kept_fields_differing(const CraneProblem& full, const CraneProblem& reduced);
 

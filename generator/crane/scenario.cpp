@@ -30,6 +30,25 @@ double OperatorScript::w1(double t, double alpha) const {
 
 Vec4 OperatorScript::initial_state() const { return Vec4(0, 0, initial_sway, 0); }
 
+std::vector<HoistCommand> OperatorScript::hoist_commands(const HoistSettings& h) const {
+    std::vector<HoistCommand> c;
+    for (const HoistEvent& e : hoist) c.push_back({e.t, e.direction * h.v_max});
+    return c;
+}
+
+void check_hoist_events(const OperatorScript& script, const CraneProblem& crane) {
+    if (script.hoist.empty() || crane.hoist) return;
+    throw InputError(script.hoist.front().where + ": a hoist command, but the crane file " + crane.source +
+                     " has no \"hoist\" section");
+}
+
+void refuse_hoist_events(const OperatorScript& script, const CraneProblem& crane, const std::string& runner) {
+    check_hoist_events(script, crane);
+    if (!script.hoist.empty())
+        throw InputError(script.hoist.front().where + ": " + runner +
+                         " runs scripts on a constant rope; hoist commands are not simulated there yet");
+}
+
 OperatorScript paper_jog_script() { return {{{paper_jog::t_press, 1}, {paper_jog::t_release, 0}}, paper_jog::t_end}; }
 
 namespace {
@@ -46,20 +65,27 @@ nlohmann::json read_json(const std::string& path, const char* what) {
     return parse_json(read_file(path), path);
 }
 
-ButtonEvent parse_event(const Node& e, double t_end, const std::vector<ButtonEvent>& before) {
-    check_object(e, {"t", "button"});
-    ButtonEvent ev;
-    const Node t = required(e, "t"), button = required(e, "button");
-    ev.t = number(t);
-    const std::string b = text(button);
-    if (b == "forward") ev.direction = 1;
-    else if (b == "backward") ev.direction = -1;
-    else if (b == "release") ev.direction = 0;
-    else button.fail("must be \"forward\", \"backward\" or \"release\"");
-    if (!(ev.t >= 0 && ev.t < t_end)) t.fail("is outside [0, t_end) = [0, " + show(t_end) + ") s");
-    if (!before.empty() && !(ev.t > before.back().t))
-        t.fail("must be after the previous event (t = " + show(before.back().t) + ")");
-    return ev;
+// One event, button or hoist, appended to its list; after: the previous event's time, if any.
+// Returns its time.
+double parse_event(const Node& e, double t_end, std::optional<double> after, OperatorScript& s) {
+    check_object(e, {"t", "button", "hoist"});
+    const Node t = required(e, "t");
+    const double time = number(t);
+    if (!(time >= 0 && time < t_end)) t.fail("is outside [0, t_end) = [0, " + show(t_end) + ") s");
+    if (after && !(time > *after)) t.fail("must be after the previous event (t = " + show(*after) + ")");
+    const auto button = find(e, "button"), hoist = find(e, "hoist");
+    if (button.has_value() == hoist.has_value()) e.fail("must hold either \"button\" or \"hoist\"");
+    const std::string b = text(button ? *button : *hoist);
+    if (hoist) {
+        const int d = b == "down" ? 1 : b == "up" ? -1 : 0;
+        if (d == 0 && b != "stop") hoist->fail("must be \"down\", \"up\" or \"stop\"");
+        s.hoist.push_back({time, d, e.where()});
+        return time;
+    }
+    const int d = b == "forward" ? 1 : b == "backward" ? -1 : 0;
+    if (d == 0 && b != "release") button->fail("must be \"forward\", \"backward\" or \"release\"");
+    s.events.push_back({time, d});
+    return time;
 }
 
 // One script; keys: the fields its object may hold.
@@ -68,10 +94,11 @@ OperatorScript parse_operator_script(const Node& n, const std::vector<std::strin
     OperatorScript s;
     const Node t_end = required(n, "t_end");
     s.t_end = number(t_end);
-    if (!(s.t_end > 0 && s.t_end <= max_script_seconds)) t_end.fail("must be in (0, " + show(max_script_seconds) + "] s");
+    if (!(s.t_end > 0 && s.t_end <= max_script_seconds))
+        t_end.fail("must be in (0, " + show(max_script_seconds) + "] s");
     const Node events = required(n, "events");
-    for (std::size_t i = 0; i < array_size(events); ++i)
-        s.events.push_back(parse_event(element(events, i), s.t_end, s.events));
+    std::optional<double> last;
+    for (std::size_t i = 0; i < array_size(events); ++i) last = parse_event(element(events, i), s.t_end, last, s);
     if (const auto sway = find(n, "initial_sway")) {
         s.initial_sway = number(*sway);
         if (!(std::abs(s.initial_sway) <= max_initial_sway))
@@ -125,7 +152,8 @@ Overshoot overshoot(const Trajectory& tr, const Plant& plant, const OperatorScri
             moving = ev.direction;
             continue;
         }
-        const double until = e + 1 < script.events.size() ? script.events[e + 1].t : std::numeric_limits<double>::infinity();
+        const double until =
+            e + 1 < script.events.size() ? script.events[e + 1].t : std::numeric_limits<double>::infinity();
         ReleaseMetrics r{ev.t, moving, -std::numeric_limits<double>::infinity(), 0};
         double y_release = 0;
         bool started = false;
@@ -150,8 +178,8 @@ RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, cons
     RunMetrics m;
     m.controller = controller;
     m.t95 = std::numeric_limits<double>::quiet_NaN();
-    const auto first_press = std::find_if(script.events.begin(), script.events.end(),
-                                          [](const ButtonEvent& e) { return e.direction != 0; });
+    const auto first_press =
+        std::find_if(script.events.begin(), script.events.end(), [](const ButtonEvent& e) { return e.direction != 0; });
     const bool pressed_once = first_press != script.events.end();
     const double press_end = !pressed_once || first_press + 1 == script.events.end()
                                  ? std::numeric_limits<double>::infinity()
@@ -182,7 +210,8 @@ std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& control
         const double a = controllers[i].alpha.value_or(alpha);
         const Reference w1 = [&script, a](double t) { return script.w1(t, a); };
         runs[i].controller = controllers[i].name;
-        runs[i].trajectory = simulate(plant, controllers[i].make(), w1, script.initial_state(), {Ts, script.t_end, 1e-3});
+        runs[i].trajectory =
+            simulate(plant, controllers[i].make(), w1, script.initial_state(), {Ts, script.t_end, 1e-3});
         runs[i].metrics = run_metrics(controllers[i].name, runs[i].trajectory, plant, script, a, limits);
     });
     return runs;
@@ -250,15 +279,17 @@ std::vector<FigureScript> figure_scripts(const std::vector<ScenarioRun>& runs, c
         g << "set title " << gnuplot_quote(title) << "\nset ylabel " << gnuplot_quote(f.unit) << "\nplot ";
         const char* sep = "";
         for (const ScenarioRun& r : runs) {
-            g << sep << gnuplot_file((std::filesystem::path(dir) / (r.controller + ".csv")).string()) << " every ::1 using 1:"
-              << f.column << " with lines " << style(r.controller) << " title " << gnuplot_quote(label(r.controller));
+            g << sep << gnuplot_file((std::filesystem::path(dir) / (r.controller + ".csv")).string())
+              << " every ::1 using 1:" << f.column << " with lines " << style(r.controller) << " title "
+              << gnuplot_quote(label(r.controller));
             sep = ", \\\n     ";
         }
         if (f.reference && !runs.empty())
             g << sep << gnuplot_file((std::filesystem::path(dir) / (runs.front().controller + ".csv")).string())
               << " every ::1 using 1:7 with lines lc rgb '#d02020' lw 1.5 dt 2 title 'reference w1'";
         for (const auto& [value, t] : f.lines)
-            g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 " << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));
+            g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 "
+              << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));
         return g.str() + "\n";
     };
     std::vector<FigureScript> scripts;
@@ -314,8 +345,8 @@ std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max
             releases += (releases.empty() ? "" : "; ") + fixed(rel.max, 3) + " / " + fixed(rel.final, 3);
         m << "| " << label(r.controller) << " | " << fixed(x.max_abs_u, 2) << " | " << fixed(x.max_abs_xdot, 4) << " | "
           << fixed(x.force_excess, 3) << " N / " << fixed(x.velocity_excess, 4) << " m/s | " << t95_text(x) << " | "
-          << fixed(x.sway_pressed, 4) << " | " << (releases.empty() ? "-" : releases) << " | " << fixed(x.residual_sway, 5)
-          << " |\n";
+          << fixed(x.sway_pressed, 4) << " | " << (releases.empty() ? "-" : releases) << " | "
+          << fixed(x.residual_sway, 5) << " |\n";
     }
     return m.str();
 }
@@ -336,7 +367,9 @@ std::string metrics_json(const std::vector<ScenarioRun>& runs, double alpha, dou
                             {"residual_sway_last_5s", x.residual_sway},
                             {"releases", nlohmann::json::array()}};
         for (const ReleaseMetrics& rel : x.releases)
-            c["releases"].push_back({{"t", rel.t}, {"direction", rel.direction}, {"overshoot_max", rel.max},
+            c["releases"].push_back({{"t", rel.t},
+                                     {"direction", rel.direction},
+                                     {"overshoot_max", rel.max},
                                      {"overshoot_final", rel.final}});
         j["controllers"][r.controller] = c;
     }

@@ -2,6 +2,7 @@
 // one plant, the metrics the paper discusses, CSV time series and the figures 2-13.
 #pragma once
 #include "crane/crane_file.hpp"
+#include "crane/hoist.hpp"
 #include "crane/sim.hpp"
 
 #include <functional>
@@ -17,12 +18,22 @@ struct ButtonEvent {
     int direction = 0;
 };
 
+// The hoist lever: +1 down (lengthens the rope at v_max), -1 up, 0 stop, from time t on.
+struct HoistEvent {
+    double t = 0;
+    int direction = 0;
+    std::string where;  // the event in its file ("jog.json: events[2]"), for messages
+};
+
 struct OperatorScript {
     std::vector<ButtonEvent> events;  // strictly increasing times
     double t_end = 0;
     // The sway angle at t = 0 (a load picked up off-centre swings from the start) [rad]; the
     // crane is otherwise at rest.
     double initial_sway = 0;
+    std::vector<HoistEvent> hoist{};  // strictly increasing times, interleaved with the buttons'
+    // The drive's commands of the hoist events: the rope speed direction * v_max.
+    std::vector<HoistCommand> hoist_commands(const HoistSettings& h) const;
     Vec4 initial_state() const;
     // Eq. (7): w1 = direction * alpha of the last event at or before t (0 before the first).
     double w1(double t, double alpha) const;
@@ -31,10 +42,16 @@ struct OperatorScript {
 // Section V: pressed forward at 1 s, released at 7 s, run to 15 s.
 OperatorScript paper_jog_script();
 
-// {"t_end": 15, "events": [{"t": 1, "button": "forward"}, {"t": 7, "button": "release"}]},
-// button one of forward, backward, release; optional "initial_sway" [rad], |.| <= 0.5.
-// InputError naming the file and field.
+// {"t_end": 15, "events": [{"t": 1, "button": "forward"}, {"t": 2, "hoist": "down"}, ...]}:
+// an event holds a button (forward, backward, release) or a hoist command (down, up, stop);
+// optional "initial_sway" [rad], |.| <= 0.5. InputError naming the file and field.
 OperatorScript read_operator_script(const std::string& path);
+
+// InputError naming the script's first hoist event if the crane has no hoist to obey it.
+void check_hoist_events(const OperatorScript& script, const CraneProblem& crane);
+// What runs scripts on the constant-rope plant (simulate, explore) calls this: check_hoist_events,
+// then InputError naming the first hoist event, so that no run ignores one.
+void refuse_hoist_events(const OperatorScript& script, const CraneProblem& crane, const std::string& runner);
 
 struct NamedScript {
     std::string name;
@@ -49,22 +66,22 @@ std::vector<NamedScript> read_operator_scripts(const std::string& path);
 // the integral of the payload velocity from the release on), until the next event.
 struct ReleaseMetrics {
     double t = 0;
-    int direction = 0;        // of the motion before the release
+    int direction = 0;  // of the motion before the release
     double max = 0, final = 0;  // largest and last travel [m]
 };
 
 struct RunMetrics {
     std::string controller;
-    double max_abs_u = 0;       // [N]
-    double max_abs_xdot = 0;    // cart velocity [m/s]
-    double force_excess = 0;    // max(u - u_max, u_min - u, 0) [N]
-    double velocity_excess = 0; // max(xdot - xdot_max, xdot_min - xdot, 0) [m/s]
-    double t95 = 0;             // from the first press until the payload velocity first reaches
-                                // 95% of alpha [s]; NaN if it never does
-    double peak_pressed = 0;    // max payload velocity / alpha (in the press's direction) while
-                                // the first press holds: below 0.95 it says why t95 is NaN
-    double sway_pressed = 0;    // max |sway angle| while a button is pressed [rad]
-    double residual_sway = 0;   // max |sway angle| over the last 5 s of the run [rad]
+    double max_abs_u = 0;  // [N]
+    double max_abs_xdot = 0;  // cart velocity [m/s]
+    double force_excess = 0;  // max(u - u_max, u_min - u, 0) [N]
+    double velocity_excess = 0;  // max(xdot - xdot_max, xdot_min - xdot, 0) [m/s]
+    double t95 = 0;  // from the first press until the payload velocity first reaches
+        // 95% of alpha [s]; NaN if it never does
+    double peak_pressed = 0;  // max payload velocity / alpha (in the press's direction) while
+        // the first press holds: below 0.95 it says why t95 is NaN
+    double sway_pressed = 0;  // max |sway angle| while a button is pressed [rad]
+    double residual_sway = 0;  // max |sway angle| over the last 5 s of the run [rad]
     std::vector<ReleaseMetrics> releases;
 };
 
@@ -110,7 +127,7 @@ std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, con
 
 // The gnuplot script of each of those figures (without terminal and output).
 struct FigureScript {
-    std::string file;      // relative to dir
+    std::string file;  // relative to dir
     std::string commands;
     int width = 0, height = 0;
 };

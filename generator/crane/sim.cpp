@@ -50,20 +50,22 @@ Controller online_mpc_fast(const MpQP& qp) {
 }
 
 Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h) {
-    const Vec4 k1 = plant.rhs(x, u);
-    const Vec4 k2 = plant.rhs(x + h / 2 * k1, u);
-    const Vec4 k3 = plant.rhs(x + h / 2 * k2, u);
-    const Vec4 k4 = plant.rhs(x + h * k3, u);
-    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    return rk4([&](double, const Vec4& xi) { return plant.rhs(xi, u); }, 0.0, x, h);
 }
 
 Trajectory simulate(const Plant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& s) {
+    return simulate([&plant](double, const Vec4& x, double u, double h) { return rk4_step(plant, x, u, h); },
+                    controller, w1, x0, s);
+}
+
+Trajectory simulate(const PlantStep& step, const Controller& controller, const Reference& w1, const Vec4& x0,
+                    const SimSettings& s) {
     const double ratio = s.Ts / s.dt;
     const long substeps = std::lround(ratio);
     if (!(s.dt > 0) || substeps < 1 || std::abs(ratio - static_cast<double>(substeps)) > 1e-9 * ratio)
-        throw InputError("simulation: Ts = " + std::to_string(s.Ts) + " s must be a multiple of the sub-step dt = " +
-                         std::to_string(s.dt) + " s");
+        throw InputError("simulation: Ts = " + std::to_string(s.Ts) +
+                         " s must be a multiple of the sub-step dt = " + std::to_string(s.dt) + " s");
     if (!(s.t_end > 0)) throw InputError("simulation: t_end = " + std::to_string(s.t_end) + " s must be > 0");
     const long n = std::lround(s.t_end / s.dt);
 
@@ -81,7 +83,7 @@ Trajectory simulate(const Plant& plant, const Controller& controller, const Refe
         tr.x.push_back(x);
         tr.u.push_back(u);
         tr.w1.push_back(w);
-        if (i < n) x = rk4_step(plant, x, u, s.dt);
+        if (i < n) x = step(t, x, u, s.dt);
     }
     return tr;
 }
@@ -94,15 +96,15 @@ ReleaseOvershoot release_overshoot(const Trajectory& tr, const Plant& plant, dou
     ReleaseOvershoot o;
     o.x_release = tr.x[r];
     o.max = 0;
-    for (size_t i = r; i < tr.t.size(); ++i) o.max = std::max(o.max, plant.outputs(tr.x[i])(PayloadPosition) - y0_release);
+    for (size_t i = r; i < tr.t.size(); ++i)
+        o.max = std::max(o.max, plant.outputs(tr.x[i])(PayloadPosition) - y0_release);
     o.final = plant.outputs(tr.x.back())(PayloadPosition) - y0_release;
     return o;
 }
 
-ReleaseOvershoot jog_overshoot(const Plant& plant, const Controller& controller, const JogScenario& jog,
-                               double Ts) {
-    const Trajectory tr = simulate(plant, controller, [&jog](double t) { return jog.w1(t); }, Vec4::Zero(),
-                                   {Ts, jog.t_end, 1e-3});
+ReleaseOvershoot jog_overshoot(const Plant& plant, const Controller& controller, const JogScenario& jog, double Ts) {
+    const Trajectory tr =
+        simulate(plant, controller, [&jog](double t) { return jog.w1(t); }, Vec4::Zero(), {Ts, jog.t_end, 1e-3});
     return release_overshoot(tr, plant, jog.t_release);
 }
 

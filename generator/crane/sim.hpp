@@ -15,8 +15,8 @@ struct Plant {
     std::function<Vec4(const Vec4& x)> outputs;
 };
 
-Plant linear_plant(const LinearModel& m);      // x' = A x + B u, y = C x (eqs. 3-6)
-Plant nonlinear_plant(const CraneParams& p);   // eq. (1), exact output trigonometry
+Plant linear_plant(const LinearModel& m);  // x' = A x + B u, y = C x (eqs. 3-6)
+Plant nonlinear_plant(const CraneParams& p);  // eq. (1), exact output trigonometry
 
 // theta = (cart velocity, sway angle, sway rate, w1) -> force u0 to apply for one period.
 using Controller = std::function<double(const Eigen::Vector4d& theta)>;
@@ -34,9 +34,9 @@ Controller online_mpc_fast(const MpQP& qp);
 using Reference = std::function<double(double t)>;
 
 struct SimSettings {
-    double Ts = 0.01;    // controller sampling time [s]
-    double t_end = 0;    // [s]
-    double dt = 1e-3;    // RK4 sub-step [s]; Ts must be an integer multiple of it
+    double Ts = 0.01;  // controller sampling time [s]
+    double t_end = 0;  // [s]
+    double dt = 1e-3;  // RK4 sub-step [s]; Ts must be an integer multiple of it
 };
 
 // Every sub-step from t = 0 to t_end: t[i] = i dt, x[i] the state at t[i], u[i] and w1[i]
@@ -49,11 +49,27 @@ struct Trajectory {
     int substeps = 0;  // sub-steps per sampling period: x[k * substeps] is sample k
 };
 
+// One classic RK4 step of length h of x' = f(t, x) from time t: the one integrator of the plants.
+template <class V, class F>
+V rk4(const F& f, double t, const V& x, double h) {
+    const V k1 = f(t, x);
+    const V k2 = f(t + h / 2, V(x + h / 2 * k1));
+    const V k3 = f(t + h / 2, V(x + h / 2 * k2));
+    const V k4 = f(t + h, V(x + h * k3));
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+}
+
 // One classic RK4 step of length h with u held.
 Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h);
 
+// x(t + h) from x(t) with u held over the step: how simulate advances a plant.
+using PlantStep = std::function<Vec4(double t, const Vec4& x, double u, double h)>;
+
 // Samples theta = (x1, x2, x3, w1(t_k)) every Ts, applies controller(theta) until the next
 // sample. Throws InputError on bad settings (Ts not a multiple of dt, t_end <= 0).
+Trajectory simulate(const PlantStep& step, const Controller& controller, const Reference& w1, const Vec4& x0,
+                    const SimSettings& settings);
+// The same with rk4_step on the plant.
 Trajectory simulate(const Plant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& settings);
 
@@ -74,14 +90,13 @@ struct JogScenario {
 // Overshoot after release (section V): integral of the payload velocity from t_release on,
 // i.e. the payload position y0 relative to its value at release.
 struct ReleaseOvershoot {
-    double max = 0;    // over t >= t_release
+    double max = 0;  // over t >= t_release
     double final = 0;  // at the end of the run
-    Vec4 x_release;    // state at release, to compare with x0 = (0, alpha, 0, 0) of (19)
+    Vec4 x_release;  // state at release, to compare with x0 = (0, alpha, 0, 0) of (19)
 };
 ReleaseOvershoot release_overshoot(const Trajectory& traj, const Plant& plant, double t_release);
 
 // Runs the jog on the plant under the given controller.
-ReleaseOvershoot jog_overshoot(const Plant& plant, const Controller& controller, const JogScenario& jog,
-                               double Ts);
+ReleaseOvershoot jog_overshoot(const Plant& plant, const Controller& controller, const JogScenario& jog, double Ts);
 
 }  // namespace empcc

@@ -43,9 +43,11 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
     const int c = pb.mpc.c, p = pb.mpc.p;
     std::vector<std::pair<std::vector<int>, std::string>> blockings;
     for (int n : {1, 2, 3, 5, 10})
-        if (n < c && n < static_cast<int>(pb.mpc.blocks.size())) blockings.push_back({uniform_blocks(c, n), blocks_name(uniform_blocks(c, n), false)});
+        if (n < c && n < static_cast<int>(pb.mpc.blocks.size()))
+            blockings.push_back({uniform_blocks(c, n), blocks_name(uniform_blocks(c, n), false)});
     for (int n : {3, 5})
-        if (2 * n <= c && n < static_cast<int>(pb.mpc.blocks.size())) blockings.push_back({front_loaded_blocks(c, n), blocks_name(front_loaded_blocks(c, n), true)});
+        if (2 * n <= c && n < static_cast<int>(pb.mpc.blocks.size()))
+            blockings.push_back({front_loaded_blocks(c, n), blocks_name(front_loaded_blocks(c, n), true)});
     std::vector<int> firsts;
     for (int k : {5, 10, 15, 20, 30})
         if (k < static_cast<int>(pb.mpc.velocity_steps.size()) && k < p) firsts.push_back(k);
@@ -64,15 +66,18 @@ std::vector<Candidate> candidate_set(const CraneProblem& pb) {
         return static_cast<double>(c.blocks.size()) *
                (c.velocity_first + 0.5 * (static_cast<double>(c.velocity_steps(pb).size()) - c.velocity_first));
     };
-    std::stable_sort(out.begin() + 1, out.end(), [&](const Candidate& a, const Candidate& b) { return weight(a) < weight(b); });
+    std::stable_sort(out.begin() + 1, out.end(),
+                     [&](const Candidate& a, const Candidate& b) { return weight(a) < weight(b); });
     return out;
 }
 
 Candidate other_tail(const Candidate& c, const CraneProblem& pb) {
     Candidate t = c;
     t.other_tail = !c.other_tail;
-    if (c.other_tail) t.name = c.name.substr(0, c.name.rfind('-'));  // back to the file's tail
-    else t.name += pb.mpc.tail == Tail::Zero ? "-hold" : "-zero";
+    if (c.other_tail)
+        t.name = c.name.substr(0, c.name.rfind('-'));  // back to the file's tail
+    else
+        t.name += pb.mpc.tail == Tail::Zero ? "-hold" : "-zero";
     return t;
 }
 
@@ -120,10 +125,13 @@ std::string describe_candidate(const CraneProblem& pb, const Candidate& cand) {
              (pb.mpc.tail == Tail::Zero ? "the last move held after the control horizon (the file: zero)"
                                         : "zero input after the control horizon (the file: the last move held)");
     if (cand.operator_reference)
-        s += std::string(s.empty() ? "" : "; ") + "w1 only the operator's values 0 and +-alpha (one table per value, "
-                                                  "w1 answered at the nearest; dx_max is fixed)";
-    if (cand.envelope_box) s += std::string(s.empty() ? "" : "; ") + "parameter box: the envelope the full MPC visits on the operator scripts, plus 20 % "
-                                                                  "(w1 within +-1.05 alpha: dx_max is fixed)";
+        s += std::string(s.empty() ? "" : "; ") +
+             "w1 only the operator's values 0 and +-alpha (one table per value, "
+             "w1 answered at the nearest; dx_max is fixed)";
+    if (cand.envelope_box)
+        s += std::string(s.empty() ? "" : "; ") +
+             "parameter box: the envelope the full MPC visits on the operator scripts, plus 20 % "
+             "(w1 within +-1.05 alpha: dx_max is fixed)";
     return s;
 }
 
@@ -144,14 +152,37 @@ std::string crane_file_text(const CraneProblem& pb, const std::string& descripti
     const auto interval = [&](int i) { return json::array({pb.domain.lo(i), pb.domain.hi(i)}); };
     json j = {
         {"description", description},
-        {"crane", {{"mC", pb.crane.mC}, {"mp", pb.crane.mp}, {"l", pb.crane.l}, {"Cc", pb.crane.Cc}, {"Cp", pb.crane.Cp}, {"g", pb.crane.g}}},
-        {"limits", {{"u_min", pb.limits.u_min}, {"u_max", pb.limits.u_max}, {"xdot_min", pb.limits.xdot_min}, {"xdot_max", pb.limits.xdot_max}}},
-        {"mpc", {{"Ts", pb.mpc.Ts}, {"p", pb.mpc.p}, {"c", pb.mpc.c}, {"lambda2", pb.mpc.lambda2}, {"lambda_u", pb.mpc.lambda_u},
-                 {"blocks", pb.mpc.blocks}, {"tail", pb.mpc.tail == Tail::Zero ? "zero" : "hold"}, {"velocity_steps", pb.mpc.velocity_steps},
-                 {"reference", pb.mpc.reference == ReferenceHandling::Continuous ? "continuous" : "operator"}}},
+        {"crane",
+         {{"mC", pb.crane.mC},
+          {"mp", pb.crane.mp},
+          {"l", pb.crane.l},
+          {"Cc", pb.crane.Cc},
+          {"Cp", pb.crane.Cp},
+          {"g", pb.crane.g}}},
+        {"limits",
+         {{"u_min", pb.limits.u_min},
+          {"u_max", pb.limits.u_max},
+          {"xdot_min", pb.limits.xdot_min},
+          {"xdot_max", pb.limits.xdot_max}}},
+        {"mpc",
+         {{"Ts", pb.mpc.Ts},
+          {"p", pb.mpc.p},
+          {"c", pb.mpc.c},
+          {"lambda2", pb.mpc.lambda2},
+          {"lambda_u", pb.mpc.lambda_u},
+          {"blocks", pb.mpc.blocks},
+          {"tail", pb.mpc.tail == Tail::Zero ? "zero" : "hold"},
+          {"velocity_steps", pb.mpc.velocity_steps},
+          {"reference", pb.mpc.reference == ReferenceHandling::Continuous ? "continuous" : "operator"}}},
         {"dx_max", pb.dx_max},
-        {"domain", {{"cart_velocity", interval(0)}, {"sway_angle", interval(1)}, {"sway_rate", interval(2)}, {"w1", interval(3)}}},
+        {"domain",
+         {{"cart_velocity", interval(0)},
+          {"sway_angle", interval(1)},
+          {"sway_rate", interval(2)},
+          {"w1", interval(3)}}},
     };
+    if (const auto& h = pb.hoist)
+        j["hoist"] = {{"l_min", h->l_min}, {"l_max", h->l_max}, {"v_max", h->v_max}, {"a_max", h->a_max}};
     return dump_json(j, 2) + "\n";
 }
 

@@ -28,9 +28,7 @@
 
 namespace empcc {
 
-LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb) {
-    return crane_problem(base.path, pb);
-}
+LoadedProblem reformulated(const LoadedProblem& base, const CraneProblem& pb) { return crane_problem(base.path, pb); }
 
 std::vector<FitBound> candidate_bounds(const ExploreResult& res, const CandidateResult& r) {
     return fit_bounds(r.fidelity, res.crane, res.run_names);
@@ -147,15 +145,24 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
 
 // The figures by name, for the cache and the JSON table (NaN, e.g. a t95 never reached, as null).
 constexpr std::pair<const char*, double Fidelity::*> fidelity_fields[] = {
-    {"overshoot_gap", &Fidelity::overshoot_gap}, {"overshoot", &Fidelity::overshoot},
-    {"du_max", &Fidelity::du_max},               {"du_rms", &Fidelity::du_rms},
-    {"steady_shortfall", &Fidelity::steady_shortfall}, {"sway_jog", &Fidelity::sway_jog},
-    {"residual_sway", &Fidelity::residual_sway}, {"t95", &Fidelity::t95},
-    {"force_excess", &Fidelity::force_excess},   {"velocity_excess", &Fidelity::velocity_excess},
-    {"jog_gap_nominal", &Fidelity::jog_gap_nominal}, {"jog_gap_errors", &Fidelity::jog_gap_errors},
-    {"force_excess_gap", &Fidelity::force_excess_gap}, {"velocity_excess_gap", &Fidelity::velocity_excess_gap},
-    {"overshoot_gap_run", &Fidelity::overshoot_gap_run}, {"sway_run", &Fidelity::sway_run},
-    {"sway_pressed_at", &Fidelity::sway_pressed_at}, {"sway_pressed_ref_at", &Fidelity::sway_pressed_ref_at},
+    {"overshoot_gap", &Fidelity::overshoot_gap},
+    {"overshoot", &Fidelity::overshoot},
+    {"du_max", &Fidelity::du_max},
+    {"du_rms", &Fidelity::du_rms},
+    {"steady_shortfall", &Fidelity::steady_shortfall},
+    {"sway_jog", &Fidelity::sway_jog},
+    {"residual_sway", &Fidelity::residual_sway},
+    {"t95", &Fidelity::t95},
+    {"force_excess", &Fidelity::force_excess},
+    {"velocity_excess", &Fidelity::velocity_excess},
+    {"jog_gap_nominal", &Fidelity::jog_gap_nominal},
+    {"jog_gap_errors", &Fidelity::jog_gap_errors},
+    {"force_excess_gap", &Fidelity::force_excess_gap},
+    {"velocity_excess_gap", &Fidelity::velocity_excess_gap},
+    {"overshoot_gap_run", &Fidelity::overshoot_gap_run},
+    {"sway_run", &Fidelity::sway_run},
+    {"sway_pressed_at", &Fidelity::sway_pressed_at},
+    {"sway_pressed_ref_at", &Fidelity::sway_pressed_ref_at},
 };
 
 json fidelity_json(const Fidelity& f) {
@@ -173,10 +180,14 @@ Fidelity fidelity_of(const json& j) {
 
 const char* status_name(CandidateStatus s) {
     switch (s) {
-        case CandidateStatus::Generated: return "generated";
-        case CandidateStatus::TooLarge: return "too large";
-        case CandidateStatus::Pruned: return "pruned";
-        case CandidateStatus::Failed: return "failed";
+        case CandidateStatus::Generated:
+            return "generated";
+        case CandidateStatus::TooLarge:
+            return "too large";
+        case CandidateStatus::Pruned:
+            return "pruned";
+        case CandidateStatus::Failed:
+            return "failed";
     }
     return "?";
 }
@@ -197,7 +208,7 @@ constexpr std::pair<const char*, std::size_t CandidateResult::*> size_fields[] =
 
 json result_json(const CandidateResult& r) {
     json j = {{"name", r.candidate.name}, {"description", r.description}, {"status", status_name(r.status)},
-              {"note", r.note}, {"seconds", r.seconds}, {"tables_over_budget", r.tables_over_budget}};
+              {"note", r.note},           {"seconds", r.seconds},         {"tables_over_budget", r.tables_over_budget}};
     for (const auto& [name, field] : size_fields) j[name] = r.*field;
     if (r.has_fidelity) j["fidelity"] = fidelity_json(r.fidelity);
     return j;
@@ -236,14 +247,17 @@ std::string cache_path(const ExploreOptions& opt, const std::string& hash, const
     char limits[96];
     constexpr int format = 8;  // of the entries: raise when what they measure changes (8: flash with code, fit bounds)
     // The table-byte cap makes "too large" depend on the budget: part of the key.
-    std::snprintf(limits, sizeof limits, "-f%d-%s-%s-t%g-s%zu-b%.0f", format, real_name(opt.real), target_name(opt.target),
-                  opt.solve_time_limit, opt.estimate_samples,
+    std::snprintf(limits, sizeof limits, "-f%d-%s-%s-t%g-s%zu-b%.0f", format, real_name(opt.real),
+                  target_name(opt.target), opt.solve_time_limit, opt.estimate_samples,
                   opt.prune_factor * static_cast<double>(opt.flash_budget));
-    return (std::filesystem::path(opt.cache_dir) / (hash + "-v" + generator_version + limits + "-" + name + ".json")).string();
+    return (std::filesystem::path(opt.cache_dir) / (hash + "-v" + generator_version + limits + "-" + name + ".json"))
+        .string();
 }
 
 json cache_key(const std::string& path, const std::string& name) {
-    return {{"entry", std::filesystem::path(path).filename().string()}, {"candidate", name}, {"version", generator_version}};
+    return {{"entry", std::filesystem::path(path).filename().string()},
+            {"candidate", name},
+            {"version", generator_version}};
 }
 
 bool load_cached(const std::string& path, const std::string& name, CandidateResult& r) {
@@ -369,12 +383,14 @@ void prune(const std::vector<CandidateResult>& done, const CraneProblem& pb, con
            CandidateResult& r) {
     for (const CandidateResult& prev : done) {
         const bool too_large = prev.status == CandidateStatus::TooLarge;
-        const bool over_budget = prev.status == CandidateStatus::Generated &&
-                                 static_cast<double>(prev.flash) > opt.prune_factor * static_cast<double>(opt.flash_budget);
+        const bool over_budget =
+            prev.status == CandidateStatus::Generated &&
+            static_cast<double>(prev.flash) > opt.prune_factor * static_cast<double>(opt.flash_budget);
         if ((too_large || over_budget) && dominates_in_size(r.candidate, prev.candidate, pb)) {
             r.status = CandidateStatus::Pruned;
             r.note = "at least as large as " + prev.candidate.name +
-                     (too_large ? ", which is too large" : ", whose tables exceed " + num(opt.prune_factor, "%g") + "x the budget");
+                     (too_large ? ", which is too large"
+                                : ", whose tables exceed " + num(opt.prune_factor, "%g") + "x the budget");
             return;
         }
     }
@@ -446,6 +462,7 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
     out.crane = pb;
     say(opt, "reference: the full formulation's online MPC on every script and plant");
     const std::vector<NamedScript> scripts = opt.scripts.empty() ? builtin_scripts(pb) : opt.scripts;
+    for (const NamedScript& s : scripts) refuse_hoist_events(s.script, pb, "explore");
     const RunSet ref = run_online_mpc(pb, scripts, fidelity_plants(pb), opt.threads, BoxClamp::None);
     out.reference = figures_of(ref);
     for (const ScenarioRun& run : ref.runs) out.reference_runs.push_back(run.metrics);
@@ -461,7 +478,8 @@ ExploreResult explore(const LoadedProblem& problem, const ExploreOptions& opt) {
         // The file's own formulation within the budget is the full MPC itself: nothing reduced
         // can come closer.
         if (c.as_written() && in_budget(out.candidates.back(), opt.flash_budget)) {
-            say(opt, "the file's own formulation fits " + std::to_string(opt.flash_budget) + " bytes: no reduced one is tried");
+            say(opt, "the file's own formulation fits " + std::to_string(opt.flash_budget) +
+                         " bytes: no reduced one is tried");
             choose(out);
             return out;
         }
@@ -499,17 +517,19 @@ int differing_figure(const Fidelity& cached, const Fidelity& measured) {
 
 }  // namespace
 
-bool settle_chosen(ExploreResult& res, const LoadedProblem& problem, const ExploreOptions& opt, const Fidelity& measured,
-                   const CandidateResult& generated) {
+bool settle_chosen(ExploreResult& res, const LoadedProblem& problem, const ExploreOptions& opt,
+                   const Fidelity& measured, const CandidateResult& generated) {
     CandidateResult& r = res.candidates.at(static_cast<std::size_t>(res.chosen));
     std::string why;
     for (const auto& [name, field] : size_fields)
         if (field != &CandidateResult::estimate && r.*field != generated.*field && why.empty())
-            why = name + std::string(" ") + std::to_string(r.*field) + " differs from its controller's, " + std::to_string(generated.*field);
+            why = name + std::string(" ") + std::to_string(r.*field) + " differs from its controller's, " +
+                  std::to_string(generated.*field);
     const int differs = differing_figure(r.fidelity, measured);
     if (why.empty() && differs >= 0) {
         const auto& [name, field] = fidelity_fields[differs];
-        why = name + std::string(" ") + num(r.fidelity.*field, "%.6g") + " differs from its controller's, " + num(measured.*field, "%.6g");
+        why = name + std::string(" ") + num(r.fidelity.*field, "%.6g") + " differs from its controller's, " +
+              num(measured.*field, "%.6g");
     }
     r.fidelity = measured;
     if (why.empty()) return true;
@@ -519,28 +539,30 @@ bool settle_chosen(ExploreResult& res, const LoadedProblem& problem, const Explo
         if (field != &CandidateResult::estimate) r.*field = generated.*field;
     r.tables_over_budget = r.flash > opt.flash_budget;
     if (!opt.cache_dir.empty())
-        store_cached(cache_path(opt, input_key(problem, res.reference_loops.scripts), r.candidate.name), r.candidate.name, r);
+        store_cached(cache_path(opt, input_key(problem, res.reference_loops.scripts), r.candidate.name),
+                     r.candidate.name, r);
     const int before = res.chosen;
     choose(res);
     return res.chosen == before;
 }
 
 CraneProblem chosen_problem(const LoadedProblem& problem, const ExploreResult& res, std::string& description) {
-    if (res.chosen < 0) throw NumericalError("explore: no candidate fits " + std::to_string(res.flash_budget) + " bytes");
+    if (res.chosen < 0)
+        throw NumericalError("explore: no candidate fits " + std::to_string(res.flash_budget) + " bytes");
     const CandidateResult& r = res.candidates[static_cast<std::size_t>(res.chosen)];
     description = "Generated by empcc explore from " + std::filesystem::path(problem.path).filename().string() +
                   " (candidate " + r.candidate.name + "): " + r.description + ".";
     return apply_candidate(problem.crane, r.candidate, res.envelope);
 }
 
-
 std::string explore_markdown(const ExploreResult& res) {
     std::ostringstream o;
     const Fidelity& f = res.reference;
-    o << "Reference: the full formulation of " << markdown_text(res.source) << ", online MPC: overshoot " << num(f.overshoot)
-      << " m, steady-state shortfall " << num(100 * f.steady_shortfall) << " % of alpha, residual sway "
-      << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95) << " s, limits exceeded by " << num(f.force_excess)
-      << " N and " << num(f.velocity_excess) << " m/s (model errors and the nonlinear plant between samples).\n\n";
+    o << "Reference: the full formulation of " << markdown_text(res.source) << ", online MPC: overshoot "
+      << num(f.overshoot) << " m, steady-state shortfall " << num(100 * f.steady_shortfall)
+      << " % of alpha, residual sway " << num(f.residual_sway) << " rad, time to 95 % " << num(f.t95)
+      << " s, limits exceeded by " << num(f.force_excess) << " N and " << num(f.velocity_excess)
+      << " m/s (model errors and the nonlinear plant between samples).\n\n";
     o << "| reference run | max overshoot [m] | residual sway [rad] | max abs u [N] | max abs cart velocity [m/s] |\n"
       << "|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < res.reference_runs.size(); ++i) {
@@ -551,23 +573,27 @@ std::string explore_markdown(const ExploreResult& res) {
           << num(m.max_abs_u) << " | " << num(m.max_abs_xdot) << " |\n";
     }
     o << "\n";
-    o << "| candidate | status | estimate | regions | laws | nodes | depth | flash: tables + code (tables) [B] | overshoot gap [m] | "
-         "max / rms du [N] | residual sway [rad] | limit excess beyond the full MPC's [N / m/s] | deciding bound | time [s] | note |\n"
+    o << "| candidate | status | estimate | regions | laws | nodes | depth | flash: tables + code (tables) [B] | "
+         "overshoot gap [m] | "
+         "max / rms du [N] | residual sway [rad] | limit excess beyond the full MPC's [N / m/s] | deciding bound | "
+         "time [s] | note |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const bool g = r.status == CandidateStatus::Generated;
         const bool chosen = static_cast<int>(i) == res.chosen;
-        o << "| " << markdown_text(r.candidate.name) << (chosen ? (res.chosen_fits ? " **(chosen)**" : " **(chosen, outside the fit)**") : "") << " | "
+        o << "| " << markdown_text(r.candidate.name)
+          << (chosen ? (res.chosen_fits ? " **(chosen)**" : " **(chosen, outside the fit)**") : "") << " | "
           << status_name(r.status) << " | " << r.estimate << " | " << (g ? std::to_string(r.regions) : "") << " | "
           << (g ? std::to_string(r.laws) : "") << " | " << (g ? std::to_string(r.nodes) : "") << " | "
-          << (g ? std::to_string(r.depth) : "") << " | " << (g ? std::to_string(r.flash) + " (" + std::to_string(r.tables) + ")" : "") << " | "
+          << (g ? std::to_string(r.depth) : "") << " | "
+          << (g ? std::to_string(r.flash) + " (" + std::to_string(r.tables) + ")" : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.overshoot_gap) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.du_max) + " / " + num(r.fidelity.du_rms) : "") << " | "
           << (r.has_fidelity ? num(r.fidelity.residual_sway) : "") << " | "
-          << (r.has_fidelity ? num(r.fidelity.force_excess_gap) + " / " + num(r.fidelity.velocity_excess_gap) : "") << " | "
-          << (r.has_fidelity ? markdown_text(deciding_bound(candidate_bounds(res, r)).describe()) : "") << " | "
-          << num(r.seconds, "%.1f") << " | " << markdown_text(r.note) << " |\n";
+          << (r.has_fidelity ? num(r.fidelity.force_excess_gap) + " / " + num(r.fidelity.velocity_excess_gap) : "")
+          << " | " << (r.has_fidelity ? markdown_text(deciding_bound(candidate_bounds(res, r)).describe()) : "")
+          << " | " << num(r.seconds, "%.1f") << " | " << markdown_text(r.note) << " |\n";
     }
     return o.str();
 }
@@ -575,23 +601,23 @@ std::string explore_markdown(const ExploreResult& res) {
 std::string explore_csv(const ExploreResult& res) {
     std::ostringstream o;
     o << "candidate,status,estimate,regions,merged,laws,nodes,depth,flash,overshoot_gap,du_max,du_rms,residual_sway,"
-         "force_excess,velocity_excess,force_excess_gap,velocity_excess_gap,deciding_bound,deciding_ratio,tables,seconds,chosen\n";
+         "force_excess,velocity_excess,force_excess_gap,velocity_excess_gap,deciding_bound,deciding_ratio,tables,"
+         "seconds,chosen\n";
     for (std::size_t i = 0; i < res.candidates.size(); ++i) {
         const CandidateResult& r = res.candidates[i];
         const Fidelity& f = r.fidelity;
-        o << csv_field(r.candidate.name) << "," << csv_field(status_name(r.status)) << "," << r.estimate << "," << r.regions << ","
-          << r.merged << "," << r.laws << "," << r.nodes << "," << r.depth << "," << r.flash << ","
-          << (r.has_fidelity ? num(f.overshoot_gap, "%.6g") : "") << "," << (r.has_fidelity ? num(f.du_max, "%.6g") : "")
-          << "," << (r.has_fidelity ? num(f.du_rms, "%.6g") : "") << ","
-          << (r.has_fidelity ? num(f.residual_sway, "%.6g") : "") << ","
+        o << csv_field(r.candidate.name) << "," << csv_field(status_name(r.status)) << "," << r.estimate << ","
+          << r.regions << "," << r.merged << "," << r.laws << "," << r.nodes << "," << r.depth << "," << r.flash << ","
+          << (r.has_fidelity ? num(f.overshoot_gap, "%.6g") : "") << ","
+          << (r.has_fidelity ? num(f.du_max, "%.6g") : "") << "," << (r.has_fidelity ? num(f.du_rms, "%.6g") : "")
+          << "," << (r.has_fidelity ? num(f.residual_sway, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.force_excess, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.velocity_excess, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.force_excess_gap, "%.6g") : "") << ","
           << (r.has_fidelity ? num(f.velocity_excess_gap, "%.6g") : "") << ","
           << (r.has_fidelity ? csv_field(deciding_bound(candidate_bounds(res, r)).name) : "") << ","
-          << (r.has_fidelity ? num(deciding_bound(candidate_bounds(res, r)).ratio(), "%.4g") : "") << "," << r.tables << ","
-          << num(r.seconds, "%.2f") << ","
-          << (static_cast<int>(i) == res.chosen ? 1 : 0) << "\n";
+          << (r.has_fidelity ? num(deciding_bound(candidate_bounds(res, r)).ratio(), "%.4g") : "") << "," << r.tables
+          << "," << num(r.seconds, "%.2f") << "," << (static_cast<int>(i) == res.chosen ? 1 : 0) << "\n";
     }
     return o.str();
 }
@@ -602,18 +628,22 @@ std::string explore_json(const ExploreResult& res) {
         json j = result_json(r);
         if (r.has_fidelity) {
             const FitBound d = deciding_bound(candidate_bounds(res, r));
-            j["deciding_bound"] = {{"name", d.name}, {"run", d.run}, {"value", d.value}, {"bound", d.bound}, {"basis", d.basis}};
+            j["deciding_bound"] = {
+                {"name", d.name}, {"run", d.run}, {"value", d.value}, {"bound", d.bound}, {"basis", d.basis}};
         }
         cands.push_back(j);
     }
     return dump_json(json{{"source", res.source},
-                {"flash_budget", res.flash_budget},
-                {"target", target_name(res.target)},
-                {"chosen_fits", res.chosen_fits},
-                {"reference", fidelity_json(res.reference)},
-                {"chosen", res.chosen < 0 ? json(nullptr) : json(res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name)},
-                {"candidates", cands}},
-                     1) + "\n";
+                          {"flash_budget", res.flash_budget},
+                          {"target", target_name(res.target)},
+                          {"chosen_fits", res.chosen_fits},
+                          {"reference", fidelity_json(res.reference)},
+                          {"chosen", res.chosen < 0
+                                         ? json(nullptr)
+                                         : json(res.candidates[static_cast<std::size_t>(res.chosen)].candidate.name)},
+                          {"candidates", cands}},
+                     1) +
+           "\n";
 }
 
 bool explore_plot(const ExploreResult& res, const std::string& png) {
@@ -650,14 +680,17 @@ bool explore_plot(const ExploreResult& res, const std::string& png) {
         std::snprintf(b, sizeof b, "set xrange [%g:%g]\nset yrange [0:%g]\n", flash / 2, flash * 2, 2 * gap + 1e-3);
         ranges = b;
     }
-    const std::string cmd = ranges + "set logscale x\nset xlabel 'flash, " + std::string(real_name(res.real)) + " tables and code on " +
-                            target_name(res.target) + " [bytes]'\n"
+    const std::string cmd = ranges + "set logscale x\nset xlabel 'flash, " + std::string(real_name(res.real)) +
+                            " tables and code on " + target_name(res.target) +
+                            " [bytes]'\n"
                             "set ylabel 'overshoot gap to the full MPC [m]'\nset grid\nset key above horizontal\n"
-                            "set arrow from " + std::to_string(res.flash_budget) + ", graph 0 to " +
-                            std::to_string(res.flash_budget) + ", graph 1 nohead dt 2 lc rgb 'red'\n"
-                            "plot " + data_q + " using 1:2 with points pt 7 title 'candidates', " +
-                            front_q + " using 1:2 with steps lw 2 title 'Pareto front', " +
-                            front_q + " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
+                            "set arrow from " +
+                            std::to_string(res.flash_budget) + ", graph 0 to " + std::to_string(res.flash_budget) +
+                            ", graph 1 nohead dt 2 lc rgb 'red'\n"
+                            "plot " +
+                            data_q + " using 1:2 with points pt 7 title 'candidates', " + front_q +
+                            " using 1:2 with steps lw 2 title 'Pareto front', " + front_q +
+                            " using 1:2:3 with labels offset 0,1 font ',9' notitle\n";
     run_gnuplot(cmd, png, 900, 600);
     return true;
 }

@@ -27,11 +27,9 @@ std::vector<ControllerSpec> controller_specs(const SimulationSetup& s, const Sim
             specs.push_back({"mpc_reduced", [&reduced] { return online_mpc_fast(reduced->problem.mpqp); }, own_alpha});
         if (n == "zv") specs.push_back({n, [&s] { return zv_controller(s.problem, s.problem.mpc.Ts); }, std::nullopt});
         if (n == "explicit")
-            specs.push_back({n,
-                             [&sim, counts] {
-                                 return in_the_loop(*sim.native, [counts](int status) { counts.count(status); });
-                             },
-                             own_alpha});
+            specs.push_back(
+                {n, [&sim, counts] { return in_the_loop(*sim.native, [counts](int status) { counts.count(status); }); },
+                 own_alpha});
     }
     return specs;
 }
@@ -54,8 +52,8 @@ void CallCounts::count(int status) const {
 }
 
 std::string CallCounts::describe() const {
-    std::string s = std::to_string(flagged->load()) + " of " + std::to_string(calls->load()) +
-                    " calls returned a non-zero status";
+    std::string s =
+        std::to_string(flagged->load()) + " of " + std::to_string(calls->load()) + " calls returned a non-zero status";
     std::string parts;
     for (std::size_t b = 0; b < 4; ++b)
         if ((*by_bit)[b] > 0)
@@ -73,6 +71,7 @@ SimulationSetup prepare_simulation(const SimulationInputs& inputs) {
     s.problem = load_crane(inputs.file, "FILE");
     s.plant_problem = inputs.plant.empty() ? s.problem : load_crane(inputs.plant, "--plant");
     s.script = inputs.events.empty() ? paper_jog_script() : read_operator_script(inputs.events);
+    refuse_hoist_events(s.script, s.plant_problem, "simulate");
     s.alpha = solve_alpha(release_problem(s.problem), s.problem.dx_max);
     s.qp = load_problem(inputs.file).mpqp;
     return s;
@@ -82,7 +81,8 @@ Simulation run_simulation(const SimulationSetup& setup, const std::string& expli
     Simulation sim;
     if (setup.wants_explicit()) sim.native = load_controller_of(setup.inputs.file, explicit_dir, what);
     if (sim.native)
-        if (std::optional<LoadedProblem> f = controller_formulation(*sim.native, load_problem(setup.inputs.file), "--explicit")) {
+        if (std::optional<LoadedProblem> f =
+                controller_formulation(*sim.native, load_problem(setup.inputs.file), "--explicit")) {
             const double a = solve_alpha(release_problem(f->crane), f->crane.dx_max).alpha;
             sim.reduced = ReducedFormulation{std::move(*f), a};
         }
@@ -90,7 +90,8 @@ Simulation run_simulation(const SimulationSetup& setup, const std::string& expli
     sim.plant = nonlinear_plant(setup.plant_problem.crane);
     const auto t0 = std::chrono::steady_clock::now();
     const CraneProblem& pb = setup.problem;
-    sim.runs = run_scenario(specs, sim.plant, setup.script, setup.alpha.alpha, pb.mpc.Ts, pb.limits, setup.inputs.threads);
+    sim.runs =
+        run_scenario(specs, sim.plant, setup.script, setup.alpha.alpha, pb.mpc.Ts, pb.limits, setup.inputs.threads);
     sim.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return sim;
 }

@@ -1,0 +1,75 @@
+// Hoisting: the crane of eq. (1) with a rope length l(t) imposed by a velocity-controlled hoist
+// drive. The equations of motion by Lagrange, the hoist's generalised force and the energy
+// balance are derived in docs/design.md, section 1 ("Hoisting").
+#pragma once
+#include "crane/crane_file.hpp"
+#include "crane/model.hpp"
+#include "crane/sim.hpp"
+
+#include <vector>
+
+namespace empcc {
+
+// The rope at one instant: length l [m], speed l' [m/s] and acceleration l'' [m/s^2]; a positive
+// speed lengthens the rope (lowers the load).
+struct RopeMotion {
+    double l = 0, v = 0, a = 0;
+};
+
+// From time t on, the drive is to reach rope speed `speed` (clamped to +-v_max).
+struct HoistCommand {
+    double t = 0;
+    double speed = 0;
+};
+
+// The hoist drive: it follows the commanded rope speed at accelerations of at most a_max and
+// brakes at a_max so as to stop exactly at l_min or l_max. Its motion is planned once, exactly,
+// as segments of constant acceleration: no integration error, the limits hold to rounding.
+class HoistDrive {
+  public:
+    // commands: strictly increasing times; l0 in [l_min, l_max]; planned on [0, t_end].
+    HoistDrive(const HoistSettings& limits, double l0, const std::vector<HoistCommand>& commands, double t_end);
+
+    RopeMotion at(double t) const { return at(t, t); }
+    // The polynomial of the segment holding t_segment, evaluated at t: an RK4 step takes all its
+    // stages from the segment of its midpoint, so a switch on the step grid costs no order.
+    RopeMotion at(double t, double t_segment) const;
+
+    const HoistSettings& limits() const { return limits_; }
+
+  private:
+    struct Segment {
+        double t0, l0, v0, a;
+    };
+    HoistSettings limits_;
+    std::vector<Segment> segments_;  // t0 increasing, the first at 0
+};
+
+// d/dt (x, x', theta, theta') with the rope moving as r: the Euler-Lagrange equations in x and
+// theta (design.md). With r = (l, 0, 0) it is nonlinear_rhs exactly; p.l is not used.
+Vec4 hoisting_rhs(const CraneParams& p, const Vec4& x, double u, const RopeMotion& r);
+
+// The outputs y0..y3 of section II at the current rope length (y1 includes l' sin theta).
+Vec4 hoisting_outputs(const Vec4& x, const RopeMotion& r);
+
+// The generalised force Q_l the drive exerts along the rope to impose r (minus the rope
+// tension): mp (l'' + x'' sin theta - l theta'^2 - g cos theta).
+double hoist_force(const CraneParams& p, const Vec4& x, double u, const RopeMotion& r);
+
+// Kinetic plus potential energy T + V (V = 0 at the rope's suspension height).
+double crane_energy(const CraneParams& p, const Vec4& x, const RopeMotion& r);
+
+// The crane with its hoist: the state stays (x, x', theta, theta'), the rope is the drive's.
+struct HoistingPlant {
+    CraneParams crane;
+    HoistDrive drive;
+};
+
+// x(t + h) by one RK4 step, the rope taken from the drive's segment at t + h/2.
+Vec4 hoisting_step(const HoistingPlant& plant, double t, const Vec4& x, double u, double h);
+
+// simulate() on the hoisting plant: the same sampling, sub-steps and trajectory.
+Trajectory simulate(const HoistingPlant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
+                    const SimSettings& settings);
+
+}  // namespace empcc
