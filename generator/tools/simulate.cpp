@@ -79,21 +79,12 @@ SimulationSetup prepare_simulation(const SimulationInputs& inputs) {
 
 Simulation run_simulation(const SimulationSetup& setup, const std::string& explicit_dir, const std::string& what) {
     Simulation sim;
-<<<<<<< HEAD
     if (setup.wants_explicit()) {
         TrustedController t = load_controller_for(load_problem(setup.inputs.file), explicit_dir, what);
         sim.native = std::move(t.controller);
         if (t.formulation) {
             const double a = solve_alpha(release_problem(t.formulation->crane), t.formulation->crane.dx_max).alpha;
             sim.reduced = ReducedFormulation{std::move(*t.formulation), a};
-=======
-    if (setup.wants_explicit()) sim.native = load_controller_of(setup.inputs.file, explicit_dir, what);
-    if (sim.native)
-        if (std::optional<LoadedProblem> f =
-                controller_formulation(*sim.native, load_problem(setup.inputs.file), "--explicit")) {
-            const double a = solve_alpha(release_problem(f->crane), f->crane.dx_max).alpha;
-            sim.reduced = ReducedFormulation{std::move(*f), a};
->>>>>>> i34-plant
         }
     }
     const std::vector<ControllerSpec> specs = controller_specs(setup, sim);
