@@ -3,6 +3,7 @@
 // the laws' u_c at their float-rounded centres, and the header's statements (status bits,
 // tolerances, what bit-exactness needs, the stack).
 #include "emit/emit.hpp"
+#include "emit/render.hpp"
 #include "lookup/merge.hpp"
 
 #include <catch2/catch.hpp>
@@ -288,7 +289,8 @@ TEST_CASE("emit: a float law's u_c is the law at its centre as stored (rounded t
 namespace {
 
 // The files of a controller with one law over the box [-1, 1]^d (a tree that is one leaf).
-std::vector<GeneratedFile> one_law_controller(int d, bool real_double, const std::string& tolerances) {
+std::vector<GeneratedFile> one_law_controller(int d, bool real_double, const std::string& tolerances,
+                                              const DocParagraph& reference = {}) {
     FirstMovePartition fm;
     fm.box.lo = Eigen::VectorXd::Constant(d, -1);
     fm.box.hi = Eigen::VectorXd::Constant(d, 1);
@@ -304,6 +306,7 @@ std::vector<GeneratedFile> one_law_controller(int d, bool real_double, const std
     info.input_name = "test";
     info.input_hash = "0";
     info.tolerances = tolerances;
+    info.reference_doc = reference;
     EmitOptions eo;
     eo.prefix = "t";
     eo.real = real_double ? Real::Double : Real::Float;
@@ -338,4 +341,21 @@ TEST_CASE("emit: the header names the runtime's status bits, states the toleranc
     CHECK_THAT(h2, !Catch::Contains("STACK_BYTES_CORTEX"));
     CHECK_THAT(h2, !Catch::Contains("empcc_below_exactly"));
     CHECK_THAT(file_text(one_law_controller(2, true, tol), "CMakeLists.txt"), Catch::Contains("-ffp-contract=off"));
+}
+
+TEST_CASE("emit: a caller's paragraph is its template with its values and the header's; a header key is refused") {
+    const DocParagraph jog("reference_jog", {{"ALPHA", "0.5"}, {"DX_MAX", "0.4"}, {"ALPHA_MAP", " *   map"}, {"ALPHA_WARNING", ""}});
+    const std::string h = file_text(one_law_controller(2, false, "", jog), "t_mpc.h");
+    CHECK_THAT(h, Catch::Contains("\n * Jog reference: w1 = T_MPC_ALPHA while"));  // GUARD: the header's
+    CHECK_THAT(h, Catch::Contains("alpha = 0.5 m/s keeps the predicted stopping overshoot\n * at dx_max = 0.4 m."));
+    CHECK_THAT(h, Catch::Contains("interpolate this map:\n *   map\n"));
+    CHECK_THROWS_AS(one_law_controller(2, false, "", DocParagraph("reference_mpqp", {{"GUARD", "X"}})), std::logic_error);
+}
+
+TEST_CASE("emit: wrap_comment rewraps comment lines at 100 columns, list items indented two more") {
+    const std::string words = "a" + std::string(60, 'b') + " " + std::string(40, 'c') + " d";
+    CHECK(wrap_comment(" * " + words) == " * a" + std::string(60, 'b') + "\n * " + std::string(40, 'c') + " d");
+    CHECK(wrap_comment(" *   " + words) == " *   a" + std::string(60, 'b') + "\n *     " + std::string(40, 'c') + " d");
+    CHECK(wrap_comment(" * short\n *   item") == " * short\n *   item");  // lines that fit stay as they are
+    CHECK_THROWS_AS(wrap_comment("not a comment line"), std::logic_error);
 }

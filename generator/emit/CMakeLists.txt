@@ -6,7 +6,14 @@ set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.
     templates/doc/exactness_float.in templates/doc/near_plane_float.in templates/doc/exactness_q31.in
     templates/doc/fixed_point_formats.in templates/doc/stack_measured.in templates/doc/stack_unmeasured.in
     templates/doc/stack_macros.in templates/doc/code_macros.in templates/doc/flash.in templates/doc/flash_measured.in
-    templates/doc/q31_plane_arrays.in templates/doc/float_residues.in)
+    templates/doc/q31_plane_arrays.in templates/doc/float_residues.in templates/doc/reference_mpqp.in
+    templates/doc/reference_jog.in templates/doc/alpha_map_line.in templates/doc/alpha_warning.in
+    templates/doc/example_mpqp.in templates/doc/example_jog.in templates/doc/parameter_levels.in
+    templates/doc/formulation_reduced.in templates/doc/formulation_fit.in templates/doc/formulation_outside_fit.in
+    templates/doc/formulation_own_size.in templates/doc/formulation_own_too_large.in
+    templates/doc/formulation_own_too_large_because.in templates/doc/formulation_marker.in
+    templates/doc/parameter_line.in templates/doc/code_target_line.in templates/doc/stack_line.in
+    templates/doc/stack_line_of_real.in)
 set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
 string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
 string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")

@@ -7,7 +7,9 @@
 #include "lookup/tree.hpp"
 
 #include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace empcc {
@@ -21,6 +23,20 @@ struct NamedConstant {
     std::string comment;
 };
 
+// A paragraph of the header that the caller describes (its problem's, which emit does not
+// know): templates/doc/<name>.in filled with values and the header's own (GUARD, INPUT_NAME,
+// FORMULATION_HASH, ... : the names from input files escaped where emit takes them in); a value
+// may not reuse one of the header's keys. wrap: its lines rewrapped (wrap_comment, render.hpp).
+// An empty name: no paragraph.
+struct DocParagraph {
+    DocParagraph() = default;
+    DocParagraph(std::string name_, std::map<std::string, std::string> values_ = {}, bool wrap_ = false)
+        : name(std::move(name_)), values(std::move(values_)), wrap(wrap_) {}
+    std::string name;
+    std::map<std::string, std::string> values;
+    bool wrap = false;
+};
+
 // What the header documents and the runtime needs besides the tables. The caller describes its
 // problem (constants, reference lines); emit knows only an mpQP's controller.
 struct ControllerInfo {
@@ -29,10 +45,9 @@ struct ControllerInfo {
     double Ts = 0, u_min = 0, u_max = 0;
     double u_safe = 0;                    // returned for NaN/Inf theta and outside the feasible set
     std::vector<NamedConstant> constants;  // after U_SAFE in the config header
-    // The header's paragraph on theta's reference (" * ..." lines) and the example's statement
-    // setting it (example_main.c: `button` is the operator's input); @GUARD@ in them stands for
-    // the macros' prefix (upper case).
-    std::string reference_doc, example_reference;
+    // The header's paragraph on theta's reference, and the example's statement setting it
+    // (example_main.c: `button` is the operator's input).
+    DocParagraph reference_doc, example_reference;
     std::string box_source;               // what the input file calls the box, for messages
     int mirror_axis = -1;                 // j >= 0: the tables cover theta_j >= 0 and u0 is odd
     std::size_t regions = 0, merged_regions = 0;
@@ -41,9 +56,9 @@ struct ControllerInfo {
     // Key values of that policy, as <PREFIX>_MPC_<name> macros of the config header: (name,
     // value relative to max(|u_min|, |u_max|)).
     std::vector<std::pair<std::string, double>> tolerance_facts;
-    // Header lines (" * ...") when the tables solve a reduced formulation of the input file
-    // (empcc explore): what differs and how closely it behaves like the full MPC; "" : its own.
-    std::string formulation;
+    // The header's paragraph when the tables solve a reduced formulation of the input file
+    // (empcc explore): what differs and how closely it behaves like the full MPC; no name: its own.
+    DocParagraph formulation;
     std::string formulation_hash;  // FNV-1a 64 of that formulation's crane file; "" : its own
     std::string formulation_file;  // that file's name in the controller's directory; "" : its own
 };

@@ -81,7 +81,9 @@ double fixed_law_tables(Values& v, const FirstMovePartition& fm, const Controlle
 // The stored planes are not as exact as the point location needs over this box (emit.cpp).
 [[noreturn]] void box_too_large(const ControllerInfo& info, Real real, double error);
 
-// The header's document (header_doc.cpp).
+// The header's document (header_doc.cpp). paragraph: the caller's paragraph p rendered with the
+// header's values so far.
+std::string paragraph(const DocParagraph& p, const Values& header);
 Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt, const Layout& L);
 void reference_values(Values& v, const ControllerInfo& info, const Layout& L);
 void stack_values(Values& v, const Layout& L);

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
+#include <stdexcept>
 
 namespace empcc {
 
@@ -80,6 +81,15 @@ constexpr const char* measured_stack_compiler = "arm-none-eabi-gcc 12.2.1 -Os -s
 
 namespace emit_detail {
 
+std::string paragraph(const DocParagraph& p, const Values& header) {
+    if (p.name.empty()) return "";
+    Values v = header;
+    for (const auto& [key, value] : p.values)
+        if (!v.emplace(key, value).second) throw std::logic_error("emit: " + p.name + ": @" + key + "@ is the header's");
+    const std::string text = render_doc(p.name, v);
+    return p.wrap ? wrap_comment(text) : text;
+}
+
 // Names, sizes and scalars shared by the templates; the status bits as the runtime defines them.
 Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt, const Layout& L) {
     Values v;
@@ -137,23 +147,21 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["MIRROR"] = std::to_string(info.mirror_axis + 1);
     v["MIRROR_AXIS"] = std::to_string(info.mirror_axis);
     v["SYMMETRY_DOC"] = render_doc(info.mirror_axis < 0 ? "symmetry_none" : "symmetry_odd", v);
-    v["FORMULATION"] = info.formulation.empty() ? render_doc("formulation_own", v) : info.formulation;
+    v["FORMULATION"] = info.formulation.name.empty() ? render_doc("formulation_own", v) : paragraph(info.formulation, v);
     return v;
 }
 
 // The parameters, and the caller's reference paragraph and example statement (ControllerInfo).
 void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
-    std::string params;
-    for (std::size_t i = 0; i < L.d; ++i)
-        params += (i ? "\n" : "") + std::string(" *   theta[") + std::to_string(i) + "] " + c_comment_text(info.parameters.at(i)) + ", in [" +
-                  fmt(info.box.lo(static_cast<Eigen::Index>(i))) + ", " + fmt(info.box.hi(static_cast<Eigen::Index>(i))) + "]";
-    v["PARAMETERS"] = params;
-    const auto with_guard = [&](std::string s) {
-        for (std::size_t at; (at = s.find("@GUARD@")) != std::string::npos;) s.replace(at, 7, v.at("GUARD"));
-        return s;
-    };
-    v["REFERENCE_DOC"] = with_guard(info.reference_doc);
-    v["EXAMPLE_REFERENCE"] = with_guard(info.example_reference);
+    std::vector<Values> params;
+    for (std::size_t i = 0; i < L.d; ++i) {
+        const auto k = static_cast<Eigen::Index>(i);
+        params.push_back({{"INDEX", std::to_string(i)}, {"NAME", c_comment_text(info.parameters.at(i))},
+                          {"LO", fmt(info.box.lo(k))}, {"HI", fmt(info.box.hi(k))}});
+    }
+    v["PARAMETERS"] = render_lines("parameter_line", params);
+    v["REFERENCE_DOC"] = paragraph(info.reference_doc, v);
+    v["EXAMPLE_REFERENCE"] = paragraph(info.example_reference, v);
 }
 
 // The header's flash paragraph and the code figures as macros.
@@ -164,14 +172,15 @@ void flash_values(Values& v, const Layout& L, const TableBytes& b) {
     v["LAW_BYTES"] = std::to_string(b.laws);
     v["BOX_BYTES"] = std::to_string(b.other);
     v["COMPILER"] = measured_stack_compiler;
-    std::string targets, macros;
+    std::vector<Values> targets;
+    std::string macros;
     for (const MeasuredCode& m : measured_code) {
         if (m.real != L.real || L.d != measured_stack_n_theta) continue;
-        targets += "\n *   " + std::string(m.name) + ": at most " + std::to_string(m.bytes) + " bytes, " +
-                   std::to_string(b.tables() + m.bytes) + " in all;";
+        targets.push_back({{"TARGET", m.name}, {"CODE_BYTES", std::to_string(m.bytes)},
+                           {"TOTAL_BYTES", std::to_string(b.tables() + m.bytes)}});
         macros += "#define " + v.at("GUARD") + "_MPC_CODE_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
     }
-    v["CODE_TARGETS"] = targets;
+    v["CODE_TARGETS"] = render_lines("code_target_line", targets);
     // the measured targets' lines; "on other targets" then continues their list, indented as it
     v["CODE_LINES"] = targets.empty() ? "" : render_doc("flash_measured", v);
     v["CONTINUED"] = targets.empty() ? "" : "\n *  ";
@@ -190,14 +199,16 @@ void stack_values(Values& v, const Layout& L) {
     v["KIND"] = L.q31 ? "q31" : "float";
     v["MEASURED_N"] = std::to_string(measured_stack_n_theta);
     v["COMPILER"] = measured_stack_compiler;
-    std::string lines, macros;
+    std::vector<Values> lines;
+    std::string macros;
     for (const MeasuredStack& m : measured_stack) {
         if (measured && !of_real(m)) continue;
-        lines += "\n *   " + std::string(m.target) + ", " + m.flags + ": " + std::to_string(m.bytes) + " bytes (" +
-                 std::to_string(m.libgcc) + " in libgcc" + (measured ? "" : std::string(", ") + real_name(m.real)) + ")";
+        lines.push_back({{"TARGET", m.target}, {"FLAGS", m.flags}, {"BYTES", std::to_string(m.bytes)},
+                         {"LIBGCC", std::to_string(m.libgcc)}, {"STACK_REAL", real_name(m.real)}});
         macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
     }
-    v["STACK_LINES"] = lines;
+    // measured: the lines are of these tables' number type; otherwise each says its own
+    v["STACK_LINES"] = render_lines(measured ? "stack_line" : "stack_line_of_real", lines);
     v["STACK"] = render_doc(measured ? "stack_measured" : "stack_unmeasured", v);
     v["STACK_MACROS"] = measured ? render_doc("stack_macros", v) + "\n" + macros : "";
 }

@@ -3,11 +3,7 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/text.hpp"
-
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
+#include "emit/render.hpp"
 
 namespace empcc {
 
@@ -24,11 +20,12 @@ std::string smallest_generated(const ExploreResult& res) {
     return "the smallest generated one, " + best->candidate.name + ", takes " + std::to_string(best->flash) + " bytes";
 }
 
-// "overshoot gap (...): ...; sway ...": the bounds r does not keep.
-std::string exceeded_bounds(const ExploreResult& e, const CandidateResult& r) {
+// "overshoot gap (...): ...; sway ...": the bounds not kept, each as describe(bound) says.
+template <class Describe>
+std::string exceeded_bounds(const std::vector<FitBound>& bounds, const Describe& describe) {
     std::string out;
-    for (const FitBound& b : candidate_bounds(e, r))
-        if (!b.kept()) out += (out.empty() ? "" : "; ") + b.describe();
+    for (const FitBound& b : bounds)
+        if (!b.kept()) out += (out.empty() ? "" : "; ") + describe(b);
     return out;
 }
 
@@ -40,81 +37,69 @@ std::string script_names(const ExploreResult& e) {
     return out;
 }
 
-// text as C comment lines of at most 100 characters: " * " then words; indent for the
-// continuation lines.
-std::string comment(const std::string& text, const std::string& first = " * ", const std::string& indent = " * ") {
-    std::string out, line = first;
-    bool empty = true;  // no word on line yet
-    for (std::size_t start = 0; start < text.size();) {
-        std::size_t end = text.find(' ', start);
-        if (end == std::string::npos) end = text.size();
-        const std::string word = text.substr(start, end - start);
-        if (!empty && line.size() + word.size() + 1 > 100) {
-            out += line + "\n";
-            line = indent;
-            empty = true;
-        }
-        line += (empty ? "" : " ") + word;
-        empty = false;
-        start = end + 1;
-    }
-    return out + line;
-}
-
 // The bound's description for a C comment (the run's name comes from a scripts file).
 std::string in_comment(FitBound b) {
     b.run = c_comment_text(b.run);
     return b.describe();
 }
 
-// The header's account of the reduced formulation: what differs, where it is written out, and
-// its closed loop against the full MPC.
-std::string formulation_doc(const LoadedProblem& problem, const BudgetedController& b, const std::string& file,
-                            const std::string& text) {
+// What the file's own formulation takes, or why it is too large.
+std::string own_size(const CandidateResult& own) {
+    if (own.status == CandidateStatus::Generated)
+        return render_doc("formulation_own_size", {{"BYTES", std::to_string(own.flash)}, {"TABLES", std::to_string(own.tables)}});
+    return own.note.empty() ? render_doc("formulation_own_too_large", {})
+                            : render_doc("formulation_own_too_large_because", {{"NOTE", own.note}});
+}
+
+// Whether the chosen candidate keeps the fit: the deciding bound, or the bounds it exceeds.
+std::string fit_line(const ExploreResult& e, const std::vector<FitBound>& bounds) {
+    if (e.chosen_fits) return render_doc("formulation_fit", {{"DECIDING", in_comment(deciding_bound(bounds))}});
+    return render_doc("formulation_outside_fit", {{"EXCEEDED", exceeded_bounds(bounds, in_comment)}});
+}
+
+// The chosen candidate's closed loop against the full MPC's, as explore measured it.
+void closed_loop_values(std::map<std::string, std::string>& v, const ExploreResult& e, const CandidateResult& c) {
+    const Fidelity &f = c.fidelity, &full = e.reference;
+    v["RUNS"] = std::to_string(e.run_names.size());
+    v["SCRIPTS"] = c_comment_text(script_names(e));
+    v["OVERSHOOT_GAP"] = g3(f.overshoot_gap);
+    v["JOG_GAP_NOMINAL"] = g3(f.jog_gap_nominal);
+    v["JOG_GAP_ERRORS"] = g3(f.jog_gap_errors);
+    v["SWAY_JOG"] = g3(f.sway_jog);
+    v["FULL_SWAY_JOG"] = g3(full.sway_jog);
+    v["SWAY_BOUND"] = in_comment(candidate_bounds(e, c)[1]);
+    v["DU_MAX"] = g3(f.du_max);
+    v["DU_RMS"] = g3(f.du_rms);
+    v["RESIDUAL_SWAY"] = g3(f.residual_sway);
+    v["FULL_RESIDUAL_SWAY"] = g3(full.residual_sway);
+    v["STEADY_SHORTFALL"] = g3(100 * f.steady_shortfall);
+    v["FULL_STEADY_SHORTFALL"] = g3(100 * full.steady_shortfall);
+    v["FORCE_EXCESS"] = g3(f.force_excess);
+    v["VELOCITY_EXCESS"] = g3(f.velocity_excess);
+    v["FULL_FORCE_EXCESS"] = g3(full.force_excess);
+    v["FULL_VELOCITY_EXCESS"] = g3(full.velocity_excess);
+    v["FORCE_EXCESS_GAP"] = g3(f.force_excess_gap);
+    v["VELOCITY_EXCESS_GAP"] = g3(f.velocity_excess_gap);
+}
+
+// The header's account of the reduced formulation (templates/doc/formulation_reduced.in): what
+// differs, where it is written out (file), and its closed loop against the full MPC. emit adds
+// the input file's name and the formulation's hash.
+DocParagraph formulation_doc(const BudgetedController& b, const std::string& file) {
     const CandidateResult& c = b.chosen();
     const ExploreResult& e = b.exploration;
-    const Fidelity& f = c.fidelity;
-    const std::string input = c_comment_text(std::filesystem::path(problem.path).filename().string());
-    const CandidateResult& own = e.candidates.front();  // the file's own formulation
-    const std::string own_size = own.status == CandidateStatus::Generated
-                                     ? "takes " + std::to_string(own.flash) + " bytes (" + std::to_string(own.tables) + " of tables)"
-                                     : std::string("is too large") + (own.note.empty() ? "" : " (" + own.note + ")");
-    const std::string bullet = " *   ", more = " *     ";
-    const std::vector<FitBound> bounds = candidate_bounds(e, c);
-    std::string fit = e.chosen_fits ? "Fit: every bound of empcc's fit to the full MPC is kept (overshoot gap, sway while pressed, "
-                                      "force and velocity beyond the full MPC's excess); the deciding one: "
-                                    : "OUTSIDE THE FIT: no candidate within the budget keeps every bound of empcc's fit to the full "
-                                      "MPC; this is the closest. Bounds exceeded:";
-    if (e.chosen_fits) fit += in_comment(deciding_bound(bounds)) + ".";
-    else
-        for (const FitBound& fb : bounds)
-            if (!fb.kept()) fit += " " + in_comment(fb) + ";";
-    return comment("Formulation: a reduced one of " + input + " (empcc explore, candidate " + c.candidate.name +
-                   "), the closest to its full MPC within " + std::to_string(e.flash_budget) + " bytes of flash (" +
-                   real_name(e.real) + " tables and the code on " + target_name(e.target) + "); " + input +
-                   "'s own formulation " + own_size + ".") + "\n" +
-           comment(fit) + "\n" +
-           comment("What differs: " + c.description + ".") + "\n" +
-           comment("The tables are the exact explicit solution of that formulation, written out in full in " + file +
-                   " (FNV-1a 64: " + text_hash(text) + "); `empcc verify` checks the controller against it and "
-                   "reports its closed loop against the full MPC.") + "\n" +
-           comment("Closed loop against the full MPC of " + input + " (online, nonlinear crane, " +
-                   std::to_string(e.run_names.size()) + " runs: the operator scripts " + c_comment_text(script_names(e)) +
-                   " on the nominal plant and on one with parameter errors), measured by empcc explore:") + "\n" +
-           comment("overshoot after a release: at most " + g3(f.overshoot_gap) + " m from the full MPC's (paper jog: " +
-                   g3(f.jog_gap_nominal) + " m nominal, " + g3(f.jog_gap_errors) + " m with errors)", bullet, more) + "\n" +
-           comment("sway while pressed: at most " + g3(f.sway_jog) + " rad (full MPC: " + g3(e.reference.sway_jog) +
-                   " rad); nearest its bound: " + in_comment(bounds[1]), bullet, more) + "\n" +
-           comment("force: |u - u_full| at most " + g3(f.du_max) + " N, RMS " + g3(f.du_rms) + " N", bullet, more) + "\n" +
-           comment("residual sway: at most " + g3(f.residual_sway) + " rad (full MPC: " + g3(e.reference.residual_sway) +
-                   " rad)", bullet, more) + "\n" +
-           comment("steady state (long run, nominal): payload velocity " + g3(100 * f.steady_shortfall) +
-                   " % below alpha (full MPC: " + g3(100 * e.reference.steady_shortfall) + " %; negative: above)",
-                   bullet, more) + "\n" +
-           comment("limits: force and cart velocity exceeded by at most " + g3(f.force_excess) + " N and " +
-                   g3(f.velocity_excess) + " m/s (full MPC: " + g3(e.reference.force_excess) + " N, " +
-                   g3(e.reference.velocity_excess) + " m/s; beyond it on the same run: " + g3(f.force_excess_gap) +
-                   " N, " + g3(f.velocity_excess_gap) + " m/s)", bullet, more);
+    DocParagraph doc{"formulation_reduced", {}, true};
+    auto& v = doc.values;
+    v["CANDIDATE"] = c.candidate.name;
+    v["FLASH_BUDGET"] = std::to_string(e.flash_budget);
+    v["BUDGET_REAL"] = real_name(e.real);
+    v["BUDGET_TARGET"] = target_name(e.target);
+    v["OWN_SIZE"] = own_size(e.candidates.front());  // the file's own formulation
+    v["FIT"] = fit_line(e, candidate_bounds(e, c));
+    v["DIFFERENCES"] = c.description;
+    v["REDUCED_FILE"] = file;
+    closed_loop_values(v, e, c);
+    return doc;
 }
 
 }  // namespace
@@ -123,7 +108,8 @@ std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& e)
     if (e.chosen >= 0 && !e.chosen_fits)
         return "no candidate formulation of " + problem.path + " within " + std::to_string(e.flash_budget) +
                " bytes keeps every bound of the fit to its full MPC; the closest, " + e.candidates[static_cast<std::size_t>(e.chosen)].candidate.name +
-               ", exceeds: " + exceeded_bounds(e, e.candidates[static_cast<std::size_t>(e.chosen)]);
+               ", exceeds: " + exceeded_bounds(candidate_bounds(e, e.candidates[static_cast<std::size_t>(e.chosen)]),
+                                               [](const FitBound& b) { return b.describe(); });
     return "no candidate formulation of " + problem.path + " fits " + std::to_string(e.flash_budget) + " bytes of flash (" +
            smallest_generated(e) + ")";
 }
@@ -156,7 +142,7 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
         if (strict && !b.exploration.chosen_fits) return b;
         const std::string name = formulation_file_name(go.prefix);
         const std::string text = crane_file_text(b.formulation, description);
-        b.generated.info.formulation = formulation_doc(problem, b, name, text);
+        b.generated.info.formulation = formulation_doc(b, name);
         b.generated.info.formulation_hash = text_hash(text);
         b.generated.info.formulation_file = name;
         EmitOptions emit;

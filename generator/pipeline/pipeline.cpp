@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "crane/alpha.hpp"
 #include "crane/qp.hpp"
+#include "emit/render.hpp"
 #include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "lookup/symmetry.hpp"
@@ -80,6 +81,20 @@ NamedConstant alpha_constant(double alpha, std::size_t n_theta) {
     return {"ALPHA", alpha, n_theta - 1, "w1 while the jog button is pressed (0 released)"};
 }
 
+// The header's jog paragraph: alpha for dx_max, the dx_max -> alpha map of (19) to interpolate
+// for another, and solve_alpha's warning.
+DocParagraph jog_doc(const ReleaseProblem& rp, const GeneratedInfo& info) {
+    std::vector<std::map<std::string, std::string>> map;
+    for (const AlphaTableEntry& e : alpha_table(rp, 10))
+        map.push_back({{"DX_MAX", figure(e.dx_max)}, {"ALPHA", figure(e.alpha)}});
+    const std::string warning = info.alpha_warning.empty() ? "" : render_doc("alpha_warning", {{"WARNING", info.alpha_warning}});
+    return {"reference_jog",
+            {{"ALPHA", figure(info.alpha)},
+             {"DX_MAX", figure(info.dx_max)},
+             {"ALPHA_MAP", render_lines("alpha_map_line", map)},
+             {"ALPHA_WARNING", warning}}};
+}
+
 // What the header documents and the runtime needs besides the tables: for a crane, its
 // limits, Ts and alpha with the dx_max -> alpha map of (19).
 GeneratedInfo controller_info(const LoadedProblem& problem) {
@@ -91,20 +106,18 @@ GeneratedInfo controller_info(const LoadedProblem& problem) {
     if (!problem.is_crane()) {
         info.parameters = problem.mpqp.theta_box.names;
         info.constants = {alpha_constant(0, d)};
-        info.reference_doc = " * theta as in the problem file (a generic mpQP; @GUARD@_MPC_ALPHA is 0).";
-        info.example_reference = "        (void)button;";
+        info.reference_doc = {"reference_mpqp"};
+        info.example_reference = {"example_mpqp"};
         info.box_source = "theta_min, theta_max";
         return info;
     }
     const CraneProblem& pb = problem.crane;
     info.parameters = {"cart velocity [m/s]", "sway angle [rad]", "sway rate [rad/s]",
                        "w1, payload velocity reference [m/s]"};
-    if (problem.levels.active()) {
-        char text[160];
-        std::snprintf(text, sizeof text, "; answered at the nearest of %.9g, 0, %.9g (mpc.reference = operator)",
-                      problem.levels.values.front(), problem.levels.values.back());
-        info.parameters.back() += text;
-    }
+    if (problem.levels.active())
+        info.parameters.back() = render_doc("parameter_levels", {{"NAME", info.parameters.back()},
+                                                                 {"LOW", figure(problem.levels.values.front())},
+                                                                 {"HIGH", figure(problem.levels.values.back())}});
     info.Ts = pb.mpc.Ts;
     info.u_min = pb.limits.u_min;
     info.u_max = pb.limits.u_max;
@@ -114,16 +127,9 @@ GeneratedInfo controller_info(const LoadedProblem& problem) {
     const AlphaResult alpha = solve_alpha(rp, pb.dx_max);
     info.alpha = alpha.alpha;
     info.alpha_warning = alpha.warning;
-    std::string table;
-    for (const AlphaTableEntry& e : alpha_table(rp, 10))
-        table += (table.empty() ? "" : "\n") + std::string(" *   dx_max ") + figure(e.dx_max) + " m -> alpha " + figure(e.alpha);
     info.constants = {alpha_constant(info.alpha, d)};
-    info.reference_doc = " * Jog reference: w1 = @GUARD@_MPC_ALPHA while the button is pressed, 0 when released\n"
-                         " * (negated for the other direction). alpha = " + figure(info.alpha) +
-                         " m/s keeps the predicted stopping overshoot\n * at dx_max = " + figure(info.dx_max) +
-                         " m. For another dx_max, interpolate this map:\n" + table;
-    if (!info.alpha_warning.empty()) info.reference_doc += "\n * Warning: " + info.alpha_warning + ".";
-    info.example_reference = "        theta[" + std::to_string(d - 1) + "] = button ? @GUARD@_MPC_ALPHA : 0;  /* w1 */";
+    info.reference_doc = jog_doc(rp, info);
+    info.example_reference = {"example_jog", {{"REFERENCE_INDEX", std::to_string(d - 1)}}};
     info.box_source = "domain";
     return info;
 }

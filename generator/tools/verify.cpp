@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "tools/controller_dir.hpp"
 #include "emit/emit.hpp"
+#include "emit/render.hpp"
 #include "lookup/merge.hpp"
 #include "core/tolerances.hpp"
 #include "reference/reference_qp.hpp"
@@ -323,12 +324,14 @@ std::string first_difference(const std::string& a, const std::string& b) {
 
 Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partition& partition,
                                       const NativeController& c, int threads) {
-    static const std::string marker = " * @empcc formulation account@";
+    // The reduced formulation's account is explore's, not made here: a marker line in its place,
+    // which same_but_comment matches with any comment lines.
+    static const std::string marker = render_doc("formulation_marker", {});
     GenerateOptions go;
     go.partition.threads = threads;
     go.prefix = c.prefix();
     go.real = parse_real(c.real());
-    go.formulation = c.formulation_file().empty() ? "" : marker;
+    if (!c.formulation_file().empty()) go.formulation = {"formulation_marker"};
     go.formulation_hash = c.formulation_hash();
     go.formulation_file = std::filesystem::path(c.formulation_file()).filename().string();
     if (!problem.levels.active()) go.solved = &partition;
