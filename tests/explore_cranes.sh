@@ -19,7 +19,9 @@ flash=$(sed -n 's/^flash *\([0-9]*\) bytes.*/\1/p' "$work/a.txt")
 [ -n "$flash" ] && [ "$flash" -le 32768 ] || fail "flash '$flash' bytes, budget 32768"
 grep -q '^#define CRANE_MPC_FORMULATION_FILE "crane_formulation.json"$' "$work/a/crane_mpc_config.h" ||
   fail "the config header does not state the formulation file"
-grep -q "Formulation: a reduced one of $crane.json" "$work/a/crane_mpc.h" || fail "the header does not document the formulation"
+grep -q "^#define CRANE_MPC_INPUT_NAME \"$crane.json\"\$" "$work/a/crane_mpc_config.h" ||
+  fail "the config header does not state the input file"
+grep -q "Formulation: a reduced one of" "$work/a/crane_mpc.h" || fail "the header does not document the formulation"
 [ -s "$work/a/crane_formulation.json" ] || fail "no crane_formulation.json"
 # The chosen row of the table keeps every bound of the fit (its deciding ratio at most 1), or
 # generate said it does not and verified the controller it wrote.

@@ -155,7 +155,8 @@ TEST_CASE("hostile text: a hostile file name and parameter names stay text in th
         const std::string text = slurp(out / header);
         CHECK(count(text, "FNV-1a 64 of the file: ") == 1);  // the real one only
         CHECK(count(text, "FNV-1a 64: ") == 0);                // no formulation (an mpQP file's own)
-        CHECK(count(text, "0123456789abcdef") == 2);           // the name's, escaped
+        // the name's, escaped: in the first comment, and in the config header's HX_MPC_INPUT_NAME
+        CHECK(count(text, "0123456789abcdef") == (header == std::string("hx_mpc_config.h") ? 4u : 2u));
         CHECK(text.find("*/") > text.find("Do not edit"));       // one comment up to there
     }
     const std::string cc = std::getenv("CC") && *std::getenv("CC") ? std::getenv("CC") : "cc";
@@ -165,6 +166,14 @@ TEST_CASE("hostile text: a hostile file name and parameter names stay text in th
     REQUIRE(std::system(compile.c_str()) == 0);
     const std::string nm = "nm '" + obj + "' | grep -q injected_symbol";
     CHECK(std::system(nm.c_str()) != 0);
+    // HX_MPC_INPUT_NAME, compiled, is the file's name byte for byte.
+    std::ofstream(dir / "name.c") << "#include <stdio.h>\n#include \"hx_mpc_config.h\"\n"
+                                     "int main(void) { fputs(HX_MPC_INPUT_NAME, stdout); return 0; }\n";
+    const std::string name_run = cc + " -std=c99 -Wall -Wextra -Werror -pedantic -I '" + out.string() + "' '" +
+                                 (dir / "name.c").string() + "' -o '" + (dir / "name").string() + "' && '" +
+                                 (dir / "name").string() + "' > '" + (dir / "name.txt").string() + "'";
+    REQUIRE(std::system(name_run.c_str()) == 0);
+    CHECK(slurp(dir / "name.txt") == input.filename().string());
     CHECK(slurp(out / "hx_mpc.h").find("\n#define injected_macro") == std::string::npos);  // not a line of its own
 }
 

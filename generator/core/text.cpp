@@ -15,7 +15,7 @@ std::string hex_byte(char c) {
 std::string c_string_text(const std::string& s) {
     std::string out;
     for (const char c : s) {
-        if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\' && c != '?') {
+        if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\' && c != '?' && c != ':') {
             out += c;
             continue;
         }

@@ -41,9 +41,10 @@ std::string hex_byte(char c);
 // header's #define lines, not from comments).
 std::string c_comment_text(const std::string& s);
 
-// s as the inside of a C string literal: printable ASCII as is but for '"', '\\' and '?' (no
-// trigraph), which, like every other byte, are written as three-digit octal escapes (which,
-// unlike \x, cannot run into the next character).
+// s as the inside of a C string literal: printable ASCII as is but for '"', '\\', '?' (no
+// trigraph) and ':' (as in c_comment_text: a name cannot spell the header's "...: <hash>"),
+// which, like every other byte, are written as three-digit octal escapes (which, unlike \x,
+// cannot run into the next character).
 std::string c_string_text(const std::string& s);
 
 // v in the shortest %g form that reads back exactly (counts below 1e15 without exponent).

@@ -96,7 +96,9 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["PREFIX"] = opt.prefix;
     v["PREFIX_UPPER"] = v["GUARD"] = upper(opt.prefix);
     v["VERSION"] = generator_version;
+    // The input file's name, escaped where it enters the header: for comments and a string literal.
     v["INPUT_NAME"] = c_comment_text(info.input_name);
+    v["INPUT_NAME_STRING"] = c_string_text(info.input_name);
     v["INPUT_HASH"] = info.input_hash;
     v["FORMULATION_HASH"] = info.formulation_hash;
     v["FORMULATION_FILE"] = c_string_text(info.formulation_file);
