@@ -53,9 +53,8 @@ const fs::path& reduced_controller() {
         const std::string text = test::read_text(rig_small);
         GenerateOptions go;
         go.prefix = "rr";
-        go.formulation =
-            " * Formulation: a reduced one of lab_rig_c5.json (two blocks of moves, the velocity limit on\n"
-            " * steps 1-5), written out in rr_formulation.json.";
+        // Any paragraph: the trust checks read the macros, never this text.
+        go.formulation = DocParagraph("formulation_own");
         go.formulation_hash = text_hash(text);
         go.formulation_file = "rr_formulation.json";
         GenerateResult g = generate_controller(reformulated(load_problem(rig_full), load_crane_problem(rig_small)), go);
