@@ -38,8 +38,8 @@ void run(const Row& row, const std::string& cache, double time_limit, int thread
         const BudgetedController b = generate_within_budget(lp, eo, go);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (!b.fits()) {
-            std::printf("%-22s %7zu  none: %s (%.1f s)\n", std::filesystem::path(row.file).filename().c_str(), row.budget,
-                        no_fit_message(lp, b.exploration).c_str(), s);
+            std::printf("%-22s %7zu  none: %s (%.1f s)\n", std::filesystem::path(row.file).filename().c_str(),
+                        row.budget, no_fit_message(lp, b.exploration).c_str(), s);
             std::fflush(stdout);
             return;
         }
@@ -65,9 +65,12 @@ int main(int argc, char** argv) {
     int threads = 2;
     std::vector<std::string> files;
     for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--time-limit") && i + 1 < argc) time_limit = std::atof(argv[++i]);
-        else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
-        else files.push_back(argv[i]);
+        if (!std::strcmp(argv[i], "--time-limit") && i + 1 < argc)
+            time_limit = std::atof(argv[++i]);
+        else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+            threads = std::atoi(argv[++i]);
+        else
+            files.push_back(argv[i]);
     }
     if (files.empty())
         for (const char* f : {"examples/paper_crane.json", "tests/data/workshop_crane.json", "tests/data/lab_rig.json",
@@ -75,7 +78,8 @@ int main(int argc, char** argv) {
             files.push_back(std::string(EMPCC_SOURCE_DIR) + "/" + f);
     std::printf("%-22s %7s  %-18s %15s  %-4s  %-36s  %-28s  %-28s  %s\n", "crane", "budget", "chosen", "flash (tables)",
                 "fit", "deciding bound", "overshoot gap [m] (run)", "sway pressed [rad] (run)", "explore + generate");
-    const std::string cache = (std::filesystem::temp_directory_path() / ("bench_explore_" + std::to_string(::getpid()))).string();
+    const std::string cache =
+        (std::filesystem::temp_directory_path() / ("bench_explore_" + std::to_string(::getpid()))).string();
     for (const std::string& f : files)
         for (std::size_t budget : {32 * 1024, 8 * 1024, 128 * 1024}) {
             std::filesystem::remove_all(cache);

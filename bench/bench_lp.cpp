@@ -41,7 +41,7 @@ struct Args {
     InstanceOptions inst;
     double budget = 10;  // seconds per (solver, method, horizon); the rest of the regions are skipped
     std::vector<std::string> solvers;  // empty: all
-    int details = 4;     // disagreements described per (solver, method)
+    int details = 4;  // disagreements described per (solver, method)
     std::string reference = "cdd-gmp";
     std::string margin_solver = "glpk-dual-warm";  // screens facet margins, exact recheck below 1e-6
 };
@@ -65,16 +65,26 @@ Args parse(int argc, char** argv) {
         if (k == "--c") {
             a.horizons.clear();
             for (const auto& s : split(val())) a.horizons.push_back(std::stoi(s));
-        } else if (k == "--regions") a.inst.regions = std::stoi(val());
-        else if (k == "--samples") a.inst.samples = std::stoi(val());
-        else if (k == "--walk") a.inst.walk = std::stoi(val());
-        else if (k == "--step") a.inst.step = std::stod(val());
-        else if (k == "--seed") a.inst.seed = static_cast<unsigned>(std::stoul(val()));
-        else if (k == "--budget") a.budget = std::stod(val());
-        else if (k == "--solvers") a.solvers = split(val());
-        else if (k == "--details") a.details = std::stoi(val());
-        else if (k == "--reference") a.reference = val();
-        else throw std::runtime_error("unknown option " + k);
+        } else if (k == "--regions")
+            a.inst.regions = std::stoi(val());
+        else if (k == "--samples")
+            a.inst.samples = std::stoi(val());
+        else if (k == "--walk")
+            a.inst.walk = std::stoi(val());
+        else if (k == "--step")
+            a.inst.step = std::stod(val());
+        else if (k == "--seed")
+            a.inst.seed = static_cast<unsigned>(std::stoul(val()));
+        else if (k == "--budget")
+            a.budget = std::stod(val());
+        else if (k == "--solvers")
+            a.solvers = split(val());
+        else if (k == "--details")
+            a.details = std::stoi(val());
+        else if (k == "--reference")
+            a.reference = val();
+        else
+            throw std::runtime_error("unknown option " + k);
     }
     return a;
 }
@@ -92,7 +102,8 @@ std::vector<int> twin_classes(const Region& reg) {
     for (int i = 0; i < m; ++i) {
         cls[i] = i;
         for (int k = 0; k < i; ++k)
-            if ((reg.A.row(k) - reg.A.row(i)).cwiseAbs().maxCoeff() <= 1e-12 && std::abs(reg.b(k) - reg.b(i)) <= 1e-12) {
+            if ((reg.A.row(k) - reg.A.row(i)).cwiseAbs().maxCoeff() <= 1e-12 &&
+                std::abs(reg.b(k) - reg.b(i)) <= 1e-12) {
                 cls[i] = cls[k];
                 break;
             }
@@ -198,21 +209,25 @@ void run_horizon(int c, const Args& args, const std::vector<SolverFactory>& solv
     for (const auto& r : regions) nrows.push_back(static_cast<double>(r.A.rows())), zero_rows += r.zero_rows;
     int walked = 0;
     for (const auto& r : regions) walked += r.from_walk ? 1 : 0;
-    std::printf("\n== crane c = %d, p = %d: QP %d vars x %d rows; %d random theta (seed %u): %d distinct active sets;"
-                " %d more across facets (step %.0e); %d regions taken at random (%d sampled, %d walked); %.1f s\n",
-                c, pb.mpc.p, qp.n_vars(), qp.n_rows(), st.samples, args.inst.seed, st.distinct, st.walked,
-                args.inst.step, st.regions, st.regions - walked, walked, inst_s);
+    std::printf(
+        "\n== crane c = %d, p = %d: QP %d vars x %d rows; %d random theta (seed %u): %d distinct active sets;"
+        " %d more across facets (step %.0e); %d regions taken at random (%d sampled, %d walked); %.1f s\n",
+        c, pb.mpc.p, qp.n_vars(), qp.n_rows(), st.samples, args.inst.seed, st.distinct, st.walked, args.inst.step,
+        st.regions, st.regions - walked, walked, inst_s);
     std::printf("   infeasible samples (QP without feasible point): %d\n", st.infeasible);
     std::printf("   rows per region: median %.0f (min %.0f, max %.0f); constant rows dropped: %d\n",
                 quantile(nrows, 0.5), quantile(nrows, 0), quantile(nrows, 1), zero_rows);
-    std::printf("   active sets: max |W| = %d; %d samples with |W| > n or dependent rows (reduced greedily,"
-                " largest multipliers first)\n", st.max_active, st.licq_failures);
+    std::printf(
+        "   active sets: max |W| = %d; %d samples with |W| > n or dependent rows (reduced greedily,"
+        " largest multipliers first)\n",
+        st.max_active, st.licq_failures);
     std::printf("   KKT law at the sample vs reference QP: max |U - U_ref| = %.1e; max violation of own region %.1e\n",
                 st.max_law_error, st.max_violation);
 
     // Exact reference: Chebyshev and Clarkson with exact LP and exact ray shooting.
     const SolverFactory* ref_factory = find(args.reference);
-    if (!ref_factory || !ref_factory->exact) throw std::runtime_error("exact reference solver " + args.reference + " not available");
+    if (!ref_factory || !ref_factory->exact)
+        throw std::runtime_error("exact reference solver " + args.reference + " not available");
     std::unique_ptr<LpSolver> ref_lp = ref_factory->make();
     if (!margin_lp) margin_lp = ref_factory->make();
     std::vector<Reference> ref(regions.size());
@@ -240,20 +255,25 @@ void run_horizon(int c, const Args& args, const std::vector<SolverFactory>& solv
     auto count_below = [](const std::vector<double>& v, double x) {
         return std::count_if(v.begin(), v.end(), [x](double y) { return y < x; });
     };
-    std::printf("   reference (%s: exact Chebyshev, exact Clarkson with exact ray shooting, facet margins) in %.1f s;"
-                " not full-dimensional: %d; ray ties: %d\n", args.reference.c_str(), ref_s, lowdim, ref_ties);
+    std::printf(
+        "   reference (%s: exact Chebyshev, exact Clarkson with exact ray shooting, facet margins) in %.1f s;"
+        " not full-dimensional: %d; ray ties: %d\n",
+        args.reference.c_str(), ref_s, lowdim, ref_ties);
     for (const auto* r : {&radii, &radii_walk})
-        std::printf("   Chebyshev radius (exact), %s regions: median %.2e, quartile %.2e, min %.2e; below 1e-5: %ld,"
-                    " below 1e-8: %ld of %zu\n", r == &radii ? "sampled" : "walked ", quantile(*r, 0.5),
-                    quantile(*r, 0.25), quantile(*r, 0), count_below(*r, 1e-5), count_below(*r, 1e-8), r->size());
-    std::printf("   facets per region: median %.0f, max %.0f; facet margins (how far a facet sticks out): min %.1e;"
-                " below 1e-6: %ld, 1e-8: %ld, 1e-10: %ld of %zu\n",
-                quantile(nfacets, 0.5), quantile(nfacets, 1), quantile(margins, 0), count_below(margins, 1e-6),
-                count_below(margins, 1e-8), count_below(margins, 1e-10), margins.size());
+        std::printf(
+            "   Chebyshev radius (exact), %s regions: median %.2e, quartile %.2e, min %.2e; below 1e-5: %ld,"
+            " below 1e-8: %ld of %zu\n",
+            r == &radii ? "sampled" : "walked ", quantile(*r, 0.5), quantile(*r, 0.25), quantile(*r, 0),
+            count_below(*r, 1e-5), count_below(*r, 1e-8), r->size());
+    std::printf(
+        "   facets per region: median %.0f, max %.0f; facet margins (how far a facet sticks out): min %.1e;"
+        " below 1e-6: %ld, 1e-8: %ld, 1e-10: %ld of %zu\n",
+        quantile(nfacets, 0.5), quantile(nfacets, 1), quantile(margins, 0), count_below(margins, 1e-6),
+        count_below(margins, 1e-8), count_below(margins, 1e-10), margins.size());
 
-    std::printf("\n   %-20s %8s %7s |%8s %4s %4s %-17s|%8s %4s %4s %-17s|%8s %4s %4s %4s %4s %-17s\n", "solver", "cheb us",
-                "dr max", "classic", "LPs", "done", "disagree", "clarkson", "LPs", "done", "disagree", "clk+box", "LPs",
-                "scr", "near", "done", "disagree");
+    std::printf("\n   %-20s %8s %7s |%8s %4s %4s %-17s|%8s %4s %4s %-17s|%8s %4s %4s %4s %4s %-17s\n", "solver",
+                "cheb us", "dr max", "classic", "LPs", "done", "disagree", "clarkson", "LPs", "done", "disagree",
+                "clk+box", "LPs", "scr", "near", "done", "disagree");
     std::vector<std::string> notes;
     for (const auto& f : solvers) {
         if (!args.solvers.empty() && std::find(args.solvers.begin(), args.solvers.end(), f.name) == args.solvers.end())
@@ -287,7 +307,8 @@ void run_horizon(int c, const Args& args, const std::vector<SolverFactory>& solv
                 FacetResult res;
                 if (mode > 0) {
                     const Chebyshev ch = chebyshev(*lp, regions[i]);
-                    res = ch.ok && ch.positive ? facets_clarkson(*lp, regions[i], ch.centre, mode == 2) : FacetResult{false, {}, 0, 0, 0};
+                    res = ch.ok && ch.positive ? facets_clarkson(*lp, regions[i], ch.centre, mode == 2)
+                                               : FacetResult{false, {}, 0, 0, 0};
                     res.lps += 1;
                 } else {
                     res = facets_classic(*lp, regions[i]);
@@ -305,15 +326,17 @@ void run_horizon(int c, const Args& args, const std::vector<SolverFactory>& solv
         run(0, classic, ag_classic);
         run(1, clark, ag_clark);
         run(2, screened, ag_screened);
-        std::printf("   %-20s %8.1f %7.0e |%8.2f %4.0f %4d %-17s|%8.2f %4.0f %4d %-17s|%8.2f %4.0f %4.0f %4.2f %4d %-17s%s\n",
-                    f.name.c_str(), cheb_us, dr, classic.per_region_ms(), classic.lps_per_region(), classic.done,
-                    agreement_cell(ag_classic).c_str(), clark.per_region_ms(), clark.lps_per_region(), clark.done,
-                    agreement_cell(ag_clark).c_str(), screened.per_region_ms(), screened.lps_per_region(),
-                    screened.done ? static_cast<double>(screened.screened) / screened.done : NAN,
-                    screened.done ? static_cast<double>(screened.near) / screened.done : NAN, screened.done,
-                    agreement_cell(ag_screened).c_str(),
-                    sign_mismatch ? (" radius>0 wrong: " + std::to_string(sign_mismatch)).c_str() : "");
-        for (const auto& [why, count] : lp->failures) std::printf("   %20s LPs not optimal: %ld x %s\n", "", count, why.c_str());
+        std::printf(
+            "   %-20s %8.1f %7.0e |%8.2f %4.0f %4d %-17s|%8.2f %4.0f %4d %-17s|%8.2f %4.0f %4.0f %4.2f %4d %-17s%s\n",
+            f.name.c_str(), cheb_us, dr, classic.per_region_ms(), classic.lps_per_region(), classic.done,
+            agreement_cell(ag_classic).c_str(), clark.per_region_ms(), clark.lps_per_region(), clark.done,
+            agreement_cell(ag_clark).c_str(), screened.per_region_ms(), screened.lps_per_region(),
+            screened.done ? static_cast<double>(screened.screened) / screened.done : NAN,
+            screened.done ? static_cast<double>(screened.near) / screened.done : NAN, screened.done,
+            agreement_cell(ag_screened).c_str(),
+            sign_mismatch ? (" radius>0 wrong: " + std::to_string(sign_mismatch)).c_str() : "");
+        for (const auto& [why, count] : lp->failures)
+            std::printf("   %20s LPs not optimal: %ld x %s\n", "", count, why.c_str());
         std::fflush(stdout);
         for (const auto& n : ag_classic.notes) notes.push_back(f.name + " classic:  " + n);
         for (const auto& n : ag_clark.notes) notes.push_back(f.name + " clarkson: " + n);
@@ -327,7 +350,8 @@ void run_horizon(int c, const Args& args, const std::vector<SolverFactory>& solv
                                                              {CddMethod::Shooting, "RedundantRowsViaShooting"},
                                                              {CddMethod::DoubleDescription, "DDMatrix2Poly+incidence"}};
         for (const char* flavour : {"cdd-float", "cdd-gmp"}) {
-            if (!args.solvers.empty() && std::find(args.solvers.begin(), args.solvers.end(), flavour) == args.solvers.end())
+            if (!args.solvers.empty() &&
+                std::find(args.solvers.begin(), args.solvers.end(), flavour) == args.solvers.end())
                 continue;
             for (const auto& [method, label] : methods) {
                 const std::string name = std::string(flavour) + " " + label;
@@ -338,8 +362,8 @@ void run_horizon(int c, const Args& args, const std::vector<SolverFactory>& solv
                     if (!ref[i].cheb.positive) continue;
                     const auto t1 = Clock::now();
                     FacetResult res;
-                    res.facets = cdd_native_facets(regions[i].A, regions[i].b, std::string(flavour) == "cdd-gmp", method,
-                                                   res.ok);
+                    res.facets = cdd_native_facets(regions[i].A, regions[i].b, std::string(flavour) == "cdd-gmp",
+                                                   method, res.ok);
                     tm.seconds += seconds_since(t1);
                     ++tm.done;
                     compare(regions[i], ref[i], res, *ref_lp, static_cast<int>(i), args.details, ag);
@@ -363,15 +387,16 @@ int main(int argc, char** argv) {
     try {
         const Args args = parse(argc, argv);
         const std::vector<SolverFactory> solvers = available_solvers();
-        std::printf("bench_lp: per-region LPs of the crane mpQP. Columns: cheb us = microseconds per Chebyshev LP;\n"
-                    "dr max = largest |radius - exact radius|; classic / clarkson = ms per region for full redundancy\n"
-                    "removal (Clarkson includes its Chebyshev LP); clk+box = Clarkson after discarding the rows that the\n"
-                    "region's bounding box (8 LPs) satisfies, scr = rows so discarded, near = LP decisions per region\n"
-                    "within 1e-6 of the threshold (what an exact re-check would cost); LPs = LPs per region; done =\n"
-                    "regions run within the %.0f s budget; disagree = regions whose facet set differs from the exact\n"
-                    "reference modulo identical rows (missing / extra facets in total). Floating solvers decide with\n"
-                    "tolerance 1e-9.\n",
-                    args.budget);
+        std::printf(
+            "bench_lp: per-region LPs of the crane mpQP. Columns: cheb us = microseconds per Chebyshev LP;\n"
+            "dr max = largest |radius - exact radius|; classic / clarkson = ms per region for full redundancy\n"
+            "removal (Clarkson includes its Chebyshev LP); clk+box = Clarkson after discarding the rows that the\n"
+            "region's bounding box (8 LPs) satisfies, scr = rows so discarded, near = LP decisions per region\n"
+            "within 1e-6 of the threshold (what an exact re-check would cost); LPs = LPs per region; done =\n"
+            "regions run within the %.0f s budget; disagree = regions whose facet set differs from the exact\n"
+            "reference modulo identical rows (missing / extra facets in total). Floating solvers decide with\n"
+            "tolerance 1e-9.\n",
+            args.budget);
         for (int c : args.horizons) run_horizon(c, args, solvers);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_lp: %s\n", e.what());

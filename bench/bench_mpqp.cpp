@@ -30,10 +30,10 @@ struct Config {
     std::string name;
     int c;
     std::vector<int> blocks;  // empty: c blocks of 1
-    int velocity_steps;       // first k steps carry the cart-velocity rows
+    int velocity_steps;  // first k steps carry the cart-velocity rows
     Tail tail;
-    const char* before;       // the 50-digit engine's exploration (2 threads), for the comparison
-    const char* target;       // issue 20's target for the exploration
+    const char* before;  // the 50-digit engine's exploration (2 threads), for the comparison
+    const char* target;  // issue 20's target for the exploration
 };
 
 double peak_rss_mb() {
@@ -51,11 +51,16 @@ int main(int argc, char** argv) {
     double time_limit = 1800;  // the issue's budget for the paper configuration
     for (int i = 1; i < argc; ++i) {
         const bool value = i + 1 < argc;
-        if (!std::strcmp(argv[i], "--explore-only")) explore_only = true;
-        else if (value && !std::strcmp(argv[i], "--time-limit")) time_limit = std::atof(argv[++i]);
-        else if (value && !std::strcmp(argv[i], "--only")) only = argv[++i];
-        else if (value && !std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[++i]);
-        else if (value && !std::strcmp(argv[i], "--sets")) sets = argv[++i];
+        if (!std::strcmp(argv[i], "--explore-only"))
+            explore_only = true;
+        else if (value && !std::strcmp(argv[i], "--time-limit"))
+            time_limit = std::atof(argv[++i]);
+        else if (value && !std::strcmp(argv[i], "--only"))
+            only = argv[++i];
+        else if (value && !std::strcmp(argv[i], "--threads"))
+            threads = std::atoi(argv[++i]);
+        else if (value && !std::strcmp(argv[i], "--sets"))
+            sets = argv[++i];
         else {
             std::fprintf(stderr, "bench_mpqp: unknown option or missing value: %s\n", argv[i]);
             return 2;
@@ -109,8 +114,9 @@ int main(int argc, char** argv) {
                           c.passed() ? "passed" : "FAILED", c.facets, c.uncovered, c.missing, c.overlapping_facets,
                           c.same_optimiser_overlaps, cp.repairs);
         std::printf("%-14s %9zu %8zu %9.1f %12s %7s %9.0f %8.0f %9.2g %9.1f  %s\n", cfg.name.c_str(), s.regions,
-                    s.first_move_laws, part.seconds, cfg.before, cfg.target, static_cast<double>(s.regions) / part.seconds,
-                    peak_rss_mb(), s.min_radius, total - part.seconds, verdict);
+                    s.first_move_laws, part.seconds, cfg.before, cfg.target,
+                    static_cast<double>(s.regions) / part.seconds, peak_rss_mb(), s.min_radius, total - part.seconds,
+                    verdict);
         std::fflush(stdout);
         if (!sets.empty()) {
             std::string file = cfg.name;

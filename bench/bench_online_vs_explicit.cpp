@@ -61,13 +61,14 @@ __attribute__((noinline)) double bench_calls(const Call& call, const std::vector
 
 struct Timing {
     long calls = 0;
-    double mean = 0;                  // seconds per call
-    std::optional<double> max;        // slowest single call, where a call is long enough to time
+    double mean = 0;  // seconds per call
+    std::optional<double> max;  // slowest single call, where a call is long enough to time
 };
 
 // Whole passes of n calls until min_time has elapsed (the mean), then, if per_call, one
 // pass timing each call (the max).
-Timing time_calls(const Call& call, const std::vector<Eigen::VectorXd>& points, long n, double min_time, bool per_call) {
+Timing time_calls(const Call& call, const std::vector<Eigen::VectorXd>& points, long n, double min_time,
+                  bool per_call) {
     Timing t;
     const Clock::time_point t0 = Clock::now();
     do {
@@ -90,9 +91,12 @@ Timing time_calls(const Call& call, const std::vector<Eigen::VectorXd>& points, 
 
 std::string duration(double s) {
     char buf[32];
-    if (s < 1e-6) std::snprintf(buf, sizeof buf, "%.1f ns", s * 1e9);
-    else if (s < 1e-3) std::snprintf(buf, sizeof buf, "%.2f us", s * 1e6);
-    else std::snprintf(buf, sizeof buf, "%.2f ms", s * 1e3);
+    if (s < 1e-6)
+        std::snprintf(buf, sizeof buf, "%.1f ns", s * 1e9);
+    else if (s < 1e-3)
+        std::snprintf(buf, sizeof buf, "%.2f us", s * 1e6);
+    else
+        std::snprintf(buf, sizeof buf, "%.2f ms", s * 1e3);
     return buf;
 }
 
@@ -104,23 +108,34 @@ struct Args {
 
 Args parse(int argc, char** argv) {
     Args a;
-    if (argc < 2) throw InputError("usage: bench_online_vs_explicit FILE [--explicit DIR] [--min-time S] [--reference-calls N]"
-                                   " [--save-points P [--set jog|box]] [--load-points P --mode explicit|dual|reference"
-                                   " --calls N]");
+    if (argc < 2)
+        throw InputError(
+            "usage: bench_online_vs_explicit FILE [--explicit DIR] [--min-time S] [--reference-calls N]"
+            " [--save-points P [--set jog|box]] [--load-points P --mode explicit|dual|reference"
+            " --calls N]");
     a.file = argv[1];
     for (int i = 2; i < argc; ++i) {
         const std::string opt = argv[i];
         if (i + 1 >= argc) throw InputError(opt + ": value missing");
         const std::string v = argv[++i];
-        if (opt == "--explicit") a.explicit_dir = v;
-        else if (opt == "--mode") a.mode = v;
-        else if (opt == "--save-points") a.save = v;
-        else if (opt == "--set") a.set = v;
-        else if (opt == "--load-points") a.load = v;
-        else if (opt == "--calls") a.calls = std::stol(v);
-        else if (opt == "--reference-calls") a.reference_calls = std::stol(v);
-        else if (opt == "--min-time") a.min_time = std::stod(v);
-        else throw InputError(opt + ": unknown option");
+        if (opt == "--explicit")
+            a.explicit_dir = v;
+        else if (opt == "--mode")
+            a.mode = v;
+        else if (opt == "--save-points")
+            a.save = v;
+        else if (opt == "--set")
+            a.set = v;
+        else if (opt == "--load-points")
+            a.load = v;
+        else if (opt == "--calls")
+            a.calls = std::stol(v);
+        else if (opt == "--reference-calls")
+            a.reference_calls = std::stol(v);
+        else if (opt == "--min-time")
+            a.min_time = std::stod(v);
+        else
+            throw InputError(opt + ": unknown option");
     }
     if (!a.mode.empty() && (a.load.empty() || a.calls < 1))
         throw InputError("--mode " + a.mode + ": needs --load-points P and --calls N >= 1");
@@ -154,8 +169,10 @@ int run(const Args& a) {
 
     if (!a.mode.empty()) {
         const std::vector<Eigen::VectorXd> pts = read_points(a.load);
-        const Call* call = a.mode == "dual" ? &dual_call : a.mode == "reference" ? &ref_call
-                           : a.mode == "explicit" && native ? &explicit_call : nullptr;
+        const Call* call = a.mode == "dual"                 ? &dual_call
+                           : a.mode == "reference"          ? &ref_call
+                           : a.mode == "explicit" && native ? &explicit_call
+                                                            : nullptr;
         if (!call) throw InputError("--mode " + a.mode + ": must be dual, reference or explicit (with --explicit DIR)");
         std::printf("%s: %ld calls, sum of u0 %.9g\n", a.mode.c_str(), a.calls, bench_calls(*call, pts, a.calls));
         return 0;
@@ -172,14 +189,16 @@ int run(const Args& a) {
         if (dual.solve(qp.f + qp.F * th, qp.b + qp.S * th).feasible) box.push_back(std::move(th));
     if (!a.save.empty()) {
         std::ofstream f(a.save);
-        for (const Eigen::VectorXd& th : a.set == "box" ? box : jog) f << std::setprecision(17) << th.transpose() << "\n";
+        for (const Eigen::VectorXd& th : a.set == "box" ? box : jog)
+            f << std::setprecision(17) << th.transpose() << "\n";
         return 0;
     }
 
     std::printf("problem         %s: p = %d, c = %d (%zu blocks), %d variables, %d rows; Ts = %g s, alpha = %.9g m/s\n",
                 a.file.c_str(), pb.mpc.p, pb.mpc.c, pb.mpc.blocks.size(), qp.n_vars(), qp.n_rows(), pb.mpc.Ts, alpha);
     for (const auto& [title, pts] : {std::pair{"jog: the samples of the paper's jog forward and backward (nonlinear "
-                                               "crane, dual QP in the loop)", &jog},
+                                               "crane, dual QP in the loop)",
+                                               &jog},
                                      std::pair{"box: uniform in the parameter box, where the QP is feasible", &box}}) {
         const long n = static_cast<long>(pts->size());
         std::printf("\n%s, %ld points\n", title, n);
@@ -197,8 +216,10 @@ int run(const Args& a) {
             iterations += it;
             most = std::max(most, it);
         }
-        std::printf("dual QP         max |u0 - u0_exact| = %.3g N over %ld points; %.2f iterations per solve on average, "
-                    "%d at most\n", agree, nr, static_cast<double>(iterations) / static_cast<double>(n), most);
+        std::printf(
+            "dual QP         max |u0 - u0_exact| = %.3g N over %ld points; %.2f iterations per solve on average, "
+            "%d at most\n",
+            agree, nr, static_cast<double>(iterations) / static_cast<double>(n), most);
         struct Row {
             std::string name;
             Timing t;
@@ -215,13 +236,14 @@ int run(const Args& a) {
         std::printf("%-36s %10s %12s %12s %14s %10s\n", "per control step", "calls", "mean", "max",
                     native ? "vs explicit" : "vs dual", "mean/Ts");
         for (const Row& r : rows)
-            std::printf("%-36s %10ld %12s %12s %13.3gx %9.3g%%\n", r.name.c_str(), r.t.calls, duration(r.t.mean).c_str(),
-                        r.t.max ? duration(*r.t.max).c_str() : "-", r.t.mean / rows.front().t.mean,
-                        100 * r.t.mean / pb.mpc.Ts);
+            std::printf("%-36s %10ld %12s %12s %13.3gx %9.3g%%\n", r.name.c_str(), r.t.calls,
+                        duration(r.t.mean).c_str(), r.t.max ? duration(*r.t.max).c_str() : "-",
+                        r.t.mean / rows.front().t.mean, 100 * r.t.mean / pb.mpc.Ts);
     }
-    std::printf("\nbudget          Ts = %g s; a 168 MHz Cortex-M4F has %.3g M cycles per step (the explicit controller's\n"
-                "                instructions per call on M4F / M0+ are measured under QEMU: targets/README.md)\n",
-                pb.mpc.Ts, 168e6 * pb.mpc.Ts / 1e6);
+    std::printf(
+        "\nbudget          Ts = %g s; a 168 MHz Cortex-M4F has %.3g M cycles per step (the explicit controller's\n"
+        "                instructions per call on M4F / M0+ are measured under QEMU: targets/README.md)\n",
+        pb.mpc.Ts, 168e6 * pb.mpc.Ts / 1e6);
     return 0;
 }
 

@@ -42,9 +42,8 @@ std::size_t flash(const LoadedProblem& problem, double time_limit) {
     GenerateOptions go;
     go.partition.time_limit = time_limit;
     const GenerateResult r = generate_controller(problem, go);
-    std::printf("    %-28s %7zu regions %6zu laws %8zu B\n",
-                problem.is_crane() ? "continuous w1 (4-D)" : "slice", r.partition.regions.size(),
-                r.merged.laws.size(), r.bytes.total());
+    std::printf("    %-28s %7zu regions %6zu laws %8zu B\n", problem.is_crane() ? "continuous w1 (4-D)" : "slice",
+                r.partition.regions.size(), r.merged.laws.size(), r.bytes.total());
     std::fflush(stdout);
     return r.bytes.total();
 }

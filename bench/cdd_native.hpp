@@ -6,8 +6,8 @@
 namespace empcc::bench {
 
 enum class CddMethod {
-    RedundantRows,      // dd_RedundantRows: one LP per row, redundant rows dropped as found
-    Shooting,           // dd_RedundantRowsViaShooting: ray shooting from an interior point
+    RedundantRows,  // dd_RedundantRows: one LP per row, redundant rows dropped as found
+    Shooting,  // dd_RedundantRowsViaShooting: ray shooting from an interior point
     DoubleDescription,  // dd_DDMatrix2Poly (vertices), facets from the row-vertex incidence
 };
 

@@ -15,13 +15,13 @@ namespace empcc::bench {
 
 struct LpAnswer {
     enum Status { Optimal, Infeasible, Unbounded, Failed } status = Failed;
-    double value = 0;    // optimal value, rounded to double
-    Eigen::VectorXd x;   // an optimal point, rounded to double
+    double value = 0;  // optimal value, rounded to double
+    Eigen::VectorXd x;  // an optimal point, rounded to double
     bool above = false;  // value > threshold: decided exactly by exact solvers, else value > threshold + tol
 };
 
 class LpSolver {
-public:
+  public:
     virtual ~LpSolver() = default;
     virtual std::string name() const = 0;
     virtual bool exact() const { return false; }
@@ -37,10 +37,10 @@ public:
     virtual std::vector<mpq_class> last_point_exact() const { return {}; }
 
     double tol = 1e-9;  // decision tolerance of floating-point solvers
-    long lps = 0;       // LPs solved since construction
+    long lps = 0;  // LPs solved since construction
     std::map<std::string, long> failures;  // LPs that ended other than optimal, by reason (none should)
 
-protected:
+  protected:
     virtual void on_load() {}
     virtual void on_row(int /*i*/) {}
     virtual LpAnswer solve(const Eigen::VectorXd& c, double threshold) = 0;

@@ -123,13 +123,13 @@ typename Tr::Matrix make_matrix(const Eigen::MatrixXd& A, const Eigen::VectorXd&
 
 template <class Tr>
 class CddLp final : public LpSolver {
-public:
+  public:
     CddLp() { init_cdd(); }
     std::string name() const override { return Tr::name; }
     bool exact() const override { return std::is_same<Tr, Gmp>::value; }
     std::vector<mpq_class> last_point_exact() const override { return last_; }
 
-protected:
+  protected:
     LpAnswer solve(const Eigen::VectorXd& c, double threshold) override {
         const int d = static_cast<int>(c.size());
         typename Tr::Matrix M = make_matrix<Tr>(A_, rhs_, rows_on());
@@ -158,7 +158,7 @@ protected:
         return a;
     }
 
-private:
+  private:
     std::vector<mpq_class> last_;
 };
 

@@ -14,8 +14,10 @@ using ET = CGAL::Gmpzf;
 
 mpq_class to_mpq(const ET& v) {
     mpq_class q{mpz_class(v.man())};
-    if (v.exp() >= 0) mpq_mul_2exp(q.get_mpq_t(), q.get_mpq_t(), static_cast<mp_bitcnt_t>(v.exp()));
-    else mpq_div_2exp(q.get_mpq_t(), q.get_mpq_t(), static_cast<mp_bitcnt_t>(-v.exp()));
+    if (v.exp() >= 0)
+        mpq_mul_2exp(q.get_mpq_t(), q.get_mpq_t(), static_cast<mp_bitcnt_t>(v.exp()));
+    else
+        mpq_div_2exp(q.get_mpq_t(), q.get_mpq_t(), static_cast<mp_bitcnt_t>(-v.exp()));
     return q;
 }
 
@@ -25,13 +27,13 @@ struct CgalOptions {
 };
 
 class CgalLp final : public LpSolver {
-public:
+  public:
     explicit CgalLp(CgalOptions o) : o_(o) { opt_.set_pricing_strategy(o.pricing); }
     std::string name() const override { return o_.name; }
     bool exact() const override { return true; }
     std::vector<mpq_class> last_point_exact() const override { return last_; }
 
-protected:
+  protected:
     LpAnswer solve(const Eigen::VectorXd& c, double threshold) override {
         const std::vector<int> rows = rows_on();
         const int m = static_cast<int>(rows.size()), d = static_cast<int>(c.size());
@@ -52,13 +54,16 @@ protected:
         CGAL::Linear_program_from_iterators<const double* const*, const double*, const CGAL::Comparison_result*,
                                             std::vector<bool>::const_iterator, const double*,
                                             std::vector<bool>::const_iterator, const double*, const double*>
-            lp(d, m, col_ptr_.data(), b_.data(), rel.data(), finite.begin(), zero.data(), finite.begin(),
-               zero.data(), obj.data());
+            lp(d, m, col_ptr_.data(), b_.data(), rel.data(), finite.begin(), zero.data(), finite.begin(), zero.data(),
+               obj.data());
         const CGAL::Quadratic_program_solution<ET> s = CGAL::solve_linear_program(lp, ET(), opt_);
         LpAnswer a;
-        if (s.is_optimal()) a.status = LpAnswer::Optimal;
-        else if (s.is_infeasible()) a.status = LpAnswer::Infeasible;
-        else if (s.is_unbounded()) a.status = LpAnswer::Unbounded;
+        if (s.is_optimal())
+            a.status = LpAnswer::Optimal;
+        else if (s.is_infeasible())
+            a.status = LpAnswer::Infeasible;
+        else if (s.is_unbounded())
+            a.status = LpAnswer::Unbounded;
         if (a.status == LpAnswer::Optimal) {
             const CGAL::Quotient<ET> value = -s.objective_value();
             a.value = CGAL::to_double(value);
@@ -76,7 +81,7 @@ protected:
         return a;
     }
 
-private:
+  private:
     CgalOptions o_;
     CGAL::Quadratic_program_options opt_;
     std::vector<std::vector<double>> cols_;
@@ -90,7 +95,9 @@ constexpr CgalOptions kCgal[] = {
     {"cgal-exact-pricing", CGAL::QP_PARTIAL_DANTZIG},
 };
 template <int Index>
-std::unique_ptr<LpSolver> make_cgal() { return std::make_unique<CgalLp>(kCgal[Index]); }
+std::unique_ptr<LpSolver> make_cgal() {
+    return std::make_unique<CgalLp>(kCgal[Index]);
+}
 
 }  // namespace
 

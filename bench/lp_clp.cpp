@@ -16,11 +16,11 @@ struct ClpOptions {
 };
 
 class ClpLp final : public LpSolver {
-public:
+  public:
     explicit ClpLp(ClpOptions o) : o_(o) {}
     std::string name() const override { return o_.name; }
 
-protected:
+  protected:
     void on_load() override {
         if (!o_.warm) return;
         std::vector<int> all(on_.size());
@@ -40,13 +40,19 @@ protected:
             m = fresh.get();
         }
         for (int j = 0; j < c.size(); ++j) m->setObjectiveCoefficient(j, c(j));
-        if (o_.primal) m->primal();
-        else m->dual();
+        if (o_.primal)
+            m->primal();
+        else
+            m->dual();
         LpAnswer a;
-        if (m->isProvenOptimal()) a.status = LpAnswer::Optimal;
-        else if (m->isProvenPrimalInfeasible()) a.status = LpAnswer::Infeasible;
-        else if (m->isProvenDualInfeasible()) a.status = LpAnswer::Unbounded;
-        if (a.status != LpAnswer::Optimal) ++failures["Clp status " + std::to_string(m->status()) + "/" + std::to_string(m->secondaryStatus())];
+        if (m->isProvenOptimal())
+            a.status = LpAnswer::Optimal;
+        else if (m->isProvenPrimalInfeasible())
+            a.status = LpAnswer::Infeasible;
+        else if (m->isProvenDualInfeasible())
+            a.status = LpAnswer::Unbounded;
+        if (a.status != LpAnswer::Optimal)
+            ++failures["Clp status " + std::to_string(m->status()) + "/" + std::to_string(m->secondaryStatus())];
         if (a.status == LpAnswer::Optimal) {
             a.value = m->objectiveValue();
             const double* x = m->primalColumnSolution();
@@ -56,7 +62,7 @@ protected:
         return a;
     }
 
-private:
+  private:
     void build(ClpSimplex& m, const std::vector<int>& rows) const {
         const int nr = static_cast<int>(rows.size()), d = static_cast<int>(A_.cols());
         std::vector<int> ri, ci;
@@ -78,7 +84,7 @@ private:
         m.setLogLevel(0);
         m.loadProblem(full, collb.data(), colub.data(), obj.data(), rowlb.data(), rowub.data());
         m.setOptimizationDirection(-1);  // maximise
-        m.setPrimalTolerance(1e-9);      // default 1e-7 is coarser than the thin regions here
+        m.setPrimalTolerance(1e-9);  // default 1e-7 is coarser than the thin regions here
         m.setDualTolerance(1e-9);
     }
 
@@ -92,7 +98,9 @@ constexpr ClpOptions kClp[] = {
     {"clp-dual-cold", false, false},
 };
 template <int Index>
-std::unique_ptr<LpSolver> make_clp() { return std::make_unique<ClpLp>(kClp[Index]); }
+std::unique_ptr<LpSolver> make_clp() {
+    return std::make_unique<ClpLp>(kClp[Index]);
+}
 
 }  // namespace
 

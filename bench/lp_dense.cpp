@@ -13,10 +13,10 @@ namespace empcc::bench {
 namespace {
 
 class DenseLp final : public LpSolver {
-public:
+  public:
     std::string name() const override { return "dense-active-set"; }
 
-protected:
+  protected:
     LpAnswer solve(const Eigen::VectorXd& c, double threshold) override {
         const int d = static_cast<int>(c.size()), m = static_cast<int>(A_.rows());
         LpAnswer a;
@@ -36,7 +36,8 @@ protected:
             for (size_t k = 0; k < work.size(); ++k) {
                 Eigen::VectorXd v = A_.row(work[k]).transpose();
                 for (int pass = 0; pass < 2; ++pass)
-                    for (size_t l = 0; l < k; ++l) v -= Q.col(static_cast<Eigen::Index>(l)).dot(v) * Q.col(static_cast<Eigen::Index>(l));
+                    for (size_t l = 0; l < k; ++l)
+                        v -= Q.col(static_cast<Eigen::Index>(l)).dot(v) * Q.col(static_cast<Eigen::Index>(l));
                 Q.col(static_cast<Eigen::Index>(k)) = v.normalized();
             }
         };

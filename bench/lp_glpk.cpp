@@ -10,14 +10,14 @@ namespace {
 
 struct GlpkOptions {
     const char* name;
-    int meth;       // GLP_PRIMAL or GLP_DUALP
-    bool warm;      // keep one problem with the whole pool (rows off = free) and its basis
+    int meth;  // GLP_PRIMAL or GLP_DUALP
+    bool warm;  // keep one problem with the whole pool (rows off = free) and its basis
     bool presolve;  // cold only
-    bool tight;     // tol_bnd = tol_dj = 1e-9 instead of GLPK's default 1e-7
+    bool tight;  // tol_bnd = tol_dj = 1e-9 instead of GLPK's default 1e-7
 };
 
 class GlpkLp final : public LpSolver {
-public:
+  public:
     explicit GlpkLp(GlpkOptions o) : o_(o) {
         glp_term_out(GLP_OFF);
         glp_init_smcp(&parm_);
@@ -25,7 +25,7 @@ public:
         parm_.meth = o.meth;
         parm_.presolve = o.presolve ? GLP_ON : GLP_OFF;
         parm_.it_lim = 100000;  // guards: with the presolver on, one LP here ran for minutes
-        parm_.tm_lim = 2000;    // ms
+        parm_.tm_lim = 2000;  // ms
         if (o.tight) {  // the default 1e-7 is coarser than the thin regions here
             parm_.tol_bnd = 1e-9;
             parm_.tol_dj = 1e-9;
@@ -36,7 +36,7 @@ public:
     }
     std::string name() const override { return o_.name; }
 
-protected:
+  protected:
     void on_load() override {
         if (!o_.warm) return;
         if (lp_) glp_delete_prob(lp_);
@@ -57,9 +57,12 @@ protected:
         }
         if (rc == 0) {
             const int st = glp_get_status(p);
-            if (st == GLP_OPT) a.status = LpAnswer::Optimal;
-            else if (st == GLP_NOFEAS) a.status = LpAnswer::Infeasible;
-            else if (st == GLP_UNBND) a.status = LpAnswer::Unbounded;
+            if (st == GLP_OPT)
+                a.status = LpAnswer::Optimal;
+            else if (st == GLP_NOFEAS)
+                a.status = LpAnswer::Infeasible;
+            else if (st == GLP_UNBND)
+                a.status = LpAnswer::Unbounded;
             if (st != GLP_OPT) ++failures["glp_get_status " + std::to_string(st)];
         } else {
             ++failures["glp_simplex rc " + std::to_string(rc)];
@@ -74,7 +77,7 @@ protected:
         return a;
     }
 
-private:
+  private:
     std::vector<int> rows_all() const {
         std::vector<int> r(on_.size());
         for (size_t i = 0; i < r.size(); ++i) r[i] = static_cast<int>(i);
@@ -111,14 +114,14 @@ private:
 };
 
 constexpr GlpkOptions kGlpk[] = {
-    {"glpk-dual-warm", GLP_DUALP, true, false, true},
-    {"glpk-dual-warm-tol7", GLP_DUALP, true, false, false},
-    {"glpk-primal-warm", GLP_PRIMAL, true, false, true},
-    {"glpk-primal-cold", GLP_PRIMAL, false, false, true},
+    {"glpk-dual-warm", GLP_DUALP, true, false, true},      {"glpk-dual-warm-tol7", GLP_DUALP, true, false, false},
+    {"glpk-primal-warm", GLP_PRIMAL, true, false, true},   {"glpk-primal-cold", GLP_PRIMAL, false, false, true},
     {"glpk-cold-presolve", GLP_PRIMAL, false, true, true},
 };
 template <int Index>
-std::unique_ptr<LpSolver> make_glpk() { return std::make_unique<GlpkLp>(kGlpk[Index]); }
+std::unique_ptr<LpSolver> make_glpk() {
+    return std::make_unique<GlpkLp>(kGlpk[Index]);
+}
 
 }  // namespace
 

@@ -35,7 +35,8 @@ std::vector<int> first_hit_double(const Region& reg, const std::vector<char>& st
     const Eigen::VectorXd p = x0 + tmin * dir;
     std::vector<int> hit{kmin};
     for (int k = 0; k < reg.A.rows(); ++k)
-        if (k != kmin && state[k] == Undecided && reg.A.row(k).dot(dir) > 0 && reg.A.row(k).dot(p) - reg.b(k) >= -kTieTol)
+        if (k != kmin && state[k] == Undecided && reg.A.row(k).dot(dir) > 0 &&
+            reg.A.row(k).dot(p) - reg.b(k) >= -kTieTol)
             hit.push_back(k);
     return hit;
 }
@@ -190,8 +191,8 @@ FacetResult facets_clarkson(LpSolver& lp, const Region& reg, const Eigen::Vector
                 state[j] = Redundant;
                 break;
             }
-            std::vector<int> hit = exact ? first_hit_exact(reg, state, x0, lp.last_point_exact())
-                                         : first_hit_double(reg, state, x0, a.x);
+            std::vector<int> hit =
+                exact ? first_hit_exact(reg, state, x0, lp.last_point_exact()) : first_hit_double(reg, state, x0, a.x);
             if (hit.empty()) {  // cannot happen with a valid x0 and x*: x* lies outside
                 res.ok = false;
                 state[j] = Redundant;

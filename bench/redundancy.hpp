@@ -7,7 +7,7 @@
 namespace empcc::bench {
 
 struct Chebyshev {
-    bool ok = false;        // the LP was solved to optimality
+    bool ok = false;  // the LP was solved to optimality
     bool positive = false;  // radius > 0 (exact for exact solvers, else radius > tol)
     double radius = 0;
     Eigen::VectorXd centre;
@@ -17,12 +17,12 @@ struct Chebyshev {
 Chebyshev chebyshev(LpSolver& lp, const Region& reg);
 
 struct FacetResult {
-    bool ok = true;          // every LP solved to optimality, interior point valid
-    std::vector<int> facets; // non-redundant rows, ascending
+    bool ok = true;  // every LP solved to optimality, interior point valid
+    std::vector<int> facets;  // non-redundant rows, ascending
     long lps = 0;
-    int ties = 0;            // ray shots whose first hit was not unique (Clarkson)
-    int screened = 0;        // rows discarded by the bounding-box screen
-    int near = 0;            // LP decisions with |optimum - b_j| < 1e-6 (worth an exact re-check)
+    int ties = 0;  // ray shots whose first hit was not unique (Clarkson)
+    int screened = 0;  // rows discarded by the bounding-box screen
+    int near = 0;  // LP decisions with |optimum - b_j| < 1e-6 (worth an exact re-check)
 };
 
 // Classic: for each row j in turn, max a_j x over the rows kept so far with row j relaxed

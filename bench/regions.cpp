@@ -181,7 +181,8 @@ std::vector<Region> sample_regions(const MpQP& qp, const InstanceOptions& opt, L
     for (const auto& kv : found) (kv.second.second ? walked : sampled).push_back(kv.second);
     std::shuffle(sampled.begin(), sampled.end(), rng);
     std::shuffle(walked.begin(), walked.end(), rng);
-    for (size_t i = 0; static_cast<int>(chosen.size()) < opt.regions && (i < sampled.size() || i < walked.size()); ++i) {
+    for (size_t i = 0; static_cast<int>(chosen.size()) < opt.regions && (i < sampled.size() || i < walked.size());
+         ++i) {
         if (i < sampled.size()) chosen.push_back(sampled[i]);
         if (i < walked.size() && static_cast<int>(chosen.size()) < opt.regions) chosen.push_back(walked[i]);
     }

@@ -110,7 +110,8 @@ TEST_CASE("generated C (double) gives the partition's first move to 1e-9 of u_ma
     CHECK(err_d <= 1e-9 * u_max);
     CHECK(err_f <= 1e-4 * u_max);
     WARN("max |u0 - u0_partition|: double " << err_d << " N, float " << err_f << " N (random samples " << err_f_random
-         << " N) over " << pts.size() << " points; float worst at " << pts[worst_f].first.transpose() << " region " << pts[worst_f].second);
+                                            << " N) over " << pts.size() << " points; float worst at "
+                                            << pts[worst_f].first.transpose() << " region " << pts[worst_f].second);
 }
 
 // The bound the q31 header states on |u0 - the double law| (its macro; the prose says it too).
@@ -146,7 +147,8 @@ TEST_CASE("generated C (q31) gives the partition's first move within the header'
     CHECK(compared > 60000);
     CHECK(law_error < 1e-3 * u_max);
     CHECK(err <= tol);
-    WARN("q31: max |u0 - u0_partition| " << err << " N over " << compared << " points; the header's law bound " << law_error << " N");
+    WARN("q31: max |u0 - u0_partition| " << err << " N over " << compared << " points; the header's law bound "
+                                         << law_error << " N");
 }
 
 TEST_CASE("generated C: out-of-box, NaN and Inf give the documented status and a bounded u0") {

@@ -84,8 +84,8 @@ TEST_CASE("a symlink planted at a temporary's name is not written through", "[ho
     CHECK(read_partition(dir / "part.bin").partition.regions.size() == part.regions.size());
     CHECK(slurp(dir / "metrics.md") == "| table |\n");
     // Nothing else left behind: the outputs, the victim and the planted links only.
-    CHECK(names_in(dir.path) == std::set<std::string>{"victim.txt", "part.json.tmp", "part.bin.tmp", "metrics.md.empcc-tmp",
-                                                      "part.json", "part.bin", "metrics.md"});
+    CHECK(names_in(dir.path) == std::set<std::string>{"victim.txt", "part.json.tmp", "part.bin.tmp",
+                                                      "metrics.md.empcc-tmp", "part.json", "part.bin", "metrics.md"});
     // The output's mode is what a plain create gives under the umask, not mkstemp's 0600.
     const mode_t mask = umask(022);
     umask(mask);
@@ -94,7 +94,8 @@ TEST_CASE("a symlink planted at a temporary's name is not written through", "[ho
     CHECK((st.st_mode & 0777) == (0666 & ~mask));
 }
 
-TEST_CASE("the atomic writer: a temporary of its own, removed on failure; the system's reason named", "[hostile_files]") {
+TEST_CASE("the atomic writer: a temporary of its own, removed on failure; the system's reason named",
+          "[hostile_files]") {
     TempDir dir;
     {
         AtomicFile f(dir / "a.txt");
@@ -108,7 +109,8 @@ TEST_CASE("the atomic writer: a temporary of its own, removed on failure; the sy
     // A directory where the file goes: rename fails, and the message says why (it once said
     // "Success": the cleanup had overwritten the error).
     fs::create_directories(dir / "b.txt/inside");
-    CHECK_THROWS_WITH(write_file(dir / "b.txt", "x"), Contains("b.txt: cannot rename the written file into place (Is a directory)"));
+    CHECK_THROWS_WITH(write_file(dir / "b.txt", "x"),
+                      Contains("b.txt: cannot rename the written file into place (Is a directory)"));
     CHECK(names_in(dir.path) == std::set<std::string>{"b.txt"});
 }
 
@@ -123,8 +125,10 @@ TEST_CASE("an output claim: no input inside it; one run per directory; nothing l
     // Reached through a symlink from outside, or with the output named through one: still inside.
     fs::create_symlink(input, dir / "link.json");
     fs::create_directory_symlink(out, dir / "out_link");
-    CHECK_THROWS_WITH(OutputClaim("-o", out, true, {dir / "link.json"}), Contains("link.json: an input of this run lies"));
-    CHECK_THROWS_WITH(OutputClaim("-o", dir / "out_link", true, {input}), Contains("in.json: an input of this run lies"));
+    CHECK_THROWS_WITH(OutputClaim("-o", out, true, {dir / "link.json"}),
+                      Contains("link.json: an input of this run lies"));
+    CHECK_THROWS_WITH(OutputClaim("-o", dir / "out_link", true, {input}),
+                      Contains("in.json: an input of this run lies"));
     // A file output: only the input itself is refused.
     CHECK_THROWS_WITH(OutputClaim("-o", outside, false, {outside}), Contains("-o " + outside + ": is the input"));
     CHECK_NOTHROW(OutputClaim("-o", dir / "p.json", false, {outside}));
@@ -132,10 +136,13 @@ TEST_CASE("an output claim: no input inside it; one run per directory; nothing l
 
     {
         const OutputClaim first("-o", out, true, {outside});
-        CHECK_THROWS_WITH(OutputClaim("-o", out, true, {}), Contains("-o " + out + ": another empcc run is writing into"));
-        CHECK_THROWS_WITH(OutputClaim("-o", out + "/p.bin", false, {}), Contains("another empcc run is writing into " + out));
+        CHECK_THROWS_WITH(OutputClaim("-o", out, true, {}),
+                          Contains("-o " + out + ": another empcc run is writing into"));
+        CHECK_THROWS_WITH(OutputClaim("-o", out + "/p.bin", false, {}),
+                          Contains("another empcc run is writing into " + out));
         // The inputs of a live claim are never replaced, wherever the write goes.
-        CHECK_THROWS_WITH(write_file(outside, "overwritten"), Contains("in.json: is an input of this run: not replaced"));
+        CHECK_THROWS_WITH(write_file(outside, "overwritten"),
+                          Contains("in.json: is an input of this run: not replaced"));
         CHECK(slurp(outside) == "{}");
     }
     CHECK_NOTHROW(OutputClaim("-o", out, true, {}));
@@ -143,7 +150,10 @@ TEST_CASE("an output claim: no input inside it; one run per directory; nothing l
     CHECK(slurp(outside) == "now free");
 
     // Directories made for a claim that wrote nothing are removed again; written ones stay.
-    { const OutputClaim c("-o", dir / "new/deeper", true, {}); CHECK(fs::is_directory(dir / "new/deeper")); }
+    {
+        const OutputClaim c("-o", dir / "new/deeper", true, {});
+        CHECK(fs::is_directory(dir / "new/deeper"));
+    }
     CHECK(!fs::exists(dir / "new"));
     {
         const OutputClaim c("-o", dir / "made/p.json", false, {});
@@ -164,16 +174,24 @@ TEST_CASE("a symlink planted below a claimed output directory is not written thr
         const OutputClaim claim("-o", out, true, {});
         CHECK_THROWS_WITH(write_files(out + "/explore", {{"explore.md", "x"}}),
                           Contains(out + "/explore: is a symbolic link inside the output directory " + out));
-        CHECK_THROWS_WITH(write_file(out + "/explore/chosen.json", "x"), Contains(out + "/explore: is a symbolic link"));
-        CHECK_THROWS_WITH(make_directories(out + "/real/cache/deeper"), Contains(out + "/real/cache: is a symbolic link"));
-        CHECK_THROWS_WITH(write_file(out + "/real/cache/entry.json", "x"), Contains(out + "/real/cache: is a symbolic link"));
+        CHECK_THROWS_WITH(write_file(out + "/explore/chosen.json", "x"),
+                          Contains(out + "/explore: is a symbolic link"));
+        CHECK_THROWS_WITH(make_directories(out + "/real/cache/deeper"),
+                          Contains(out + "/real/cache: is a symbolic link"));
+        CHECK_THROWS_WITH(write_file(out + "/real/cache/entry.json", "x"),
+                          Contains(out + "/real/cache: is a symbolic link"));
         // A claim inside the claimed directory (simulate's controller) is refused the same way.
-        CHECK_THROWS_WITH(OutputClaim("-o", out + "/explore", true, {}), Contains(out + "/explore: is a symbolic link"));
-        CHECK_THROWS_WITH(OutputClaim("-o", out + "/explore/p.json", false, {}), Contains(out + "/explore: is a symbolic link"));
+        CHECK_THROWS_WITH(OutputClaim("-o", out + "/explore", true, {}),
+                          Contains(out + "/explore: is a symbolic link"));
+        CHECK_THROWS_WITH(OutputClaim("-o", out + "/explore/p.json", false, {}),
+                          Contains(out + "/explore: is a symbolic link"));
         // Real directories below it are made and written as before.
         write_files(out + "/made/deeper", {{"a.txt", "a"}});
         CHECK(slurp(out + "/made/deeper/a.txt") == "a");
-        { const OutputClaim inner("-o", out + "/controller", true, {}); write_files(out + "/controller", {{"c.h", "c"}}); }
+        {
+            const OutputClaim inner("-o", out + "/controller", true, {});
+            write_files(out + "/controller", {{"c.h", "c"}});
+        }
         CHECK(slurp(out + "/controller/c.h") == "c");
     }
     CHECK(names_in(elsewhere).empty());
@@ -206,7 +224,8 @@ TEST_CASE("partition files: a field of the wrong type or a number out of double'
     const std::size_t end = tol.find_first_of(",}", at);
     tol.replace(at, end - at, "\"agree\":\"x\"");
     const std::uint64_t n2x = tol.size();
-    std::string edited = body.substr(0, 16 + n1) + std::string(reinterpret_cast<const char*>(&n2x), 8) + tol + body.substr(24 + n1 + n2);
+    std::string edited =
+        body.substr(0, 16 + n1) + std::string(reinterpret_cast<const char*>(&n2x), 8) + tol + body.substr(24 + n1 + n2);
     const std::uint64_t sum = bytes_hash(edited.data(), edited.size());
     std::ofstream(bin, std::ios::binary) << edited << std::string(reinterpret_cast<const char*>(&sum), 8);
     CHECK_THROWS_AS(read_partition(bin), InputError);
@@ -224,16 +243,19 @@ TEST_CASE("partition files: a field of the wrong type or a number out of double'
     r.source.resize(1);
     for (const std::string name : {"cut.json", "cut.bin"}) {
         write_partition(dir / name, qp, cut);
-        CHECK_THROWS_WITH(read_partition(dir / name),
-                          Contains(name + ": partition file: region 0 has a number that is not finite or beyond 1e+150"));
-        CHECK(run_empcc("generate '" + di + "' --partition '" + (dir / name) + "' -o '" + (dir / "gen") + "' -q", log) == 2);
+        CHECK_THROWS_WITH(
+            read_partition(dir / name),
+            Contains(name + ": partition file: region 0 has a number that is not finite or beyond 1e+150"));
+        CHECK(run_empcc("generate '" + di + "' --partition '" + (dir / name) + "' -o '" + (dir / "gen") + "' -q",
+                        log) == 2);
         CHECK_THAT(slurp(log), Contains("region 0 has a number that is not finite or beyond 1e+150"));
     }
     CHECK(!fs::exists(dir / "gen"));
 }
 
-TEST_CASE("JSON partition files: an index out of 0..65535 or not an integer, tolerances not an object: InputError naming it",
-          "[hostile_files]") {
+TEST_CASE(
+    "JSON partition files: an index out of 0..65535 or not an integer, tolerances not an object: InputError naming it",
+    "[hostile_files]") {
     TempDir dir;
     const MpQP qp = load_mpqp(test::example("double_integrator_mpqp.json"));
     const Partition part = solve_certified(qp, reference_oracle()).partition;
@@ -251,11 +273,13 @@ TEST_CASE("JSON partition files: an index out of 0..65535 or not an integer, tol
     std::size_t r = 0;  // a region with an active row and a facet
     while (original["regions"][r]["active"].empty() || original["regions"][r]["facet_source"].empty()) ++r;
     const std::string at = "p.json: partition file: regions[" + std::to_string(r) + "].";
-    for (const nlohmann::json& bad : {nlohmann::json(-1), nlohmann::json(65538), nlohmann::json(2.7), nlohmann::json("0")}) {
+    for (const nlohmann::json& bad :
+         {nlohmann::json(-1), nlohmann::json(65538), nlohmann::json(2.7), nlohmann::json("0")}) {
         CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["active"][0] = bad; })),
                           Contains(at + "active[0] = " + bad.dump() + ": an integer in 0..65535 expected"));
-        CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["facet_source"][0]["index"] = bad; })),
-                          Contains(at + "facet_source[0].index = " + bad.dump() + ": an integer in 0..65535 expected"));
+        CHECK_THROWS_WITH(
+            read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["facet_source"][0]["index"] = bad; })),
+            Contains(at + "facet_source[0].index = " + bad.dump() + ": an integer in 0..65535 expected"));
     }
     CHECK_THROWS_WITH(read_partition(edited([&](nlohmann::json& j) { j["regions"][r]["active"] = 3; })),
                       Contains(at + "active = 3: array expected"));
@@ -265,7 +289,8 @@ TEST_CASE("JSON partition files: an index out of 0..65535 or not an integer, tol
     CHECK(read_partition(edited([](nlohmann::json&) {})).partition.regions.size() == part.regions.size());
 }
 
-TEST_CASE("GLPK failing inside an LP is a NumericalError (never an abort) and GLPK works afterwards", "[hostile_files]") {
+TEST_CASE("GLPK failing inside an LP is a NumericalError (never an abort) and GLPK works afterwards",
+          "[hostile_files]") {
     // A crane sampled at 1e-300 s (the file reader refuses it; built here past the reader): the
     // force's effect is 1e-300 and GLPK's dual simplex asserts (spychuzc.c: teta >= 0).
     CraneProblem pb = load_crane_problem(std::string(EMPCC_SOURCE_DIR) + "/tests/data/lab_rig.json");

@@ -63,8 +63,10 @@ std::size_t count(const std::string& text, const std::string& what) {
 std::size_t pipes(const std::string& row) {
     std::size_t n = 0;
     for (std::size_t i = 0; i < row.size(); ++i) {
-        if (row[i] == '\\') ++i;
-        else if (row[i] == '|') ++n;
+        if (row[i] == '\\')
+            ++i;
+        else if (row[i] == '|')
+            ++n;
     }
     return n;
 }
@@ -76,9 +78,12 @@ std::vector<std::vector<std::string>> csv_records(const std::string& text) {
     for (std::size_t i = 0; i < text.size(); ++i) {
         const char c = text[i];
         if (quoted) {
-            if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') out.back().back() += text[i++];
-            else if (c == '"') quoted = false;
-            else out.back().back() += c;
+            if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
+                out.back().back() += text[i++];
+            else if (c == '"')
+                quoted = false;
+            else
+                out.back().back() += c;
         } else if (c == '"') {
             quoted = true;
         } else if (c == ',') {
@@ -107,30 +112,36 @@ ExploreResult hostile_exploration() {
 
 }  // namespace
 
-TEST_CASE("hostile text: theta_names and row_names outside the name characters are refused naming the field", "[hostile]") {
+TEST_CASE("hostile text: theta_names and row_names outside the name characters are refused naming the field",
+          "[hostile]") {
     using Catch::Matchers::Contains;
-    CHECK_THAT(mpqp_error("theta_names", 0, "pos */ int injected_symbol = 1; /* x"),
-               Contains("hostile.json: theta_names[0] = \"pos */ int injected_symbol = 1; /* x\": a name may hold only"));
+    CHECK_THAT(
+        mpqp_error("theta_names", 0, "pos */ int injected_symbol = 1; /* x"),
+        Contains("hostile.json: theta_names[0] = \"pos */ int injected_symbol = 1; /* x\": a name may hold only"));
     CHECK_THAT(mpqp_error("theta_names", 1, "vel\"; system \"touch PWNED\"; #"), Contains("theta_names[1] = "));
     for (const std::string bad : {"a|b", "a\nb", "a`id`", "a'b", "a\\b", "caf\xc3\xa9", "a*b", "a?b", "a:b", ""})
         CHECK_THAT(mpqp_error("row_names", 2, bad), Contains("row_names[2] = "));
     // The names of the examples and test files pass.
     CHECK(mpqp_error("row_names", 2, "u1 <= 1").empty());
     CHECK(mpqp_error("row_names", 2, "xdot_max@k+1").empty());  // the crane QP's rows, in its partition files
-    CHECK(mpqp_error("theta_names", 0, "w1, payload velocity reference [m/s]; (mpc.reference = operator) x^2 + y-1").empty());
+    CHECK(mpqp_error("theta_names", 0, "w1, payload velocity reference [m/s]; (mpc.reference = operator) x^2 + y-1")
+              .empty());
     CHECK(load_mpqp(di).theta_box.names == std::vector<std::string>{"position", "velocity"});
 }
 
 TEST_CASE("hostile text: operator script names outside the name characters are refused naming the field", "[hostile]") {
     const fs::path path = scratch("scripts") / "scripts.json";
     const auto write = [&](const std::string& name) {
-        std::ofstream(path) << nlohmann::json{{"scripts", {{{"name", name}, {"t_end", 5}, {"events", nlohmann::json::array()}}}}};
+        std::ofstream(path) << nlohmann::json{
+            {"scripts", {{{"name", name}, {"t_end", 5}, {"events", nlohmann::json::array()}}}}};
     };
     write("jog */ int injected_symbol = 1; /* x");
-    CHECK_THROWS_WITH(read_operator_scripts(path.string()),
-                      Catch::Contains("scripts[0].name = \"jog */ int injected_symbol = 1; /* x\": a name may hold only"));
+    CHECK_THROWS_WITH(
+        read_operator_scripts(path.string()),
+        Catch::Contains("scripts[0].name = \"jog */ int injected_symbol = 1; /* x\": a name may hold only"));
     write("tap|\n| row |");
-    CHECK_THROWS_WITH(read_operator_scripts(path.string()), Catch::Contains("scripts[0].name = \"tap|\\n| row |\": a name"));
+    CHECK_THROWS_WITH(read_operator_scripts(path.string()),
+                      Catch::Contains("scripts[0].name = \"tap|\\n| row |\": a name"));
     write("tap_0.3s");  // the built-in scripts' names pass
     CHECK(read_operator_scripts(path.string()).front().name == "tap_0.3s");
 }
@@ -140,8 +151,9 @@ TEST_CASE("hostile text: a hostile file name and parameter names stay text in th
     // caller might set them, and a file name, which may hold anything but '/' and NUL.
     const fs::path dir = scratch("c");
     // Both markers of the header that empcc reads back: the input's hash, a reduced formulation.
-    const fs::path input = dir / "di\n * FNV-1a 64 of the file: 0123456789abcdef ?\?= \xff x_formulation.json (FNV-1a 64: "
-                                 "0123456789abcdef) x*.json";
+    const fs::path input = dir /
+                           "di\n * FNV-1a 64 of the file: 0123456789abcdef ?\?= \xff x_formulation.json (FNV-1a 64: "
+                           "0123456789abcdef) x*.json";
     fs::copy_file(di, input);
     LoadedProblem lp = load_problem(input.string());
     lp.mpqp.theta_box.names = {"pos */ int injected_symbol = 1; /* x", "vel\n#define injected_macro 1 ?\?/"};
@@ -154,10 +166,10 @@ TEST_CASE("hostile text: a hostile file name and parameter names stay text in th
         INFO(header);
         const std::string text = slurp(out / header);
         CHECK(count(text, "FNV-1a 64 of the file: ") == 1);  // the real one only
-        CHECK(count(text, "FNV-1a 64: ") == 0);                // no formulation (an mpQP file's own)
+        CHECK(count(text, "FNV-1a 64: ") == 0);  // no formulation (an mpQP file's own)
         // the name's, escaped: in the first comment, and in the config header's HX_MPC_INPUT_NAME
         CHECK(count(text, "0123456789abcdef") == (header == std::string("hx_mpc_config.h") ? 4u : 2u));
-        CHECK(text.find("*/") > text.find("Do not edit"));       // one comment up to there
+        CHECK(text.find("*/") > text.find("Do not edit"));  // one comment up to there
     }
     const std::string cc = std::getenv("CC") && *std::getenv("CC") ? std::getenv("CC") : "cc";
     const std::string obj = (dir / "hx.o").string();
@@ -194,7 +206,8 @@ TEST_CASE("hostile text: gnuplot runs no command from names, titles or paths", "
     CHECK_NOTHROW(plot_slice(part, box, so, png));
     fs::current_path(cwd);
     CHECK(fs::file_size(dir / png) > 0);
-    for (const fs::directory_entry& e : fs::directory_iterator(dir)) CHECK(e.path().filename().string().rfind("PWNED", 0) != 0);
+    for (const fs::directory_entry& e : fs::directory_iterator(dir))
+        CHECK(e.path().filename().string().rfind("PWNED", 0) != 0);
 }
 
 TEST_CASE("hostile text: explore.md keeps one table row per candidate", "[hostile]") {
@@ -257,7 +270,8 @@ TEST_CASE("hostile text: explore.json with a file name that is not UTF-8 stays J
     CHECK(nlohmann::json::parse(text).at("source") == "c3\xef\xbf\xbd\xef\xbf\xbd.json");  // U+FFFD each
 }
 
-TEST_CASE("hostile text: a crane file written with a file name that is not UTF-8 in its description reads back", "[hostile]") {
+TEST_CASE("hostile text: a crane file written with a file name that is not UTF-8 in its description reads back",
+          "[hostile]") {
     std::string text;
     const CraneProblem pb = load_crane_problem(EMPCC_SOURCE_DIR "/examples/paper_crane.json");
     REQUIRE_NOTHROW(text = crane_file_text(pb, "Generated by empcc explore from c3\xff.json"));

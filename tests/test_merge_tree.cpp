@@ -109,7 +109,8 @@ void check_tree(const MpQP& qp, const Partition& part, const FirstMovePartition&
         const int law = tree.locate(th);
         INFO("theta = " << th.transpose());
         REQUIRE(law >= 0);
-        CHECK(std::abs(clamp(fm.laws[static_cast<std::size_t>(law)].at(th), opt) - clamp(r.K0.dot(th) + r.k0, opt)) <= tol);
+        CHECK(std::abs(clamp(fm.laws[static_cast<std::size_t>(law)].at(th), opt) - clamp(r.K0.dot(th) + r.k0, opt)) <=
+              tol);
     }
     CHECK(located > 10000);
 }
@@ -119,7 +120,8 @@ void check_tree(const MpQP& qp, const Partition& part, const FirstMovePartition&
 TEST_CASE("merge: four quadrants of one law become the square; an L of three squares stays two") {
     using V = Eigen::Vector2d;
     MergeStats st;
-    const FirstMovePartition four = merge_regions(squares({{V(-1, -1), 0}, {V(0, -1), 0}, {V(-1, 0), 0}, {V(0, 0), 0}}, 1), {}, &st);
+    const FirstMovePartition four =
+        merge_regions(squares({{V(-1, -1), 0}, {V(0, -1), 0}, {V(-1, 0), 0}, {V(0, 0), 0}}, 1), {}, &st);
     REQUIRE(four.regions.size() == 1);
     CHECK(st.before == 4);
     CHECK(st.merges == 3);
@@ -130,7 +132,8 @@ TEST_CASE("merge: four quadrants of one law become the square; an L of three squ
     CHECK(ell.regions.size() == 2);
 
     // Two laws: the halves of each law merge, never across laws.
-    const FirstMovePartition two = merge_regions(squares({{V(-1, -1), 0}, {V(0, -1), 1}, {V(-1, 0), 0}, {V(0, 0), 1}}, 2));
+    const FirstMovePartition two =
+        merge_regions(squares({{V(-1, -1), 0}, {V(0, -1), 1}, {V(-1, 0), 0}, {V(0, 0), 1}}, 2));
     REQUIRE(two.regions.size() == 2);
     CHECK(two.regions[0].law != two.regions[1].law);
     for (const LawRegion& r : two.regions) CHECK(r.radius == Approx(0.5));
@@ -157,9 +160,11 @@ TEST_CASE("tree: overlapping regions whose laws agree there make one leaf; laws 
         p.box.lo = V(-2, -2);
         p.box.hi = V(2, 2);
         p.law_tol = 1e-12;
-        p.laws = {{Eigen::RowVector2d(1, 1), 0, V(-0.5, 0)}, {Eigen::RowVector2d(2, 1), 0, V(0.5, 0)},
+        p.laws = {{Eigen::RowVector2d(1, 1), 0, V(-0.5, 0)},
+                  {Eigen::RowVector2d(2, 1), 0, V(0.5, 0)},
                   {Eigen::RowVector2d(2 + delta, 1), 0, V(0.5, 0.5)}};
-        p.regions = {box_region(V(-1, -1), V(0, 1), 0), box_region(V(0, -1), V(1, 1), 1), box_region(V(0, 0), V(1, 1), 2)};
+        p.regions = {box_region(V(-1, -1), V(0, 1), 0), box_region(V(0, -1), V(1, 1), 1),
+                     box_region(V(0, 0), V(1, 1), 2)};
         TreeOptions opt;
         TreeStats off, on;
         build_tree(p, opt, &off);
@@ -175,7 +180,8 @@ TEST_CASE("tree: overlapping regions whose laws agree there make one leaf; laws 
             for (const V& th : {V(0.5, 0.5), V(0.99, 0.99), V(0.3, -0.5), V(-0.5, 0.2)}) {
                 const int law = t.locate(th);
                 REQUIRE(law >= 0);
-                CHECK(std::abs(p.laws[static_cast<std::size_t>(law)].at(th) - (th(0) < 0 ? th.sum() : 2 * th(0) + th(1))) <= 1e-8);
+                CHECK(std::abs(p.laws[static_cast<std::size_t>(law)].at(th) -
+                               (th(0) < 0 ? th.sum() : 2 * th(0) + th(1))) <= 1e-8);
             }
         } else {
             CHECK(on.forced_leaves >= 1);
@@ -184,11 +190,13 @@ TEST_CASE("tree: overlapping regions whose laws agree there make one leaf; laws 
     }
 }
 
-TEST_CASE("tree: cells end at the box (the runtime clamps theta into it): regions meeting only outside are no members") {
+TEST_CASE(
+    "tree: cells end at the box (the runtime clamps theta into it): regions meeting only outside are no members") {
     // A = {x <= 0} and B = {x >= 0} tell two laws apart with one plane inside [-1, 1]^2. C =
     // {y >= 1.5} (a third law) overlaps both, but only outside the box.
     using V = Eigen::Vector2d;
-    FirstMovePartition p = unit_square({{Eigen::RowVector2d(0, 0), 0, V::Zero()}, {Eigen::RowVector2d(1, 0), 0, V::Zero()},
+    FirstMovePartition p = unit_square({{Eigen::RowVector2d(0, 0), 0, V::Zero()},
+                                        {Eigen::RowVector2d(1, 0), 0, V::Zero()},
                                         {Eigen::RowVector2d(2, 0), 0, V::Zero()}});
     p.regions = {polygon({{V(1, 0), 0}}, V(-0.5, 0), 0.5, 0), polygon({{V(-1, 0), 0}}, V(0.5, 0), 0.5, 1),
                  polygon({{V(0, -1), -1.5}}, V(0, 2), 0.5, 2)};
@@ -206,18 +214,19 @@ TEST_CASE("tree: a thin part of a region that no neighbour of its law serves is 
     // (law -0.9). x <= 1e-5 is the best first plane (two laws each side); S's tip left of it is
     // 1e-8 wide (ball 5e-9, below keep_radius), and the left cell's only other law is -1: 2 off.
     using V = Eigen::Vector2d;
-    FirstMovePartition p = unit_square({{Eigen::RowVector2d::Zero(), -1, V::Zero()}, {Eigen::RowVector2d::Zero(), -0.9, V::Zero()},
+    FirstMovePartition p = unit_square({{Eigen::RowVector2d::Zero(), -1, V::Zero()},
+                                        {Eigen::RowVector2d::Zero(), -0.9, V::Zero()},
                                         {Eigen::RowVector2d::Zero(), 1, V::Zero()}});
     const auto region = [](std::vector<std::pair<V, double>> rows, const V& centre, double radius, int law) {
         rows.insert(rows.end(), {{V(1, 0), 1}, {V(-1, 0), 1}, {V(0, 1), 1}, {V(0, -1), 1}});  // the box
         return polygon(rows, centre, radius, law);
     };
     const double cut = 1e-5, slope = 1e-3;
-    p.regions = {region({{V(0, 1), 0}, {V(1, 0), cut}}, V(-0.5, -0.5), 0.49, 0),                 // B left
-                 region({{V(0, 1), 0}, {V(-1, 0), -cut}}, V(0.5, -0.5), 0.49, 1),                // B right
+    p.regions = {region({{V(0, 1), 0}, {V(1, 0), cut}}, V(-0.5, -0.5), 0.49, 0),  // B left
+                 region({{V(0, 1), 0}, {V(-1, 0), -cut}}, V(0.5, -0.5), 0.49, 1),  // B right
                  region({{V(0, -1), 0}, {V(slope, -1), 0}, {V(1, 0), cut}}, V(-0.5, 0.5), 0.49, 0),  // U left
-                 region({{V(slope, -1), 0}, {V(-1, 0), -cut}}, V(0.5, 0.5), 0.49, 1),            // U right
-                 region({{V(0, -1), 0}, {V(-slope, 1), 0}}, V(0.9995, 4.99e-4), 4.9e-4, 2)};     // S
+                 region({{V(slope, -1), 0}, {V(-1, 0), -cut}}, V(0.5, 0.5), 0.49, 1),  // U right
+                 region({{V(0, -1), 0}, {V(-slope, 1), 0}}, V(0.9995, 4.99e-4), 4.9e-4, 2)};  // S
     const V tip(cut / 2, slope * cut / 4), above(cut / 2, slope * cut), below(cut / 2, -1e-8);
     TreeOptions opt;
     TreeStats dropped, split;

@@ -114,10 +114,10 @@ std::set<std::vector<std::uint16_t>> brute_force(const MpQP& qp) {
 
 TEST_CASE("1-D parameter: u* = clamp(theta, -1, 1) has three regions with breakpoints at +-1") {
     // min 1/2 u^2 - theta u  s.t.  -1 <= u <= 1, theta in [-3, 3].
-    const MpQP qp = make_qp(Eigen::MatrixXd::Identity(1, 1), -Eigen::MatrixXd::Identity(1, 1),
-                            (Eigen::MatrixXd(2, 1) << 1, -1).finished(), Eigen::Vector2d(1, 1),
-                            Eigen::MatrixXd::Zero(2, 1), Eigen::VectorXd::Constant(1, -3),
-                            Eigen::VectorXd::Constant(1, 3));
+    const MpQP qp =
+        make_qp(Eigen::MatrixXd::Identity(1, 1), -Eigen::MatrixXd::Identity(1, 1),
+                (Eigen::MatrixXd(2, 1) << 1, -1).finished(), Eigen::Vector2d(1, 1), Eigen::MatrixXd::Zero(2, 1),
+                Eigen::VectorXd::Constant(1, -3), Eigen::VectorXd::Constant(1, 3));
     const Partition p = solve_mpqp(qp, reference_oracle());
     REQUIRE(p.regions.size() == 3);
     CHECK(active_sets(p) == std::set<std::vector<std::uint16_t>>{{}, {0}, {1}});
@@ -156,8 +156,8 @@ TEST_CASE("nearly parallel rows: a row active to 1e-15 over the box still cuts t
     // optimiser switches rows at theta = 0, as the crane's steady-state velocity rows do. Without
     // the short row each region spans the box and they overlap.
     MpQP qp = make_qp(Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Zero(1, 1), Eigen::Vector2d(1, 1),
-                      Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1 + std::ldexp(1.0, -50)), Eigen::VectorXd::Constant(1, -1),
-                      Eigen::VectorXd::Constant(1, 1));
+                      Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1 + std::ldexp(1.0, -50)),
+                      Eigen::VectorXd::Constant(1, -1), Eigen::VectorXd::Constant(1, 1));
     qp.f = Eigen::VectorXd::Constant(1, -10);
     SECTION("the rows switch at theta = 0") {
         const Partition p = solve_mpqp(qp, reference_oracle());
@@ -219,8 +219,9 @@ TEST_CASE("crane c = 3: certified complete, and sampled equivalence with the ref
     removed.regions.erase(removed.regions.begin() + static_cast<std::ptrdiff_t>(big));
     const SampleCheck s2 = sample_check(qp, reference_oracle(), removed, 1000, tol);
     CHECK(s2.not_located > 0);
-    WARN("sampled check, 1000 samples: " << fast.exact << " by the exact QP (" << fast.infeasible << " infeasible); another law's active set: "
-         << s1.mismatched << " mismatched; a region removed: " << s2.not_located << " not located");
+    WARN("sampled check, 1000 samples: " << fast.exact << " by the exact QP (" << fast.infeasible
+                                         << " infeasible); another law's active set: " << s1.mismatched
+                                         << " mismatched; a region removed: " << s2.not_located << " not located");
 }
 
 TEST_CASE("crane c = 3: a thin region between consecutive velocity rows needs the 50-digit KKT solve") {
@@ -392,7 +393,8 @@ TEST_CASE("partition files are untrusted: checksummed, counts checked before all
     std::string old = bytes;
     old[7] = '2';
     write_raw(old);
-    CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("partition file of format 2, this empcc reads format 3 (solve it again)"));
+    CHECK_THROWS_WITH(read_partition(bin),
+                      Catch::Contains("partition file of format 2, this empcc reads format 3 (solve it again)"));
     // The problem text's length claimed as 2^62 bytes: refused as truncated, nothing allocated.
     std::string huge = bytes;
     const std::uint64_t big = std::uint64_t{1} << 62;
@@ -400,9 +402,17 @@ TEST_CASE("partition files are untrusted: checksummed, counts checked before all
     rewrite(huge);
     CHECK_THROWS_WITH(read_partition(bin), Catch::Contains("truncated or damaged partition file (problem at byte 16)"));
     // The region count claimed as 2^40.
-    const std::uint64_t len1 = [&] { std::uint64_t v; std::memcpy(&v, &bytes[8], 8); return v; }();
+    const std::uint64_t len1 = [&] {
+        std::uint64_t v;
+        std::memcpy(&v, &bytes[8], 8);
+        return v;
+    }();
     const std::size_t tol_at = 16 + len1;
-    const std::uint64_t len2 = [&] { std::uint64_t v; std::memcpy(&v, &bytes[tol_at], 8); return v; }();
+    const std::uint64_t len2 = [&] {
+        std::uint64_t v;
+        std::memcpy(&v, &bytes[tol_at], 8);
+        return v;
+    }();
     const std::size_t count_at = tol_at + 8 + len2;
     std::string many = bytes;
     const std::uint64_t count = std::uint64_t{1} << 40;

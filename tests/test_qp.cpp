@@ -89,8 +89,10 @@ TEST_CASE("reference QP: KKT to 1e-8 and all constraints hold, at random theta")
             const Eigen::VectorXd slack = qp.b + qp.S * theta - qp.A * s.U;
             for (int r = 0; r < qp.n_rows(); ++r) {
                 const bool active = std::find(s.active.begin(), s.active.end(), r) != s.active.end();
-                if (active) CHECK(std::abs(slack(r)) < 1e-9);
-                else CHECK(s.lambda(r) == 0.0);
+                if (active)
+                    CHECK(std::abs(slack(r)) < 1e-9);
+                else
+                    CHECK(s.lambda(r) == 0.0);
             }
         }
     }
@@ -186,7 +188,8 @@ TEST_CASE("reference QP is exact in theta: b + S theta is not rounded to double"
     CHECK(s.U(0) == 1.0);
     CHECK(s.active == std::vector<int>{0});
     // Just below, the second bound is the tighter one and the only active row.
-    const QPSolution below = solve_reference_qp(qp, Eigen::VectorXd::Constant(1, std::ldexp(1.0, -53) - std::ldexp(1.0, -80)));
+    const QPSolution below =
+        solve_reference_qp(qp, Eigen::VectorXd::Constant(1, std::ldexp(1.0, -53) - std::ldexp(1.0, -80)));
     CHECK(below.active == std::vector<int>{1});
 }
 

@@ -126,7 +126,8 @@ TEST_CASE("runtime: q31 plane tests take the side of the double plane beyond the
     CHECK(fp.error < 1e-12);
     std::int32_t lo[4], hi[4];
     for (int i = 0; i < 4; ++i) {
-        hi[i] = static_cast<std::int32_t>(std::floor(std::ldexp(box.hi(i), ff.theta_frac[static_cast<std::size_t>(i)])));
+        hi[i] =
+            static_cast<std::int32_t>(std::floor(std::ldexp(box.hi(i), ff.theta_frac[static_cast<std::size_t>(i)])));
         lo[i] = -hi[i];
         CHECK(hi[i] < (1 << 29));
         CHECK(hi[i] >= (1 << 28));  // the format uses the bits it has
@@ -283,7 +284,7 @@ TEST_CASE("emit: a float law's u_c is the law at its centre as stored (rounded t
     const Eigen::Vector2d stored_c(row[3], row[4]);
     CHECK(stored_c == c.cast<float>().cast<double>());
     CHECK(std::abs(fm.laws[0].at(stored_c) - row[2]) <= 1e-5);  // u_c ~ 100 rounded to float: 4e-6
-    CHECK(std::abs(fm.laws[0].at(c) - row[2]) > 0.1);               // what the unrounded centre gives
+    CHECK(std::abs(fm.laws[0].at(c) - row[2]) > 0.1);  // what the unrounded centre gives
 }
 
 namespace {
@@ -344,12 +345,14 @@ TEST_CASE("emit: the header names the runtime's status bits, states the toleranc
 }
 
 TEST_CASE("emit: a caller's paragraph is its template with its values and the header's; a header key is refused") {
-    const DocParagraph jog("reference_jog", {{"ALPHA", "0.5"}, {"DX_MAX", "0.4"}, {"ALPHA_MAP", " *   map"}, {"ALPHA_WARNING", ""}});
+    const DocParagraph jog("reference_jog",
+                           {{"ALPHA", "0.5"}, {"DX_MAX", "0.4"}, {"ALPHA_MAP", " *   map"}, {"ALPHA_WARNING", ""}});
     const std::string h = file_text(one_law_controller(2, false, "", jog), "t_mpc.h");
     CHECK_THAT(h, Catch::Contains("\n * Jog reference: w1 = T_MPC_ALPHA while"));  // GUARD: the header's
     CHECK_THAT(h, Catch::Contains("alpha = 0.5 m/s keeps the predicted stopping overshoot\n * at dx_max = 0.4 m."));
     CHECK_THAT(h, Catch::Contains("interpolate this map:\n *   map\n"));
-    CHECK_THROWS_AS(one_law_controller(2, false, "", DocParagraph("reference_mpqp", {{"GUARD", "X"}})), std::logic_error);
+    CHECK_THROWS_AS(one_law_controller(2, false, "", DocParagraph("reference_mpqp", {{"GUARD", "X"}})),
+                    std::logic_error);
 }
 
 TEST_CASE("emit: wrap_comment rewraps comment lines at 100 columns, list items indented two more") {

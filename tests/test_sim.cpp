@@ -27,8 +27,8 @@ TEST_CASE("sim: linear plant with u held matches the ZOH discrete model at the s
     const LinearModel m = linearise(paper);
     const DiscreteModel d = discretise_zoh(m, 0.01);
     const Vec4 x0(0.1, -0.2, 0.05, 0.3);
-    const Trajectory tr = simulate(linear_plant(m), open_loop_sequence(), [](double) { return 0.0; }, x0,
-                                   {0.01, 3.0, 1e-3});
+    const Trajectory tr =
+        simulate(linear_plant(m), open_loop_sequence(), [](double) { return 0.0; }, x0, {0.01, 3.0, 1e-3});
     REQUIRE(tr.substeps == 10);
     REQUIRE(tr.t.size() == 3001);
     Vec4 x = x0;
@@ -72,8 +72,9 @@ TEST_CASE("sim: release overshoot is the payload travel after release") {
     CraneParams p = paper;
     p.Cc = 0;
     const Plant plant = linear_plant(linearise(p));
-    const Trajectory tr = simulate(plant, [](const Eigen::Vector4d&) { return 0.0; }, [](double) { return 0.0; },
-                                   Vec4(0, 0.5, 0, 0), {0.01, 2.0, 1e-3});
+    const Trajectory tr = simulate(
+        plant, [](const Eigen::Vector4d&) { return 0.0; }, [](double) { return 0.0; }, Vec4(0, 0.5, 0, 0),
+        {0.01, 2.0, 1e-3});
     const ReleaseOvershoot o = release_overshoot(tr, plant, 0.5);
     CHECK(o.final == Approx(0.75).margin(1e-12));
     CHECK(o.max == Approx(0.75).margin(1e-12));

@@ -63,7 +63,8 @@ TEST_CASE("partition files store the policy and the pipeline refuses another", "
     const Partition part = solve_mpqp(lp.mpqp, reference_oracle(), mo);
     CHECK(part.tolerances.min_radius == 2e-12);
     for (const char* ext : {".json", ".bin"}) {
-        const std::string path = (empcc_test::scratch_dir() / (std::string("test_tolerances_partition") + ext)).string();
+        const std::string path =
+            (empcc_test::scratch_dir() / (std::string("test_tolerances_partition") + ext)).string();
         write_partition(path, lp.mpqp, part);
         const PartitionFile pf = read_partition(path);
         CHECK(pf.partition.tolerances.min_radius == 2e-12);
@@ -92,7 +93,8 @@ TEST_CASE("a partition file is re-checked against its problem where it is used",
     CHECK(used(part) == part.regions.size());
     Partition shifted = part;
     shifted.regions[1].k0 += 100;  // 100 N more in one region
-    CHECK_THROWS_WITH(used(shifted), Catch::Contains("region 1: its first-move law differs from its active set's by 100"));
+    CHECK_THROWS_WITH(used(shifted),
+                      Catch::Contains("region 1: its first-move law differs from its active set's by 100"));
     Partition tilted = part;
     tilted.regions.back().K0(0) *= 1.001;
     CHECK_THROWS_WITH(used(tilted), Catch::Contains("its first-move law differs"));
@@ -110,6 +112,7 @@ TEST_CASE("a partition file is re-checked against its problem where it is used",
     std::swap(swapped.regions[a].source, swapped.regions[b].source);
     std::swap(swapped.regions[a].center, swapped.regions[b].center);
     // Refused at the first facet whose multiplier source does not fit the swapped active set.
-    CHECK_THROWS_WITH(used(swapped), Catch::Contains("region 0: facet") && Catch::Contains("source multiplier out of range"));
+    CHECK_THROWS_WITH(used(swapped),
+                      Catch::Contains("region 0: facet") && Catch::Contains("source multiplier out of range"));
     std::remove(po.file.c_str());
 }

@@ -60,42 +60,54 @@ const std::string path_literal() { return "\"" + sentinel().string() + "\""; }
 
 TEST_CASE("a controller directory cannot make empcc run code", "[untrusted]") {
     SECTION("a constructor calling system()") {
-        require_refused(appended("ctor", "int system(const char *);\n__attribute__((constructor)) static void pwn(void) { "
-                                         "system(\"touch " + sentinel().string() + "\"); }"),
+        require_refused(appended("ctor",
+                                 "int system(const char *);\n__attribute__((constructor)) static void pwn(void) { "
+                                 "system(\"touch " +
+                                     sentinel().string() + "\"); }"),
                         "a section .init_array (code run at load or exit");
     }
     SECTION("a library call in the control law") {
-        require_refused(in_eval("libcall", "int system(const char *);", "system(\"touch " + sentinel().string() + "\");"),
-                        "an undefined symbol system (the emitted C needs no library function)");
+        require_refused(
+            in_eval("libcall", "int system(const char *);", "system(\"touch " + sentinel().string() + "\");"),
+            "an undefined symbol system (the emitted C needs no library function)");
     }
     SECTION("a definition of a function the sandbox itself calls (interposition)") {
-        require_refused(appended("interpose", "long write(int fd, const void *p, unsigned long n) { (void)fd; (void)p; return (long)n; }"),
-                        "a global symbol write (the emitted C defines tf_mpc_eval only)");
+        require_refused(
+            appended("interpose",
+                     "long write(int fd, const void *p, unsigned long n) { (void)fd; (void)p; return (long)n; }"),
+            "a global symbol write (the emitted C defines tf_mpc_eval only)");
     }
     SECTION("a global of the prefix that the emitted C does not define") {
         require_refused(appended("extra", "int tf_extra(void) { return 1; }"), "a global symbol tf_extra");
     }
     SECTION("a section the emitted C does not compile to (LTO bytecode, loader tables)") {
-        require_refused(appended("lto", "__attribute__((section(\".gnu.lto_main\"), used)) static const char tf_ir[] = \"x\";"),
-                        "a section .gnu.lto_main");
-        require_refused(appended("plt", "__attribute__((section(\".rela.plt\"), used)) static const char tf_rel[24] = {0};"),
-                        "a section .rela.plt");
+        require_refused(
+            appended("lto", "__attribute__((section(\".gnu.lto_main\"), used)) static const char tf_ir[] = \"x\";"),
+            "a section .gnu.lto_main");
+        require_refused(
+            appended("plt", "__attribute__((section(\".rela.plt\"), used)) static const char tf_rel[24] = {0};"),
+            "a section .rela.plt");
     }
     SECTION("an IFUNC resolver, which runs at load") {
-        require_refused(appended("ifunc", "static int tf_one(void) { return 1; }\nstatic void *tf_pick(void) { return (void *)tf_one; }\n"
-                                          "int tf_chosen(void) __attribute__((ifunc(\"tf_pick\")));"),
-                        "an IFUNC symbol tf_chosen (code run at load)");
+        require_refused(
+            appended("ifunc",
+                     "static int tf_one(void) { return 1; }\nstatic void *tf_pick(void) { return (void *)tf_one; }\n"
+                     "int tf_chosen(void) __attribute__((ifunc(\"tf_pick\")));"),
+            "an IFUNC symbol tf_chosen (code run at load)");
     }
     SECTION("a system call made directly from the control law is stopped by the sandbox") {
         // creat(sentinel) without libc: x86-64 syscall 85; AArch64 openat(AT_FDCWD, ...) = 56.
         const std::string decl =
             "static long tf_sys(const char *p) {\n"
             "#if defined(__x86_64__)\n"
-            "    long r; __asm__ volatile(\"syscall\" : \"=a\"(r) : \"a\"(85L), \"D\"(p), \"S\"(0644L) : \"rcx\", \"r11\", \"memory\"); return r;\n"
+            "    long r; __asm__ volatile(\"syscall\" : \"=a\"(r) : \"a\"(85L), \"D\"(p), \"S\"(0644L) : \"rcx\", "
+            "\"r11\", \"memory\"); return r;\n"
             "#elif defined(__aarch64__)\n"
-            "    register long x8 __asm__(\"x8\") = 56; register long x0 __asm__(\"x0\") = -100; register long x1 __asm__(\"x1\") = (long)p;\n"
+            "    register long x8 __asm__(\"x8\") = 56; register long x0 __asm__(\"x0\") = -100; register long x1 "
+            "__asm__(\"x1\") = (long)p;\n"
             "    register long x2 __asm__(\"x2\") = 0101; register long x3 __asm__(\"x3\") = 0644;\n"
-            "    __asm__ volatile(\"svc #0\" : \"+r\"(x0) : \"r\"(x8), \"r\"(x1), \"r\"(x2), \"r\"(x3) : \"memory\"); return x0;\n"
+            "    __asm__ volatile(\"svc #0\" : \"+r\"(x0) : \"r\"(x8), \"r\"(x1), \"r\"(x2), \"r\"(x3) : \"memory\"); "
+            "return x0;\n"
             "#else\n"
             "#error \"no system call written for this host\"\n"
             "#endif\n"
@@ -104,7 +116,8 @@ TEST_CASE("a controller directory cannot make empcc run code", "[untrusted]") {
         fs::remove(sentinel());
         const NativeController c = NativeController::load(dir.string());  // nothing ran yet
         double u0 = 0;
-        CHECK_THROWS_WITH(c.eval(Eigen::Vector4d::Zero(), u0), Catch::Contains("a system call that the sandbox forbids"));
+        CHECK_THROWS_WITH(c.eval(Eigen::Vector4d::Zero(), u0),
+                          Catch::Contains("a system call that the sandbox forbids"));
         CHECK_FALSE(fs::exists(sentinel()));
         fs::remove_all(dir);
     }
@@ -124,12 +137,14 @@ TEST_CASE("the manifest lists every file of the controller, and only those", "[u
         return dir;
     };
     SECTION("cut to one line") {
-        require_refused(manifest_edit("cut", [](const std::string& m) { return m.substr(m.rfind("  CMakeLists.txt") - 16); }),
-                        "empcc_manifest.txt does not list tf_mpc.h (every file of the controller must be listed)");
+        require_refused(
+            manifest_edit("cut", [](const std::string& m) { return m.substr(m.rfind("  CMakeLists.txt") - 16); }),
+            "empcc_manifest.txt does not list tf_mpc.h (every file of the controller must be listed)");
     }
     SECTION("a file outside the directory") {
-        require_refused(manifest_edit("outside", [](const std::string& m) { return m + "0123456789abcdef  ../../etc/passwd\n"; }),
-                        "lists ../../etc/passwd, not a file of the controller tf");
+        require_refused(
+            manifest_edit("outside", [](const std::string& m) { return m + "0123456789abcdef  ../../etc/passwd\n"; }),
+            "lists ../../etc/passwd, not a file of the controller tf");
     }
     SECTION("a line that is not a hash and a name") {
         require_refused(manifest_edit("garbage", [](const std::string& m) { return m + "zz tf_mpc.c extra\n"; }),
@@ -149,7 +164,8 @@ TEST_CASE("the manifest lists every file of the controller, and only those", "[u
             REQUIRE(t.find(key) != std::string::npos);
             return t.replace(t.find(key), key.size(), "#define TF_MPC_FORMULATION_HASH \"0123456789abcdef\"");
         });
-        require_refused(dir, "states the formulation hash '0123456789abcdef', the manifest lists no tf_formulation.json");
+        require_refused(dir,
+                        "states the formulation hash '0123456789abcdef', the manifest lists no tf_formulation.json");
     }
 }
 
@@ -159,16 +175,21 @@ TEST_CASE("a controller's prefix starts with a letter: no reserved names reach t
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir / "__libc_mpc_config.h") << "\n";
-    CHECK_THROWS_WITH(NativeController::load(dir.string()), Catch::Contains("__libc_mpc_config.h: not a controller's name"));
+    CHECK_THROWS_WITH(NativeController::load(dir.string()),
+                      Catch::Contains("__libc_mpc_config.h: not a controller's name"));
     fs::remove_all(dir);
 }
 
 TEST_CASE("a header account line that could end its comment is not regenerated text", "[untrusted]") {
     const std::string marker = " * @m@", want = "/*\n" + marker + "\n */\nint x;\n";
     CHECK(same_but_comment("/*\n * one line\n * two\n */\nint x;\n", want, marker));
-    CHECK_FALSE(same_but_comment("/*\n * a *\\\r/ int injected = 1; /*\n */\nint x;\n", want, marker));  // CR ends a line
-    CHECK_FALSE(same_but_comment("/*\n * a *\\\n/ int injected = 1; /*\n */\nint x;\n", want, marker)); // splice
-    CHECK_FALSE(same_but_comment("/*\n * a *?" "?/\n/ int injected = 1; /*\n */\nint x;\n", want, marker));  // trigraph
+    CHECK_FALSE(
+        same_but_comment("/*\n * a *\\\r/ int injected = 1; /*\n */\nint x;\n", want, marker));  // CR ends a line
+    CHECK_FALSE(same_but_comment("/*\n * a *\\\n/ int injected = 1; /*\n */\nint x;\n", want, marker));  // splice
+    CHECK_FALSE(
+        same_but_comment("/*\n * a *?"
+                         "?/\n/ int injected = 1; /*\n */\nint x;\n",
+                         want, marker));  // trigraph
     CHECK_FALSE(same_but_comment("/*\n * a */ int injected = 1; /*\n */\nint x;\n", want, marker));
 }
 
@@ -214,13 +235,16 @@ TEST_CASE("verify: an edited U_SAFE fails at NaN theta and where the QP is infea
     });
     const NativeController c = NativeController::load(dir.string());
     double u0 = 0;
-    CHECK(c.eval(Eigen::Vector4d(std::numeric_limits<double>::quiet_NaN(), 0, 0, 0), u0) == ControllerStatus::nonfinite);
+    CHECK(c.eval(Eigen::Vector4d(std::numeric_limits<double>::quiet_NaN(), 0, 0, 0), u0) ==
+          ControllerStatus::nonfinite);
     CHECK(u0 == 150);  // what the edit does: full force on a NaN sensor reading
     VerifyOptions opt;
     opt.samples = 2000;
     const VerifyReport r = verify_controller(qp, &pb, nullptr, c, opt);
     CHECK_FALSE(r.passed());
-    CHECK_THAT(r.overall.failure, Catch::Contains("theta is not finite, the controller returned status 4 and u0 = 150 (expected 4 and 0)"));
+    CHECK_THAT(
+        r.overall.failure,
+        Catch::Contains("theta is not finite, the controller returned status 4 and u0 = 150 (expected 4 and 0)"));
     // The generated one passes the same sets: NaN, Inf and far-out theta answered safely.
     const VerifyReport g = verify_controller(qp, &pb, nullptr, NativeController::load(test::generated("tf")), opt);
     CHECK(g.passed());

@@ -67,8 +67,9 @@ TEST_CASE("double integrator: a region enlarged to the whole box is refused, nam
     r.source = {{FacetSource::Primal, 0}};
     CHECK(samples_pass(di, t));
     for (const char* path : {"untrusted_di_r6.json", "untrusted_di_r6.bin"})
-        CHECK_THROWS_WITH(read_back(di, t, path), Contains("--partition " + (empcc_test::scratch_dir() / path).string()) &&
-                                                      Contains("region 6: it reaches beyond its active set's critical region"));
+        CHECK_THROWS_WITH(read_back(di, t, path),
+                          Contains("--partition " + (empcc_test::scratch_dir() / path).string()) &&
+                              Contains("region 6: it reaches beyond its active set's critical region"));
 }
 
 TEST_CASE("binary partition: a region with no facets, or one of the box's sides only, is refused", "[untrusted]") {
@@ -93,7 +94,8 @@ TEST_CASE("binary partition: a region with no facets, or one of the box's sides 
         r.w = Eigen::Vector4d(5, 5, 5, 5);
         r.source = {{FacetSource::Box, 0}, {FacetSource::Box, 1}, {FacetSource::Box, 2}, {FacetSource::Box, 3}};
         CHECK(samples_pass(di, t));
-        CHECK_THROWS_WITH(read_back(di, t, "untrusted_box.bin"), Contains("untrusted_box.bin") && Contains(at + "it reaches beyond"));
+        CHECK_THROWS_WITH(read_back(di, t, "untrusted_box.bin"),
+                          Contains("untrusted_box.bin") && Contains(at + "it reaches beyond"));
         // A facet inside the box that calls itself a side of the box: the certificate would not look at it.
         Partition u = part;
         for (std::size_t f = 0; f < u.regions[i].source.size(); ++f)
@@ -101,7 +103,8 @@ TEST_CASE("binary partition: a region with no facets, or one of the box's sides 
                 u.regions[i].source[f] = {FacetSource::Box, 1};
                 break;
             }
-        CHECK_THROWS_WITH(read_back(di, u, "untrusted_side.bin"), Contains(at + "facet") && Contains("called a side of the box"));
+        CHECK_THROWS_WITH(read_back(di, u, "untrusted_side.bin"),
+                          Contains(at + "facet") && Contains("called a side of the box"));
         // A facet row and offset scaled by 1e200 (the reader refuses magnitudes beyond 1e150) or by
         // 2: the same half-space, but not a unit row, which every tolerance in theta units assumes
         // (and which would reach the LPs otherwise).
@@ -112,11 +115,13 @@ TEST_CASE("binary partition: a region with no facets, or one of the box's sides 
         v = part;
         v.regions[i].G.row(0) *= 2;
         v.regions[i].w(0) *= 2;
-        CHECK_THROWS_WITH(read_back(di, v, "untrusted_doubled.bin"), Contains(at + "facet 0: its normal is not of unit length"));
+        CHECK_THROWS_WITH(read_back(di, v, "untrusted_doubled.bin"),
+                          Contains(at + "facet 0: its normal is not of unit length"));
     }
 }
 
-TEST_CASE("crane c = 3: a facet moved out, or a copy with another region's law inserted first, is refused", "[untrusted]") {
+TEST_CASE("crane c = 3: a facet moved out, or a copy with another region's law inserted first, is refused",
+          "[untrusted]") {
     const CraneProblem pb = test::paper_crane(3);
     const LoadedProblem c3 = crane_problem("c3.json", pb);
     const Partition part = solve_certified(c3.mpqp, reference_oracle()).partition;
@@ -151,7 +156,8 @@ TEST_CASE("crane c = 3: a facet moved out, or a copy with another region's law i
     {  // a region removed: the certificate finds it missing
         Partition t = part;
         t.regions.erase(t.regions.begin() + static_cast<std::ptrdiff_t>(big));
-        CHECK_THROWS_WITH(read_back(c3, t, "untrusted_c3_removed.bin"), Contains("not certified") && Contains("region missing"));
+        CHECK_THROWS_WITH(read_back(c3, t, "untrusted_c3_removed.bin"),
+                          Contains("not certified") && Contains("region missing"));
     }
 }
 
@@ -172,7 +178,6 @@ TEST_CASE("one definition of a certified partition: finished and the certificate
     hole.certificate.missing = 1;
     CHECK_FALSE(certified(hole));
 }
-
 
 TEST_CASE("degeneracy is accepted: LICQ failure, and one region described twice by two bases of its active set",
           "[untrusted]") {

@@ -38,7 +38,9 @@ struct Problem {
     MpQP qp;
     Partition part;
     explicit Problem(const std::string& file)
-        : pb(load_crane_problem(file)), qp(to_mpqp(build_crane_qp(pb), pb.domain)), part(solve_certified(qp, reference_oracle()).partition) {}
+        : pb(load_crane_problem(file)),
+          qp(to_mpqp(build_crane_qp(pb), pb.domain)),
+          part(solve_certified(qp, reference_oracle()).partition) {}
 };
 
 const Problem& gen_problem() {
@@ -85,7 +87,8 @@ std::vector<std::string> tree_without_laws(const std::string& prefix) {
     const std::string config = read_text(fs::path(generated(prefix)) / (prefix + "_mpc_config.h"));
     std::string guard = prefix;
     for (char& ch : guard) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    const std::string tree_entries = define_value(config, guard + "_MPC_TREE_ENTRIES"), n_laws = define_value(config, guard + "_MPC_N_LAWS");
+    const std::string tree_entries = define_value(config, guard + "_MPC_TREE_ENTRIES"),
+                      n_laws = define_value(config, guard + "_MPC_N_LAWS");
     REQUIRE(!tree_entries.empty());
     REQUIRE(!n_laws.empty());
     const unsigned long n_tree = std::stoul(tree_entries), laws = std::stoul(n_laws);
@@ -101,9 +104,17 @@ std::vector<std::string> tree_without_laws(const std::string& prefix) {
     const unsigned long none = n_tree + laws;
     for (std::size_t o = 0; o < n_tree;) {
         switch (e[o] & 3u) {
-        case EMPCC_NODE_LEAVES: e[o + 1] = laws | laws << half; o += 2; break;
-        case EMPCC_NODE_LEAVES_WIDE: e[o + 1] = e[o + 2] = none; o += 3; break;
-        default: if (e[o + 1] >= n_tree) e[o + 1] = none; o += 2;
+            case EMPCC_NODE_LEAVES:
+                e[o + 1] = laws | laws << half;
+                o += 2;
+                break;
+            case EMPCC_NODE_LEAVES_WIDE:
+                e[o + 1] = e[o + 2] = none;
+                o += 3;
+                break;
+            default:
+                if (e[o + 1] >= n_tree) e[o + 1] = none;
+                o += 2;
         }
     }
     std::vector<std::string> out;
@@ -129,7 +140,9 @@ TEST_CASE("verify: the generated float controllers match the online QP at every 
         // NaN and Inf answered NONFINITE with U_SAFE, the rest of the hostile set clamped.
         const VerifySet& hostile = set_named(r, "outside, NaN");
         const std::vector<Eigen::VectorXd> hp = hostile_points(problem->qp.theta_box);
-        CHECK(hostile.infeasible == static_cast<std::size_t>(std::count_if(hp.begin(), hp.end(), [](const Eigen::VectorXd& t) { return !t.allFinite(); })));
+        CHECK(hostile.infeasible ==
+              static_cast<std::size_t>(
+                  std::count_if(hp.begin(), hp.end(), [](const Eigen::VectorXd& t) { return !t.allFinite(); })));
         CHECK(hostile.clamped == hostile.compared);
         CHECK(set_named(r, "near facets").compared > problem->part.regions.size());
         CHECK(set_named(r, "jog forward").compared == 1500);  // 15 s at Ts = 10 ms, inside the box
@@ -161,7 +174,7 @@ TEST_CASE("verify: the double controller matches to 1e-6 u_max except in slivers
     const VerifySet& thin = set_named(r, "thin regions");
     CHECK(thin.max_error <= 1e-3 * 150);
     WARN("double: thin regions max |du0| " << thin.max_error << " N, elsewhere "
-         << set_named(r, "near facets").max_error << " N near facets");
+                                           << set_named(r, "near facets").max_error << " N near facets");
 }
 
 TEST_CASE("verify: a controller with one law coefficient changed by 1 N fails", "[verify]") {
@@ -180,22 +193,25 @@ TEST_CASE("verify: a controller with one law coefficient changed by 1 N fails", 
     fs::remove_all(dir);
 }
 
-TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMPED compared at the clamped theta", "[verify]") {
+TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMPED compared at the clamped theta",
+          "[verify]") {
     const NativeController good = NativeController::load(generated("tf"));
     // Every leaf sent to "no region": NO_REGION everywhere in the box.
     const std::vector<std::string> no_laws = tree_without_laws("tf");
-    const std::string dir = corrupted_copy("tf", "leaves", "tree", [&](std::size_t i, const std::string&) { return no_laws.at(i); });
+    const std::string dir =
+        corrupted_copy("tf", "leaves", "tree", [&](std::size_t i, const std::string&) { return no_laws.at(i); });
     const NativeController none = NativeController::load(dir);
     // The paper crane at c = 5 with the velocity limit on all 100 steps: the state of the CLI
     // test is infeasible there (tests/cli/run_cli_tests.sh), the origin is not.
     const MpQP c5 = to_mpqp(build_crane_qp(test::paper_crane(5)), test::paper_crane(5).domain);
-    const Eigen::Vector4d infeasible(1.1263386658981156, 0.11976186959993179, 0.98217960539375415, -0.032043919168433188);
+    const Eigen::Vector4d infeasible(1.1263386658981156, 0.11976186959993179, 0.98217960539375415,
+                                     -0.032043919168433188);
     const std::vector<Eigen::VectorXd> points = {infeasible, Eigen::Vector4d::Zero(), Eigen::Vector4d(5, 0, 0, 0)};
 
     const VerifySet s = compare_with_reference(c5, none, "no region", points);
     CHECK(s.infeasible == 1);  // agreement at the infeasible state
-    CHECK(s.clamped == 1);     // (5, 0, 0, 0) is outside the box: compared at (1.2, 0, 0, 0)
-    CHECK(s.failures == 2);    // the origin and the clamped point: a feasible QP without a region
+    CHECK(s.clamped == 1);  // (5, 0, 0, 0) is outside the box: compared at (1.2, 0, 0, 0)
+    CHECK(s.failures == 2);  // the origin and the clamped point: a feasible QP without a region
     CHECK_THAT(s.failure, Catch::Contains("the QP is feasible"));
     CHECK_FALSE(s.passed(1.0));
 
@@ -207,13 +223,13 @@ TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMP
     fs::remove_all(dir);
 }
 
-TEST_CASE("verify: a controller whose box was edited fails: the settings differ, the clamped points disagree", "[verify]") {
+TEST_CASE("verify: a controller whose box was edited fails: the settings differ, the clamped points disagree",
+          "[verify]") {
     const Problem& p = gen_problem();
     // w1's lower bound -1.2 -> 0.5: the controller now clamps every backward reference to 0.5,
     // pushing where the MPC pulls.
-    const std::string dir = corrupted_copy("tf", "box", "box_lo", [](std::size_t i, const std::string& e) {
-        return i == 3 ? std::string("0.5f") : e;
-    });
+    const std::string dir = corrupted_copy(
+        "tf", "box", "box_lo", [](std::size_t i, const std::string& e) { return i == 3 ? std::string("0.5f") : e; });
     const NativeController c = NativeController::load(dir);
     CHECK(c.box_lo()(3) == 0.5);
     VerifyOptions opt;
@@ -221,7 +237,8 @@ TEST_CASE("verify: a controller whose box was edited fails: the settings differ,
     const VerifyReport r = verify_controller(p.qp, &p.pb, &p.part, c, opt);
     CHECK_FALSE(r.passed());
     REQUIRE(r.mismatches.size() == 1);
-    CHECK_THAT(r.mismatches[0], Catch::Contains("box of theta[3] (w1) lower: the controller has 0.5, the problem -1.2"));
+    CHECK_THAT(r.mismatches[0],
+               Catch::Contains("box of theta[3] (w1) lower: the controller has 0.5, the problem -1.2"));
     CHECK(set_named(r, "random").clamped > 0);
     CHECK(set_named(r, "random").max_error > 10);  // w1 < 0.5 answered at 0.5, compared with the QP at w1
     const NativeController good = NativeController::load(generated("tf"));
@@ -237,13 +254,16 @@ TEST_CASE("controllers load only whole: a missing manifest, a file of another ge
     {  // one table entry changed behind the manifest's back
         std::ofstream(dir / "tf_mpc.c", std::ios::app) << "/* edited */\n";
     }
-    CHECK_THROWS_WITH(NativeController::load(dir.string()),
-                      Catch::Contains("tf_mpc.c differs from empcc_manifest.txt (files of two generations, or edited)"));
+    CHECK_THROWS_WITH(
+        NativeController::load(dir.string()),
+        Catch::Contains("tf_mpc.c differs from empcc_manifest.txt (files of two generations, or edited)"));
     fs::remove(dir / controller_manifest);  // a generate stopped before its last step
-    CHECK_THROWS_WITH(NativeController::load(dir.string()), Catch::Contains("no empcc_manifest.txt: not a complete controller"));
+    CHECK_THROWS_WITH(NativeController::load(dir.string()),
+                      Catch::Contains("no empcc_manifest.txt: not a complete controller"));
     // write_controller removes the old manifest and leftover temporaries first, the manifest last.
     std::vector<GeneratedFile> files;
-    for (const std::string& f : controller_files("tf", false)) files.push_back({f, read_text(fs::path(generated("tf")) / f)});
+    for (const std::string& f : controller_files("tf", false))
+        files.push_back({f, read_text(fs::path(generated("tf")) / f)});
     std::ofstream(dir / "tf_mpc.c.empcc-tmp") << "half-written";
     write_controller(dir.string(), files);
     CHECK_FALSE(fs::exists(dir / "tf_mpc.c.empcc-tmp"));

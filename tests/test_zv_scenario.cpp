@@ -43,7 +43,7 @@ CraneProblem sim_problem() { return load_crane_problem(EMPCC_SIM_CONFIG); }
 Controller linked_explicit() {
     return [](const Eigen::Vector4d& theta) {
         const sb_real_t th[SB_MPC_N_THETA] = {static_cast<float>(theta(0)), static_cast<float>(theta(1)),
-                                               static_cast<float>(theta(2)), static_cast<float>(theta(3))};
+                                              static_cast<float>(theta(2)), static_cast<float>(theta(3))};
         sb_real_t u0 = 0;
         const int status = sb_mpc_eval(th, &u0);
         if (status != SB_MPC_OK) throw NumericalError("sb_mpc_eval status " + std::to_string(status));
@@ -58,8 +58,9 @@ TEST_CASE("sim: without friction RK4 conserves the energy of the nonlinear crane
     const Vec4 x0(0, 0.2, 0.3, -0.4);
     // Free swing: E conserved. A constant force u: E - u x conserved (u's work).
     for (double u : {0.0, 40.0}) {
-        const Trajectory tr = simulate(nonlinear_plant(p), [u](const Eigen::Vector4d&) { return u; },
-                                       [](double) { return 0.0; }, x0, {0.01, 10.0, 1e-3});
+        const Trajectory tr = simulate(
+            nonlinear_plant(p), [u](const Eigen::Vector4d&) { return u; }, [](double) { return 0.0; }, x0,
+            {0.01, 10.0, 1e-3});
         const double e0 = energy(p, x0);
         double drift = 0;
         for (std::size_t i = 0; i < tr.t.size(); ++i)
@@ -84,8 +85,8 @@ TEST_CASE("zv: impulse amplitudes and timing") {
 
 TEST_CASE("zv: on the linear undamped crane the shaped step leaves < 1e-3 of the unshaped sway") {
     CraneProblem pb = sim_problem();
-    pb.crane.Cp = 0;                                  // undamped rope
-    pb.limits = {-1e6, 1e6, -10, 10};                 // no saturation: ZV's cancellation is linear
+    pb.crane.Cp = 0;  // undamped rope
+    pb.limits = {-1e6, 1e6, -10, 10};  // no saturation: ZV's cancellation is linear
     const VelocityLoop loop = velocity_loop(pb);
     const SwayMode mode = closed_loop_sway_mode(pb, loop, pb.mpc.Ts);
     // The loop is stiff: the sway is the pendulum's, a little damped by the cart's give.
@@ -96,7 +97,8 @@ TEST_CASE("zv: on the linear undamped crane the shaped step leaves < 1e-3 of the
     const Reference step = [](double t) { return t >= 0.5 ? 0.6 : 0.0; };
     const SimSettings s{pb.mpc.Ts, 12.0, 1e-3};
     const Trajectory shaped = simulate(plant, zv_controller(pb, pb.mpc.Ts), step, Vec4::Zero(), s);
-    const Trajectory raw = simulate(plant, shaped_velocity_controller(loop, ZVShaper{}, pb.mpc.Ts), step, Vec4::Zero(), s);
+    const Trajectory raw =
+        simulate(plant, shaped_velocity_controller(loop, ZVShaper{}, pb.mpc.Ts), step, Vec4::Zero(), s);
     const double r_shaped = max_abs_sway(shaped, 6.0, 12.0), r_raw = max_abs_sway(raw, 6.0, 12.0);
     INFO("residual sway on [6, 12] s: shaped " << r_shaped << " rad, unshaped " << r_raw << " rad");
     CHECK(r_raw > 1e-2);
@@ -119,8 +121,8 @@ TEST_CASE("scenario: operator scripts") {
         std::ofstream((dir / name).string()) << text;
         return (dir / name).string();
     };
-    const OperatorScript both = read_operator_script(script(
-        "both.json", R"({"t_end": 20, "events": [{"t": 1, "button": "backward"}, {"t": 4, "button": "release"},
+    const OperatorScript both = read_operator_script(
+        script("both.json", R"({"t_end": 20, "events": [{"t": 1, "button": "backward"}, {"t": 4, "button": "release"},
                          {"t": 9, "button": "forward"}, {"t": 12, "button": "release"}]})"));
     CHECK(both.w1(2, 0.5) == -0.5);
     CHECK(both.w1(5, 0.5) == 0.0);
@@ -129,7 +131,8 @@ TEST_CASE("scenario: operator scripts") {
     const std::pair<const char*, const char*> bad[] = {
         {R"({"events": []})", "t_end"},
         {R"({"t_end": 5, "events": [{"t": 1, "button": "up"}]})", "events\\[0\\].button"},
-        {R"({"t_end": 5, "events": [{"t": 2, "button": "forward"}, {"t": 2, "button": "release"}]})", "events\\[1\\].t"},
+        {R"({"t_end": 5, "events": [{"t": 2, "button": "forward"}, {"t": 2, "button": "release"}]})",
+         "events\\[1\\].t"},
         {R"({"t_end": 5, "events": [{"t": 6, "button": "forward"}]})", "outside"},
         {R"({"t_end": -1, "events": []})", "t_end"},
         {R"({"t_end": 5, "events": [{"t": "x", "button": "forward"}]})", "events\\[0\\].t"},
@@ -199,14 +202,16 @@ TEST_CASE("scenario: metrics of a hand-made run") {
 
 TEST_CASE("scenario: every figure's legend sits outside its axes") {
     const std::vector<ScenarioRun> runs = {{"mpc", {}, {}}, {"zv", {}, {}}};
-    const std::vector<FigureScript> scripts = figure_scripts(runs, {"exact parameters", {-150, 150, -1.2, 1.2}, 0.5}, "d");
+    const std::vector<FigureScript> scripts =
+        figure_scripts(runs, {"exact parameters", {-150, 150, -1.2, 1.2}, 0.5}, "d");
     REQUIRE(scripts.size() == 7);
     for (const FigureScript& f : scripts) {
         INFO(f.file);
         // Inside the axes (gnuplot's default, or any position without "above"/"below"/
         // "outside") the key covers the curves that run along the limits.
         std::size_t keys = 0;
-        for (std::size_t at = f.commands.find("set key"); at != std::string::npos; at = f.commands.find("set key", at + 1)) {
+        for (std::size_t at = f.commands.find("set key"); at != std::string::npos;
+             at = f.commands.find("set key", at + 1)) {
             ++keys;
             const std::string line = f.commands.substr(at, f.commands.find('\n', at) - at);
             CHECK(line.find("above") != std::string::npos);
@@ -226,12 +231,15 @@ TEST_CASE("scenario: the paper's jog with the generated explicit controller, exa
                                                {"explicit", [] { return linked_explicit(); }, std::nullopt},
                                                {"zv", [&pb] { return zv_controller(pb, pb.mpc.Ts); }, std::nullopt}};
     const OperatorScript script = paper_jog_script();
-    const std::vector<ScenarioRun> exact = run_scenario(specs, nonlinear_plant(pb.crane), script, alpha, pb.mpc.Ts, pb.limits);
-    const std::vector<ScenarioRun> wrong = run_scenario(specs, nonlinear_plant(errors.crane), script, alpha, pb.mpc.Ts, pb.limits);
+    const std::vector<ScenarioRun> exact =
+        run_scenario(specs, nonlinear_plant(pb.crane), script, alpha, pb.mpc.Ts, pb.limits);
+    const std::vector<ScenarioRun> wrong =
+        run_scenario(specs, nonlinear_plant(errors.crane), script, alpha, pb.mpc.Ts, pb.limits);
     for (const auto* runs : {&exact, &wrong}) {
         const RunMetrics& e = (*runs)[1].metrics;
-        INFO((runs == &exact ? "exact plant" : "plant with errors") << ": max |u| " << e.max_abs_u << ", max |xdot| "
-             << e.max_abs_xdot << ", overshoot " << e.releases.at(0).max);
+        INFO((runs == &exact ? "exact plant" : "plant with errors")
+             << ": max |u| " << e.max_abs_u << ", max |xdot| " << e.max_abs_xdot << ", overshoot "
+             << e.releases.at(0).max);
         CHECK(e.max_abs_u <= pb.limits.u_max);  // the runtime clamps: exactly within
         CHECK(e.force_excess == 0);
         // The velocity limit holds on the linear prediction; 0.01 m/s covers the nonlinear plant.

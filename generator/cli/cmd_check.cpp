@@ -11,8 +11,10 @@ namespace {
 
 int cmd_check(const std::string& file) {
     const LoadedProblem lp = load_problem(file);
-    if (lp.is_crane()) print_crane_summary(lp.crane);
-    else std::printf("mpQP file       %s\n", file.c_str());
+    if (lp.is_crane())
+        print_crane_summary(lp.crane);
+    else
+        std::printf("mpQP file       %s\n", file.c_str());
     print_dimensions(lp.mpqp);
     std::printf("ok\n");
     return 0;

@@ -23,7 +23,8 @@ struct ExploreArgs {
 int cmd_explore(const ExploreArgs& opt) {
     if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
-    if (opt.flash_budget < 1) throw OptionError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
+    if (opt.flash_budget < 1)
+        throw OptionError("--flash-budget = " + std::to_string(opt.flash_budget) + ": must be >= 1");
     require_threads(opt.threads);
     const OutputClaim claim("-o", opt.output, true, {opt.file, opt.search.scripts});
     ExploreOptions eo = explore_options(opt.search, opt.threads, opt.quiet);
@@ -44,9 +45,11 @@ int cmd_explore(const ExploreArgs& opt) {
 
 Command add_explore(CLI::App& app) {
     auto o = std::make_shared<ExploreArgs>();
-    auto* ex = app.add_subcommand("explore", "reduced formulations of a crane: size, flash and fidelity to the full MPC");
+    auto* ex =
+        app.add_subcommand("explore", "reduced formulations of a crane: size, flash and fidelity to the full MPC");
     ex->add_option("FILE", o->file, "crane parameter file (JSON)")->required();
-    ex->add_option("-o,--output", o->output, "output directory: table (md, csv, json), plot, chosen.json, cache/")->required();
+    ex->add_option("-o,--output", o->output, "output directory: table (md, csv, json), plot, chosen.json, cache/")
+        ->required();
     ex->add_option("--flash-budget", o->flash_budget,
                    "bytes of flash the chosen controller may take: tables and code on --target (default 32768)");
     add_search_options(ex, o->search, "");

@@ -18,9 +18,11 @@ void check_budget_options(const LoadedProblem& lp, const GenerateCliOptions& opt
         throw OptionError("--flash-budget = " + std::to_string(*opt.flash_budget) + ": must be >= 1");
     if (opt.exact) throw OptionError("--flash-budget and --exact exclude each other");
     if (opt.no_symmetry)
-        throw OptionError("--flash-budget and --no-symmetry exclude each other (the candidates are sized with symmetry)");
+        throw OptionError(
+            "--flash-budget and --no-symmetry exclude each other (the candidates are sized with symmetry)");
     if (!opt.partition.empty())
-        throw OptionError("--flash-budget and --partition exclude each other (a partition file is of the file's own formulation)");
+        throw OptionError(
+            "--flash-budget and --partition exclude each other (a partition file is of the file's own formulation)");
     if (!lp.is_crane()) throw OptionError("--flash-budget: " + lp.path + " is not a crane file");
 }
 
@@ -43,7 +45,9 @@ std::string explore_dir_of(const GenerateCliOptions& opt) {
     return (std::filesystem::path(opt.output) / "explore").string();
 }
 
-GenerateReport report_of(const GenerateCliOptions& opt) { return {opt.output, opt.real, opt.search.target, opt.partition}; }
+GenerateReport report_of(const GenerateCliOptions& opt) {
+    return {opt.output, opt.real, opt.search.target, opt.partition};
+}
 
 // The exploration's files and, when it generated one, the controller; verify's status when
 // the controller is the closest candidate outside the fit.
@@ -52,8 +56,9 @@ int write_budgeted(const LoadedProblem& lp, const BudgetedController& b, const G
     for (const std::string& w : b.exploration.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     write_exploration(lp, b.exploration, explore_dir);
     if (!b.fits() || (opt.strict && !b.within_fit()))
-        throw NumericalError("generate: " + no_fit_message(lp, b.exploration) + "; the table of every candidate is in " +
-                             explore_dir + "/explore.md" + (b.fits() ? " (--strict: nothing written)" : ""));
+        throw NumericalError("generate: " + no_fit_message(lp, b.exploration) +
+                             "; the table of every candidate is in " + explore_dir + "/explore.md" +
+                             (b.fits() ? " (--strict: nothing written)" : ""));
     write_controller(opt.output, b.generated.files);
     print_budget_choice(b, explore_dir);
     print_generate_result(lp.path, b.generated, report_of(opt));
@@ -114,18 +119,22 @@ int write_generated(const LoadedProblem& lp, const AutoController& r, const Gene
 Command add_generate(CLI::App& app) {
     auto file = std::make_shared<std::string>();
     auto o = std::make_shared<GenerateCliOptions>();
-    auto* generate = app.add_subcommand("generate", "the whole pipeline: alpha, solve, merge, tree, emit the C controller");
+    auto* generate =
+        app.add_subcommand("generate", "the whole pipeline: alpha, solve, merge, tree, emit the C controller");
     add_problem_file(generate, *file);
     generate->add_option("-o,--output", o->output, "output directory for the C files")->required();
     generate->add_option("--prefix", o->prefix, "C prefix of every symbol and file (default crane)");
-    generate->add_option("--real", o->real, "float (default), double, or q31 (int32 fixed point, for cores without an FPU)");
+    generate->add_option("--real", o->real,
+                         "float (default), double, or q31 (int32 fixed point, for cores without an FPU)");
     generate->add_option("--partition", o->partition, "use this partition file (empcc solve -o) instead of solving");
-    generate->add_option("--flash-budget", o->flash_budget,
-                         "bytes of flash, tables (of the --real type) and code (on --target): the file's own formulation if it "
-                         "fits, else the one closest to the full MPC within them (default 32768 when the file's own is "
-                         "estimated too large)");
-    generate->add_flag("--strict", o->strict,
-                       "with a budget: fail (exit 3) when no candidate keeps the fit to the full MPC, instead of writing the closest");
+    generate->add_option(
+        "--flash-budget", o->flash_budget,
+        "bytes of flash, tables (of the --real type) and code (on --target): the file's own formulation if it "
+        "fits, else the one closest to the full MPC within them (default 32768 when the file's own is "
+        "estimated too large)");
+    generate->add_flag(
+        "--strict", o->strict,
+        "with a budget: fail (exit 3) when no candidate keeps the fit to the full MPC, instead of writing the closest");
     generate->add_flag("--exact", o->exact, "the file's own formulation, however large");
     generate->add_flag("--no-symmetry", o->no_symmetry,
                        "full tables even when u0(-theta) = -u0(theta) holds (by default half, mirrored at run time)");

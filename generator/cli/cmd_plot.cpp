@@ -76,8 +76,9 @@ Command add_plot(CLI::App& app) {
     plot->add_option("-o,--output", a->output, "PNG file")->required();
     plot->add_option("--partition", a->partition, "use this partition file instead of solving");
     plot->add_option("--slice", a->slice, "the two parameters on the axes, e.g. 0,1 (default)");
-    plot->add_option("--at", a->at, "all parameters, comma-separated; the axes' entries are ignored "
-                                    "(default: the box's centre, a crane's w1 at alpha)");
+    plot->add_option("--at", a->at,
+                     "all parameters, comma-separated; the axes' entries are ignored "
+                     "(default: the box's centre, a crane's w1 at alpha)");
     plot->add_option("--pixels", a->pixels, "per axis (default 400)");
     plot->add_option("--threads", a->threads, "worker threads of the solve (default 2)");
     return {plot, [a] { return cmd_plot(*a); }};

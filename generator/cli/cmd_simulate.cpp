@@ -26,9 +26,12 @@ std::vector<std::string> parse_controllers(const std::string& text) {
     std::set<std::string> wanted;
     std::stringstream ss(text);
     for (std::string item; std::getline(ss, item, ',');) {
-        if (item == "all") wanted.insert({"mpc", "explicit", "zv"});
-        else if (item == "mpc" || item == "explicit" || item == "zv") wanted.insert(item);
-        else throw OptionError("--controller " + text + ": '" + item + "' is not one of mpc, explicit, zv, all");
+        if (item == "all")
+            wanted.insert({"mpc", "explicit", "zv"});
+        else if (item == "mpc" || item == "explicit" || item == "zv")
+            wanted.insert(item);
+        else
+            throw OptionError("--controller " + text + ": '" + item + "' is not one of mpc, explicit, zv, all");
     }
     std::vector<std::string> out;
     for (const char* c : {"mpc", "explicit", "zv"})
@@ -61,12 +64,14 @@ std::vector<std::string> write_simulation(const SimulationSetup& s, const Simula
     for (const ScenarioRun& r : sim.runs)
         write_csv(r, sim.plant, s.script, (std::filesystem::path(opt.output) / (r.controller + ".csv")).string());
     FigureSettings fig;
-    fig.title = opt.plant.empty() ? "exact parameters" : "plant " + std::filesystem::path(opt.plant).filename().string();
+    fig.title =
+        opt.plant.empty() ? "exact parameters" : "plant " + std::filesystem::path(opt.plant).filename().string();
     fig.limits = s.problem.limits;
     fig.dx_max = s.problem.dx_max;
     const std::vector<std::string> figures = write_figures(sim.runs, fig, opt.output);
     table = metrics_markdown(sim.runs, s.problem.dx_max);
-    write_files(opt.output, {{"metrics.md", table}, {"metrics.json", metrics_json(sim.runs, s.alpha.alpha, s.problem.dx_max)}});
+    write_files(opt.output,
+                {{"metrics.md", table}, {"metrics.json", metrics_json(sim.runs, s.alpha.alpha, s.problem.dx_max)}});
     return figures;
 }
 
@@ -83,11 +88,13 @@ void print_simulation(const SimulationSetup& s, const Simulation& sim, const Sim
     if (!s.alpha.warning.empty()) std::printf("warning         alpha: %s\n", s.alpha.warning.c_str());
     if (sim.native)
         std::printf("explicit        %s_mpc from %s (%s): %s\n", sim.native->prefix().c_str(),
-                    opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(),
-                    sim.native->real().c_str(), sim.counts.describe().c_str());
+                    opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(), sim.native->real().c_str(),
+                    sim.counts.describe().c_str());
     if (sim.reduced)
-        std::printf("formulation     explicit (and mpc_reduced) solve %s, alpha = %.9g m/s; mpc is the full formulation "
-                    "of %s\n", sim.reduced->problem.path.c_str(), sim.reduced->alpha, opt.file.c_str());
+        std::printf(
+            "formulation     explicit (and mpc_reduced) solve %s, alpha = %.9g m/s; mpc is the full formulation "
+            "of %s\n",
+            sim.reduced->problem.path.c_str(), sim.reduced->alpha, opt.file.c_str());
 }
 
 int cmd_simulate(const SimulateArgs& opt) {
@@ -120,7 +127,8 @@ Command add_simulate(CLI::App& app) {
     sim->add_option("--plant", o->plant, "crane file of the simulated plant (default FILE)");
     sim->add_option("--controller", o->controllers, "mpc, explicit, zv or all, comma-separated (default all)");
     sim->add_option("--events", o->events, "operator script (JSON; default: press 1 s, release 7 s, end 15 s)");
-    sim->add_option("--explicit", o->explicit_dir, "generated controller directory (default: generated into OUTPUT/controller)");
+    sim->add_option("--explicit", o->explicit_dir,
+                    "generated controller directory (default: generated into OUTPUT/controller)");
     sim->add_option("--threads", o->threads, "runs in parallel (default 2)");
     return {sim, [o] { return cmd_simulate(*o); }};
 }

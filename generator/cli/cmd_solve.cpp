@@ -35,8 +35,8 @@ void check_solve_options(const SolveArgs& opt) {
 
 bool run_sample_check(const MpQP& qp, const Partition& part, const SolveArgs& opt) {
     const double tol = law_match_tolerance(qp, part.tolerances);
-    const SampleCheck c =
-        sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol, seeds::solve_check, opt.threads);
+    const SampleCheck c = sample_check(qp, reference_oracle(), part, static_cast<std::size_t>(opt.samples), tol,
+                                       seeds::solve_check, opt.threads);
     print_sample_check(c, tol);
     return c.passed();
 }
@@ -49,8 +49,10 @@ CertifiedPartition solve_with_progress(const MpQP& qp, const SolveArgs& opt, dou
     mo.progress = solve_progress(opt.quiet, line);
     min_radius = mo.tol.min_radius;
     CertifiedPartition cp;
-    if (!opt.no_certificate) cp = solve_certified(qp, reference_oracle(), mo);
-    else cp.partition = solve_mpqp(qp, reference_oracle(), mo);
+    if (!opt.no_certificate)
+        cp = solve_certified(qp, reference_oracle(), mo);
+    else
+        cp.partition = solve_mpqp(qp, reference_oracle(), mo);
     if (mo.progress) line->close(cp.partition.regions.size(), cp.partition.seconds);
     return cp;
 }
@@ -77,7 +79,8 @@ int cmd_solve(const SolveArgs& opt) {
     if (!opt.output.empty()) claim.emplace("-o", opt.output, false, std::vector<std::string>{opt.file});
     const LoadedProblem lp = load_problem(opt.file);
     if (lp.levels.active())
-        throw InputError(opt.file + ": mpc.reference = \"operator\" is one problem per w1 value; generate, verify and "
+        throw InputError(opt.file +
+                         ": mpc.reference = \"operator\" is one problem per w1 value; generate, verify and "
                          "plot solve them (solve takes a continuous reference only)");
     double min_radius = 0;
     const CertifiedPartition cp = solve_with_progress(lp.mpqp, opt, min_radius);

@@ -31,9 +31,9 @@ void run_fidelity(const LoadedProblem& full, const LoadedProblem& reduced, const
                   const VerifyArgs& opt) {
     if (!opt.quiet) std::fprintf(stderr, "  verify: closed loop against the full MPC of %s\n", full.path.c_str());
     const double alpha = solve_alpha(release_problem(reduced.crane), reduced.crane.dx_max).alpha;
-    const FidelityReport f = fidelity_to_full_mpc(full.crane, reduced.crane, [&ctl] { return in_the_loop(ctl); }, alpha,
-                                                  opt.threads, opt.scripts.empty() ? std::vector<NamedScript>{}
-                                                                                   : read_operator_scripts(opt.scripts));
+    const FidelityReport f = fidelity_to_full_mpc(
+        full.crane, reduced.crane, [&ctl] { return in_the_loop(ctl); }, alpha, opt.threads,
+        opt.scripts.empty() ? std::vector<NamedScript>{} : read_operator_scripts(opt.scripts));
     print_fidelity(full, f);
 }
 
@@ -83,8 +83,8 @@ int cmd_verify(const VerifyArgs& opt) {
     print_verify_report(lp.path, opt.dir, ctl, part, rep, opt.partition, opt.tol.has_value(), opt.threads, vo.seed);
     if (!opt.quiet) std::fprintf(stderr, "  verify: generating the controller of %s again\n", lp.path.c_str());
     // The header names the input file (the full one for a reduced formulation's tables).
-    const Regeneration regen = compare_with_regenerated(reduced ? crane_problem(full.path, reduced->crane) : full, part, ctl,
-                                                        opt.threads);
+    const Regeneration regen =
+        compare_with_regenerated(reduced ? crane_problem(full.path, reduced->crane) : full, part, ctl, opt.threads);
     print_regeneration(regen, opt.file, reduced.has_value());
     if (reduced) run_fidelity(full, *reduced, ctl, opt);
     fail_unless_passed(rep, opt);
@@ -108,13 +108,15 @@ int verify_fallback(const std::string& file, const std::string& dir, int threads
 
 Command add_verify(CLI::App& app) {
     auto o = std::make_shared<VerifyArgs>();
-    auto* verify = app.add_subcommand("verify", "compare a generated controller with the online QP (random, facets, jog)");
+    auto* verify =
+        app.add_subcommand("verify", "compare a generated controller with the online QP (random, facets, jog)");
     add_problem_file(verify, o->file);
     verify->add_option("DIR", o->dir, "directory of the generated controller (empcc generate -o)")->required();
     verify->add_option("--samples", o->samples, "random parameters in the box (default 100000)");
     verify->add_option("--seed", o->seed, "seed of the random parameters (default: a fresh one, printed)");
     verify->add_option("--partition", o->partition, "partition file for the facet points instead of solving");
-    verify->add_option("--scripts", o->scripts, "operator scripts of the closed-loop report of a reduced formulation (JSON)");
+    verify->add_option("--scripts", o->scripts,
+                       "operator scripts of the closed-loop report of a reduced formulation (JSON)");
     verify->add_option("--tol", o->tol, "largest |du0| accepted (default 1e-3 u_max float, 1e-6 u_max double)");
     add_threads_quiet(verify, o->threads, o->quiet);
     return {verify, [o] { return cmd_verify(*o); }};

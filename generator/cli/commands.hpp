@@ -21,10 +21,10 @@ Command add_explore(CLI::App& app);
 struct GenerateCliOptions {
     std::string output, prefix = "crane", real = "float", partition;
     std::optional<long long> flash_budget;  // explore within it (crane files)
-    bool exact = false;                     // the file's formulation whatever its size
-    bool no_symmetry = false;               // full tables even when the problem is odd
-    bool strict = false;                    // with a budget: nothing unless a candidate keeps the fit
-    SearchCliOptions search;                // when exploring; its time limit also caps the file's own solve
+    bool exact = false;  // the file's formulation whatever its size
+    bool no_symmetry = false;  // full tables even when the problem is odd
+    bool strict = false;  // with a budget: nothing unless a candidate keeps the fit
+    SearchCliOptions search;  // when exploring; its time limit also caps the file's own solve
     int threads = 2;
     bool quiet = false;
 };

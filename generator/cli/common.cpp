@@ -16,9 +16,8 @@ SolveProgressLine::SolveProgressLine(std::string label) : label_(std::move(label
 
 void SolveProgressLine::report(std::size_t regions, std::size_t frontier, double t) {
     if (!tty_ && shown_ && t < last_ + 10) return;
-    std::fprintf(stderr, "%s  %s%zu regions, frontier %zu, %.0f regions/s, %.1f s%s", tty_ ? "\r" : "",
-                 label_.c_str(), regions, frontier, t > 0 ? static_cast<double>(regions) / t : 0.0, t,
-                 tty_ ? "   " : "\n");
+    std::fprintf(stderr, "%s  %s%zu regions, frontier %zu, %.0f regions/s, %.1f s%s", tty_ ? "\r" : "", label_.c_str(),
+                 regions, frontier, t > 0 ? static_cast<double>(regions) / t : 0.0, t, tty_ ? "   " : "\n");
     shown_ = true;
     last_ = t;
 }
@@ -118,14 +117,16 @@ void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& w
                     "seconds of solving a formulation before it counts as too large (default 60)" + when);
     sub->add_option("--max-candidates", o.max_candidates, "try only the N cheapest candidates (default 0: all)");
     sub->add_option("--scripts", o.scripts, "operator scripts to measure fidelity on (JSON; default built-in)");
-    sub->add_option("--target", o.target,
-                    "cortex-m4f (default), cortex-m0plus or other: whose code the flash budget counts besides the tables");
+    sub->add_option(
+        "--target", o.target,
+        "cortex-m4f (default), cortex-m0plus or other: whose code the flash budget counts besides the tables");
 }
 
 ExploreOptions explore_options(const SearchCliOptions& o, int threads, bool quiet) {
     if (!(o.time_limit > 0) || !std::isfinite(o.time_limit))
         throw OptionError("--time-limit = " + std::to_string(o.time_limit) + ": must be a finite number > 0");
-    if (o.max_candidates < 0) throw OptionError("--max-candidates = " + std::to_string(o.max_candidates) + ": must be >= 0");
+    if (o.max_candidates < 0)
+        throw OptionError("--max-candidates = " + std::to_string(o.max_candidates) + ": must be >= 0");
     ExploreOptions eo;
     eo.threads = threads;
     eo.solve_time_limit = o.time_limit;
@@ -138,9 +139,8 @@ ExploreOptions explore_options(const SearchCliOptions& o, int threads, bool quie
 
 std::vector<std::string> write_exploration(const LoadedProblem& lp, const ExploreResult& res,
                                            const std::string& output) {
-    std::vector<GeneratedFile> files = {{"explore.md", explore_markdown(res)},
-                                        {"explore.csv", explore_csv(res)},
-                                        {"explore.json", explore_json(res)}};
+    std::vector<GeneratedFile> files = {
+        {"explore.md", explore_markdown(res)}, {"explore.csv", explore_csv(res)}, {"explore.json", explore_json(res)}};
     if (res.chosen >= 0) {
         std::string description;
         const CraneProblem chosen = chosen_problem(lp, res, description);

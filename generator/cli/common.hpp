@@ -22,14 +22,14 @@ using Command = std::pair<CLI::App*, std::function<int()>>;
 // The solve's progress on stderr (unless --quiet): rewritten in place on a terminal; in a log
 // (stderr not a terminal) one line at the first report, then every 10 s, and one at the end.
 class SolveProgressLine {
-public:
+  public:
     explicit SolveProgressLine(std::string label);
     void report(std::size_t regions, std::size_t frontier, double t);
     // Ends the line drawn in place, before other progress lines follow.
     void end_line();
     void close(std::size_t regions, double seconds);
 
-private:
+  private:
     std::string label_;
     bool tty_, shown_ = false;
     double last_ = 0;
@@ -55,8 +55,8 @@ Partition cli_partition(const LoadedProblem& lp, const std::string& file, int th
 // The options of the search for a formulation, as explore and generate take them.
 struct SearchCliOptions {
     double time_limit = ExploreOptions{}.solve_time_limit;  // a formulation's solve [s]
-    long long max_candidates = 0;                           // the cheapest ones only; 0: all
-    std::string scripts;                                    // operator scripts file ("": built-in)
+    long long max_candidates = 0;  // the cheapest ones only; 0: all
+    std::string scripts;  // operator scripts file ("": built-in)
     std::string target = target_name(CodeTarget::CortexM4F);  // whose code the flash counts
 };
 void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& when);

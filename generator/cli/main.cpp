@@ -44,7 +44,8 @@ int run(const std::vector<Command>& commands) {
 int main(int argc, char** argv) {
     CLI::App app{"empcc: explicit-MPC compiler for overhead cranes (parametric QP -> C99 controller)"};
     app.require_subcommand(1);
-    app.footer("Exit codes: 0 ok, 1 usage error (a bad command line or option value), 2 bad input file, 3 numerical failure.");
+    app.footer(
+        "Exit codes: 0 ok, 1 usage error (a bad command line or option value), 2 bad input file, 3 numerical failure.");
     const std::vector<Command> commands = {add_check(app),    add_qp(app),       add_alpha(app),
                                            add_solve(app),    add_generate(app), add_plot(app),
                                            add_simulate(app), add_verify(app),   add_explore(app)};

@@ -15,8 +15,8 @@ void print_crane_summary(const CraneProblem& pb) {
     std::printf("crane file      %s\n", pb.source.c_str());
     std::printf("crane           mC = %g kg, mp = %g kg, l = %g m, Cc = %g N s/m, Cp = %g N m s/rad, g = %g m/s^2\n",
                 c.mC, c.mp, c.l, c.Cc, c.Cp, c.g);
-    std::printf("limits          u in [%g, %g] N, cart velocity in [%g, %g] m/s\n", pb.limits.u_min,
-                pb.limits.u_max, pb.limits.xdot_min, pb.limits.xdot_max);
+    std::printf("limits          u in [%g, %g] N, cart velocity in [%g, %g] m/s\n", pb.limits.u_min, pb.limits.u_max,
+                pb.limits.xdot_min, pb.limits.xdot_max);
     const std::string moves = static_cast<int>(pb.mpc.blocks.size()) == pb.mpc.c
                                   ? "no move blocking"
                                   : "the moves in " + std::to_string(pb.mpc.blocks.size()) + " blocks";
@@ -24,8 +24,8 @@ void print_crane_summary(const CraneProblem& pb) {
                 pb.mpc.p, pb.mpc.c, moves.c_str(), pb.mpc.tail == Tail::Zero ? "zero" : "hold", pb.mpc.lambda2,
                 pb.mpc.lambda_u);
     std::printf("                reference %s\n", pb.mpc.reference == ReferenceHandling::Continuous
-                                                    ? "continuous (w1 anywhere in its box)"
-                                                    : "operator (w1 only 0 and +-alpha: one table per value)");
+                                                      ? "continuous (w1 anywhere in its box)"
+                                                      : "operator (w1 only 0 and +-alpha: one table per value)");
     std::printf("                cart-velocity limit on %zu of %d prediction steps; dx_max = %g m\n",
                 pb.mpc.velocity_steps.size(), pb.mpc.p, pb.dx_max);
     std::printf("pendulum        natural period %.6g s (linear model, undamped)\n", pendulum_period(c));
@@ -110,9 +110,10 @@ void print_closed_loop(const CraneProblem& pb, const ReleaseProblem& rp, double 
                 alpha, jog.t_press, jog.t_release, jog.t_end, pb.mpc.Ts);
     std::printf("                overshoot after release: predicted (18) %.6f m\n", c.predicted);
     for (const auto& [name, o] : {std::pair{"linear", c.linear}, std::pair{"nonlinear", c.nonlinear}})
-        std::printf("  %-13s max %.6f m, final %.6f m; release state xdot = %.6f m/s, theta = %.3g rad, "
-                    "thetadot = %.3g rad/s\n",
-                    name, o.max, o.final, o.x_release(1), o.x_release(2), o.x_release(3));
+        std::printf(
+            "  %-13s max %.6f m, final %.6f m; release state xdot = %.6f m/s, theta = %.3g rad, "
+            "thetadot = %.3g rad/s\n",
+            name, o.max, o.final, o.x_release(1), o.x_release(2), o.x_release(3));
 }
 
 void print_alpha_result(const CraneProblem& pb, const ReleaseProblem& rp, const AlphaResult& r, double dx_max,
@@ -132,10 +133,11 @@ void print_alpha_result(const CraneProblem& pb, const ReleaseProblem& rp, const 
                 compress_rows(r.active_rows).c_str());
     std::printf("bracketing      alpha = %.12g m/s, f = %.3g m, %d reference QP solves\n", r.bracketing.alpha,
                 r.bracketing.f, r.bracketing.evaluations);
-    std::printf("Ipopt           alpha = %.12g m/s, %s, %d iterations, complementarity %.3g (eps %.0e), "
-                "overshoot %.12g m\n",
-                r.ipopt.alpha, r.ipopt.status.c_str(), r.ipopt.iterations, r.ipopt.complementarity, r.ipopt.eps,
-                r.ipopt.overshoot);
+    std::printf(
+        "Ipopt           alpha = %.12g m/s, %s, %d iterations, complementarity %.3g (eps %.0e), "
+        "overshoot %.12g m\n",
+        r.ipopt.alpha, r.ipopt.status.c_str(), r.ipopt.iterations, r.ipopt.complementarity, r.ipopt.eps,
+        r.ipopt.overshoot);
     std::printf("agreement       |Ipopt - bracketing| = %.2g m/s\n", std::abs(r.ipopt.alpha - r.bracketing.alpha));
 }
 
@@ -145,16 +147,18 @@ void print_partition_summary(const std::string& file, const MpQP& qp, const Part
     std::printf("problem         %s: %d variables, %d rows, %d parameters\n", file.c_str(), qp.n_vars(), qp.n_rows(),
                 qp.n_params());
     std::printf("regions         %zu (full-dimensional, Chebyshev radius > %g)\n", s.regions, min_radius);
-    std::printf("first-move laws %zu distinct; %zu regions with a constant (saturated) first move\n",
-                s.first_move_laws, s.constant_first_move);
+    std::printf("first-move laws %zu distinct; %zu regions with a constant (saturated) first move\n", s.first_move_laws,
+                s.constant_first_move);
     std::printf("facets          max %zu per region, mean %.1f\n", s.max_facets, s.mean_facets);
     std::printf("radii           min %.3g, median %.3g\n", s.min_radius, s.median_radius);
-    std::printf("exploration     %zu QPs across facets, %zu candidates not full-dimensional, %zu facets on the"
-                " infeasible boundary, %zu unresolved\n",
-                part.fallback_solves, part.rejected_candidates, part.infeasible_facets, part.unresolved.size());
-    std::printf("degeneracy      %zu regions dropped as copies of another active set's region, %zu same-law"
-                " partial overlaps kept\n",
-                part.duplicate_regions, part.overlapping_regions);
+    std::printf(
+        "exploration     %zu QPs across facets, %zu candidates not full-dimensional, %zu facets on the"
+        " infeasible boundary, %zu unresolved\n",
+        part.fallback_solves, part.rejected_candidates, part.infeasible_facets, part.unresolved.size());
+    std::printf(
+        "degeneracy      %zu regions dropped as copies of another active set's region, %zu same-law"
+        " partial overlaps kept\n",
+        part.duplicate_regions, part.overlapping_regions);
     std::printf("time            %.2f s (%.0f regions/s, %d threads)\n", part.seconds,
                 static_cast<double>(s.regions) / std::max(part.seconds, 1e-9), threads);
 }
@@ -162,16 +166,18 @@ void print_partition_summary(const std::string& file, const MpQP& qp, const Part
 void print_certificate(const CertifiedPartition& cp) {
     const CoverageCertificate& c = cp.certificate;
     if (cp.repairs > 0)
-        std::printf("repair          %d exploration round(s) from the regions the certificate found missing: "
-                    "%zu regions added\n",
-                    cp.repairs, cp.repaired_regions);
-    std::printf("certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "
-                "feasibility boundary, %zu uncovered (%zu of them with a region missing across), %zu "
-                "undecided; %zu overlapping facet pairs (%zu more thinner than %g, %zu more with the same "
-                "optimiser, within %.1e); %zu region(s) at the probe point (%.2f s)\n",
-                c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered, c.missing,
-                c.undecided, c.overlapping_facets, c.thin_overlaps, cp.partition.tolerances.thin_overlap, c.same_optimiser_overlaps, c.same_optimiser_gap,
-                c.multiplicity, c.seconds);
+        std::printf(
+            "repair          %d exploration round(s) from the regions the certificate found missing: "
+            "%zu regions added\n",
+            cp.repairs, cp.repaired_regions);
+    std::printf(
+        "certificate     %zu facets: %zu covered across (%zu only by several regions), %zu on the "
+        "feasibility boundary, %zu uncovered (%zu of them with a region missing across), %zu "
+        "undecided; %zu overlapping facet pairs (%zu more thinner than %g, %zu more with the same "
+        "optimiser, within %.1e); %zu region(s) at the probe point (%.2f s)\n",
+        c.facets, c.covered, c.facet_to_facet_failures, c.feasibility_boundary, c.uncovered, c.missing, c.undecided,
+        c.overlapping_facets, c.thin_overlaps, cp.partition.tolerances.thin_overlap, c.same_optimiser_overlaps,
+        c.same_optimiser_gap, c.multiplicity, c.seconds);
     if (!c.holes.empty())
         std::printf("                first hole at theta = (%s), on facet %d of region %zu\n",
                     join(c.holes[0].point).c_str(), c.holes[0].facet, c.holes[0].region);
@@ -187,25 +193,28 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
                 r.first_move.laws.size(), opt.partition.empty() ? "solved and certified in" : "read from --partition,",
                 r.solve_seconds);
     if (info.mirror_axis >= 0)
-        std::printf("symmetry        odd, u0(-theta) = -u0(theta): the tables cover theta[%d] >= 0, mirrored at run time\n",
-                    info.mirror_axis);
-    std::printf("merged          %zu regions after %zu merges (%zu neighbour pairs tested, %.1f s)", info.merged_regions,
-                r.merge.merges, r.merge.pairs_tested, r.merge.seconds);
+        std::printf(
+            "symmetry        odd, u0(-theta) = -u0(theta): the tables cover theta[%d] >= 0, mirrored at run time\n",
+            info.mirror_axis);
+    std::printf("merged          %zu regions after %zu merges (%zu neighbour pairs tested, %.1f s)",
+                info.merged_regions, r.merge.merges, r.merge.pairs_tested, r.merge.seconds);
     if (r.infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", r.infeasible_pieces);
     std::printf("\n");
-    std::printf("tree            %zu nodes, %zu leaves (%zu without a region, %zu forced, %zu of agreeing laws: "
-                "gap %.2g <= %.2g), %zu planes; %zu thin parts split out (> %.2g off the leaf's law); depth %d "
-                "worst, %.2f mean over the box (%.1f s)\n",
-                ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap,
-                r.tree_options.agree_tol, ts.planes, ts.thin_splits, r.tree_options.thin_tol, ts.depth, ts.mean_depth,
-                ts.seconds);
-    const CodeBytes code = code_bytes(parse_real(opt.real), static_cast<std::size_t>(info.box.lo.size()),
-                                      parse_target(opt.target));
-    std::printf("flash           %zu bytes on %s: tables %zu (planes %zu, nodes %zu, laws %zu, box %zu; %s, %s indices) "
-                "+ code %zu (%s)\n",
-                r.bytes.total(), opt.target.c_str(), r.bytes.tables(), r.bytes.planes, r.bytes.nodes, r.bytes.laws,
-                r.bytes.other, opt.real.c_str(), r.bytes.index_bytes == 4 ? "32-bit" : "16-bit",
-                r.bytes.code, code.basis.c_str());
+    std::printf(
+        "tree            %zu nodes, %zu leaves (%zu without a region, %zu forced, %zu of agreeing laws: "
+        "gap %.2g <= %.2g), %zu planes; %zu thin parts split out (> %.2g off the leaf's law); depth %d "
+        "worst, %.2f mean over the box (%.1f s)\n",
+        ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap,
+        r.tree_options.agree_tol, ts.planes, ts.thin_splits, r.tree_options.thin_tol, ts.depth, ts.mean_depth,
+        ts.seconds);
+    const CodeBytes code =
+        code_bytes(parse_real(opt.real), static_cast<std::size_t>(info.box.lo.size()), parse_target(opt.target));
+    std::printf(
+        "flash           %zu bytes on %s: tables %zu (planes %zu, nodes %zu, laws %zu, box %zu; %s, %s indices) "
+        "+ code %zu (%s)\n",
+        r.bytes.total(), opt.target.c_str(), r.bytes.tables(), r.bytes.planes, r.bytes.nodes, r.bytes.laws,
+        r.bytes.other, opt.real.c_str(), r.bytes.index_bytes == 4 ? "32-bit" : "16-bit", r.bytes.code,
+        code.basis.c_str());
     std::printf("written        ");
     for (const GeneratedFile& f : r.files) std::printf(" %s", f.name.c_str());
     std::printf(" in %s\n", opt.output.c_str());
@@ -216,7 +225,8 @@ void print_budget_choice(const BudgetedController& b, const std::string& explore
     const ExploreResult& e = b.exploration;
     const Fidelity& f = c.fidelity;
     std::size_t fits = 0;
-    for (const CandidateResult& r : e.candidates) fits += r.status == CandidateStatus::Generated && r.flash <= e.flash_budget;
+    for (const CandidateResult& r : e.candidates)
+        fits += r.status == CandidateStatus::Generated && r.flash <= e.flash_budget;
     if (c.candidate.as_written()) {
         std::printf("formulation     the file's own: %zu bytes of flash on %s fit the budget of %zu\n", c.flash,
                     target_name(e.target), e.flash_budget);
@@ -226,10 +236,11 @@ void print_budget_choice(const BudgetedController& b, const std::string& explore
     std::printf("formulation     %s, the closest to the full MPC of %zu candidates within %zu bytes%s: %s\n",
                 c.candidate.name.c_str(), fits, e.flash_budget, e.chosen_fits ? "" : " (OUTSIDE THE FIT)",
                 c.description.c_str());
-    std::printf("fidelity        overshoot gap %.3g m (paper jog %.3g nominal, %.3g with errors), |u - u_full| "
-                "max %.3g N, RMS %.3g N, sway while pressed %.3g rad (full MPC %.3g), residual sway %.3g rad (full MPC %.3g)\n",
-                f.overshoot_gap, f.jog_gap_nominal, f.jog_gap_errors, f.du_max, f.du_rms, f.sway_jog, e.reference.sway_jog,
-                f.residual_sway, e.reference.residual_sway);
+    std::printf(
+        "fidelity        overshoot gap %.3g m (paper jog %.3g nominal, %.3g with errors), |u - u_full| "
+        "max %.3g N, RMS %.3g N, sway while pressed %.3g rad (full MPC %.3g), residual sway %.3g rad (full MPC %.3g)\n",
+        f.overshoot_gap, f.jog_gap_nominal, f.jog_gap_errors, f.du_max, f.du_rms, f.sway_jog, e.reference.sway_jog,
+        f.residual_sway, e.reference.residual_sway);
     for (const FitBound& fb : candidate_bounds(e, c)) std::printf("fit             %s\n", fb.describe().c_str());
     std::printf("deciding bound  %s\n", deciding_bound(candidate_bounds(e, c)).name.c_str());
     std::printf("exploration     %s/explore.md (table of every candidate)\n", explore_dir.c_str());
@@ -241,11 +252,13 @@ void print_verify_report(const std::string& file, const std::string& dir, const 
     std::printf("controller      %s: %s_mpc (%s), u0 in [%g, %g]; generated from %s (%s)\n", dir.c_str(),
                 ctl.prefix().c_str(), ctl.real().c_str(), ctl.u_min(), ctl.u_max(), file.c_str(),
                 ctl.input_hash().c_str());
-    std::printf("reference       the exact online QP (CGAL) at every point; facet points from %zu regions (%s); "
-                "random points of seed %llu (--seed)\n",
-                part.regions.size(), partition_file.empty() ? "solved here" : partition_file.c_str(),
-                static_cast<unsigned long long>(seed));
-    if (tol_given) std::printf("tolerance       %.3g (--tol)\n", rep.tol);
+    std::printf(
+        "reference       the exact online QP (CGAL) at every point; facet points from %zu regions (%s); "
+        "random points of seed %llu (--seed)\n",
+        part.regions.size(), partition_file.empty() ? "solved here" : partition_file.c_str(),
+        static_cast<unsigned long long>(seed));
+    if (tol_given)
+        std::printf("tolerance       %.3g (--tol)\n", rep.tol);
     else
         std::printf("tolerance       %.3g (%g u_max, %s)\n", rep.tol, Tolerances{}.verify(ctl.real_double()),
                     ctl.real().c_str());
@@ -268,17 +281,22 @@ void print_verify_report(const std::string& file, const std::string& dir, const 
 // The closed loop of a reduced formulation's controller against the full MPC of the input file.
 void print_fidelity(const LoadedProblem& full, const FidelityReport& f) {
     const Fidelity& c = f.controller;
-    std::printf("\nfull MPC        %s (online, nonlinear crane): %zu runs, the operator scripts on the "
-                "nominal plant and on one with parameter errors\n", full.path.c_str(), f.runs);
-    std::printf("overshoot       at most %.3g m from the full MPC's after a release (paper jog: %.3g m nominal, "
-                "%.3g m with errors); the full MPC's largest %.3g m\n",
-                c.overshoot_gap, c.jog_gap_nominal, c.jog_gap_errors, f.reference.overshoot);
+    std::printf(
+        "\nfull MPC        %s (online, nonlinear crane): %zu runs, the operator scripts on the "
+        "nominal plant and on one with parameter errors\n",
+        full.path.c_str(), f.runs);
+    std::printf(
+        "overshoot       at most %.3g m from the full MPC's after a release (paper jog: %.3g m nominal, "
+        "%.3g m with errors); the full MPC's largest %.3g m\n",
+        c.overshoot_gap, c.jog_gap_nominal, c.jog_gap_errors, f.reference.overshoot);
     std::printf("force           |u - u_full| at most %.3g N, RMS %.3g N\n", c.du_max, c.du_rms);
     std::printf("sway            residual %.3g rad (full MPC %.3g), while pressed %.3g rad (full MPC %.3g)\n",
                 c.residual_sway, f.reference.residual_sway, c.sway_jog, f.reference.sway_jog);
-    std::printf("limits          force exceeded by %.3g N, cart velocity by %.3g m/s (full MPC %.3g N, %.3g m/s; beyond it "
-                "on the same run %.3g N, %.3g m/s)\n", c.force_excess, c.velocity_excess, f.reference.force_excess,
-                f.reference.velocity_excess, c.force_excess_gap, c.velocity_excess_gap);
+    std::printf(
+        "limits          force exceeded by %.3g N, cart velocity by %.3g m/s (full MPC %.3g N, %.3g m/s; beyond it "
+        "on the same run %.3g N, %.3g m/s)\n",
+        c.force_excess, c.velocity_excess, f.reference.force_excess, f.reference.velocity_excess, c.force_excess_gap,
+        c.velocity_excess_gap);
     const std::vector<FitBound> bounds = fit_bounds(c, full.crane, f.run_names);
     for (const FitBound& b : bounds) std::printf("fit             %s\n", b.describe().c_str());
     std::printf("deciding bound  %s; %s\n", deciding_bound(bounds).name.c_str(),
@@ -286,15 +304,17 @@ void print_fidelity(const LoadedProblem& full, const FidelityReport& f) {
 }
 
 void print_sample_check(const SampleCheck& c, double tol) {
-    std::printf("sampled check   %zu samples (%zu decided by the exact QP, the others by the fast QP and the law's KKT "
-                "residual): %zu infeasible, %zu not located, %zu laws off by more than %.3g; max |U - U_ref| = %.3g\n",
-                c.samples, c.exact, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);
+    std::printf(
+        "sampled check   %zu samples (%zu decided by the exact QP, the others by the fast QP and the law's KKT "
+        "residual): %zu infeasible, %zu not located, %zu laws off by more than %.3g; max |U - U_ref| = %.3g\n",
+        c.samples, c.exact, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);
 }
 
 void print_regeneration(const Regeneration& regen, const std::string& file, bool reduced) {
     if (regen.identical)
         std::printf("regenerated     identical: the files are byte for byte what empcc %s generates from %s%s\n",
-                    generator_version, file.c_str(), reduced ? " (the closed-loop account in the header aside, measured below)" : "");
+                    generator_version, file.c_str(),
+                    reduced ? " (the closed-loop account in the header aside, measured below)" : "");
     else
         std::printf("regenerated     differs: %s (not what empcc %s generates from %s; judged by behaviour alone)\n",
                     regen.difference.c_str(), generator_version, file.c_str());

@@ -33,7 +33,8 @@ std::multiset<FileId> protected_inputs;
 
 bool is_protected(const struct stat& st) {
     const std::lock_guard<std::mutex> lock(inputs_mutex);
-    return protected_inputs.count({static_cast<unsigned long long>(st.st_dev), static_cast<unsigned long long>(st.st_ino)}) > 0;
+    return protected_inputs.count(
+               {static_cast<unsigned long long>(st.st_dev), static_cast<unsigned long long>(st.st_ino)}) > 0;
 }
 
 // 8 random hex digits: a name no one can plant in advance.
@@ -88,7 +89,8 @@ void walk_below_claim(const fs::path& dir, bool create) {
         return;
     }
     fs::path d = top;
-    for (auto it = std::mismatch(top.begin(), top.end(), target.begin(), target.end()).second; it != target.end(); ++it) {
+    for (auto it = std::mismatch(top.begin(), top.end(), target.begin(), target.end()).second; it != target.end();
+         ++it) {
         d /= *it;
         struct stat st {};
         if (::lstat(d.c_str(), &st) != 0) {
@@ -120,8 +122,10 @@ struct AtomicFile::Stream : std::streambuf {
         for (char* p = pbase(); p < pptr() && error == 0;) {
             const ssize_t n = ::write(fd, p, static_cast<std::size_t>(pptr() - p));
             if (n < 0 && errno == EINTR) continue;
-            if (n < 0) error = errno;
-            else p += n;
+            if (n < 0)
+                error = errno;
+            else
+                p += n;
         }
         setp(buffer, buffer + sizeof buffer);
         return error == 0;
@@ -222,9 +226,11 @@ OutputClaim::OutputClaim(const std::string& option, const std::string& path, boo
         // the name itself (a symlink there would be replaced) and the file it leads to
         for (const fs::path& p : {resolved(abs.parent_path()) / abs.filename(), resolved(abs)}) {
             if (is_dir && within(p, out))
-                throw InputError(in + ": an input of this run lies in the output directory " + named +
-                                 ", whose files the run replaces: choose another output directory or move the file out");
-            if (!is_dir && p == out) throw InputError(named + ": is the input " + in + " itself: choose another output file");
+                throw InputError(
+                    in + ": an input of this run lies in the output directory " + named +
+                    ", whose files the run replaces: choose another output directory or move the file out");
+            if (!is_dir && p == out)
+                throw InputError(named + ": is the input " + in + " itself: choose another output file");
         }
     }
 
@@ -234,7 +240,8 @@ OutputClaim::OutputClaim(const std::string& option, const std::string& path, boo
     walk_below_claim(written, false);
     const fs::path dir = is_dir ? out : out.parent_path();
     std::error_code ec;
-    for (fs::path d = dir; !d.empty() && !fs::exists(d, ec); d = d.parent_path()) created_.insert(created_.begin(), d.string());
+    for (fs::path d = dir; !d.empty() && !fs::exists(d, ec); d = d.parent_path())
+        created_.insert(created_.begin(), d.string());
     fs::create_directories(dir, ec);
     if (ec) {
         created_.clear();
@@ -258,8 +265,10 @@ OutputClaim::OutputClaim(const std::string& option, const std::string& path, boo
                         " (it holds the directory's lock): wait for it to end, or choose another output");
             break;
         }
-        struct stat held {}, now {};
-        if (::fstat(fd_, &held) == 0 && ::stat(dir.c_str(), &now) == 0 && held.st_dev == now.st_dev && held.st_ino == now.st_ino)
+        struct stat held {
+        }, now{};
+        if (::fstat(fd_, &held) == 0 && ::stat(dir.c_str(), &now) == 0 && held.st_dev == now.st_dev &&
+            held.st_ino == now.st_ino)
             break;
         ::close(fd_);
         fd_ = -1;

@@ -22,7 +22,7 @@ struct GeneratedFile {
 // claimed output directory, a symlink among the directories between it and path is an
 // InputError naming it, when the temporary is made and again before the rename.
 class AtomicFile {
-public:
+  public:
     explicit AtomicFile(const std::string& path);
     ~AtomicFile();
     AtomicFile(const AtomicFile&) = delete;
@@ -36,7 +36,7 @@ public:
     // (OutputClaim); the temporary is removed then.
     void commit();
 
-private:
+  private:
     struct Stream;
     std::string path_, temp_;
     int fd_ = -1;
@@ -75,15 +75,16 @@ bool is_temporary_name(const std::string& file_name);
 //     through a symlink below it (make_directories, AtomicFile); a claim inside another's
 //     directory is refused where such a symlink lies between the two.
 class OutputClaim {
-public:
-    OutputClaim(const std::string& option, const std::string& path, bool is_dir, const std::vector<std::string>& inputs);
+  public:
+    OutputClaim(const std::string& option, const std::string& path, bool is_dir,
+                const std::vector<std::string>& inputs);
     ~OutputClaim();
     OutputClaim(const OutputClaim&) = delete;
     OutputClaim& operator=(const OutputClaim&) = delete;
 
-private:
+  private:
     int fd_ = -1;
-    std::string dir_;                   // the claimed directory, absolute, lexically normal
+    std::string dir_;  // the claimed directory, absolute, lexically normal
     std::vector<std::string> created_;  // directories made here, deepest last
     std::vector<std::pair<unsigned long long, unsigned long long>> inputs_;  // (device, inode)
 };

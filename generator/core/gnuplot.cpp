@@ -19,9 +19,7 @@ namespace empcc {
 namespace {
 
 // A relative path as ./path: no leading '-' (an option) or special name.
-std::string anchored(const std::string& path) {
-    return std::filesystem::path(path).is_absolute() ? path : "./" + path;
-}
+std::string anchored(const std::string& path) { return std::filesystem::path(path).is_absolute() ? path : "./" + path; }
 
 // gnuplot script, its output merged into ours: its exit status, -1 if it cannot be started.
 int run_gnuplot_process(const std::string& script) {
@@ -69,12 +67,14 @@ void run_gnuplot(const std::string& commands, const std::string& png, int width,
     // could have planted), the script a temporary that goes with this call.
     AtomicFile out(png), script(png + ".gp");
     script.out() << "set terminal pngcairo size " << width << "," << height << "\nset output "
-                 << gnuplot_file(out.temp_path()) << "\n" << commands;
+                 << gnuplot_file(out.temp_path()) << "\n"
+                 << commands;
     script.out().flush();
     if (!script.out()) throw InputError(png + ": cannot write the plot script next to it");
     const int rc = run_gnuplot_process(script.temp_path());
     if (rc != 0)
-        throw InputError(png + ": gnuplot failed or is missing (Debian: gnuplot-nox), exit status " + std::to_string(rc));
+        throw InputError(png + ": gnuplot failed or is missing (Debian: gnuplot-nox), exit status " +
+                         std::to_string(rc));
     out.commit();
 }
 

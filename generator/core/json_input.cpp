@@ -36,9 +36,12 @@ void check_json_shape(const std::string& text, const std::string& source) {
         const char c = text[i];
         if (c == '\0') throw InputError(source + ": invalid JSON: NUL byte at offset " + std::to_string(i));
         if (in_string) {
-            if (escaped) escaped = false;
-            else if (c == '\\') escaped = true;
-            else if (c == '"') in_string = false;
+            if (escaped)
+                escaped = false;
+            else if (c == '\\')
+                escaped = true;
+            else if (c == '"')
+                in_string = false;
         } else if (c == '"') {
             in_string = true;
         } else if (c == '[' || c == '{') {
@@ -58,10 +61,13 @@ json parse_json(const std::string& json_text, const std::string& source) {
     // A key twice in one object: nlohmann keeps the last, which hides a typo'd override.
     std::vector<std::set<std::string>> keys;
     const json::parser_callback_t unique_keys = [&](int, json::parse_event_t event, json& parsed) {
-        if (event == json::parse_event_t::object_start) keys.emplace_back();
-        else if (event == json::parse_event_t::object_end) keys.pop_back();
+        if (event == json::parse_event_t::object_start)
+            keys.emplace_back();
+        else if (event == json::parse_event_t::object_end)
+            keys.pop_back();
         else if (event == json::parse_event_t::key && !keys.back().insert(parsed.get<std::string>()).second)
-            throw InputError(source + ": invalid JSON: key \"" + parsed.get<std::string>() + "\" appears twice in one object");
+            throw InputError(source + ": invalid JSON: key \"" + parsed.get<std::string>() +
+                             "\" appears twice in one object");
         return true;
     };
     try {

@@ -16,7 +16,8 @@ void set_kkt_residuals(const MpQP& qp, const Eigen::VectorXd& theta, QPSolution&
     sol.objective = 0.5 * sol.U.dot(HU) + q.dot(sol.U);
     sol.stationarity = inf_norm(HU + q + Atl) / (1 + inf_norm(HU) + inf_norm(q) + inf_norm(Atl));
     sol.primal = slack.size() ? std::max(0.0, -slack.minCoeff()) / (1 + inf_norm(rhs)) : 0.0;
-    sol.complementarity = slack.size() ? inf_norm(sol.lambda.cwiseProduct(slack)) / (1 + inf_norm(q) * inf_norm(sol.U)) : 0.0;
+    sol.complementarity =
+        slack.size() ? inf_norm(sol.lambda.cwiseProduct(slack)) / (1 + inf_norm(q) * inf_norm(sol.U)) : 0.0;
 }
 
 std::vector<std::uint16_t> QPSolution::optimal_active_set() const {

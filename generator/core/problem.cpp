@@ -93,8 +93,8 @@ ParamBox parse_theta_box(const Node& top, Eigen::Index d) {
 MpQP parse_mpqp(const std::string& json_text, const std::string& source) {
     const json root = parse_json(json_text, source);
     const Node top{root, "", source};
-    check_object(top, {"description", "H", "f", "F", "A", "b", "S", "theta_min", "theta_max", "theta_names",
-                       "row_names"});
+    check_object(top,
+                 {"description", "H", "f", "F", "A", "b", "S", "theta_min", "theta_max", "theta_names", "row_names"});
     if (auto d = find(top, "description")) text(*d);
     MpQP q;
     q.H = parse_hessian(required(top, "H"));
@@ -134,12 +134,14 @@ MpQP load_mpqp(const std::string& path) { return parse_mpqp(read_file(path), pat
 void check_solvable(const MpQP& qp, const std::string& what, const std::string& hessian_field) {
     constexpr double max_entry = max_solvable_entry;
     constexpr double max_condition = Tolerances::max_condition;
-    const std::pair<const char*, const Eigen::MatrixXd*> mats[] = {{"H", &qp.H}, {"F", &qp.F}, {"A", &qp.A}, {"S", &qp.S}};
+    const std::pair<const char*, const Eigen::MatrixXd*> mats[] = {
+        {"H", &qp.H}, {"F", &qp.F}, {"A", &qp.A}, {"S", &qp.S}};
     const std::pair<const char*, const Eigen::VectorXd*> vecs[] = {{"f", &qp.f}, {"b", &qp.b}};
     const auto bad = [&](const char* name, double v) {
         char msg[160];
-        std::snprintf(msg, sizeof msg, ": the QP's %s has an entry %g: every entry must be finite and at most %g in magnitude",
-                      name, v, max_entry);
+        std::snprintf(msg, sizeof msg,
+                      ": the QP's %s has an entry %g: every entry must be finite and at most %g in magnitude", name, v,
+                      max_entry);
         throw InputError(what + msg);
     };
     for (const auto& [name, m] : mats)
@@ -152,12 +154,13 @@ void check_solvable(const MpQP& qp, const std::string& what, const std::string& 
     const double lo = es.eigenvalues().minCoeff(), hi = es.eigenvalues().maxCoeff();
     if (es.info() != Eigen::Success || !(lo > 0) || !(hi <= max_condition * lo)) {
         char msg[200];
-        std::snprintf(msg, sizeof msg, ": the QP Hessian has eigenvalues in [%g, %g]: it must be positive definite with a "
-                      "condition number of at most %g", lo, hi, max_condition);
+        std::snprintf(msg, sizeof msg,
+                      ": the QP Hessian has eigenvalues in [%g, %g]: it must be positive definite with a "
+                      "condition number of at most %g",
+                      lo, hi, max_condition);
         throw InputError(what + ": " + hessian_field + msg);
     }
 }
-
 
 MpQP fix_parameter(const MpQP& qp, int index, double value) {
     const Eigen::Index d = qp.F.cols(), j = index;
@@ -189,7 +192,8 @@ Eigen::VectorXd ReferenceLevels::snap(const Eigen::VectorXd& theta) const {
     double& w = t(index);
     double best = values.front();
     for (double v : values)
-        if (std::abs(w - v) < std::abs(w - best) || (std::abs(w - v) == std::abs(w - best) && std::abs(v) < std::abs(best)))
+        if (std::abs(w - v) < std::abs(w - best) ||
+            (std::abs(w - v) == std::abs(w - best) && std::abs(v) < std::abs(best)))
             best = v;
     w = best;
     return t;

@@ -18,7 +18,7 @@ struct ParamBox {
 // controller answers at the nearest value, so the slab of the box around each value is one
 // problem in the other parameters.
 struct ReferenceLevels {
-    int index = -1;              // the coordinate of theta restricted; -1: none (continuous)
+    int index = -1;  // the coordinate of theta restricted; -1: none (continuous)
     std::vector<double> values;  // ascending, each inside the box
     bool active() const { return index >= 0; }
     // theta with that coordinate replaced by the nearest value (ties: the smaller |value|).

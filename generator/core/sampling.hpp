@@ -32,13 +32,13 @@ constexpr std::uint64_t verify = 1;
 
 // splitmix64: a 64-bit state advanced by a constant, each output a mix of it.
 class SplitMix64 {
-public:
+  public:
     explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
     std::uint64_t next();
     // Uniform in [0, 1): the top 53 bits times 2^-53.
     double uniform();
 
-private:
+  private:
     std::uint64_t state_;
 };
 

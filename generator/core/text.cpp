@@ -44,12 +44,18 @@ std::string c_comment_text(const std::string& s) {
     for (std::size_t i = 0; i < s.size(); ++i) {
         const unsigned char c = static_cast<unsigned char>(s[i]);
         const char prev = i > 0 ? s[i - 1] : '\0';
-        if (control_byte(s[i]) || c >= 0x80 || c == ':') out += hex_byte(s[i]);
-        else if (c == '\\') out += "\\\\";
-        else if (c == '/' && (i == 0 || prev == '*')) out += "\\/";
-        else if (c == '*' && (prev == '/' || i + 1 == s.size())) out += "\\*";
-        else if (c == '?' && prev == '?') out += "\\?";
-        else out += static_cast<char>(c);
+        if (control_byte(s[i]) || c >= 0x80 || c == ':')
+            out += hex_byte(s[i]);
+        else if (c == '\\')
+            out += "\\\\";
+        else if (c == '/' && (i == 0 || prev == '*'))
+            out += "\\/";
+        else if (c == '*' && (prev == '/' || i + 1 == s.size()))
+            out += "\\*";
+        else if (c == '?' && prev == '?')
+            out += "\\?";
+        else
+            out += static_cast<char>(c);
     }
     return out;
 }
@@ -57,10 +63,14 @@ std::string c_comment_text(const std::string& s) {
 std::string markdown_text(const std::string& s) {
     std::string out;
     for (const char c : s) {
-        if (control_byte(c)) out += hex_byte(c);
-        else if (c == '<') out += "&lt;";
-        else if (std::string_view("|\\[]()!`*_").find(c) != std::string_view::npos) out += std::string("\\") + c;
-        else out += c;
+        if (control_byte(c))
+            out += hex_byte(c);
+        else if (c == '<')
+            out += "&lt;";
+        else if (std::string_view("|\\[]()!`*_").find(c) != std::string_view::npos)
+            out += std::string("\\") + c;
+        else
+            out += c;
     }
     return out;
 }

@@ -18,18 +18,28 @@ struct Choice {
     bool engine;
 };
 constexpr Choice choices[] = {
-    {"min_radius", &Tolerances::min_radius, true},     {"same_plane", &Tolerances::same_plane, true},
-    {"vertex", &Tolerances::vertex, true},             {"plane_key", &Tolerances::plane_key, true},
+    {"min_radius", &Tolerances::min_radius, true},
+    {"same_plane", &Tolerances::same_plane, true},
+    {"vertex", &Tolerances::vertex, true},
+    {"plane_key", &Tolerances::plane_key, true},
     {"parallel", &Tolerances::parallel, true},
-    {"cover", &Tolerances::cover, true},               {"thin_overlap", &Tolerances::thin_overlap, true},
-    {"same_optimiser", &Tolerances::same_optimiser, true}, {"law_match", &Tolerances::law_match, true},
-    {"law_key", &Tolerances::law_key, true},           {"probe_inside", &Tolerances::probe_inside, true},
-    {"law_identity", &Tolerances::law_identity, false}, {"merge", &Tolerances::merge, false},
-    {"merge_refusal", &Tolerances::merge_refusal, false}, {"keep_radius", &Tolerances::keep_radius, false},
-    {"cap_min_radius", &Tolerances::cap_min_radius, false}, {"plane_share", &Tolerances::plane_share, false},
+    {"cover", &Tolerances::cover, true},
+    {"thin_overlap", &Tolerances::thin_overlap, true},
+    {"same_optimiser", &Tolerances::same_optimiser, true},
+    {"law_match", &Tolerances::law_match, true},
+    {"law_key", &Tolerances::law_key, true},
+    {"probe_inside", &Tolerances::probe_inside, true},
+    {"law_identity", &Tolerances::law_identity, false},
+    {"merge", &Tolerances::merge, false},
+    {"merge_refusal", &Tolerances::merge_refusal, false},
+    {"keep_radius", &Tolerances::keep_radius, false},
+    {"cap_min_radius", &Tolerances::cap_min_radius, false},
+    {"plane_share", &Tolerances::plane_share, false},
     {"agree", &Tolerances::agree, false},
-    {"thin_float", &Tolerances::thin_float, false},     {"thin_double", &Tolerances::thin_double, false},
-    {"verify_float", &Tolerances::verify_float, false}, {"verify_double", &Tolerances::verify_double, false},
+    {"thin_float", &Tolerances::thin_float, false},
+    {"thin_double", &Tolerances::thin_double, false},
+    {"verify_float", &Tolerances::verify_float, false},
+    {"verify_double", &Tolerances::verify_double, false},
 };
 
 }  // namespace

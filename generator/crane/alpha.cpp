@@ -17,7 +17,7 @@ namespace empcc {
 namespace {
 
 constexpr double agreement_tol = 1e-6;  // m/s, Ipopt vs bracketing: two independent solvers must agree
-constexpr double root_tol = 1e-12;      // m on f, m/s on the bracket width
+constexpr double root_tol = 1e-12;  // m on f, m/s on the bracket width
 
 std::string fmt(double v) {
     std::ostringstream s;
@@ -41,8 +41,8 @@ void check_monotone(std::vector<Sample> seen) {
     std::sort(seen.begin(), seen.end(), [](const Sample& a, const Sample& b) { return a.alpha < b.alpha; });
     for (size_t i = 1; i < seen.size(); ++i)
         if (seen[i].f < seen[i - 1].f - root_tol)
-            throw NumericalError("the predicted overshoot decreases from alpha = " + fmt(seen[i - 1].alpha) +
-                                 " to " + fmt(seen[i].alpha) + " m/s: (19) may have several roots");
+            throw NumericalError("the predicted overshoot decreases from alpha = " + fmt(seen[i - 1].alpha) + " to " +
+                                 fmt(seen[i].alpha) + " m/s: (19) may have several roots");
 }
 
 // Secant through the two latest iterates (Dekker), bisection when the step leaves the
@@ -79,13 +79,13 @@ RootSearch bracket_root(const ReleaseProblem& rp, double dx_max, Sample lo, Samp
 // multipliers are lambda_hat_i = a_i lambda_i / h.
 struct ScaledKKT {
     double sigma = 1, h = 1;
-    Eigen::MatrixXd H;       // sigma^2 H / h
+    Eigen::MatrixXd H;  // sigma^2 H / h
     Eigen::VectorXd q0, q1;  // sigma (f, F e1) / h: q(alpha) = q0 + alpha q1
-    Eigen::MatrixXd A;       // sigma A_i / a_i
+    Eigen::MatrixXd A;  // sigma A_i / a_i
     Eigen::VectorXd r0, r1;  // (b, S e1)_i / a_i: rhs(alpha) = r0 + alpha r1
-    Eigen::VectorXd a;       // a_i = |sigma A_i|
-    Eigen::VectorXd d1;      // (18): DeltaX = alpha d1 + Gv v, d1 = F0 e2 (x0 = alpha e2)
-    Eigen::MatrixXd Gv;      // sigma G0
+    Eigen::VectorXd a;  // a_i = |sigma A_i|
+    Eigen::VectorXd d1;  // (18): DeltaX = alpha d1 + Gv v, d1 = F0 e2 (x0 = alpha e2)
+    Eigen::MatrixXd Gv;  // sigma G0
 };
 
 ScaledKKT scale_kkt(const ReleaseProblem& rp, double sigma) {
@@ -116,13 +116,18 @@ ScaledKKT scale_kkt(const ReleaseProblem& rp, double sigma) {
 // Everything is linear except the m bilinear complementarity rows, so the Jacobian has a
 // constant sparse part and the Hessian of the Lagrangian m entries.
 class ReleaseNLP : public Ipopt::TNLP {
-public:
+  public:
     using Index = Ipopt::Index;
     using Number = Ipopt::Number;
 
     ReleaseNLP(const ScaledKKT& k, double xdot_max, double dx_max, Eigen::VectorXd z0)
-        : k_(k), xdot_max_(xdot_max), dx_max_(dx_max), n_(static_cast<int>(k.H.rows())),
-          m_(static_cast<int>(k.A.rows())), p_(static_cast<int>(k.Gv.rows())), z_(std::move(z0)) {
+        : k_(k),
+          xdot_max_(xdot_max),
+          dx_max_(dx_max),
+          n_(static_cast<int>(k.H.rows())),
+          m_(static_cast<int>(k.A.rows())),
+          p_(static_cast<int>(k.Gv.rows())),
+          z_(std::move(z0)) {
         // Constant Jacobian entries, row by row; the complementarity rows come last.
         for (int i = 0; i < n_; ++i) {
             add(i, 0, k.q1(i));
@@ -247,8 +252,8 @@ public:
         return true;
     }
 
-    void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* zl, const Number* zu,
-                           Index m, const Number*, const Number* lambda, Number, const Ipopt::IpoptData*,
+    void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* zl, const Number* zu, Index m,
+                           const Number*, const Number* lambda, Number, const Ipopt::IpoptData*,
                            Ipopt::IpoptCalculatedQuantities*) override {
         z_ = Eigen::Map<const Eigen::VectorXd>(x, n);
         zl_ = Eigen::Map<const Eigen::VectorXd>(zl, n);
@@ -256,7 +261,7 @@ public:
         mult_ = Eigen::Map<const Eigen::VectorXd>(lambda, m);
     }
 
-private:
+  private:
     int n_vars() const { return 1 + n_ + 2 * m_; }
     int iv(int j) const { return 1 + j; }
     int il(int r) const { return 1 + n_ + r; }
@@ -278,15 +283,24 @@ private:
 
 std::string status_name(Ipopt::ApplicationReturnStatus s) {
     switch (s) {
-        case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-        case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-        case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-        case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-        case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-        case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-        case Ipopt::Restoration_Failed: return "Restoration_Failed";
-        case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-        default: return "ApplicationReturnStatus " + std::to_string(static_cast<int>(s));
+        case Ipopt::Solve_Succeeded:
+            return "Solve_Succeeded";
+        case Ipopt::Solved_To_Acceptable_Level:
+            return "Solved_To_Acceptable_Level";
+        case Ipopt::Infeasible_Problem_Detected:
+            return "Infeasible_Problem_Detected";
+        case Ipopt::Search_Direction_Becomes_Too_Small:
+            return "Search_Direction_Becomes_Too_Small";
+        case Ipopt::Diverging_Iterates:
+            return "Diverging_Iterates";
+        case Ipopt::Maximum_Iterations_Exceeded:
+            return "Maximum_Iterations_Exceeded";
+        case Ipopt::Restoration_Failed:
+            return "Restoration_Failed";
+        case Ipopt::Error_In_Step_Computation:
+            return "Error_In_Step_Computation";
+        default:
+            return "ApplicationReturnStatus " + std::to_string(static_cast<int>(s));
     }
 }
 
@@ -309,7 +323,9 @@ ReleaseProblem release_problem(const CraneQP& qp, const CraneProblem& problem) {
             problem.limits.xdot_max};
 }
 
-ReleaseProblem release_problem(const CraneProblem& problem) { return release_problem(build_crane_qp(problem), problem); }
+ReleaseProblem release_problem(const CraneProblem& problem) {
+    return release_problem(build_crane_qp(problem), problem);
+}
 
 Eigen::VectorXd release_theta(double alpha) { return Eigen::Vector4d(alpha, 0, 0, 0); }
 
@@ -331,11 +347,11 @@ void check_dx_max(const ReleaseProblem& rp, double dx_max, double reachable) {
     const FieldRange& range = *field_range("dx_max");
     if (dx_max >= range.lo && dx_max <= range.hi) return;
     if (std::isfinite(dx_max) && dx_max > 0)
-        throw InputError("dx_max = " + fmt(dx_max) + " m: must satisfy " + fmt(range.lo) + " <= dx_max <= " + fmt(range.hi) +
-                         " m (" + range.why + ")");
+        throw InputError("dx_max = " + fmt(dx_max) + " m: must satisfy " + fmt(range.lo) +
+                         " <= dx_max <= " + fmt(range.hi) + " m (" + range.why + ")");
     throw InputError("dx_max = " + fmt(dx_max) + " m cannot be met: the overshoot reachable with alpha in (0, " +
-                     fmt(rp.xdot_max) + "] m/s is (0, " + fmt(reachable) + "] m (larger dx_max give alpha = " +
-                     fmt(rp.xdot_max) + ")");
+                     fmt(rp.xdot_max) + "] m/s is (0, " + fmt(reachable) +
+                     "] m (larger dx_max give alpha = " + fmt(rp.xdot_max) + ")");
 }
 }  // namespace
 

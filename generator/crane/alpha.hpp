@@ -22,10 +22,10 @@ namespace empcc {
 
 // The data of (19) for one QP (12).
 struct ReleaseProblem {
-    MpQP qp;             // (12) in mpQP form, theta = (cart velocity, sway angle, sway rate, w1)
+    MpQP qp;  // (12) in mpQP form, theta = (cart velocity, sway angle, sway rate, w1)
     Eigen::MatrixXd F0;  // (18): p x 4, payload position y0(k+1..k+p) from x(k)
     Eigen::MatrixXd G0;  // (18): p x n
-    double xdot_max = 0; // alpha ranges over (0, xdot_max]
+    double xdot_max = 0;  // alpha ranges over (0, xdot_max]
 };
 
 ReleaseProblem release_problem(const CraneQP& qp, const CraneProblem& problem);
@@ -38,8 +38,8 @@ Eigen::VectorXd release_theta(double alpha);
 struct Overshoot {
     double alpha = 0;
     Eigen::VectorXd DeltaX;  // predicted travel after release, steps 1..p
-    double max = 0;          // max(DeltaX)
-    int peak_step = 0;       // 1-based step of the max (= p: the horizon may be too short)
+    double max = 0;  // max(DeltaX)
+    int peak_step = 0;  // 1-based step of the max (= p: the horizon may be too short)
     QPSolution U0;
 };
 Overshoot predicted_overshoot(const ReleaseProblem& rp, double alpha);
@@ -47,25 +47,25 @@ Overshoot predicted_overshoot(const ReleaseProblem& rp, double alpha);
 // Bracketing cross-check: secant on f with a bisection safeguard.
 struct RootSearch {
     double alpha = 0;
-    double f = 0;         // max DeltaX(alpha) - dx_max at the returned alpha
+    double f = 0;  // max DeltaX(alpha) - dx_max at the returned alpha
     int evaluations = 0;  // values of f used (one reference QP solve each)
 };
 
 // Ipopt on the single-level reformulation of (19).
 struct IpoptResult {
     double alpha = 0;
-    std::string status;            // Ipopt's return status of the last relaxation
-    int iterations = 0;            // summed over the relaxations
-    double eps = 0;                // final relaxation lambda_i s_i <= eps (scaled units)
-    double complementarity = 0;    // final max_i lambda_i s_i (scaled units)
-    double overshoot = 0;          // max(F0 x0 + G0 U) at Ipopt's U
+    std::string status;  // Ipopt's return status of the last relaxation
+    int iterations = 0;  // summed over the relaxations
+    double eps = 0;  // final relaxation lambda_i s_i <= eps (scaled units)
+    double complementarity = 0;  // final max_i lambda_i s_i (scaled units)
+    double overshoot = 0;  // max(F0 x0 + G0 U) at Ipopt's U
 };
 
 struct AlphaResult {
     double dx_max = 0;
-    double alpha = 0;           // the answer: the bracketing root (see solve_alpha)
+    double alpha = 0;  // the answer: the bracketing root (see solve_alpha)
     bool limit_active = false;  // false: even alpha = xdot_max overshoots no more than dx_max
-    double reachable = 0;       // overshoot at alpha = xdot_max: the limit is active for dx_max below it
+    double reachable = 0;  // overshoot at alpha = xdot_max: the limit is active for dx_max below it
     Overshoot at_alpha;
     std::vector<std::string> active_rows;  // QP (12) rows active at the release state
     RootSearch bracketing;

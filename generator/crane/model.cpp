@@ -12,15 +12,13 @@ LinearModel linearise(const CraneParams& p) {
     // and the second then gives thetaddot = -(xddot + g theta)/l - Cp/(mp l^2) thetadot.
     const double mC = p.mC, mp = p.mp, l = p.l, g = p.g;
     LinearModel m;
-    m.A << 0, 1, 0, 0,
-           0, -p.Cc / mC, g * mp / mC, p.Cp / (l * mC),
-           0, 0, 0, 1,
-           0, p.Cc / (l * mC), -g * (mp + mC) / (l * mC), -p.Cp * (mp + mC) / (l * l * mp * mC);
+    m.A << 0, 1, 0, 0, 0, -p.Cc / mC, g * mp / mC, p.Cp / (l * mC), 0, 0, 0, 1, 0, p.Cc / (l * mC),
+        -g * (mp + mC) / (l * mC), -p.Cp * (mp + mC) / (l * l * mp * mC);
     m.B << 0, 1 / mC, 0, -1 / (l * mC);
-    m.C << 1, 0, l, 0,   // y0 = x + l theta
-           0, 1, 0, l,   // y1 = xdot + l thetadot
-           0, 0, 0, 1,   // y2 = thetadot
-           0, 1, 0, 0;   // y3 = xdot
+    m.C << 1, 0, l, 0,  // y0 = x + l theta
+        0, 1, 0, l,  // y1 = xdot + l thetadot
+        0, 0, 0, 1,  // y2 = thetadot
+        0, 1, 0, 0;  // y3 = xdot
     return m;
 }
 

@@ -41,15 +41,13 @@ CraneQP build_crane_qp(const CraneProblem& problem, const DiscreteModel& model) 
     const Eigen::MatrixXd Tc = qp.pred.T.topRows(mpc.c);  // the c moves U stands for
 
     // (13): the cost (11) is U'MU + 2N'U + const, whose minimiser is that of (12).
-    qp.M = G1.transpose() * G1 + mpc.lambda2 * G2.transpose() * G2 +
-           mpc.lambda_u * Tc.transpose() * Tc;
+    qp.M = G1.transpose() * G1 + mpc.lambda2 * G2.transpose() * G2 + mpc.lambda_u * Tc.transpose() * Tc;
     qp.M = (0.5 * (qp.M + qp.M.transpose())).eval();  // exactly symmetric, as files store it
 
     // (14): Y1 - w1 = F1 X_theta theta - 1 w1 + G1 U.
     Eigen::MatrixXd Phi1 = F[PayloadVelocity] * qp.X_theta;
     Phi1.col(3).array() -= 1.0;
-    qp.N_theta = G1.transpose() * Phi1 +
-                 mpc.lambda2 * G2.transpose() * F[SwayRate] * qp.X_theta;
+    qp.N_theta = G1.transpose() * Phi1 + mpc.lambda2 * G2.transpose() * F[SwayRate] * qp.X_theta;
 
     // (15)-(16) on the configured steps only.
     const Eigen::MatrixXd G3 = rows_at(G[CartVelocity], mpc.velocity_steps);
@@ -59,20 +57,21 @@ CraneQP build_crane_qp(const CraneProblem& problem, const DiscreteModel& model) 
     qp.E << G3, -G3;
     qp.D0.resize(2 * nv);
     qp.D0 << Eigen::VectorXd::Constant(nv, problem.limits.xdot_max),
-             Eigen::VectorXd::Constant(nv, -problem.limits.xdot_min);
+        Eigen::VectorXd::Constant(nv, -problem.limits.xdot_min);
     qp.D_theta.resize(2 * nv, 4);
     qp.D_theta << -F3, F3;
 
     if (Eigen::LLT<Eigen::MatrixXd>(qp.M).info() != Eigen::Success)
-        throw InputError(problem.source + ": mpc.lambda2, mpc.lambda_u: the QP Hessian M of (13) is not positive "
-                         "definite (raise mpc.lambda_u above " + std::to_string(mpc.lambda_u) + ")");
+        throw InputError(problem.source +
+                         ": mpc.lambda2, mpc.lambda_u: the QP Hessian M of (13) is not positive "
+                         "definite (raise mpc.lambda_u above " +
+                         std::to_string(mpc.lambda_u) + ")");
     return qp;
 }
 
 Eigen::VectorXd CraneQP::N_of_state(const Vec4& x, double w1) const {
     const Eigen::VectorXd r1 = pred.F[PayloadVelocity] * x - Eigen::VectorXd::Constant(pred.F[0].rows(), w1);
-    return pred.G[PayloadVelocity].transpose() * r1 +
-           lambda2 * pred.G[SwayRate].transpose() * (pred.F[SwayRate] * x);
+    return pred.G[PayloadVelocity].transpose() * r1 + lambda2 * pred.G[SwayRate].transpose() * (pred.F[SwayRate] * x);
 }
 
 Eigen::VectorXd CraneQP::D_of_state(const Vec4& x) const {
@@ -97,10 +96,8 @@ MpQP to_mpqp(const CraneQP& qp, const ParamBox& domain) {
     m.S = Eigen::MatrixXd::Zero(ne + 2 * n, 4);
     m.S.topRows(ne) = qp.D_theta;
     m.theta_box = domain;
-    for (Eigen::Index r = 0; r < nv; ++r)
-        m.row_names.push_back("xdot_max@k+" + std::to_string(qp.velocity_steps[r]));
-    for (Eigen::Index r = 0; r < nv; ++r)
-        m.row_names.push_back("xdot_min@k+" + std::to_string(qp.velocity_steps[r]));
+    for (Eigen::Index r = 0; r < nv; ++r) m.row_names.push_back("xdot_max@k+" + std::to_string(qp.velocity_steps[r]));
+    for (Eigen::Index r = 0; r < nv; ++r) m.row_names.push_back("xdot_min@k+" + std::to_string(qp.velocity_steps[r]));
     for (int i = 0; i < n; ++i) m.row_names.push_back("u_max@U" + std::to_string(i));
     for (int i = 0; i < n; ++i) m.row_names.push_back("u_min@U" + std::to_string(i));
     return m;

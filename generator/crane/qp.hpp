@@ -19,10 +19,10 @@ struct CraneQP {
     Prediction pred;
     // x(k) = X_theta * theta (cart position 0; w1 is not a state).
     Eigen::Matrix4d X_theta;
-    Eigen::MatrixXd M;        // (13)  G1'G1 + lambda2 G2'G2 + lambda_u T_c'T_c
+    Eigen::MatrixXd M;  // (13)  G1'G1 + lambda2 G2'G2 + lambda_u T_c'T_c
     Eigen::MatrixXd N_theta;  // (14)  N = N_theta * theta
-    Eigen::MatrixXd E;        // (15)  rows of +-G3 on the constrained steps
-    Eigen::VectorXd D0;       // (16)  D = D0 + D_theta * theta
+    Eigen::MatrixXd E;  // (15)  rows of +-G3 on the constrained steps
+    Eigen::VectorXd D0;  // (16)  D = D0 + D_theta * theta
     Eigen::MatrixXd D_theta;
     std::vector<int> velocity_steps;  // 1-based steps of the rows of E (first half)
     double u_min = 0, u_max = 0;

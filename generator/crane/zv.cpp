@@ -46,7 +46,8 @@ SwayMode closed_loop_sway_mode(const CraneProblem& model, const VelocityLoop& lo
     SwayMode m;
     m.wn = std::abs(pairs[0]);
     m.zeta = -pairs[0].real() / m.wn;
-    if (!(m.zeta > -1 && m.zeta < 1)) throw NumericalError("ZV shaper: sway damping ratio " + std::to_string(m.zeta) + " out of (-1, 1)");
+    if (!(m.zeta > -1 && m.zeta < 1))
+        throw NumericalError("ZV shaper: sway damping ratio " + std::to_string(m.zeta) + " out of (-1, 1)");
     return m;
 }
 

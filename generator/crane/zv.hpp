@@ -9,7 +9,7 @@ namespace empcc {
 
 // An oscillatory mode: poles -zeta wn +- i wd.
 struct SwayMode {
-    double wn = 0;    // undamped natural frequency [rad/s]
+    double wn = 0;  // undamped natural frequency [rad/s]
     double zeta = 0;  // damping ratio
     double wd() const;  // damped frequency wn sqrt(1 - zeta^2) [rad/s]
 };

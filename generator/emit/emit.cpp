@@ -29,7 +29,8 @@ std::string real_literal(double v, bool dbl, const std::string& what) {
         std::snprintf(buf, sizeof buf, "%.17g", v);
     } else {
         const float f = static_cast<float>(v);
-        if (!std::isfinite(f)) throw NumericalError("generate: " + what + " = " + std::to_string(v) + " overflows float");
+        if (!std::isfinite(f))
+            throw NumericalError("generate: " + what + " = " + std::to_string(v) + " overflows float");
         std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(f));
     }
     std::string s = buf;
@@ -69,9 +70,12 @@ const char* real_name(Real r) { return r == Real::Float ? "float" : r == Real::D
 void check_prefix(const std::string& p) {
     // A letter first: identifiers with a leading underscore are the C implementation's (and a
     // loaded controller's prefix must not reach names such as __libc_start_main).
-    const bool ok = !p.empty() && std::isalpha(static_cast<unsigned char>(p[0])) &&
-                    std::all_of(p.begin(), p.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-    if (!ok) throw OptionError("--prefix = '" + p + "': must be a C identifier starting with a letter ([A-Za-z][A-Za-z0-9_]*)");
+    const bool ok =
+        !p.empty() && std::isalpha(static_cast<unsigned char>(p[0])) &&
+        std::all_of(p.begin(), p.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+    if (!ok)
+        throw OptionError("--prefix = '" + p +
+                          "': must be a C identifier starting with a letter ([A-Za-z][A-Za-z0-9_]*)");
     if (p.size() > 24) throw OptionError("--prefix = '" + p + "': at most 24 characters");
 }
 
@@ -87,7 +91,8 @@ Layout layout_of(const PointLocationTree& tree, const FirstMovePartition& fm, co
     L.n_laws = fm.laws.size();
     L.n_planes = tree.planes.size();
     // u0's q31 format holds every u in [-u_scale, u_scale], u_safe included
-    if (!(info.u_safe >= info.u_min && info.u_safe <= info.u_max)) throw std::logic_error("emit: u_safe outside [u_min, u_max]");
+    if (!(info.u_safe >= info.u_min && info.u_safe <= info.u_max))
+        throw std::logic_error("emit: u_safe outside [u_min, u_max]");
     if (L.q31) L.fixed = fixed_format(info.box, u_scale(info.u_min, info.u_max));
     if (std::optional<FlatTree> f = flatten(tree, L.n_laws, 16)) {
         L.flat = std::move(*f);
@@ -104,8 +109,9 @@ TableBytes table_bytes(const Layout& L) {
     const std::size_t r = L.dbl ? 8 : 4, ix = L.wide ? 4 : 2;
     TableBytes b;
     b.index_bytes = ix;
-    b.planes = L.plane_rows() * L.plane_len() * (L.dbl ? r : r + 2);  // float, q31 (A as two int16): with the 16-bit residues
-    if (L.q31) b.planes += L.plane_rows() * (8 + 2);                    // B, 64 bits, and its residue
+    b.planes =
+        L.plane_rows() * L.plane_len() * (L.dbl ? r : r + 2);  // float, q31 (A as two int16): with the 16-bit residues
+    if (L.q31) b.planes += L.plane_rows() * (8 + 2);  // B, 64 bits, and its residue
     b.nodes = L.tree_rows() * ix;
     b.laws = L.law_rows() * L.law_len() * r;
     b.other = 2 * L.d * r;
@@ -113,7 +119,6 @@ TableBytes table_bytes(const Layout& L) {
 }
 
 }  // namespace
-
 
 std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
                                            const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes,

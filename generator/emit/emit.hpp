@@ -43,16 +43,16 @@ struct ControllerInfo {
     std::vector<std::string> parameters;  // one line per theta entry: name, unit
     ParamBox box;
     double Ts = 0, u_min = 0, u_max = 0;
-    double u_safe = 0;                    // returned for NaN/Inf theta and outside the feasible set
+    double u_safe = 0;  // returned for NaN/Inf theta and outside the feasible set
     std::vector<NamedConstant> constants;  // after U_SAFE in the config header
     // The header's paragraph on theta's reference, and the example's statement setting it
     // (example_main.c: `button` is the operator's input).
     DocParagraph reference_doc, example_reference;
-    std::string box_source;               // what the input file calls the box, for messages
-    int mirror_axis = -1;                 // j >= 0: the tables cover theta_j >= 0 and u0 is odd
+    std::string box_source;  // what the input file calls the box, for messages
+    int mirror_axis = -1;  // j >= 0: the tables cover theta_j >= 0 and u0 is odd
     std::size_t regions = 0, merged_regions = 0;
     std::string input_name, input_hash;  // file name and FNV-1a 64 of its bytes (hex)
-    std::string tolerances;              // the policy it was built with, describe() lines
+    std::string tolerances;  // the policy it was built with, describe() lines
     // Key values of that policy, as <PREFIX>_MPC_<name> macros of the config header: (name,
     // value relative to max(|u_min|, |u_max|)).
     std::vector<std::pair<std::string, double>> tolerance_facts;
@@ -67,13 +67,13 @@ struct ControllerInfo {
 // point in int32_t for cores without an FPU (FixedFormat).
 enum class Real { Float, Double, Q31 };
 Real parse_real(const std::string& name);  // OptionError naming --real
-const char* real_name(Real r);              // "float", "double", "q31"
+const char* real_name(Real r);  // "float", "double", "q31"
 
 // The target whose flash a controller's code is counted for (generate --target): the firmware
 // tests measure the Cortex-M ones; for any other a stated bound applies.
 enum class CodeTarget { CortexM4F, CortexM0Plus, Other };
 CodeTarget parse_target(const std::string& name);  // OptionError naming --target
-const char* target_name(CodeTarget t);              // "cortex-m4f", "cortex-m0plus", "other"
+const char* target_name(CodeTarget t);  // "cortex-m4f", "cortex-m0plus", "other"
 
 // The flash the code of a controller takes on a target: the runtime's .text (empcc_pwa.h and
 // <prefix>_mpc.c) and the libgcc routines it calls, as the firmware tests measure it
@@ -82,7 +82,7 @@ const char* target_name(CodeTarget t);              // "cortex-m4f", "cortex-m0p
 struct CodeBytes {
     std::size_t bytes = 0;
     bool measured = false;  // a bound on a firmware test's measurement; false: stated
-    std::string basis;      // what the figure is
+    std::string basis;  // what the figure is
 };
 CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target);
 

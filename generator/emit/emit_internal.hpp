@@ -29,8 +29,10 @@ template <class Format>
 std::string write_array(std::size_t n, std::size_t per_line, const Format& entry) {
     std::string out;
     for (std::size_t i = 0; i < n; ++i) {
-        if (i % per_line == 0) out += i ? ",\n    " : "    ";
-        else out += ", ";
+        if (i % per_line == 0)
+            out += i ? ",\n    " : "    ";
+        else
+            out += ", ";
         out += entry(i);
     }
     return out;
@@ -58,7 +60,7 @@ struct Layout {
     // the runtime reads a node's entries without bounds checks: 2 more after the last node
     std::size_t tree_rows() const { return flat.entries.size() + 2; }
     std::size_t law_rows() const { return std::max<std::size_t>(n_laws, 1); }
-    std::size_t plane_len() const { return q31 ? d : d + 1; }       // a, b (q31: b apart, in 64 bits)
+    std::size_t plane_len() const { return q31 ? d : d + 1; }  // a, b (q31: b apart, in 64 bits)
     std::size_t law_len() const { return q31 ? 2 * d + 2 : 2 * d + 1; }  // K0, u_c, c (q31: K, c, y_c, shift)
 };
 
@@ -84,7 +86,8 @@ double fixed_law_tables(Values& v, const FirstMovePartition& fm, const Controlle
 // The header's document (header_doc.cpp). paragraph: the caller's paragraph p rendered with the
 // header's values so far.
 std::string paragraph(const DocParagraph& p, const Values& header);
-Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt, const Layout& L);
+Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt,
+                     const Layout& L);
 void reference_values(Values& v, const ControllerInfo& info, const Layout& L);
 void stack_values(Values& v, const Layout& L);
 void flash_values(Values& v, const Layout& L, const TableBytes& b);

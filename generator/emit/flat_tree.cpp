@@ -20,12 +20,14 @@ std::optional<FlatTree> flatten(const PointLocationTree& tree, std::size_t n_law
         offset[k + 1] = offset[k] + (leaves && !pack ? 3 : 2);
         // pre-order: a node child, the first if both are, is the next node
         const int next = t.child[0] >= 0 ? t.child[0] : t.child[1];
-        if (!leaves && next != static_cast<int>(k) + 1) throw std::logic_error("emit: the tree's nodes are not in pre-order");
+        if (!leaves && next != static_cast<int>(k) + 1)
+            throw std::logic_error("emit: the tree's nodes are not in pre-order");
     }
     const std::uint64_t n_tree = offset[n];
     if (n_tree + n_laws > max) return std::nullopt;
     const auto code = [&](int child) {
-        return child >= 0 ? offset[static_cast<std::size_t>(child)] : n_tree + static_cast<std::uint64_t>(PointLocationTree::leaf_of(child));
+        return child >= 0 ? offset[static_cast<std::size_t>(child)]
+                          : n_tree + static_cast<std::uint64_t>(PointLocationTree::leaf_of(child));
     };
     FlatTree f;
     f.root = code(tree.root);

@@ -59,7 +59,7 @@ constexpr std::size_t measured_stack_n_theta = 4;
 struct MeasuredCode {
     Real real;
     CodeTarget target;
-    const char* name;   // "Cortex-M4F"
+    const char* name;  // "Cortex-M4F"
     const char* macro;  // <PREFIX>_MPC_CODE_BYTES_<macro>
     std::size_t bytes;
 };
@@ -85,13 +85,15 @@ std::string paragraph(const DocParagraph& p, const Values& header) {
     if (p.name.empty()) return "";
     Values v = header;
     for (const auto& [key, value] : p.values)
-        if (!v.emplace(key, value).second) throw std::logic_error("emit: " + p.name + ": @" + key + "@ is the header's");
+        if (!v.emplace(key, value).second)
+            throw std::logic_error("emit: " + p.name + ": @" + key + "@ is the header's");
     const std::string text = render_doc(p.name, v);
     return p.wrap ? wrap_comment(text) : text;
 }
 
 // Names, sizes and scalars shared by the templates; the status bits as the runtime defines them.
-Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt, const Layout& L) {
+Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt,
+                     const Layout& L) {
     Values v;
     v["PREFIX"] = opt.prefix;
     v["PREFIX_UPPER"] = v["GUARD"] = upper(opt.prefix);
@@ -106,7 +108,11 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     std::string tolerances;
     for (const auto& [name, value] : info.tolerance_facts)
         tolerances += "#define " + upper(opt.prefix) + "_MPC_" + name + " " + exact_text(value) + "\n";
-    v["TOLERANCE_MACROS"] = tolerances.empty() ? "" : "/* Key values of the tolerance policy (the header's list), relative to max(|U_MIN|, |U_MAX|). */\n" + tolerances;
+    v["TOLERANCE_MACROS"] =
+        tolerances.empty()
+            ? ""
+            : "/* Key values of the tolerance policy (the header's list), relative to max(|U_MIN|, |U_MAX|). */\n" +
+                  tolerances;
     v["REAL"] = L.q31 ? "int32_t" : L.dbl ? "double" : "float";
     v["REAL_DOC"] = L.q31 ? "int32_t, fixed point (q31): the formats below" : v["REAL"];
     v["INDEX_T"] = L.wide ? "uint32_t" : "uint16_t";
@@ -116,8 +122,9 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
         const int g = L.fixed.u_frac;
         v["U_MIN"] = std::to_string(scaled(info.u_min, g, +1, 32, "u_min"));
         v["U_MAX"] = std::to_string(scaled(info.u_max, g, -1, 32, "u_max"));
-        v["U_SAFE"] = std::to_string(std::clamp(scaled(info.u_safe, g, 0, 32, "u_safe"), scaled(info.u_min, g, +1, 32, "u_min"),
-                                                scaled(info.u_max, g, -1, 32, "u_max")));
+        v["U_SAFE"] =
+            std::to_string(std::clamp(scaled(info.u_safe, g, 0, 32, "u_safe"), scaled(info.u_min, g, +1, 32, "u_min"),
+                                      scaled(info.u_max, g, -1, 32, "u_max")));
     } else {
         v["U_MIN"] = real_literal(info.u_min, L.dbl, "u_min");
         v["U_MAX"] = real_literal(info.u_max, L.dbl, "u_max");
@@ -127,9 +134,11 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     for (const NamedConstant& c : info.constants) {
         std::string what = c.name;
         for (char& ch : what) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-        const std::string value = L.q31 ? std::to_string(scaled(c.value, L.fixed.theta_frac.at(c.q31_theta), 0, 32, what))
-                                        : real_literal(c.value, L.dbl, what);
-        constants += "#define " + v.at("GUARD") + "_MPC_" + c.name + " " + value + (c.comment.empty() ? "" : "        /* " + c.comment + " */") + "\n";
+        const std::string value = L.q31
+                                      ? std::to_string(scaled(c.value, L.fixed.theta_frac.at(c.q31_theta), 0, 32, what))
+                                      : real_literal(c.value, L.dbl, what);
+        constants += "#define " + v.at("GUARD") + "_MPC_" + c.name + " " + value +
+                     (c.comment.empty() ? "" : "        /* " + c.comment + " */") + "\n";
     }
     v["CONSTANTS"] = constants;
     v["DEPTH"] = std::to_string(tree.depth);
@@ -149,7 +158,8 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["MIRROR"] = std::to_string(info.mirror_axis + 1);
     v["MIRROR_AXIS"] = std::to_string(info.mirror_axis);
     v["SYMMETRY_DOC"] = render_doc(info.mirror_axis < 0 ? "symmetry_none" : "symmetry_odd", v);
-    v["FORMULATION"] = info.formulation.name.empty() ? render_doc("formulation_own", v) : paragraph(info.formulation, v);
+    v["FORMULATION"] =
+        info.formulation.name.empty() ? render_doc("formulation_own", v) : paragraph(info.formulation, v);
     return v;
 }
 
@@ -158,8 +168,10 @@ void reference_values(Values& v, const ControllerInfo& info, const Layout& L) {
     std::vector<Values> params;
     for (std::size_t i = 0; i < L.d; ++i) {
         const auto k = static_cast<Eigen::Index>(i);
-        params.push_back({{"INDEX", std::to_string(i)}, {"NAME", c_comment_text(info.parameters.at(i))},
-                          {"LO", fmt(info.box.lo(k))}, {"HI", fmt(info.box.hi(k))}});
+        params.push_back({{"INDEX", std::to_string(i)},
+                          {"NAME", c_comment_text(info.parameters.at(i))},
+                          {"LO", fmt(info.box.lo(k))},
+                          {"HI", fmt(info.box.hi(k))}});
     }
     v["PARAMETERS"] = render_lines("parameter_line", params);
     v["REFERENCE_DOC"] = paragraph(info.reference_doc, v);
@@ -178,7 +190,8 @@ void flash_values(Values& v, const Layout& L, const TableBytes& b) {
     std::string macros;
     for (const MeasuredCode& m : measured_code) {
         if (m.real != L.real || L.d != measured_stack_n_theta) continue;
-        targets.push_back({{"TARGET", m.name}, {"CODE_BYTES", std::to_string(m.bytes)},
+        targets.push_back({{"TARGET", m.name},
+                           {"CODE_BYTES", std::to_string(m.bytes)},
                            {"TOTAL_BYTES", std::to_string(b.tables() + m.bytes)}});
         macros += "#define " + v.at("GUARD") + "_MPC_CODE_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
     }
@@ -191,12 +204,12 @@ void flash_values(Values& v, const Layout& L, const TableBytes& b) {
     v["CODE_MACROS"] = macros.empty() ? "" : render_doc("code_macros", v) + "\n" + macros;
 }
 
-
 // The header's stack paragraph, with the figures as macros for the tables the firmware tests
 // measure.
 void stack_values(Values& v, const Layout& L) {
     const auto of_real = [&](const MeasuredStack& m) { return m.real == L.real; };
-    const bool measured = L.d == measured_stack_n_theta && std::any_of(std::begin(measured_stack), std::end(measured_stack), of_real);
+    const bool measured =
+        L.d == measured_stack_n_theta && std::any_of(std::begin(measured_stack), std::end(measured_stack), of_real);
     v["EVAL_NAME"] = v.at("PREFIX") + "_mpc_eval";
     v["KIND"] = L.q31 ? "q31" : "float";
     v["MEASURED_N"] = std::to_string(measured_stack_n_theta);
@@ -205,8 +218,11 @@ void stack_values(Values& v, const Layout& L) {
     std::string macros;
     for (const MeasuredStack& m : measured_stack) {
         if (measured && !of_real(m)) continue;
-        lines.push_back({{"TARGET", m.target}, {"FLAGS", m.flags}, {"BYTES", std::to_string(m.bytes)},
-                         {"LIBGCC", std::to_string(m.libgcc)}, {"STACK_REAL", real_name(m.real)}});
+        lines.push_back({{"TARGET", m.target},
+                         {"FLAGS", m.flags},
+                         {"BYTES", std::to_string(m.bytes)},
+                         {"LIBGCC", std::to_string(m.libgcc)},
+                         {"STACK_REAL", real_name(m.real)}});
         macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
     }
     // measured: the lines are of these tables' number type; otherwise each says its own
@@ -239,17 +255,21 @@ void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, cons
     v["LAW_ERROR_REL"] = figure("%.1e", acc.law_error / u_scale(info.u_min, info.u_max));
     v["EXACTNESS"] = render_doc("exactness_q31", v);
     std::string units;
-    for (const NamedConstant& c : info.constants) units += ", " + c.name + " in those of\n * theta[" + std::to_string(c.q31_theta) + "]";
+    for (const NamedConstant& c : info.constants)
+        units += ", " + c.name + " in those of\n * theta[" + std::to_string(c.q31_theta) + "]";
     v["CONSTANT_UNITS"] = units;
     std::string macros = render_doc("fixed_point_formats", v) + "\n";
     for (std::size_t i = 0; i < L.d; ++i)
-        macros += "#define " + P + "_MPC_THETA" + std::to_string(i) + "_FRAC_BITS " + std::to_string(L.fixed.theta_frac[i]) + "\n";
+        macros += "#define " + P + "_MPC_THETA" + std::to_string(i) + "_FRAC_BITS " +
+                  std::to_string(L.fixed.theta_frac[i]) + "\n";
     std::string list;
     for (std::size_t i = 0; i < L.d; ++i) list += (i ? ", " : "") + std::to_string(L.fixed.theta_frac[i]);
     macros += "#define " + P + "_MPC_THETA_FRAC_BITS_LIST " + list + " /* the above, as an initialiser */\n";
     macros += "#define " + P + "_MPC_U_FRAC_BITS " + std::to_string(L.fixed.u_frac) + "\n";
-    macros += "#define " + P + "_MPC_Q31_PLANE_ERROR " + exact_text(acc.plane_error) + " /* a plane test is exact further from it */\n";
-    macros += "#define " + P + "_MPC_Q31_LAW_ERROR " + exact_text(acc.law_error) + " /* |u0 - the generator's law, clamped| */\n";
+    macros += "#define " + P + "_MPC_Q31_PLANE_ERROR " + exact_text(acc.plane_error) +
+              " /* a plane test is exact further from it */\n";
+    macros += "#define " + P + "_MPC_Q31_LAW_ERROR " + exact_text(acc.law_error) +
+              " /* |u0 - the generator's law, clamped| */\n";
     v["FIXED_POINT"] = macros;
 }
 
@@ -263,9 +283,12 @@ CodeTarget parse_target(const std::string& name) {
 
 const char* target_name(CodeTarget t) {
     switch (t) {
-        case CodeTarget::CortexM4F: return "cortex-m4f";
-        case CodeTarget::CortexM0Plus: return "cortex-m0plus";
-        case CodeTarget::Other: return "other";
+        case CodeTarget::CortexM4F:
+            return "cortex-m4f";
+        case CodeTarget::CortexM0Plus:
+            return "cortex-m0plus";
+        case CodeTarget::Other:
+            return "other";
     }
     return "?";
 }
@@ -274,8 +297,9 @@ CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target) {
     for (const MeasuredCode& m : measured_code)
         if (m.real == real && m.target == target && n_theta == measured_stack_n_theta)
             return {m.bytes, true, std::string(m.name) + " code, bounding empcc's firmware tests' measurement"};
-    return {stated_code_bytes, false, std::string("code on ") + (target == CodeTarget::Other ? "other targets" : target_name(target)) +
-                                          ", a stated bound (not measured)"};
+    return {stated_code_bytes, false,
+            std::string("code on ") + (target == CodeTarget::Other ? "other targets" : target_name(target)) +
+                ", a stated bound (not measured)"};
 }
 
 }  // namespace empcc

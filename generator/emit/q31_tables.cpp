@@ -34,7 +34,6 @@ int theta_bits(std::size_t d) {
 // x rounded to an integer, half up (x + 0.5 would itself round for |x| >= 2^52, where x is one).
 double round_half_up(double x) { return std::abs(x) >= 0x1p52 ? x : std::floor(x + 0.5); }
 
-
 }  // namespace
 
 namespace emit_detail {
@@ -55,7 +54,8 @@ using emit_detail::scaled;
 FixedFormat fixed_format(const ParamBox& box, double u_scale) {
     FixedFormat f;
     const int X = theta_bits(static_cast<std::size_t>(box.lo.size()));
-    for (Eigen::Index i = 0; i < box.lo.size(); ++i) f.theta_frac.push_back(frac_bits(std::max(std::abs(box.lo(i)), std::abs(box.hi(i))), X));
+    for (Eigen::Index i = 0; i < box.lo.size(); ++i)
+        f.theta_frac.push_back(frac_bits(std::max(std::abs(box.lo(i)), std::abs(box.hi(i))), X));
     f.u_frac = frac_bits(u_scale, 30);
     return f;
 }
@@ -74,12 +74,14 @@ FixedPlanes fixed_planes(const std::vector<Hyperplane>& planes, const ParamBox& 
     for (std::size_t k = 0; k < planes.size(); ++k) {
         const Hyperplane& h = planes[k];
         double sum = 0;
-        for (std::size_t i = 0; i < d; ++i) sum += std::abs(std::ldexp(h.a(static_cast<Eigen::Index>(i)), -f.theta_frac[i]));
+        for (std::size_t i = 0; i < d; ++i)
+            sum += std::abs(std::ldexp(h.a(static_cast<Eigen::Index>(i)), -f.theta_frac[i]));
         if (!(sum > 0)) throw std::logic_error("emit: tree plane " + std::to_string(k) + " has no normal");
         int E = frac_bits(sum, 29);
         if (std::abs(h.b) > 0) E = std::min(E, frac_bits(std::abs(h.b), 60));
         for (std::size_t i = 0; i <= d; ++i) {
-            const double exact = i < d ? std::ldexp(h.a(static_cast<Eigen::Index>(i)), E - f.theta_frac[i]) : std::ldexp(h.b, E);
+            const double exact =
+                i < d ? std::ldexp(h.a(static_cast<Eigen::Index>(i)), E - f.theta_frac[i]) : std::ldexp(h.b, E);
             const double rounded = round_half_up(exact);
             out.residues.push_back(residue(exact, rounded));
             if (i == d) {
@@ -128,7 +130,8 @@ double fixed_plane_tables(Values& v, const PointLocationTree& tree, const Contro
     v["PLANES_LEN"] = std::to_string(halves.size());
     v["PLANES_DATA"] = write_array(halves.size(), 2 * L.d, [&](std::size_t k) { return std::to_string(halves[k]); });
     v["PLANE_B_LEN"] = std::to_string(B.size());
-    v["PLANE_B_DATA"] = write_array(B.size(), 4, [&](std::size_t k) { return "INT64_C(" + std::to_string(B[k]) + ")"; });
+    v["PLANE_B_DATA"] =
+        write_array(B.size(), 4, [&](std::size_t k) { return "INT64_C(" + std::to_string(B[k]) + ")"; });
     v["RESIDUES_LEN"] = std::to_string(R.size());
     v["RESIDUES_DATA"] = write_array(R.size(), L.d + 1, [&](std::size_t k) { return std::to_string(R[k]); });
     v["PLANE_RESIDUES"] = render_doc("q31_plane_arrays", v) + "\n\n";
@@ -161,8 +164,8 @@ double fixed_law_tables(Values& v, const FirstMovePartition& fm, const Controlle
         }
         const int shift = sum > 0 ? std::min(62, frac_bits(sum, 30)) : 0;
         if (shift < 0)
-            throw NumericalError("generate --real q31: " + what + "'s gain (sum |K0_i| max |theta_i| = " + std::to_string(sum) +
-                                 " units of u0's resolution) is too large for 64-bit sums");
+            throw NumericalError("generate --real q31: " + what + "'s gain (sum |K0_i| max |theta_i| = " +
+                                 std::to_string(sum) + " units of u0's resolution) is too large for 64-bit sums");
         double e = 2 + (shift > 0 ? 0 : -0.5);  // no final rounding without a shift
         for (std::size_t i = 0; i < L.d; ++i) {
             const double exact = std::ldexp(law.K0(static_cast<Eigen::Index>(i)), g - L.fixed.theta_frac[i] + shift);
@@ -177,8 +180,8 @@ double fixed_law_tables(Values& v, const FirstMovePartition& fm, const Controlle
         error = std::max(error, std::ldexp(e, -g));
     }
     if (L.n_laws == 0) rows.assign(L.law_len(), 0);  // one unused law
-    v["LAWS_DOC"] = "y = y_c + round(K (x - c) 2^-s): K (" + std::to_string(L.d) + " entries), c (" + std::to_string(L.d) +
-                    " entries), y_c, s";
+    v["LAWS_DOC"] = "y = y_c + round(K (x - c) 2^-s): K (" + std::to_string(L.d) + " entries), c (" +
+                    std::to_string(L.d) + " entries), y_c, s";
     v["LAWS_LEN"] = std::to_string(rows.size());
     v["LAWS_DATA"] = write_array(rows.size(), L.law_len(), [&](std::size_t k) { return std::to_string(rows[k]); });
     return error * (1 + 1e-12);  // the bound's own double rounding

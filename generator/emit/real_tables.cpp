@@ -24,7 +24,8 @@ float float_test_factor(std::size_t n_theta) {
 double float_test_tolerance(const std::vector<Hyperplane>& planes, const ParamBox& box) {
     const Eigen::ArrayXd theta_max = box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).array();
     double m = 0;
-    for (const Hyperplane& h : planes) m = std::max(m, (h.a.transpose().array().abs() * theta_max).sum() + std::abs(h.b));
+    for (const Hyperplane& h : planes)
+        m = std::max(m, (h.a.transpose().array().abs() * theta_max).sum() + std::abs(h.b));
     const double tol = float_test_factor(static_cast<std::size_t>(box.lo.size())) * m;
     return std::nextafter(static_cast<float>(tol), std::numeric_limits<float>::infinity());
 }
@@ -71,12 +72,15 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
     v["PLANES_DOC"] = "a (" + std::to_string(L.d) + " entries), b";
     v["PLANE_T"] = v.at("PREFIX") + "_real_t";
     v["PLANE_RESIDUES"] = "";
-    const auto fields = [&](const std::string& residues, const std::string& tol, const std::string& err, const std::string& scale) {
+    const auto fields = [&](const std::string& residues, const std::string& tol, const std::string& err,
+                            const std::string& scale) {
         v["PLANE_FIELDS"] = "    .plane_residues = " + residues + ",";
-        v["FLOAT_FIELDS"] = ",\n    .plane_tol = " + tol + ",\n    .plane_err = " + err + ",\n    .residue_scale = " + scale;
+        v["FLOAT_FIELDS"] =
+            ",\n    .plane_tol = " + tol + ",\n    .plane_err = " + err + ",\n    .residue_scale = " + scale;
     };
     if (L.dbl) {
-        fields("NULL", real_literal(0, true, "plane_tol"), real_literal(0, true, "plane_err"), real_literal(1, true, "residue_scale"));
+        fields("NULL", real_literal(0, true, "plane_tol"), real_literal(0, true, "plane_err"),
+               real_literal(1, true, "residue_scale"));
         return;
     }
     const PlaneResidues r = plane_residues(tree.planes, info.box);
@@ -84,11 +88,11 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
     char scale_doc[64];
     std::snprintf(scale_doc, sizeof scale_doc, "%a, the plane within %.1e", r.scale, r.error);
     v["RESIDUE_SCALE_DOC"] = scale_doc;
-    v["RESIDUES_DATA"] = write_array(len, L.plane_len(), [&](std::size_t k) {
-        return L.n_planes == 0 ? std::string("0") : std::to_string(r.q[k]);
-    });
+    v["RESIDUES_DATA"] = write_array(
+        len, L.plane_len(), [&](std::size_t k) { return L.n_planes == 0 ? std::string("0") : std::to_string(r.q[k]); });
     v["PLANE_RESIDUES"] = render_doc("float_residues", v) + "\n\n";
-    fields(v.at("PREFIX") + "_plane_residues", real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol"),
+    fields(v.at("PREFIX") + "_plane_residues",
+           real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol"),
            real_literal(float_test_factor(L.d), false, "plane_err"), real_literal(r.scale, false, "residue_scale"));
 }
 
@@ -96,14 +100,17 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
 // sliver laws (|K0| ~ 7e6 at c = 5) turn into 0.7 N if u_c is taken at the unrounded c.
 void real_law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
     const std::size_t len = L.law_rows() * L.law_len();
-    v["LAWS_DOC"] = "u0 = u_c + K0 (theta - c): K0 (" + std::to_string(L.d) + " entries), u_c, c (" + std::to_string(L.d) + " entries)";
+    v["LAWS_DOC"] = "u0 = u_c + K0 (theta - c): K0 (" + std::to_string(L.d) + " entries), u_c, c (" +
+                    std::to_string(L.d) + " entries)";
     v["LAWS_LEN"] = std::to_string(len);
     v["LAWS_DATA"] = write_array(len, L.law_len(), [&](std::size_t k) {
         if (L.n_laws == 0) return real_literal(0, L.dbl, "laws");
         const FirstMoveLaw& l = fm.laws[k / L.law_len()];
         const std::size_t j = k % L.law_len();
         const Eigen::VectorXd c = L.dbl ? l.center : Eigen::VectorXd(l.center.cast<float>().cast<double>());
-        const double x = j < L.d ? l.K0(static_cast<Eigen::Index>(j)) : j == L.d ? l.at(c) : c(static_cast<Eigen::Index>(j - L.d - 1));
+        const double x = j < L.d    ? l.K0(static_cast<Eigen::Index>(j))
+                         : j == L.d ? l.at(c)
+                                    : c(static_cast<Eigen::Index>(j - L.d - 1));
         return real_literal(x, L.dbl, "laws[" + std::to_string(k) + "]");
     });
 }

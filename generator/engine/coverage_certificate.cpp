@@ -105,8 +105,8 @@ poly::BoundingBox bounding_box_in(const Piece& X, const Eigen::RowVectorXd& h, d
 }
 
 // The rows of Q that cut X by more than tol (the others hold on all of X), in order.
-std::vector<Eigen::Index> cutting_rows(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw, double tol,
-                                       const lp::Bounds& box) {
+std::vector<Eigen::Index> cutting_rows(const Piece& X, const Piece& Q, const Eigen::RowVectorXd& h, double hw,
+                                       double tol, const lp::Bounds& box) {
     const poly::BoundingBox bb = bounding_box_in(X, h, hw, box);
     std::vector<Eigen::Index> V;
     for (Eigen::Index k = 0; k < Q.G.rows(); ++k) {
@@ -133,7 +133,8 @@ std::vector<Piece> subtract(const Piece& X, const Piece& Q, const Eigen::RowVect
         G.row(static_cast<Eigen::Index>(i)) = -Q.G.row(V[i]);
         w(static_cast<Eigen::Index>(i)) = -Q.w(V[i]);
         Piece piece = with_rows(X, G, w);
-        if (poly::centre_in_hyperplane(piece.G, piece.w, h, hw, box, nullptr, std::nullopt) > tol) out.push_back(std::move(piece));
+        if (poly::centre_in_hyperplane(piece.G, piece.w, h, hw, box, nullptr, std::nullopt) > tol)
+            out.push_back(std::move(piece));
     }
     return out;
 }
@@ -208,7 +209,7 @@ struct FacetRef {
 };
 
 class HyperplaneIndex {
-public:
+  public:
     HyperplaneIndex(const Partition& part, const Tolerances& tol) : part_(part), index_(tol.plane_key, tol.same_plane) {
         for (std::size_t i = 0; i < part.regions.size(); ++i)
             for (int f = 0; f < part.regions[i].G.rows(); ++f) {
@@ -231,7 +232,7 @@ public:
         return out;
     }
 
-private:
+  private:
     const Partition& part_;
     hyperplane::Index<FacetRef> index_;
     std::vector<FacetRef> facets_;
@@ -296,7 +297,7 @@ struct Facet {
 // The facet's same-side overlaps with other regions, each pair once.
 struct Overlaps {
     std::size_t conflicts = 0, thin = 0, same_optimiser = 0;
-    double gap = 0;         // the largest same-optimiser gap
+    double gap = 0;  // the largest same-optimiser gap
     Eigen::VectorXd point;  // in the first conflict, on the hyperplane
 };
 enum class Overlap { None, Thin, SameOptimiser, Conflict };
@@ -310,10 +311,16 @@ struct Coverage {
 };
 
 class FacetExaminer {
-public:
+  public:
     FacetExaminer(const MpQP& qp, const Partition& part, const Tolerances& tol, int threads, CoverageCertificate& out)
-        : qp_(qp), part_(part), tol_(tol), box_(poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi)),
-          vertices_(region_vertices(part, tol, threads)), index_(part, tol), laws_(qp), out_(out) {}
+        : qp_(qp),
+          part_(part),
+          tol_(tol),
+          box_(poly::lp_bounds(qp.theta_box.lo, qp.theta_box.hi)),
+          vertices_(region_vertices(part, tol, threads)),
+          index_(part, tol),
+          laws_(qp),
+          out_(out) {}
 
     const std::vector<FacetRef>& facets() const { return index_.facets(); }
 
@@ -323,7 +330,7 @@ public:
         record(F, ov, coverage(F));
     }
 
-private:
+  private:
     Eigen::MatrixXd vertices_on(const FacetRef& ref) const {
         const CriticalRegion& R = part_.regions[ref.region];
         return vertices_.known[ref.region] ? facet_vertices(R, ref.facet, vertices_.V[ref.region], tol_.vertex)
@@ -346,15 +353,18 @@ private:
             double gap = 0;
             Eigen::VectorXd point;
             switch (classify_overlap(F, o, gap, point)) {
-            case Overlap::None: break;
-            case Overlap::Thin: ++ov.thin; break;
-            case Overlap::SameOptimiser:
-                ++ov.same_optimiser;
-                ov.gap = std::max(ov.gap, gap);
-                break;
-            case Overlap::Conflict:
-                if (ov.conflicts++ == 0) ov.point = point;
-                break;
+                case Overlap::None:
+                    break;
+                case Overlap::Thin:
+                    ++ov.thin;
+                    break;
+                case Overlap::SameOptimiser:
+                    ++ov.same_optimiser;
+                    ov.gap = std::max(ov.gap, gap);
+                    break;
+                case Overlap::Conflict:
+                    if (ov.conflicts++ == 0) ov.point = point;
+                    break;
             }
         }
         return ov;
@@ -378,7 +388,8 @@ private:
         Eigen::MatrixXd Gp;
         Eigen::VectorXd wp;
         poly::drop_row(G, w, F.ref.facet, Gp, wp);  // the shared hyperplane becomes the equality
-        if (poly::centre_in_hyperplane(Gp, wp, F.h, F.hw, box_, &point, std::nullopt) <= tol_.cover) return Overlap::None;
+        if (poly::centre_in_hyperplane(Gp, wp, F.h, F.hw, box_, &point, std::nullopt) <= tol_.cover)
+            return Overlap::None;
         // The facets overlap within the hyperplane, so the regions overlap next to it; how
         // thick that common part is decides (slivers of radius ~1e-12 next to a neighbour's
         // facet are at the resolution of the rows).
@@ -492,16 +503,20 @@ private:
         out_.same_optimiser_overlaps += ov.same_optimiser;
         out_.same_optimiser_gap = std::max(out_.same_optimiser_gap, ov.gap);
         switch (c.kind) {
-        case Coverage::Undecided: ++out_.undecided; break;
-        case Coverage::Covered:
-            ++out_.covered;
-            if (c.used_twins > 1) ++out_.facet_to_facet_failures;
-            break;
-        case Coverage::Boundary: ++out_.feasibility_boundary; break;
-        case Coverage::Hole:
-            ++out_.uncovered;
-            out_.holes.push_back({c.hole, F.ref.region, F.ref.facet});
-            break;
+            case Coverage::Undecided:
+                ++out_.undecided;
+                break;
+            case Coverage::Covered:
+                ++out_.covered;
+                if (c.used_twins > 1) ++out_.facet_to_facet_failures;
+                break;
+            case Coverage::Boundary:
+                ++out_.feasibility_boundary;
+                break;
+            case Coverage::Hole:
+                ++out_.uncovered;
+                out_.holes.push_back({c.hole, F.ref.region, F.ref.facet});
+                break;
         }
     }
 
@@ -519,13 +534,15 @@ private:
 
 // Every facet examined in parallel; the holes in (region, facet) order, whatever the threads'
 // timing.
-void examine_facets(const MpQP& qp, const Partition& part, const Tolerances& tol, int threads, CoverageCertificate& out) {
+void examine_facets(const MpQP& qp, const Partition& part, const Tolerances& tol, int threads,
+                    CoverageCertificate& out) {
     FacetExaminer examiner(qp, part, tol, threads, out);
     out.facets = examiner.facets().size();
     parallel(threads, out.facets, [&](std::size_t k) { examiner.examine(k); });
-    std::sort(out.holes.begin(), out.holes.end(), [](const CoverageCertificate::Hole& a, const CoverageCertificate::Hole& b) {
-        return std::tie(a.region, a.facet) < std::tie(b.region, b.facet);
-    });
+    std::sort(out.holes.begin(), out.holes.end(),
+              [](const CoverageCertificate::Hole& a, const CoverageCertificate::Hole& b) {
+                  return std::tie(a.region, a.facet) < std::tie(b.region, b.facet);
+              });
 }
 
 // ---- the hole probes ----
@@ -535,12 +552,11 @@ void examine_facets(const MpQP& qp, const Partition& part, const Tolerances& tol
 // exact optimal active set is tried first; under LICQ failure the exact solver may name
 // another independent subset than the engine did, so then every region is scanned.
 class HoleProbe {
-public:
+  public:
     enum class Verdict { Explained, Missing, Failed };
 
     HoleProbe(const MpQP& qp, const QpOracle& oracle, const Partition& part, const Tolerances& tol)
-        : qp_(qp), oracle_(oracle), part_(part), tol_(tol), laws_(qp),
-          law_tol_(law_match_tolerance(qp, tol)) {
+        : qp_(qp), oracle_(oracle), part_(part), tol_(tol), laws_(qp), law_tol_(law_match_tolerance(qp, tol)) {
         for (std::size_t i = 0; i < part.regions.size(); ++i) stored_.emplace(part.regions[i].active, i);
     }
 
@@ -562,7 +578,7 @@ public:
         return Verdict::Explained;
     }
 
-private:
+  private:
     bool in_box(const Eigen::VectorXd& theta) const {
         return !((theta.array() < qp_.theta_box.lo.array()).any() || (theta.array() > qp_.theta_box.hi.array()).any());
     }
@@ -656,8 +672,8 @@ std::vector<Plane> facet_planes(const Partition& part) {
 
 }  // namespace
 
-CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle, const Partition& part, const Tolerances& tol,
-                                         int threads) {
+CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle, const Partition& part,
+                                         const Tolerances& tol, int threads) {
     const auto t0 = std::chrono::steady_clock::now();
     const int nthreads = std::max(1, threads);
     CoverageCertificate out;

@@ -36,30 +36,32 @@ inline double law_match_tolerance(const MpQP& qp, const Tolerances& tol) {
 // complete() is the full proof; passed() accepts explained holes (pieces where the facet
 // geometry of slivers, radius ~1e-9, defeats the matching but the QP finds nothing new).
 struct CoverageCertificate {
-    std::size_t facets = 0;            // non-box facets examined
-    std::size_t covered = 0;           // covered by regions across
+    std::size_t facets = 0;  // non-box facets examined
+    std::size_t covered = 0;  // covered by regions across
     std::size_t feasibility_boundary = 0;
     std::size_t uncovered = 0;
-    std::size_t undecided = 0;         // subtraction stopped by its step cap (counts as a failure)
+    std::size_t undecided = 0;  // subtraction stopped by its step cap (counts as a failure)
     std::size_t facet_to_facet_failures = 0;  // covered, but only by several regions together
-    std::size_t overlapping_facets = 0;       // same-hyperplane, same-side facet pairs that overlap
-    std::size_t thin_overlaps = 0;     // such pairs whose regions' common part has inradius <= tol.thin_overlap
+    std::size_t overlapping_facets = 0;  // same-hyperplane, same-side facet pairs that overlap
+    std::size_t thin_overlaps = 0;  // such pairs whose regions' common part has inradius <= tol.thin_overlap
     std::size_t same_optimiser_overlaps = 0;  // such pairs whose optimisers agree there (allowed)
-    double same_optimiser_gap = 0;     // the largest relative disagreement among those
-    std::size_t multiplicity = 0;      // regions containing the probe point
+    double same_optimiser_gap = 0;  // the largest relative disagreement among those
+    std::size_t multiplicity = 0;  // regions containing the probe point
     struct Hole {
         Eigen::VectorXd point;  // on the facet, where no region lies across
-        std::size_t region;     // the facet: row `facet` of this region
+        std::size_t region;  // the facet: row `facet` of this region
         int facet;
     };
-    std::vector<Hole> holes;           // one per uncovered facet, ordered by (region, facet)
-    std::size_t missing = 0;           // holes where a probe's optimal active set has no stored region
-    std::size_t probe_failures = 0;    // holes where the oracle reached no verdict (a failure)
+    std::vector<Hole> holes;  // one per uncovered facet, ordered by (region, facet)
+    std::size_t missing = 0;  // holes where a probe's optimal active set has no stored region
+    std::size_t probe_failures = 0;  // holes where the oracle reached no verdict (a failure)
     std::vector<std::vector<std::uint16_t>> missing_active_sets;  // those active sets, for new seeds
     Eigen::VectorXd first_overlap, probe;
     double seconds = 0;
     bool complete() const { return uncovered == 0 && undecided == 0 && overlapping_facets == 0 && multiplicity == 1; }
-    bool passed() const { return missing == 0 && probe_failures == 0 && undecided == 0 && overlapping_facets == 0 && multiplicity == 1; }
+    bool passed() const {
+        return missing == 0 && probe_failures == 0 && undecided == 0 && overlapping_facets == 0 && multiplicity == 1;
+    }
 };
 
 CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle, const Partition& partition,
@@ -74,10 +76,11 @@ CoverageCertificate coverage_certificate(const MpQP& qp, const QpOracle& oracle,
 struct CertifiedPartition {
     Partition partition;
     CoverageCertificate certificate;
-    int repairs = 0;                  // exploration rounds after the first
-    std::size_t repaired_regions = 0; // regions those rounds added
+    int repairs = 0;  // exploration rounds after the first
+    std::size_t repaired_regions = 0;  // regions those rounds added
 };
-CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& options = {}, int max_rounds = 8);
+CertifiedPartition solve_certified(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& options = {},
+                                   int max_rounds = 8);
 
 // The feasible parameter set K = {theta in box : A U <= b + S theta for some U} as
 // G theta <= w (unit rows, one per hyperplane, box rows left out): the non-box facets of the

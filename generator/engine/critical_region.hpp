@@ -18,7 +18,9 @@ struct KktData {
 
     // Law of W, and the candidate rows of its region if rows is given; false if W's rows are
     // dependent.
-    bool solve(const kkt::ActiveSet& W, AffineLaw& law, kkt::Candidate* rows) const { return precise.solve(W, law, rows); }
+    bool solve(const kkt::ActiveSet& W, AffineLaw& law, kkt::Candidate* rows) const {
+        return precise.solve(W, law, rows);
+    }
 };
 
 // Law, candidate rows, Chebyshev ball and facets of W; false if W gives no full-dimensional

@@ -49,9 +49,9 @@ struct Task {
     };
     std::shared_ptr<const Parent> parent;
     int parent_facet = -1;
-    int attempt = 0;           // fallback step size index
-    Eigen::VectorXd probe;     // the point across the facet W is optimal at (fallback tasks)
-    bool verify = false;       // W was reached before: only check that its region lies across
+    int attempt = 0;  // fallback step size index
+    Eigen::VectorXd probe;  // the point across the facet W is optimal at (fallback tasks)
+    bool verify = false;  // W was reached before: only check that its region lies across
 };
 
 // Row i of a and row j of b are one hyperplane: the same (sign = 1) or the opposite side
@@ -135,7 +135,8 @@ bool overlap(const CriticalRegion& a, const CriticalRegion& b, const lp::Bounds&
 // Hash of the law on a grid of step quantum.
 std::uint64_t law_key(const AffineLaw& law, double quantum) {
     Fnv1a f;
-    for (Eigen::Index i = 0; i < law.K.size(); ++i) f.add(static_cast<std::uint64_t>(std::llround(law.K.data()[i] / quantum)));
+    for (Eigen::Index i = 0; i < law.K.size(); ++i)
+        f.add(static_cast<std::uint64_t>(std::llround(law.K.data()[i] / quantum)));
     for (Eigen::Index i = 0; i < law.k.size(); ++i) f.add(static_cast<std::uint64_t>(std::llround(law.k(i) / quantum)));
     return f.h;
 }
@@ -163,8 +164,9 @@ void drop_duplicates(const lp::Bounds& box, const Tolerances& tol, const std::ve
         std::vector<std::size_t> kept;
         for (std::size_t i : *groups[gi]) {
             const CriticalRegion& reg = part.regions[i];
-            const bool contained = std::any_of(kept.begin(), kept.end(),
-                                               [&](std::size_t j) { return is_subset(reg, part.regions[j], box, tol.vertex); });
+            const bool contained = std::any_of(kept.begin(), kept.end(), [&](std::size_t j) {
+                return is_subset(reg, part.regions[j], box, tol.vertex);
+            });
             if (contained) {
                 dropped[i] = 1;
                 continue;
@@ -176,8 +178,10 @@ void drop_duplicates(const lp::Bounds& box, const Tolerances& tol, const std::ve
     });
     std::vector<CriticalRegion> regions;
     for (std::size_t i = 0; i < part.regions.size(); ++i)
-        if (dropped[i]) ++part.duplicate_regions;
-        else regions.push_back(std::move(part.regions[i]));
+        if (dropped[i])
+            ++part.duplicate_regions;
+        else
+            regions.push_back(std::move(part.regions[i]));
     part.regions = std::move(regions);
     part.overlapping_regions += overlaps;
 }
@@ -209,12 +213,14 @@ void sort_unresolved(Partition& part) {
 }
 
 class Explorer {
-public:
+  public:
     Explorer(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& opt)
         : qp_(qp), oracle_(oracle), opt_(opt), kd_(qp), dual_(qp.H, qp.A) {}
 
     // Exploration from the box centre and random points.
-    Partition run() { return run_from([this] { seed(); }); }
+    Partition run() {
+        return run_from([this] { seed(); });
+    }
 
     // Exploration continued from a partition, starting at the given active sets.
     Partition resume(Partition base, const std::vector<ActiveSet>& seeds) {
@@ -233,7 +239,7 @@ public:
         return p;
     }
 
-private:
+  private:
     template <class Seed>
     Partition run_from(const Seed& seed_tasks) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -509,8 +515,8 @@ Partition solve_mpqp(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& 
     return Explorer(qp, oracle, options).run();
 }
 
-Partition extend_mpqp(const MpQP& qp, const QpOracle& oracle, Partition base, const std::vector<std::vector<std::uint16_t>>& seeds,
-                      const MpqpOptions& options) {
+Partition extend_mpqp(const MpQP& qp, const QpOracle& oracle, Partition base,
+                      const std::vector<std::vector<std::uint16_t>>& seeds, const MpqpOptions& options) {
     return Explorer(qp, oracle, options).resume(std::move(base), seeds);
 }
 

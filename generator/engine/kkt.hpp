@@ -33,12 +33,12 @@ template <class T>
 struct Products {
     using Mat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
     using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-    Mat HinvAt;   // H^{-1} A'          n x m
+    Mat HinvAt;  // H^{-1} A'          n x m
     Mat AHinvAt;  // A H^{-1} A'        m x m
-    Mat HinvF;    // H^{-1} F           n x d
-    Vec Hinvf;    // H^{-1} f
-    Mat AHinvF;   // A H^{-1} F         m x d
-    Vec AHinvf;   // A H^{-1} f
+    Mat HinvF;  // H^{-1} F           n x d
+    Vec Hinvf;  // H^{-1} f
+    Mat AHinvF;  // A H^{-1} F         m x d
+    Vec AHinvf;  // A H^{-1} f
     Mat S;
     Vec b;
     Eigen::VectorXd box_lo, box_hi;
@@ -198,7 +198,8 @@ void short_row(Candidate& c, const Products<T>& P, const ActiveSet& W, const Law
     const double precise = Tolerances::precise_rounding * P.condition_H * law.condition * mag;
     const double dd = Tolerances::dd_rounding * static_cast<double>(k + 2) * mag;
     double err = precise + dd, norm = g.norm();
-    if (norm * Tolerances::resolved < err && norm > Tolerances::dd_noise * dd && norm * Tolerances::resolved >= precise) {
+    if (norm * Tolerances::resolved < err && norm > Tolerances::dd_noise * dd &&
+        norm * Tolerances::resolved >= precise) {
         const Eigen::Matrix<T, 1, Eigen::Dynamic> AW = P.AHinvAt(r, W);
         g = (-(P.AHinvF.row(r) + AW * law.L + P.S.row(r))).template cast<double>();
         w = static_cast<double>(T(P.b(r) + P.AHinvf(r) + (AW * law.l)(0)));
@@ -206,8 +207,10 @@ void short_row(Candidate& c, const Products<T>& P, const ActiveSet& W, const Law
         norm = g.norm();
     }
     if (norm * Tolerances::resolved < err || !is_short(norm, w)) {
-        if (is_short(norm, w)) zero_normal_row(c, w);
-        else push_row(c, g, norm, w, {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+        if (is_short(norm, w))
+            zero_normal_row(c, w);
+        else
+            push_row(c, g, norm, w, {FacetSource::Primal, static_cast<std::uint16_t>(r)});
         return;
     }
     double top = 0, bottom = 0;  // max and min of g theta over the box
@@ -253,10 +256,13 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
         DoubleDouble e;
         e.add(P.b_data(r));
         e.add(P.AHinvf_hi(r), P.AHinvf_lo(r));
-        for (Eigen::Index j = 0; j < k; ++j) e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
+        for (Eigen::Index j = 0; j < k; ++j)
+            e.add_product(P.AHinvAt_hi(r, W[j]), P.AHinvAt_lo(r, W[j]), l_hi(j), l_lo(j));
         const double norm = g.norm(), w = e.value();
-        if (is_short(norm, w)) short_row(c, P, W, law, L_hi, l_hi, r, g, w);
-        else push_row(c, g, norm, w, {FacetSource::Primal, static_cast<std::uint16_t>(r)});
+        if (is_short(norm, w))
+            short_row(c, P, W, law, L_hi, l_hi, r, g, w);
+        else
+            push_row(c, g, norm, w, {FacetSource::Primal, static_cast<std::uint16_t>(r)});
     }
     for (Eigen::Index j = 0; j < k; ++j)
         add_row(c, -L_hi.row(j), l_hi(j), {FacetSource::Dual, static_cast<std::uint16_t>(j)});
@@ -275,12 +281,12 @@ Candidate candidate_rows(const Products<T>& P, const ActiveSet& W, const Law<T>&
 // are formed on first use. False if W is dependent (pivot ratio below
 // Tolerances::kkt_min_pivot).
 class PreciseKkt {
-public:
+  public:
     explicit PreciseKkt(const MpQP& qp);
     ~PreciseKkt();
     bool solve(const ActiveSet& W, AffineLaw& law, Candidate* rows) const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -6,8 +6,7 @@
 
 namespace empcc {
 
-bool region_of(const KktData& kd, const kkt::ActiveSet& W, double min_radius, CriticalRegion& reg,
-               AffineLaw* law_out) {
+bool region_of(const KktData& kd, const kkt::ActiveSet& W, double min_radius, CriticalRegion& reg, AffineLaw* law_out) {
     if (static_cast<int>(W.size()) > kd.qp.n_vars()) return false;
     AffineLaw local;
     AffineLaw& law = law_out ? *law_out : local;
@@ -40,7 +39,8 @@ LawSolver::~LawSolver() = default;
 
 AffineLaw LawSolver::operator()(const std::vector<std::uint16_t>& active) const {
     AffineLaw law;
-    if (!data_->kd.solve(active, law, nullptr)) throw NumericalError("affine law: the active rows are linearly dependent");
+    if (!data_->kd.solve(active, law, nullptr))
+        throw NumericalError("affine law: the active rows are linearly dependent");
     return law;
 }
 

@@ -27,12 +27,12 @@ struct FacetSource {
 
 struct CriticalRegion {
     std::vector<std::uint16_t> active;  // optimal active set (linearly independent rows of A)
-    Eigen::MatrixXd G;                  // facets only: G theta <= w, unit-norm rows
+    Eigen::MatrixXd G;  // facets only: G theta <= w, unit-norm rows
     Eigen::VectorXd w;
-    std::vector<FacetSource> source;    // one per facet
-    Eigen::VectorXd center;             // Chebyshev centre
-    double radius = 0;                  // Chebyshev radius (largest inscribed ball)
-    Eigen::RowVectorXd K0;              // first move u0 = K0 theta + k0
+    std::vector<FacetSource> source;  // one per facet
+    Eigen::VectorXd center;  // Chebyshev centre
+    double radius = 0;  // Chebyshev radius (largest inscribed ball)
+    Eigen::RowVectorXd K0;  // first move u0 = K0 theta + k0
     double k0 = 0;
 };
 
@@ -48,8 +48,8 @@ struct MpqpOptions {
     int threads = 2;
     Tolerances tol;  // the policy (core/tolerances.hpp); the partition records it
     std::size_t max_regions = 20'000'000;
-    double time_limit = 0;    // seconds of exploration before it stops incomplete; 0: none
-    int seeds = 32;           // random starting points besides the box centre
+    double time_limit = 0;  // seconds of exploration before it stops incomplete; 0: none
+    int seeds = 32;  // random starting points besides the box centre
     std::uint64_t seed = seeds::start_points;  // for the starting points: same input, same partition
     // Called from time to time with (regions, frontier, elapsed seconds); may be empty.
     std::function<void(std::size_t, std::size_t, double)> progress;
@@ -64,14 +64,14 @@ struct UnresolvedFacet {
 
 struct Partition {
     std::vector<CriticalRegion> regions;  // in a deterministic order (sorted by active set)
-    std::size_t fallback_solves = 0;      // QPs solved across ambiguous facets
+    std::size_t fallback_solves = 0;  // QPs solved across ambiguous facets
     std::size_t rejected_candidates = 0;  // adjacency-rule candidates that were not full-dimensional
-    std::size_t infeasible_facets = 0;    // facets on the boundary of the feasible set
-    std::size_t duplicate_regions = 0;    // contained in a region of another active set, same law (LICQ failure)
+    std::size_t infeasible_facets = 0;  // facets on the boundary of the feasible set
+    std::size_t duplicate_regions = 0;  // contained in a region of another active set, same law (LICQ failure)
     std::size_t overlapping_regions = 0;  // pairs of same-law regions that overlap partially (both kept)
     std::vector<UnresolvedFacet> unresolved;  // facets whose neighbour no step size settled
-    std::size_t frontier = 0;             // tasks left when the time limit stopped exploration (0: finished)
-    Tolerances tolerances;                // the policy it was computed with
+    std::size_t frontier = 0;  // tasks left when the time limit stopped exploration (0: finished)
+    Tolerances tolerances;  // the policy it was computed with
     double seconds = 0;
 };
 
@@ -80,8 +80,8 @@ Partition solve_mpqp(const MpQP& qp, const QpOracle& oracle, const MpqpOptions& 
 
 // Exploration continued from base, starting at the given active sets (regions that the
 // coverage certificate found missing): base's regions plus everything reachable from them.
-Partition extend_mpqp(const MpQP& qp, const QpOracle& oracle, Partition base, const std::vector<std::vector<std::uint16_t>>& seeds,
-                      const MpqpOptions& options = {});
+Partition extend_mpqp(const MpQP& qp, const QpOracle& oracle, Partition base,
+                      const std::vector<std::vector<std::uint16_t>>& seeds, const MpqpOptions& options = {});
 
 // KKT solution for an active set; throws NumericalError if its rows are dependent.
 AffineLaw affine_law(const MpQP& qp, const std::vector<std::uint16_t>& active);
@@ -89,12 +89,12 @@ AffineLaw affine_law(const MpQP& qp, const std::vector<std::uint16_t>& active);
 // The same for many active sets of one problem: the products of H^{-1} are formed once.
 // qp must outlive the solver.
 class LawSolver {
-public:
+  public:
     explicit LawSolver(const MpQP& qp);
     ~LawSolver();
     AffineLaw operator()(const std::vector<std::uint16_t>& active) const;
 
-private:
+  private:
     struct Data;
     std::unique_ptr<Data> data_;
 };

@@ -32,11 +32,16 @@ json vector_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data()
 
 // The problem in the generic mpQP file format, so that parse_mpqp reads it back.
 json problem_json(const MpQP& qp) {
-    return {{"H", matrix_json(qp.H)},       {"f", vector_json(qp.f)},
-            {"F", matrix_json(qp.F)},       {"A", matrix_json(qp.A)},
-            {"b", vector_json(qp.b)},       {"S", matrix_json(qp.S)},
-            {"theta_min", vector_json(qp.theta_box.lo)}, {"theta_max", vector_json(qp.theta_box.hi)},
-            {"theta_names", qp.theta_box.names},         {"row_names", qp.row_names}};
+    return {{"H", matrix_json(qp.H)},
+            {"f", vector_json(qp.f)},
+            {"F", matrix_json(qp.F)},
+            {"A", matrix_json(qp.A)},
+            {"b", vector_json(qp.b)},
+            {"S", matrix_json(qp.S)},
+            {"theta_min", vector_json(qp.theta_box.lo)},
+            {"theta_max", vector_json(qp.theta_box.hi)},
+            {"theta_names", qp.theta_box.names},
+            {"row_names", qp.row_names}};
 }
 
 json tolerances_json(const Tolerances& tol) {
@@ -48,15 +53,26 @@ json tolerances_json(const Tolerances& tol) {
 json region_json(const CriticalRegion& r, const AffineLaw& law) {
     json src = json::array();
     for (const FacetSource& s : r.source)
-        src.push_back({{"kind", s.kind == FacetSource::Primal ? "primal" : s.kind == FacetSource::Dual ? "dual" : "box"},
+        src.push_back({{"kind", s.kind == FacetSource::Primal ? "primal"
+                                : s.kind == FacetSource::Dual ? "dual"
+                                                              : "box"},
                        {"index", s.index}});
-    return {{"active", r.active}, {"G", matrix_json(r.G)}, {"w", vector_json(r.w)}, {"facet_source", src},
-            {"center", vector_json(r.center)}, {"radius", r.radius}, {"K0", vector_json(r.K0.transpose())},
-            {"k0", r.k0}, {"K", matrix_json(law.K)}, {"k", vector_json(law.k)}};
+    return {{"active", r.active},
+            {"G", matrix_json(r.G)},
+            {"w", vector_json(r.w)},
+            {"facet_source", src},
+            {"center", vector_json(r.center)},
+            {"radius", r.radius},
+            {"K0", vector_json(r.K0.transpose())},
+            {"k0", r.k0},
+            {"K", matrix_json(law.K)},
+            {"k", vector_json(law.k)}};
 }
 
 template <class T>
-void put(std::ostream& out, const T& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); }
+void put(std::ostream& out, const T& v) {
+    out.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
 
 void put_doubles(std::ostream& out, const double* p, Eigen::Index n) {
     out.write(reinterpret_cast<const char*>(p), static_cast<std::streamsize>(n * sizeof(double)));
@@ -124,8 +140,10 @@ void write_partition(const std::string& path, const MpQP& qp, const Partition& p
     check_partition_path(path);
     const bool bin = ends_with(path, ".bin");
     AtomicFile file(path);
-    if (bin) write_bin(file.out(), qp, part);
-    else write_json(file.out(), qp, part);
+    if (bin)
+        write_bin(file.out(), qp, part);
+    else
+        write_json(file.out(), qp, part);
     file.commit();
 }
 

@@ -11,7 +11,7 @@
 namespace empcc {
 
 struct PartitionFile {
-    MpQP qp;              // the problem the partition solves (for laws and checks)
+    MpQP qp;  // the problem the partition solves (for laws and checks)
     Partition partition;
 };
 

@@ -46,8 +46,8 @@ Tolerances tolerances_of(const json& j, const std::string& path) {
         const auto it = std::find_if(fixed.begin(), fixed.end(), [&](const auto& e) { return e.first == item.key(); });
         if (it == fixed.end()) throw InputError(path + ": tolerances." + item.key() + ": unknown");
         if (it->second != v)
-            throw InputError(path + ": tolerances." + item.key() + " = " + std::to_string(v) +
-                             ": this empcc has " + std::to_string(it->second));
+            throw InputError(path + ": tolerances." + item.key() + " = " + std::to_string(v) + ": this empcc has " +
+                             std::to_string(it->second));
     }
     return tol;
 }
@@ -60,7 +60,8 @@ struct Bytes {
     std::size_t at = 0;
 
     [[noreturn]] void truncated(const char* what) const {
-        throw InputError(path + ": truncated or damaged partition file (" + what + " at byte " + std::to_string(at) + ")");
+        throw InputError(path + ": truncated or damaged partition file (" + what + " at byte " + std::to_string(at) +
+                         ")");
     }
     std::size_t left() const { return data.size() - at; }
     template <class T>
@@ -78,7 +79,8 @@ struct Bytes {
     }
     double finite(const char* what) {
         const double v = get<double>(what);
-        if (!std::isfinite(v)) throw InputError(path + ": partition file: non-finite " + what + " at byte " + std::to_string(at - 8));
+        if (!std::isfinite(v))
+            throw InputError(path + ": partition file: non-finite " + what + " at byte " + std::to_string(at - 8));
         return v;
     }
     void finite(double* p, Eigen::Index n, const char* what) {
@@ -98,7 +100,9 @@ void read_region_bin(Bytes& in, const MpQP& qp, CriticalRegion& r) {
     r.active.resize(in.count(in.get<std::uint32_t>("active-set size"), sizeof(std::uint16_t), "active set"));
     for (auto& a : r.active) {
         a = in.get<std::uint16_t>("active row");
-        if (a >= qp.n_rows()) throw InputError(in.path + ": partition file: active row " + std::to_string(a) + " of a problem with " + std::to_string(qp.n_rows()) + " rows");
+        if (a >= qp.n_rows())
+            throw InputError(in.path + ": partition file: active row " + std::to_string(a) + " of a problem with " +
+                             std::to_string(qp.n_rows()) + " rows");
     }
     const std::size_t row_bytes = static_cast<std::size_t>(d + 1) * sizeof(double) + 3;  // G row, w, source
     const std::size_t nf = in.count(in.get<std::uint32_t>("facet count"), row_bytes, "facets");
@@ -115,7 +119,8 @@ void read_region_bin(Bytes& in, const MpQP& qp, CriticalRegion& r) {
     r.k0 = in.finite("law");
     for (std::size_t i = 0; i < nf; ++i) {
         const auto kind = in.get<std::uint8_t>("facet source");
-        if (kind > FacetSource::Box) throw InputError(in.path + ": partition file: facet source kind " + std::to_string(kind));
+        if (kind > FacetSource::Box)
+            throw InputError(in.path + ": partition file: facet source kind " + std::to_string(kind));
         r.source.push_back({static_cast<FacetSource::Kind>(kind), in.get<std::uint16_t>("facet source")});
     }
 }
@@ -126,8 +131,8 @@ std::string checked_bin(const std::string& file, const std::string& path) {
     if (file.size() < m || !std::equal(bin_magic, bin_magic + m - 1, file.begin()))
         throw InputError(path + ": not an empcc partition file");
     if (file[m - 1] != bin_magic[m - 1])
-        throw InputError(path + ": partition file of format " + std::string(1, file[m - 1]) + ", this empcc reads format " +
-                         std::string(1, bin_magic[m - 1]) + " (solve it again)");
+        throw InputError(path + ": partition file of format " + std::string(1, file[m - 1]) +
+                         ", this empcc reads format " + std::string(1, bin_magic[m - 1]) + " (solve it again)");
     std::uint64_t stored = 0;
     if (file.size() < m + sizeof stored) throw InputError(path + ": truncated partition file (no checksum)");
     const std::size_t n = file.size() - sizeof stored;
@@ -148,14 +153,16 @@ PartitionFile read_bin(const std::string& file, const std::string& path) {
     const std::size_t min_region = 8 + static_cast<std::size_t>(2 * pf.qp.n_params() + 2) * sizeof(double);
     pf.partition.regions.resize(in.count(in.get<std::uint64_t>("region count"), min_region, "regions"));
     for (CriticalRegion& r : pf.partition.regions) read_region_bin(in, pf.qp, r);
-    if (in.left() != 0) throw InputError(path + ": partition file: " + std::to_string(in.left()) + " bytes after the last region");
+    if (in.left() != 0)
+        throw InputError(path + ": partition file: " + std::to_string(in.left()) + " bytes after the last region");
     return pf;
 }
 
 Eigen::MatrixXd matrix_of(const json& j, Eigen::Index cols) {
     Eigen::MatrixXd M(static_cast<Eigen::Index>(j.size()), cols);
     for (Eigen::Index i = 0; i < M.rows(); ++i) {
-        if (j.at(i).size() != static_cast<std::size_t>(cols)) throw json::other_error::create(501, "a row of the wrong length", &j);
+        if (j.at(i).size() != static_cast<std::size_t>(cols))
+            throw json::other_error::create(501, "a row of the wrong length", &j);
         for (Eigen::Index c = 0; c < cols; ++c) M(i, c) = j.at(i).at(c).get<double>();
     }
     return M;
@@ -169,7 +176,8 @@ Eigen::VectorXd vector_of(const json& j) {
 // v as a uint16 field: nlohmann's get<uint16_t> does not range-check, so -1, 65538 or 2.7
 // would wrap or truncate into a valid index; field names it in the message.
 std::uint16_t uint16_of(const json& v, const std::string& path, const std::string& field) {
-    if (v.is_number_unsigned() && v.get<std::uint64_t>() <= 0xffff) return static_cast<std::uint16_t>(v.get<std::uint64_t>());
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() <= 0xffff)
+        return static_cast<std::uint16_t>(v.get<std::uint64_t>());
     if (v.is_number_integer() && v.get<std::int64_t>() >= 0 && v.get<std::int64_t>() <= 0xffff)
         return static_cast<std::uint16_t>(v.get<std::int64_t>());
     throw InputError(path + ": partition file: " + field + " = " + v.dump() + ": an integer in 0..65535 expected");
@@ -180,18 +188,23 @@ CriticalRegion region_of_json(const json& j, const MpQP& qp, const std::string& 
     const std::string at = "regions[" + std::to_string(index) + "].";
     CriticalRegion r;
     const json& active = j.at("active");
-    if (!active.is_array()) throw InputError(path + ": partition file: " + at + "active = " + active.dump() + ": array expected");
+    if (!active.is_array())
+        throw InputError(path + ": partition file: " + at + "active = " + active.dump() + ": array expected");
     for (std::size_t i = 0; i < active.size(); ++i)
         r.active.push_back(uint16_of(active[i], path, at + "active[" + std::to_string(i) + "]"));
     for (auto a : r.active)
-        if (a >= qp.n_rows()) throw InputError(path + ": partition file: active row " + std::to_string(a) + " out of range");
+        if (a >= qp.n_rows())
+            throw InputError(path + ": partition file: active row " + std::to_string(a) + " out of range");
     r.G = matrix_of(j.at("G"), d);
     r.w = vector_of(j.at("w"));
     std::size_t f = 0;
     for (const json& s : j.at("facet_source")) {
         const std::string k = s.at("kind");
-        if (k != "primal" && k != "dual" && k != "box") throw InputError(path + ": partition file: facet source kind \"" + k + "\"");
-        r.source.push_back({k == "primal" ? FacetSource::Primal : k == "dual" ? FacetSource::Dual : FacetSource::Box,
+        if (k != "primal" && k != "dual" && k != "box")
+            throw InputError(path + ": partition file: facet source kind \"" + k + "\"");
+        r.source.push_back({k == "primal" ? FacetSource::Primal
+                            : k == "dual" ? FacetSource::Dual
+                                          : FacetSource::Box,
                             uint16_of(s.at("index"), path, at + "facet_source[" + std::to_string(f++) + "].index")});
     }
     r.center = vector_of(j.at("center"));
@@ -200,7 +213,8 @@ CriticalRegion region_of_json(const json& j, const MpQP& qp, const std::string& 
     r.k0 = j.at("k0");
     if (r.w.size() != r.G.rows() || r.source.size() != static_cast<std::size_t>(r.G.rows()) || r.center.size() != d ||
         r.K0.size() != d)
-        throw InputError(path + ": partition file: a region's sizes do not match (" + std::to_string(d) + " parameters)");
+        throw InputError(path + ": partition file: a region's sizes do not match (" + std::to_string(d) +
+                         " parameters)");
     return r;
 }
 
@@ -215,7 +229,8 @@ void check_finite(const Partition& part, const std::string& path) {
         if ((r.G.size() > 0 && !bounded(r.G)) || (r.w.size() > 0 && !bounded(r.w)) || !bounded(r.center) ||
             !bounded(r.K0) || !bounded_1(r.k0) || !bounded_1(r.radius)) {
             char what[96];
-            std::snprintf(what, sizeof what, "a number that is not finite or beyond %g in magnitude", max_solvable_entry);
+            std::snprintf(what, sizeof what, "a number that is not finite or beyond %g in magnitude",
+                          max_solvable_entry);
             throw InputError(path + ": partition file: region " + std::to_string(i) + " has " + what);
         }
     }
@@ -235,8 +250,9 @@ PartitionFile read_partition(const std::string& path) {
             const json j = parse_json(data, path);
             if (!j.is_object() || j.value("format", "") != json_format)
                 throw InputError(path + ": not an empcc partition file of format " + json_format + " (solve it again)");
-            if (compare_checksums && j.at("checksum").get<std::string>() !=
-                                         text_hash(j.at("problem").dump() + j.at("tolerances").dump() + j.at("regions").dump()))
+            if (compare_checksums &&
+                j.at("checksum").get<std::string>() !=
+                    text_hash(j.at("problem").dump() + j.at("tolerances").dump() + j.at("regions").dump()))
                 throw InputError(path + ": partition file damaged or edited (its checksum does not match its content)");
             pf.qp = parse_mpqp(j.at("problem").dump(), path);
             pf.partition.tolerances = tolerances_of(j.at("tolerances"), path);

@@ -46,7 +46,7 @@ std::vector<long long> first_move_cell(const CriticalRegion& r, double tol) {
 // Finds the region of a sample: among the regions of the engine's active set at theta first
 // (by hash, confirmed geometrically), among all where that fails.
 class SampleLocator {
-public:
+  public:
     SampleLocator(const MpQP& qp, const Partition& part, double locate_tol)
         : qp_(qp), part_(part), tol_(locate_tol), dual_(qp.H, qp.A) {
         for (std::size_t i = 0; i < part.regions.size(); ++i) by_active_.emplace(key_of(part.regions[i].active), i);
@@ -68,7 +68,7 @@ public:
         return found;
     }
 
-private:
+  private:
     const MpQP& qp_;
     const Partition& part_;
     const double tol_;
@@ -78,7 +78,7 @@ private:
 
 // The regions' laws U = K theta + k, each solved from its active set once, when first needed.
 class RegionLaws {
-public:
+  public:
     RegionLaws(const MpQP& qp, const Partition& part) : solver_(qp), part_(part), laws_(part.regions.size()) {}
     Eigen::VectorXd at(std::size_t region, const Eigen::VectorXd& th) const {
         std::shared_ptr<const AffineLaw> law;
@@ -94,7 +94,7 @@ public:
         return law->K * th + law->k;
     }
 
-private:
+  private:
     const LawSolver solver_;
     const Partition& part_;
     mutable std::mutex mu_;
@@ -131,7 +131,8 @@ SampleOutcome check_sample(const MpQP& qp, const QpOracle& oracle, const SampleL
         QPSolution d;
         d.U = g.U;
         d.lambda = Eigen::VectorXd::Zero(qp.A.rows());
-        for (std::size_t k = 0; k < g.working.size(); ++k) d.lambda(g.working[k]) = g.lambda(static_cast<Eigen::Index>(k));
+        for (std::size_t k = 0; k < g.working.size(); ++k)
+            d.lambda(g.working[k]) = g.lambda(static_cast<Eigen::Index>(k));
         set_kkt_residuals(qp, th, d);
         if (d.kkt_residual() <= Tolerances::reference_kkt && (d.lambda.array() >= 0).all()) {
             s.region = where.locate(th, g, s.scanned);
@@ -223,7 +224,6 @@ SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition
     return out;
 }
 
-
 namespace {
 
 // The rows of the box as G theta <= w: row 2c + 1 is theta_c <= hi_c, row 2c is -theta_c <= -lo_c
@@ -256,7 +256,8 @@ std::string region_fault(const MpQP& qp, const CriticalRegion& r, const AffineLa
         // Unit rows, as the engine writes them (to rounding): the certificate's matching and every
         // tolerance in theta units assume them.
         if (!(std::abs(r.G.row(f).norm() - 1) <= 1e-9)) return facet + "its normal is not of unit length";
-        if (s.kind == FacetSource::Primal && s.index >= m) return facet + "source row " + std::to_string(s.index) + " out of range";
+        if (s.kind == FacetSource::Primal && s.index >= m)
+            return facet + "source row " + std::to_string(s.index) + " out of range";
         if (s.kind == FacetSource::Dual && s.index >= r.active.size()) return facet + "source multiplier out of range";
         if (s.kind != FacetSource::Box) continue;
         // The certificate does not examine box facets: each must be the box row it names.
@@ -274,7 +275,8 @@ std::string region_fault(const MpQP& qp, const CriticalRegion& r, const AffineLa
     Eigen::VectorXd e = qp.b - qp.A * law.k;
     Eigen::VectorXd limit = Eigen::VectorXd::Constant(m, law_match_tolerance(qp, tol));
     std::vector<std::string> what(static_cast<std::size_t>(m));
-    for (Eigen::Index i = 0; i < m; ++i) what[static_cast<std::size_t>(i)] = "its law violates row " + std::to_string(i) + " of the constraints";
+    for (Eigen::Index i = 0; i < m; ++i)
+        what[static_cast<std::size_t>(i)] = "its law violates row " + std::to_string(i) + " of the constraints";
     for (Eigen::Index j = 0; j < na; ++j) {  // active row a has multiplier j of the law
         const Eigen::Index a = r.active[static_cast<std::size_t>(j)];
         C.row(a) = -law.L.row(j);
@@ -326,14 +328,15 @@ std::string region_fault(const MpQP& qp, const CriticalRegion& r, const AffineLa
 // The certificate's verdict in words, for a partition that is not certified.
 std::string certificate_fault(const CoverageCertificate& c) {
     if (c.overlapping_facets > 0)
-        return std::to_string(c.overlapping_facets) + " facets overlap another region's of another law (first at theta = (" +
-               join(c.first_overlap) + "))";
+        return std::to_string(c.overlapping_facets) +
+               " facets overlap another region's of another law (first at theta = (" + join(c.first_overlap) + "))";
     if (c.multiplicity != 1)
-        return std::to_string(c.multiplicity) + " regions contain the probe point theta = (" + join(c.probe) + "), not 1";
+        return std::to_string(c.multiplicity) + " regions contain the probe point theta = (" + join(c.probe) +
+               "), not 1";
     std::string first;
     if (!c.holes.empty())
-        first = " (first hole at theta = (" + join(c.holes[0].point) + "), on facet " + std::to_string(c.holes[0].facet) +
-                " of region " + std::to_string(c.holes[0].region) + ")";
+        first = " (first hole at theta = (" + join(c.holes[0].point) + "), on facet " +
+                std::to_string(c.holes[0].facet) + " of region " + std::to_string(c.holes[0].region) + ")";
     return "it does not cover the feasible set: " + std::to_string(c.uncovered) + " facets uncovered, " +
            std::to_string(c.missing) + " with a region missing across, " + std::to_string(c.probe_failures) +
            " probes without a QP verdict, " + std::to_string(c.undecided) + " undecided" + first;
@@ -358,19 +361,24 @@ void recheck_partition(const MpQP& qp, const QpOracle& oracle, const Partition& 
         }
         const double off = std::max((law.K.row(0) - r.K0).cwiseAbs().maxCoeff(), std::abs(law.k(0) - r.k0));
         if (!(off <= tol)) {
-            faults[i] = "its first-move law differs from its active set's by " + g3(off) + " (tolerance " + g3(tol) + ")";
+            faults[i] =
+                "its first-move law differs from its active set's by " + g3(off) + " (tolerance " + g3(tol) + ")";
             return;
         }
         faults[i] = region_fault(qp, r, law, part.tolerances);
     });
     for (std::size_t i = 0; i < faults.size(); ++i)
-        if (!faults[i].empty()) throw InputError(what + ": region " + std::to_string(i) + ": " + faults[i] + "; solve it again");
+        if (!faults[i].empty())
+            throw InputError(what + ": region " + std::to_string(i) + ": " + faults[i] + "; solve it again");
     const CoverageCertificate cert = coverage_certificate(qp, oracle, part, part.tolerances, threads);
-    if (!certified(part, cert)) throw InputError(what + ": not certified: " + certificate_fault(cert) + "; solve it again");
+    if (!certified(part, cert))
+        throw InputError(what + ": not certified: " + certificate_fault(cert) + "; solve it again");
     const SampleCheck c = sample_check(qp, oracle, part, samples, tol, seeds::recheck, threads);
     if (c.passed()) return;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "of %zu random parameters, %zu lie in no region, %zu in a region whose law is off by more than %.3g, %zu without a QP verdict",
+    std::snprintf(buf, sizeof buf,
+                  "of %zu random parameters, %zu lie in no region, %zu in a region whose law is off by more than %.3g, "
+                  "%zu without a QP verdict",
                   c.samples, c.not_located, c.mismatched, tol, c.failed);
     throw InputError(what + ": does not solve its problem: " + buf + " (first at theta = (" + join(c.worst_theta) +
                      ")); solve it again");

@@ -22,10 +22,10 @@ namespace empcc {
 // and a full scan where the guess fails.
 struct SampleCheck {
     std::size_t samples = 0, infeasible = 0, not_located = 0, mismatched = 0, scanned = 0;
-    std::size_t exact = 0;         // samples the exact reference QP decided
-    std::size_t failed = 0;        // the oracle reached no verdict (counts as a failure)
-    double max_error = 0;          // max |U - U_ref|_inf over located samples
-    Eigen::VectorXd worst_theta;   // where it occurs (or the first not-located sample)
+    std::size_t exact = 0;  // samples the exact reference QP decided
+    std::size_t failed = 0;  // the oracle reached no verdict (counts as a failure)
+    double max_error = 0;  // max |U - U_ref|_inf over located samples
+    Eigen::VectorXd worst_theta;  // where it occurs (or the first not-located sample)
     bool passed() const { return not_located == 0 && mismatched == 0 && failed == 0; }
 };
 
@@ -35,14 +35,15 @@ struct PartitionSummary {
     // distinct (K0, k0) on a grid of the partition's tolerances.law_identity relative to the
     // largest entry
     std::size_t first_move_laws = 0;
-    std::size_t constant_first_move = 0; // regions where u0 does not depend on theta (K0 = 0)
+    std::size_t constant_first_move = 0;  // regions where u0 does not depend on theta (K0 = 0)
     std::size_t max_facets = 0;
     double mean_facets = 0;
     double min_radius = 0, median_radius = 0;
 };
 PartitionSummary summarize(const Partition& partition);
-SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples, double tol,
-                         std::uint64_t seed = seeds::solve_check, int threads = 2, double locate_tol = Tolerances{}.vertex);
+SampleCheck sample_check(const MpQP& qp, const QpOracle& oracle, const Partition& partition, std::size_t samples,
+                         double tol, std::uint64_t seed = seeds::solve_check, int threads = 2,
+                         double locate_tol = Tolerances{}.vertex);
 
 // A partition read from a file, checked against the problem it claims to solve before it is
 // used, for what a solved one is by construction and then for what a solved one must pass

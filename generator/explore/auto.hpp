@@ -13,17 +13,17 @@ namespace empcc {
 
 struct AutoOptions {
     std::optional<std::size_t> flash_budget;  // explore within it (a crane file only)
-    bool exact = false;   // the file's own formulation whatever its size (no estimate, no time limit)
+    bool exact = false;  // the file's own formulation whatever its size (no estimate, no time limit)
     bool strict = false;  // with a budget: nothing unless a candidate keeps the fit
-    ExploreOptions explore;    // its flash_budget, own_too_large and cache_dir are set here
-    std::string cache_dir;     // the explorer's cache
+    ExploreOptions explore;  // its flash_budget, own_too_large and cache_dir are set here
+    std::string cache_dir;  // the explorer's cache
     GenerateOptions generate;  // of the file's own formulation, or of the chosen candidate
     std::function<void(const std::string&)> notice;  // "... as written is too large ...; finding ..."
 };
 
 struct AutoController {
     std::optional<BudgetedController> budgeted;  // when explored
-    GenerateResult own;                          // else: the file's own formulation
+    GenerateResult own;  // else: the file's own formulation
     bool explored() const { return budgeted.has_value(); }
     // What generate writes (empty when the exploration found nothing to generate).
     const GenerateResult& generated() const { return budgeted ? budgeted->generated : own; }

@@ -46,7 +46,8 @@ std::string in_comment(FitBound b) {
 // What the file's own formulation takes, or why it is too large.
 std::string own_size(const CandidateResult& own) {
     if (own.status == CandidateStatus::Generated)
-        return render_doc("formulation_own_size", {{"BYTES", std::to_string(own.flash)}, {"TABLES", std::to_string(own.tables)}});
+        return render_doc("formulation_own_size",
+                          {{"BYTES", std::to_string(own.flash)}, {"TABLES", std::to_string(own.tables)}});
     return own.note.empty() ? render_doc("formulation_own_too_large", {})
                             : render_doc("formulation_own_too_large_because", {{"NOTE", own.note}});
 }
@@ -107,11 +108,12 @@ DocParagraph formulation_doc(const BudgetedController& b, const std::string& fil
 std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& e) {
     if (e.chosen >= 0 && !e.chosen_fits)
         return "no candidate formulation of " + problem.path + " within " + std::to_string(e.flash_budget) +
-               " bytes keeps every bound of the fit to its full MPC; the closest, " + e.candidates[static_cast<std::size_t>(e.chosen)].candidate.name +
-               ", exceeds: " + exceeded_bounds(candidate_bounds(e, e.candidates[static_cast<std::size_t>(e.chosen)]),
-                                               [](const FitBound& b) { return b.describe(); });
-    return "no candidate formulation of " + problem.path + " fits " + std::to_string(e.flash_budget) + " bytes of flash (" +
-           smallest_generated(e) + ")";
+               " bytes keeps every bound of the fit to its full MPC; the closest, " +
+               e.candidates[static_cast<std::size_t>(e.chosen)].candidate.name + ", exceeds: " +
+               exceeded_bounds(candidate_bounds(e, e.candidates[static_cast<std::size_t>(e.chosen)]),
+                               [](const FitBound& b) { return b.describe(); });
+    return "no candidate formulation of " + problem.path + " fits " + std::to_string(e.flash_budget) +
+           " bytes of flash (" + smallest_generated(e) + ")";
 }
 
 BudgetedController generate_within_budget(const LoadedProblem& problem, const ExploreOptions& eo,
@@ -149,7 +151,8 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
         emit.prefix = go.prefix;
         emit.real = go.real;
         emit.target = go.target;
-        b.generated.files = emit_controller(b.generated.tree, b.generated.merged, b.generated.info, emit, &b.generated.bytes);
+        b.generated.files =
+            emit_controller(b.generated.tree, b.generated.merged, b.generated.info, emit, &b.generated.bytes);
         b.generated.files.push_back({name, text});
         return b;
     }

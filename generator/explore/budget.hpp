@@ -13,7 +13,9 @@ struct BudgetedController {
     GenerateResult generated;  // its files include formulation_file_name(prefix)
     bool fits() const { return exploration.chosen >= 0; }  // false: nothing was generated
     bool within_fit() const { return fits() && exploration.chosen_fits; }
-    const CandidateResult& chosen() const { return exploration.candidates.at(static_cast<std::size_t>(exploration.chosen)); }
+    const CandidateResult& chosen() const {
+        return exploration.candidates.at(static_cast<std::size_t>(exploration.chosen));
+    }
 };
 
 // "<prefix>_formulation.json": the reduced formulation as a complete crane file, written next

@@ -11,12 +11,12 @@
 namespace empcc {
 
 struct Candidate {
-    std::string name;       // e.g. "b5-v10", "b3f-v15-env": file and cache name
-    std::vector<int> blocks;          // empty: as in the file
-    int velocity_first = 0;           // the limit on steps 1..k; 0: as in the file
-    int velocity_every = 0;           // and on every such step after k up to p (a sparse tail); 0: none
-    bool envelope_box = false;        // box: the envelope the scripts visit plus a margin
-    bool other_tail = false;          // the tail the file does not use (zero <-> hold)
+    std::string name;  // e.g. "b5-v10", "b3f-v15-env": file and cache name
+    std::vector<int> blocks;  // empty: as in the file
+    int velocity_first = 0;  // the limit on steps 1..k; 0: as in the file
+    int velocity_every = 0;  // and on every such step after k up to p (a sparse tail); 0: none
+    bool envelope_box = false;  // box: the envelope the scripts visit plus a margin
+    bool other_tail = false;  // the tail the file does not use (zero <-> hold)
     bool operator_reference = false;  // w1 only 0 and +-alpha: one table per value (mpc.reference)
     bool as_written() const {
         return blocks.empty() && velocity_first == 0 && !envelope_box && !other_tail && !operator_reference;

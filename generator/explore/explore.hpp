@@ -18,19 +18,19 @@ struct ExploreOptions {
     std::size_t flash_budget = 32 * 1024;  // bytes of flash: tables of the number type real and code
     Real real = Real::Float;
     CodeTarget target = CodeTarget::CortexM4F;  // whose code counts (TableBytes::code)
-    double solve_time_limit = 60;          // per candidate's solve [s]; beyond: too large
+    double solve_time_limit = 60;  // per candidate's solve [s]; beyond: too large
     // Distinct optimal active sets among this many random parameters estimate a partition's
     // size before any solve; candidates whose sample is mostly new sets are too large to try.
     std::size_t estimate_samples = 2000;
     double too_large_fraction = 0.5;
-    std::string cache_dir;                 // finished candidates are kept here ("" : none)
+    std::string cache_dir;  // finished candidates are kept here ("" : none)
     // The operator scripts every candidate and the reference run (empty: builtin_scripts). The
     // jog figures come from the one named "jog", the steady state from the one named "long".
     std::vector<NamedScript> scripts;
     // Why the file's own formulation is already known to be too large (its solve passed a
     // time limit): recorded as its note instead of trying it again. "": try it.
     std::string own_too_large;
-    std::size_t max_candidates = 0;        // try only the first (cheapest) ones; 0: all
+    std::size_t max_candidates = 0;  // try only the first (cheapest) ones; 0: all
     // Candidates at least as large as one whose tables exceeded this multiple of the budget
     // are pruned: flash grows with regions, which grow with blocks and velocity steps, but not
     // strictly (a different box or blocking shifts it by some percent), hence the margin.
@@ -44,12 +44,12 @@ struct CandidateResult {
     Candidate candidate;
     std::string description;
     CandidateStatus status = CandidateStatus::Failed;
-    std::string note;                       // why it is too large, pruned or failed
-    std::size_t estimate = 0;               // distinct active sets in the sample
+    std::string note;  // why it is too large, pruned or failed
+    std::size_t estimate = 0;  // distinct active sets in the sample
     std::size_t regions = 0, merged = 0, laws = 0, nodes = 0, depth = 0;
-    std::size_t flash = 0, tables = 0;      // tables plus code (what the budget holds), tables alone
-    double seconds = 0;                     // generation (solve, merge, tree, emit)
-    bool tables_over_budget = false;        // generated over budget, or stopped by the table-byte bound
+    std::size_t flash = 0, tables = 0;  // tables plus code (what the budget holds), tables alone
+    double seconds = 0;  // generation (solve, merge, tree, emit)
+    bool tables_over_budget = false;  // generated over budget, or stopped by the table-byte bound
     bool has_fidelity = false;
     Fidelity fidelity;
 };
@@ -59,19 +59,19 @@ void record_sizes(const GenerateResult& generated, CandidateResult& r);
 
 struct ExploreResult {
     std::string source;
-    Fidelity reference;              // the full formulation's own figures
+    Fidelity reference;  // the full formulation's own figures
     std::vector<RunMetrics> reference_runs;  // per plant and script (RunSet order)
-    std::vector<std::string> run_names;      // "nominal/jog", ...
-    RunSet reference_loops;          // those runs (a chosen controller is measured against them)
+    std::vector<std::string> run_names;  // "nominal/jog", ...
+    RunSet reference_loops;  // those runs (a chosen controller is measured against them)
     // Cache entries found untrustworthy (their figures differ from the controller's): for stderr.
     std::vector<std::string> warnings;
-    ParamBox envelope;               // the box of the -env candidates
+    ParamBox envelope;  // the box of the -env candidates
     std::vector<CandidateResult> candidates;
-    int chosen = -1;                 // index into candidates, -1: nothing fits the budget
+    int chosen = -1;  // index into candidates, -1: nothing fits the budget
     std::size_t flash_budget = 0;
-    Real real = Real::Float;         // the number type the flash is of
+    Real real = Real::Float;  // the number type the flash is of
     CodeTarget target = CodeTarget::CortexM4F;
-    CraneProblem crane;              // the file's (its limits and dx_max make the fit's bounds)
+    CraneProblem crane;  // the file's (its limits and dx_max make the fit's bounds)
     // The chosen candidate keeps every fit bound (fit_bounds), or is the file's own formulation;
     // false: none did, and the chosen one is the closest within the budget (unless strict).
     bool chosen_fits = false;

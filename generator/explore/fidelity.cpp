@@ -98,7 +98,8 @@ Fidelity compare_runs(const RunSet& cand, const RunSet& ref) {
             if (gap > f.overshoot_gap || f.overshoot_gap_run < 0) f.overshoot_gap_run = static_cast<double>(i);
             f.overshoot_gap = std::max(f.overshoot_gap, gap);
             if (cand.scripts[i % cand.scripts.size()].name == "jog") {
-                double& jog = i < cand.scripts.size() ? f.jog_gap_nominal : f.jog_gap_errors;  // plants: nominal, errors
+                double& jog =
+                    i < cand.scripts.size() ? f.jog_gap_nominal : f.jog_gap_errors;  // plants: nominal, errors
                 jog = std::max(jog, gap);
             }
         }
@@ -146,7 +147,8 @@ std::vector<FitBound> fit_bounds(const Fidelity& f, const CraneProblem& pb, cons
          g3(100 * p.overshoot_fraction) + " % of dx_max " + g3(pb.dx_max) + " m"},
         {"sway while pressed", f.sway_pressed_at, p.sway_factor * f.sway_pressed_ref_at + p.sway_abs,
          run_name(f.sway_run, names), "rad",
-         g3(p.sway_factor) + " x the full MPC's " + g3(f.sway_pressed_ref_at) + " rad + " + g3(p.sway_abs * 180 / 3.14159265358979323846) + " deg"},
+         g3(p.sway_factor) + " x the full MPC's " + g3(f.sway_pressed_ref_at) + " rad + " +
+             g3(p.sway_abs * 180 / 3.14159265358979323846) + " deg"},
         {"force beyond the full MPC's excess", f.force_excess_gap, p.limit_fraction * u_lim, "", "N",
          g3(pct) + " % of the force limit " + g3(u_lim) + " N"},
         {"cart velocity beyond the full MPC's excess", f.velocity_excess_gap, p.limit_fraction * v_lim, "", "m/s",

@@ -32,14 +32,14 @@ RunSet run_online_mpc(const CraneProblem& pb, const std::vector<NamedScript>& sc
 // Figures of one controller, and how they differ from the reference's. Worst cases over all
 // runs unless said.
 struct Fidelity {
-    double overshoot_gap = 0;     // max |overshoot - reference overshoot| over the releases [m]
-    double overshoot = 0;         // max overshoot after a release [m]
+    double overshoot_gap = 0;  // max |overshoot - reference overshoot| over the releases [m]
+    double overshoot = 0;  // max overshoot after a release [m]
     double du_max = 0, du_rms = 0;  // |u - u_ref| over every sample of every run [N]
     double steady_shortfall = 0;  // long run, nominal plant: 1 - payload velocity / alpha in the
-                                  // last two seconds before the release (mean)
-    double sway_jog = 0;          // max |sway angle| while the button is pressed [rad]
-    double residual_sway = 0;     // max |sway angle| over the last 5 s of each run [rad]
-    double t95 = 0;               // jog on the nominal plant: press to 95% of alpha [s] (NaN: never)
+        // last two seconds before the release (mean)
+    double sway_jog = 0;  // max |sway angle| while the button is pressed [rad]
+    double residual_sway = 0;  // max |sway angle| over the last 5 s of each run [rad]
+    double t95 = 0;  // jog on the nominal plant: press to 95% of alpha [s] (NaN: never)
     double force_excess = 0, velocity_excess = 0;  // beyond the limits (must be 0) [N], [m/s]
     // Beyond the full MPC's own excess on the same run (which model errors can make non-zero);
     // the explorer requires 0 (up to rounding) [N], [m/s].
@@ -76,9 +76,9 @@ struct FitPolicy {
 
 // One bound of the fit: the figure, the bound it must keep, and the run it is worst on.
 struct FitBound {
-    std::string name;   // "overshoot", "sway while pressed", "force excess", "velocity excess"
+    std::string name;  // "overshoot", "sway while pressed", "force excess", "velocity excess"
     double value = 0, bound = 0;
-    std::string run;    // "errors/reversal"; "" for all runs
+    std::string run;  // "errors/reversal"; "" for all runs
     std::string unit;
     std::string basis;  // how the bound is made ("1.25 x the full MPC's 0.047 rad + 0.25 deg")
     double ratio() const { return bound > 0 ? value / bound : (value > 0 ? 1e300 : 0); }
@@ -108,7 +108,7 @@ Fidelity compare_runs(const RunSet& candidate, const RunSet& reference);
 // plant of full.
 struct FidelityReport {
     Fidelity controller;  // with the gaps to the reference
-    Fidelity reference;   // the full MPC's own figures
+    Fidelity reference;  // the full MPC's own figures
     std::size_t runs = 0;
     std::vector<std::string> run_names;
 };

@@ -19,7 +19,8 @@ std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
         {"long", {{{1.0, 1}, {1.0 + hold, 0}}, 9.0 + hold}},
         // A load picked up 5 % of the rope length off-centre: it swings from the start, and the
         // operator jogs before it has settled.
-        {"swing_start", [] {
+        {"swing_start",
+         [] {
              OperatorScript s = paper_jog_script();
              s.initial_sway = swing_start_sway;
              return s;

@@ -123,7 +123,8 @@ constexpr Eigen::Index max_vertex_pairs = 4096;
 std::vector<std::set<int>> neighbours(const std::vector<const LawRegion*>& group, const Tolerances& tol) {
     hyperplane::Index<int> facets(tol.plane_key, tol.same_plane);
     for (std::size_t r = 0; r < group.size(); ++r)
-        for (Eigen::Index i = 0; i < group[r]->G.rows(); ++i) facets.add(group[r]->G.row(i), group[r]->w(i), static_cast<int>(r));
+        for (Eigen::Index i = 0; i < group[r]->G.rows(); ++i)
+            facets.add(group[r]->G.row(i), group[r]->w(i), static_cast<int>(r));
     std::vector<std::set<int>> adj(group.size());
     for (std::size_t r = 0; r < group.size(); ++r)
         for (Eigen::Index i = 0; i < group[r]->G.rows(); ++i)
@@ -155,7 +156,7 @@ bool pull_inside(const LawRegion& r, const Eigen::VectorXd& at_centre, const Eig
 }
 
 class Merger {
-public:
+  public:
     Merger(const ParamBox& box, const MergeOptions& opt)
         : bounds_(poly::lp_bounds(box.lo, box.hi)), tol_(opt.tol), quick_refusal_(opt.quick_refusal) {}
 
@@ -192,7 +193,7 @@ public:
         return set_polytope(G, w, bounds_, tol_.min_radius, E);  // P u Q holds both balls: thick enough
     }
 
-private:
+  private:
     // The rows of A valid over B appended to (G, w) at n; the others' indices in out.
     void envelope_rows(const LawRegion& A, const LawRegion& B, Eigen::MatrixXd& G, Eigen::VectorXd& w, Eigen::Index& n,
                        std::vector<int>& out) const {
@@ -249,8 +250,8 @@ private:
 
     // g x <= h + tol.merge on all of {G x <= w} (also when that set is empty).
     bool holds_over(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& g, double h) const {
-        const lp::Result r = lp::maximize_near(G, w, poly::all_rows(G.rows()), g.transpose(), bounds_, h + tol_.merge,
-                                               poly::close_call);
+        const lp::Result r =
+            lp::maximize_near(G, w, poly::all_rows(G.rows()), g.transpose(), bounds_, h + tol_.merge, poly::close_call);
         if (r.status == lp::Status::Infeasible) return true;
         return r.status == lp::Status::Optimal && r.value <= h + tol_.merge;
     }
@@ -267,9 +268,12 @@ struct GroupResult {
 
 // The regions of one law while they merge: a region absorbs neighbours one at a time.
 class GroupMerge {
-public:
+  public:
     GroupMerge(const Merger& merger, const std::vector<const LawRegion*>& group, const Tolerances& tol)
-        : merger_(merger), adj_(neighbours(group, tol)), V_(group.size()), have_V_(group.size(), 0),
+        : merger_(merger),
+          adj_(neighbours(group, tol)),
+          V_(group.size()),
+          have_V_(group.size(), 0),
           alive_(group.size(), 1) {
         for (const LawRegion* r : group) cur_.push_back(*r);
     }
@@ -285,7 +289,7 @@ public:
         return std::move(res_);
     }
 
-private:
+  private:
     // Region i absorbs its first live neighbour (by index) whose union with it is convex;
     // false if there is none.
     bool absorb_a_neighbour(std::size_t i) {
@@ -353,9 +357,8 @@ FirstMovePartition merge_regions(const FirstMovePartition& in, const MergeOption
     const std::vector<std::vector<const LawRegion*>> groups = law_groups(in, order);
     const Merger merger(in.box, opt);
     std::vector<GroupResult> results(groups.size());
-    parallel(opt.threads, order.size(), [&](std::size_t i) {
-        results[order[i]] = GroupMerge(merger, groups[order[i]], opt.tol).run();
-    });
+    parallel(opt.threads, order.size(),
+             [&](std::size_t i) { results[order[i]] = GroupMerge(merger, groups[order[i]], opt.tol).run(); });
 
     FirstMovePartition out;
     out.box = in.box;

@@ -66,7 +66,7 @@ void add_counts(const Fragment& f, PointLocationTree& tree) {
 }
 
 class Builder {
-public:
+  public:
     Builder(const FirstMovePartition& p, const TreeOptions& opt)
         : opt_(opt), geometry_(p, opt), splits_(geometry_, opt), leaves_(geometry_, opt), laws_(p.no_law()) {}
 
@@ -92,7 +92,7 @@ public:
         return tree;
     }
 
-private:
+  private:
     int pending_code(std::size_t i) const { return PointLocationTree::leaf_code(laws_ + 1) - static_cast<int>(i); }
 
     // The child code of the cell {path} n box holding the members R and the thin parts T,

@@ -17,20 +17,20 @@ struct Hyperplane {
 };
 
 struct TreeNode {
-    int plane = 0;           // index into PointLocationTree::planes
-    int child[2] = {0, 0};   // [0]: a theta <= b, [1]: a theta > b; >= 0 a node, < 0 a leaf code
+    int plane = 0;  // index into PointLocationTree::planes
+    int child[2] = {0, 0};  // [0]: a theta <= b, [1]: a theta > b; >= 0 a node, < 0 a leaf code
 };
 
 struct PointLocationTree {
     std::vector<Hyperplane> planes;  // shared between nodes
-    std::vector<TreeNode> nodes;     // nodes[0] is the root (if root >= 0)
-    int root = 0;                    // a node index, or a leaf code if the tree is a single leaf
-    int laws = 0;                    // leaf codes: law index, or `laws` for "no region"
-    int depth = 0;                   // most plane tests on any path
-    std::size_t forced_leaves = 0;   // cells whose regions no plane separated (see TreeStats)
-    std::size_t agreed_leaves = 0;   // cells whose laws agree within agree_tol (see TreeOptions)
-    double agree_gap = 0;            // the largest difference certified in those cells
-    std::size_t thin_splits = 0;     // thin parts split out (see TreeOptions::thin_tol)
+    std::vector<TreeNode> nodes;  // nodes[0] is the root (if root >= 0)
+    int root = 0;  // a node index, or a leaf code if the tree is a single leaf
+    int laws = 0;  // leaf codes: law index, or `laws` for "no region"
+    int depth = 0;  // most plane tests on any path
+    std::size_t forced_leaves = 0;  // cells whose regions no plane separated (see TreeStats)
+    std::size_t agreed_leaves = 0;  // cells whose laws agree within agree_tol (see TreeOptions)
+    double agree_gap = 0;  // the largest difference certified in those cells
+    std::size_t thin_splits = 0;  // thin parts split out (see TreeOptions::thin_tol)
 
     static int leaf_code(int leaf) { return -1 - leaf; }
     static int leaf_of(int code) { return -1 - code; }
@@ -76,8 +76,8 @@ struct TreeStats {
     // parts outside each other thinner than tol.keep_radius): served by the thickest one.
     std::size_t forced_leaves = 0;
     std::size_t agreed_leaves = 0;  // see TreeOptions::agree_tol
-    double agree_gap = 0;           // the largest law difference certified in them
-    std::size_t thin_splits = 0;    // see TreeOptions::thin_tol
+    double agree_gap = 0;  // the largest law difference certified in them
+    std::size_t thin_splits = 0;  // see TreeOptions::thin_tol
     int depth = 0;
     double mean_depth = 0;  // over the box volume (uniform samples)
     double seconds = 0;

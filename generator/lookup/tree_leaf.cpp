@@ -99,9 +99,12 @@ int LeafRules::agreeing_law(const Path& path, const Members& R, double& gap) con
     std::vector<std::pair<double, int>> thickest;  // (radius, law), one per law
     for (const Member& m : R) {
         if (g_.law_of(m) == g_.no_law()) return -1;
-        auto it = std::find_if(thickest.begin(), thickest.end(), [&](const auto& t) { return t.second == g_.law_of(m); });
-        if (it == thickest.end()) thickest.emplace_back(m.radius, g_.law_of(m));
-        else it->first = std::max(it->first, m.radius);
+        auto it =
+            std::find_if(thickest.begin(), thickest.end(), [&](const auto& t) { return t.second == g_.law_of(m); });
+        if (it == thickest.end())
+            thickest.emplace_back(m.radius, g_.law_of(m));
+        else
+            it->first = std::max(it->first, m.radius);
     }
     std::stable_sort(thickest.begin(), thickest.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     for (std::size_t c = 0; c < std::min<std::size_t>(2, thickest.size()); ++c) {

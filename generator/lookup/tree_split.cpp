@@ -87,9 +87,12 @@ void SplitChooser::classify(const Members& R, Split& s) const {
     const double side_tol = opt_.tol.vertex;
     for (const Member& m : R) {
         const Eigen::RowVectorXd v = s.h.a * g_.hull(m.region);
-        if (v.maxCoeff() <= s.h.b + side_tol) s.left.push_back(m);
-        else if (v.minCoeff() >= s.h.b - side_tol) s.right.push_back(m);
-        else s.both.push_back(m);
+        if (v.maxCoeff() <= s.h.b + side_tol)
+            s.left.push_back(m);
+        else if (v.minCoeff() >= s.h.b - side_tol)
+            s.right.push_back(m);
+        else
+            s.both.push_back(m);
     }
     // The tree has to tell laws apart, not regions: count distinct laws on each side.
     s.worst = score(distinct_laws(s.left, &s.both), distinct_laws(s.right, &s.both));
@@ -146,8 +149,10 @@ void SplitChooser::assign_straddler(const Path& path, const Member& m, const Hyp
     Member part{m.region, Eigen::VectorXd(), 0, m.thin};
     if (!cap_ball(m, h, part))  // the member's ball says too little: one LP
         part.radius = g_.thickness(m.region, path, h, part.inside);
-    if (part.radius > keep_above(m)) side.push_back(std::move(part));
-    else if (part.radius > 0 && g_.law_of(m) != g_.no_law()) thin.push_back(m.region);
+    if (part.radius > keep_above(m))
+        side.push_back(std::move(part));
+    else if (part.radius > 0 && g_.law_of(m) != g_.no_law())
+        thin.push_back(m.region);
 }
 
 // The cap of m's ball on the side h.a x <= h.b, of depth t = radius - d (d: the centre's

@@ -34,18 +34,18 @@ void sort_by_region(Members& R);
 // Tree planes stored once: a plane within tol.plane_share of a stored one (the same
 // orientation) gets its index, others are appended.
 class PlaneStore {
-public:
+  public:
     explicit PlaneStore(const Tolerances& tol) : ids_(tol.plane_key, tol.plane_share) {}
     int index(std::vector<Hyperplane>& planes, const Hyperplane& h);
 
-private:
+  private:
     hyperplane::Index<int> ids_;
 };
 
 // The partition's regions as the tree sees them: points whose hull holds each, which facets
 // are law boundaries, and LPs over a region's part in a cell.
 class CellGeometry {
-public:
+  public:
     CellGeometry(const FirstMovePartition& p, const TreeOptions& opt);
 
     const FirstMovePartition& partition() const { return p_; }
@@ -71,7 +71,7 @@ public:
     // Inradius of region r n {path} (n {h} if given) and its centre; -1 if empty.
     double thickness(int r, const Path& path, const std::optional<Hyperplane>& h, Eigen::VectorXd& centre) const;
 
-private:
+  private:
     Eigen::MatrixXd hull_points(const LawRegion& r) const;
     Eigen::MatrixXd bounding_box_corners(const LawRegion& r) const;
     bool outside_box(const LawRegion& r) const;
@@ -80,7 +80,7 @@ private:
     const FirstMovePartition& p_;
     const Tolerances& tol_;
     lp::Bounds bounds_;  // the parameter box: the runtime clamps theta into it, so cells end there
-    std::vector<Eigen::MatrixXd> hulls_;            // per region, see hull_points
+    std::vector<Eigen::MatrixXd> hulls_;  // per region, see hull_points
     std::vector<std::vector<char>> law_boundary_;  // per region and facet, see mark_law_boundaries
 };
 
@@ -88,12 +88,12 @@ private:
 struct Split {
     Hyperplane h;
     std::size_t worst = 0, straddling = 0;  // estimated score (see SplitChooser::score)
-    Members left, right, both;              // by hull points (then left, right as assigned)
-    Thin thin_left, thin_right;             // straddlers' parts thinner than keep_radius
+    Members left, right, both;  // by hull points (then left, right as assigned)
+    Thin thin_left, thin_right;  // straddlers' parts thinner than keep_radius
 };
 
 class SplitChooser {
-public:
+  public:
     SplitChooser(const CellGeometry& g, const TreeOptions& opt) : g_(g), opt_(opt) {}
 
     // The best plane that, with straddlers assigned, leaves members on both sides and fewer
@@ -102,7 +102,7 @@ public:
     // The thin parts T of the cell on each side of s's plane, added to the straddlers' ones.
     void split_thin(const Thin& T, Split& s) const;
 
-private:
+  private:
     std::vector<Split> candidates(const Path& path, const Members& R, std::size_t count,
                                   bool law_boundaries_only) const;
     bool cuts_the_cell(const Hyperplane& h, const Members& R) const;
@@ -123,7 +123,7 @@ private:
 enum class Leaf { one_law, clipped, agreeing };
 
 class LeafRules {
-public:
+  public:
     LeafRules(const CellGeometry& g, const TreeOptions& opt);
 
     // The law a leaf would serve the cell with (-1: the cell must be split), and why (for
@@ -134,7 +134,7 @@ public:
     // The leaf code of a cell no plane splits.
     int forced_leaf(const Path& path, const Members& R) const;
 
-private:
+  private:
     double bound_of(int sat) const { return sat > 0 ? opt_.u_max : opt_.u_min; }
     int saturation(int l) const;
     bool beyond_at_hull(const FirstMoveLaw& L, int r, int sat) const;

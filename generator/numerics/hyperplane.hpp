@@ -31,7 +31,7 @@ std::vector<std::uint64_t> keys_near(const Eigen::VectorXd& gw, double quantum, 
 // within tol of the hyperplane of (g, w), in the order they were added per grid cell.
 template <class T>
 class Index {
-public:
+  public:
     Index(double quantum, double tol) : quantum_(quantum), tol_(tol) {}
 
     void add(const Eigen::RowVectorXd& g, double w, T value) {
@@ -52,7 +52,7 @@ public:
         }
     }
 
-private:
+  private:
     struct Entry {
         Eigen::VectorXd gw;
         int side;

@@ -62,7 +62,7 @@ Result maximize_near(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const s
 
 // GLPK's final basis: the nonbasic constraints, which hold with equality at its vertex.
 struct Basis {
-    std::vector<int> rows;      // positions in `rows` of the LP at their bound w
+    std::vector<int> rows;  // positions in `rows` of the LP at their bound w
     std::vector<int> at_lower;  // variables at their lower bound
     std::vector<int> at_upper;  // variables at their upper bound
 };

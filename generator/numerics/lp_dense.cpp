@@ -29,12 +29,19 @@ double* scratch(int which, std::size_t size) {
 // Constraint q of the LP: rows first (position in `rows`), then x_j <= hi_j, then -x_j <= -lo_j.
 // For the violation scan they are also stored divided by 1 + |rhs|, column-major, in scratch.
 class Constraints {
-public:
+  public:
     const int m, d;
 
     Constraints(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std::vector<int>& rows, const Bounds& bounds)
-        : m(static_cast<int>(rows.size())), d(static_cast<int>(G.cols())), G_(G), w_(w), rows_(rows), bounds_(bounds),
-          n_(m + 2 * d), a_(scratch(0, static_cast<std::size_t>(n_) * d), n_, d), b_(scratch(1, n_), n_),
+        : m(static_cast<int>(rows.size())),
+          d(static_cast<int>(G.cols())),
+          G_(G),
+          w_(w),
+          rows_(rows),
+          bounds_(bounds),
+          n_(m + 2 * d),
+          a_(scratch(0, static_cast<std::size_t>(n_) * d), n_, d),
+          b_(scratch(1, n_), n_),
           v_(scratch(2, n_), n_) {
         a_.setZero();
         for (int q = 0; q < n_; ++q) {
@@ -73,7 +80,7 @@ public:
         return worst_q;
     }
 
-private:
+  private:
     const Eigen::MatrixXd& G_;
     const Eigen::VectorXd& w_;
     const std::vector<int>& rows_;

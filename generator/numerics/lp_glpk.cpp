@@ -131,10 +131,10 @@ bool guarded_simplex(const GlpkLp& lp, GlpkAnswer& ans) {
     glp_smcp parm;
     glp_init_smcp(&parm);
     parm.msg_lev = GLP_MSG_OFF;
-    parm.meth = GLP_DUALP;   // primal simplex stalled for minutes on thin slabs
-    parm.presolve = GLP_OFF; // the presolver reported feasible LPs infeasible
-    parm.it_lim = 1000;      // these LPs take tens of iterations; more means cycling
-    parm.tol_bnd = 1e-10;    // GLPK's default 1e-7 fails validation at value_tol on 3% of LPs
+    parm.meth = GLP_DUALP;  // primal simplex stalled for minutes on thin slabs
+    parm.presolve = GLP_OFF;  // the presolver reported feasible LPs infeasible
+    parm.it_lim = 1000;  // these LPs take tens of iterations; more means cycling
+    parm.tol_bnd = 1e-10;  // GLPK's default 1e-7 fails validation at value_tol on 3% of LPs
     parm.tol_dj = 1e-10;
     ans.solved = glp_simplex(p, &parm) == 0;
     ans.status = glp_get_status(p);
@@ -162,7 +162,8 @@ bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std:
                   Basis* basis = nullptr, bool* empty = nullptr) {
     const int d = static_cast<int>(G.cols()), m = static_cast<int>(rows.size());
     std::vector<int> col_type(static_cast<std::size_t>(d));
-    std::vector<double> col_lo(static_cast<std::size_t>(d)), col_hi(static_cast<std::size_t>(d)), wr(static_cast<std::size_t>(m));
+    std::vector<double> col_lo(static_cast<std::size_t>(d)), col_hi(static_cast<std::size_t>(d)),
+        wr(static_cast<std::size_t>(m));
     for (int j = 0; j < d; ++j) {
         const std::size_t k = static_cast<std::size_t>(j);
         const bool has_lo = std::isfinite(bounds.lo(j)), has_hi = std::isfinite(bounds.hi(j));
@@ -183,15 +184,25 @@ bool glpk_optimum(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const std:
     }
     Eigen::VectorXd xs(d), ys(m);
     std::vector<int> row_stat(static_cast<std::size_t>(m)), col_stat(static_cast<std::size_t>(d));
-    const GlpkLp lp{d, m, col_type.data(), col_lo.data(), col_hi.data(), c.data(), wr.data(),
-                    static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data()};
+    const GlpkLp lp{d,
+                    m,
+                    col_type.data(),
+                    col_lo.data(),
+                    col_hi.data(),
+                    c.data(),
+                    wr.data(),
+                    static_cast<int>(ia.size()) - 1,
+                    ia.data(),
+                    ja.data(),
+                    ar.data()};
     GlpkAnswer ans{false, 0, xs.data(), ys.data(), row_stat.data(), col_stat.data()};
     if (!guarded_simplex(lp, ans)) {
         std::string text = glpk_text;
         std::replace(text.begin(), text.end(), '\n', ' ');
         while (!text.empty() && text.back() == ' ') text.pop_back();
-        throw NumericalError("GLPK failed inside an LP of " + std::to_string(d) + " variables and " + std::to_string(m) +
-                             " rows (" + text + "): the problem's numbers are beyond what its double arithmetic solves");
+        throw NumericalError("GLPK failed inside an LP of " + std::to_string(d) + " variables and " +
+                             std::to_string(m) + " rows (" + text +
+                             "): the problem's numbers are beyond what its double arithmetic solves");
     }
     const bool optimal = ans.solved && ans.status == GLP_OPT;
     if (empty) *empty = ans.solved && ans.status == GLP_NOFEAS;

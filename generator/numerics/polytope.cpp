@@ -25,8 +25,8 @@ namespace {
 // max r over (x, r) s.t. Gr (x, r) <= wr, x in the box, -1 <= r <= 1: the radius column of
 // Gr holds each row's norm (within the subspace the ball lives in). Exact when r is within
 // close_call of *decide_at, the threshold the caller compares it with.
-double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp::Bounds& box,
-                  Eigen::VectorXd* centre, std::optional<double> decide_at) {
+double max_radius(const Eigen::MatrixXd& Gr, const Eigen::VectorXd& wr, const lp::Bounds& box, Eigen::VectorXd* centre,
+                  std::optional<double> decide_at) {
     const Eigen::Index d = Gr.cols() - 1;
     const std::vector<int> rows = all_rows(Gr.rows());
     const lp::Bounds bounds = lp::append(box, -1, 1);
@@ -47,9 +47,8 @@ double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::B
     return max_radius(Gr, w, box, &centre, decide_at);
 }
 
-double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
-                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre,
-                            std::optional<double> decide_at) {
+double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h, double hw,
+                            const lp::Bounds& box, Eigen::VectorXd* centre, std::optional<double> decide_at) {
     const Eigen::Index m = G.rows(), d = G.cols();
     Eigen::MatrixXd Gr(m + 2, d + 1);
     Eigen::VectorXd wr(m + 2);
@@ -151,7 +150,8 @@ std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, cons
             w_relaxed(j) = w(j) + 1;  // bound the LP in direction G_j
             const lp::Result r = lp::maximize_near(G, w_relaxed, rows, G.row(j).transpose(), bounds, w(j), close_call);
             w_relaxed(j) = w(j);
-            if (r.status != lp::Status::Optimal || r.value <= w(j) + facet_tol * (1 + std::abs(w(j)))) break;  // redundant
+            if (r.status != lp::Status::Optimal || r.value <= w(j) + facet_tol * (1 + std::abs(w(j))))
+                break;  // redundant
             // First row crossed by the ray x0 + t (x* - x0), t in (0, 1].
             const Eigen::VectorXd dir = r.x - x0;
             int hit = j;

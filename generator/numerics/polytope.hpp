@@ -35,9 +35,8 @@ double chebyshev(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::B
 // it), and its centre in *centre if given; below zero (or -1 on failure) if empty. Exact
 // where it matters for a comparison with *decide_at (radii near 0 are common: touching
 // pieces); without decide_at, the validated floating-point answer (within lp::value_tol).
-double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h,
-                            double hw, const lp::Bounds& box, Eigen::VectorXd* centre,
-                            std::optional<double> decide_at);
+double centre_in_hyperplane(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const Eigen::RowVectorXd& h, double hw,
+                            const lp::Bounds& box, Eigen::VectorXd* centre, std::optional<double> decide_at);
 
 // The same for facet f of {G x <= w}: the relative-interior centre of that facet.
 double facet_centre(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int f, const lp::Bounds& box,
@@ -64,7 +63,6 @@ BoundingBox outer_box(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const 
 // The rows that are facets of {G x <= w} (x0 strictly inside), ascending.
 std::vector<int> facets(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, const lp::Bounds& box,
                         const Eigen::VectorXd& x0);
-
 
 // G and w without row skip.
 void drop_row(const Eigen::MatrixXd& G, const Eigen::VectorXd& w, int skip, Eigen::MatrixXd& Gout,

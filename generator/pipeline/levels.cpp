@@ -84,7 +84,8 @@ FirstMovePartition lift_levels(const std::vector<FirstMovePartition>& parts, con
     for (std::size_t i = 0; i < parts.size(); ++i) {
         for (const FirstMoveLaw& l : parts[i].laws) {
             FirstMoveLaw lifted{insert_zero(l.K0, j), l.k0, insert_entry(l.center, j, levels.values[i])};
-            const auto [it, fresh] = ids.emplace(law_key(lifted.K0, lifted.k0, out.law_tol), static_cast<int>(out.laws.size()));
+            const auto [it, fresh] =
+                ids.emplace(law_key(lifted.K0, lifted.k0, out.law_tol), static_cast<int>(out.laws.size()));
             if (fresh) out.laws.push_back(std::move(lifted));
             law_of[i].push_back(it->second);
         }

@@ -55,8 +55,10 @@ LoadedProblem crane_problem(const std::string& path, const CraneProblem& pb) {
         const double lo = pb.domain.lo(3), hi = pb.domain.hi(3);
         if (!(lo < -alpha && alpha < hi)) {
             char what[200];
-            std::snprintf(what, sizeof what, ": domain.w1 = [%.6g, %.6g] must hold -alpha and alpha = %.6g inside "
-                          "(mpc.reference = \"operator\")", lo, hi, alpha);
+            std::snprintf(what, sizeof what,
+                          ": domain.w1 = [%.6g, %.6g] must hold -alpha and alpha = %.6g inside "
+                          "(mpc.reference = \"operator\")",
+                          lo, hi, alpha);
             throw InputError(pb.source + what);
         }
     }
@@ -95,7 +97,8 @@ DocParagraph jog_doc(const ReleaseProblem& rp, const GeneratedInfo& info) {
     std::vector<std::map<std::string, std::string>> map;
     for (const AlphaTableEntry& e : alpha_table(rp, 10))
         map.push_back({{"DX_MAX", figure(e.dx_max)}, {"ALPHA", figure(e.alpha)}});
-    const std::string warning = info.alpha_warning.empty() ? "" : render_doc("alpha_warning", {{"WARNING", info.alpha_warning}});
+    const std::string warning =
+        info.alpha_warning.empty() ? "" : render_doc("alpha_warning", {{"WARNING", info.alpha_warning}});
     return {"reference_jog",
             {{"ALPHA", figure(info.alpha)},
              {"DX_MAX", figure(info.dx_max)},
@@ -176,7 +179,8 @@ Partition solve_one(const MpQP& qp, const std::string& what, const PartitionOpti
                            std::to_string(cp.partition.frontier) + " tasks left");
     }
     if (!certified(cp))
-        throw NumericalError("solve: the partition of " + what + " did not pass its certificate (run empcc solve for details)");
+        throw NumericalError("solve: the partition of " + what +
+                             " did not pass its certificate (run empcc solve for details)");
     return std::move(cp.partition);
 }
 
@@ -185,12 +189,14 @@ std::vector<Partition> solve_levels(const LoadedProblem& problem, const Partitio
                                     const std::function<void(const std::string&)>& stage) {
     if (!opt.file.empty())
         throw OptionError("--partition " + opt.file + ": " + problem.path + " has mpc.reference = \"operator\"; its " +
-                          std::to_string(problem.levels.values.size()) + " problems (one per w1 value) are solved here");
+                          std::to_string(problem.levels.values.size()) +
+                          " problems (one per w1 value) are solved here");
     std::vector<Partition> parts;
     const auto t0 = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < problem.levels.values.size(); ++i) {
         char what[96];
-        std::snprintf(what, sizeof what, "w1 = %.6g (%zu of %zu)", problem.levels.values[i], i + 1, problem.levels.values.size());
+        std::snprintf(what, sizeof what, "w1 = %.6g (%zu of %zu)", problem.levels.values[i], i + 1,
+                      problem.levels.values.size());
         if (stage) stage(std::string("solving the problem at ") + what);
         const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double left = opt.time_limit > 0 ? std::max(1e-3, opt.time_limit - spent) : 0;
@@ -206,7 +212,8 @@ constexpr std::size_t partition_recheck_samples = 2000;
 }  // namespace
 
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt) {
-    if (problem.levels.active()) return lift_levels(solve_levels(problem, opt, {}), problem.levels, problem.mpqp.theta_box);
+    if (problem.levels.active())
+        return lift_levels(solve_levels(problem, opt, {}), problem.levels, problem.mpqp.theta_box);
     if (!opt.file.empty()) {
         PartitionFile pf = read_partition(opt.file);
         if (!same_problem(pf.qp, problem.mpqp))
@@ -224,8 +231,10 @@ Partition partition_of(const LoadedProblem& problem, const PartitionOptions& opt
 double first_move_bound(const FirstMovePartition& fm, const ParamBox& box) {
     double bound = 0;
     for (const FirstMoveLaw& l : fm.laws)
-        bound = std::max(bound, std::abs(l.k0) + (l.K0.cwiseAbs().array() *
-                                                 box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).transpose().array()).sum());
+        bound = std::max(
+            bound,
+            std::abs(l.k0) +
+                (l.K0.cwiseAbs().array() * box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).transpose().array()).sum());
     return bound;
 }
 
@@ -256,21 +265,24 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
         r.partition = opt.solved ? *opt.solved : partition_of(problem, opt.partition);
     }
     r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (opt.stage) opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
-                             (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
+    if (opt.stage)
+        opt.stage(std::to_string(r.partition.regions.size()) + " critical regions (" +
+                  (opt.partition.file.empty() ? "solved and certified" : "read") + ")");
     if (!problem.levels.active())
         r.first_move = first_move_partition(r.partition, problem.mpqp, opt.partition.tol, opt.partition.threads);
     if (opt.symmetry && is_odd(problem.mpqp) && (!problem.levels.active() || is_odd(problem.levels))) {
         r.info.mirror_axis = mirror_axis(r.first_move);
-        if (opt.stage) opt.stage("odd symmetry: keeping the half theta[" + std::to_string(r.info.mirror_axis) + "] >= 0");
+        if (opt.stage)
+            opt.stage("odd symmetry: keeping the half theta[" + std::to_string(r.info.mirror_axis) + "] >= 0");
         r.first_move = half_partition(r.first_move, r.info.mirror_axis, opt.partition.tol);
     }
-    const std::size_t at_least = min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real);
+    const std::size_t at_least =
+        min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real);
     if (opt.max_table_bytes > 0 && at_least > opt.max_table_bytes)
         throw TablesTooLarge(std::to_string(r.first_move.laws.size()) + " first-move laws (" +
-                           std::to_string(r.partition.regions.size()) + " regions) need at least " +
-                           std::to_string(at_least) + " bytes of tables, over the limit of " +
-                           std::to_string(opt.max_table_bytes));
+                             std::to_string(r.partition.regions.size()) + " regions) need at least " +
+                             std::to_string(at_least) + " bytes of tables, over the limit of " +
+                             std::to_string(opt.max_table_bytes));
     if (!problem.is_crane()) {  // no force limits: the controller clamps at the range its laws reach
         r.info.u_max = first_move_bound(r.first_move, problem.mpqp.theta_box);
         r.info.u_min = -r.info.u_max;
@@ -280,24 +292,27 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     MergeOptions mo;
     mo.threads = opt.partition.threads;
     mo.tol = opt.partition.tol;
-    if (opt.stage) opt.stage("merging " + std::to_string(r.first_move.regions.size()) + " regions of " +
-                             std::to_string(r.first_move.laws.size()) + " first-move laws");
+    if (opt.stage)
+        opt.stage("merging " + std::to_string(r.first_move.regions.size()) + " regions of " +
+                  std::to_string(r.first_move.laws.size()) + " first-move laws");
     r.merged = merge_regions(r.first_move, mo, &r.merge);
     r.tree_options = tree_options(r.info, opt.partition.tol, opt.real == Real::Double, opt.partition.threads);
-    if (opt.stage) opt.stage("building the point-location tree over " + std::to_string(r.merged.regions.size()) + " regions");
+    if (opt.stage)
+        opt.stage("building the point-location tree over " + std::to_string(r.merged.regions.size()) + " regions");
     r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
 
     r.info.regions = r.partition.regions.size();
-    r.infeasible_pieces = static_cast<std::size_t>(std::count_if(
-        r.merged.regions.begin(), r.merged.regions.end(),
-        [&](const LawRegion& reg) { return reg.law == r.merged.no_law(); }));
+    r.infeasible_pieces =
+        static_cast<std::size_t>(std::count_if(r.merged.regions.begin(), r.merged.regions.end(),
+                                               [&](const LawRegion& reg) { return reg.law == r.merged.no_law(); }));
     r.info.merged_regions = r.merged.regions.size() - r.infeasible_pieces;
     EmitOptions eo;
     eo.prefix = opt.prefix;
     eo.real = opt.real;
     eo.target = opt.target;
-    if (opt.stage) opt.stage("emitting " + std::to_string(r.tree.nodes.size()) + " nodes and " +
-                             std::to_string(r.merged.laws.size()) + " laws as C");
+    if (opt.stage)
+        opt.stage("emitting " + std::to_string(r.tree.nodes.size()) + " nodes and " +
+                  std::to_string(r.merged.laws.size()) + " laws as C");
     r.files = emit_controller(r.tree, r.merged, r.info, eo, &r.bytes);
     return r;
 }

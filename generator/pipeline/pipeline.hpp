@@ -31,7 +31,7 @@ struct LoadedProblem {
     std::string path;
     ProblemKind kind = ProblemKind::MpQP;
     CraneProblem crane;
-    MpQP mpqp;               // theta as the controller takes it (w1 included)
+    MpQP mpqp;  // theta as the controller takes it (w1 included)
     ReferenceLevels levels;  // active for mpc.reference = "operator": one problem per value
     bool is_crane() const { return kind == ProblemKind::Crane; }
 };
@@ -93,21 +93,21 @@ struct GenerateOptions {
 // The controller's description for emit (built from the problem: for a crane its limits, Ts,
 // the jog reference ALPHA and its dx_max -> alpha map), and the crane's alpha for reports.
 struct GeneratedInfo : ControllerInfo {
-    bool jog = false;             // theta's last entry is the jog reference w1 (crane)
+    bool jog = false;  // theta's last entry is the jog reference w1 (crane)
     double alpha = 0, dx_max = 0;
-    std::string alpha_warning;    // AlphaResult::warning
+    std::string alpha_warning;  // AlphaResult::warning
 };
 
 struct GenerateResult {
     GeneratedInfo info;
     Partition partition;
-    double solve_seconds = 0;          // solving (or reading) the partition
-    FirstMovePartition first_move;     // regions with their first-move laws, unmerged (the half
-                                       // theta_j >= 0 when info.mirror_axis = j >= 0)
+    double solve_seconds = 0;  // solving (or reading) the partition
+    FirstMovePartition first_move;  // regions with their first-move laws, unmerged (the half
+        // theta_j >= 0 when info.mirror_axis = j >= 0)
     FirstMovePartition merged;
     MergeStats merge;
-    std::size_t infeasible_pieces = 0; // pieces of the box without a law (infeasible QP)
-    TreeOptions tree_options;          // as used (the tolerance policy's agree_tol, thin_tol)
+    std::size_t infeasible_pieces = 0;  // pieces of the box without a law (infeasible QP)
+    TreeOptions tree_options;  // as used (the tolerance policy's agree_tol, thin_tol)
     PointLocationTree tree;
     TreeStats tree_stats;
     TableBytes bytes;

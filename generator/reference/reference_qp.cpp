@@ -26,8 +26,8 @@ using Solution = CGAL::Quadratic_program_solution<ET>;
 // move blocks), and decide their activity. (CGAL's Quadratic_program keeps sparse maps, whose
 // lookups with Gmpzf entries made the paper's c = 50 exploration 25 % slower.)
 struct ExactProgram {
-    std::vector<ET> A, D;                // A column-major (n x m), 2D = H row-major (n x n)
-    std::vector<const ET*> a, d;         // column / row starts
+    std::vector<ET> A, D;  // A column-major (n x m), 2D = H row-major (n x n)
+    std::vector<const ET*> a, d;  // column / row starts
     std::vector<ET> b, c, l, u;
     std::vector<CGAL::Comparison_result> r;
     std::unique_ptr<bool[]> fl, fu;
@@ -37,7 +37,8 @@ struct ExactProgram {
         std::vector<ET>::const_iterator, std::vector<const ET*>::const_iterator, std::vector<ET>::const_iterator>;
     Model model() const {
         const int n = static_cast<int>(c.size()), m = static_cast<int>(b.size());
-        return Model(n, m, a.begin(), b.begin(), r.begin(), fl.get(), l.begin(), fu.get(), u.begin(), d.begin(), c.begin());
+        return Model(n, m, a.begin(), b.begin(), r.begin(), fl.get(), l.begin(), fu.get(), u.begin(), d.begin(),
+                     c.begin());
     }
 };
 
@@ -59,7 +60,7 @@ std::vector<ET> affine_exact(const Eigen::VectorXd& v, const Eigen::MatrixXd& M,
 // exact because a coefficient of +-1 needs no division.
 struct BoundRows {
     std::vector<int> upper, lower;  // per variable: the row that is its tightest bound, or -1
-    std::vector<char> is_bound;     // per row
+    std::vector<char> is_bound;  // per row
 };
 
 BoundRows find_bound_rows(const MpQP& qp, const std::vector<ET>& rhs) {
@@ -68,7 +69,10 @@ BoundRows find_bound_rows(const MpQP& qp, const std::vector<ET>& rhs) {
     for (int r = 0; r < m; ++r) {
         int j = -1, nnz = 0;
         for (int k = 0; k < n; ++k)
-            if (qp.A(r, k) != 0.0) { j = k; ++nnz; }
+            if (qp.A(r, k) != 0.0) {
+                j = k;
+                ++nnz;
+            }
         if (nnz != 1 || std::abs(qp.A(r, j)) != 1.0) continue;
         // +U_j <= rhs is an upper bound rhs; -U_j <= rhs a lower bound -rhs.
         const bool up = qp.A(r, j) > 0;
@@ -146,8 +150,10 @@ QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::ve
         ET slack = rhs[r] * den;
         for (int k = 0; k < n; ++k)
             if (qp.A(r, k) != 0.0) slack = slack - ET(qp.A(r, k)) * num[k];
-        if (CGAL::is_zero(slack)) sol.active.push_back(r);
-        else if (CGAL::is_negative(slack)) violated.push_back(r);
+        if (CGAL::is_zero(slack))
+            sol.active.push_back(r);
+        else if (CGAL::is_negative(slack))
+            violated.push_back(r);
     }
     if (!violated.empty()) return {QpStatus::Failed, {}, "rows left out are violated"};
 
@@ -156,22 +162,26 @@ QpOutcome solve_rows(const MpQP& qp, const Eigen::VectorXd& theta, const std::ve
     sol.lambda = Eigen::VectorXd::Zero(m);
     {
         auto it = s.optimality_certificate_begin();
-        for (size_t g = 0; g < general.size(); ++g, ++it) sol.lambda(general[g]) = gmpzf_ratio(it->numerator(), it->denominator());
+        for (size_t g = 0; g < general.size(); ++g, ++it)
+            sol.lambda(general[g]) = gmpzf_ratio(it->numerator(), it->denominator());
     }
     const Eigen::VectorXd HU = qp.H * sol.U;
     const Eigen::VectorXd grad = HU + q + qp.A.transpose() * sol.lambda;
     for (int j = 0; j < n; ++j) {
         const bool at_up = br.upper[j] >= 0 && CGAL::is_zero(rhs[br.upper[j]] * den - num[j]);
         const bool at_lo = br.lower[j] >= 0 && CGAL::is_zero(-rhs[br.lower[j]] * den - num[j]);
-        if (at_up && grad(j) < 0) sol.lambda(br.upper[j]) = -grad(j);
-        else if (at_lo && grad(j) > 0) sol.lambda(br.lower[j]) = grad(j);
+        if (at_up && grad(j) < 0)
+            sol.lambda(br.upper[j]) = -grad(j);
+        else if (at_lo && grad(j) > 0)
+            sol.lambda(br.lower[j]) = grad(j);
     }
 
     set_kkt_residuals(qp, theta, sol);
     // The reference checks itself: the exact solution, rounded once, satisfies KKT to ~1e-15.
     if (sol.kkt_residual() > Tolerances::reference_kkt || (sol.lambda.array() < 0).any())
-        return {QpStatus::Failed, {}, "the reference QP solution fails its KKT check (residual " +
-                                          std::to_string(sol.kkt_residual()) + ")"};
+        return {QpStatus::Failed,
+                {},
+                "the reference QP solution fails its KKT check (residual " + std::to_string(sol.kkt_residual()) + ")"};
     return {QpStatus::Optimal, std::move(sol), {}};
 }
 
@@ -188,7 +198,8 @@ QpOutcome ReferenceQp::solve(const MpQP& qp, const Eigen::VectorXd& theta) const
 QpOutcome ReferenceQp::solve_near(const MpQP& qp, const Eigen::VectorXd& theta, const std::vector<int>& rows) const {
     std::vector<char> use(static_cast<std::size_t>(qp.n_rows()), 0);
     for (int r : rows) {
-        if (r < 0 || r >= qp.n_rows()) return {QpStatus::Failed, {}, "solve_near: row " + std::to_string(r) + " out of range"};
+        if (r < 0 || r >= qp.n_rows())
+            return {QpStatus::Failed, {}, "solve_near: row " + std::to_string(r) + " out of range"};
         use[static_cast<std::size_t>(r)] = 1;
     }
     for (;;) {
@@ -207,8 +218,9 @@ const QpOracle& reference_oracle() {
 QPSolution solve_reference_qp(const MpQP& qp, const Eigen::VectorXd& theta) {
     QpOutcome o = ReferenceQp().solve(qp, theta);
     if (o.status == QpStatus::Infeasible)
-        throw Infeasible(o.message + ": no input sequence keeps the predicted constraints (for a crane, the cart "
-                                     "velocity within its limits) from this parameter");
+        throw Infeasible(o.message +
+                         ": no input sequence keeps the predicted constraints (for a crane, the cart "
+                         "velocity within its limits) from this parameter");
     if (!o.optimal()) throw NumericalError(o.message);
     return std::move(o.solution);
 }

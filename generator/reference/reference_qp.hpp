@@ -7,7 +7,7 @@
 namespace empcc {
 
 class ReferenceQp final : public QpOracle {
-public:
+  public:
     // Infeasible where the feasible set at theta is empty; Failed if CGAL reaches no optimum
     // (unbounded) or its rounded solution fails the KKT self-check.
     QpOutcome solve(const MpQP& qp, const Eigen::VectorXd& theta) const override;

@@ -49,7 +49,8 @@ std::string define_value(const std::string& text, const std::string& name) {
     const std::string head = "#define " + name + " ";
     std::istringstream lines(text);
     for (std::string line; std::getline(lines, line);)
-        if (line.compare(0, head.size(), head) == 0) return line.substr(head.size(), line.find(' ', head.size()) - head.size());
+        if (line.compare(0, head.size(), head) == 0)
+            return line.substr(head.size(), line.find(' ', head.size()) - head.size());
     return {};
 }
 
@@ -95,7 +96,8 @@ bool allowed_section(const std::string& name, std::uint32_t type) {
 
 // Relocation types that make the loader call code (IFUNC results).
 bool calls_code(std::uint32_t type, std::uint16_t machine) {
-    return (machine == EM_X86_64 && type == R_X86_64_IRELATIVE) || (machine == EM_AARCH64 && type == R_AARCH64_IRELATIVE);
+    return (machine == EM_X86_64 && type == R_X86_64_IRELATIVE) ||
+           (machine == EM_AARCH64 && type == R_AARCH64_IRELATIVE);
 }
 
 }  // namespace
@@ -106,8 +108,8 @@ std::string object_problem(const std::string& o, const std::string& prefix) {
         return "not a 64-bit ELF object";
     Elf64_Ehdr eh;
     std::memcpy(&eh, o.data(), sizeof eh);
-    if (eh.e_type != ET_REL || eh.e_shentsize != sizeof(Elf64_Shdr) || !in(eh.e_shoff, std::uint64_t(eh.e_shnum) * sizeof(Elf64_Shdr)) ||
-        eh.e_shstrndx >= eh.e_shnum)
+    if (eh.e_type != ET_REL || eh.e_shentsize != sizeof(Elf64_Shdr) ||
+        !in(eh.e_shoff, std::uint64_t(eh.e_shnum) * sizeof(Elf64_Shdr)) || eh.e_shstrndx >= eh.e_shnum)
         return "a malformed object file";
     std::vector<Elf64_Shdr> sh(eh.e_shnum);
     std::memcpy(sh.data(), o.data() + eh.e_shoff, sh.size() * sizeof(Elf64_Shdr));
@@ -120,7 +122,8 @@ std::string object_problem(const std::string& o, const std::string& prefix) {
     static const std::set<std::string> allowed_undefined = {"memcpy", "memset", "memmove", "_GLOBAL_OFFSET_TABLE_"};
     // The globals of the emitted C (its one function) and of the host adapter.
     std::set<std::string> allowed_global = {prefix + "_mpc_eval"};
-    for (const char* f : {"n_theta", "real_code", "ts", "alpha", "u_min", "u_max", "u_safe", "box_lo", "box_hi", "eval"})
+    for (const char* f :
+         {"n_theta", "real_code", "ts", "alpha", "u_min", "u_max", "u_safe", "box_lo", "box_hi", "eval"})
         allowed_global.insert(std::string("empcc_host_") + f);
     for (std::size_t k = 0; k < sh.size(); ++k) {
         const Elf64_Shdr& s = sh[k];
@@ -138,7 +141,8 @@ std::string object_problem(const std::string& o, const std::string& prefix) {
             }
             continue;
         }
-        if (!allowed_section(name, s.sh_type)) return "a section " + name + " (code run at load or exit, or not compiled C)";
+        if (!allowed_section(name, s.sh_type))
+            return "a section " + name + " (code run at load or exit, or not compiled C)";
         if (s.sh_type != SHT_SYMTAB) continue;
         if (s.sh_link >= sh.size() || s.sh_entsize != sizeof(Elf64_Sym) || !in(s.sh_offset, s.sh_size))
             return "a malformed symbol table";

@@ -21,7 +21,8 @@ std::optional<LoadedProblem> controller_formulation(const NativeController& c, c
     const std::string& f = c.formulation_file();
     if (f.empty()) return std::nullopt;
     if (!full.is_crane())
-        throw InputError(what + ": the controller solves a reduced formulation of a crane file; " + full.path + " is not one");
+        throw InputError(what + ": the controller solves a reduced formulation of a crane file; " + full.path +
+                         " is not one");
     const std::string& text = c.files().at(std::filesystem::path(f).filename().string());
     LoadedProblem lp = crane_problem(f, parse_crane_problem(text, f));
     const std::vector<std::string> differ = kept_fields_differing(full.crane, lp.crane);

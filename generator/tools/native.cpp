@@ -38,7 +38,7 @@ namespace fs = std::filesystem;
 
 // The sandboxed child (templates/host_runner.c) and its socket; one request at a time.
 class ControllerProcess {
-public:
+  public:
     ControllerProcess(const fs::path& program, std::string what) : what_(std::move(what)) {
         int sv[2];
         if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
@@ -84,8 +84,9 @@ public:
     std::vector<double> call(char op, std::uint32_t n, const std::vector<double>& payload, std::size_t reply,
                              const std::uint32_t* extra = nullptr, double timeout_s = 30) {
         const std::lock_guard<std::mutex> lock(mutex_);
-        const auto deadline = std::chrono::steady_clock::now() +
-                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(timeout_s));
+        const auto deadline =
+            std::chrono::steady_clock::now() +
+            std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(timeout_s));
         const std::uint32_t head[2] = {static_cast<std::uint32_t>(op), n};
         transfer(const_cast<std::uint32_t*>(head), sizeof head, deadline, timeout_s, true);
         if (extra) transfer(const_cast<std::uint32_t*>(extra), sizeof *extra, deadline, timeout_s, true);
@@ -95,12 +96,14 @@ public:
         return out;
     }
 
-private:
+  private:
     // n bytes sent from or received into p before the deadline.
-    void transfer(void* p, std::size_t n, std::chrono::steady_clock::time_point deadline, double timeout_s, bool sending) {
+    void transfer(void* p, std::size_t n, std::chrono::steady_clock::time_point deadline, double timeout_s,
+                  bool sending) {
         char* c = static_cast<char*>(p);
         while (n > 0) {
-            const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+            const auto left =
+                std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
             pollfd pf{fd_, static_cast<short>(sending ? POLLOUT : POLLIN), 0};
             const int r = left.count() > 0 ? ::poll(&pf, 1, static_cast<int>(left.count())) : 0;
             if (r < 0 && errno == EINTR) continue;
@@ -109,7 +112,8 @@ private:
                 std::snprintf(t, sizeof t, "it did not answer within %g s", timeout_s);
                 stopped(t);
             }
-            const ssize_t k = sending ? ::send(fd_, c, n, MSG_NOSIGNAL | MSG_DONTWAIT) : ::recv(fd_, c, n, MSG_DONTWAIT);
+            const ssize_t k =
+                sending ? ::send(fd_, c, n, MSG_NOSIGNAL | MSG_DONTWAIT) : ::recv(fd_, c, n, MSG_DONTWAIT);
             if (k < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) continue;
             if (k <= 0) stopped("");
             c += k;
@@ -124,7 +128,9 @@ private:
         pid_ = -1;  // reaped: its number may be another process's from now on
         if (why.empty() && reaped) {
             if (WIFSIGNALED(status) && WTERMSIG(status) == SIGSYS)
-                why = "it made a system call that the sandbox forbids (a controller computes, it does not call the system)";
+                why =
+                    "it made a system call that the sandbox forbids (a controller computes, it does not call the "
+                    "system)";
             else if (WIFSIGNALED(status))
                 why = std::string("it was stopped by signal ") + strsignal(WTERMSIG(status));
             else
@@ -206,9 +212,11 @@ std::string read_regular(const fs::path& path, const std::string& what) {
 std::map<std::string, std::string> manifest_files(const fs::path& dir, const std::string& prefix) {
     const std::string what = dir.string();
     if (!fs::exists(dir / controller_manifest))
-        throw InputError(what + ": no " + controller_manifest + ": not a complete controller (a generate that did not "
+        throw InputError(what + ": no " + controller_manifest +
+                         ": not a complete controller (a generate that did not "
                          "finish?); generate it again");
-    const std::map<std::string, std::string> hashes = parse_manifest(read_regular(dir / controller_manifest, what), what);
+    const std::map<std::string, std::string> hashes =
+        parse_manifest(read_regular(dir / controller_manifest, what), what);
     const bool formulation = hashes.count(prefix + "_formulation.json") > 0;
     const std::vector<std::string> expected = controller_files(prefix, formulation);
     for (const std::string& name : expected)
@@ -222,7 +230,8 @@ std::map<std::string, std::string> manifest_files(const fs::path& dir, const std
                                  ", not a file of the controller " + prefix);
     std::map<std::string, std::string> files;
     for (const auto& [name, hash] : hashes) {
-        if (!fs::exists(dir / name)) throw InputError(what + ": " + name + " (in " + controller_manifest + ") is missing");
+        if (!fs::exists(dir / name))
+            throw InputError(what + ": " + name + " (in " + controller_manifest + ") is missing");
         std::string bytes = read_regular(dir / name, what);
         if (text_hash(bytes) != hash)
             throw InputError(what + ": " + name + " differs from " + controller_manifest +
@@ -236,7 +245,8 @@ std::map<std::string, std::string> manifest_files(const fs::path& dir, const std
 // wait, e.g. on an #include of a device), returns its exit status and merged output, control
 // characters but newline and tab shown as '?' (a hostile file's bytes reach the messages).
 int run(const std::string& command, std::string& output) {
-    FILE* p = popen(("timeout -k 10 " + std::to_string(compile_seconds) + " " + command + " < /dev/null 2>&1").c_str(), "r");
+    FILE* p =
+        popen(("timeout -k 10 " + std::to_string(compile_seconds) + " " + command + " < /dev/null 2>&1").c_str(), "r");
     if (!p) return -1;
     char buf[4096];
     for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) output.append(buf, n);
@@ -265,8 +275,8 @@ void write_text(const fs::path& path, const std::string& text) {
 fs::path build_runner(const WorkDir& work, const std::string& prefix, const std::string& what) {
     std::string guard = prefix;
     for (char& ch : guard) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    const fs::path shim = work.path / "host_shim.c", runner = work.path / "host_runner.c", obj = work.path / "controller.o",
-                   program = work.path / "controller";
+    const fs::path shim = work.path / "host_shim.c", runner = work.path / "host_runner.c",
+                   obj = work.path / "controller.o", program = work.path / "controller";
     write_text(shim, render_template("templates/host_shim.c.in", {{"PREFIX", prefix}, {"GUARD", guard}}));
     write_text(runner, embedded_file("templates/host_runner.c"));
     const char* cc_env = std::getenv("CC");
@@ -274,11 +284,12 @@ fs::path build_runner(const WorkDir& work, const std::string& prefix, const std:
     const std::string compile = cc + " -std=c99 -O2 -ffp-contract=off -fno-stack-protector -fno-lto -fPIE -I " +
                                 shell_quote(work.path.string()) + " -c " + shell_quote(shim.string()) + " -o " +
                                 shell_quote(obj.string());
-    const std::string link = cc + " -O2 -fno-lto -fPIE -pie " + shell_quote(runner.string()) + " " + shell_quote(obj.string()) +
-                             " -o " + shell_quote(program.string());
+    const std::string link = cc + " -O2 -fno-lto -fPIE -pie " + shell_quote(runner.string()) + " " +
+                             shell_quote(obj.string()) + " -o " + shell_quote(program.string());
     const auto run_or_throw = [&what](const std::string& cmd) {
         std::string output;
-        if (run(cmd, output) != 0) throw InputError(what + ": compiling the controller failed (" + cmd + "):\n" + output);
+        if (run(cmd, output) != 0)
+            throw InputError(what + ": compiling the controller failed (" + cmd + "):\n" + output);
     };
     run_or_throw(compile);
     const std::string problem = object_problem(read_regular(obj, what), prefix);
@@ -299,8 +310,8 @@ std::vector<double> flatten(const std::vector<Eigen::VectorXd>& thetas, std::siz
 }  // namespace
 
 std::vector<std::string> controller_files(const std::string& prefix, bool formulation) {
-    std::vector<std::string> f = {prefix + "_mpc.h", prefix + "_mpc_config.h", prefix + "_mpc.c", "empcc_pwa.h",
-                                  "example_main.c", "CMakeLists.txt"};
+    std::vector<std::string> f = {prefix + "_mpc.h", prefix + "_mpc_config.h", prefix + "_mpc.c",
+                                  "empcc_pwa.h",     "example_main.c",         "CMakeLists.txt"};
     if (formulation) f.push_back(prefix + "_formulation.json");
     return f;
 }
@@ -330,12 +341,14 @@ NativeController NativeController::load(const std::string& dir_text) {
         c.formulation_hash_ = text_hash(f->second);
     }
     if (stated != c.formulation_hash_)
-        throw InputError(what + ": " + p + "_mpc_config.h states the formulation hash '" + stated + "', the manifest " +
-                         (c.formulation_hash_.empty() ? "lists no " + p + "_formulation.json" : "lists " + c.formulation_hash_));
+        throw InputError(
+            what + ": " + p + "_mpc_config.h states the formulation hash '" + stated + "', the manifest " +
+            (c.formulation_hash_.empty() ? "lists no " + p + "_formulation.json" : "lists " + c.formulation_hash_));
     const std::string stated_file = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_FORMULATION_FILE");
     if (stated_file != (c.formulation_hash_.empty() ? "" : p + "_formulation.json"))
         throw InputError(what + ": " + p + "_mpc_config.h states the formulation file '" + shown_text(stated_file) +
-                         "', the manifest " + (c.formulation_hash_.empty() ? "lists none" : "lists " + p + "_formulation.json"));
+                         "', the manifest " +
+                         (c.formulation_hash_.empty() ? "lists none" : "lists " + p + "_formulation.json"));
     const std::string stated_real = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_REAL");
 
     WorkDir work;
@@ -352,7 +365,8 @@ NativeController NativeController::load(const std::string& dir_text) {
     c.n_theta_ = static_cast<int>(head[0]);
     const std::vector<double> info = c.process_->call('I', 1, {}, 7 + 2 * static_cast<std::size_t>(c.n_theta_));
     static const char* const reals[] = {"float", "double", "q31"};
-    if (!(info[1] == 0 || info[1] == 1 || info[1] == 2)) throw InputError(what + ": the controller states no number type");
+    if (!(info[1] == 0 || info[1] == 1 || info[1] == 2))
+        throw InputError(what + ": the controller states no number type");
     c.real_ = reals[static_cast<int>(info[1])];
     if (stated_real != c.real_)
         throw InputError(what + ": " + p + "_mpc_config.h states the number type '" + shown_text(stated_real) +
@@ -370,8 +384,8 @@ NativeController NativeController::load(const std::string& dir_text) {
 namespace {
 void check_size(const NativeController& c, const Eigen::VectorXd& theta) {
     if (theta.size() != c.n_theta())
-        throw InputError("controller " + c.prefix() + ": theta has " + std::to_string(theta.size()) + " entries, expected " +
-                         std::to_string(c.n_theta()));
+        throw InputError("controller " + c.prefix() + ": theta has " + std::to_string(theta.size()) +
+                         " entries, expected " + std::to_string(c.n_theta()));
 }
 }  // namespace
 
@@ -382,11 +396,13 @@ std::vector<std::pair<int, double>> NativeController::eval_many(const std::vecto
     const std::size_t batch = runner_doubles / static_cast<std::size_t>(std::max(2, n_theta_));
     for (std::size_t i = 0; i < thetas.size(); i += batch) {
         const std::size_t n = std::min(batch, thetas.size() - i);
-        const std::vector<double> r = process_->call('E', static_cast<std::uint32_t>(n), flatten(thetas, i, n, n_theta_), 2 * n);
+        const std::vector<double> r =
+            process_->call('E', static_cast<std::uint32_t>(n), flatten(thetas, i, n, n_theta_), 2 * n);
         for (std::size_t k = 0; k < n; ++k) {
             const double s = r[2 * k];
             // Status bits as the runtime defines them; anything else is reported as a bad table.
-            const int status = s >= 0 && s < 256 && s == std::floor(s) ? static_cast<int>(s) : ControllerStatus::bad_table;
+            const int status =
+                s >= 0 && s < 256 && s == std::floor(s) ? static_cast<int>(s) : ControllerStatus::bad_table;
             out.emplace_back(status, r[2 * k + 1]);
         }
     }
@@ -401,10 +417,12 @@ int NativeController::eval(const Eigen::VectorXd& theta, double& u0) const {
 
 std::pair<double, double> NativeController::time_calls(const std::vector<Eigen::VectorXd>& thetas, long calls) const {
     for (const Eigen::VectorXd& t : thetas) check_size(*this, t);
-    const std::size_t n = std::min(thetas.size(), runner_doubles / std::max<std::size_t>(2, static_cast<std::size_t>(n_theta_)));
+    const std::size_t n =
+        std::min(thetas.size(), runner_doubles / std::max<std::size_t>(2, static_cast<std::size_t>(n_theta_)));
     if (n == 0 || calls < 1 || calls > 0xFFFFFFFFL) throw InputError("controller " + prefix_ + ": nothing to time");
     const std::uint32_t k = static_cast<std::uint32_t>(calls);
-    const std::vector<double> r = process_->call('T', static_cast<std::uint32_t>(n), flatten(thetas, 0, n, n_theta_), 2, &k, 600);
+    const std::vector<double> r =
+        process_->call('T', static_cast<std::uint32_t>(n), flatten(thetas, 0, n, n_theta_), 2, &k, 600);
     return {r[0] * 1e-9 / static_cast<double>(calls), r[1] * 1e-9};
 }
 

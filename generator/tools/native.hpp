@@ -28,7 +28,7 @@ struct ControllerStatus {
 std::vector<std::string> controller_files(const std::string& prefix, bool formulation);
 
 class NativeController {
-public:
+  public:
     // The controller in DIR (the only *_mpc_config.h names the prefix):
     //  - DIR's empcc_manifest.txt must list exactly controller_files() and every file must
     //    match its hash; only those files, copied into a private directory, are compiled;
@@ -74,7 +74,7 @@ public:
     const Eigen::VectorXd& box_lo() const { return box_lo_; }
     const Eigen::VectorXd& box_hi() const { return box_hi_; }
 
-private:
+  private:
     std::shared_ptr<class ControllerProcess> process_;  // shared by copies; the child ends with the last
     std::string prefix_, input_hash_, formulation_file_, formulation_hash_, real_;
     std::map<std::string, std::string> files_;

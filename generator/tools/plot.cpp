@@ -16,7 +16,8 @@ namespace {
 // Region containing theta: the hints first (neighbouring pixels), then a scan; -1 if none.
 int find_region(const Partition& part, const Eigen::VectorXd& theta, std::initializer_list<int> hints) {
     for (int h : hints)
-        if (h >= 0 && contains(part.regions[static_cast<std::size_t>(h)], theta, part.tolerances.probe_inside)) return h;
+        if (h >= 0 && contains(part.regions[static_cast<std::size_t>(h)], theta, part.tolerances.probe_inside))
+            return h;
     return locate(part, theta, part.tolerances.probe_inside);
 }
 
@@ -40,8 +41,10 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
         for (int i = 0; i < n; ++i) {
             th(opt.x) = box.lo(opt.x) + (i + 0.5) * (box.hi(opt.x) - box.lo(opt.x)) / n;
             th(opt.y) = box.lo(opt.y) + (j + 0.5) * (box.hi(opt.y) - box.lo(opt.y)) / n;
-            const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
-            const int r = find_region(part, th, {i > 0 ? region[k - 1] : -1, j > 0 ? region[k - static_cast<std::size_t>(n)] : -1});
+            const std::size_t k =
+                static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
+            const int r = find_region(
+                part, th, {i > 0 ? region[k - 1] : -1, j > 0 ? region[k - static_cast<std::size_t>(n)] : -1});
             region[k] = r;
             if (r < 0) {
                 ++st.infeasible;
@@ -62,24 +65,30 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
         std::ostream& f = data_file.out();
         for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) {
-                const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
+                const std::size_t k =
+                    static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
                 const double x = box.lo(opt.x) + (i + 0.5) * (box.hi(opt.x) - box.lo(opt.x)) / n;
                 const double y = box.lo(opt.y) + (j + 0.5) * (box.hi(opt.y) - box.lo(opt.y)) / n;
                 f << x << ' ' << y << ' ';
-                if (region[k] < 0) f << "NaN\n";
-                else f << u[k] << '\n';
+                if (region[k] < 0)
+                    f << "NaN\n";
+                else
+                    f << u[k] << '\n';
             }
             f << '\n';
         }
         f << "\n\n";  // index 1: region boundaries (a pixel whose region differs from its left or lower one)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
-                const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
-                if ((i > 0 && region[k - 1] != region[k]) || (j > 0 && region[k - static_cast<std::size_t>(n)] != region[k]))
+                const std::size_t k =
+                    static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
+                if ((i > 0 && region[k - 1] != region[k]) ||
+                    (j > 0 && region[k - static_cast<std::size_t>(n)] != region[k]))
                     f << box.lo(opt.x) + (i + 0.5) * (box.hi(opt.x) - box.lo(opt.x)) / n << ' '
                       << box.lo(opt.y) + (j + 0.5) * (box.hi(opt.y) - box.lo(opt.y)) / n << '\n';
             }
-        f << 2 * box.lo(opt.x) - box.hi(opt.x) << ' ' << 2 * box.lo(opt.y) - box.hi(opt.y) << '\n';  // never empty; off the plot
+        f << 2 * box.lo(opt.x) - box.hi(opt.x) << ' ' << 2 * box.lo(opt.y) - box.hi(opt.y)
+          << '\n';  // never empty; off the plot
         if (!f.flush()) throw InputError(png + ": cannot write the plot data next to it");
     }
     double lo = opt.u_min, hi = opt.u_max;
@@ -103,7 +112,8 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
       << box.hi(opt.y) << "]\n"
       << "set cbrange [" << lo << ":" << hi << "]\n"
       << "set palette defined (0 '#2040c0', 0.5 '#f0f0f0', 1 '#c02020')\n"
-      << "plot " << data_file_q << " index 0 using 1:2:3 with image notitle, '' index 1 using 1:2 with dots lc "
+      << "plot " << data_file_q
+      << " index 0 using 1:2:3 with image notitle, '' index 1 using 1:2 with dots lc "
          "rgb 'black' notitle\n";
     run_gnuplot(f.str(), png, 900, 760);
     return st;

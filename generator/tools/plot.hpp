@@ -8,17 +8,17 @@
 namespace empcc {
 
 struct SliceOptions {
-    int x = 0, y = 1;           // the two parameters on the axes
-    Eigen::VectorXd at;         // values of the others (entries x and y are ignored)
-    int pixels = 400;           // per axis
+    int x = 0, y = 1;  // the two parameters on the axes
+    Eigen::VectorXd at;  // values of the others (entries x and y are ignored)
+    int pixels = 400;  // per axis
     double u_min = 0, u_max = 0;  // colour range of u0 (equal: the range found in the slice)
     std::string title;
 };
 
 struct SliceStats {
-    std::size_t regions = 0;      // distinct regions in the slice
-    std::size_t laws = 0;         // distinct first-move laws
-    std::size_t infeasible = 0;   // pixels in no region
+    std::size_t regions = 0;  // distinct regions in the slice
+    std::size_t laws = 0;  // distinct first-move laws
+    std::size_t infeasible = 0;  // pixels in no region
 };
 
 // Renders the slice to a PNG: each pixel coloured by u0 = K0 theta + k0 of its region

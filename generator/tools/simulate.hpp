@@ -40,8 +40,8 @@ struct ReducedFormulation {
 
 // The files and choices of a simulation; controllers: a subset of mpc, explicit, zv in that order.
 struct SimulationInputs {
-    std::string file;    // crane file of the controllers
-    std::string plant;   // crane file of the simulated plant ("": file)
+    std::string file;  // crane file of the controllers
+    std::string plant;  // crane file of the simulated plant ("": file)
     std::string events;  // operator script ("": the paper's jog)
     std::vector<std::string> controllers;
     int threads = 2;

@@ -142,21 +142,23 @@ Outcome compare(const MpQP& qp, const NativeController& c, const std::string& na
         const PointResult& r = results[i];
         if (r.clamped) ++s.clamped;
         switch (r.kind) {
-        case Kind::Compared:
-            ++s.compared;
-            o.errors.push_back(r.error);
-            if (s.worst_theta.size() == 0 || r.error > s.max_error) {
-                s.max_error = r.error;
-                s.worst_theta = points[i];
-            }
-            break;
-        case Kind::Infeasible: ++s.infeasible; break;
-        case Kind::Failure:
-            if (s.failures++ == 0) {
-                s.failure_theta = points[i];
-                s.failure = r.failure;
-            }
-            break;
+            case Kind::Compared:
+                ++s.compared;
+                o.errors.push_back(r.error);
+                if (s.worst_theta.size() == 0 || r.error > s.max_error) {
+                    s.max_error = r.error;
+                    s.worst_theta = points[i];
+                }
+                break;
+            case Kind::Infeasible:
+                ++s.infeasible;
+                break;
+            case Kind::Failure:
+                if (s.failures++ == 0) {
+                    s.failure_theta = points[i];
+                    s.failure = r.failure;
+                }
+                break;
         }
     }
     s.p999_error = p999(o.errors);
@@ -194,7 +196,8 @@ std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* 
     std::vector<std::string> out;
     const bool dbl = c.real_double();
     for (int i = 0; i < qp.n_params() && i < c.n_theta(); ++i) {
-        const std::string name = "box of theta[" + std::to_string(i) + "] (" + qp.theta_box.names[static_cast<std::size_t>(i)] + ")";
+        const std::string name =
+            "box of theta[" + std::to_string(i) + "] (" + qp.theta_box.names[static_cast<std::size_t>(i)] + ")";
         compare_setting(name + " lower", c.box_lo()(i), qp.theta_box.lo(i), dbl, out);
         compare_setting(name + " upper", c.box_hi()(i), qp.theta_box.hi(i), dbl, out);
     }
@@ -209,14 +212,18 @@ std::vector<std::string> setting_mismatches(const MpQP& qp, const CraneProblem* 
 
 double default_verify_tolerance(const MpQP& qp, const CraneProblem* pb, const Partition* partition, bool real_double) {
     double scale = 0;
-    if (pb) scale = u_scale(pb->limits.u_min, pb->limits.u_max);
-    else if (partition) scale = first_move_bound(first_move_partition(*partition, qp, partition->tolerances), qp.theta_box);
-    else throw InputError("verify: a generic mpQP's tolerance needs its partition (the range of its laws)");
+    if (pb)
+        scale = u_scale(pb->limits.u_min, pb->limits.u_max);
+    else if (partition)
+        scale = first_move_bound(first_move_partition(*partition, qp, partition->tolerances), qp.theta_box);
+    else
+        throw InputError("verify: a generic mpQP's tolerance needs its partition (the range of its laws)");
     return Tolerances{}.verify(real_double) * scale;
 }
 
 VerifySet compare_with_reference(const MpQP& qp, const NativeController& c, const std::string& name,
-                                 const std::vector<Eigen::VectorXd>& points, int threads, const ReferenceLevels& levels) {
+                                 const std::vector<Eigen::VectorXd>& points, int threads,
+                                 const ReferenceLevels& levels) {
     return compare(qp, c, name, points, threads, levels, 0.0).set;
 }
 
@@ -281,7 +288,8 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
     if (pb) {
         const Controller in_loop = in_the_loop(c);
         std::vector<Eigen::VectorXd> jog[2];  // w1 = the alpha the controller's header gives the drive
-        parallel(opt.threads, 2, [&](std::size_t k) { jog[k] = closed_loop_points(*pb, in_loop, c.alpha(), k == 0 ? 1 : -1); });
+        parallel(opt.threads, 2,
+                 [&](std::size_t k) { jog[k] = closed_loop_points(*pb, in_loop, c.alpha(), k == 0 ? 1 : -1); });
         run("jog forward", jog[0]);
         run("jog backward", jog[1]);
     }
@@ -316,7 +324,8 @@ namespace {
 
 // Where two texts first differ: "line N".
 std::string first_difference(const std::string& a, const std::string& b) {
-    const std::size_t at = static_cast<std::size_t>(std::mismatch(a.begin(), a.begin() + std::min(a.size(), b.size()), b.begin()).first - a.begin());
+    const std::size_t at = static_cast<std::size_t>(
+        std::mismatch(a.begin(), a.begin() + std::min(a.size(), b.size()), b.begin()).first - a.begin());
     return "line " + std::to_string(std::count(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(at), '\n') + 1);
 }
 
@@ -342,7 +351,8 @@ Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partit
         std::string difference;
         for (const GeneratedFile& f : r.files) {
             const auto have = c.files().find(f.name);
-            if (have == c.files().end()) difference = f.name + " is missing";
+            if (have == c.files().end())
+                difference = f.name + " is missing";
             else if (!same_but_comment(have->second, f.text, marker))
                 difference = f.name + " differs at " + first_difference(have->second, f.text);
             if (!difference.empty()) break;

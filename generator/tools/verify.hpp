@@ -48,11 +48,11 @@ struct VerifyOptions {
 struct VerifySet {
     std::string name;
     std::size_t points = 0, compared = 0, infeasible = 0, clamped = 0, failures = 0;
-    double max_error = 0;     // max |u0 - u0_ref| over the compared points
-    double p999_error = 0;    // its 99.9th percentile (nearest rank)
-    Eigen::VectorXd worst_theta;    // where max_error occurs (empty if nothing was compared)
+    double max_error = 0;  // max |u0 - u0_ref| over the compared points
+    double p999_error = 0;  // its 99.9th percentile (nearest rank)
+    Eigen::VectorXd worst_theta;  // where max_error occurs (empty if nothing was compared)
     Eigen::VectorXd failure_theta;  // the first failure (empty if none)
-    std::string failure;            // what happened there
+    std::string failure;  // what happened there
     bool passed(double tol) const { return failures == 0 && max_error <= tol; }
 };
 

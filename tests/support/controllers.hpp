@@ -29,7 +29,8 @@ inline std::string read_text(const std::filesystem::path& p) {
 inline void rewrite_manifest(const std::filesystem::path& dir) {
     std::ostringstream manifest;
     std::istringstream lines(read_text(dir / controller_manifest));
-    for (std::string hash, file; lines >> hash >> file;) manifest << file_hash((dir / file).string()) << "  " << file << "\n";
+    for (std::string hash, file; lines >> hash >> file;)
+        manifest << file_hash((dir / file).string()) << "  " << file << "\n";
     std::ofstream(dir / controller_manifest) << manifest.str();
 }
 

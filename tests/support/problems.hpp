@@ -43,7 +43,8 @@ inline MpQP degenerate_mpqp() {
 // A partition of degenerate_mpqp() with its corner region added again under the other
 // independent subset of its active set (rows 0 and 1 are the same row): one law, twice.
 inline Partition corner_described_twice(const Partition& p) {
-    const auto corner = std::find_if(p.regions.begin(), p.regions.end(), [](const CriticalRegion& r) { return r.active.size() == 2; });
+    const auto corner =
+        std::find_if(p.regions.begin(), p.regions.end(), [](const CriticalRegion& r) { return r.active.size() == 2; });
     Partition twice = p;
     if (corner == p.regions.end()) return twice;  // callers check the size
     CriticalRegion copy = *corner;
