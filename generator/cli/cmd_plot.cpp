@@ -1,7 +1,6 @@
 // empcc plot FILE -o PNG: a 2-D slice of the partition, coloured by u0 (gnuplot).
 #include "cli/commands.hpp"
 #include "core/error.hpp"
-#include "crane/alpha.hpp"
 #include "core/files.hpp"
 #include "tools/plot.hpp"
 
@@ -28,11 +27,10 @@ std::string slice_title(const std::string& file, const ParamBox& box, const Slic
     return title.str();
 }
 
-// The slice from the options: --pixels, --slice, --at (crane default: the box's middle with
-// the reference at alpha), the crane's force limits.
+// The slice from the options: --pixels, --slice, --at over default_slice.
 SliceOptions slice_options(const LoadedProblem& lp, const PlotArgs& opt) {
     const MpQP& qp = lp.mpqp;
-    SliceOptions so;
+    SliceOptions so = default_slice(lp);
     // A PNG of 4000 x 4000 is 16e6 point locations, minutes; beyond that the plot is not the tool.
     if (opt.pixels < 16 || opt.pixels > 4000)
         throw OptionError("--pixels = " + std::to_string(opt.pixels) + ": must satisfy 16 <= pixels <= 4000");
@@ -40,12 +38,6 @@ SliceOptions slice_options(const LoadedProblem& lp, const PlotArgs& opt) {
     char rest = 0;
     if (std::sscanf(opt.slice.c_str(), "%d,%d%c", &so.x, &so.y, &rest) != 2)
         throw OptionError("--slice " + opt.slice + ": two comma-separated parameter indices expected, e.g. 0,1");
-    so.at = (qp.theta_box.lo + qp.theta_box.hi) / 2;
-    if (lp.is_crane()) {
-        so.at(reference_index(lp)) = solve_alpha(release_problem(lp.crane), lp.crane.dx_max).alpha;
-        so.u_min = lp.crane.limits.u_min;
-        so.u_max = lp.crane.limits.u_max;
-    }
     if (!opt.at.empty()) so.at = parse_theta(opt.at, qp.theta_box);
     return so;
 }

@@ -73,18 +73,14 @@ int cmd_verify(const VerifyArgs& opt) {
     const TrustedController t = load_controller_for(full, opt.dir);
     const NativeController& ctl = t.controller;
     const std::optional<LoadedProblem>& reduced = t.formulation;
-    if (reduced && !opt.partition.empty())
-        throw InputError("--partition: " + opt.dir + " solves the reduced formulation " + reduced->path +
-                         "; its partition is solved here");
+    t.check_partition_file(opt.partition, opt.dir);
     const LoadedProblem& lp = t.solved(full);
     const Partition part = cli_partition(lp, opt.partition, opt.threads, opt.quiet);
     const VerifyOptions vo = verify_options(lp, opt);
     const VerifyReport rep = verify_controller(lp.mpqp, lp.is_crane() ? &lp.crane : nullptr, &part, ctl, vo);
     print_verify_report(lp.path, opt.dir, ctl, part, rep, opt.partition, opt.tol.has_value(), opt.threads, vo.seed);
     if (!opt.quiet) std::fprintf(stderr, "  verify: generating the controller of %s again\n", lp.path.c_str());
-    // The header names the input file (the full one for a reduced formulation's tables).
-    const Regeneration regen =
-        compare_with_regenerated(reduced ? crane_problem(full.path, reduced->crane) : full, part, ctl, opt.threads);
+    const Regeneration regen = compare_with_regenerated(t.generated_from(full), part, ctl, opt.threads);
     print_regeneration(regen, opt.file, reduced.has_value());
     if (reduced) run_fidelity(full, *reduced, ctl, opt);
     fail_unless_passed(rep, opt);

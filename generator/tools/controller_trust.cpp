@@ -39,4 +39,14 @@ TrustedController load_controller_for(const LoadedProblem& full, const std::stri
     return TrustedController{std::move(c), std::move(f)};
 }
 
+LoadedProblem TrustedController::generated_from(const LoadedProblem& full) const {
+    return formulation ? crane_problem(full.path, formulation->crane) : full;
+}
+
+void TrustedController::check_partition_file(const std::string& partition, const std::string& dir) const {
+    if (formulation && !partition.empty())
+        throw InputError("--partition: " + dir + " solves the reduced formulation " + formulation->path +
+                         "; its partition is solved here");
+}
+
 }  // namespace empcc

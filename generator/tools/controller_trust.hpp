@@ -27,6 +27,12 @@ struct TrustedController {
     std::optional<LoadedProblem> formulation;  // the reduced one, when it is not full's own
     // The problem the tables solve: the reduced formulation or full.
     const LoadedProblem& solved(const LoadedProblem& full) const { return formulation ? *formulation : full; }
+    // What generate was given for these tables: full, or the reduced formulation's crane under
+    // full's file name (the header names the input file) - the input to regenerate them from.
+    LoadedProblem generated_from(const LoadedProblem& full) const;
+    // InputError unless a partition file given for these tables can be theirs: a reduced
+    // formulation's partition is solved here, never read (no solve -o writes one).
+    void check_partition_file(const std::string& partition, const std::string& dir) const;
 };
 
 // Both checks; what names the controller in messages (default: dir).

@@ -1,5 +1,7 @@
 #include "tools/plot.hpp"
 
+#include "crane/alpha.hpp"
+
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/gnuplot.hpp"
@@ -117,6 +119,16 @@ SliceStats plot_slice(const Partition& part, const ParamBox& box, const SliceOpt
          "rgb 'black' notitle\n";
     run_gnuplot(f.str(), png, 900, 760);
     return st;
+}
+
+SliceOptions default_slice(const LoadedProblem& lp) {
+    SliceOptions so;
+    so.at = (lp.mpqp.theta_box.lo + lp.mpqp.theta_box.hi) / 2;
+    if (!lp.is_crane()) return so;
+    so.at(reference_index(lp)) = solve_alpha(release_problem(lp.crane), lp.crane.dx_max).alpha;
+    so.u_min = lp.crane.limits.u_min;
+    so.u_max = lp.crane.limits.u_max;
+    return so;
 }
 
 }  // namespace empcc

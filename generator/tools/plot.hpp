@@ -1,6 +1,7 @@
 // 2-D slices of a partition, drawn with gnuplot: people would rather look than read.
 #pragma once
 #include "engine/mpqp.hpp"
+#include "pipeline/pipeline.hpp"
 
 #include <string>
 #include <vector>
@@ -20,6 +21,10 @@ struct SliceStats {
     std::size_t laws = 0;  // distinct first-move laws
     std::size_t infeasible = 0;  // pixels in no region
 };
+
+// The slice shown unless the options say otherwise: the box's centre, a crane's reference w1 at
+// alpha (the jog as pressed) and its force limits as the colour range.
+SliceOptions default_slice(const LoadedProblem& lp);
 
 // Renders the slice to a PNG: each pixel coloured by u0 = K0 theta + k0 of its region
 // (grey: no region), region boundaries black. Writes via a temporary file; InputError if
