@@ -10,12 +10,6 @@
 
 namespace empcc {
 
-// The rope at one instant: length l [m], speed l' [m/s] and acceleration l'' [m/s^2]; a positive
-// speed lengthens the rope (lowers the load).
-struct RopeMotion {
-    double l = 0, v = 0, a = 0;
-};
-
 // From time t on, the drive is to reach rope speed `speed` (clamped to +-v_max).
 struct HoistCommand {
     double t = 0;
@@ -44,13 +38,6 @@ class HoistDrive {
     HoistSettings limits_;
     std::vector<Segment> segments_;  // t0 increasing, the first at 0
 };
-
-// d/dt (x, x', theta, theta') with the rope moving as r: the Euler-Lagrange equations in x and
-// theta (design.md). With r = (l, 0, 0) it is nonlinear_rhs exactly; p.l is not used.
-Vec4 hoisting_rhs(const CraneParams& p, const Vec4& x, double u, const RopeMotion& r);
-
-// The outputs y0..y3 of section II at the current rope length (y1 includes l' sin theta).
-Vec4 hoisting_outputs(const Vec4& x, const RopeMotion& r);
 
 // The generalised force Q_l the drive exerts along the rope to impose r (minus the rope
 // tension): mp (l'' + x'' sin theta - l theta'^2 - g cos theta).

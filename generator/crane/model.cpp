@@ -22,25 +22,32 @@ LinearModel linearise(const CraneParams& p) {
     return m;
 }
 
-Vec4 nonlinear_rhs(const CraneParams& p, const Vec4& x, double u) {
-    // Eq. (1) is linear in (xddot, thetaddot): solve the 2x2 mass-matrix system.
-    const double xd = x(1), th = x(2), thd = x(3);
+Vec4 hoisting_rhs(const CraneParams& p, const Vec4& x, double u, const RopeMotion& r) {
+    // The Euler-Lagrange equations (design.md, "Hoisting") are linear in (x'', theta''): a 2x2
+    // mass-matrix system, eq. (1)'s with the rope's motion on the right-hand side (the theta row
+    // times mp, as eq. (1) writes it).
+    const double xd = x(1), th = x(2), thd = x(3), l = r.l;
     const double s = std::sin(th), c = std::cos(th);
-    const double m11 = p.mp + p.mC, m12 = p.mp * p.l * c;
-    const double m21 = p.mp * c, m22 = p.mp * p.l;
-    const double r1 = u - p.Cc * xd + p.mp * p.l * thd * thd * s;
-    const double r2 = -p.Cp / p.l * thd - p.mp * p.g * s;
+    const double m11 = p.mp + p.mC, m12 = p.mp * l * c;
+    const double m21 = p.mp * c, m22 = p.mp * l;
+    const double r1 = u - p.Cc * xd + p.mp * l * thd * thd * s - p.mp * (r.a * s + 2 * r.v * thd * c);
+    const double r2 = -p.Cp / l * thd - p.mp * p.g * s - p.mp * 2 * r.v * thd;
     const double det = m11 * m22 - m12 * m21;  // = mp l (mC + mp sin^2) > 0
     Vec4 dx;
     dx << xd, (r1 * m22 - m12 * r2) / det, thd, (m11 * r2 - m21 * r1) / det;
     return dx;
 }
 
-Vec4 nonlinear_outputs(const CraneParams& p, const Vec4& x) {
+Vec4 hoisting_outputs(const Vec4& x, const RopeMotion& r) {
+    const double s = std::sin(x(2)), c = std::cos(x(2));
     Vec4 y;
-    y << x(0) + p.l * std::sin(x(2)), x(1) + p.l * x(3) * std::cos(x(2)), x(3), x(1);
+    y << x(0) + r.l * s, x(1) + r.v * s + r.l * x(3) * c, x(3), x(1);
     return y;
 }
+
+Vec4 nonlinear_rhs(const CraneParams& p, const Vec4& x, double u) { return hoisting_rhs(p, x, u, {p.l, 0, 0}); }
+
+Vec4 nonlinear_outputs(const CraneParams& p, const Vec4& x) { return hoisting_outputs(x, {p.l, 0, 0}); }
 
 DiscreteModel discretise_zoh(const LinearModel& m, double Ts) {
     Eigen::Matrix<double, 5, 5> aug = Eigen::Matrix<double, 5, 5>::Zero();

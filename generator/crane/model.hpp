@@ -31,7 +31,20 @@ struct DiscreteModel {
 // prints Cp/mC, but eliminating thetaddot from (2) gives the extra 1/l.
 LinearModel linearise(const CraneParams& p);
 
-// Right-hand side of the nonlinear model (1): d/dt (x, xdot, theta, thetadot).
+// The rope at one instant: length l [m], speed l' [m/s] and acceleration l'' [m/s^2]; a positive
+// speed lengthens the rope (lowers the load).
+struct RopeMotion {
+    double l = 0, v = 0, a = 0;
+};
+
+// d/dt (x, x', theta, theta') of the nonlinear crane with the rope moving as r: the
+// Euler-Lagrange equations in x and theta (design.md section 1, "Hoisting"); p.l is not used.
+Vec4 hoisting_rhs(const CraneParams& p, const Vec4& x, double u, const RopeMotion& r);
+
+// The outputs y0..y3 of section II at the current rope length (y1 includes l' sin theta).
+Vec4 hoisting_outputs(const Vec4& x, const RopeMotion& r);
+
+// Right-hand side of the nonlinear model (1), the rope fixed at p.l: d/dt (x, xdot, theta, thetadot).
 Vec4 nonlinear_rhs(const CraneParams& p, const Vec4& x, double u);
 
 // Outputs of the nonlinear model (exact trigonometry, section II list (i)-(iv)).
