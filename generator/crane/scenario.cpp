@@ -16,6 +16,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace empcc {
 
@@ -123,12 +124,12 @@ std::vector<NamedScript> read_operator_scripts(const std::string& path) {
     std::vector<NamedScript> out;
     for (std::size_t i = 0; i < array_size(scripts); ++i) {
         const Node e = element(scripts, i);
-        check_object(e, {"name", "t_end", "events", "initial_sway"});
+        OperatorScript script = parse_operator_script(e, {"name", "t_end", "events", "initial_sway"});
         const Node name_node = required(e, "name");
         const std::string n = name(name_node);
         for (const NamedScript& prev : out)
             if (prev.name == n) name_node.fail("used twice");
-        out.push_back({n, parse_operator_script(e, {"name", "t_end", "events", "initial_sway"})});
+        out.push_back({n, std::move(script)});
     }
     return out;
 }
