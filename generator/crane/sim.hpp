@@ -21,6 +21,10 @@ Plant nonlinear_plant(const CraneParams& p);  // eq. (1), exact output trigonome
 // theta = (cart velocity, sway angle, sway rate, w1) -> force u0 to apply for one period.
 using Controller = std::function<double(const Eigen::Vector4d& theta)>;
 
+// A controller scheduled on the hoist: theta as above and the rope length l [m] measured at the
+// same sample -> force u0. An MPC re-formed at l, ZV with its delay from l, a generated family.
+using RopeController = std::function<double(const Eigen::Vector4d& theta, double l)>;
+
 // Receding-horizon MPC with the online reference QP: u0 = first move of U.
 Controller online_mpc(const MpQP& qp);
 
