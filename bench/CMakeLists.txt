@@ -63,3 +63,8 @@ add_executable(bench_reference_slices EXCLUDE_FROM_ALL bench_reference_slices.cp
 target_compile_options(bench_reference_slices PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(bench_reference_slices PRIVATE empcc_tools empcc_malloc)
 set_target_properties(bench_reference_slices PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(bench_family EXCLUDE_FROM_ALL bench_family.cpp)
+target_compile_options(bench_family PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(bench_family PRIVATE empcc_family)
+set_target_properties(bench_family PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -11,7 +11,8 @@
 #   pipeline   generate_controller: problem -> partition -> tree -> files  -> crane, emit
 #   tools      native loading of a controller, verify, plot                -> pipeline
 #   explore    candidate formulations: size, cost and fidelity to the MPC  -> pipeline
-#   cli        the empcc command, argument parsing and printing            -> tools, explore
+#   family     one controller per rope length of a hoist, scheduled on it  -> explore, tools
+#   cli        the empcc command, argument parsing and printing            -> family
 #
 # Includes are written from this folder ("engine/mpqp.hpp"); CGAL, Ipopt and Boost headers
 # stay inside the few .cpp files that need them (they are slow to compile).
@@ -33,4 +34,5 @@ add_subdirectory(crane)
 add_subdirectory(pipeline)
 add_subdirectory(tools)
 add_subdirectory(explore)
+add_subdirectory(family)
 add_subdirectory(cli)

@@ -15,7 +15,8 @@ declare -A allowed=(
   [pipeline]="core numerics reference engine lookup emit crane"
   [tools]="core numerics reference engine lookup emit crane pipeline"
   [explore]="core numerics reference engine lookup emit crane pipeline"
-  [cli]="core numerics reference engine lookup emit crane pipeline tools explore"
+  [family]="core numerics reference engine lookup emit crane pipeline tools explore"
+  [cli]="core numerics reference engine lookup emit crane pipeline tools explore family"
 )
 pass=0; fail=0
 for layer in "${!allowed[@]}"; do

@@ -1,0 +1,41 @@
+// generate on a crane file with a hoist: one controller for the whole rope-length range. The
+// online stage chooses the grid and the scheduling (schedule.hpp); each grid length then gets the
+// controller `generate --flash-budget` finds there (explore/budget.hpp), within an equal share
+// of one flash budget for the family; the family's C selects or blends them by the measured
+// rope length (family_emit.hpp).
+#pragma once
+#include "explore/budget.hpp"
+#include "family/schedule.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace empcc {
+
+struct FamilyOptions {
+    std::size_t flash_budget = 64 * 1024;  // the whole family's: every member's tables and code
+    std::size_t max_members = 12;
+    RopeTargets targets;
+    ExploreOptions explore;  // per member; its flash_budget and cache_dir are set here
+    std::string cache_dir;  // member k's explorer cache is cache_dir/l<k>
+    GenerateOptions generate;  // the family's prefix and number type; members get <prefix>_l<k>
+    std::function<void(const std::string&)> progress;
+};
+
+struct GeneratedFamily {
+    GridChoice grid;  // its alphas are the members' own (their formulations' alpha)
+    std::vector<BudgetedController> members;
+    std::size_t member_budget = 0;  // each member's share of the budget
+    std::size_t flash = 0;  // the members' flash and the family's own code
+    std::vector<GeneratedFile> files;
+};
+
+// The prefix of member k: <prefix>_l<k>.
+std::string member_prefix(const std::string& prefix, std::size_t k);
+
+// InputError unless problem is a crane file with a hoist section; NumericalError when a member
+// finds no formulation within its share (the message names the length and the share).
+GeneratedFamily generate_family(const LoadedProblem& problem, const FamilyOptions& options);
+
+}  // namespace empcc

@@ -1,0 +1,264 @@
+#include "family/schedule.hpp"
+
+#include "core/error.hpp"
+#include "crane/alpha.hpp"
+#include "crane/qp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <utility>
+
+namespace empcc {
+
+const char* scheduling_name(Scheduling s) { return s == Scheduling::Select ? "select" : "blend"; }
+
+std::vector<double> RopeGrid::switch_points() const {
+    std::vector<double> s;
+    for (std::size_t k = 0; k + 1 < lengths.size(); ++k) s.push_back(std::sqrt(lengths[k] * lengths[k + 1]));
+    return s;
+}
+
+std::size_t RopeGrid::member_of(double l) const {
+    if (scheduling == Scheduling::Select) {
+        const std::vector<double> s = switch_points();
+        return static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), l) - s.begin());
+    }
+    if (lengths.size() < 2) return 0;
+    const auto it = std::upper_bound(lengths.begin() + 1, lengths.end() - 1, l);
+    return static_cast<std::size_t>(it - lengths.begin()) - 1;
+}
+
+double RopeGrid::blend_weight(double l, std::size_t k) const {
+    if (k + 1 >= lengths.size()) return 0;
+    const double s = (l - lengths[k]) / (lengths[k + 1] - lengths[k]);
+    return std::clamp(s, 0.0, 1.0);
+}
+
+double RopeGrid::alpha_at(double l) const {
+    const std::size_t k = member_of(l);
+    if (scheduling == Scheduling::Select || k + 1 >= lengths.size()) return alphas.at(k);
+    const double s = blend_weight(l, k);
+    return alphas[k] + s * (alphas[k + 1] - alphas[k]);
+}
+
+RopeController scheduled_controller(const RopeGrid& grid, std::vector<Controller> members) {
+    if (members.size() != grid.size() || grid.size() == 0)
+        throw NumericalError("scheduled_controller: one controller per grid length needed");
+    return [grid, members = std::move(members)](const Eigen::Vector4d& theta, double l) {
+        const std::size_t k = grid.member_of(l);
+        if (grid.scheduling == Scheduling::Select) return members[k](theta);
+        const double a = grid.alpha_at(l);
+        auto member_u = [&](std::size_t j) {
+            Eigen::Vector4d t = theta;
+            t(3) = a > 0 ? theta(3) * grid.alphas[j] / a : theta(3);
+            return members[j](t);
+        };
+        const double u_k = member_u(k);
+        if (k + 1 >= grid.size()) return u_k;
+        const double s = grid.blend_weight(l, k);
+        return s == 0 ? u_k : u_k + s * (member_u(k + 1) - u_k);
+    };
+}
+
+CraneProblem at_length(const CraneProblem& pb, double l) {
+    CraneProblem at = pb;
+    at.crane.l = l;
+    return at;
+}
+
+LengthMpc full_mpc(const CraneProblem& pb) {
+    LengthMpc m;
+    m.controller = online_mpc_fast(to_mpqp(build_crane_qp(pb), pb.domain));
+    m.alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
+    return m;
+}
+
+namespace {
+
+double largest_travel(const RunMetrics& m) {
+    double v = 0;
+    for (const ReleaseMetrics& r : m.releases) v = std::max(v, r.max);
+    return v;
+}
+
+std::string missed(const RopeCheck& c, const CraneProblem& pb, const RopeTargets& t) {
+    std::string why;
+    char buf[200];
+    auto add = [&](bool bad, const char* fmt, double a, double b) {
+        if (!bad) return;
+        std::snprintf(buf, sizeof buf, fmt, a, b);
+        why += (why.empty() ? "" : "; ") + std::string(buf);
+    };
+    const double gap = std::abs(c.overshoot - c.full_overshoot);
+    add(gap > t.overshoot_gap, "overshoot %.3f m, full MPC %.3f m", c.overshoot, c.full_overshoot);
+    // Over dx_max where the full MPC stays within it: a full MPC that overshoots by itself has a
+    // horizon too short for this rope (RopeCheck::full_over), which no schedule mends.
+    add(c.overshoot > pb.dx_max + t.overshoot_over && !c.full_over, "overshoot %.3f m over dx_max %.3g m", c.overshoot,
+        pb.dx_max);
+    add(c.scheduled.residual_sway > c.full.residual_sway + t.residual_sway, "residual sway %.4f rad, full MPC %.4f rad",
+        c.scheduled.residual_sway, c.full.residual_sway);
+    const double f_tol = t.limit_fraction * std::max(std::abs(pb.limits.u_min), std::abs(pb.limits.u_max));
+    const double v_tol = t.limit_fraction * std::max(std::abs(pb.limits.xdot_min), std::abs(pb.limits.xdot_max));
+    add(c.scheduled.force_excess > c.full.force_excess + f_tol, "force limit exceeded by %.3g N, full MPC %.3g N",
+        c.scheduled.force_excess, c.full.force_excess);
+    add(c.scheduled.velocity_excess > c.full.velocity_excess + v_tol,
+        "cart velocity limit exceeded by %.3g m/s, full MPC %.3g m/s", c.scheduled.velocity_excess,
+        c.full.velocity_excess);
+    return why;
+}
+
+}  // namespace
+
+RopeCheck check_length(const CraneProblem& pb, double l, const RopeController& scheduled,
+                       const std::function<double(double)>& alpha_at, const RopeTargets& targets) {
+    const CraneProblem at = at_length(pb, l);
+    const LengthMpc full = full_mpc(at);
+    // Where a member's QP is infeasible the generated family answers U_SAFE (NO_REGION): so does
+    // this run, and the length misses the targets.
+    auto infeasible = std::make_shared<std::string>();
+    const double u_safe = std::min(pb.limits.u_max, std::max(pb.limits.u_min, 0.0));
+    const Controller fixed = [scheduled, l, infeasible, u_safe](const Eigen::Vector4d& theta) {
+        try {
+            return scheduled(theta, l);
+        } catch (const Infeasible& e) {
+            if (infeasible->empty()) *infeasible = e.what();
+            return u_safe;
+        }
+    };
+    std::vector<ControllerSpec> specs(2);
+    specs[0] = {"scheduled", [fixed] { return fixed; }, alpha_at(l)};
+    specs[1] = {"mpc", [c = full.controller] { return c; }, full.alpha};
+    const std::vector<ScenarioRun> runs =
+        run_scenario(specs, nonlinear_plant(at.crane), paper_jog_script(), full.alpha, pb.mpc.Ts, pb.limits, 2);
+    RopeCheck c;
+    c.l = l;
+    c.scheduled = runs[0].metrics;
+    c.full = runs[1].metrics;
+    c.overshoot = largest_travel(c.scheduled);
+    c.full_overshoot = largest_travel(c.full);
+    c.full_over = c.full_overshoot > pb.dx_max + targets.overshoot_over;
+    c.failed = missed(c, pb, targets);
+    if (!infeasible->empty()) c.failed += (c.failed.empty() ? "" : "; ") + *infeasible;
+    c.ok = c.failed.empty();
+    return c;
+}
+
+namespace {
+
+// The full MPCs of the grid lengths, solved once per length.
+class MpcCache {
+  public:
+    explicit MpcCache(const CraneProblem& pb) : pb_(pb) {}
+    const LengthMpc& at(double l) {
+        auto it = cache_.find(l);
+        if (it == cache_.end()) it = cache_.emplace(l, full_mpc(at_length(pb_, l))).first;
+        return it->second;
+    }
+    RopeController rule(RopeGrid& grid) {
+        std::vector<Controller> members;
+        grid.alphas.clear();
+        for (double l : grid.lengths) {
+            members.push_back(at(l).controller);
+            grid.alphas.push_back(at(l).alpha);
+        }
+        return scheduled_controller(grid, members);
+    }
+
+  private:
+    const CraneProblem& pb_;
+    std::map<double, LengthMpc> cache_;
+};
+
+// The lengths the rule is checked at for interval k: the switch point from either side (Select)
+// or the geometric midpoint (Blend).
+std::vector<double> interval_probes(const RopeGrid& grid, std::size_t k) {
+    const double m = std::sqrt(grid.lengths[k] * grid.lengths[k + 1]);
+    if (grid.scheduling == Scheduling::Blend) return {m};
+    const double side = 1e-9 * m;  // either side of the switch, far above rounding
+    return {m - side, m + side};
+}
+
+struct Refined {
+    RopeGrid grid;
+    std::vector<RopeCheck> checks;
+    bool met = false;
+};
+
+Refined refine(const CraneProblem& pb, Scheduling scheduling, const RopeTargets& targets, std::size_t max_members,
+               MpcCache& cache, const std::function<void(const std::string&)>& progress) {
+    const HoistSettings& h = *pb.hoist;
+    Refined r;
+    r.grid.scheduling = scheduling;
+    r.grid.lengths = {h.l_min, h.l_max};
+    for (;;) {
+        const RopeController rule = cache.rule(r.grid);
+        const RopeGrid grid = r.grid;
+        auto alpha = [grid](double l) { return grid.alpha_at(l); };
+        std::vector<double> split;
+        r.checks.clear();
+        for (std::size_t k = 0; k + 1 < grid.size(); ++k) {
+            bool ok = true;
+            for (double l : interval_probes(grid, k)) {
+                r.checks.push_back(check_length(pb, l, rule, alpha, targets));
+                ok = ok && r.checks.back().ok;
+            }
+            if (!ok) split.push_back(std::sqrt(grid.lengths[k] * grid.lengths[k + 1]));
+        }
+        if (progress) {
+            char line[160];
+            std::snprintf(line, sizeof line, "%s, %zu lengths: %zu of %zu intervals miss a target",
+                          scheduling_name(scheduling), grid.size(), split.size(), grid.size() - 1);
+            progress(line);
+        }
+        r.met = split.empty();
+        if (r.met || grid.size() + split.size() > max_members) return r;
+        r.grid.lengths.insert(r.grid.lengths.end(), split.begin(), split.end());
+        std::sort(r.grid.lengths.begin(), r.grid.lengths.end());
+    }
+}
+
+}  // namespace
+
+GridChoice choose_grid(const CraneProblem& pb, const RopeTargets& targets, std::size_t max_members,
+                       const std::function<void(const std::string&)>& progress) {
+    if (!pb.hoist) throw InputError(pb.source + ": no hoist section: one rope length, no family");
+    if (max_members < 2) throw OptionError("--max-members = " + std::to_string(max_members) + ": must be >= 2");
+    MpcCache cache(pb);
+    const Refined sel = refine(pb, Scheduling::Select, targets, max_members, cache, progress);
+    const Refined bl = refine(pb, Scheduling::Blend, targets, max_members, cache, progress);
+    GridChoice c;
+    c.select_members = sel.grid.size();
+    c.blend_members = bl.grid.size();
+    const bool take_blend = (bl.met && !sel.met) || (bl.met == sel.met && bl.grid.size() < sel.grid.size());
+    const Refined& r = take_blend ? bl : sel;
+    c.grid = r.grid;
+    cache.rule(c.grid);  // its alphas
+    c.checks = r.checks;
+    c.met = r.met;
+    char why[400];
+    std::snprintf(why, sizeof why,
+                  "%s: with the full MPC at each grid length, selecting needs %zu lengths%s and blending %zu%s to "
+                  "meet the targets between grid points on the paper's jog%s",
+                  scheduling_name(c.grid.scheduling), c.select_members, sel.met ? "" : " (targets still missed)",
+                  c.blend_members, bl.met ? "" : " (targets still missed)",
+                  take_blend ? "" : "; selecting evaluates one table per call, blending two");
+    c.why = why;
+    return c;
+}
+
+std::vector<double> check_lengths(const RopeGrid& grid, double l_min, double l_max, std::size_t n) {
+    std::vector<double> l;
+    for (std::size_t k = 0; k + 1 < grid.size(); ++k) l.push_back(std::sqrt(grid.lengths[k] * grid.lengths[k + 1]));
+    const std::size_t spread = n > l.size() ? n - l.size() : 0;
+    for (std::size_t i = 0; i < spread; ++i) {
+        const double f = spread == 1 ? 0.5 : static_cast<double>(i) / static_cast<double>(spread - 1);
+        l.push_back(l_min * std::pow(l_max / l_min, f));
+    }
+    std::sort(l.begin(), l.end());
+    return l;
+}
+
+}  // namespace empcc

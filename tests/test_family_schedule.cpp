@@ -1,0 +1,123 @@
+// The rope-length schedule of a family (family/schedule.hpp): the grid's rule as the generated C
+// runs it, and the closed-loop check that decides the grid.
+#include "family/schedule.hpp"
+
+#include "crane/crane_file.hpp"
+#include "crane/qp.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace empcc;
+
+namespace {
+
+RopeGrid grid3(Scheduling s) {
+    RopeGrid g;
+    g.lengths = {0.5, 1.0, 4.0};
+    g.alphas = {1.2, 1.0, 0.6};
+    g.scheduling = s;
+    return g;
+}
+
+// Member k answers k + 1 times the cart velocity plus 10 times w1: which member ran, and with
+// which w1, can be read off u0.
+std::vector<Controller> linear_members(std::size_t n) {
+    std::vector<Controller> m;
+    for (std::size_t k = 0; k < n; ++k)
+        m.push_back([k](const Eigen::Vector4d& th) { return static_cast<double>(k + 1) * th(0) + 10 * th(3); });
+    return m;
+}
+
+CraneProblem lab_rig() {
+    CraneProblem pb = load_crane_problem(EMPCC_SOURCE_DIR "/tests/data/lab_rig_c5.json");
+    pb.hoist = HoistSettings{0.3, 1.2, 0.3, 0.5};
+    return pb;
+}
+
+}  // namespace
+
+TEST_CASE("select hands over at the geometric midpoints, clamped outside the range", "[family_schedule]") {
+    const RopeGrid g = grid3(Scheduling::Select);
+    const std::vector<double> s = g.switch_points();
+    REQUIRE(s.size() == 2);
+    CHECK(s[0] == Approx(std::sqrt(0.5)).epsilon(1e-15));
+    CHECK(s[1] == Approx(2.0).epsilon(1e-15));
+    CHECK(g.member_of(0.1) == 0);
+    CHECK(g.member_of(std::nextafter(s[0], 0.0)) == 0);
+    CHECK(g.member_of(s[0]) == 1);
+    CHECK(g.member_of(1.99) == 1);
+    CHECK(g.member_of(2.01) == 2);
+    CHECK(g.member_of(100) == 2);
+    CHECK(g.alpha_at(1.5) == 1.0);
+    CHECK(g.alpha_at(3.0) == 0.6);
+}
+
+TEST_CASE("blend is exact at the grid lengths and linear in l between them", "[family_schedule]") {
+    const RopeGrid g = grid3(Scheduling::Blend);
+    CHECK(g.member_of(0.5) == 0);
+    CHECK(g.member_of(1.0) == 1);
+    CHECK(g.member_of(4.0) == 1);  // the top interval's left neighbour, weight 1
+    CHECK(g.blend_weight(4.0, 1) == 1.0);
+    CHECK(g.blend_weight(2.5, 1) == Approx(0.5).epsilon(1e-15));
+    CHECK(g.alpha_at(0.75) == Approx(1.1).epsilon(1e-14));
+    CHECK(g.alpha_at(1.0) == 1.0);
+    CHECK(g.alpha_at(9.0) == 0.6);  // clamped
+
+    const RopeController rule = scheduled_controller(g, linear_members(3));
+    const Eigen::Vector4d th(0.3, 0.01, 0.02, 1.1);  // w1 = alpha(0.75): a full press at 0.75 m
+    for (std::size_t k = 0; k < 3; ++k) {
+        Eigen::Vector4d at = th;
+        at(3) = g.alphas[k];
+        CHECK(rule(at, g.lengths[k]) == static_cast<double>(k + 1) * 0.3 + 10 * g.alphas[k]);
+    }
+    // At 0.75 m each neighbour sees its own full step: 1.2 and 1.0, blended half and half.
+    const double u0 = 1 * 0.3 + 10 * 1.2, u1 = 2 * 0.3 + 10 * 1.0;
+    CHECK(rule(th, 0.75) == Approx(0.5 * u0 + 0.5 * u1).epsilon(1e-14));
+}
+
+TEST_CASE("select runs one member with w1 as given", "[family_schedule]") {
+    const RopeGrid g = grid3(Scheduling::Select);
+    const RopeController rule = scheduled_controller(g, linear_members(3));
+    const Eigen::Vector4d th(0.3, 0, 0, 0.7);
+    CHECK(rule(th, 0.6) == 1 * 0.3 + 10 * 0.7);
+    CHECK(rule(th, 1.9) == 2 * 0.3 + 10 * 0.7);
+    CHECK(rule(th, 2.1) == 3 * 0.3 + 10 * 0.7);
+    CHECK_THROWS(scheduled_controller(g, linear_members(2)));
+}
+
+TEST_CASE("check lengths: the grid's midpoints among lengths spread over the range", "[family_schedule]") {
+    const RopeGrid g = grid3(Scheduling::Blend);
+    const std::vector<double> l = check_lengths(g, 0.5, 4.0, 20);
+    REQUIRE(l.size() == 20);
+    CHECK(std::is_sorted(l.begin(), l.end()));
+    CHECK(l.front() == 0.5);
+    CHECK(l.back() == Approx(4.0).epsilon(1e-15));
+    for (double m : {std::sqrt(0.5), 2.0}) CHECK(std::find(l.begin(), l.end(), m) != l.end());
+}
+
+TEST_CASE("check_length: the full MPC at l itself meets the targets, one designed for another rope not",
+          "[family_schedule]") {
+    const CraneProblem pb = lab_rig();
+    const double l = 0.35;
+    const LengthMpc own = full_mpc(at_length(pb, l)), other = full_mpc(at_length(pb, 1.2));
+    auto with = [](const LengthMpc& m) {
+        return RopeController([c = m.controller](const Eigen::Vector4d& th, double) { return c(th); });
+    };
+    const RopeCheck same = check_length(
+        pb, l, with(own), [&](double) { return own.alpha; }, RopeTargets{});
+    CHECK(same.ok);
+    CHECK(same.overshoot == same.full_overshoot);  // the same controller, the same arithmetic
+    CHECK(same.scheduled.residual_sway == same.full.residual_sway);
+    // The rig's 1.2 m controller on the 0.35 m rope stops 0.017 m further than the 0.35 m MPC
+    // (measured): within the 0.02 m, which is sized for the paper's dx_max of 0.5 m, not
+    // within 0.005 m.
+    RopeTargets tight;
+    tight.overshoot_gap = 0.005;
+    const RopeCheck wrong = check_length(
+        pb, l, with(other), [&](double) { return other.alpha; }, tight);
+    CHECK_FALSE(wrong.ok);
+    CHECK(wrong.failed.find("overshoot") != std::string::npos);
+    CHECK(std::abs(wrong.overshoot - wrong.full_overshoot) > 0.005);
+}
