@@ -121,3 +121,25 @@ TEST_CASE("check_length: the full MPC at l itself meets the targets, one designe
     CHECK(wrong.failed.find("overshoot") != std::string::npos);
     CHECK(std::abs(wrong.overshoot - wrong.full_overshoot) > 0.005);
 }
+
+TEST_CASE("choose_grid refines until every probe meets the targets", "[family_schedule]") {
+    const CraneProblem pb = lab_rig();
+    std::vector<std::string> lines;
+    const GridChoice c = choose_grid(pb, RopeTargets{}, 8, [&](const std::string& s) { lines.push_back(s); });
+    INFO(c.why);
+    CHECK(c.met);
+    REQUIRE(c.grid.size() >= 2);
+    CHECK(c.grid.lengths.front() == pb.hoist->l_min);
+    CHECK(c.grid.lengths.back() == pb.hoist->l_max);
+    CHECK(std::is_sorted(c.grid.lengths.begin(), c.grid.lengths.end()));
+    CHECK(c.grid.alphas.size() == c.grid.size());
+    for (const RopeCheck& r : c.checks) CHECK(r.ok);
+    CHECK_FALSE(lines.empty());
+    // With a target no schedule can meet, the refinement stops at the member limit and says so.
+    RopeTargets impossible;
+    impossible.overshoot_gap = -1;
+    const GridChoice no = choose_grid(pb, impossible, 3, {});
+    CHECK_FALSE(no.met);
+    CHECK(no.grid.size() <= 3);
+    CHECK(no.why.find("still misses") != std::string::npos);
+}

@@ -82,6 +82,7 @@ int cmd_generate(const std::string& file, const GenerateCliOptions& opt) {
     require_threads(opt.threads);
     const OutputClaim claim("-o", opt.output, true, {file, opt.partition, opt.search.scripts});
     const LoadedProblem lp = load_problem(file);
+    if (lp.is_crane() && lp.crane.hoist) return generate_family_command(lp, opt);
     const auto line = std::make_shared<SolveProgressLine>("solve: ");
     const AutoOptions ao = generate_auto_options(lp, opt, line);
     const AutoController r = generate_auto(lp, ao);
@@ -131,10 +132,12 @@ Command add_generate(CLI::App& app) {
         "--flash-budget", o->flash_budget,
         "bytes of flash, tables (of the --real type) and code (on --target): the file's own formulation if it "
         "fits, else the one closest to the full MPC within them (default 32768 when the file's own is "
-        "estimated too large)");
+        "estimated too large; a crane with a hoist: the whole family's, default 65536)");
     generate->add_flag(
         "--strict", o->strict,
         "with a budget: fail (exit 3) when no candidate keeps the fit to the full MPC, instead of writing the closest");
+    generate->add_option("--max-members", o->max_members,
+                         "a crane with a hoist: most rope lengths in its family (default 12)");
     generate->add_flag("--exact", o->exact, "the file's own formulation, however large");
     generate->add_flag("--no-symmetry", o->no_symmetry,
                        "full tables even when u0(-theta) = -u0(theta) holds (by default half, mirrored at run time)");

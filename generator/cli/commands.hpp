@@ -24,6 +24,7 @@ struct GenerateCliOptions {
     bool exact = false;  // the file's formulation whatever its size
     bool no_symmetry = false;  // full tables even when the problem is odd
     bool strict = false;  // with a budget: nothing unless a candidate keeps the fit
+    long long max_members = 12;  // a crane with a hoist: most rope lengths of its family
     SearchCliOptions search;  // when exploring; its time limit also caps the file's own solve
     int threads = 2;
     bool quiet = false;
@@ -37,6 +38,9 @@ AutoOptions generate_auto_options(const LoadedProblem& lp, const GenerateCliOpti
 // generate_auto's result written into opt.output and reported; the exit status (verify's
 // after a fallback outside the fit). NumericalError when nothing fits.
 int write_generated(const LoadedProblem& lp, const AutoController& r, const GenerateCliOptions& opt);
+
+// generate on a crane file with a hoist section: its family, written and reported.
+int generate_family_command(const LoadedProblem& lp, const GenerateCliOptions& opt);
 
 // The check of a controller written as the closest candidate outside the fit: verify with
 // 20000 samples; its exit status.

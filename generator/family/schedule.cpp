@@ -172,12 +172,14 @@ class MpcCache {
     std::map<double, LengthMpc> cache_;
 };
 
-// The lengths the rule is checked at for interval k: the switch point from either side (Select)
-// or the geometric midpoint (Blend).
+// The lengths the rule is checked at for interval k: the switch point from either side (Select),
+// or a quarter, half and three quarters of the way in log l (Blend: its error need not peak at
+// the middle; on the 20 t crane a miss at 0.37 of an interval passed the midpoint).
 std::vector<double> interval_probes(const RopeGrid& grid, std::size_t k) {
-    const double m = std::sqrt(grid.lengths[k] * grid.lengths[k + 1]);
-    if (grid.scheduling == Scheduling::Blend) return {m};
-    const double side = 1e-9 * m;  // either side of the switch, far above rounding
+    const double a = grid.lengths[k], b = grid.lengths[k + 1];
+    auto at = [a, b](double f) { return a * std::pow(b / a, f); };
+    if (grid.scheduling == Scheduling::Blend) return {at(0.25), at(0.5), at(0.75)};
+    const double m = at(0.5), side = 1e-9 * m;  // either side of the switch, far above rounding
     return {m - side, m + side};
 }
 
@@ -206,6 +208,7 @@ Refined refine(const CraneProblem& pb, Scheduling scheduling, const RopeTargets&
                 ok = ok && r.checks.back().ok;
             }
             if (!ok) split.push_back(std::sqrt(grid.lengths[k] * grid.lengths[k + 1]));
+            if (!ok && grid.size() + split.size() > max_members) break;  // no need to look further
         }
         if (progress) {
             char line[160];
@@ -227,24 +230,34 @@ GridChoice choose_grid(const CraneProblem& pb, const RopeTargets& targets, std::
     if (!pb.hoist) throw InputError(pb.source + ": no hoist section: one rope length, no family");
     if (max_members < 2) throw OptionError("--max-members = " + std::to_string(max_members) + ": must be >= 2");
     MpcCache cache(pb);
-    const Refined sel = refine(pb, Scheduling::Select, targets, max_members, cache, progress);
+    // Blend first: selecting is only worth its jumps at the switch points if it needs fewer
+    // lengths, so its refinement stops where blending's count is passed.
     const Refined bl = refine(pb, Scheduling::Blend, targets, max_members, cache, progress);
+    const std::size_t select_limit = bl.met ? bl.grid.size() - 1 : max_members;
+    const Refined sel =
+        select_limit >= 2 ? refine(pb, Scheduling::Select, targets, select_limit, cache, progress) : Refined{};
     GridChoice c;
-    c.select_members = sel.grid.size();
     c.blend_members = bl.grid.size();
-    const bool take_blend = (bl.met && !sel.met) || (bl.met == sel.met && bl.grid.size() < sel.grid.size());
+    c.select_members = sel.met ? sel.grid.size() : 0;
+    const bool take_blend = !sel.met;
     const Refined& r = take_blend ? bl : sel;
     c.grid = r.grid;
     cache.rule(c.grid);  // its alphas
     c.checks = r.checks;
     c.met = r.met;
     char why[400];
-    std::snprintf(why, sizeof why,
-                  "%s: with the full MPC at each grid length, selecting needs %zu lengths%s and blending %zu%s to "
-                  "meet the targets between grid points on the paper's jog%s",
-                  scheduling_name(c.grid.scheduling), c.select_members, sel.met ? "" : " (targets still missed)",
-                  c.blend_members, bl.met ? "" : " (targets still missed)",
-                  take_blend ? "" : "; selecting evaluates one table per call, blending two");
+    if (!take_blend)
+        std::snprintf(why, sizeof why,
+                      "select: with the full MPC at each grid length, selecting meets the targets between grid points "
+                      "on the paper's jog with %zu lengths and blending needs %zu; selecting evaluates one table per "
+                      "call, blending two",
+                      c.select_members, c.blend_members);
+    else
+        std::snprintf(why, sizeof why,
+                      "blend: with the full MPC at each grid length, blending %s the targets between grid points on "
+                      "the paper's jog with %zu lengths; selecting needs more than %zu (its force jumps where it "
+                      "hands over)",
+                      bl.met ? "meets" : "still misses", c.blend_members, bl.met ? select_limit : max_members);
     c.why = why;
     return c;
 }

@@ -74,14 +74,14 @@ struct LengthMpc {
 };
 LengthMpc full_mpc(const CraneProblem& pb);
 
-// The grid the online stage settles on: the fewest lengths with which the rule, over the full
-// MPCs at the grid lengths, meets the targets at the geometric midpoint of every interval
-// (Select: with either neighbour, the two sides of the switch point), the scheduling with fewer
-// members (Select on a tie: one table evaluation per call instead of two).
+// The grid the online stage settles on: starting from the range's ends, every interval where the
+// rule over the full MPCs at the grid lengths misses a target is split at its geometric midpoint.
+// Probes per interval: a quarter, half and three quarters in log l (Blend), the switch point
+// from either side (Select). Select is taken only when it needs fewer lengths than Blend.
 struct GridChoice {
     RopeGrid grid;
     std::vector<RopeCheck> checks;  // the final grid's, one per interval (Select: two)
-    std::size_t select_members = 0, blend_members = 0;  // what each scheduling needed
+    std::size_t select_members = 0, blend_members = 0;  // what each needed (select: 0 when not fewer than blend)
     bool met = false;  // false: max_members reached with a target still missed
     std::string why;  // the choice in words, for the header and the CLI
 };

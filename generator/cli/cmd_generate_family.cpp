@@ -1,0 +1,66 @@
+// empcc generate on a crane file with a hoist: the family of controllers over the rope-length
+// range (family/family.hpp), written into DIR as one controller that takes the rope length.
+#include "cli/commands.hpp"
+#include "cli/report.hpp"
+#include "core/error.hpp"
+#include "family/family.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace empcc::cli {
+
+namespace {
+
+void check_family_options(const GenerateCliOptions& opt) {
+    if (opt.exact) throw OptionError("--exact: a crane file with a hoist gets a family within --flash-budget");
+    if (!opt.partition.empty())
+        throw OptionError("--partition: a crane file with a hoist gets a family (one partition per rope length)");
+    if (opt.no_symmetry) throw OptionError("--no-symmetry: a family's members are sized with symmetry");
+    if (opt.flash_budget && *opt.flash_budget < 1)
+        throw OptionError("--flash-budget = " + std::to_string(*opt.flash_budget) + ": must be >= 1");
+    if (opt.max_members < 2) throw OptionError("--max-members = " + std::to_string(opt.max_members) + ": must be >= 2");
+}
+
+FamilyOptions family_options(const LoadedProblem& lp, const GenerateCliOptions& opt) {
+    check_family_options(opt);
+    FamilyOptions fo;
+    if (opt.flash_budget) fo.flash_budget = static_cast<std::size_t>(*opt.flash_budget);
+    fo.max_members = static_cast<std::size_t>(opt.max_members);
+    fo.explore = explore_options(opt.search, opt.threads, opt.quiet);
+    fo.explore.real = parse_real(opt.real);
+    fo.cache_dir = (std::filesystem::path(opt.output) / "explore" / "cache").string();
+    const auto line = std::make_shared<SolveProgressLine>("solve: ");
+    AutoOptions ao = generate_auto_options(lp, GenerateCliOptions{opt}, line);
+    fo.generate = ao.generate;
+    if (!opt.quiet) fo.progress = [](const std::string& s) { std::fprintf(stderr, "  %s\n", s.c_str()); };
+    return fo;
+}
+
+void print_family(const LoadedProblem& lp, const GeneratedFamily& f, const std::string& dir) {
+    const HoistSettings& h = *lp.crane.hoist;
+    std::printf("problem         %s, rope %.4g to %.4g m (designed at %.4g m)\n", lp.path.c_str(), h.l_min, h.l_max,
+                lp.crane.crane.l);
+    std::printf("scheduling      %s\n", f.grid.why.c_str());
+    if (!f.grid.met) std::printf("warning         the online stage reached --max-members with targets still missed\n");
+    for (std::size_t k = 0; k < f.members.size(); ++k) {
+        const BudgetedController& b = f.members[k];
+        std::printf("member %-8zu l = %.4g m, alpha %.6g m/s, %s, %zu bytes (of %zu)%s\n", k, f.grid.grid.lengths[k],
+                    b.generated.info.alpha, b.fits() ? b.chosen().candidate.name.c_str() : "-",
+                    b.generated.bytes.total(), f.member_budget, b.within_fit() ? "" : " OUTSIDE THE FIT");
+    }
+    std::printf("flash           %zu bytes for the family (budget %zu)\n", f.flash, f.member_budget * f.members.size());
+    std::printf("written         %zu files in %s\n", f.files.size(), dir.c_str());
+}
+
+}  // namespace
+
+int generate_family_command(const LoadedProblem& lp, const GenerateCliOptions& opt) {
+    const FamilyOptions fo = family_options(lp, opt);
+    const GeneratedFamily f = generate_family(lp, fo);
+    write_controller(opt.output, f.files);
+    print_family(lp, f, opt.output);
+    return 0;
+}
+
+}  // namespace empcc::cli
