@@ -1,7 +1,10 @@
 #include "core/text.hpp"
 
+#include "core/error.hpp"
+
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <string_view>
 
 namespace empcc {
@@ -83,6 +86,48 @@ std::string csv_field(const std::string& s) {
     std::string out = "\"";
     for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
     return out + "\"";
+}
+
+std::string define_string(const std::string& text, const std::string& name) {
+    const std::string head = "#define " + name + " \"";
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);)
+        if (line.compare(0, head.size(), head) == 0 && line.size() > head.size() && line.back() == '"')
+            return line.substr(head.size(), line.size() - head.size() - 1);
+    return {};
+}
+
+std::string define_value(const std::string& text, const std::string& name) {
+    const std::string head = "#define " + name + " ";
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);)
+        if (line.compare(0, head.size(), head) == 0)
+            return line.substr(head.size(), line.find(' ', head.size()) - head.size());
+    return {};
+}
+
+std::vector<double> define_list(const std::string& text, const std::string& name, const std::string& what) {
+    const std::string head = "#define " + name + " ";
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);) {
+        if (line.compare(0, head.size(), head) != 0) continue;
+        std::vector<double> out;
+        std::istringstream entries(line.substr(head.size()));
+        for (std::string e; std::getline(entries, e, ',');) {
+            const std::size_t a = e.find_first_not_of(' '), b = e.find_last_not_of(' ');
+            std::string v = a == std::string::npos ? "" : e.substr(a, b - a + 1);
+            if (!v.empty() && v.back() == 'f') v.pop_back();
+            char* end = nullptr;
+            const double x = v.empty() ? 0 : std::strtod(v.c_str(), &end);
+            const bool number = !v.empty() && end == v.c_str() + v.size() &&
+                                v.find_first_not_of("0123456789.eE+-") == std::string::npos;
+            if (!number)
+                throw InputError(what + ": " + name + ": entry " + std::to_string(out.size()) + " is not a number");
+            out.push_back(x);
+        }
+        return out;
+    }
+    return {};
 }
 
 }  // namespace empcc

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace empcc {
 
@@ -59,5 +60,19 @@ std::string markdown_text(const std::string& s);
 // s as one CSV field (RFC 4180): quoted, quotes doubled, when it holds ',', '"', CR or LF; a
 // single quote before a leading '=', '+', '-' or '@' (a spreadsheet formula otherwise).
 std::string csv_field(const std::string& s);
+
+// Generated C read back (the config headers' macros, which empcc's tools read as data, both
+// where a controller is emitted and where a controller directory is loaded).
+// The value of `#define NAME "..."` on a line of its own; "" if there is none. (Comment text
+// cannot start a line with it: the emitter escapes names and keeps comments on ` * ` lines.)
+std::string define_string(const std::string& text, const std::string& name);
+// The value of `#define NAME value` on a line of its own, up to the next space (a number);
+// "" if there is none.
+std::string define_value(const std::string& text, const std::string& name);
+
+// The values of `#define NAME v0, v1, ...` on a line of its own (an initialiser of C float or
+// double literals, each with or without an f suffix), in order; InputError naming `what`, NAME
+// and the entry when one is not such a number. Empty when there is no such line.
+std::vector<double> define_list(const std::string& text, const std::string& name, const std::string& what);
 
 }  // namespace empcc

@@ -20,8 +20,6 @@ namespace empcc {
 
 const char* const generator_version = EMPCC_VERSION;
 
-namespace emit_detail {
-
 std::string real_literal(double v, bool dbl, const std::string& what) {
     if (!std::isfinite(v)) throw NumericalError("generate: " + what + " is " + std::to_string(v) + " (not finite)");
     char buf[40];
@@ -37,6 +35,14 @@ std::string real_literal(double v, bool dbl, const std::string& what) {
     if (s.find_first_of(".e") == std::string::npos) s += ".0";
     return dbl ? s : s + "f";
 }
+
+std::string prefix_guard(const std::string& prefix) {
+    std::string s = prefix;
+    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return s;
+}
+
+namespace emit_detail {
 
 // The stored planes are not as exact as the point location needs over this box: float and q31
 // tables carry some 40 bits of each plane (24 or 31 plus 16-bit residues), and a test near a

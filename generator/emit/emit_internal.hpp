@@ -20,10 +20,6 @@ using Values = std::map<std::string, std::string>;
 // generator's over the box (the tolerance policy's).
 constexpr double max_plane_error = Tolerances::stored_plane;
 
-// A C literal that reads back as exactly the stored value: the float nearest v (%.9g, 'f')
-// or v itself (%.17g). NaN, Inf and floats out of range are generation errors.
-std::string real_literal(double v, bool dbl, const std::string& what);
-
 // Rows of `per_line` entries, indented, comma-separated.
 template <class Format>
 std::string write_array(std::size_t n, std::size_t per_line, const Format& entry) {

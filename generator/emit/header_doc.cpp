@@ -18,11 +18,6 @@ namespace empcc {
 
 namespace {
 
-std::string upper(std::string s) {
-    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    return s;
-}
-
 std::string fmt(double v) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.9g", v);
@@ -96,7 +91,7 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
                      const Layout& L) {
     Values v;
     v["PREFIX"] = opt.prefix;
-    v["PREFIX_UPPER"] = v["GUARD"] = upper(opt.prefix);
+    v["PREFIX_UPPER"] = v["GUARD"] = prefix_guard(opt.prefix);
     v["VERSION"] = generator_version;
     // The input file's name, escaped where it enters the header: for comments and a string literal.
     v["INPUT_NAME"] = c_comment_text(info.input_name);
@@ -107,7 +102,7 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["REAL_NAME"] = real_name(L.real);
     std::string tolerances;
     for (const auto& [name, value] : info.tolerance_facts)
-        tolerances += "#define " + upper(opt.prefix) + "_MPC_" + name + " " + exact_text(value) + "\n";
+        tolerances += "#define " + prefix_guard(opt.prefix) + "_MPC_" + name + " " + exact_text(value) + "\n";
     v["TOLERANCE_MACROS"] =
         tolerances.empty()
             ? ""

@@ -36,24 +36,6 @@ std::map<std::string, std::string> parse_manifest(const std::string& text, const
     return hashes;
 }
 
-std::string define_string(const std::string& text, const std::string& name) {
-    const std::string head = "#define " + name + " \"";
-    std::istringstream lines(text);
-    for (std::string line; std::getline(lines, line);)
-        if (line.compare(0, head.size(), head) == 0 && line.size() > head.size() && line.back() == '"')
-            return line.substr(head.size(), line.size() - head.size() - 1);
-    return {};
-}
-
-std::string define_value(const std::string& text, const std::string& name) {
-    const std::string head = "#define " + name + " ";
-    std::istringstream lines(text);
-    for (std::string line; std::getline(lines, line);)
-        if (line.compare(0, head.size(), head) == 0)
-            return line.substr(head.size(), line.find(' ', head.size()) - head.size());
-    return {};
-}
-
 bool same_but_comment(const std::string& have, const std::string& want, const std::string& marker) {
     const std::size_t m = want.find(marker);
     if (m == std::string::npos) return have == want;

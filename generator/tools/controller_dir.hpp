@@ -1,6 +1,8 @@
 // Internal: what a controller directory is checked for before its code runs (native.cpp), as
 // functions of bytes alone, so that the fuzz targets can reach them without a compiler.
 #pragma once
+#include "core/text.hpp"  // define_string, define_value
+
 #include <map>
 #include <string>
 
@@ -13,13 +15,6 @@ std::string shown_text(const std::string& s);
 // The manifest's lines "<16 hex digits>  <name>" as name -> hash; InputError naming `what` and
 // the first line that is not one, or a name listed twice.
 std::map<std::string, std::string> parse_manifest(const std::string& text, const std::string& what);
-
-// The value of `#define NAME "..."` on a line of its own; "" if there is none. (Comment text
-// cannot start a line with it: the emitter escapes names and keeps comments on ` * ` lines.)
-std::string define_string(const std::string& text, const std::string& name);
-// The value of `#define NAME value` on a line of its own, up to the next space (a number);
-// "" if there is none.
-std::string define_value(const std::string& text, const std::string& name);
 
 // have is want with its line `marker` replaced by comment lines as c_comment_text writes them
 // (" * " then printable ASCII without "*/", "??" or a final backslash), which cannot end it.
