@@ -9,8 +9,9 @@
 #   emit       the C controller from templates/ and runtime_c/             -> lookup
 #   crane      model, predictions, condensed QP, alpha, simulation, ZV     -> reference
 #   pipeline   generate_controller: problem -> partition -> tree -> files  -> crane, emit
-#   tools      native loading of a controller, verify, plot                -> pipeline
 #   explore    candidate formulations: size, cost and fidelity to the MPC  -> pipeline
+#   family     a controller per rope length, scheduled on the hoist's one  -> explore
+#   tools      native loading of a controller, verify, plot                -> pipeline, family
 #   cli        the empcc command, argument parsing and printing            -> tools, explore
 #
 # Includes are written from this folder ("engine/mpqp.hpp"); CGAL, Ipopt and Boost headers
@@ -31,6 +32,7 @@ add_subdirectory(lookup)
 add_subdirectory(emit)
 add_subdirectory(crane)
 add_subdirectory(pipeline)
-add_subdirectory(tools)
 add_subdirectory(explore)
+add_subdirectory(family)
+add_subdirectory(tools)
 add_subdirectory(cli)

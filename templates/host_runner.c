@@ -12,7 +12,9 @@
  *            u_safe, box_lo[n_theta], box_hi[n_theta] (doubles)
  *   'E'      n points of n_theta doubles: reply n pairs (status, u0) (doubles)
  *   'T'      uint32 calls, then n points: calls evaluations cycling over the points, reply the
- *            total and the largest single call in nanoseconds (doubles) */
+ *            total and the largest single call in nanoseconds (doubles)
+ *   'A'      n rope lengths (doubles): reply alpha at each (doubles; a controller for one rope
+ *            length answers its alpha) */
 #define _GNU_SOURCE
 #include <linux/audit.h>
 #include <linux/filter.h>
@@ -30,6 +32,7 @@ int empcc_host_n_theta(void);
 int empcc_host_real_code(void);
 double empcc_host_ts(void);
 double empcc_host_alpha(void);
+double empcc_host_alpha_at(double l);
 double empcc_host_u_min(void);
 double empcc_host_u_max(void);
 double empcc_host_u_safe(void);
@@ -130,6 +133,11 @@ static int runner_serve(uint32_t op, uint32_t n)
         return runner_write(runner_out, sizeof(double));
     }
     if (op == 'I') return runner_info();
+    if (op == 'A') {
+        if (n == 0 || n > RUNNER_MAX_DOUBLES || runner_read(runner_in, (size_t)n * sizeof(double)) != 0) return -1;
+        for (i = 0; i < n; ++i) runner_out[i] = empcc_host_alpha_at(runner_in[i]);
+        return runner_write(runner_out, (size_t)n * sizeof(double));
+    }
     if (op == 'T' && runner_read(&calls, sizeof calls) != 0) return -1;
     if (n == 0 || (size_t)n * (d > 2 ? d : 2) > RUNNER_MAX_DOUBLES) return -1;
     if (runner_read(runner_in, (size_t)n * d * sizeof(double)) != 0) return -1;

@@ -23,6 +23,7 @@ add_executable(empcc_tests
   test_untrusted_partition.cpp
   test_hostile_text.cpp
   test_tools.cpp
+  test_family_emit.cpp
 )
 target_compile_options(empcc_tests PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(empcc_tests PRIVATE empcc_tools empcc_explore Catch2::Catch2 nlohmann_json::nlohmann_json empcc_malloc)
@@ -40,7 +41,7 @@ catch_discover_tests(empcc_tests PROPERTIES ENVIRONMENT "TMPDIR=${EMPCC_TEST_SCR
 # inputs, and the trust checks and simulation assembly of tools/ on small lab rigs (by file,
 # Catch's -# tags), and the layering check. The whole suite runs them again.
 add_test(NAME quick_unit COMMAND empcc_tests "-#"
-  "[#test_config],[#test_model],[#test_hoist],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller],[#test_tools]")
+  "[#test_config],[#test_model],[#test_hoist],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller],[#test_tools],[#test_family_emit]")
 set_tests_properties(quick_unit PROPERTIES LABELS quick)
 
 # The command-line contract (exit codes, messages), run on the built binary.

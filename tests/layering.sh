@@ -13,9 +13,10 @@ declare -A allowed=(
   [emit]="core numerics engine lookup"
   [crane]="core numerics reference"
   [pipeline]="core numerics reference engine lookup emit crane"
-  [tools]="core numerics reference engine lookup emit crane pipeline"
   [explore]="core numerics reference engine lookup emit crane pipeline"
-  [cli]="core numerics reference engine lookup emit crane pipeline tools explore"
+  [family]="core numerics reference engine lookup emit crane pipeline explore"
+  [tools]="core numerics reference engine lookup emit crane pipeline family"
+  [cli]="core numerics reference engine lookup emit crane pipeline explore family tools"
 )
 pass=0; fail=0
 for layer in "${!allowed[@]}"; do

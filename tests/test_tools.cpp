@@ -186,7 +186,8 @@ TEST_CASE("load_controller_for: a hostile or incomplete directory is an InputErr
         const fs::path dir = empcc_test::scratch_dir() / "empcc_test_tools_empty";
         fs::create_directories(dir);
         CHECK_THROWS_WITH(load_controller_for(small, dir.string()),
-                          Catch::Contains("expected one generated controller (<prefix>_mpc_config.h), found 0"));
+                          Catch::Contains("expected one generated controller (<prefix>_mpc_config.h) or one family") &&
+                              Catch::Contains("found 0 config headers"));
         fs::remove_all(dir);
     }
     SECTION("a file the manifest lists is missing") {

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -88,6 +89,12 @@ std::string csv_field(const std::string& s) {
     return out + "\"";
 }
 
+std::string prefix_guard(const std::string& prefix) {
+    std::string s = prefix;
+    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return s;
+}
+
 std::string define_string(const std::string& text, const std::string& name) {
     const std::string head = "#define " + name + " \"";
     std::istringstream lines(text);
@@ -112,7 +119,7 @@ std::vector<double> define_list(const std::string& text, const std::string& name
     for (std::string line; std::getline(lines, line);) {
         if (line.compare(0, head.size(), head) != 0) continue;
         std::vector<double> out;
-        std::istringstream entries(line.substr(head.size()));
+        std::istringstream entries(line.substr(head.size(), line.find("/*", head.size()) - head.size()));
         for (std::string e; std::getline(entries, e, ',');) {
             const std::size_t a = e.find_first_not_of(' '), b = e.find_last_not_of(' ');
             std::string v = a == std::string::npos ? "" : e.substr(a, b - a + 1);

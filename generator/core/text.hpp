@@ -61,6 +61,9 @@ std::string markdown_text(const std::string& s);
 // single quote before a leading '=', '+', '-' or '@' (a spreadsheet formula otherwise).
 std::string csv_field(const std::string& s);
 
+// A generated controller's prefix in upper case: its macros' and include guards' <PREFIX>.
+std::string prefix_guard(const std::string& prefix);
+
 // Generated C read back (the config headers' macros, which empcc's tools read as data, both
 // where a controller is emitted and where a controller directory is loaded).
 // The value of `#define NAME "..."` on a line of its own; "" if there is none. (Comment text
@@ -71,7 +74,7 @@ std::string define_string(const std::string& text, const std::string& name);
 std::string define_value(const std::string& text, const std::string& name);
 
 // The values of `#define NAME v0, v1, ...` on a line of its own (an initialiser of C float or
-// double literals, each with or without an f suffix), in order; InputError naming `what`, NAME
+// double literals, each with or without an f suffix; a comment may follow), in order; InputError naming `what`, NAME
 // and the entry when one is not such a number. Empty when there is no such line.
 std::vector<double> define_list(const std::string& text, const std::string& name, const std::string& what);
 

@@ -36,12 +36,6 @@ std::string real_literal(double v, bool dbl, const std::string& what) {
     return dbl ? s : s + "f";
 }
 
-std::string prefix_guard(const std::string& prefix) {
-    std::string s = prefix;
-    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    return s;
-}
-
 namespace emit_detail {
 
 // The stored planes are not as exact as the point location needs over this box: float and q31

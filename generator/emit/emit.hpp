@@ -165,9 +165,6 @@ struct FixedAccuracy {
 
 // InputError unless prefix is a C identifier of at most 24 characters.
 void check_prefix(const std::string& prefix);
-// The prefix in upper case: the generated macros' and include guards' <PREFIX>.
-std::string prefix_guard(const std::string& prefix);
-
 // A C literal that reads back as exactly the stored value: the float nearest v (%.9g, 'f')
 // or v itself (%.17g). NaN, Inf and floats out of range are generation errors (NumericalError
 // naming what).

@@ -7,6 +7,7 @@
 #include <elf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <set>
@@ -34,6 +35,83 @@ std::map<std::string, std::string> parse_manifest(const std::string& text, const
             throw InputError(what + ": empcc_manifest.txt lists " + shown_text(name) + " twice");
     }
     return hashes;
+}
+
+bool is_family_config(const std::string& text, const std::string& prefix) {
+    return define_string(text, prefix_guard(prefix) + "_MPC_REPRESENTATION") == "family";
+}
+
+namespace {
+
+// InputError naming the family config's macro and its value.
+[[noreturn]] void bad_family(const std::string& what, const std::string& prefix, const std::string& macro,
+                             const std::string& value, const std::string& why) {
+    throw InputError(what + ": " + prefix + "_mpc_config.h: " + macro + " = '" + shown_text(value) + "': " + why);
+}
+
+std::string list_text(const std::vector<double>& xs) {
+    std::string out;
+    for (double x : xs) out += (out.empty() ? "" : ", ") + exact_text(x);
+    return out;
+}
+
+}  // namespace
+
+FamilyConfig parse_family_config(const std::string& text, const std::string& prefix, std::size_t max_members,
+                                 const std::string& what) {
+    const std::string g = prefix_guard(prefix) + "_MPC_";
+    FamilyConfig f;
+    const std::string n_text = define_value(text, g + "FAMILY_N");
+    if (n_text.empty() || n_text.size() > 4 || n_text.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoul(n_text) < 2 || std::stoul(n_text) > max_members)
+        bad_family(what, prefix, g + "FAMILY_N", n_text,
+                   "not a number of members from 2 to " + std::to_string(max_members));
+    const std::size_t n = std::stoul(n_text);
+    std::string names;
+    for (std::size_t k = 0; k < n; ++k) {
+        f.members.push_back(prefix + "_l" + std::to_string(k));
+        names += (k ? " " : "") + f.members.back();
+    }
+    const std::string stated = define_string(text, g + "FAMILY_MEMBERS");
+    if (stated != names)
+        bad_family(what, prefix, g + "FAMILY_MEMBERS", stated, "the members of " + n_text + " are " + names);
+    f.scheduling = define_string(text, g + "SCHEDULING");
+    if (f.scheduling != "select" && f.scheduling != "blend")
+        bad_family(what, prefix, g + "SCHEDULING", f.scheduling, "must be select or blend");
+    const auto scalar = [&](const std::string& macro) {
+        const std::vector<double> v = define_list(text, g + macro, what);
+        if (v.size() != 1 || !std::isfinite(v[0]) || !(v[0] > 0))
+            bad_family(what, prefix, g + macro, define_value(text, g + macro), "not a positive rope length");
+        return v[0];
+    };
+    f.rope_min = scalar("ROPE_MIN");
+    f.rope_max = scalar("ROPE_MAX");
+    f.design_rope = scalar("DESIGN_ROPE");
+    if (!(f.rope_min < f.rope_max) || f.design_rope < f.rope_min || f.design_rope > f.rope_max)
+        bad_family(what, prefix, g + "ROPE_MIN, ROPE_MAX, DESIGN_ROPE",
+                   list_text({f.rope_min, f.rope_max, f.design_rope}),
+                   "not ROPE_MIN < ROPE_MAX with DESIGN_ROPE between");
+    f.ropes = define_list(text, g + "ROPE_LIST", what);
+    f.alphas = define_list(text, g + "ALPHA_LIST", what);
+    bool ropes_ok = f.ropes.size() == n;
+    for (std::size_t k = 0; ropes_ok && k < n; ++k)
+        ropes_ok = f.ropes[k] >= f.rope_min && f.ropes[k] <= f.rope_max && (k == 0 || f.ropes[k - 1] < f.ropes[k]);
+    if (!ropes_ok)
+        bad_family(what, prefix, g + "ROPE_LIST", list_text(f.ropes),
+                   "not " + n_text + " strictly increasing rope lengths in [ROPE_MIN, ROPE_MAX]");
+    if (f.alphas.size() != n ||
+        !std::all_of(f.alphas.begin(), f.alphas.end(), [](double a) { return std::isfinite(a) && a > 0; }))
+        bad_family(what, prefix, g + "ALPHA_LIST", list_text(f.alphas), "not " + n_text + " positive jog steps");
+    f.switches = define_list(text, g + "SWITCH_LIST", what);
+    const bool select = f.scheduling == "select";
+    bool switches_ok = f.switches.size() == (select ? n - 1 : 0);
+    for (std::size_t k = 0; switches_ok && k < f.switches.size(); ++k)
+        switches_ok = f.ropes[k] < f.switches[k] && f.switches[k] <= f.ropes[k + 1];
+    if (!switches_ok)
+        bad_family(
+            what, prefix, g + "SWITCH_LIST", list_text(f.switches),
+            select ? "not one switch point in (l_k, l_(k+1)] between each two members" : "a blended family has none");
+    return f;
 }
 
 bool same_but_comment(const std::string& have, const std::string& want, const std::string& marker) {
@@ -84,7 +162,40 @@ bool calls_code(std::uint32_t type, std::uint16_t machine) {
 
 }  // namespace
 
+namespace {
+
+// The adapter's functions (templates/host_shim.c.in, host_family_shim.c.in).
+std::set<std::string> adapter_globals() {
+    std::set<std::string> g;
+    for (const char* f :
+         {"n_theta", "real_code", "ts", "alpha", "alpha_at", "u_min", "u_max", "u_safe", "box_lo", "box_hi", "eval"})
+        g.insert(std::string("empcc_host_") + f);
+    return g;
+}
+
+}  // namespace
+
+ObjectSymbols controller_symbols(const std::string& prefix) {
+    ObjectSymbols s{adapter_globals(), {}};
+    s.globals.insert(prefix + "_mpc_eval");
+    return s;
+}
+
+ObjectSymbols family_symbols(const std::string& prefix, const std::vector<std::string>& members) {
+    ObjectSymbols s{adapter_globals(), {}};
+    s.globals.insert(prefix + "_mpc_eval");
+    s.globals.insert(prefix + "_mpc_alpha");
+    for (const std::string& m : members) s.undefined.insert(m + "_mpc_eval");
+    return s;
+}
+
+ObjectSymbols member_symbols(const std::string& member) { return ObjectSymbols{{member + "_mpc_eval"}, {}}; }
+
 std::string object_problem(const std::string& o, const std::string& prefix) {
+    return object_problem(o, controller_symbols(prefix));
+}
+
+std::string object_problem(const std::string& o, const ObjectSymbols& allowed) {
     const auto in = [&o](std::uint64_t off, std::uint64_t size) { return off <= o.size() && size <= o.size() - off; };
     if (!in(0, sizeof(Elf64_Ehdr)) || std::memcmp(o.data(), ELFMAG, SELFMAG) != 0 || o[EI_CLASS] != ELFCLASS64)
         return "not a 64-bit ELF object";
@@ -101,12 +212,7 @@ std::string object_problem(const std::string& o, const std::string& prefix) {
         return std::string(s, strnlen(s, tab.sh_size - off));
     };
     const auto name_of = [&](std::size_t k) { return str(sh[eh.e_shstrndx], sh[k].sh_name); };
-    static const std::set<std::string> allowed_undefined = {"memcpy", "memset", "memmove", "_GLOBAL_OFFSET_TABLE_"};
-    // The globals of the emitted C (its one function) and of the host adapter.
-    std::set<std::string> allowed_global = {prefix + "_mpc_eval"};
-    for (const char* f :
-         {"n_theta", "real_code", "ts", "alpha", "u_min", "u_max", "u_safe", "box_lo", "box_hi", "eval"})
-        allowed_global.insert(std::string("empcc_host_") + f);
+    static const std::set<std::string> library = {"memcpy", "memset", "memmove", "_GLOBAL_OFFSET_TABLE_"};
     for (std::size_t k = 0; k < sh.size(); ++k) {
         const Elf64_Shdr& s = sh[k];
         const std::string name = name_of(k);
@@ -136,10 +242,13 @@ std::string object_problem(const std::string& o, const std::string& prefix) {
             if (type == STT_GNU_IFUNC) return "an IFUNC symbol " + sname + " (code run at load)";
             if (type == STT_TLS) return "a thread-local symbol " + sname;
             if (sym.st_shndx == SHN_UNDEF) {
-                if (!sname.empty() && !allowed_undefined.count(sname))
+                if (!sname.empty() && !library.count(sname) && !allowed.undefined.count(sname))
                     return "an undefined symbol " + sname + " (the emitted C needs no library function)";
-            } else if (bind != STB_LOCAL && !allowed_global.count(sname)) {
-                return "a global symbol " + sname + " (the emitted C defines " + prefix + "_mpc_eval only)";
+            } else if (bind != STB_LOCAL && !allowed.globals.count(sname)) {
+                std::string emitted;  // the allowed globals but the adapter's
+                for (const std::string& g : allowed.globals)
+                    if (g.compare(0, 11, "empcc_host_") != 0) emitted += (emitted.empty() ? "" : ", ") + g;
+                return "a global symbol " + sname + " (the emitted C defines " + emitted + " only)";
             }
         }
     }

@@ -4,7 +4,9 @@
 #include "core/text.hpp"  // define_string, define_value
 
 #include <map>
+#include <set>
 #include <string>
+#include <vector>
 
 namespace empcc {
 
@@ -20,6 +22,24 @@ std::map<std::string, std::string> parse_manifest(const std::string& text, const
 // (" * " then printable ASCII without "*/", "??" or a final backslash), which cannot end it.
 bool same_but_comment(const std::string& have, const std::string& want, const std::string& marker);
 
+// A controller family's config header (<prefix>_mpc_config.h, templates/family_mpc_config.h.in)
+// as data: the members, named <prefix>_l0 ... <prefix>_l<N-1> in this order, their rope lengths
+// (strictly increasing, in [rope_min, rope_max]) and jog steps (positive), the scheduling and
+// its switch points (select: N - 1, switch point k in (l_k, l_(k+1)], so that member k is the
+// one at l_k).
+struct FamilyConfig {
+    std::vector<std::string> members;
+    std::string scheduling;  // "select" or "blend"
+    double rope_min = 0, rope_max = 0, design_rope = 0;
+    std::vector<double> ropes, alphas, switches;
+};
+// True if text is a family's config header (it states the representation "family").
+bool is_family_config(const std::string& text, const std::string& prefix);
+// The family config of prefix, checked as above, with at most max_members members; InputError
+// naming what, the macro and its value otherwise.
+FamilyConfig parse_family_config(const std::string& text, const std::string& prefix, std::size_t max_members,
+                                 const std::string& what);
+
 // Why a compiled controller object (a 64-bit ELF relocatable file) cannot be run, "" if it can.
 // What the emitted C and its host adapter compile to is listed, everything else refused: only
 // code, constant, data and unwind sections (no init or fini arrays, ctors, LTO bytecode or loader
@@ -28,5 +48,21 @@ bool same_but_comment(const std::string& have, const std::string& want, const st
 // could interpose on the sandbox's own calls or the C runtime's start), and no undefined symbol
 // but memcpy, memset, memmove (the emitted C needs no library).
 std::string object_problem(const std::string& object, const std::string& prefix);
+
+// The symbols an object of a controller directory may define (non-local) and leave undefined
+// (besides memcpy, memset and memmove).
+struct ObjectSymbols {
+    std::set<std::string> globals, undefined;
+};
+// A controller's object (<prefix>_mpc.c with templates/host_shim.c.in): <prefix>_mpc_eval and
+// the adapter's empcc_host_* functions.
+ObjectSymbols controller_symbols(const std::string& prefix);
+// A family's (<prefix>_mpc.c with templates/host_family_shim.c.in): <prefix>_mpc_eval,
+// <prefix>_mpc_alpha and the adapter's, calling each member's <member>_mpc_eval.
+ObjectSymbols family_symbols(const std::string& prefix, const std::vector<std::string>& members);
+// A family member's own object (<member>_mpc.c alone): <member>_mpc_eval only.
+ObjectSymbols member_symbols(const std::string& member);
+// object_problem with these symbols.
+std::string object_problem(const std::string& object, const ObjectSymbols& allowed);
 
 }  // namespace empcc

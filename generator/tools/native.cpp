@@ -4,6 +4,8 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/text.hpp"
+#include "family/family.hpp"
 #include "emit/embedded_files.hpp"
 #include "emit/emit.hpp"
 #include "emit/render.hpp"
@@ -161,8 +163,20 @@ std::string shell_quote(const std::string& s) {
     return q + "'";
 }
 
-// The prefix of the one controller in dir: <prefix>_mpc_config.h, a valid prefix.
-std::string controller_prefix(const fs::path& dir) {
+// The controller in dir: the prefix of its only <prefix>_mpc_config.h, or of a family's, whose
+// members' are <prefix>_l<k>_mpc_config.h; a valid prefix.
+struct DirPrefix {
+    std::string prefix;
+    bool family = false;
+};
+
+// name is <prefix>_l<digits>.
+bool member_name(const std::string& name, const std::string& prefix) {
+    return name.size() > prefix.size() + 2 && name.compare(0, prefix.size() + 2, prefix + "_l") == 0 &&
+           name.find_first_not_of("0123456789", prefix.size() + 2) == std::string::npos;
+}
+
+DirPrefix controller_prefix(const fs::path& dir) {
     const std::string suffix = "_mpc_config.h";
     std::vector<std::string> found;
     std::error_code ec;
@@ -172,15 +186,21 @@ std::string controller_prefix(const fs::path& dir) {
             found.push_back(name.substr(0, name.size() - suffix.size()));
     }
     if (ec) throw InputError(dir.string() + ": cannot read the controller directory (" + ec.message() + ")");
-    if (found.size() != 1)
-        throw InputError(dir.string() + ": expected one generated controller (<prefix>_mpc_config.h), found " +
-                         std::to_string(found.size()));
+    std::sort(found.begin(), found.end(), [](const std::string& a, const std::string& b) {
+        return a.size() != b.size() ? a.size() < b.size() : a < b;
+    });
+    const bool family = found.size() > 1 && std::all_of(found.begin() + 1, found.end(),
+                                                        [&](const std::string& m) { return member_name(m, found[0]); });
+    if (found.empty() || (found.size() > 1 && !family))
+        throw InputError(dir.string() + ": expected one generated controller (<prefix>_mpc_config.h) or one family " +
+                         "(<prefix>_mpc_config.h and its members' <prefix>_l<k>_mpc_config.h), found " +
+                         std::to_string(found.size()) + " config headers");
     try {
         check_prefix(found[0]);
     } catch (const std::exception& e) {
         throw InputError(dir.string() + ": " + found[0] + suffix + ": not a controller's name (" + e.what() + ")");
     }
-    return found[0];
+    return {found[0], family};
 }
 
 // A regular file's bytes (not through a symlink, not a device or FIFO: opened once and checked
@@ -207,38 +227,84 @@ std::string read_regular(const fs::path& path, const std::string& what) {
     return bytes;
 }
 
-// The manifest's (hash, name) entries, which must be exactly the controller's files, each
-// once; the files' bytes, read once and checked against their hashes.
-std::map<std::string, std::string> manifest_files(const fs::path& dir, const std::string& prefix) {
+// The manifest's (name -> hash) entries.
+std::map<std::string, std::string> read_manifest(const fs::path& dir) {
     const std::string what = dir.string();
     if (!fs::exists(dir / controller_manifest))
         throw InputError(what + ": no " + controller_manifest +
                          ": not a complete controller (a generate that did not "
                          "finish?); generate it again");
-    const std::map<std::string, std::string> hashes =
-        parse_manifest(read_regular(dir / controller_manifest, what), what);
-    const bool formulation = hashes.count(prefix + "_formulation.json") > 0;
-    const std::vector<std::string> expected = controller_files(prefix, formulation);
+    return parse_manifest(read_regular(dir / controller_manifest, what), what);
+}
+
+// A file the manifest lists, read once and checked against its hash.
+std::string listed_file(const fs::path& dir, const std::map<std::string, std::string>& hashes,
+                        const std::string& name) {
+    const std::string what = dir.string();
+    const auto hash = hashes.find(name);
+    if (hash == hashes.end())
+        throw InputError(what + ": " + controller_manifest + " does not list " + name +
+                         " (every file of the controller must be listed); generate it again");
+    if (!fs::exists(dir / name)) throw InputError(what + ": " + name + " (in " + controller_manifest + ") is missing");
+    std::string bytes = read_regular(dir / name, what);
+    if (text_hash(bytes) != hash->second)
+        throw InputError(what + ": " + name + " differs from " + controller_manifest +
+                         " (files of two generations, or edited); generate it again");
+    return bytes;
+}
+
+// The files, which the manifest must list exactly, each once, read and checked.
+std::map<std::string, std::string> checked_files(const fs::path& dir, const std::map<std::string, std::string>& hashes,
+                                                 const std::vector<std::string>& expected, const std::string& prefix) {
     for (const std::string& name : expected)
         if (!hashes.count(name))
-            throw InputError(what + ": " + controller_manifest + " does not list " + name +
+            throw InputError(dir.string() + ": " + controller_manifest + " does not list " + name +
                              " (every file of the controller must be listed); generate it again");
-    if (hashes.size() != expected.size())
-        for (const auto& entry : hashes)
-            if (std::find(expected.begin(), expected.end(), entry.first) == expected.end())
-                throw InputError(what + ": " + controller_manifest + " lists " + shown_text(entry.first) +
-                                 ", not a file of the controller " + prefix);
+    for (const auto& entry : hashes)
+        if (std::find(expected.begin(), expected.end(), entry.first) == expected.end())
+            throw InputError(dir.string() + ": " + controller_manifest + " lists " + shown_text(entry.first) +
+                             ", not a file of the controller " + prefix);
     std::map<std::string, std::string> files;
-    for (const auto& [name, hash] : hashes) {
-        if (!fs::exists(dir / name))
-            throw InputError(what + ": " + name + " (in " + controller_manifest + ") is missing");
-        std::string bytes = read_regular(dir / name, what);
-        if (text_hash(bytes) != hash)
-            throw InputError(what + ": " + name + " differs from " + controller_manifest +
-                             " (files of two generations, or edited); generate it again");
-        files.emplace(name, std::move(bytes));
-    }
+    for (const auto& entry : hashes) files.emplace(entry.first, listed_file(dir, hashes, entry.first));
     return files;
+}
+
+// What a controller's config header states of its generation, checked against its manifest:
+// the input hash, the reduced formulation its tables solve (its file and hash), the number type.
+struct ConfigFacts {
+    std::string input_hash, formulation_file, formulation_hash, real;
+};
+
+ConfigFacts config_facts(const fs::path& dir, const std::map<std::string, std::string>& files, const std::string& p) {
+    const std::string what = dir.string(), config_name = p + "_mpc_config.h";
+    const std::string& config = files.at(config_name);
+    const std::string guard = prefix_guard(p);
+    ConfigFacts c;
+    c.input_hash = define_string(config, guard + "_MPC_INPUT_HASH");
+    if (c.input_hash.empty())
+        throw InputError(what + ": " + config_name + " states no input hash (not generated by this empcc?)");
+    // The hashes are checked for their form here, so that no message quotes a hostile value.
+    if (!is_text_hash(c.input_hash))
+        throw InputError(what + ": " + config_name + " states an input hash that is not 16 hex digits");
+    // The formulation the tables solve: the header's statement and the manifest must agree.
+    const std::string stated = define_string(config, guard + "_MPC_FORMULATION_HASH");
+    if (!stated.empty() && !is_text_hash(stated))
+        throw InputError(what + ": " + config_name + " states a formulation hash that is not 16 hex digits");
+    if (const auto f = files.find(p + "_formulation.json"); f != files.end()) {
+        c.formulation_file = (dir / f->first).string();
+        c.formulation_hash = text_hash(f->second);
+    }
+    if (stated != c.formulation_hash)
+        throw InputError(
+            what + ": " + config_name + " states the formulation hash '" + stated + "', the manifest " +
+            (c.formulation_hash.empty() ? "lists no " + p + "_formulation.json" : "lists " + c.formulation_hash));
+    const std::string stated_file = define_string(config, guard + "_MPC_FORMULATION_FILE");
+    if (stated_file != (c.formulation_hash.empty() ? "" : p + "_formulation.json"))
+        throw InputError(what + ": " + config_name + " states the formulation file '" + shown_text(stated_file) +
+                         "', the manifest " +
+                         (c.formulation_hash.empty() ? "lists none" : "lists " + p + "_formulation.json"));
+    c.real = define_string(config, guard + "_MPC_REAL");
+    return c;
 }
 
 // Runs a shell command with no input and a time limit (hostile source can make a compiler
@@ -270,33 +336,51 @@ void write_text(const fs::path& path, const std::string& text) {
     if (!f) throw InputError("cannot write " + path.string());
 }
 
-// Compiles the controller (the files already copied into work) and links the runner; the
-// program's path.
-fs::path build_runner(const WorkDir& work, const std::string& prefix, const std::string& what) {
-    const std::string guard = prefix_guard(prefix);
-    const fs::path shim = work.path / "host_shim.c", runner = work.path / "host_runner.c",
-                   obj = work.path / "controller.o", program = work.path / "controller";
-    write_text(shim, render_template("templates/host_shim.c.in", {{"PREFIX", prefix}, {"GUARD", guard}}));
+// A source file in the work directory and the symbols its object may have.
+struct Unit {
+    std::string source;
+    ObjectSymbols symbols;
+};
+
+// Writes the adapter (host_shim.c, the first unit) and the runner into work (the controller's
+// files already copied there), compiles each unit and checks its object, links them with the
+// runner; the program's path.
+fs::path build_runner(const WorkDir& work, const std::string& shim, const std::vector<Unit>& units,
+                      const std::string& what) {
+    const fs::path runner = work.path / "host_runner.c", program = work.path / "controller";
+    write_text(work.path / "host_shim.c", shim);
     write_text(runner, embedded_file("templates/host_runner.c"));
     const char* cc_env = std::getenv("CC");
     const std::string cc = cc_env && *cc_env ? cc_env : "cc";
-    const std::string compile = cc + " -std=c99 -O2 -ffp-contract=off -fno-stack-protector -fno-lto -fPIE -I " +
-                                shell_quote(work.path.string()) + " -c " + shell_quote(shim.string()) + " -o " +
-                                shell_quote(obj.string());
-    const std::string link = cc + " -O2 -fno-lto -fPIE -pie " + shell_quote(runner.string()) + " " +
-                             shell_quote(obj.string()) + " -o " + shell_quote(program.string());
     const auto run_or_throw = [&what](const std::string& cmd) {
         std::string output;
         if (run(cmd, output) != 0)
             throw InputError(what + ": compiling the controller failed (" + cmd + "):\n" + output);
     };
-    run_or_throw(compile);
-    const std::string problem = object_problem(read_regular(obj, what), prefix);
-    if (!problem.empty())
-        throw InputError(what + ": refused: the compiled controller has " + problem +
-                         "; a generated controller has none, so this one was changed");
-    run_or_throw(link);
+    std::string objects;
+    for (std::size_t k = 0; k < units.size(); ++k) {
+        const fs::path obj = work.path / ("unit" + std::to_string(k) + ".o");
+        run_or_throw(cc + " -std=c99 -O2 -ffp-contract=off -fno-stack-protector -fno-lto -fPIE -I " +
+                     shell_quote(work.path.string()) + " -c " + shell_quote((work.path / units[k].source).string()) +
+                     " -o " + shell_quote(obj.string()));
+        const std::string problem = object_problem(read_regular(obj, what), units[k].symbols);
+        if (!problem.empty())
+            throw InputError(what + ": refused: the compiled controller has " + problem +
+                             "; a generated controller has none, so this one was changed");
+        objects += " " + shell_quote(obj.string());
+    }
+    run_or_throw(cc + " -O2 -fno-lto -fPIE -pie " + shell_quote(runner.string()) + objects + " -o " +
+                 shell_quote(program.string()));
     return program;
+}
+
+// A private directory for compiling, with the named files copied into it.
+void make_work(WorkDir& work, const std::map<std::string, std::string>& files, const std::vector<std::string>& names,
+               const std::string& what) {
+    std::string tmpl = (fs::temp_directory_path() / "empcc-native-XXXXXX").string();
+    if (!mkdtemp(tmpl.data())) throw InputError("cannot create a temporary directory for compiling " + what);
+    work.path = tmpl;
+    for (const std::string& name : names) write_text(work.path / name, files.at(name));
 }
 
 std::vector<double> flatten(const std::vector<Eigen::VectorXd>& thetas, std::size_t from, std::size_t n, int d) {
@@ -315,68 +399,136 @@ std::vector<std::string> controller_files(const std::string& prefix, bool formul
     return f;
 }
 
+std::vector<std::string> family_files(const std::string& prefix, const std::vector<std::string>& members,
+                                      const std::vector<std::string>& with_formulation) {
+    std::vector<std::string> f = controller_files(prefix, false);
+    for (const std::string& m : members) {
+        for (const char* suffix : {"_mpc.h", "_mpc_config.h", "_mpc.c"}) f.push_back(m + suffix);
+        if (std::find(with_formulation.begin(), with_formulation.end(), m) != with_formulation.end())
+            f.push_back(m + "_formulation.json");
+    }
+    return f;
+}
+
 NativeController NativeController::load(const std::string& dir_text) {
     const fs::path dir = fs::absolute(dir_text);
-    const std::string what = dir.string();
+    const DirPrefix found = controller_prefix(dir);
+    return found.family ? load_family(dir.string(), found.prefix) : load_single(dir.string(), found.prefix);
+}
+
+NativeController NativeController::load_single(const std::string& dir, const std::string& p) {
     NativeController c;
-    c.prefix_ = controller_prefix(dir);
-    const std::string& p = c.prefix_;
-    c.files_ = manifest_files(dir, p);
-    const std::map<std::string, std::string>& files = c.files_;
-    const std::string guard = prefix_guard(p);
-    c.input_hash_ = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_INPUT_HASH");
-    if (c.input_hash_.empty())
-        throw InputError(what + ": " + p + "_mpc_config.h states no input hash (not generated by this empcc?)");
-    // The hashes are checked for their form here, so that no message quotes a hostile value.
-    if (!is_text_hash(c.input_hash_))
-        throw InputError(what + ": " + p + "_mpc_config.h states an input hash that is not 16 hex digits");
-    // The formulation the tables solve: the header's statement and the manifest must agree.
-    const std::string stated = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_FORMULATION_HASH");
-    if (!stated.empty() && !is_text_hash(stated))
-        throw InputError(what + ": " + p + "_mpc_config.h states a formulation hash that is not 16 hex digits");
-    if (const auto f = files.find(p + "_formulation.json"); f != files.end()) {
-        c.formulation_file_ = (dir / f->first).string();
-        c.formulation_hash_ = text_hash(f->second);
-    }
-    if (stated != c.formulation_hash_)
-        throw InputError(
-            what + ": " + p + "_mpc_config.h states the formulation hash '" + stated + "', the manifest " +
-            (c.formulation_hash_.empty() ? "lists no " + p + "_formulation.json" : "lists " + c.formulation_hash_));
-    const std::string stated_file = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_FORMULATION_FILE");
-    if (stated_file != (c.formulation_hash_.empty() ? "" : p + "_formulation.json"))
-        throw InputError(what + ": " + p + "_mpc_config.h states the formulation file '" + shown_text(stated_file) +
-                         "', the manifest " +
-                         (c.formulation_hash_.empty() ? "lists none" : "lists " + p + "_formulation.json"));
-    const std::string stated_real = define_string(files.at(p + "_mpc_config.h"), guard + "_MPC_REAL");
-
+    c.prefix_ = p;
+    const std::map<std::string, std::string> hashes = read_manifest(dir);
+    c.files_ = checked_files(dir, hashes, controller_files(p, hashes.count(p + "_formulation.json") > 0), p);
+    const ConfigFacts facts = config_facts(dir, c.files_, p);
+    c.input_hash_ = facts.input_hash;
+    c.formulation_file_ = facts.formulation_file;
+    c.formulation_hash_ = facts.formulation_hash;
     WorkDir work;
-    std::string tmpl = (fs::temp_directory_path() / "empcc-native-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw InputError("cannot create a temporary directory for compiling " + what);
-    work.path = tmpl;
-    for (const std::string& name : {p + "_mpc.c", p + "_mpc.h", p + "_mpc_config.h", std::string("empcc_pwa.h")})
-        write_text(work.path / name, files.at(name));
-    c.process_ = std::make_shared<ControllerProcess>(build_runner(work, p, what), what);
+    make_work(work, c.files_, {p + "_mpc.c", p + "_mpc.h", p + "_mpc_config.h", "empcc_pwa.h"}, dir);
+    const std::string shim = render_template("templates/host_shim.c.in", {{"PREFIX", p}, {"GUARD", prefix_guard(p)}});
+    c.start(build_runner(work, shim, {{"host_shim.c", controller_symbols(p)}}, dir).string(), dir, facts.real);
+    return c;
+}
 
-    const std::vector<double> head = c.process_->call('I', 0, {}, 1);
+namespace {
+
+// The family config, read and checked before the rest of the directory: it names the files.
+FamilyConfig family_config(const fs::path& dir, const std::map<std::string, std::string>& hashes,
+                           const std::string& p) {
+    const std::string config = listed_file(dir, hashes, p + "_mpc_config.h");
+    if (!is_family_config(config, p))
+        throw InputError(dir.string() + ": " + p + "_mpc_config.h is not a controller family's, but " + p +
+                         "_l<k>_mpc_config.h files lie beside it");
+    return parse_family_config(config, p, max_family_members, dir.string());
+}
+
+// The family adapter: templates/host_family_shim.c.in with the members' boxes.
+std::string family_shim(const std::string& p, const std::vector<std::string>& members) {
+    std::string lo, hi;
+    for (const std::string& m : members) {
+        lo += (lo.empty() ? "    {" : ",\n    {") + prefix_guard(m) + "_MPC_BOX_LO_LIST}";
+        hi += (hi.empty() ? "    {" : ",\n    {") + prefix_guard(m) + "_MPC_BOX_HI_LIST}";
+    }
+    return render_template("templates/host_family_shim.c.in",
+                           {{"PREFIX", p}, {"GUARD", prefix_guard(p)}, {"MEMBER_BOX_LO", lo}, {"MEMBER_BOX_HI", hi}});
+}
+
+}  // namespace
+
+NativeController NativeController::load_family(const std::string& dir, const std::string& p) {
+    NativeController c;
+    c.prefix_ = p;
+    const std::map<std::string, std::string> hashes = read_manifest(dir);
+    const FamilyConfig fc = family_config(dir, hashes, p);
+    std::vector<std::string> with_formulation;
+    for (const std::string& m : fc.members)
+        if (hashes.count(m + "_formulation.json")) with_formulation.push_back(m);
+    c.files_ = checked_files(dir, hashes, family_files(p, fc.members, with_formulation), p);
+    const std::string& config = c.files_.at(p + "_mpc_config.h");
+    c.input_hash_ = define_string(config, prefix_guard(p) + "_MPC_INPUT_HASH");
+    if (!is_text_hash(c.input_hash_))
+        throw InputError(dir + ": " + p + "_mpc_config.h states no input hash of 16 hex digits");
+    const std::string real = define_string(config, prefix_guard(p) + "_MPC_REAL");
+    std::vector<std::string> sources = {p + "_mpc.c", p + "_mpc.h", p + "_mpc_config.h", "empcc_pwa.h"};
+    std::vector<Unit> units = {{"host_shim.c", family_symbols(p, fc.members)}};
+    for (std::size_t k = 0; k < fc.members.size(); ++k) {
+        const std::string& m = fc.members[k];
+        const ConfigFacts facts = config_facts(dir, c.files_, m);
+        if (facts.input_hash != c.input_hash_ || facts.real != real)
+            throw InputError(dir + ": " + m + "_mpc_config.h states the input hash " + facts.input_hash +
+                             " and number type '" + shown_text(facts.real) + "', the family " + c.input_hash_ +
+                             " and '" + shown_text(real) + "'");
+        const auto stored = [&real](double x) {
+            return real == "float" ? static_cast<double>(static_cast<float>(x)) : x;
+        };
+        c.members_.push_back(
+            {m, stored(fc.ropes[k]), stored(fc.alphas[k]), facts.formulation_file, facts.formulation_hash});
+        for (const char* suffix : {"_mpc.c", "_mpc.h", "_mpc_config.h"}) sources.push_back(m + suffix);
+        units.push_back({m + "_mpc.c", member_symbols(m)});
+    }
+    c.scheduling_ = fc.scheduling;
+    WorkDir work;
+    make_work(work, c.files_, sources, dir);
+    c.start(build_runner(work, family_shim(p, fc.members), units, dir).string(), dir, real);
+    if (c.n_theta_ != 5) throw InputError(dir + ": the family states " + std::to_string(c.n_theta_) + " parameters");
+    return c;
+}
+
+void NativeController::start(const std::string& program, const std::string& what, const std::string& stated_real) {
+    process_ = std::make_shared<ControllerProcess>(program, what);
+    const std::vector<double> head = process_->call('I', 0, {}, 1);
     if (!(head[0] >= 1 && head[0] <= 1024) || head[0] != std::floor(head[0]))
         throw InputError(what + ": the controller states " + std::to_string(head[0]) + " parameters");
-    c.n_theta_ = static_cast<int>(head[0]);
-    const std::vector<double> info = c.process_->call('I', 1, {}, 7 + 2 * static_cast<std::size_t>(c.n_theta_));
+    n_theta_ = static_cast<int>(head[0]);
+    const std::vector<double> info = process_->call('I', 1, {}, 7 + 2 * static_cast<std::size_t>(n_theta_));
     static const char* const reals[] = {"float", "double", "q31"};
     if (!(info[1] == 0 || info[1] == 1 || info[1] == 2))
         throw InputError(what + ": the controller states no number type");
-    c.real_ = reals[static_cast<int>(info[1])];
-    if (stated_real != c.real_)
-        throw InputError(what + ": " + p + "_mpc_config.h states the number type '" + shown_text(stated_real) +
-                         "', its tables are " + c.real_);
-    c.ts_ = info[2];
-    c.alpha_ = info[3];
-    c.u_min_ = info[4];
-    c.u_max_ = info[5];
-    c.u_safe_ = info[6];
-    c.box_lo_ = Eigen::Map<const Eigen::VectorXd>(info.data() + 7, c.n_theta_);
-    c.box_hi_ = Eigen::Map<const Eigen::VectorXd>(info.data() + 7 + c.n_theta_, c.n_theta_);
-    return c;
+    real_ = reals[static_cast<int>(info[1])];
+    if (stated_real != real_)
+        throw InputError(what + ": " + prefix_ + "_mpc_config.h states the number type '" + shown_text(stated_real) +
+                         "', its tables are " + real_);
+    ts_ = info[2];
+    alpha_ = info[3];
+    u_min_ = info[4];
+    u_max_ = info[5];
+    u_safe_ = info[6];
+    box_lo_ = Eigen::Map<const Eigen::VectorXd>(info.data() + 7, n_theta_);
+    box_hi_ = Eigen::Map<const Eigen::VectorXd>(info.data() + 7 + n_theta_, n_theta_);
+}
+
+std::vector<double> NativeController::alpha_at(const std::vector<double>& rope_lengths) const {
+    std::vector<double> out;
+    for (std::size_t i = 0; i < rope_lengths.size(); i += runner_doubles) {
+        const std::size_t n = std::min(runner_doubles, rope_lengths.size() - i);
+        const std::vector<double> part(rope_lengths.begin() + static_cast<std::ptrdiff_t>(i),
+                                       rope_lengths.begin() + static_cast<std::ptrdiff_t>(i + n));
+        const std::vector<double> r = process_->call('A', static_cast<std::uint32_t>(n), part, n);
+        out.insert(out.end(), r.begin(), r.end());
+    }
+    return out;
 }
 
 namespace {
@@ -435,6 +587,20 @@ Controller in_the_loop(const NativeController& c, std::function<void(int)> on_st
               << "): not a force";
             throw InputError(m.str());
         }
+        return u0;
+    };
+}
+
+RopeController rope_in_the_loop(const NativeController& family, std::function<void(int)> on_status) {
+    return [family, on_status](const Eigen::Vector4d& theta, double l) {
+        Eigen::VectorXd t(5);
+        t << theta, l;
+        double u0 = 0;
+        const int status = family.eval(t, u0);
+        if (on_status) on_status(status);
+        if (!std::isfinite(u0))
+            throw InputError("controller " + family.prefix() + " returned u0 = " + std::to_string(u0) +
+                             " at l = " + std::to_string(l) + ": not a force");
         return u0;
     };
 }

@@ -26,6 +26,18 @@ struct ControllerStatus {
 // The files of a controller directory as generate writes them: `formulation` adds the reduced
 // formulation's crane file. The manifest must list exactly these.
 std::vector<std::string> controller_files(const std::string& prefix, bool formulation);
+// The files of a controller family's directory (family/family.hpp): the family's <prefix>_mpc.h,
+// _mpc_config.h, _mpc.c, empcc_pwa.h, example_main.c and CMakeLists.txt, and each member's
+// _mpc.h, _mpc_config.h, _mpc.c (and _formulation.json for those in with_formulation).
+std::vector<std::string> family_files(const std::string& prefix, const std::vector<std::string>& members,
+                                      const std::vector<std::string>& with_formulation);
+
+// A member of a loaded family, as the family's and its own config headers state it.
+struct LoadedMember {
+    std::string prefix;  // <family prefix>_l<k>
+    double l = 0, alpha = 0;  // its rope length and jog step, in the C's number type
+    std::string formulation_file, formulation_hash;  // as NativeController's; "" : the file's own
+};
 
 class NativeController {
   public:
@@ -42,6 +54,19 @@ class NativeController {
     //    seccomp (read and write on its socket, exit, the clock) and answers eval requests.
     // InputError naming DIR when any of it fails (the compiler's output is in the message), or
     // later, from eval, when the child stops or does not answer within a time limit.
+    // A family's directory (its <prefix>_mpc_config.h states the representation "family", the
+    // members' are <prefix>_l<k>_mpc_config.h) loads as one controller whose theta has 5
+    // entries, the 4 of a member's theta then the rope length:
+    //  - the family config is checked first (parse_family_config: the members it names are
+    //    exactly <prefix>_l0 ... in order, N from 2 to max_family_members, the rope lengths
+    //    increasing, the switch points between them), then the manifest must list exactly
+    //    family_files(); each member states the family's input hash and number type, and its
+    //    formulation as a controller's;
+    //  - each member's <member>_mpc.c is compiled on its own (its object defines
+    //    <member>_mpc_eval only), the family's <prefix>_mpc.c with
+    //    templates/host_family_shim.c.in (<prefix>_mpc_eval, <prefix>_mpc_alpha and the
+    //    adapter's, no undefined symbol but the members' <member>_mpc_eval), all linked with the
+    //    runner as above.
     static NativeController load(const std::string& dir);
 
     // u0 for theta (converted to the controller's number type); returns the status bits of
@@ -74,10 +99,27 @@ class NativeController {
     const Eigen::VectorXd& box_lo() const { return box_lo_; }
     const Eigen::VectorXd& box_hi() const { return box_hi_; }
 
+    // A family (theta's last entry the rope length), its members in the order of their rope
+    // lengths, its scheduling ("select" or "blend"; "" for a controller of one rope length).
+    bool family() const { return !members_.empty(); }
+    const std::vector<LoadedMember>& members() const { return members_; }
+    const std::string& scheduling() const { return scheduling_; }
+    // The jog step at each rope length (<prefix>_mpc_alpha; a controller of one rope length:
+    // alpha() at every length).
+    std::vector<double> alpha_at(const std::vector<double>& rope_lengths) const;
+    double alpha_at(double rope_length) const { return alpha_at(std::vector<double>{rope_length})[0]; }
+
   private:
+    static NativeController load_single(const std::string& dir, const std::string& prefix);
+    static NativeController load_family(const std::string& dir, const std::string& prefix);
+    // The child started on the linked program, its answers read (InputError naming what).
+    void start(const std::string& program, const std::string& what, const std::string& stated_real);
+
     std::shared_ptr<class ControllerProcess> process_;  // shared by copies; the child ends with the last
     std::string prefix_, input_hash_, formulation_file_, formulation_hash_, real_;
     std::map<std::string, std::string> files_;
+    std::vector<LoadedMember> members_;
+    std::string scheduling_;
     int n_theta_ = 0;
     double ts_ = 0, alpha_ = 0, u_min_ = 0, u_max_ = 0, u_safe_ = 0;
     Eigen::VectorXd box_lo_, box_hi_;
@@ -87,5 +129,7 @@ class NativeController {
 // made it safe: clamped box, U_SAFE, force range); on_status, if given, sees every status.
 // Copies c (they share the child process).
 Controller in_the_loop(const NativeController& c, std::function<void(int status)> on_status = {});
+// The same for a family, the rope length as measured at each call.
+RopeController rope_in_the_loop(const NativeController& family, std::function<void(int status)> on_status = {});
 
 }  // namespace empcc

@@ -1,0 +1,3 @@
+empcc_layer(family
+  SOURCES family.cpp
+  DEPS empcc_explore empcc_pipeline)
