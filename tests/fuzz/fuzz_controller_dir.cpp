@@ -1,6 +1,7 @@
 // libFuzzer target: what a controller directory is checked for before its code runs
 // (tools/controller_dir.hpp). The first byte picks the check: 0, the manifest parser and the
-// #define reader on the rest; 1, the compiled object's checker (ELF parsing of hostile bytes).
+// #define reader on the rest; 2, a family's config header (parse_family_config); any other, the
+// compiled object's checker (ELF parsing of hostile bytes).
 // A result or an InputError; anything else is a finding.
 #include "core/error.hpp"
 #include "tools/controller_dir.hpp"
@@ -18,6 +19,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         } catch (const empcc::InputError&) {
         }
         (void)empcc::define_string(rest, "TF_MPC_INPUT_HASH");
+    } else if (data[0] == 2) {
+        try {  // a family's config header, the loader's first read of a family directory
+            (void)empcc::parse_family_config(rest, "tf", 64, "fuzz");
+        } catch (const empcc::InputError&) {
+        }
     } else {
         (void)empcc::object_problem(rest, "tf");
     }
