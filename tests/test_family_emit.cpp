@@ -362,3 +362,35 @@ TEST_CASE("a family's objects hold only the symbols the family emits", "[family]
     CHECK_THROWS_WITH(NativeController::load(dir.string()), Catch::Contains("an undefined symbol fam_l1_mpc_eval"));
     fs::remove_all(dir);
 }
+
+TEST_CASE("a double family: strict C, and member k at l_k bit for bit", "[family]") {
+    std::vector<FamilyMember> doubles;
+    std::vector<NativeController> alone;
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+        CraneProblem pb = load_crane_problem(rig);
+        pb.crane.l = grid[k];
+        GenerateOptions go;
+        go.prefix = "fam_l" + std::to_string(k);
+        go.real = Real::Double;
+        const GenerateResult g = generate_controller(crane_problem(rig, pb), go);
+        doubles.push_back({grid[k], g.info.alpha, go.prefix, g.files, ""});
+        alone.push_back(NativeController::load(test::written(g.files, "family_double_" + go.prefix).string()));
+    }
+    FamilyInfo info = family_info(Scheduling::Blend);
+    info.real = Real::Double;
+    const fs::path dir = test::written(emit_family(doubles, info), "family_double");
+    CHECK(std::system(("gcc -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow -c " +
+                       (dir / "fam_mpc.c").string() + " -I " + dir.string() + " -o " +
+                       (empcc_test::scratch_dir() / "family_double.o").string())
+                          .c_str()) == 0);
+    const NativeController f = NativeController::load(dir.string());
+    CHECK(f.real() == "double");
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+        CHECK(f.members()[k].l == grid[k]);
+        for (const Eigen::VectorXd& t : thetas(50)) {
+            double uf = 0, um = 0;
+            CHECK(f.eval(with_rope(t, grid[k]), uf) == alone[k].eval(t, um));
+            CHECK(bits(uf) == bits(um));
+        }
+    }
+}
