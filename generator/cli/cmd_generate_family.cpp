@@ -49,7 +49,7 @@ void print_family(const LoadedProblem& lp, const GeneratedFamily& f, const std::
                     b.generated.info.alpha, b.fits() ? b.chosen().candidate.name.c_str() : "-",
                     b.generated.bytes.total(), f.member_budget, b.within_fit() ? "" : " OUTSIDE THE FIT");
     }
-    std::printf("flash           %zu bytes for the family (budget %zu)\n", f.flash, f.member_budget * f.members.size());
+    std::printf("flash           %zu bytes for the family (budget %zu)\n", f.flash, f.flash_budget);
     std::printf("written         %zu files in %s\n", f.files.size(), dir.c_str());
 }
 

@@ -1,6 +1,7 @@
 #include "family/family.hpp"
 
 #include "core/error.hpp"
+#include "family/family_emit.hpp"
 
 #include <cstdio>
 
@@ -32,7 +33,36 @@ BudgetedController member(const LoadedProblem& problem, const FamilyOptions& o, 
     return b;
 }
 
+std::vector<GeneratedFile> family_files(const LoadedProblem& problem, const GeneratedFamily& f,
+                                        const FamilyOptions& o) {
+    std::vector<FamilyMember> members;
+    for (std::size_t k = 0; k < f.members.size(); ++k) {
+        const GenerateResult& g = f.members[k].generated;
+        members.push_back({f.grid.grid.lengths[k], g.info.alpha, member_prefix(o.generate.prefix, k), g.files,
+                           f.members[k].fits() ? f.members[k].chosen().candidate.name : ""});
+    }
+    const GeneratedInfo& first = f.members.front().generated.info;
+    FamilyInfo info;
+    info.prefix = o.generate.prefix;
+    info.real = o.generate.real;
+    info.l_min = problem.crane.hoist->l_min;
+    info.l_max = problem.crane.hoist->l_max;
+    info.design_l = problem.crane.crane.l;
+    info.scheduling = f.grid.grid.scheduling;
+    info.scheduling_why = f.grid.why;
+    if (info.scheduling == Scheduling::Select) info.switch_points = f.grid.grid.switch_points();
+    info.Ts = first.Ts;
+    info.u_min = first.u_min;
+    info.u_max = first.u_max;
+    info.u_safe = first.u_safe;
+    info.input_name = first.input_name;
+    info.input_hash = first.input_hash;
+    return emit_family(members, info);
+}
+
 }  // namespace
+
+std::size_t family_code_bound(std::size_t members) { return 1024 + 12 * members; }
 
 GeneratedFamily generate_family(const LoadedProblem& problem, const FamilyOptions& o) {
     if (!problem.is_crane() || !problem.crane.hoist)
@@ -44,7 +74,13 @@ GeneratedFamily generate_family(const LoadedProblem& problem, const FamilyOption
     say(o, "family: choosing the rope lengths with the full MPC at each (issue 34's targets)");
     f.grid = choose_grid(problem.crane, o.targets, o.max_members, o.progress);
     const std::size_t n = f.grid.grid.size();
-    f.member_budget = o.flash_budget / n;
+    const std::size_t own = family_code_bound(n);
+    if (o.flash_budget <= own)
+        throw OptionError("--flash-budget = " + std::to_string(o.flash_budget) + ": below the family's own code (" +
+                          std::to_string(own) + " bytes)");
+    f.flash_budget = o.flash_budget;
+    f.member_budget = (o.flash_budget - own) / n;
+    f.flash = own;
     for (std::size_t k = 0; k < n; ++k) {
         const double l = f.grid.grid.lengths[k];
         char line[160];
@@ -55,6 +91,7 @@ GeneratedFamily generate_family(const LoadedProblem& problem, const FamilyOption
         f.grid.grid.alphas[k] = f.members.back().generated.info.alpha;
         f.flash += f.members.back().generated.bytes.total();
     }
+    f.files = family_files(problem, f, o);
     return f;
 }
 

@@ -26,10 +26,17 @@ struct FamilyOptions {
 struct GeneratedFamily {
     GridChoice grid;  // its alphas are the members' own (their formulations' alpha)
     std::vector<BudgetedController> members;
-    std::size_t member_budget = 0;  // each member's share of the budget
-    std::size_t flash = 0;  // the members' flash and the family's own code
+    std::size_t flash_budget = 0;  // the family's (FamilyOptions::flash_budget)
+    std::size_t member_budget = 0;  // each member's share of it, the family's own code taken off
+    std::size_t flash = 0;  // the members' flash and the family's own code (family_code_bound)
     std::vector<GeneratedFile> files;
 };
+
+// A bound on the flash of the family's own code and tables (the selection or blend, the rope,
+// alpha and switch lists, the member table), over its members' own: arm-none-eabi-gcc -O2 for
+// the Cortex-M4F measured 360 B (select) and 672 B (blend) with 3 members; 12 B per member for
+// the lists. Stated, not yet measured by a firmware test.
+std::size_t family_code_bound(std::size_t members);
 
 // The prefix of member k: <prefix>_l<k>.
 std::string member_prefix(const std::string& prefix, std::size_t k);

@@ -223,6 +223,14 @@ Refined refine(const CraneProblem& pb, Scheduling scheduling, const RopeTargets&
     }
 }
 
+// Why selecting was not taken: it needs more lengths (its force jumps where it hands over), or
+// no fewer lengths than blending's were possible.
+std::string select_note(bool blend_met, std::size_t select_limit, std::size_t max_members) {
+    if (blend_met && select_limit < 2) return "; no grid has fewer lengths to select from";
+    return "; selecting needs more than " + std::to_string(blend_met ? select_limit : max_members) +
+           " (its force jumps where it hands over)";
+}
+
 }  // namespace
 
 GridChoice choose_grid(const CraneProblem& pb, const RopeTargets& targets, std::size_t max_members,
@@ -255,9 +263,9 @@ GridChoice choose_grid(const CraneProblem& pb, const RopeTargets& targets, std::
     else
         std::snprintf(why, sizeof why,
                       "blend: with the full MPC at each grid length, blending %s the targets between grid points on "
-                      "the paper's jog with %zu lengths; selecting needs more than %zu (its force jumps where it "
-                      "hands over)",
-                      bl.met ? "meets" : "still misses", c.blend_members, bl.met ? select_limit : max_members);
+                      "the paper's jog with %zu lengths%s",
+                      bl.met ? "meets" : "still misses", c.blend_members,
+                      select_note(bl.met, select_limit, max_members).c_str());
     c.why = why;
     return c;
 }
