@@ -21,21 +21,18 @@ struct SimulateArgs {
     int threads = 2;
 };
 
-// --controller: a comma-separated subset of mpc, explicit, zv (or all), in that order.
+// --controller: a comma-separated subset of mpc, mpc_fixed, explicit, zv, all (what all means and
+// which the crane file allows: resolve_controllers).
 std::vector<std::string> parse_controllers(const std::string& text) {
-    std::set<std::string> wanted;
+    const std::set<std::string> known = {"all", "mpc", "mpc_fixed", "explicit", "zv"};
+    std::vector<std::string> out;
     std::stringstream ss(text);
     for (std::string item; std::getline(ss, item, ',');) {
-        if (item == "all")
-            wanted.insert({"mpc", "explicit", "zv"});
-        else if (item == "mpc" || item == "explicit" || item == "zv")
-            wanted.insert(item);
-        else
-            throw OptionError("--controller " + text + ": '" + item + "' is not one of mpc, explicit, zv, all");
+        if (!known.count(item))
+            throw OptionError("--controller " + text + ": '" + item +
+                              "' is not one of mpc, mpc_fixed, explicit, zv, all");
+        out.push_back(item);
     }
-    std::vector<std::string> out;
-    for (const char* c : {"mpc", "explicit", "zv"})
-        if (wanted.count(c)) out.push_back(c);
     if (out.empty()) throw OptionError("--controller: empty");
     return out;
 }
@@ -75,12 +72,39 @@ std::vector<std::string> write_simulation(const SimulationSetup& s, const Simula
     return figures;
 }
 
+// The hoisting run's plant, hoist commands and alpha(l).
+void print_hoisting(const SimulationSetup& s, const SimulateArgs& opt) {
+    const HoistSettings& h = *s.plant_problem.hoist;
+    const AlphaSchedule& a = *s.alpha_schedule;
+    std::printf(
+        "plant           nonlinear crane with its hoist (design.md 1), %s, rope from %g m in [%g, %g] m, "
+        "%g m/s, %g m/s^2; RK4 at 1 ms, force held over each period\n",
+        opt.plant.empty() ? "the controller's parameters" : opt.plant.c_str(),
+        s.script.initial_rope.value_or(s.plant_problem.crane.l), h.l_min, h.l_max, h.v_max, h.a_max);
+    std::printf("hoist          ");
+    for (const HoistEvent& e : s.script.hoist)
+        std::printf(" %g s %s;", e.t, e.direction > 0 ? "down" : e.direction < 0 ? "up" : "stop");
+    std::printf("%s\n", s.script.hoist.empty() ? " no commands" : "");
+    std::printf(
+        "alpha(l)        %.9g m/s at %g m .. %.9g m/s at %g m (bracketing roots of (19) at %zu lengths, "
+        "interpolated); mpc re-formed at l(t), mpc_fixed at %g m, zv scheduled on l(t)\n",
+        a.alpha.front(), a.l.front(), a.alpha.back(), a.l.back(), a.l.size(), s.problem.crane.l);
+    if (!a.short_horizon.empty())
+        std::printf(
+            "warning         alpha(l): from l = %g m on the predicted overshoot peaks at the horizon's last "
+            "step: mpc.p may be too short for the longer ropes, and alpha too large there\n",
+            a.short_horizon.front());
+}
+
 void print_simulation(const SimulationSetup& s, const Simulation& sim, const SimulateArgs& opt) {
     const CraneProblem& pb = s.problem;
     std::printf("controller      %s, alpha = %.9g m/s (dx_max = %g m), Ts = %g s\n", opt.file.c_str(), s.alpha.alpha,
                 pb.dx_max, pb.mpc.Ts);
-    std::printf("plant           nonlinear eq. (1), %s, RK4 at 1 ms, force held over each period\n",
-                opt.plant.empty() ? "the controller's parameters" : opt.plant.c_str());
+    if (s.hoisting())
+        print_hoisting(s, opt);
+    else
+        std::printf("plant           nonlinear eq. (1), %s, RK4 at 1 ms, force held over each period\n",
+                    opt.plant.empty() ? "the controller's parameters" : opt.plant.c_str());
     std::printf("script         ");
     for (const ButtonEvent& e : s.script.events)
         std::printf(" %g s %s;", e.t, e.direction > 0 ? "forward" : e.direction < 0 ? "backward" : "release");
@@ -125,7 +149,8 @@ Command add_simulate(CLI::App& app) {
     sim->add_option("FILE", o->file, "crane parameter file of the controller (JSON)")->required();
     sim->add_option("-o,--output", o->output, "output directory: CSV, PNG figures, metrics")->required();
     sim->add_option("--plant", o->plant, "crane file of the simulated plant (default FILE)");
-    sim->add_option("--controller", o->controllers, "mpc, explicit, zv or all, comma-separated (default all)");
+    sim->add_option("--controller", o->controllers,
+                    "mpc, mpc_fixed (hoist files), explicit, zv or all, comma-separated (default all)");
     sim->add_option("--events", o->events, "operator script (JSON; default: press 1 s, release 7 s, end 15 s)");
     sim->add_option("--explicit", o->explicit_dir,
                     "generated controller directory (default: generated into OUTPUT/controller)");

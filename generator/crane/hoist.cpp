@@ -92,10 +92,16 @@ Vec4 hoisting_step(const HoistingPlant& plant, double t, const Vec4& x, double u
                x, h);
 }
 
-Trajectory simulate(const HoistingPlant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
+Trajectory simulate(const HoistingPlant& plant, const RopeController& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& settings) {
     return simulate([&plant](double t, const Vec4& x, double u, double h) { return hoisting_step(plant, t, x, u, h); },
-                    controller, w1, x0, settings);
+                    controller, [&plant](double t) { return plant.drive.at(t); }, w1, x0, settings);
+}
+
+Trajectory simulate(const HoistingPlant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
+                    const SimSettings& settings) {
+    return simulate(
+        plant, [&controller](const Eigen::Vector4d& theta, double) { return controller(theta); }, w1, x0, settings);
 }
 
 }  // namespace empcc

@@ -55,7 +55,11 @@ struct HoistingPlant {
 // x(t + h) by one RK4 step, the rope taken from the drive's segment at t + h/2.
 Vec4 hoisting_step(const HoistingPlant& plant, double t, const Vec4& x, double u, double h);
 
-// simulate() on the hoisting plant: the same sampling, sub-steps and trajectory.
+// simulate() on the hoisting plant: the same sampling and sub-steps; the controller sees the
+// drive's rope length at each sample and the trajectory records the rope per sub-step.
+Trajectory simulate(const HoistingPlant& plant, const RopeController& controller, const Reference& w1, const Vec4& x0,
+                    const SimSettings& settings);
+// The same with a controller blind to the rope (designed at one length).
 Trajectory simulate(const HoistingPlant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& settings);
 

@@ -38,9 +38,16 @@ std::vector<HoistCommand> OperatorScript::hoist_commands(const HoistSettings& h)
 }
 
 void check_hoist_events(const OperatorScript& script, const CraneProblem& crane) {
-    if (script.hoist.empty() || crane.hoist) return;
-    throw InputError(script.hoist.front().where + ": a hoist command, but the crane file " + crane.source +
-                     " has no \"hoist\" section");
+    const std::string no_hoist = ", but the crane file " + crane.source + " has no \"hoist\" section";
+    if (!script.hoist.empty() && !crane.hoist)
+        throw InputError(script.hoist.front().where + ": a hoist command" + no_hoist);
+    if (!script.initial_rope) return;
+    const double l = *script.initial_rope;
+    if (!crane.hoist) throw InputError(script.initial_rope_where + ": a rope length to start from" + no_hoist);
+    if (!(l >= crane.hoist->l_min && l <= crane.hoist->l_max))
+        throw InputError(script.initial_rope_where + " = " + field::show(l) + " m is outside the hoist's range [" +
+                         field::show(crane.hoist->l_min) + ", " + field::show(crane.hoist->l_max) + "] m of " +
+                         crane.source);
 }
 
 void refuse_hoist_events(const OperatorScript& script, const CraneProblem& crane, const std::string& runner) {
@@ -48,6 +55,16 @@ void refuse_hoist_events(const OperatorScript& script, const CraneProblem& crane
     if (!script.hoist.empty())
         throw InputError(script.hoist.front().where + ": " + runner +
                          " runs scripts on a constant rope; hoist commands are not simulated there yet");
+    if (script.initial_rope)
+        throw InputError(script.initial_rope_where + ": " + runner +
+                         " runs scripts on a constant rope, at the crane file's length");
+}
+
+HoistingPlant hoisting_plant(const CraneProblem& crane, const OperatorScript& script) {
+    check_hoist_events(script, crane);
+    if (!crane.hoist) throw std::logic_error("hoisting_plant: " + crane.source + " has no hoist");
+    const double l0 = script.initial_rope.value_or(crane.crane.l);
+    return {crane.crane, HoistDrive(*crane.hoist, l0, script.hoist_commands(*crane.hoist), script.t_end)};
 }
 
 OperatorScript paper_jog_script() { return {{{paper_jog::t_press, 1}, {paper_jog::t_release, 0}}, paper_jog::t_end}; }
@@ -105,6 +122,11 @@ OperatorScript parse_operator_script(const Node& n, const std::vector<std::strin
         if (!(std::abs(s.initial_sway) <= max_initial_sway))
             sway->fail("must be within [-" + show(max_initial_sway) + ", " + show(max_initial_sway) + "] rad");
     }
+    if (const auto rope = find(n, "initial_rope")) {  // its range is the crane's (check_hoist_events)
+        s.initial_rope = number(*rope);
+        if (!(*s.initial_rope > 0)) rope->fail("must be > 0 m");
+        s.initial_rope_where = rope->where();
+    }
     return s;
 }
 
@@ -112,7 +134,7 @@ OperatorScript parse_operator_script(const Node& n, const std::vector<std::strin
 
 OperatorScript read_operator_script(const std::string& path) {
     const nlohmann::json j = read_json(path, "operator script");
-    return parse_operator_script(Node{j, "", path}, {"description", "t_end", "events", "initial_sway"});
+    return parse_operator_script(Node{j, "", path}, {"description", "t_end", "events", "initial_sway", "initial_rope"});
 }
 
 std::vector<NamedScript> read_operator_scripts(const std::string& path) {
@@ -124,7 +146,7 @@ std::vector<NamedScript> read_operator_scripts(const std::string& path) {
     std::vector<NamedScript> out;
     for (std::size_t i = 0; i < array_size(scripts); ++i) {
         const Node e = element(scripts, i);
-        OperatorScript script = parse_operator_script(e, {"name", "t_end", "events", "initial_sway"});
+        OperatorScript script = parse_operator_script(e, {"name", "t_end", "events", "initial_sway", "initial_rope"});
         const Node name_node = required(e, "name");
         const std::string n = name(name_node);
         for (const NamedScript& prev : out)
@@ -143,7 +165,7 @@ struct Overshoot {
     std::vector<ReleaseMetrics> releases;
 };
 
-Overshoot overshoot(const Trajectory& tr, const Plant& plant, const OperatorScript& script) {
+Overshoot overshoot(const Trajectory& tr, const ScenarioPlant& plant, const OperatorScript& script) {
     Overshoot o;
     o.travel.assign(tr.t.size(), 0.0);
     int moving = 0;
@@ -160,7 +182,7 @@ Overshoot overshoot(const Trajectory& tr, const Plant& plant, const OperatorScri
         bool started = false;
         for (std::size_t i = 0; i < tr.t.size(); ++i) {
             if (tr.t[i] < ev.t - 1e-12 || tr.t[i] >= until - 1e-12) continue;
-            const double y = plant.outputs(tr.x[i])(PayloadPosition);
+            const double y = plant.outputs(tr, i)(PayloadPosition);
             if (!started) y_release = y, started = true;
             o.travel[i] = moving * (y - y_release);
             r.max = std::max(r.max, o.travel[i]);
@@ -174,17 +196,46 @@ Overshoot overshoot(const Trajectory& tr, const Plant& plant, const OperatorScri
 
 }  // namespace
 
-RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const Plant& plant,
-                       const OperatorScript& script, double alpha, const Limits& lim) {
-    RunMetrics m;
-    m.controller = controller;
-    m.t95 = std::numeric_limits<double>::quiet_NaN();
+Vec4 ScenarioPlant::outputs(const Trajectory& tr, std::size_t i) const {
+    if (!tr.rope.empty()) return hoisting_outputs(tr.x[i], tr.rope[i]);
+    if (hoisting) throw std::logic_error("a run on the hoisting plant without its rope");
+    return fixed.outputs(tr.x[i]);
+}
+
+namespace {
+
+// The rope length measured at the sample of sub-step i (NaN on a constant rope).
+double sampled_rope(const Trajectory& tr, std::size_t i) {
+    if (tr.rope.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const std::size_t k = tr.substeps > 0 ? static_cast<std::size_t>(tr.substeps) : 1;
+    return tr.rope[i - i % k].l;
+}
+
+// The pressing metrics: t95, the peak while the first press holds, the sway while pressed.
+void pressing_metrics(RunMetrics& m, const Trajectory& tr, const ScenarioPlant& plant, const OperatorScript& script,
+                      const AlphaAt& alpha) {
     const auto first_press =
         std::find_if(script.events.begin(), script.events.end(), [](const ButtonEvent& e) { return e.direction != 0; });
     const bool pressed_once = first_press != script.events.end();
     const double press_end = !pressed_once || first_press + 1 == script.events.end()
                                  ? std::numeric_limits<double>::infinity()
                                  : (first_press + 1)->t;
+    for (std::size_t i = 0; i < tr.t.size(); ++i) {
+        if (script.w1(tr.t[i], 1.0) != 0) m.sway_pressed = std::max(m.sway_pressed, std::abs(tr.x[i](2)));
+        if (!pressed_once || tr.t[i] < first_press->t - 1e-12 || tr.t[i] >= press_end - 1e-12) continue;
+        const double v = first_press->direction * plant.outputs(tr, i)(PayloadVelocity) / alpha(sampled_rope(tr, i));
+        m.peak_pressed = std::max(m.peak_pressed, v);
+        if (std::isnan(m.t95) && v >= 0.95) m.t95 = tr.t[i] - first_press->t;
+    }
+}
+
+}  // namespace
+
+RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const ScenarioPlant& plant,
+                       const OperatorScript& script, const AlphaAt& alpha, const Limits& lim) {
+    RunMetrics m;
+    m.controller = controller;
+    m.t95 = std::numeric_limits<double>::quiet_NaN();
     const double t_window = tr.t.back() - 5.0;
     for (std::size_t i = 0; i < tr.t.size(); ++i) {
         const double u = tr.u[i], xd = tr.x[i](1);
@@ -193,44 +244,72 @@ RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, cons
         m.force_excess = std::max({m.force_excess, u - lim.u_max, lim.u_min - u});
         m.velocity_excess = std::max({m.velocity_excess, xd - lim.xdot_max, lim.xdot_min - xd});
         if (tr.t[i] >= t_window - 1e-12) m.residual_sway = std::max(m.residual_sway, std::abs(tr.x[i](2)));
-        if (script.w1(tr.t[i], 1.0) != 0) m.sway_pressed = std::max(m.sway_pressed, std::abs(tr.x[i](2)));
-        if (!pressed_once || tr.t[i] < first_press->t - 1e-12 || tr.t[i] >= press_end - 1e-12) continue;
-        const double v = first_press->direction * plant.outputs(tr.x[i])(PayloadVelocity) / alpha;
-        m.peak_pressed = std::max(m.peak_pressed, v);
-        if (std::isnan(m.t95) && v >= 0.95) m.t95 = tr.t[i] - first_press->t;
     }
+    pressing_metrics(m, tr, plant, script, alpha);
     m.releases = overshoot(tr, plant, script).releases;
+    if (!tr.rope.empty()) m.rope_min = m.rope_max = tr.rope.front().l;
+    for (const RopeMotion& r : tr.rope) m.rope_min = std::min(m.rope_min, r.l), m.rope_max = std::max(m.rope_max, r.l);
     return m;
 }
 
-std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& controllers, const Plant& plant,
+RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const ScenarioPlant& plant,
+                       const OperatorScript& script, double alpha, const Limits& limits) {
+    return run_metrics(
+        controller, tr, plant, script, [alpha](double) { return alpha; }, limits);
+}
+
+namespace {
+
+// One controller's run: on a hoisting plant its rope-scheduled controller and jog step where it
+// brings them; the constant-rope controller (and alpha) otherwise.
+ScenarioRun run_controller(const ControllerSpec& c, const ScenarioPlant& plant, const OperatorScript& script,
+                           double alpha, double Ts, const Limits& limits) {
+    const double a = c.alpha.value_or(alpha);
+    const AlphaAt step = plant.hoisting && c.alpha_at ? c.alpha_at : AlphaAt([a](double) { return a; });
+    const SimSettings s{Ts, script.t_end, 1e-3};
+    ScenarioRun run;
+    run.controller = c.name;
+    if (plant.hoisting) {
+        const HoistDrive& drive = plant.hoisting->drive;
+        const Reference w1 = [&](double t) { return script.w1(t, step(drive.at(t).l)); };
+        run.trajectory = c.make_rope ? simulate(*plant.hoisting, c.make_rope(), w1, script.initial_state(), s)
+                                     : simulate(*plant.hoisting, c.make(), w1, script.initial_state(), s);
+    } else {
+        if (!c.make) throw std::logic_error(c.name + ": a rope-scheduled controller needs a hoisting plant");
+        const Reference w1 = [&script, a](double t) { return script.w1(t, a); };
+        run.trajectory = simulate(plant.fixed, c.make(), w1, script.initial_state(), s);
+    }
+    run.metrics = run_metrics(c.name, run.trajectory, plant, script, step, limits);
+    return run;
+}
+
+}  // namespace
+
+std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& controllers, const ScenarioPlant& plant,
                                       const OperatorScript& script, double alpha, double Ts, const Limits& limits,
                                       int threads) {
     std::vector<ScenarioRun> runs(controllers.size());
-    parallel(threads, controllers.size(), [&](std::size_t i) {
-        const double a = controllers[i].alpha.value_or(alpha);
-        const Reference w1 = [&script, a](double t) { return script.w1(t, a); };
-        runs[i].controller = controllers[i].name;
-        runs[i].trajectory =
-            simulate(plant, controllers[i].make(), w1, script.initial_state(), {Ts, script.t_end, 1e-3});
-        runs[i].metrics = run_metrics(controllers[i].name, runs[i].trajectory, plant, script, a, limits);
-    });
+    parallel(threads, controllers.size(),
+             [&](std::size_t i) { runs[i] = run_controller(controllers[i], plant, script, alpha, Ts, limits); });
     return runs;
 }
 
-void write_csv(const ScenarioRun& run, const Plant& plant, const OperatorScript& script, const std::string& path) {
+void write_csv(const ScenarioRun& run, const ScenarioPlant& plant, const OperatorScript& script,
+               const std::string& path) {
     const Trajectory& tr = run.trajectory;
     const std::vector<double> travel = overshoot(tr, plant, script).travel;
+    const bool rope = !tr.rope.empty();
     AtomicFile file(path);
     std::ostream& f = file.out();
-    f << "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot\n";
+    f << "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot" << (rope ? ",l\n" : "\n");
     char line[512];
     for (std::size_t i = 0; i < tr.t.size(); ++i) {
-        const Vec4 y = plant.outputs(tr.x[i]);
-        std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", tr.t[i], tr.x[i](0),
-                      tr.x[i](1), tr.x[i](2), tr.x[i](3), tr.u[i], tr.w1[i], y(PayloadPosition), y(PayloadVelocity),
-                      travel[i]);
-        f << line;
+        const Vec4 y = plant.outputs(tr, i);
+        int n = std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", tr.t[i],
+                              tr.x[i](0), tr.x[i](1), tr.x[i](2), tr.x[i](3), tr.u[i], tr.w1[i], y(PayloadPosition),
+                              y(PayloadVelocity), travel[i]);
+        if (rope) n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), ",%.9g", tr.rope[i].l);
+        f << line << '\n';
     }
     file.commit();
 }
@@ -241,6 +320,7 @@ std::string style(const std::string& controller) {
     if (controller == "mpc") return "lc rgb '#1f4fd0' lw 2 dt 1";
     if (controller == "explicit") return "lc rgb '#20a020' lw 2 dt 2";
     if (controller == "mpc_reduced") return "lc rgb '#d07010' lw 2 dt 3";
+    if (controller == "mpc_fixed") return "lc rgb '#9030b0' lw 2 dt 5";
     return "lc rgb '#707070' lw 2 dt 4";  // zv
 }
 
@@ -248,23 +328,24 @@ std::string label(const std::string& controller) {
     if (controller == "mpc") return "MPC (online QP)";
     if (controller == "explicit") return "explicit MPC (generated C)";
     if (controller == "mpc_reduced") return "MPC, reduced formulation (online QP)";
+    if (controller == "mpc_fixed") return "MPC at the file's rope length (online QP)";
     return "ZV input shaping";
 }
 
-}  // namespace
+struct Figure {
+    const char* file;
+    const char* what;
+    const char* unit;
+    int column;
+    std::vector<std::pair<double, std::string>> lines;  // constant lines: value, title
+    bool reference = false;  // the operator's w1 (column 7) as a red dashed line
+};
 
-std::vector<FigureScript> figure_scripts(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
-                                         const std::string& dir) {
-    struct Figure {
-        const char* file;
-        const char* what;
-        const char* unit;
-        int column;
-        std::vector<std::pair<double, std::string>> lines;  // constant lines: value, title
-        bool reference = false;  // the operator's w1 (column 7) as a red dashed line
-    };
+// The figures of the runs: the paper's six, and the rope length (the CSV's column 11) for runs on
+// a hoisting plant.
+std::vector<Figure> figures_of(const std::vector<ScenarioRun>& runs, const FigureSettings& fig) {
     const Limits& L = fig.limits;
-    const std::vector<Figure> figures = {
+    std::vector<Figure> figures = {
         {"force.png", "Force on the cart", "u [N]", 6, {{L.u_max, "force limits"}, {L.u_min, ""}}},
         {"cart_velocity.png", "Cart velocity", "xdot [m/s]", 3, {{L.xdot_max, "velocity limits"}, {L.xdot_min, ""}}},
         {"payload_velocity.png", "Payload velocity", "y1 [m/s]", 9, {}, true},
@@ -272,38 +353,53 @@ std::vector<FigureScript> figure_scripts(const std::vector<ScenarioRun>& runs, c
         {"payload_position.png", "Payload position", "y0 [m]", 8, {}},
         {"overshoot.png", "Position overshoot after release", "travel after release [m]", 10, {{fig.dx_max, "dx_max"}}},
     };
+    if (std::any_of(runs.begin(), runs.end(), [](const ScenarioRun& r) { return !r.trajectory.rope.empty(); }))
+        figures.push_back({"rope_length.png", "Rope length", "l [m]", 11, {}});
+    return figures;
+}
+
+std::string plot_command(const std::vector<ScenarioRun>& runs, const Figure& f, const std::string& title,
+                         const std::string& dir) {
+    std::ostringstream g;
+    g << "set title " << gnuplot_quote(title) << "\nset ylabel " << gnuplot_quote(f.unit) << "\nplot ";
+    const char* sep = "";
+    for (const ScenarioRun& r : runs) {
+        g << sep << gnuplot_file((std::filesystem::path(dir) / (r.controller + ".csv")).string())
+          << " every ::1 using 1:" << f.column << " with lines " << style(r.controller) << " title "
+          << gnuplot_quote(label(r.controller));
+        sep = ", \\\n     ";
+    }
+    if (f.reference && !runs.empty())
+        g << sep << gnuplot_file((std::filesystem::path(dir) / (runs.front().controller + ".csv")).string())
+          << " every ::1 using 1:7 with lines lc rgb '#d02020' lw 1.5 dt 2 title 'reference w1'";
+    for (const auto& [value, t] : f.lines)
+        g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 "
+          << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));
+    return g.str() + "\n";
+}
+
+}  // namespace
+
+std::vector<FigureScript> figure_scripts(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
+                                         const std::string& dir) {
+    const std::vector<Figure> figures = figures_of(runs, fig);
+    const bool seven = figures.size() > 6;
     const std::string common =
         "set termoption noenhanced\nset autoscale xfix\nset datafile separator ','\nset grid\nset xlabel 't [s]'\n"
         "set offsets 0, 0, graph 0.05, graph 0.05\n";
-    const auto plot = [&](const Figure& f, const std::string& title) {
-        std::ostringstream g;
-        g << "set title " << gnuplot_quote(title) << "\nset ylabel " << gnuplot_quote(f.unit) << "\nplot ";
-        const char* sep = "";
-        for (const ScenarioRun& r : runs) {
-            g << sep << gnuplot_file((std::filesystem::path(dir) / (r.controller + ".csv")).string())
-              << " every ::1 using 1:" << f.column << " with lines " << style(r.controller) << " title "
-              << gnuplot_quote(label(r.controller));
-            sep = ", \\\n     ";
-        }
-        if (f.reference && !runs.empty())
-            g << sep << gnuplot_file((std::filesystem::path(dir) / (runs.front().controller + ".csv")).string())
-              << " every ::1 using 1:7 with lines lc rgb '#d02020' lw 1.5 dt 2 title 'reference w1'";
-        for (const auto& [value, t] : f.lines)
-            g << sep << value << " with lines lc rgb '#d02020' lw 1.5 dt 2 "
-              << (t.empty() ? "notitle" : "title " + gnuplot_quote(t));
-        return g.str() + "\n";
-    };
     std::vector<FigureScript> scripts;
     // Legends above the axes, in a row: inside, they sit on the curves (the force and velocity
     // curves run along the top and bottom limits). The overview has no title of its own, which
     // the top row's legends would cover; its panels carry the figures' titles.
-    std::string panels = common + "set key above horizontal font ',8'\nset multiplot layout 3,2\n";
+    std::string panels =
+        common + "set key above horizontal font ',8'\nset multiplot layout " + (seven ? "4,2" : "3,2") + "\n";
     for (const Figure& f : figures) {
         const std::string title = std::string(f.what) + " (" + fig.title + ")";
-        scripts.push_back({f.file, common + "set key above horizontal\n" + plot(f, title), 900, 520});
-        panels += plot(f, title);
+        scripts.push_back(
+            {f.file, common + "set key above horizontal\n" + plot_command(runs, f, title, dir), 900, 520});
+        panels += plot_command(runs, f, title, dir);
     }
-    scripts.push_back({"overview.png", panels + "unset multiplot\n", 1400, 1300});
+    scripts.push_back({"overview.png", panels + "unset multiplot\n", 1400, seven ? 1700 : 1300});
     return scripts;
 }
 
@@ -335,10 +431,13 @@ std::string t95_text(const RunMetrics& x) {
 }  // namespace
 
 std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max) {
+    // Runs on a hoisting plant gain the rope length range they covered.
+    const bool rope = std::any_of(runs.begin(), runs.end(), [](const ScenarioRun& r) { return r.metrics.hoisting(); });
     std::ostringstream m;
     m << "| controller | max abs u [N] | max abs cart velocity [m/s] | force / velocity limit exceeded by | "
          "t to 95% of alpha [s] | sway while pressed [rad] | overshoot after release max / final [m] (dx_max "
-      << fixed(dx_max, 2) << ") | residual sway, last 5 s [rad] |\n|---|---|---|---|---|---|---|---|\n";
+      << fixed(dx_max, 2) << ") | residual sway, last 5 s [rad] |" << (rope ? " rope length [m] |" : "")
+      << "\n|---|---|---|---|---|---|---|---|" << (rope ? "---|" : "") << "\n";
     for (const ScenarioRun& r : runs) {
         const RunMetrics& x = r.metrics;
         std::string releases;
@@ -347,7 +446,9 @@ std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max
         m << "| " << label(r.controller) << " | " << fixed(x.max_abs_u, 2) << " | " << fixed(x.max_abs_xdot, 4) << " | "
           << fixed(x.force_excess, 3) << " N / " << fixed(x.velocity_excess, 4) << " m/s | " << t95_text(x) << " | "
           << fixed(x.sway_pressed, 4) << " | " << (releases.empty() ? "-" : releases) << " | "
-          << fixed(x.residual_sway, 5) << " |\n";
+          << fixed(x.residual_sway, 5) << " |";
+        if (rope) m << " " << (x.hoisting() ? fixed(x.rope_min, 3) + " - " + fixed(x.rope_max, 3) : "-") << " |";
+        m << "\n";
     }
     return m.str();
 }
@@ -372,6 +473,7 @@ std::string metrics_json(const std::vector<ScenarioRun>& runs, double alpha, dou
                                      {"direction", rel.direction},
                                      {"overshoot_max", rel.max},
                                      {"overshoot_final", rel.final}});
+        if (x.hoisting()) c["rope_length"] = {{"min", x.rope_min}, {"max", x.rope_max}};
         j["controllers"][r.controller] = c;
     }
     return j.dump(2) + "\n";

@@ -5,7 +5,9 @@
 #include "crane/hoist.hpp"
 #include "crane/sim.hpp"
 
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +34,10 @@ struct OperatorScript {
     // crane is otherwise at rest.
     double initial_sway = 0;
     std::vector<HoistEvent> hoist{};  // strictly increasing times, interleaved with the buttons'
+    // The rope length at t = 0 [m] ("initial_rope"; else the crane file's l) and where the script
+    // gives it, for messages. Only a crane with a hoist can start at another length.
+    std::optional<double> initial_rope{};
+    std::string initial_rope_where{};
     // The drive's commands of the hoist events: the rope speed direction * v_max.
     std::vector<HoistCommand> hoist_commands(const HoistSettings& h) const;
     Vec4 initial_state() const;
@@ -47,11 +53,17 @@ OperatorScript paper_jog_script();
 // optional "initial_sway" [rad], |.| <= 0.5. InputError naming the file and field.
 OperatorScript read_operator_script(const std::string& path);
 
-// InputError naming the script's first hoist event if the crane has no hoist to obey it.
+// InputError naming the script's first hoist event, or its initial_rope, if the crane has no hoist
+// to obey it, or an initial_rope outside the hoist's [l_min, l_max].
 void check_hoist_events(const OperatorScript& script, const CraneProblem& crane);
-// What runs scripts on the constant-rope plant (simulate, explore) calls this: check_hoist_events,
-// then InputError naming the first hoist event, so that no run ignores one.
+// What runs scripts on the constant-rope plant (explore) calls this: check_hoist_events, then
+// InputError naming the first hoist event or the initial_rope, so that no run ignores one.
 void refuse_hoist_events(const OperatorScript& script, const CraneProblem& crane, const std::string& runner);
+
+// The hoisting plant of a script: the crane with the drive of the script's hoist events under the
+// file's hoist limits, from the script's initial_rope (else the file's l), planned to t_end.
+// InputError as check_hoist_events; the crane must have a hoist.
+HoistingPlant hoisting_plant(const CraneProblem& crane, const OperatorScript& script);
 
 struct NamedScript {
     std::string name;
@@ -83,9 +95,32 @@ struct RunMetrics {
     double sway_pressed = 0;  // max |sway angle| while a button is pressed [rad]
     double residual_sway = 0;  // max |sway angle| over the last 5 s of the run [rad]
     std::vector<ReleaseMetrics> releases;
+    // The rope length range of a run on a hoisting plant [m]; NaN on a constant rope.
+    double rope_min = std::numeric_limits<double>::quiet_NaN(), rope_max = rope_min;
+    bool hoisting() const { return !std::isnan(rope_min); }
 };
 
-RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const Plant& plant,
+// The plant of a scenario: a constant rope (eq. (1), or the linear model), or the crane with its
+// hoist, whose runs record the rope and whose outputs take it at each sub-step.
+struct ScenarioPlant {
+    Plant fixed;  // the constant-rope plant (unused on a hoisting one)
+    std::optional<HoistingPlant> hoisting;
+
+    ScenarioPlant() = default;
+    ScenarioPlant(Plant p) : fixed(std::move(p)) {}  // implicit: a Plant is a scenario's plant
+    ScenarioPlant(HoistingPlant h) : hoisting(std::move(h)) {}
+    // y0..y3 of section II at sub-step i of a run on this plant.
+    Vec4 outputs(const Trajectory& tr, std::size_t i) const;
+};
+
+// The operator's jog step at the rope length measured at a sample (l is NaN on a constant rope).
+using AlphaAt = std::function<double(double l)>;
+
+// The metrics of one run; t95 and peak_pressed relative to the jog step at each sample.
+RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const ScenarioPlant& plant,
+                       const OperatorScript& script, const AlphaAt& alpha, const Limits& limits);
+// The same with one jog step alpha.
+RunMetrics run_metrics(const std::string& controller, const Trajectory& tr, const ScenarioPlant& plant,
                        const OperatorScript& script, double alpha, const Limits& limits);
 
 struct ScenarioRun {
@@ -96,20 +131,28 @@ struct ScenarioRun {
 
 // A controller to put in the loop: `make` builds a fresh instance (ZV keeps state) per run.
 struct ControllerSpec {
-    std::string name;  // mpc, mpc_reduced, explicit or zv: also the CSV name and the figure style
-    std::function<Controller()> make;
+    std::string name;  // mpc, mpc_fixed, mpc_reduced, explicit or zv: the CSV name, the figure style
+    std::function<Controller()> make;  // blind to the rope: on a hoisting plant, one length's
     std::optional<double> alpha;  // its own jog step (a reduced formulation's); else the scenario's
+    // On a hoisting plant, if set: a controller scheduled on the measured rope length (instead of
+    // make), and its jog step at rope length l (instead of alpha). A controller family generated
+    // for the hoist's range plugs in with these two.
+    std::function<RopeController()> make_rope{};
+    AlphaAt alpha_at{};
 };
 
-// Runs every controller on the plant from rest under the script (w1 = direction * alpha),
-// one run per thread, and computes their metrics against the controller model's limits.
-std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& controllers, const Plant& plant,
+// Runs every controller on the plant under the script (w1 = direction * alpha, or alpha_at(l(t_k))
+// on a hoisting plant), one run per thread, and computes their metrics against the controller
+// model's limits.
+std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& controllers, const ScenarioPlant& plant,
                                       const OperatorScript& script, double alpha, double Ts, const Limits& limits,
                                       int threads = 2);
 
 // Every sub-step: t, cart position/velocity, sway angle/rate, u, w1, payload position and
-// velocity (exact trigonometry), overshoot (travel since the last release, 0 before).
-void write_csv(const ScenarioRun& run, const Plant& plant, const OperatorScript& script, const std::string& path);
+// velocity (exact trigonometry), overshoot (travel since the last release, 0 before), and on a
+// hoisting plant the rope length l.
+void write_csv(const ScenarioRun& run, const ScenarioPlant& plant, const OperatorScript& script,
+               const std::string& path);
 
 // What the figures need besides the CSV files of the runs (dir/<controller>.csv).
 struct FigureSettings {
@@ -119,9 +162,10 @@ struct FigureSettings {
 };
 
 // The paper's figures (2-7, or 8-13 for another plant) as dir/force.png, cart_velocity.png,
-// payload_velocity.png, sway_angle.png, payload_position.png, overshoot.png; MPC blue solid,
-// explicit controller green dashed, ZV grey dash-dot, limits and reference red dashed; and
-// all six as panels of overview.png. Returns the file names.
+// payload_velocity.png, sway_angle.png, payload_position.png, overshoot.png, and for hoisting
+// runs rope_length.png; MPC blue solid, explicit controller green dashed, ZV grey dash-dot,
+// limits and reference red dashed; and all of them as panels of overview.png. Returns the file
+// names.
 std::vector<std::string> write_figures(const std::vector<ScenarioRun>& runs, const FigureSettings& fig,
                                        const std::string& dir);
 

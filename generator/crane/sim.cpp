@@ -5,6 +5,7 @@
 #include "reference/reference_qp.hpp"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 namespace empcc {
@@ -61,6 +62,12 @@ Trajectory simulate(const Plant& plant, const Controller& controller, const Refe
 
 Trajectory simulate(const PlantStep& step, const Controller& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& s) {
+    return simulate(
+        step, [&controller](const Eigen::Vector4d& theta, double) { return controller(theta); }, RopeAt(), w1, x0, s);
+}
+
+Trajectory simulate(const PlantStep& step, const RopeController& controller, const RopeAt& rope, const Reference& w1,
+                    const Vec4& x0, const SimSettings& s) {
     const double ratio = s.Ts / s.dt;
     const long substeps = std::lround(ratio);
     if (!(s.dt > 0) || substeps < 1 || std::abs(ratio - static_cast<double>(substeps)) > 1e-9 * ratio)
@@ -75,14 +82,16 @@ Trajectory simulate(const PlantStep& step, const Controller& controller, const R
     double u = 0, w = 0;
     for (long i = 0; i <= n; ++i) {
         const double t = static_cast<double>(i) * s.dt;
+        const RopeMotion r = rope ? rope(t) : RopeMotion{std::numeric_limits<double>::quiet_NaN(), 0, 0};
         if (i % substeps == 0 && i < n) {  // sample, then hold u (ZOH) for one period
             w = w1(t);
-            u = controller(Eigen::Vector4d(x(1), x(2), x(3), w));
+            u = controller(Eigen::Vector4d(x(1), x(2), x(3), w), r.l);
         }
         tr.t.push_back(t);
         tr.x.push_back(x);
         tr.u.push_back(u);
         tr.w1.push_back(w);
+        if (rope) tr.rope.push_back(r);
         if (i < n) x = step(t, x, u, s.dt);
     }
     return tr;

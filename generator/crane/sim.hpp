@@ -50,6 +50,7 @@ struct Trajectory {
     std::vector<Vec4> x;
     std::vector<double> u;
     std::vector<double> w1;
+    std::vector<RopeMotion> rope;  // per sub-step on a hoisting plant; empty on a constant rope
     int substeps = 0;  // sub-steps per sampling period: x[k * substeps] is sample k
 };
 
@@ -69,8 +70,16 @@ Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h);
 // x(t + h) from x(t) with u held over the step: how simulate advances a plant.
 using PlantStep = std::function<Vec4(double t, const Vec4& x, double u, double h)>;
 
-// Samples theta = (x1, x2, x3, w1(t_k)) every Ts, applies controller(theta) until the next
-// sample. Throws InputError on bad settings (Ts not a multiple of dt, t_end <= 0).
+// The rope at time t (a hoist drive's plan).
+using RopeAt = std::function<RopeMotion(double t)>;
+
+// The one sampling loop: samples theta = (x1, x2, x3, w1(t_k)) and the rope length l(t_k) every
+// Ts, applies controller(theta, l) until the next sample, and records rope(t) per sub-step. With
+// rope empty (a constant rope) the controller sees l = NaN and nothing is recorded. Throws
+// InputError on bad settings (Ts not a multiple of dt, t_end <= 0).
+Trajectory simulate(const PlantStep& step, const RopeController& controller, const RopeAt& rope, const Reference& w1,
+                    const Vec4& x0, const SimSettings& settings);
+// The same with a controller blind to the rope, on a constant rope.
 Trajectory simulate(const PlantStep& step, const Controller& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& settings);
 // The same with rk4_step on the plant.

@@ -65,6 +65,43 @@ Controller shaped_velocity_controller(const VelocityLoop& loop, const ZVShaper& 
     };
 }
 
+namespace {
+
+// A change of the reference whose second impulse is still to come (in part).
+struct PendingStep {
+    double delta, A2;  // the change of w1 and the second impulse's weight
+    std::size_t n;  // the second impulse at (n + f) Ts after the change, split over n and n + 1
+    double f;
+    std::size_t age = 0;  // samples since the change
+    // The part of delta A2 not yet delivered at this sample.
+    double held_back() const { return delta * A2 * (age < n ? 1 : age == n ? f : 0); }
+};
+
+}  // namespace
+
+RopeController scheduled_zv_controller(const CraneProblem& model, double Ts) {
+    const VelocityLoop loop = velocity_loop(model);
+    struct State {
+        double w = 0;  // the reference of the last sample (0 before the run)
+        std::vector<PendingStep> pending;
+    };
+    const auto st = std::make_shared<State>();
+    return [model, loop, Ts, st](const Eigen::Vector4d& theta, double l) {
+        if (theta(3) != st->w) {
+            const ZVShaper z = zv_shaper(closed_loop_sway_mode(at_rope_length(model, l), loop, Ts));
+            const double delay = z.T2 / Ts, n = std::floor(delay);
+            st->pending.push_back({theta(3) - st->w, z.A2, static_cast<std::size_t>(n), delay - n});
+            st->w = theta(3);
+        }
+        double held_back = 0;
+        for (PendingStep& s : st->pending) held_back += s.held_back(), ++s.age;
+        st->pending.erase(
+            std::remove_if(st->pending.begin(), st->pending.end(), [](const PendingStep& s) { return s.age > s.n; }),
+            st->pending.end());
+        return loop.force(st->w - held_back, theta(0));
+    };
+}
+
 Controller zv_controller(const CraneProblem& model, double Ts) {
     const VelocityLoop loop = velocity_loop(model);
     return shaped_velocity_controller(loop, zv_shaper(closed_loop_sway_mode(model, loop, Ts)), Ts);

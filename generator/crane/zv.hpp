@@ -57,4 +57,13 @@ Controller shaped_velocity_controller(const VelocityLoop& loop, const ZVShaper& 
 // of its closed_loop_sway_mode.
 Controller zv_controller(const CraneProblem& model, double Ts);
 
+// ZV shaping scheduled on the rope length: each change of w1 enters through its own two
+// impulses, those of the shaper designed at the rope length measured at the sample the change
+// enters (closed_loop_sway_mode of at_rope_length(model, l) under velocity_loop(model)). An
+// impulse pair is not re-timed once issued: its second impulse is to cancel the sway its first
+// one started, at the period the rope had then; splitting it as the rope moves would leave
+// neither half cancelling anything. The fractional delay as in shaped_velocity_controller; with a
+// constant rope this is zv_controller to rounding. Stateful: one instance per run.
+RopeController scheduled_zv_controller(const CraneProblem& model, double Ts);
+
 }  // namespace empcc

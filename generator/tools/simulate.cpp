@@ -16,7 +16,26 @@ CraneProblem load_crane(const std::string& path, const char* what) {
     return load_crane_problem(path);
 }
 
+// The runs on a hoisting plant. The jog step of the controllers scheduled on the rope is alpha(l)
+// of the file at the measured length; mpc_fixed, blind to the rope, jogs at the alpha of its own
+// length, as the file's controller does today.
+std::vector<ControllerSpec> hoisting_specs(const SimulationSetup& s) {
+    const AlphaAt alpha = [schedule = *s.alpha_schedule](double l) { return schedule.at(l); };
+    const double Ts = s.problem.mpc.Ts;
+    std::vector<ControllerSpec> specs;
+    for (const std::string& n : s.inputs.controllers) {
+        if (n == "mpc") specs.push_back({n, {}, std::nullopt, [&s] { return reformed_mpc(s.problem); }, alpha});
+        if (n == "mpc_fixed") specs.push_back({n, [&s] { return online_mpc_fast(s.qp); }, std::nullopt});
+        if (n == "zv")
+            specs.push_back({n, {}, std::nullopt, [&s, Ts] { return scheduled_zv_controller(s.problem, Ts); }, alpha});
+        // explicit: the family generated for the hoist's range plugs in here as {n, {}, std::nullopt,
+        // its make_rope, its alpha_at}; resolve_controllers refuses it until then.
+    }
+    return specs;
+}
+
 std::vector<ControllerSpec> controller_specs(const SimulationSetup& s, const Simulation& sim) {
+    if (s.hoisting()) return hoisting_specs(s);
     std::vector<ControllerSpec> specs;
     const auto& reduced = sim.reduced;
     const std::optional<double> own_alpha = reduced ? std::optional<double>(reduced->alpha) : std::nullopt;
@@ -65,15 +84,42 @@ bool SimulationSetup::wants_explicit() const {
     return std::count(inputs.controllers.begin(), inputs.controllers.end(), "explicit") > 0;
 }
 
+std::vector<std::string> resolve_controllers(const std::vector<std::string>& wanted, const SimulationSetup& s) {
+    const bool all = std::count(wanted.begin(), wanted.end(), "all") > 0;
+    std::vector<std::string> out;
+    for (const char* c : {"mpc", "mpc_fixed", "explicit", "zv"}) {
+        const bool named = std::count(wanted.begin(), wanted.end(), c) > 0;
+        const bool allowed = s.hoisting() ? std::string(c) != "explicit" : std::string(c) != "mpc_fixed";
+        if (all ? allowed : named) out.push_back(c);
+    }
+    const CraneProblem& hoist_file = s.problem.hoist ? s.problem : s.plant_problem;
+    if (std::count(out.begin(), out.end(), "explicit") && hoist_file.hoist)
+        throw OptionError("--controller explicit: " + hoist_file.source +
+                          " has a \"hoist\" section, and the explicit controller for its range of rope lengths (a "
+                          "family scheduled on the measured rope length) is not generated yet; run mpc, mpc_fixed, zv");
+    if (std::count(out.begin(), out.end(), "mpc_fixed") && !s.hoisting())
+        throw OptionError(
+            "--controller mpc_fixed: the MPC frozen at the file's rope length is a reference for runs "
+            "while hoisting, and " +
+            s.plant_problem.source + " has no \"hoist\" section (on a constant rope it is mpc)");
+    if (out.empty()) throw OptionError("--controller: empty");
+    return out;
+}
+
 SimulationSetup prepare_simulation(const SimulationInputs& inputs) {
     SimulationSetup s;
     s.inputs = inputs;
     s.problem = load_crane(inputs.file, "FILE");
     s.plant_problem = inputs.plant.empty() ? s.problem : load_crane(inputs.plant, "--plant");
     s.script = inputs.events.empty() ? paper_jog_script() : read_operator_script(inputs.events);
-    refuse_hoist_events(s.script, s.plant_problem, "simulate");
+    check_hoist_events(s.script, s.plant_problem);
+    s.inputs.controllers = resolve_controllers(inputs.controllers, s);
     s.alpha = solve_alpha(release_problem(s.problem), s.problem.dx_max);
     s.qp = load_problem(inputs.file).mpqp;
+    if (s.hoisting()) {
+        const HoistSettings& h = *s.plant_problem.hoist;
+        s.alpha_schedule = alpha_schedule(s.problem, {h.l_min, h.l_max}, inputs.threads);
+    }
     return s;
 }
 
@@ -88,7 +134,8 @@ Simulation run_simulation(const SimulationSetup& setup, const std::string& expli
         }
     }
     const std::vector<ControllerSpec> specs = controller_specs(setup, sim);
-    sim.plant = nonlinear_plant(setup.plant_problem.crane);
+    sim.plant = setup.hoisting() ? ScenarioPlant(hoisting_plant(setup.plant_problem, setup.script))
+                                 : ScenarioPlant(nonlinear_plant(setup.plant_problem.crane));
     const auto t0 = std::chrono::steady_clock::now();
     const CraneProblem& pb = setup.problem;
     sim.runs =

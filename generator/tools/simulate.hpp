@@ -4,6 +4,7 @@
 #pragma once
 #include "crane/alpha.hpp"
 #include "crane/scenario.hpp"
+#include "crane/schedule.hpp"
 #include "crane/sim.hpp"
 #include "pipeline/pipeline.hpp"
 #include "tools/native.hpp"
@@ -38,7 +39,8 @@ struct ReducedFormulation {
     double alpha = 0;
 };
 
-// The files and choices of a simulation; controllers: a subset of mpc, explicit, zv in that order.
+// The files and choices of a simulation; controllers: a subset of mpc, mpc_fixed, explicit, zv in
+// that order, or "all" (resolve_controllers).
 struct SimulationInputs {
     std::string file;  // crane file of the controllers
     std::string plant;  // crane file of the simulated plant ("": file)
@@ -52,17 +54,31 @@ struct SimulationSetup {
     SimulationInputs inputs;
     CraneProblem problem, plant_problem;
     OperatorScript script;
-    AlphaResult alpha;
+    AlphaResult alpha;  // at the file's rope length
     MpQP qp;  // of file
+    // On a hoisting plant (the plant file has a "hoist" section): alpha(l) of file over the hoist's
+    // range, the operator's jog step at the measured rope length in every run.
+    std::optional<AlphaSchedule> alpha_schedule;
+    bool hoisting() const { return plant_problem.hoist.has_value(); }
     bool wants_explicit() const;
 };
+// The runs on a hoisting plant: mpc is the full online MPC re-formed at the measured rope length
+// every sample (the fidelity reference), mpc_fixed the file's MPC frozen at its rope length (and
+// its alpha), zv the ZV baseline scheduled on the rope length; the script's hoist events are
+// obeyed.
 SimulationSetup prepare_simulation(const SimulationInputs& inputs);
+
+// The controllers to run: "all" is every one the plant allows (mpc, explicit, zv on a constant
+// rope; mpc, mpc_fixed, zv on a hoisting plant). OptionError for explicit where a file has a hoist
+// (the controller family for a range of rope lengths is not generated yet) and for mpc_fixed on a
+// constant rope (there it is mpc).
+std::vector<std::string> resolve_controllers(const std::vector<std::string>& wanted, const SimulationSetup& setup);
 
 struct Simulation {
     std::optional<NativeController> native;  // with explicit
     std::optional<ReducedFormulation> reduced;
     CallCounts counts;
-    Plant plant;
+    ScenarioPlant plant;
     std::vector<ScenarioRun> runs;
     double seconds = 0;  // of the runs
 };
