@@ -13,6 +13,7 @@ add_executable(empcc_tests
   test_alpha.cpp
   test_sim.cpp
   test_hoist.cpp
+  test_hoist_runs.cpp
   test_zv_scenario.cpp
   test_verify.cpp
   test_runtime.cpp

@@ -13,9 +13,10 @@ namespace empcc {
 // The full online MPC re-formed every sample at the measured rope length l: build_crane_qp of
 // at_rope_length(model, l) in mpQP form, solved as online_mpc_fast solves it (the KKT-checked
 // dual QP, the reference QP where the check fails). Nothing is cached, not even for an unchanged
-// l: re-forming is the cost of being exact (on the paper crane, p = 100, c = 50: about 6 ms a
-// sample, the solve itself a fraction of a millisecond). InputError for a rope length that is not
-// finite and positive (a run on a constant rope measures none).
+// l: on the paper crane (p = 100, c = 50) a sample costs about 1 ms, against 0.1-0.4 ms for the
+// solve alone at a fixed length (building the QP about 0.25 ms, the dual QP's factorisation the
+// rest): 1.5 s for a 15 s run. InputError for a rope length that is not finite and positive (a run
+// on a constant rope measures none).
 RopeController reformed_mpc(const CraneProblem& model);
 
 // alpha(l): the bracketing root of (19) (alpha_by_bracketing) at the rope lengths of a grid,
