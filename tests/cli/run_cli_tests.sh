@@ -188,8 +188,20 @@ done
 printf '{"t_end": 5, "events": [{"t": 1, "button": "up"}]}' > "$tmp/bad_events.json"
 expect 2 "bad_events.json: events\[0\].button = \"up\": must be \"forward\", \"backward\" or \"release\"" -- \
   "$empcc" simulate "$small" --controller zv --events "$tmp/bad_events.json" -o "$tmp/simbad"
-expect 1 "--controller mpc,foo: 'foo' is not one of mpc, explicit, zv, all" -- \
+expect 1 "--controller mpc,foo: 'foo' is not one of mpc, mpc_fixed, explicit, zv, all" -- \
   "$empcc" simulate "$small" --controller mpc,foo -o "$tmp/simbad"
+# A crane file with a hoist: the script's hoist commands obeyed, the rope in the CSV, the metrics
+# and a figure; the explicit controller refused (its family is not generated yet), and so are
+# hoist commands for a file without a hoist.
+hoist=$src/examples/paper_crane_hoist.json
+expect 0 "^\| ZV input shaping \|.*\| 0\.500 - 3\.000 \|$" -- \
+  "$empcc" simulate "$hoist" --events "$src/examples/jog_lowering.json" --controller zv -o "$tmp/simhoist"
+[ "$(head -1 "$tmp/simhoist/zv.csv")" = "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot,l" ] &&
+  [ -s "$tmp/simhoist/rope_length.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: hoisting simulate"; }
+expect 1 "--controller explicit: .*paper_crane_hoist.json has a \"hoist\" section, .*is not generated yet" -- \
+  "$empcc" simulate "$hoist" --controller explicit -o "$tmp/simbad"
+expect 2 "jog_lowering.json: events\[1\]: a hoist command, but the crane file .* has no \"hoist\" section" -- \
+  "$empcc" simulate "$small" --controller zv --events "$src/examples/jog_lowering.json" -o "$tmp/simbad"
 expect 2 "gendi: the controller was generated from another file" -- \
   "$empcc" simulate "$small" --controller explicit --explicit "$tmp/gendi" -o "$tmp/simbad"
 expect 2 "double_integrator_mpqp.json: --plant must be a crane file" -- \
