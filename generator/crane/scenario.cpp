@@ -324,8 +324,13 @@ std::string style(const std::string& controller) {
     return "lc rgb '#707070' lw 2 dt 4";  // zv
 }
 
-std::string label(const std::string& controller) {
-    if (controller == "mpc") return "MPC (online QP)";
+// A run's name in legends and tables; on a hoisting plant mpc and zv are the rope-scheduled
+// references of simulate (tools/simulate.hpp).
+std::string label(const ScenarioRun& run) {
+    const std::string& controller = run.controller;
+    const bool hoisting = !run.trajectory.rope.empty();
+    if (controller == "mpc") return hoisting ? "MPC re-formed at l(t) (online QP)" : "MPC (online QP)";
+    if (controller == "zv" && hoisting) return "ZV input shaping scheduled on l(t)";
     if (controller == "explicit") return "explicit MPC (generated C)";
     if (controller == "mpc_reduced") return "MPC, reduced formulation (online QP)";
     if (controller == "mpc_fixed") return "MPC at the file's rope length (online QP)";
@@ -366,7 +371,7 @@ std::string plot_command(const std::vector<ScenarioRun>& runs, const Figure& f, 
     for (const ScenarioRun& r : runs) {
         g << sep << gnuplot_file((std::filesystem::path(dir) / (r.controller + ".csv")).string())
           << " every ::1 using 1:" << f.column << " with lines " << style(r.controller) << " title "
-          << gnuplot_quote(label(r.controller));
+          << gnuplot_quote(label(r));
         sep = ", \\\n     ";
     }
     if (f.reference && !runs.empty())
@@ -443,7 +448,7 @@ std::string metrics_markdown(const std::vector<ScenarioRun>& runs, double dx_max
         std::string releases;
         for (const ReleaseMetrics& rel : x.releases)
             releases += (releases.empty() ? "" : "; ") + fixed(rel.max, 3) + " / " + fixed(rel.final, 3);
-        m << "| " << label(r.controller) << " | " << fixed(x.max_abs_u, 2) << " | " << fixed(x.max_abs_xdot, 4) << " | "
+        m << "| " << label(r) << " | " << fixed(x.max_abs_u, 2) << " | " << fixed(x.max_abs_xdot, 4) << " | "
           << fixed(x.force_excess, 3) << " N / " << fixed(x.velocity_excess, 4) << " m/s | " << t95_text(x) << " | "
           << fixed(x.sway_pressed, 4) << " | " << (releases.empty() ? "-" : releases) << " | "
           << fixed(x.residual_sway, 5) << " |";

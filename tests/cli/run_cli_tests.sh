@@ -194,7 +194,7 @@ expect 1 "--controller mpc,foo: 'foo' is not one of mpc, mpc_fixed, explicit, zv
 # and a figure; the explicit controller refused (its family is not generated yet), and so are
 # hoist commands for a file without a hoist.
 hoist=$src/examples/paper_crane_hoist.json
-expect 0 "^\| ZV input shaping \|.*\| 0\.500 - 3\.000 \|$" -- \
+expect 0 "^\| ZV input shaping scheduled on l\(t\) \|.*\| 0\.500 - 3\.000 \|$" -- \
   "$empcc" simulate "$hoist" --events "$src/examples/jog_lowering.json" --controller zv -o "$tmp/simhoist"
 [ "$(head -1 "$tmp/simhoist/zv.csv")" = "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot,l" ] &&
   [ -s "$tmp/simhoist/rope_length.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: hoisting simulate"; }
