@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
             "|\n|---|---|---|---|---|\n");
         const RopeController rule = [&] {
             std::vector<Controller> m;
-            for (double l : c.grid.lengths) m.push_back(full_mpc(at_length(pb, l)).controller);
+            for (double l : c.grid.lengths) m.push_back(full_mpc(at_rope_length(pb, l)).controller);
             return scheduled_controller(c.grid, m);
         }();
         auto alpha = [&](double l) { return c.grid.alpha_at(l); };

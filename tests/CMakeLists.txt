@@ -14,6 +14,7 @@ add_executable(empcc_tests
   test_sim.cpp
   test_hoist.cpp
   test_family_schedule.cpp
+  test_hoist_runs.cpp
   test_zv_scenario.cpp
   test_verify.cpp
   test_runtime.cpp

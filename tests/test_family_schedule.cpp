@@ -101,7 +101,7 @@ TEST_CASE("check_length: the full MPC at l itself meets the targets, one designe
           "[family_schedule]") {
     const CraneProblem pb = lab_rig();
     const double l = 0.35;
-    const LengthMpc own = full_mpc(at_length(pb, l)), other = full_mpc(at_length(pb, 1.2));
+    const LengthMpc own = full_mpc(at_rope_length(pb, l)), other = full_mpc(at_rope_length(pb, 1.2));
     auto with = [](const LengthMpc& m) {
         return RopeController([c = m.controller](const Eigen::Vector4d& th, double) { return c(th); });
     };

@@ -17,7 +17,7 @@ void say(const FamilyOptions& o, const std::string& line) {
 
 BudgetedController member(const LoadedProblem& problem, const FamilyOptions& o, double l, std::size_t k,
                           std::size_t share) {
-    const LoadedProblem at = crane_problem(problem.path, at_length(problem.crane, l));
+    const LoadedProblem at = crane_problem(problem.path, at_rope_length(problem.crane, l));
     ExploreOptions eo = o.explore;
     eo.flash_budget = share;
     eo.cache_dir = o.cache_dir.empty() ? "" : o.cache_dir + "/l" + std::to_string(k);

@@ -63,16 +63,10 @@ RopeController scheduled_controller(const RopeGrid& grid, std::vector<Controller
     };
 }
 
-CraneProblem at_length(const CraneProblem& pb, double l) {
-    CraneProblem at = pb;
-    at.crane.l = l;
-    return at;
-}
-
 LengthMpc full_mpc(const CraneProblem& pb) {
     LengthMpc m;
     m.controller = online_mpc_fast(to_mpqp(build_crane_qp(pb), pb.domain));
-    m.alpha = solve_alpha(release_problem(pb), pb.dx_max).alpha;
+    m.alpha = alpha_by_bracketing(release_problem(pb), pb.dx_max).alpha;  // solve_alpha's answer, without Ipopt
     return m;
 }
 
@@ -114,7 +108,7 @@ std::string missed(const RopeCheck& c, const CraneProblem& pb, const RopeTargets
 
 RopeCheck check_length(const CraneProblem& pb, double l, const RopeController& scheduled,
                        const std::function<double(double)>& alpha_at, const RopeTargets& targets) {
-    const CraneProblem at = at_length(pb, l);
+    const CraneProblem at = at_rope_length(pb, l);
     const LengthMpc full = full_mpc(at);
     // Where a member's QP is infeasible the generated family answers U_SAFE (NO_REGION): so does
     // this run, and the length misses the targets.
@@ -154,7 +148,7 @@ class MpcCache {
     explicit MpcCache(const CraneProblem& pb) : pb_(pb) {}
     const LengthMpc& at(double l) {
         auto it = cache_.find(l);
-        if (it == cache_.end()) it = cache_.emplace(l, full_mpc(at_length(pb_, l))).first;
+        if (it == cache_.end()) it = cache_.emplace(l, full_mpc(at_rope_length(pb_, l))).first;
         return it->second;
     }
     RopeController rule(RopeGrid& grid) {

@@ -65,8 +65,6 @@ struct RopeCheck {
 RopeCheck check_length(const CraneProblem& pb, double l, const RopeController& scheduled,
                        const std::function<double(double)>& alpha_at, const RopeTargets& targets);
 
-// pb with the rope at l: its crane.l, and nothing else changed.
-CraneProblem at_length(const CraneProblem& pb, double l);
 // The full online MPC of pb (the KKT-checked dual QP, online_mpc_fast) and its alpha (19).
 struct LengthMpc {
     Controller controller;
