@@ -72,13 +72,25 @@ foreach(variant IN ITEMS tf:float:GEN td:double:GEN tq:q31:GEN to:float:OP sb:fl
   list(APPEND EMPCC_GENERATED_C ${dir}/${prefix}_mpc.c)
   list(APPEND EMPCC_GENERATED_DIRS ${dir})
 endforeach()
+# A rope-length family (the lab rig with a hoist, prefix fam): its members' count is the
+# generator's choice, so the family's config header stands for the output.
+set(EMPCC_FAMILY_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/lab_rig_hoist.json)
+set(EMPCC_FAMILY_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated_fam)
+add_custom_command(
+  OUTPUT ${EMPCC_FAMILY_DIR}/fam_mpc_config.h
+  COMMAND $<TARGET_FILE:empcc> generate ${EMPCC_FAMILY_CONFIG} -o ${EMPCC_FAMILY_DIR} --prefix fam --flash-budget 24000 -q > ${EMPCC_FAMILY_DIR}.txt
+  DEPENDS empcc ${EMPCC_FAMILY_CONFIG}
+  COMMENT "empcc generate fam (a rope-length family)")
+add_custom_target(generated_family DEPENDS ${EMPCC_FAMILY_DIR}/fam_mpc_config.h)
+add_dependencies(empcc_tests generated_family)
 add_library(generated_controllers STATIC ${EMPCC_GENERATED_C})
 target_include_directories(generated_controllers PUBLIC ${EMPCC_GENERATED_DIRS})
 target_compile_options(generated_controllers PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow)
 target_link_libraries(empcc_tests PRIVATE generated_controllers)
 target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CONFIG}" EMPCC_SIM_CONFIG="${EMPCC_SIM_CONFIG}"
   EMPCC_OP_CONFIG="${EMPCC_OP_CONFIG}"
-  EMPCC_SIM_CONTROLLER_DIR="${CMAKE_CURRENT_BINARY_DIR}/generated_sb" EMPCC_GENERATED_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  EMPCC_SIM_CONTROLLER_DIR="${CMAKE_CURRENT_BINARY_DIR}/generated_sb" EMPCC_GENERATED_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+  EMPCC_FAMILY_CONFIG="${EMPCC_FAMILY_CONFIG}" EMPCC_FAMILY_DIR="${EMPCC_FAMILY_DIR}")
 
 # empcc verify on the float controllers above against the online QP (20,000 random samples
 # instead of the default 100,000 to keep ctest short).

@@ -188,11 +188,8 @@ TEST_CASE("hoist runs: ZV scheduled on l(t) leaves less sway than ZV designed at
     }
 }
 
-TEST_CASE("hoist runs: simulate refuses explicit on a hoist file, and hoist commands without a hoist", "[hoist_runs]") {
+TEST_CASE("hoist runs: simulate refuses mpc_fixed and hoist commands without a hoist", "[hoist_runs]") {
     const std::string hoist_file = examples + "paper_crane_hoist.json", plain = examples + "paper_crane.json";
-    CHECK_THROWS_AS(prepare_simulation({hoist_file, "", "", {"explicit"}, 2}), OptionError);
-    CHECK_THROWS_WITH(prepare_simulation({hoist_file, "", "", {"mpc", "explicit"}, 2}),
-                      Catch::Contains("--controller explicit: ") && Catch::Contains("is not generated yet"));
     CHECK_THROWS_WITH(prepare_simulation({plain, "", "", {"mpc_fixed"}, 2}),
                       Catch::Contains("--controller mpc_fixed: ") && Catch::Contains("has no \"hoist\" section"));
     CHECK_THROWS_WITH(prepare_simulation({plain, "", examples + "jog_lowering.json", {"mpc"}, 2}),
@@ -200,7 +197,7 @@ TEST_CASE("hoist runs: simulate refuses explicit on a hoist file, and hoist comm
                           Catch::Contains("has no \"hoist\" section"));
     SimulationSetup s;
     s.problem = s.plant_problem = load_crane_problem(hoist_file);
-    CHECK(resolve_controllers({"all"}, s) == std::vector<std::string>{"mpc", "mpc_fixed", "zv"});
+    CHECK(resolve_controllers({"all"}, s) == std::vector<std::string>{"mpc", "mpc_fixed", "explicit", "zv"});
     s.problem = s.plant_problem = load_crane_problem(plain);
     CHECK(resolve_controllers({"all"}, s) == std::vector<std::string>{"mpc", "explicit", "zv"});
     OperatorScript start_at = paper_jog_script();
@@ -241,4 +238,35 @@ TEST_CASE("hoist runs: the CSV's rope length column follows the drive", "[hoist_
     CHECK(lo == 0.5);
     CHECK(hi == 3.0);
     std::filesystem::remove(path);
+}
+
+TEST_CASE("hoist runs: the generated family in the loop follows the MPC re-formed at l(t)", "[hoist_runs]") {
+    // The lab rig's family (tests/CMakeLists.txt: generated_fam) while the load is lowered from
+    // 0.3 to 1.2 m during the jog. Targets of issue 34 for hoisting: overshoot within 0.03 m of
+    // the reference, residual sway at most its + 0.002 rad.
+    const std::string script = (empcc_test::scratch_dir() / "family_lowering.json").string();
+    std::ofstream(script) << R"({"t_end": 15, "initial_rope": 0.3, "events": [{"t": 1, "button": "forward"},
+        {"t": 1.001, "hoist": "down"}, {"t": 7, "button": "release"}]})";
+    const SimulationSetup setup = prepare_simulation({EMPCC_FAMILY_CONFIG, "", script, {"mpc", "explicit"}, 2});
+    const Simulation sim = run_simulation(setup, EMPCC_FAMILY_DIR, "fam");
+    REQUIRE(sim.native);
+    CHECK(sim.native->family());
+    REQUIRE(sim.runs.size() == 2);
+    const RunMetrics &mpc = sim.runs[0].metrics, &fam = sim.runs[1].metrics;
+    CHECK(sim.runs[1].controller == "explicit");
+    CHECK(fam.rope_min == Approx(0.3));
+    CHECK(fam.rope_max == Approx(1.2));
+    REQUIRE(mpc.releases.size() == 1);
+    REQUIRE(fam.releases.size() == 1);
+    CHECK(std::abs(fam.releases[0].max - mpc.releases[0].max) <= 0.03);
+    CHECK(fam.residual_sway <= mpc.residual_sway + 0.002);
+    CHECK(sim.counts.calls->load() == 750);  // 15 s at Ts = 0.02 s: every sample went to the family
+    CHECK(sim.counts.flagged->load() <= 7);  // a clamped theta now and then (measured 2), not as a rule
+    // While pressed the operator's w1 is the family's own alpha at the rope length of the sample.
+    const Trajectory& tr = sim.runs[1].trajectory;
+    for (double t : {2.0, 4.0, 6.0}) {
+        const std::size_t i = static_cast<std::size_t>(std::lround(t / 1e-3));
+        CAPTURE(t);
+        CHECK(tr.w1[i] == sim.native->alpha_at(tr.rope[i].l));
+    }
 }

@@ -16,10 +16,22 @@ CraneProblem load_crane(const std::string& path, const char* what) {
     return load_crane_problem(path);
 }
 
+// The generated family in the loop: scheduled on the measured rope length, jogging at its own
+// alpha(l) (<prefix>_mpc_alpha).
+ControllerSpec family_spec(const Simulation& sim) {
+    const CallCounts counts = sim.counts;
+    const NativeController& c = *sim.native;
+    return {"explicit",
+            {},
+            std::nullopt,
+            [&c, counts] { return rope_in_the_loop(c, [counts](int status) { counts.count(status); }); },
+            [&c](double l) { return c.alpha_at(l); }};
+}
+
 // The runs on a hoisting plant. The jog step of the controllers scheduled on the rope is alpha(l)
 // of the file at the measured length; mpc_fixed, blind to the rope, jogs at the alpha of its own
 // length, as the file's controller does today.
-std::vector<ControllerSpec> hoisting_specs(const SimulationSetup& s) {
+std::vector<ControllerSpec> hoisting_specs(const SimulationSetup& s, const Simulation& sim) {
     const AlphaAt alpha = [schedule = *s.alpha_schedule](double l) { return schedule.at(l); };
     const double Ts = s.problem.mpc.Ts;
     std::vector<ControllerSpec> specs;
@@ -28,14 +40,13 @@ std::vector<ControllerSpec> hoisting_specs(const SimulationSetup& s) {
         if (n == "mpc_fixed") specs.push_back({n, [&s] { return online_mpc_fast(s.qp); }, std::nullopt});
         if (n == "zv")
             specs.push_back({n, {}, std::nullopt, [&s, Ts] { return scheduled_zv_controller(s.problem, Ts); }, alpha});
-        // explicit: the family generated for the hoist's range plugs in here as {n, {}, std::nullopt,
-        // its make_rope, its alpha_at}; resolve_controllers refuses it until then.
+        if (n == "explicit") specs.push_back(family_spec(sim));
     }
     return specs;
 }
 
 std::vector<ControllerSpec> controller_specs(const SimulationSetup& s, const Simulation& sim) {
-    if (s.hoisting()) return hoisting_specs(s);
+    if (s.hoisting()) return hoisting_specs(s, sim);
     std::vector<ControllerSpec> specs;
     const auto& reduced = sim.reduced;
     const std::optional<double> own_alpha = reduced ? std::optional<double>(reduced->alpha) : std::nullopt;
@@ -45,7 +56,8 @@ std::vector<ControllerSpec> controller_specs(const SimulationSetup& s, const Sim
         if (n == "mpc" && reduced)
             specs.push_back({"mpc_reduced", [&reduced] { return online_mpc_fast(reduced->problem.mpqp); }, own_alpha});
         if (n == "zv") specs.push_back({n, [&s] { return zv_controller(s.problem, s.problem.mpc.Ts); }, std::nullopt});
-        if (n == "explicit")
+        if (n == "explicit" && sim.native->family()) specs.push_back(family_spec(sim));
+        if (n == "explicit" && !sim.native->family())
             specs.push_back(
                 {n, [&sim, counts] { return in_the_loop(*sim.native, [counts](int status) { counts.count(status); }); },
                  own_alpha});
@@ -89,14 +101,9 @@ std::vector<std::string> resolve_controllers(const std::vector<std::string>& wan
     std::vector<std::string> out;
     for (const char* c : {"mpc", "mpc_fixed", "explicit", "zv"}) {
         const bool named = std::count(wanted.begin(), wanted.end(), c) > 0;
-        const bool allowed = s.hoisting() ? std::string(c) != "explicit" : std::string(c) != "mpc_fixed";
+        const bool allowed = s.hoisting() || std::string(c) != "mpc_fixed";
         if (all ? allowed : named) out.push_back(c);
     }
-    const CraneProblem& hoist_file = s.problem.hoist ? s.problem : s.plant_problem;
-    if (std::count(out.begin(), out.end(), "explicit") && hoist_file.hoist)
-        throw OptionError("--controller explicit: " + hoist_file.source +
-                          " has a \"hoist\" section, and the explicit controller for its range of rope lengths (a "
-                          "family scheduled on the measured rope length) is not generated yet; run mpc, mpc_fixed, zv");
     if (std::count(out.begin(), out.end(), "mpc_fixed") && !s.hoisting())
         throw OptionError(
             "--controller mpc_fixed: the MPC frozen at the file's rope length is a reference for runs "

@@ -191,15 +191,12 @@ expect 2 "bad_events.json: events\[0\].button = \"up\": must be \"forward\", \"b
 expect 1 "--controller mpc,foo: 'foo' is not one of mpc, mpc_fixed, explicit, zv, all" -- \
   "$empcc" simulate "$small" --controller mpc,foo -o "$tmp/simbad"
 # A crane file with a hoist: the script's hoist commands obeyed, the rope in the CSV, the metrics
-# and a figure; the explicit controller refused (its family is not generated yet), and so are
-# hoist commands for a file without a hoist.
+# and a figure; hoist commands for a file without a hoist refused.
 hoist=$src/examples/paper_crane_hoist.json
 expect 0 "^\| ZV input shaping scheduled on l\(t\) \|.*\| 0\.500 - 3\.000 \|$" -- \
   "$empcc" simulate "$hoist" --events "$src/examples/jog_lowering.json" --controller zv -o "$tmp/simhoist"
 [ "$(head -1 "$tmp/simhoist/zv.csv")" = "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot,l" ] &&
   [ -s "$tmp/simhoist/rope_length.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: hoisting simulate"; }
-expect 1 "--controller explicit: .*paper_crane_hoist.json has a \"hoist\" section, .*is not generated yet" -- \
-  "$empcc" simulate "$hoist" --controller explicit -o "$tmp/simbad"
 expect 2 "jog_lowering.json: events\[1\]: a hoist command, but the crane file .* has no \"hoist\" section" -- \
   "$empcc" simulate "$small" --controller zv --events "$src/examples/jog_lowering.json" -o "$tmp/simbad"
 expect 2 "gendi: the controller was generated from another file" -- \
