@@ -66,5 +66,5 @@ set_target_properties(bench_reference_slices PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 
 add_executable(bench_family EXCLUDE_FROM_ALL bench_family.cpp)
 target_compile_options(bench_family PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(bench_family PRIVATE empcc_family)
+target_link_libraries(bench_family PRIVATE empcc_tools)
 set_target_properties(bench_family PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,47 +1,125 @@
-// The rope-length grid of a crane with a hoist (issue 34): the online stage's choice of lengths
-// and scheduling, and the scheduled rule's jog at every check length against the full MPC
-// designed there. Usage: bench_family CRANE_FILE [MAX_MEMBERS]
+// Issue 34's targets for a rope-length family. Two modes:
+//   bench_family CRANE_FILE [MAX_MEMBERS]   the online stage: the grid and scheduling it chooses,
+//                                           and the rule over full MPCs at 20 check lengths
+//   bench_family CRANE_FILE FAMILY_DIR      the generated family (empcc generate) at 20 check
+//                                           lengths, and the jog while lowering and raising
+// Each check length: the jog with the rope held there, against the full MPC designed at it.
+// Hoisting: the rope from l_min to l_max at the hoist's speed during the jog (and back), against
+// the MPC re-formed at l(t) every sample and ZV scheduled on l(t).
+#include "core/error.hpp"
 #include "crane/crane_file.hpp"
 #include "family/schedule.hpp"
+#include "tools/controller_trust.hpp"
+#include "tools/simulate.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <iostream>
+#include <string>
 
 using namespace empcc;
 
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void print_lengths(const CraneProblem& pb, const RopeGrid& grid, const RopeController& rule,
+                   const std::function<double(double)>& alpha) {
+    std::printf(
+        "\n| l [m] | overshoot / full MPC [m] | residual sway / full MPC [rad] | limits exceeded (N, m/s) | "
+        "targets |\n|---|---|---|---|---|\n");
+    int missed = 0;
+    for (double l : check_lengths(grid, pb.hoist->l_min, pb.hoist->l_max, 20)) {
+        const RopeCheck r = check_length(pb, l, rule, alpha, RopeTargets{});
+        missed += r.ok ? 0 : 1;
+        std::printf("| %.4f | %.3f / %.3f | %.5f / %.5f | %.3g, %.3g | %s%s |\n", l, r.overshoot, r.full_overshoot,
+                    r.scheduled.residual_sway, r.full.residual_sway, r.scheduled.force_excess,
+                    r.scheduled.velocity_excess, r.ok ? "met" : r.failed.c_str(),
+                    r.full_over ? " (the full MPC itself overshoots dx_max + 0.02 m: its horizon)" : "");
+    }
+    std::printf("fixed lengths: %d of 20 miss a target\n", missed);
+}
+
+int online_stage(const CraneProblem& pb, std::size_t max_members) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const GridChoice c =
+        choose_grid(pb, RopeTargets{}, max_members, [](const std::string& s) { std::cerr << "  grid: " << s << "\n"; });
+    std::printf("grid (%s, %.1f s): %s\n", c.met ? "targets met" : "TARGETS MISSED", seconds_since(t0), c.why.c_str());
+    std::vector<Controller> m;
+    for (std::size_t k = 0; k < c.grid.size(); ++k) {
+        std::printf("  l_%zu = %.4f m, alpha %.4f m/s\n", k, c.grid.lengths[k], c.grid.alphas[k]);
+        m.push_back(full_mpc(at_rope_length(pb, c.grid.lengths[k])).controller);
+    }
+    const RopeGrid grid = c.grid;
+    print_lengths(pb, grid, scheduled_controller(grid, m), [grid](double l) { return grid.alpha_at(l); });
+    return 0;
+}
+
+std::string script_file(const CraneProblem& pb, bool lowering) {
+    const HoistSettings& h = *pb.hoist;
+    const std::string path = std::string("/tmp/bench_family_") + (lowering ? "lowering" : "raising") + ".json";
+    std::ofstream(path) << "{\"t_end\": 15, \"initial_rope\": " << (lowering ? h.l_min : h.l_max)
+                        << ", \"events\": [{\"t\": 1, \"button\": \"forward\"}, {\"t\": 1.001, \"hoist\": \""
+                        << (lowering ? "down" : "up") << "\"}, {\"t\": 7, \"button\": \"release\"}]}";
+    return path;
+}
+
+void hoisting(const std::string& file, const CraneProblem& pb, const std::string& dir, bool lowering) {
+    const SimulationSetup s =
+        prepare_simulation({file, "", script_file(pb, lowering), {"mpc", "mpc_fixed", "explicit", "zv"}, 2});
+    const Simulation sim = run_simulation(s, dir, dir);
+    std::printf("\n%s %.4g -> %.4g m at %.3g m/s during the jog (%.1f s)\n%s", lowering ? "lowering" : "raising",
+                lowering ? pb.hoist->l_min : pb.hoist->l_max, lowering ? pb.hoist->l_max : pb.hoist->l_min,
+                pb.hoist->v_max, sim.seconds, metrics_markdown(sim.runs, pb.dx_max).c_str());
+    const RunMetrics &ref = sim.runs[0].metrics, &fam = sim.runs[2].metrics, &zv = sim.runs[3].metrics;
+    double ov = 0, ov_ref = 0;
+    for (const ReleaseMetrics& r : fam.releases) ov = std::max(ov, r.max);
+    for (const ReleaseMetrics& r : ref.releases) ov_ref = std::max(ov_ref, r.max);
+    std::printf(
+        "targets: overshoot %.3f m vs re-formed MPC %.3f m (within 0.03: %s); residual sway %.5f rad vs "
+        "%.5f + 0.002 (%s) and ZV's %.5f (%s)\n",
+        ov, ov_ref, std::abs(ov - ov_ref) <= 0.03 ? "met" : "MISSED", fam.residual_sway, ref.residual_sway,
+        fam.residual_sway <= ref.residual_sway + 0.002 ? "met" : "MISSED", zv.residual_sway,
+        fam.residual_sway < zv.residual_sway ? "met" : "MISSED");
+}
+
+int generated_family(const std::string& file, const CraneProblem& pb, const std::string& dir) {
+    const TrustedController t = load_controller_for(load_problem(file), dir, dir);
+    const NativeController& c = t.controller;
+    if (!c.family()) throw InputError(dir + ": not a family");
+    RopeGrid grid;
+    grid.scheduling = c.scheduling() == "blend" ? Scheduling::Blend : Scheduling::Select;
+    std::printf("family %s: %s, %zu members\n", dir.c_str(), c.scheduling().c_str(), c.members().size());
+    for (const LoadedMember& m : c.members()) {
+        grid.lengths.push_back(m.l);
+        grid.alphas.push_back(m.alpha);
+        std::printf("  %s: l = %.4f m, alpha %.4f m/s\n", m.prefix.c_str(), m.l, m.alpha);
+    }
+    print_lengths(pb, grid, rope_in_the_loop(c), [&c](double l) { return c.alpha_at(l); });
+    hoisting(file, pb, dir, true);
+    hoisting(file, pb, dir, false);
+    return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: bench_family CRANE_FILE [MAX_MEMBERS]\n");
+        std::fprintf(stderr, "usage: bench_family CRANE_FILE [MAX_MEMBERS | FAMILY_DIR]\n");
         return 1;
     }
     try {
         const CraneProblem pb = load_crane_problem(argv[1]);
-        const std::size_t max_members = argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 16;
-        const auto t0 = std::chrono::steady_clock::now();
-        const GridChoice c = choose_grid(pb, RopeTargets{}, max_members,
-                                         [](const std::string& s) { std::cerr << "  grid: " << s << "\n"; });
-        const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::printf("grid (%s, %.1f s): %s\n", c.met ? "targets met" : "TARGETS MISSED", secs, c.why.c_str());
-        for (std::size_t k = 0; k < c.grid.size(); ++k)
-            std::printf("  l_%zu = %.4f m, alpha %.4f m/s\n", k, c.grid.lengths[k], c.grid.alphas[k]);
-        std::printf(
-            "| l [m] | overshoot / full MPC [m] | residual sway / full MPC [rad] | limits exceeded (N, m/s) | ok "
-            "|\n|---|---|---|---|---|\n");
-        const RopeController rule = [&] {
-            std::vector<Controller> m;
-            for (double l : c.grid.lengths) m.push_back(full_mpc(at_rope_length(pb, l)).controller);
-            return scheduled_controller(c.grid, m);
-        }();
-        auto alpha = [&](double l) { return c.grid.alpha_at(l); };
-        for (double l : check_lengths(c.grid, pb.hoist->l_min, pb.hoist->l_max, 20)) {
-            const RopeCheck r = check_length(pb, l, rule, alpha, RopeTargets{});
-            std::printf("| %.4f | %.3f / %.3f | %.5f / %.5f | %.3g, %.3g | %s |\n", l, r.overshoot, r.full_overshoot,
-                        r.scheduled.residual_sway, r.full.residual_sway, r.scheduled.force_excess,
-                        r.scheduled.velocity_excess, r.ok ? "yes" : r.failed.c_str());
-        }
+        if (!pb.hoist) throw InputError(std::string(argv[1]) + ": no hoist section");
+        const std::string arg = argc > 2 ? argv[2] : "16";
+        if (arg.find_first_not_of("0123456789") == std::string::npos)
+            return online_stage(pb, std::strtoul(arg.c_str(), nullptr, 10));
+        return generated_family(argv[1], pb, arg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_family: %s\n", e.what());
         return 2;

@@ -90,11 +90,18 @@ TEST_CASE("select runs one member with w1 as given", "[family_schedule]") {
 TEST_CASE("check lengths: the grid's midpoints among lengths spread over the range", "[family_schedule]") {
     const RopeGrid g = grid3(Scheduling::Blend);
     const std::vector<double> l = check_lengths(g, 0.5, 4.0, 20);
-    REQUIRE(l.size() == 20);
+    REQUIRE(l.size() >= 20);
     CHECK(std::is_sorted(l.begin(), l.end()));
     CHECK(l.front() == 0.5);
     CHECK(l.back() == Approx(4.0).epsilon(1e-15));
     for (double m : {std::sqrt(0.5), 2.0}) CHECK(std::find(l.begin(), l.end(), m) != l.end());
+    // A spread point on a midpoint (sqrt(0.5 * 2) = 1 is both for the grid 0.5, 2 and 3 spread
+    // points) is not counted twice.
+    RopeGrid two;
+    two.lengths = {0.5, 2.0};
+    const std::vector<double> l4 = check_lengths(two, 0.5, 2.0, 4);
+    CHECK(l4.size() >= 4);
+    CHECK(std::adjacent_find(l4.begin(), l4.end()) == l4.end());
 }
 
 TEST_CASE("check_length: the full MPC at l itself meets the targets, one designed for another rope not",

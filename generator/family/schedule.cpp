@@ -265,15 +265,20 @@ GridChoice choose_grid(const CraneProblem& pb, const RopeTargets& targets, std::
 }
 
 std::vector<double> check_lengths(const RopeGrid& grid, double l_min, double l_max, std::size_t n) {
-    std::vector<double> l;
-    for (std::size_t k = 0; k + 1 < grid.size(); ++k) l.push_back(std::sqrt(grid.lengths[k] * grid.lengths[k + 1]));
-    const std::size_t spread = n > l.size() ? n - l.size() : 0;
-    for (std::size_t i = 0; i < spread; ++i) {
-        const double f = spread == 1 ? 0.5 : static_cast<double>(i) / static_cast<double>(spread - 1);
-        l.push_back(l_min * std::pow(l_max / l_min, f));
+    std::vector<double> mids;
+    for (std::size_t k = 0; k + 1 < grid.size(); ++k) mids.push_back(std::sqrt(grid.lengths[k] * grid.lengths[k + 1]));
+    // More spread points until n distinct lengths: a spread point may fall on a midpoint.
+    for (std::size_t spread = n > mids.size() ? n - mids.size() : 0;; ++spread) {
+        std::vector<double> l = mids;
+        for (std::size_t i = 0; i < spread; ++i) {
+            const double f = spread == 1 ? 0.5 : static_cast<double>(i) / static_cast<double>(spread - 1);
+            l.push_back(l_min * std::pow(l_max / l_min, f));
+        }
+        std::sort(l.begin(), l.end());
+        l.erase(std::unique(l.begin(), l.end(), [](double a, double b) { return std::abs(a - b) <= 1e-9 * b; }),
+                l.end());
+        if (l.size() >= n || spread > 4 * n) return l;
     }
-    std::sort(l.begin(), l.end());
-    return l;
 }
 
 }  // namespace empcc

@@ -86,8 +86,8 @@ struct GridChoice {
 GridChoice choose_grid(const CraneProblem& pb, const RopeTargets& targets, std::size_t max_members,
                        const std::function<void(const std::string&)>& progress);
 
-// n lengths spread geometrically over [l_min, l_max] and the grid's midpoints, sorted: where a
-// family is checked after generation.
+// The grid's midpoints and lengths spread geometrically over [l_min, l_max], sorted, at least n
+// distinct ones (a spread point on a midpoint counts once): where a family is checked.
 std::vector<double> check_lengths(const RopeGrid& grid, double l_min, double l_max, std::size_t n);
 
 }  // namespace empcc
