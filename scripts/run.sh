@@ -53,3 +53,12 @@ echo "== empcc simulate examples/paper_crane.json --plant examples/paper_crane_e
 build/empcc simulate examples/paper_crane.json --plant examples/paper_crane_errors.json --explicit build/paper_crane -o build/sim_errors
 echo "== empcc plot build/paper_crane/crane_formulation.json -o build/slice_paper_crane.png"
 build/empcc plot build/paper_crane/crane_formulation.json -o build/slice_paper_crane.png
+# The paper crane with a hoist (rope 0.5 to 3 m): one controller for the whole range, a family of
+# explicit controllers scheduled on the measured rope length, verified at each member's length
+# and between them, and simulated while the load is lowered and raised during the jog.
+echo "== empcc generate examples/paper_crane_hoist.json -o build/paper_crane_hoist"
+build/empcc generate examples/paper_crane_hoist.json -o build/paper_crane_hoist
+echo "== empcc simulate examples/paper_crane_hoist.json --events examples/jog_lowering.json --explicit build/paper_crane_hoist -o build/sim_lowering"
+build/empcc simulate examples/paper_crane_hoist.json --events examples/jog_lowering.json --explicit build/paper_crane_hoist -o build/sim_lowering
+echo "== empcc simulate examples/paper_crane_hoist.json --events examples/jog_raising.json --explicit build/paper_crane_hoist -o build/sim_raising"
+build/empcc simulate examples/paper_crane_hoist.json --events examples/jog_raising.json --explicit build/paper_crane_hoist -o build/sim_raising
