@@ -47,23 +47,24 @@ function(empcc_firmware_test name target toolchain stack_name machine)
   set_tests_properties(firmware_${target}_${name} PROPERTIES TIMEOUT 300)
 endfunction()
 
-# A controller under test: generated from config with --real real (float or q31), its vectors, and
-# its firmware for the targets named (m4f, m0plus).
-function(empcc_firmware_config name config real)
+# The vectors of controller name, whose generated files ctl_files the caller's custom command
+# writes into ${dir}/controller, then its firmware for the targets named (m4f, m0plus). ARGN:
+# further files make_vectors.c includes (a family's fw_members.h) and the targets.
+function(empcc_firmware_inputs name ctl_files)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
   set(ctl ${dir}/controller)
-  set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
-                ${ctl}/CMakeLists.txt)
-  add_custom_command(OUTPUT ${ctl_files}
-    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} -q
-    DEPENDS empcc ${config}
-    COMMENT "empcc generate fw (${real}) of ${name} for the firmware tests")
-
+  set(extra ${ARGN})
+  list(REMOVE_ITEM extra m4f m0plus)
   # The expected results, computed on the host with the same sources (make_vectors.c includes
   # fw_mpc.c to read its tables, hence one program per controller).
-  add_executable(fw_make_vectors_${name} make_vectors.c ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h)
-  set_source_files_properties(${ctl}/fw_mpc.c PROPERTIES HEADER_FILE_ONLY ON)
-  target_include_directories(fw_make_vectors_${name} PRIVATE ${ctl})
+  add_executable(fw_make_vectors_${name} make_vectors.c ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${extra})
+  set_source_files_properties(${ctl}/fw_mpc.c ${extra} PROPERTIES HEADER_FILE_ONLY ON)
+  set(extra_dirs "")
+  foreach(f IN LISTS extra)
+    get_filename_component(d ${f} DIRECTORY)
+    list(APPEND extra_dirs ${d})
+  endforeach()
+  target_include_directories(fw_make_vectors_${name} PRIVATE ${ctl} ${extra_dirs})
   target_compile_options(fw_make_vectors_${name} PRIVATE -Wall -Wextra -Werror -pedantic
                          -ffp-contract=off)
   target_link_libraries(fw_make_vectors_${name} PRIVATE glpk m)
@@ -84,9 +85,52 @@ function(empcc_firmware_config name config real)
   endif()
 endfunction()
 
+# A controller under test: generated from config with --real real (float or q31), its vectors, and
+# its firmware for the targets named (m4f, m0plus).
+function(empcc_firmware_config name config real)
+  set(ctl ${CMAKE_CURRENT_BINARY_DIR}/${name}/controller)
+  set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
+                ${ctl}/CMakeLists.txt)
+  add_custom_command(OUTPUT ${ctl_files}
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} -q
+    DEPENDS empcc ${config}
+    COMMENT "empcc generate fw (${real}) of ${name} for the firmware tests")
+  empcc_firmware_inputs(${name} "${ctl_files}" ${ARGN})
+endfunction()
+
+# The bound the family's own code and tables must keep (generator/family/family.hpp), for the
+# family tests' run_firmware.sh: family_code_bound MEMBERS prints it.
+add_executable(fw_family_code_bound family_code_bound.cpp)
+target_link_libraries(fw_family_code_bound PRIVATE empcc_family)
+
+# A controller family under test: generated from the hoist file config within flash budget
+# bytes (float; the generator chooses its members, so only the family's own files are named),
+# its vectors with the rope length varied, and its firmware for the targets named.
+function(empcc_firmware_family name config budget)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set(ctl ${dir}/controller)
+  set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
+                ${ctl}/CMakeLists.txt)
+  add_custom_command(OUTPUT ${ctl_files} ${dir}/host/fw_members.h
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --flash-budget ${budget} -q
+    COMMAND ${CMAKE_COMMAND} -DCONFIG=${ctl}/fw_mpc_config.h -DOUT=${dir}/host/fw_members.h
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/family_members.cmake
+    DEPENDS empcc ${config} family_members.cmake
+    COMMENT "empcc generate fw (a family) of ${name} for the firmware tests")
+  empcc_firmware_inputs(${name} "${ctl_files}" ${dir}/host/fw_members.h ${ARGN})
+  foreach(target m4f m0plus)
+    if(TEST firmware_${target}_${name})
+      set_tests_properties(firmware_${target}_${name} PROPERTIES
+        ENVIRONMENT FW_FAMILY_CODE_BOUND=$<TARGET_FILE:fw_family_code_bound>)
+    endif()
+  endforeach()
+endfunction()
+
 # The reduced crane of the generated-C tests (979 regions, 281 laws, a 6,950-node half tree).
 empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float m4f m0plus)
 # The same in fixed point, for the M0+ (no FPU), and on the M4F (its code and stack figures).
 empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 m0plus m4f)
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
 empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float m4f m0plus)
+# A family: the lab rig with a hoist, 0.3 to 1.2 m, blending its members (the generator's choice).
+empcc_firmware_family(lab_rig_hoist ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_hoist.json 24000 m4f)

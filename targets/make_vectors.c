@@ -7,15 +7,53 @@
  * The vectors: points on the deepest tree paths (the worst case per call), the box corners,
  * points outside the box, NaN and Inf, and uniform random points in the box. Theta and u0 are
  * written as IEEE single bit patterns, so they reach the target exactly. For q31 tables
- * (FW_MPC_U_FRAC_BITS defined) they are the int32_t values themselves, and there is no NaN. */
+ * (FW_MPC_U_FRAC_BITS defined) they are the int32_t values themselves, and there is no NaN.
+ *
+ * A family (FW_MPC_FAMILY_N defined: fw_mpc.c schedules the members fw_l<k> on the rope length)
+ * gets a rope length per vector, and its expected alpha(l): each member's deepest paths at its
+ * grid length and between grid points, then theta as above with l random in the range, and
+ * random theta at every grid length, between grid points, outside the range and NaN or Inf.
+ * fw_members.h (targets/family_members.cmake) includes every member's C. */
 #include <glpk.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "fw_mpc_config.h"
+
+#ifdef FW_MPC_FAMILY_N
+#define FAMILY 1
+/* The scheduling, then the members on the runtime compiled here, each evaluation counted (the
+ * members' plane tests and evaluations per family call): the members' C, included rather than
+ * linked, as the search reads their static tables. */
+#include "fw_mpc.c"
+#define EMPCC_REAL fw_real_t
+#define EMPCC_INDEX uint16_t /* every member's: its tables' initialisers fail to compile otherwise */
+#define EMPCC_N_THETA FW_MPC_N_THETA
+#include "empcc_pwa.h"
+static const struct empcc_pwa *T; /* the tables searched and walked */
+static unsigned walk(const fw_real_t theta_in[], long *last, int *side);
+static unsigned member_tests, member_calls;
+static int counted_eval(const struct empcc_pwa *t, const fw_real_t theta[], fw_real_t *u0)
+{
+    const struct empcc_pwa *const saved = T;
+    long last;
+    int side;
+    T = t;
+    member_tests += walk(theta, &last, &side);
+    ++member_calls;
+    T = saved;
+    return empcc_pwa_eval(t, theta, u0);
+}
+#define empcc_pwa_eval counted_eval
+#include "fw_members.h"
+#undef empcc_pwa_eval
+#else
+#define FAMILY 0
 /* The controller itself, included rather than linked: the path search reads its static tables. */
 #include "fw_mpc.c"
+#endif
 
 #define N FW_MPC_N_THETA
 #define N_VECTORS 1000
@@ -25,18 +63,28 @@
 #define MAX_DEPTH 64
 #define SEED 0x5eed2024u
 
-enum { RANDOM, DEEP, CORNER, OUTSIDE, NONFINITE, N_KINDS };
-static const char *const kind_name[N_KINDS] = {"random", "deepest", "corner", "outside", "nonfinite"};
+/* A family's vectors also vary the rope length: the kinds after NONFINITE are random theta at
+ * rope lengths of these kinds (the first five: l random in the range). */
+enum { RANDOM, DEEP, CORNER, OUTSIDE, NONFINITE, ROPE_GRID, ROPE_BETWEEN, ROPE_OUTSIDE, ROPE_NONFINITE, N_ALL_KINDS };
+#define N_KINDS (FAMILY ? N_ALL_KINDS : ROPE_GRID)
+static const char *const kind_name[N_ALL_KINDS] = {"random", "deepest", "corner", "outside", "nonfinite",
+                                                   "l on the grid", "l between", "l outside", "l nonfinite"};
 
 #ifdef FW_MPC_U_FRAC_BITS
 #define Q31 1
+#if FAMILY
+#error "a family's tables are float or double"
+#endif
 static const struct empcc_pwa_q31 *const T = &fw_tables;
 static const int frac[N] = {FW_MPC_THETA_FRAC_BITS_LIST};
 #else
 #define Q31 0
+#if !FAMILY
 static const struct empcc_pwa *const T = &fw_tables;
 #endif
+#endif
 typedef fw_real_t value;
+static value box_lo[N], box_hi[N]; /* the random points' box: T's; a family's, every member's */
 
 /* theta_i as a double, and back (rounded to nearest, saturated to the int32_t range for q31). */
 static double real_of(unsigned i, value v)
@@ -62,14 +110,16 @@ static value value_of(unsigned i, double x)
 
 struct vector {
     value theta[N];
+    value rope; /* a family's rope length */
     int kind;
 };
 static struct vector vectors[N_VECTORS];
 static unsigned n_vectors;
 
-static void add(const value theta[N], int kind)
+static void add(const value theta[N], value rope, int kind)
 {
     memcpy(vectors[n_vectors].theta, theta, sizeof vectors[0].theta);
+    vectors[n_vectors].rope = rope;
     vectors[n_vectors++].kind = kind;
 }
 
@@ -88,7 +138,7 @@ static double uniform(double lo, double hi)
 static void random_in_box(value theta[N])
 {
     unsigned i;
-    for (i = 0; i < N; ++i) theta[i] = value_of(i, uniform(real_of(i, T->box_lo[i]), real_of(i, T->box_hi[i])));
+    for (i = 0; i < N; ++i) theta[i] = value_of(i, uniform(real_of(i, box_lo[i]), real_of(i, box_hi[i])));
 }
 
 /* Plane tests fw_mpc_eval makes at theta (0 when non-finite): the runtime's clamp and walk, with
@@ -104,7 +154,7 @@ static int below(EMPCC_INDEX node, const value theta[N])
 #endif
 }
 
-static unsigned walk(const value theta_in[N], long *last, int *side)
+static unsigned walk(const value theta_in[], long *last, int *side)
 {
     value theta[N];
     EMPCC_INDEX code = T->root;
@@ -239,58 +289,180 @@ static float from_bits(unsigned u)
 }
 #endif
 
-int main(int argc, char **argv)
+/* Points on the deepest paths of T's tree into deep[0 .. n_deep): on every leaf of its deepest
+ * levels that hold at least want leaves. 0 if it has none (a tree of one leaf). */
+static int find_deep(unsigned want)
 {
-    unsigned i, j, d, n_leaves = 0, n_kind[N_KINDS] = {0};
-    value theta[N];
-    FILE *out;
-
-    if (argc != 2) {
-        fprintf(stderr, "usage: %s OUT.h\n", argv[0]);
-        return 1;
-    }
-    if (T->root >= T->n_tree || T->depth > MAX_DEPTH) {
-        fprintf(stderr, "make_vectors: a tree of one leaf or deeper than %d\n", MAX_DEPTH);
-        return 1;
-    }
-
-    /* Count the leaves per depth, then search a point on every leaf of the deepest levels that
-     * hold at least N_DEEP leaves. */
+    unsigned i, d, n_leaves = 0;
+    memset(leaves_at, 0, sizeof leaves_at);
+    memset(found_at, 0, sizeof found_at);
+    search_from = MAX_DEPTH + 1;
+    n_deep = 0;
+    if (T->root >= T->n_tree) return 0;
     for (i = 0; i < 2 * N; ++i) { /* the box: theta_k <= hi_k, -theta_k <= -lo_k */
         memset(&cell[i], 0, sizeof cell[i]);
         cell[i].a[i / 2] = i % 2 ? -1.0 : 1.0;
         cell[i].b = i % 2 ? -real_of(i / 2, T->box_lo[i / 2]) : real_of(i / 2, T->box_hi[i / 2]);
     }
+    /* Count the leaves per depth, then search a point on every leaf of the deepest levels. */
     visit(T->root, 0);
-    for (d = MAX_DEPTH; d > 0 && n_leaves < N_DEEP; --d) n_leaves += leaves_at[d];
+    for (d = MAX_DEPTH; d > 0 && n_leaves < want; --d) n_leaves += leaves_at[d];
     search_from = d + 1;
+    free(deep);
     deep = malloc(n_leaves * sizeof *deep);
-    if (!deep) return 1;
+    if (!deep) exit(1);
     memset(leaves_at, 0, sizeof leaves_at);
     visit(T->root, 0);
+    return 1;
+}
 
-    for (d = T->depth, j = 0; d >= search_from; --d) { /* deepest first, then in tree order */
-        for (i = 0; i < n_deep && j < N_DEEP; ++i) {
-            if (deep[i].depth != d) continue;
-            add(deep[i].theta, DEEP);
-            ++j;
+/* The i-th of the deep points, deepest first, then in tree order (i < n_deep). */
+static const value *deep_point(unsigned i)
+{
+    unsigned d, j;
+    for (d = T->depth; d >= search_from; --d)
+        for (j = 0; j < n_deep; ++j)
+            if (deep[j].depth == d && i-- == 0) return deep[j].theta;
+    return NULL;
+}
+
+/* The leaves per depth find_deep counted, deepest first (points found on them / leaves). */
+static void note_depths(char *note, size_t size)
+{
+    unsigned d;
+    size_t n = 0;
+    note[0] = 0;
+    for (d = T->depth; d >= search_from && n < size; --d)
+        n += (size_t)snprintf(note + n, size - n, " depth %u: %u/%u", d, found_at[d], leaves_at[d]);
+}
+
+#if FAMILY
+static const fw_real_t rope_list[FW_MPC_FAMILY_N] = {FW_MPC_ROPE_LIST};
+#define N_DEEP_MEMBER ((N_DEEP + FW_MPC_FAMILY_N - 1) / FW_MPC_FAMILY_N)
+#define N_ROPE_GRID 100    /* random theta at the grid lengths and the switch points, and next to them */
+#define N_ROPE_BETWEEN 100 /* random theta between grid points */
+#define N_ROPE_OUTSIDE 40
+#define N_ROPE_NONFINITE 20
+
+#ifdef FW_MPC_SWITCH_LIST /* select */
+static const fw_real_t switch_list[FW_MPC_FAMILY_N - 1] = {FW_MPC_SWITCH_LIST};
+#endif
+
+/* A random rope length at which member k is evaluated: select, its own interval between the
+ * switch points; blend, between l_(k-1) and l_(k+1) (with a neighbour, but at l_k). */
+static value rope_near(unsigned k)
+{
+#ifdef FW_MPC_SWITCH_LIST
+    const double lo = k > 0 ? switch_list[k - 1] : FW_MPC_ROPE_MIN;
+    const double hi = k + 1 < FW_MPC_FAMILY_N ? switch_list[k] : FW_MPC_ROPE_MAX;
+#else
+    const double lo = rope_list[k > 0 ? k - 1 : k], hi = rope_list[k + 1 < FW_MPC_FAMILY_N ? k + 1 : k];
+#endif
+    const value l = (value)uniform(lo, hi);
+    return l < hi ? l : (value)lo; /* select: hi is the next member's */
+}
+
+static value rope_in_range(void) { return (value)uniform(FW_MPC_ROPE_MIN, FW_MPC_ROPE_MAX); }
+
+static value rope_any(void) { return rope_in_range(); }
+
+/* Rope lengths where the selection changes or a member is evaluated alone: the grid (its ends
+ * the range's) and the switch points, each with its float neighbours. */
+static const fw_real_t *rope_special(unsigned *n)
+{
+    static fw_real_t l[3 * (2 * FW_MPC_FAMILY_N - 1)];
+    unsigned i;
+    *n = 0;
+    for (i = 0; i < 2 * FW_MPC_FAMILY_N - 1; ++i) {
+        fw_real_t x;
+        if (i % 2 == 0) x = rope_list[i / 2];
+#ifdef FW_MPC_SWITCH_LIST
+        else x = switch_list[i / 2];
+#else
+        else continue;
+#endif
+        l[(*n)++] = x;
+        if (x > FW_MPC_ROPE_MIN) l[(*n)++] = nextafterf(x, -INFINITY);
+        if (x < FW_MPC_ROPE_MAX) l[(*n)++] = nextafterf(x, INFINITY);
+    }
+    return l;
+}
+#else
+static value rope_any(void) { return 0; }
+#endif
+
+int main(int argc, char **argv)
+{
+    unsigned i, j, n_kind[N_ALL_KINDS] = {0};
+    value theta[N];
+    FILE *out;
+#if FAMILY
+    unsigned k;
+    static struct empcc_pwa const *const member_tables[FW_MPC_FAMILY_N] = {FW_MEMBER_TABLES};
+    static char member_note[FW_MPC_FAMILY_N][512];
+    unsigned n_special;
+    const fw_real_t *special = rope_special(&n_special);
+#else
+    static char note[512];
+#endif
+
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s OUT.h\n", argv[0]);
+        return 1;
+    }
+#if FAMILY
+    for (i = 0; i < N; ++i) {
+        box_lo[i] = member_tables[0]->box_lo[i];
+        box_hi[i] = member_tables[0]->box_hi[i];
+    }
+    /* Member k's deepest paths at l_k (member k alone) and next to it (with a neighbour or in
+     * its own interval); random theta in the box common to the members. */
+    for (k = 0; k < FW_MPC_FAMILY_N; ++k) {
+        T = member_tables[k];
+        if (T->depth > MAX_DEPTH) {
+            fprintf(stderr, "make_vectors: member %u's tree is deeper than %d\n", k, MAX_DEPTH);
+            return 1;
+        }
+        for (i = 0; i < N; ++i) {
+            if (T->box_lo[i] > box_lo[i]) box_lo[i] = T->box_lo[i];
+            if (T->box_hi[i] < box_hi[i]) box_hi[i] = T->box_hi[i];
+        }
+        if (!find_deep(N_DEEP_MEMBER)) {
+            snprintf(member_note[k], sizeof member_note[k], " one leaf (no deepest vector)");
+            continue;
+        }
+        note_depths(member_note[k], sizeof member_note[k]);
+        for (i = 0; i < N_DEEP_MEMBER && i < n_deep; ++i) {
+            add(deep_point(i), rope_list[k], DEEP);
+            add(deep_point(i), rope_near(k), DEEP);
         }
     }
+#else
+    if (T->root >= T->n_tree || T->depth > MAX_DEPTH) {
+        fprintf(stderr, "make_vectors: a tree of one leaf or deeper than %d\n", MAX_DEPTH);
+        return 1;
+    }
+    memcpy(box_lo, T->box_lo, sizeof box_lo);
+    memcpy(box_hi, T->box_hi, sizeof box_hi);
+    find_deep(N_DEEP);
+    note_depths(note, sizeof note);
+    for (i = 0; i < N_DEEP && i < n_deep; ++i) add(deep_point(i), 0, DEEP);
+#endif
     for (i = 0; i < N_CORNERS; ++i) {
-        for (j = 0; j < N; ++j) theta[j] = (i >> j) & 1 ? T->box_hi[j] : T->box_lo[j];
-        add(theta, CORNER);
+        for (j = 0; j < N; ++j) theta[j] = (i >> j) & 1 ? box_hi[j] : box_lo[j];
+        add(theta, rope_any(), CORNER);
         for (j = 0; j < N; ++j) theta[j] *= 2;
-        add(theta, OUTSIDE);
+        add(theta, rope_any(), OUTSIDE);
     }
     for (i = 0; i < N_OUTSIDE; ++i) {
         int outside = 0;
         while (!outside) {
             for (j = 0; j < N; ++j) {
-                theta[j] = value_of(j, uniform(2.0 * real_of(j, T->box_lo[j]), 2.0 * real_of(j, T->box_hi[j])));
-                outside |= theta[j] < T->box_lo[j] || theta[j] > T->box_hi[j];
+                theta[j] = value_of(j, uniform(2.0 * real_of(j, box_lo[j]), 2.0 * real_of(j, box_hi[j])));
+                outside |= theta[j] < box_lo[j] || theta[j] > box_hi[j];
             }
         }
-        add(theta, OUTSIDE);
+        add(theta, rope_any(), OUTSIDE);
     }
 #if !Q31
     for (i = 0; i < N; ++i) {
@@ -298,16 +470,46 @@ int main(int argc, char **argv)
         for (j = 0; j < sizeof nonfinite / sizeof nonfinite[0]; ++j) {
             random_in_box(theta); /* and one coordinate NaN or infinite */
             theta[i] = from_bits(nonfinite[j]);
-            add(theta, NONFINITE);
+            add(theta, rope_any(), NONFINITE);
         }
     }
     random_in_box(theta);
     theta[N - 1] = from_bits(0xffc00001u); /* a negative NaN with a payload */
-    add(theta, NONFINITE);
+    add(theta, rope_any(), NONFINITE);
+#endif
+#if FAMILY
+    for (i = 0; i < N_ROPE_GRID; ++i) {
+        random_in_box(theta);
+        add(theta, special[i % n_special], ROPE_GRID);
+    }
+    for (i = 0; i < N_ROPE_BETWEEN; ++i) { /* midway, then anywhere between two grid points */
+        const unsigned g = i % (FW_MPC_FAMILY_N - 1);
+        const fw_real_t lo = rope_list[g], hi = rope_list[g + 1];
+        random_in_box(theta);
+        add(theta, i < FW_MPC_FAMILY_N - 1 ? (lo + hi) / 2 : (value)uniform(lo, hi), ROPE_BETWEEN);
+    }
+    for (i = 0; i < N_ROPE_OUTSIDE; ++i) {
+        static const fw_real_t outside[] = {0, -0.0f, -1, 1e-30f, 0x1p-149f, 1e3f, -3.4028235e38f, 3.4028235e38f};
+        fw_real_t l;
+        if (i == 0) l = nextafterf(FW_MPC_ROPE_MIN, -INFINITY);
+        else if (i == 1) l = nextafterf(FW_MPC_ROPE_MAX, INFINITY);
+        else if (i < 2 + sizeof outside / sizeof outside[0]) l = outside[i - 2];
+        else if (i % 2) l = (value)uniform(-2.0 * FW_MPC_ROPE_MAX, FW_MPC_ROPE_MIN);
+        else l = (value)uniform(FW_MPC_ROPE_MAX, 4.0 * FW_MPC_ROPE_MAX);
+        if (l == FW_MPC_ROPE_MIN) continue; /* uniform's closed end */
+        random_in_box(theta);
+        add(theta, l, ROPE_OUTSIDE);
+    }
+    for (i = 0; i < N_ROPE_NONFINITE; ++i) { /* NaN, +-Inf, a negative NaN with a payload, a signalling NaN */
+        static const unsigned nonfinite[] = {0x7fc00000u, 0x7f800000u, 0xff800000u, 0xffc00001u, 0x7f800001u};
+        random_in_box(theta);
+        if (i == N_ROPE_NONFINITE - 1) theta[0] = from_bits(0x7fc00000u); /* and theta NaN */
+        add(theta, from_bits(nonfinite[i % (sizeof nonfinite / sizeof nonfinite[0])]), ROPE_NONFINITE);
+    }
 #endif
     while (n_vectors < N_VECTORS) {
         random_in_box(theta);
-        add(theta, RANDOM);
+        add(theta, rope_any(), RANDOM);
     }
 
     out = fopen(argv[1], "w");
@@ -320,32 +522,69 @@ int main(int argc, char **argv)
                  "(do not edit).\n * Expected u0 and status computed on the host; theta and u0 as "
                  "%s.\n *\n * Vectors:", Q31 ? "int32_t values (q31)" : "IEEE single bit patterns");
     for (i = 0; i < N_KINDS; ++i) fprintf(out, " %u %s%s", n_kind[i], kind_name[i], i + 1 < N_KINDS ? "," : "");
+#if FAMILY
+    fprintf(out, " (random: uniform in the box common to the members, l uniform in the range, seed 0x%x).\n"
+                 " * A family of %d members, scheduling %s, at most %d plane tests per call. Per member, its\n"
+                 " * tree, then leaves per depth, deepest first (points found on them / leaves):\n",
+            SEED, FW_MPC_FAMILY_N, FW_MPC_SCHEDULING, FW_MPC_TREE_DEPTH);
+    for (k = 0; k < FW_MPC_FAMILY_N; ++k)
+        fprintf(out, " *   member %u (l = %.9g m): %u table entries, depth %u;%s\n", k, rope_list[k],
+                (unsigned)member_tables[k]->n_tree, member_tables[k]->depth, member_note[k]);
+    fprintf(out, " * The deepest found of each member, at its grid length and at one next to it, are the\n"
+                 " * \"deepest\" vectors. */\n");
+    fprintf(out, "#ifndef FW_VECTORS_H\n#define FW_VECTORS_H\n\n#include <stdint.h>\n\n"
+                 "#define FW_VEC_N %u\n#define FW_VEC_TREE_DEPTH %u\n",
+            n_vectors, (unsigned)FW_MPC_TREE_DEPTH);
+#else
     fprintf(out, " (random: uniform in the box, seed 0x%x).\n * Tree of %u table entries, depth %u. "
-                 "Leaves per depth, deepest first (points found on them / leaves):\n *  ",
-            SEED, (unsigned)T->n_tree, T->depth);
-    for (d = T->depth; d >= search_from; --d) fprintf(out, " depth %u: %u/%u", d, found_at[d], leaves_at[d]);
+                 "Leaves per depth, deepest first (points found on them / leaves):\n *  %s",
+            SEED, (unsigned)T->n_tree, T->depth, note);
     fprintf(out, "\n * The %u deepest found are the \"deepest\" vectors. */\n", n_kind[DEEP]);
     fprintf(out, "#ifndef FW_VECTORS_H\n#define FW_VECTORS_H\n\n#include <stdint.h>\n\n"
                  "#define FW_VEC_N %u\n#define FW_VEC_TREE_DEPTH %u\n",
             n_vectors, T->depth);
+#endif
     fprintf(out, "\nstatic const char *const fw_vec_kind_name[%d] = {", N_KINDS);
     for (i = 0; i < N_KINDS; ++i) fprintf(out, "\"%s\"%s", kind_name[i], i + 1 < N_KINDS ? ", " : "};\n\n");
-    fprintf(out, "struct fw_vector {\n    uint32_t theta[%d]; /* bit patterns */\n"
-                 "    uint32_t u0;       /* bit pattern of the host's u0 */\n"
+    fprintf(out, "struct fw_vector {\n    uint32_t theta[%d]; /* bit patterns */\n", N);
+#if FAMILY
+    fprintf(out, "    uint32_t rope;     /* bit pattern of the rope length */\n"
+                 "    uint32_t alpha;    /* bit pattern of the host's fw_mpc_alpha(rope) */\n");
+#endif
+    fprintf(out, "    uint32_t u0;       /* bit pattern of the host's u0 */\n"
                  "    uint8_t status;    /* the host's status */\n"
-                 "    uint8_t depth;     /* plane tests on its tree path */\n"
-                 "    uint8_t kind;      /* index into fw_vec_kind_name */\n};\n\n"
-                 "static const struct fw_vector fw_vectors[FW_VEC_N] = {\n",
-            N);
+                 "    uint8_t depth;     /* plane tests on its tree path%s */\n"
+                 "    uint8_t kind;      /* index into fw_vec_kind_name */\n",
+            FAMILY ? "s, all members evaluated" : "");
+#if FAMILY
+    fprintf(out, "    uint8_t members;   /* members evaluated */\n");
+#endif
+    fprintf(out, "};\n\nstatic const struct fw_vector fw_vectors[FW_VEC_N] = {\n");
     for (i = 0; i < n_vectors; ++i) {
         value u0;
-        int status = fw_mpc_eval(vectors[i].theta, &u0);
-        long last;
-        int side;
+        unsigned depth;
+        int status;
         fprintf(out, "    {{");
         for (j = 0; j < N; ++j) fprintf(out, "0x%08xu%s", bits(vectors[i].theta[j]), j + 1 < N ? ", " : "");
-        fprintf(out, "}, 0x%08xu, %d, %u, %d},\n", bits(u0), status, walk(vectors[i].theta, &last, &side),
-                vectors[i].kind);
+#if FAMILY
+        member_tests = member_calls = 0;
+        status = fw_mpc_eval(vectors[i].theta, vectors[i].rope, &u0);
+        depth = member_tests;
+        fprintf(out, "}, 0x%08xu, 0x%08xu", bits(vectors[i].rope), bits(fw_mpc_alpha(vectors[i].rope)));
+#else
+        {
+            long last;
+            int side;
+            status = fw_mpc_eval(vectors[i].theta, &u0);
+            depth = walk(vectors[i].theta, &last, &side);
+        }
+        fprintf(out, "}");
+#endif
+        fprintf(out, ", 0x%08xu, %d, %u, %d", bits(u0), status, depth, vectors[i].kind);
+#if FAMILY
+        fprintf(out, ", %u", member_calls);
+#endif
+        fprintf(out, "},\n");
     }
     fprintf(out, "};\n\n#endif\n");
     return fclose(out) != 0;

@@ -9,7 +9,8 @@
 # Pops are not subtracted, so a frame released before a tail call counts twice: an upper bound,
 # exact for code that makes its calls inside its full frame (the generated controller's).
 # Fails (exit 1) on recursion and on what it cannot bound: an indirect call, sp set from a
-# register.
+# register. -v indirect_targets="f g ...": every indirect call may enter any of these functions
+# (a family's members, its only function pointers), and is bounded as a call of each.
 function hex(s,    i, v) {
     v = 0
     for (i = 1; i <= length(s); ++i) v = 16 * v + index("0123456789abcdef", substr(s, i, 1)) - 1
@@ -61,6 +62,7 @@ function leaves(mnem, ops) {
     if (mnem ~ /^ldr(\.w)?$/ && ops ~ /^pc,/) return 1
     return 0
 }
+BEGIN { n_targets = split(indirect_targets, targets, " ") }
 /^[0-9a-f]+ <[^>]+>:$/ {
     fn = substr($2, 2, length($2) - 3)
     nfn += 1
@@ -83,7 +85,15 @@ function leaves(mnem, ops) {
         d_bytes[fn, nd[fn]] = d
     }
     last_leaves[fn] = leaves(mnem, ops)
-    if (mnem ~ /^blx/ && ops ~ /^r[0-9]/) indirect[fn] = mnem " " ops
+    if (mnem ~ /^blx/ && ops ~ /^r[0-9]/) {
+        if (indirect_targets == "") indirect[fn] = mnem " " ops
+        else for (i = 1; i <= n_targets; ++i) { # entered at its entry, known only at the end
+            nc[fn] += 1
+            c_at[fn, nc[fn]] = a
+            c_fn[fn, nc[fn]] = targets[i]
+            c_to[fn, nc[fn]] = -1
+        }
+    }
     if (mnem ~ /^bl?x?(eq|ne|cs|cc|hs|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le|al)?(\.n|\.w)?$/ && mnem !~ /^bx/ &&
         match(ops, /<[^>+]+(\+0x[0-9a-f]+)?>/)) {
         target = substr(ops, RSTART + 1, RLENGTH - 2)
@@ -110,6 +120,10 @@ function worst(f, from,    key, i, own, best, w, best_chain, nxt) {
     best_chain = ""
     for (i = 1; i <= nc[f]; ++i) {
         if (c_at[f, i] < from || (c_fn[f, i] == f && c_to[f, i] >= from)) continue
+        if (c_to[f, i] < 0) {
+            if (!(c_fn[f, i] in entry)) fail("no function " c_fn[f, i] " (an indirect call's target)")
+            c_to[f, i] = entry[c_fn[f, i]]
+        }
         w = worst(c_fn[f, i], c_to[f, i])
         if (w > best) { best = w; best_chain = memo_chain[c_fn[f, i] SUBSEP c_to[f, i]] }
     }

@@ -1,6 +1,9 @@
 /* test.c: runs fw_mpc_eval on the host-made vectors of fw_vectors.h, reports every mismatch, the
  * instructions per call and the stack used, and exits with 0 only if all vectors match and the
- * stack stays within the figure fw_mpc.h states for this target.
+ * stack stays within the figure fw_mpc.h states for this target. A family (FW_MPC_FAMILY_N
+ * defined) is called with each vector's rope length, the selection and every member evaluated
+ * counted in its instructions, and fw_mpc_alpha is checked too; its header states no stack
+ * (run_firmware.sh bounds it from the members' and its own frame).
  *
  * Instructions are counted with SysTick under QEMU -icount shift=0, where every instruction
  * advances the virtual clock by 1 ns: a tick is then a fixed number P of instructions, calibrated
@@ -20,8 +23,23 @@
 #define Q31 0
 #endif
 
+/* A family's call takes the rope length after theta. */
+#ifdef FW_MPC_FAMILY_N
+#define FAMILY 1
+#define ROPE_PARAM fw_real_t rope,
+#define ROPE_ARG(l) l,
+#else
+#define FAMILY 0
+#define ROPE_PARAM
+#define ROPE_ARG(l)
+#endif
+
+/* Words painted below main's frame: more than the figure stated. */
+#define STACK_PAINTED 256
 /* The worst stack per call that the generated header states for this target. */
-#if defined(__ARM_ARCH_6M__)
+#if FAMILY
+#define STACK_STATED (4 * STACK_PAINTED) /* none stated: only what the painting can see */
+#elif defined(__ARM_ARCH_6M__)
 #define STACK_STATED FW_MPC_STACK_BYTES_CORTEX_M0PLUS
 #elif defined(__ARM_ARCH_7EM__)
 #define STACK_STATED FW_MPC_STACK_BYTES_CORTEX_M4F
@@ -29,9 +47,7 @@
 #ifndef STACK_STATED
 #error "fw_mpc.h states no stack figure for this target"
 #endif
-/* Words painted below main's frame: more than the figure stated. */
-#define STACK_PAINTED 256
-#if STACK_STATED >= 4 * STACK_PAINTED
+#if !FAMILY && STACK_STATED >= 4 * STACK_PAINTED
 #error "paint more of the stack than fw_mpc.h states"
 #endif
 
@@ -89,29 +105,33 @@ static uint32_t to_bits(fw_real_t f)
 }
 
 /* The function measured: fw_mpc_eval or the empty function, through the same code. */
-static int (*volatile callee)(const fw_real_t *theta, fw_real_t *u0);
+static int (*volatile callee)(const fw_real_t *theta, ROPE_PARAM fw_real_t *u0);
 
-static int empty_eval(const fw_real_t *theta, fw_real_t *u0)
+static int empty_eval(const fw_real_t *theta, ROPE_PARAM fw_real_t *u0)
 {
     (void)theta;
+#if FAMILY
+    (void)rope;
+#endif
     (void)u0;
     return 0;
 }
 
 /* SysTick ticks of reps calls (it counts down, modulo 2^24). */
-static uint32_t ticks_of_calls(const fw_real_t *theta, uint32_t reps)
+static uint32_t ticks_of_calls(const fw_real_t *theta, ROPE_PARAM uint32_t reps)
 {
     fw_real_t u0;
     uint32_t t0 = SYST_CVR, k;
-    for (k = 0; k < reps; ++k) callee(theta, &u0);
+    for (k = 0; k < reps; ++k) callee(theta, ROPE_ARG(rope) &u0);
     return (t0 - SYST_CVR) & 0xFFFFFFu;
 }
 
 /* Instructions per call of callee at theta beyond the empty function's (t_empty ticks of 16 reps
  * calls): ticks * P / reps - t_empty * P / (16 reps), rounded. */
-static uint32_t instructions_per_call(const fw_real_t *theta, uint32_t reps, uint32_t t_empty, uint32_t p)
+static uint32_t instructions_per_call(const fw_real_t *theta, ROPE_PARAM uint32_t reps, uint32_t t_empty, uint32_t p)
 {
-    return (uint32_t)((16ull * ticks_of_calls(theta, reps) * p - (uint64_t)t_empty * p + 8 * reps) / (16ull * reps));
+    return (uint32_t)((16ull * ticks_of_calls(theta, ROPE_ARG(rope) reps) * p - (uint64_t)t_empty * p + 8 * reps) /
+                      (16ull * reps));
 }
 
 /* SysTick ticks of a loop of n iterations of 2 instructions each. (GCC passes ARMv6-M inline
@@ -128,7 +148,9 @@ static uint32_t ticks_of_loop(uint32_t n)
  * FW_VEC_TREE_DEPTH nodes through the same runtime, each plane through theta (float: b = a theta
  * error-free, split into b and its residue; q31: B = A x exactly), so every first test lands
  * within its bound. Generic operands, as soft float and soft double (M0+) take data-dependent
- * paths (zeros and exact results are faster). */
+ * paths (zeros and exact results are faster). A family's chain is of its most plane tests per
+ * call (FW_MPC_TREE_DEPTH, every member evaluated), without the selection; none without tests. */
+#if FW_VEC_TREE_DEPTH > 0
 #define EMPCC_INDEX uint16_t
 #define EMPCC_N_THETA FW_MPC_N_THETA
 #if Q31
@@ -209,8 +231,11 @@ static void make_chain(void)
     chain.u_max = 1 << 30;
 }
 
-static int chain_eval(const fw_real_t *theta, fw_real_t *u0)
+static int chain_eval(const fw_real_t *theta, ROPE_PARAM fw_real_t *u0)
 {
+#if FAMILY
+    (void)rope;
+#endif
     return empcc_pwa_q31_eval(&chain, theta, u0);
 }
 #else
@@ -252,27 +277,48 @@ static void make_chain(void)
     chain.residue_scale = 0x1p-38f;
 }
 
-static int chain_eval(const fw_real_t *theta, fw_real_t *u0)
+static int chain_eval(const fw_real_t *theta, ROPE_PARAM fw_real_t *u0)
 {
+#if FAMILY
+    (void)rope;
+#endif
     return empcc_pwa_eval(&chain, theta, u0);
 }
 #endif
+#endif /* FW_VEC_TREE_DEPTH > 0 */
 
 static uint32_t cost[FW_VEC_N], sorted[FW_VEC_N], got_u0[FW_VEC_N];
 static uint8_t got_status[FW_VEC_N];
+#if FAMILY
+static uint32_t got_alpha[FW_VEC_N];
+#endif
 
 int main(void)
 {
     const uint32_t cal = 65536;
-    uint32_t p, dt, reps, reps_empty, t_empty, i, k, n_mismatch = 0, n_identical = 0, worst = 0, stack, all_exact;
+    uint32_t p, dt, reps, reps_empty, t_empty, i, k, n_mismatch = 0, n_identical = 0, worst = 0, stack;
     uint32_t *sp, *w;
     fw_real_t theta[FW_MPC_N_THETA], u0;
+#if FAMILY
+    uint32_t n_alpha_mismatch = 0;
+#endif
+#if FW_VEC_TREE_DEPTH > 0
+    uint32_t all_exact;
+#endif
 
     put_s("firmware test: ");
     put_u(FW_VEC_N);
+#if FAMILY
+    put_s(" vectors of fw_mpc_eval, a family of ");
+    put_u(FW_MPC_FAMILY_N);
+    put_s(" (" FW_MPC_SCHEDULING ", at most ");
+    put_u(FW_VEC_TREE_DEPTH);
+    put_s(" plane tests), u0 and alpha tolerance 0");
+#else
     put_s(" vectors of fw_mpc_eval (tree depth ");
     put_u(FW_VEC_TREE_DEPTH);
     put_s("), u0 tolerance 0");
+#endif
     end_line();
 
     /* Instructions per tick P, from two loop lengths (their difference cancels the reads). Each
@@ -304,7 +350,7 @@ int main(void)
 
     callee = empty_eval;
     for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = 0;
-    t_empty = ticks_of_calls(theta, reps_empty);
+    t_empty = ticks_of_calls(theta, ROPE_ARG(1) reps_empty);
 
     /* Stack: paint below this frame, then find the deepest word the calls overwrote (the results
      * are checked after, so that the reporting's stack is not counted). */
@@ -312,8 +358,11 @@ int main(void)
     for (w = sp - STACK_PAINTED; w < sp; ++w) *w = 0xdeadbeefu;
     for (i = 0; i < FW_VEC_N; ++i) {
         for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = from_bits(fw_vectors[i].theta[k]);
-        got_status[i] = (uint8_t)fw_mpc_eval(theta, &u0);
+        got_status[i] = (uint8_t)fw_mpc_eval(theta, ROPE_ARG(from_bits(fw_vectors[i].rope)) &u0);
         got_u0[i] = to_bits(u0);
+#if FAMILY
+        got_alpha[i] = to_bits(fw_mpc_alpha(from_bits(fw_vectors[i].rope)));
+#endif
     }
     for (w = sp - STACK_PAINTED; w < sp && *w == 0xdeadbeefu; ++w) {}
     stack = (uint32_t)(sp - w) * 4;
@@ -337,22 +386,38 @@ int main(void)
             put_x(v->u0);
             end_line();
         }
+#if FAMILY
+        if (got_alpha[i] != v->alpha) { /* bit for bit */
+            ++n_alpha_mismatch;
+            put_s("MISMATCH alpha of vector ");
+            put_u(i);
+            put_s(" at l ");
+            put_x(v->rope);
+            put_s(": ");
+            put_x(got_alpha[i]);
+            put_s(" expected ");
+            put_x(v->alpha);
+            end_line();
+        }
+#endif
     }
 
     callee = fw_mpc_eval;
     for (i = 0; i < FW_VEC_N; ++i) {
         for (k = 0; k < FW_MPC_N_THETA; ++k) theta[k] = from_bits(fw_vectors[i].theta[k]);
-        cost[i] = instructions_per_call(theta, reps, t_empty, p);
+        cost[i] = instructions_per_call(theta, ROPE_ARG(from_bits(fw_vectors[i].rope)) reps, t_empty, p);
         if (cost[i] > cost[worst]) worst = i;
     }
+#if FW_VEC_TREE_DEPTH > 0
     make_chain();
     callee = chain_eval;
-    all_exact = instructions_per_call(chain_theta, reps, t_empty, p);
-    if (chain_eval(chain_theta, &u0) != EMPCC_STATUS_OK) {
+    all_exact = instructions_per_call(chain_theta, ROPE_ARG(1) reps, t_empty, p);
+    if (chain_eval(chain_theta, ROPE_ARG(1) &u0) != EMPCC_STATUS_OK) {
         put_s("the all-exact chain did not end in its leaf");
         end_line();
         return 2;
     }
+#endif
 
     put_s("instructions per call beyond an empty function's, by kind: n, median, max");
     end_line();
@@ -380,31 +445,53 @@ int main(void)
     put_u(worst);
     put_s(" (");
     put_s(fw_vec_kind_name[fw_vectors[worst].kind]);
+#if FAMILY
+    put_s(", plane tests ");
+    put_u(fw_vectors[worst].depth);
+    put_s(", members evaluated ");
+    put_u(fw_vectors[worst].members);
+    put_s(", l ");
+    put_x(fw_vectors[worst].rope);
+#else
     put_s(", depth ");
     put_u(fw_vectors[worst].depth);
+#endif
     put_s(")");
     end_line();
+#if FW_VEC_TREE_DEPTH > 0
     put_s("every test redone exactly (a chain of depth ");
     put_u(FW_VEC_TREE_DEPTH);
-    put_s("): ");
+    put_s(FAMILY ? ", without the selection): " : "): ");
     put_u(all_exact);
     put_s(" instructions");
     end_line();
+#endif
     put_s("stack, painted: ");
     put_u(stack);
+#if FAMILY
+    put_s(" bytes per call (the deepest over all vectors); fw_mpc.h states none (a family)");
+#else
     put_s(" bytes per call (the deepest over all vectors); fw_mpc.h states ");
     put_u(STACK_STATED);
+#endif
     end_line();
     put_u(n_mismatch);
     put_s(" mismatches in ");
     put_u(FW_VEC_N);
     put_s(" vectors; u0 bit-identical to the host's in ");
     put_u(n_identical);
+#if FAMILY
+    put_s("; alpha mismatches ");
+    put_u(n_alpha_mismatch);
+#endif
     end_line();
     if (stack > STACK_STATED) {
         put_s("FAIL: the stack exceeds the header's figure");
         end_line();
         return 3;
     }
+#if FAMILY
+    n_mismatch += n_alpha_mismatch;
+#endif
     return n_mismatch != 0;
 }
