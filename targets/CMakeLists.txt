@@ -133,4 +133,4 @@ empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
 empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float m4f m0plus)
 # A family: the lab rig with a hoist, 0.3 to 1.2 m, blending its members (the generator's choice).
-empcc_firmware_family(lab_rig_hoist ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_hoist.json 24000 m4f)
+empcc_firmware_family(lab_rig_hoist ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_hoist.json 24000 m4f m0plus)

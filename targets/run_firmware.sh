@@ -112,16 +112,16 @@ else
   evals=""
   objects=fw_mpc.c.obj
   member_stack=0
+  members_code=0
   for m in $members; do
     check_controller "$m" "$ctl/${m}_mpc.h"
     [ "$total" -gt "$member_stack" ] && member_stack=$total
+    members_code=$((members_code + stated_code))
     evals="$evals ${m}_mpc_eval"
     objects="$objects ${m}_mpc.c.obj"
   done
   stack_of fw_mpc_eval fw_mpc.c "$evals"
   echo "  the family's own frame and the deepest member's ($member_stack bytes)"
-  code_of fw_mpc_eval "$objects"
-  echo "code of the family: $code bytes ($own of the objects' .text, $libgcc of the routines they call)"
   [ -n "$FW_FAMILY_CODE_BOUND" ] || { echo "FAIL: FW_FAMILY_CODE_BOUND names no program"; exit 1; }
   n=$(echo $members | wc -w)
   family_bound=$("$FW_FAMILY_CODE_BOUND" "$n")
@@ -129,6 +129,11 @@ else
   family_own=$(object_bytes fw_mpc.c.obj '\.text|\.rodata|\.data')
   echo "the family object fw_mpc.c.obj: $family_own bytes ($family_text of .text, the rest its tables); family_code_bound($n) = $family_bound"
   [ "$family_own" -le "$family_bound" ] || { echo "FAIL: the family's own code and tables exceed family_code_bound"; exit 1; }
+  # The generator's flash counts each member's code figure and family_code_bound: the whole
+  # family's code (libgcc's routines that only the scheduling calls included) must fit them.
+  code_of fw_mpc_eval "$objects"
+  echo "code of the family: $code bytes ($own of the objects' .text, $libgcc of the routines they call); the members' headers and family_code_bound state $((members_code + family_bound))"
+  [ "$code" -le $((members_code + family_bound)) ] || { echo "FAIL: the family's code exceeds what its flash counts"; exit 1; }
 fi
 
 # The firmware checks the vectors and its painted high-water mark against the header's figure;
