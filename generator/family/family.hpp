@@ -33,9 +33,12 @@ struct GeneratedFamily {
 };
 
 // A bound on the flash of the family's own code and tables (the selection or blend, the rope,
-// alpha and switch lists, the member table), over its members' own: arm-none-eabi-gcc -O2 for
-// the Cortex-M4F measured 360 B (select) and 672 B (blend) with 3 members; 12 B per member for
-// the lists. Stated, not yet measured by a firmware test.
+// alpha and switch lists, the member table), over its members' own: 12 B per member for the
+// lists and the table, the code independent of the members' number (a binary search). The
+// firmware tests hold the family object to it (targets/run_firmware.sh, figures in
+// targets/README.md): blend with 2 members, arm-none-eabi-gcc 12.2 -Os, 600 B on the
+// Cortex-M4F and 584 B on the M0+ (24 B of them tables); arm-none-eabi-gcc -O2 on the M4F took
+// 360 B (select) and 672 B (blend) with 3 members.
 std::size_t family_code_bound(std::size_t members);
 
 // The prefix of member k: <prefix>_l<k>.
