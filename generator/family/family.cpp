@@ -67,9 +67,10 @@ std::size_t family_code_bound(std::size_t members) { return 1024 + 12 * members;
 GeneratedFamily generate_family(const LoadedProblem& problem, const FamilyOptions& o) {
     if (!problem.is_crane() || !problem.crane.hoist)
         throw InputError(problem.path + ": no hoist section: a family needs a rope-length range");
-    if (o.generate.real == Real::Q31)
-        throw OptionError(
-            "--real q31: a family for a hoist is float or double (the members' fixed-point formats differ)");
+    check_family_real(o.generate.real);
+    if (o.flash_budget <= family_code_bound(2))
+        throw OptionError("--flash-budget = " + std::to_string(o.flash_budget) + ": below the family's own code (" +
+                          std::to_string(family_code_bound(2)) + " bytes with two members)");
     GeneratedFamily f;
     say(o, "family: choosing the rope lengths with the full MPC at each (issue 34's targets)");
     f.grid = choose_grid(problem.crane, o.targets, o.max_members, o.progress);

@@ -246,12 +246,16 @@ void scheduling_values(Values& v, const std::vector<MemberFacts>& facts, const F
 
 }  // namespace
 
-std::vector<GeneratedFile> emit_family(const std::vector<FamilyMember>& members, const FamilyInfo& info) {
-    check_prefix(info.prefix);
-    if (info.real == Real::Q31)
-        throw InputError(
+void check_family_real(Real real) {
+    if (real == Real::Q31)
+        throw OptionError(
             "--real q31: a controller family (a crane file with a hoist section) is float or double: "
             "its members' fixed-point formats differ with the rope length; use --real float or double");
+}
+
+std::vector<GeneratedFile> emit_family(const std::vector<FamilyMember>& members, const FamilyInfo& info) {
+    check_prefix(info.prefix);
+    check_family_real(info.real);
     if (!is_text_hash(info.input_hash)) throw std::logic_error("emit_family: input_hash is not a text_hash");
     check_grid(members, info);
     Values v = base_values(info);

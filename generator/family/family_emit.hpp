@@ -47,6 +47,9 @@ struct FamilyInfo {
 // (prefixes, files, number type, input, force range, Ts, alpha differing from the arguments);
 // NumericalError when the rope lengths or switch points are not increasing as the C's number
 // type holds them, or differing runtimes.
+// OptionError naming --real for q31 (a family's members' fixed-point formats would differ).
+void check_family_real(Real real);
+
 std::vector<GeneratedFile> emit_family(const std::vector<FamilyMember>& members, const FamilyInfo& info);
 
 }  // namespace empcc

@@ -197,6 +197,13 @@ expect 0 "^\| ZV input shaping scheduled on l\(t\) \|.*\| 0\.500 - 3\.000 \|$" -
   "$empcc" simulate "$hoist" --events "$src/examples/jog_lowering.json" --controller zv -o "$tmp/simhoist"
 [ "$(head -1 "$tmp/simhoist/zv.csv")" = "t,x,xdot,theta,thetadot,u,w1,payload_position,payload_velocity,overshoot,l" ] &&
   [ -s "$tmp/simhoist/rope_length.png" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: hoisting simulate"; }
+# generate on a hoist file: a family; what it cannot be is refused, naming the option, before any work.
+hrig=$src/tests/data/lab_rig_hoist.json
+expect 1 "--real q31: a controller family .*is float or double" -- "$empcc" generate "$hrig" -o "$tmp/nofam" --real q31
+expect 1 "--exact: a crane file with a hoist gets a family" -- "$empcc" generate "$hrig" -o "$tmp/nofam" --exact
+expect 1 "--max-members = 1: must be >= 2" -- "$empcc" generate "$hrig" -o "$tmp/nofam" --max-members 1
+expect 1 "--flash-budget = 900: below the family's own code" -- "$empcc" generate "$hrig" -o "$tmp/nofam" --flash-budget 900
+[ ! -e "$tmp/nofam/empcc_manifest.txt" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused family left output"; }
 expect 2 "jog_lowering.json: events\[1\]: a hoist command, but the crane file .* has no \"hoist\" section" -- \
   "$empcc" simulate "$small" --controller zv --events "$src/examples/jog_lowering.json" -o "$tmp/simbad"
 expect 2 "gendi: the controller was generated from another file" -- \
