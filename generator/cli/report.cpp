@@ -262,6 +262,10 @@ void print_verify_report(const std::string& file, const std::string& dir, const 
     else
         std::printf("tolerance       %.3g (%g u_max, %s)\n", rep.tol, Tolerances{}.verify(ctl.real_double()),
                     ctl.real().c_str());
+    print_verify_sets(rep, threads);
+}
+
+void print_verify_sets(const VerifyReport& rep, int threads) {
     for (const std::string& m : rep.mismatches) std::printf("mismatch        %s  FAILED\n", m.c_str());
     std::printf("\n%-13s %8s %8s %10s %7s %8s %11s %11s  %s\n", "set", "points", "compared", "infeasible", "clamped",
                 "failures", "max |du0|", "99.9% |du0|", "worst theta");
@@ -276,6 +280,33 @@ void print_verify_report(const std::string& file, const std::string& dir, const 
     if (!rep.overall.failure.empty())
         std::printf("first failure   %s at theta = (%s)\n", rep.overall.failure.c_str(),
                     join(rep.overall.failure_theta).c_str());
+}
+
+void print_rope_checks(const std::vector<RopeCheck>& checks, const RopeTargets& t) {
+    std::printf(
+        "\nclosed loop     the paper's jog at %zu fixed rope lengths, the family in the loop with its alpha(l), "
+        "against the full MPC designed at each length (targets: overshoot within %.3g m of the full MPC's and at "
+        "most dx_max + %.3g m, residual sway within %.3g rad, limits within %.3g of the full MPC's excess)\n",
+        checks.size(), t.overshoot_gap, t.overshoot_over, t.residual_sway, t.limit_fraction);
+    std::printf("%-9s %9s %9s %10s %10s %9s %9s %9s %9s  %s\n", "l [m]", "overshoot", "full MPC", "res. sway",
+                "full MPC", "force ex.", "full MPC", "vel. ex.", "full MPC", "verdict");
+    std::string missed;
+    for (const RopeCheck& c : checks) {
+        std::printf("%-9.4g %9.4f %9.4f %10.5f %10.5f %9.3g %9.3g %9.3g %9.3g  %s\n", c.l, c.overshoot,
+                    c.full_overshoot, c.scheduled.residual_sway, c.full.residual_sway, c.scheduled.force_excess,
+                    c.full.force_excess, c.scheduled.velocity_excess, c.full.velocity_excess,
+                    c.ok ? "ok" : c.failed.c_str());
+        char l[32];
+        std::snprintf(l, sizeof l, "%.4g", c.l);
+        if (!c.ok) missed += (missed.empty() ? "" : ", ") + std::string(l);
+    }
+    if (missed.empty())
+        std::printf("targets         met at all %zu lengths\n", checks.size());
+    else
+        std::printf(
+            "targets         TARGETS MISSED at l = %s m (reported, not a verify failure: a closed-loop "
+            "account, as a reduced formulation's fit to the full MPC)\n",
+            missed.c_str());
 }
 
 // The closed loop of a reduced formulation's controller against the full MPC of the input file.
@@ -310,11 +341,10 @@ void print_sample_check(const SampleCheck& c, double tol) {
         c.samples, c.exact, c.infeasible, c.not_located, c.mismatched, tol, c.max_error);
 }
 
-void print_regeneration(const Regeneration& regen, const std::string& file, bool reduced) {
+void print_regeneration(const Regeneration& regen, const std::string& file, const std::string& aside) {
     if (regen.identical)
         std::printf("regenerated     identical: the files are byte for byte what empcc %s generates from %s%s\n",
-                    generator_version, file.c_str(),
-                    reduced ? " (the closed-loop account in the header aside, measured below)" : "");
+                    generator_version, file.c_str(), aside.c_str());
     else
         std::printf("regenerated     differs: %s (not what empcc %s generates from %s; judged by behaviour alone)\n",
                     regen.difference.c_str(), generator_version, file.c_str());

@@ -41,7 +41,12 @@ void print_explore_choice(const LoadedProblem& lp, const ExploreResult& res);
 void print_verify_report(const std::string& file, const std::string& dir, const NativeController& ctl,
                          const Partition& part, const VerifyReport& rep, const std::string& partition_file,
                          bool tol_given, int threads, std::uint64_t seed);
-void print_regeneration(const Regeneration& regen, const std::string& file, bool reduced);
+// The settings that differ and the table of sets of a report.
+void print_verify_sets(const VerifyReport& rep, int threads);
+// A family's closed loop between grid points (family_rope_checks), one row per rope length.
+void print_rope_checks(const std::vector<RopeCheck>& checks, const RopeTargets& targets);
+// aside follows "identical: ... generates from FILE" (what was not regenerated).
+void print_regeneration(const Regeneration& regen, const std::string& file, const std::string& aside);
 void print_fidelity(const LoadedProblem& full, const FidelityReport& f);
 
 }  // namespace empcc::cli

@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "crane/kept_fields.hpp"
 
+#include <cstdio>
 #include <filesystem>
 
 namespace empcc {
@@ -16,20 +17,60 @@ NativeController load_controller_of(const std::string& file, const std::string& 
     return c;
 }
 
+namespace {
+
+// The formulation file c's manifest lists, from the bytes the manifest check read.
+LoadedProblem listed_formulation(const NativeController& c) {
+    const std::string& f = c.formulation_file();
+    const std::string& text = c.files().at(std::filesystem::path(f).filename().string());
+    return crane_problem(f, parse_crane_problem(text, f));
+}
+
+void require_kept(const CraneProblem& full, const std::string& full_name, const LoadedProblem& reduced,
+                  const std::string& what) {
+    const std::vector<std::string> differ = kept_fields_differing(full, reduced.crane);
+    if (!differ.empty())
+        throw InputError(what + ": " + reduced.path + " is not a reduced formulation of " + full_name + ": " +
+                         differ.front() +
+                         " (a reduced formulation keeps the file's model, limits, Ts, horizons, weights, dx_max and "
+                         "hoist)");
+}
+
+}  // namespace
+
 std::optional<LoadedProblem> controller_formulation(const NativeController& c, const LoadedProblem& full,
                                                     const std::string& what) {
-    const std::string& f = c.formulation_file();
-    if (f.empty()) return std::nullopt;
+    if (c.formulation_file().empty()) return std::nullopt;
     if (!full.is_crane())
         throw InputError(what + ": the controller solves a reduced formulation of a crane file; " + full.path +
                          " is not one");
-    const std::string& text = c.files().at(std::filesystem::path(f).filename().string());
-    LoadedProblem lp = crane_problem(f, parse_crane_problem(text, f));
-    const std::vector<std::string> differ = kept_fields_differing(full.crane, lp.crane);
-    if (!differ.empty())
-        throw InputError(what + ": " + f + " is not a reduced formulation of " + full.path + ": " + differ.front() +
-                         " (a reduced formulation keeps the file's model, limits, Ts, horizons, weights and dx_max)");
+    LoadedProblem lp = listed_formulation(c);
+    require_kept(full.crane, full.path, lp, what);
     return lp;
+}
+
+TrustedController trusted_member(const NativeController& family, std::size_t k, const LoadedProblem& full) {
+    NativeController m = family.member(k);
+    const double l = *m.rope();
+    const std::string what = family.prefix() + " member " + m.prefix();
+    if (!full.is_crane() || !full.crane.hoist)
+        throw InputError(what + ": a family solves a crane file with a hoist section; " + full.path + " has none");
+    if (m.formulation_file().empty())  // the file itself at l_k (as the C's number type holds l_k)
+        return TrustedController{std::move(m), crane_problem(full.path, at_rope_length(full.crane, l))};
+    LoadedProblem lp = listed_formulation(m);
+    // The family's list holds l_k in the C's number type: the formulation's must round to it.
+    const double stored =
+        m.real_double() ? lp.crane.crane.l : static_cast<double>(static_cast<float>(lp.crane.crane.l));
+    if (stored != l) {
+        char msg[200];
+        std::snprintf(msg, sizeof msg, ": %s has crane.l = %.9g, the family's rope length of this member %.9g",
+                      lp.path.c_str(), lp.crane.crane.l, l);
+        throw InputError(what + msg);
+    }
+    char at[80];
+    std::snprintf(at, sizeof at, " at crane.l = %.9g", lp.crane.crane.l);
+    require_kept(at_rope_length(full.crane, lp.crane.crane.l), full.path + at, lp, what);
+    return TrustedController{std::move(m), std::move(lp)};
 }
 
 TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir, const std::string& what) {

@@ -24,7 +24,8 @@ std::optional<LoadedProblem> controller_formulation(const NativeController& c, c
 // A controller with the problem its tables solve.
 struct TrustedController {
     NativeController controller;
-    std::optional<LoadedProblem> formulation;  // the reduced one, when it is not full's own
+    // The reduced one, when it is not full's own (a family member's: always, see trusted_member).
+    std::optional<LoadedProblem> formulation;
     // The problem the tables solve: the reduced formulation or full.
     const LoadedProblem& solved(const LoadedProblem& full) const { return formulation ? *formulation : full; }
     // What generate was given for these tables: full, or the reduced formulation's crane under
@@ -34,6 +35,13 @@ struct TrustedController {
     // formulation's partition is solved here, never read (no solve -o writes one).
     void check_partition_file(const std::string& partition, const std::string& dir) const;
 };
+
+// Member k of a family as the family answers for it (NativeController::member) with the problem
+// its tables solve, always set: its reduced formulation, checked as controller_formulation's
+// against the file at the member's rope length (its crane.l must be the family's l_k, to the
+// rounding of the C's number type), or the file itself at l_k. InputError naming the member and
+// the field otherwise. The family's input hash is load_controller_of's to check.
+TrustedController trusted_member(const NativeController& family, std::size_t k, const LoadedProblem& full);
 
 // Both checks; what names the controller in messages (default: dir).
 TrustedController load_controller_for(const LoadedProblem& full, const std::string& dir, const std::string& what = "");

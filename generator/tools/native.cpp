@@ -483,8 +483,14 @@ NativeController NativeController::load_family(const std::string& dir, const std
         const auto stored = [&real](double x) {
             return real == "float" ? static_cast<double>(static_cast<float>(x)) : x;
         };
-        c.members_.push_back(
-            {m, stored(fc.ropes[k]), stored(fc.alphas[k]), facts.formulation_file, facts.formulation_hash});
+        const std::string& member_config = c.files_.at(m + "_mpc_config.h");
+        const auto box = [&](const char* list) {
+            std::vector<double> v = define_list(member_config, prefix_guard(m) + list, dir);
+            for (double& x : v) x = stored(x);
+            return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())).eval();
+        };
+        c.members_.push_back({m, stored(fc.ropes[k]), stored(fc.alphas[k]), facts.formulation_file,
+                              facts.formulation_hash, box("_MPC_BOX_LO_LIST"), box("_MPC_BOX_HI_LIST")});
         for (const char* suffix : {"_mpc.c", "_mpc.h", "_mpc_config.h"}) sources.push_back(m + suffix);
         units.push_back({m + "_mpc.c", member_symbols(m)});
     }
@@ -493,6 +499,9 @@ NativeController NativeController::load_family(const std::string& dir, const std
     make_work(work, c.files_, sources, dir);
     c.start(build_runner(work, family_shim(p, fc.members), units, dir).string(), dir, real);
     if (c.n_theta_ != 5) throw InputError(dir + ": the family states " + std::to_string(c.n_theta_) + " parameters");
+    for (const LoadedMember& m : c.members_)
+        if (m.box_lo.size() != 4 || m.box_hi.size() != 4)
+            throw InputError(dir + ": " + m.prefix + "_mpc_config.h states no box of 4 parameters");
     return c;
 }
 
@@ -539,15 +548,55 @@ void check_size(const NativeController& c, const Eigen::VectorXd& theta) {
 }
 }  // namespace
 
-std::vector<std::pair<int, double>> NativeController::eval_many(const std::vector<Eigen::VectorXd>& thetas) const {
+NativeController NativeController::member(std::size_t k) const {
+    if (k >= members_.size()) throw std::logic_error("NativeController::member: no member " + std::to_string(k));
+    const LoadedMember& m = members_[k];
+    NativeController v = *this;
+    v.members_.clear();
+    v.scheduling_.clear();
+    v.prefix_ = m.prefix;
+    v.formulation_file_ = m.formulation_file;
+    v.formulation_hash_ = m.formulation_hash;
+    v.n_theta_ = n_theta_ - 1;
+    v.box_lo_ = m.box_lo;
+    v.box_hi_ = m.box_hi;
+    v.files_.clear();
+    for (const std::string& name : {m.prefix + "_mpc.h", m.prefix + "_mpc_config.h", m.prefix + "_mpc.c",
+                                    m.prefix + "_formulation.json", std::string("empcc_pwa.h")})
+        if (const auto f = files_.find(name); f != files_.end()) v.files_.insert(*f);
+    return v.at_rope(m.l);
+}
+
+NativeController NativeController::at_rope(double l) const {
+    if (family()) throw std::logic_error("NativeController::at_rope: a family's member(k) first");
+    NativeController v = *this;
+    v.rope_ = l;
+    v.alpha_ = alpha_at(l);
+    return v;
+}
+
+std::vector<Eigen::VectorXd> NativeController::sent(const std::vector<Eigen::VectorXd>& thetas) const {
     for (const Eigen::VectorXd& t : thetas) check_size(*this, t);
+    if (!rope_) return thetas;
+    std::vector<Eigen::VectorXd> out;
+    out.reserve(thetas.size());
+    for (const Eigen::VectorXd& t : thetas) {
+        out.emplace_back(t.size() + 1);
+        out.back() << t, *rope_;
+    }
+    return out;
+}
+
+std::vector<std::pair<int, double>> NativeController::eval_many(const std::vector<Eigen::VectorXd>& given) const {
+    const std::vector<Eigen::VectorXd> thetas = sent(given);
+    const int d = n_theta_ + (rope_ ? 1 : 0);
     std::vector<std::pair<int, double>> out;
     out.reserve(thetas.size());
-    const std::size_t batch = runner_doubles / static_cast<std::size_t>(std::max(2, n_theta_));
+    const std::size_t batch = runner_doubles / static_cast<std::size_t>(std::max(2, d));
     for (std::size_t i = 0; i < thetas.size(); i += batch) {
         const std::size_t n = std::min(batch, thetas.size() - i);
         const std::vector<double> r =
-            process_->call('E', static_cast<std::uint32_t>(n), flatten(thetas, i, n, n_theta_), 2 * n);
+            process_->call('E', static_cast<std::uint32_t>(n), flatten(thetas, i, n, d), 2 * n);
         for (std::size_t k = 0; k < n; ++k) {
             const double s = r[2 * k];
             // Status bits as the runtime defines them; anything else is reported as a bad table.
@@ -565,14 +614,15 @@ int NativeController::eval(const Eigen::VectorXd& theta, double& u0) const {
     return r[0].first;
 }
 
-std::pair<double, double> NativeController::time_calls(const std::vector<Eigen::VectorXd>& thetas, long calls) const {
-    for (const Eigen::VectorXd& t : thetas) check_size(*this, t);
+std::pair<double, double> NativeController::time_calls(const std::vector<Eigen::VectorXd>& given, long calls) const {
+    const std::vector<Eigen::VectorXd> thetas = sent(given);
+    const int d = n_theta_ + (rope_ ? 1 : 0);
     const std::size_t n =
-        std::min(thetas.size(), runner_doubles / std::max<std::size_t>(2, static_cast<std::size_t>(n_theta_)));
+        std::min(thetas.size(), runner_doubles / std::max<std::size_t>(2, static_cast<std::size_t>(d)));
     if (n == 0 || calls < 1 || calls > 0xFFFFFFFFL) throw InputError("controller " + prefix_ + ": nothing to time");
     const std::uint32_t k = static_cast<std::uint32_t>(calls);
     const std::vector<double> r =
-        process_->call('T', static_cast<std::uint32_t>(n), flatten(thetas, 0, n, n_theta_), 2, &k, 600);
+        process_->call('T', static_cast<std::uint32_t>(n), flatten(thetas, 0, n, d), 2, &k, 600);
     return {r[0] * 1e-9 / static_cast<double>(calls), r[1] * 1e-9};
 }
 

@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,9 @@ struct LoadedMember {
     std::string prefix;  // <family prefix>_l<k>
     double l = 0, alpha = 0;  // its rope length and jog step, in the C's number type
     std::string formulation_file, formulation_hash;  // as NativeController's; "" : the file's own
+    // Its box as its config header states it (the family's box is their hull), in the C's
+    // number type.
+    Eigen::VectorXd box_lo, box_hi;
 };
 
 class NativeController {
@@ -109,9 +113,22 @@ class NativeController {
     std::vector<double> alpha_at(const std::vector<double>& rope_lengths) const;
     double alpha_at(double rope_length) const { return alpha_at(std::vector<double>{rope_length})[0]; }
 
+    // Member k of a family as the family answers for it: theta of 4 entries, each sent with the
+    // rope length l_k appended (the family then evaluates member k alone, bit for bit); the
+    // member's prefix, box, formulation and files (its own and empcc_pwa.h), alpha the family's
+    // alpha_at(l_k), Ts and the force range the family's. Shares the family's child process.
+    NativeController member(std::size_t k) const;
+    // A member view sending the rope length l instead: what the family answers at l, judged as
+    // this member's answer (outside [l_min, l_max] the family clamps l to an end member's).
+    NativeController at_rope(double l) const;
+    // The rope length a member view appends to each theta; none for a controller or a family.
+    const std::optional<double>& rope() const { return rope_; }
+
   private:
     static NativeController load_single(const std::string& dir, const std::string& prefix);
     static NativeController load_family(const std::string& dir, const std::string& prefix);
+    // The points as the child receives them: theta, then the rope length of a member view.
+    std::vector<Eigen::VectorXd> sent(const std::vector<Eigen::VectorXd>& thetas) const;
     // The child started on the linked program, its answers read (InputError naming what).
     void start(const std::string& program, const std::string& what, const std::string& stated_real);
 
@@ -120,6 +137,7 @@ class NativeController {
     std::map<std::string, std::string> files_;
     std::vector<LoadedMember> members_;
     std::string scheduling_;
+    std::optional<double> rope_;
     int n_theta_ = 0;
     double ts_ = 0, alpha_ = 0, u_min_ = 0, u_max_ = 0, u_safe_ = 0;
     Eigen::VectorXd box_lo_, box_hi_;

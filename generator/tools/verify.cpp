@@ -176,6 +176,32 @@ void compare_setting(const std::string& what, double controller, double problem,
     out.push_back(m.str());
 }
 
+// The sets into rep.sets, and all of them together into rep.overall.
+void pool(std::vector<Outcome>& outcomes, VerifyReport& rep) {
+    VerifySet& all = rep.overall;
+    all.name = "all";
+    std::vector<double> errors;
+    for (Outcome& o : outcomes) {
+        const VerifySet& s = o.set;
+        all.points += s.points;
+        all.compared += s.compared;
+        all.infeasible += s.infeasible;
+        all.clamped += s.clamped;
+        if (s.failures > 0 && all.failures == 0) {
+            all.failure_theta = s.failure_theta;
+            all.failure = s.name + ": " + s.failure;
+        }
+        all.failures += s.failures;
+        if (s.compared > 0 && (all.worst_theta.size() == 0 || s.max_error > all.max_error)) {
+            all.max_error = s.max_error;
+            all.worst_theta = s.worst_theta;
+        }
+        errors.insert(errors.end(), o.errors.begin(), o.errors.end());
+        rep.sets.push_back(std::move(o.set));
+    }
+    all.p999_error = p999(std::move(errors));
+}
+
 }  // namespace
 
 std::vector<Eigen::VectorXd> hostile_points(const ParamBox& box) {
@@ -294,28 +320,7 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
         run("jog backward", jog[1]);
     }
 
-    VerifySet& all = rep.overall;
-    all.name = "all";
-    std::vector<double> errors;
-    for (Outcome& o : outcomes) {
-        const VerifySet& s = o.set;
-        all.points += s.points;
-        all.compared += s.compared;
-        all.infeasible += s.infeasible;
-        all.clamped += s.clamped;
-        if (s.failures > 0 && all.failures == 0) {
-            all.failure_theta = s.failure_theta;
-            all.failure = s.name + ": " + s.failure;
-        }
-        all.failures += s.failures;
-        if (s.compared > 0 && (all.worst_theta.size() == 0 || s.max_error > all.max_error)) {
-            all.max_error = s.max_error;
-            all.worst_theta = s.worst_theta;
-        }
-        errors.insert(errors.end(), o.errors.begin(), o.errors.end());
-        rep.sets.push_back(std::move(o.set));
-    }
-    all.p999_error = p999(std::move(errors));
+    pool(outcomes, rep);
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return rep;
 }
@@ -350,6 +355,8 @@ Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partit
         const GenerateResult r = generate_controller(problem, go);
         std::string difference;
         for (const GeneratedFile& f : r.files) {
+            // A family member's example and build files are the family's (emit_family).
+            if (c.rope() && (f.name == "example_main.c" || f.name == "CMakeLists.txt")) continue;
             const auto have = c.files().find(f.name);
             if (have == c.files().end())
                 difference = f.name + " is missing";
@@ -363,6 +370,85 @@ Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partit
         }
         if (out.difference.empty()) out.difference = difference;  // as generate's default (symmetry) makes it
         if (r.info.mirror_axis < 0) break;  // not odd: no other symmetry to try
+    }
+    return out;
+}
+
+namespace {
+
+// NaN and +-Inf rope lengths must be answered NONFINITE with exactly U_SAFE (the family's C
+// checks the rope before any member runs), whatever theta.
+void check_nonfinite_rope(const NativeController& family, const Eigen::VectorXd& theta, double u_safe,
+                          std::vector<std::string>& out) {
+    for (const double l : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()}) {
+        Eigen::VectorXd t(theta.size() + 1);
+        t << theta, l;
+        double u0 = 0;
+        const int status = family.eval(t, u0);
+        if (status == ControllerStatus::nonfinite && u0 == u_safe) continue;
+        std::ostringstream m;
+        m.precision(9);
+        m << "rope length " << l << ": the family returned status " << status << " and u0 = " << u0 << " (expected "
+          << ControllerStatus::nonfinite << " and " << u_safe << ")";
+        out.push_back(m.str());
+    }
+}
+
+// The family at rope length l, outside its range, judged as member k at the clamped length.
+Outcome outside_range(const LoadedProblem& member_problem, const NativeController& member, double l,
+                      const std::string& name, std::size_t samples, std::uint64_t seed, int threads, double u_safe,
+                      std::vector<std::string>& mismatches) {
+    const MpQP& qp = member_problem.mpqp;
+    Outcome o = compare(qp, member.at_rope(l), name, random_points(qp.theta_box, samples, seed), threads,
+                        member_problem.levels, u_safe);
+    if (o.set.clamped != o.set.points)
+        mismatches.push_back(name + ": " + std::to_string(o.set.points - o.set.clamped) + " of " +
+                             std::to_string(o.set.points) + " points not reported CLAMPED");
+    return o;
+}
+
+}  // namespace
+
+VerifyReport verify_rope_input(const NativeController& family, const CraneProblem& file, const LoadedProblem& first,
+                               const LoadedProblem& last, double tol, const VerifyOptions& opt) {
+    if (!family.family() || !file.hoist) throw std::logic_error("verify_rope_input: a family and a hoist");
+    const auto t0 = std::chrono::steady_clock::now();
+    VerifyReport rep;
+    rep.tol = tol;
+    const HoistSettings& h = *file.hoist;
+    const int r = family.n_theta() - 1;
+    compare_setting("rope range lower", family.box_lo()(r), h.l_min, family.real_double(), rep.mismatches);
+    compare_setting("rope range upper", family.box_hi()(r), h.l_max, family.real_double(), rep.mismatches);
+    const double u_safe = expected_safe(&file);
+    const NativeController lo = family.member(0), hi = family.member(family.members().size() - 1);
+    check_nonfinite_rope(family, (lo.box_lo() + lo.box_hi()) / 2, u_safe, rep.mismatches);
+    std::vector<Outcome> outcomes;
+    const std::size_t n = opt.samples;
+    if (opt.progress) opt.progress("rope below l_min, above l_max", 2 * n);
+    outcomes.push_back(
+        outside_range(first, lo, h.l_min / 2, "rope below", n, opt.seed, opt.threads, u_safe, rep.mismatches));
+    outcomes.push_back(
+        outside_range(last, hi, 2 * h.l_max, "rope above", n, opt.seed + 1, opt.threads, u_safe, rep.mismatches));
+    pool(outcomes, rep);
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return rep;
+}
+
+std::vector<RopeCheck> family_rope_checks(const CraneProblem& file, const NativeController& family, std::size_t n,
+                                          const RopeTargets& targets,
+                                          const std::function<void(const RopeCheck&)>& done) {
+    if (!family.family() || !file.hoist) throw std::logic_error("family_rope_checks: a family and a hoist");
+    RopeGrid grid;
+    for (const LoadedMember& m : family.members()) grid.lengths.push_back(m.l);
+    const RopeController loop = rope_in_the_loop(family);
+    const auto alpha = [&family](double l) { return family.alpha_at(l); };
+    std::vector<RopeCheck> out;
+    for (const double l : check_lengths(grid, file.hoist->l_min, file.hoist->l_max, n)) {
+        // A grid midpoint among the spread lengths (the grid as the C holds it: float, 1e-7).
+        if (!out.empty() && l - out.back().l <= 1e-6 * l) continue;
+        out.push_back(check_length(file, l, loop, alpha, targets));
+        if (done) done(out.back());
     }
     return out;
 }

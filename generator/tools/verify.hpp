@@ -9,6 +9,7 @@
 #include "engine/mpqp.hpp"
 #include "tools/native.hpp"
 #include "crane/sim.hpp"
+#include "family/schedule.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -112,12 +113,33 @@ VerifyReport verify_controller(const MpQP& qp, const CraneProblem* pb, const Par
 // given: solved or read and re-checked) with the controller's prefix, number type and symmetry.
 // A reduced formulation's account in the header (its measured closed loop) is the one part
 // not regenerated: it must be comment lines in its place. `difference`: the first file that
-// differs and where, "" when identical.
+// differs and where, "" when identical. A family's member (NativeController::member): its own
+// files and empcc_pwa.h, what generate_family takes of its generation.
 struct Regeneration {
     bool identical = false;
     std::string difference;
 };
 Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partition& partition,
                                       const NativeController& controller, int threads = 2);
+
+// A family (NativeController::family) is verified member by member: verify_controller of
+// member(k), which the family evaluates at l_k exactly, against the problem its tables solve
+// (trusted_member, controller_trust.hpp). Besides, what only a family has:
+//
+// The rope length as an input: the family's rope range against the hoist section's l_min and
+// l_max; NaN and +-Inf rope lengths answered NONFINITE with exactly U_SAFE; and opt.samples
+// random theta in the end members' boxes at l_min / 2 and 2 l_max, each reported CLAMPED and
+// compared with the QP of the end member (first: member 0's problem, last: member N-1's), to
+// which the C clamps the rope. tol as verify_controller's.
+VerifyReport verify_rope_input(const NativeController& family, const CraneProblem& file, const LoadedProblem& first,
+                               const LoadedProblem& last, double tol, const VerifyOptions& opt);
+
+// The closed loop between grid points: check_length (the paper's jog at a fixed rope length l,
+// the family in the loop with its own alpha_at(l), against the full MPC designed at l) at
+// check_lengths(the family's grid, l_min, l_max, n), in order, each length once; done sees each
+// as it ends.
+std::vector<RopeCheck> family_rope_checks(const CraneProblem& file, const NativeController& family, std::size_t n,
+                                          const RopeTargets& targets,
+                                          const std::function<void(const RopeCheck&)>& done = {});
 
 }  // namespace empcc
