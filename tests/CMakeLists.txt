@@ -17,6 +17,7 @@ add_executable(empcc_tests
   test_hoist_runs.cpp
   test_zv_scenario.cpp
   test_verify.cpp
+  test_verify_family.cpp
   test_runtime.cpp
   test_tolerances.cpp
   test_explore.cpp

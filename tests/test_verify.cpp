@@ -223,7 +223,7 @@ TEST_CASE("verify: statuses: NO_REGION exactly where the QP is infeasible, CLAMP
     fs::remove_all(dir);
 }
 
-TEST_CASE("verify: a controller whose box was edited fails: the settings differ, the clamped points disagree",
+TEST_CASE("verify: a controller whose box was edited fails: the settings differ, it clamps inside the box",
           "[verify]") {
     const Problem& p = gen_problem();
     // w1's lower bound -1.2 -> 0.5: the controller now clamps every backward reference to 0.5,
@@ -239,8 +239,10 @@ TEST_CASE("verify: a controller whose box was edited fails: the settings differ,
     REQUIRE(r.mismatches.size() == 1);
     CHECK_THAT(r.mismatches[0],
                Catch::Contains("box of theta[3] (w1) lower: the controller has 0.5, the problem -1.2"));
+    // w1 in [-1.2, 0.5) is inside the problem's box: CLAMPED there is a failure by itself.
     CHECK(set_named(r, "random").clamped > 0);
-    CHECK(set_named(r, "random").max_error > 10);  // w1 < 0.5 answered at 0.5, compared with the QP at w1
+    CHECK(set_named(r, "random").failures == set_named(r, "random").clamped);
+    CHECK_THAT(set_named(r, "random").failure, Catch::Contains("CLAMPED (status 1) inside the problem's box"));
     const NativeController good = NativeController::load(generated("tf"));
     CHECK(setting_mismatches(p.qp, &p.pb, good).empty());
     fs::remove_all(dir);

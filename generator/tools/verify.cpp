@@ -50,8 +50,10 @@ double p999(std::vector<double> e) {
 // not the controller: an edited U_SAFE must not vouch for itself.
 double expected_safe(const CraneProblem* pb) { return pb ? std::clamp(0.0, pb->limits.u_min, pb->limits.u_max) : 0.0; }
 
+// rope_clamped: theta goes with a rope length outside the family's range, which it clamps (CLAMPED
+// wherever theta is).
 PointResult compare_point(const MpQP& qp, int status, double u0, const Eigen::VectorXd& theta,
-                          const ReferenceLevels& levels, double u_safe) {
+                          const ReferenceLevels& levels, double u_safe, bool rope_clamped) {
     PointResult r;
     std::ostringstream msg;
     msg.precision(9);
@@ -68,6 +70,13 @@ PointResult compare_point(const MpQP& qp, int status, double u0, const Eigen::Ve
     Eigen::VectorXd at = theta;
     if (status & ControllerStatus::clamped) {  // the MPC's answer at the nearest point of the problem's box
         r.clamped = true;
+        const Eigen::VectorXd margin = 1e-6 * (qp.theta_box.hi - qp.theta_box.lo);
+        if (!rope_clamped && ((theta - qp.theta_box.lo).array() > margin.array()).all() &&
+            ((qp.theta_box.hi - theta).array() > margin.array()).all()) {
+            msg << "the controller reported CLAMPED (status " << status << ") inside the problem's box";
+            r.failure = msg.str();
+            return r;
+        }
         at = theta.cwiseMax(qp.theta_box.lo).cwiseMin(qp.theta_box.hi);
         status &= ~ControllerStatus::clamped;
     }
@@ -127,12 +136,13 @@ std::vector<Eigen::VectorXd> as_received(const NativeController& c, const ParamB
 }
 
 Outcome compare(const MpQP& qp, const NativeController& c, const std::string& name,
-                const std::vector<Eigen::VectorXd>& given, int threads, const ReferenceLevels& levels, double u_safe) {
+                const std::vector<Eigen::VectorXd>& given, int threads, const ReferenceLevels& levels, double u_safe,
+                bool rope_clamped = false) {
     const std::vector<Eigen::VectorXd> points = as_received(c, qp.theta_box, given);
     const std::vector<std::pair<int, double>> answers = c.eval_many(points);
     std::vector<PointResult> results(points.size());
     parallel(threads, points.size(), [&](std::size_t i) {
-        results[i] = compare_point(qp, answers[i].first, answers[i].second, points[i], levels, u_safe);
+        results[i] = compare_point(qp, answers[i].first, answers[i].second, points[i], levels, u_safe, rope_clamped);
     });
     Outcome o;
     VerifySet& s = o.set;
@@ -401,7 +411,7 @@ Outcome outside_range(const LoadedProblem& member_problem, const NativeControlle
                       std::vector<std::string>& mismatches) {
     const MpQP& qp = member_problem.mpqp;
     Outcome o = compare(qp, member.at_rope(l), name, random_points(qp.theta_box, samples, seed), threads,
-                        member_problem.levels, u_safe);
+                        member_problem.levels, u_safe, true);
     if (o.set.clamped != o.set.points)
         mismatches.push_back(name + ": " + std::to_string(o.set.points - o.set.clamped) + " of " +
                              std::to_string(o.set.points) + " points not reported CLAMPED");

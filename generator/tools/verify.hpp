@@ -44,7 +44,10 @@ struct VerifyOptions {
 //   clamped    the controller reported CLAMPED (theta outside its box): besides, compared as
 //              above with the QP at theta clamped into the problem's box (not the controller's:
 //              a box edited in the tables must not vouch for itself);
-//   failure    any other combination: a feasible QP without a region or the reverse, another
+//   failure    any other combination: a feasible QP without a region or the reverse, CLAMPED
+//              for theta inside the problem's box by more than 1e-6 of its width (more than
+//              the box's rounding to the real type; a family member's rope length not its
+//              l_k shows so at the ends of the range), another
 //              status bit, or a reference solver failure.
 struct VerifySet {
     std::string name;
