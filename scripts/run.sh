@@ -58,6 +58,8 @@ build/empcc plot build/paper_crane/crane_formulation.json -o build/slice_paper_c
 # and between them, and simulated while the load is lowered and raised during the jog.
 echo "== empcc generate examples/paper_crane_hoist.json -o build/paper_crane_hoist"
 build/empcc generate examples/paper_crane_hoist.json -o build/paper_crane_hoist
+echo "== empcc verify examples/paper_crane_hoist.json build/paper_crane_hoist"
+build/empcc verify examples/paper_crane_hoist.json build/paper_crane_hoist -q
 echo "== empcc simulate examples/paper_crane_hoist.json --events examples/jog_lowering.json --explicit build/paper_crane_hoist -o build/sim_lowering"
 build/empcc simulate examples/paper_crane_hoist.json --events examples/jog_lowering.json --explicit build/paper_crane_hoist -o build/sim_lowering
 echo "== empcc simulate examples/paper_crane_hoist.json --events examples/jog_raising.json --explicit build/paper_crane_hoist -o build/sim_raising"
