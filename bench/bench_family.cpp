@@ -12,6 +12,7 @@
 #include "tools/controller_trust.hpp"
 #include "tools/simulate.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -60,12 +61,15 @@ int online_stage(const CraneProblem& pb, std::size_t max_members) {
     return 0;
 }
 
+// The jog held while the rope travels the whole range at the hoist's speed (the paper's 6 s
+// press when that is longer), then 8 s to settle.
 std::string script_file(const CraneProblem& pb, bool lowering) {
     const HoistSettings& h = *pb.hoist;
+    const double release = std::max(7.0, 1.001 + (h.l_max - h.l_min) / h.v_max + h.v_max / h.a_max);
     const std::string path = std::string("/tmp/bench_family_") + (lowering ? "lowering" : "raising") + ".json";
-    std::ofstream(path) << "{\"t_end\": 15, \"initial_rope\": " << (lowering ? h.l_min : h.l_max)
+    std::ofstream(path) << "{\"t_end\": " << release + 8 << ", \"initial_rope\": " << (lowering ? h.l_min : h.l_max)
                         << ", \"events\": [{\"t\": 1, \"button\": \"forward\"}, {\"t\": 1.001, \"hoist\": \""
-                        << (lowering ? "down" : "up") << "\"}, {\"t\": 7, \"button\": \"release\"}]}";
+                        << (lowering ? "down" : "up") << "\"}, {\"t\": " << release << ", \"button\": \"release\"}]}";
     return path;
 }
 

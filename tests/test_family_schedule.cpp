@@ -3,6 +3,7 @@
 #include "family/schedule.hpp"
 
 #include "crane/crane_file.hpp"
+#include "core/error.hpp"
 #include "crane/qp.hpp"
 
 #include <catch2/catch.hpp>
@@ -149,4 +150,21 @@ TEST_CASE("choose_grid refines until every probe meets the targets", "[family_sc
     CHECK_FALSE(no.met);
     CHECK(no.grid.size() <= 3);
     CHECK(no.why.find("still misses") != std::string::npos);
+}
+
+TEST_CASE("or_safe: U_SAFE where the QP is infeasible, counted", "[family_schedule]") {
+    Limits lim;
+    lim.u_min = 5;  // a force range without 0: U_SAFE is 0 clamped into it
+    lim.u_max = 20;
+    const auto count = std::make_shared<std::atomic<long>>(0);
+    const Controller c = or_safe(Controller([](const Eigen::Vector4d& th) -> double {
+                                     if (th(0) > 1) throw Infeasible("no input sequence");
+                                     return 7;
+                                 }),
+                                 lim, count);
+    CHECK(c(Eigen::Vector4d(0, 0, 0, 0)) == 7);
+    CHECK(c(Eigen::Vector4d(2, 0, 0, 0)) == 5);
+    CHECK(c(Eigen::Vector4d(3, 0, 0, 0)) == 5);
+    CHECK(count->load() == 2);
+    CHECK(safe_force(lim) == 5);
 }

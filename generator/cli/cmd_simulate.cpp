@@ -114,6 +114,12 @@ void print_simulation(const SimulationSetup& s, const Simulation& sim, const Sim
         std::printf("explicit        %s_mpc from %s (%s): %s\n", sim.native->prefix().c_str(),
                     opt.explicit_dir.empty() ? "generated here" : opt.explicit_dir.c_str(), sim.native->real().c_str(),
                     sim.counts.describe().c_str());
+    for (const auto& [name, count] : sim.infeasible)
+        if (*count > 0)
+            std::printf(
+                "infeasible      %s: %ld samples without a feasible QP, U_SAFE (%g N) applied as the generated "
+                "controller does\n",
+                name.c_str(), count->load(), safe_force(pb.limits));
     if (sim.reduced)
         std::printf(
             "formulation     explicit (and mpc_reduced) solve %s, alpha = %.9g m/s; mpc is the full formulation "

@@ -4,6 +4,7 @@
 #include "numerics/dual_qp.hpp"
 #include "reference/reference_qp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -39,6 +40,30 @@ bool kkt_holds(const MpQP& qp, const DualQP::Result& s, const Eigen::VectorXd& q
 }
 
 }  // namespace
+
+double safe_force(const Limits& limits) { return std::min(limits.u_max, std::max(limits.u_min, 0.0)); }
+
+Controller or_safe(Controller c, const Limits& limits, std::shared_ptr<std::atomic<long>> infeasible) {
+    return [c = std::move(c), u = safe_force(limits), infeasible](const Eigen::Vector4d& theta) {
+        try {
+            return c(theta);
+        } catch (const Infeasible&) {
+            ++*infeasible;
+            return u;
+        }
+    };
+}
+
+RopeController or_safe(RopeController c, const Limits& limits, std::shared_ptr<std::atomic<long>> infeasible) {
+    return [c = std::move(c), u = safe_force(limits), infeasible](const Eigen::Vector4d& theta, double l) {
+        try {
+            return c(theta, l);
+        } catch (const Infeasible&) {
+            ++*infeasible;
+            return u;
+        }
+    };
+}
 
 Controller online_mpc_fast(const MpQP& qp) {
     const auto dual = std::make_shared<const DualQP>(qp.H, qp.A);

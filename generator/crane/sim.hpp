@@ -4,7 +4,9 @@
 #include "crane/crane_file.hpp"
 #include "crane/model.hpp"
 
+#include <atomic>
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace empcc {
@@ -33,6 +35,15 @@ Controller online_mpc(const MpQP& qp);
 // QP elsewhere: the first move agrees with online_mpc to ~1e-9 u_max at a fraction of the
 // cost (CGAL takes 60-80 ms per solve at c = 50).
 Controller online_mpc_fast(const MpQP& qp);
+
+// The force a generated controller applies where the MPC has no answer (U_SAFE): 0 clamped into
+// the force range.
+double safe_force(const Limits& limits);
+// c answering safe_force(limits) where its QP is infeasible (Infeasible), as the generated
+// controllers answer there (NO_REGION): an online MPC run on a plant it was not designed for (a
+// rope far from its own) can leave its feasible set. Each such sample is counted in *infeasible.
+Controller or_safe(Controller c, const Limits& limits, std::shared_ptr<std::atomic<long>> infeasible);
+RopeController or_safe(RopeController c, const Limits& limits, std::shared_ptr<std::atomic<long>> infeasible);
 
 // The operator's velocity reference w1(t), eq. (7).
 using Reference = std::function<double(double t)>;

@@ -112,16 +112,9 @@ RopeCheck check_length(const CraneProblem& pb, double l, const RopeController& s
     const LengthMpc full = full_mpc(at);
     // Where a member's QP is infeasible the generated family answers U_SAFE (NO_REGION): so does
     // this run, and the length misses the targets.
-    auto infeasible = std::make_shared<std::string>();
-    const double u_safe = std::min(pb.limits.u_max, std::max(pb.limits.u_min, 0.0));
-    const Controller fixed = [scheduled, l, infeasible, u_safe](const Eigen::Vector4d& theta) {
-        try {
-            return scheduled(theta, l);
-        } catch (const Infeasible& e) {
-            if (infeasible->empty()) *infeasible = e.what();
-            return u_safe;
-        }
-    };
+    const auto infeasible = std::make_shared<std::atomic<long>>(0);
+    const RopeController safe = or_safe(scheduled, pb.limits, infeasible);
+    const Controller fixed = [safe, l](const Eigen::Vector4d& theta) { return safe(theta, l); };
     std::vector<ControllerSpec> specs(2);
     specs[0] = {"scheduled", [fixed] { return fixed; }, alpha_at(l)};
     specs[1] = {"mpc", [c = full.controller] { return c; }, full.alpha};
@@ -135,7 +128,9 @@ RopeCheck check_length(const CraneProblem& pb, double l, const RopeController& s
     c.full_overshoot = largest_travel(c.full);
     c.full_over = c.full_overshoot > pb.dx_max + targets.overshoot_over;
     c.failed = missed(c, pb, targets);
-    if (!infeasible->empty()) c.failed += (c.failed.empty() ? "" : "; ") + *infeasible;
+    if (*infeasible > 0)
+        c.failed += (c.failed.empty() ? "" : "; ") + std::to_string(infeasible->load()) +
+                    " samples where a member's QP is infeasible (U_SAFE applied)";
     c.ok = c.failed.empty();
     return c;
 }

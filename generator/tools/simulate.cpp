@@ -36,8 +36,13 @@ std::vector<ControllerSpec> hoisting_specs(const SimulationSetup& s, const Simul
     const double Ts = s.problem.mpc.Ts;
     std::vector<ControllerSpec> specs;
     for (const std::string& n : s.inputs.controllers) {
-        if (n == "mpc") specs.push_back({n, {}, std::nullopt, [&s] { return reformed_mpc(s.problem); }, alpha});
-        if (n == "mpc_fixed") specs.push_back({n, [&s] { return online_mpc_fast(s.qp); }, std::nullopt});
+        const auto bad = sim.infeasible.count(n) ? sim.infeasible.at(n) : nullptr;
+        const Limits& lim = s.problem.limits;
+        if (n == "mpc")
+            specs.push_back(
+                {n, {}, std::nullopt, [&s, bad, lim] { return or_safe(reformed_mpc(s.problem), lim, bad); }, alpha});
+        if (n == "mpc_fixed")
+            specs.push_back({n, [&s, bad, lim] { return or_safe(online_mpc_fast(s.qp), lim, bad); }, std::nullopt});
         if (n == "zv")
             specs.push_back({n, {}, std::nullopt, [&s, Ts] { return scheduled_zv_controller(s.problem, Ts); }, alpha});
         if (n == "explicit") specs.push_back(family_spec(sim));
@@ -52,9 +57,18 @@ std::vector<ControllerSpec> controller_specs(const SimulationSetup& s, const Sim
     const std::optional<double> own_alpha = reduced ? std::optional<double>(reduced->alpha) : std::nullopt;
     const CallCounts counts = sim.counts;
     for (const std::string& n : s.inputs.controllers) {
-        if (n == "mpc") specs.push_back({n, [&s] { return online_mpc_fast(s.qp); }, std::nullopt});
+        const Limits& lim = s.problem.limits;
+        if (n == "mpc")
+            specs.push_back({n,
+                             [&s, &sim, lim] { return or_safe(online_mpc_fast(s.qp), lim, sim.infeasible.at("mpc")); },
+                             std::nullopt});
         if (n == "mpc" && reduced)
-            specs.push_back({"mpc_reduced", [&reduced] { return online_mpc_fast(reduced->problem.mpqp); }, own_alpha});
+            specs.push_back({"mpc_reduced",
+                             [&reduced, &sim, lim] {
+                                 return or_safe(online_mpc_fast(reduced->problem.mpqp), lim,
+                                                sim.infeasible.at("mpc_reduced"));
+                             },
+                             own_alpha});
         if (n == "zv") specs.push_back({n, [&s] { return zv_controller(s.problem, s.problem.mpc.Ts); }, std::nullopt});
         if (n == "explicit" && sim.native->family()) specs.push_back(family_spec(sim));
         if (n == "explicit" && !sim.native->family())
@@ -140,6 +154,8 @@ Simulation run_simulation(const SimulationSetup& setup, const std::string& expli
             sim.reduced = ReducedFormulation{std::move(*t.formulation), a};
         }
     }
+    for (const char* n : {"mpc", "mpc_fixed", "mpc_reduced"})
+        sim.infeasible[n] = std::make_shared<std::atomic<long>>(0);
     const std::vector<ControllerSpec> specs = controller_specs(setup, sim);
     sim.plant = setup.hoisting() ? ScenarioPlant(hoisting_plant(setup.plant_problem, setup.script))
                                  : ScenarioPlant(nonlinear_plant(setup.plant_problem.crane));

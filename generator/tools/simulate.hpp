@@ -11,6 +11,7 @@
 
 #include <array>
 #include <atomic>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -78,6 +79,9 @@ struct Simulation {
     std::optional<NativeController> native;  // with explicit
     std::optional<ReducedFormulation> reduced;
     CallCounts counts;
+    // Per online MPC row (mpc, mpc_fixed, mpc_reduced): samples where its QP was infeasible and
+    // U_SAFE was applied, as the generated controller does (or_safe).
+    std::map<std::string, std::shared_ptr<std::atomic<long>>> infeasible;
     ScenarioPlant plant;
     std::vector<ScenarioRun> runs;
     double seconds = 0;  // of the runs
