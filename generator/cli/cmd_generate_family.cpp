@@ -27,11 +27,10 @@ FamilyOptions family_options(const LoadedProblem& lp, const GenerateCliOptions& 
     FamilyOptions fo;
     if (opt.flash_budget) fo.flash_budget = static_cast<std::size_t>(*opt.flash_budget);
     fo.max_members = static_cast<std::size_t>(opt.max_members);
-    fo.explore = explore_options(opt.search, opt.threads, opt.quiet);
-    fo.explore.real = parse_real(opt.real);
-    fo.cache_dir = (std::filesystem::path(opt.output) / "explore" / "cache").string();
-    const auto line = std::make_shared<SolveProgressLine>("solve: ");
-    AutoOptions ao = generate_auto_options(lp, GenerateCliOptions{opt}, line);
+    // generate's own option reading (explore options of the --real type, the cache, the stages).
+    const AutoOptions ao = generate_auto_options(lp, opt, std::make_shared<SolveProgressLine>("solve: "));
+    fo.explore = ao.explore;
+    fo.cache_dir = ao.cache_dir;
     fo.generate = ao.generate;
     if (!opt.quiet) fo.progress = [](const std::string& s) { std::fprintf(stderr, "  %s\n", s.c_str()); };
     return fo;
