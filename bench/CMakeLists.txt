@@ -68,3 +68,8 @@ add_executable(bench_family EXCLUDE_FROM_ALL bench_family.cpp)
 target_compile_options(bench_family PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(bench_family PRIVATE empcc_tools)
 set_target_properties(bench_family PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(bench_lattice EXCLUDE_FROM_ALL bench_lattice.cpp)
+target_compile_options(bench_lattice PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(bench_lattice PRIVATE empcc_tools)
+set_target_properties(bench_lattice PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

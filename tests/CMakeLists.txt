@@ -9,6 +9,7 @@ add_executable(empcc_tests
   test_model.cpp
   test_predict.cpp
   test_merge_tree.cpp
+  test_lattice.cpp
   test_generated_c.cpp
   test_alpha.cpp
   test_sim.cpp

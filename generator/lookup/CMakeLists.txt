@@ -1,3 +1,3 @@
 empcc_layer(lookup
-  SOURCES merge.cpp symmetry.cpp tree.cpp tree_cells.cpp tree_leaf.cpp tree_split.cpp
+  SOURCES lattice.cpp merge.cpp symmetry.cpp tree.cpp tree_cells.cpp tree_leaf.cpp tree_split.cpp
   DEPS empcc_engine)
