@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -122,9 +123,9 @@ int main(int argc, char** argv) try {
     std::printf("tree table bytes     %zu (planes %zu, nodes %zu, laws %zu, other %zu; %zu-byte indices)\n",
                 g.bytes.tables(), g.bytes.planes, g.bytes.nodes, g.bytes.laws, g.bytes.other, g.bytes.index_bytes);
     std::printf("lattice build        %.1f s: %zu pairs, %zu LPs; full lattice %zu terms, %zu entries; "
-                "%zu hitting fallbacks (%zu not certified by LP, worst gap %.3g)\n",
+                "%zu hitting fallbacks (%zu not certified by LP, worst gap %.3g), %zu region splits\n",
                 ls.seconds, ls.pairs, ls.lps, ls.full_terms, ls.full_entries, ls.hit_fallbacks, ls.uncertified,
-                ls.worst_gap);
+                ls.worst_gap, ls.splits);
     std::printf("lattice terms        %zu\n", lat.terms.size());
     std::printf("lattice entries      %zu (longest term %zu)\n", lat.entries(), [&] {
         std::size_t m = 0;
@@ -145,6 +146,48 @@ int main(int argc, char** argv) try {
                 "max %.3g\n",
                 chk.thin_points, thin, chk.thin_failures, tol, chk.thin_max_error, thin_qp, thin_lat_qp, thin_qp_fail,
                 thin_law_qp);
+    // The lattice as float tables would evaluate it: each law as K0 (theta - centre) + u0(centre)
+    // in float, theta rounded to float, no fused multiply-add; judged with verify's float
+    // tolerance, 1e-3 u_scale.
+    {
+        struct FLaw {
+            std::vector<float> K, c;
+            float u = 0;
+        };
+        std::vector<FLaw> fl;
+        for (const FirstMoveLaw& l : g.merged.laws) {
+            FLaw f;
+            for (Eigen::Index k = 0; k < l.K0.size(); ++k) {
+                f.K.push_back(static_cast<float>(l.K0(k)));
+                f.c.push_back(static_cast<float>(l.center(k)));
+            }
+            f.u = static_cast<float>(l.at(l.center));
+            fl.push_back(f);
+        }
+        auto feval = [&](const Eigen::VectorXd& x) {
+            std::vector<float> v(fl.size());
+            for (std::size_t j = 0; j < fl.size(); ++j) {
+                volatile float acc = fl[j].u;
+                for (std::size_t k = 0; k < fl[j].K.size(); ++k) {
+                    const volatile float dx = static_cast<float>(x(static_cast<Eigen::Index>(k))) - fl[j].c[k];
+                    const volatile float prod = fl[j].K[k] * dx;
+                    acc = acc + prod;
+                }
+                v[j] = acc;
+            }
+            float best = -std::numeric_limits<float>::infinity();
+            for (const auto& t : lat.terms) {
+                float m = std::numeric_limits<float>::infinity();
+                for (int j : t) m = std::min(m, v[static_cast<std::size_t>(j)]);
+                best = std::max(best, m);
+            }
+            return static_cast<double>(best);
+        };
+        const LatticeCheck fc = check_pwa(feval, g.merged, 1e-3 * u_scale, samples, 1, thin);
+        std::printf("float evaluation     %s: %zu points, %zu above %.3g (1e-3 u_scale), max |error| %.3g (%.3g u_scale)\n",
+                    fc.failures == 0 ? "passed" : "FAILED", fc.points, fc.failures, 1e-3 * u_scale, fc.max_error,
+                    fc.max_error / u_scale);
+    }
     // The conjunctive form min_k max_{j in I_k} l_j: the disjunctive lattice of -u0, negated.
     {
         FirstMovePartition neg = g.merged;
@@ -158,9 +201,9 @@ int main(int argc, char** argv) try {
         const LatticeBytes nb = lattice_bytes(nl, k_rows);
         const OpCount no = lattice_worst_ops(nl, k_rows);
         std::printf("conjunctive (min-max) %zu terms, %zu entries, %zu bytes; worst %zu affine + %zu comparisons; "
-                    "%zu fallbacks (%zu uncertified); exactness %s (%zu above tol, max |error| %.3g)\n",
+                    "%zu fallbacks (%zu uncertified), %zu splits; exactness %s (%zu above tol, max |error| %.3g)\n",
                     nl.terms.size(), nl.entries(), nb.total(), no.affine, no.comparisons, ns.hit_fallbacks,
-                    ns.uncertified, nc.failures == 0 ? "passed" : "FAILED", nc.failures, nc.max_error);
+                    ns.uncertified, ns.splits, nc.failures == 0 ? "passed" : "FAILED", nc.failures, nc.max_error);
     }
     // LOTBST: the orthogonal tree with lattices in its leaves, at a few leaf budgets
     bool lot_ok = true;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <random>
@@ -191,18 +192,17 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
         for (std::size_t l = 0; l < M; ++l)
             if (test_bit(cls[m].below, l)) set_bit(below_col[l], m);
 
-    // One term per region: its own law, then laws of its above set until every region has a
-    // law of the term below its own law.
-    std::vector<std::vector<int>> term(N);
-    for (std::size_t i = 0; i < N; ++i) {
-        const int a = R[i]->law;
-        const Bits& C = cls[i].above;
-        std::vector<int>& T = term[i];
-        T.push_back(a);
+    // A term for polytope P of law a with above set C: a, then laws of C until every region
+    // has a law of the term below its own law everywhere in it. The regions no single law of
+    // C settles get every law of C that is below their law somewhere, and one LP each
+    // certifies the term's min below their law there; those it does not certify come back.
+    auto term_of = [&](int a, const Bits& C, std::vector<int>& T) {
+        std::vector<std::size_t> bad;
+        T.assign(1, a);
         if (!opt.reduce_literals) {
             for (std::size_t l = 0; l < M; ++l)
                 if (static_cast<int>(l) != a && test_bit(C, l)) T.push_back(static_cast<int>(l));
-            continue;
+            return bad;
         }
         Bits open = make_bits(N);  // regions not yet settled
         for (std::size_t m = 0; m < N; ++m)
@@ -217,8 +217,6 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
                 if (n > best_n) best = l, best_n = n;
             }
             if (best == M) {
-                // No single law settles these regions: keep every law of the above set that is
-                // below their law somewhere (where the full term's min reaches their law).
                 std::vector<std::size_t> fell;
                 for (std::size_t m = 0; m < N; ++m) {
                     if (!test_bit(open, m)) continue;
@@ -229,12 +227,11 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
                             T.push_back(static_cast<int>(l));
                         }
                 }
-                // ... and certify that the term lies below their law everywhere in them
                 for (std::size_t m : fell) {
                     ++st.hit_fallbacks;
                     const double gap = max_min_gap(*R[m], R[m]->law, T, p.laws, bounds, t_bound);
-                    if (gap > cert_tol) ++st.uncertified;
                     st.worst_gap = std::max(st.worst_gap, gap);
+                    if (gap > cert_tol) bad.push_back(m);
                 }
                 break;
             }
@@ -242,18 +239,89 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
             T.push_back(static_cast<int>(best));
             for (std::size_t w = 0; w < open.size(); ++w) open[w] &= ~below_col[best][w];
         }
+        return bad;
+    };
+
+    // Where a region's above set cannot make a term (the theorem needs regions on which the
+    // laws keep one order, Wen et al.'s unique-order regions), the region is split by the
+    // hyperplane where a law crossing its law inside it meets it (preferring one below the
+    // first region left unsettled), and each piece, with its larger above set, gets its own
+    // term; up to max_split_depth times.
+    std::vector<std::vector<int>> term(N);
+    std::vector<std::vector<std::vector<int>>> forced(N);  // the pieces' terms of a split region
+    std::function<void(const LawRegion&, const Classified&, std::vector<std::size_t>, int,
+                       std::vector<std::vector<int>>&)>
+        split = [&](const LawRegion& P, const Classified& cP, std::vector<std::size_t> bad, int depth,
+                    std::vector<std::vector<int>>& outs) {
+            std::size_t j = M;
+            for (std::size_t l = 0; l < M && j == M; ++l)
+                if (!test_bit(cP.above, l) && !test_bit(cP.below, l) && test_bit(below_col[l], bad.front())) j = l;
+            for (std::size_t l = 0; l < M && j == M; ++l)
+                if (!test_bit(cP.above, l) && !test_bit(cP.below, l)) j = l;
+            if (depth >= opt.max_split_depth || j == M) {
+                st.uncertified += bad.size();
+                std::vector<int> T;
+                term_of(P.law, cP.above, T);
+                outs.push_back(T);  // kept, uncertified
+                return;
+            }
+            ++st.splits;
+            const FirstMoveLaw& la = p.laws[static_cast<std::size_t>(P.law)];
+            const FirstMoveLaw& lj = p.laws[j];
+            Eigen::RowVectorXd n = la.K0 - lj.K0;  // (l_a - l_j) <= 0: l_j above
+            double off = lj.k0 - la.k0;
+            const double norm = n.norm();
+            n /= norm;
+            off /= norm;
+            for (int side = 0; side < 2; ++side) {
+                LawRegion Q;
+                Q.G.resize(P.G.rows() + 1, P.G.cols());
+                Q.w.resize(P.G.rows() + 1);
+                Q.G << P.G, (side == 0 ? n : Eigen::RowVectorXd(-n));
+                Q.w << P.w, (side == 0 ? off : -off);
+                Q.law = P.law;
+                Q.radius = poly::chebyshev(Q.G, Q.w, bounds, Q.center);
+                if (!(Q.radius > 1e-12)) continue;
+                const Classified cQ = classify(Q, p.laws, bounds, opt.eps_rel);
+                st.lps += cQ.lps;
+                std::vector<int> T;
+                std::vector<std::size_t> badQ = term_of(P.law, cQ.above, T);
+                if (badQ.empty())
+                    outs.push_back(T);
+                else
+                    split(Q, cQ, badQ, depth + 1, outs);
+            }
+        };
+    for (std::size_t i = 0; i < N; ++i) {
+        std::vector<std::size_t> bad = term_of(R[i]->law, cls[i].above, term[i]);
+        if (bad.empty()) continue;
+        split(*R[i], cls[i], bad, 0, forced[i]);
     }
 
     // Distinct terms (sorted law sets), then a greedy cover: term k serves region i when all
-    // of its laws lie above region i's law there (it is then that law on region i).
+    // of its laws lie above region i's law there (it is then that law on region i). A split
+    // region keeps its pieces' terms and counts as served.
     std::map<std::vector<int>, std::vector<int>> distinct;  // sorted set -> term as built
+    std::set<std::vector<int>> kept;  // the pieces' terms, sorted
     for (std::size_t i = 0; i < N; ++i) {
-        std::vector<int> key = term[i];
-        std::sort(key.begin(), key.end());
-        distinct.emplace(std::move(key), term[i]);
+        if (forced[i].empty()) {
+            std::vector<int> key = term[i];
+            std::sort(key.begin(), key.end());
+            distinct.emplace(std::move(key), term[i]);
+        }
+        for (const std::vector<int>& t : forced[i]) {
+            std::vector<int> key = t;
+            std::sort(key.begin(), key.end());
+            kept.insert(key);
+            distinct.emplace(std::move(key), t);
+        }
     }
     std::vector<std::vector<int>> cand;
-    for (auto& kv : distinct) cand.push_back(kv.second);
+    std::vector<char> taken;
+    for (auto& kv : distinct) {
+        cand.push_back(kv.second);
+        taken.push_back(kept.count(kv.first) ? 1 : 0);
+    }
     if (!opt.reduce_terms) {
         out.terms = cand;
     } else {
@@ -270,8 +338,13 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
             }
         });
         Bits open = make_bits(N);
-        for (std::size_t i = 0; i < N; ++i) set_bit(open, i);
-        std::vector<char> taken(cand.size(), 0);
+        for (std::size_t i = 0; i < N; ++i)
+            if (forced[i].empty()) set_bit(open, i);
+        for (std::size_t k = 0; k < cand.size(); ++k)
+            if (taken[k]) {
+                out.terms.push_back(cand[k]);
+                for (std::size_t w = 0; w < open.size(); ++w) open[w] &= ~serves[k][w];
+            }
         while (any(open)) {
             std::size_t best = cand.size(), best_n = 0;
             for (std::size_t k = 0; k < cand.size(); ++k) {

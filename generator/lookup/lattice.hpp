@@ -46,6 +46,9 @@ struct LatticeOptions {
     // A fallback term is certified when its LP gap (LatticeStats::worst_gap) is at most this
     // (u0 units; 0: 1e-6 of the largest |k0|, at least 1e-6).
     double cert_tol = 0;
+    // A region whose above set makes no certified term is split by a law's crossing
+    // hyperplane, at most this deep (the pieces approach unique-order regions).
+    int max_split_depth = 8;
     int threads = 1;
 };
 
@@ -68,10 +71,11 @@ struct LatticeStats {
     std::size_t full_terms = 0, full_entries = 0;  // the unreduced lattice (one term per region)
     std::size_t hit_fallbacks = 0;  // (term, region) pairs no single law settled
     // Of those, the pairs where the LP max over the region of min over the term's laws of
-    // (law - region's law) exceeded eps (the term may exceed the first move there), and the
-    // largest such max.
+    // (law - region's law) exceeded cert_tol (the term may exceed the first move there) after
+    // max_split_depth splits, and the largest such max over all fallbacks (split or not).
     std::size_t uncertified = 0;
     double worst_gap = 0;
+    std::size_t splits = 0;  // region splits made to certify terms
     std::size_t terms = 0, entries = 0;
     double seconds = 0;
 };
