@@ -3,7 +3,7 @@
 // pipeline builds, in table bytes (float tables) and worst-case operations per call.
 //
 //   bench_lattice FILE [--threads N] [--samples N] [--no-reduce] [--time-limit S] [--build-thin R]
-//                 [--lotbst B1,B2,...]   (LOTBST leaf budgets in operations, default 400,200,100; 0: none)
+//                 [--split-depth D] [--lotbst B1,B2,...]   (LOTBST leaf budgets in operations, default 400,200,100; 0: none)
 //
 // Exactness is judged at every law region's centre and facet centres and at random samples
 // (lookup/lattice.hpp check_lattice) within 1e-6 u_scale; points of regions thinner than
@@ -40,6 +40,7 @@ int main(int argc, char** argv) try {
     std::size_t samples = 20000;
     bool reduce = true;
     std::vector<std::size_t> lotbst_budgets = {400, 200, 100};
+    int split_depth = LatticeOptions{}.max_split_depth;
     double time_limit = 600, build_thin = Tolerances{}.keep_radius;
     for (int i = 2; i < argc; ++i) {
         const std::string o = argv[i];
@@ -56,6 +57,8 @@ int main(int argc, char** argv) try {
                 if (v.substr(0, c) != "0") lotbst_budgets.push_back(static_cast<std::size_t>(std::stoul(v.substr(0, c))));
                 v = c == std::string::npos ? "" : v.substr(c + 1);
             }
+        } else if (i + 1 < argc && o == "--split-depth") {
+            split_depth = std::atoi(argv[++i]);
         } else if (i + 1 < argc && o == "--build-thin") {
             build_thin = std::atof(argv[++i]);
         } else if (i + 1 < argc && o == "--time-limit") {
@@ -83,6 +86,7 @@ int main(int argc, char** argv) try {
     const double u_scale = std::max(std::abs(g.info.u_min), std::abs(g.info.u_max));
     const double tol = 1e-6 * u_scale;
     lo.cert_tol = tol;
+    lo.max_split_depth = split_depth;
     LatticeStats ls;
     const LatticePWA lat = build_lattice(g.merged, lo, &ls);
     const auto c0 = std::chrono::steady_clock::now();
@@ -123,9 +127,10 @@ int main(int argc, char** argv) try {
     std::printf("tree table bytes     %zu (planes %zu, nodes %zu, laws %zu, other %zu; %zu-byte indices)\n",
                 g.bytes.tables(), g.bytes.planes, g.bytes.nodes, g.bytes.laws, g.bytes.other, g.bytes.index_bytes);
     std::printf("lattice build        %.1f s: %zu pairs, %zu LPs; full lattice %zu terms, %zu entries; "
-                "%zu hitting fallbacks (%zu not certified by LP, worst gap %.3g), %zu region splits\n",
+                "%zu hitting fallbacks (%zu not certified by LP, worst gap %.3g), %zu region splits (%zu pieces "
+                "unsplittable, %zu at the depth limit, %zu thin pieces)\n",
                 ls.seconds, ls.pairs, ls.lps, ls.full_terms, ls.full_entries, ls.hit_fallbacks, ls.uncertified,
-                ls.worst_gap, ls.splits);
+                ls.worst_gap, ls.splits, ls.unsplittable, ls.split_depth_reached, ls.thin_pieces);
     std::printf("lattice terms        %zu\n", lat.terms.size());
     std::printf("lattice entries      %zu (longest term %zu)\n", lat.entries(), [&] {
         std::size_t m = 0;
@@ -201,9 +206,10 @@ int main(int argc, char** argv) try {
         const LatticeBytes nb = lattice_bytes(nl, k_rows);
         const OpCount no = lattice_worst_ops(nl, k_rows);
         std::printf("conjunctive (min-max) %zu terms, %zu entries, %zu bytes; worst %zu affine + %zu comparisons; "
-                    "%zu fallbacks (%zu uncertified), %zu splits; exactness %s (%zu above tol, max |error| %.3g)\n",
+                    "%zu fallbacks (%zu uncertified), %zu splits (%zu thin pieces); exactness %s (%zu above tol, max "
+                    "|error| %.3g)\n",
                     nl.terms.size(), nl.entries(), nb.total(), no.affine, no.comparisons, ns.hit_fallbacks,
-                    ns.uncertified, ns.splits, nc.failures == 0 ? "passed" : "FAILED", nc.failures, nc.max_error);
+                    ns.uncertified, ns.splits, ns.thin_pieces, nc.failures == 0 ? "passed" : "FAILED", nc.failures, nc.max_error);
     }
     // LOTBST: the orthogonal tree with lattices in its leaves, at a few leaf budgets
     bool lot_ok = true;

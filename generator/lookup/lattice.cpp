@@ -260,6 +260,7 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
                 if (!test_bit(cP.above, l) && !test_bit(cP.below, l)) j = l;
             if (depth >= opt.max_split_depth || j == M) {
                 st.uncertified += bad.size();
+                (j == M ? st.unsplittable : st.split_depth_reached) += 1;
                 std::vector<int> T;
                 term_of(P.law, cP.above, T);
                 outs.push_back(T);  // kept, uncertified
@@ -281,7 +282,11 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
                 Q.w << P.w, (side == 0 ? off : -off);
                 Q.law = P.law;
                 Q.radius = poly::chebyshev(Q.G, Q.w, bounds, Q.center);
-                if (!(Q.radius > 1e-12)) continue;
+                // a piece no thicker than the slivers left out needs no term of its own either
+                if (!(Q.radius > std::max(opt.thin_radius, 1e-12))) {
+                    ++st.thin_pieces;
+                    continue;
+                }
                 const Classified cQ = classify(Q, p.laws, bounds, opt.eps_rel);
                 st.lps += cQ.lps;
                 std::vector<int> T;

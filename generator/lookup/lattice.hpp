@@ -48,7 +48,7 @@ struct LatticeOptions {
     double cert_tol = 0;
     // A region whose above set makes no certified term is split by a law's crossing
     // hyperplane, at most this deep (the pieces approach unique-order regions).
-    int max_split_depth = 8;
+    int max_split_depth = 40;
     int threads = 1;
 };
 
@@ -76,6 +76,10 @@ struct LatticeStats {
     std::size_t uncertified = 0;
     double worst_gap = 0;
     std::size_t splits = 0;  // region splits made to certify terms
+    // pieces left uncertified: no law crosses their law inside them (a unique-order piece:
+    // the data, not the construction, is at fault) / max_split_depth reached
+    std::size_t unsplittable = 0, split_depth_reached = 0;
+    std::size_t thin_pieces = 0;  // pieces of radius <= thin_radius, left to continuity
     std::size_t terms = 0, entries = 0;
     double seconds = 0;
 };
