@@ -24,6 +24,7 @@ TEST_CASE("lattice: the double integrator's first move at every region's centre;
     LatticeStats st;
     const LatticePWA lat = build_lattice(merged, {}, &st);
     REQUIRE(!lat.terms.empty());
+    CHECK(st.uncertified == 0);  // every term LP-certified below the first move on every region
     CHECK(st.terms <= st.full_terms);
     CHECK(st.entries <= st.full_entries);
     CHECK(lat.laws_used() == merged.laws.size());
