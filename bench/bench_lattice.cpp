@@ -91,7 +91,7 @@ int main(int argc, char** argv) try {
     const LatticePWA lat = build_lattice(g.merged, lo, &ls);
     const auto c0 = std::chrono::steady_clock::now();
     const double thin = go.partition.tol.keep_radius;
-    const LatticeCheck chk = check_lattice(lat, g.merged, tol, samples, 1, thin);
+    const LatticeCheck chk = check_lattice(lat, g.merged, tol, samples, seeds::lattice_check, thin);
     // the thin regions' failing points against the exact QP: lattice and region law
     double thin_lat_qp = 0, thin_law_qp = 0;
     std::size_t thin_qp = 0, thin_qp_fail = 0;
@@ -108,11 +108,14 @@ int main(int argc, char** argv) try {
     }
     const double chk_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     const LatticeBytes lb = lattice_bytes(lat, k_rows);
-    const OpCount lops = lattice_worst_ops(lat, k_rows), tops = tree_worst_ops(g.tree);
+    const std::size_t d = static_cast<std::size_t>(problem.mpqp.theta_box.lo.size());
+    const WorstCase lw = lattice_worst_case(k_rows, lat.laws_used(), lat.terms.size(), lat.entries(), d),
+                    tw0 = tree_worst_case(static_cast<std::size_t>(g.tree.depth), d);
+    const OpCount lops{lw.laws + lw.plane_tests, lw.comparisons + lw.plane_tests},
+        tops{tw0.laws + tw0.plane_tests, tw0.plane_tests};
 
     std::size_t merged_regions = 0;
     for (const LawRegion& r : g.merged.regions) merged_regions += r.law != g.merged.no_law();
-    const std::size_t d = static_cast<std::size_t>(problem.mpqp.theta_box.lo.size());
 
     std::printf("file                 %s\n", file.c_str());
     std::printf("generate             %.1f s (solve %.1f s), mirror axis %d, real float\n", gen_s, g.solve_seconds,
@@ -188,7 +191,7 @@ int main(int argc, char** argv) try {
             }
             return static_cast<double>(best);
         };
-        const LatticeCheck fc = check_pwa(feval, g.merged, 1e-3 * u_scale, samples, 1, thin);
+        const LatticeCheck fc = check_pwa(feval, g.merged, 1e-3 * u_scale, samples, seeds::lattice_check, thin);
         std::printf("float evaluation     %s: %zu points, %zu above %.3g (1e-3 u_scale), max |error| %.3g (%.3g u_scale)\n",
                     fc.failures == 0 ? "passed" : "FAILED", fc.points, fc.failures, 1e-3 * u_scale, fc.max_error,
                     fc.max_error / u_scale);
@@ -202,9 +205,9 @@ int main(int argc, char** argv) try {
         }
         LatticeStats ns;
         const LatticePWA nl = build_lattice(neg, lo, &ns);
-        const LatticeCheck nc = check_lattice(nl, neg, tol, samples, 1, thin);
+        const LatticeCheck nc = check_lattice(nl, neg, tol, samples, seeds::lattice_check, thin);
         const LatticeBytes nb = lattice_bytes(nl, k_rows);
-        const OpCount no = lattice_worst_ops(nl, k_rows);
+        const OpCount no = lattice_ops(nl);
         std::printf("conjunctive (min-max) %zu terms, %zu entries, %zu bytes; worst %zu affine + %zu comparisons; "
                     "%zu fallbacks (%zu uncertified), %zu splits (%zu thin pieces); exactness %s (%zu above tol, max "
                     "|error| %.3g)\n",
@@ -222,7 +225,7 @@ int main(int argc, char** argv) try {
         const LotbstBytes tb = lotbst_bytes(lt, g.merged.laws.size(), static_cast<int>(d), k_rows);
         const OpCount tw = lotbst_worst_ops(lt, k_rows);
         const LatticeCheck tc =
-            check_pwa([&](const Eigen::VectorXd& x) { return lt.eval(g.merged.laws, x); }, g.merged, tol, samples, 1,
+            check_pwa([&](const Eigen::VectorXd& x) { return lt.eval(g.merged.laws, x); }, g.merged, tol, samples, seeds::lattice_check,
                       thin);
         lot_ok = lot_ok && tc.failures == 0 && ts.uncertified == 0;
         std::printf("lotbst <=%-4zu ops    %.1f s, %zu LPs: %zu nodes, %zu leaves (%zu empty, %zu over budget), depth %d; "

@@ -1,6 +1,7 @@
 /*
- * empcc runtime: evaluates an explicit MPC first-move law stored as a point-location tree
- * (hand-written C99, valid C++; the generated controller supplies the tables).
+ * empcc runtime: evaluates an explicit MPC first-move law stored as a point-location tree, or
+ * as a lattice (max-min) of its affine laws (hand-written C99, valid C++; the generated
+ * controller supplies the tables).
  *
  * Two parts, guarded separately:
  *   the status bits and the tree's node kinds, always: the one definition of them (a generated
@@ -11,9 +12,11 @@
  *                    theta and u0, empcc_pwa_q31_eval),
  *     EMPCC_INDEX    an unsigned integer type wide enough for every node and leaf code,
  *     EMPCC_N_THETA  the number of parameters,
+ *     EMPCC_LATTICE  the laws' count, for lattice tables (no tree): u0 = max over the terms of
+ *                    the min over each term's laws, on the feasible set its planes bound,
  *   and includes it again (the tree walk's helpers are shared by both evaluators).
  * Everything here is static, so several controllers can share one program. No malloc, no
- * libc, no recursion; the tree walk is bounded by the stored depth.
+ * libc, no recursion; the tree walk is bounded by the stored depth, the lattice by its tables.
  */
 #ifndef EMPCC_PWA_STATUS_H
 #define EMPCC_PWA_STATUS_H
@@ -45,6 +48,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+#if !defined(EMPCC_LATTICE)
 
 /* The code of the child of the node at offset o on the side a theta <= b (below) or not. The
  * table has two entries after its last node, so o + 1 and o + 2 are read within it. */
@@ -78,6 +83,7 @@ static long empcc_leaf_law(EMPCC_INDEX code, EMPCC_INDEX n_tree, EMPCC_INDEX n_l
     }
     return (long)(code - n_tree);
 }
+#endif /* !EMPCC_LATTICE */
 
 /* v clamped into [lo, hi] (any ordered type), CLAMPED added to status when it was outside. */
 #define EMPCC_CLAMP(v, lo, hi, status)            \
@@ -90,6 +96,30 @@ static long empcc_leaf_law(EMPCC_INDEX code, EMPCC_INDEX n_tree, EMPCC_INDEX n_l
             (status) |= EMPCC_STATUS_CLAMPED;     \
         }                                         \
     } while (0)
+
+/* A lattice's max over its terms k of the min over the laws l in term k of v[l] (v: each law's
+ * value, of the type given), into *u: 0, or EMPCC_STATUS_BAD_TABLE when the terms' offsets or
+ * law indices do not fit the tables (checked as they are read). terms: n_terms + 1 offsets,
+ * then n_entries law indices. */
+#define EMPCC_MAX_MIN_FUNCTION(name, type)                                                                  \
+    static int name(const EMPCC_INDEX *terms, EMPCC_INDEX n_terms, EMPCC_INDEX n_entries, EMPCC_INDEX n_laws, \
+                    const type *v, type *u)                                                                 \
+    {                                                                                                       \
+        const EMPCC_INDEX *entries = terms + (size_t)n_terms + 1;                                           \
+        type best = 0, m = 0;                                                                               \
+        size_t k, e;                                                                                        \
+        if (n_terms == 0) return EMPCC_STATUS_BAD_TABLE;                                                    \
+        for (k = 0; k < n_terms; ++k) {                                                                     \
+            if (terms[k] >= terms[k + 1] || terms[k + 1] > n_entries) return EMPCC_STATUS_BAD_TABLE;        \
+            for (e = terms[k]; e < terms[k + 1]; ++e) {                                                     \
+                if (entries[e] >= n_laws) return EMPCC_STATUS_BAD_TABLE;                                    \
+                if (e == terms[k] || v[entries[e]] < m) m = v[entries[e]];                                  \
+            }                                                                                               \
+            if (k == 0 || m > best) best = m;                                                               \
+        }                                                                                                   \
+        *u = best;                                                                                          \
+        return 0;                                                                                           \
+    }
 
 #endif /* EMPCC_PWA_TREE_H */
 
@@ -109,17 +139,23 @@ struct empcc_pwa {
     const int16_t *plane_residues; /* float tables: per plane the rounding residues of a and b
                                       in units of residue_scale (the generator's double plane
                                       is planes + residues); NULL for double tables */
-    const EMPCC_INDEX *tree;       /* the nodes in pre-order, 2 or 3 entries each (EMPCC_NODE_*),
-                                      then 2 more entries (n_tree + 2 in all) */
     const EMPCC_REAL *laws;        /* per law 2 EMPCC_N_THETA + 1 entries K0, u_c, c:
                                       u0 = u_c + K0 (theta - c), c a point of the law's region
                                       (no cancellation of large terms in float) */
+    EMPCC_INDEX n_laws;
+    /* the tree (NULL for a lattice) */
+    const EMPCC_INDEX *tree;       /* the nodes in pre-order, 2 or 3 entries each (EMPCC_NODE_*),
+                                      then 2 more entries (n_tree + 2 in all) */
     EMPCC_INDEX n_tree;            /* entries of tree: a code below n_tree is a node's offset,
                                       n_tree + l the leaf of law l, l = n_laws the leaf "no region" */
-    EMPCC_INDEX n_laws;
     EMPCC_INDEX root;              /* a node's offset, or a leaf code when the tree is one leaf */
     unsigned depth;                /* most plane tests on any path */
-    unsigned mirror;               /* 1 + j: the tree covers theta_j >= 0 of an odd law, u0(-theta)
+    /* the lattice (EMPCC_LATTICE; NULL for a tree) */
+    const EMPCC_INDEX *terms;      /* n_terms + 1 offsets into the entries that follow, then the
+                                      n_entries entries, law indices */
+    EMPCC_INDEX n_terms, n_entries;
+    EMPCC_INDEX n_planes;          /* the feasible set's facets, the planes a theta <= b */
+    unsigned mirror;               /* 1 + j: the tables cover theta_j >= 0 of an odd law, u0(-theta)
                                       = -u0(theta) (bounds and u_min = -u_max symmetric); 0: none */
     EMPCC_REAL u_min, u_max;       /* every returned u0 lies in [u_min, u_max] */
     EMPCC_REAL u_safe;             /* returned where no law applies */
@@ -273,15 +309,45 @@ static EMPCC_REAL empcc_law(const EMPCC_REAL *law, const EMPCC_REAL *theta)
     return s;
 }
 
+#if defined(EMPCC_LATTICE)
+EMPCC_MAX_MIN_FUNCTION(empcc_max_min, EMPCC_REAL)
+
+/* u0 at theta (in the box and the tables' half), before the force limits: 0, or the status
+ * bits for which u_safe is returned instead. The lattice: theta in the feasible set (every
+ * facet's test), then every law once, then the max-min over the terms. */
+static int empcc_value(const struct empcc_pwa *t, const EMPCC_REAL *theta, EMPCC_REAL *u)
+{
+    EMPCC_REAL v[EMPCC_LATTICE];
+    size_t p, l;
+    for (p = 0; p < t->n_planes; ++p)
+        if (!empcc_below(t, p, theta)) return EMPCC_STATUS_NO_REGION;
+    if (t->n_laws > EMPCC_LATTICE) return EMPCC_STATUS_BAD_TABLE;
+    for (l = 0; l < t->n_laws; ++l) v[l] = empcc_law(t->laws + l * (2 * EMPCC_N_THETA + 1), theta);
+    return empcc_max_min(t->terms, t->n_terms, t->n_entries, t->n_laws, v, u);
+}
+#else
+/* u0 at theta as above. The tree: the walk to a leaf, then its law. */
+static int empcc_value(const struct empcc_pwa *t, const EMPCC_REAL *theta, EMPCC_REAL *u)
+{
+    EMPCC_INDEX code = t->root;
+    unsigned step;
+    long l;
+    int status = 0;
+    for (step = 0; step < t->depth && code < t->n_tree; ++step)
+        code = empcc_child(t->tree, t->n_tree, code, empcc_below(t, empcc_node_plane(t->tree, code), theta));
+    l = empcc_leaf_law(code, t->n_tree, t->n_laws, &status);
+    if (l < 0) return status;
+    *u = empcc_law(t->laws + (size_t)l * (2 * EMPCC_N_THETA + 1), theta);
+    return 0;
+}
+#endif
+
 static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[], EMPCC_REAL *u0)
 {
     EMPCC_REAL theta[EMPCC_N_THETA];
-    EMPCC_INDEX code = t->root;
-    const EMPCC_REAL *law;
-    EMPCC_REAL u;
-    unsigned i, step;
-    long l;
-    int status = EMPCC_STATUS_OK, mirrored = 0;
+    EMPCC_REAL u = 0;
+    unsigned i;
+    int status = EMPCC_STATUS_OK, mirrored = 0, located;
 
     for (i = 0; i < EMPCC_N_THETA; ++i) {
         EMPCC_REAL x = theta_in[i];
@@ -296,15 +362,11 @@ static int empcc_pwa_eval(const struct empcc_pwa *t, const EMPCC_REAL theta_in[]
         mirrored = 1;
         for (i = 0; i < EMPCC_N_THETA; ++i) theta[i] = -theta[i];
     }
-    for (step = 0; step < t->depth && code < t->n_tree; ++step)
-        code = empcc_child(t->tree, t->n_tree, code, empcc_below(t, empcc_node_plane(t->tree, code), theta));
-    l = empcc_leaf_law(code, t->n_tree, t->n_laws, &status);
-    if (l < 0) {
+    located = empcc_value(t, theta, &u);
+    if (located != 0) {
         *u0 = t->u_safe;
-        return status;
+        return status | located;
     }
-    law = t->laws + (size_t)l * (2 * EMPCC_N_THETA + 1);
-    u = empcc_law(law, theta);
     if (u != u) u = t->u_safe; /* inf - inf in the sum: cannot happen with finite tables */
     else if (u < t->u_min) u = t->u_min;
     else if (u > t->u_max) u = t->u_max;
@@ -330,11 +392,15 @@ struct empcc_pwa_q31 {
     const int64_t *plane_b;         /* per plane B, its offset b rounded likewise */
     const int16_t *plane_residues;  /* per plane EMPCC_N_THETA + 1: the next 16 bits of A and B,
                                        2^16 (alpha 2^E - A) rounded, then B's */
-    const EMPCC_INDEX *tree;        /* as struct empcc_pwa's */
     const int32_t *laws;            /* per law 2 EMPCC_N_THETA + 2 entries K, c, y_c, s:
                                        y = y_c + round(K (x - c) 2^-s), 0 <= s <= 62 */
-    EMPCC_INDEX n_tree, n_laws, root;
-    unsigned depth, mirror;         /* as struct empcc_pwa's */
+    EMPCC_INDEX n_laws;
+    const EMPCC_INDEX *tree;        /* the tree or the lattice, as struct empcc_pwa's */
+    EMPCC_INDEX n_tree, root;
+    unsigned depth;
+    const EMPCC_INDEX *terms;
+    EMPCC_INDEX n_terms, n_entries, n_planes;
+    unsigned mirror;                /* as struct empcc_pwa's */
     int32_t u_min, u_max, u_safe;   /* in units of 2^-g, u_min and u_max rounded inwards */
 };
 
@@ -462,15 +528,46 @@ static int32_t empcc_q31_law(const struct empcc_pwa_q31 *t, const int32_t *law, 
     return y < t->u_min ? t->u_min : y > t->u_max ? t->u_max : (int32_t)y;
 }
 
+#if defined(EMPCC_LATTICE)
+EMPCC_MAX_MIN_FUNCTION(empcc_q31_max_min, int32_t)
+
+/* As empcc_value: the feasible set's facets, then every law (each clamped into [u_min, u_max]:
+ * the clamp is monotone, so it commutes with max and min), then the max-min. */
+static int empcc_q31_value(const struct empcc_pwa_q31 *t, const int32_t *x, int32_t *u)
+{
+    int32_t xh[EMPCC_N_THETA], xl[EMPCC_N_THETA], v[EMPCC_LATTICE];
+    const uint64_t bound = empcc_q31_prepare(x, xh, xl);
+    size_t p, l;
+    for (p = 0; p < t->n_planes; ++p)
+        if (!empcc_q31_below(t, p, xh, xl, bound)) return EMPCC_STATUS_NO_REGION;
+    if (t->n_laws > EMPCC_LATTICE) return EMPCC_STATUS_BAD_TABLE;
+    for (l = 0; l < t->n_laws; ++l) v[l] = empcc_q31_law(t, t->laws + l * (2 * EMPCC_N_THETA + 2), x);
+    return empcc_q31_max_min(t->terms, t->n_terms, t->n_entries, t->n_laws, v, u);
+}
+#else
+/* As empcc_value: the walk to a leaf, then its law. */
+static int empcc_q31_value(const struct empcc_pwa_q31 *t, const int32_t *x, int32_t *u)
+{
+    int32_t xh[EMPCC_N_THETA], xl[EMPCC_N_THETA];
+    const uint64_t bound = empcc_q31_prepare(x, xh, xl);
+    EMPCC_INDEX code = t->root;
+    unsigned step;
+    long l;
+    int status = 0;
+    for (step = 0; step < t->depth && code < t->n_tree; ++step)
+        code = empcc_child(t->tree, t->n_tree, code, empcc_q31_below(t, empcc_node_plane(t->tree, code), xh, xl, bound));
+    l = empcc_leaf_law(code, t->n_tree, t->n_laws, &status);
+    if (l < 0) return status;
+    *u = empcc_q31_law(t, t->laws + (size_t)l * (2 * EMPCC_N_THETA + 2), x);
+    return 0;
+}
+#endif
+
 static int empcc_pwa_q31_eval(const struct empcc_pwa_q31 *t, const int32_t x_in[], int32_t *u0)
 {
-    int32_t x[EMPCC_N_THETA], xh[EMPCC_N_THETA], xl[EMPCC_N_THETA];
-    EMPCC_INDEX code = t->root;
-    uint64_t bound;
-    int32_t u;
-    unsigned i, step;
-    long l;
-    int status = EMPCC_STATUS_OK, mirrored = 0;
+    int32_t x[EMPCC_N_THETA], u = 0;
+    unsigned i;
+    int status = EMPCC_STATUS_OK, mirrored = 0, located;
 
     for (i = 0; i < EMPCC_N_THETA; ++i) {
         int32_t v = x_in[i];
@@ -481,15 +578,11 @@ static int empcc_pwa_q31_eval(const struct empcc_pwa_q31 *t, const int32_t x_in[
         mirrored = 1;
         for (i = 0; i < EMPCC_N_THETA; ++i) x[i] = -x[i];
     }
-    bound = empcc_q31_prepare(x, xh, xl);
-    for (step = 0; step < t->depth && code < t->n_tree; ++step)
-        code = empcc_child(t->tree, t->n_tree, code, empcc_q31_below(t, empcc_node_plane(t->tree, code), xh, xl, bound));
-    l = empcc_leaf_law(code, t->n_tree, t->n_laws, &status);
-    if (l < 0) {
+    located = empcc_q31_value(t, x, &u);
+    if (located != 0) {
         *u0 = t->u_safe;
-        return status;
+        return status | located;
     }
-    u = empcc_q31_law(t, t->laws + (size_t)l * (2 * EMPCC_N_THETA + 2), x);
     *u0 = mirrored ? -u : u; /* exact: u_min = -u_max */
     return status;
 }

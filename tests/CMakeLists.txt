@@ -55,22 +55,25 @@ add_test(NAME cli_contract
 # Generated controllers, compiled with the strict flags a firmware build uses and linked into
 # the tests as a user links them: a small crane (c = 5, velocity limit on steps 1-10) in float
 # (prefix tf), double (td) and fixed point (tq), the same with w1 only the operator's values
-# (to, float), and the blocked crane of the simulation tests (sb, float).
+# (to, float), and the blocked crane of the simulation tests (sb, float); all of them as trees
+# (--tables tree), and the small crane's tables as a lattice too (lf, ld, lq: --tables lattice).
 set(EMPCC_GEN_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10.json)
 set(EMPCC_OP_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_c5_vel10_operator.json)
 set(EMPCC_SIM_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/crane_b5_vel10.json)
-foreach(variant IN ITEMS tf:float:GEN td:double:GEN tq:q31:GEN to:float:OP sb:float:SIM)
+foreach(variant IN ITEMS tf:float:GEN:tree td:double:GEN:tree tq:q31:GEN:tree to:float:OP:tree sb:float:SIM:tree
+                         lf:float:GEN:lattice ld:double:GEN:lattice lq:q31:GEN:lattice)
   string(REPLACE ":" ";" parts ${variant})
   list(GET parts 0 prefix)
   list(GET parts 1 real)
   list(GET parts 2 config)
+  list(GET parts 3 tables)
   set(config ${EMPCC_${config}_CONFIG})
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/generated_${prefix})
   add_custom_command(
     OUTPUT ${dir}/${prefix}_mpc.c ${dir}/${prefix}_mpc.h ${dir}/${prefix}_mpc_config.h ${dir}/empcc_pwa.h
-    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${dir} --prefix ${prefix} --real ${real} -q > ${dir}.txt
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${dir} --prefix ${prefix} --real ${real} --tables ${tables} -q > ${dir}.txt
     DEPENDS empcc ${config}
-    COMMENT "empcc generate ${prefix} (${real})")
+    COMMENT "empcc generate ${prefix} (${real}, ${tables})")
   list(APPEND EMPCC_GENERATED_C ${dir}/${prefix}_mpc.c)
   list(APPEND EMPCC_GENERATED_DIRS ${dir})
 endforeach()
@@ -99,6 +102,8 @@ target_compile_definitions(empcc_tests PRIVATE EMPCC_GEN_CONFIG="${EMPCC_GEN_CON
 add_test(NAME verify_c5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_tf --samples 20000 -q)
 add_test(NAME verify_c5_vel10_q31 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_tq --samples 20000 -q)
 add_test(NAME verify_c5_vel10_operator COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_OP_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_to --samples 20000 -q)
+add_test(NAME verify_c5_vel10_lattice COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_lf --samples 20000 -q)
+add_test(NAME verify_c5_vel10_lattice_q31 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_GEN_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_lq --samples 20000 -q)
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
 
 # libFuzzer with ASan + UBSan (clang, a build of its own): the five targets of run_fuzz.sh (the

@@ -33,6 +33,10 @@ GenerateOptions generate_options(const GenerateCliOptions& opt, const std::share
     go.real = parse_real(opt.real);
     go.target = parse_target(opt.search.target);
     go.symmetry = !opt.no_symmetry;
+    go.tables = parse_tables(opt.search.tables);
+    if (opt.search.max_operations < 0)
+        throw OptionError("--max-operations = " + std::to_string(opt.search.max_operations) + ": must be >= 0");
+    go.max_operations = static_cast<std::size_t>(opt.search.max_operations);
     if (!opt.quiet)
         go.stage = [line](const std::string& what) {
             line->end_line();

@@ -19,6 +19,8 @@ void check_family_options(const GenerateCliOptions& opt) {
     if (opt.no_symmetry) throw OptionError("--no-symmetry: a family's members are sized with symmetry");
     if (opt.flash_budget && *opt.flash_budget < 1)
         throw OptionError("--flash-budget = " + std::to_string(*opt.flash_budget) + ": must be >= 1");
+    if (opt.search.tables == tables_name(Tables::Lattice))
+        throw OptionError("--tables lattice: a family's members are trees (the family's runtime walks trees)");
     if (opt.max_members < 2) throw OptionError("--max-members = " + std::to_string(opt.max_members) + ": must be >= 2");
 }
 
@@ -32,6 +34,7 @@ FamilyOptions family_options(const LoadedProblem& lp, const GenerateCliOptions& 
     fo.explore = ao.explore;
     fo.cache_dir = ao.cache_dir;
     fo.generate = ao.generate;
+    fo.explore.tables = fo.generate.tables = Tables::Tree;  // the members share one tree runtime
     if (!opt.quiet) fo.progress = [](const std::string& s) { std::fprintf(stderr, "  %s\n", s.c_str()); };
     return fo;
 }

@@ -120,6 +120,12 @@ void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& w
     sub->add_option(
         "--target", o.target,
         "cortex-m4f (default), cortex-m0plus or other: whose code the flash budget counts besides the tables");
+    sub->add_option("--tables", o.tables,
+                    "tree, lattice or auto (default): the first-move law as a point-location tree or a lattice "
+                    "(max-min of its laws, no tree); auto takes the smaller flash within --max-operations");
+    sub->add_option("--max-operations", o.max_operations,
+                    "most multiply-adds and comparisons per call the tables may take in the worst case (default 0: "
+                    "no limit); auto chooses within it, and fails when neither representation is");
 }
 
 ExploreOptions explore_options(const SearchCliOptions& o, int threads, bool quiet) {
@@ -127,7 +133,11 @@ ExploreOptions explore_options(const SearchCliOptions& o, int threads, bool quie
         throw OptionError("--time-limit = " + std::to_string(o.time_limit) + ": must be a finite number > 0");
     if (o.max_candidates < 0)
         throw OptionError("--max-candidates = " + std::to_string(o.max_candidates) + ": must be >= 0");
+    if (o.max_operations < 0)
+        throw OptionError("--max-operations = " + std::to_string(o.max_operations) + ": must be >= 0");
     ExploreOptions eo;
+    eo.tables = parse_tables(o.tables);
+    eo.max_operations = static_cast<std::size_t>(o.max_operations);
     eo.threads = threads;
     eo.solve_time_limit = o.time_limit;
     eo.max_candidates = static_cast<std::size_t>(o.max_candidates);

@@ -58,6 +58,8 @@ struct SearchCliOptions {
     long long max_candidates = 0;  // the cheapest ones only; 0: all
     std::string scripts;  // operator scripts file ("": built-in)
     std::string target = target_name(CodeTarget::CortexM4F);  // whose code the flash counts
+    std::string tables = tables_name(Tables::Auto);  // tree, lattice or auto
+    long long max_operations = 0;  // per call; 0: no limit
 };
 void add_search_options(CLI::App* sub, SearchCliOptions& o, const std::string& when);
 // The explorer's options from the command line; the budget, cache and the file's own status

@@ -28,6 +28,8 @@ constexpr std::uint64_t explore_estimate = 5;
 // tools: empcc verify's random parameters when no seed is given to the library call (the
 // command line draws a fresh one and prints it).
 constexpr std::uint64_t verify = 1;
+// lookup: the random points where a lattice is checked against the partition's laws.
+constexpr std::uint64_t lattice_check = 6;
 }  // namespace seeds
 
 // splitmix64: a 64-bit state advanced by a constant, each output a mix of it.

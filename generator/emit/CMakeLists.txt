@@ -18,7 +18,8 @@ set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.
     templates/doc/formulation_own_size.in templates/doc/formulation_own_too_large.in
     templates/doc/formulation_own_too_large_because.in templates/doc/formulation_marker.in
     templates/doc/parameter_line.in templates/doc/code_target_line.in templates/doc/stack_line.in
-    templates/doc/stack_line_of_real.in)
+    templates/doc/stack_line_of_real.in templates/doc/tree_table.in templates/doc/terms_table.in
+    templates/doc/tables_tree.in templates/doc/tables_lattice.in templates/doc/tables_choice.in templates/doc/config_tree.in templates/doc/config_lattice.in)
 set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
 string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
 string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")

@@ -81,26 +81,38 @@ void check_prefix(const std::string& p) {
 
 namespace {
 
-Layout layout_of(const PointLocationTree& tree, const FirstMovePartition& fm, const ControllerInfo& info, Real real) {
+Layout layout_of(const Stored& s, const ControllerInfo& info, Real real) {
     Layout L;
     L.real = real;
     L.dbl = real == Real::Double;
     L.q31 = real == Real::Q31;
     L.d = static_cast<std::size_t>(info.box.lo.size());
-    L.n_nodes = tree.nodes.size();
-    L.n_laws = fm.laws.size();
-    L.n_planes = tree.planes.size();
+    L.n_laws = s.laws.size();
+    L.n_planes = s.planes.size();
+    L.lattice = s.terms != nullptr;
     // u0's q31 format holds every u in [-u_scale, u_scale], u_safe included
     if (!(info.u_safe >= info.u_min && info.u_safe <= info.u_max))
         throw std::logic_error("emit: u_safe outside [u_min, u_max]");
     if (L.q31) L.fixed = fixed_format(info.box, u_scale(info.u_min, info.u_max));
-    if (std::optional<FlatTree> f = flatten(tree, L.n_laws, 16)) {
+    const auto flat = [&](unsigned bits) {
+        return L.lattice ? flatten(*s.terms, L.n_laws, bits) : flatten(*s.tree, L.n_laws, bits);
+    };
+    if (std::optional<FlatTree> f = flat(16)) {
         L.flat = std::move(*f);
-    } else if (std::optional<FlatTree> w = flatten(tree, L.n_laws, 32)) {
+    } else if (std::optional<FlatTree> w = flat(32)) {
         L.wide = true;
         L.flat = std::move(*w);
     } else {
-        throw NumericalError("generate: tree too large for 32-bit indices");
+        throw NumericalError(std::string("generate: ") + (L.lattice ? "lattice" : "tree") +
+                             " too large for 32-bit indices");
+    }
+    if (L.lattice) {
+        L.n_terms = s.terms->size();
+        L.n_entries = L.flat.entries.size() - L.n_terms - 1;
+        if (L.n_terms == 0 || L.n_laws == 0) throw std::logic_error("emit: a lattice without terms");
+    } else {
+        L.n_nodes = s.tree->nodes.size();
+        L.depth = static_cast<std::size_t>(s.tree->depth);
     }
     return L;
 }
@@ -118,14 +130,11 @@ TableBytes table_bytes(const Layout& L) {
     return b;
 }
 
-}  // namespace
-
-std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
-                                           const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes,
-                                           FixedAccuracy* accuracy) {
+std::vector<GeneratedFile> emit_files(const Stored& s, const ControllerInfo& info, const EmitOptions& opt,
+                                      TableBytes* bytes, FixedAccuracy* accuracy) {
     check_prefix(opt.prefix);
-    const Layout L = layout_of(tree, fm, info, opt.real);
-    Values v = header_values(tree, info, opt, L);
+    const Layout L = layout_of(s, info, opt.real);
+    Values v = header_values(info, opt, L);
     reference_values(v, info, L);
     stack_values(v, L);
     FixedAccuracy acc;
@@ -133,9 +142,9 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         const auto [lo, hi] = fixed_box(info.box, L.fixed);
         v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(lo[i]); });
         v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) { return std::to_string(hi[i]); });
-        acc.plane_error = fixed_plane_tables(v, tree, info, L);
+        acc.plane_error = fixed_plane_tables(v, s.planes, info, L);
         if (!(acc.plane_error <= max_plane_error)) box_too_large(info, L.real, acc.plane_error);
-        acc.law_error = fixed_law_tables(v, fm, info, L);
+        acc.law_error = fixed_law_tables(v, s.laws, info, L);
     } else {
         v["BOX_LO"] = write_array(L.d, L.d, [&](std::size_t i) {
             return real_literal(info.box.lo(static_cast<Eigen::Index>(i)), L.dbl, "box_lo[" + std::to_string(i) + "]");
@@ -143,8 +152,8 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
         v["BOX_HI"] = write_array(L.d, L.d, [&](std::size_t i) {
             return real_literal(info.box.hi(static_cast<Eigen::Index>(i)), L.dbl, "box_hi[" + std::to_string(i) + "]");
         });
-        real_plane_tables(v, tree, info, L);
-        real_law_tables(v, fm, L);
+        real_plane_tables(v, s.planes, info, L);
+        real_law_tables(v, s.laws, L);
     }
     v["BOX_LO_LIST"] = v.at("BOX_LO").substr(4);  // without write_array's indentation
     v["BOX_HI_LIST"] = v.at("BOX_HI").substr(4);
@@ -152,7 +161,7 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
     node_tables(v, L);
     if (accuracy) *accuracy = acc;
     TableBytes b = table_bytes(L);
-    b.code = code_bytes(opt.real, L.d, opt.target).bytes;
+    b.code = code_bytes(opt.real, L.d, opt.target, L.lattice).bytes;
     flash_values(v, L, b);
     if (bytes) *bytes = b;
     const std::string& p = opt.prefix;
@@ -162,6 +171,34 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
             {"empcc_pwa.h", embedded_file("runtime_c/empcc_pwa.h")},
             {"example_main.c", render_template("templates/example_main.c.in", v)},
             {"CMakeLists.txt", render_template("templates/CMakeLists.txt.in", v)}};
+}
+
+}  // namespace
+
+std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const FirstMovePartition& fm,
+                                           const ControllerInfo& info, const EmitOptions& opt, TableBytes* bytes,
+                                           FixedAccuracy* accuracy) {
+    return emit_files(Stored{tree.planes, fm.laws, &tree, nullptr}, info, opt, bytes, accuracy);
+}
+
+std::vector<GeneratedFile> emit_lattice_controller(const LatticePWA& lattice, const std::vector<Hyperplane>& facets,
+                                                   const FirstMovePartition& fm, const ControllerInfo& info,
+                                                   const EmitOptions& opt, TableBytes* bytes,
+                                                   FixedAccuracy* accuracy) {
+    // only the laws the terms use, in the partition's order, and the terms renumbered to them
+    std::vector<int> index(fm.laws.size(), -1);
+    for (const std::vector<int>& t : lattice.terms)
+        for (const int l : t) index.at(static_cast<std::size_t>(l)) = 0;
+    std::vector<FirstMoveLaw> laws;
+    for (std::size_t l = 0; l < index.size(); ++l)
+        if (index[l] == 0) {
+            index[l] = static_cast<int>(laws.size());
+            laws.push_back(fm.laws[l]);
+        }
+    std::vector<std::vector<int>> terms = lattice.terms;
+    for (std::vector<int>& t : terms)
+        for (int& l : t) l = index[static_cast<std::size_t>(l)];
+    return emit_files(Stored{facets, laws, nullptr, &terms}, info, opt, bytes, accuracy);
 }
 
 const char* const controller_manifest = "empcc_manifest.txt";
@@ -178,13 +215,17 @@ void write_controller(const std::string& dir, const std::vector<GeneratedFile>& 
     write_files(dir, {{controller_manifest, manifest}});
 }
 
-std::size_t min_table_bytes(std::size_t laws, std::size_t d, Real real) {
+std::size_t min_table_bytes(std::size_t laws, std::size_t d, Real real, bool lattice) {
     Layout L;
     L.d = d;
     L.n_laws = laws;
     L.q31 = real == Real::Q31;
     const std::size_t r = real == Real::Double ? 8 : 4;
-    return L.law_rows() * L.law_len() * r + (laws > 0 ? laws - 1 : 0) * 2 * sizeof(std::uint16_t);
+    // a tree: at least laws - 1 nodes of two 16-bit entries; a lattice: every law in a term, and
+    // a term's two offsets
+    const std::size_t location = lattice ? (laws + 2) * sizeof(std::uint16_t)
+                                         : (laws > 0 ? laws - 1 : 0) * 2 * sizeof(std::uint16_t);
+    return L.law_rows() * L.law_len() * r + location;
 }
 
 std::string file_hash(const std::string& path) {

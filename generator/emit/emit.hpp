@@ -1,9 +1,10 @@
-// The generated C controller: templates/ filled with the tree's tables, plus the hand-written
+// The generated C controller: templates/ filled with the tree's or the lattice's tables, plus the hand-written
 // runtime_c/ evaluator it includes. Numbers are written so they read back exactly (%.9g for
 // float, %.17g for double); NaN or Inf in a table is a generation error. Same input, same
 // bytes: no timestamps, tables in the tree's (deterministic) order.
 #pragma once
 #include "core/files.hpp"
+#include "lookup/lattice.hpp"
 #include "lookup/tree.hpp"
 
 #include <cstdint>
@@ -61,6 +62,11 @@ struct ControllerInfo {
     DocParagraph formulation;
     std::string formulation_hash;  // FNV-1a 64 of that formulation's problem file; "" : its own
     std::string formulation_file;  // that file's name in the controller's directory; "" : its own
+    // The header's sentence on why the tables are a tree or a lattice (generate --tables); no
+    // name: none.
+    DocParagraph tables_choice;
+    // A lattice's terms are certified below the first move within this, relative to u_scale.
+    double lattice_tol = 0;
 };
 
 // The number type of the tables and the API (generate --real): float, double, or q31, fixed
@@ -84,7 +90,7 @@ struct CodeBytes {
     bool measured = false;  // a bound on a firmware test's measurement; false: stated
     std::string basis;  // what the figure is
 };
-CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target);
+CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target, bool lattice = false);
 
 struct EmitOptions {
     std::string prefix;  // a C identifier (check_prefix): every symbol and file name starts with it
@@ -108,10 +114,20 @@ std::vector<GeneratedFile> emit_controller(const PointLocationTree& tree, const 
                                            const ControllerInfo& info, const EmitOptions& options,
                                            TableBytes* bytes = nullptr, struct FixedAccuracy* accuracy = nullptr);
 
+// The same controller with the first-move law as a lattice (lookup/lattice.hpp) over the laws
+// of fm its terms use, valid on the feasible set that facets bound (unit normals, a theta <= b
+// inside): no tree. The laws are stored in fm's order, only those the terms use.
+std::vector<GeneratedFile> emit_lattice_controller(const LatticePWA& lattice, const std::vector<Hyperplane>& facets,
+                                                   const FirstMovePartition& fm, const ControllerInfo& info,
+                                                   const EmitOptions& options, TableBytes* bytes = nullptr,
+                                                   struct FixedAccuracy* accuracy = nullptr);
+
 // A lower bound on the tables of any controller with this many first-move laws over d
 // parameters: a row per law and a tree of at least laws - 1 nodes (16-bit indices), planes
-// not counted. Lets a caller give up on a partition before merging and building its tree.
-std::size_t min_table_bytes(std::size_t laws, std::size_t d, Real real);
+// not counted; lattice: the lattice's bound instead, every law in a term (a lattice that
+// leaves a law out, one whose regions are all slivers, stores fewer). Lets a caller give up
+// on a partition before merging and building its tree.
+std::size_t min_table_bytes(std::size_t laws, std::size_t d, Real real, bool lattice = false);
 
 // A bound on |fl(a theta - b) - (a theta - b)| over the box (the runtime clamps theta into
 // it) for every plane, evaluated in float with a and b rounded to float, rounded up to a

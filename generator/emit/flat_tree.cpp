@@ -2,6 +2,7 @@
 #include "emit/emit_internal.hpp"
 
 #include "core/error.hpp"
+#include "emit/render.hpp"
 #include "empcc_pwa.h"  // runtime_c/: the node kinds only (no EMPCC_REAL here)
 
 #include <stdexcept>
@@ -48,12 +49,40 @@ std::optional<FlatTree> flatten(const PointLocationTree& tree, std::size_t n_law
     return f;
 }
 
-// The tree, flattened (FlatTree).
+std::optional<FlatTree> flatten(const std::vector<std::vector<int>>& terms, std::size_t n_laws, unsigned bits) {
+    const std::uint64_t max = (1ull << bits) - 1;
+    FlatTree f;
+    std::uint64_t at = 0;
+    for (const std::vector<int>& t : terms) {
+        f.entries.push_back(at);
+        at += t.size();
+    }
+    f.entries.push_back(at);
+    if (at > max || n_laws > max || terms.size() + 1 + at > max) return std::nullopt;
+    for (const std::vector<int>& t : terms)
+        for (const int l : t) {
+            if (l < 0 || static_cast<std::size_t>(l) >= n_laws) throw std::logic_error("emit: a term's law is not stored");
+            f.entries.push_back(static_cast<std::uint64_t>(l));
+        }
+    return f;
+}
+
+// The tree, flattened (FlatTree), or the lattice's terms; the struct's fields for them.
 void node_tables(Values& v, const Layout& L) {
+    const std::string& p = v.at("PREFIX");
     v["TREE_LEN"] = std::to_string(L.tree_rows());
     v["TREE_DATA"] = write_array(L.tree_rows(), 16, [&](std::size_t k) {
         return std::to_string(k < L.flat.entries.size() ? L.flat.entries[k] : 0) + "u";
     });
+    v["LOCATION_TABLE"] = render_doc(L.lattice ? "terms_table" : "tree_table", v);
+    // every field named (C++20's designated initialisers, -Wextra): the other kind's empty
+    const std::string tree = L.lattice ? "NULL" : p + "_tree", terms = L.lattice ? p + "_terms" : "NULL";
+    const auto n = [&](std::size_t x) { return std::to_string(x); };
+    v["LOCATION_FIELDS"] = "    .tree = " + tree + ",\n    .n_tree = " + (L.lattice ? "0" : v.at("TREE_ENTRIES")) +
+                           ",\n    .root = " + (L.lattice ? "0" : v.at("ROOT")) + ",\n    .depth = " + n(L.depth) +
+                           "u,\n    .terms = " + terms + ",\n    .n_terms = " + n(L.n_terms) +
+                           ",\n    .n_entries = " + n(L.n_entries) + ",\n    .n_planes = " + n(L.lattice ? L.n_planes : 0) +
+                           ",";
 }
 
 }  // namespace empcc::emit_detail

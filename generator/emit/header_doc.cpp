@@ -30,18 +30,20 @@ std::string fmt(double v) {
 // with 4 parameters, compiled by arm-none-eabi-gcc 12.2.1 with the flags of
 // targets/arm-none-eabi.cmake and the target's toolchain file. The tests fail when a
 // measurement exceeds these.
+// A lattice's frame holds every law's value besides: bytes plus 4 per law.
 struct MeasuredStack {
     Real real;
+    bool lattice;
     const char* target;
     const char* macro;  // <PREFIX>_MPC_STACK_BYTES_<macro>
     const char* flags;
     int bytes, libgcc;
 };
 constexpr MeasuredStack measured_stack[] = {
-    {Real::Float, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
-    {Real::Float, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
-    {Real::Q31, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 288, 0},
-    {Real::Q31, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 184, 0},
+    {Real::Float, false, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 72, 0},
+    {Real::Float, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
+    {Real::Q31, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 288, 0},
+    {Real::Q31, false, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 184, 0},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 
@@ -53,16 +55,17 @@ constexpr std::size_t measured_stack_n_theta = 4;
 // constants) and compiler releases; run_firmware.sh fails when a measurement exceeds one.
 struct MeasuredCode {
     Real real;
+    bool lattice;
     CodeTarget target;
     const char* name;  // "Cortex-M4F"
     const char* macro;  // <PREFIX>_MPC_CODE_BYTES_<macro>
     std::size_t bytes;
 };
 constexpr MeasuredCode measured_code[] = {
-    {Real::Float, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 960},
-    {Real::Float, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 8192},
-    {Real::Q31, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 1216},
-    {Real::Q31, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 1472},
+    {Real::Float, false, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 960},
+    {Real::Float, false, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 8192},
+    {Real::Q31, false, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 1216},
+    {Real::Q31, false, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 1472},
 };
 // Any other target, number type or parameter count: the runtime compiled for x86-64 takes
 // 784-1,863 B (gcc 12 -O2; float 1,365-1,400, double 784-786, q31 1,863), soft double on the
@@ -87,8 +90,7 @@ std::string paragraph(const DocParagraph& p, const Values& header) {
 }
 
 // Names, sizes and scalars shared by the templates; the status bits as the runtime defines them.
-Values header_values(const PointLocationTree& tree, const ControllerInfo& info, const EmitOptions& opt,
-                     const Layout& L) {
+Values header_values(const ControllerInfo& info, const EmitOptions& opt, const Layout& L) {
     Values v;
     v["PREFIX"] = opt.prefix;
     v["PREFIX_UPPER"] = v["GUARD"] = prefix_guard(opt.prefix);
@@ -136,7 +138,7 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
                      (c.comment.empty() ? "" : "        /* " + c.comment + " */") + "\n";
     }
     v["CONSTANTS"] = constants;
-    v["DEPTH"] = std::to_string(tree.depth);
+    v["DEPTH"] = std::to_string(L.depth);
     v["REGIONS"] = std::to_string(info.regions);
     v["MERGED"] = std::to_string(info.merged_regions);
     v["LAWS"] = std::to_string(L.n_laws);
@@ -144,6 +146,22 @@ Values header_values(const PointLocationTree& tree, const ControllerInfo& info, 
     v["PLANES"] = std::to_string(L.n_planes);
     v["ROOT"] = std::to_string(L.flat.root);
     v["TREE_ENTRIES"] = std::to_string(L.flat.entries.size());
+    v["TERMS"] = std::to_string(L.n_terms);
+    v["ENTRIES"] = std::to_string(L.n_entries);
+    v["REPRESENTATION"] = L.lattice ? "lattice" : "tree";
+    const WorstCase w = L.lattice ? lattice_worst_case(L.n_planes, L.n_laws, L.n_terms, L.n_entries, L.d)
+                                  : tree_worst_case(L.depth, L.d);
+    v["WORST_PLANES"] = std::to_string(w.plane_tests);
+    v["WORST_LAWS"] = std::to_string(w.laws);
+    v["WORST_COMPARISONS"] = std::to_string(w.comparisons);
+    v["WORST_OPERATIONS"] = std::to_string(w.operations());
+    v["PLANES_ROLE"] = L.lattice ? " (the feasible set's facets)" : "";
+    char lattice_tol[32];
+    std::snprintf(lattice_tol, sizeof lattice_tol, "%.0e", info.lattice_tol);
+    v["LATTICE_TOL"] = lattice_tol;
+    v["TABLES_DOC"] = render_doc(L.lattice ? "tables_lattice" : "tables_tree", v);
+    v["TABLES_CHOICE"] = info.tables_choice.name.empty() ? "" : "\n *\n" + paragraph(info.tables_choice, v);
+    v["LOCATION_MACROS"] = render_doc(L.lattice ? "config_lattice" : "config_tree", v);
     v["STATUS_OK"] = std::to_string(EMPCC_STATUS_OK);
     v["STATUS_CLAMPED"] = std::to_string(EMPCC_STATUS_CLAMPED);
     v["STATUS_NO_REGION"] = std::to_string(EMPCC_STATUS_NO_REGION);
@@ -179,12 +197,13 @@ void flash_values(Values& v, const Layout& L, const TableBytes& b) {
     v["PLANE_BYTES"] = std::to_string(b.planes);
     v["NODE_BYTES"] = std::to_string(b.nodes);
     v["LAW_BYTES"] = std::to_string(b.laws);
+    v["LOCATION_NAME"] = L.lattice ? "terms" : "nodes";
     v["BOX_BYTES"] = std::to_string(b.other);
     v["COMPILER"] = measured_stack_compiler;
     std::vector<Values> targets;
     std::string macros;
     for (const MeasuredCode& m : measured_code) {
-        if (m.real != L.real || L.d != measured_stack_n_theta) continue;
+        if (m.real != L.real || m.lattice != L.lattice || L.d != measured_stack_n_theta) continue;
         targets.push_back({{"TARGET", m.name},
                            {"CODE_BYTES", std::to_string(m.bytes)},
                            {"TOTAL_BYTES", std::to_string(b.tables() + m.bytes)}});
@@ -194,7 +213,7 @@ void flash_values(Values& v, const Layout& L, const TableBytes& b) {
     // the measured targets' lines; "on other targets" then continues their list, indented as it
     v["CODE_LINES"] = targets.empty() ? "" : render_doc("flash_measured", v);
     v["CONTINUED"] = targets.empty() ? "" : "\n *  ";
-    v["OTHER_CODE_BYTES"] = std::to_string(code_bytes(L.real, L.d, CodeTarget::Other).bytes);
+    v["OTHER_CODE_BYTES"] = std::to_string(code_bytes(L.real, L.d, CodeTarget::Other, L.lattice).bytes);
     v["FLASH"] = render_doc("flash", v);
     v["CODE_MACROS"] = macros.empty() ? "" : render_doc("code_macros", v) + "\n" + macros;
 }
@@ -202,23 +221,24 @@ void flash_values(Values& v, const Layout& L, const TableBytes& b) {
 // The header's stack paragraph, with the figures as macros for the tables the firmware tests
 // measure.
 void stack_values(Values& v, const Layout& L) {
-    const auto of_real = [&](const MeasuredStack& m) { return m.real == L.real; };
+    const auto of_real = [&](const MeasuredStack& m) { return m.real == L.real && m.lattice == L.lattice; };
     const bool measured =
         L.d == measured_stack_n_theta && std::any_of(std::begin(measured_stack), std::end(measured_stack), of_real);
     v["EVAL_NAME"] = v.at("PREFIX") + "_mpc_eval";
-    v["KIND"] = L.q31 ? "q31" : "float";
+    v["KIND"] = std::string(L.q31 ? "q31" : "float") + (L.lattice ? " lattice" : "");
     v["MEASURED_N"] = std::to_string(measured_stack_n_theta);
     v["COMPILER"] = measured_stack_compiler;
     std::vector<Values> lines;
     std::string macros;
     for (const MeasuredStack& m : measured_stack) {
-        if (measured && !of_real(m)) continue;
+        if (measured ? !of_real(m) : m.lattice) continue;
+        const std::size_t bytes = static_cast<std::size_t>(m.bytes) + (m.lattice ? 4 * L.n_laws : 0);
         lines.push_back({{"TARGET", m.target},
                          {"FLAGS", m.flags},
-                         {"BYTES", std::to_string(m.bytes)},
+                         {"BYTES", std::to_string(bytes)},
                          {"LIBGCC", std::to_string(m.libgcc)},
                          {"STACK_REAL", real_name(m.real)}});
-        macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(m.bytes) + "\n";
+        macros += "#define " + v.at("GUARD") + "_MPC_STACK_BYTES_" + m.macro + " " + std::to_string(bytes) + "\n";
     }
     // measured: the lines are of these tables' number type; otherwise each says its own
     v["STACK_LINES"] = render_lines(measured ? "stack_line" : "stack_line_of_real", lines);
@@ -230,7 +250,8 @@ void stack_values(Values& v, const Layout& L) {
 // sizes), the runtime's type and entry point, and for q31 the formats.
 void exactness_values(Values& v, const Layout& L, const FixedAccuracy& acc, const ControllerInfo& info) {
     const std::string& P = v.at("GUARD");
-    v["RUNTIME_TYPE"] = L.q31 ? "#define EMPCC_Q31 1" : "#define EMPCC_REAL " + v.at("PREFIX") + "_real_t";
+    v["RUNTIME_TYPE"] = std::string(L.q31 ? "#define EMPCC_Q31 1" : "#define EMPCC_REAL " + v.at("PREFIX") + "_real_t") +
+                        (L.lattice ? "\n#define EMPCC_LATTICE " + std::to_string(L.n_laws) + " /* the lattice's laws */" : "");
     v["STRUCT"] = L.q31 ? "empcc_pwa_q31" : "empcc_pwa";
     v["EVAL"] = L.q31 ? "empcc_pwa_q31_eval" : "empcc_pwa_eval";
     v["FIXED_POINT"] = "";
@@ -288,9 +309,9 @@ const char* target_name(CodeTarget t) {
     return "?";
 }
 
-CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target) {
+CodeBytes code_bytes(Real real, std::size_t n_theta, CodeTarget target, bool lattice) {
     for (const MeasuredCode& m : measured_code)
-        if (m.real == real && m.target == target && n_theta == measured_stack_n_theta)
+        if (m.real == real && m.lattice == lattice && m.target == target && n_theta == measured_stack_n_theta)
             return {m.bytes, true, std::string(m.name) + " code, bounding empcc's firmware tests' measurement"};
     return {stated_code_bytes, false,
             std::string("code on ") + (target == CodeTarget::Other ? "other targets" : target_name(target)) +

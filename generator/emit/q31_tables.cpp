@@ -111,10 +111,10 @@ std::pair<std::vector<long long>, std::vector<long long>> fixed_box(const ParamB
     return {lo, hi};
 }
 
-// The q31 plane tables of the tree (FixedPlanes), one unused plane if there is none (C has no
+// The q31 plane tables (FixedPlanes), one unused plane if there is none (C has no
 // empty arrays).
-double fixed_plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L) {
-    FixedPlanes f = fixed_planes(tree.planes, info.box, L.fixed);
+double fixed_plane_tables(Values& v, const std::vector<Hyperplane>& planes, const ControllerInfo& info, const Layout& L) {
+    FixedPlanes f = fixed_planes(planes, info.box, L.fixed);
     if (L.n_planes == 0) {
         f.a.assign(2 * L.d, 0);
         f.b.assign(1, 0);
@@ -145,13 +145,13 @@ double fixed_plane_tables(Values& v, const PointLocationTree& tree, const Contro
 // rounded, and s (empcc_q31_law). Returns the bound on |u0 - the double law clamped| over the
 // box: 2^-g (1/2 for y_c, 1/2 for the final rounding, 1 for the inward-rounded force range,
 // plus sum |K_i 2^-s - K0_i 2^(g - f_i)| max |x_i - c_i|).
-double fixed_law_tables(Values& v, const FirstMovePartition& fm, const ControllerInfo& info, const Layout& L) {
+double fixed_law_tables(Values& v, const std::vector<FirstMoveLaw>& laws, const ControllerInfo& info, const Layout& L) {
     const auto [lo, hi] = fixed_box(info.box, L.fixed);
     const int g = L.fixed.u_frac;
     std::vector<long long> rows;
     double error = 0;
     for (std::size_t l = 0; l < L.n_laws; ++l) {
-        const FirstMoveLaw& law = fm.laws[l];
+        const FirstMoveLaw& law = laws[l];
         const std::string what = "law " + std::to_string(l);
         std::vector<long long> c(L.d);
         Eigen::VectorXd c_theta(static_cast<Eigen::Index>(L.d));

@@ -57,11 +57,11 @@ namespace empcc::emit_detail {
 
 // The planes a, b per row; for float tables also their rounding residues and the float test's
 // error bound, for the runtime to redo tests that are too close to call in double (empcc_below).
-void real_plane_tables(Values& v, const PointLocationTree& tree, const ControllerInfo& info, const Layout& L) {
+void real_plane_tables(Values& v, const std::vector<Hyperplane>& planes, const ControllerInfo& info, const Layout& L) {
     const std::size_t len = L.plane_rows() * L.plane_len();
     const auto entry = [&](std::size_t k) {
         if (L.n_planes == 0) return 0.0;
-        const Hyperplane& h = tree.planes[k / L.plane_len()];
+        const Hyperplane& h = planes[k / L.plane_len()];
         const std::size_t j = k % L.plane_len();
         return j < L.d ? h.a(static_cast<Eigen::Index>(j)) : h.b;
     };
@@ -83,7 +83,7 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
                real_literal(1, true, "residue_scale"));
         return;
     }
-    const PlaneResidues r = plane_residues(tree.planes, info.box);
+    const PlaneResidues r = plane_residues(planes, info.box);
     if (!(r.error <= max_plane_error)) box_too_large(info, L.real, r.error);
     char scale_doc[64];
     std::snprintf(scale_doc, sizeof scale_doc, "%a, the plane within %.1e", r.scale, r.error);
@@ -92,20 +92,20 @@ void real_plane_tables(Values& v, const PointLocationTree& tree, const Controlle
         len, L.plane_len(), [&](std::size_t k) { return L.n_planes == 0 ? std::string("0") : std::to_string(r.q[k]); });
     v["PLANE_RESIDUES"] = render_doc("float_residues", v) + "\n\n";
     fields(v.at("PREFIX") + "_plane_residues",
-           real_literal(float_test_tolerance(tree.planes, info.box), false, "plane_tol"),
+           real_literal(float_test_tolerance(planes, info.box), false, "plane_tol"),
            real_literal(float_test_factor(L.d), false, "plane_err"), real_literal(r.scale, false, "residue_scale"));
 }
 
 // Per law K0, u_c, c. u_c is the law at c as stored: c rounded to float moves by ~1e-7, which
 // sliver laws (|K0| ~ 7e6 at c = 5) turn into 0.7 N if u_c is taken at the unrounded c.
-void real_law_tables(Values& v, const FirstMovePartition& fm, const Layout& L) {
+void real_law_tables(Values& v, const std::vector<FirstMoveLaw>& laws, const Layout& L) {
     const std::size_t len = L.law_rows() * L.law_len();
     v["LAWS_DOC"] = "u0 = u_c + K0 (theta - c): K0 (" + std::to_string(L.d) + " entries), u_c, c (" +
                     std::to_string(L.d) + " entries)";
     v["LAWS_LEN"] = std::to_string(len);
     v["LAWS_DATA"] = write_array(len, L.law_len(), [&](std::size_t k) {
         if (L.n_laws == 0) return real_literal(0, L.dbl, "laws");
-        const FirstMoveLaw& l = fm.laws[k / L.law_len()];
+        const FirstMoveLaw& l = laws[k / L.law_len()];
         const std::size_t j = k % L.law_len();
         const Eigen::VectorXd c = L.dbl ? l.center : Eigen::VectorXd(l.center.cast<float>().cast<double>());
         const double x = j < L.d    ? l.K0(static_cast<Eigen::Index>(j))

@@ -161,8 +161,7 @@ BudgetedController generate_within_budget(const LoadedProblem& problem, const Ex
         emit.prefix = go.prefix;
         emit.real = go.real;
         emit.target = go.target;
-        b.generated.files =
-            emit_controller(b.generated.tree, b.generated.merged, b.generated.info, emit, &b.generated.bytes);
+        b.generated.files = emit_generated(b.generated, emit, &b.generated.bytes);
         b.generated.files.push_back({name, text});
         return b;
     }

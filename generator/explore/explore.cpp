@@ -119,6 +119,8 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
     go.prefix = "explore";
     go.real = opt.real;
     go.target = opt.target;
+    go.tables = opt.tables;
+    go.max_operations = opt.max_operations;
     go.partition.threads = opt.threads;
     go.partition.time_limit = opt.solve_time_limit;
     // Past this it would be pruned anyway: no need to merge and build its tree.
@@ -245,11 +247,11 @@ std::string scripts_hash(const std::vector<NamedScript>& scripts) {
 // key too (cache_key), so an entry copied under another name is not read.
 std::string cache_path(const ExploreOptions& opt, const std::string& hash, const std::string& name) {
     char limits[96];
-    constexpr int format = 8;  // of the entries: raise when what they measure changes (8: flash with code, fit bounds)
+    constexpr int format = 9;  // of the entries: raise when what they measure changes (9: the representation)
     // The table-byte cap makes "too large" depend on the budget: part of the key.
-    std::snprintf(limits, sizeof limits, "-f%d-%s-%s-t%g-s%zu-b%.0f", format, real_name(opt.real),
-                  target_name(opt.target), opt.solve_time_limit, opt.estimate_samples,
-                  opt.prune_factor * static_cast<double>(opt.flash_budget));
+    std::snprintf(limits, sizeof limits, "-f%d-%s-%s-%s-o%zu-t%g-s%zu-b%.0f", format, real_name(opt.real),
+                  target_name(opt.target), tables_name(opt.tables), opt.max_operations, opt.solve_time_limit,
+                  opt.estimate_samples, opt.prune_factor * static_cast<double>(opt.flash_budget));
     return (std::filesystem::path(opt.cache_dir) / (hash + "-v" + generator_version + limits + "-" + name + ".json"))
         .string();
 }

@@ -18,6 +18,8 @@ struct ExploreOptions {
     std::size_t flash_budget = 32 * 1024;  // bytes of flash: tables of the number type real and code
     Real real = Real::Float;
     CodeTarget target = CodeTarget::CortexM4F;  // whose code counts (TableBytes::code)
+    Tables tables = Tables::Auto;  // the candidates' tables, as generate makes them
+    std::size_t max_operations = 0;  // GenerateOptions::max_operations
     double solve_time_limit = 60;  // per candidate's solve [s]; beyond: too large
     // Distinct optimal active sets among this many random parameters estimate a partition's
     // size before any solve; candidates whose sample is mostly new sets are too large to try.

@@ -1,5 +1,7 @@
 #include "lookup/lattice.hpp"
 
+#include "core/sampling.hpp"
+
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "numerics/lp.hpp"
@@ -373,13 +375,13 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
 }
 
 LatticeCheck check_lattice(const LatticePWA& lat, const FirstMovePartition& p, double tol, std::size_t samples,
-                           unsigned seed, double thin_radius) {
+                           std::uint64_t seed, double thin_radius) {
     return check_pwa([&](const Eigen::VectorXd& x) { return lat.eval(p.laws, x); }, p, tol, samples, seed,
                      thin_radius);
 }
 
 LatticeCheck check_pwa(const std::function<double(const Eigen::VectorXd&)>& u0, const FirstMovePartition& p,
-                       double tol, std::size_t samples, unsigned seed, double thin_radius) {
+                       double tol, std::size_t samples, std::uint64_t seed, double thin_radius) {
     LatticeCheck c;
     const lp::Bounds bounds = poly::lp_bounds(p.box.lo, p.box.hi);
     auto test = [&](const Eigen::VectorXd& theta, int region) {
@@ -413,12 +415,7 @@ LatticeCheck check_pwa(const std::function<double(const Eigen::VectorXd&)>& u0, 
             if (poly::facet_centre(r.G, r.w, static_cast<int>(f), bounds, x) >= 0) test(x, static_cast<int>(i));
         }
     }
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> U(0, 1);
-    const Eigen::Index d = p.box.lo.size();
-    for (std::size_t s = 0; s < samples; ++s) {
-        Eigen::VectorXd x(d);
-        for (Eigen::Index k = 0; k < d; ++k) x(k) = p.box.lo(k) + U(rng) * (p.box.hi(k) - p.box.lo(k));
+    for (const Eigen::VectorXd& x : random_points(p.box, samples, seed)) {
         int best = -1;
         for (std::size_t i = 0; i < p.regions.size(); ++i) {
             const LawRegion& r = p.regions[i];
@@ -443,20 +440,27 @@ LatticeBytes lattice_bytes(const LatticePWA& lat, std::size_t feasibility_rows, 
     return b;
 }
 
-OpCount lattice_worst_ops(const LatticePWA& lat, std::size_t feasibility_rows) {
-    OpCount o;
-    o.affine = lat.laws_used() + feasibility_rows;
-    o.comparisons = feasibility_rows;
-    for (const auto& t : lat.terms) o.comparisons += t.size() - 1;  // the min of a term
-    if (!lat.terms.empty()) o.comparisons += lat.terms.size() - 1;  // the max over terms
-    return o;
+WorstCase tree_worst_case(std::size_t depth, std::size_t d) {
+    WorstCase w;
+    w.plane_tests = depth;
+    w.laws = 1;
+    w.d = d;
+    return w;
 }
 
-OpCount tree_worst_ops(const PointLocationTree& tree) {
-    OpCount o;
-    o.affine = static_cast<std::size_t>(tree.depth) + 1;
-    o.comparisons = static_cast<std::size_t>(tree.depth);
-    return o;
+WorstCase lattice_worst_case(std::size_t facets, std::size_t laws, std::size_t terms, std::size_t entries,
+                             std::size_t d) {
+    WorstCase w;
+    w.plane_tests = facets;
+    w.laws = laws;
+    w.comparisons = entries - terms + (terms > 0 ? terms - 1 : 0);
+    w.d = d;
+    return w;
+}
+
+OpCount lattice_ops(const LatticePWA& lat) {
+    const WorstCase w = lattice_worst_case(0, lat.laws_used(), lat.terms.size(), lat.entries(), 0);
+    return {w.laws, w.comparisons};
 }
 
 // ---- LOTBST ----
@@ -535,7 +539,7 @@ struct LotbstBuilder {
     }
 
     static std::size_t leaf_ops(const LotbstLeaf& l) {
-        const OpCount o = lattice_worst_ops(l.lattice, 0);
+        const OpCount o = lattice_ops(l.lattice);
         return o.affine + o.comparisons;
     }
 
@@ -642,7 +646,7 @@ Lotbst build_lotbst(const FirstMovePartition& p, const LotbstOptions& opt, Lotbs
         st.law_refs += l.laws.size();
         st.terms += l.lattice.terms.size();
         st.entries += l.entries;
-        const OpCount o = lattice_worst_ops(l.lattice, 0);
+        const OpCount o = lattice_ops(l.lattice);
         st.max_leaf_affine = std::max(st.max_leaf_affine, o.affine);
         st.max_leaf_comparisons = std::max(st.max_leaf_comparisons, o.comparisons);
         st.max_leaf_ops = std::max(st.max_leaf_ops, o.affine + o.comparisons);
@@ -674,7 +678,7 @@ LotbstBytes lotbst_bytes(const Lotbst& t, std::size_t n_laws, int n_theta, std::
 OpCount lotbst_worst_ops(const Lotbst& t, std::size_t feasibility_rows) {
     OpCount worst;
     for (const LotbstLeaf& l : t.leaves) {
-        const OpCount o = lattice_worst_ops(l.lattice, 0);
+        const OpCount o = lattice_ops(l.lattice);
         if (o.affine + o.comparisons > worst.affine + worst.comparisons) worst = o;
     }
     worst.affine += feasibility_rows;

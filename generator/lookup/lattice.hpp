@@ -22,6 +22,7 @@
 // The feasibility test (NO_REGION) stays apart: the lattice is defined on K only, and K's own
 // facets tell K from the rest of the box.
 #pragma once
+#include "core/sampling.hpp"
 #include "lookup/merge.hpp"
 #include "lookup/tree.hpp"
 
@@ -108,10 +109,11 @@ struct LatticeCheck {
 // of its facets (where the neighbours' laws meet it), and at `samples` random points of the
 // box that fall in some law region (the thickest one holding it; seed fixed).
 LatticeCheck check_lattice(const LatticePWA& lattice, const FirstMovePartition& partition, double tol,
-                           std::size_t samples = 0, unsigned seed = 1, double thin_radius = 0);
+                           std::size_t samples = 0, std::uint64_t seed = seeds::lattice_check, double thin_radius = 0);
 // The same check of any evaluator of u0 (unclamped) on the feasible set.
 LatticeCheck check_pwa(const std::function<double(const Eigen::VectorXd&)>& u0, const FirstMovePartition& partition,
-                       double tol, std::size_t samples = 0, unsigned seed = 1, double thin_radius = 0);
+                       double tol, std::size_t samples = 0, std::uint64_t seed = seeds::lattice_check,
+                       double thin_radius = 0);
 
 // Flash a C runtime would need, float tables (4-byte reals), 16-bit indices where they fit:
 //   laws        n_laws x (2d + 1) reals: K0, the law's centre, u0 at the centre (as the tree's)
@@ -125,16 +127,25 @@ struct LatticeBytes {
 };
 LatticeBytes lattice_bytes(const LatticePWA& lattice, std::size_t feasibility_rows, std::size_t real_bytes = 4);
 
-// Worst-case operations per evaluation: affine evaluations (d multiply-adds each: laws,
-// planes, K's rows) and comparisons.
+// Worst-case work of one evaluation as the runtime does it (runtime_c/empcc_pwa.h): plane tests
+// (d multiply-adds and a comparison each), law evaluations (d multiply-adds) and comparisons of
+// law values (the lattice's min and max). One operation: a multiply-add or a comparison.
+struct WorstCase {
+    std::size_t plane_tests = 0, laws = 0, comparisons = 0, d = 0;
+    std::size_t operations() const { return (plane_tests + laws) * d + plane_tests + comparisons; }
+};
+// The tree: depth plane tests, then one law.
+WorstCase tree_worst_case(std::size_t depth, std::size_t d);
+// The lattice, the same at every theta of the feasible set: every facet tested, every law
+// evaluated once, entries - terms comparisons for the terms' minima, terms - 1 for the max.
+WorstCase lattice_worst_case(std::size_t facets, std::size_t laws, std::size_t terms, std::size_t entries,
+                             std::size_t d);
+
+// Operations of the LOTBST prototype's cost model: affine evaluations and comparisons.
 struct OpCount {
     std::size_t affine = 0, comparisons = 0;
 };
-// The lattice: every law used, evaluated once, each term's min over its laws and the max over
-// the terms, after K's rows (each an affine evaluation and a comparison).
-OpCount lattice_worst_ops(const LatticePWA& lattice, std::size_t feasibility_rows);
-// The tree: depth plane tests (an affine evaluation and a comparison each), then one law.
-OpCount tree_worst_ops(const PointLocationTree& tree);
+OpCount lattice_ops(const LatticePWA& lattice);
 
 // LOTBST (Bayat, Johansen and Jalali, IEEE TCST 2011): an orthogonal (axis-aligned) search
 // tree, truncated where a cell's local lattice is cheap enough, with a lattice in each leaf

@@ -2,10 +2,12 @@
 
 #include "core/error.hpp"
 #include "core/json_input.hpp"
+#include "core/sampling.hpp"
 #include "crane/alpha.hpp"
 #include "crane/qp.hpp"
 #include "crane/sim.hpp"
 #include "emit/render.hpp"
+#include "engine/coverage_certificate.hpp"
 #include "engine/sampled_check.hpp"
 #include "engine/partition_io.hpp"
 #include "lookup/merge.hpp"
@@ -279,13 +281,112 @@ std::size_t law_cap(const LoadedProblem& problem, const GenerateOptions& opt) {
     const std::size_t d = static_cast<std::size_t>(problem.mpqp.theta_box.lo.size());
     std::size_t fit = 0;  // the most laws whose lower bound still fits
     for (std::size_t step = std::size_t{1} << 40; step > 0; step /= 2)
-        if (min_table_bytes(fit + step, d, opt.real) <= opt.max_table_bytes) fit += step;
+        if (min_table_bytes(fit + step, d, opt.real, opt.tables != Tables::Tree) <= opt.max_table_bytes) fit += step;
     const bool halved = opt.symmetry && is_odd(problem.mpqp);
     constexpr double margin = 1.25;
     return static_cast<std::size_t>(std::ceil(margin * static_cast<double>((halved ? 2 : 1) * fit + 1)));
 }
 
 }  // namespace
+
+
+Tables parse_tables(const std::string& name) {
+    for (Tables t : {Tables::Tree, Tables::Lattice, Tables::Auto})
+        if (name == tables_name(t)) return t;
+    throw OptionError("--tables = " + name + ": must be tree, lattice or auto");
+}
+
+const char* tables_name(Tables t) { return t == Tables::Tree ? "tree" : t == Tables::Lattice ? "lattice" : "auto"; }
+
+namespace {
+
+// Points where a lattice is checked besides every region's centre and facet centres.
+constexpr std::size_t lattice_check_samples = 2000;
+
+// The lattice over r.merged's laws (GenerateResult::lattice): built, certified term by term, and
+// checked against every region's law at its centre, facet centres and random points, within
+// verify's double tolerance; r.lattice_refused says why not.
+void build_lattice_tables(const LoadedProblem& problem, const GenerateOptions& opt, GenerateResult& r) {
+    if (problem.levels.active()) {
+        r.lattice_refused = "the first move of reference levels jumps between levels (a lattice needs a continuous law)";
+        return;
+    }
+    const Tolerances& tol = opt.partition.tol;
+    const double us = u_scale(r.info.u_min, r.info.u_max);
+    if (opt.stage)
+        opt.stage("building the lattice over " + std::to_string(r.merged.laws.size()) + " laws and " +
+                  std::to_string(r.merged.regions.size()) + " regions");
+    const Halfspaces K = feasible_set_facets(problem.mpqp, r.partition, opt.partition.threads);
+    r.facets.clear();
+    for (Eigen::Index i = 0; i < K.G.rows(); ++i) r.facets.push_back({K.G.row(i), K.w(i)});
+    LatticeOptions lo;
+    lo.threads = opt.partition.threads;
+    lo.thin_radius = tol.keep_radius;  // as the tree: thinner parts are served by continuity
+    // a term may exceed the first move by verify's double tolerance, no more (the header says so)
+    r.info.lattice_tol = tol.verify_double;
+    lo.cert_tol = tol.verify_double * us;
+    r.lattice = build_lattice(r.merged, lo, &r.lattice_stats);
+    if (r.lattice_stats.uncertified > 0) {
+        char why[160];
+        std::snprintf(why, sizeof why, "%zu of its terms could not be certified below the first move (gap up to %.3g)",
+                      r.lattice_stats.uncertified, r.lattice_stats.worst_gap);
+        r.lattice_refused = why;
+        return;
+    }
+    r.lattice_check = check_lattice(r.lattice, r.merged, tol.verify_double * us, lattice_check_samples,
+                                    seeds::lattice_check, tol.keep_radius);
+    if (r.lattice_check.failures > 0) {
+        char why[160];
+        std::snprintf(why, sizeof why, "it differs from the regions' laws at %zu of %zu points (up to %.3g)",
+                      r.lattice_check.failures, r.lattice_check.points, r.lattice_check.max_error);
+        r.lattice_refused = why;
+        return;
+    }
+    r.lattice_built = true;
+}
+
+std::string figures(const TableBytes& b, const WorstCase& w) {
+    return std::to_string(b.total()) + " bytes (tables " + std::to_string(b.tables()) + "), " +
+           std::to_string(w.operations()) + " operations per call";
+}
+
+// Which representation the files hold (opt.tables; auto: the smaller flash within
+// opt.max_operations, the tree on a tie), and the header's sentence saying so.
+bool choose_lattice(const GenerateOptions& opt, GenerateResult& r) {
+    const std::size_t limit = opt.max_operations;
+    const auto within = [&](const WorstCase& w) { return limit == 0 || w.operations() <= limit; };
+    const std::string lattice_figures =
+        r.lattice_built ? figures(r.lattice_bytes, r.lattice_worst) : "not built: " + r.lattice_refused;
+    const std::string tree_figures = opt.tables == Tables::Lattice ? "not built" : figures(r.tree_bytes, r.tree_worst);
+    bool lattice = false;
+    if (opt.tables == Tables::Lattice) {
+        if (!r.lattice_built) throw NumericalError("generate --tables lattice: no lattice, " + r.lattice_refused);
+        lattice = true;
+    } else if (opt.tables == Tables::Auto && r.lattice_built) {
+        const bool tree_ok = within(r.tree_worst), lattice_ok = within(r.lattice_worst);
+        lattice = lattice_ok && (!tree_ok || r.lattice_bytes.total() < r.tree_bytes.total());
+    }
+    const WorstCase& w = lattice ? r.lattice_worst : r.tree_worst;
+    if (!within(w))
+        throw LimitReached("generate --max-operations " + std::to_string(limit) + ": no representation within it (tree: " +
+                           tree_figures + "; lattice: " + lattice_figures + ")");
+    r.info.tables_choice = DocParagraph(
+        "tables_choice",
+        {{"CHOICE_KIND", lattice ? "lattice" : "tree"},
+         {"CHOICE_OPTION", tables_name(opt.tables)},
+         {"CHOICE_LIMIT", limit == 0 ? "" : ", at most " + std::to_string(limit) + " operations"},
+         {"CHOICE_TREE", tree_figures},
+         {"CHOICE_LATTICE", lattice_figures}},
+        true);
+    return lattice;
+}
+
+}  // namespace
+
+std::vector<GeneratedFile> emit_generated(const GenerateResult& r, const EmitOptions& eo, TableBytes* bytes) {
+    return r.emitted_lattice ? emit_lattice_controller(r.lattice, r.facets, r.merged, r.info, eo, bytes)
+                             : emit_controller(r.tree, r.merged, r.info, eo, bytes);
+}
 
 GenerateResult generate_controller(const LoadedProblem& problem, const GenerateOptions& opt) {
     check_prefix(opt.prefix);
@@ -327,8 +428,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
             opt.stage("odd symmetry: keeping the half theta[" + std::to_string(r.info.mirror_axis) + "] >= 0");
         r.first_move = half_partition(r.first_move, r.info.mirror_axis, opt.partition.tol);
     }
-    const std::size_t at_least =
-        min_table_bytes(r.first_move.laws.size(), static_cast<std::size_t>(problem.mpqp.theta_box.lo.size()), opt.real);
+    const std::size_t d = static_cast<std::size_t>(problem.mpqp.theta_box.lo.size());
+    const std::size_t at_least = min_table_bytes(r.first_move.laws.size(), d, opt.real, opt.tables != Tables::Tree);
     if (opt.max_table_bytes > 0 && at_least > opt.max_table_bytes)
         throw TablesTooLarge(std::to_string(r.first_move.laws.size()) + " first-move laws (" +
                              std::to_string(r.partition.regions.size()) + " regions) need at least " +
@@ -348,9 +449,11 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
                   std::to_string(r.first_move.laws.size()) + " first-move laws");
     r.merged = merge_regions(r.first_move, mo, &r.merge);
     r.tree_options = tree_options(r.info, opt.partition.tol, opt.real == Real::Double, opt.partition.threads);
-    if (opt.stage)
-        opt.stage("building the point-location tree over " + std::to_string(r.merged.regions.size()) + " regions");
-    r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
+    if (opt.tables != Tables::Lattice) {
+        if (opt.stage)
+            opt.stage("building the point-location tree over " + std::to_string(r.merged.regions.size()) + " regions");
+        r.tree = build_tree(r.merged, r.tree_options, &r.tree_stats);
+    }
 
     r.info.regions = r.partition.regions.size();
     r.infeasible_pieces =
@@ -361,10 +464,24 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     eo.prefix = opt.prefix;
     eo.real = opt.real;
     eo.target = opt.target;
+    if (opt.tables != Tables::Lattice) {
+        emit_controller(r.tree, r.merged, r.info, eo, &r.tree_bytes);
+        r.tree_worst = tree_worst_case(static_cast<std::size_t>(r.tree.depth), d);
+    }
+    if (opt.tables != Tables::Tree) build_lattice_tables(problem, opt, r);
+    if (r.lattice_built) {
+        emit_lattice_controller(r.lattice, r.facets, r.merged, r.info, eo, &r.lattice_bytes);
+        r.lattice_worst = lattice_worst_case(r.facets.size(), r.lattice.laws_used(), r.lattice.terms.size(),
+                                             r.lattice.entries(), d);
+    }
+    r.emitted_lattice = choose_lattice(opt, r);
+    r.worst = r.emitted_lattice ? r.lattice_worst : r.tree_worst;
     if (opt.stage)
-        opt.stage("emitting " + std::to_string(r.tree.nodes.size()) + " nodes and " +
-                  std::to_string(r.merged.laws.size()) + " laws as C");
-    r.files = emit_controller(r.tree, r.merged, r.info, eo, &r.bytes);
+        opt.stage(r.emitted_lattice ? "emitting the lattice's " + std::to_string(r.lattice.terms.size()) + " terms and " +
+                                          std::to_string(r.lattice.laws_used()) + " laws as C"
+                                    : "emitting " + std::to_string(r.tree.nodes.size()) + " nodes and " +
+                                          std::to_string(r.merged.laws.size()) + " laws as C");
+    r.files = emit_generated(r, eo, &r.bytes);
     return r;
 }
 

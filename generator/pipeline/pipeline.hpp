@@ -12,6 +12,7 @@
 #include "crane/crane_file.hpp"
 #include "emit/emit.hpp"
 #include "engine/mpqp.hpp"
+#include "lookup/lattice.hpp"
 #include "lookup/merge.hpp"
 #include "lookup/tree.hpp"
 
@@ -71,6 +72,13 @@ struct PartitionOptions {
 // partition file then.
 Partition partition_of(const LoadedProblem& problem, const PartitionOptions& options);
 
+// How the tables store the first-move law (generate --tables): a point-location tree, a
+// lattice (lookup/lattice.hpp; exact on the feasible set, no tree), or the one of the two with
+// the smaller flash within GenerateOptions::max_operations.
+enum class Tables { Tree, Lattice, Auto };
+Tables parse_tables(const std::string& name);  // OptionError naming --tables
+const char* tables_name(Tables t);  // "tree", "lattice", "auto"
+
 struct GenerateOptions {
     PartitionOptions partition;  // its tol is the policy of every stage
     std::string prefix = "crane";
@@ -82,6 +90,10 @@ struct GenerateOptions {
     // Stop (TablesTooLarge) before merging when the first-move laws alone need more table bytes
     // than this (min_table_bytes); 0: no limit.
     std::size_t max_table_bytes = 0;
+    Tables tables = Tables::Auto;
+    // The most operations per call (WorstCase::operations) the tables may take; 0: no limit.
+    // Auto chooses among the representations within it; LimitReached when none is.
+    std::size_t max_operations = 0;
     // Store half the tables when the problem is exactly odd (is_odd, lookup/symmetry.hpp); the
     // runtime mirrors the other half.
     bool symmetry = true;
@@ -113,9 +125,26 @@ struct GenerateResult {
     TreeOptions tree_options;  // as used (the tolerance policy's agree_tol, thin_tol)
     PointLocationTree tree;
     TreeStats tree_stats;
-    TableBytes bytes;
+    // The lattice (when built: Tables::Lattice or Auto, no reference levels), over merged's laws,
+    // valid on the feasible set its facets bound; why none was built or it was refused.
+    bool lattice_built = false;
+    LatticePWA lattice;
+    LatticeStats lattice_stats;
+    LatticeCheck lattice_check;
+    std::vector<Hyperplane> facets;
+    std::string lattice_refused;
+    // What each representation takes (the lattice's when built), and which the files hold.
+    TableBytes tree_bytes, lattice_bytes;
+    WorstCase tree_worst, lattice_worst;
+    bool emitted_lattice = false;
+    TableBytes bytes;  // the emitted one's
+    WorstCase worst;   // the emitted one's
     std::vector<GeneratedFile> files;  // to be written with write_files
 };
+
+// The files of r's controller with other emit options (a caller's prefix or header
+// paragraphs), in the representation r chose; its bytes.
+std::vector<GeneratedFile> emit_generated(const GenerateResult& r, const EmitOptions& options, TableBytes* bytes);
 
 // The largest |u0| the first-move laws reach over the box: a generic mpQP's force range.
 double first_move_bound(const FirstMovePartition& first_move, const ParamBox& box);
