@@ -45,6 +45,7 @@ const Members& members() {
             CraneProblem pb = load_crane_problem(rig);
             pb.crane.l = grid[k];
             GenerateOptions go;
+            go.tables = Tables::Tree;  // a family's members are trees
             go.prefix = "fam_l" + std::to_string(k);
             const GenerateResult g = generate_controller(crane_problem(rig, pb), go);
             out.members.push_back({grid[k], g.info.alpha, go.prefix, g.files, ""});
@@ -376,6 +377,7 @@ TEST_CASE("a double family: strict C, and member k at l_k bit for bit", "[family
         CraneProblem pb = load_crane_problem(rig);
         pb.crane.l = grid[k];
         GenerateOptions go;
+        go.tables = Tables::Tree;
         go.prefix = "fam_l" + std::to_string(k);
         go.real = Real::Double;
         const GenerateResult g = generate_controller(crane_problem(rig, pb), go);

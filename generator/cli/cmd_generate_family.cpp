@@ -34,7 +34,6 @@ FamilyOptions family_options(const LoadedProblem& lp, const GenerateCliOptions& 
     fo.explore = ao.explore;
     fo.cache_dir = ao.cache_dir;
     fo.generate = ao.generate;
-    fo.explore.tables = fo.generate.tables = Tables::Tree;  // the members share one tree runtime
     if (!opt.quiet) fo.progress = [](const std::string& s) { std::fprintf(stderr, "  %s\n", s.c_str()); };
     return fo;
 }

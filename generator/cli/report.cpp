@@ -200,19 +200,35 @@ void print_generate_result(const std::string& file, const GenerateResult& r, con
                 info.merged_regions, r.merge.merges, r.merge.pairs_tested, r.merge.seconds);
     if (r.infeasible_pieces > 0) std::printf("; %zu pieces of the box where the QP is infeasible", r.infeasible_pieces);
     std::printf("\n");
+    if (r.info.tables_option != tables_name(Tables::Lattice))
+        std::printf(
+            "tree            %zu nodes, %zu leaves (%zu without a region, %zu forced, %zu of agreeing laws: "
+            "gap %.2g <= %.2g), %zu planes; %zu thin parts split out (> %.2g off the leaf's law); depth %d "
+            "worst, %.2f mean over the box (%.1f s); %zu bytes of flash, %zu operations per call at most\n",
+            ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap,
+            r.tree_options.agree_tol, ts.planes, ts.thin_splits, r.tree_options.thin_tol, ts.depth, ts.mean_depth,
+            ts.seconds, r.tree_bytes.total(), r.tree_worst.operations());
+    const LatticeStats& ls = r.lattice_stats;
+    if (r.lattice_built)
+        std::printf(
+            "lattice         %zu terms over %zu laws, %zu law indices, %zu facets of the feasible set; %zu LPs, "
+            "%zu splits, checked at %zu points (max |error| %.2g) (%.1f s); %zu bytes of flash, %zu operations "
+            "per call\n",
+            ls.terms, r.lattice.laws_used(), ls.entries, r.facets.size(), ls.lps, ls.splits, r.lattice_check.points,
+            r.lattice_check.max_error, ls.seconds, r.lattice_bytes.total(), r.lattice_worst.operations());
+    else if (!r.lattice_refused.empty())
+        std::printf("lattice         none: %s\n", r.lattice_refused.c_str());
+    std::printf("tables          %s (--tables %s%s)\n", r.emitted_lattice ? "the lattice" : "the tree",
+                r.info.tables_option.c_str(),
+                r.info.max_operations ? (", at most " + std::to_string(r.info.max_operations) + " operations").c_str()
+                                      : "");
+    const CodeBytes code = code_bytes(parse_real(opt.real), static_cast<std::size_t>(info.box.lo.size()),
+                                      parse_target(opt.target), r.emitted_lattice);
     std::printf(
-        "tree            %zu nodes, %zu leaves (%zu without a region, %zu forced, %zu of agreeing laws: "
-        "gap %.2g <= %.2g), %zu planes; %zu thin parts split out (> %.2g off the leaf's law); depth %d "
-        "worst, %.2f mean over the box (%.1f s)\n",
-        ts.nodes, ts.leaves, ts.empty_leaves, ts.forced_leaves, ts.agreed_leaves, ts.agree_gap,
-        r.tree_options.agree_tol, ts.planes, ts.thin_splits, r.tree_options.thin_tol, ts.depth, ts.mean_depth,
-        ts.seconds);
-    const CodeBytes code =
-        code_bytes(parse_real(opt.real), static_cast<std::size_t>(info.box.lo.size()), parse_target(opt.target));
-    std::printf(
-        "flash           %zu bytes on %s: tables %zu (planes %zu, nodes %zu, laws %zu, box %zu; %s, %s indices) "
+        "flash           %zu bytes on %s: tables %zu (planes %zu, %s %zu, laws %zu, box %zu; %s, %s indices) "
         "+ code %zu (%s)\n",
-        r.bytes.total(), opt.target.c_str(), r.bytes.tables(), r.bytes.planes, r.bytes.nodes, r.bytes.laws,
+        r.bytes.total(), opt.target.c_str(), r.bytes.tables(), r.bytes.planes,
+        r.emitted_lattice ? "terms" : "nodes", r.bytes.nodes, r.bytes.laws,
         r.bytes.other, opt.real.c_str(), r.bytes.index_bytes == 4 ? "32-bit" : "16-bit", r.bytes.code,
         code.basis.c_str());
     std::printf("written        ");

@@ -67,6 +67,10 @@ struct ControllerInfo {
     DocParagraph tables_choice;
     // A lattice's terms are certified below the first move within this, relative to u_scale.
     double lattice_tol = 0;
+    // generate's --tables and --max-operations as given (the config header's facts, for
+    // verify's regeneration).
+    std::string tables_option = "tree";
+    std::size_t max_operations = 0;
 };
 
 // The number type of the tables and the API (generate --real): float, double, or q31, fixed

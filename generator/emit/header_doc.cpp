@@ -149,6 +149,8 @@ Values header_values(const ControllerInfo& info, const EmitOptions& opt, const L
     v["TERMS"] = std::to_string(L.n_terms);
     v["ENTRIES"] = std::to_string(L.n_entries);
     v["REPRESENTATION"] = L.lattice ? "lattice" : "tree";
+    v["TABLES_OPTION"] = c_string_text(info.tables_option);
+    v["MAX_OPERATIONS"] = std::to_string(info.max_operations);
     const WorstCase w = L.lattice ? lattice_worst_case(L.n_planes, L.n_laws, L.n_terms, L.n_entries, L.d)
                                   : tree_worst_case(L.depth, L.d);
     v["WORST_PLANES"] = std::to_string(w.plane_tests);

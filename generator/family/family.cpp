@@ -26,6 +26,7 @@ BudgetedController member(const LoadedProblem& problem, const FamilyOptions& o, 
     eo.cache_dir = o.cache_dir.empty() ? "" : o.cache_dir + "/l" + std::to_string(k);
     GenerateOptions go = o.generate;
     go.prefix = member_prefix(o.generate.prefix, k);
+    eo.tables = go.tables = Tables::Tree;  // the family's runtime walks trees (one per program)
     BudgetedController b = generate_within_budget(at, eo, go);
     if (!b.fits()) {
         char where[120];

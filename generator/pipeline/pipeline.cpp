@@ -400,6 +400,8 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
                               {"TOL_THIN", opt.partition.tol.thin(real_double)},
                               {"TOL_VERIFY", opt.partition.tol.verify(real_double)}};
     r.info.formulation = opt.formulation;
+    r.info.tables_option = tables_name(opt.tables);
+    r.info.max_operations = opt.max_operations;
     r.info.formulation_hash = opt.formulation_hash;
     r.info.formulation_file = opt.formulation_file;
     const auto t0 = std::chrono::steady_clock::now();

@@ -272,7 +272,8 @@ std::map<std::string, std::string> checked_files(const fs::path& dir, const std:
 // What a controller's config header states of its generation, checked against its manifest:
 // the input hash, the reduced formulation its tables solve (its file and hash), the number type.
 struct ConfigFacts {
-    std::string input_hash, formulation_file, formulation_hash, real;
+    std::string input_hash, formulation_file, formulation_hash, real, tables;
+    std::size_t max_operations = 0;
 };
 
 ConfigFacts config_facts(const fs::path& dir, const std::map<std::string, std::string>& files, const std::string& p) {
@@ -304,6 +305,16 @@ ConfigFacts config_facts(const fs::path& dir, const std::map<std::string, std::s
                          "', the manifest " +
                          (c.formulation_hash.empty() ? "lists none" : "lists " + p + "_formulation.json"));
     c.real = define_string(config, guard + "_MPC_REAL");
+    // generate's options as stated, for the regeneration (checked here: the value reaches messages)
+    c.tables = define_string(config, guard + "_MPC_TABLES_OPTION");
+    if (c.tables != "tree" && c.tables != "lattice" && c.tables != "auto")
+        throw InputError(what + ": " + config_name + " states the tables option '" + shown_text(c.tables) +
+                         "' (tree, lattice or auto)");
+    const std::string ops = define_value(config, guard + "_MPC_MAX_OPERATIONS");
+    if (ops.empty() || ops.size() > 12 || ops.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError(what + ": " + config_name + " states the operation limit '" + shown_text(ops) +
+                         "' (a number of at most 12 digits)");
+    c.max_operations = static_cast<std::size_t>(std::stoull(ops));
     return c;
 }
 
@@ -425,6 +436,8 @@ NativeController NativeController::load_single(const std::string& dir, const std
     c.input_hash_ = facts.input_hash;
     c.formulation_file_ = facts.formulation_file;
     c.formulation_hash_ = facts.formulation_hash;
+    c.tables_ = facts.tables;
+    c.max_operations_ = facts.max_operations;
     WorkDir work;
     make_work(work, c.files_, {p + "_mpc.c", p + "_mpc.h", p + "_mpc_config.h", "empcc_pwa.h"}, dir);
     const std::string shim = render_template("templates/host_shim.c.in", {{"PREFIX", p}, {"GUARD", prefix_guard(p)}});

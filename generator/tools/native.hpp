@@ -90,6 +90,10 @@ class NativeController {
     const std::string& formulation_file() const { return formulation_file_; }
     const std::string& formulation_hash() const { return formulation_hash_; }
     const std::string& real() const { return real_; }  // "float", "double" or "q31"
+    // generate --tables ("tree", "lattice" or "auto") and --max-operations as the header states
+    // them (a family's members: "tree", 0).
+    const std::string& tables() const { return tables_; }
+    std::size_t max_operations() const { return max_operations_; }
     bool real_double() const { return real_ == "double"; }
     int n_theta() const { return n_theta_; }
     double Ts() const { return ts_; }
@@ -134,6 +138,8 @@ class NativeController {
 
     std::shared_ptr<class ControllerProcess> process_;  // shared by copies; the child ends with the last
     std::string prefix_, input_hash_, formulation_file_, formulation_hash_, real_;
+    std::string tables_ = "tree";
+    std::size_t max_operations_ = 0;
     std::map<std::string, std::string> files_;
     std::vector<LoadedMember> members_;
     std::string scheduling_;
