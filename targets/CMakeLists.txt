@@ -85,16 +85,16 @@ function(empcc_firmware_inputs name ctl_files)
   endif()
 endfunction()
 
-# A controller under test: generated from config with --real real (float or q31), its vectors, and
-# its firmware for the targets named (m4f, m0plus).
-function(empcc_firmware_config name config real)
+# A controller under test: generated from config with --real real (float or q31) and --tables
+# tables (tree or lattice), its vectors, and its firmware for the targets named (m4f, m0plus).
+function(empcc_firmware_config name config real tables)
   set(ctl ${CMAKE_CURRENT_BINARY_DIR}/${name}/controller)
   set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
                 ${ctl}/CMakeLists.txt)
   add_custom_command(OUTPUT ${ctl_files}
-    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} -q
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} --tables ${tables} -q
     DEPENDS empcc ${config}
-    COMMENT "empcc generate fw (${real}) of ${name} for the firmware tests")
+    COMMENT "empcc generate fw (${real}, ${tables}) of ${name} for the firmware tests")
   empcc_firmware_inputs(${name} "${ctl_files}" ${ARGN})
 endfunction()
 
@@ -127,11 +127,11 @@ function(empcc_firmware_family name config budget)
 endfunction()
 
 # The reduced crane of the generated-C tests (979 regions, 281 laws, a 6,950-node half tree).
-empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float m4f m0plus)
+empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float tree m4f m0plus)
 # The same in fixed point, for the M0+ (no FPU), and on the M4F (its code and stack figures).
-empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 m0plus m4f)
+empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 tree m0plus m4f)
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
-empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float m4f m0plus)
+empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float tree m4f m0plus)
 # A family: the lab rig with a hoist, 0.3 to 1.2 m, blending its members (the generator's choice).
 empcc_firmware_family(lab_rig_hoist ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_hoist.json 24000 m4f m0plus)
 # The hoist families of issue 34's benchmark (the paper crane, examples/paper_crane_hoist.json,
