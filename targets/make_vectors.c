@@ -5,7 +5,11 @@
  *   make_vectors OUT.h
  *
  * The vectors: points on the deepest tree paths (the worst case per call), the box corners,
- * points outside the box, NaN and Inf, and uniform random points in the box. Theta and u0 are
+ * points outside the box, NaN and Inf, and uniform random points in the box. Tables generated
+ * with symmetry hold the half theta[m] >= 0 (mirror = 1 + m) and the runtime negates theta
+ * outside it: the deepest points are searched in that half and written with their negated
+ * copies, both on the same path. Every "deepest" vector is walked again before it is written,
+ * and make_vectors fails if its path is not the leaf it was found for. Theta and u0 are
  * written as IEEE single bit patterns, so they reach the target exactly. For q31 tables
  * (FW_MPC_U_FRAC_BITS defined) they are the int32_t values themselves, and there is no NaN.
  *
@@ -34,14 +38,22 @@
 #include "empcc_pwa.h"
 static const struct empcc_pwa *T; /* the tables searched and walked */
 static unsigned walk(const fw_real_t theta_in[], long *last, int *side);
+/* Per family call: the plane tests and evaluations of the members, and each member's path. */
 static unsigned member_tests, member_calls;
+static struct member_path {
+    const struct empcc_pwa *t;
+    unsigned depth;
+    long last;
+    int side;
+} member_path[2]; /* a blend evaluates two members */
 static int counted_eval(const struct empcc_pwa *t, const fw_real_t theta[], fw_real_t *u0)
 {
     const struct empcc_pwa *const saved = T;
-    long last;
-    int side;
+    struct member_path *const m = &member_path[member_calls < 2 ? member_calls : 1];
     T = t;
-    member_tests += walk(theta, &last, &side);
+    m->t = t;
+    m->depth = walk(theta, &m->last, &m->side);
+    member_tests += m->depth;
     ++member_calls;
     T = saved;
     return empcc_pwa_eval(t, theta, u0);
@@ -49,6 +61,7 @@ static int counted_eval(const struct empcc_pwa *t, const fw_real_t theta[], fw_r
 #define empcc_pwa_eval counted_eval
 #include "fw_members.h"
 #undef empcc_pwa_eval
+static const struct empcc_pwa *const member_tables[FW_MPC_FAMILY_N] = {FW_MEMBER_TABLES};
 #else
 #define FAMILY 0
 /* The controller itself, included rather than linked: the path search reads its static tables. */
@@ -57,7 +70,7 @@ static int counted_eval(const struct empcc_pwa *t, const fw_real_t theta[], fw_r
 
 #define N FW_MPC_N_THETA
 #define N_VECTORS 1000
-#define N_DEEP 100       /* points on the deepest paths */
+#define N_DEEP 100       /* points on the deepest paths (each with its mirror image) */
 #define N_CORNERS 16     /* 2^N corners of the box, and as many at twice the corner (clamped) */
 #define N_OUTSIDE 32     /* random outside the box, each coordinate in twice the box */
 #define MAX_DEPTH 64
@@ -108,19 +121,37 @@ static value value_of(unsigned i, double x)
 #endif
 }
 
+/* A deepest vector's claim: the leaf below node (branch side) at depth, of member (a family's). */
+struct leaf {
+    unsigned depth;
+    long node;
+    int side, member;
+};
+
 struct vector {
     value theta[N];
     value rope; /* a family's rope length */
     int kind;
+    struct leaf leaf; /* DEEP */
+    value u0;         /* the host's results */
+    int status;
+    unsigned depth, members;
 };
 static struct vector vectors[N_VECTORS];
 static unsigned n_vectors;
 
-static void add(const value theta[N], value rope, int kind)
+static struct vector *add(const value theta[N], value rope, int kind)
 {
-    memcpy(vectors[n_vectors].theta, theta, sizeof vectors[0].theta);
-    vectors[n_vectors].rope = rope;
-    vectors[n_vectors++].kind = kind;
+    struct vector *v;
+    if (n_vectors == N_VECTORS) {
+        fprintf(stderr, "make_vectors: more than %d vectors\n", N_VECTORS);
+        exit(1);
+    }
+    v = &vectors[n_vectors++];
+    memcpy(v->theta, theta, sizeof v->theta);
+    v->rope = rope;
+    v->kind = kind;
+    return v;
 }
 
 static unsigned long long rng_state = SEED;
@@ -141,8 +172,9 @@ static void random_in_box(value theta[N])
     for (i = 0; i < N; ++i) theta[i] = value_of(i, uniform(real_of(i, box_lo[i]), real_of(i, box_hi[i])));
 }
 
-/* Plane tests fw_mpc_eval makes at theta (0 when non-finite): the runtime's clamp and walk, with
- * its plane test. *last and *side: the last node tested and the branch taken there. */
+/* Plane tests fw_mpc_eval makes at theta (0 when non-finite): the runtime's clamp, mirror and
+ * walk (empcc_pwa_eval, empcc_pwa_q31_eval), with its plane test. *last and *side: the last node
+ * tested and the branch taken there. */
 static int below(EMPCC_INDEX node, const value theta[N])
 {
 #if Q31
@@ -170,6 +202,10 @@ static unsigned walk(const value theta_in[], long *last, int *side)
         EMPCC_CLAMP(x, T->box_lo[i], T->box_hi[i], clamped);
         theta[i] = x;
     }
+    /* The tables hold the half theta[mirror - 1] >= 0: the runtime walks -theta outside it
+     * (exact in float, and in q31 as the box is symmetric). */
+    if (T->mirror != 0 && theta[T->mirror - 1] < 0)
+        for (i = 0; i < N; ++i) theta[i] = -theta[i];
     for (step = 0; step < T->depth && code < T->n_tree; ++step) {
         *side = below(code, theta) ? 0 : 1;
         *last = (long)code;
@@ -226,7 +262,7 @@ static unsigned leaves_at[MAX_DEPTH + 1], found_at[MAX_DEPTH + 1];
 static unsigned search_from = MAX_DEPTH + 1; /* leaves this deep get a point */
 static struct found {
     value theta[N];
-    unsigned depth;
+    struct leaf leaf;
 } *deep; /* the points found */
 static unsigned n_deep;
 
@@ -238,8 +274,12 @@ static void search_leaf(EMPCC_INDEX node, int side, unsigned depth)
     int last_side;
     if (chebyshev_centre(2 * N + depth, theta) && walk(theta, &last, &last_side) == depth &&
         last == (long)node && last_side == side) {
-        memcpy(deep[n_deep].theta, theta, sizeof theta);
-        deep[n_deep++].depth = depth;
+        struct found *const f = &deep[n_deep++];
+        memcpy(f->theta, theta, sizeof theta);
+        f->leaf.depth = depth;
+        f->leaf.node = (long)node;
+        f->leaf.side = side;
+        f->leaf.member = -1;
         ++found_at[depth];
     }
 }
@@ -290,7 +330,9 @@ static float from_bits(unsigned u)
 #endif
 
 /* Points on the deepest paths of T's tree into deep[0 .. n_deep): on every leaf of its deepest
- * levels that hold at least want leaves. 0 if it has none (a tree of one leaf). */
+ * levels that hold at least want leaves. 0 if it has none (a tree of one leaf). A leaf's cell is
+ * the box the tables cover, then the tests on its path: with a mirror (1 + m) the half
+ * theta[m] >= 0, as the tree says nothing of the other half (the runtime mirrors it). */
 static int find_deep(unsigned want)
 {
     unsigned i, d, n_leaves = 0;
@@ -299,10 +341,11 @@ static int find_deep(unsigned want)
     search_from = MAX_DEPTH + 1;
     n_deep = 0;
     if (T->root >= T->n_tree) return 0;
-    for (i = 0; i < 2 * N; ++i) { /* the box: theta_k <= hi_k, -theta_k <= -lo_k */
+    for (i = 0; i < 2 * N; ++i) { /* theta_k <= hi_k, -theta_k <= -lo_k (lo_m = 0 with the mirror) */
+        const unsigned k = i / 2;
         memset(&cell[i], 0, sizeof cell[i]);
-        cell[i].a[i / 2] = i % 2 ? -1.0 : 1.0;
-        cell[i].b = i % 2 ? -real_of(i / 2, T->box_lo[i / 2]) : real_of(i / 2, T->box_hi[i / 2]);
+        cell[i].a[k] = i % 2 ? -1.0 : 1.0;
+        cell[i].b = i % 2 == 0 ? real_of(k, T->box_hi[k]) : T->mirror == 1 + k ? 0.0 : -real_of(k, T->box_lo[k]);
     }
     /* Count the leaves per depth, then search a point on every leaf of the deepest levels. */
     visit(T->root, 0);
@@ -317,12 +360,12 @@ static int find_deep(unsigned want)
 }
 
 /* The i-th of the deep points, deepest first, then in tree order (i < n_deep). */
-static const value *deep_point(unsigned i)
+static const struct found *deep_point(unsigned i)
 {
     unsigned d, j;
     for (d = T->depth; d >= search_from; --d)
         for (j = 0; j < n_deep; ++j)
-            if (deep[j].depth == d && i-- == 0) return deep[j].theta;
+            if (deep[j].leaf.depth == d && i-- == 0) return &deep[j];
     return NULL;
 }
 
@@ -391,14 +434,79 @@ static const fw_real_t *rope_special(unsigned *n)
 static value rope_any(void) { return 0; }
 #endif
 
+/* The path of v's evaluation through the tables of its claimed leaf (a family's: that member's,
+ * as the scheduling hands it theta): plane tests, the last node tested and the branch taken
+ * there. 0 if that member is not evaluated. */
+static int path_of(const struct vector *v, struct leaf *path)
+{
+#if FAMILY
+    unsigned c;
+    value u0;
+    member_tests = member_calls = 0;
+    fw_mpc_eval(v->theta, v->rope, &u0);
+    for (c = 0; c < member_calls && c < 2; ++c)
+        if (member_path[c].t == member_tables[v->leaf.member]) {
+            path->depth = member_path[c].depth;
+            path->node = member_path[c].last;
+            path->side = member_path[c].side;
+            return 1;
+        }
+    return 0;
+#else
+    path->depth = walk(v->theta, &path->node, &path->side);
+    return 1;
+#endif
+}
+
+/* v (DEEP) reaches the leaf it claims. */
+static int on_its_leaf(const struct vector *v)
+{
+    struct leaf path;
+    return path_of(v, &path) && path.depth == v->leaf.depth && path.node == v->leaf.node && path.side == v->leaf.side;
+}
+
+/* A deepest vector at theta (and rope) for the point f found on a leaf of member's tables
+ * (-1: the controller's), kept only if its evaluation reaches that leaf. */
+static int add_deep(const struct found *f, int member, const value theta[N], value rope)
+{
+    struct vector *const v = add(theta, rope, DEEP);
+    v->leaf = f->leaf;
+    v->leaf.member = member;
+    if (on_its_leaf(v)) return 1;
+    --n_vectors;
+    return 0;
+}
+
+#if FAMILY
+static const fw_real_t alpha_list[FW_MPC_FAMILY_N] = {FW_MPC_ALPHA_LIST};
+
+/* Member k's deep point f, or its mirror image (sign -1), at rope length l. A blend hands a
+ * member w1 (the last parameter) scaled by alpha_k / alpha(l), so w1 is scaled by the inverse,
+ * then moved by an ulp or two until the member receives a point of f's leaf (at l_k, and in a
+ * select family, the factor is 1). */
+static void add_deep_at(const struct found *f, unsigned k, value sign, value l)
+{
+    value theta[N], w1;
+    unsigned i;
+    int step;
+    for (i = 0; i < N; ++i) theta[i] = sign * f->theta[i];
+    w1 = (value)((double)theta[N - 1] * ((double)fw_mpc_alpha(l) / (double)alpha_list[k]));
+    for (step = 0; step < 9; ++step) { /* w1, then 1, -1, 2, -2 ... ulps from it */
+        int j;
+        theta[N - 1] = w1;
+        for (j = 0; j < (step + 1) / 2; ++j) theta[N - 1] = nextafterf(theta[N - 1], step % 2 ? INFINITY : -INFINITY);
+        if (add_deep(f, (int)k, theta, l)) return;
+    }
+}
+#endif
+
 int main(int argc, char **argv)
 {
-    unsigned i, j, n_kind[N_ALL_KINDS] = {0};
+    unsigned i, j, n_kind[N_ALL_KINDS] = {0}, n_wrong = 0;
     value theta[N];
     FILE *out;
 #if FAMILY
     unsigned k;
-    static struct empcc_pwa const *const member_tables[FW_MPC_FAMILY_N] = {FW_MEMBER_TABLES};
     static char member_note[FW_MPC_FAMILY_N][512];
     unsigned n_special;
     const fw_real_t *special = rope_special(&n_special);
@@ -433,8 +541,14 @@ int main(int argc, char **argv)
         }
         note_depths(member_note[k], sizeof member_note[k]);
         for (i = 0; i < N_DEEP_MEMBER && i < n_deep; ++i) {
-            add(deep_point(i), rope_list[k], DEEP);
-            add(deep_point(i), rope_near(k), DEEP);
+            const struct found *const f = deep_point(i);
+            const value l = rope_near(k);
+            add_deep_at(f, k, 1, rope_list[k]);
+            add_deep_at(f, k, 1, l);
+            if (T->mirror != 0) {
+                add_deep_at(f, k, -1, rope_list[k]);
+                add_deep_at(f, k, -1, l);
+            }
         }
     }
 #else
@@ -446,7 +560,14 @@ int main(int argc, char **argv)
     memcpy(box_hi, T->box_hi, sizeof box_hi);
     find_deep(N_DEEP);
     note_depths(note, sizeof note);
-    for (i = 0; i < N_DEEP && i < n_deep; ++i) add(deep_point(i), 0, DEEP);
+    for (i = 0; i < N_DEEP && i < n_deep; ++i) {
+        const struct found *const f = deep_point(i);
+        add_deep(f, -1, f->theta, 0);
+        if (T->mirror != 0) { /* the runtime negates it back onto f's path */
+            for (j = 0; j < N; ++j) theta[j] = -f->theta[j];
+            add_deep(f, -1, theta, 0);
+        }
+    }
 #endif
     for (i = 0; i < N_CORNERS; ++i) {
         for (j = 0; j < N; ++j) theta[j] = (i >> j) & 1 ? box_hi[j] : box_lo[j];
@@ -512,6 +633,40 @@ int main(int argc, char **argv)
         add(theta, rope_any(), RANDOM);
     }
 
+    /* The host's results; and every deepest vector walked once more as recorded: its path must
+     * end at the leaf it was found for (so the depth written is that leaf's). */
+    for (i = 0; i < n_vectors; ++i) {
+        struct vector *const v = &vectors[i];
+        struct leaf path;
+#if FAMILY
+        member_tests = member_calls = 0;
+        v->status = fw_mpc_eval(v->theta, v->rope, &v->u0);
+        v->depth = member_tests;
+        v->members = member_calls;
+#else
+        v->status = fw_mpc_eval(v->theta, &v->u0);
+        v->depth = walk(v->theta, &path.node, &path.side);
+        v->members = 1;
+#endif
+        if (v->kind != DEEP) continue;
+        if (!path_of(v, &path)) { /* the member is not evaluated */
+            path.depth = 0;
+            path.node = -1;
+            path.side = 0;
+        }
+        if ((path.depth != v->leaf.depth || path.node != v->leaf.node || path.side != v->leaf.side) && ++n_wrong <= 20) {
+            if (FAMILY) fprintf(stderr, "make_vectors: vector %u (deepest, of member %d)", i, v->leaf.member);
+            else fprintf(stderr, "make_vectors: vector %u (deepest)", i);
+            fprintf(stderr, " is not on the path it was found for: %u plane tests ending below node %ld, side %d; "
+                            "its leaf: depth %u below node %ld, side %d\n",
+                    path.depth, path.node, path.side, v->leaf.depth, v->leaf.node, v->leaf.side);
+        }
+    }
+    if (n_wrong) {
+        fprintf(stderr, "make_vectors: %u deepest vectors off their paths; %s not written\n", n_wrong, argv[1]);
+        return 1;
+    }
+
     out = fopen(argv[1], "w");
     if (!out) {
         perror(argv[1]);
@@ -530,8 +685,8 @@ int main(int argc, char **argv)
     for (k = 0; k < FW_MPC_FAMILY_N; ++k)
         fprintf(out, " *   member %u (l = %.9g m): %u table entries, depth %u;%s\n", k, rope_list[k],
                 (unsigned)member_tables[k]->n_tree, member_tables[k]->depth, member_note[k]);
-    fprintf(out, " * The deepest found of each member, at its grid length and at one next to it, are the\n"
-                 " * \"deepest\" vectors. */\n");
+    fprintf(out, " * The deepest found of each member (in the half its tables hold, with a mirror), and their\n"
+                 " * mirror images, at its grid length and at one next to it, are the \"deepest\" vectors. */\n");
     fprintf(out, "#ifndef FW_VECTORS_H\n#define FW_VECTORS_H\n\n#include <stdint.h>\n\n"
                  "#define FW_VEC_N %u\n#define FW_VEC_TREE_DEPTH %u\n",
             n_vectors, (unsigned)FW_MPC_TREE_DEPTH);
@@ -539,7 +694,12 @@ int main(int argc, char **argv)
     fprintf(out, " (random: uniform in the box, seed 0x%x).\n * Tree of %u table entries, depth %u. "
                  "Leaves per depth, deepest first (points found on them / leaves):\n *  %s",
             SEED, (unsigned)T->n_tree, T->depth, note);
-    fprintf(out, "\n * The %u deepest found are the \"deepest\" vectors. */\n", n_kind[DEEP]);
+    if (T->mirror != 0)
+        fprintf(out, "\n * Points of the half theta[%u] >= 0 the tables hold; the %u \"deepest\" vectors are the "
+                     "deepest found\n * and their mirror images (-theta, which the runtime negates back onto the "
+                     "same path). */\n", T->mirror - 1, n_kind[DEEP]);
+    else
+        fprintf(out, "\n * The %u deepest found are the \"deepest\" vectors. */\n", n_kind[DEEP]);
     fprintf(out, "#ifndef FW_VECTORS_H\n#define FW_VECTORS_H\n\n#include <stdint.h>\n\n"
                  "#define FW_VEC_N %u\n#define FW_VEC_TREE_DEPTH %u\n",
             n_vectors, T->depth);
@@ -561,31 +721,29 @@ int main(int argc, char **argv)
 #endif
     fprintf(out, "};\n\nstatic const struct fw_vector fw_vectors[FW_VEC_N] = {\n");
     for (i = 0; i < n_vectors; ++i) {
-        value u0;
-        unsigned depth;
-        int status;
+        const struct vector *const v = &vectors[i];
         fprintf(out, "    {{");
-        for (j = 0; j < N; ++j) fprintf(out, "0x%08xu%s", bits(vectors[i].theta[j]), j + 1 < N ? ", " : "");
+        for (j = 0; j < N; ++j) fprintf(out, "0x%08xu%s", bits(v->theta[j]), j + 1 < N ? ", " : "");
 #if FAMILY
-        member_tests = member_calls = 0;
-        status = fw_mpc_eval(vectors[i].theta, vectors[i].rope, &u0);
-        depth = member_tests;
-        fprintf(out, "}, 0x%08xu, 0x%08xu", bits(vectors[i].rope), bits(fw_mpc_alpha(vectors[i].rope)));
+        fprintf(out, "}, 0x%08xu, 0x%08xu", bits(v->rope), bits(fw_mpc_alpha(v->rope)));
 #else
-        {
-            long last;
-            int side;
-            status = fw_mpc_eval(vectors[i].theta, &u0);
-            depth = walk(vectors[i].theta, &last, &side);
-        }
         fprintf(out, "}");
 #endif
-        fprintf(out, ", 0x%08xu, %d, %u, %d", bits(u0), status, depth, vectors[i].kind);
+        fprintf(out, ", 0x%08xu, %d, %u, %d", bits(v->u0), v->status, v->depth, v->kind);
 #if FAMILY
-        fprintf(out, ", %u", member_calls);
+        fprintf(out, ", %u", v->members);
 #endif
         fprintf(out, "},\n");
     }
-    fprintf(out, "};\n\n#endif\n");
+    /* The claims, for a check against the runtime itself (targets/check_vectors.c), not for the
+     * firmware. */
+    fprintf(out, "};\n\n#ifdef FW_VEC_CLAIMS\n/* Per vector: the depth of the leaf a \"deepest\" vector "
+                 "was found on (0: not deepest), and whose\n * tables hold it (a family's member; -1: the "
+                 "controller's). */\nstatic const struct fw_vec_claim {\n    uint8_t depth;\n"
+                 "    int8_t member;\n} fw_vec_claims[FW_VEC_N] = {");
+    for (i = 0; i < n_vectors; ++i)
+        fprintf(out, "%s{%u, %d}%s", i % 8 ? " " : "\n    ", vectors[i].kind == DEEP ? vectors[i].leaf.depth : 0,
+                vectors[i].kind == DEEP ? vectors[i].leaf.member : -1, i + 1 < n_vectors ? "," : "\n};\n#endif\n");
+    fprintf(out, "\n#endif\n");
     return fclose(out) != 0;
 }
