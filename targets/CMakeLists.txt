@@ -1,10 +1,66 @@
 # Firmware tests: the generated controller cross-compiled for Cortex-M4F and Cortex-M0+ with the
 # toolchain files here, run under QEMU on vectors whose results were computed on the host
-# (ctest: firmware_m4f_<controller>, firmware_m0plus_<controller>). README.md here gives the
-# figures they print.
+# (ctest: firmware_m4f_<controller>, firmware_m0plus_<controller>), and the vectors' depths held to
+# the runtime's own plane tests (firmware_vectors_depth_<controller>; vectors_depth_<name> without
+# a cross-compiler). README.md here gives the figures they print.
 if(NOT EMPCC_BUILD_TESTS)
   return()
 endif()
+
+# The vectors of controller name (make_vectors.c), whose generated files ctl_files the caller's
+# custom command writes into ${dir}/controller, and the test check_name that holds their recorded
+# depths to the plane tests of the runtime's own evaluation (check_vectors.c). ARGN: further files
+# make_vectors.c includes (a family's fw_members.h).
+function(empcc_vectors name ctl_files check_name)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set(ctl ${dir}/controller)
+  set(extra ${ARGN})
+  # The expected results, computed on the host with the same sources (make_vectors.c includes
+  # fw_mpc.c to read its tables, hence one program per controller).
+  add_executable(fw_make_vectors_${name} make_vectors.c ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${extra})
+  set_source_files_properties(${ctl}/fw_mpc.c ${extra} PROPERTIES HEADER_FILE_ONLY ON)
+  set(extra_dirs "")
+  foreach(f IN LISTS extra)
+    get_filename_component(d ${f} DIRECTORY)
+    list(APPEND extra_dirs ${d})
+  endforeach()
+  target_include_directories(fw_make_vectors_${name} PRIVATE ${ctl} ${extra_dirs})
+  target_compile_options(fw_make_vectors_${name} PRIVATE -Wall -Wextra -Werror -pedantic
+                         -ffp-contract=off)
+  target_link_libraries(fw_make_vectors_${name} PRIVATE glpk m)
+  set(vectors_dir ${dir}/vectors)
+  add_custom_command(OUTPUT ${vectors_dir}/fw_vectors.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${vectors_dir}
+    COMMAND fw_make_vectors_${name} ${vectors_dir}/fw_vectors.h
+    DEPENDS fw_make_vectors_${name}
+    COMMENT "firmware test vectors of ${name}")
+  add_custom_target(fw_inputs_${name} DEPENDS ${vectors_dir}/fw_vectors.h ${ctl_files})
+  # Every function entry reported (-finstrument-functions): the checker counts the plane tests.
+  add_executable(fw_check_vectors_${name} check_vectors.c ${vectors_dir}/fw_vectors.h ${ctl}/fw_mpc.c ${extra})
+  target_include_directories(fw_check_vectors_${name} PRIVATE ${ctl} ${vectors_dir} ${extra_dirs})
+  target_compile_options(fw_check_vectors_${name} PRIVATE -Wall -Wextra -Werror -pedantic -ffp-contract=off
+                         -finstrument-functions)
+  add_dependencies(fw_check_vectors_${name} fw_inputs_${name})
+  add_test(NAME ${check_name} COMMAND fw_check_vectors_${name})
+endfunction()
+
+# A controller generated from config with --real real, and its vectors checked (test
+# vectors_depth_<name>), without a firmware: these need no cross-compiler.
+function(empcc_vectors_config name config real)
+  set(ctl ${CMAKE_CURRENT_BINARY_DIR}/${name}/controller)
+  set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
+                ${ctl}/CMakeLists.txt)
+  add_custom_command(OUTPUT ${ctl_files}
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} -q
+    DEPENDS empcc ${config}
+    COMMENT "empcc generate fw (${real}) of ${name} for the vectors' check")
+  empcc_vectors(${name} "${ctl_files}" vectors_depth_${name})
+endfunction()
+
+# The small lab rig with c = 5 (a half tree of depth 20, mirrored at run time), in float and q31.
+empcc_vectors_config(lab_rig_c5 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float)
+empcc_vectors_config(lab_rig_c5_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31)
+
 find_program(EMPCC_ARM_GCC arm-none-eabi-gcc)
 find_program(EMPCC_ARM_SIZE arm-none-eabi-size)
 find_program(EMPCC_ARM_OBJDUMP arm-none-eabi-objdump)
@@ -47,35 +103,13 @@ function(empcc_firmware_test name target toolchain stack_name machine)
   set_tests_properties(firmware_${target}_${name} PROPERTIES TIMEOUT 300)
 endfunction()
 
-# The vectors of controller name, whose generated files ctl_files the caller's custom command
-# writes into ${dir}/controller, then its firmware for the targets named (m4f, m0plus). ARGN:
+# The vectors of controller name (empcc_vectors; their check: the test
+# firmware_vectors_depth_<name>), then its firmware for the targets named (m4f, m0plus). ARGN:
 # further files make_vectors.c includes (a family's fw_members.h) and the targets.
 function(empcc_firmware_inputs name ctl_files)
-  set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
-  set(ctl ${dir}/controller)
   set(extra ${ARGN})
   list(REMOVE_ITEM extra m4f m0plus)
-  # The expected results, computed on the host with the same sources (make_vectors.c includes
-  # fw_mpc.c to read its tables, hence one program per controller).
-  add_executable(fw_make_vectors_${name} make_vectors.c ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${extra})
-  set_source_files_properties(${ctl}/fw_mpc.c ${extra} PROPERTIES HEADER_FILE_ONLY ON)
-  set(extra_dirs "")
-  foreach(f IN LISTS extra)
-    get_filename_component(d ${f} DIRECTORY)
-    list(APPEND extra_dirs ${d})
-  endforeach()
-  target_include_directories(fw_make_vectors_${name} PRIVATE ${ctl} ${extra_dirs})
-  target_compile_options(fw_make_vectors_${name} PRIVATE -Wall -Wextra -Werror -pedantic
-                         -ffp-contract=off)
-  target_link_libraries(fw_make_vectors_${name} PRIVATE glpk m)
-  set(vectors_dir ${dir}/vectors)
-  add_custom_command(OUTPUT ${vectors_dir}/fw_vectors.h
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${vectors_dir}
-    COMMAND fw_make_vectors_${name} ${vectors_dir}/fw_vectors.h
-    DEPENDS fw_make_vectors_${name}
-    COMMENT "firmware test vectors of ${name}")
-  add_custom_target(fw_inputs_${name} DEPENDS ${vectors_dir}/fw_vectors.h ${ctl_files})
-
+  empcc_vectors(${name} "${ctl_files}" firmware_vectors_depth_${name} ${extra})
   if("m4f" IN_LIST ARGN)
     empcc_firmware_test(${name} m4f cortex-m4f CORTEX_M4F mps2-an386)
   endif()
