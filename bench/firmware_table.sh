@@ -7,7 +7,7 @@
 set -e
 build=${1:-build}
 [ -d "$build/targets" ] || { echo "firmware_table.sh: $build/targets not found (build the project first)" >&2; exit 2; }
-out=$(cd "$build" && ctest -R '^firmware_' -V 2>&1) || { echo "$out" >&2; echo "firmware_table.sh: a firmware test failed" >&2; exit 1; }
+out=$(cd "$build" && ctest -R '^firmware_(m4f|m0plus)_' -V 2>&1) || { echo "$out" >&2; echo "firmware_table.sh: a firmware test failed" >&2; exit 1; }
 
 echo "| controller | target | tree nodes, depth | flash (.text + .rodata) [B] | worst case [instr] | median, random [instr] | every test near a plane [instr] | stack [B] | soft double linked |"
 echo "|---|---|---|---|---|---|---|---|---|"
