@@ -164,6 +164,11 @@ endfunction()
 empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float tree m4f m0plus)
 # The same in fixed point, for the M0+ (no FPU), and on the M4F (its code and stack figures).
 empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 tree m0plus m4f)
+# The same as lattices (no tree; the same work at every theta): float and q31, and the lab rig with
+# c = 5, whose lattice tests 32 facets of its feasible set.
+empcc_firmware_config(c5_vel10_lattice ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float lattice m4f m0plus)
+empcc_firmware_config(c5_vel10_lattice_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 lattice m0plus m4f)
+empcc_firmware_config(lab_rig_c5_lattice ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float lattice m4f m0plus)
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
 empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float tree m4f m0plus)
 # A family: the lab rig with a hoist, 0.3 to 1.2 m, blending its members (the generator's choice).

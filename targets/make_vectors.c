@@ -175,14 +175,14 @@ static void random_in_box(value theta[N])
 /* Plane tests fw_mpc_eval makes at theta (0 when non-finite): the runtime's clamp, mirror and
  * walk (empcc_pwa_eval, empcc_pwa_q31_eval), with its plane test. *last and *side: the last node
  * tested and the branch taken there. */
-static int below(EMPCC_INDEX node, const value theta[N])
+static int below(size_t plane, const value theta[N])
 {
 #if Q31
     int32_t xh[N], xl[N];
     const uint64_t bound = empcc_q31_prepare(theta, xh, xl);
-    return empcc_q31_below(T, empcc_node_plane(T->tree, node), xh, xl, bound);
+    return empcc_q31_below(T, plane, xh, xl, bound);
 #else
-    return empcc_below(T, empcc_node_plane(T->tree, node), theta);
+    return empcc_below(T, plane, theta);
 #endif
 }
 
@@ -206,14 +206,24 @@ static unsigned walk(const value theta_in[], long *last, int *side)
      * (exact in float, and in q31 as the box is symmetric). */
     if (T->mirror != 0 && theta[T->mirror - 1] < 0)
         for (i = 0; i < N; ++i) theta[i] = -theta[i];
+#if defined(EMPCC_LATTICE) /* the facet tests, up to the first that fails; *last the last facet tested */
+    (void)code;
+    for (step = 0; step < T->n_planes; ++step) {
+        *last = (long)step;
+        *side = below(step, theta) ? 0 : 1;
+        if (*side) return step + 1;
+    }
+#else
     for (step = 0; step < T->depth && code < T->n_tree; ++step) {
-        *side = below(code, theta) ? 0 : 1;
+        *side = below(empcc_node_plane(T->tree, code), theta) ? 0 : 1;
         *last = (long)code;
         code = empcc_child(T->tree, T->n_tree, code, !*side);
     }
+#endif
     return step;
 }
 
+#if !defined(EMPCC_LATTICE)
 /* The cell of a leaf: the box, then the tests on its path, each as a theta <= b. */
 struct halfspace {
     double a[N], b;
@@ -260,12 +270,70 @@ static int chebyshev_centre(unsigned n, value out[N])
 
 static unsigned leaves_at[MAX_DEPTH + 1], found_at[MAX_DEPTH + 1];
 static unsigned search_from = MAX_DEPTH + 1; /* leaves this deep get a point */
+#endif
 static struct found {
     value theta[N];
     struct leaf leaf;
 } *deep; /* the points found */
 static unsigned n_deep;
 
+#if defined(EMPCC_LATTICE)
+/* A lattice does the same work at every theta of the feasible set, the half its tables hold:
+ * every facet test and every law. Its deepest points: for each facet a point on it (its test
+ * then falls to the near-plane path, the costliest), then random points of the half box that
+ * pass every facet; each claims all n_planes tests (node: the last facet, side 0). */
+static int find_deep(unsigned want)
+{
+    value theta[N];
+    unsigned p, tries, i;
+    long last;
+    int side;
+    const unsigned m = T->mirror; /* 1 + the axis of the half, or 0 */
+    free(deep);
+    deep = malloc(want * sizeof *deep);
+    if (!deep) exit(1);
+    n_deep = 0;
+    for (tries = 0; n_deep < want && tries < 100 * want; ++tries) {
+        random_in_box(theta);
+        if (m != 0 && theta[m - 1] < 0) theta[m - 1] = -theta[m - 1];
+        p = tries % (T->n_planes + 1);
+        if (p < T->n_planes) { /* onto facet p: theta - (a theta - b) a, a a unit normal */
+            double a[N], b, s = 0;
+#if Q31
+            for (i = 0; i < N; ++i) a[i] = ldexp(65536.0 * T->planes[2 * (p * N + i)] + T->planes[2 * (p * N + i) + 1], frac[i]);
+            b = (double)T->plane_b[p];
+#else
+            for (i = 0; i < N; ++i) a[i] = T->planes[p * (N + 1) + i];
+            b = T->planes[p * (N + 1) + N];
+#endif
+            {
+                double aa = 0;
+                for (i = 0; i < N; ++i) {
+                    s += a[i] * real_of(i, theta[i]);
+                    aa += a[i] * a[i];
+                }
+                for (i = 0; i < N; ++i) theta[i] = value_of(i, real_of(i, theta[i]) - (s - b) / aa * a[i]);
+            }
+        }
+        if (walk(theta, &last, &side) != T->n_planes || side != 0) continue;
+        memcpy(deep[n_deep].theta, theta, sizeof theta);
+        deep[n_deep].leaf.depth = T->n_planes;
+        deep[n_deep].leaf.node = T->n_planes ? (long)T->n_planes - 1 : -1;
+        deep[n_deep].leaf.side = 0;
+        deep[n_deep].leaf.member = -1;
+        ++n_deep;
+    }
+    return n_deep > 0;
+}
+
+static const struct found *deep_point(unsigned i) { return &deep[i]; }
+
+static void note_depths(char *note, size_t size)
+{
+    snprintf(note, size, " a lattice: %u facet tests and %u laws at every point of the feasible set (%u found)",
+             (unsigned)T->n_planes, (unsigned)T->n_laws, n_deep);
+}
+#else
 /* A point of the leaf below node (branch side) at depth, kept if the float walk reaches it. */
 static void search_leaf(EMPCC_INDEX node, int side, unsigned depth)
 {
@@ -378,6 +446,7 @@ static void note_depths(char *note, size_t size)
     for (d = T->depth; d >= search_from && n < size; --d)
         n += (size_t)snprintf(note + n, size - n, " depth %u: %u/%u", d, found_at[d], leaves_at[d]);
 }
+#endif /* EMPCC_LATTICE */
 
 #if FAMILY
 static const fw_real_t rope_list[FW_MPC_FAMILY_N] = {FW_MPC_ROPE_LIST};
@@ -552,10 +621,12 @@ int main(int argc, char **argv)
         }
     }
 #else
+#if !defined(EMPCC_LATTICE)
     if (T->root >= T->n_tree || T->depth > MAX_DEPTH) {
         fprintf(stderr, "make_vectors: a tree of one leaf or deeper than %d\n", MAX_DEPTH);
         return 1;
     }
+#endif
     memcpy(box_lo, T->box_lo, sizeof box_lo);
     memcpy(box_hi, T->box_hi, sizeof box_hi);
     find_deep(N_DEEP);
@@ -691,9 +762,13 @@ int main(int argc, char **argv)
                  "#define FW_VEC_N %u\n#define FW_VEC_TREE_DEPTH %u\n",
             n_vectors, (unsigned)FW_MPC_TREE_DEPTH);
 #else
+#if defined(EMPCC_LATTICE)
+    fprintf(out, " (random: uniform in the box, seed 0x%x).\n *%s", SEED, note);
+#else
     fprintf(out, " (random: uniform in the box, seed 0x%x).\n * Tree of %u table entries, depth %u. "
                  "Leaves per depth, deepest first (points found on them / leaves):\n *  %s",
             SEED, (unsigned)T->n_tree, T->depth, note);
+#endif
     if (T->mirror != 0)
         fprintf(out, "\n * Points of the half theta[%u] >= 0 the tables hold; the %u \"deepest\" vectors are the "
                      "deepest found\n * and their mirror images (-theta, which the runtime negates back onto the "

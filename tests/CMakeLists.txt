@@ -10,6 +10,7 @@ add_executable(empcc_tests
   test_predict.cpp
   test_merge_tree.cpp
   test_lattice.cpp
+  test_lattice_runtime.cpp
   test_generated_c.cpp
   test_alpha.cpp
   test_sim.cpp
@@ -45,7 +46,7 @@ catch_discover_tests(empcc_tests PROPERTIES ENVIRONMENT "TMPDIR=${EMPCC_TEST_SCR
 # inputs, and the trust checks and simulation assembly of tools/ on small lab rigs (by file,
 # Catch's -# tags), and the layering check. The whole suite runs them again.
 add_test(NAME quick_unit COMMAND empcc_tests "-#"
-  "[#test_config],[#test_model],[#test_hoist],[#test_family_schedule],[#test_predict],[#test_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller],[#test_tools],[#test_family_emit]")
+  "[#test_config],[#test_model],[#test_hoist],[#test_family_schedule],[#test_predict],[#test_runtime],[#test_lattice_runtime],[#test_tolerances],[#test_lp],[#test_qp],[#test_hostile_text],[#test_hostile_files],[#test_untrusted_controller],[#test_tools],[#test_family_emit]")
 set_tests_properties(quick_unit PROPERTIES LABELS quick)
 
 # The command-line contract (exit codes, messages), run on the built binary.
@@ -107,12 +108,13 @@ add_test(NAME verify_c5_vel10_lattice_q31 COMMAND $<TARGET_FILE:empcc> verify ${
 add_test(NAME verify_b5_vel10 COMMAND $<TARGET_FILE:empcc> verify ${EMPCC_SIM_CONFIG} ${CMAKE_CURRENT_BINARY_DIR}/generated_sb --samples 20000 -q)
 
 # libFuzzer with ASan + UBSan (clang, a build of its own): the five targets of run_fuzz.sh (the
-# crane/mpQP reader, the partition reader, the tf controller, the tq (q31) one and the
+# crane/mpQP reader, the partition reader, the tf and lf controllers, the tq and lq (q31) ones and the
 # controller-directory checks), 8 s each.
 find_program(EMPCC_CLANGXX clang++)
 if(EMPCC_CLANGXX)
   add_test(NAME fuzz_sanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_SOURCE_DIR}
-           ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMAKE_CURRENT_BINARY_DIR}/generated_tf ${CMAKE_CURRENT_BINARY_DIR}/generated_tq 8)
+           ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${CMAKE_CURRENT_BINARY_DIR}/generated_tf ${CMAKE_CURRENT_BINARY_DIR}/generated_tq
+           ${CMAKE_CURRENT_BINARY_DIR}/generated_lf ${CMAKE_CURRENT_BINARY_DIR}/generated_lq 8)
 else()
   message(WARNING "clang++ not found: the fuzz_sanitizers test is not registered (scripts/run.sh installs clang)")
 endif()

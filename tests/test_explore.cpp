@@ -162,7 +162,7 @@ TEST_CASE("explore: a crane whose own formulation fits gets it, counted as table
     CHECK(a.candidates.size() == 1);  // the full MPC itself: nothing reduced is tried
     const CandidateResult& own = a.candidates[0];
     CHECK(own.candidate.as_written());
-    const CodeBytes code = code_bytes(Real::Float, 4, CodeTarget::CortexM4F);
+    const CodeBytes code = code_bytes(Real::Float, 4, CodeTarget::CortexM4F, own.lattice);
     CHECK(code.measured);
     CHECK(own.flash == own.tables + code.bytes);
     // A budget that holds the tables but not the code: the own formulation does not fit.
@@ -178,8 +178,8 @@ TEST_CASE("explore: a crane whose own formulation fits gets it, counted as table
     opt.target = CodeTarget::CortexM0Plus;
     const ExploreResult m0 = explore(lp, opt);
     CHECK(m0.candidates[0].tables == own.tables);
-    CHECK(m0.candidates[0].flash == own.tables + code_bytes(Real::Float, 4, CodeTarget::CortexM0Plus).bytes);
-    CHECK(code_bytes(Real::Float, 4, CodeTarget::CortexM0Plus).bytes > code.bytes);
+    CHECK(m0.candidates[0].flash == own.tables + code_bytes(Real::Float, 4, CodeTarget::CortexM0Plus, own.lattice).bytes);
+    CHECK(code_bytes(Real::Float, 4, CodeTarget::CortexM0Plus, own.lattice).bytes > code.bytes);
     CHECK_FALSE(code_bytes(Real::Double, 4, CodeTarget::CortexM4F).measured);  // a stated bound
 }
 
@@ -290,8 +290,10 @@ TEST_CASE("explore: w1 restricted to the operator's values: the same online loop
     REQUIRE(ops.levels.active());
     CHECK(ops.mpqp.H == cont.mpqp.H);  // the online QP is the same
     CHECK(ops.mpqp.F == cont.mpqp.F);
-    const GenerateResult a = generate_controller(cont, GenerateOptions{});
-    const GenerateResult b = generate_controller(ops, GenerateOptions{});
+    GenerateOptions trees;  // the levels' tables against the continuous one's, both trees
+    trees.tables = Tables::Tree;
+    const GenerateResult a = generate_controller(cont, trees);
+    const GenerateResult b = generate_controller(ops, trees);
     WARN("b5f-v5 on the lab rig's box: " << a.bytes.total() << " B continuous, " << b.bytes.total() << " B operator");
     CHECK(b.bytes.total() < a.bytes.total());
     // Three level partitions, lifted: each region lies in one slab and its law ignores w1.

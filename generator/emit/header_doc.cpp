@@ -44,6 +44,10 @@ constexpr MeasuredStack measured_stack[] = {
     {Real::Float, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
     {Real::Q31, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 288, 0},
     {Real::Q31, false, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 184, 0},
+    {Real::Float, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 128, 0},
+    {Real::Float, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 256, 64},
+    {Real::Q31, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 320, 0},
+    {Real::Q31, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 256, 0},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 
@@ -66,6 +70,10 @@ constexpr MeasuredCode measured_code[] = {
     {Real::Float, false, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 8192},
     {Real::Q31, false, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 1216},
     {Real::Q31, false, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 1472},
+    {Real::Float, true, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 1024},
+    {Real::Float, true, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 8192},
+    {Real::Q31, true, CodeTarget::CortexM4F, "Cortex-M4F", "CORTEX_M4F", 1216},
+    {Real::Q31, true, CodeTarget::CortexM0Plus, "Cortex-M0+", "CORTEX_M0PLUS", 1472},
 };
 // Any other target, number type or parameter count: the runtime compiled for x86-64 takes
 // 784-1,863 B (gcc 12 -O2; float 1,365-1,400, double 784-786, q31 1,863), soft double on the

@@ -48,6 +48,7 @@ void record_sizes(const GenerateResult& g, CandidateResult& r) {
     r.depth = static_cast<std::size_t>(g.tree.depth);
     r.flash = g.bytes.total();
     r.tables = g.bytes.tables();
+    r.lattice = g.emitted_lattice;
 }
 
 namespace {
@@ -212,6 +213,7 @@ json result_json(const CandidateResult& r) {
     json j = {{"name", r.candidate.name}, {"description", r.description}, {"status", status_name(r.status)},
               {"note", r.note},           {"seconds", r.seconds},         {"tables_over_budget", r.tables_over_budget}};
     for (const auto& [name, field] : size_fields) j[name] = r.*field;
+    j["representation"] = r.lattice ? "lattice" : "tree";
     if (r.has_fidelity) j["fidelity"] = fidelity_json(r.fidelity);
     return j;
 }
@@ -222,6 +224,7 @@ void read_result(const json& j, CandidateResult& r) {
     r.seconds = j.at("seconds");
     for (const auto& [name, field] : size_fields) r.*field = j.at(name).get<std::size_t>();
     r.tables_over_budget = j.value("tables_over_budget", false);
+    r.lattice = j.value("representation", "tree") == "lattice";
     r.has_fidelity = j.contains("fidelity");
     if (r.has_fidelity) r.fidelity = fidelity_of(j.at("fidelity"));
 }

@@ -54,6 +54,7 @@ struct CandidateResult {
     std::size_t estimate = 0;  // distinct active sets in the sample
     std::size_t regions = 0, merged = 0, laws = 0, nodes = 0, depth = 0;
     std::size_t flash = 0, tables = 0;  // tables plus code (what the budget holds), tables alone
+    bool lattice = false;  // the tables are a lattice (GenerateResult::emitted_lattice), not a tree
     double seconds = 0;  // generation (solve, merge, tree, emit)
     bool tables_over_budget = false;  // generated over budget, or stopped by the table-byte bound
     bool has_fidelity = false;

@@ -198,7 +198,7 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
     // has a law of the term below its own law everywhere in it. The regions no single law of
     // C settles get every law of C that is below their law somewhere, and one LP each
     // certifies the term's min below their law there; those it does not certify come back.
-    auto term_of = [&](int a, const Bits& C, std::vector<int>& T) {
+    auto term_of = [&](int a, const Bits& C, std::vector<int>& T, LatticeStats& st) {
         std::vector<std::size_t> bad;
         T.assign(1, a);
         if (!opt.reduce_literals) {
@@ -252,23 +252,24 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
     std::vector<std::vector<int>> term(N);
     std::vector<std::vector<std::vector<int>>> forced(N);  // the pieces' terms of a split region
     std::function<void(const LawRegion&, const Classified&, std::vector<std::size_t>, int,
-                       std::vector<std::vector<int>>&)>
+                       std::vector<std::vector<int>>&, LatticeStats&, std::size_t&)>
         split = [&](const LawRegion& P, const Classified& cP, std::vector<std::size_t> bad, int depth,
-                    std::vector<std::vector<int>>& outs) {
+                    std::vector<std::vector<int>>& outs, LatticeStats& st, std::size_t& pieces) {
             std::size_t j = M;
             for (std::size_t l = 0; l < M && j == M; ++l)
                 if (!test_bit(cP.above, l) && !test_bit(cP.below, l) && test_bit(below_col[l], bad.front())) j = l;
             for (std::size_t l = 0; l < M && j == M; ++l)
                 if (!test_bit(cP.above, l) && !test_bit(cP.below, l)) j = l;
-            if (depth >= opt.max_split_depth || j == M) {
+            if (depth >= opt.max_split_depth || j == M || pieces >= opt.max_pieces) {
                 st.uncertified += bad.size();
                 (j == M ? st.unsplittable : st.split_depth_reached) += 1;
                 std::vector<int> T;
-                term_of(P.law, cP.above, T);
+                term_of(P.law, cP.above, T, st);
                 outs.push_back(T);  // kept, uncertified
                 return;
             }
             ++st.splits;
+            pieces += 2;
             const FirstMoveLaw& la = p.laws[static_cast<std::size_t>(P.law)];
             const FirstMoveLaw& lj = p.laws[j];
             Eigen::RowVectorXd n = la.K0 - lj.K0;  // (l_a - l_j) <= 0: l_j above
@@ -292,17 +293,29 @@ LatticePWA build_lattice(const FirstMovePartition& p, const LatticeOptions& opt,
                 const Classified cQ = classify(Q, p.laws, bounds, opt.eps_rel);
                 st.lps += cQ.lps;
                 std::vector<int> T;
-                std::vector<std::size_t> badQ = term_of(P.law, cQ.above, T);
+                std::vector<std::size_t> badQ = term_of(P.law, cQ.above, T, st);
                 if (badQ.empty())
                     outs.push_back(T);
                 else
-                    split(Q, cQ, badQ, depth + 1, outs);
+                    split(Q, cQ, badQ, depth + 1, outs, st, pieces);
             }
         };
-    for (std::size_t i = 0; i < N; ++i) {
-        std::vector<std::size_t> bad = term_of(R[i]->law, cls[i].above, term[i]);
-        if (bad.empty()) continue;
-        split(*R[i], cls[i], bad, 0, forced[i]);
+    // each region on its own (its figures merged after, in order: the same on any thread count)
+    std::vector<LatticeStats> own(N);
+    parallel(opt.threads, N, [&](std::size_t i) {
+        std::vector<std::size_t> bad = term_of(R[i]->law, cls[i].above, term[i], own[i]);
+        std::size_t pieces = 0;
+        if (!bad.empty()) split(*R[i], cls[i], bad, 0, forced[i], own[i], pieces);
+    });
+    for (const LatticeStats& o : own) {
+        st.lps += o.lps;
+        st.hit_fallbacks += o.hit_fallbacks;
+        st.uncertified += o.uncertified;
+        st.worst_gap = std::max(st.worst_gap, o.worst_gap);
+        st.splits += o.splits;
+        st.unsplittable += o.unsplittable;
+        st.split_depth_reached += o.split_depth_reached;
+        st.thin_pieces += o.thin_pieces;
     }
 
     // Distinct terms (sorted law sets), then a greedy cover: term k serves region i when all

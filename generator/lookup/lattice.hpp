@@ -50,6 +50,9 @@ struct LatticeOptions {
     // A region whose above set makes no certified term is split by a law's crossing
     // hyperplane, at most this deep (the pieces approach unique-order regions).
     int max_split_depth = 40;
+    // At most this many pieces per region (the splits' work grows with the pieces, 2^depth at
+    // worst); past it the region's term stays uncertified.
+    std::size_t max_pieces = 64;
     int threads = 1;
 };
 

@@ -35,7 +35,7 @@
 #endif
 
 /* Words painted below main's frame: more than the figure stated. */
-#define STACK_PAINTED 256
+#define STACK_PAINTED 2048 /* a lattice's frame holds every law's value */
 /* The worst stack per call that the generated header states for this target. */
 #if FAMILY
 #define STACK_STATED (4 * STACK_PAINTED) /* none stated: only what the painting can see */

@@ -2,14 +2,16 @@
 # Builds the fuzz targets with clang (ASan + UBSan + libFuzzer) and runs each for a bounded
 # time from its seed corpus (tests/fuzz/corpus/<target>); a crash, leak, sanitizer report or
 # an exception other than InputError fails the test and leaves the input in the work dir.
-# usage: run_fuzz.sh SOURCE_DIR WORK_DIR CONTROLLER_DIR Q31_CONTROLLER_DIR [SECONDS]
+# usage: run_fuzz.sh SOURCE_DIR WORK_DIR CONTROLLER_DIR Q31_CONTROLLER_DIR LATTICE_DIR LATTICE_Q31_DIR [SECONDS]
+# (the tests' tf, tq, lf and lq controllers: the controller targets fuzz a tree and a lattice)
 set -euo pipefail
-src=$1; work=$2; controller=$3; q31=$4; seconds=${5:-8}  # ctest passes 8
+src=$1; work=$2; controller=$3; q31=$4; lattice=$5; lattice_q31=$6; seconds=${7:-8}  # ctest passes 8
 mkdir -p "$work"
 echo "== building the fuzz targets (clang, ASan + UBSan) in $work/build"
 cmake -S "$src/tests/fuzz" -B "$work/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DEMPCC_SOURCE_DIR="$src" -DEMPCC_CONTROLLER_DIR="$controller" -DEMPCC_Q31_DIR="$q31" > "$work/cmake.log"
+  -DEMPCC_SOURCE_DIR="$src" -DEMPCC_CONTROLLER_DIR="$controller" -DEMPCC_Q31_DIR="$q31" \
+  -DEMPCC_LATTICE_DIR="$lattice" -DEMPCC_LATTICE_Q31_DIR="$lattice_q31" > "$work/cmake.log"
 cmake --build "$work/build" -j"$(nproc)" > "$work/build.log" 2>&1 || { tail -30 "$work/build.log"; exit 1; }
 # Seeds of the controller-directory checks, made from the tf controller: its manifest and
 # config header (first byte 0) and its compiled object (first byte 1).
