@@ -44,22 +44,24 @@ function(empcc_vectors name ctl_files check_name)
   add_test(NAME ${check_name} COMMAND fw_check_vectors_${name})
 endfunction()
 
-# A controller generated from config with --real real, and its vectors checked (test
-# vectors_depth_<name>), without a firmware: these need no cross-compiler.
-function(empcc_vectors_config name config real)
+# A controller generated from config with --real real and --tables tables, and its vectors
+# checked (test vectors_depth_<name>), without a firmware: these need no cross-compiler.
+function(empcc_vectors_config name config real tables)
   set(ctl ${CMAKE_CURRENT_BINARY_DIR}/${name}/controller)
   set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
                 ${ctl}/CMakeLists.txt)
   add_custom_command(OUTPUT ${ctl_files}
-    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} -q
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} --tables ${tables} -q
     DEPENDS empcc ${config}
-    COMMENT "empcc generate fw (${real}) of ${name} for the vectors' check")
+    COMMENT "empcc generate fw (${real}, ${tables}) of ${name} for the vectors' check")
   empcc_vectors(${name} "${ctl_files}" vectors_depth_${name})
 endfunction()
 
-# The small lab rig with c = 5 (a half tree of depth 20, mirrored at run time), in float and q31.
-empcc_vectors_config(lab_rig_c5 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float)
-empcc_vectors_config(lab_rig_c5_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31)
+# The small lab rig with c = 5 (a half tree of depth 20, mirrored at run time), in float and q31;
+# the same as a lattice (32 facets: the vectors on them take the near-plane tests).
+empcc_vectors_config(lab_rig_c5 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float tree)
+empcc_vectors_config(lab_rig_c5_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31 tree)
+empcc_vectors_config(lab_rig_c5_lattice_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31 lattice)
 
 find_program(EMPCC_ARM_GCC arm-none-eabi-gcc)
 find_program(EMPCC_ARM_SIZE arm-none-eabi-size)

@@ -277,11 +277,28 @@ static struct found {
 } *deep; /* the points found */
 static unsigned n_deep;
 
+static unsigned bits(value x)
+{
+    unsigned u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+#if !Q31
+static float from_bits(unsigned u)
+{
+    float x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+#endif
+
 #if defined(EMPCC_LATTICE)
 /* A lattice does the same work at every theta of the feasible set, the half its tables hold:
  * every facet test and every law. Its deepest points: for each facet a point on it (its test
  * then falls to the near-plane path, the costliest), then random points of the half box that
- * pass every facet; each claims all n_planes tests (node: the last facet, side 0). */
+ * pass every facet; each claims all n_planes tests (node: the last facet, side 0). Without
+ * facets every theta of the box does the same work: no deepest vector. */
 static int find_deep(unsigned want)
 {
     value theta[N];
@@ -289,6 +306,7 @@ static int find_deep(unsigned want)
     long last;
     int side;
     const unsigned m = T->mirror; /* 1 + the axis of the half, or 0 */
+    if (T->n_planes == 0) return 0; /* no facet: every theta of the box is as deep */
     free(deep);
     deep = malloc(want * sizeof *deep);
     if (!deep) exit(1);
@@ -381,21 +399,6 @@ static void visit(EMPCC_INDEX node, unsigned depth)
     }
 }
 
-static unsigned bits(value x)
-{
-    unsigned u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
-#if !Q31
-static float from_bits(unsigned u)
-{
-    float x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-#endif
 
 /* Points on the deepest paths of T's tree into deep[0 .. n_deep): on every leaf of its deepest
  * levels that hold at least want leaves. 0 if it has none (a tree of one leaf). A leaf's cell is

@@ -9,7 +9,7 @@
 # Pops are not subtracted, so a frame released before a tail call counts twice: an upper bound,
 # exact for code that makes its calls inside its full frame (the generated controller's).
 # Fails (exit 1) on recursion and on what it cannot bound: an indirect call, sp set from a
-# register. -v indirect_targets="f g ...": every indirect call may enter any of these functions
+# register (but sp moved by a register loaded from the literal pool, a large frame: its word). -v indirect_targets="f g ...": every indirect call may enter any of these functions
 # (a family's members, its only function pointers), and is bounded as a call of each.
 function hex(s,    i, v) {
     v = 0
@@ -52,7 +52,19 @@ function decrement(mnem, ops,    m) {
         return m + 0
     }
     if (ops ~ /^sp, / && mnem !~ /^(cmp|str|ldr|add|sub)/) fail(fn ": " mnem " " ops ": sp set from a register")
-    if (ops ~ /^sp, (sp, )?r[0-9]/ && mnem ~ /^(add|sub)/) fail(fn ": " mnem " " ops ": sp moved by a register")
+    if (ops ~ /^sp, (sp, )?r[0-9]+$/ && mnem ~ /^(add|sub)/) {
+        # a frame past an immediate's range (ARMv6-M: 508 bytes): the register loaded from the
+        # literal pool, whose word is read later (resolved at the end)
+        m = ops
+        sub(/^sp, (sp, )?/, "", m)
+        if (!((fn, m) in literal)) fail(fn ": " mnem " " ops ": sp moved by a register")
+        np += 1
+        p_fn[np] = fn
+        p_at[np] = a
+        p_word[np] = literal[fn, m]
+        p_sign[np] = mnem ~ /^add/ ? -1 : 1
+        return 0
+    }
     return 0
 }
 # The instruction ends the function: nothing falls through into the next one.
@@ -77,7 +89,16 @@ BEGIN { n_targets = split(indirect_targets, targets, " ") }
     a = hex(addr)
     mnem = f[2]
     ops = f[3]
+    if (mnem == ".word") word[a] = ops
     if (mnem == "nop" || mnem ~ /^\./ || mnem == "udf" || mnem == "") next
+    # a register loaded from the literal pool ("ldr r4, [pc, #268]  @ (7bc <...>)"), for decrement
+    if (mnem ~ /^ldr(\.w)?$/ && match(ops, /^r[0-9]+, \[pc, #[0-9]+\]$/) && match(f[4], /\(([0-9a-f]+) /)) {
+        split(ops, reg, ",")
+        lit = f[4]
+        sub(/^@ \(/, "", lit)
+        sub(/ .*/, "", lit)
+        literal[fn, reg[1]] = hex(lit)
+    }
     d = decrement(mnem, ops)
     if (d > 0) {
         nd[fn] += 1
@@ -139,6 +160,18 @@ function worst(f, from,    key, i, own, best, w, best_chain, nxt) {
 }
 END {
     if (failed) exit 1
+    for (i = 1; i <= np; ++i) { # the frames sized by a literal word: add sp, -n or sub sp, n
+        if (!(p_word[i] in word)) fail(p_fn[i] ": the literal word of an sp adjustment is not in the listing")
+        w = word[p_word[i]]
+        sub(/^0x/, "", w)
+        v = hex(w)
+        if (v >= 2147483648) v -= 4294967296
+        v *= p_sign[i]
+        if (v <= 0) continue # a release, not counted (as pops are not)
+        nd[p_fn[i]] += 1
+        d_at[p_fn[i], nd[p_fn[i]]] = p_at[i]
+        d_bytes[p_fn[i], nd[p_fn[i]]] = v
+    }
     for (i = 1; i < nfn; ++i) next_fn[name[i]] = name[i + 1]
     if (!(root in entry)) fail("no function " root)
     b = worst(root, entry[root])
