@@ -1,5 +1,5 @@
 #!/bin/sh
-# The on-target figures of every firmware test's controller as one table: tree, flash,
+# The on-target figures of every firmware test's controller as one table: tree or lattice, flash,
 # instructions per call (worst over the vectors, median of the random ones, and the chain whose
 # every plane test falls back to the near-plane test), stack and soft double linked. Runs
 # `ctest -R firmware -V` in a built tree and reads the tests' own output and the generated headers.
@@ -9,7 +9,7 @@ build=${1:-build}
 [ -d "$build/targets" ] || { echo "firmware_table.sh: $build/targets not found (build the project first)" >&2; exit 2; }
 out=$(cd "$build" && ctest -R '^firmware_(m4f|m0plus)_' -V 2>&1) || { echo "$out" >&2; echo "firmware_table.sh: a firmware test failed" >&2; exit 1; }
 
-echo "| controller | target | tree nodes, depth | flash (.text + .rodata) [B] | worst case [instr] | median, random [instr] | every test near a plane [instr] | stack [B] | soft double linked |"
+echo "| controller | target | tables: tree nodes, depth / lattice terms, entries, facets | flash (.text + .rodata) [B] | worst case [instr] | median, random [instr] | every test near a plane [instr] | stack [B] | soft double linked |"
 echo "|---|---|---|---|---|---|---|---|---|"
 echo "$out" | awk -v build="$build" '
   # ctest -V prefixes every line of test N with "N: " and names it in "Start N: name".
@@ -33,11 +33,14 @@ echo "$out" | awk -v build="$build" '
       n = order[i]; t = name[n]
       target = t ~ /^firmware_m4f_/ ? "Cortex-M4F" : "Cortex-M0+"
       ctrl = t; sub(/^firmware_(m4f|m0plus)_/, "", ctrl)
-      header = build "/targets/" ctrl "/controller/fw_mpc.h"; tree = "?"
+      header = build "/targets/" ctrl "/controller/fw_mpc.h"; tree = "?"; nodes = "?"; terms = ""; entries = ""
       while ((getline h < header) > 0)
       {
         if (h ~ /a tree of [0-9]+ nodes/) { split(h, f, "a tree of "); split(f[2], g, " "); nodes = g[1] }
-        if (h ~ /at most [0-9]+ plane tests/) { split(h, f, "at most "); split(f[2], g, " "); tree = nodes ", " g[1] }
+        if (h ~ /at most [0-9]+ plane tests/) { split(h, f, "at most "); split(f[2], g, " "); tree = "tree " nodes ", " g[1] }
+        if (h ~ /max over [0-9]+ terms/) { split(h, f, "max over "); split(f[2], g, " "); terms = g[1] }
+        if (h ~ /\([0-9]+ law/) { split(h, f, "("); split(f[2], g, " "); entries = g[1] }
+        if (h ~ /which its [0-9]+ facets/) { split(h, f, "which its "); split(f[2], g, " "); tree = "lattice " terms ", " entries ", " g[1] }
       }
       close(header)
       printf "| %s | %s | %s | %d | %s | %s | %s | %s | %s |\n", ctrl, target, tree, text[n] + rodata[n], worst[n], median[n], chain[n], stack[n], sd[n]

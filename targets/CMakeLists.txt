@@ -58,10 +58,9 @@ function(empcc_vectors_config name config real tables)
 endfunction()
 
 # The small lab rig with c = 5 (a half tree of depth 20, mirrored at run time), in float and q31;
-# the same as a lattice (32 facets: the vectors on them take the near-plane tests).
 empcc_vectors_config(lab_rig_c5 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float tree)
 empcc_vectors_config(lab_rig_c5_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31 tree)
-empcc_vectors_config(lab_rig_c5_lattice_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31 lattice)
+
 
 find_program(EMPCC_ARM_GCC arm-none-eabi-gcc)
 find_program(EMPCC_ARM_SIZE arm-none-eabi-size)
@@ -167,10 +166,12 @@ empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.j
 # The same in fixed point, for the M0+ (no FPU), and on the M4F (its code and stack figures).
 empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 tree m0plus m4f)
 # The same as lattices (no tree; the same work at every theta): float and q31, and the lab rig with
-# c = 5, whose lattice tests 32 facets of its feasible set.
+# c = 5, whose lattice tests 32 facets of its feasible set (on the M4F only: its M0+ float call
+# takes ~450,000 instructions, too slow for QEMU's 1,000 vectors in the suite).
 empcc_firmware_config(c5_vel10_lattice ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float lattice m4f m0plus)
 empcc_firmware_config(c5_vel10_lattice_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 lattice m0plus m4f)
-empcc_firmware_config(lab_rig_c5_lattice ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float lattice m4f m0plus)
+empcc_firmware_config(lab_rig_c5_lattice ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float lattice m4f)
+empcc_firmware_config(lab_rig_c5_lattice_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31 lattice m4f)
 # The shipped configuration: the paper's crane, c = 50 in 5 blocks, velocity limit on steps 1-10.
 empcc_firmware_config(paper_blocked ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json float tree m4f m0plus)
 # A family: the lab rig with a hoist, 0.3 to 1.2 m, blending its members (the generator's choice).

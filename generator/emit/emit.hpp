@@ -71,6 +71,7 @@ struct ControllerInfo {
     // verify's regeneration).
     std::string tables_option = "tree";
     std::size_t max_operations = 0;
+    std::size_t flash_budget = 0;  // GenerateOptions::flash_budget, which auto's choice saw
 };
 
 // The number type of the tables and the API (generate --real): float, double, or q31, fixed

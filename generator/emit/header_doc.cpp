@@ -44,10 +44,13 @@ constexpr MeasuredStack measured_stack[] = {
     {Real::Float, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
     {Real::Q31, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 288, 0},
     {Real::Q31, false, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 184, 0},
-    {Real::Float, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 128, 0},
-    {Real::Float, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 256, 64},
-    {Real::Q31, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 320, 0},
-    {Real::Q31, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 256, 0},
+    // lattices, besides 4 bytes per law (measured: float 76 and 88 on the M4F, 148 and 208 on the
+    // M0+, without facets and with 32; q31 148 on the M4F, 188 on the M0+, without facets; the
+    // q31 figures leave room for the facet test's frame, 32 and 64 bytes in the trees')
+    {Real::Float, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 96, 0},
+    {Real::Float, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 224, 64},
+    {Real::Q31, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 256, 0},
+    {Real::Q31, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 200, 0},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 
@@ -57,6 +60,9 @@ constexpr std::size_t measured_stack_n_theta = 4;
 // float and double on the M0+; q31 1,044-1,076 B on the M4F, 1,268-1,288 B on the M0+ (no
 // libgcc). The bounds leave some 10 % for other tables (the code folds table sizes into
 // constants) and compiler releases; run_firmware.sh fails when a measurement exceeds one.
+// Lattices: float 516-884 B on the M4F (without facets and with 32), 560-980 B plus 2,712-6,412
+// B of libgcc on the M0+; q31 772 B on the M4F, 924 B on the M0+ (without facets; a facet test
+// adds the plane test, some 300 B in the trees).
 struct MeasuredCode {
     Real real;
     bool lattice;
@@ -159,6 +165,7 @@ Values header_values(const ControllerInfo& info, const EmitOptions& opt, const L
     v["REPRESENTATION"] = L.lattice ? "lattice" : "tree";
     v["TABLES_OPTION"] = c_string_text(info.tables_option);
     v["MAX_OPERATIONS"] = std::to_string(info.max_operations);
+    v["CHOICE_BUDGET"] = std::to_string(info.flash_budget);
     const WorstCase w = L.lattice ? lattice_worst_case(L.n_planes, L.n_laws, L.n_terms, L.n_entries, L.d)
                                   : tree_worst_case(L.depth, L.d);
     v["WORST_PLANES"] = std::to_string(w.plane_tests);

@@ -127,7 +127,9 @@ std::string no_fit_message(const LoadedProblem& problem, const ExploreResult& e)
 }
 
 BudgetedController generate_within_budget(const LoadedProblem& problem, const ExploreOptions& eo,
-                                          const GenerateOptions& go, bool strict) {
+                                          const GenerateOptions& given, bool strict) {
+    GenerateOptions go = given;
+    go.flash_budget = eo.flash_budget;  // the representation as the candidates were sized
     BudgetedController b;
     b.exploration = explore(problem, eo);
     if (b.fits() && b.chosen().candidate.as_written()) {  // the file's own: its controller as generate makes it

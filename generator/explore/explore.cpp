@@ -122,6 +122,7 @@ void generate_cost(const LoadedProblem& lp, const ExploreOptions& opt, Candidate
     go.target = opt.target;
     go.tables = opt.tables;
     go.max_operations = opt.max_operations;
+    go.flash_budget = opt.flash_budget;
     go.partition.threads = opt.threads;
     go.partition.time_limit = opt.solve_time_limit;
     // Past this it would be pruned anyway: no need to merge and build its tree.

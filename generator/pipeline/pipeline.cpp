@@ -364,7 +364,13 @@ bool choose_lattice(const GenerateOptions& opt, GenerateResult& r) {
         lattice = true;
     } else if (opt.tables == Tables::Auto && r.lattice_built) {
         const bool tree_ok = within(r.tree_worst), lattice_ok = within(r.lattice_worst);
-        lattice = lattice_ok && (!tree_ok || r.lattice_bytes.total() < r.tree_bytes.total());
+        const auto fits = [&](const TableBytes& b) { return opt.flash_budget == 0 || b.total() <= opt.flash_budget; };
+        if (!tree_ok || !lattice_ok)
+            lattice = lattice_ok;
+        else if (opt.flash_budget > 0 && fits(r.tree_bytes))  // both fit: the faster
+            lattice = r.lattice_worst.operations() < r.tree_worst.operations();
+        else
+            lattice = r.lattice_bytes.total() < r.tree_bytes.total();
     }
     const WorstCase& w = lattice ? r.lattice_worst : r.tree_worst;
     if (!within(w))
@@ -374,7 +380,10 @@ bool choose_lattice(const GenerateOptions& opt, GenerateResult& r) {
         "tables_choice",
         {{"CHOICE_KIND", lattice ? "lattice" : "tree"},
          {"CHOICE_OPTION", tables_name(opt.tables)},
-         {"CHOICE_LIMIT", limit == 0 ? "" : ", at most " + std::to_string(limit) + " operations"},
+         {"CHOICE_LIMIT", (limit == 0 ? std::string() : ", at most " + std::to_string(limit) + " operations") +
+                              (opt.flash_budget == 0 ? std::string()
+                                                     : ", within " + std::to_string(opt.flash_budget) +
+                                                           " bytes of flash: the fewer operations where both fit")},
          {"CHOICE_TREE", tree_figures},
          {"CHOICE_LATTICE", lattice_figures}},
         true);
@@ -402,6 +411,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     r.info.formulation = opt.formulation;
     r.info.tables_option = tables_name(opt.tables);
     r.info.max_operations = opt.max_operations;
+    r.info.flash_budget = opt.flash_budget;
     r.info.formulation_hash = opt.formulation_hash;
     r.info.formulation_file = opt.formulation_file;
     const auto t0 = std::chrono::steady_clock::now();

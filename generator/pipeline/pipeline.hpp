@@ -94,6 +94,10 @@ struct GenerateOptions {
     // The most operations per call (WorstCase::operations) the tables may take; 0: no limit.
     // Auto chooses among the representations within it; LimitReached when none is.
     std::size_t max_operations = 0;
+    // The flash the controller must fit (tables and code, bytes; 0: none): auto then takes,
+    // of the representations within max_operations that fit, the one with the fewest
+    // operations (a budget's search sizes its candidates so); without a budget the smaller.
+    std::size_t flash_budget = 0;
     // Store half the tables when the problem is exactly odd (is_odd, lookup/symmetry.hpp); the
     // runtime mirrors the other half.
     bool symmetry = true;

@@ -273,7 +273,7 @@ std::map<std::string, std::string> checked_files(const fs::path& dir, const std:
 // the input hash, the reduced formulation its tables solve (its file and hash), the number type.
 struct ConfigFacts {
     std::string input_hash, formulation_file, formulation_hash, real, tables;
-    std::size_t max_operations = 0;
+    std::size_t max_operations = 0, choice_budget = 0;
 };
 
 ConfigFacts config_facts(const fs::path& dir, const std::map<std::string, std::string>& files, const std::string& p) {
@@ -310,11 +310,15 @@ ConfigFacts config_facts(const fs::path& dir, const std::map<std::string, std::s
     if (c.tables != "tree" && c.tables != "lattice" && c.tables != "auto")
         throw InputError(what + ": " + config_name + " states the tables option '" + shown_text(c.tables) +
                          "' (tree, lattice or auto)");
-    const std::string ops = define_value(config, guard + "_MPC_MAX_OPERATIONS");
-    if (ops.empty() || ops.size() > 12 || ops.find_first_not_of("0123456789") != std::string::npos)
-        throw InputError(what + ": " + config_name + " states the operation limit '" + shown_text(ops) +
-                         "' (a number of at most 12 digits)");
-    c.max_operations = static_cast<std::size_t>(std::stoull(ops));
+    const auto count = [&](const char* macro, const char* name) {
+        const std::string n = define_value(config, guard + macro);
+        if (n.empty() || n.size() > 12 || n.find_first_not_of("0123456789") != std::string::npos)
+            throw InputError(what + ": " + config_name + " states the " + name + " '" + shown_text(n) +
+                             "' (a number of at most 12 digits)");
+        return static_cast<std::size_t>(std::stoull(n));
+    };
+    c.max_operations = count("_MPC_MAX_OPERATIONS", "operation limit");
+    c.choice_budget = count("_MPC_CHOICE_BUDGET", "flash budget of the tables' choice");
     return c;
 }
 
@@ -438,6 +442,7 @@ NativeController NativeController::load_single(const std::string& dir, const std
     c.formulation_hash_ = facts.formulation_hash;
     c.tables_ = facts.tables;
     c.max_operations_ = facts.max_operations;
+    c.choice_budget_ = facts.choice_budget;
     WorkDir work;
     make_work(work, c.files_, {p + "_mpc.c", p + "_mpc.h", p + "_mpc_config.h", "empcc_pwa.h"}, dir);
     const std::string shim = render_template("templates/host_shim.c.in", {{"PREFIX", p}, {"GUARD", prefix_guard(p)}});

@@ -94,6 +94,7 @@ class NativeController {
     // them (a family's members: "tree", 0).
     const std::string& tables() const { return tables_; }
     std::size_t max_operations() const { return max_operations_; }
+    std::size_t choice_budget() const { return choice_budget_; }  // GenerateOptions::flash_budget
     bool real_double() const { return real_ == "double"; }
     int n_theta() const { return n_theta_; }
     double Ts() const { return ts_; }
@@ -139,7 +140,7 @@ class NativeController {
     std::shared_ptr<class ControllerProcess> process_;  // shared by copies; the child ends with the last
     std::string prefix_, input_hash_, formulation_file_, formulation_hash_, real_;
     std::string tables_ = "tree";
-    std::size_t max_operations_ = 0;
+    std::size_t max_operations_ = 0, choice_budget_ = 0;
     std::map<std::string, std::string> files_;
     std::vector<LoadedMember> members_;
     std::string scheduling_;

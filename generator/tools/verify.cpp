@@ -357,6 +357,7 @@ Regeneration compare_with_regenerated(const LoadedProblem& problem, const Partit
     go.real = parse_real(c.real());
     go.tables = parse_tables(c.tables());
     go.max_operations = c.max_operations();
+    go.flash_budget = c.choice_budget();
     if (!c.formulation_file().empty()) go.formulation = {"formulation_marker"};
     go.formulation_hash = c.formulation_hash();
     go.formulation_file = std::filesystem::path(c.formulation_file()).filename().string();
