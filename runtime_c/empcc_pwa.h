@@ -106,18 +106,14 @@ static long empcc_leaf_law(EMPCC_INDEX code, EMPCC_INDEX n_tree, EMPCC_INDEX n_l
                     const type *v, type *u)                                                                 \
     {                                                                                                       \
         const EMPCC_INDEX *entries = terms + (size_t)n_terms + 1;                                           \
-        type best = 0;                                                                                      \
+        type best = 0, m = 0;                                                                               \
         size_t k, e;                                                                                        \
         if (n_terms == 0) return EMPCC_STATUS_BAD_TABLE;                                                    \
         for (k = 0; k < n_terms; ++k) {                                                                     \
-            const size_t first = terms[k], end = terms[k + 1];                                              \
-            type m;                                                                                         \
-            if (first >= end || end > n_entries || entries[first] >= n_laws) return EMPCC_STATUS_BAD_TABLE; \
-            m = v[entries[first]];                                                                          \
-            for (e = first + 1; e < end; ++e) {                                                             \
-                const size_t l = entries[e];                                                                \
-                if (l >= n_laws) return EMPCC_STATUS_BAD_TABLE;                                             \
-                if (v[l] < m) m = v[l];                                                                     \
+            if (terms[k] >= terms[k + 1] || terms[k + 1] > n_entries) return EMPCC_STATUS_BAD_TABLE;        \
+            for (e = terms[k]; e < terms[k + 1]; ++e) {                                                     \
+                if (entries[e] >= n_laws) return EMPCC_STATUS_BAD_TABLE;                                    \
+                if (e == terms[k] || v[entries[e]] < m) m = v[entries[e]];                                  \
             }                                                                                               \
             if (k == 0 || m > best) best = m;                                                               \
         }                                                                                                   \

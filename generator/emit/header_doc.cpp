@@ -44,13 +44,13 @@ constexpr MeasuredStack measured_stack[] = {
     {Real::Float, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 176, 64},
     {Real::Q31, false, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 288, 0},
     {Real::Q31, false, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 184, 0},
-    // lattices, besides 4 bytes per law (measured: float 76 and 88 on the M4F, 148 and 208 on the
-    // M0+, without facets and with 32; q31 148 on the M4F, 188 on the M0+, without facets; the
-    // q31 figures leave room for the facet test's frame, 32 and 64 bytes in the trees')
+    // lattices, besides 4 bytes per law (measured without facets and with 32: float 76 and 88 on
+    // the M4F, 148 and 208 on the M0+; q31 148 and 216 on the M4F, 188 without facets on the M0+,
+    // where the facet test's frame adds 64 bytes in the trees)
     {Real::Float, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 96, 0},
     {Real::Float, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 224, 64},
     {Real::Q31, true, "Cortex-M0+", "CORTEX_M0PLUS", "-mcpu=cortex-m0plus -mthumb -mfloat-abi=soft", 256, 0},
-    {Real::Q31, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 200, 0},
+    {Real::Q31, true, "Cortex-M4F", "CORTEX_M4F", "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16", 224, 0},
 };
 constexpr std::size_t measured_stack_n_theta = 4;
 
