@@ -165,10 +165,11 @@ endfunction()
 empcc_firmware_config(c5_vel10 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float tree m4f m0plus)
 # The same in fixed point, for the M0+ (no FPU), and on the M4F (its code and stack figures).
 empcc_firmware_config(c5_vel10_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 tree m0plus m4f)
-# The same as lattices (no tree; the same work at every theta): float and q31, and the lab rig with
-# c = 5, whose lattice tests 32 facets of its feasible set (on the M4F only: its M0+ float call
-# takes ~450,000 instructions, too slow for QEMU's 1,000 vectors in the suite).
-empcc_firmware_config(c5_vel10_lattice ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float lattice m4f m0plus)
+# The same as lattices (no tree; the same work at every theta): float (M4F) and q31 (both), and the
+# lab rig with c = 5, whose lattice tests 32 facets of its feasible set (M4F). Not the soft-float
+# M0+: a call takes ~470,000 instructions there, 1,000 vectors ~170 s of the suite (add m0plus
+# below to measure it).
+empcc_firmware_config(c5_vel10_lattice ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json float lattice m4f)
 empcc_firmware_config(c5_vel10_lattice_q31 ${PROJECT_SOURCE_DIR}/tests/data/crane_c5_vel10.json q31 lattice m0plus m4f)
 empcc_firmware_config(lab_rig_c5_lattice ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json float lattice m4f)
 empcc_firmware_config(lab_rig_c5_lattice_q31 ${PROJECT_SOURCE_DIR}/tests/data/lab_rig_c5.json q31 lattice m4f)

@@ -156,6 +156,7 @@ TEST_CASE("explore: a crane whose own formulation fits gets it, counted as table
     const LoadedProblem lp = load_problem(boxed_rig);
     ExploreOptions opt;
     opt.max_candidates = 3;
+    opt.tables = Tables::Tree;  // one representation at every budget (auto's depends on the budget)
     const ExploreResult a = explore(lp, opt);
     REQUIRE(a.chosen == 0);
     CHECK(a.chosen_fits);

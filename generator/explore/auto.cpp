@@ -39,6 +39,9 @@ AutoController generate_auto(const LoadedProblem& lp, const AutoOptions& o) {
     const bool may_fall_back = lp.is_crane() && !o.exact && o.generate.partition.file.empty();
     GenerateOptions own = o.generate;
     if (may_fall_back) own.partition.time_limit = o.explore.solve_time_limit;
+    // --tables auto: the faster representation where both fit the default budget, as the
+    // explorer's candidates are sized
+    own.flash_budget = ExploreOptions{}.flash_budget;
     try {
         AutoController r;
         r.own = generate_controller(lp, own);

@@ -381,7 +381,7 @@ bool choose_lattice(const GenerateOptions& opt, GenerateResult& r) {
         {{"CHOICE_KIND", lattice ? "lattice" : "tree"},
          {"CHOICE_OPTION", tables_name(opt.tables)},
          {"CHOICE_LIMIT", (limit == 0 ? std::string() : ", at most " + std::to_string(limit) + " operations") +
-                              (opt.flash_budget == 0 ? std::string()
+                              (r.info.flash_budget == 0 ? std::string()
                                                      : ", within " + std::to_string(opt.flash_budget) +
                                                            " bytes of flash: the fewer operations where both fit")},
          {"CHOICE_TREE", tree_figures},
@@ -411,7 +411,7 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
     r.info.formulation = opt.formulation;
     r.info.tables_option = tables_name(opt.tables);
     r.info.max_operations = opt.max_operations;
-    r.info.flash_budget = opt.flash_budget;
+    r.info.flash_budget = opt.tables == Tables::Auto ? opt.flash_budget : 0;  // what the choice saw
     r.info.formulation_hash = opt.formulation_hash;
     r.info.formulation_file = opt.formulation_file;
     const auto t0 = std::chrono::steady_clock::now();

@@ -153,9 +153,9 @@ expect 0 "^random +2000 +1[0-9]{3} +[0-9]{3} +0 +0 " -- "$empcc" verify "$partly
 # in the header either way; --no-symmetry keeps the full tables and is refused with a budget.
 expect 0 "Symmetry: none \(the problem is not odd" -- cat "$tmp/genpartly/crane_mpc.h"
 expect 0 "^symmetry +odd, u0\(-theta\) = -u0\(theta\): the tables cover theta\[1\] >= 0" -- \
-  "$empcc" generate "$di" -o "$tmp/gendi_sym" -q
+  "$empcc" generate "$di" -o "$tmp/gendi_sym" -q --tables tree
 expect 0 "^ \* Symmetry: the problem is odd" -- cat "$tmp/gendi_sym/crane_mpc.h"
-"$empcc" generate "$di" -o "$tmp/gendi_full" -q --no-symmetry > "$tmp/full.txt"
+"$empcc" generate "$di" -o "$tmp/gendi_full" -q --no-symmetry --tables tree > "$tmp/full.txt"
 # the facts from the config header's macros (MIRROR 0: no symmetry used; N_PLANES)
 n_planes() { sed -n 's/^#define CRANE_MPC_N_PLANES \([0-9]*\)$/\1/p' "$1/crane_mpc_config.h"; }
 grep -q "^#define CRANE_MPC_MIRROR 0 " "$tmp/gendi_full/crane_mpc_config.h" && ! grep -q "^symmetry" "$tmp/full.txt" &&
