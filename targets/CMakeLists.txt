@@ -44,16 +44,23 @@ function(empcc_vectors name ctl_files check_name)
   add_test(NAME ${check_name} COMMAND fw_check_vectors_${name})
 endfunction()
 
+# The controller name under test, generated (prefix fw) from config with --real real and
+# --tables tables into ${CMAKE_CURRENT_BINARY_DIR}/<name>/controller; ctl_files (the caller's)
+# its files.
+function(empcc_generate_fw name config real tables what)
+  set(ctl ${CMAKE_CURRENT_BINARY_DIR}/${name}/controller)
+  set(files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h ${ctl}/CMakeLists.txt)
+  add_custom_command(OUTPUT ${files}
+    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} --tables ${tables} -q
+    DEPENDS empcc ${config}
+    COMMENT "empcc generate fw (${real}, ${tables}) of ${name} for ${what}")
+  set(ctl_files ${files} PARENT_SCOPE)
+endfunction()
+
 # A controller generated from config with --real real and --tables tables, and its vectors
 # checked (test vectors_depth_<name>), without a firmware: these need no cross-compiler.
 function(empcc_vectors_config name config real tables)
-  set(ctl ${CMAKE_CURRENT_BINARY_DIR}/${name}/controller)
-  set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
-                ${ctl}/CMakeLists.txt)
-  add_custom_command(OUTPUT ${ctl_files}
-    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} --tables ${tables} -q
-    DEPENDS empcc ${config}
-    COMMENT "empcc generate fw (${real}, ${tables}) of ${name} for the vectors' check")
+  empcc_generate_fw(${name} ${config} ${real} ${tables} "the vectors' check")
   empcc_vectors(${name} "${ctl_files}" vectors_depth_${name})
 endfunction()
 
@@ -123,13 +130,7 @@ endfunction()
 # A controller under test: generated from config with --real real (float or q31) and --tables
 # tables (tree or lattice), its vectors, and its firmware for the targets named (m4f, m0plus).
 function(empcc_firmware_config name config real tables)
-  set(ctl ${CMAKE_CURRENT_BINARY_DIR}/${name}/controller)
-  set(ctl_files ${ctl}/fw_mpc.c ${ctl}/fw_mpc.h ${ctl}/fw_mpc_config.h ${ctl}/empcc_pwa.h
-                ${ctl}/CMakeLists.txt)
-  add_custom_command(OUTPUT ${ctl_files}
-    COMMAND $<TARGET_FILE:empcc> generate ${config} -o ${ctl} --prefix fw --real ${real} --tables ${tables} -q
-    DEPENDS empcc ${config}
-    COMMENT "empcc generate fw (${real}, ${tables}) of ${name} for the firmware tests")
+  empcc_generate_fw(${name} ${config} ${real} ${tables} "the firmware tests")
   empcc_firmware_inputs(${name} "${ctl_files}" ${ARGN})
 endfunction()
 

@@ -277,6 +277,20 @@ static struct found {
 } *deep; /* the points found */
 static unsigned n_deep;
 
+/* The stored plane p as a theta <= b in theta's units (q31: A x <= B with x_i = theta_i 2^f_i);
+ * returns b. */
+static double stored_plane(size_t p, double a[N])
+{
+    unsigned i;
+#if Q31
+    for (i = 0; i < N; ++i) a[i] = ldexp(65536.0 * T->planes[2 * (p * N + i)] + T->planes[2 * (p * N + i) + 1], frac[i]);
+    return (double)T->plane_b[p];
+#else
+    for (i = 0; i < N; ++i) a[i] = T->planes[p * (N + 1) + i];
+    return T->planes[p * (N + 1) + N];
+#endif
+}
+
 static unsigned bits(value x)
 {
     unsigned u;
@@ -316,14 +330,8 @@ static int find_deep(unsigned want)
         if (m != 0 && theta[m - 1] < 0) theta[m - 1] = -theta[m - 1];
         p = tries % (T->n_planes + 1);
         if (p < T->n_planes) { /* onto facet p: theta - (a theta - b) a, a a unit normal */
-            double a[N], b, s = 0;
-#if Q31
-            for (i = 0; i < N; ++i) a[i] = ldexp(65536.0 * T->planes[2 * (p * N + i)] + T->planes[2 * (p * N + i) + 1], frac[i]);
-            b = (double)T->plane_b[p];
-#else
-            for (i = 0; i < N; ++i) a[i] = T->planes[p * (N + 1) + i];
-            b = T->planes[p * (N + 1) + N];
-#endif
+            double a[N], s = 0;
+            const double b = stored_plane(p, a);
             {
                 double aa = 0;
                 for (i = 0; i < N; ++i) {
@@ -373,16 +381,10 @@ static void search_leaf(EMPCC_INDEX node, int side, unsigned depth)
 static void visit(EMPCC_INDEX node, unsigned depth)
 {
     const size_t p = empcc_node_plane(T->tree, node);
-    double a[N], b, norm = 0;
+    double a[N], norm = 0;
+    const double b = stored_plane(p, a);
     int side;
     unsigned i;
-#if Q31 /* A x <= B, x_i = theta_i 2^f_i */
-    for (i = 0; i < N; ++i) a[i] = ldexp(65536.0 * T->planes[2 * (p * N + i)] + T->planes[2 * (p * N + i) + 1], frac[i]);
-    b = (double)T->plane_b[p];
-#else
-    for (i = 0; i < N; ++i) a[i] = T->planes[p * (N + 1) + i];
-    b = T->planes[p * (N + 1) + N];
-#endif
     for (i = 0; i < N; ++i) norm += a[i] * a[i];
     norm = sqrt(norm);
     for (side = 0; side < 2; ++side) {
