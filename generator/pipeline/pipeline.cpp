@@ -289,7 +289,6 @@ std::size_t law_cap(const LoadedProblem& problem, const GenerateOptions& opt) {
 
 }  // namespace
 
-
 Tables parse_tables(const std::string& name) {
     for (Tables t : {Tables::Tree, Tables::Lattice, Tables::Auto})
         if (name == tables_name(t)) return t;
@@ -350,8 +349,9 @@ std::string figures(const TableBytes& b, const WorstCase& w) {
            std::to_string(w.operations()) + " operations per call";
 }
 
-// Which representation the files hold (opt.tables; auto: the smaller flash within
-// opt.max_operations, the tree on a tie), and the header's sentence saying so.
+// Which representation the files hold (opt.tables; auto: of those within opt.max_operations, the
+// one with fewer operations where both fit opt.flash_budget, else the smaller flash, the tree on
+// a tie), and the header's sentence saying so.
 bool choose_lattice(const GenerateOptions& opt, GenerateResult& r) {
     const std::size_t limit = opt.max_operations;
     const auto within = [&](const WorstCase& w) { return limit == 0 || w.operations() <= limit; };
@@ -364,10 +364,9 @@ bool choose_lattice(const GenerateOptions& opt, GenerateResult& r) {
         lattice = true;
     } else if (opt.tables == Tables::Auto && r.lattice_built) {
         const bool tree_ok = within(r.tree_worst), lattice_ok = within(r.lattice_worst);
-        const auto fits = [&](const TableBytes& b) { return opt.flash_budget == 0 || b.total() <= opt.flash_budget; };
         if (!tree_ok || !lattice_ok)
             lattice = lattice_ok;
-        else if (opt.flash_budget > 0 && fits(r.tree_bytes))  // both fit: the faster
+        else if (opt.flash_budget > 0 && r.tree_bytes.total() <= opt.flash_budget)  // both fit: the faster
             lattice = r.lattice_worst.operations() < r.tree_worst.operations();
         else
             lattice = r.lattice_bytes.total() < r.tree_bytes.total();
