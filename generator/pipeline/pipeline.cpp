@@ -324,7 +324,12 @@ void build_lattice_tables(const LoadedProblem& problem, const GenerateOptions& o
     // a term may exceed the first move by verify's double tolerance, no more (the header says so)
     r.info.lattice_tol = tol.verify_double;
     lo.cert_tol = tol.verify_double * us;
-    r.lattice = build_lattice(r.merged, lo, &r.lattice_stats);
+    try {
+        r.lattice = build_lattice(r.merged, lo, &r.lattice_stats);
+    } catch (const NumericalError& e) {  // an LP failed, or a region no term serves: the tree stays
+        r.lattice_refused = e.what();
+        return;
+    }
     if (r.lattice_stats.uncertified > 0) {
         char why[160];
         std::snprintf(why, sizeof why, "%zu of its terms could not be certified below the first move (gap up to %.3g)",
