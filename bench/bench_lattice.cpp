@@ -1,4 +1,4 @@
-// Prototype measurement for issue 35: the first-move law of a generated controller as a
+// Measurement (issue 35): the first-move law of a generated controller as a
 // lattice (max-min) of its laws (lookup/lattice.hpp) against the point-location tree the
 // pipeline builds, in table bytes (float tables) and worst-case operations per call.
 //

@@ -1,4 +1,4 @@
-// Prototype (issue 35): the first-move law as a lattice (max-min) of its distinct affine laws,
+// The first-move law as a lattice (max-min) of its distinct affine laws (generate --tables),
 //
 //   u0(theta) = max_k min_{j in I_k} l_j(theta),   theta in the feasible set K,
 //
