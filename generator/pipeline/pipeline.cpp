@@ -491,7 +491,6 @@ GenerateResult generate_controller(const LoadedProblem& problem, const GenerateO
                                              r.lattice.entries(), d);
     }
     r.emitted_lattice = choose_lattice(opt, r);
-    r.worst = r.emitted_lattice ? r.lattice_worst : r.tree_worst;
     if (opt.stage)
         opt.stage(r.emitted_lattice ? "emitting the lattice's " + std::to_string(r.lattice.terms.size()) + " terms and " +
                                           std::to_string(r.lattice.laws_used()) + " laws as C"

@@ -142,7 +142,6 @@ struct GenerateResult {
     WorstCase tree_worst, lattice_worst;
     bool emitted_lattice = false;
     TableBytes bytes;  // the emitted one's
-    WorstCase worst;   // the emitted one's
     std::vector<GeneratedFile> files;  // to be written with write_files
 };
 
