@@ -277,7 +277,8 @@ static inline int empcc_below(const struct empcc_pwa *t, size_t p, const EMPCC_R
     EMPCC_REAL m;
     unsigned i;
     if (s > t->plane_tol) return 0;
-    if (s < -t->plane_tol || t->plane_residues == NULL) return s <= 0;
+    if (s < -t->plane_tol) return 1;
+    if (t->plane_residues == NULL) return s <= 0;
     /* within the bound over the box: the bound at this theta, often several times smaller */
     m = h[EMPCC_N_THETA] < 0 ? -h[EMPCC_N_THETA] : h[EMPCC_N_THETA];
     for (i = 0; i < EMPCC_N_THETA; ++i) {
