@@ -10,7 +10,9 @@ case "$mode" in main|test) ;; *) echo "usage: $0 main|test" >&2; exit 1 ;; esac
 packages=(cmake make g++ pkg-config
           libeigen3-dev coinor-libipopt-dev libcgal-dev libgmp-dev libmpfr-dev
           libglpk-dev libboost-dev catch2 nlohmann-json3-dev libcli11-dev libjemalloc-dev
-          clang libclang-rt-14-dev gnuplot-nox gcc-arm-none-eabi qemu-system-arm)
+          clang libclang-rt-14-dev gnuplot-nox gcc-arm-none-eabi qemu-system-arm
+          lld wasi-libc libc++-14-dev-wasm32 libc++abi-14-dev-wasm32 libclang-rt-14-dev-wasm32
+          nodejs chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

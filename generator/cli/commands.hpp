@@ -18,6 +18,7 @@ Command add_plot(CLI::App& app);
 Command add_simulate(CLI::App& app);
 Command add_verify(CLI::App& app);
 Command add_explore(CLI::App& app);
+Command add_console(CLI::App& app);
 
 struct GenerateCliOptions {
     std::string output, prefix = "crane", real = "float", partition;

@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
         "Exit codes: 0 ok, 1 usage error (a bad command line or option value), 2 bad input file, 3 numerical failure.");
     const std::vector<Command> commands = {add_check(app),    add_qp(app),       add_alpha(app),
                                            add_solve(app),    add_generate(app), add_plot(app),
-                                           add_simulate(app), add_verify(app),   add_explore(app)};
+                                           add_simulate(app), add_verify(app),   add_explore(app),
+                                           add_console(app)};
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -11,16 +11,6 @@
 
 namespace empcc {
 
-Plant linear_plant(const LinearModel& m) {
-    return {[m](const Vec4& x, double u) -> Vec4 { return m.A * x + m.B * u; },
-            [m](const Vec4& x) -> Vec4 { return m.C * x; }};
-}
-
-Plant nonlinear_plant(const CraneParams& p) {
-    return {[p](const Vec4& x, double u) { return nonlinear_rhs(p, x, u); },
-            [p](const Vec4& x) { return nonlinear_outputs(p, x); }};
-}
-
 Controller online_mpc(const MpQP& qp) {
     return [qp](const Eigen::Vector4d& theta) { return solve_reference_qp(qp, theta).U(0); };
 }
@@ -77,10 +67,6 @@ Controller online_mpc_fast(const MpQP& qp) {
     };
 }
 
-Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h) {
-    return rk4([&](double, const Vec4& xi) { return plant.rhs(xi, u); }, 0.0, x, h);
-}
-
 Trajectory simulate(const Plant& plant, const Controller& controller, const Reference& w1, const Vec4& x0,
                     const SimSettings& s) {
     return simulate([&plant](double, const Vec4& x, double u, double h) { return rk4_step(plant, x, u, h); },
@@ -105,22 +91,22 @@ Trajectory simulate(const PlantStep& step, const RopeController& controller, con
 
     Trajectory tr;
     tr.substeps = static_cast<int>(substeps);
-    Vec4 x = x0;
+    SampledLoop loop(step, x0, substeps, s.dt);
     double u = 0, w = 0;
-    for (long i = 0; i <= n; ++i) {
-        const double t = static_cast<double>(i) * s.dt;
-        const RopeMotion r = rope ? rope(t) : RopeMotion{std::numeric_limits<double>::quiet_NaN(), 0, 0};
-        if (i % substeps == 0 && i < n) {  // sample, then hold u (ZOH) for one period
-            w = w1(t);
-            u = controller(Eigen::Vector4d(x(1), x(2), x(3), w), r.l);
-        }
+    const auto record = [&](double t, const Vec4& x) {
         tr.t.push_back(t);
         tr.x.push_back(x);
         tr.u.push_back(u);
         tr.w1.push_back(w);
-        if (rope) tr.rope.push_back(r);
-        if (i < n) x = step(t, x, u, s.dt);
+        if (rope) tr.rope.push_back(rope(t));
+    };
+    while (loop.i < n) {  // sample, then hold u (ZOH) for one period
+        const double t = loop.t();
+        w = w1(t);
+        u = controller(loop.theta(w), rope ? rope(t).l : std::numeric_limits<double>::quiet_NaN());
+        loop.hold(u, std::min(substeps, n - loop.i), record);
     }
+    record(loop.t(), loop.x);  // the last entries repeat the final sample
     return tr;
 }
 

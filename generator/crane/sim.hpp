@@ -7,6 +7,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace empcc {
@@ -81,6 +82,31 @@ Vec4 rk4_step(const Plant& plant, const Vec4& x, double u, double h);
 
 // x(t + h) from x(t) with u held over the step: how simulate advances a plant.
 using PlantStep = std::function<Vec4(double t, const Vec4& x, double u, double h)>;
+
+// The sampling loop of simulate(), one period at a time, so that another driver (the browser
+// console's plant, targets/wasm/plant.cpp) runs the very same steps: sub-step i at t = i dt, a
+// sample every `substeps` sub-steps. No exceptions: it is also compiled to WebAssembly.
+struct SampledLoop {
+    PlantStep step;
+    Vec4 x;
+    long substeps = 1;
+    double dt = 1e-3;
+    long i = 0;  // the current sub-step
+
+    SampledLoop(PlantStep s, const Vec4& x0, long k, double h) : step(std::move(s)), x(x0), substeps(k), dt(h) {}
+    double t() const { return static_cast<double>(i) * dt; }
+    // theta = (x1, x2, x3, w1) of section III at the current sample.
+    Eigen::Vector4d theta(double w) const { return Eigen::Vector4d(x(1), x(2), x(3), w); }
+    // u held over `steps` sub-steps (a period but at a run's end): row(t, x) at each before it.
+    template <class Row>
+    void hold(double u, long steps, Row&& row) {
+        for (long j = 0; j < steps; ++j, ++i) {
+            const double ti = t();
+            row(ti, x);
+            x = step(ti, x, u, dt);
+        }
+    }
+};
 
 // The rope at time t (a hoist drive's plan).
 using RopeAt = std::function<RopeMotion(double t)>;

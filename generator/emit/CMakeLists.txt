@@ -1,7 +1,7 @@
 # templates/ and runtime_c/ become string literals in the library (embedded_files.hpp): the
 # generator binary carries the one copy of them.
 set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.in templates/example_main.c.in
-    templates/CMakeLists.txt.in templates/host_shim.c.in templates/host_runner.c runtime_c/empcc_pwa.h
+    templates/CMakeLists.txt.in templates/host_shim.c.in templates/console_shim.c.in templates/host_runner.c runtime_c/empcc_pwa.h
     templates/family_mpc.h.in templates/family_mpc.c.in templates/family_mpc_config.h.in templates/family_select.c.in
     templates/family_blend.c.in templates/family_example_main.c.in templates/family_CMakeLists.txt.in
     templates/host_family_shim.c.in templates/doc/family_member_line.in templates/doc/family_select.in
@@ -19,7 +19,8 @@ set(EMPCC_EMBEDDED templates/mpc.h.in templates/mpc.c.in templates/mpc_config.h.
     templates/doc/formulation_own_too_large_because.in templates/doc/formulation_marker.in
     templates/doc/parameter_line.in templates/doc/code_target_line.in templates/doc/stack_line.in
     templates/doc/stack_line_of_real.in templates/doc/tree_table.in templates/doc/terms_table.in
-    templates/doc/tables_tree.in templates/doc/tables_lattice.in templates/doc/tables_choice.in templates/doc/config_tree.in templates/doc/config_lattice.in)
+    templates/doc/tables_tree.in templates/doc/tables_lattice.in templates/doc/tables_choice.in templates/doc/config_tree.in templates/doc/config_lattice.in
+    templates/console/index.html templates/console/console.js templates/console/console.css)
 set(embedded "// Written by CMake from templates/ and runtime_c/: do not edit.\n#include \"emit/embedded_files.hpp\"\n")
 string(APPEND embedded "#include \"core/error.hpp\"\n#include <map>\nnamespace empcc {\n")
 string(APPEND embedded "const std::string& embedded_file(const std::string& path) {\n")

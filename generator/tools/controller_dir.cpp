@@ -255,4 +255,65 @@ std::string object_problem(const std::string& o, const ObjectSymbols& allowed) {
     return {};
 }
 
+namespace {
+
+// A reader of a module's bytes: LEB128 integers and names, false once past the end.
+struct WasmReader {
+    const std::string& b;
+    std::size_t at = 0, end = 0;
+    bool ok = true;
+
+    unsigned char byte() {
+        if (at >= end) return ok = false, 0;
+        return static_cast<unsigned char>(b[at++]);
+    }
+    std::uint64_t leb() {
+        std::uint64_t v = 0;
+        for (int shift = 0; ok && shift < 35; shift += 7) {
+            const unsigned char c = byte();
+            v |= static_cast<std::uint64_t>(c & 0x7f) << shift;
+            if (!(c & 0x80)) return v;
+        }
+        return ok = false, 0;
+    }
+    std::string name() {
+        const std::uint64_t n = leb();
+        if (!ok || n > end - at) return ok = false, std::string();
+        std::string s = b.substr(at, n);
+        at += n;
+        return s;
+    }
+};
+
+}  // namespace
+
+std::string wasm_problem(const std::string& module, const std::set<std::string>& exports) {
+    static const std::string magic("\0asm\1\0\0\0", 8);
+    if (module.compare(0, 8, magic) != 0) return "no WebAssembly version 1 header";
+    WasmReader r{module, 8, module.size()};
+    std::set<std::string> found;
+    while (r.ok && r.at < module.size()) {
+        const unsigned id = r.byte();
+        const std::uint64_t size = r.leb();
+        if (!r.ok || size > module.size() - r.at) return "a section running past the end of the module";
+        WasmReader sec{module, r.at, r.at + size};
+        r.at += size;
+        if (id == 2 && sec.leb() != 0) return "imports";
+        if (id != 7) continue;
+        for (std::uint64_t n = sec.leb(), k = 0; sec.ok && k < n; ++k) {
+            const std::string name = sec.name();
+            sec.byte();
+            sec.leb();
+            if (!found.insert(name).second) return "the export '" + shown_text(name) + "' twice";
+        }
+        if (!sec.ok) return "an export section running past its end";
+    }
+    if (!r.ok) return "a section running past the end of the module";
+    for (const std::string& e : found)
+        if (!exports.count(e)) return "the export '" + shown_text(e) + "'";
+    for (const std::string& e : exports)
+        if (!found.count(e)) return "no export '" + e + "'";
+    return "";
+}
+
 }  // namespace empcc

@@ -65,4 +65,10 @@ ObjectSymbols member_symbols(const std::string& member);
 // object_problem with these symbols.
 std::string object_problem(const std::string& object, const ObjectSymbols& allowed);
 
+// Why a WebAssembly module compiled from a controller (empcc console) cannot go into the page, ""
+// if it can: not a version 1 module, a section running past the end, any import (the emitted C
+// needs nothing from its host, so an import is something the C was made to ask for), or exports
+// other than exactly `exports` (by name).
+std::string wasm_problem(const std::string& module, const std::set<std::string>& exports);
+
 }  // namespace empcc

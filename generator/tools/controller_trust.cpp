@@ -17,14 +17,14 @@ NativeController load_controller_of(const std::string& file, const std::string& 
     return c;
 }
 
-namespace {
-
-// The formulation file c's manifest lists, from the bytes the manifest check read.
 LoadedProblem listed_formulation(const NativeController& c) {
     const std::string& f = c.formulation_file();
+    if (f.empty()) throw InputError(c.prefix() + ": the controller lists no reduced formulation");
     const std::string& text = c.files().at(std::filesystem::path(f).filename().string());
     return crane_problem(f, parse_crane_problem(text, f));
 }
+
+namespace {
 
 void require_kept(const CraneProblem& full, const std::string& full_name, const LoadedProblem& reduced,
                   const std::string& what) {

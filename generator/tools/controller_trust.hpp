@@ -21,6 +21,10 @@ NativeController load_controller_of(const std::string& file, const std::string& 
 std::optional<LoadedProblem> controller_formulation(const NativeController& c, const LoadedProblem& full,
                                                     const std::string& what);
 
+// The reduced formulation c's manifest lists (the bytes its check read), parsed; InputError if it
+// lists none or it does not parse. Not checked against any input file (controller_formulation).
+LoadedProblem listed_formulation(const NativeController& c);
+
 // A controller with the problem its tables solve.
 struct TrustedController {
     NativeController controller;

@@ -43,6 +43,16 @@ struct LoadedMember {
     Eigen::VectorXd box_lo, box_hi;
 };
 
+class NativeController;
+
+// c compiled to WebAssembly for the browser console (empcc console): the files its manifest
+// check read (never the directory again), <prefix>_mpc.c with templates/host_shim.c.in and
+// templates/console_shim.c.in, by $EMPCC_WASM_CC (else clang) --target=wasm32 -std=c99 -O2
+// -ffp-contract=off -ffreestanding -nostdlib (the host build's arithmetic, no library): the
+// module's bytes. InputError naming what when it does not compile, or when the module imports
+// anything or exports other than memory, console_io and console_eval (wasm_problem).
+std::string wasm_controller(const NativeController& c, const std::string& what);
+
 class NativeController {
   public:
     // The controller in DIR (the only *_mpc_config.h names the prefix):

@@ -136,16 +136,19 @@ SimulationSetup prepare_simulation(const SimulationInputs& inputs) {
     return s;
 }
 
+void load_explicit(const SimulationSetup& setup, Simulation& sim, const std::string& explicit_dir,
+                   const std::string& what) {
+    TrustedController t = load_controller_for(load_problem(setup.inputs.file), explicit_dir, what);
+    sim.native = std::move(t.controller);
+    if (t.formulation) {
+        const double a = solve_alpha(release_problem(t.formulation->crane), t.formulation->crane.dx_max).alpha;
+        sim.reduced = ReducedFormulation{std::move(*t.formulation), a};
+    }
+}
+
 Simulation run_simulation(const SimulationSetup& setup, const std::string& explicit_dir, const std::string& what) {
     Simulation sim;
-    if (setup.wants_explicit()) {
-        TrustedController t = load_controller_for(load_problem(setup.inputs.file), explicit_dir, what);
-        sim.native = std::move(t.controller);
-        if (t.formulation) {
-            const double a = solve_alpha(release_problem(t.formulation->crane), t.formulation->crane.dx_max).alpha;
-            sim.reduced = ReducedFormulation{std::move(*t.formulation), a};
-        }
-    }
+    if (setup.wants_explicit()) load_explicit(setup, sim, explicit_dir, what);
     for (const char* n : {"mpc", "mpc_fixed", "mpc_reduced"})
         sim.infeasible[n] = std::make_shared<std::atomic<long>>(0);
     const std::vector<ControllerSpec> specs = controller_specs(setup, sim);

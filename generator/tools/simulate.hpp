@@ -87,6 +87,11 @@ struct Simulation {
     double seconds = 0;  // of the runs
 };
 
+// The explicit controller into sim (native, and reduced with its alpha when the tables solve a
+// reduced formulation), refused unless it was generated from the setup's file.
+void load_explicit(const SimulationSetup& setup, Simulation& sim, const std::string& explicit_dir,
+                   const std::string& what);
+
 // The runs; explicit_dir: the generated controller (with explicit), refused unless it was
 // generated from the setup's file (what names it in messages). The online MPC rows solve by
 // the KKT-checked dual QP (online_mpc_fast, the same first move to ~1e-9 u_max): the exact QP
