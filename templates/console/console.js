@@ -68,6 +68,8 @@
       instantiate('plant.wasm', D.plant_wasm, ['memory', 'plant_io', 'plant_rows', 'plant_reset', 'plant_theta',
         'plant_hold', 'plant_final_row', 'zv_reset', 'zv_force']),
     ]);
+    // A WASI reactor (clang's wasm32-wasi) runs its static constructors in _initialize, once.
+    for (const m of [C, P]) if (typeof m._initialize === 'function') m._initialize();
     S = D.substeps; dt = D.dt; Ts = D.Ts;
     cio = view(C.memory, C.console_io(), 8);
     pio = view(P.memory, P.plant_io(), 16);
@@ -393,7 +395,7 @@
 
   function die(e) {
     fatal = e;
-    paused = true;
+    setPaused(true);
     const p = $('error');
     p.textContent = 'The console stopped: ' + (e && e.message ? e.message : String(e));
     p.hidden = false;
@@ -401,8 +403,9 @@
 
   function showInfo() {
     $('info').textContent = D.prefix + ' controller (' + D.real + ', ' + D.representation + ') from ' + D.controller_dir +
-      ' for ' + D.crane_file + ' · Ts ' + D.Ts * 1000 + ' ms · alpha ' + D.alpha + ' m/s · dx_max ' + D.dx_max +
-      ' m · wasm ' + D.controller_wasm_bytes + ' B (flash ' + D.controller_flash_bytes + ' B) · hold ArrowRight / ArrowLeft or the buttons';
+      ' for ' + D.crane_file + ' · Ts ' + D.Ts * 1000 + ' ms · alpha ' + +D.alpha.toPrecision(6) + ' m/s · dx_max ' + D.dx_max +
+      ' m · controller.wasm ' + D.controller_wasm_bytes + ' B' +
+      (D.controller_flash_bytes ? ' (flash ' + D.controller_flash_bytes + ' B)' : '') + ' · hold ArrowRight / ArrowLeft or the buttons';
   }
 
   function buildStatus() {
@@ -507,9 +510,10 @@
     }
     const fin = xs.filter(Number.isFinite), lo = Math.min(...fin), hi = Math.max(...fin);
     // True geometry: one scale for both axes, the rope fitting the height, everything the width.
-    const scale = Math.min((h - railY - 34) / l, (w - 120) / Math.max(hi - lo, 1e-9));
+    const scale = Math.min((h - railY - 70) / l, (w - 120) / Math.max(hi - lo, 1e-9));  // room below for the marks' labels
     const half = w / 2 / scale, mid = (lo + hi) / 2;
-    cam = cam === null || !Number.isFinite(cam) ? mid : cam + 0.15 * (mid - cam);
+    // eased while live; in virtual time (paused, jumps of many samples) straight to the cranes
+    cam = paused || cam === null || !Number.isFinite(cam) ? mid : cam + 0.15 * (mid - cam);
     cam = Math.min(Math.max(cam, hi - half + 60 / scale), lo + half - 60 / scale);
     const sx = (x) => w / 2 + (x - cam) * scale;
 
@@ -532,8 +536,8 @@
         ctx.fillText(label, sx(x) + (sm.d > 0 ? 4 : -4), y);
       };
       mark(sm.yRel, '#999', [2, 3], 'release', h - 8);
+      mark(sz.settled ? sz.settled.y : sz.yFar, '#aaa', [3, 3], 'ZV stop', h - 50);
       mark(bound, COLOR.lim, [6, 4], 'bound (dx_max)', h - 36);
-      mark(sz.yFar, '#aaa', [3, 3], 'ZV stop', h - 50);
       mark(sm.settled ? sm.settled.y : sm.yFar, COLOR.stop, [], 'MPC stop', h - 22);
     }
 

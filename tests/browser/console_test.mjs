@@ -3,14 +3,14 @@
 // headless Chromium (playwright-core drives it; no browser download), plays operator scripts in
 // virtual time with key presses, and requires the browser's trace to equal `empcc simulate
 // --events` on the same script digit for digit; then the jog buttons (mouse, touch), the status
-// display, saving and replaying a script, real-time stepping, and a screenshot.
+// display, saving and replaying a script, real-time stepping, a screenshot, and that a controller
+// directory failing its manifest gets no page.
 //
 //   node console_test.mjs --site SITE --empcc EMPCC --crane CRANE.json --controller CTRL_DIR
 //        --work TMPDIR [--plant ERRORS.json] [--screenshot out.png]
 //
 // --plant: the crane file of the spec's parameter errors; the run with the page's errors switch on
 // is then compared with `simulate --plant` too. Prints PASS/FAIL per check; exit 1 on any failure.
-import { chromium } from 'playwright-core';
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -65,11 +65,18 @@ if (opt.plant) {
 }
 const COLUMNS = ['t', 'x', 'xdot', 'theta', 'thetadot', 'u', 'w1', 'payload_position', 'payload_velocity'];
 
+const { chromium } = await import('playwright-core').catch((e) => {
+  console.log('FAIL playwright-core is not installed: run (cd tests/browser && npm ci) [' + e.message + ']');
+  process.exit(1);
+});
 const browser = await chromium.launch({
   executablePath: opt.chromium,
   // No network here: without these Chromium tries to reach its services.
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
     '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+}).catch((e) => {
+  console.log('FAIL Chromium (' + opt.chromium + ') did not start: ' + e.message);
+  process.exit(1);
 });
 let exitCode = 1;
 try {
@@ -104,10 +111,10 @@ async function main() {
   const cfg = await page.evaluate(() => {
     const d = window.EMPCC_CONSOLE;
     return { Ts: d.Ts, dt: d.dt, substeps: d.substeps, alpha: d.alpha, zv_alpha: d.zv_alpha, prefix: d.prefix,
-      real: d.real, names: d.status_names, wasm: d.controller_wasm_bytes, flash: d.controller_flash_bytes };
+      real: d.real, names: d.status_names, wasm: d.controller_wasm_bytes, plantBytes: d.plant_wasm_bytes };
   });
   console.log('  controller: ' + cfg.prefix + ', ' + cfg.real + ', Ts = ' + cfg.Ts + ' s, alpha = ' + cfg.alpha +
-    ' m/s; controller.wasm ' + cfg.wasm + ' B, flash ' + cfg.flash + ' B');
+    ' m/s; controller.wasm ' + cfg.wasm + ' B, plant.wasm ' + cfg.plantBytes + ' B');
   const sampleOf = (t) => Math.round(t / cfg.Ts);
   const timeOf = (k) => (k * cfg.substeps) * cfg.dt;  // the page's and simulate's sample time
   const nextFrame = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
@@ -268,6 +275,22 @@ async function main() {
   check('real time: stepping within half a 16.7 ms frame', g.meanMs < half && g.p95Ms < half,
     'mean ' + g.meanMs.toFixed(3) + ' ms, p95 ' + g.p95Ms.toFixed(3) + ' ms (< ' + half.toFixed(2) + ' ms)');
 
+  // 9. building the page from a controller directory that fails its manifest is refused
+  const tampered = path.join(work, 'tampered'), refused = path.join(work, 'refused_site');
+  fs.rmSync(tampered, { recursive: true, force: true });
+  fs.rmSync(refused, { recursive: true, force: true });
+  fs.cpSync(opt.controller, tampered, { recursive: true });
+  fs.appendFileSync(path.join(tampered, cfg.prefix + '_mpc.c'), '/* edited after generation */\n');
+  let code = 0, stderr = '';
+  try {
+    execFileSync(opt.empcc, ['console', tampered, '-o', refused, '--crane', opt.crane, '-q'], { stdio: ['ignore', 'ignore', 'pipe'], timeout: 120000 });
+  } catch (e) {
+    code = e.status;
+    stderr = String(e.stderr || '').trim();
+  }
+  check('empcc console refuses a controller directory that fails its manifest', code === 2 &&
+    !fs.existsSync(path.join(refused, 'index.html')), 'exit ' + code + ': ' + stderr);
+
   check('no script error on the page', pageErrors.length === 0, pageErrors.slice(0, 3).join(' | '));
   check('nothing requested from outside the file system', foreign.length === 0, foreign.slice(0, 3).join(' '));
 }
@@ -284,14 +307,26 @@ function compareTrace(name, rows, csvFile) {
   for (let r = 0; r < Math.min(rows.length, csv.length); ++r) {
     for (let c = 0; c < 9; ++c) {
       const v = rows[r][c], s = csv[r][c];
-      const same = c === 0 ? v.toFixed(6) === s : Number(v.toPrecision(9)) === parseFloat(s) ||
-        (Number.isNaN(v) && Number.isNaN(parseFloat(s)));
+      const same = c === 0 ? v.toFixed(6) === s : g9(v) === parseFloat(s) || (Number.isNaN(v) && Number.isNaN(parseFloat(s)));
       if (!same && nbad++ < 5) bad.push('row ' + r + ' (t = ' + csv[r][0] + ' s) ' + COLUMNS[c] + ': browser ' + v + ', csv ' + s);
     }
   }
   const ok = rows.length === csv.length && nbad === 0;
   check(name, ok, rows.length + ' browser rows, ' + csv.length + ' CSV rows' +
     (nbad ? '; ' + nbad + ' values differ, first: ' + bad.join('; ') : ''));
+}
+
+// v as printf("%.9g") rounds it: to 9 significant digits, an exact tie to even. (toPrecision(9)
+// rounds a tie up: 2^-13 = 0.0001220703125 is 0.000122070313 there, 0.000122070312 in the CSV.)
+// 100 digits of v hold any tie exactly: a tie ends at the 10th.
+function g9(v) {
+  if (!Number.isFinite(v) || v === 0) return v;
+  const [, int, frac, exp] = /^(\d)\.(\d+)e([+-]\d+)$/.exec(Math.abs(v).toExponential(99));
+  const digits = int + frac, rest = digits.slice(9);
+  let kept = Number(digits.slice(0, 9));
+  const tie = rest[0] === '5' && !/[1-9]/.test(rest.slice(1));
+  if (rest[0] > '5' || (rest[0] === '5' && !tie) || (tie && kept % 2 === 1)) ++kept;
+  return Math.sign(v) * Number(kept + 'e' + (Number(exp) - 8));
 }
 
 function sameNumbers(a, b) {
