@@ -111,10 +111,12 @@ async function main() {
   const cfg = await page.evaluate(() => {
     const d = window.EMPCC_CONSOLE;
     return { Ts: d.Ts, dt: d.dt, substeps: d.substeps, alpha: d.alpha, zv_alpha: d.zv_alpha, prefix: d.prefix,
-      real: d.real, names: d.status_names, wasm: d.controller_wasm_bytes, plantBytes: d.plant_wasm_bytes };
+      real: d.real, names: d.status_names, wasm: d.controller_wasm_bytes, plantBytes: d.plant_wasm_bytes, flash: d.controller_flash_bytes };
   });
   console.log('  controller: ' + cfg.prefix + ', ' + cfg.real + ', Ts = ' + cfg.Ts + ' s, alpha = ' + cfg.alpha +
     ' m/s; controller.wasm ' + cfg.wasm + ' B, plant.wasm ' + cfg.plantBytes + ' B');
+  if (cfg.flash) check('controller.wasm within 2x the emitted C\'s flash', cfg.wasm <= 2 * cfg.flash, cfg.wasm + ' B vs ' + cfg.flash + ' B');
+  else console.log('  (controller.wasm against the flash not checked: console_data.js has no controller_flash_bytes)');
   const sampleOf = (t) => Math.round(t / cfg.Ts);
   const timeOf = (k) => (k * cfg.substeps) * cfg.dt;  // the page's and simulate's sample time
   const nextFrame = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
@@ -244,6 +246,20 @@ async function main() {
   await advance(10);
   s = await lastRows(page, '#btn-backward');
   check('BACKWARD touch released: w1 = 0', s.w === 0 && s.script.events.at(-1).button === 'release', JSON.stringify(s.script.events.slice(4)));
+
+  // 4b. the switches: clicking them resets the run with the errors plant and the swinging load
+  await page.evaluate(() => window.empcc.reset({ errors: false, sway0: 0 }));
+  await page.click('#sw-errors');
+  await page.click('#sw-sway');
+  const bySwitch = await page.evaluate(() => { window.empcc.advance(200); return { trace: window.empcc.trace(), script: window.empcc.script() }; });
+  const byApi = await page.evaluate(() => {
+    const run = (o) => { window.empcc.reset(o); window.empcc.advance(200); return window.empcc.trace(); };
+    return { errors: run({ errors: true, sway0: 0.05 }), nominal: run({ errors: false, sway0: 0.05 }) };
+  });
+  check('the switches: errors plant and swinging load, the run reset', sameNumbers(bySwitch.trace, byApi.errors) &&
+    !sameNumbers(bySwitch.trace, byApi.nominal) && bySwitch.script.initial_sway === 0.05 && bySwitch.trace.mpc[0][0] === 0,
+    'sway at t = 0: ' + bySwitch.trace.mpc[0][3] + ' rad, script ' + JSON.stringify(bySwitch.script));
+  await page.evaluate(() => window.empcc.reset({ errors: false, sway0: 0 }));
 
   // 8. screenshot mid-run: the paper's jog, 2 s after the release, stopping marks and traces drawn
   if (opt.screenshot) {
