@@ -51,6 +51,10 @@ echo "== empcc verify examples/paper_crane.json build/paper_crane"
 build/empcc verify examples/paper_crane.json build/paper_crane -q
 echo "== empcc simulate examples/paper_crane.json --explicit build/paper_crane -o build/sim_exact"
 build/empcc simulate examples/paper_crane.json --explicit build/paper_crane -o build/sim_exact
+# The operator's seat: the same controller in a browser page next to the figures (open
+# build/sim_exact/console/index.html; the arrow keys jog).
+echo "== empcc console build/paper_crane -o build/sim_exact/console --crane examples/paper_crane.json"
+build/empcc console build/paper_crane -o build/sim_exact/console --crane examples/paper_crane.json
 echo "== empcc simulate examples/paper_crane.json --plant examples/paper_crane_errors.json --explicit build/paper_crane -o build/sim_errors"
 build/empcc simulate examples/paper_crane.json --plant examples/paper_crane_errors.json --explicit build/paper_crane -o build/sim_errors
 echo "== empcc plot build/paper_crane/crane_formulation.json -o build/slice_paper_crane.png"

@@ -14,6 +14,16 @@
 #include <utility>
 
 namespace empcc {
+
+CraneParams with_table_i_errors(const CraneParams& p) {
+    CraneParams e = p;
+    e.mC *= 45.0 / 38.0;
+    e.mp *= 1.2;
+    e.l *= 1.3 / 1.5;
+    e.Cc *= 1.25;
+    e.Cp = p.Cp > 0 ? 2 * p.Cp : 0.1 * p.l / 1.5;
+    return e;
+}
 namespace {
 
 using namespace field;

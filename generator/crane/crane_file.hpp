@@ -20,6 +20,11 @@ struct CraneParams {
     double g = 0;  // gravity [m/s^2]
 };
 
+// p with the spec's Table I parameter errors as relative factors (mC x 45/38, mp x 1.2,
+// l x 1.3/1.5, Cc x 1.25, Cp x 2; g unchanged; a frictionless Cp gets 0.1 N m s/rad x (l / 1.5)):
+// the perturbed plant of section V for any crane.
+CraneParams with_table_i_errors(const CraneParams& p);
+
 // The undamped pendulum period of the linear model, 2 pi sqrt(l mC / (g (mC + mp))) [s].
 double pendulum_period(const CraneParams& c);
 

@@ -29,13 +29,7 @@ std::vector<NamedScript> builtin_scripts(const CraneProblem& pb) {
 }
 
 std::vector<NamedPlant> fidelity_plants(const CraneProblem& pb) {
-    CraneParams e = pb.crane;
-    e.mC *= 45.0 / 38.0;
-    e.mp *= 1.2;
-    e.l *= 1.3 / 1.5;
-    e.Cc *= 1.25;
-    e.Cp = pb.crane.Cp > 0 ? 2 * pb.crane.Cp : 0.1 * pb.crane.l / 1.5;
-    return {{"nominal", pb.crane}, {"errors", e}};
+    return {{"nominal", pb.crane}, {"errors", with_table_i_errors(pb.crane)}};
 }
 
 }  // namespace empcc

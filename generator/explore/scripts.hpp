@@ -19,9 +19,7 @@ struct NamedPlant {
     CraneParams crane;
 };
 
-// The nominal crane and the crane with the paper's Table I errors as relative factors
-// (mC x 45/38, mp x 1.2, l x 1.3/1.5, Cc x 1.25, Cp x 2; g unchanged; a frictionless Cp gets
-// 0.1 N m s/rad x (l / 1.5)).
+// The nominal crane and the crane with the paper's Table I errors (with_table_i_errors).
 std::vector<NamedPlant> fidelity_plants(const CraneProblem& pb);
 
 }  // namespace empcc

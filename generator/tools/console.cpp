@@ -5,7 +5,6 @@
 #include "core/text.hpp"
 #include "emit/embedded_files.hpp"
 #include "tools/controller_dir.hpp"
-#include "explore/scripts.hpp"
 #include "tools/controller_trust.hpp"
 #include "tools/simulate.hpp"
 
@@ -127,7 +126,7 @@ ConsoleSite build_console(const ConsoleInputs& in) {
          {{"u_min", pb.limits.u_min}, {"u_max", pb.limits.u_max}, {"xdot_min", pb.limits.xdot_min},
           {"xdot_max", pb.limits.xdot_max}}},
         {"crane", crane_json(pb.crane)},
-        {"crane_errors", crane_json(fidelity_plants(pb)[1].crane)},
+        {"crane_errors", crane_json(with_table_i_errors(pb.crane))},
         {"zv",
          {{"Cc", loop.Cc}, {"mass", loop.mass}, {"tau", loop.tau}, {"u_min", loop.limits.u_min},
           {"u_max", loop.limits.u_max}, {"xdot_min", loop.limits.xdot_min}, {"xdot_max", loop.limits.xdot_max},

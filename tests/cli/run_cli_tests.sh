@@ -267,8 +267,13 @@ grep -q "^#define CRANE_MPC_CODE_BYTES_CORTEX_M4F [0-9]" "$tmp/boxed_m0/crane_mp
 # A script's initial sway: range-checked, naming the field.
 printf '{"scripts": [{"name": "swing", "t_end": 5, "initial_sway": 0.9, "events": [{"t": 1, "button": "forward"}]}]}' > "$tmp/swing.json"
 expect 2 "scripts\[0\].initial_sway = 0.9: must be within \[-0.5, 0.5\] rad" -- "$empcc" explore "$rig" -o "$tmp/swingx" --scripts "$tmp/swing.json" -q
+# console: a reduced formulation's directory stands for its crane; the page's data names it.
+expect 0 "^written +.*siterig/index.html" -- "$empcc" console "$tmp/genrig" -o "$tmp/siterig" -q
+expect 0 "\"crane_file\": \".*crane_formulation.json\"" -- cat "$tmp/siterig/console_data.js"
 sed -i 's/"dx_max": 0.1/"dx_max": 0.11/' "$tmp/genrig/crane_formulation.json"
 expect 2 "crane_formulation.json differs from empcc_manifest.txt" -- "$empcc" verify "$rig" "$tmp/genrig" --samples 500 -q
+expect 2 "crane_formulation.json differs from empcc_manifest.txt" -- "$empcc" console "$tmp/genrig" -o "$tmp/siterig2" -q
+[ ! -e "$tmp/siterig2" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused console left output"; }
 
 # Hostile input: option values past their bounds, JSON nested 80,000 deep, a key twice, a NUL
 # byte with garbage after it; the emitted C refuses -ffast-math (NaN checks would be folded away).
@@ -329,6 +334,23 @@ cp -r "$tmp/gen1" "$tmp/cut"
 grep CMakeLists.txt "$tmp/gen1/empcc_manifest.txt" > "$tmp/cut/empcc_manifest.txt"
 sed -i 's/150.0f/200.0f/g' "$tmp/cut/crane_mpc.c" "$tmp/cut/crane_mpc_config.h"
 expect 2 "cut: empcc_manifest.txt does not list crane_mpc.h" -- "$empcc" simulate "$small" --controller explicit --explicit "$tmp/cut" -o "$tmp/simcut"
+# console: the same checks before a page is written (the controller's own formulation needs the
+# crane file it was generated from); the page holds the controller compiled to WebAssembly.
+expect 0 "^controller +crane_mpc from .*gen1 \(float, (tree|lattice)\).*WebAssembly [0-9]+ bytes" -- \
+  "$empcc" console "$tmp/gen1" -o "$tmp/site1" --crane "$small" -q
+for f in index.html console.js console.css console_data.js; do
+  [ -s "$tmp/site1/$f" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: console wrote no $f"; }
+done
+expect 0 "\"controller_wasm\": \"AGFzbQEAAAA" -- cat "$tmp/site1/console_data.js"
+expect 2 "gen1: the controller solves its input file's own formulation .*give --crane FILE" -- \
+  "$empcc" console "$tmp/gen1" -o "$tmp/site_nocrane" -q
+expect 2 "gen1: the controller was generated from another file" -- "$empcc" console "$tmp/gen1" -o "$tmp/site_di" --crane "$crane" -q
+expect 2 "ctor: refused: the compiled controller has a section .init_array" -- \
+  "$empcc" console "$tmp/ctor" -o "$tmp/site_ctor" --crane "$small" -q
+expect 2 "cut: empcc_manifest.txt does not list crane_mpc.h" -- "$empcc" console "$tmp/cut" -o "$tmp/site_cut" --crane "$small" -q
+[ ! -e "$tmp/PWNED" ] && [ ! -e "$tmp/site_nocrane" ] && [ ! -e "$tmp/site_di" ] && [ ! -e "$tmp/site_ctor" ] &&
+  [ ! -e "$tmp/site_cut" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused console left output or ran code"; }
+expect 1 "DIR is required" -- "$empcc" console -o "$tmp/site_none"
 # The input hash spoofed by a file name: an mpQP file with other bounds, named after the hash
 # of the double integrator's file, gets a controller that verify refuses for the real file.
 spoof="$tmp/x FNV-1a 64 of the file: $(fnv "$di").json"
