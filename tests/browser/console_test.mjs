@@ -269,6 +269,7 @@ async function main() {
     await advance(sampleOf(7) - sampleOf(1));
     await page.keyboard.up('ArrowRight');
     await advance(sampleOf(9) - sampleOf(7));
+    await page.evaluate(() => document.activeElement && document.activeElement.blur());  // no focus ring in the picture
     await nextFrame();
     await page.screenshot({ path: opt.screenshot });
     check('screenshot', fs.statSync(opt.screenshot).size > 10000, opt.screenshot);
