@@ -1,7 +1,8 @@
 // libFuzzer target: what a controller directory is checked for before its code runs
 // (tools/controller_dir.hpp). The first byte picks the check: 0, the manifest parser and the
-// #define reader on the rest; 2, a family's config header (parse_family_config); any other, the
-// compiled object's checker (ELF parsing of hostile bytes).
+// #define reader on the rest; 2, a family's config header (parse_family_config); 3, the console's
+// WebAssembly module checker (wasm_problem); any other, the compiled object's checker (ELF parsing
+// of hostile bytes).
 // A result or an InputError; anything else is a finding.
 #include "core/error.hpp"
 #include "tools/controller_dir.hpp"
@@ -24,6 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             (void)empcc::parse_family_config(rest, "tf", 64, "fuzz");
         } catch (const empcc::InputError&) {
         }
+    } else if (data[0] == 3) {
+        (void)empcc::wasm_problem(rest, {"memory", "console_io", "console_eval"});
     } else {
         (void)empcc::object_problem(rest, "tf");
     }

@@ -14,12 +14,19 @@ cmake -S "$src/tests/fuzz" -B "$work/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DEMPCC_LATTICE_DIR="$lattice" -DEMPCC_LATTICE_Q31_DIR="$lattice_q31" > "$work/cmake.log"
 cmake --build "$work/build" -j"$(nproc)" > "$work/build.log" 2>&1 || { tail -30 "$work/build.log"; exit 1; }
 # Seeds of the controller-directory checks, made from the tf controller: its manifest and
-# config header (first byte 0) and its compiled object (first byte 1).
+# config header (first byte 0) and its compiled object (first byte 1),
 seeds="$work/seeds_controller_dir"; rm -rf "$seeds"; mkdir -p "$seeds"
 { printf '\000'; cat "$controller/empcc_manifest.txt"; } > "$seeds/manifest"
 { printf '\000'; cat "$controller/tf_mpc_config.h"; } > "$seeds/config"
 cc -std=c99 -O2 -c "$controller/tf_mpc.c" -I "$controller" -o "$work/tf_mpc.o"
 { printf '\001'; cat "$work/tf_mpc.o"; } > "$seeds/object"
+# and the console's module of the same controller (first byte 3)
+if clang --target=wasm32 -std=c99 -O2 -ffreestanding -nostdlib -Wl,--no-entry -Wl,--export=tf_mpc_eval \
+     -I "$controller" "$controller/tf_mpc.c" -o "$work/tf_mpc.wasm" 2> "$work/wasm.log"; then
+  { printf '\003'; cat "$work/tf_mpc.wasm"; } > "$seeds/wasm"
+else
+  echo "FAIL: no WebAssembly seed (log $work/wasm.log)"; exit 1
+fi
 status=0
 for t in config partition controller controller_q31 controller_dir; do
   corpus="$work/corpus_$t"
