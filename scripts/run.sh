@@ -24,11 +24,19 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
+# npm comes with NodeSource's nodejs, apart from Debian's (package npm)
+if ! command -v npm > /dev/null; then
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -q && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends npm
+fi
+
 echo "== building"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
 
 if [ "$mode" = test ]; then
+  # the browser test's driver (playwright-core, pinned by package-lock.json; Debian's chromium)
+  (cd tests/browser && npm ci --no-audit --no-fund --loglevel=error)
   cd build && ctest --output-on-failure -j"$(nproc)"
   exit
 fi
