@@ -19,6 +19,7 @@ namespace {
 struct SimulateArgs {
     std::string file, output, plant, events, explicit_dir, controllers = "all";
     int threads = 2;
+    int digits = 9;  // significant digits of the CSV numbers
 };
 
 // --controller: a comma-separated subset of mpc, mpc_fixed, explicit, zv, all (what all means and
@@ -59,7 +60,8 @@ std::vector<std::string> write_simulation(const SimulationSetup& s, const Simula
                                           std::string& table) {
     std::filesystem::create_directories(opt.output);
     for (const ScenarioRun& r : sim.runs)
-        write_csv(r, sim.plant, s.script, (std::filesystem::path(opt.output) / (r.controller + ".csv")).string());
+        write_csv(r, sim.plant, s.script, (std::filesystem::path(opt.output) / (r.controller + ".csv")).string(),
+                  opt.digits);
     FigureSettings fig;
     fig.title =
         opt.plant.empty() ? "exact parameters" : "plant " + std::filesystem::path(opt.plant).filename().string();
@@ -131,6 +133,8 @@ int cmd_simulate(const SimulateArgs& opt) {
     if (opt.output.empty()) throw OptionError("-o: an output directory is required");
     require_writable("-o", opt.output, true);
     require_threads(opt.threads);
+    if (opt.digits < 6 || opt.digits > 17)
+        throw OptionError("--digits = " + std::to_string(opt.digits) + ": must satisfy 6 <= digits <= 17");
     const std::vector<std::string> names = parse_controllers(opt.controllers);
     const OutputClaim claim("-o", opt.output, true, {opt.file, opt.plant, opt.events});
     const SimulationSetup setup = prepare_simulation({opt.file, opt.plant, opt.events, names, opt.threads});
@@ -161,6 +165,8 @@ Command add_simulate(CLI::App& app) {
     sim->add_option("--explicit", o->explicit_dir,
                     "generated controller directory (default: generated into OUTPUT/controller)");
     sim->add_option("--threads", o->threads, "runs in parallel (default 2)");
+    sim->add_option("--digits", o->digits,
+                    "significant digits of the CSV numbers but t (default 9; 17 writes every double exactly)");
     return {sim, [o] { return cmd_simulate(*o); }};
 }
 

@@ -305,7 +305,7 @@ std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& control
 }
 
 void write_csv(const ScenarioRun& run, const ScenarioPlant& plant, const OperatorScript& script,
-               const std::string& path) {
+               const std::string& path, int digits) {
     const Trajectory& tr = run.trajectory;
     const std::vector<double> travel = overshoot(tr, plant, script).travel;
     const bool rope = !tr.rope.empty();
@@ -315,10 +315,11 @@ void write_csv(const ScenarioRun& run, const ScenarioPlant& plant, const Operato
     char line[512];
     for (std::size_t i = 0; i < tr.t.size(); ++i) {
         const Vec4 y = plant.outputs(tr, i);
-        int n = std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", tr.t[i],
-                              tr.x[i](0), tr.x[i](1), tr.x[i](2), tr.x[i](3), tr.u[i], tr.w1[i], y(PayloadPosition),
-                              y(PayloadVelocity), travel[i]);
-        if (rope) n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), ",%.9g", tr.rope[i].l);
+        const int d = digits;
+        int n = std::snprintf(line, sizeof line, "%.6f,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g", tr.t[i], d,
+                              tr.x[i](0), d, tr.x[i](1), d, tr.x[i](2), d, tr.x[i](3), d, tr.u[i], d, tr.w1[i], d,
+                              y(PayloadPosition), d, y(PayloadVelocity), d, travel[i]);
+        if (rope) n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), ",%.*g", d, tr.rope[i].l);
         f << line << '\n';
     }
     file.commit();

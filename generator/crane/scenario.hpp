@@ -161,9 +161,10 @@ std::vector<ScenarioRun> run_scenario(const std::vector<ControllerSpec>& control
 
 // Every sub-step: t, cart position/velocity, sway angle/rate, u, w1, payload position and
 // velocity (exact trigonometry), overshoot (travel since the last release, 0 before), and on a
-// hoisting plant the rope length l.
+// hoisting plant the rope length l; t with 6 decimals, the rest with `digits` significant ones
+// (17: every double as it is).
 void write_csv(const ScenarioRun& run, const ScenarioPlant& plant, const OperatorScript& script,
-               const std::string& path);
+               const std::string& path, int digits = 9);
 
 // What the figures need besides the CSV files of the runs (dir/<controller>.csv).
 struct FigureSettings {

@@ -2,7 +2,7 @@
 // The operator's console in a real browser: loads the page `empcc console` wrote into Debian's
 // headless Chromium (playwright-core drives it; no browser download), plays operator scripts in
 // virtual time with key presses, and requires the browser's trace to equal `empcc simulate
-// --events` on the same script digit for digit; then the jog buttons (mouse, touch), the status
+// --events` on the same script (simulate --digits 17, within 1e-9 of each column); then the jog buttons (mouse, touch), the status
 // display, saving and replaying a script, real-time stepping, a screenshot, and that a controller
 // directory failing its manifest gets no page.
 //
@@ -164,7 +164,8 @@ async function main() {
     fs.writeFileSync(events, JSON.stringify(got.script) + '\n');
     const out = run.name === 'keys' ? path.join(work, 'sim') : path.join(dir, 'sim');
     fs.rmSync(out, { recursive: true, force: true });
-    const argv = ['simulate', opt.crane, '--explicit', opt.controller, '--events', events, '--controller', 'explicit,zv', '-o', out];
+    const argv = ['simulate', opt.crane, '--explicit', opt.controller, '--events', events, '--controller', 'explicit,zv',
+      '--digits', '17', '-o', out];
     if (run.errors) argv.push('--plant', opt.plant);
     const t0 = Date.now();
     try {
@@ -312,38 +313,41 @@ async function main() {
   check('nothing requested from outside the file system', foreign.length === 0, foreign.slice(0, 3).join(' '));
 }
 
-// Every row of the browser's trace against simulate's CSV: the digits simulate prints
-// (%.9g; t as %.6f).
+// Every row of the browser's trace against simulate's CSV written with --digits 17 (%.17g, which
+// round-trips a double; t as %.6f). Tolerance 1e-9 of each column's largest magnitude (the
+// issue's bound): the page runs the same code with the same arithmetic, but its sin and cos are
+// wasi-libc's (musl), the host's glibc's; the two differ in the last bit for some arguments, and
+// those ulps travel through RK4 (measured: ~1e-15 of the column's scale). The largest difference
+// is printed.
 function compareTrace(name, rows, csvFile) {
   const lines = fs.readFileSync(csvFile, 'utf8').split('\n').filter((l) => l.length);
   const header = lines[0].split(',');
   if (!check(name + ' (header)', isDeepStrictEqual(header.slice(0, 9), COLUMNS), lines[0])) return;
   const csv = lines.slice(1).map((l) => l.split(','));
+  const scale = COLUMNS.map((_, c) => Math.max(...csv.map((f) => Math.abs(parseFloat(f[c])))));
   const bad = [];
-  let nbad = 0;
-  for (let r = 0; r < Math.min(rows.length, csv.length); ++r) {
+  let nbad = 0, nexact = 0, worst = 0, worstAt = '';
+  const n = Math.min(rows.length, csv.length);
+  for (let r = 0; r < n; ++r) {
     for (let c = 0; c < 9; ++c) {
-      const v = rows[r][c], s = csv[r][c];
-      const same = c === 0 ? v.toFixed(6) === s : g9(v) === parseFloat(s) || (Number.isNaN(v) && Number.isNaN(parseFloat(s)));
+      const v = rows[r][c], s = csv[r][c], w = parseFloat(s);
+      let same;
+      if (c === 0) same = v.toFixed(6) === s;
+      else if (Number.isNaN(v) || Number.isNaN(w)) same = Number.isNaN(v) && Number.isNaN(w);
+      else {
+        const d = Math.abs(v - w) / (scale[c] || 1);
+        if (d > worst) { worst = d; worstAt = COLUMNS[c] + ' at t = ' + csv[r][0] + ' s'; }
+        same = d <= 1e-9;
+      }
+      if (c > 0 && Object.is(v, w)) ++nexact;
       if (!same && nbad++ < 5) bad.push('row ' + r + ' (t = ' + csv[r][0] + ' s) ' + COLUMNS[c] + ': browser ' + v + ', csv ' + s);
     }
   }
   const ok = rows.length === csv.length && nbad === 0;
-  check(name, ok, rows.length + ' browser rows, ' + csv.length + ' CSV rows' +
+  check(name, ok, rows.length + ' browser rows, ' + csv.length + ' CSV rows; ' + nexact + ' of ' + 8 * n +
+    ' values bit for bit, the largest difference ' + worst.toExponential(2) + ' of its column\'s scale' +
+    (worstAt ? ' (' + worstAt + ')' : '') + ' (tolerance 1e-9)' +
     (nbad ? '; ' + nbad + ' values differ, first: ' + bad.join('; ') : ''));
-}
-
-// v as printf("%.9g") rounds it: to 9 significant digits, an exact tie to even. (toPrecision(9)
-// rounds a tie up: 2^-13 = 0.0001220703125 is 0.000122070313 there, 0.000122070312 in the CSV.)
-// 100 digits of v hold any tie exactly: a tie ends at the 10th.
-function g9(v) {
-  if (!Number.isFinite(v) || v === 0) return v;
-  const [, int, frac, exp] = /^(\d)\.(\d+)e([+-]\d+)$/.exec(Math.abs(v).toExponential(99));
-  const digits = int + frac, rest = digits.slice(9);
-  let kept = Number(digits.slice(0, 9));
-  const tie = rest[0] === '5' && !/[1-9]/.test(rest.slice(1));
-  if (rest[0] > '5' || (rest[0] === '5' && !tie) || (tie && kept % 2 === 1)) ++kept;
-  return Math.sign(v) * Number(kept + 'e' + (Number(exp) - 8));
 }
 
 function sameNumbers(a, b) {
