@@ -59,6 +59,9 @@ ConsoleController load_console_controller(const ConsoleInputs& in) {
     const std::string what = in.dir;
     ConsoleController cc;
     if (!in.crane_file.empty()) {
+        if (!load_problem(in.crane_file).is_crane())
+            throw InputError("--crane " + in.crane_file +
+                             ": a generic mpQP file; the console drives a crane's controller on the crane");
         // As simulate --controller explicit,zv: the same checks, alphas and ZV design.
         const SimulationSetup setup = prepare_simulation({in.crane_file, "", "", {"explicit", "zv"}, 1});
         if (setup.hoisting())

@@ -351,6 +351,7 @@ expect 2 "cut: empcc_manifest.txt does not list crane_mpc.h" -- "$empcc" console
 [ ! -e "$tmp/PWNED" ] && [ ! -e "$tmp/site_nocrane" ] && [ ! -e "$tmp/site_di" ] && [ ! -e "$tmp/site_ctor" ] &&
   [ ! -e "$tmp/site_cut" ] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: a refused console left output or ran code"; }
 expect 1 "DIR is required" -- "$empcc" console -o "$tmp/site_none"
+expect 2 "--crane .*double_integrator_mpqp.json: a generic mpQP file" -- "$empcc" console "$tmp/gen1" -o "$tmp/site_mpqp" --crane "$di" -q
 expect 1 "--digits = 30: must satisfy 6 <= digits <= 17" -- "$empcc" simulate "$small" --digits 30 -o "$tmp/sim_digits"
 # The input hash spoofed by a file name: an mpQP file with other bounds, named after the hash
 # of the double integrator's file, gets a controller that verify refuses for the real file.
