@@ -288,13 +288,13 @@ std::string exports(const std::vector<std::pair<std::string, int>>& entries) {
     return b;
 }
 
-const std::set<std::string> console_exports = {"memory", "console_io", "console_eval"};
+const std::set<std::string> console_exports = {"memory", "console_io", "console_eval", "console_alpha"};
 
 }  // namespace
 
 TEST_CASE("console: the controller's WebAssembly module imports nothing and exports only its interface",
           "[untrusted]") {
-    const std::string good = exports({{"memory", 2}, {"console_io", 0}, {"console_eval", 0}});
+    const std::string good = exports({{"memory", 2}, {"console_io", 0}, {"console_eval", 0}, {"console_alpha", 0}});
     CHECK(wasm_problem(wasm_module({{7, good}}), console_exports).empty());
     CHECK(wasm_problem(wasm_module({{1, std::string("\0", 1)}, {7, good}, {10, std::string("\0", 1)}}),
                        console_exports)
@@ -303,12 +303,12 @@ TEST_CASE("console: the controller's WebAssembly module imports nothing and expo
     const std::string import = std::string("\1\3env\6system\0\0", 14);
     CHECK(wasm_problem(wasm_module({{2, import}, {7, good}}), console_exports) == "imports");
     CHECK(wasm_problem(wasm_module({{7, exports({{"memory", 2}, {"console_io", 0}, {"console_eval", 0},
-                                                 {"system", 0}})}}),
+                                                 {"console_alpha", 0}, {"system", 0}})}}),
                        console_exports) == "the export 'system'");
-    CHECK(wasm_problem(wasm_module({{7, exports({{"memory", 2}, {"console_io", 0}})}}), console_exports) ==
-          "no export 'console_eval'");
+    CHECK(wasm_problem(wasm_module({{7, exports({{"memory", 2}, {"console_io", 0}, {"console_alpha", 0}})}}),
+                       console_exports) == "no export 'console_eval'");
     CHECK(wasm_problem(wasm_module({{7, exports({{"memory", 2}, {"console_io", 0}, {"console_io", 0},
-                                                 {"console_eval", 0}})}}),
+                                                 {"console_eval", 0}, {"console_alpha", 0}})}}),
                        console_exports) == "the export 'console_io' twice");
     std::string truncated = wasm_module({{7, good}});
     truncated.pop_back();

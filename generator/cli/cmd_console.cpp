@@ -31,7 +31,10 @@ int cmd_console(const ConsoleArgs& opt) {
                 site.controller_wasm_bytes);
     std::printf("plant           nonlinear eq. (1) of %s, RK4 at 1 ms (simulate's code); WebAssembly %zu bytes\n",
                 site.crane_source.c_str(), site.plant_wasm_bytes);
-    std::printf("ghost           ZV shaping, alpha = %.9g m/s\n", site.zv_alpha);
+    if (site.hoist)
+        std::printf("hoist           the family on the crane's hoist: ArrowDown lowers, ArrowUp raises; w1 = alpha(l)\n");
+    std::printf("ghost           ZV shaping%s, alpha = %.9g m/s%s\n", site.hoist ? " scheduled on the rope length" : "",
+                site.zv_alpha, site.hoist ? " at the file's rope length" : "");
     std::printf("written         %s/index.html (open it in a browser: arrow keys jog)\n", opt.output.c_str());
     return 0;
 }

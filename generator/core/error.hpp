@@ -48,4 +48,11 @@ class TablesTooLarge : public LimitReached {
     using LimitReached::LimitReached;
 };
 
+// An InputError, NumericalError or std::logic_error raised: the one way for code that is also
+// compiled without exceptions (the browser console's plant, targets/wasm/plant.cpp, which
+// defines these to trap) to report a failure. core/error.cpp throws.
+[[noreturn]] void raise_input(const std::string& what);
+[[noreturn]] void raise_numerical(const std::string& what);
+[[noreturn]] void raise_logic(const std::string& what);
+
 }  // namespace empcc

@@ -291,10 +291,6 @@ CraneProblem parse_crane_problem(const std::string& json_text, const std::string
 
 CraneProblem load_crane_problem(const std::string& path) { return parse_crane_problem(read_file(path), path); }
 
-CraneProblem at_rope_length(CraneProblem model, double l) {
-    model.crane.l = l;
-    return model;
-}
 
 double pendulum_period(const CraneParams& c) { return 2 * M_PI / std::sqrt(c.g * (c.mC + c.mp) / (c.l * c.mC)); }
 

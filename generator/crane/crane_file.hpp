@@ -87,7 +87,10 @@ const FieldRange* field_range(const std::string& field);
 CraneProblem load_crane_problem(const std::string& path);
 // The crane file with its rope at length l [m]: the model a controller scheduled on the measured
 // rope length is designed from (the hoist section, if any, stays).
-CraneProblem at_rope_length(CraneProblem model, double l);
+inline CraneProblem at_rope_length(CraneProblem model, double l) {
+    model.crane.l = l;
+    return model;
+}
 CraneProblem parse_crane_problem(const std::string& json_text, const std::string& source);
 
 }  // namespace empcc

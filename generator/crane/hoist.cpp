@@ -44,11 +44,11 @@ Phase next_phase(const HoistSettings& h, double l, double v, double vt) {
 HoistDrive::HoistDrive(const HoistSettings& h, double l0, const std::vector<HoistCommand>& commands, double t_end)
     : limits_(h) {
     if (!(l0 >= h.l_min && l0 <= h.l_max))
-        throw InputError("hoist: the initial rope length " + std::to_string(l0) + " m is outside [l_min, l_max]");
+        raise_input("hoist: the initial rope length " + std::to_string(l0) + " m is outside [l_min, l_max]");
     double t = 0, l = l0, v = 0, vt = 0;
     std::size_t next = 0;  // the next command to take
     for (int guard = 0; t < t_end; ++guard) {
-        if (guard > 1000000) throw std::logic_error("hoist: the drive's plan does not advance");
+        if (guard > 1000000) raise_logic("hoist: the drive's plan does not advance");
         while (next < commands.size() && commands[next].t <= t)
             vt = std::clamp(commands[next++].speed, -h.v_max, h.v_max);
         const double t_next = std::min(t_end, next < commands.size() ? commands[next].t : t_end);

@@ -36,13 +36,13 @@ SwayMode closed_loop_sway_mode(const CraneProblem& model, const VelocityLoop& lo
     for (int i = 0; i < 4; ++i)
         if (z(i).imag() > 1e-12) pairs.push_back(std::log(z(i)) / Ts);
     if (pairs.size() != 1)
-        throw NumericalError("ZV shaper: the cart under its velocity loop has " + std::to_string(pairs.size()) +
-                             " oscillatory modes, expected one (the sway)");
+        raise_numerical("ZV shaper: the cart under its velocity loop has " + std::to_string(pairs.size()) +
+                        " oscillatory modes, expected one (the sway)");
     SwayMode m;
     m.wn = std::abs(pairs[0]);
     m.zeta = -pairs[0].real() / m.wn;
     if (!(m.zeta > -1 && m.zeta < 1))
-        throw NumericalError("ZV shaper: sway damping ratio " + std::to_string(m.zeta) + " out of (-1, 1)");
+        raise_numerical("ZV shaper: sway damping ratio " + std::to_string(m.zeta) + " out of (-1, 1)");
     return m;
 }
 

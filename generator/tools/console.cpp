@@ -1,6 +1,8 @@
 #include "tools/console.hpp"
 
 #include "core/error.hpp"
+#include "crane/hoist.hpp"
+#include "crane/schedule.hpp"
 #include "crane/zv.hpp"
 #include "core/text.hpp"
 #include "emit/embedded_files.hpp"
@@ -33,13 +35,14 @@ std::string base64(const std::string& bytes) {
     return out;
 }
 
-// The representation the header states (tree or lattice), checked: the value reaches the page.
+// The representation the header states (tree, lattice, or a family's "family"), checked: the value
+// reaches the page.
 std::string representation(const NativeController& c) {
     const std::string r =
         define_string(c.files().at(c.prefix() + "_mpc_config.h"), prefix_guard(c.prefix()) + "_MPC_REPRESENTATION");
-    if (r != "tree" && r != "lattice")
+    if (r != "tree" && r != "lattice" && !(r == "family" && c.family()))
         throw InputError(c.prefix() + "_mpc_config.h states the representation '" + shown_text(r) +
-                         "' (tree or lattice)");
+                         "' (tree or lattice; a family's: family)");
     return r;
 }
 
@@ -53,6 +56,10 @@ struct ConsoleController {
     CraneProblem problem;  // crane, limits, Ts and dx_max of the plant and the ZV ghost
     double alpha = 0, zv_alpha = 0;
     std::string source;  // where problem came from
+    // A crane with a hoist (the controller a family): the hoist, and the ZV ghost's alpha(l), the
+    // knots simulate's hoisting run interpolates.
+    std::optional<HoistSettings> hoist;
+    std::optional<AlphaSchedule> schedule;
 };
 
 ConsoleController load_console_controller(const ConsoleInputs& in) {
@@ -64,12 +71,13 @@ ConsoleController load_console_controller(const ConsoleInputs& in) {
                              ": a generic mpQP file; the console drives a crane's controller on the crane");
         // As simulate --controller explicit,zv: the same checks, alphas and ZV design.
         const SimulationSetup setup = prepare_simulation({in.crane_file, "", "", {"explicit", "zv"}, 1});
-        if (setup.hoisting())
-            throw InputError(in.crane_file +
-                             ": a crane with a hoist: the console drives a controller of one rope length");
         Simulation sim;
         load_explicit(setup, sim, in.dir, what);
         cc.native = std::move(sim.native);
+        if (setup.hoisting()) {
+            cc.hoist = setup.plant_problem.hoist;
+            cc.schedule = setup.alpha_schedule;
+        }
         cc.problem = setup.problem;
         cc.zv_alpha = setup.alpha.alpha;
         cc.alpha = sim.reduced ? sim.reduced->alpha : setup.alpha.alpha;
@@ -78,7 +86,8 @@ ConsoleController load_console_controller(const ConsoleInputs& in) {
     }
     cc.native = NativeController::load(in.dir);
     if (cc.native->family())
-        throw InputError(what + ": a controller family (hoist): the console drives a controller of one rope length");
+        throw InputError(what + ": a controller family (a crane with a hoist): give --crane FILE, the file it was "
+                                "generated from");
     if (cc.native->formulation_file().empty())
         throw InputError(what + ": the controller solves its input file's own formulation (" +
                          cc.native->input_hash() +
@@ -95,11 +104,10 @@ ConsoleController load_console_controller(const ConsoleInputs& in) {
 ConsoleSite build_console(const ConsoleInputs& in) {
     ConsoleController cc = load_console_controller(in);
     const NativeController& c = *cc.native;
-    if (c.family())
-        throw InputError(in.dir + ": a controller family (hoist): the console drives a controller of one rope length");
-    if (c.n_theta() != 4)
+    if (c.n_theta() != (c.family() ? 5 : 4))
         throw InputError(in.dir + ": theta has " + std::to_string(c.n_theta()) +
-                         " entries; the console drives a crane's controller (cart velocity, sway, sway rate, w1)");
+                         " entries; the console drives a crane's controller (cart velocity, sway, sway rate, w1, and "
+                         "a family's rope length)");
     const CraneProblem& pb = cc.problem;
     const double Ts = pb.mpc.Ts, dt = 1e-3;  // simulate's sub-step (SimSettings)
     const std::string module = wasm_controller(c, in.dir);
@@ -135,6 +143,16 @@ ConsoleSite build_console(const ConsoleInputs& in) {
           {"u_max", loop.limits.u_max}, {"xdot_min", loop.limits.xdot_min}, {"xdot_max", loop.limits.xdot_max},
           {"A1", z.A1}, {"A2", z.A2}, {"T2", z.T2}}},
         {"status_names", status},
+        {"family", c.family()},
+        {"n_theta", c.n_theta()},
+        {"row_size", 10},
+        {"hoist", cc.hoist ? nlohmann::json{{"l_min", cc.hoist->l_min},
+                                            {"l_max", cc.hoist->l_max},
+                                            {"v_max", cc.hoist->v_max},
+                                            {"a_max", cc.hoist->a_max}}
+                           : nlohmann::json(nullptr)},
+        {"alpha_schedule", cc.schedule ? nlohmann::json{{"l", cc.schedule->l}, {"alpha", cc.schedule->alpha}}
+                                       : nlohmann::json(nullptr)},
         {"controller_wasm", base64(module)},
         {"plant_wasm", base64(plant)},
         {"controller_wasm_bytes", module.size()},
@@ -149,6 +167,7 @@ ConsoleSite build_console(const ConsoleInputs& in) {
     site.crane_source = cc.source;
     site.alpha = cc.alpha;
     site.zv_alpha = cc.zv_alpha;
+    site.hoist = cc.hoist.has_value();
     site.controller_wasm_bytes = module.size();
     site.plant_wasm_bytes = plant.size();
     return site;

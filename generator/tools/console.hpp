@@ -22,12 +22,13 @@ struct ConsoleSite {
     std::vector<GeneratedFile> files;  // index.html, console.js, console.css, console_data.js
     std::string prefix, real, representation, crane_source;
     double alpha = 0, zv_alpha = 0;
+    bool hoist = false;  // a family on its crane's hoist
     std::size_t controller_wasm_bytes = 0, plant_wasm_bytes = 0;
 };
 
-// The page for the controller in in.dir. InputError naming the directory or the file when the
-// controller fails its checks (manifest, input hash, compiled objects, its WebAssembly module),
-// is a family of rope lengths, or is not a crane's (theta of 4 entries).
+// The page for the controller in in.dir (a family of rope lengths with its crane file's hoist).
+// InputError naming the directory or the file when the controller fails its checks (manifest,
+// input hash, compiled objects, its WebAssembly module) or is not a crane's.
 ConsoleSite build_console(const ConsoleInputs& in);
 
 }  // namespace empcc

@@ -425,32 +425,6 @@ std::vector<std::string> family_files(const std::string& prefix, const std::vect
     return f;
 }
 
-std::string wasm_controller(const NativeController& c, const std::string& what) {
-    const std::string& p = c.prefix();
-    WorkDir work;
-    make_work(work, c.files(), {p + "_mpc.c", p + "_mpc.h", p + "_mpc_config.h", "empcc_pwa.h"}, what);
-    const std::map<std::string, std::string> names = {{"PREFIX", p}, {"GUARD", prefix_guard(p)}};
-    write_text(work.path / "host_shim.c", render_template("templates/host_shim.c.in", names));
-    write_text(work.path / "console_shim.c", render_template("templates/console_shim.c.in", names));
-    const char* cc_env = std::getenv("EMPCC_WASM_CC");
-    const std::string cc = cc_env && *cc_env ? cc_env : "clang";
-    const fs::path module = work.path / "controller.wasm";
-    const std::string cmd = cc +
-                            " --target=wasm32 -std=c99 -O2 -ffp-contract=off -ffreestanding -nostdlib -Wl,--no-entry "
-                            "-Wl,--export=console_io -Wl,--export=console_eval -Wl,--strip-all -I " +
-                            shell_quote(work.path.string()) + " " + shell_quote((work.path / "console_shim.c").string()) +
-                            " -o " + shell_quote(module.string());
-    std::string output;
-    if (run(cmd, output) != 0)
-        throw InputError(what + ": compiling the controller to WebAssembly failed (" + cmd + "):\n" + output);
-    std::string bytes = read_regular(module, what);
-    const std::string problem = wasm_problem(bytes, {"memory", "console_io", "console_eval"});
-    if (!problem.empty())
-        throw InputError(what + ": refused: the controller's WebAssembly module has " + problem +
-                         "; a generated controller's has none, so this one was changed");
-    return bytes;
-}
-
 NativeController NativeController::load(const std::string& dir_text) {
     const fs::path dir = fs::absolute(dir_text);
     const DirPrefix found = controller_prefix(dir);
@@ -547,6 +521,38 @@ NativeController NativeController::load_family(const std::string& dir, const std
         if (m.box_lo.size() != 4 || m.box_hi.size() != 4)
             throw InputError(dir + ": " + m.prefix + "_mpc_config.h states no box of 4 parameters");
     return c;
+}
+
+std::string wasm_controller(const NativeController& c, const std::string& what) {
+    const std::string& p = c.prefix();
+    std::vector<std::string> names, members;
+    for (const auto& [name, text] : c.files()) names.push_back(name);
+    for (const LoadedMember& m : c.members()) members.push_back(m.prefix);
+    WorkDir work;
+    make_work(work, c.files(), names, what);
+    const std::map<std::string, std::string> subst = {{"PREFIX", p}, {"GUARD", prefix_guard(p)}};
+    write_text(work.path / "host_shim.c",
+               c.family() ? family_shim(p, members) : render_template("templates/host_shim.c.in", subst));
+    write_text(work.path / "console_shim.c", render_template("templates/console_shim.c.in", subst));
+    const char* cc_env = std::getenv("EMPCC_WASM_CC");
+    const std::string cc = cc_env && *cc_env ? cc_env : "clang";
+    const fs::path module = work.path / "controller.wasm";
+    std::string sources = shell_quote((work.path / "console_shim.c").string());
+    for (const std::string& m : members) sources += " " + shell_quote((work.path / (m + "_mpc.c")).string());
+    const std::string cmd = cc +
+                            " --target=wasm32 -std=c99 -O2 -ffp-contract=off -ffreestanding -nostdlib -Wl,--no-entry "
+                            "-Wl,--export=console_io -Wl,--export=console_eval -Wl,--export=console_alpha "
+                            "-Wl,--strip-all -I " +
+                            shell_quote(work.path.string()) + " " + sources + " -o " + shell_quote(module.string());
+    std::string output;
+    if (run(cmd, output) != 0)
+        throw InputError(what + ": compiling the controller to WebAssembly failed (" + cmd + "):\n" + output);
+    std::string bytes = read_regular(module, what);
+    const std::string problem = wasm_problem(bytes, {"memory", "console_io", "console_eval", "console_alpha"});
+    if (!problem.empty())
+        throw InputError(what + ": refused: the controller's WebAssembly module has " + problem +
+                         "; a generated controller's has none, so this one was changed");
+    return bytes;
 }
 
 void NativeController::start(const std::string& program, const std::string& what, const std::string& stated_real) {

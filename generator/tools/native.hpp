@@ -49,8 +49,9 @@ class NativeController;
 // check read (never the directory again), <prefix>_mpc.c with templates/host_shim.c.in and
 // templates/console_shim.c.in, by $EMPCC_WASM_CC (else clang) --target=wasm32 -std=c99 -O2
 // -ffp-contract=off -ffreestanding -nostdlib (the host build's arithmetic, no library): the
-// module's bytes. InputError naming what when it does not compile, or when the module imports
-// anything or exports other than memory, console_io and console_eval (wasm_problem).
+// module's bytes. A family: its host_family_shim.c.in and every member's <member>_mpc.c. InputError
+// naming what when it does not compile, or when the module imports anything or exports other than
+// memory, console_io, console_eval and console_alpha (wasm_problem).
 std::string wasm_controller(const NativeController& c, const std::string& what);
 
 class NativeController {

@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         } catch (const empcc::InputError&) {
         }
     } else if (data[0] == 3) {
-        (void)empcc::wasm_problem(rest, {"memory", "console_io", "console_eval"});
+        (void)empcc::wasm_problem(rest, {"memory", "console_io", "console_eval", "console_alpha"});
     } else {
         (void)empcc::object_problem(rest, "tf");
     }
