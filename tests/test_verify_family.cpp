@@ -7,6 +7,8 @@
 #include "core/hash.hpp"
 #include "core/text.hpp"
 #include "reference/reference_qp.hpp"
+#include "tools/console.hpp"
+#include "tools/controller_dir.hpp"
 #include "tools/controller_trust.hpp"
 #include "tools/verify.hpp"
 
@@ -160,4 +162,24 @@ TEST_CASE("verify on the lab-rig family: each member through the family, the rop
         CHECK(run_empcc(args + "'" + l.string() + "' -q", log) == 2);
         CHECK_THAT(test::read_text(log), Catch::Contains("member fam_l0") && Catch::Contains("crane.l = 0.31"));
     }
+}
+
+TEST_CASE("console: a family's page holds its hoist, and needs the crane file it was generated from", "[family]") {
+    CHECK_THROWS_WITH(build_console({EMPCC_FAMILY_DIR, ""}), Catch::Contains("give --crane FILE"));
+    CHECK_THROWS_WITH(build_console({EMPCC_FAMILY_DIR, EMPCC_GEN_CONFIG}),
+                      Catch::Contains("the controller was generated from another file"));
+    const ConsoleSite site = build_console({EMPCC_FAMILY_DIR, EMPCC_FAMILY_CONFIG});
+    CHECK(site.hoist);
+    CHECK(site.representation == "family");
+    REQUIRE(site.files.size() == 4);
+    const std::string& data = site.files[3].text;
+    REQUIRE(data.rfind("window.EMPCC_CONSOLE = ", 0) == 0);
+    const nlohmann::json d = nlohmann::json::parse(data.substr(23, data.size() - 23 - 2));
+    CHECK(d["family"] == true);
+    CHECK(d["n_theta"] == 5);
+    const CraneProblem pb = load_crane_problem(EMPCC_FAMILY_CONFIG);
+    CHECK(d["hoist"]["l_min"] == pb.hoist->l_min);
+    CHECK(d["hoist"]["l_max"] == pb.hoist->l_max);
+    CHECK(d["alpha_schedule"]["l"].size() >= 2);
+    CHECK(d["alpha_schedule"]["l"].size() == d["alpha_schedule"]["alpha"].size());
 }
