@@ -9,11 +9,16 @@
   const D = window.EMPCC_CONSOLE;
   const $ = (id) => document.getElementById(id);
 
-  // A row of plant_hold / plant_final_row: the first 9 columns of simulate's CSV.
-  const ROW = 9, T = 0, X = 1, XD = 2, TH = 3, U = 5, W = 6, YP = 7, VP = 8;
+  // A row of plant_hold / plant_final_row: the first 9 columns of simulate's CSV, then the rope
+  // length l at that sub-step (simulate's column l on a hoisting plant; crane.l on a constant rope).
+  const ROW = 10, T = 0, X = 1, XD = 2, TH = 3, U = 5, W = 6, YP = 7, VP = 8, L = 9;
   const BUTTON = new Map([[1, 'forward'], [-1, 'backward'], [0, 'release']]);
   const DIRECTION = new Map([['forward', 1], ['backward', -1], ['release', 0]]);
   const KEYS = new Map([['ArrowRight', 1], ['ArrowLeft', -1]]);
+  // The hoist lever as simulate reads it: +1 down (lengthens the rope at v_max), -1 up, 0 stop.
+  const HOIST = new Map([[1, 'down'], [-1, 'up'], [0, 'stop']]);
+  const HOIST_DIRECTION = new Map([['down', 1], ['up', -1], ['stop', 0]]);
+  const HOIST_KEYS = new Map([['ArrowDown', 1], ['ArrowUp', -1]]);
   const CHART_SECONDS = 20;
   const CATCH_UP_SECONDS = 0.25;  // a frame simulates at most this much: after a stall time is dropped, not raced
   const FRAME_MS = 1000 / 60;     // the budget figures are against a 60 Hz frame
@@ -36,6 +41,8 @@
   let anchor = null;                   // real time: sample anchor.k is due at wall-clock anchor.wall
   let timing = null;
   const held = [];                     // jog inputs held, in press order: the last one decides
+  const heldHoist = [];                // hoist inputs held, likewise (a crane with a hoist)
+  let H = null;                        // D.hoist: {l_min, l_max, v_max, a_max}, or null on a constant rope
   const row0 = [new Float64Array(ROW), new Float64Array(ROW)];  // each crane's row at the last sample instant
 
   // ---- loading -------------------------------------------------------------------------------
@@ -63,10 +70,19 @@
   async function load() {
     if (!D) throw new Error('console_data.js did not load: write the site with `empcc console CTRL_DIR -o SITE`');
     if (D.version !== 1) throw new Error('console_data.js is version ' + D.version + '; this page reads version 1');
+    if (D.row_size !== ROW) throw new Error('console_data.js has rows of ' + D.row_size + ' columns; this page reads ' + ROW);
+    H = D.hoist || null;
+    if (D.n_theta !== (D.family ? 5 : 4)) throw new Error('console_data.js: n_theta = ' + D.n_theta + ' for a ' +
+      (D.family ? 'controller family (5: theta and the rope length)' : 'controller of one rope length (4)'));
+    if (D.family && !H) throw new Error('console_data.js: a controller family without a hoist');
+    if (H && !(D.alpha_schedule && D.alpha_schedule.l.length >= 2 && D.alpha_schedule.l.length === D.alpha_schedule.alpha.length))
+      throw new Error('console_data.js: a crane with a hoist needs the ZV ghost\'s alpha_schedule');
     [C, P] = await Promise.all([
-      instantiate('controller.wasm', D.controller_wasm, ['memory', 'console_io', 'console_eval']),
+      instantiate('controller.wasm', D.controller_wasm, ['memory', 'console_io', 'console_eval'].concat(H ? ['console_alpha'] : [])),
       instantiate('plant.wasm', D.plant_wasm, ['memory', 'plant_io', 'plant_rows', 'plant_reset', 'plant_theta',
-        'plant_hold', 'plant_final_row', 'zv_reset', 'zv_force']),
+        'plant_hold', 'plant_final_row', 'zv_reset', 'zv_force'].concat(H ? ['plant_reset_hoist', 'plant_hoist',
+        'plant_rope', 'zv_reset_hoist', 'zv_force_rope', 'alpha_schedule_buffer', 'alpha_schedule_build',
+        'alpha_schedule_at'] : [])),
     ]);
     // A WASI reactor (clang's wasm32-wasi) runs its static constructors in _initialize, once.
     for (const m of [C, P]) if (typeof m._initialize === 'function') m._initialize();
@@ -74,6 +90,21 @@
     cio = view(C.memory, C.console_io(), 8);
     pio = view(P.memory, P.plant_io(), 16);
     prow = view(P.memory, P.plant_rows(), ROW * S);
+    if (H) {
+      // the ZV ghost's jog step alpha(l), at the knots simulate interpolates
+      const a = D.alpha_schedule, n = a.l.length;
+      const buf = new Float64Array(P.memory.buffer, P.alpha_schedule_buffer(n), 2 * n);
+      buf.set(a.l, 0);
+      buf.set(a.alpha, n);
+      const r = P.alpha_schedule_build(n);
+      if (r !== 0) throw new Error('alpha_schedule_build refused the ZV ghost\'s alpha(l): ' + r);
+      $('hoist').hidden = false;
+      $('ch-rope').hidden = false;
+      CHARTS.push({ id: 'ch-rope', title: 'rope length l [m]', col: L, limits: () => [H.l_min, H.l_max], ref: false });
+      $('sw-errors').parentElement.title = 'on this crane with a hoist the rope starts at crane.l = ' + D.crane.l +
+        ' m, not at the errors crane\'s ' + +D.crane_errors.l.toPrecision(6) + ' m (the hoist sets the rope); a saved script ' +
+        'then says "initial_rope" so that simulate --plant starts there too';
+    }
     showInfo();
     buildStatus();
     reset({});
@@ -127,55 +158,96 @@
     const sway0 = 'sway0' in opts ? Number(opts.sway0) : ($('sw-sway').checked ? SWAY0 : 0);
     if (!(Math.abs(sway0) <= MAX_SWAY0)) throw new RangeError('sway0 = ' + opts.sway0 + ' rad is not within ±' + MAX_SWAY0);
     const c = errors ? D.crane_errors : D.crane;
+    // On a hoist the rope starts at crane.l (or a replayed script's initial_rope), errors or not.
+    const l0 = !H ? c.l : 'rope0' in opts ? Number(opts.rope0) : D.crane.l;
+    if (H && !(l0 >= H.l_min && l0 <= H.l_max)) throw new RangeError('the rope ' + opts.rope0 + ' m is not within [l_min, l_max]');
     for (const k of [0, 1]) {
-      const r = P.plant_reset(k, c.mC, c.mp, c.l, c.Cc, c.Cp, c.g, Ts, dt, sway0);
-      if (r !== 0) throw new Error('plant_reset(' + k + ') refused the crane: ' + r);
+      const r = H ? P.plant_reset_hoist(k, c.mC, c.mp, l0, c.Cc, c.Cp, c.g, Ts, dt, sway0, H.l_min, H.l_max, H.v_max, H.a_max)
+        : P.plant_reset(k, c.mC, c.mp, c.l, c.Cc, c.Cp, c.g, Ts, dt, sway0);
+      if (r !== 0) throw new Error((H ? 'plant_reset_hoist(' : 'plant_reset(') + k + ') refused the crane: ' + r);
     }
-    const z = D.zv;
-    const r = P.zv_reset(z.Cc, z.mass, z.tau, z.u_min, z.u_max, z.xdot_min, z.xdot_max, z.A1, z.A2, z.T2, Ts);
-    if (r !== 0) throw new Error('zv_reset refused the ZV design: ' + r);
+    const z = D.zv, m = D.crane;  // the ZV ghost is designed on the model's crane, as simulate's
+    const r = H ? P.zv_reset_hoist(m.mC, m.mp, m.l, m.Cc, m.Cp, m.g, z.u_min, z.u_max, z.xdot_min, z.xdot_max, Ts)
+      : P.zv_reset(z.Cc, z.mass, z.tau, z.u_min, z.u_max, z.xdot_min, z.xdot_max, z.A1, z.A2, z.T2, Ts);
+    if (r !== 0) throw new Error((H ? 'zv_reset_hoist' : 'zv_reset') + ' refused the ZV design: ' + r);
     $('sw-errors').checked = errors;
     $('sw-sway').checked = sway0 !== 0;
     replay = opts.replay || null;
     run = {
-      k: 0, errors, sway0, l: c.l, dir: 0, events: [], last: 0, counts: [0, 0, 0, 0],
-      u: [0, 0], w: [0, 0], rows: [new Rows(), new Rows()], final: null, stop: null,
+      k: 0, errors, sway0, l: c.l, l0, dir: 0, hoist: 0, waiting: null, events: [], last: 0, counts: [0, 0, 0, 0],
+      u: [0, 0], w: [0, 0], rows: [new Rows(), new Rows()], final: null, stop: null, ropeSpeed: 0,
       hist: new Ring(Math.ceil(CHART_SECONDS / Ts) + 2),
       now: [0, 1].map((k) => { P.plant_final_row(k, 0, 0); return prow().slice(0, ROW); }),  // for drawing
     };
     anchor = null;
     startTiming();
-    lastStatusKey = lastStopText = '';
+    lastStatusKey = lastStopText = lastRopeText = '';
     message(replay ? 'replaying a script: ' + replay.events.length + ' events to t_end = ' + replay.t_end + ' s' +
       (paused ? ' (paused)' : '') : '');
   }
 
-  function direction(t) {
-    if (!replay) return held.length ? held[held.length - 1].d : 0;
-    const ev = replay.events;  // as simulate: the last event with e.t <= t
-    while (replay.next < ev.length && ev[replay.next].t <= t) replay.dir = DIRECTION.get(ev[replay.next++].button);
-    return replay.dir;
+  // The jog button and the hoist lever at sample time t: held inputs (the last pressed wins), or
+  // the replayed script's (as simulate: the last event with e.t <= t; replay.dirT is its time).
+  function inputs(t) {
+    if (!replay) return { d: held.length ? held[held.length - 1].d : 0, h: heldHoist.length ? heldHoist[heldHoist.length - 1].d : 0 };
+    const ev = replay.events, due = (e) => (e.button !== undefined ? e.t <= t : e.k <= run.k);  // a hoist event at its sample
+    for (; replay.next < ev.length && due(ev[replay.next]); ++replay.next) {
+      const e = ev[replay.next];
+      if (e.button !== undefined) { replay.dir = DIRECTION.get(e.button); replay.dirT = e.t; }
+      else replay.hoist = HOIST_DIRECTION.get(e.hoist);
+    }
+    return { d: replay.dir, h: replay.hoist };
   }
 
-  // One sampling period of both cranes: the MPC's and the ZV ghost's, on the same button.
+  // One sampling period of both cranes: the MPC's and the ZV ghost's, on the same button and,
+  // on a crane with a hoist, the same hoist commands.
   function stepSample() {
     const t = sampleTime(run.k);
-    const d = direction(t);
+    let { d, h } = inputs(t);
+    if (!H) h = 0;
+    // simulate takes event times strictly increasing: at most one change a sample from the live
+    // inputs. Jog and hoist changing in the same sample: one now, the other at the next sample
+    // (first the one kept waiting before, else the jog), so the saved script is what was run.
+    if (!replay && d !== run.dir && h !== run.hoist) {
+      if (run.waiting === 'hoist') { d = run.dir; run.waiting = 'jog'; } else { h = run.hoist; run.waiting = 'hoist'; }
+    } else {
+      run.waiting = null;
+    }
     if (d !== run.dir) {  // recorded at the first sample that sees it: the script replays this run exactly
-      run.events.push({ t, button: BUTTON.get(d) });
+      // (a replay on a crane with a hoist: at the script's own time, which may precede a hoist
+      // event at this sample, which simulate applies at its time, a sample time)
+      run.events.push({ t: H && replay ? replay.dirT : t, button: BUTTON.get(d) });
       if (d === 0) run.stop = [0, 1].map(() => ({ d: run.dir, t, yRel: NaN, far: -Infinity, yFar: NaN, quiet: null, settled: null }));
       else run.stop = null;
       run.dir = d;
     }
-    const w = d * D.alpha, wz = d * D.zv_alpha;
+    if (h !== run.hoist) {  // the drive of both cranes re-plans from this sample on
+      run.events.push({ t, hoist: HOIST.get(h) });
+      for (const k of [0, 1]) {
+        const r = P.plant_hoist(k, t, h);
+        if (r !== 0) throw new Error('plant_hoist(' + k + ', ' + t + ', ' + h + ') refused the command: ' + r);
+      }
+      run.hoist = h;
+    }
+    let w, wz, l = NaN, lz = NaN;
+    if (H) {  // the jog step at the rope length measured at this sample
+      l = P.plant_rope(0);
+      lz = P.plant_rope(1);
+      w = d * C.console_alpha(l);
+      wz = d * P.alpha_schedule_at(lz);
+    } else {
+      w = d * D.alpha;
+      wz = d * D.zv_alpha;
+    }
     P.plant_theta(0, w);
     const pi = pio(), ci = cio();
     for (let i = 0; i < 4; ++i) ci[i] = pi[i];
+    if (D.n_theta === 5) ci[4] = l;
     const status = C.console_eval();
-    hold(0, cio()[4], w);
+    hold(0, cio()[D.n_theta], w);
     P.plant_theta(1, wz);
     const zi = pio();
-    hold(1, P.zv_force(zi[0], zi[1], zi[2], wz), wz);
+    hold(1, H ? P.zv_force_rope(zi[0], zi[1], zi[2], wz, lz) : P.zv_force(zi[0], zi[1], zi[2], wz), wz);
     run.hist.push(row0[0], row0[1]);
     run.last = status;
     for (let b = 0; b < 4; ++b) if (status & (1 << b)) ++run.counts[b];
@@ -190,6 +262,7 @@
     run.rows[k].push(rows, n);
     row0[k].set(rows.subarray(0, ROW));
     run.now[k].set(rows.subarray((n - 1) * ROW, n * ROW));
+    if (k === 0 && n > 1) run.ropeSpeed = (rows[(n - 1) * ROW + L] - rows[(n - 2) * ROW + L]) / dt;
     run.u[k] = u;
     run.w[k] = w;
     if (run.stop) trackStop(run.stop[k], rows, n);
@@ -230,38 +303,60 @@
     const t_end = Math.min(sampleTime(run.k), MAX_SCRIPT_SECONDS);
     const s = { t_end };
     if (run.sway0 !== 0) s.initial_sway = run.sway0;
-    s.events = run.events.filter((e) => e.t < t_end).map((e) => ({ t: e.t, button: e.button }));
+    // On a hoist the rope starts at crane.l; simulate --plant ERRORS would start at the errors
+    // crane's l, so a run with the errors switch (or a replay from elsewhere) says where.
+    if (H && (run.errors || run.l0 !== D.crane.l)) s.initial_rope = run.l0;
+    s.events = run.events.filter((e) => e.t < t_end).map((e) => (e.button !== undefined ? { t: e.t, button: e.button } : { t: e.t, hoist: e.hoist }));
     return s;
   }
 
-  // A script as simulate --events reads it (button events only: this crane has no hoist).
+  // A script as simulate --events reads it: button events, and on a crane with a hoist hoist
+  // events too, all at strictly increasing times. simulate's drive takes a hoist command at its
+  // own time and the page at a sample: a hoist event must fall on a sample time.
   function parseScript(s) {
     const fail = (why) => { throw new Error('not an operator script: ' + why); };
     if (typeof s !== 'object' || s === null || Array.isArray(s)) fail('not a JSON object');
     if (!(typeof s.t_end === 'number' && s.t_end > 0 && s.t_end <= MAX_SCRIPT_SECONDS)) fail('t_end must be in (0, 3600] s');
     const sway = s.initial_sway === undefined ? 0 : s.initial_sway;
     if (!(typeof sway === 'number' && Math.abs(sway) <= MAX_SWAY0)) fail('initial_sway must be within ±0.5 rad');
-    if (s.initial_rope !== undefined) fail('initial_rope: this crane has no hoist');
+    let rope;
+    if (s.initial_rope !== undefined) {
+      if (!H) fail('initial_rope: this crane has no hoist');
+      if (!(typeof s.initial_rope === 'number' && s.initial_rope >= H.l_min && s.initial_rope <= H.l_max))
+        fail('initial_rope must be within the hoist\'s [' + H.l_min + ', ' + H.l_max + '] m');
+      rope = s.initial_rope;
+    }
     if (!Array.isArray(s.events)) fail('events must be an array');
     let prev = -Infinity;
     const events = s.events.map((e, i) => {
       const where = 'events[' + i + ']';
       if (typeof e !== 'object' || e === null) fail(where + ' is not an object');
-      if (e.hoist !== undefined) fail(where + ': hoist commands are not simulated here');
       if (!(typeof e.t === 'number' && e.t >= 0 && e.t < s.t_end && e.t > prev)) fail(where + '.t must increase within [0, t_end)');
-      if (!DIRECTION.has(e.button)) fail(where + '.button must be forward, backward or release');
+      if ((e.button === undefined) === (e.hoist === undefined)) fail(where + ' must hold either "button" or "hoist"');
       prev = e.t;
-      return { t: e.t, button: e.button };
+      if (e.button !== undefined) {
+        if (!DIRECTION.has(e.button)) fail(where + '.button must be forward, backward or release');
+        return { t: e.t, button: e.button };
+      }
+      if (!H) fail(where + ': a hoist command, but this crane has no hoist');
+      if (!HOIST_DIRECTION.has(e.hoist)) fail(where + '.hoist must be down, up or stop');
+      const k = Math.round(e.t / Ts);
+      if (!(Math.abs(e.t - sampleTime(k)) <= 1e-9 * dt))
+        fail(where + '.t = ' + e.t + ' s: the page takes a hoist command at a sample, a multiple of Ts = ' + Ts + ' s');
+      return { t: e.t, hoist: e.hoist, k };
     });
-    return { t_end: s.t_end, initial_sway: sway, events };
+    return { t_end: s.t_end, initial_sway: sway, initial_rope: rope, events };
   }
 
-  // Replay: the script drives the buttons from a reset with its initial sway, on the plant the
-  // switch selects; it stops at the last whole period before t_end (t_end on a sample: all of it).
+  // Replay: the script drives the buttons (and the hoist) from a reset with its initial sway (and
+  // rope), on the plant the switch selects; it stops at the last whole period before t_end (t_end
+  // on a sample: all of it).
   function play(obj) {
     const s = parseScript(obj);
     const kEnd = Math.floor(Math.round(s.t_end / dt) / S);
-    reset({ sway0: s.initial_sway, replay: { events: s.events, t_end: s.t_end, kEnd, next: 0, dir: 0, done: false } });
+    const o = { sway0: s.initial_sway, replay: { events: s.events, t_end: s.t_end, kEnd, next: 0, dir: 0, dirT: 0, hoist: 0, done: false } };
+    if (s.initial_rope !== undefined) o.rope0 = s.initial_rope;
+    reset(o);
   }
 
   // ---- time ----------------------------------------------------------------------------------
@@ -338,23 +433,27 @@
 
   // ---- input ---------------------------------------------------------------------------------
 
-  function press(src, d) { unpress(src); held.push({ src, d }); }
-  function unpress(src) { const i = held.findIndex((h) => h.src === src); if (i >= 0) held.splice(i, 1); }
+  function press(list, src, d) { unpress(list, src); list.push({ src, d }); }
+  function unpress(list, src) { const i = list.findIndex((h) => h.src === src); if (i >= 0) list.splice(i, 1); }
 
   function wireInput() {
+    // the hoist's keys only on a crane with a hoist (elsewhere ArrowUp/ArrowDown scroll as usual);
+    // H is known once loaded, and before that no key is taken
+    const listOf = (key) => (KEYS.has(key) ? [held, KEYS.get(key)] : H && HOIST_KEYS.has(key) ? [heldHoist, HOIST_KEYS.get(key)] : null);
     addEventListener('keydown', (e) => {
-      if (!KEYS.has(e.key)) return;
+      const x = listOf(e.key);
+      if (!x) return;
       e.preventDefault();
-      if (!e.repeat) press('key:' + e.key, KEYS.get(e.key));  // auto-repeat would re-win "last pressed"
+      if (!e.repeat) press(x[0], 'key:' + e.key, x[1]);  // auto-repeat would re-win "last pressed"
     });
-    addEventListener('keyup', (e) => { if (KEYS.has(e.key)) { e.preventDefault(); unpress('key:' + e.key); } });
+    addEventListener('keyup', (e) => { const x = listOf(e.key); if (x) { e.preventDefault(); unpress(x[0], 'key:' + e.key); } });
     // A key or button released while the page had no focus never reports: let go of everything.
-    addEventListener('blur', () => { held.length = 0; });
-    document.addEventListener('visibilitychange', () => { if (document.hidden) held.length = 0; });
-    for (const [id, d] of [['btn-forward', 1], ['btn-backward', -1]]) {
+    addEventListener('blur', () => { held.length = 0; heldHoist.length = 0; });
+    document.addEventListener('visibilitychange', () => { if (document.hidden) held.length = heldHoist.length = 0; });
+    for (const [id, list, d] of [['btn-forward', held, 1], ['btn-backward', held, -1], ['btn-lower', heldHoist, 1], ['btn-raise', heldHoist, -1]]) {
       const b = $(id), src = 'button:' + id;
-      b.addEventListener('pointerdown', (e) => { e.preventDefault(); press(src, d); });
-      for (const type of ['pointerup', 'pointerleave', 'pointercancel']) b.addEventListener(type, () => unpress(src));
+      b.addEventListener('pointerdown', (e) => { e.preventDefault(); press(list, src, d); });
+      for (const type of ['pointerup', 'pointerleave', 'pointercancel']) b.addEventListener(type, () => unpress(list, src));
       b.addEventListener('contextmenu', (e) => e.preventDefault());  // a long touch is a held button, not a menu
     }
     const guarded = (f) => () => { try { f(); } catch (e) { message(e.message); } };
@@ -402,10 +501,15 @@
   }
 
   function showInfo() {
-    $('info').textContent = D.prefix + ' controller (' + D.real + ', ' + D.representation + ') from ' + D.controller_dir +
-      ' for ' + D.crane_file + ' · Ts ' + D.Ts * 1000 + ' ms · alpha ' + +D.alpha.toPrecision(6) + ' m/s · dx_max ' + D.dx_max +
-      ' m · controller.wasm ' + D.controller_wasm_bytes + ' B' +
-      (D.controller_flash_bytes ? ' (flash ' + D.controller_flash_bytes + ' B)' : '') + ' · hold ArrowRight / ArrowLeft or the buttons';
+    const p6 = (v) => +v.toPrecision(6);
+    const alpha = H ? 'alpha(l) ' + p6(C.console_alpha(H.l_min)) + ' m/s at ' + H.l_min + ' m .. ' + p6(C.console_alpha(H.l_max)) +
+      ' m/s at ' + H.l_max + ' m' : 'alpha ' + p6(D.alpha) + ' m/s';
+    $('info').textContent = (D.family ? D.prefix + ' controller family' : D.prefix + ' controller') + ' (' + D.real + ', ' +
+      D.representation + ') from ' + D.controller_dir + ' for ' + D.crane_file + ' · Ts ' + D.Ts * 1000 + ' ms · ' + alpha +
+      ' · dx_max ' + D.dx_max + ' m' + (H ? ' · hoist ' + H.l_min + ' .. ' + H.l_max + ' m at ' + H.v_max + ' m/s' : '') +
+      ' · controller.wasm ' + D.controller_wasm_bytes + ' B' +
+      (D.controller_flash_bytes ? ' (flash ' + D.controller_flash_bytes + ' B)' : '') + ' · hold ArrowRight / ArrowLeft' +
+      (H ? ' (jog), ArrowDown / ArrowUp (lower / raise)' : '') + ' or the buttons';
   }
 
   function buildStatus() {
@@ -456,6 +560,17 @@
         fmt(g.framesPerSecond, 0) + ' frames/s' + (g.droppedSamples ? '; ' + g.droppedSamples + ' samples dropped (stalls)' : '');
   }
 
+  let lastRopeText = '';
+
+  // The rope length at the cranes' current instant, the command and the drive's motion.
+  function drawRope() {
+    const l = run.now[0][L], v = run.ropeSpeed, at = l <= H.l_min ? ' (at l_min)' : l >= H.l_max ? ' (at l_max)' : '';
+    const moving = Math.abs(v) < 1e-9 ? 'at rest' : (v > 0 ? 'lowering ' : 'raising ') + fmt(Math.abs(v), 2) + ' m/s';
+    const text = 'rope l = ' + fmt(l) + ' m' + at + ' · hoist ' + HOIST.get(run.hoist) + ', ' + moving + ' · range ' +
+      H.l_min + ' .. ' + H.l_max + ' m';
+    if (text !== lastRopeText) { $('rope').textContent = text; lastRopeText = text; }
+  }
+
   function drawStopText() {
     let text = '';
     if (run.stop && !Number.isNaN(run.stop[0].yRel)) {
@@ -470,9 +585,16 @@
   }
 
   function draw(now) {
-    const d = replay && !replay.done ? replay.dir : (held.length ? held[held.length - 1].d : 0);
+    const live = !(replay && !replay.done);
+    const d = live ? (held.length ? held[held.length - 1].d : 0) : replay.dir;
     $('btn-forward').classList.toggle('active', d > 0);
     $('btn-backward').classList.toggle('active', d < 0);
+    if (H) {
+      const h = live ? (heldHoist.length ? heldHoist[heldHoist.length - 1].d : 0) : replay.hoist;
+      $('btn-lower').classList.toggle('active', h > 0);
+      $('btn-raise').classList.toggle('active', h < 0);
+      drawRope();
+    }
     drawScene();
     for (const ch of CHARTS) drawChart(ch);
     drawStatus();
@@ -502,7 +624,7 @@
 
   function drawScene() {
     const { ctx, w, h } = fit($('scene'));
-    const railY = 46, l = run.l, [m, z] = run.now;
+    const railY = 46, l = H ? H.l_max : run.l, [m, z] = run.now;  // on a hoist: the scale holds the longest rope
     const xs = [m[X], m[YP], z[X], z[YP]];
     if (run.stop && !Number.isNaN(run.stop[0].yRel)) {
       const s = run.stop[0];
@@ -542,7 +664,7 @@
     }
 
     const crane = (r, color, alpha, label) => {
-      const cx = sx(r[X]), px = sx(r[YP]), py = railY + l * Math.cos(r[TH]) * scale;
+      const cx = sx(r[X]), px = sx(r[YP]), py = railY + r[L] * Math.cos(r[TH]) * scale;
       ctx.globalAlpha = alpha;
       ctx.strokeStyle = color; ctx.lineWidth = 2;
       ctx.beginPath(); ctx.moveTo(cx, railY); ctx.lineTo(px, py); ctx.stroke();
@@ -557,8 +679,9 @@
 
     ctx.fillStyle = '#222'; ctx.textAlign = 'left'; ctx.font = '13px system-ui, sans-serif';
     const d = run.dir, st = replay && !replay.done ? ' · replay' : '';
-    ctx.fillText('t = ' + fmt(sampleTime(run.k), 2) + ' s · w1 = ' + fmt(d * D.alpha) + ' m/s' +
-      (d ? (d > 0 ? ' forward' : ' backward') : ' released') + (run.errors ? ' · plant with errors' : '') +
+    ctx.fillText('t = ' + fmt(sampleTime(run.k), 2) + ' s · w1 = ' + fmt(H ? run.w[0] : d * D.alpha) + ' m/s' +
+      (d ? (d > 0 ? ' forward' : ' backward') : ' released') + (H ? ' · rope ' + fmt(m[L]) + ' m' : '') +
+      (run.errors ? ' · plant with errors' : '') +
       (run.sway0 ? ' · initial sway ' + run.sway0 + ' rad' : '') + (paused ? ' · paused' : '') + st, 8, 16);
   }
 

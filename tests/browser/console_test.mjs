@@ -8,9 +8,14 @@
 //
 //   node console_test.mjs --site SITE --empcc EMPCC --crane CRANE.json --controller CTRL_DIR
 //        --work TMPDIR [--plant ERRORS.json] [--screenshot out.png]
+//        [--hoist-site SITE2 --hoist-crane HOIST_CRANE.json --hoist-controller FAMILY_DIR]
 //
 // --plant: the crane file of the spec's parameter errors; the run with the page's errors switch on
-// is then compared with `simulate --plant` too. Prints PASS/FAIL per check; exit 1 on any failure.
+// is then compared with `simulate --plant` too. --hoist-*: a second page, of a controller family
+// on a crane with a hoist (`empcc console FAMILY_DIR -o SITE2 --crane HOIST_CRANE.json`): jog and
+// hoist keys in virtual time, one event per sample, the trace with its rope length against
+// simulate, the script, the rope display, the hoist buttons, save and replay, the errors switch.
+// Prints PASS/FAIL per check; exit 1 on any failure.
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -22,10 +27,14 @@ const { values: opt } = parseArgs({
     site: { type: 'string' }, empcc: { type: 'string' }, crane: { type: 'string' }, controller: { type: 'string' },
     work: { type: 'string' }, plant: { type: 'string' }, screenshot: { type: 'string' },
     chromium: { type: 'string', default: '/usr/bin/chromium' },
+    'hoist-site': { type: 'string' }, 'hoist-crane': { type: 'string' }, 'hoist-controller': { type: 'string' },
   },
 });
-for (const k of ['site', 'empcc', 'crane', 'controller', 'work']) {
-  if (!opt[k]) { console.error('usage: node console_test.mjs --site SITE --empcc EMPCC --crane CRANE.json --controller CTRL_DIR --work TMPDIR [--plant ERRORS.json] [--screenshot out.png]'); process.exit(1); }
+const hoisting = ['hoist-site', 'hoist-crane', 'hoist-controller'].filter((k) => opt[k]).length;
+if (['site', 'empcc', 'crane', 'controller', 'work'].some((k) => !opt[k]) || (hoisting !== 0 && hoisting !== 3)) {
+  console.error('usage: node console_test.mjs --site SITE --empcc EMPCC --crane CRANE.json --controller CTRL_DIR --work TMPDIR ' +
+    '[--plant ERRORS.json] [--screenshot out.png] [--hoist-site SITE2 --hoist-crane CRANE2.json --hoist-controller FAMILY_DIR]');
+  process.exit(1);
 }
 const work = path.resolve(opt.work);
 fs.mkdirSync(work, { recursive: true });
@@ -81,6 +90,7 @@ const browser = await chromium.launch({
 let exitCode = 1;
 try {
   await main();
+  if (hoisting) await hoistMain();
   exitCode = failed ? 1 : 0;
 } catch (e) {
   check('the test ran to its end', false, e && e.stack ? e.stack : String(e));
@@ -318,33 +328,37 @@ async function main() {
 // issue's bound): the page runs the same code with the same arithmetic, but its sin and cos are
 // wasi-libc's (musl), the host's glibc's; the two differ in the last bit for some arguments, and
 // those ulps travel through RK4 (measured: ~1e-15 of the column's scale). The largest difference
-// is printed.
-function compareTrace(name, rows, csvFile) {
+// is printed. rope: a run on a hoisting plant, whose CSV ends in overshoot and l and whose l (the
+// browser row's 10th column) is compared too.
+function compareTrace(name, rows, csvFile, rope = false) {
   const lines = fs.readFileSync(csvFile, 'utf8').split('\n').filter((l) => l.length);
   const header = lines[0].split(',');
-  if (!check(name + ' (header)', isDeepStrictEqual(header.slice(0, 9), COLUMNS), lines[0])) return;
+  const names = rope ? COLUMNS.concat(['l']) : COLUMNS;  // at 0 .. names.length - 1 in the browser's row
+  const headerOk = rope ? isDeepStrictEqual(header, COLUMNS.concat(['overshoot', 'l'])) : isDeepStrictEqual(header.slice(0, 9), COLUMNS);
+  if (!check(name + ' (header)', headerOk, lines[0])) return;
+  const at = names.map((c) => header.indexOf(c));  // and in the CSV's
   const csv = lines.slice(1).map((l) => l.split(','));
-  const scale = COLUMNS.map((_, c) => Math.max(...csv.map((f) => Math.abs(parseFloat(f[c])))));
+  const scale = names.map((_, c) => Math.max(...csv.map((f) => Math.abs(parseFloat(f[at[c]])))));
   const bad = [];
   let nbad = 0, nexact = 0, worst = 0, worstAt = '';
   const n = Math.min(rows.length, csv.length);
   for (let r = 0; r < n; ++r) {
-    for (let c = 0; c < 9; ++c) {
-      const v = rows[r][c], s = csv[r][c], w = parseFloat(s);
+    for (let c = 0; c < names.length; ++c) {
+      const v = rows[r][c], s = csv[r][at[c]], w = parseFloat(s);
       let same;
       if (c === 0) same = v.toFixed(6) === s;
       else if (Number.isNaN(v) || Number.isNaN(w)) same = Number.isNaN(v) && Number.isNaN(w);
       else {
         const d = Math.abs(v - w) / (scale[c] || 1);
-        if (d > worst) { worst = d; worstAt = COLUMNS[c] + ' at t = ' + csv[r][0] + ' s'; }
+        if (d > worst) { worst = d; worstAt = names[c] + ' at t = ' + csv[r][0] + ' s'; }
         same = d <= 1e-9;
       }
       if (c > 0 && Object.is(v, w)) ++nexact;
-      if (!same && nbad++ < 5) bad.push('row ' + r + ' (t = ' + csv[r][0] + ' s) ' + COLUMNS[c] + ': browser ' + v + ', csv ' + s);
+      if (!same && nbad++ < 5) bad.push('row ' + r + ' (t = ' + csv[r][0] + ' s) ' + names[c] + ': browser ' + v + ', csv ' + s);
     }
   }
   const ok = rows.length === csv.length && nbad === 0;
-  check(name, ok, rows.length + ' browser rows, ' + csv.length + ' CSV rows; ' + nexact + ' of ' + 8 * n +
+  check(name, ok, rows.length + ' browser rows, ' + csv.length + ' CSV rows; ' + nexact + ' of ' + (names.length - 1) * n +
     ' values bit for bit, the largest difference ' + worst.toExponential(2) + ' of its column\'s scale' +
     (worstAt ? ' (' + worstAt + ')' : '') + ' (tolerance 1e-9)' +
     (nbad ? '; ' + nbad + ' values differ, first: ' + bad.join('; ') : ''));
@@ -353,7 +367,10 @@ function compareTrace(name, rows, csvFile) {
 function sameNumbers(a, b) {
   for (const k of ['mpc', 'zv']) {
     if (a[k].length !== b[k].length) return false;
-    for (let r = 0; r < a[k].length; ++r) for (let c = 0; c < 9; ++c) if (!Object.is(a[k][r][c], b[k][r][c])) return false;
+    for (let r = 0; r < a[k].length; ++r) {
+      if (a[k][r].length !== b[k][r].length) return false;
+      for (let c = 0; c < a[k][r].length; ++c) if (!Object.is(a[k][r][c], b[k][r][c])) return false;
+    }
   }
   return true;
 }
@@ -397,4 +414,178 @@ async function lastRows(page, button) {
     const t = window.empcc.trace(), m = t.mpc.at(-1), z = t.zv.at(-1);
     return { w: m[6], wz: z[6], x: m[1], script: window.empcc.script(), lit: document.querySelector(sel).classList.contains('active') };
   }, button);
+}
+
+// The second page: a controller family on a crane with a hoist. The keys jog and hoist in virtual
+// time; the browser's trace, rope length included, against simulate on the script the page saved.
+async function hoistMain() {
+  const hoistCrane = opt['hoist-crane'], family = opt['hoist-controller'];
+  const context = await browser.newContext({ viewport: { width: 1280, height: 1000 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const pageErrors = [], foreign = [];
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+  page.on('request', (r) => { if (!/^(file|data|blob):/.test(r.url())) foreign.push(r.url()); });
+  await page.goto(pathToFileURL(path.join(path.resolve(opt['hoist-site']), 'index.html')).href);
+  const loadMs = await page.evaluate(async () => { await window.empcc.ready; return window.empcc.loadMs; });
+  check('hoist: load', loadMs < 1000, 'navigation start to ready in ' + loadMs.toFixed(1) + ' ms (limit 1000 ms)');
+  check('hoist: no error shown on the page', await page.locator('#error').isHidden(), await page.locator('#error').textContent());
+  const cfg = await page.evaluate(() => {
+    const d = window.EMPCC_CONSOLE;
+    return { Ts: d.Ts, dt: d.dt, substeps: d.substeps, family: d.family, hoist: d.hoist, n_theta: d.n_theta, row_size: d.row_size,
+      l: d.crane.l, crane_errors: d.crane_errors, prefix: d.prefix, real: d.real, knots: d.alpha_schedule && d.alpha_schedule.l.length };
+  });
+  console.log('  hoist controller: ' + cfg.prefix + ' family, ' + cfg.real + ', Ts = ' + cfg.Ts + ' s, rope ' + cfg.l + ' m in [' +
+    (cfg.hoist && [cfg.hoist.l_min, cfg.hoist.l_max]) + '] m, ZV alpha(l) at ' + cfg.knots + ' knots');
+  if (!check('hoist: console_data.js states a family on a crane with a hoist', cfg.family === true && !!cfg.hoist &&
+    cfg.n_theta === 5 && cfg.row_size === 10, JSON.stringify({ family: cfg.family, hoist: cfg.hoist, n_theta: cfg.n_theta, row_size: cfg.row_size }))) return;
+  check('hoist: the hoist buttons, the rope display and the rope trace are shown', await page.locator('#btn-lower').isVisible() &&
+    await page.locator('#btn-raise').isVisible() && await page.locator('#rope').isVisible() && await page.locator('#ch-rope').isVisible());
+  const sampleOf = (t) => Math.round(t / cfg.Ts);
+  const timeOf = (k) => (k * cfg.substeps) * cfg.dt;
+  const nextFrame = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  const advance = (n) => page.evaluate((m) => window.empcc.advance(m), n);
+  const L = 9;  // the rope length's column in the browser's rows
+
+  // Plays actions [[t, act...], ...] from a reset to t_end: the script, the trace and what the page shows.
+  async function play(o, actions, t_end) {
+    await page.evaluate((x) => { window.empcc.pause(); window.empcc.reset(x); }, o);
+    let k = 0;
+    for (const [t, ...acts] of actions) {
+      k += await advance(sampleOf(t) - k);
+      for (const act of acts) await act(page);
+    }
+    k += await advance(sampleOf(t_end) - k);
+    await nextFrame();
+    const shown = await page.locator('#rope').textContent();
+    const got = await page.evaluate(() => {
+      window.empcc.finish();
+      return { time: window.empcc.time(), trace: window.empcc.trace(), script: window.empcc.script() };
+    });
+    return { k, shown, ...got };
+  }
+  // simulate on the page's script (with --plant: that crane file); null when it failed.
+  function simulate(name, script, plant) {
+    const dir = path.join(work, name);
+    fs.rmSync(dir, { recursive: true, force: true });
+    fs.mkdirSync(dir, { recursive: true });
+    const events = path.join(dir, 'events.json'), out = path.join(dir, 'sim');
+    fs.writeFileSync(events, JSON.stringify(script) + '\n');
+    const argv = ['simulate', hoistCrane, '--explicit', family, '--events', events, '--controller', 'explicit,zv', '--digits', '17', '-o', out];
+    if (plant) argv.push('--plant', plant);
+    const t0 = Date.now();
+    try {
+      execFileSync(opt.empcc, argv, { stdio: ['ignore', 'ignore', 'pipe'], timeout: 180000 });
+    } catch (e) {
+      check(name + ': empcc simulate', false, opt.empcc + ' ' + argv.join(' ') + ' failed: ' + String(e.stderr || e.message).trim());
+      return null;
+    }
+    console.log('  ' + name + ': empcc ' + argv.join(' ') + ' (' + ((Date.now() - t0) / 1000).toFixed(1) + ' s)');
+    return out;
+  }
+  const ropeRange = (rows) => rows.reduce(([lo, hi], r) => [Math.min(lo, r[L]), Math.max(hi, r[L])], [Infinity, -Infinity]);
+  const atSample = (t) => timeOf(sampleOf(t)), nextSample = (t) => timeOf(sampleOf(t) + 1);
+
+  // 1. jog and hoist by keys; at 8 s and 9 s a jog key and a hoist key change between the same two
+  // samples: the jog's event at the first, the hoist's at the next (one event a sample)
+  const t_end = 10;
+  const run = await play({ errors: false, sway0: 0 }, [[1, down('ArrowRight')], [1.5, down('ArrowDown')], [3, up('ArrowDown')],
+    [5, up('ArrowRight')], [6, down('ArrowUp')], [7, up('ArrowUp')], [8, down('ArrowLeft'), down('ArrowDown')],
+    [9, up('ArrowLeft'), up('ArrowDown')]], t_end);
+  const want = { t_end: atSample(t_end), events: [
+    { t: atSample(1), button: 'forward' }, { t: atSample(1.5), hoist: 'down' }, { t: atSample(3), hoist: 'stop' },
+    { t: atSample(5), button: 'release' }, { t: atSample(6), hoist: 'up' }, { t: atSample(7), hoist: 'stop' },
+    { t: atSample(8), button: 'backward' }, { t: nextSample(8), hoist: 'down' },
+    { t: atSample(9), button: 'release' }, { t: nextSample(9), hoist: 'stop' }] };
+  check('hoist keys: virtual time', run.k === sampleOf(t_end) && run.time === want.t_end, run.k + ' samples, time() = ' + run.time + ' s');
+  check('hoist keys: script() holds the jog and hoist events, one a sample', isDeepStrictEqual(run.script, want),
+    JSON.stringify(run.script) + (isDeepStrictEqual(run.script, want) ? '' : ', expected ' + JSON.stringify(want)));
+  const [lo, hi] = ropeRange(run.trace.mpc);
+  const lowered = run.trace.mpc[sampleOf(4) * cfg.substeps][L], raised = run.trace.mpc[sampleOf(7.9) * cfg.substeps][L];
+  check('hoist keys: the rope lowered, then raised', lo === cfg.l && lowered > cfg.l + 0.1 && raised < lowered - 0.1,
+    'l from ' + cfg.l + ' m: ' + lowered.toFixed(4) + ' m at 4 s, ' + raised.toFixed(4) + ' m at 7.9 s; range ' + lo.toFixed(4) + ' .. ' + hi.toFixed(4) + ' m');
+  const lShown = run.trace.mpc[run.k * cfg.substeps - 1][L];
+  check('hoist keys: the rope length shown', run.shown.startsWith('rope l = ' + lShown.toFixed(3) + ' m') && run.shown.includes('hoist stop'),
+    JSON.stringify(run.shown) + ' (last row l = ' + lShown + ' m)');
+  const out = simulate('hoist_keys', run.script);
+  if (out) {
+    compareTrace('hoist keys: MPC crane (family) equals simulate explicit.csv', run.trace.mpc, path.join(out, 'explicit.csv'), true);
+    compareTrace('hoist keys: ZV ghost equals simulate zv.csv', run.trace.zv, path.join(out, 'zv.csv'), true);
+  }
+
+  // 2. save and replay
+  const saved = path.join(work, 'hoist_saved_events.json');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#btn-save')]);
+  await download.saveAs(saved);
+  const savedScript = JSON.parse(fs.readFileSync(saved, 'utf8'));
+  check('hoist: save button downloads events.json equal to script()', isDeepStrictEqual(savedScript, run.script), JSON.stringify(savedScript));
+  await page.evaluate(() => window.empcc.reset({ errors: false, sway0: 0 }));
+  await page.setInputFiles('#file-replay', saved);
+  await page.waitForFunction(() => window.empcc.replaying());
+  const played = await advance(sampleOf(t_end) + 100);
+  const replayed = await page.evaluate(() => { window.empcc.finish(); return { trace: window.empcc.trace(), script: window.empcc.script() }; });
+  check('hoist: replay of the saved script gives the same trace, rope included, bit for bit', played === sampleOf(t_end) &&
+    sameNumbers(replayed.trace, run.trace) && isDeepStrictEqual(replayed.script, run.script),
+    played + ' samples, ' + replayed.trace.mpc.length + ' + ' + replayed.trace.zv.length + ' rows of ' + replayed.trace.mpc[0].length + ' columns');
+  const offGrid = await page.evaluate((t) => {
+    try { window.empcc.play({ t_end: 2, events: [{ t, hoist: 'down' }] }); return 'accepted'; } catch (e) { return e.message; }
+  }, cfg.Ts * 10.5);
+  check('hoist: a replayed hoist event off the sample times is refused', /sample/.test(offGrid), offGrid);
+
+  // 3. the hoist buttons by mouse: LOWER held, released, RAISE held
+  const rope = (sel) => page.evaluate((s) => {
+    const t = window.empcc.trace();
+    return { l: t.mpc.at(-1)[9], lz: t.zv.at(-1)[9], events: window.empcc.script().events, lit: document.querySelector(s).classList.contains('active'),
+      shown: document.querySelector('#rope').textContent };
+  }, sel);
+  await page.evaluate(() => { window.empcc.pause(); window.empcc.reset({ errors: false, sway0: 0 }); window.empcc.advance(10); });
+  const lower = await page.locator('#btn-lower').boundingBox(), raise = await page.locator('#btn-raise').boundingBox();
+  await page.mouse.move(lower.x + lower.width / 2, lower.y + lower.height / 2);
+  await page.mouse.down();
+  await advance(50);
+  await nextFrame();
+  let s = await rope('#btn-lower');
+  check('hoist: LOWER held with the mouse: the rope lengthens, the button lit, the rope shown', s.lit && s.l > cfg.l && s.lz === s.l &&
+    isDeepStrictEqual(s.events, [{ t: timeOf(10), hoist: 'down' }]) && s.shown.startsWith('rope l = ' + s.l.toFixed(3) + ' m') && s.shown.includes('lowering'),
+    'l = ' + s.l.toFixed(4) + ' m; ' + JSON.stringify(s.shown) + '; ' + JSON.stringify(s.events));
+  await page.mouse.up();
+  await advance(40);
+  await nextFrame();
+  s = await rope('#btn-lower');
+  const l1 = s.l;
+  check('hoist: LOWER released: stop, the rope at rest', !s.lit && isDeepStrictEqual(s.events.slice(1), [{ t: timeOf(60), hoist: 'stop' }]) &&
+    s.shown.includes('hoist stop, at rest'), JSON.stringify(s.shown) + '; ' + JSON.stringify(s.events.slice(1)));
+  await page.mouse.move(raise.x + raise.width / 2, raise.y + raise.height / 2);
+  await page.mouse.down();
+  await advance(50);
+  await nextFrame();
+  s = await rope('#btn-raise');
+  await page.mouse.up();
+  await advance(1);
+  await nextFrame();
+  const after = await rope('#btn-raise');
+  check('hoist: RAISE held with the mouse: the rope shortens, the button lit; released: stop', s.lit && s.l < l1 && s.shown.includes('raising') &&
+    isDeepStrictEqual(after.events.slice(2), [{ t: timeOf(100), hoist: 'up' }, { t: timeOf(150), hoist: 'stop' }]) && !after.lit,
+    'l = ' + l1.toFixed(4) + ' -> ' + s.l.toFixed(4) + ' m; ' + JSON.stringify(s.shown) + '; ' + JSON.stringify(after.events.slice(2)));
+
+  // 4. the errors switch on a hoist: crane_errors but the rope from crane.l, which the script says
+  // (initial_rope), so that simulate --plant of the errors crane (with the hoist) starts there too
+  const errs = await play({ errors: true, sway0: 0 }, [[1, down('ArrowRight')], [1.5, down('ArrowDown')], [2.5, up('ArrowDown')],
+    [4, up('ArrowRight')]], 6);
+  check('hoist errors: the rope starts at crane.l and the script says so', errs.trace.mpc[0][L] === cfg.l && errs.script.initial_rope === cfg.l,
+    'l(0) = ' + errs.trace.mpc[0][L] + ' m, crane_errors.l = ' + cfg.crane_errors.l + ' m; ' + JSON.stringify(errs.script));
+  const file = JSON.parse(fs.readFileSync(hoistCrane, 'utf8'));
+  file.description = 'the spec\'s parameter errors of ' + hoistCrane + ' (console_data.js crane_errors)';
+  file.crane = cfg.crane_errors;
+  const errorsFile = path.join(work, 'hoist_errors.json');
+  fs.writeFileSync(errorsFile, JSON.stringify(file, null, 1) + '\n');
+  const eout = simulate('hoist_errors', errs.script, errorsFile);
+  if (eout) {
+    compareTrace('hoist errors: MPC crane equals simulate --plant explicit.csv', errs.trace.mpc, path.join(eout, 'explicit.csv'), true);
+    compareTrace('hoist errors: ZV ghost equals simulate --plant zv.csv', errs.trace.zv, path.join(eout, 'zv.csv'), true);
+  }
+
+  check('hoist: no script error on the page', pageErrors.length === 0, pageErrors.slice(0, 3).join(' | '));
+  check('hoist: nothing requested from outside the file system', foreign.length === 0, foreign.slice(0, 3).join(' '));
+  await context.close();
 }
