@@ -504,8 +504,8 @@
     const p6 = (v) => +v.toPrecision(6);
     const alpha = H ? 'alpha(l) ' + p6(C.console_alpha(H.l_min)) + ' m/s at ' + H.l_min + ' m .. ' + p6(C.console_alpha(H.l_max)) +
       ' m/s at ' + H.l_max + ' m' : 'alpha ' + p6(D.alpha) + ' m/s';
-    $('info').textContent = (D.family ? D.prefix + ' controller family' : D.prefix + ' controller') + ' (' + D.real + ', ' +
-      D.representation + ') from ' + D.controller_dir + ' for ' + D.crane_file + ' · Ts ' + D.Ts * 1000 + ' ms · ' + alpha +
+    $('info').textContent = D.prefix + ' controller (' + D.real + ', ' + (D.family ? 'a family over the rope length' : D.representation) +
+      ') from ' + D.controller_dir + ' for ' + D.crane_file + ' · Ts ' + D.Ts * 1000 + ' ms · ' + alpha +
       ' · dx_max ' + D.dx_max + ' m' + (H ? ' · hoist ' + H.l_min + ' .. ' + H.l_max + ' m at ' + H.v_max + ' m/s' : '') +
       ' · controller.wasm ' + D.controller_wasm_bytes + ' B' +
       (D.controller_flash_bytes ? ' (flash ' + D.controller_flash_bytes + ' B)' : '') + ' · hold ArrowRight / ArrowLeft' +

@@ -585,6 +585,21 @@ async function hoistMain() {
     compareTrace('hoist errors: ZV ghost equals simulate --plant zv.csv', errs.trace.zv, path.join(eout, 'zv.csv'), true);
   }
 
+  // 5. real time while jogging and lowering
+  await page.evaluate(() => { window.empcc.reset({ errors: false, sway0: 0 }); window.empcc.resume(); });
+  await page.keyboard.down('ArrowRight');
+  await page.keyboard.down('ArrowDown');
+  await page.waitForTimeout(2000);
+  const g = await page.evaluate(() => window.empcc.stepTiming());
+  await page.keyboard.up('ArrowDown');
+  await page.keyboard.up('ArrowRight');
+  await page.evaluate(() => window.empcc.pause());
+  const half = 0.5 * (1000 / 60);
+  check('hoist: real time, jogging and lowering: kept up, stepping within half a 16.7 ms frame',
+    g.wallSeconds > 1.5 && g.simSeconds >= 0.9 * g.wallSeconds && g.meanMs < half && g.p95Ms < half,
+    (g.simSeconds / g.wallSeconds * 100).toFixed(1) + ' % of ' + g.wallSeconds.toFixed(3) + ' s wall simulated; per frame mean ' +
+    g.meanMs.toFixed(3) + ' ms, p95 ' + g.p95Ms.toFixed(3) + ' ms, max ' + g.maxMs.toFixed(3) + ' ms');
+
   check('hoist: no script error on the page', pageErrors.length === 0, pageErrors.slice(0, 3).join(' | '));
   check('hoist: nothing requested from outside the file system', foreign.length === 0, foreign.slice(0, 3).join(' '));
   await context.close();
