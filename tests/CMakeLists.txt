@@ -165,15 +165,18 @@ set_property(TEST ${empcc_slow_tests} APPEND PROPERTY LABELS slow)
 # virtual time with key presses and its trace held to simulate --events digit for digit, the
 # buttons, the status display, saving and replaying a script, the errors switch against simulate
 # --plant, a refused directory, the load time and real-time stepping (serial, so that the
-# stepping figures are not another test's). The screenshot is the README's.
+# stepping figures are not another test's); then the lab rig's family on its hoist (lowering and
+# raising by keys and buttons, one event per sample, against simulate on the hoisting plant).
+# The screenshot is the README's.
 set(EMPCC_CONSOLE_DIR ${CMAKE_CURRENT_BINARY_DIR}/browser_console)
 set(EMPCC_CONSOLE_CRANE ${PROJECT_SOURCE_DIR}/examples/paper_crane_blocked.json)
 add_test(NAME browser_console_setup
-  COMMAND sh -c "rm -rf \"$0\" && \"$1\" generate \"$2\" -o \"$0/ctl\" -q --threads 1 && \"$1\" console \"$0/ctl\" -o \"$0/site\" --crane \"$2\" -q"
-          ${EMPCC_CONSOLE_DIR} $<TARGET_FILE:empcc> ${EMPCC_CONSOLE_CRANE})
+  COMMAND sh -c "rm -rf \"$0\" && \"$1\" generate \"$2\" -o \"$0/ctl\" -q --threads 1 && \"$1\" console \"$0/ctl\" -o \"$0/site\" --crane \"$2\" -q && \"$1\" console \"$3\" -o \"$0/hsite\" --crane \"$4\" -q"
+          ${EMPCC_CONSOLE_DIR} $<TARGET_FILE:empcc> ${EMPCC_CONSOLE_CRANE} ${EMPCC_FAMILY_DIR} ${EMPCC_FAMILY_CONFIG})
 set_tests_properties(browser_console_setup PROPERTIES FIXTURES_SETUP browser_console)
 add_test(NAME browser_console COMMAND node ${PROJECT_SOURCE_DIR}/tests/browser/console_test.mjs
   --site ${EMPCC_CONSOLE_DIR}/site --empcc $<TARGET_FILE:empcc> --crane ${EMPCC_CONSOLE_CRANE}
   --controller ${EMPCC_CONSOLE_DIR}/ctl --work ${EMPCC_CONSOLE_DIR}/work
-  --plant ${PROJECT_SOURCE_DIR}/examples/paper_crane_errors.json --screenshot ${EMPCC_CONSOLE_DIR}/console.png)
+  --plant ${PROJECT_SOURCE_DIR}/examples/paper_crane_errors.json --screenshot ${EMPCC_CONSOLE_DIR}/console.png
+  --hoist-site ${EMPCC_CONSOLE_DIR}/hsite --hoist-crane ${EMPCC_FAMILY_CONFIG} --hoist-controller ${EMPCC_FAMILY_DIR})
 set_tests_properties(browser_console PROPERTIES FIXTURES_REQUIRED browser_console TIMEOUT 300 RUN_SERIAL TRUE)
