@@ -95,7 +95,7 @@ ConsoleController load_console_controller(const ConsoleInputs& in) {
     const LoadedProblem lp = listed_formulation(*cc.native);
     cc.problem = lp.crane;
     cc.alpha = cc.zv_alpha = solve_alpha(release_problem(cc.problem), cc.problem.dx_max).alpha;
-    cc.source = in.dir + "/" + lp.path;
+    cc.source = lp.path;  // DIR/<prefix>_formulation.json
     return cc;
 }
 
