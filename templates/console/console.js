@@ -508,7 +508,7 @@
       ') from ' + D.controller_dir + ' for ' + D.crane_file + ' · Ts ' + D.Ts * 1000 + ' ms · ' + alpha +
       ' · dx_max ' + D.dx_max + ' m' + (H ? ' · hoist ' + H.l_min + ' .. ' + H.l_max + ' m at ' + H.v_max + ' m/s' : '') +
       ' · controller.wasm ' + D.controller_wasm_bytes + ' B' +
-      (D.controller_flash_bytes ? ' (flash ' + D.controller_flash_bytes + ' B)' : '') + ' · hold ArrowRight / ArrowLeft' +
+      ' · hold ArrowRight / ArrowLeft' +
       (H ? ' (jog), ArrowDown / ArrowUp (lower / raise)' : '') + ' or the buttons';
   }
 

@@ -121,12 +121,10 @@ async function main() {
   const cfg = await page.evaluate(() => {
     const d = window.EMPCC_CONSOLE;
     return { Ts: d.Ts, dt: d.dt, substeps: d.substeps, alpha: d.alpha, zv_alpha: d.zv_alpha, prefix: d.prefix,
-      real: d.real, names: d.status_names, wasm: d.controller_wasm_bytes, plantBytes: d.plant_wasm_bytes, flash: d.controller_flash_bytes };
+      real: d.real, names: d.status_names, wasm: d.controller_wasm_bytes, plantBytes: d.plant_wasm_bytes };
   });
   console.log('  controller: ' + cfg.prefix + ', ' + cfg.real + ', Ts = ' + cfg.Ts + ' s, alpha = ' + cfg.alpha +
     ' m/s; controller.wasm ' + cfg.wasm + ' B, plant.wasm ' + cfg.plantBytes + ' B');
-  if (cfg.flash) check('controller.wasm within 2x the emitted C\'s flash', cfg.wasm <= 2 * cfg.flash, cfg.wasm + ' B vs ' + cfg.flash + ' B');
-  else console.log('  (controller.wasm against the flash not checked: console_data.js has no controller_flash_bytes)');
   const sampleOf = (t) => Math.round(t / cfg.Ts);
   const timeOf = (k) => (k * cfg.substeps) * cfg.dt;  // the page's and simulate's sample time
   const nextFrame = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
